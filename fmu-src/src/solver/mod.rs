@@ -1,1 +1,113 @@
-//! placeholder
+//! Generic ODE integrators for small, fixed-size, possibly stiff systems.
+//!
+//! Nothing here knows about engines or FMI. A system implements [`OdeSystem`];
+//! an integrator advances it from `t0` to `t1` with error control.
+//!
+//! CONTRACT (shared by `plant` and `model`; change only together):
+//! - [`OdeSystem`] with `rhs`, optional analytic `jacobian`, `nominal`.
+//! - [`Integrator`]: `integrate`, `set_rtol`, `stats`, `h_next`/`set_h_next`.
+//!   The future trajectory depends only on (x, t, h_next, rtol): no Jacobian or
+//!   other cache survives between `integrate` calls, so saving x and h_next is
+//!   enough for a bit-exact restore.
+//! - No heap allocation in `integrate`.
+
+use nalgebra::{SMatrix, SVector};
+
+/// A system of ordinary differential equations dx/dt = f(t, x) of dimension `N`.
+pub trait OdeSystem<const N: usize> {
+    /// Right-hand side f(t, x), written into `dxdt`. Must not allocate.
+    fn rhs(&self, t: f64, x: &SVector<f64, N>, dxdt: &mut SVector<f64, N>);
+
+    /// Typical magnitude of each state component (same unit as the state); used for
+    /// absolute tolerances (atol_i = rtol * nominal_i) and finite-difference increments.
+    fn nominal(&self) -> SVector<f64, N>;
+
+    /// Jacobian ∂f/∂x at (t, x), where `f0` = f(t, x) is already known.
+    /// Returns the number of `rhs` evaluations spent. The default is forward
+    /// finite differences with increment sqrt(eps)·max(|x_i|, nominal_i).
+    fn jacobian(
+        &self,
+        t: f64,
+        x: &SVector<f64, N>,
+        f0: &SVector<f64, N>,
+        jac: &mut SMatrix<f64, N, N>,
+    ) -> usize {
+        let nominal = self.nominal();
+        let mut xp = *x;
+        let mut fp = SVector::<f64, N>::zeros();
+        for j in 0..N {
+            let dx = f64::EPSILON.sqrt() * x[j].abs().max(nominal[j]);
+            xp[j] = x[j] + dx;
+            let dx_exact = xp[j] - x[j];
+            self.rhs(t, &xp, &mut fp);
+            for i in 0..N {
+                jac[(i, j)] = (fp[i] - f0[i]) / dx_exact;
+            }
+            xp[j] = x[j];
+        }
+        N
+    }
+}
+
+/// Counters of the work an integrator has done (diagnostics only; not part of the
+/// trajectory-determining state).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SolverStats {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected steps (error test or non-finite stage).
+    pub rejected: u64,
+    /// Right-hand-side evaluations, including those spent on Jacobians.
+    pub rhs_evals: u64,
+    /// Jacobian evaluations.
+    pub jac_evals: u64,
+    /// LU decompositions.
+    pub lu_decomps: u64,
+}
+
+/// Why an integration failed. The state passed to `integrate` is left at the last
+/// accepted point (`t`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SolverError {
+    /// The step size fell below the minimum at time `t` [s].
+    StepTooSmall { t: f64 },
+    /// More than the allowed number of steps in one `integrate` call, at time `t` [s].
+    TooManySteps { t: f64 },
+    /// The right-hand side stayed non-finite at time `t` [s] even at the minimum step.
+    NonFinite { t: f64 },
+    /// The iteration matrix was singular at time `t` [s].
+    Singular { t: f64 },
+}
+
+impl std::fmt::Display for SolverError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SolverError::StepTooSmall { t } => write!(f, "step size too small at t = {t} s"),
+            SolverError::TooManySteps { t } => write!(f, "too many internal steps at t = {t} s"),
+            SolverError::NonFinite { t } => write!(f, "non-finite derivatives at t = {t} s"),
+            SolverError::Singular { t } => write!(f, "singular iteration matrix at t = {t} s"),
+        }
+    }
+}
+
+/// An error-controlled integrator for systems of dimension `N`.
+pub trait Integrator<const N: usize>: Clone {
+    /// Advance `x` from `t0` to exactly `t1` (> t0) [s], with the inputs of `sys` held.
+    fn integrate<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        t0: f64,
+        t1: f64,
+        x: &mut SVector<f64, N>,
+    ) -> Result<(), SolverError>;
+    /// Relative tolerance (absolute tolerance is rtol * nominal).
+    fn set_rtol(&mut self, rtol: f64);
+    /// Work counters since construction (or the last `reset_stats`).
+    fn stats(&self) -> SolverStats;
+    /// Reset the work counters.
+    fn reset_stats(&mut self);
+    /// The step size [s] the next `integrate` call will try first (0 = choose).
+    fn h_next(&self) -> f64;
+    /// Set the step size [s] the next `integrate` call tries first (0 = choose).
+    fn set_h_next(&mut self, h: f64);
+}
