@@ -13,6 +13,23 @@
 
 use nalgebra::{SMatrix, SVector};
 
+pub mod control;
+pub mod dopri;
+pub mod esdirk;
+mod linalg;
+pub mod rosenbrock;
+#[cfg(test)]
+mod test_problems;
+
+pub use control::{Adaptive, StepMethod, Tolerance, DEFAULT_RTOL};
+pub use dopri::{Dopri5, Dopri5Method};
+pub use esdirk::{TrBdf2, TrBdf2Method};
+pub use rosenbrock::{Ros34pw2, Ros34pw2Method, Ros34pw2Tableau, Rosenbrock, RosenbrockTableau};
+
+/// The integrator the plant uses: see the benchmark (`benches/transient.rs`) for the
+/// data behind this choice.
+pub type DefaultIntegrator<const N: usize> = Ros34pw2<N>;
+
 /// A system of ordinary differential equations dx/dt = f(t, x) of dimension `N`.
 pub trait OdeSystem<const N: usize> {
     /// Right-hand side f(t, x), written into `dxdt`. Must not allocate.
@@ -46,6 +63,27 @@ pub trait OdeSystem<const N: usize> {
             xp[j] = x[j];
         }
         N
+    }
+
+    /// Partial time derivative ∂f/∂t at (t, x), where `f0` = f(t, x) is already
+    /// known; used by the Rosenbrock methods. Returns the number of `rhs` evaluations
+    /// spent. The default is a forward difference with increment
+    /// sqrt(eps)·max(|t|, 1 s) (1 evaluation); autonomous systems (inputs held, no
+    /// explicit t) may override it to write zeros and return 0.
+    fn time_derivative(
+        &self,
+        t: f64,
+        x: &SVector<f64, N>,
+        f0: &SVector<f64, N>,
+        dfdt: &mut SVector<f64, N>,
+    ) -> usize {
+        let tp = t + f64::EPSILON.sqrt() * t.abs().max(1.0);
+        let dt = tp - t;
+        self.rhs(tp, x, dfdt);
+        for i in 0..N {
+            dfdt[i] = (dfdt[i] - f0[i]) / dt;
+        }
+        1
     }
 }
 

@@ -1,0 +1,377 @@
+//! Step-size control shared by all methods: the weighted error norm, the PI
+//! controller, the starting-step heuristic and the driver [`Adaptive`] that turns a
+//! one-step method ([`StepMethod`]) into an [`Integrator`].
+//!
+//! References:
+//! - E. Hairer, S. P. Nørsett, G. Wanner, *Solving Ordinary Differential Equations I*,
+//!   2nd ed., Springer 1993, §II.4 (error norm (4.11), starting step size, step
+//!   control (4.12)–(4.13)).
+//! - K. Gustafsson, "Control theoretic techniques for stepsize selection in explicit
+//!   Runge–Kutta methods", ACM TOMS 17 (1991) 533–554 (the PI controller), in the
+//!   form of Hairer & Wanner, *Solving ODEs II*, §IV.2 / DOPRI5 code.
+
+use super::{Integrator, OdeSystem, SolverError, SolverStats};
+use nalgebra::SVector;
+
+/// Safety factor on the optimal step (Hairer–Nørsett–Wanner I, (4.13): 0.8–0.9).
+pub const SAFETY: f64 = 0.9;
+/// Largest step growth factor per accepted step.
+pub const FAC_MAX: f64 = 5.0;
+/// Smallest step reduction factor per step (accepted or rejected).
+pub const FAC_MIN: f64 = 0.2;
+/// Step reduction after a failed attempt (non-finite stage, singular matrix,
+/// Newton divergence), where no error estimate is available.
+pub const FAIL_SHRINK: f64 = 0.25;
+/// PI controller: integral gain numerator, β₁ = `PI_KI` / k (Gustafsson 1991;
+/// Hairer–Wanner II, §IV.2 use 0.7/k for Rosenbrock-type codes).
+pub const PI_KI: f64 = 0.7;
+/// PI controller: proportional gain numerator, β₂ = `PI_KP` / k.
+pub const PI_KP: f64 = 0.4;
+/// Minimum step relative to max(|t0|, |t1|, t1 − t0, 1 s) before
+/// [`SolverError::StepTooSmall`] is returned.
+pub const H_MIN_REL: f64 = 1e-12;
+/// Maximum accepted + rejected steps in one `integrate` call before
+/// [`SolverError::TooManySteps`].
+pub const MAX_STEPS: u64 = 1_000_000;
+/// A step that reaches within this fraction of itself of `t1` is stretched to end
+/// exactly at `t1` (avoids a sliver of a last step).
+pub const STRETCH: f64 = 0.01;
+/// Default relative tolerance of a fresh integrator.
+pub const DEFAULT_RTOL: f64 = 1e-5;
+
+/// Why a step attempt produced no usable error estimate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StepFailure {
+    /// A stage or the result was NaN or infinite.
+    NonFinite,
+    /// The iteration matrix could not be factorised.
+    Singular,
+    /// The (simplified) Newton iteration did not converge.
+    NoConvergence,
+}
+
+/// The result of one step attempt of a [`StepMethod`].
+#[derive(Clone, Copy, Debug)]
+pub struct StepOutput<const N: usize> {
+    /// The solution at t + h.
+    pub x_new: SVector<f64, N>,
+    /// The local error estimate (same unit as the state).
+    pub err: SVector<f64, N>,
+    /// f(t + h, x_new) if the method evaluated it exactly (first-same-as-last).
+    pub f_new: Option<SVector<f64, N>>,
+}
+
+/// A one-step method with an embedded error estimate.
+pub trait StepMethod: Clone + Default + std::fmt::Debug {
+    /// Short name for tables and logs.
+    const NAME: &'static str;
+    /// Exponent k with err ∝ h^k of the error estimate (min(p, p̂) + 1); it sets the
+    /// controller gains.
+    const ERROR_ORDER: f64;
+
+    /// Attempt one step of size `h` [s] from (t, x), where `f0` = f(t, x).
+    /// `rtol`/`atol` are passed so implicit methods can scale their Newton test.
+    /// Counts its own work in `stats` (rhs, Jacobian, LU); not steps.
+    #[allow(clippy::too_many_arguments)]
+    fn step<const N: usize, S: OdeSystem<N>>(
+        &self,
+        sys: &S,
+        t: f64,
+        h: f64,
+        x: &SVector<f64, N>,
+        f0: &SVector<f64, N>,
+        tol: &Tolerance<N>,
+        stats: &mut SolverStats,
+    ) -> Result<StepOutput<N>, StepFailure>;
+}
+
+/// Error weights: atol_i = rtol · nominal_i.
+#[derive(Clone, Copy, Debug)]
+pub struct Tolerance<const N: usize> {
+    /// Relative tolerance [-].
+    pub rtol: f64,
+    /// Absolute tolerance per component (unit of the state).
+    pub atol: SVector<f64, N>,
+}
+
+impl<const N: usize> Tolerance<N> {
+    /// Tolerances for `rtol` and nominal magnitudes `nominal`.
+    pub fn new(rtol: f64, nominal: &SVector<f64, N>) -> Self {
+        Tolerance {
+            rtol,
+            atol: nominal.map(|v| rtol * v.abs()),
+        }
+    }
+
+    /// Weighted RMS norm of `e`, scale_i = atol_i + rtol · max(|x_i|, |y_i|)
+    /// (Hairer–Nørsett–Wanner I, (4.11)). 1 = exactly at tolerance.
+    pub fn norm(&self, e: &SVector<f64, N>, x: &SVector<f64, N>, y: &SVector<f64, N>) -> f64 {
+        let mut s = 0.0;
+        for i in 0..N {
+            let sc = self.atol[i] + self.rtol * x[i].abs().max(y[i].abs());
+            let r = e[i] / sc;
+            s += r * r;
+        }
+        (s / N.max(1) as f64).sqrt()
+    }
+}
+
+/// Step-size factor after an accepted step with error `err` (≤ 1), previous
+/// accepted error `err_prev` (None on the first step of a call → elementary
+/// controller), exponent `k`. Growth is capped at 1 right after a rejection.
+pub fn accept_factor(err: f64, err_prev: Option<f64>, k: f64, after_reject: bool) -> f64 {
+    // Floor on err so that a zero error estimate gives the maximum growth, not inf.
+    let e = err.max(1e-10);
+    let fac = match err_prev {
+        Some(ep) => SAFETY * e.powf(-PI_KI / k) * ep.max(1e-10).powf(PI_KP / k),
+        None => SAFETY * e.powf(-1.0 / k),
+    };
+    let cap = if after_reject { 1.0 } else { FAC_MAX };
+    fac.clamp(FAC_MIN, cap)
+}
+
+/// Step-size factor after a rejected step with error `err` (> 1).
+pub fn reject_factor(err: f64, k: f64) -> f64 {
+    (SAFETY * err.powf(-1.0 / k)).clamp(FAC_MIN, SAFETY)
+}
+
+/// Starting step (Hairer–Nørsett–Wanner I, §II.4, "Starting step size", algorithm
+/// HINIT), limited to `h_max`. Spends one rhs evaluation.
+#[allow(clippy::too_many_arguments)]
+pub fn initial_step<const N: usize, S: OdeSystem<N>>(
+    sys: &S,
+    t: f64,
+    x: &SVector<f64, N>,
+    f0: &SVector<f64, N>,
+    tol: &Tolerance<N>,
+    k: f64,
+    h_max: f64,
+    stats: &mut SolverStats,
+) -> f64 {
+    let d0 = tol.norm(x, x, x);
+    let d1 = tol.norm(f0, x, x);
+    let mut h0 = if d0 < 1e-5 || d1 < 1e-5 {
+        1e-6
+    } else {
+        0.01 * d0 / d1
+    };
+    h0 = h0.min(h_max);
+    let x1 = x + f0 * h0;
+    let mut f1 = SVector::<f64, N>::zeros();
+    sys.rhs(t + h0, &x1, &mut f1);
+    stats.rhs_evals += 1;
+    let d2 = tol.norm(&(f1 - f0), x, x) / h0;
+    if !d2.is_finite() {
+        return (h0 * 0.01).min(h_max);
+    }
+    let dmax = d1.max(d2);
+    let h1 = if dmax <= 1e-15 {
+        (h0 * 1e-3).max(1e-6)
+    } else {
+        (0.01 / dmax).powf(1.0 / k)
+    };
+    (100.0 * h0).min(h1).min(h_max)
+}
+
+/// An adaptive integrator built from a one-step method `M` and the shared step
+/// control above. State between calls: rtol and h_next only (plus work counters).
+#[derive(Clone, Debug)]
+pub struct Adaptive<const N: usize, M: StepMethod> {
+    method: M,
+    rtol: f64,
+    h_next: f64,
+    max_steps: u64,
+    stats: SolverStats,
+}
+
+impl<const N: usize, M: StepMethod> Default for Adaptive<N, M> {
+    fn default() -> Self {
+        Adaptive {
+            method: M::default(),
+            rtol: DEFAULT_RTOL,
+            h_next: 0.0,
+            max_steps: MAX_STEPS,
+            stats: SolverStats::default(),
+        }
+    }
+}
+
+impl<const N: usize, M: StepMethod> Adaptive<N, M> {
+    /// A fresh integrator with relative tolerance `rtol`.
+    pub fn with_rtol(rtol: f64) -> Self {
+        let mut a = Self::default();
+        a.set_rtol(rtol);
+        a
+    }
+    /// The method's short name.
+    pub fn name(&self) -> &'static str {
+        M::NAME
+    }
+    /// Limit the step attempts per `integrate` call (default [`MAX_STEPS`]).
+    pub fn set_max_steps(&mut self, n: u64) {
+        self.max_steps = n.max(1);
+    }
+    /// The relative tolerance in use.
+    pub fn rtol(&self) -> f64 {
+        self.rtol
+    }
+}
+
+impl<const N: usize, M: StepMethod> Integrator<N> for Adaptive<N, M> {
+    fn integrate<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        t0: f64,
+        t1: f64,
+        x: &mut SVector<f64, N>,
+    ) -> Result<(), SolverError> {
+        let span = t1 - t0;
+        if span.is_nan() || span <= 0.0 {
+            // Nothing to do (the contract requires t1 > t0).
+            return Ok(());
+        }
+        let k = M::ERROR_ORDER;
+        let tol = Tolerance::new(self.rtol, &sys.nominal());
+        let h_min = H_MIN_REL * t0.abs().max(t1.abs()).max(span).max(1.0);
+
+        let mut t = t0;
+        let mut f0 = SVector::<f64, N>::zeros();
+        sys.rhs(t, x, &mut f0);
+        self.stats.rhs_evals += 1;
+        if !f0.iter().all(|v| v.is_finite()) {
+            return Err(SolverError::NonFinite { t });
+        }
+        let mut h = if self.h_next > 0.0 {
+            self.h_next
+        } else {
+            initial_step(sys, t, x, &f0, &tol, k, span, &mut self.stats)
+        };
+        h = h.max(h_min);
+
+        let mut err_prev: Option<f64> = None;
+        let mut after_reject = false;
+        let mut attempts: u64 = 0;
+        loop {
+            attempts += 1;
+            if attempts > self.max_steps {
+                return Err(SolverError::TooManySteps { t });
+            }
+            let remaining = t1 - t;
+            let last = t + h * (1.0 + STRETCH) >= t1;
+            let h_try = if last { remaining } else { h };
+
+            let out = match self
+                .method
+                .step(sys, t, h_try, x, &f0, &tol, &mut self.stats)
+            {
+                Ok(out) => out,
+                Err(fail) => {
+                    self.stats.rejected += 1;
+                    if h_try <= h_min {
+                        return Err(match fail {
+                            StepFailure::Singular => SolverError::Singular { t },
+                            StepFailure::NonFinite => SolverError::NonFinite { t },
+                            StepFailure::NoConvergence => SolverError::StepTooSmall { t },
+                        });
+                    }
+                    h = (h_try * FAIL_SHRINK).max(h_min);
+                    after_reject = true;
+                    continue;
+                }
+            };
+            let err = tol.norm(&out.err, x, &out.x_new);
+            let finite = err.is_finite() && out.x_new.iter().all(|v| v.is_finite());
+            if !finite || err > 1.0 {
+                self.stats.rejected += 1;
+                if h_try <= h_min {
+                    return Err(if finite {
+                        SolverError::StepTooSmall { t }
+                    } else {
+                        SolverError::NonFinite { t }
+                    });
+                }
+                let fac = if finite {
+                    reject_factor(err, k)
+                } else {
+                    FAIL_SHRINK
+                };
+                h = (h_try * fac).max(h_min);
+                after_reject = true;
+                continue;
+            }
+
+            // Accepted.
+            self.stats.steps += 1;
+            *x = out.x_new;
+            let fac = accept_factor(err, err_prev, k, after_reject);
+            let h_prop = h_try * fac;
+            if last {
+                t = t1;
+                // Report the controller's proposal, not the shortened last step: if
+                // the last step was shortened and its error does not ask for a
+                // smaller step, keep the unshortened proposal.
+                self.h_next = if h_try < h && fac >= 1.0 {
+                    h.max(h_prop)
+                } else {
+                    h_prop
+                };
+                debug_assert!(t == t1);
+                return Ok(());
+            }
+            t += h_try;
+            h = h_prop.max(h_min);
+            err_prev = Some(err);
+            after_reject = false;
+            match out.f_new {
+                Some(f) => f0 = f,
+                None => {
+                    sys.rhs(t, x, &mut f0);
+                    self.stats.rhs_evals += 1;
+                }
+            }
+            if !f0.iter().all(|v| v.is_finite()) {
+                return Err(SolverError::NonFinite { t });
+            }
+        }
+    }
+
+    fn set_rtol(&mut self, rtol: f64) {
+        self.rtol = rtol;
+    }
+    fn stats(&self) -> SolverStats {
+        self.stats
+    }
+    fn reset_stats(&mut self) {
+        self.stats = SolverStats::default();
+    }
+    fn h_next(&self) -> f64 {
+        self.h_next
+    }
+    fn set_h_next(&mut self, h: f64) {
+        self.h_next = if h.is_finite() && h > 0.0 { h } else { 0.0 };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn controller_factors_are_limited() {
+        assert_eq!(accept_factor(0.0, None, 3.0, false), FAC_MAX);
+        assert_eq!(accept_factor(0.0, None, 3.0, true), 1.0);
+        assert!(accept_factor(1.0, Some(1.0), 3.0, false) < 1.0);
+        assert_eq!(reject_factor(1e9, 3.0), FAC_MIN);
+        assert!(reject_factor(1.01, 3.0) <= SAFETY);
+    }
+
+    #[test]
+    fn norm_is_rms_of_weighted_errors() {
+        let nominal = SVector::<f64, 2>::new(1.0, 10.0);
+        let tol = Tolerance::new(1e-3, &nominal);
+        let x = SVector::<f64, 2>::new(0.0, 0.0);
+        // scale = atol = (1e-3, 1e-2); weighted errors (1, 1) → RMS 1.
+        let e = SVector::<f64, 2>::new(1e-3, 1e-2);
+        assert!((tol.norm(&e, &x, &x) - 1.0).abs() < 1e-12);
+    }
+}
