@@ -37,7 +37,7 @@ const RTOLS: [f64; 5] = [1e-3, 1e-4, 1e-5, 1e-6, 1e-7];
 fn u_wg(k: usize, h: f64) -> f64 {
     // Integer arithmetic on the grid avoids round-off at the switching times.
     let steps_per_half = (PERIOD / 2.0 / h).round() as usize;
-    if (k / steps_per_half) % 2 == 0 {
+    if (k / steps_per_half).is_multiple_of(2) {
         U_LOW
     } else {
         U_HIGH
