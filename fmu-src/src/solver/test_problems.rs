@@ -83,6 +83,24 @@ impl OdeSystem<3> for Robertson {
     }
 }
 
+/// Van der Pol oscillator in the scaled form of Hairer & Wanner II, §IV.10
+/// ("VDPOL", ε = 1e-6, i.e. μ = 1000): y1' = y2, y2' = ((1 − y1²)y2 − y1)/ε,
+/// y(0) = (2, −0.66).
+pub struct VanDerPol;
+
+/// VDPOL reference at t = 2 (CWI "Test Set for IVP Solvers", problem VDPOL).
+pub const VDPOL_T2: [f64; 2] = [1.706_167_732_170_483, -0.892_809_701_024_797_5];
+
+impl OdeSystem<2> for VanDerPol {
+    fn rhs(&self, _t: f64, y: &SVector<f64, 2>, d: &mut SVector<f64, 2>) {
+        d[0] = y[1];
+        d[1] = ((1.0 - y[0] * y[0]) * y[1] - y[0]) / 1e-6;
+    }
+    fn nominal(&self) -> SVector<f64, 2> {
+        SVector::<f64, 2>::from_element(1.0)
+    }
+}
+
 /// x' = −x for t < 0.5; NaN afterwards (models a model that breaks down).
 pub struct NanAfterHalf;
 
@@ -372,6 +390,17 @@ macro_rules! stiff_tests {
             assert!((y[1] / y2 - 1.0).abs() < 1e-3, "y2 {} vs {y2}", y[1]);
             assert!((y.sum() - 1.0).abs() < 1e-10, "mass {}", y.sum());
             assert!(integ.stats().steps < 1_000, "{:?}", integ.stats());
+        }
+
+        #[test]
+        fn stiff_van_der_pol_mu_1000_against_reference() {
+            let mut integ = adaptive::<2, $m>(1e-8);
+            let mut y = SVector::<f64, 2>::new(2.0, -0.66);
+            integ.integrate(&VanDerPol, 0.0, 2.0, &mut y).unwrap();
+            let [y1, y2] = VDPOL_T2;
+            assert!((y[0] - y1).abs() < 1e-4, "y1 {} vs {y1}", y[0]);
+            assert!((y[1] - y2).abs() < 1e-3, "y2 {} vs {y2}", y[1]);
+            assert!(integ.stats().steps < 20_000, "{:?}", integ.stats());
         }
 
         #[test]
