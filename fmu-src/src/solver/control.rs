@@ -11,7 +11,7 @@
 //!   form of Hairer & Wanner, *Solving ODEs II*, §IV.2 / DOPRI5 code.
 
 use super::{Integrator, OdeSystem, SolverError, SolverStats};
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
 
 /// Safety factor on the optimal step (Hairer–Nørsett–Wanner I, (4.13): 0.8–0.9).
 pub const SAFETY: f64 = 0.9;
@@ -61,6 +61,68 @@ pub struct StepOutput<const N: usize> {
     pub f_new: Option<SVector<f64, N>>,
 }
 
+/// ∂f/∂x and ∂f/∂t at the current step start (t, x), evaluated on first use and
+/// reused by retries of a rejected step from the same point (which would compute
+/// exactly the same values). Lives on the stack of one `integrate` call only and is
+/// invalidated whenever a step is accepted, so it never changes the trajectory.
+#[derive(Clone, Copy, Debug)]
+pub struct JacobianCache<const N: usize> {
+    jac: SMatrix<f64, N, N>,
+    dfdt: SVector<f64, N>,
+    have_jac: bool,
+    have_dfdt: bool,
+}
+
+impl<const N: usize> Default for JacobianCache<N> {
+    fn default() -> Self {
+        JacobianCache {
+            jac: SMatrix::zeros(),
+            dfdt: SVector::zeros(),
+            have_jac: false,
+            have_dfdt: false,
+        }
+    }
+}
+
+impl<const N: usize> JacobianCache<N> {
+    /// Forget the cached values (the step start moved).
+    pub fn invalidate(&mut self) {
+        self.have_jac = false;
+        self.have_dfdt = false;
+    }
+    /// ∂f/∂x at (t, x) with f0 = f(t, x); counts the work in `stats`.
+    pub fn jacobian<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        x: &SVector<f64, N>,
+        f0: &SVector<f64, N>,
+        stats: &mut SolverStats,
+    ) -> &SMatrix<f64, N, N> {
+        if !self.have_jac {
+            stats.rhs_evals += sys.jacobian(t, x, f0, &mut self.jac) as u64;
+            stats.jac_evals += 1;
+            self.have_jac = true;
+        }
+        &self.jac
+    }
+    /// ∂f/∂t at (t, x) with f0 = f(t, x); counts the work in `stats`.
+    pub fn time_derivative<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        x: &SVector<f64, N>,
+        f0: &SVector<f64, N>,
+        stats: &mut SolverStats,
+    ) -> &SVector<f64, N> {
+        if !self.have_dfdt {
+            stats.rhs_evals += sys.time_derivative(t, x, f0, &mut self.dfdt) as u64;
+            self.have_dfdt = true;
+        }
+        &self.dfdt
+    }
+}
+
 /// A one-step method with an embedded error estimate.
 pub trait StepMethod: Clone + Default + std::fmt::Debug {
     /// Short name for tables and logs.
@@ -71,7 +133,8 @@ pub trait StepMethod: Clone + Default + std::fmt::Debug {
 
     /// Attempt one step of size `h` [s] from (t, x), where `f0` = f(t, x).
     /// `rtol`/`atol` are passed so implicit methods can scale their Newton test.
-    /// Counts its own work in `stats` (rhs, Jacobian, LU); not steps.
+    /// Derivatives at (t, x) come from `cache`. Counts its own work in `stats` (rhs,
+    /// Jacobian, LU); not steps.
     #[allow(clippy::too_many_arguments)]
     fn step<const N: usize, S: OdeSystem<N>>(
         &self,
@@ -81,6 +144,7 @@ pub trait StepMethod: Clone + Default + std::fmt::Debug {
         x: &SVector<f64, N>,
         f0: &SVector<f64, N>,
         tol: &Tolerance<N>,
+        cache: &mut JacobianCache<N>,
         stats: &mut SolverStats,
     ) -> Result<StepOutput<N>, StepFailure>;
 }
@@ -248,6 +312,7 @@ impl<const N: usize, M: StepMethod> Integrator<N> for Adaptive<N, M> {
         };
         h = h.max(h_min);
 
+        let mut cache = JacobianCache::<N>::default();
         let mut err_prev: Option<f64> = None;
         let mut after_reject = false;
         let mut attempts: u64 = 0;
@@ -260,25 +325,26 @@ impl<const N: usize, M: StepMethod> Integrator<N> for Adaptive<N, M> {
             let last = t + h * (1.0 + STRETCH) >= t1;
             let h_try = if last { remaining } else { h };
 
-            let out = match self
-                .method
-                .step(sys, t, h_try, x, &f0, &tol, &mut self.stats)
-            {
-                Ok(out) => out,
-                Err(fail) => {
-                    self.stats.rejected += 1;
-                    if h_try <= h_min {
-                        return Err(match fail {
-                            StepFailure::Singular => SolverError::Singular { t },
-                            StepFailure::NonFinite => SolverError::NonFinite { t },
-                            StepFailure::NoConvergence => SolverError::StepTooSmall { t },
-                        });
+            let out =
+                match self
+                    .method
+                    .step(sys, t, h_try, x, &f0, &tol, &mut cache, &mut self.stats)
+                {
+                    Ok(out) => out,
+                    Err(fail) => {
+                        self.stats.rejected += 1;
+                        if h_try <= h_min {
+                            return Err(match fail {
+                                StepFailure::Singular => SolverError::Singular { t },
+                                StepFailure::NonFinite => SolverError::NonFinite { t },
+                                StepFailure::NoConvergence => SolverError::StepTooSmall { t },
+                            });
+                        }
+                        h = (h_try * FAIL_SHRINK).max(h_min);
+                        after_reject = true;
+                        continue;
                     }
-                    h = (h_try * FAIL_SHRINK).max(h_min);
-                    after_reject = true;
-                    continue;
-                }
-            };
+                };
             let err = tol.norm(&out.err, x, &out.x_new);
             let finite = err.is_finite() && out.x_new.iter().all(|v| v.is_finite());
             if !finite || err > 1.0 {
@@ -302,6 +368,7 @@ impl<const N: usize, M: StepMethod> Integrator<N> for Adaptive<N, M> {
 
             // Accepted.
             self.stats.steps += 1;
+            cache.invalidate();
             *x = out.x_new;
             let fac = accept_factor(err, err_prev, k, after_reject);
             let h_prop = h_try * fac;

@@ -7,7 +7,7 @@
 //! The non-stiff reference: its stability region ends near hλ ≈ −3.3, so on a
 //! stiff problem the step is limited by stability, not accuracy.
 
-use super::control::{Adaptive, StepFailure, StepMethod, StepOutput, Tolerance};
+use super::control::{Adaptive, JacobianCache, StepFailure, StepMethod, StepOutput, Tolerance};
 use super::{OdeSystem, SolverStats};
 use nalgebra::SVector;
 
@@ -71,6 +71,7 @@ impl StepMethod for Dopri5Method {
         x: &SVector<f64, N>,
         f0: &SVector<f64, N>,
         _tol: &Tolerance<N>,
+        _cache: &mut JacobianCache<N>,
         stats: &mut SolverStats,
     ) -> Result<StepOutput<N>, StepFailure> {
         let mut k = [SVector::<f64, N>::zeros(); 7];

@@ -20,10 +20,10 @@
 //! Both implicit stages have the same diagonal d, so one Jacobian and one LU of
 //! I − h d J per step serve both Newton iterations and the error filter.
 
-use super::control::{Adaptive, StepFailure, StepMethod, StepOutput, Tolerance};
+use super::control::{Adaptive, JacobianCache, StepFailure, StepMethod, StepOutput, Tolerance};
 use super::linalg::Lu;
 use super::{OdeSystem, SolverStats};
-use nalgebra::{SMatrix, SVector};
+use nalgebra::SVector;
 use std::f64::consts::SQRT_2;
 
 /// γ = 2 − √2: the trapezoidal stage ends at t + γh.
@@ -102,13 +102,11 @@ impl StepMethod for TrBdf2Method {
         x: &SVector<f64, N>,
         f0: &SVector<f64, N>,
         tol: &Tolerance<N>,
+        cache: &mut JacobianCache<N>,
         stats: &mut SolverStats,
     ) -> Result<StepOutput<N>, StepFailure> {
-        let mut jac = SMatrix::<f64, N, N>::zeros();
-        stats.rhs_evals += sys.jacobian(t, x, f0, &mut jac) as u64;
-        stats.jac_evals += 1;
         let hd = h * D;
-        let mut m = -jac * hd;
+        let mut m = -*cache.jacobian(sys, t, x, f0, stats) * hd;
         for i in 0..N {
             m[(i, i)] += 1.0;
         }

@@ -16,7 +16,7 @@
 //! the step start and factorises the iteration matrix once; nothing is cached
 //! between steps, so a step depends only on (t, x, h).
 
-use super::control::{Adaptive, StepFailure, StepMethod, StepOutput, Tolerance};
+use super::control::{Adaptive, JacobianCache, StepFailure, StepMethod, StepOutput, Tolerance};
 use super::linalg::Lu;
 use super::{OdeSystem, SolverStats};
 use nalgebra::{SMatrix, SVector};
@@ -181,15 +181,11 @@ impl<const S: usize, T: RosenbrockTableau<S>> StepMethod for Rosenbrock<S, T> {
         x: &SVector<f64, N>,
         f0: &SVector<f64, N>,
         _tol: &Tolerance<N>,
+        cache: &mut JacobianCache<N>,
         stats: &mut SolverStats,
     ) -> Result<StepOutput<N>, StepFailure> {
-        let mut jac = SMatrix::<f64, N, N>::zeros();
-        stats.rhs_evals += sys.jacobian(t, x, f0, &mut jac) as u64;
-        stats.jac_evals += 1;
-        let mut dfdt = SVector::<f64, N>::zeros();
-        stats.rhs_evals += sys.time_derivative(t, x, f0, &mut dfdt) as u64;
-
-        let mut iter = -jac;
+        let dfdt = *cache.time_derivative(sys, t, x, f0, stats);
+        let mut iter = -*cache.jacobian(sys, t, x, f0, stats);
         let d = 1.0 / (h * T::GAMMA_DIAG);
         for i in 0..N {
             iter[(i, i)] += d;

@@ -1,6 +1,6 @@
 //! Test problems and the test suite shared by all methods (`common_tests!`).
 
-use super::control::{Adaptive, StepMethod, Tolerance};
+use super::control::{Adaptive, JacobianCache, StepMethod, Tolerance};
 use super::{Integrator, OdeSystem, SolverError, SolverStats};
 use nalgebra::SVector;
 
@@ -137,7 +137,19 @@ pub fn fixed_step_error<M: StepMethod>(n: usize) -> f64 {
     for k in 0..n {
         let t = k as f64 * h;
         sys.rhs(t, &x, &mut f);
-        x = m.step(&sys, t, h, &x, &f, &tol, &mut stats).unwrap().x_new;
+        x = m
+            .step(
+                &sys,
+                t,
+                h,
+                &x,
+                &f,
+                &tol,
+                &mut JacobianCache::default(),
+                &mut stats,
+            )
+            .unwrap()
+            .x_new;
     }
     (x - Linear::exact(1.0)).amax()
 }
@@ -151,10 +163,19 @@ pub fn one_step_estimate<M: StepMethod>(h: f64) -> f64 {
     let x = Linear::exact(0.0);
     let mut f = SVector::<f64, 3>::zeros();
     sys.rhs(0.0, &x, &mut f);
-    m.step(&sys, 0.0, h, &x, &f, &tol, &mut stats)
-        .unwrap()
-        .err
-        .amax()
+    m.step(
+        &sys,
+        0.0,
+        h,
+        &x,
+        &f,
+        &tol,
+        &mut JacobianCache::default(),
+        &mut stats,
+    )
+    .unwrap()
+    .err
+    .amax()
 }
 
 /// The global accuracy expected at `rtol` for a method of order `p`: rtol^(p/k)
