@@ -16,6 +16,7 @@ use nalgebra::{SMatrix, SVector};
 pub mod control;
 pub mod dopri;
 pub mod esdirk;
+pub mod jacobian;
 mod linalg;
 pub mod rosenbrock;
 #[cfg(test)]
@@ -41,7 +42,9 @@ pub trait OdeSystem<const N: usize> {
 
     /// Jacobian ∂f/∂x at (t, x), where `f0` = f(t, x) is already known.
     /// Returns the number of `rhs` evaluations spent. The default is forward
-    /// finite differences with increment sqrt(eps)·max(|x_i|, nominal_i).
+    /// finite differences with increment sqrt(eps)·max(|x_i|, nominal_i): dense
+    /// (N evaluations), or column-grouped if [`OdeSystem::jacobian_sparsity`] gives a
+    /// pattern (one evaluation per group, see [`jacobian::grouped_fd`]).
     fn jacobian(
         &self,
         t: f64,
@@ -49,20 +52,18 @@ pub trait OdeSystem<const N: usize> {
         f0: &SVector<f64, N>,
         jac: &mut SMatrix<f64, N, N>,
     ) -> usize {
-        let nominal = self.nominal();
-        let mut xp = *x;
-        let mut fp = SVector::<f64, N>::zeros();
-        for j in 0..N {
-            let dx = f64::EPSILON.sqrt() * x[j].abs().max(nominal[j]);
-            xp[j] = x[j] + dx;
-            let dx_exact = xp[j] - x[j];
-            self.rhs(t, &xp, &mut fp);
-            for i in 0..N {
-                jac[(i, j)] = (fp[i] - f0[i]) / dx_exact;
-            }
-            xp[j] = x[j];
+        match self.jacobian_sparsity() {
+            Some(pattern) => jacobian::grouped_fd(self, &pattern, t, x, f0, jac),
+            None => jacobian::dense_fd(self, t, x, f0, jac),
         }
-        N
+    }
+
+    /// Optional structural sparsity of ∂f/∂x (`p[i][j]`: f_i may depend on x_j),
+    /// used by the default [`OdeSystem::jacobian`] to cut the cost of the finite
+    /// differences. Must be conservative: entries missing here are taken as zero.
+    /// Default: `None` (dense).
+    fn jacobian_sparsity(&self) -> Option<jacobian::Sparsity<N>> {
+        None
     }
 
     /// Partial time derivative ∂f/∂t at (t, x), where `f0` = f(t, x) is already
