@@ -16,6 +16,7 @@ mod synthetic;
 use nalgebra::SVector;
 use std::time::Instant;
 use synthetic::{SynthInputs, Synthetic};
+use wastegate_engine::solver::jacobian::Sparsity;
 use wastegate_engine::solver::{
     Dopri5, Integrator, OdeSystem, Ros34pw2, SolverError, SolverStats, TrBdf2,
 };
@@ -161,7 +162,7 @@ impl Method {
 }
 
 /// The full table for one case.
-fn benchmark<const N: usize, C: Case<N>>(case: &C) {
+fn benchmark<const N: usize, C: Case<N>>(case: &C, methods: &[Method]) {
     println!("\n=== {} ===", case.name());
     let reference = Method::Ros34pw2
         .run(case, RTOL_REF, 1e-3)
@@ -183,7 +184,7 @@ fn benchmark<const N: usize, C: Case<N>>(case: &C) {
     );
     header();
     for h in [1e-2, 1e-3] {
-        for m in Method::ALL {
+        for &m in methods {
             for rtol in RTOLS {
                 match m.run(case, rtol, h) {
                     Ok(run) => row(m.name(), rtol, &run, max_dev(&run, &reference)),
@@ -194,7 +195,7 @@ fn benchmark<const N: usize, C: Case<N>>(case: &C) {
     }
     println!("\ncommunication-step independence: same input history, 1 ms vs 100 ms,");
     println!("max |Δp_ac| at the shared (100 ms) times:");
-    for m in [Method::Ros34pw2, Method::TrBdf2] {
+    for &m in methods.iter().filter(|m| !matches!(m, Method::Dopri5)) {
         for rtol in RTOLS {
             let fine = m.run(case, rtol, 1e-3);
             let coarse = m.run(case, rtol, 1e-1);
@@ -213,6 +214,108 @@ fn benchmark<const N: usize, C: Case<N>>(case: &C) {
                 _ => println!("{:<9} {rtol:>7.0e} failed", m.name()),
             }
         }
+    }
+}
+
+/// A system with a declared Jacobian sparsity pattern and ∂f/∂t = 0 (inputs held),
+/// wrapping another system: what the plant gains by declaring both.
+struct Patterned<S> {
+    inner: S,
+    pattern: Sparsity<15>,
+}
+
+impl<S: OdeSystem<15>> OdeSystem<15> for Patterned<S> {
+    fn rhs(&self, t: f64, x: &SVector<f64, 15>, d: &mut SVector<f64, 15>) {
+        self.inner.rhs(t, x, d)
+    }
+    fn nominal(&self) -> SVector<f64, 15> {
+        self.inner.nominal()
+    }
+    fn jacobian_sparsity(&self) -> Option<Sparsity<15>> {
+        Some(self.pattern)
+    }
+    fn time_derivative(
+        &self,
+        _t: f64,
+        _x: &SVector<f64, 15>,
+        _f0: &SVector<f64, 15>,
+        dfdt: &mut SVector<f64, 15>,
+    ) -> usize {
+        dfdt.fill(0.0);
+        0
+    }
+}
+
+/// A case whose systems are wrapped in [`Patterned`].
+struct PatternedCase<'c, C> {
+    inner: &'c C,
+    pattern: Sparsity<15>,
+}
+
+impl<'c, C: Case<15>> PatternedCase<'c, C> {
+    /// Detect the pattern numerically: union of the nonzeros of the dense FD
+    /// Jacobian at states sampled along a converged transient, for both inputs.
+    fn new(inner: &'c C) -> Self {
+        let mut pattern = [[false; 15]; 15];
+        let mut integ = Ros34pw2::<15>::with_rtol(1e-8);
+        let mut x = inner.initial();
+        let h = 0.05;
+        let n = (3.0 * PERIOD / h) as usize;
+        for k in 0..n {
+            for u in [U_LOW, U_HIGH] {
+                let sys = inner.system(u);
+                let mut f0 = SVector::<f64, 15>::zeros();
+                sys.rhs(0.0, &x, &mut f0);
+                let mut j = nalgebra::SMatrix::<f64, 15, 15>::zeros();
+                wastegate_engine::solver::jacobian::dense_fd(&sys, 0.0, &x, &f0, &mut j);
+                for (r, row) in pattern.iter_mut().enumerate() {
+                    for (c, e) in row.iter_mut().enumerate() {
+                        *e |= j[(r, c)] != 0.0;
+                    }
+                }
+            }
+            let sys = inner.system(u_wg(k, h));
+            integ
+                .integrate(&sys, k as f64 * h, (k + 1) as f64 * h, &mut x)
+                .expect("pattern probe run");
+        }
+        PatternedCase { inner, pattern }
+    }
+    fn print_pattern(&self) {
+        let nnz: usize = self.pattern.iter().flatten().filter(|&&e| e).count();
+        let mut g = [0usize; 15];
+        let groups = wastegate_engine::solver::jacobian::column_groups(&self.pattern, &mut g);
+        println!("detected Jacobian pattern: {nnz} of 225 nonzeros, {groups} column groups");
+        for row in &self.pattern {
+            println!(
+                "  {}",
+                row.iter()
+                    .map(|&e| if e { 'x' } else { '.' })
+                    .collect::<String>()
+            );
+        }
+    }
+}
+
+impl<C: Case<15>> Case<15> for PatternedCase<'_, C> {
+    type Sys<'a>
+        = Patterned<C::Sys<'a>>
+    where
+        Self: 'a;
+    fn name(&self) -> &'static str {
+        "same, with declared sparsity pattern and df/dt = 0"
+    }
+    fn system(&self, u_wg: f64) -> Self::Sys<'_> {
+        Patterned {
+            inner: self.inner.system(u_wg),
+            pattern: self.pattern,
+        }
+    }
+    fn initial(&self) -> SVector<f64, 15> {
+        self.inner.initial()
+    }
+    fn p_ac(&self, x: &SVector<f64, 15>) -> f64 {
+        self.inner.p_ac(x)
     }
 }
 
@@ -289,5 +392,8 @@ fn main() {
     if std::env::var_os("TRANSIENT_QUICK").is_some() {
         return;
     }
-    benchmark(&synth);
+    benchmark(&synth, &Method::ALL);
+    let sparse = PatternedCase::new(&synth);
+    sparse.print_pattern();
+    benchmark(&sparse, &[Method::Ros34pw2, Method::TrBdf2]);
 }

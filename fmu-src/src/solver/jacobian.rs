@@ -3,8 +3,10 @@
 //! orthogonal columns).
 //!
 //! A. R. Curtis, M. J. D. Powell, J. K. Reid, "On the estimation of sparse Jacobian
-//! matrices", J. Inst. Math. Appl. 13 (1974) 117–119 (the grouping, here the greedy
-//! "consecutive columns" variant).
+//! matrices", J. Inst. Math. Appl. 13 (1974) 117–119 (greedy grouping), with the
+//! largest-first column ordering of T. F. Coleman, J. J. Moré, "Estimation of sparse
+//! Jacobian matrices and graph coloring problems", SIAM J. Numer. Anal. 20 (1983)
+//! 187–209.
 
 use super::OdeSystem;
 use nalgebra::{SMatrix, SVector};
@@ -43,8 +45,9 @@ pub fn dense_fd<const N: usize, S: OdeSystem<N> + ?Sized>(
 }
 
 /// Greedy column groups: `group[j]` = group index of column j; returns the number of
-/// groups. Two columns share a group only if no row depends on both. Works on row
-/// bit masks, so it needs N ≤ 128 (otherwise every column is its own group).
+/// groups. Two columns share a group only if no row depends on both. Columns are
+/// visited largest-first (most nonzeros first, ties by index). Works on row bit
+/// masks, so it needs N ≤ 128 (otherwise every column is its own group).
 pub fn column_groups<const N: usize>(pattern: &Sparsity<N>, group: &mut [usize; N]) -> usize {
     if N > 128 {
         for (j, g) in group.iter_mut().enumerate() {
@@ -60,10 +63,22 @@ pub fn column_groups<const N: usize>(pattern: &Sparsity<N>, group: &mut [usize; 
             }
         }
     }
+    // Largest-first order (stable insertion sort by descending degree).
+    let mut order = [0usize; N];
+    for (k, o) in order.iter_mut().enumerate() {
+        *o = k;
+    }
+    for k in 1..N {
+        let mut m = k;
+        while m > 0 && col_rows[order[m]].count_ones() > col_rows[order[m - 1]].count_ones() {
+            order.swap(m, m - 1);
+            m -= 1;
+        }
+    }
     // Union of the rows touched by each group so far.
     let mut group_rows = [0u128; N];
     let mut n_groups = 0;
-    for j in 0..N {
+    for &j in &order {
         let g = (0..n_groups)
             .find(|&g| group_rows[g] & col_rows[j] == 0)
             .unwrap_or_else(|| {
@@ -170,5 +185,47 @@ mod tests {
             row[i] = true;
         }
         assert_eq!(column_groups(&d, &mut g), 1);
+    }
+
+    /// The pattern of the plant's Jacobian as detected by the benchmark: the groups
+    /// must be structurally orthogonal, and largest-first beats consecutive (9).
+    #[test]
+    fn plant_like_pattern_groups_are_orthogonal() {
+        const ROWS: [&str; 15] = [
+            "xxx.........x..",
+            "xxx.........x..",
+            "xxxxx.......x..",
+            "xxxxx.......x..",
+            "..xxxxx........",
+            "..xxxxx........",
+            "....xxxxx......",
+            "....xxxxx......",
+            "......xxxxx..xx",
+            "......xxxxx..xx",
+            "........xxxxxxx",
+            "........xxxxxxx",
+            "xxx.....xxx.x..",
+            "x.x..........x.",
+            ".............xx",
+        ];
+        let mut p = [[false; 15]; 15];
+        for (i, r) in ROWS.iter().enumerate() {
+            for (j, c) in r.chars().enumerate() {
+                p[i][j] = c == 'x';
+            }
+        }
+        let mut g = [0; 15];
+        let n = column_groups(&p, &mut g);
+        assert!(n <= 8, "{n} groups");
+        for row in &p {
+            for a in 0..15 {
+                for b in (a + 1)..15 {
+                    assert!(
+                        !(row[a] && row[b] && g[a] == g[b]),
+                        "columns {a}, {b} share a row"
+                    );
+                }
+            }
+        }
     }
 }
