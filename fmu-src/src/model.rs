@@ -1,1 +1,852 @@
-//! placeholder
+//! The WastegateEngine FMU: binds the [`plant`](crate::plant) to the generic
+//! [`fmi2`](crate::fmi2) layer. Everything an importer sees is in the variable table
+//! built here: inputs, outputs, parameters, with units and bounds.
+
+use crate::fmi2::{
+    Causality, Initial, Kind, Log, Model, ModelInfo, Reader, Status, StepError, UnitDefinition,
+    Variability, Variable, Writer,
+};
+use crate::plant::{Envelope, Inputs, Outputs, Parameters, Plant, State, N_STATES};
+use std::path::Path;
+use std::sync::OnceLock;
+
+/// The names of the shipped parameter sets; `resources/<name>.json` each.
+pub const PARAMETER_SETS: [&str; 2] = ["baseline", "big_turbo"];
+
+/// Default relative tolerance of the integrator.
+pub const DEFAULT_RTOL: f64 = 1e-6;
+
+/// Valid range of the engine speed input [rpm]; beyond it the input is clamped.
+pub const SPEED_RANGE: (f64, f64) = (500.0, 7000.0);
+
+/// Start values of the inputs: WOT at 2500 rpm, u_wg 30 % (spec §6.1).
+pub const START_INPUTS: Inputs = Inputs {
+    u_wg: 30.0,
+    throttle: 100.0,
+    speed: 2500.0,
+};
+
+/// An input of the FMU.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InputVar {
+    UWg,
+    Throttle,
+    Speed,
+}
+
+/// How a variable of the table reaches the model's data.
+#[derive(Clone, Copy, Debug)]
+pub enum Binding {
+    /// One of the three inputs.
+    Input(InputVar),
+    /// An output, read from the plant's [`Outputs`].
+    Output(OutputFn),
+    /// A Real field of [`Parameters`], by its JSON key.
+    Param(&'static str),
+    /// A Boolean field of [`Parameters`], by its JSON key.
+    Switch(&'static str),
+    /// The parameter set's name.
+    ParameterSet,
+    /// The integrator's relative tolerance.
+    Tolerance,
+}
+
+/// The common attributes of a Real variable: name, unit, display unit, min, max,
+/// nominal, description.
+type RealRow = (
+    &'static str,
+    &'static str,
+    Option<&'static str>,
+    f64,
+    f64,
+    f64,
+    &'static str,
+);
+
+/// Reads one output.
+type OutputFn = fn(&Outputs) -> f64;
+
+const P_MAX: f64 = 2.0e6;
+const T_MAX: f64 = 3000.0;
+
+/// The inputs (spec §1), with their start values in [`START_INPUTS`].
+const INPUTS: &[(RealRow, InputVar)] = &[
+    (("u_wg", "%", None, 0.0, 100.0, 50.0, "Wastegate duty cycle u_wg; higher closes the wastegate (more boost); below u_min p_wg = p_ac. Clamped to [0, 100] %"), InputVar::UWg),
+    (("throttle", "%", None, 0.0, 100.0, 50.0, "Throttle position, % of full opening. Clamped to [0, 100] %"), InputVar::Throttle),
+    (("speed", "rpm", None, SPEED_RANGE.0, SPEED_RANGE.1, 3000.0, "Engine speed (prescribed). Validated 1500-6000 rpm (a warning outside); clamped to [500, 7000] rpm"), InputVar::Speed),
+];
+
+/// The outputs (spec §1).
+const OUTPUTS: &[(RealRow, OutputFn)] = &[
+    (
+        (
+            "p_ac",
+            "Pa",
+            Some("kPa"),
+            0.0,
+            P_MAX,
+            1e5,
+            "Boost pressure after the compressor p_ac = p_c (the controlled variable)",
+        ),
+        |o| o.p_ac,
+    ),
+    (
+        (
+            "x_wg",
+            "%",
+            None,
+            0.0,
+            100.0,
+            10.0,
+            "Wastegate position x_wg (0 = closed, 100 = fully open)",
+        ),
+        |o| o.x_wg,
+    ),
+    (
+        (
+            "p_wg",
+            "Pa",
+            Some("kPa"),
+            0.0,
+            P_MAX,
+            1e5,
+            "Wastegate actuator pressure p_wg (paper eq. 4)",
+        ),
+        |o| o.p_wg,
+    ),
+    (
+        (
+            "p_bc",
+            "Pa",
+            Some("kPa"),
+            0.0,
+            P_MAX,
+            1e5,
+            "Pressure before the compressor p_bc = p_af",
+        ),
+        |o| o.p_bc,
+    ),
+    (
+        (
+            "p_ic",
+            "Pa",
+            Some("kPa"),
+            0.0,
+            P_MAX,
+            1e5,
+            "Pressure after the intercooler, before the throttle p_ic",
+        ),
+        |o| o.p_ic,
+    ),
+    (
+        (
+            "p_im",
+            "Pa",
+            Some("kPa"),
+            0.0,
+            P_MAX,
+            1e5,
+            "Intake manifold pressure p_im",
+        ),
+        |o| o.p_im,
+    ),
+    (
+        (
+            "T_im",
+            "K",
+            Some("degC"),
+            0.0,
+            T_MAX,
+            300.0,
+            "Intake manifold temperature T_im",
+        ),
+        |o| o.t_im,
+    ),
+    (
+        (
+            "p_em",
+            "Pa",
+            Some("kPa"),
+            0.0,
+            P_MAX,
+            1e5,
+            "Exhaust manifold pressure p_em",
+        ),
+        |o| o.p_em,
+    ),
+    (
+        (
+            "T_em",
+            "K",
+            Some("degC"),
+            0.0,
+            T_MAX,
+            1000.0,
+            "Exhaust manifold temperature T_em",
+        ),
+        |o| o.t_em,
+    ),
+    (
+        (
+            "omega_tc",
+            "rad/s",
+            Some("rpm"),
+            0.0,
+            1e5,
+            1e4,
+            "Turbocharger shaft speed omega_tc",
+        ),
+        |o| o.omega_tc,
+    ),
+    (
+        (
+            "W_af",
+            "kg/s",
+            None,
+            -10.0,
+            10.0,
+            0.1,
+            "Air mass flow through the air filter W_af",
+        ),
+        |o| o.w_af,
+    ),
+    (
+        (
+            "W_c",
+            "kg/s",
+            None,
+            -10.0,
+            10.0,
+            0.1,
+            "Compressor mass flow W_c",
+        ),
+        |o| o.w_c,
+    ),
+    (
+        (
+            "W_wg",
+            "kg/s",
+            None,
+            -10.0,
+            10.0,
+            0.01,
+            "Wastegate mass flow W_wg",
+        ),
+        |o| o.w_wg,
+    ),
+    (
+        ("Tq_e", "N.m", None, -1e4, 1e4, 200.0, "Engine torque Tq_e"),
+        |o| o.tq_e,
+    ),
+];
+
+/// The Real parameters users tune (spec §0: volumes, turbo, actuator), each a field
+/// of [`Parameters`] named by its JSON key. The start value is the `baseline` set's;
+/// choosing another `parameter_set` changes the value of every parameter not set
+/// explicitly.
+const PARAMS: &[(RealRow, &str)] = &[
+    (
+        (
+            "p_amb",
+            "Pa",
+            Some("kPa"),
+            5e4,
+            1.2e5,
+            1e5,
+            "Ambient pressure",
+        ),
+        "p_amb",
+    ),
+    (
+        (
+            "T_amb",
+            "K",
+            Some("degC"),
+            230.0,
+            330.0,
+            300.0,
+            "Ambient temperature",
+        ),
+        "t_amb",
+    ),
+    (
+        (
+            "J_tc",
+            "kg.m2",
+            None,
+            1e-7,
+            1e-2,
+            1e-4,
+            "Turbocharger inertia J_tc",
+        ),
+        "j_tc",
+    ),
+];
+
+/// Boolean parameters: FMI name, JSON key, description.
+const SWITCHES: &[(&str, &str, &str)] = &[
+    ("small_opening_correction", "small_opening_correction", "Small-opening correction of the wastegate position (paper eqs. 2-3) on"),
+    ("position_dynamics", "position_dynamics", "Wastegate position dynamics H(s) = (beta T s + 1)/(T s + 1)^2 (paper eq. 6) on; off = static position"),
+];
+
+/// The units of the table.
+pub const UNITS: &[UnitDefinition] = &[
+    UnitDefinition {
+        name: "Pa",
+        exponents: [1, -1, -2, 0, 0, 0, 0, 0],
+        factor: 1.0,
+        offset: 0.0,
+        display: &[("kPa", 1e-3, 0.0), ("bar", 1e-5, 0.0)],
+    },
+    UnitDefinition {
+        name: "K",
+        exponents: [0, 0, 0, 0, 1, 0, 0, 0],
+        factor: 1.0,
+        offset: 0.0,
+        display: &[("degC", 1.0, -273.15)],
+    },
+    UnitDefinition {
+        name: "rpm",
+        exponents: [0, 0, -1, 0, 0, 0, 0, 1],
+        factor: std::f64::consts::PI / 30.0,
+        offset: 0.0,
+        display: &[],
+    },
+    UnitDefinition {
+        name: "rad/s",
+        exponents: [0, 0, -1, 0, 0, 0, 0, 1],
+        factor: 1.0,
+        offset: 0.0,
+        display: &[("rpm", 30.0 / std::f64::consts::PI, 0.0)],
+    },
+    UnitDefinition {
+        name: "%",
+        exponents: [0; 8],
+        factor: 0.01,
+        offset: 0.0,
+        display: &[],
+    },
+    UnitDefinition {
+        name: "1",
+        exponents: [0; 8],
+        factor: 1.0,
+        offset: 0.0,
+        display: &[],
+    },
+    UnitDefinition {
+        name: "kg/s",
+        exponents: [1, 0, -1, 0, 0, 0, 0, 0],
+        factor: 1.0,
+        offset: 0.0,
+        display: &[],
+    },
+    UnitDefinition {
+        name: "N.m",
+        exponents: [1, 2, -2, 0, 0, 0, 0, 0],
+        factor: 1.0,
+        offset: 0.0,
+        display: &[],
+    },
+    UnitDefinition {
+        name: "kg.m2",
+        exponents: [1, 2, 0, 0, 0, 0, 0, 0],
+        factor: 1.0,
+        offset: 0.0,
+        display: &[],
+    },
+];
+
+/// Model-level facts.
+static INFO: ModelInfo = ModelInfo {
+    model_name: "WastegateEngine",
+    model_identifier: "WastegateEngine",
+    description: "Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model",
+    author: "WastegateEngine developers",
+    version: env!("CARGO_PKG_VERSION"),
+    copyright: "WastegateEngine developers",
+    license: "MIT",
+    generation_tool: concat!("fmu-src ", env!("CARGO_PKG_VERSION")),
+    default_experiment: (0.0, 10.0, DEFAULT_RTOL, 0.01),
+};
+
+/// A Real variable of the table (its value reference is assigned in [`build_table`]).
+fn real(
+    row: RealRow,
+    causality: Causality,
+    start: Option<f64>,
+    binding: Binding,
+) -> Variable<Binding> {
+    let (name, unit, display_unit, min, max, nominal, description) = row;
+    let (variability, initial) = match causality {
+        Causality::Input => (Variability::Continuous, None),
+        Causality::Output => (Variability::Continuous, Some(Initial::Calculated)),
+        _ => (Variability::Fixed, Some(Initial::Exact)),
+    };
+    Variable {
+        vr: 0,
+        name,
+        causality,
+        variability,
+        initial,
+        kind: Kind::Real {
+            start,
+            unit,
+            display_unit,
+            min,
+            max,
+            nominal,
+        },
+        description: description.to_string(),
+        binding,
+    }
+}
+
+fn input_start(var: InputVar) -> f64 {
+    WastegateEngine::input(&START_INPUTS, var)
+}
+
+/// A field of the default parameters as JSON.
+fn default_field(key: &str) -> serde_json::Value {
+    serde_json::to_value(Parameters::default())
+        .ok()
+        .and_then(|v| v.get(key).cloned())
+        .unwrap_or(serde_json::Value::Null)
+}
+
+fn build_table() -> Vec<Variable<Binding>> {
+    let mut rows = Vec::new();
+    for &(row, var) in INPUTS {
+        rows.push(real(
+            row,
+            Causality::Input,
+            Some(input_start(var)),
+            Binding::Input(var),
+        ));
+    }
+    for &(row, get) in OUTPUTS {
+        rows.push(real(row, Causality::Output, None, Binding::Output(get)));
+    }
+    rows.push(Variable {
+        vr: 0,
+        name: "parameter_set",
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        initial: Some(Initial::Exact),
+        kind: Kind::String { start: Some(PARAMETER_SETS[0].to_string()), allowed: &PARAMETER_SETS },
+        description: "Parameter set: \"baseline\" (spec section 4) or \"big_turbo\" (bigger, slower turbo). Parameters not set explicitly take the set's values".into(),
+        binding: Binding::ParameterSet,
+    });
+    rows.push(real(
+        ("tolerance", "1", None, 1e-12, 1e-2, 1e-6, "Relative tolerance of the internal stiff integrator (fmi2SetupExperiment's tolerance overrides it)"),
+        Causality::Parameter,
+        Some(DEFAULT_RTOL),
+        Binding::Tolerance,
+    ));
+    for &(name, key, d) in SWITCHES {
+        rows.push(Variable {
+            vr: 0,
+            name,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            initial: Some(Initial::Exact),
+            kind: Kind::Boolean {
+                start: default_field(key).as_bool(),
+            },
+            description: d.to_string(),
+            binding: Binding::Switch(key),
+        });
+    }
+    for &(row, key) in PARAMS {
+        rows.push(real(
+            row,
+            Causality::Parameter,
+            default_field(key).as_f64(),
+            Binding::Param(key),
+        ));
+    }
+    for (i, r) in rows.iter_mut().enumerate() {
+        r.vr = i as u32;
+    }
+    rows
+}
+
+/// The engine model behind the FMI layer.
+#[derive(Clone, Debug)]
+pub struct WastegateEngine {
+    /// The shipped sets, as loaded at instantiation (baseline, big_turbo).
+    sets: [Parameters; 2],
+    /// Index of the chosen set in [`PARAMETER_SETS`].
+    set: usize,
+    /// Parameters the user set explicitly, applied over the chosen set.
+    overrides: Vec<(&'static str, serde_json::Value)>,
+    /// The effective parameters.
+    params: Parameters,
+    tolerance: f64,
+    inputs: Inputs,
+    /// Present after initialization.
+    plant: Option<Plant>,
+    outputs: Outputs,
+    /// The envelope flags of the last step, to warn once per excursion.
+    envelope: Envelope,
+}
+
+fn read_set(dir: Option<&Path>, name: &str) -> Result<Parameters, String> {
+    let Some(dir) = dir else {
+        return Ok(Parameters::default());
+    };
+    let path = dir.join(format!("{name}.json"));
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let p = Parameters::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    p.validate()
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(p)
+}
+
+impl WastegateEngine {
+    /// The value of one input.
+    fn input(u: &Inputs, var: InputVar) -> f64 {
+        match var {
+            InputVar::UWg => u.u_wg,
+            InputVar::Throttle => u.throttle,
+            InputVar::Speed => u.speed,
+        }
+    }
+
+    fn rebuild_params(&mut self) -> Result<(), String> {
+        let mut v = serde_json::to_value(&self.sets[self.set]).map_err(|e| e.to_string())?;
+        for (k, x) in &self.overrides {
+            v[*k] = x.clone();
+        }
+        self.params = serde_json::from_value(v).map_err(|e| e.to_string())?;
+        Ok(())
+    }
+
+    fn set_override(&mut self, key: &'static str, value: serde_json::Value) -> Result<(), String> {
+        self.overrides.retain(|(k, _)| *k != key);
+        self.overrides.push((key, value));
+        self.rebuild_params()
+    }
+
+    fn param_field(&self, key: &str) -> serde_json::Value {
+        serde_json::to_value(&self.params)
+            .ok()
+            .and_then(|v| v.get(key).cloned())
+            .unwrap_or(serde_json::Value::Null)
+    }
+
+    /// Log a warning for each envelope flag that has just become true.
+    fn report_envelope(&mut self, now: Envelope, log: &mut dyn Log) {
+        let checks = [
+            (
+                now.speed,
+                self.envelope.speed,
+                format!(
+                    "engine speed {} rpm outside the validated 1500-6000 rpm",
+                    self.inputs.speed
+                ),
+            ),
+            (
+                now.p_im,
+                self.envelope.p_im,
+                format!(
+                    "intake manifold pressure {:.1} kPa outside the validated 25-200 kPa",
+                    self.outputs.p_im / 1e3
+                ),
+            ),
+            (
+                now.omega_tc,
+                self.envelope.omega_tc,
+                format!(
+                    "turbo speed at its limit ({:.0} rad/s)",
+                    self.outputs.omega_tc
+                ),
+            ),
+        ];
+        for (on, was, msg) in checks {
+            if on && !was {
+                log.log(Status::Warning, &msg);
+            }
+        }
+        self.envelope = now;
+    }
+}
+
+impl Model for WastegateEngine {
+    type Binding = Binding;
+
+    fn info() -> &'static ModelInfo {
+        &INFO
+    }
+
+    fn variables() -> &'static [Variable<Binding>] {
+        static TABLE: OnceLock<Vec<Variable<Binding>>> = OnceLock::new();
+        TABLE.get_or_init(build_table)
+    }
+
+    fn units() -> &'static [UnitDefinition] {
+        UNITS
+    }
+
+    fn instantiate(resources: Option<&Path>, log: &mut dyn Log) -> Result<Self, String> {
+        if resources.is_none() {
+            log.log(
+                Status::Ok,
+                "no resources folder: using the built-in parameter sets",
+            );
+        }
+        let sets = [
+            read_set(resources, PARAMETER_SETS[0])?,
+            read_set(resources, PARAMETER_SETS[1])?,
+        ];
+        Ok(WastegateEngine {
+            params: sets[0].clone(),
+            sets,
+            set: 0,
+            overrides: Vec::new(),
+            tolerance: DEFAULT_RTOL,
+            inputs: START_INPUTS,
+            plant: None,
+            outputs: Outputs::default(),
+            envelope: Envelope::default(),
+        })
+    }
+
+    fn get_real(&self, b: Binding) -> f64 {
+        match b {
+            Binding::Input(var) => Self::input(&self.inputs, var),
+            Binding::Output(get) => get(&self.outputs),
+            Binding::Param(key) => self.param_field(key).as_f64().unwrap_or(f64::NAN),
+            Binding::Tolerance => self.tolerance,
+            Binding::Switch(_) | Binding::ParameterSet => f64::NAN,
+        }
+    }
+
+    fn get_boolean(&self, b: Binding) -> bool {
+        match b {
+            Binding::Switch(key) => self.param_field(key).as_bool().unwrap_or(false),
+            _ => false,
+        }
+    }
+
+    fn get_string(&self, b: Binding) -> String {
+        match b {
+            Binding::ParameterSet => PARAMETER_SETS[self.set].to_string(),
+            _ => String::new(),
+        }
+    }
+
+    fn set_real(&mut self, b: Binding, v: f64, _log: &mut dyn Log) -> Result<(), String> {
+        match b {
+            Binding::Input(InputVar::UWg) => self.inputs.u_wg = v,
+            Binding::Input(InputVar::Throttle) => self.inputs.throttle = v,
+            Binding::Input(InputVar::Speed) => self.inputs.speed = v,
+            Binding::Param(key) => self.set_override(key, serde_json::Value::from(v))?,
+            Binding::Tolerance => self.tolerance = v,
+            other => return Err(format!("{other:?} is not a settable Real")),
+        }
+        Ok(())
+    }
+
+    fn set_boolean(&mut self, b: Binding, v: bool, _log: &mut dyn Log) -> Result<(), String> {
+        match b {
+            Binding::Switch(key) => self.set_override(key, serde_json::Value::from(v)),
+            other => Err(format!("{other:?} is not a Boolean")),
+        }
+    }
+
+    fn set_string(&mut self, b: Binding, v: &str, _log: &mut dyn Log) -> Result<(), String> {
+        match b {
+            Binding::ParameterSet => {
+                self.set = PARAMETER_SETS
+                    .iter()
+                    .position(|s| *s == v)
+                    .ok_or_else(|| format!("unknown parameter set {v:?}"))?;
+                self.rebuild_params()
+            }
+            other => Err(format!("{other:?} is not a String")),
+        }
+    }
+
+    fn set_experiment_tolerance(
+        &mut self,
+        tolerance: f64,
+        log: &mut dyn Log,
+    ) -> Result<(), String> {
+        self.tolerance = tolerance.clamp(1e-12, 1e-2);
+        log.log(
+            Status::Ok,
+            &format!(
+                "integrator tolerance {} from fmi2SetupExperiment",
+                self.tolerance
+            ),
+        );
+        Ok(())
+    }
+
+    fn initialize(&mut self, _start_time: f64, log: &mut dyn Log) -> Result<(), String> {
+        self.params.validate()?;
+        let mut plant = Plant::new(self.params.clone());
+        plant.set_rtol(self.tolerance);
+        plant
+            .initialize_steady(&self.inputs)
+            .map_err(|e| e.to_string())?;
+        self.outputs = plant.outputs(&self.inputs);
+        let env = plant.envelope(&self.inputs);
+        self.plant = Some(plant);
+        self.envelope = Envelope::default();
+        self.report_envelope(env, log);
+        Ok(())
+    }
+
+    fn do_step(&mut self, t: f64, h: f64, log: &mut dyn Log) -> Result<(), StepError> {
+        let Some(plant) = self.plant.as_mut() else {
+            return Err(StepError::Error("the model is not initialized".into()));
+        };
+        let before = plant.clone();
+        if let Err(e) = plant.advance(&self.inputs, h) {
+            *plant = before;
+            return Err(StepError::Discard {
+                last_successful_time: t,
+                message: format!("integration failed ({e}); the state is kept at t = {t} s"),
+            });
+        }
+        let outputs = plant.outputs(&self.inputs);
+        let env = plant.envelope(&self.inputs);
+        if !output_values(&outputs).iter().all(|x| x.is_finite()) {
+            *plant = before;
+            return Err(StepError::Discard {
+                last_successful_time: t,
+                message: "non-finite outputs; the state is kept at the start of the step".into(),
+            });
+        }
+        self.outputs = outputs;
+        self.report_envelope(env, log);
+        Ok(())
+    }
+
+    fn save(&self, w: &mut Writer) {
+        w.u64(self.set as u64);
+        w.str(&serde_json::to_string(&self.params).unwrap_or_default());
+        w.u64(self.overrides.len() as u64);
+        for (k, v) in &self.overrides {
+            w.str(k);
+            w.str(&v.to_string());
+        }
+        w.f64(self.tolerance);
+        w.f64s(&[self.inputs.u_wg, self.inputs.throttle, self.inputs.speed]);
+        w.bool(self.plant.is_some());
+        if let Some(p) = &self.plant {
+            w.f64s(p.state().as_slice());
+            w.f64(p.h_next());
+        }
+        w.bool(self.envelope.speed);
+        w.bool(self.envelope.p_im);
+        w.bool(self.envelope.omega_tc);
+    }
+
+    fn load(&mut self, r: &mut Reader) -> Result<(), String> {
+        let mut m = self.clone();
+        let set = r.u64()? as usize;
+        if set >= PARAMETER_SETS.len() {
+            return Err(format!("invalid parameter set index {set}"));
+        }
+        m.set = set;
+        m.params = Parameters::from_json(&r.string()?)?;
+        m.params.validate()?;
+        let n = r.u64()?;
+        let known: Vec<&'static str> = Self::variables()
+            .iter()
+            .filter_map(|v| match v.binding {
+                Binding::Param(k) | Binding::Switch(k) => Some(k),
+                _ => None,
+            })
+            .collect();
+        m.overrides.clear();
+        for _ in 0..n {
+            let k = r.string()?;
+            let key = *known
+                .iter()
+                .find(|x| **x == k)
+                .ok_or(format!("unknown parameter {k:?}"))?;
+            let v: serde_json::Value =
+                serde_json::from_str(&r.string()?).map_err(|e| e.to_string())?;
+            m.overrides.push((key, v));
+        }
+        m.tolerance = r.f64()?;
+        if !(1e-12..=1e-2).contains(&m.tolerance) {
+            return Err(format!("invalid tolerance {}", m.tolerance));
+        }
+        let mut u = [0.0; 3];
+        r.f64s_into(&mut u)?;
+        if !u.iter().all(|x| x.is_finite()) {
+            return Err("non-finite inputs".into());
+        }
+        m.inputs = Inputs {
+            u_wg: u[0],
+            throttle: u[1],
+            speed: u[2],
+        };
+        m.plant = None;
+        if r.bool()? {
+            let mut x = [0.0; N_STATES];
+            r.f64s_into(&mut x)?;
+            let h = r.f64()?;
+            if !(h.is_finite() && h >= 0.0) {
+                return Err(format!("invalid integrator step {h}"));
+            }
+            let mut plant = Plant::new(m.params.clone());
+            plant.set_rtol(m.tolerance);
+            plant
+                .set_state(State::from_column_slice(&x))
+                .map_err(|e| e.to_string())?;
+            plant.set_h_next(h);
+            m.outputs = plant.outputs(&m.inputs);
+            m.plant = Some(plant);
+        } else {
+            m.outputs = Outputs::default();
+        }
+        m.envelope = Envelope {
+            speed: r.bool()?,
+            p_im: r.bool()?,
+            omega_tc: r.bool()?,
+        };
+        *self = m;
+        Ok(())
+    }
+}
+
+/// All outputs as a list, in table order.
+fn output_values(o: &Outputs) -> Vec<f64> {
+    OUTPUTS.iter().map(|(_, get)| get(o)).collect()
+}
+
+crate::export_fmi2!(WastegateEngine);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmi2::variables::validate_table;
+
+    #[test]
+    fn table_is_consistent() {
+        validate_table(WastegateEngine::variables(), UNITS).unwrap();
+    }
+
+    #[test]
+    fn every_parameter_key_is_a_field() {
+        let v = serde_json::to_value(Parameters::default()).unwrap();
+        for &((name, ..), key) in PARAMS {
+            assert!(
+                v.get(key).and_then(|x| x.as_f64()).is_some(),
+                "{name}: {key} not a Real field"
+            );
+        }
+        for &(name, key, _) in SWITCHES {
+            assert!(
+                v.get(key).and_then(|x| x.as_bool()).is_some(),
+                "{name}: {key} not a Boolean field"
+            );
+        }
+    }
+}

@@ -1,1 +1,128 @@
-//! placeholder
+//! A generic FMI 2.0 Co-Simulation layer.
+//!
+//! It knows nothing about engines. A model implements [`Model`] (its variable table,
+//! value access, initialization, a step, and its state bytes); `export_fmi2!(Type)`
+//! then generates the 34 C functions of the standard for it. The layer does all the
+//! checking: pointers, the state machine, value references, types, causality,
+//! NaN/inf and min/max, the communication point, FMUstates, logging, and panics
+//! (caught at every entry point and turned into fmi2Fatal).
+//!
+//! - [`types`]: the C types.
+//! - [`state_machine`]: which call is legal in which state.
+//! - [`variables`]: the variable table and the modelDescription.xml generated from it.
+//! - [`snapshot`]: the serialized FMUstate format.
+//! - [`instance`]: one instance's logic, in safe Rust.
+//! - [`ffi`]: the C ABI (the only `unsafe` code of the crate) and `export_fmi2!`.
+
+pub mod ffi;
+pub mod instance;
+pub mod snapshot;
+pub mod state_machine;
+pub mod types;
+pub mod variables;
+
+pub use snapshot::{Reader, Writer};
+pub use types::Status;
+pub use variables::{
+    BaseType, Causality, Initial, Kind, ModelInfo, UnitDefinition, Variability, Variable,
+};
+
+use std::path::Path;
+
+/// Where a model sends messages. Warnings and errors decide the status the
+/// FMI call returns (the worst status logged during a call is returned).
+pub trait Log {
+    /// Log `message` with `status` (OK = an informational event).
+    fn log(&mut self, status: Status, message: &str);
+}
+
+/// Why a step did not complete.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StepError {
+    /// The step could only be computed up to `last_successful_time` [s]; the model
+    /// state is there. Returned to the importer as fmi2Discard.
+    Discard {
+        last_successful_time: f64,
+        message: String,
+    },
+    /// The model cannot continue (fmi2Error).
+    Error(String),
+}
+
+/// A model behind the FMI layer.
+///
+/// The layer guarantees that every `get_*`/`set_*` call has a binding of the matching
+/// base type, that `set_*` is legal for the variable in the current state, and that
+/// Real values are finite and inside [min, max] (inputs clamped with a warning,
+/// parameters refused).
+pub trait Model: Clone + Sized + 'static {
+    /// The model's handle for one variable (an enum, usually).
+    type Binding: Copy + std::fmt::Debug + 'static;
+
+    /// Model-level facts (identifier, name, default experiment).
+    fn info() -> &'static ModelInfo;
+    /// The variable table; `vr` = index.
+    fn variables() -> &'static [Variable<Self::Binding>];
+    /// The units the table uses.
+    fn units() -> &'static [UnitDefinition];
+
+    /// A new model at its start values. `resources` is the FMU's resources folder,
+    /// when the importer gave one that exists.
+    fn instantiate(resources: Option<&Path>, log: &mut dyn Log) -> Result<Self, String>;
+
+    /// Value of a Real variable.
+    fn get_real(&self, b: Self::Binding) -> f64;
+    /// Value of an Integer variable.
+    fn get_integer(&self, _b: Self::Binding) -> i32 {
+        0
+    }
+    /// Value of a Boolean variable.
+    fn get_boolean(&self, _b: Self::Binding) -> bool {
+        false
+    }
+    /// Value of a String variable.
+    fn get_string(&self, _b: Self::Binding) -> String {
+        String::new()
+    }
+    /// Set a Real variable (already checked finite and in range).
+    fn set_real(&mut self, b: Self::Binding, v: f64, log: &mut dyn Log) -> Result<(), String>;
+    /// Set an Integer variable.
+    fn set_integer(&mut self, b: Self::Binding, _v: i32, _log: &mut dyn Log) -> Result<(), String> {
+        Err(format!("{b:?} is not an Integer of this model"))
+    }
+    /// Set a Boolean variable.
+    fn set_boolean(&mut self, b: Self::Binding, v: bool, log: &mut dyn Log) -> Result<(), String>;
+    /// Set a String variable (already checked against the allowed values).
+    fn set_string(&mut self, b: Self::Binding, v: &str, log: &mut dyn Log) -> Result<(), String>;
+
+    /// The importer's tolerance from fmi2SetupExperiment (toleranceDefined = true).
+    fn set_experiment_tolerance(
+        &mut self,
+        _tolerance: f64,
+        _log: &mut dyn Log,
+    ) -> Result<(), String> {
+        Ok(())
+    }
+
+    /// Compute the initial state from the parameters and inputs set so far (called at
+    /// ExitInitializationMode, and before a Get in InitializationMode after a Set).
+    fn initialize(&mut self, start_time: f64, log: &mut dyn Log) -> Result<(), String>;
+
+    /// Advance from `t` by `h` > 0 [s] with the inputs held.
+    fn do_step(&mut self, t: f64, h: f64, log: &mut dyn Log) -> Result<(), StepError>;
+
+    /// Write everything that determines the model's future (for FMUstate bytes).
+    fn save(&self, w: &mut Writer);
+    /// Restore what [`Model::save`] wrote; on error the model must be unchanged.
+    fn load(&mut self, r: &mut Reader) -> Result<(), String>;
+}
+
+/// The GUID of model `M` (a hash of its description).
+pub fn guid<M: Model>() -> String {
+    variables::guid(M::info(), M::variables(), M::units())
+}
+
+/// The modelDescription.xml of model `M`.
+pub fn model_description<M: Model>() -> String {
+    variables::model_description_xml(M::info(), M::variables(), M::units())
+}

@@ -1,0 +1,1212 @@
+//! The FMI 2.0 C ABI: the only `unsafe` code of the crate.
+//!
+//! Each `fmi2_*` function here is generic over the [`Model`] and is called by the
+//! `#[no_mangle]` functions that [`export_fmi2!`](crate::export_fmi2) generates. They
+//! check every pointer and length, turn C data into Rust slices and strings, call the
+//! safe [`Instance`] methods, and catch panics (a panic becomes fmi2Fatal with a log
+//! line; it never unwinds into the host).
+
+use super::instance::{Instance, Logger, Sink, Snapshot};
+use super::state_machine::Call;
+use super::types::*;
+use super::variables::BaseType;
+use super::Model;
+use std::ffi::{CStr, CString};
+use std::os::raw::{c_char, c_int};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+/// Marks a live instance allocated by this library ("WGFMI2OK").
+const COOKIE: u64 = 0x5747_464d_4932_4f4b;
+
+/// What `fmi2Component` points to.
+struct Handle<M: Model> {
+    cookie: u64,
+    inst: Instance<M>,
+}
+
+impl Logger {
+    /// Deliver a message through the importer's C logger, always with the format "%s".
+    pub(super) fn emit_c(&self, status: Status, category: &str, message: &str) {
+        if let Sink::C { callback, env } = self.sink {
+            let category = CString::new(category).unwrap_or_default();
+            let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
+            // SAFETY: `callback` is the non-NULL logger the importer passed to
+            // fmi2Instantiate (checked there) and `env` its componentEnvironment; all
+            // four strings are NUL-terminated and live until the call returns; the
+            // format "%s" consumes exactly the one variadic argument passed.
+            unsafe {
+                callback(
+                    env,
+                    self.instance_name.as_ptr(),
+                    status as c_int,
+                    category.as_ptr(),
+                    c"%s".as_ptr(),
+                    message.as_ptr(),
+                );
+            }
+        }
+    }
+}
+
+/// The text of a caught panic.
+fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = p.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = p.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic".to_string()
+    }
+}
+
+/// The instance behind `c`, if `c` is non-NULL and carries the cookie.
+///
+/// # Safety
+/// `c` must be NULL or a pointer returned by `fmi2_instantiate::<M>` and not freed.
+unsafe fn handle<'a, M: Model>(c: Fmi2Component) -> Option<&'a mut Handle<M>> {
+    if c.is_null() {
+        return None;
+    }
+    // SAFETY: by the contract above `c` points to a live `Handle<M>`; the cookie check
+    // catches some misuse (a foreign pointer) at best effort.
+    let h = unsafe { &mut *(c as *mut Handle<M>) };
+    (h.cookie == COOKIE).then_some(h)
+}
+
+/// Run `body` on the instance behind `c`, catching panics (→ fmi2Fatal).
+///
+/// # Safety
+/// As for [`handle`].
+unsafe fn with<M: Model>(
+    c: Fmi2Component,
+    function: &str,
+    body: impl FnOnce(&mut Instance<M>) -> Status,
+) -> Status {
+    // SAFETY: forwarded contract.
+    let Some(h) = (unsafe { handle::<M>(c) }) else {
+        return Status::Error;
+    };
+    match catch_unwind(AssertUnwindSafe(|| body(&mut h.inst))) {
+        Ok(s) => s,
+        Err(p) => {
+            let msg = format!("internal error (panic): {}", panic_text(p.as_ref()));
+            // A panic while logging the panic must not escape either.
+            let _ = catch_unwind(AssertUnwindSafe(|| h.inst.fatal(function, &msg)));
+            Status::Fatal
+        }
+    }
+}
+
+/// A slice from a C array; `n == 0` accepts NULL. `None` for NULL with `n > 0` or an
+/// impossible length.
+///
+/// # Safety
+/// If non-NULL, `p` must point to `n` valid `T`.
+unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+    if n == 0 {
+        return Some(&[]);
+    }
+    if p.is_null() || n > (isize::MAX as usize) / std::mem::size_of::<T>().max(1) {
+        return None;
+    }
+    // SAFETY: non-NULL, length checked against isize::MAX; validity by contract.
+    Some(unsafe { std::slice::from_raw_parts(p, n) })
+}
+
+/// A mutable slice from a C array, as [`slice`].
+///
+/// # Safety
+/// If non-NULL, `p` must point to `n` writable `T`.
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+    if n == 0 {
+        return Some(&mut []);
+    }
+    if p.is_null() || n > (isize::MAX as usize) / std::mem::size_of::<T>().max(1) {
+        return None;
+    }
+    // SAFETY: as in `slice`, plus exclusive access by contract.
+    Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
+}
+
+/// A C string as UTF-8; `Err` names the problem.
+///
+/// # Safety
+/// If non-NULL, `p` must point to a NUL-terminated string.
+unsafe fn string(p: *const c_char, what: &str) -> Result<String, String> {
+    if p.is_null() {
+        return Err(format!("{what} is NULL"));
+    }
+    // SAFETY: non-NULL and NUL-terminated by contract.
+    let s = unsafe { CStr::from_ptr(p) };
+    s.to_str()
+        .map(str::to_string)
+        .map_err(|_| format!("{what} is not valid UTF-8"))
+}
+
+/// Percent-decode a `file:` URI into a path.
+pub fn file_uri_to_path(uri: &str) -> Option<std::path::PathBuf> {
+    let rest = uri
+        .strip_prefix("file://")
+        .or_else(|| uri.strip_prefix("file:"))?;
+    // file://host/path: only an empty host or "localhost" is local.
+    let rest = rest.strip_prefix("localhost").unwrap_or(rest);
+    let bytes = rest.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' && i + 2 < bytes.len() {
+            let hex = std::str::from_utf8(&bytes[i + 1..i + 3]).ok()?;
+            out.push(u8::from_str_radix(hex, 16).ok()?);
+            i += 3;
+        } else {
+            out.push(bytes[i]);
+            i += 1;
+        }
+    }
+    let s = String::from_utf8(out).ok()?;
+    Some(std::path::PathBuf::from(s))
+}
+
+/// `fmi2GetTypesPlatform`.
+pub fn fmi2_get_types_platform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+/// `fmi2GetVersion`.
+pub fn fmi2_get_version() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+/// `fmi2Instantiate`: NULL (after logging where a logger exists) on NULL callbacks or
+/// logger, NULL/empty instance name, wrong GUID or an fmuType other than
+/// CoSimulation, or when the model refuses its resources.
+///
+/// # Safety
+/// String arguments NULL or NUL-terminated; `functions` NULL or valid.
+pub unsafe fn fmi2_instantiate<M: Model>(
+    instance_name: Fmi2String,
+    fmu_type: c_int,
+    guid: Fmi2String,
+    resource_location: Fmi2String,
+    functions: *const CallbackFunctions,
+    _visible: Fmi2Boolean,
+    logging_on: Fmi2Boolean,
+) -> Fmi2Component {
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        if functions.is_null() {
+            return std::ptr::null_mut();
+        }
+        // SAFETY: non-NULL and valid by contract; copied out.
+        let cb = unsafe { *functions };
+        let Some(callback) = cb.logger else {
+            return std::ptr::null_mut();
+        };
+        let sink = Sink::C {
+            callback,
+            env: cb.component_environment,
+        };
+        // SAFETY: string contract of this function.
+        let name = unsafe { string(instance_name, "instanceName") };
+        let display_name = name.clone().unwrap_or_default();
+        let mut logger = Logger::new(sink, &display_name, logging_on != 0);
+        let fail = |logger: &mut Logger, msg: String| {
+            logger.log(Status::Error, &format!("fmi2Instantiate: {msg}"));
+            std::ptr::null_mut()
+        };
+        match name {
+            Ok(n) if !n.is_empty() => {}
+            Ok(_) => return fail(&mut logger, "instanceName is empty".into()),
+            Err(e) => return fail(&mut logger, e),
+        }
+        if fmu_type != Fmi2Type::CoSimulation as c_int {
+            return fail(
+                &mut logger,
+                format!("fmuType {fmu_type} not provided: this FMU is Co-Simulation only"),
+            );
+        }
+        let expected = super::guid::<M>();
+        // SAFETY: string contract of this function.
+        match unsafe { string(guid, "fmuGUID") } {
+            Ok(g) if g == expected => {}
+            Ok(g) => {
+                return fail(
+                    &mut logger,
+                    format!("GUID {g} does not match this FMU's {expected}"),
+                )
+            }
+            Err(e) => return fail(&mut logger, e),
+        }
+        let location = if resource_location.is_null() {
+            None
+        } else {
+            // SAFETY: string contract of this function.
+            match unsafe { string(resource_location, "fmuResourceLocation") } {
+                Ok(s) => Some(s),
+                Err(e) => return fail(&mut logger, e),
+            }
+        };
+        let dir = location
+            .as_deref()
+            .and_then(file_uri_to_path)
+            .filter(|p| p.is_dir());
+        if let (Some(loc), None) = (&location, &dir) {
+            logger.log(
+                Status::Warning,
+                &format!("fmi2Instantiate: resource location {loc:?} is not a readable folder; using built-in defaults"),
+            );
+        }
+        match Instance::<M>::new(logger, location, dir.as_deref()) {
+            Ok(inst) => {
+                let h = Box::new(Handle {
+                    cookie: COOKIE,
+                    inst,
+                });
+                Box::into_raw(h) as Fmi2Component
+            }
+            Err(_) => std::ptr::null_mut(),
+        }
+    }));
+    result.unwrap_or(std::ptr::null_mut())
+}
+
+/// `fmi2FreeInstance`: frees the instance and every FMUstate it still owns.
+///
+/// # Safety
+/// `c` NULL or a live instance of this library.
+pub unsafe fn fmi2_free_instance<M: Model>(c: Fmi2Component) {
+    // SAFETY: contract of this function.
+    let Some(h) = (unsafe { handle::<M>(c) }) else {
+        return;
+    };
+    if h.inst
+        .allow(Call::FreeInstance, "fmi2FreeInstance")
+        .is_err()
+    {
+        return;
+    }
+    h.cookie = 0;
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        for addr in h.inst.live_states.drain() {
+            // SAFETY: every address in `live_states` came from Box::into_raw of a
+            // Snapshot<M> in fmi2_get_fmu_state/fmi2_de_serialize_fmu_state and was
+            // removed from the set when freed, so it is dropped exactly once.
+            drop(unsafe { Box::from_raw(addr as *mut Snapshot<M>) });
+        }
+        // SAFETY: `c` came from Box::into_raw in fmi2_instantiate; the cookie was
+        // cleared above so a second free is refused at best effort.
+        drop(unsafe { Box::from_raw(c as *mut Handle<M>) });
+    }));
+}
+
+/// `fmi2SetDebugLogging`.
+///
+/// # Safety
+/// `categories` NULL or `n` valid C strings.
+pub unsafe fn fmi2_set_debug_logging<M: Model>(
+    c: Fmi2Component,
+    on: Fmi2Boolean,
+    n: usize,
+    categories: *const Fmi2String,
+) -> Status {
+    const F: &str = "fmi2SetDebugLogging";
+    // SAFETY: contracts of this function.
+    unsafe {
+        with::<M>(c, F, |inst| {
+            let Some(ptrs) = slice(categories, n) else {
+                return inst.fail(F, "categories is NULL");
+            };
+            let mut names = Vec::with_capacity(n);
+            for p in ptrs {
+                match string(*p, "category") {
+                    Ok(s) => names.push(s),
+                    Err(e) => return inst.fail(F, &e),
+                }
+            }
+            inst.set_debug_logging(on != 0, &names)
+        })
+    }
+}
+
+/// `fmi2SetupExperiment`.
+///
+/// # Safety
+/// `c` NULL or a live instance.
+pub unsafe fn fmi2_setup_experiment<M: Model>(
+    c: Fmi2Component,
+    tolerance_defined: Fmi2Boolean,
+    tolerance: f64,
+    start: f64,
+    stop_defined: Fmi2Boolean,
+    stop: f64,
+) -> Status {
+    // SAFETY: contract of this function.
+    unsafe {
+        with::<M>(c, "fmi2SetupExperiment", |inst| {
+            inst.setup_experiment(
+                (tolerance_defined != 0).then_some(tolerance),
+                start,
+                (stop_defined != 0).then_some(stop),
+            )
+        })
+    }
+}
+
+/// Generates the FFI wrappers of calls that take only the instance.
+macro_rules! simple_calls {
+    ($($fname:ident => $cname:literal, $method:ident;)*) => {$(
+        #[doc = concat!("`", $cname, "`.")]
+        ///
+        /// # Safety
+        /// `c` NULL or a live instance.
+        pub unsafe fn $fname<M: Model>(c: Fmi2Component) -> Status {
+            // SAFETY: contract of this function.
+            unsafe { with::<M>(c, $cname, |inst| inst.$method()) }
+        }
+    )*};
+}
+
+simple_calls! {
+    fmi2_enter_initialization_mode => "fmi2EnterInitializationMode", enter_initialization_mode;
+    fmi2_exit_initialization_mode => "fmi2ExitInitializationMode", exit_initialization_mode;
+    fmi2_terminate => "fmi2Terminate", terminate;
+    fmi2_reset => "fmi2Reset", reset;
+}
+
+/// `fmi2GetReal`.
+///
+/// # Safety
+/// `vr` and `value` NULL or arrays of `nvr` elements.
+pub unsafe fn fmi2_get_real<M: Model>(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut f64,
+) -> Status {
+    const F: &str = "fmi2GetReal";
+    // SAFETY: contracts of this function.
+    unsafe {
+        with::<M>(c, F, |inst| match (slice(vr, nvr), slice_mut(value, nvr)) {
+            (Some(v), Some(out)) => inst.get_real(v, out),
+            _ => inst.fail(F, "vr or value is NULL"),
+        })
+    }
+}
+
+/// `fmi2GetInteger`.
+///
+/// # Safety
+/// `vr` and `value` NULL or arrays of `nvr` elements.
+pub unsafe fn fmi2_get_integer<M: Model>(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut Fmi2Integer,
+) -> Status {
+    const F: &str = "fmi2GetInteger";
+    // SAFETY: contracts of this function.
+    unsafe {
+        with::<M>(c, F, |inst| match (slice(vr, nvr), slice_mut(value, nvr)) {
+            (Some(v), Some(out)) => inst.get_integer(v, out),
+            _ => inst.fail(F, "vr or value is NULL"),
+        })
+    }
+}
+
+/// `fmi2GetBoolean`.
+///
+/// # Safety
+/// `vr` and `value` NULL or arrays of `nvr` elements.
+pub unsafe fn fmi2_get_boolean<M: Model>(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut Fmi2Boolean,
+) -> Status {
+    const F: &str = "fmi2GetBoolean";
+    // SAFETY: contracts of this function.
+    unsafe {
+        with::<M>(c, F, |inst| match (slice(vr, nvr), slice_mut(value, nvr)) {
+            (Some(v), Some(out)) => {
+                let mut b = vec![false; nvr];
+                let s = inst.get_boolean(v, &mut b);
+                if s <= Status::Warning {
+                    for (o, x) in out.iter_mut().zip(b) {
+                        *o = Fmi2Boolean::from(x);
+                    }
+                }
+                s
+            }
+            _ => inst.fail(F, "vr or value is NULL"),
+        })
+    }
+}
+
+/// `fmi2GetString`: the pointers stay valid until the next fmi2GetString call.
+///
+/// # Safety
+/// `vr` and `value` NULL or arrays of `nvr` elements.
+pub unsafe fn fmi2_get_string<M: Model>(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut Fmi2String,
+) -> Status {
+    const F: &str = "fmi2GetString";
+    // SAFETY: contracts of this function.
+    unsafe {
+        with::<M>(c, F, |inst| match (slice(vr, nvr), slice_mut(value, nvr)) {
+            (Some(v), Some(out)) => match inst.get_string(v) {
+                Ok(strings) => {
+                    inst.string_buffers = strings
+                        .into_iter()
+                        .map(|s| CString::new(s.replace('\0', " ")).unwrap_or_default())
+                        .collect();
+                    for (o, s) in out.iter_mut().zip(&inst.string_buffers) {
+                        *o = s.as_ptr();
+                    }
+                    inst.status()
+                }
+                Err(s) => s,
+            },
+            _ => inst.fail(F, "vr or value is NULL"),
+        })
+    }
+}
+
+/// `fmi2SetReal`.
+///
+/// # Safety
+/// `vr` and `value` NULL or arrays of `nvr` elements.
+pub unsafe fn fmi2_set_real<M: Model>(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *const f64,
+) -> Status {
+    const F: &str = "fmi2SetReal";
+    // SAFETY: contracts of this function.
+    unsafe {
+        with::<M>(c, F, |inst| match (slice(vr, nvr), slice(value, nvr)) {
+            (Some(v), Some(x)) => inst.set_real(v, x),
+            _ => inst.fail(F, "vr or value is NULL"),
+        })
+    }
+}
+
+/// `fmi2SetInteger`.
+///
+/// # Safety
+/// `vr` and `value` NULL or arrays of `nvr` elements.
+pub unsafe fn fmi2_set_integer<M: Model>(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *const Fmi2Integer,
+) -> Status {
+    const F: &str = "fmi2SetInteger";
+    // SAFETY: contracts of this function.
+    unsafe {
+        with::<M>(c, F, |inst| match (slice(vr, nvr), slice(value, nvr)) {
+            (Some(v), Some(x)) => inst.set_integer(v, x),
+            _ => inst.fail(F, "vr or value is NULL"),
+        })
+    }
+}
+
+/// `fmi2SetBoolean`.
+///
+/// # Safety
+/// `vr` and `value` NULL or arrays of `nvr` elements.
+pub unsafe fn fmi2_set_boolean<M: Model>(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *const Fmi2Boolean,
+) -> Status {
+    const F: &str = "fmi2SetBoolean";
+    // SAFETY: contracts of this function.
+    unsafe {
+        with::<M>(c, F, |inst| match (slice(vr, nvr), slice(value, nvr)) {
+            (Some(v), Some(x)) => {
+                let b: Vec<bool> = x.iter().map(|x| *x != 0).collect();
+                inst.set_boolean(v, &b)
+            }
+            _ => inst.fail(F, "vr or value is NULL"),
+        })
+    }
+}
+
+/// `fmi2SetString`.
+///
+/// # Safety
+/// `vr` and `value` NULL or arrays of `nvr` elements; each string NUL-terminated.
+pub unsafe fn fmi2_set_string<M: Model>(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *const Fmi2String,
+) -> Status {
+    const F: &str = "fmi2SetString";
+    // SAFETY: contracts of this function.
+    unsafe {
+        with::<M>(c, F, |inst| match (slice(vr, nvr), slice(value, nvr)) {
+            (Some(v), Some(ptrs)) => {
+                let mut vals = Vec::with_capacity(nvr);
+                for p in ptrs {
+                    match string(*p, "value") {
+                        Ok(s) => vals.push(s),
+                        Err(e) => return inst.fail(F, &e),
+                    }
+                }
+                inst.set_string(v, &vals)
+            }
+            _ => inst.fail(F, "vr or value is NULL"),
+        })
+    }
+}
+
+/// The snapshot behind `s` if this instance issued it and has not freed it.
+///
+/// # Safety
+/// Only dereferences `s` when it is in the instance's set of live states.
+unsafe fn snapshot_ref<'a, M: Model>(
+    inst: &Instance<M>,
+    s: Fmi2FmuState,
+) -> Option<&'a mut Snapshot<M>> {
+    if s.is_null() || !inst.live_states.contains(&(s as usize)) {
+        return None;
+    }
+    // SAFETY: the address is one this instance created with Box::into_raw and has
+    // not freed (it is in `live_states`).
+    Some(unsafe { &mut *(s as *mut Snapshot<M>) })
+}
+
+/// Store a snapshot: in place if `*slot` is a live state of this instance, else as a
+/// new allocation recorded in `live_states`.
+///
+/// # Safety
+/// `slot` non-NULL and writable.
+unsafe fn store_snapshot<M: Model>(
+    inst: &mut Instance<M>,
+    slot: *mut Fmi2FmuState,
+    snap: Snapshot<M>,
+) {
+    // SAFETY: `slot` valid by contract.
+    let current = unsafe { *slot };
+    // SAFETY: checked membership inside snapshot_ref.
+    if let Some(existing) = unsafe { snapshot_ref(inst, current) } {
+        *existing = snap;
+    } else {
+        let p = Box::into_raw(Box::new(snap));
+        inst.live_states.insert(p as usize);
+        // SAFETY: `slot` valid by contract.
+        unsafe { *slot = p as Fmi2FmuState };
+    }
+}
+
+/// `fmi2GetFMUstate`.
+///
+/// # Safety
+/// `state` NULL or writable.
+pub unsafe fn fmi2_get_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Status {
+    const F: &str = "fmi2GetFMUstate";
+    // SAFETY: contracts of this function.
+    unsafe {
+        with::<M>(c, F, |inst| {
+            if state.is_null() {
+                return inst.fail(F, "FMUstate pointer is NULL");
+            }
+            match inst.snapshot() {
+                Ok(snap) => {
+                    store_snapshot(inst, state, snap);
+                    inst.status()
+                }
+                Err(s) => s,
+            }
+        })
+    }
+}
+
+/// `fmi2SetFMUstate`: only states this instance issued are accepted.
+///
+/// # Safety
+/// `c` NULL or a live instance.
+pub unsafe fn fmi2_set_fmu_state<M: Model>(c: Fmi2Component, state: Fmi2FmuState) -> Status {
+    const F: &str = "fmi2SetFMUstate";
+    // SAFETY: contracts of this function.
+    unsafe {
+        with::<M>(c, F, |inst| match snapshot_ref(inst, state) {
+            Some(snap) => {
+                let snap = snap.clone();
+                inst.restore(&snap)
+            }
+            None => inst.fail(F, "not an FMUstate of this instance (unknown or freed)"),
+        })
+    }
+}
+
+/// `fmi2FreeFMUstate`.
+///
+/// # Safety
+/// `state` NULL or readable and writable.
+pub unsafe fn fmi2_free_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Status {
+    const F: &str = "fmi2FreeFMUstate";
+    // SAFETY: contracts of this function.
+    unsafe {
+        with::<M>(c, F, |inst| {
+            if let Err(s) = inst.allow(Call::FreeFmuState, F) {
+                return s;
+            }
+            if state.is_null() {
+                return inst.fail(F, "FMUstate pointer is NULL");
+            }
+            let s = *state;
+            if s.is_null() {
+                return inst.status();
+            }
+            if !inst.live_states.remove(&(s as usize)) {
+                return inst.fail(
+                    F,
+                    "not an FMUstate of this instance (unknown or already freed)",
+                );
+            }
+            drop(Box::from_raw(s as *mut Snapshot<M>));
+            *state = std::ptr::null_mut();
+            inst.status()
+        })
+    }
+}
+
+/// `fmi2SerializedFMUstateSize`.
+///
+/// # Safety
+/// `size` NULL or writable.
+pub unsafe fn fmi2_serialized_fmu_state_size<M: Model>(
+    c: Fmi2Component,
+    state: Fmi2FmuState,
+    size: *mut usize,
+) -> Status {
+    const F: &str = "fmi2SerializedFMUstateSize";
+    // SAFETY: contracts of this function.
+    unsafe {
+        with::<M>(c, F, |inst| {
+            if let Err(s) = inst.allow(Call::SerializedFmuStateSize, F) {
+                return s;
+            }
+            let Some(snap) = snapshot_ref(inst, state) else {
+                return inst.fail(F, "not an FMUstate of this instance");
+            };
+            if size.is_null() {
+                return inst.fail(F, "size is NULL");
+            }
+            *size = inst.serialize(snap).len();
+            inst.status()
+        })
+    }
+}
+
+/// `fmi2SerializeFMUstate`: `size` must be the size reported before.
+///
+/// # Safety
+/// `bytes` NULL or `size` writable bytes.
+pub unsafe fn fmi2_serialize_fmu_state<M: Model>(
+    c: Fmi2Component,
+    state: Fmi2FmuState,
+    bytes: *mut Fmi2Byte,
+    size: usize,
+) -> Status {
+    const F: &str = "fmi2SerializeFMUstate";
+    // SAFETY: contracts of this function.
+    unsafe {
+        with::<M>(c, F, |inst| {
+            if let Err(s) = inst.allow(Call::SerializeFmuState, F) {
+                return s;
+            }
+            let Some(snap) = snapshot_ref(inst, state) else {
+                return inst.fail(F, "not an FMUstate of this instance");
+            };
+            let data = inst.serialize(snap);
+            if data.len() != size {
+                return inst.fail(
+                    F,
+                    &format!("buffer size {size}, state needs {}", data.len()),
+                );
+            }
+            let Some(out) = slice_mut(bytes as *mut u8, size) else {
+                return inst.fail(F, "serializedState is NULL");
+            };
+            out.copy_from_slice(&data);
+            inst.status()
+        })
+    }
+}
+
+/// `fmi2DeSerializeFMUstate`: corrupt, truncated or foreign bytes give fmi2Error.
+///
+/// # Safety
+/// `bytes` NULL or `size` readable bytes; `state` NULL or readable and writable.
+pub unsafe fn fmi2_de_serialize_fmu_state<M: Model>(
+    c: Fmi2Component,
+    bytes: *const Fmi2Byte,
+    size: usize,
+    state: *mut Fmi2FmuState,
+) -> Status {
+    const F: &str = "fmi2DeSerializeFMUstate";
+    // SAFETY: contracts of this function.
+    unsafe {
+        with::<M>(c, F, |inst| {
+            let Some(data) = slice(bytes as *const u8, size) else {
+                return inst.fail(F, "serializedState is NULL");
+            };
+            if state.is_null() {
+                return inst.fail(F, "FMUstate pointer is NULL");
+            }
+            match inst.deserialize(data) {
+                Ok(snap) => {
+                    store_snapshot(inst, state, snap);
+                    inst.status()
+                }
+                Err(s) => s,
+            }
+        })
+    }
+}
+
+/// `fmi2GetDirectionalDerivative`: not provided (providesDirectionalDerivative="false").
+///
+/// # Safety
+/// `c` NULL or a live instance.
+pub unsafe fn fmi2_get_directional_derivative<M: Model>(c: Fmi2Component) -> Status {
+    const F: &str = "fmi2GetDirectionalDerivative";
+    // SAFETY: contract of this function.
+    unsafe {
+        with::<M>(c, F, |inst| {
+            inst.unsupported(
+                Call::GetDirectionalDerivative,
+                F,
+                "providesDirectionalDerivative is false",
+            )
+        })
+    }
+}
+
+/// `fmi2SetRealInputDerivatives`: not provided (canInterpolateInputs="false").
+///
+/// # Safety
+/// `c` NULL or a live instance.
+pub unsafe fn fmi2_set_real_input_derivatives<M: Model>(c: Fmi2Component) -> Status {
+    const F: &str = "fmi2SetRealInputDerivatives";
+    // SAFETY: contract of this function.
+    unsafe {
+        with::<M>(c, F, |inst| {
+            inst.unsupported(
+                Call::SetRealInputDerivatives,
+                F,
+                "canInterpolateInputs is false",
+            )
+        })
+    }
+}
+
+/// `fmi2GetRealOutputDerivatives`: not provided (maxOutputDerivativeOrder="0").
+///
+/// # Safety
+/// `c` NULL or a live instance.
+pub unsafe fn fmi2_get_real_output_derivatives<M: Model>(c: Fmi2Component) -> Status {
+    const F: &str = "fmi2GetRealOutputDerivatives";
+    // SAFETY: contract of this function.
+    unsafe {
+        with::<M>(c, F, |inst| {
+            inst.unsupported(
+                Call::GetRealOutputDerivatives,
+                F,
+                "maxOutputDerivativeOrder is 0",
+            )
+        })
+    }
+}
+
+/// `fmi2DoStep`.
+///
+/// # Safety
+/// `c` NULL or a live instance.
+pub unsafe fn fmi2_do_step<M: Model>(
+    c: Fmi2Component,
+    t: f64,
+    h: f64,
+    _no_prior: Fmi2Boolean,
+) -> Status {
+    // SAFETY: contract of this function.
+    unsafe { with::<M>(c, "fmi2DoStep", |inst| inst.do_step(t, h)) }
+}
+
+/// `fmi2CancelStep`: steps are never asynchronous, so there is nothing to cancel.
+///
+/// # Safety
+/// `c` NULL or a live instance.
+pub unsafe fn fmi2_cancel_step<M: Model>(c: Fmi2Component) -> Status {
+    const F: &str = "fmi2CancelStep";
+    // SAFETY: contract of this function.
+    unsafe {
+        with::<M>(c, F, |inst| {
+            inst.unsupported(Call::CancelStep, F, "no asynchronous steps")
+        })
+    }
+}
+
+/// The `fmi2Get*Status` functions: write the value for available kinds.
+///
+/// # Safety
+/// `value` NULL or writable.
+pub unsafe fn fmi2_get_status_value<M: Model, T>(
+    c: Fmi2Component,
+    function: &'static str,
+    kind: c_int,
+    want: BaseType,
+    value: *mut T,
+    convert: impl FnOnce(f64) -> T,
+) -> Status {
+    // SAFETY: contracts of this function.
+    unsafe {
+        with::<M>(c, function, |inst| {
+            if value.is_null() {
+                return inst.fail(function, "value is NULL");
+            }
+            let (s, v) = inst.status_query(function, kind, want);
+            if s == Status::Ok {
+                *value = convert(v);
+            }
+            s
+        })
+    }
+}
+
+/// Generate the 34 exported FMI 2.0 Co-Simulation functions for a model type.
+///
+/// Use once per cdylib: `export_fmi2!(MyModel);`.
+#[macro_export]
+macro_rules! export_fmi2 {
+    ($model:ty) => {
+        mod fmi2_exports {
+            use super::*;
+            use std::os::raw::{c_char, c_int};
+            use $crate::fmi2::ffi as f;
+            use $crate::fmi2::types::*;
+            use $crate::fmi2::variables::BaseType;
+            type M = $model;
+
+            // SAFETY (all functions below): the FMI standard's contract on the
+            // importer (valid pointers of the stated lengths, instances from
+            // fmi2Instantiate) is exactly the contract of the `ffi` functions they
+            // forward to, which check what can be checked (NULL, lengths, cookie,
+            // FMUstate ownership).
+
+            #[no_mangle]
+            pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+                f::fmi2_get_types_platform()
+            }
+            #[no_mangle]
+            pub extern "C" fn fmi2GetVersion() -> *const c_char {
+                f::fmi2_get_version()
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetDebugLogging(
+                c: Fmi2Component,
+                on: Fmi2Boolean,
+                n: usize,
+                cats: *const Fmi2String,
+            ) -> Status {
+                unsafe { f::fmi2_set_debug_logging::<M>(c, on, n, cats) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2Instantiate(
+                name: Fmi2String,
+                ty: c_int,
+                guid: Fmi2String,
+                res: Fmi2String,
+                cb: *const CallbackFunctions,
+                visible: Fmi2Boolean,
+                log: Fmi2Boolean,
+            ) -> Fmi2Component {
+                unsafe { f::fmi2_instantiate::<M>(name, ty, guid, res, cb, visible, log) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
+                unsafe { f::fmi2_free_instance::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetupExperiment(
+                c: Fmi2Component,
+                tol_def: Fmi2Boolean,
+                tol: f64,
+                t0: f64,
+                stop_def: Fmi2Boolean,
+                stop: f64,
+            ) -> Status {
+                unsafe { f::fmi2_setup_experiment::<M>(c, tol_def, tol, t0, stop_def, stop) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Status {
+                unsafe { f::fmi2_enter_initialization_mode::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Status {
+                unsafe { f::fmi2_exit_initialization_mode::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Status {
+                unsafe { f::fmi2_terminate::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Status {
+                unsafe { f::fmi2_reset::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetReal(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *mut Fmi2Real,
+            ) -> Status {
+                unsafe { f::fmi2_get_real::<M>(c, vr, n, v) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetInteger(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *mut Fmi2Integer,
+            ) -> Status {
+                unsafe { f::fmi2_get_integer::<M>(c, vr, n, v) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetBoolean(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *mut Fmi2Boolean,
+            ) -> Status {
+                unsafe { f::fmi2_get_boolean::<M>(c, vr, n, v) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetString(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *mut Fmi2String,
+            ) -> Status {
+                unsafe { f::fmi2_get_string::<M>(c, vr, n, v) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetReal(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *const Fmi2Real,
+            ) -> Status {
+                unsafe { f::fmi2_set_real::<M>(c, vr, n, v) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetInteger(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *const Fmi2Integer,
+            ) -> Status {
+                unsafe { f::fmi2_set_integer::<M>(c, vr, n, v) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetBoolean(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *const Fmi2Boolean,
+            ) -> Status {
+                unsafe { f::fmi2_set_boolean::<M>(c, vr, n, v) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetString(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *const Fmi2String,
+            ) -> Status {
+                unsafe { f::fmi2_set_string::<M>(c, vr, n, v) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetFMUstate(
+                c: Fmi2Component,
+                s: *mut Fmi2FmuState,
+            ) -> Status {
+                unsafe { f::fmi2_get_fmu_state::<M>(c, s) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, s: Fmi2FmuState) -> Status {
+                unsafe { f::fmi2_set_fmu_state::<M>(c, s) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2FreeFMUstate(
+                c: Fmi2Component,
+                s: *mut Fmi2FmuState,
+            ) -> Status {
+                unsafe { f::fmi2_free_fmu_state::<M>(c, s) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+                c: Fmi2Component,
+                s: Fmi2FmuState,
+                size: *mut usize,
+            ) -> Status {
+                unsafe { f::fmi2_serialized_fmu_state_size::<M>(c, s, size) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SerializeFMUstate(
+                c: Fmi2Component,
+                s: Fmi2FmuState,
+                b: *mut Fmi2Byte,
+                size: usize,
+            ) -> Status {
+                unsafe { f::fmi2_serialize_fmu_state::<M>(c, s, b, size) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+                c: Fmi2Component,
+                b: *const Fmi2Byte,
+                size: usize,
+                s: *mut Fmi2FmuState,
+            ) -> Status {
+                unsafe { f::fmi2_de_serialize_fmu_state::<M>(c, b, size, s) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+                c: Fmi2Component,
+                _u: *const Fmi2ValueReference,
+                _nu: usize,
+                _z: *const Fmi2ValueReference,
+                _nz: usize,
+                _dz: *const Fmi2Real,
+                _du: *mut Fmi2Real,
+            ) -> Status {
+                unsafe { f::fmi2_get_directional_derivative::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+                c: Fmi2Component,
+                _vr: *const Fmi2ValueReference,
+                _n: usize,
+                _o: *const Fmi2Integer,
+                _v: *const Fmi2Real,
+            ) -> Status {
+                unsafe { f::fmi2_set_real_input_derivatives::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+                c: Fmi2Component,
+                _vr: *const Fmi2ValueReference,
+                _n: usize,
+                _o: *const Fmi2Integer,
+                _v: *mut Fmi2Real,
+            ) -> Status {
+                unsafe { f::fmi2_get_real_output_derivatives::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2DoStep(
+                c: Fmi2Component,
+                t: f64,
+                h: f64,
+                no_prior: Fmi2Boolean,
+            ) -> Status {
+                unsafe { f::fmi2_do_step::<M>(c, t, h, no_prior) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Status {
+                unsafe { f::fmi2_cancel_step::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetStatus(
+                c: Fmi2Component,
+                kind: c_int,
+                v: *mut Status,
+            ) -> Status {
+                unsafe {
+                    f::fmi2_get_status_value::<M, Status>(
+                        c,
+                        "fmi2GetStatus",
+                        kind,
+                        BaseType::Integer,
+                        v,
+                        |_| Status::Ok,
+                    )
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetRealStatus(
+                c: Fmi2Component,
+                kind: c_int,
+                v: *mut Fmi2Real,
+            ) -> Status {
+                unsafe {
+                    f::fmi2_get_status_value::<M, Fmi2Real>(
+                        c,
+                        "fmi2GetRealStatus",
+                        kind,
+                        BaseType::Real,
+                        v,
+                        |x| x,
+                    )
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(
+                c: Fmi2Component,
+                kind: c_int,
+                v: *mut Fmi2Integer,
+            ) -> Status {
+                unsafe {
+                    f::fmi2_get_status_value::<M, Fmi2Integer>(
+                        c,
+                        "fmi2GetIntegerStatus",
+                        kind,
+                        BaseType::Integer,
+                        v,
+                        |_| 0,
+                    )
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetBooleanStatus(
+                c: Fmi2Component,
+                kind: c_int,
+                v: *mut Fmi2Boolean,
+            ) -> Status {
+                unsafe {
+                    f::fmi2_get_status_value::<M, Fmi2Boolean>(
+                        c,
+                        "fmi2GetBooleanStatus",
+                        kind,
+                        BaseType::Boolean,
+                        v,
+                        |x| (x != 0.0) as Fmi2Boolean,
+                    )
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetStringStatus(
+                c: Fmi2Component,
+                kind: c_int,
+                v: *mut Fmi2String,
+            ) -> Status {
+                unsafe {
+                    f::fmi2_get_status_value::<M, Fmi2String>(
+                        c,
+                        "fmi2GetStringStatus",
+                        kind,
+                        BaseType::String,
+                        v,
+                        |_| std::ptr::null(),
+                    )
+                }
+            }
+        }
+    };
+}

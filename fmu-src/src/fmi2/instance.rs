@@ -1,0 +1,783 @@
+//! One FMU instance: the state machine, argument and value checks, time keeping,
+//! logging and FMUstates, in safe Rust. The C ABI in [`super::ffi`] only converts
+//! pointers to slices and calls these methods.
+
+use super::snapshot::{self, Reader, Writer};
+use super::state_machine::{Call, ModelState};
+use super::types::{status_kind, LoggerFn, Status};
+use super::variables::{BaseType, Causality, Kind, LOG_CATEGORIES};
+use super::{Log, Model, StepError, Variable};
+use std::os::raw::c_void;
+
+/// Relative tolerance for matching `currentCommunicationPoint` with the instance time
+/// (scaled by max(1 s, |t|)); covers masters that accumulate time in floating point.
+pub const TIME_MATCH_RTOL: f64 = 1e-9;
+
+/// Where log messages go.
+pub enum Sink {
+    /// The importer's C logger and its component environment.
+    C {
+        callback: LoggerFn,
+        env: *mut c_void,
+    },
+    /// Kept in memory (tests).
+    Capture(Vec<(Status, String)>),
+}
+
+/// The instance's logger: category switches plus the sink. Errors and fatal errors
+/// are always delivered; the other categories follow `fmi2SetDebugLogging`.
+pub struct Logger {
+    pub(super) sink: Sink,
+    pub(super) instance_name: std::ffi::CString,
+    enabled: [bool; LOG_CATEGORIES.len()],
+    /// The worst status logged during the current call.
+    worst: Status,
+}
+
+impl Logger {
+    /// A logger; `logging_on` switches informational events on.
+    pub fn new(sink: Sink, instance_name: &str, logging_on: bool) -> Logger {
+        let name = std::ffi::CString::new(instance_name.replace('\0', "?")).unwrap_or_default();
+        Logger {
+            sink,
+            instance_name: name,
+            enabled: [logging_on, true, true, true, true],
+            worst: Status::Ok,
+        }
+    }
+
+    fn category_index(status: Status) -> usize {
+        match status {
+            Status::Ok | Status::Pending => 0,
+            Status::Warning => 1,
+            Status::Discard => 2,
+            Status::Error => 3,
+            Status::Fatal => 4,
+        }
+    }
+
+    /// Log a message (the category follows from the status).
+    pub fn log(&mut self, status: Status, message: &str) {
+        self.worst = self.worst.worst(status);
+        let i = Self::category_index(status);
+        if self.enabled[i] || status >= Status::Error {
+            let category = LOG_CATEGORIES[i].0;
+            self.emit(status, category, message);
+        }
+    }
+
+    /// Messages kept by a capturing logger (tests).
+    pub fn captured(&self) -> &[(Status, String)] {
+        match &self.sink {
+            Sink::Capture(v) => v,
+            Sink::C { .. } => &[],
+        }
+    }
+
+    fn emit_captured(&mut self, status: Status, message: &str) -> bool {
+        if let Sink::Capture(v) = &mut self.sink {
+            v.push((status, message.to_string()));
+            true
+        } else {
+            false
+        }
+    }
+
+    /// Deliver one message to the sink.
+    fn emit(&mut self, status: Status, category: &str, message: &str) {
+        if !self.emit_captured(status, message) {
+            self.emit_c(status, category, message);
+        }
+    }
+
+    /// Switch categories (`fmi2SetDebugLogging`); an unknown name is an error.
+    fn set_categories(&mut self, on: bool, categories: &[String]) -> Result<(), String> {
+        if categories.is_empty() {
+            self.enabled = [on; LOG_CATEGORIES.len()];
+            return Ok(());
+        }
+        let mut idx = Vec::with_capacity(categories.len());
+        for c in categories {
+            match LOG_CATEGORIES.iter().position(|(n, _)| n == c) {
+                Some(i) => idx.push(i),
+                None => {
+                    let known: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
+                    return Err(format!("unknown log category {c:?} (known: {known:?})"));
+                }
+            }
+        }
+        for i in idx {
+            self.enabled[i] = on;
+        }
+        Ok(())
+    }
+}
+
+impl Log for Logger {
+    fn log(&mut self, status: Status, message: &str) {
+        Logger::log(self, status, message)
+    }
+}
+
+/// Everything of the layer that an FMUstate must carry besides the model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Clock {
+    state: ModelState,
+    time: f64,
+    start_time: f64,
+    stop_time: Option<f64>,
+    last_successful_time: f64,
+    terminated: bool,
+    init_dirty: bool,
+}
+
+impl Clock {
+    fn new() -> Clock {
+        Clock {
+            state: ModelState::Instantiated,
+            time: 0.0,
+            start_time: 0.0,
+            stop_time: None,
+            last_successful_time: 0.0,
+            terminated: false,
+            init_dirty: true,
+        }
+    }
+    fn save(&self, w: &mut Writer) {
+        w.u8(self.state.code());
+        w.f64(self.time);
+        w.f64(self.start_time);
+        w.bool(self.stop_time.is_some());
+        w.f64(self.stop_time.unwrap_or(0.0));
+        w.f64(self.last_successful_time);
+        w.bool(self.terminated);
+        w.bool(self.init_dirty);
+    }
+    fn load(r: &mut Reader) -> Result<Clock, String> {
+        let code = r.u8()?;
+        let state = ModelState::from_code(code).ok_or(format!("invalid state code {code}"))?;
+        if matches!(state, ModelState::Error | ModelState::Fatal) {
+            return Err(format!(
+                "a state saved in {} cannot be restored",
+                state.name()
+            ));
+        }
+        let time = r.f64()?;
+        let start_time = r.f64()?;
+        let has_stop = r.bool()?;
+        let stop = r.f64()?;
+        let c = Clock {
+            state,
+            time,
+            start_time,
+            stop_time: has_stop.then_some(stop),
+            last_successful_time: r.f64()?,
+            terminated: r.bool()?,
+            init_dirty: r.bool()?,
+        };
+        if ![c.time, c.start_time, stop, c.last_successful_time]
+            .iter()
+            .all(|x| x.is_finite())
+        {
+            return Err("non-finite time in FMUstate".into());
+        }
+        Ok(c)
+    }
+}
+
+/// A deep copy of an instance's state (`fmi2FMUstate`).
+#[derive(Clone)]
+pub struct Snapshot<M: Model> {
+    clock: Clock,
+    model: M,
+}
+
+/// One FMU instance.
+pub struct Instance<M: Model> {
+    pub(super) logger: Logger,
+    /// Copy of the resource location the importer passed.
+    pub resource_location: Option<String>,
+    clock: Clock,
+    model: M,
+    /// The model as instantiated: `fmi2Reset` returns to it exactly.
+    pristine: M,
+    guid: String,
+    /// Buffers behind the pointers handed out by `fmi2GetString`.
+    pub(super) string_buffers: Vec<std::ffi::CString>,
+    /// Addresses of the FMUstates this instance handed out and not yet freed.
+    pub(super) live_states: std::collections::HashSet<usize>,
+}
+
+impl<M: Model> Instance<M> {
+    /// Create an instance; the error (already logged) makes Instantiate return NULL.
+    pub fn new(
+        mut logger: Logger,
+        resource_location: Option<String>,
+        resources: Option<&std::path::Path>,
+    ) -> Result<Instance<M>, Logger> {
+        match M::instantiate(resources, &mut logger) {
+            Ok(model) => {
+                logger.worst = Status::Ok;
+                Ok(Instance {
+                    logger,
+                    resource_location,
+                    clock: Clock::new(),
+                    pristine: model.clone(),
+                    model,
+                    guid: super::guid::<M>(),
+                    string_buffers: Vec::new(),
+                    live_states: Default::default(),
+                })
+            }
+            Err(e) => {
+                logger.log(Status::Error, &format!("fmi2Instantiate: {e}"));
+                Err(logger)
+            }
+        }
+    }
+
+    /// The current state of the state machine.
+    pub fn state(&self) -> ModelState {
+        self.clock.state
+    }
+
+    /// The instance time [s].
+    pub fn time(&self) -> f64 {
+        self.clock.time
+    }
+
+    /// The model (read-only).
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// Log a message.
+    pub fn log(&mut self, status: Status, message: &str) {
+        self.logger.log(status, message);
+    }
+
+    /// Log an error, enter the Error state, return fmi2Error.
+    pub fn fail(&mut self, function: &str, message: &str) -> Status {
+        self.logger
+            .log(Status::Error, &format!("{function}: {message}"));
+        if self.clock.state != ModelState::Fatal {
+            self.clock.state = ModelState::Error;
+        }
+        Status::Error
+    }
+
+    /// Log a fatal error (e.g. a caught panic) and enter the Fatal state.
+    pub fn fatal(&mut self, function: &str, message: &str) -> Status {
+        self.logger
+            .log(Status::Fatal, &format!("{function}: {message}"));
+        self.clock.state = ModelState::Fatal;
+        Status::Fatal
+    }
+
+    /// Start of every call: check the state; on an illegal call log
+    /// `fmi2X: illegal call in state Y` and fail.
+    pub fn begin(&mut self, call: Call, function: &str) -> Result<(), Status> {
+        self.logger.worst = Status::Ok;
+        if call.is_allowed_in(self.clock.state) {
+            Ok(())
+        } else if self.clock.state == ModelState::Fatal {
+            self.logger.log(
+                Status::Error,
+                &format!("{function}: illegal call in state Fatal"),
+            );
+            Err(Status::Error)
+        } else {
+            let msg = format!("illegal call in state {}", self.clock.state.name());
+            Err(self.fail(function, &msg))
+        }
+    }
+
+    /// End of a successful call: the worst status logged during it.
+    fn done(&self) -> Status {
+        self.logger.worst.min(Status::Warning)
+    }
+
+    /// `fmi2SetDebugLogging`.
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Status {
+        const F: &str = "fmi2SetDebugLogging";
+        if let Err(s) = self.begin(Call::SetDebugLogging, F) {
+            return s;
+        }
+        match self.logger.set_categories(on, categories) {
+            Ok(()) => self.done(),
+            Err(e) => self.fail(F, &e),
+        }
+    }
+
+    /// `fmi2SetupExperiment`.
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Status {
+        const F: &str = "fmi2SetupExperiment";
+        if let Err(s) = self.begin(Call::SetupExperiment, F) {
+            return s;
+        }
+        if !start.is_finite() {
+            return self.fail(F, &format!("startTime {start} is not finite"));
+        }
+        if let Some(t) = stop {
+            if !(t.is_finite() && t >= start) {
+                return self.fail(
+                    F,
+                    &format!("stopTime {t} must be finite and >= startTime {start}"),
+                );
+            }
+        }
+        if let Some(tol) = tolerance {
+            if !(tol.is_finite() && tol > 0.0) {
+                return self.fail(F, &format!("tolerance {tol} must be finite and > 0"));
+            }
+        }
+        if let Err(e) = self.model_setup(tolerance) {
+            return self.fail(F, &e);
+        }
+        self.clock.start_time = start;
+        self.clock.time = start;
+        self.clock.last_successful_time = start;
+        self.clock.stop_time = stop;
+        self.done()
+    }
+
+    fn model_setup(&mut self, tolerance: Option<f64>) -> Result<(), String> {
+        match tolerance {
+            Some(tol) => self.model.set_experiment_tolerance(tol, &mut self.logger),
+            None => Ok(()),
+        }
+    }
+
+    /// `fmi2EnterInitializationMode`.
+    pub fn enter_initialization_mode(&mut self) -> Status {
+        if let Err(s) = self.begin(Call::EnterInitializationMode, "fmi2EnterInitializationMode") {
+            return s;
+        }
+        self.clock.state = ModelState::InitializationMode;
+        self.done()
+    }
+
+    /// Run the model's initialization if a Set happened since the last one.
+    fn ensure_initialized(&mut self, function: &str) -> Result<(), Status> {
+        if self.clock.init_dirty {
+            if let Err(e) = self
+                .model
+                .initialize(self.clock.start_time, &mut self.logger)
+            {
+                return Err(self.fail(function, &format!("initialization failed: {e}")));
+            }
+            self.clock.init_dirty = false;
+        }
+        Ok(())
+    }
+
+    /// `fmi2ExitInitializationMode`.
+    pub fn exit_initialization_mode(&mut self) -> Status {
+        const F: &str = "fmi2ExitInitializationMode";
+        if let Err(s) = self.begin(Call::ExitInitializationMode, F) {
+            return s;
+        }
+        if let Err(s) = self.ensure_initialized(F) {
+            return s;
+        }
+        self.clock.state = ModelState::StepComplete;
+        self.log(
+            Status::Ok,
+            &format!("{F}: initialized at t = {} s", self.clock.time),
+        );
+        self.done()
+    }
+
+    /// `fmi2Terminate`.
+    pub fn terminate(&mut self) -> Status {
+        if let Err(s) = self.begin(Call::Terminate, "fmi2Terminate") {
+            return s;
+        }
+        self.clock.state = ModelState::Terminated;
+        self.done()
+    }
+
+    /// `fmi2Reset`: back to Instantiated with the start values, exactly.
+    pub fn reset(&mut self) -> Status {
+        if let Err(s) = self.begin(Call::Reset, "fmi2Reset") {
+            return s;
+        }
+        self.model = self.pristine.clone();
+        self.clock = Clock::new();
+        self.done()
+    }
+
+    /// Look up a value reference of the expected base type.
+    fn variable(
+        &mut self,
+        function: &str,
+        vr: u32,
+        ty: BaseType,
+    ) -> Result<&'static Variable<M::Binding>, Status> {
+        match M::variables().get(vr as usize) {
+            Some(v) if v.base_type() == ty => Ok(v),
+            Some(v) => Err(self.fail(
+                function,
+                &format!(
+                    "value reference {vr} is {} {}, not a {}",
+                    v.base_type().name(),
+                    v.name,
+                    ty.name()
+                ),
+            )),
+            None => Err(self.fail(function, &format!("unknown value reference {vr}"))),
+        }
+    }
+
+    /// Common part of every Get: state check, lazy initialization in
+    /// InitializationMode, matching lengths.
+    fn begin_get(&mut self, function: &str, n_vr: usize, n_values: usize) -> Result<(), Status> {
+        self.begin(Call::GetVariable, function)?;
+        if n_vr != n_values {
+            return Err(self.fail(function, "value references and values differ in length"));
+        }
+        if self.clock.state == ModelState::InitializationMode {
+            self.ensure_initialized(function)?;
+        }
+        Ok(())
+    }
+
+    /// Common part of every Set: state check and causality/variability check.
+    fn begin_set(
+        &mut self,
+        function: &str,
+        vrs: &[u32],
+        ty: BaseType,
+    ) -> Result<Vec<&'static Variable<M::Binding>>, Status> {
+        self.begin(Call::SetVariable, function)?;
+        let before_exit = matches!(
+            self.clock.state,
+            ModelState::Instantiated | ModelState::InitializationMode
+        );
+        let mut vars = Vec::with_capacity(vrs.len());
+        for &vr in vrs {
+            let v = self.variable(function, vr, ty)?;
+            if !v.settable(before_exit) {
+                let why = match v.causality {
+                    Causality::Parameter => "a fixed parameter cannot be set after initialization",
+                    _ => "only inputs and parameters can be set",
+                };
+                return Err(self.fail(function, &format!("{} (vr {vr}): {why}", v.name)));
+            }
+            vars.push(v);
+        }
+        if before_exit {
+            self.clock.init_dirty = true;
+        }
+        Ok(vars)
+    }
+
+    /// `fmi2GetReal`.
+    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
+        const F: &str = "fmi2GetReal";
+        if let Err(s) = self.begin_get(F, vrs.len(), out.len()) {
+            return s;
+        }
+        for (vr, o) in vrs.iter().zip(out.iter_mut()) {
+            match self.variable(F, *vr, BaseType::Real) {
+                Ok(v) => *o = self.model.get_real(v.binding),
+                Err(s) => return s,
+            }
+            if !o.is_finite() {
+                let msg = format!("vr {vr} evaluated to {o}; the model state is invalid");
+                return self.fail(F, &msg);
+            }
+        }
+        self.done()
+    }
+
+    /// `fmi2GetInteger`.
+    pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
+        const F: &str = "fmi2GetInteger";
+        if let Err(s) = self.begin_get(F, vrs.len(), out.len()) {
+            return s;
+        }
+        for (vr, o) in vrs.iter().zip(out.iter_mut()) {
+            match self.variable(F, *vr, BaseType::Integer) {
+                Ok(v) => *o = self.model.get_integer(v.binding),
+                Err(s) => return s,
+            }
+        }
+        self.done()
+    }
+
+    /// `fmi2GetBoolean`.
+    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Status {
+        const F: &str = "fmi2GetBoolean";
+        if let Err(s) = self.begin_get(F, vrs.len(), out.len()) {
+            return s;
+        }
+        for (vr, o) in vrs.iter().zip(out.iter_mut()) {
+            match self.variable(F, *vr, BaseType::Boolean) {
+                Ok(v) => *o = self.model.get_boolean(v.binding),
+                Err(s) => return s,
+            }
+        }
+        self.done()
+    }
+
+    /// `fmi2GetString`: the values are kept in `string_buffers` until the next call.
+    pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, Status> {
+        const F: &str = "fmi2GetString";
+        self.begin_get(F, vrs.len(), vrs.len())?;
+        let mut out = Vec::with_capacity(vrs.len());
+        for vr in vrs {
+            let v = self.variable(F, *vr, BaseType::String)?;
+            out.push(self.model.get_string(v.binding));
+        }
+        Ok(out)
+    }
+
+    /// The status to return after a successful Get/Set.
+    pub fn status(&self) -> Status {
+        self.done()
+    }
+
+    /// `fmi2SetReal`: NaN/inf refused; out-of-range inputs clamped with a warning;
+    /// out-of-range parameters refused.
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
+        const F: &str = "fmi2SetReal";
+        if vrs.len() != values.len() {
+            return self.fail(F, "value references and values differ in length");
+        }
+        let vars = match self.begin_set(F, vrs, BaseType::Real) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        for (v, &x) in vars.into_iter().zip(values) {
+            let Kind::Real { min, max, unit, .. } = v.kind else {
+                unreachable!("checked base type")
+            };
+            if !x.is_finite() {
+                return self.fail(F, &format!("{} = {x} is not a finite number", v.name));
+            }
+            let mut value = x;
+            if x < min || x > max {
+                if v.causality == Causality::Input {
+                    value = x.clamp(min, max);
+                    self.log(
+                        Status::Warning,
+                        &format!(
+                            "{F}: {} = {x} {unit} outside [{min}, {max}]; clamped to {value}",
+                            v.name
+                        ),
+                    );
+                } else {
+                    return self.fail(
+                        F,
+                        &format!("{} = {x} {unit} outside [{min}, {max}]", v.name),
+                    );
+                }
+            }
+            if let Err(e) = self.model.set_real(v.binding, value, &mut self.logger) {
+                return self.fail(F, &format!("{}: {e}", v.name));
+            }
+        }
+        self.done()
+    }
+
+    /// `fmi2SetInteger`.
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
+        const F: &str = "fmi2SetInteger";
+        if vrs.len() != values.len() {
+            return self.fail(F, "value references and values differ in length");
+        }
+        let vars = match self.begin_set(F, vrs, BaseType::Integer) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        for (v, &x) in vars.into_iter().zip(values) {
+            let Kind::Integer { min, max, .. } = v.kind else {
+                unreachable!("checked base type")
+            };
+            if x < min || x > max {
+                return self.fail(F, &format!("{} = {x} outside [{min}, {max}]", v.name));
+            }
+            if let Err(e) = self.model.set_integer(v.binding, x, &mut self.logger) {
+                return self.fail(F, &format!("{}: {e}", v.name));
+            }
+        }
+        self.done()
+    }
+
+    /// `fmi2SetBoolean`.
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Status {
+        const F: &str = "fmi2SetBoolean";
+        if vrs.len() != values.len() {
+            return self.fail(F, "value references and values differ in length");
+        }
+        let vars = match self.begin_set(F, vrs, BaseType::Boolean) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        for (v, &x) in vars.into_iter().zip(values) {
+            if let Err(e) = self.model.set_boolean(v.binding, x, &mut self.logger) {
+                return self.fail(F, &format!("{}: {e}", v.name));
+            }
+        }
+        self.done()
+    }
+
+    /// `fmi2SetString`: values outside the allowed list are refused.
+    pub fn set_string(&mut self, vrs: &[u32], values: &[String]) -> Status {
+        const F: &str = "fmi2SetString";
+        if vrs.len() != values.len() {
+            return self.fail(F, "value references and values differ in length");
+        }
+        let vars = match self.begin_set(F, vrs, BaseType::String) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        for (v, x) in vars.into_iter().zip(values) {
+            let Kind::String { allowed, .. } = v.kind else {
+                unreachable!("checked base type")
+            };
+            if !allowed.is_empty() && !allowed.contains(&x.as_str()) {
+                return self.fail(
+                    F,
+                    &format!("{} = {x:?}: must be one of {allowed:?}", v.name),
+                );
+            }
+            if let Err(e) = self.model.set_string(v.binding, x, &mut self.logger) {
+                return self.fail(F, &format!("{}: {e}", v.name));
+            }
+        }
+        self.done()
+    }
+
+    /// `fmi2DoStep`.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Status {
+        const F: &str = "fmi2DoStep";
+        if let Err(s) = self.begin(Call::DoStep, F) {
+            return s;
+        }
+        let now = self.clock.time;
+        let eps = TIME_MATCH_RTOL * now.abs().max(1.0);
+        if !t.is_finite() || (t - now).abs() > eps {
+            return self.fail(
+                F,
+                &format!("currentCommunicationPoint = {t} s, but the instance is at t = {now} s"),
+            );
+        }
+        if !(h.is_finite() && h > 0.0) {
+            return self.fail(
+                F,
+                &format!("communicationStepSize = {h} s must be finite and > 0"),
+            );
+        }
+        if let Some(stop) = self.clock.stop_time {
+            if t + h > stop + eps {
+                return self.fail(
+                    F,
+                    &format!("step to {} s passes the stop time {stop} s", t + h),
+                );
+            }
+        }
+        match self.model.do_step(t, h, &mut self.logger) {
+            Ok(()) => {
+                self.clock.time = t + h;
+                self.clock.last_successful_time = self.clock.time;
+                self.done()
+            }
+            Err(StepError::Discard {
+                last_successful_time,
+                message,
+            }) => {
+                self.clock.time = last_successful_time;
+                self.clock.last_successful_time = last_successful_time;
+                self.clock.state = ModelState::StepFailed;
+                self.log(Status::Discard, &format!("{F}: {message}"));
+                Status::Discard
+            }
+            Err(StepError::Error(e)) => self.fail(F, &e),
+        }
+    }
+
+    /// The `fmi2Get*Status` family: (status, value). Unavailable kinds give fmi2Discard
+    /// with a log line, as the standard prescribes.
+    pub fn status_query(&mut self, function: &str, kind: i32, want: BaseType) -> (Status, f64) {
+        if let Err(s) = self.begin(Call::GetStatus, function) {
+            return (s, 0.0);
+        }
+        match (kind, want) {
+            (status_kind::LAST_SUCCESSFUL_TIME, BaseType::Real) => {
+                (Status::Ok, self.clock.last_successful_time)
+            }
+            (status_kind::TERMINATED, BaseType::Boolean) => {
+                (Status::Ok, f64::from(u8::from(self.clock.terminated)))
+            }
+            _ => {
+                let msg = format!(
+                    "{function}: status kind {kind} is not available (no asynchronous steps)"
+                );
+                self.log(Status::Discard, &msg);
+                (Status::Discard, 0.0)
+            }
+        }
+    }
+
+    /// `fmi2GetFMUstate`: a deep copy.
+    pub fn snapshot(&mut self) -> Result<Snapshot<M>, Status> {
+        self.begin(Call::GetFmuState, "fmi2GetFMUstate")?;
+        Ok(Snapshot {
+            clock: self.clock,
+            model: self.model.clone(),
+        })
+    }
+
+    /// `fmi2SetFMUstate`.
+    pub fn restore(&mut self, s: &Snapshot<M>) -> Status {
+        if let Err(st) = self.begin(Call::SetFmuState, "fmi2SetFMUstate") {
+            return st;
+        }
+        self.clock = s.clock;
+        self.model = s.model.clone();
+        self.done()
+    }
+
+    /// `fmi2SerializeFMUstate` bytes of a snapshot.
+    pub fn serialize(&self, s: &Snapshot<M>) -> Vec<u8> {
+        let mut w = Writer::new();
+        s.clock.save(&mut w);
+        s.model.save(&mut w);
+        snapshot::frame(&self.guid, &w.into_bytes())
+    }
+
+    /// `fmi2DeSerializeFMUstate`: check the bytes and build a snapshot.
+    pub fn deserialize(&mut self, bytes: &[u8]) -> Result<Snapshot<M>, Status> {
+        const F: &str = "fmi2DeSerializeFMUstate";
+        self.begin(Call::DeSerializeFmuState, F)?;
+        let parsed = snapshot::unframe(&self.guid, bytes).and_then(|payload| {
+            let mut r = Reader::new(payload);
+            let clock = Clock::load(&mut r)?;
+            let mut model = self.pristine.clone();
+            model.load(&mut r)?;
+            r.finish()?;
+            Ok(Snapshot { clock, model })
+        });
+        parsed.map_err(|e| self.fail(F, &e))
+    }
+
+    /// Check that a call is legal (for the FMUstate and unsupported functions).
+    pub fn allow(&mut self, call: Call, function: &str) -> Result<(), Status> {
+        self.begin(call, function).map(|_| ())
+    }
+
+    /// Refuse a function the FMU does not provide.
+    pub fn unsupported(&mut self, call: Call, function: &str, why: &str) -> Status {
+        if let Err(s) = self.begin(call, function) {
+            return s;
+        }
+        self.fail(function, &format!("not supported: {why}"))
+    }
+}

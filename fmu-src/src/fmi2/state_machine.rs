@@ -1,0 +1,231 @@
+//! The FMI 2.0 Co-Simulation state machine (FMI 2.0.4 §4.2.4), as the
+//! Reference-FMUs enforce it: each call is allowed in a set of states.
+//!
+//! One deliberate narrowing of the standard: in `Error` only Reset, FreeInstance,
+//! SetDebugLogging and the FMUstate restore/free/deserialize calls are accepted
+//! (the standard also allows Get*), so that nothing is read from a failed instance.
+
+/// The states an instance can be in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ModelState {
+    /// After fmi2Instantiate or fmi2Reset.
+    Instantiated,
+    /// Between fmi2EnterInitializationMode and fmi2ExitInitializationMode.
+    InitializationMode,
+    /// Ready for fmi2DoStep.
+    StepComplete,
+    /// The last fmi2DoStep returned fmi2Discard.
+    StepFailed,
+    /// After fmi2Terminate.
+    Terminated,
+    /// A call returned fmi2Error.
+    Error,
+    /// A call returned fmi2Fatal.
+    Fatal,
+}
+
+impl ModelState {
+    /// The state's bit in a mask.
+    pub const fn bit(self) -> u8 {
+        1 << (self as u8)
+    }
+    /// The state's name in log messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            ModelState::Instantiated => "Instantiated",
+            ModelState::InitializationMode => "InitializationMode",
+            ModelState::StepComplete => "StepComplete",
+            ModelState::StepFailed => "StepFailed",
+            ModelState::Terminated => "Terminated",
+            ModelState::Error => "Error",
+            ModelState::Fatal => "Fatal",
+        }
+    }
+    /// Stable code used in serialized FMUstates.
+    pub fn code(self) -> u8 {
+        self as u8
+    }
+    /// Inverse of [`ModelState::code`].
+    pub fn from_code(code: u8) -> Option<ModelState> {
+        use ModelState::*;
+        [
+            Instantiated,
+            InitializationMode,
+            StepComplete,
+            StepFailed,
+            Terminated,
+            Error,
+            Fatal,
+        ]
+        .into_iter()
+        .find(|s| s.code() == code)
+    }
+}
+
+use ModelState as S;
+
+const INSTANTIATED: u8 = S::Instantiated.bit();
+const INIT: u8 = S::InitializationMode.bit();
+const STEP_COMPLETE: u8 = S::StepComplete.bit();
+const STEP_FAILED: u8 = S::StepFailed.bit();
+const TERMINATED: u8 = S::Terminated.bit();
+const ERROR: u8 = S::Error.bit();
+const FATAL: u8 = S::Fatal.bit();
+const ALIVE: u8 = INSTANTIATED | INIT | STEP_COMPLETE | STEP_FAILED | TERMINATED;
+
+/// Every FMI 2.0 CS function that takes an instance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Call {
+    SetDebugLogging,
+    FreeInstance,
+    SetupExperiment,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    Terminate,
+    Reset,
+    GetVariable,
+    SetVariable,
+    GetFmuState,
+    SetFmuState,
+    FreeFmuState,
+    SerializedFmuStateSize,
+    SerializeFmuState,
+    DeSerializeFmuState,
+    GetDirectionalDerivative,
+    SetRealInputDerivatives,
+    GetRealOutputDerivatives,
+    DoStep,
+    CancelStep,
+    GetStatus,
+}
+
+impl Call {
+    /// The states in which the call is allowed.
+    pub const fn allowed(self) -> u8 {
+        match self {
+            Call::SetDebugLogging => ALIVE | ERROR,
+            Call::FreeInstance => ALIVE | ERROR | FATAL,
+            Call::SetupExperiment | Call::EnterInitializationMode => INSTANTIATED,
+            Call::ExitInitializationMode => INIT,
+            Call::Terminate => STEP_COMPLETE | STEP_FAILED,
+            Call::Reset => ALIVE | ERROR,
+            Call::GetVariable => INIT | STEP_COMPLETE | STEP_FAILED | TERMINATED,
+            Call::SetVariable => INSTANTIATED | INIT | STEP_COMPLETE,
+            Call::GetFmuState | Call::SerializedFmuStateSize | Call::SerializeFmuState => ALIVE,
+            Call::SetFmuState | Call::FreeFmuState | Call::DeSerializeFmuState => ALIVE | ERROR,
+            Call::GetDirectionalDerivative => INIT | STEP_COMPLETE | STEP_FAILED | TERMINATED,
+            Call::SetRealInputDerivatives => INSTANTIATED | INIT | STEP_COMPLETE,
+            Call::GetRealOutputDerivatives => STEP_COMPLETE | STEP_FAILED | TERMINATED,
+            Call::DoStep => STEP_COMPLETE,
+            // No asynchronous stepping: a step is never in progress.
+            Call::CancelStep => 0,
+            Call::GetStatus => STEP_COMPLETE | STEP_FAILED | TERMINATED,
+        }
+    }
+
+    /// Whether the call is allowed in `state`.
+    pub fn is_allowed_in(self, state: ModelState) -> bool {
+        self.allowed() & state.bit() != 0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const ALL: [ModelState; 7] = [
+        S::Instantiated,
+        S::InitializationMode,
+        S::StepComplete,
+        S::StepFailed,
+        S::Terminated,
+        S::Error,
+        S::Fatal,
+    ];
+
+    #[test]
+    fn fatal_allows_only_free_instance() {
+        for call in [
+            Call::SetDebugLogging,
+            Call::SetupExperiment,
+            Call::Reset,
+            Call::GetVariable,
+            Call::SetVariable,
+            Call::SetFmuState,
+            Call::DoStep,
+            Call::Terminate,
+        ] {
+            assert!(!call.is_allowed_in(S::Fatal), "{call:?} allowed in Fatal");
+        }
+        assert!(Call::FreeInstance.is_allowed_in(S::Fatal));
+    }
+
+    #[test]
+    fn error_allows_reset_free_and_restore_only() {
+        let allowed: Vec<Call> = [
+            Call::SetDebugLogging,
+            Call::FreeInstance,
+            Call::SetupExperiment,
+            Call::EnterInitializationMode,
+            Call::ExitInitializationMode,
+            Call::Terminate,
+            Call::Reset,
+            Call::GetVariable,
+            Call::SetVariable,
+            Call::GetFmuState,
+            Call::SetFmuState,
+            Call::FreeFmuState,
+            Call::SerializedFmuStateSize,
+            Call::SerializeFmuState,
+            Call::DeSerializeFmuState,
+            Call::DoStep,
+            Call::GetStatus,
+        ]
+        .into_iter()
+        .filter(|c| c.is_allowed_in(S::Error))
+        .collect();
+        assert_eq!(
+            allowed,
+            vec![
+                Call::SetDebugLogging,
+                Call::FreeInstance,
+                Call::Reset,
+                Call::SetFmuState,
+                Call::FreeFmuState,
+                Call::DeSerializeFmuState
+            ]
+        );
+    }
+
+    #[test]
+    fn do_step_only_in_step_complete() {
+        let ok: Vec<_> = ALL
+            .into_iter()
+            .filter(|s| Call::DoStep.is_allowed_in(*s))
+            .collect();
+        assert_eq!(ok, vec![S::StepComplete]);
+    }
+
+    #[test]
+    fn initialization_sequence() {
+        assert!(Call::SetupExperiment.is_allowed_in(S::Instantiated));
+        assert!(!Call::SetupExperiment.is_allowed_in(S::InitializationMode));
+        assert!(Call::EnterInitializationMode.is_allowed_in(S::Instantiated));
+        assert!(!Call::EnterInitializationMode.is_allowed_in(S::StepComplete));
+        assert!(Call::ExitInitializationMode.is_allowed_in(S::InitializationMode));
+        assert!(!Call::ExitInitializationMode.is_allowed_in(S::Instantiated));
+        assert!(!Call::GetVariable.is_allowed_in(S::Instantiated));
+        assert!(Call::SetVariable.is_allowed_in(S::Instantiated));
+        assert!(!Call::SetVariable.is_allowed_in(S::Terminated));
+        assert!(Call::Terminate.is_allowed_in(S::StepFailed));
+        assert!(!Call::Terminate.is_allowed_in(S::Instantiated));
+    }
+
+    #[test]
+    fn state_codes_round_trip() {
+        for s in ALL {
+            assert_eq!(ModelState::from_code(s.code()), Some(s));
+        }
+        assert_eq!(ModelState::from_code(200), None);
+    }
+}

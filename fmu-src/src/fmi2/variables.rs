@@ -1,0 +1,644 @@
+//! The variable table, and the modelDescription.xml generated from it.
+//!
+//! A model describes itself once, as a slice of [`Variable`]s plus [`ModelInfo`] and
+//! [`UnitDefinition`]s. The C ABI checks every call against this table (value
+//! reference, type, causality, variability, min/max), and `model_description_xml`
+//! writes the modelDescription.xml from the same table, so the two cannot drift.
+//! The GUID is a hash of the generated description (with the GUID left out).
+
+use super::snapshot::fnv1a64;
+use std::fmt::Write as _;
+
+/// FMI causality.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+}
+
+/// FMI variability.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+/// FMI `initial` attribute.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Initial {
+    Exact,
+    Approx,
+    Calculated,
+}
+
+/// Type-specific attributes of a variable.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Kind {
+    /// A Real, with its unit and bounds.
+    Real {
+        start: Option<f64>,
+        unit: &'static str,
+        display_unit: Option<&'static str>,
+        min: f64,
+        max: f64,
+        nominal: f64,
+    },
+    /// An Integer with bounds.
+    Integer {
+        start: Option<i32>,
+        min: i32,
+        max: i32,
+    },
+    /// A Boolean.
+    Boolean { start: Option<bool> },
+    /// A String, with the values it accepts (empty = any).
+    String {
+        start: Option<String>,
+        allowed: &'static [&'static str],
+    },
+}
+
+/// The four FMI 2 base types.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BaseType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+impl BaseType {
+    /// Name in messages and XML.
+    pub fn name(self) -> &'static str {
+        match self {
+            BaseType::Real => "Real",
+            BaseType::Integer => "Integer",
+            BaseType::Boolean => "Boolean",
+            BaseType::String => "String",
+        }
+    }
+}
+
+/// One row of the variable table. `B` is the model's binding (how the model finds
+/// the value); the FMI layer never looks inside it.
+#[derive(Clone, Debug)]
+pub struct Variable<B> {
+    /// Value reference; must equal the row's index in the table.
+    pub vr: u32,
+    /// Name (part of the interface).
+    pub name: &'static str,
+    pub causality: Causality,
+    pub variability: Variability,
+    /// `None` = attribute omitted (as required for inputs).
+    pub initial: Option<Initial>,
+    pub kind: Kind,
+    /// Meaning, with unit.
+    pub description: String,
+    /// The model's handle for the value.
+    pub binding: B,
+}
+
+impl<B> Variable<B> {
+    /// Base type of the variable.
+    pub fn base_type(&self) -> BaseType {
+        match self.kind {
+            Kind::Real { .. } => BaseType::Real,
+            Kind::Integer { .. } => BaseType::Integer,
+            Kind::Boolean { .. } => BaseType::Boolean,
+            Kind::String { .. } => BaseType::String,
+        }
+    }
+    /// Whether this variable has a start value.
+    fn has_start(&self) -> bool {
+        match &self.kind {
+            Kind::Real { start, .. } => start.is_some(),
+            Kind::Integer { start, .. } => start.is_some(),
+            Kind::Boolean { start } => start.is_some(),
+            Kind::String { start, .. } => start.is_some(),
+        }
+    }
+    /// Whether a Set of this variable is legal in the given phase
+    /// (`before_exit_init` = Instantiated or InitializationMode).
+    pub fn settable(&self, before_exit_init: bool) -> bool {
+        match (self.causality, self.variability) {
+            (Causality::Input, _) => true,
+            (Causality::Parameter, Variability::Tunable) => true,
+            (Causality::Parameter, Variability::Fixed) => before_exit_init,
+            _ => false,
+        }
+    }
+}
+
+/// A unit of `<UnitDefinitions>`: SI base-unit exponents, factor and offset
+/// (value in base units = factor · value + offset), and display units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UnitDefinition {
+    pub name: &'static str,
+    /// Exponents of kg, m, s, A, K, mol, cd, rad.
+    pub exponents: [i8; 8],
+    pub factor: f64,
+    pub offset: f64,
+    /// Display units: (name, factor, offset) with display = factor · value + offset.
+    pub display: &'static [(&'static str, f64, f64)],
+}
+
+/// The model-level facts of the description.
+#[derive(Clone, Debug)]
+pub struct ModelInfo {
+    pub model_name: &'static str,
+    pub model_identifier: &'static str,
+    pub description: &'static str,
+    pub author: &'static str,
+    pub version: &'static str,
+    pub copyright: &'static str,
+    pub license: &'static str,
+    pub generation_tool: &'static str,
+    /// DefaultExperiment: start, stop, tolerance, step size [s].
+    pub default_experiment: (f64, f64, f64, f64),
+}
+
+/// Log categories of the FMI layer: (name, description). The category of a message
+/// follows from its status (see `Logger`).
+pub const LOG_CATEGORIES: [(&str, &str); 5] = [
+    (
+        "logEvents",
+        "Informational messages: mode changes, initialization",
+    ),
+    (
+        "logStatusWarning",
+        "Warnings: clamped inputs, envelope excursions",
+    ),
+    ("logStatusDiscard", "Discarded steps"),
+    (
+        "logStatusError",
+        "Errors: illegal calls, invalid arguments (always logged)",
+    ),
+    ("logStatusFatal", "Fatal errors (always logged)"),
+];
+
+const BASE_UNIT_NAMES: [&str; 8] = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"];
+
+/// Check a table for internal consistency: value references equal indices, unique
+/// names, legal causality/variability/initial combinations, start where required and
+/// inside min/max, every unit defined.
+pub fn validate_table<B>(vars: &[Variable<B>], units: &[UnitDefinition]) -> Result<(), String> {
+    let mut names = std::collections::HashSet::new();
+    for (i, v) in vars.iter().enumerate() {
+        let ctx = |m: &str| format!("variable {} (vr {}): {m}", v.name, v.vr);
+        if v.vr as usize != i {
+            return Err(ctx(&format!("value reference must equal its index {i}")));
+        }
+        if !names.insert(v.name) {
+            return Err(ctx("duplicate name"));
+        }
+        if v.description.is_empty() {
+            return Err(ctx("no description"));
+        }
+        use Causality as C;
+        use Variability as V;
+        match (v.causality, v.variability, v.initial) {
+            (C::Parameter, V::Fixed | V::Tunable, Some(Initial::Exact)) => {}
+            (C::Input, V::Continuous | V::Discrete, None) => {}
+            (C::Output, V::Continuous | V::Discrete, Some(Initial::Calculated)) => {}
+            (C::CalculatedParameter, V::Fixed | V::Tunable, Some(Initial::Calculated)) => {}
+            (C::Local, _, _) => {}
+            other => return Err(ctx(&format!("illegal combination {other:?}"))),
+        }
+        let needs_start = matches!(v.causality, C::Parameter | C::Input);
+        let calculated = v.initial == Some(Initial::Calculated);
+        if needs_start && !v.has_start() {
+            return Err(ctx("start value required"));
+        }
+        if calculated && v.has_start() {
+            return Err(ctx("a calculated variable must not have a start value"));
+        }
+        match &v.kind {
+            Kind::Real {
+                start,
+                unit,
+                display_unit,
+                min,
+                max,
+                nominal,
+            } => {
+                if min.is_nan()
+                    || max.is_nan()
+                    || min > max
+                    || !nominal.is_finite()
+                    || *nominal <= 0.0
+                {
+                    return Err(ctx("min/max/nominal inconsistent"));
+                }
+                if let Some(s) = start {
+                    if !s.is_finite() || s < min || s > max {
+                        return Err(ctx(&format!("start {s} outside [{min}, {max}]")));
+                    }
+                }
+                let Some(u) = units.iter().find(|u| u.name == *unit) else {
+                    return Err(ctx(&format!("unit {unit} not defined")));
+                };
+                if let Some(d) = display_unit {
+                    if !u.display.iter().any(|(n, _, _)| n == d) {
+                        return Err(ctx(&format!("display unit {d} not defined for {unit}")));
+                    }
+                }
+            }
+            Kind::Integer { start, min, max } => {
+                if min > max || start.is_some_and(|s| s < *min || s > *max) {
+                    return Err(ctx("integer start/min/max inconsistent"));
+                }
+            }
+            Kind::Boolean { .. } => {}
+            Kind::String { start, allowed } => {
+                if let Some(s) = start {
+                    if !allowed.is_empty() && !allowed.contains(&s.as_str()) {
+                        return Err(ctx(&format!("start {s:?} not among {allowed:?}")));
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// XML-escape text for attribute values.
+fn esc(s: &str) -> String {
+    let mut o = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => o.push_str("&amp;"),
+            '<' => o.push_str("&lt;"),
+            '>' => o.push_str("&gt;"),
+            '"' => o.push_str("&quot;"),
+            '\'' => o.push_str("&apos;"),
+            '\n' => o.push_str("&#10;"),
+            c => o.push(c),
+        }
+    }
+    o
+}
+
+/// A real number as the XML carries it (shortest round-trip form).
+fn num(x: f64) -> String {
+    format!("{x:?}")
+}
+
+fn bool_str(b: bool) -> &'static str {
+    if b {
+        "true"
+    } else {
+        "false"
+    }
+}
+
+/// The capability flags this layer implements (all CoSimulation attributes, set
+/// explicitly).
+const CAPABILITIES: [(&str, bool); 9] = [
+    ("needsExecutionTool", false),
+    ("canHandleVariableCommunicationStepSize", true),
+    ("canInterpolateInputs", false),
+    ("canRunAsynchronuously", false),
+    ("canBeInstantiatedOnlyOncePerProcess", false),
+    ("canNotUseMemoryManagementFunctions", true),
+    ("canGetAndSetFMUstate", true),
+    ("canSerializeFMUstate", true),
+    ("providesDirectionalDerivative", false),
+];
+
+fn body<B>(info: &ModelInfo, vars: &[Variable<B>], units: &[UnitDefinition], guid: &str) -> String {
+    let mut x = String::new();
+    let w = &mut x;
+    let _ = writeln!(w, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+    let _ = writeln!(
+        w,
+        r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{}" description="{}" author="{}" version="{}" copyright="{}" license="{}" generationTool="{}" variableNamingConvention="flat" numberOfEventIndicators="0">"#,
+        esc(info.model_name),
+        esc(guid),
+        esc(info.description),
+        esc(info.author),
+        esc(info.version),
+        esc(info.copyright),
+        esc(info.license),
+        esc(info.generation_tool)
+    );
+    let _ = write!(
+        w,
+        r#"  <CoSimulation modelIdentifier="{}""#,
+        esc(info.model_identifier)
+    );
+    for (k, v) in CAPABILITIES {
+        let _ = write!(w, r#" {k}="{}""#, bool_str(v));
+    }
+    let _ = writeln!(w, r#" maxOutputDerivativeOrder="0"/>"#);
+
+    let _ = writeln!(w, "  <UnitDefinitions>");
+    for u in units {
+        let _ = write!(w, r#"    <Unit name="{}"><BaseUnit"#, esc(u.name));
+        for (e, n) in u.exponents.iter().zip(BASE_UNIT_NAMES) {
+            if *e != 0 {
+                let _ = write!(w, r#" {n}="{e}""#);
+            }
+        }
+        if u.factor != 1.0 {
+            let _ = write!(w, r#" factor="{}""#, num(u.factor));
+        }
+        if u.offset != 0.0 {
+            let _ = write!(w, r#" offset="{}""#, num(u.offset));
+        }
+        let _ = write!(w, "/>");
+        for (n, f, o) in u.display {
+            let _ = write!(w, r#"<DisplayUnit name="{}" factor="{}""#, esc(n), num(*f));
+            if *o != 0.0 {
+                let _ = write!(w, r#" offset="{}""#, num(*o));
+            }
+            let _ = write!(w, "/>");
+        }
+        let _ = writeln!(w, "</Unit>");
+    }
+    let _ = writeln!(w, "  </UnitDefinitions>");
+
+    let _ = writeln!(w, "  <LogCategories>");
+    for (n, d) in LOG_CATEGORIES {
+        let _ = writeln!(w, r#"    <Category name="{n}" description="{}"/>"#, esc(d));
+    }
+    let _ = writeln!(w, "  </LogCategories>");
+    let (t0, t1, tol, h) = info.default_experiment;
+    let _ = writeln!(
+        w,
+        r#"  <DefaultExperiment startTime="{}" stopTime="{}" tolerance="{}" stepSize="{}"/>"#,
+        num(t0),
+        num(t1),
+        num(tol),
+        num(h)
+    );
+
+    let _ = writeln!(w, "  <ModelVariables>");
+    for (i, v) in vars.iter().enumerate() {
+        let _ = write!(
+            w,
+            r#"    <!-- {} -->{}    <ScalarVariable name="{}" valueReference="{}" description="{}" causality="{}" variability="{}""#,
+            i + 1,
+            "\n",
+            esc(v.name),
+            v.vr,
+            esc(&v.description),
+            causality_str(v.causality),
+            variability_str(v.variability)
+        );
+        if let Some(ini) = v.initial {
+            let _ = write!(w, r#" initial="{}""#, initial_str(ini));
+        }
+        let _ = write!(w, ">\n      ");
+        match &v.kind {
+            Kind::Real {
+                start,
+                unit,
+                display_unit,
+                min,
+                max,
+                nominal,
+            } => {
+                let _ = write!(w, r#"<Real unit="{}""#, esc(unit));
+                if let Some(d) = display_unit {
+                    let _ = write!(w, r#" displayUnit="{}""#, esc(d));
+                }
+                let _ = write!(
+                    w,
+                    r#" min="{}" max="{}" nominal="{}""#,
+                    num(*min),
+                    num(*max),
+                    num(*nominal)
+                );
+                if let Some(s) = start {
+                    let _ = write!(w, r#" start="{}""#, num(*s));
+                }
+                let _ = write!(w, "/>");
+            }
+            Kind::Integer { start, min, max } => {
+                let _ = write!(w, r#"<Integer min="{min}" max="{max}""#);
+                if let Some(s) = start {
+                    let _ = write!(w, r#" start="{s}""#);
+                }
+                let _ = write!(w, "/>");
+            }
+            Kind::Boolean { start } => {
+                let _ = write!(w, "<Boolean");
+                if let Some(s) = start {
+                    let _ = write!(w, r#" start="{}""#, bool_str(*s));
+                }
+                let _ = write!(w, "/>");
+            }
+            Kind::String { start, .. } => {
+                let _ = write!(w, "<String");
+                if let Some(s) = start {
+                    let _ = write!(w, r#" start="{}""#, esc(s));
+                }
+                let _ = write!(w, "/>");
+            }
+        }
+        let _ = writeln!(w, "\n    </ScalarVariable>");
+    }
+    let _ = writeln!(w, "  </ModelVariables>");
+
+    let outputs: Vec<usize> = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output)
+        .map(|(i, _)| i + 1)
+        .collect();
+    let _ = writeln!(w, "  <ModelStructure>");
+    if !outputs.is_empty() {
+        for section in ["Outputs", "InitialUnknowns"] {
+            let _ = writeln!(w, "    <{section}>");
+            for i in &outputs {
+                let _ = writeln!(w, r#"      <Unknown index="{i}"/>"#);
+            }
+            let _ = writeln!(w, "    </{section}>");
+        }
+    }
+    let _ = writeln!(w, "  </ModelStructure>");
+    let _ = writeln!(w, "</fmiModelDescription>");
+    x
+}
+
+fn causality_str(c: Causality) -> &'static str {
+    match c {
+        Causality::Parameter => "parameter",
+        Causality::CalculatedParameter => "calculatedParameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+        Causality::Local => "local",
+    }
+}
+
+fn variability_str(v: Variability) -> &'static str {
+    match v {
+        Variability::Constant => "constant",
+        Variability::Fixed => "fixed",
+        Variability::Tunable => "tunable",
+        Variability::Discrete => "discrete",
+        Variability::Continuous => "continuous",
+    }
+}
+
+fn initial_str(i: Initial) -> &'static str {
+    match i {
+        Initial::Exact => "exact",
+        Initial::Approx => "approx",
+        Initial::Calculated => "calculated",
+    }
+}
+
+/// The GUID: two FNV-1a 64 hashes of the description without GUID, as a UUID.
+pub fn guid<B>(info: &ModelInfo, vars: &[Variable<B>], units: &[UnitDefinition]) -> String {
+    let text = body(info, vars, units, "");
+    let a = fnv1a64(text.as_bytes());
+    let b = fnv1a64(format!("{}{text}", a).as_bytes());
+    format!(
+        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
+        a >> 32,
+        (a >> 16) & 0xffff,
+        a & 0xffff,
+        b >> 48,
+        b & 0xffff_ffff_ffff
+    )
+}
+
+/// The complete modelDescription.xml.
+pub fn model_description_xml<B>(
+    info: &ModelInfo,
+    vars: &[Variable<B>],
+    units: &[UnitDefinition],
+) -> String {
+    body(info, vars, units, &guid(info, vars, units))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const UNITS: [UnitDefinition; 1] = [UnitDefinition {
+        name: "Pa",
+        exponents: [1, -1, -2, 0, 0, 0, 0, 0],
+        factor: 1.0,
+        offset: 0.0,
+        display: &[("kPa", 0.001, 0.0)],
+    }];
+
+    fn info() -> ModelInfo {
+        ModelInfo {
+            model_name: "T",
+            model_identifier: "T",
+            description: "test <model>",
+            author: "",
+            version: "1",
+            copyright: "",
+            license: "",
+            generation_tool: "t",
+            default_experiment: (0.0, 1.0, 1e-6, 0.01),
+        }
+    }
+
+    fn table() -> Vec<Variable<()>> {
+        vec![
+            Variable {
+                vr: 0,
+                name: "p_in",
+                causality: Causality::Input,
+                variability: Variability::Continuous,
+                initial: None,
+                kind: Kind::Real {
+                    start: Some(1e5),
+                    unit: "Pa",
+                    display_unit: Some("kPa"),
+                    min: 0.0,
+                    max: 1e6,
+                    nominal: 1e5,
+                },
+                description: "inlet".into(),
+                binding: (),
+            },
+            Variable {
+                vr: 1,
+                name: "p_out",
+                causality: Causality::Output,
+                variability: Variability::Continuous,
+                initial: Some(Initial::Calculated),
+                kind: Kind::Real {
+                    start: None,
+                    unit: "Pa",
+                    display_unit: None,
+                    min: 0.0,
+                    max: 1e6,
+                    nominal: 1e5,
+                },
+                description: "outlet".into(),
+                binding: (),
+            },
+        ]
+    }
+
+    #[test]
+    fn valid_table_passes_and_xml_lists_outputs() {
+        let t = table();
+        validate_table(&t, &UNITS).unwrap();
+        let xml = model_description_xml(&info(), &t, &UNITS);
+        assert!(xml.contains(r#"<Unknown index="2"/>"#));
+        assert!(!xml.contains(r#"<Unknown index="1"/>"#));
+        assert!(xml.contains("test &lt;model&gt;"));
+        assert!(xml.contains(r#"<BaseUnit kg="1" m="-1" s="-2"/>"#));
+    }
+
+    #[test]
+    fn guid_changes_with_the_interface() {
+        let t = table();
+        let g1 = guid(&info(), &t, &UNITS);
+        let mut t2 = table();
+        t2[1].name = "p_out2";
+        assert_ne!(g1, guid(&info(), &t2, &UNITS));
+        assert_eq!(g1, guid(&info(), &table(), &UNITS));
+        assert_eq!(g1.len(), 38);
+    }
+
+    #[test]
+    fn invalid_tables_are_refused() {
+        let mut t = table();
+        t[1].vr = 5;
+        assert!(validate_table(&t, &UNITS).unwrap_err().contains("index"));
+        let mut t = table();
+        t[0].initial = Some(Initial::Exact);
+        assert!(validate_table(&t, &UNITS).unwrap_err().contains("illegal"));
+        let mut t = table();
+        if let Kind::Real { start, .. } = &mut t[1].kind {
+            *start = Some(1.0);
+        }
+        assert!(validate_table(&t, &UNITS)
+            .unwrap_err()
+            .contains("calculated"));
+        let mut t = table();
+        if let Kind::Real { unit, .. } = &mut t[0].kind {
+            *unit = "bar";
+        }
+        assert!(validate_table(&t, &UNITS)
+            .unwrap_err()
+            .contains("not defined"));
+        let mut t = table();
+        if let Kind::Real { start, .. } = &mut t[0].kind {
+            *start = Some(2e6);
+        }
+        assert!(validate_table(&t, &UNITS).unwrap_err().contains("outside"));
+    }
+
+    #[test]
+    fn settable_follows_causality_and_phase() {
+        let t = table();
+        assert!(t[0].settable(true) && t[0].settable(false));
+        assert!(!t[1].settable(true));
+    }
+}
