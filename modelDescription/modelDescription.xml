@@ -1,0 +1,155 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="WastegateEngine" guid="{3cd5b03b-954a-838d-af41-1e2ac1e04a4a}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="fmu-src 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="WastegateEngine" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" maxOutputDerivativeOrder="0"/>
+  <UnitDefinitions>
+    <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="kPa" factor="0.001"/><DisplayUnit name="bar" factor="1e-5"/></Unit>
+    <Unit name="K"><BaseUnit K="1"/><DisplayUnit name="degC" factor="1.0" offset="-273.15"/></Unit>
+    <Unit name="rpm"><BaseUnit s="-1" rad="1" factor="0.10471975511965977"/></Unit>
+    <Unit name="rad/s"><BaseUnit s="-1" rad="1"/><DisplayUnit name="rpm" factor="9.549296585513721"/></Unit>
+    <Unit name="%"><BaseUnit factor="0.01"/></Unit>
+    <Unit name="1"><BaseUnit/></Unit>
+    <Unit name="kg/s"><BaseUnit kg="1" s="-1"/></Unit>
+    <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/></Unit>
+    <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Informational messages: mode changes, initialization"/>
+    <Category name="logStatusWarning" description="Warnings: clamped inputs, envelope excursions"/>
+    <Category name="logStatusDiscard" description="Discarded steps"/>
+    <Category name="logStatusError" description="Errors: illegal calls, invalid arguments (always logged)"/>
+    <Category name="logStatusFatal" description="Fatal errors (always logged)"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="10.0" tolerance="1e-6" stepSize="0.01"/>
+  <ModelVariables>
+    <!-- 1 -->
+    <ScalarVariable name="u_wg" valueReference="0" description="Wastegate duty cycle u_wg; higher closes the wastegate (more boost); below u_min p_wg = p_ac. Clamped to [0, 100] %" causality="input" variability="continuous">
+      <Real unit="%" min="0.0" max="100.0" nominal="50.0" start="30.0"/>
+    </ScalarVariable>
+    <!-- 2 -->
+    <ScalarVariable name="throttle" valueReference="1" description="Throttle position, % of full opening. Clamped to [0, 100] %" causality="input" variability="continuous">
+      <Real unit="%" min="0.0" max="100.0" nominal="50.0" start="100.0"/>
+    </ScalarVariable>
+    <!-- 3 -->
+    <ScalarVariable name="speed" valueReference="2" description="Engine speed (prescribed). Validated 1500-6000 rpm (a warning outside); clamped to [500, 7000] rpm" causality="input" variability="continuous">
+      <Real unit="rpm" min="500.0" max="7000.0" nominal="3000.0" start="2500.0"/>
+    </ScalarVariable>
+    <!-- 4 -->
+    <ScalarVariable name="p_ac" valueReference="3" description="Boost pressure after the compressor p_ac = p_c (the controlled variable)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="Pa" displayUnit="kPa" min="0.0" max="2000000.0" nominal="100000.0"/>
+    </ScalarVariable>
+    <!-- 5 -->
+    <ScalarVariable name="x_wg" valueReference="4" description="Wastegate position x_wg (0 = closed, 100 = fully open)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="%" min="0.0" max="100.0" nominal="10.0"/>
+    </ScalarVariable>
+    <!-- 6 -->
+    <ScalarVariable name="p_wg" valueReference="5" description="Wastegate actuator pressure p_wg (paper eq. 4)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="Pa" displayUnit="kPa" min="0.0" max="2000000.0" nominal="100000.0"/>
+    </ScalarVariable>
+    <!-- 7 -->
+    <ScalarVariable name="p_bc" valueReference="6" description="Pressure before the compressor p_bc = p_af" causality="output" variability="continuous" initial="calculated">
+      <Real unit="Pa" displayUnit="kPa" min="0.0" max="2000000.0" nominal="100000.0"/>
+    </ScalarVariable>
+    <!-- 8 -->
+    <ScalarVariable name="p_ic" valueReference="7" description="Pressure after the intercooler, before the throttle p_ic" causality="output" variability="continuous" initial="calculated">
+      <Real unit="Pa" displayUnit="kPa" min="0.0" max="2000000.0" nominal="100000.0"/>
+    </ScalarVariable>
+    <!-- 9 -->
+    <ScalarVariable name="p_im" valueReference="8" description="Intake manifold pressure p_im" causality="output" variability="continuous" initial="calculated">
+      <Real unit="Pa" displayUnit="kPa" min="0.0" max="2000000.0" nominal="100000.0"/>
+    </ScalarVariable>
+    <!-- 10 -->
+    <ScalarVariable name="T_im" valueReference="9" description="Intake manifold temperature T_im" causality="output" variability="continuous" initial="calculated">
+      <Real unit="K" displayUnit="degC" min="0.0" max="3000.0" nominal="300.0"/>
+    </ScalarVariable>
+    <!-- 11 -->
+    <ScalarVariable name="p_em" valueReference="10" description="Exhaust manifold pressure p_em" causality="output" variability="continuous" initial="calculated">
+      <Real unit="Pa" displayUnit="kPa" min="0.0" max="2000000.0" nominal="100000.0"/>
+    </ScalarVariable>
+    <!-- 12 -->
+    <ScalarVariable name="T_em" valueReference="11" description="Exhaust manifold temperature T_em" causality="output" variability="continuous" initial="calculated">
+      <Real unit="K" displayUnit="degC" min="0.0" max="3000.0" nominal="1000.0"/>
+    </ScalarVariable>
+    <!-- 13 -->
+    <ScalarVariable name="omega_tc" valueReference="12" description="Turbocharger shaft speed omega_tc" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s" displayUnit="rpm" min="0.0" max="100000.0" nominal="10000.0"/>
+    </ScalarVariable>
+    <!-- 14 -->
+    <ScalarVariable name="W_af" valueReference="13" description="Air mass flow through the air filter W_af" causality="output" variability="continuous" initial="calculated">
+      <Real unit="kg/s" min="-10.0" max="10.0" nominal="0.1"/>
+    </ScalarVariable>
+    <!-- 15 -->
+    <ScalarVariable name="W_c" valueReference="14" description="Compressor mass flow W_c" causality="output" variability="continuous" initial="calculated">
+      <Real unit="kg/s" min="-10.0" max="10.0" nominal="0.1"/>
+    </ScalarVariable>
+    <!-- 16 -->
+    <ScalarVariable name="W_wg" valueReference="15" description="Wastegate mass flow W_wg" causality="output" variability="continuous" initial="calculated">
+      <Real unit="kg/s" min="-10.0" max="10.0" nominal="0.01"/>
+    </ScalarVariable>
+    <!-- 17 -->
+    <ScalarVariable name="Tq_e" valueReference="16" description="Engine torque Tq_e" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N.m" min="-10000.0" max="10000.0" nominal="200.0"/>
+    </ScalarVariable>
+    <!-- 18 -->
+    <ScalarVariable name="parameter_set" valueReference="17" description="Parameter set: &quot;baseline&quot; (spec section 4) or &quot;big_turbo&quot; (bigger, slower turbo). Parameters not set explicitly take the set&apos;s values" causality="parameter" variability="fixed" initial="exact">
+      <String start="baseline"/>
+    </ScalarVariable>
+    <!-- 19 -->
+    <ScalarVariable name="tolerance" valueReference="18" description="Relative tolerance of the internal stiff integrator (fmi2SetupExperiment&apos;s tolerance overrides it)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="1e-12" max="0.01" nominal="1e-6" start="1e-6"/>
+    </ScalarVariable>
+    <!-- 20 -->
+    <ScalarVariable name="small_opening_correction" valueReference="19" description="Small-opening correction of the wastegate position (paper eqs. 2-3) on" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <!-- 21 -->
+    <ScalarVariable name="position_dynamics" valueReference="20" description="Wastegate position dynamics H(s) = (beta T s + 1)/(T s + 1)^2 (paper eq. 6) on; off = static position" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <!-- 22 -->
+    <ScalarVariable name="p_amb" valueReference="21" description="Ambient pressure" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa" displayUnit="kPa" min="50000.0" max="120000.0" nominal="100000.0" start="101300.0"/>
+    </ScalarVariable>
+    <!-- 23 -->
+    <ScalarVariable name="T_amb" valueReference="22" description="Ambient temperature" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="K" displayUnit="degC" min="230.0" max="330.0" nominal="300.0" start="293.0"/>
+    </ScalarVariable>
+    <!-- 24 -->
+    <ScalarVariable name="J_tc" valueReference="23" description="Turbocharger inertia J_tc" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" min="1e-7" max="0.01" nominal="0.0001" start="3e-5"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+      <Unknown index="16"/>
+      <Unknown index="17"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+      <Unknown index="16"/>
+      <Unknown index="17"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

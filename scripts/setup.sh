@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs what the project needs beyond the Rust toolchain and python3, idempotently:
+# - libclang-dev (the `fmi` crate's bindgen build, used by the Rust importer test),
+#   when --with-libclang is given and it is missing;
+# - .venv/ at the repository root with requirements.txt.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+
+if [[ "${1:-}" == "--with-libclang" ]] && ! dpkg -s libclang-dev >/dev/null 2>&1; then
+  echo "setup: installing libclang-dev" >&2
+  SUDO=""
+  [[ "$(id -u)" != 0 ]] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq libclang-dev >/dev/null
+fi
+
+stamp=".venv/.requirements.sha256"
+want="$(sha256sum requirements.txt | cut -d' ' -f1)"
+if [[ ! -x .venv/bin/python || "$(cat "$stamp" 2>/dev/null)" != "$want" ]]; then
+  echo "setup: creating .venv" >&2
+  python3 -m venv .venv
+  .venv/bin/pip install -q --upgrade pip >/dev/null
+  .venv/bin/pip install -q -r requirements.txt
+  echo "$want" > "$stamp"
+fi

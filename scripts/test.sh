@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Every test: formatting and lints, the Rust unit tests, the FMU build, the Rust
+# importer test (fmi crate), the Python FMU tests (fmpy, libcosim) and the
+# validation tests. Installs what it needs (libclang-dev, .venv/).
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+bash scripts/setup.sh --with-libclang
+
+echo "== cargo fmt --check"
+cargo fmt --all --check
+echo "== cargo clippy"
+cargo clippy --workspace --all-targets -- -D warnings
+echo "== build the FMU"
+cargo run --release -p build-fmu
+echo "== cargo test"
+cargo test --workspace
+echo "== pytest"
+.venv/bin/python -m pytest -q tests/python $( [[ -d validation/tests ]] && echo validation/tests )

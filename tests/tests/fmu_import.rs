@@ -1,0 +1,143 @@
+//! Loads the built `target/fmu/WastegateEngine.fmu` with the `fmi` crate, as an
+//! importer would, and runs a co-simulation, FMUstate round trips, a reset and bad
+//! calls. Build the FMU first: `cargo run --release -p build-fmu`.
+
+use fmi::fmi2::import::Fmi2Import;
+use fmi::fmi2::instance::{CoSimulation, Common, Instance};
+use fmi::traits::{FmiImport, FmiStatus};
+use fmi::CS;
+use std::path::PathBuf;
+
+fn fmu_path() -> PathBuf {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/fmu/WastegateEngine.fmu");
+    assert!(p.exists(), "{} missing: run `cargo run --release -p build-fmu` first", p.display());
+    p
+}
+
+fn import() -> Fmi2Import {
+    fmi::import::from_path::<Fmi2Import>(fmu_path()).expect("import the FMU")
+}
+
+fn vr(imp: &Fmi2Import, name: &str) -> u32 {
+    imp.model_description()
+        .model_variable_by_name(name)
+        .unwrap_or_else(|_| panic!("variable {name} missing"))
+        .value_reference
+}
+
+/// Instantiate, initialize at (u_wg, WOT, 2500 rpm) with a stop time.
+fn started(imp: &Fmi2Import, name: &str, u_wg: f64) -> Instance<CS> {
+    let mut inst = imp.instantiate_cs(name, false, true).expect("instantiate");
+    Common::setup_experiment(&mut inst, None, 0.0, Some(100.0)).unwrap();
+    Common::enter_initialization_mode(&mut inst).unwrap();
+    let vrs = [vr(imp, "u_wg"), vr(imp, "throttle"), vr(imp, "speed")];
+    inst.set_real(&vrs, &[u_wg, 100.0, 2500.0]).unwrap();
+    Common::exit_initialization_mode(&mut inst).unwrap();
+    inst
+}
+
+/// Step from `t0` with `n` steps of `h`, with u_wg switched to `u_wg`, recording
+/// (p_ac, x_wg, p_wg).
+fn run(imp: &Fmi2Import, inst: &mut Instance<CS>, t0: f64, n: usize, h: f64, u_wg: f64) -> Vec<[f64; 3]> {
+    let out = [vr(imp, "p_ac"), vr(imp, "x_wg"), vr(imp, "p_wg")];
+    inst.set_real(&[vr(imp, "u_wg")], &[u_wg]).unwrap();
+    let mut rec = Vec::with_capacity(n);
+    for k in 0..n {
+        inst.do_step(t0 + k as f64 * h, h, true).expect("do_step");
+        let mut y = [0.0; 3];
+        inst.get_real(&out, &mut y).unwrap();
+        rec.push(y);
+    }
+    rec
+}
+
+fn bits(v: &[[f64; 3]]) -> Vec<[u64; 3]> {
+    v.iter().map(|r| r.map(f64::to_bits)).collect()
+}
+
+#[test]
+fn co_simulation_runs_and_stays_physical() {
+    let imp = import();
+    assert_eq!(imp.model_description().model_name, "WastegateEngine");
+    let mut inst = started(&imp, "cosim", 30.0);
+    let rec = run(&imp, &mut inst, 0.0, 200, 0.01, 44.0);
+    for [p_ac, x_wg, p_wg] in &rec {
+        assert!(p_ac.is_finite() && *p_ac > 5e4 && *p_ac < 5e5, "p_ac = {p_ac}");
+        assert!((0.0..=100.0).contains(x_wg), "x_wg = {x_wg}");
+        assert!(p_wg.is_finite() && *p_wg > 0.0, "p_wg = {p_wg}");
+    }
+    Common::terminate(&mut inst).unwrap();
+}
+
+#[test]
+fn fmu_state_round_trip_is_bit_exact_also_in_another_instance() {
+    let imp = import();
+    let mut a = started(&imp, "a", 30.0);
+    run(&imp, &mut a, 0.0, 50, 0.01, 44.0);
+    let state = a.get_fmu_state().unwrap();
+    let first = run(&imp, &mut a, 0.5, 100, 0.01, 60.0);
+    a.set_fmu_state(&state).ok().expect("set state");
+    let again = run(&imp, &mut a, 0.5, 100, 0.01, 60.0);
+    assert_eq!(bits(&first), bits(&again), "restored trajectory differs");
+
+    let bytes = a.serialize_fmu_state(&state).unwrap();
+    let mut b = started(&imp, "b", 80.0);
+    let restored = b.deserialize_fmu_state(&bytes).unwrap();
+    b.set_fmu_state(&restored).ok().expect("set state");
+    let other = run(&imp, &mut b, 0.5, 100, 0.01, 60.0);
+    assert_eq!(bits(&first), bits(&other), "trajectory in the second instance differs");
+
+    // Corrupt bytes are refused with an error, never a crash.
+    let mut bad = bytes.clone();
+    let mid = bad.len() / 2;
+    bad[mid] ^= 0x10;
+    let mut c = started(&imp, "c", 30.0);
+    assert!(c.deserialize_fmu_state(&bad).is_err());
+    assert!(c.deserialize_fmu_state(&bytes[..bytes.len() - 1]).is_err());
+}
+
+#[test]
+fn reset_repeats_the_first_run_bit_for_bit() {
+    let imp = import();
+    let mut inst = started(&imp, "reset", 30.0);
+    let first = run(&imp, &mut inst, 0.0, 100, 0.01, 50.0);
+    Common::reset(&mut inst).unwrap();
+    Common::setup_experiment(&mut inst, None, 0.0, Some(100.0)).unwrap();
+    Common::enter_initialization_mode(&mut inst).unwrap();
+    let vrs = [vr(&imp, "u_wg"), vr(&imp, "throttle"), vr(&imp, "speed")];
+    inst.set_real(&vrs, &[30.0, 100.0, 2500.0]).unwrap();
+    Common::exit_initialization_mode(&mut inst).unwrap();
+    let second = run(&imp, &mut inst, 0.0, 100, 0.01, 50.0);
+    assert_eq!(bits(&first), bits(&second));
+}
+
+#[test]
+fn bad_calls_are_errors_and_reset_recovers() {
+    let imp = import();
+    let mut inst = imp.instantiate_cs("bad", false, true).expect("instantiate");
+    // DoStep before initialization: illegal in state Instantiated.
+    assert!(inst.do_step(0.0, 0.01, true).is_err());
+    // The instance is now in Error: only Reset helps.
+    assert!(Common::enter_initialization_mode(&mut inst).is_err());
+    Common::reset(&mut inst).unwrap();
+    Common::setup_experiment(&mut inst, None, 0.0, None).unwrap();
+    // NaN input is refused.
+    assert!(inst.set_real(&[vr(&imp, "u_wg")], &[f64::NAN]).is_err());
+    Common::reset(&mut inst).unwrap();
+    // Unknown value reference is refused.
+    assert!(inst.set_real(&[100_000], &[1.0]).is_err());
+    Common::reset(&mut inst).unwrap();
+    // Outputs cannot be set.
+    assert!(inst.set_real(&[vr(&imp, "p_ac")], &[1e5]).is_err());
+    Common::reset(&mut inst).unwrap();
+    // Out-of-range input: clamped with a warning, not an error.
+    Common::setup_experiment(&mut inst, None, 0.0, None).unwrap();
+    Common::enter_initialization_mode(&mut inst).unwrap();
+    assert!(inst.set_real(&[vr(&imp, "u_wg")], &[150.0]).is_ok());
+    let mut u = [0.0];
+    inst.get_real(&[vr(&imp, "u_wg")], &mut u).unwrap();
+    assert_eq!(u[0], 100.0);
+    Common::exit_initialization_mode(&mut inst).unwrap();
+    // A wrong communication point is refused.
+    assert!(inst.do_step(5.0, 0.01, true).is_err());
+}
