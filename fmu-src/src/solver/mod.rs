@@ -13,6 +13,24 @@
 
 use nalgebra::{SMatrix, SVector};
 
+pub mod control;
+pub mod dopri;
+pub mod esdirk;
+pub mod jacobian;
+mod linalg;
+pub mod rosenbrock;
+#[cfg(test)]
+mod test_problems;
+
+pub use control::{Adaptive, StepMethod, Tolerance, DEFAULT_RTOL};
+pub use dopri::{Dopri5, Dopri5Method};
+pub use esdirk::{TrBdf2, TrBdf2Method};
+pub use rosenbrock::{Ros34pw2, Ros34pw2Method, Ros34pw2Tableau, Rosenbrock, RosenbrockTableau};
+
+/// The integrator the plant uses: see the benchmark (`benches/transient.rs`) for the
+/// data behind this choice.
+pub type DefaultIntegrator<const N: usize> = Ros34pw2<N>;
+
 /// A system of ordinary differential equations dx/dt = f(t, x) of dimension `N`.
 pub trait OdeSystem<const N: usize> {
     /// Right-hand side f(t, x), written into `dxdt`. Must not allocate.
@@ -24,7 +42,9 @@ pub trait OdeSystem<const N: usize> {
 
     /// Jacobian ∂f/∂x at (t, x), where `f0` = f(t, x) is already known.
     /// Returns the number of `rhs` evaluations spent. The default is forward
-    /// finite differences with increment sqrt(eps)·max(|x_i|, nominal_i).
+    /// finite differences with increment sqrt(eps)·max(|x_i|, nominal_i): dense
+    /// (N evaluations), or column-grouped if [`OdeSystem::jacobian_sparsity`] gives a
+    /// pattern (one evaluation per group, see [`jacobian::grouped_fd`]).
     fn jacobian(
         &self,
         t: f64,
@@ -32,20 +52,39 @@ pub trait OdeSystem<const N: usize> {
         f0: &SVector<f64, N>,
         jac: &mut SMatrix<f64, N, N>,
     ) -> usize {
-        let nominal = self.nominal();
-        let mut xp = *x;
-        let mut fp = SVector::<f64, N>::zeros();
-        for j in 0..N {
-            let dx = f64::EPSILON.sqrt() * x[j].abs().max(nominal[j]);
-            xp[j] = x[j] + dx;
-            let dx_exact = xp[j] - x[j];
-            self.rhs(t, &xp, &mut fp);
-            for i in 0..N {
-                jac[(i, j)] = (fp[i] - f0[i]) / dx_exact;
-            }
-            xp[j] = x[j];
+        match self.jacobian_sparsity() {
+            Some(pattern) => jacobian::grouped_fd(self, &pattern, t, x, f0, jac),
+            None => jacobian::dense_fd(self, t, x, f0, jac),
         }
-        N
+    }
+
+    /// Optional structural sparsity of ∂f/∂x (`p[i][j]`: f_i may depend on x_j),
+    /// used by the default [`OdeSystem::jacobian`] to cut the cost of the finite
+    /// differences. Must be conservative: entries missing here are taken as zero.
+    /// Default: `None` (dense).
+    fn jacobian_sparsity(&self) -> Option<jacobian::Sparsity<N>> {
+        None
+    }
+
+    /// Partial time derivative ∂f/∂t at (t, x), where `f0` = f(t, x) is already
+    /// known; used by the Rosenbrock methods. Returns the number of `rhs` evaluations
+    /// spent. The default is a forward difference with increment
+    /// sqrt(eps)·max(|t|, 1 s) (1 evaluation); autonomous systems (inputs held, no
+    /// explicit t) may override it to write zeros and return 0.
+    fn time_derivative(
+        &self,
+        t: f64,
+        x: &SVector<f64, N>,
+        f0: &SVector<f64, N>,
+        dfdt: &mut SVector<f64, N>,
+    ) -> usize {
+        let tp = t + f64::EPSILON.sqrt() * t.abs().max(1.0);
+        let dt = tp - t;
+        self.rhs(tp, x, dfdt);
+        for i in 0..N {
+            dfdt[i] = (dfdt[i] - f0[i]) / dt;
+        }
+        1
     }
 }
 
