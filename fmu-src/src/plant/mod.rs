@@ -1,5 +1,6 @@
 //! The plant: Thomasson et al. (IFAC 2009) wastegate actuator inside the LiU mean
 //! value engine model (MVEM) of a 2.0 L turbocharged SI engine. Pure Rust, SI units.
+//! Equations and tags refer to `model-spec.md` (E1–E29, P1–P6).
 //!
 //! CONTRACT with `model` (the FMI binding); keep these signatures:
 //! - `Parameters`: flat serde struct (snake_case keys, SI units), `Default` = the
@@ -9,55 +10,50 @@
 //! - `Plant::new`, `set_rtol`, `initialize_steady`, `advance`, `outputs`, `envelope`,
 //!   `state`/`set_state`, `h_next`/`set_h_next`, `stats`.
 //!
-//! STUB: replaced by the real plant.
+//! Components, one file each: [`restriction`] (E1–E3), [`control_volume`] (E4),
+//! [`air_filter`] (E5), [`compressor`] (E6–E10), [`intercooler`] (E11–E12),
+//! [`throttle`] (E13), [`cylinder`] (E14–E16), [`torque`] (E17–E19),
+//! [`exhaust_temperature`] (E20–E21), [`turbine`] (E22–E25), [`wastegate`]
+//! (E26–E27), [`exhaust_system`] (E28), [`turbo_shaft`] (E29), [`actuator`]
+//! (P1–P6); [`engine`] assembles the 15-state RHS, [`steady`] finds steady states.
 
-use crate::solver::SolverStats;
+pub mod actuator;
+pub mod air_filter;
+pub mod compressor;
+pub mod control_volume;
+pub mod cylinder;
+pub mod engine;
+pub mod exhaust_system;
+pub mod exhaust_temperature;
+pub mod intercooler;
+pub mod parameters;
+pub mod restriction;
+mod stand_in_integrator;
+pub mod steady;
+pub mod throttle;
+pub mod torque;
+pub mod turbine;
+pub mod turbo_shaft;
+pub mod wastegate;
+
+pub use engine::{derivatives, nominal, Dynamics};
+pub use parameters::Parameters;
+
+use crate::solver::{Integrator, SolverStats};
 use nalgebra::SVector;
-use serde::{Deserialize, Serialize};
+
+/// The integrator used by [`Plant::advance`].
+type PlantIntegrator = stand_in_integrator::StandInIntegrator;
 
 /// Number of states (the paper's "15 states").
 pub const N_STATES: usize = 15;
-/// The state vector (order: see the table in `model-spec.md` §2).
+/// The state vector (order: see the table in `model-spec.md` §2 and [`engine`]).
 pub type State = SVector<f64, N_STATES>;
 
-/// Plant parameters (stub).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Parameters {
-    /// Ambient pressure p_amb [Pa].
-    pub p_amb: f64,
-    /// Ambient temperature T_amb [K].
-    pub t_amb: f64,
-    /// Turbo inertia J_tc [kg·m²].
-    pub j_tc: f64,
-    /// Small-opening correction (P2, P3) on.
-    pub small_opening_correction: bool,
-    /// Position dynamics (P6) on.
-    pub position_dynamics: bool,
-}
-
-impl Default for Parameters {
-    fn default() -> Self {
-        Parameters {
-            p_amb: 101.3e3,
-            t_amb: 293.0,
-            j_tc: 3.0e-5,
-            small_opening_correction: true,
-            position_dynamics: true,
-        }
-    }
-}
-
-impl Parameters {
-    /// Parse a complete parameter set from JSON; the error names the offending key.
-    pub fn from_json(text: &str) -> Result<Parameters, String> {
-        serde_json::from_str(text).map_err(|e| e.to_string())
-    }
-    /// Check physical consistency (positive volumes etc.); the error names the key.
-    pub fn validate(&self) -> Result<(), String> {
-        Ok(())
-    }
-}
+/// Default relative tolerance of the integrator.
+pub const DEFAULT_RTOL: f64 = 1e-6;
+/// Pre-simulation time of the fallback in [`Plant::initialize_steady`] [s].
+const PRESIM_TIME: f64 = 60.0;
 
 /// Inputs, held constant over a communication step.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -91,7 +87,7 @@ pub struct Outputs {
     pub p_em: f64,
     /// Exhaust manifold temperature T_em [K].
     pub t_em: f64,
-    /// Turbo speed ω_tc [rad/s].
+    /// Turbo speed ω_tc [rad/s] (clamped to [0, ω_max]).
     pub omega_tc: f64,
     /// Air filter mass flow W_af [kg/s].
     pub w_af: f64,
@@ -101,6 +97,46 @@ pub struct Outputs {
     pub w_wg: f64,
     /// Engine torque Tq_e [N·m].
     pub tq_e: f64,
+    /// Air filter outlet temperature T_af [K].
+    pub t_af: f64,
+    /// Compressor outlet volume temperature T_c [K].
+    pub t_c: f64,
+    /// Intercooler outlet volume temperature T_ic [K].
+    pub t_ic: f64,
+    /// Exhaust system pressure p_es [Pa].
+    pub p_es: f64,
+    /// Exhaust system temperature T_es [K].
+    pub t_es: f64,
+    /// Intercooler mass flow W_ic [kg/s].
+    pub w_ic: f64,
+    /// Throttle mass flow W_th [kg/s].
+    pub w_th: f64,
+    /// Cylinder air mass flow W_ac [kg/s].
+    pub w_ac: f64,
+    /// Engine exhaust mass flow W_e [kg/s].
+    pub w_e: f64,
+    /// Turbine mass flow W_t [kg/s].
+    pub w_t: f64,
+    /// Exhaust system mass flow W_es [kg/s].
+    pub w_es: f64,
+    /// Static actuator position after the small-opening correction x_s [%].
+    pub x_s: f64,
+    /// Compressor efficiency η_c [–].
+    pub eta_c: f64,
+    /// Turbine efficiency η_t [–].
+    pub eta_t: f64,
+    /// Volumetric efficiency η_vol [–].
+    pub eta_vol: f64,
+    /// Compressor outlet temperature T_c,out [K].
+    pub t_c_out: f64,
+    /// Exhaust manifold inlet temperature T_em,in [K].
+    pub t_em_in: f64,
+    /// Turbine outlet temperature T_t,out [K].
+    pub t_t_out: f64,
+    /// Compressor torque Tq_c [N·m].
+    pub tq_c: f64,
+    /// Turbine torque Tq_t [N·m].
+    pub tq_t: f64,
 }
 
 /// Where the current operating point lies outside the validated envelope
@@ -115,6 +151,13 @@ pub struct Envelope {
     pub omega_tc: bool,
 }
 
+impl Envelope {
+    /// True if any flag is set.
+    pub fn any(&self) -> bool {
+        self.speed || self.p_im || self.omega_tc
+    }
+}
+
 /// Plant failure (integration failed, or an invalid state was imposed).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlantError(pub String);
@@ -125,68 +168,148 @@ impl std::fmt::Display for PlantError {
     }
 }
 
-/// The plant: parameters, state, and the integrator's warm-start data.
+/// The plant: parameters, state, time and the integrator.
 #[derive(Clone, Debug)]
 pub struct Plant {
     params: Parameters,
     x: State,
-    h_next: f64,
+    t: f64,
+    integrator: PlantIntegrator,
 }
 
 impl Plant {
-    /// A plant at the cold initial state of spec §5.
+    /// A plant at the cold initial state of spec §5 (actuator lags at x_s for u_wg = 0,
+    /// throttle 100 %, 2500 rpm; call [`Plant::initialize_steady`] for a real start).
     pub fn new(params: Parameters) -> Plant {
+        let u = Inputs {
+            u_wg: 0.0,
+            throttle: 100.0,
+            speed: 2500.0,
+        };
+        let x = engine::cold_state(&params, &u);
+        let mut integrator = PlantIntegrator::default();
+        integrator.set_rtol(DEFAULT_RTOL);
         Plant {
             params,
-            x: State::from_element(1.0e5),
-            h_next: 0.0,
+            x,
+            t: 0.0,
+            integrator,
         }
     }
     /// The parameters in use.
     pub fn params(&self) -> &Parameters {
         &self.params
     }
+    /// Simulated time since construction [s] (advanced by [`Plant::advance`]).
+    pub fn time(&self) -> f64 {
+        self.t
+    }
     /// Solver relative tolerance.
-    pub fn set_rtol(&mut self, _rtol: f64) {}
+    pub fn set_rtol(&mut self, rtol: f64) {
+        self.integrator.set_rtol(rtol);
+    }
     /// Put the plant at the steady state for inputs `u`.
-    pub fn initialize_steady(&mut self, _u: &Inputs) -> Result<(), PlantError> {
+    ///
+    /// Method ([`steady`]): pseudo-transient continuation (damped, scaled Newton with
+    /// a growing pseudo time step) from the cold state of spec §5, with z1 = z2 = x_s
+    /// explicit; typically 20–40 iterations of 14 RHS evaluations (well under a
+    /// millisecond in release). Fallback: 60 s of pre-simulation with the integrator,
+    /// then PTC again from there.
+    pub fn initialize_steady(&mut self, u: &Inputs) -> Result<(), PlantError> {
+        if let Some(r) = steady::solve(&self.params, u) {
+            self.x = r.x;
+            return Ok(());
+        }
+        let mut x = engine::cold_state(&self.params, u);
+        let mut integ = PlantIntegrator::default();
+        integ.set_rtol(DEFAULT_RTOL);
+        let sys = Dynamics {
+            par: &self.params,
+            u: *u,
+        };
+        integ
+            .integrate(&sys, 0.0, PRESIM_TIME, &mut x)
+            .map_err(|e| PlantError(format!("steady-state pre-simulation failed: {e}")))?;
+        match steady::solve_from(&self.params, u, &x) {
+            Some(r) => self.x = r.x,
+            None => self.x = x,
+        }
         Ok(())
     }
-    /// Integrate over `h` [s] with `u` held.
-    pub fn advance(&mut self, _u: &Inputs, _h: f64) -> Result<(), PlantError> {
-        Ok(())
-    }
-    /// Outputs at the current state for inputs `u`.
-    pub fn outputs(&self, _u: &Inputs) -> Outputs {
-        Outputs {
-            p_ac: self.x[2],
-            ..Default::default()
+    /// Integrate over `h` [s] with `u` held. On failure the state is left at the last
+    /// accepted point and the error carries the solver's message.
+    pub fn advance(&mut self, u: &Inputs, h: f64) -> Result<(), PlantError> {
+        if !(h.is_finite() && h >= 0.0) {
+            return Err(PlantError(format!("invalid step size h = {h}")));
+        }
+        if h == 0.0 {
+            return Ok(());
+        }
+        let sys = Dynamics {
+            par: &self.params,
+            u: *u,
+        };
+        let mut x = self.x;
+        let r = self.integrator.integrate(&sys, self.t, self.t + h, &mut x);
+        x[engine::OMEGA_TC] = x[engine::OMEGA_TC].clamp(0.0, self.params.omega_max);
+        self.x = x;
+        match r {
+            Ok(()) => {
+                self.t += h;
+                Ok(())
+            }
+            Err(e) => Err(PlantError(format!("integration failed: {e}"))),
         }
     }
+    /// Outputs at the current state for inputs `u`.
+    pub fn outputs(&self, u: &Inputs) -> Outputs {
+        derivatives(&self.params, u, &self.x).1
+    }
     /// Envelope flags at the current state for inputs `u`.
-    pub fn envelope(&self, _u: &Inputs) -> Envelope {
-        Envelope::default()
+    pub fn envelope(&self, u: &Inputs) -> Envelope {
+        let p = &self.params;
+        let p_im = self.x[engine::P_IM];
+        Envelope {
+            speed: u.speed < p.n_env_min || u.speed > p.n_env_max,
+            p_im: p_im < p.p_im_env_min || p_im > p.p_im_env_max,
+            omega_tc: self.x[engine::OMEGA_TC] >= p.omega_max,
+        }
     }
     /// The state vector.
     pub fn state(&self) -> &State {
         &self.x
     }
     /// Impose a state (e.g. restored from an FMUstate); rejects non-finite or
-    /// unphysical values.
+    /// unphysical values (non-positive pressures or temperatures, negative ω_tc).
     pub fn set_state(&mut self, x: State) -> Result<(), PlantError> {
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            return Err(PlantError(format!("state component {i} is not finite")));
+        }
+        if let Some(i) = (0..engine::OMEGA_TC).find(|&i| x[i] <= 0.0) {
+            return Err(PlantError(format!(
+                "state component {i} (pressure or temperature) must be > 0, got {}",
+                x[i]
+            )));
+        }
+        if x[engine::OMEGA_TC] < 0.0 || x[engine::OMEGA_TC] > self.params.omega_max {
+            return Err(PlantError(format!(
+                "omega_tc = {} outside [0, omega_max]",
+                x[engine::OMEGA_TC]
+            )));
+        }
         self.x = x;
         Ok(())
     }
     /// Integrator warm-start step [s].
     pub fn h_next(&self) -> f64 {
-        self.h_next
+        self.integrator.h_next()
     }
     /// Set the integrator warm-start step [s].
     pub fn set_h_next(&mut self, h: f64) {
-        self.h_next = h;
+        self.integrator.set_h_next(h);
     }
     /// Integrator work counters.
     pub fn stats(&self) -> SolverStats {
-        SolverStats::default()
+        self.integrator.stats()
     }
 }

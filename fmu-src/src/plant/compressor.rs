@@ -1,0 +1,151 @@
+//! Compressor (spec §3.4, E6–E10): ellipse Ψ–Φ flow characteristic with the VEP4
+//! choke-side blend, quadratic efficiency in transformed coordinates.
+
+use super::parameters::Parameters;
+use super::turbo_shaft::omega_div;
+
+/// Compressor operating point.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Compressor {
+    /// Pressure ratio Π_c = p_c/p_af [–] (E6, raw).
+    pub pi_c: f64,
+    /// Mass flow W_c [kg/s] (E8).
+    pub w_c: f64,
+    /// Efficiency η_c [–] (E9).
+    pub eta_c: f64,
+    /// Outlet temperature T_c,out [K] (E10).
+    pub t_out: f64,
+    /// Torque Tq_c [N·m] (E10).
+    pub tq_c: f64,
+}
+
+/// Head parameter Ψ_c = 2·c_p,a·T_af·(Π̂^((γ−1)/γ) − 1)/Û_c² [–] (E7), Π̂ = max(Π, 1),
+/// Û_c = ω̂·D_c/2.
+pub fn head_parameter(par: &Parameters, pi_c: f64, t_af: f64, omega_tc: f64) -> f64 {
+    let u_hat = omega_div(omega_tc) * par.d_c / 2.0;
+    let pi_hat = pi_c.max(1.0);
+    2.0 * par.cp_a * t_af * (pi_hat.powf((par.gamma_a - 1.0) / par.gamma_a) - 1.0) / (u_hat * u_hat)
+}
+
+/// Flow parameter Φ_c = sqrt(max(0, (1 − K1·Ψ_c²)/K2)) [–] (E7).
+pub fn flow_parameter(par: &Parameters, psi_c: f64) -> f64 {
+    ((1.0 - par.k1_c * psi_c * psi_c) / par.k2_c)
+        .max(0.0)
+        .sqrt()
+}
+
+/// Mass flow W_c [kg/s] (E8). `omega_tc` is the clamped shaft speed [rad/s].
+pub fn mass_flow(par: &Parameters, p_af: f64, t_af: f64, p_c: f64, omega_tc: f64) -> f64 {
+    let pi_c = p_c / p_af;
+    let u_c = omega_tc * par.d_c / 2.0;
+    let scale = p_af * u_c * std::f64::consts::PI * par.d_c * par.d_c / (2.0 * par.r_a * t_af);
+    if pi_c >= 1.0 {
+        scale * flow_parameter(par, head_parameter(par, pi_c, t_af, omega_tc))
+    } else {
+        // VEP4 blend: weight of W_c|Π=1 is (Π − Π_ch)/(1 − Π_ch) = 2Π − 1 for Π_ch = 0.5,
+        // clamped at 0 so that W_c = W_fix below Π_ch.
+        let w1 = scale / par.k2_c.sqrt();
+        let f = ((pi_c - par.pi_c_choke) / (1.0 - par.pi_c_choke)).clamp(0.0, 1.0);
+        w1 * f + par.w_fix * (1.0 - f)
+    }
+}
+
+/// Efficiency η_c (E9) at mass flow `w_c` [kg/s], clamped to [η_c,min, η_c,max].
+///
+/// Deviation: the spec's upper bound is "< 1"; for a positive semi-definite Q (the
+/// baseline) η_c ≤ η_c,max < 1 anyway, and η_c,max is the natural bound otherwise.
+pub fn efficiency(par: &Parameters, p_af: f64, t_af: f64, pi_c: f64, w_c: f64) -> f64 {
+    let w_corr = w_c * (t_af / par.t_std).sqrt() / (p_af / par.p_std);
+    let x1 = w_corr - par.w_opt;
+    let x2 = (pi_c.max(1.0) - 1.0).sqrt() + 1.0 - par.pi_opt;
+    let q = par.q11 * x1 * x1 + 2.0 * par.q12 * x1 * x2 + par.q22 * x2 * x2;
+    (par.eta_c_max - q).clamp(par.eta_c_min, par.eta_c_max)
+}
+
+/// The full compressor (E6–E10) at inlet (p_af [Pa], T_af [K]), outlet pressure p_c
+/// [Pa] and clamped shaft speed ω_tc [rad/s].
+pub fn compressor(par: &Parameters, p_af: f64, t_af: f64, p_c: f64, omega_tc: f64) -> Compressor {
+    let pi_c = p_c / p_af;
+    let w_c = mass_flow(par, p_af, t_af, p_c, omega_tc);
+    let eta_c = efficiency(par, p_af, t_af, pi_c, w_c);
+    let rise = pi_c.max(1.0).powf((par.gamma_a - 1.0) / par.gamma_a) - 1.0;
+    let t_out = t_af * (1.0 + rise / eta_c);
+    let tq_c = w_c * par.cp_a * (t_out - t_af) / omega_div(omega_tc);
+    Compressor {
+        pi_c,
+        w_c,
+        eta_c,
+        t_out,
+        tq_c,
+    }
+}
+
+/// Maximum pressure ratio at speed Π_c,max = (1 + U_c²/(2·c_p,a·T_af·sqrt(K1)))^(γ/(γ−1)) (E8).
+pub fn max_pressure_ratio(par: &Parameters, t_af: f64, omega_tc: f64) -> f64 {
+    let u_c = omega_tc * par.d_c / 2.0;
+    (1.0 + u_c * u_c / (2.0 * par.cp_a * t_af * par.k1_c.sqrt()))
+        .powf(par.gamma_a / (par.gamma_a - 1.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ellipse_limits() {
+        let p = Parameters::default();
+        assert!((1.0 / p.k1_c.sqrt() - 1.769).abs() < 1e-3);
+        assert!((1.0 / p.k2_c.sqrt() - 0.2347).abs() < 1e-4);
+        let w = 15000.0;
+        let pmax = max_pressure_ratio(&p, 293.0, w);
+        // zero flow at and above Π_c,max, positive just below
+        assert_eq!(mass_flow(&p, 1e5, 293.0, 1e5 * pmax * 1.0001, w), 0.0);
+        assert_eq!(mass_flow(&p, 1e5, 293.0, 1e5 * pmax * 1.5, w), 0.0);
+        assert!(mass_flow(&p, 1e5, 293.0, 1e5 * pmax * 0.99, w) > 0.0);
+    }
+
+    #[test]
+    fn choke_blend_continuous_and_clamped() {
+        let p = Parameters::default();
+        let w = 12000.0;
+        let a = mass_flow(&p, 1e5, 293.0, 1e5 * (1.0 + 1e-12), w);
+        let b = mass_flow(&p, 1e5, 293.0, 1e5 * (1.0 - 1e-12), w);
+        assert!((a - b).abs() < 1e-9);
+        let u = w * p.d_c / 2.0;
+        let w1 = 1e5 * u * std::f64::consts::PI * p.d_c * p.d_c / (2.0 * p.r_a * 293.0)
+            * (1.0 / p.k2_c).sqrt();
+        assert!((a - w1).abs() < 1e-12);
+        assert!((mass_flow(&p, 1e5, 293.0, 0.5e5, w) - p.w_fix).abs() < 1e-12);
+        assert!((mass_flow(&p, 1e5, 293.0, 0.2e5, w) - p.w_fix).abs() < 1e-12);
+        let m = mass_flow(&p, 1e5, 293.0, 0.75e5, w);
+        assert!((m - (0.5 * w1 + 0.5 * p.w_fix)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn efficiency_within_clamps_and_peak() {
+        let p = Parameters::default();
+        // at the optimum: W_corr = W_opt and sqrt(Π−1)+1 = Π_opt
+        let pi = (p.pi_opt - 1.0).powi(2) + 1.0;
+        let e = efficiency(&p, p.p_std, p.t_std, pi, p.w_opt);
+        assert!((e - p.eta_c_max).abs() < 1e-12);
+        for i in 0..50 {
+            for j in 0..50 {
+                let e = efficiency(&p, 1e5, 300.0, 0.5 + 0.06 * i as f64, 0.006 * j as f64);
+                assert!(e >= p.eta_c_min && e <= p.eta_c_max);
+            }
+        }
+        assert_eq!(efficiency(&p, 1e5, 300.0, 3.0, 2.0), p.eta_c_min);
+    }
+
+    #[test]
+    fn torque_is_power_over_speed() {
+        let p = Parameters::default();
+        let c = compressor(&p, 95e3, 293.0, 170e3, 13000.0);
+        assert!(c.w_c > 0.0 && c.t_out > 293.0);
+        let power = c.w_c * p.cp_a * (c.t_out - 293.0);
+        assert!((c.tq_c * 13000.0 - power).abs() < 1e-9 * power);
+        // zero speed: no division by zero
+        let c0 = compressor(&p, 95e3, 293.0, 170e3, 0.0);
+        assert!(c0.tq_c.is_finite() && c0.w_c == 0.0);
+    }
+}

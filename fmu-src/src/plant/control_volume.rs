@@ -1,0 +1,145 @@
+//! Adiabatic control volume (spec §3.2, E4): one function serves all six volumes.
+
+/// Thermodynamic properties of a gas.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gas {
+    /// Gas constant R [J/(kg·K)].
+    pub r: f64,
+    /// Specific heat at constant pressure c_p [J/(kg·K)].
+    pub cp: f64,
+}
+
+impl Gas {
+    /// c_v = c_p − R [J/(kg·K)].
+    pub fn cv(&self) -> f64 {
+        self.cp - self.r
+    }
+    /// γ = c_p/c_v [–].
+    pub fn gamma(&self) -> f64 {
+        self.cp / self.cv()
+    }
+}
+
+/// One port of a control volume: signed mass flow `w` [kg/s], positive INTO the
+/// volume, and the temperature `t_in` [K] the stream has when it enters. When the
+/// flow leaves (w < 0), it leaves at the volume temperature and `t_in` is ignored.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Port {
+    /// Mass flow into the volume [kg/s] (negative = out).
+    pub w: f64,
+    /// Temperature of the entering stream [K].
+    pub t_in: f64,
+}
+
+/// Derivatives of a control volume.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VolumeRates {
+    /// dp/dt [Pa/s].
+    pub dp: f64,
+    /// dT/dt [K/s].
+    pub dt: f64,
+    /// dm/dt [kg/s] (for checks; m = p·V/(R·T)).
+    pub dm: f64,
+}
+
+/// (E4) for a volume `v` [m³] at pressure `p` [Pa] and temperature `t` [K]:
+/// - dm/dt = Σ W_k
+/// - dT/dt = Σ W_k·(c_p·T_k − c_v·T)/(m·c_v)
+/// - dp/dt = γ·R/V·Σ W_k·T_k
+///
+/// with T_k the entering temperature for inflows and T for outflows (so an outflow
+/// contributes −W_out·R·T to m·c_v·dT/dt, as in the spec).
+pub fn control_volume(gas: &Gas, v: f64, p: f64, t: f64, ports: &[Port]) -> VolumeRates {
+    let cv = gas.cv();
+    let m = p * v / (gas.r * t);
+    let mut dm = 0.0;
+    let mut wt = 0.0;
+    let mut energy = 0.0;
+    for port in ports {
+        let tk = if port.w > 0.0 { port.t_in } else { t };
+        dm += port.w;
+        wt += port.w * tk;
+        energy += port.w * (gas.cp * tk - cv * t);
+    }
+    VolumeRates {
+        dp: gas.gamma() * gas.r / v * wt,
+        dt: energy / (m * cv),
+        dm,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    const AIR: Gas = Gas {
+        r: 287.2,
+        cp: 1005.2,
+    };
+
+    #[test]
+    fn zero_when_in_equals_out_at_equal_temperature() {
+        let r = control_volume(
+            &AIR,
+            2e-3,
+            150e3,
+            320.0,
+            &[
+                Port {
+                    w: 0.1,
+                    t_in: 320.0,
+                },
+                Port {
+                    w: -0.1,
+                    t_in: 999.0,
+                },
+            ],
+        );
+        assert!(r.dp.abs() < 1e-9 && r.dt.abs() < 1e-9 && r.dm.abs() < 1e-15);
+    }
+
+    #[test]
+    fn mass_consistent_with_p_and_t() {
+        // m = pV/(RT): dm/dt = V/(R·T)·dp/dt − p·V/(R·T²)·dT/dt
+        let (v, p, t) = (4.7e-3, 140e3, 330.0);
+        let ports = [
+            Port {
+                w: 0.12,
+                t_in: 360.0,
+            },
+            Port {
+                w: -0.07,
+                t_in: 0.0,
+            },
+            Port {
+                w: 0.01,
+                t_in: 290.0,
+            },
+        ];
+        let r = control_volume(&AIR, v, p, t, &ports);
+        let dm = v / (AIR.r * t) * r.dp - p * v / (AIR.r * t * t) * r.dt;
+        assert!((dm - r.dm).abs() < 1e-12, "{dm} {}", r.dm);
+        assert!((r.dm - 0.06).abs() < 1e-15);
+        // energy: d(m·c_v·T)/dt = Σ W_k c_p T_k
+        let du = AIR.cv() * v / AIR.r * r.dp; // m·c_v·T = c_v·p·V/R
+        let h = 0.12 * AIR.cp * 360.0 - 0.07 * AIR.cp * t + 0.01 * AIR.cp * 290.0;
+        assert!((du - h).abs() < 1e-9 * h.abs());
+    }
+
+    #[test]
+    fn hot_inflow_heats() {
+        let r = control_volume(
+            &AIR,
+            1e-3,
+            1e5,
+            300.0,
+            &[
+                Port {
+                    w: 0.1,
+                    t_in: 400.0,
+                },
+                Port { w: -0.1, t_in: 0.0 },
+            ],
+        );
+        assert!(r.dt > 0.0 && r.dp > 0.0 && r.dm == 0.0);
+    }
+}

@@ -1,0 +1,301 @@
+//! Assembly of the 15-state right-hand side (spec §2–3) from the components.
+//!
+//! State order (spec §2): p_af, T_af, p_c, T_c, p_ic, T_ic, p_im, T_im, p_em, T_em,
+//! p_es, T_es, ω_tc, z1, z2 (Pa, K, rad/s, %).
+
+use super::actuator;
+use super::air_filter::air_filter_flow;
+use super::compressor::compressor;
+use super::control_volume::{control_volume, Gas, Port};
+use super::cylinder::cylinder;
+use super::exhaust_system::exhaust_system_flow;
+use super::exhaust_temperature::manifold_inlet_temperature;
+use super::intercooler::{intercooler_flow, outlet_temperature};
+use super::parameters::Parameters;
+use super::throttle::throttle_flow;
+use super::torque::engine_torque;
+use super::turbine::turbine;
+use super::turbo_shaft::{acceleration, clamp_speed, omega_div};
+use super::wastegate::wastegate_flow;
+use super::{Inputs, Outputs, State, N_STATES};
+use crate::solver::OdeSystem;
+use nalgebra::SVector;
+
+/// Index of p_af [Pa] in the state vector.
+pub const P_AF: usize = 0;
+/// Index of T_af [K].
+pub const T_AF: usize = 1;
+/// Index of p_c = p_ac [Pa].
+pub const P_C: usize = 2;
+/// Index of T_c [K].
+pub const T_C: usize = 3;
+/// Index of p_ic [Pa].
+pub const P_IC: usize = 4;
+/// Index of T_ic [K].
+pub const T_IC: usize = 5;
+/// Index of p_im [Pa].
+pub const P_IM: usize = 6;
+/// Index of T_im [K].
+pub const T_IM: usize = 7;
+/// Index of p_em [Pa].
+pub const P_EM: usize = 8;
+/// Index of T_em [K].
+pub const T_EM: usize = 9;
+/// Index of p_es [Pa].
+pub const P_ES: usize = 10;
+/// Index of T_es [K].
+pub const T_ES: usize = 11;
+/// Index of ω_tc [rad/s].
+pub const OMEGA_TC: usize = 12;
+/// Index of the first WG lag z1 [%].
+pub const Z1: usize = 13;
+/// Index of the second WG lag z2 [%].
+pub const Z2: usize = 14;
+
+/// Guard: pressures are read as max(p, P_FLOOR) [Pa] in the RHS, so that a trial
+/// state of an integrator never yields NaN (physical states are ≫ 1 kPa).
+pub const P_FLOOR: f64 = 100.0;
+/// Guard: temperatures are read as max(T, T_FLOOR) [K] in the RHS.
+pub const T_FLOOR: f64 = 10.0;
+
+/// rpm → rad/s: ω_e = N·π/30.
+pub fn omega_e(speed_rpm: f64) -> f64 {
+    speed_rpm * std::f64::consts::PI / 30.0
+}
+
+/// Typical magnitudes of the states (for tolerances, finite differences and the
+/// scaling of the steady-state Newton iteration).
+pub fn nominal() -> State {
+    State::from_column_slice(&[
+        1e5, 300.0, 1e5, 300.0, 1e5, 300.0, 1e5, 300.0, 1e5, 1000.0, 1e5, 1000.0, 1e4, 10.0, 10.0,
+    ])
+}
+
+/// The cold initial state of spec §5: all pressures p_amb, intake temperatures T_amb,
+/// T_em = T_es = 900 K, ω_tc = 12000 rad/s, z1 = z2 = x_s at p_ac = p_bc = p_amb.
+pub fn cold_state(par: &Parameters, u: &Inputs) -> State {
+    let mut x = State::zeros();
+    for i in [P_AF, P_C, P_IC, P_IM, P_EM, P_ES] {
+        x[i] = par.p_amb;
+    }
+    for i in [T_AF, T_C, T_IC, T_IM] {
+        x[i] = par.t_amb;
+    }
+    x[T_EM] = COLD_T_EXHAUST;
+    x[T_ES] = COLD_T_EXHAUST;
+    x[OMEGA_TC] = COLD_OMEGA_TC;
+    let (_, xs) = actuator::static_chain(par, u.u_wg, par.p_amb, par.p_amb, u.speed);
+    x[Z1] = xs;
+    x[Z2] = xs;
+    x
+}
+
+/// Cold-start exhaust temperature of spec §5 [K].
+pub const COLD_T_EXHAUST: f64 = 900.0;
+/// Cold-start turbo speed of spec §5 [rad/s].
+pub const COLD_OMEGA_TC: f64 = 12000.0;
+
+/// The full RHS: returns dx/dt and every algebraic output. Allocation-free.
+///
+/// Inputs are limited to their ranges: throttle to [0, 100] %, speed ≥ 0; the RHS
+/// divides by max(ω_e, 1 rad/s).
+pub fn derivatives(par: &Parameters, u: &Inputs, x: &State) -> (State, Outputs) {
+    let p = |i: usize| x[i].max(P_FLOOR);
+    let t = |i: usize| x[i].max(T_FLOOR);
+    let (p_af, t_af, p_c, t_c, p_ic, t_ic) = (p(P_AF), t(T_AF), p(P_C), t(T_C), p(P_IC), t(T_IC));
+    let (p_im, t_im, p_em, t_em, p_es, t_es) =
+        (p(P_IM), t(T_IM), p(P_EM), t(T_EM), p(P_ES), t(T_ES));
+    let omega = clamp_speed(par, x[OMEGA_TC]);
+    let alpha = u.throttle.clamp(0.0, 100.0);
+    let w_eng = omega_e(u.speed.max(0.0));
+    let air = Gas {
+        r: par.r_a,
+        cp: par.cp_a,
+    };
+    let exh = Gas {
+        r: par.r_e,
+        cp: par.cp_e,
+    };
+
+    // flows
+    let af = air_filter_flow(par, p_af, t_af);
+    let comp = compressor(par, p_af, t_af, p_c, omega);
+    let ic = intercooler_flow(par, p_c, t_c, p_ic, t_ic);
+    let t_ic_out = outlet_temperature(par, t_c);
+    let th = throttle_flow(par, alpha, p_ic, t_ic, p_im, t_im);
+    let cyl = cylinder(par, p_im, t_im, p_em, w_eng);
+    let t_em_in = manifold_inlet_temperature(par, cyl.w_e);
+    let turb = turbine(par, p_em, t_em, p_es, omega);
+    let (p_wg, x_s) = actuator::static_chain(par, u.u_wg, p_c, p_af, u.speed);
+    let x_wg = actuator::position(par, x_s, x[Z1], x[Z2]);
+    let wg = wastegate_flow(par, x_wg, p_em, t_em, p_es, t_es);
+    let es = exhaust_system_flow(par, p_es, t_es);
+
+    // volumes (E4); each Port carries the temperature the stream has on entry
+    let v_af = control_volume(
+        &air,
+        par.v_af,
+        p_af,
+        t_af,
+        &[
+            Port {
+                w: af.w,
+                t_in: par.t_amb,
+            },
+            Port {
+                w: -comp.w_c,
+                t_in: t_c,
+            },
+        ],
+    );
+    let v_c = control_volume(
+        &air,
+        par.v_c,
+        p_c,
+        t_c,
+        &[
+            Port {
+                w: comp.w_c,
+                t_in: comp.t_out,
+            },
+            Port {
+                w: -ic.w,
+                t_in: t_ic,
+            },
+        ],
+    );
+    let v_ic = control_volume(
+        &air,
+        par.v_ic,
+        p_ic,
+        t_ic,
+        &[
+            Port {
+                w: ic.w,
+                t_in: t_ic_out,
+            },
+            Port {
+                w: -th.w,
+                t_in: t_im,
+            },
+        ],
+    );
+    let v_im = control_volume(
+        &air,
+        par.v_im,
+        p_im,
+        t_im,
+        &[
+            Port {
+                w: th.w,
+                t_in: t_ic,
+            },
+            Port {
+                w: -cyl.w_ac,
+                t_in: t_im,
+            },
+        ],
+    );
+    let v_em = control_volume(
+        &exh,
+        par.v_em,
+        p_em,
+        t_em,
+        &[
+            Port {
+                w: cyl.w_e,
+                t_in: t_em_in,
+            },
+            Port {
+                w: -turb.w_t,
+                t_in: t_es,
+            },
+            Port {
+                w: -wg.w,
+                t_in: t_es,
+            },
+        ],
+    );
+    let v_es = control_volume(
+        &exh,
+        par.v_es,
+        p_es,
+        t_es,
+        &[
+            Port {
+                w: turb.w_t,
+                t_in: turb.t_out,
+            },
+            Port {
+                w: wg.w,
+                t_in: t_em,
+            },
+            Port {
+                w: -es.w,
+                t_in: par.t_amb,
+            },
+        ],
+    );
+    let d_omega = acceleration(par, x[OMEGA_TC], turb.tq_t, comp.tq_c);
+    let (dz1, dz2) = actuator::lag_rates(par, x_s, x[Z1], x[Z2]);
+
+    let dx = State::from_column_slice(&[
+        v_af.dp, v_af.dt, v_c.dp, v_c.dt, v_ic.dp, v_ic.dt, v_im.dp, v_im.dt, v_em.dp, v_em.dt,
+        v_es.dp, v_es.dt, d_omega, dz1, dz2,
+    ]);
+    let out = Outputs {
+        p_ac: p_c,
+        x_wg,
+        p_wg,
+        p_bc: p_af,
+        p_ic,
+        p_im,
+        t_im,
+        p_em,
+        t_em,
+        omega_tc: omega,
+        w_af: af.w,
+        w_c: comp.w_c,
+        w_wg: wg.w,
+        tq_e: engine_torque(par, cyl.w_f, p_im, p_em, omega_div(w_eng)),
+        t_af,
+        t_c,
+        t_ic,
+        p_es,
+        t_es,
+        w_ic: ic.w,
+        w_th: th.w,
+        w_ac: cyl.w_ac,
+        w_e: cyl.w_e,
+        w_t: turb.w_t,
+        w_es: es.w,
+        x_s,
+        eta_c: comp.eta_c,
+        eta_t: turb.eta_t,
+        eta_vol: cyl.eta_vol,
+        t_c_out: comp.t_out,
+        t_em_in,
+        t_t_out: turb.t_out,
+        tq_c: comp.tq_c,
+        tq_t: turb.tq_t,
+    };
+    (dx, out)
+}
+
+/// The plant as an [`OdeSystem`] for fixed inputs (default finite-difference Jacobian).
+#[derive(Clone, Copy, Debug)]
+pub struct Dynamics<'a> {
+    /// Parameters.
+    pub par: &'a Parameters,
+    /// Inputs held over the integration interval.
+    pub u: Inputs,
+}
+
+impl OdeSystem<N_STATES> for Dynamics<'_> {
+    fn rhs(&self, _t: f64, x: &SVector<f64, N_STATES>, dxdt: &mut SVector<f64, N_STATES>) {
+        *dxdt = derivatives(self.par, &self.u, x).0;
+    }
+    fn nominal(&self) -> SVector<f64, N_STATES> {
+        nominal()
+    }
+}

@@ -1,0 +1,61 @@
+//! Engine torque (spec §3.8, E17–E19).
+
+use super::parameters::Parameters;
+
+/// Pa per bar: the bracket of (E19) is in bar.
+const PA_PER_BAR: f64 = 1e5;
+
+/// (E18) η_ign = 1 − c_ign2·(Δθ/100)² − c_ign3·(Δθ/100)³ [–], Δθ [deg].
+pub fn ignition_efficiency(par: &Parameters) -> f64 {
+    let d = par.dtheta / 100.0;
+    1.0 - par.c_ign2 * d * d - par.c_ign3 * d * d * d
+}
+
+/// (E19) FMEP [Pa] at p_im [Pa] and ω_e [rad/s]; S_p = S·ω_e/π, BMEP = C_tq1 + C_tq2·p_im.
+pub fn fmep(par: &Parameters, p_im: f64, omega_e: f64) -> f64 {
+    let s_p = par.stroke * omega_e / std::f64::consts::PI;
+    let bmep = par.c_tq1 + par.c_tq2 * p_im;
+    let bracket = (par.fmep_c0 + par.fmep_c1 * s_p.powf(par.fmep_sp_exp)) * par.pi_bl * PA_PER_BAR
+        + par.fmep_c_bmep * bmep;
+    par.xi_aux * bracket * (par.fmep_bore_ref / par.bore).sqrt()
+}
+
+/// (E17) Tq_e = Tq_ig − V_D·(p_em − p_im)/(4π) − V_D·FMEP/(4π) [N·m], with
+/// Tq_ig = η_ign·η_otto·η_ig,ch·min(1, λ)·W_f·q_HV/ω_e. `omega_e` must be > 0.
+pub fn engine_torque(par: &Parameters, w_f: f64, p_im: f64, p_em: f64, omega_e: f64) -> f64 {
+    let tq_ig = ignition_efficiency(par)
+        * par.eta_otto
+        * par.eta_ig_ch
+        * par.lambda.min(1.0)
+        * w_f
+        * par.q_hv
+        / omega_e;
+    let four_pi = 4.0 * std::f64::consts::PI;
+    tq_ig - par.v_d * (p_em - p_im) / four_pi - par.v_d * fmep(par, p_im, omega_e) / four_pi
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn ignition_efficiency_values() {
+        let mut p = Parameters::default();
+        assert_eq!(ignition_efficiency(&p), 1.0);
+        p.dtheta = -10.0;
+        assert!((ignition_efficiency(&p) - (1.0 - 0.03217 + 0.004722)).abs() < 1e-12);
+    }
+    #[test]
+    fn torque_hand_value() {
+        let p = Parameters::default();
+        let we = 3000.0 * std::f64::consts::PI / 30.0;
+        let sp = 0.0932 * we / std::f64::consts::PI;
+        let fm = 0.487111
+            * ((0.464 + 0.0072 * sp.powf(1.8)) * 1.85e5 + 0.0215 * (-2.76952e5 + 12.5822 * 1e5))
+            * (0.075_f64 / 0.0817).sqrt();
+        assert!((fmep(&p, 1e5, we) - fm).abs() < 1e-6);
+        let tq = 0.565188 * 0.676945 * 0.005 * 44e6 / we
+            - 1.953e-3 * (1.2e5 - 1e5) / (4.0 * std::f64::consts::PI)
+            - 1.953e-3 * fm / (4.0 * std::f64::consts::PI);
+        assert!((engine_torque(&p, 0.005, 1e5, 1.2e5, we) - tq).abs() < 1e-9);
+    }
+}
