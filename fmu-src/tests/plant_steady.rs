@@ -58,7 +58,7 @@ const TABLE: [Row; 16] = [
 ];
 
 #[test]
-fn spec_6_1_table() {
+fn plant_spec_6_1_table() {
     let par = Parameters::default();
     let mut worst: f64 = 0.0;
     let mut worst_x: f64 = 0.0;
