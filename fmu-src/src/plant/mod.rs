@@ -52,8 +52,12 @@ pub type State = SVector<f64, N_STATES>;
 
 /// Default relative tolerance of the integrator.
 pub const DEFAULT_RTOL: f64 = 1e-6;
-/// Pre-simulation time of the fallback in [`Plant::initialize_steady`] [s].
-const PRESIM_TIME: f64 = 60.0;
+/// Longest pre-simulation of the fallback in [`Plant::initialize_steady`] [s].
+const PRESIM_TIME: f64 = 600.0;
+/// Pre-simulation chunk between steady-state checks [s].
+const PRESIM_CHUNK: f64 = 10.0;
+/// PTC iterations tried after each pre-simulation chunk.
+const PRESIM_PTC_ITER: usize = 10;
 
 /// Inputs, held constant over a communication step.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -211,30 +215,42 @@ impl Plant {
     /// Put the plant at the steady state for inputs `u`.
     ///
     /// Method ([`steady`]): pseudo-transient continuation (damped, scaled Newton with
-    /// a growing pseudo time step) from the cold state of spec §5, with z1 = z2 = x_s
-    /// explicit; typically 20–40 iterations of 14 RHS evaluations (well under a
-    /// millisecond in release). Fallback: 60 s of pre-simulation with the integrator,
-    /// then PTC again from there.
+    /// a growing pseudo time step) from the cold state of spec §5, then from a
+    /// low-turbo-speed guess, with z1 = z2 = x_s explicit; typically 15–40 iterations
+    /// of 14 RHS evaluations (well under a millisecond in release). Fallback, needed
+    /// where the steady state sits on the Π_c = 1 kink of (E8)–(E10) (throttle nearly
+    /// closed, choked): pre-simulation with the integrator from the best PTC iterate
+    /// in 10 s chunks, each followed by a short PTC, up to 600 s.
     pub fn initialize_steady(&mut self, u: &Inputs) -> Result<(), PlantError> {
-        if let Some(r) = steady::solve(&self.params, u) {
-            self.x = r.x;
-            return Ok(());
-        }
-        let mut x = engine::cold_state(&self.params, u);
+        let start = match steady::solve_multi(&self.params, u) {
+            Ok(r) => {
+                self.x = r.x;
+                return Ok(());
+            }
+            Err(best) => best,
+        };
+        // Fallback: pre-simulate from the best PTC iterate in chunks until steady.
+        let mut x = start;
         let mut integ = PlantIntegrator::default();
         integ.set_rtol(DEFAULT_RTOL);
         let sys = Dynamics {
             par: &self.params,
             u: *u,
         };
-        integ
-            .integrate(&sys, 0.0, PRESIM_TIME, &mut x)
-            .map_err(|e| PlantError(format!("steady-state pre-simulation failed: {e}")))?;
-        match steady::solve_from(&self.params, u, &x) {
-            Some(r) => self.x = r.x,
-            None => self.x = x,
+        let mut t = 0.0;
+        while t < PRESIM_TIME {
+            integ
+                .integrate(&sys, t, t + PRESIM_CHUNK, &mut x)
+                .map_err(|e| PlantError(format!("steady-state pre-simulation failed: {e}")))?;
+            t += PRESIM_CHUNK;
+            x[engine::OMEGA_TC] = x[engine::OMEGA_TC].clamp(0.0, self.params.omega_max);
+            if let steady::Ptc::Converged(r) = steady::ptc(&self.params, u, &x, PRESIM_PTC_ITER) {
+                self.x = r.x;
+                return Ok(());
+            }
         }
-        Ok(())
+        self.x = x;
+        Err(PlantError(format!("no steady state found within {PRESIM_TIME} s of pre-simulation; state left at the end of it")))
     }
     /// Integrate over `h` [s] with `u` held. On failure the state is left at the last
     /// accepted point and the error carries the solver's message.

@@ -43,6 +43,21 @@ pub struct SteadyResult {
     pub rhs_evals: usize,
 }
 
+/// Outcome of one PTC run: converged, or the iterate with the smallest residual.
+#[derive(Clone, Copy, Debug)]
+pub enum Ptc {
+    /// Converged.
+    Converged(SteadyResult),
+    /// Not converged within the iteration limit; the best iterate (smallest
+    /// residual norm) is a good start for a pre-simulation.
+    Failed {
+        /// Best iterate.
+        best: State,
+        /// RHS evaluations used.
+        rhs_evals: usize,
+    },
+}
+
 fn with_lags(par: &Parameters, u: &Inputs, mut x: State) -> State {
     x[OMEGA_TC] = x[OMEGA_TC].clamp(0.0, par.omega_max);
     let (_, xs) = static_chain(par, u.u_wg, x[P_C], x[P_AF], u.speed);
@@ -58,7 +73,7 @@ fn residual(par: &Parameters, u: &Inputs, x: &State, nom: &State) -> SVector<f64
 
 /// Steady state by PTC from the initial guess `x0` (see the module doc).
 /// Returns `None` if it does not converge.
-pub fn solve_from(par: &Parameters, u: &Inputs, x0: &State) -> Option<SteadyResult> {
+pub fn ptc(par: &Parameters, u: &Inputs, x0: &State, max_iter: usize) -> Ptc {
     let nom = nominal();
     let mut x = with_lags(par, u, *x0);
     let mut f = residual(par, u, &x, &nom);
@@ -66,7 +81,15 @@ pub fn solve_from(par: &Parameters, u: &Inputs, x0: &State) -> Option<SteadyResu
     let mut norm = f.norm();
     let mut dtau = DTAU_0;
     let mut jac = SMatrix::<f64, NS, NS>::zeros();
-    for it in 0..MAX_ITER {
+    if f.amax() < RES_TOL {
+        return Ptc::Converged(SteadyResult {
+            x,
+            iterations: 0,
+            rhs_evals: evals,
+        });
+    }
+    let mut best = (norm, x);
+    for it in 0..max_iter {
         // forward-difference Jacobian in scaled coordinates
         for j in 0..NS {
             let mut xp = x;
@@ -84,7 +107,9 @@ pub fn solve_from(par: &Parameters, u: &Inputs, x0: &State) -> Option<SteadyResu
             jac.set_column(j, &col);
         }
         let a = SMatrix::<f64, NS, NS>::identity() / dtau - jac;
-        let delta = a.lu().solve(&f)?;
+        let Some(delta) = a.lu().solve(&f) else {
+            break;
+        };
         // limit the step: keep pressures and temperatures positive
         let mut lim = 1.0_f64;
         for i in 0..OMEGA_TC {
@@ -112,18 +137,64 @@ pub fn solve_from(par: &Parameters, u: &Inputs, x0: &State) -> Option<SteadyResu
         f = fnew;
         dtau = (dtau * (norm / nnew.max(1e-300))).clamp(1e-6, DTAU_MAX);
         norm = nnew;
-        if dtau >= 1.0 && (step < STEP_TOL || f.amax() < RES_TOL) {
-            return Some(SteadyResult {
+        if norm < best.0 {
+            best = (norm, x);
+        }
+        if f.amax() < RES_TOL || (dtau >= 1.0 && step < STEP_TOL) {
+            return Ptc::Converged(SteadyResult {
                 x,
                 iterations: it + 1,
                 rhs_evals: evals,
             });
         }
     }
-    None
+    Ptc::Failed {
+        best: best.1,
+        rhs_evals: evals,
+    }
 }
 
-/// Steady state from the cold initial state of spec §5.
+/// Steady state by PTC from the initial guess `x0`, `None` if it does not converge
+/// within [`MAX_ITER`] iterations.
+pub fn solve_from(par: &Parameters, u: &Inputs, x0: &State) -> Option<SteadyResult> {
+    match ptc(par, u, x0, MAX_ITER) {
+        Ptc::Converged(r) => Some(r),
+        Ptc::Failed { .. } => None,
+    }
+}
+
+/// Turbo speeds [rad/s] of the initial guesses tried in turn: the cold state of
+/// spec §5, and a low-flow guess (closed throttle drives ω_tc to a few hundred rad/s).
+const OMEGA_GUESSES: [f64; 2] = [super::engine::COLD_OMEGA_TC, 1000.0];
+/// Iterations per initial guess.
+const ITER_PER_GUESS: usize = 60;
+
+/// Steady state by PTC from the cold state of spec §5 and then from a low-speed
+/// guess. On failure returns the best iterate in `Err` (for a pre-simulation).
+pub fn solve_multi(par: &Parameters, u: &Inputs) -> Result<SteadyResult, State> {
+    let mut best: Option<(f64, State)> = None;
+    for &w in &OMEGA_GUESSES {
+        let mut x0 = cold_state(par, u);
+        x0[OMEGA_TC] = w;
+        match ptc(par, u, &x0, ITER_PER_GUESS) {
+            Ptc::Converged(r) => return Ok(r),
+            Ptc::Failed { best: b, .. } => {
+                let n = residual(par, u, &b, &nominal()).norm();
+                if best.is_none_or(|(bn, _)| n < bn) {
+                    best = Some((n, b));
+                }
+            }
+        }
+    }
+    Err(best.map(|b| b.1).unwrap_or_else(|| cold_state(par, u)))
+}
+
+/// True if `x` is steady for inputs `u` (scaled residual below the tolerance).
+pub fn is_steady(par: &Parameters, u: &Inputs, x: &State) -> bool {
+    residual(par, u, x, &nominal()).amax() < RES_TOL
+}
+
+/// Steady state from the cold initial state of spec §5 (see [`solve_multi`]).
 pub fn solve(par: &Parameters, u: &Inputs) -> Option<SteadyResult> {
-    solve_from(par, u, &cold_state(par, u))
+    solve_multi(par, u).ok()
 }
