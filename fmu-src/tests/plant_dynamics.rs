@@ -91,3 +91,19 @@ fn plant_spec_6_2_steps_with_and_without_position_dynamics() {
         assert!(os_off < 0.05, "overshoot without dynamics {os_off}");
     }
 }
+
+#[test]
+fn plant_spec_6_2_variant_beta_2_5() {
+    // β = 2.5, T = 0.2 s: for the 30 → 44 % steps, overshoot 0 at 2500 rpm and
+    // 2.1 kPa at 4500 rpm.
+    let par = Parameters {
+        beta_wg: 2.5,
+        t_wg: 0.2,
+        ..Parameters::default()
+    };
+    let (_, _, os25, _) = step(&par, 2500.0, 30.0, 44.0, 4.0);
+    let (_, _, os45, _) = step(&par, 4500.0, 30.0, 44.0, 4.0);
+    println!("beta 2.5: overshoot {os25:.2} / {os45:.2} kPa");
+    assert!(os25 < 0.1, "{os25}");
+    assert!((os45 - 2.1).abs() < 0.2, "{os45}");
+}

@@ -67,3 +67,126 @@ fn plant_steady_init_over_envelope() {
         t0.elapsed().as_secs_f64() * 1e3 / count as f64
     );
 }
+
+/// Small deterministic generator (64-bit LCG) for the random step sequence.
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+fn check_envelope_flags(plant: &Plant, u: &Inputs) {
+    let p = plant.params();
+    let o = plant.outputs(u);
+    let e = plant.envelope(u);
+    assert_eq!(e.speed, u.speed < 1500.0 || u.speed > 6000.0);
+    assert_eq!(e.p_im, o.p_im < 25e3 || o.p_im > 200e3);
+    assert_eq!(e.omega_tc, o.omega_tc >= p.omega_max);
+}
+
+#[test]
+fn plant_grid_steady_then_step_simulation() {
+    let par = Parameters::default();
+    let mut cases = vec![(3500.0, 50.0, 50.0), (2500.0, 20.0, 100.0)];
+    for &speed in &[800.0, 6500.0] {
+        for &throttle in &[0.0, 100.0] {
+            for &u_wg in &[0.0, 100.0] {
+                cases.push((speed, throttle, u_wg));
+            }
+        }
+    }
+    {
+        {
+            for &(speed, throttle, u_wg) in &cases {
+                let u = Inputs {
+                    u_wg,
+                    throttle,
+                    speed,
+                };
+                let mut plant = Plant::new(par.clone());
+                plant.set_rtol(1e-4); // plausibility, not accuracy, is tested here
+                plant.initialize_steady(&u).unwrap();
+                // step to the opposite corner of u_wg and throttle, 1.5 s
+                let v = Inputs {
+                    u_wg: 100.0 - u_wg,
+                    throttle: 100.0 - throttle,
+                    speed,
+                };
+                for k in 0..15 {
+                    plant.advance(&v, 0.1).unwrap();
+                    assert_physical(&plant.outputs(&v), &par, &format!("{u:?} -> {v:?} at {k}"));
+                    check_envelope_flags(&plant, &v);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn plant_random_step_sequence() {
+    let par = Parameters::default();
+    let mut rng = Lcg(20090101);
+    let mut plant = Plant::new(par.clone());
+    plant.set_rtol(1e-4); // plausibility, not accuracy, is tested here
+    let u0 = Inputs {
+        u_wg: 40.0,
+        throttle: 100.0,
+        speed: 3000.0,
+    };
+    plant.initialize_steady(&u0).unwrap();
+    let hs = [1e-3, 1e-2, 0.1, 0.5];
+    let mut flagged = [false; 2];
+    for seg in 0..16 {
+        let u = Inputs {
+            u_wg: 100.0 * rng.next(),
+            throttle: 100.0 * rng.next(),
+            speed: 800.0 + 5700.0 * rng.next(),
+        };
+        let h = hs[(rng.next() * hs.len() as f64) as usize % hs.len()];
+        let n = ((0.05 + 1.0 * rng.next()) / h).ceil() as usize;
+        for _ in 0..n.min(100) {
+            plant
+                .advance(&u, h)
+                .unwrap_or_else(|e| panic!("segment {seg} {u:?} h {h}: {e}"));
+            assert_physical(&plant.outputs(&u), &par, &format!("segment {seg} {u:?}"));
+            check_envelope_flags(&plant, &u);
+            let e = plant.envelope(&u);
+            flagged[0] |= e.speed;
+            flagged[1] |= e.p_im;
+        }
+    }
+    assert!(
+        flagged[0] && flagged[1],
+        "the sequence should leave the envelope: {flagged:?}"
+    );
+}
+
+#[test]
+fn plant_turbo_speed_clamp_and_flag() {
+    // A low ω_max makes the closed-WG 4500 rpm WOT point run into the clamp.
+    let par = Parameters {
+        omega_max: 18000.0,
+        ..Parameters::default()
+    };
+    let u = Inputs {
+        u_wg: 100.0,
+        throttle: 100.0,
+        speed: 4500.0,
+    };
+    let mut plant = Plant::new(par.clone());
+    plant.initialize_steady(&u).unwrap();
+    assert_eq!(plant.state()[12], 18000.0);
+    assert!(plant.envelope(&u).omega_tc);
+    plant.advance(&u, 5.0).unwrap();
+    assert!(plant.state()[12] <= 18000.0);
+    assert_physical(&plant.outputs(&u), &par, "clamped");
+    // relieving the turbine (WG open) leaves the bound
+    let v = Inputs { u_wg: 0.0, ..u };
+    plant.advance(&v, 2.0).unwrap();
+    assert!(plant.state()[12] < 17000.0 && !plant.envelope(&v).omega_tc);
+}
