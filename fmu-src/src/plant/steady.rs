@@ -1,0 +1,200 @@
+//! Steady state for given inputs.
+//!
+//! Method: pseudo-transient continuation (PTC; Kelley & Keyes 1998), i.e. a damped
+//! Newton iteration on the 13 physical derivatives with the state scaled by
+//! [`nominal`], solving (I/Δτ − J)·δ = f with a finite-difference Jacobian
+//! (nalgebra LU). The actuator lags are explicit, z1 = z2 = x_s (their steady
+//! state). Δτ grows by the switched-evolution-relaxation rule Δτ ← Δτ·‖f_old‖/‖f_new‖,
+//! so the iteration starts as implicit-Euler pre-simulation in pseudo time (robust
+//! from the cold state of spec §5) and ends as plain Newton (quadratic convergence).
+//! Steps are limited so that pressures and temperatures stay above 20 % of their
+//! value, and ω_tc is kept in [0, ω_max] (at the bound the clamped derivative is 0,
+//! which is the steady condition of (E29)).
+
+use super::actuator::static_chain;
+use super::engine::{cold_state, derivatives, nominal, OMEGA_TC, P_AF, P_C, Z1, Z2};
+use super::parameters::Parameters;
+use super::{Inputs, State};
+use nalgebra::{SMatrix, SVector};
+
+/// Number of states solved by Newton (all but z1, z2).
+const NS: usize = 13;
+/// Convergence: ‖scaled Newton step‖∞ below this [–].
+const STEP_TOL: f64 = 1e-10;
+/// Convergence: ‖scaled residual‖∞ below this [1/s].
+const RES_TOL: f64 = 1e-7;
+/// Maximum PTC iterations.
+const MAX_ITER: usize = 400;
+/// Initial pseudo time step [s].
+const DTAU_0: f64 = 1e-3;
+/// Largest pseudo time step [s].
+const DTAU_MAX: f64 = 1e12;
+/// Fraction of a pressure or temperature a step may remove.
+const MAX_DROP: f64 = 0.8;
+
+/// Result of a steady-state search.
+#[derive(Clone, Copy, Debug)]
+pub struct SteadyResult {
+    /// The steady state (z1 = z2 = x_s).
+    pub x: State,
+    /// PTC iterations used.
+    pub iterations: usize,
+    /// RHS evaluations used.
+    pub rhs_evals: usize,
+}
+
+/// Outcome of one PTC run: converged, or the iterate with the smallest residual.
+#[derive(Clone, Copy, Debug)]
+pub enum Ptc {
+    /// Converged.
+    Converged(SteadyResult),
+    /// Not converged within the iteration limit; the best iterate (smallest
+    /// residual norm) is a good start for a pre-simulation.
+    Failed {
+        /// Best iterate.
+        best: State,
+        /// RHS evaluations used.
+        rhs_evals: usize,
+    },
+}
+
+fn with_lags(par: &Parameters, u: &Inputs, mut x: State) -> State {
+    x[OMEGA_TC] = x[OMEGA_TC].clamp(0.0, par.omega_max);
+    let (_, xs) = static_chain(par, u.u_wg, x[P_C], x[P_AF], u.speed);
+    x[Z1] = xs;
+    x[Z2] = xs;
+    x
+}
+
+fn residual(par: &Parameters, u: &Inputs, x: &State, nom: &State) -> SVector<f64, NS> {
+    let f = derivatives(par, u, x).0;
+    SVector::<f64, NS>::from_fn(|i, _| f[i] / nom[i])
+}
+
+/// Steady state by PTC from the initial guess `x0` (see the module doc).
+/// Returns `None` if it does not converge.
+pub fn ptc(par: &Parameters, u: &Inputs, x0: &State, max_iter: usize) -> Ptc {
+    let nom = nominal();
+    let mut x = with_lags(par, u, *x0);
+    let mut f = residual(par, u, &x, &nom);
+    let mut evals = 1;
+    let mut norm = f.norm();
+    let mut dtau = DTAU_0;
+    let mut jac = SMatrix::<f64, NS, NS>::zeros();
+    if f.amax() < RES_TOL {
+        return Ptc::Converged(SteadyResult {
+            x,
+            iterations: 0,
+            rhs_evals: evals,
+        });
+    }
+    let mut best = (norm, x);
+    for it in 0..max_iter {
+        // forward-difference Jacobian in scaled coordinates
+        for j in 0..NS {
+            let mut xp = x;
+            let d = f64::EPSILON.sqrt() * (x[j].abs() / nom[j]).max(1.0);
+            xp[j] += d * nom[j];
+            let xp = with_lags(par, u, xp);
+            let dj = (xp[j] - x[j]) / nom[j];
+            let fp = residual(par, u, &xp, &nom);
+            evals += 1;
+            let col = if dj != 0.0 {
+                (fp - f) / dj
+            } else {
+                SVector::<f64, NS>::zeros()
+            };
+            jac.set_column(j, &col);
+        }
+        let a = SMatrix::<f64, NS, NS>::identity() / dtau - jac;
+        let Some(delta) = a.lu().solve(&f) else {
+            break;
+        };
+        // limit the step: keep pressures and temperatures positive
+        let mut lim = 1.0_f64;
+        for i in 0..OMEGA_TC {
+            let dx = delta[i] * nom[i];
+            if dx < -MAX_DROP * x[i] {
+                lim = lim.min(-MAX_DROP * x[i] / dx);
+            }
+        }
+        let mut xn = x;
+        for i in 0..NS {
+            xn[i] += lim * delta[i] * nom[i];
+        }
+        let xn = with_lags(par, u, xn);
+        let fnew = residual(par, u, &xn, &nom);
+        evals += 1;
+        let nnew = fnew.norm();
+        if !nnew.is_finite() {
+            dtau = (dtau * 0.1).max(1e-9);
+            continue;
+        }
+        let step = (0..NS)
+            .map(|i| ((xn[i] - x[i]) / nom[i]).abs())
+            .fold(0.0, f64::max);
+        x = xn;
+        f = fnew;
+        dtau = (dtau * (norm / nnew.max(1e-300))).clamp(1e-6, DTAU_MAX);
+        norm = nnew;
+        if norm < best.0 {
+            best = (norm, x);
+        }
+        if f.amax() < RES_TOL || (dtau >= 1.0 && step < STEP_TOL) {
+            return Ptc::Converged(SteadyResult {
+                x,
+                iterations: it + 1,
+                rhs_evals: evals,
+            });
+        }
+    }
+    Ptc::Failed {
+        best: best.1,
+        rhs_evals: evals,
+    }
+}
+
+/// Steady state by PTC from the initial guess `x0`, `None` if it does not converge
+/// within [`MAX_ITER`] iterations.
+pub fn solve_from(par: &Parameters, u: &Inputs, x0: &State) -> Option<SteadyResult> {
+    match ptc(par, u, x0, MAX_ITER) {
+        Ptc::Converged(r) => Some(r),
+        Ptc::Failed { .. } => None,
+    }
+}
+
+/// Turbo speeds [rad/s] of the initial guesses tried in turn: the cold state of
+/// spec §5, and a low-flow guess (closed throttle drives ω_tc to a few hundred rad/s).
+const OMEGA_GUESSES: [f64; 2] = [super::engine::COLD_OMEGA_TC, 1000.0];
+/// Iterations per initial guess.
+const ITER_PER_GUESS: usize = 60;
+
+/// Steady state by PTC from the cold state of spec §5 and then from a low-speed
+/// guess. On failure returns the best iterate in `Err` (for a pre-simulation).
+pub fn solve_multi(par: &Parameters, u: &Inputs) -> Result<SteadyResult, State> {
+    let mut best: Option<(f64, State)> = None;
+    for &w in &OMEGA_GUESSES {
+        let mut x0 = cold_state(par, u);
+        x0[OMEGA_TC] = w;
+        match ptc(par, u, &x0, ITER_PER_GUESS) {
+            Ptc::Converged(r) => return Ok(r),
+            Ptc::Failed { best: b, .. } => {
+                let n = residual(par, u, &b, &nominal()).norm();
+                if best.is_none_or(|(bn, _)| n < bn) {
+                    best = Some((n, b));
+                }
+            }
+        }
+    }
+    Err(best.map(|b| b.1).unwrap_or_else(|| cold_state(par, u)))
+}
+
+/// True if `x` is steady for inputs `u` (scaled residual below the tolerance).
+pub fn is_steady(par: &Parameters, u: &Inputs, x: &State) -> bool {
+    residual(par, u, x, &nominal()).amax() < RES_TOL
+}
+
+/// Steady state from the cold initial state of spec §5 (see [`solve_multi`]).
+pub fn solve(par: &Parameters, u: &Inputs) -> Option<SteadyResult> {
+    solve_multi(par, u).ok()
+}
