@@ -7,8 +7,15 @@
 //! rejections, and max |p_ac − p_ac_ref| at the communication points against a
 //! converged run (ROS34PW2, rtol 1e-10, 1 ms), cross-checked with DOPRI5 at 1e-10.
 //!
+//! Cases: the plant (`plant::Dynamics`, baseline parameters, steady state from
+//! `Plant::initialize_steady`); the same with a declared Jacobian sparsity pattern
+//! and ∂f/∂t = 0 ([`Patterned`]); and a synthetic 15-state stiff air path. Also one
+//! row for `Plant::advance` itself (whatever integrator the plant uses).
+//!
 //! Run: `cargo bench -p fmu-src --bench transient` (release). Plain `Instant`
-//! timing, one run per row (the machine is shared: expect ±20 % noise).
+//! timing, fastest of [`REPEATS`] runs per row (shared machine: expect ±20 %).
+//! Env: TRANSIENT_SYNTHETIC_ONLY, TRANSIENT_PLANT_ONLY, TRANSIENT_SPARSE_ONLY,
+//! TRANSIENT_QUICK (stiffness report only).
 
 #[path = "common/synthetic.rs"]
 mod synthetic;
@@ -67,8 +74,29 @@ trait Case<const N: usize> {
     fn p_ac(&self, x: &SVector<f64, N>) -> f64;
 }
 
-/// Run the standard transient with communication step `h` [s].
+/// Timed repetitions per row; the fastest is reported (shared machine).
+const REPEATS: usize = 3;
+
+/// Run the standard transient with communication step `h` [s], [`REPEATS`] times;
+/// the runs are bit-identical, the wall time is the minimum.
 fn simulate<const N: usize, C: Case<N>, I: Integrator<N>>(
+    case: &C,
+    integ: I,
+    rtol: f64,
+    h: f64,
+) -> Result<Run, SolverError> {
+    let mut best = simulate_once(case, integ.clone(), rtol, h)?;
+    for _ in 1..REPEATS {
+        let r = simulate_once(case, integ.clone(), rtol, h)?;
+        assert_eq!(r.p_ac, best.p_ac, "runs must be reproducible");
+        if r.wall < best.wall {
+            best = r;
+        }
+    }
+    Ok(best)
+}
+
+fn simulate_once<const N: usize, C: Case<N>, I: Integrator<N>>(
     case: &C,
     mut integ: I,
     rtol: f64,
@@ -385,11 +413,102 @@ fn stiffness_report<const N: usize, S: OdeSystem<N>>(sys: &S, x: &SVector<f64, N
     println!("|rhs| at the start (steadiness): {:.2e}", f0.norm());
 }
 
+/// The real plant through its `OdeSystem` (`plant::Dynamics`).
+struct PlantCase {
+    params: wastegate_engine::plant::Parameters,
+    x0: SVector<f64, 15>,
+}
+
+fn plant_inputs(u_wg: f64) -> wastegate_engine::plant::Inputs {
+    wastegate_engine::plant::Inputs {
+        u_wg,
+        throttle: 100.0,
+        speed: 2500.0,
+    }
+}
+
+impl PlantCase {
+    fn new() -> Self {
+        use wastegate_engine::plant::{Parameters, Plant};
+        let params = Parameters::default();
+        let mut plant = Plant::new(params.clone());
+        plant
+            .initialize_steady(&plant_inputs(U_LOW))
+            .expect("steady state");
+        PlantCase {
+            params,
+            x0: *plant.state(),
+        }
+    }
+}
+
+impl Case<15> for PlantCase {
+    type Sys<'a> = wastegate_engine::plant::Dynamics<'a>;
+    fn name(&self) -> &'static str {
+        "plant (plant::Dynamics, baseline parameters)"
+    }
+    fn system(&self, u_wg: f64) -> Self::Sys<'_> {
+        wastegate_engine::plant::Dynamics {
+            par: &self.params,
+            u: plant_inputs(u_wg),
+        }
+    }
+    fn initial(&self) -> SVector<f64, 15> {
+        self.x0
+    }
+    fn p_ac(&self, x: &SVector<f64, 15>) -> f64 {
+        x[2]
+    }
+}
+
+/// The plant's own `advance` (what the FMU runs), at its default tolerance.
+fn plant_advance_row(h: f64) {
+    use wastegate_engine::plant::{Parameters, Plant};
+    let mut plant = Plant::new(Parameters::default());
+    plant
+        .initialize_steady(&plant_inputs(U_LOW))
+        .expect("steady");
+    let n = (T_END / h).round() as usize;
+    let start = Instant::now();
+    for k in 0..n {
+        plant
+            .advance(&plant_inputs(u_wg(k, h)), h)
+            .expect("advance");
+    }
+    let wall = start.elapsed().as_secs_f64();
+    println!(
+        "Plant::advance (its default integrator and rtol), {} ms: RTF {:.0}, {:.2} us/comm, {:?}",
+        h * 1e3,
+        T_END / wall,
+        wall / n as f64 * 1e6,
+        plant.stats()
+    );
+}
+
 fn main() {
+    let env = |k: &str| std::env::var_os(k).is_some();
+    let quick = env("TRANSIENT_QUICK");
+    if !env("TRANSIENT_SYNTHETIC_ONLY") {
+        let pc = PlantCase::new();
+        stiffness_report(&pc.system(U_LOW), &pc.x0);
+        println!("steady p_ac (u_wg 30 %): {:.2} kPa", pc.x0[2] / 1e3);
+        if !quick {
+            plant_advance_row(1e-2);
+            if !env("TRANSIENT_SPARSE_ONLY") {
+                benchmark(&pc, &Method::ALL);
+            }
+            let sparse = PatternedCase::new(&pc);
+            sparse.print_pattern();
+            benchmark(&sparse, &[Method::Ros34pw2, Method::TrBdf2]);
+        }
+    }
+    if env("TRANSIENT_PLANT_ONLY") {
+        return;
+    }
     let synth = SyntheticCase::new();
     stiffness_report(&synth.system(U_LOW), &synth.x0);
     println!("steady p_ac (u_wg 30 %): {:.2} kPa", synth.x0[2] / 1e3);
-    if std::env::var_os("TRANSIENT_QUICK").is_some() {
+    if quick {
         return;
     }
     benchmark(&synth, &Method::ALL);
