@@ -13,7 +13,8 @@
 //! row for `Plant::advance` itself (whatever integrator the plant uses).
 //!
 //! Run: `cargo bench -p fmu-src --bench transient` (release). Plain `Instant`
-//! timing, fastest of [`REPEATS`] runs per row (shared machine: expect ±20 %).
+//! timing plus the thread's CPU time (/proc/thread-self/schedstat), fastest of
+//! [`REPEATS`] runs per row; RTF(cpu) is the figure to trust on a shared machine.
 //! Env: TRANSIENT_SYNTHETIC_ONLY, TRANSIENT_PLANT_ONLY, TRANSIENT_SPARSE_ONLY,
 //! TRANSIENT_QUICK (stiffness report only).
 
@@ -60,6 +61,8 @@ struct Run {
     h: f64,
     /// Wall time [s].
     wall: f64,
+    /// CPU time of this thread [s] (= wall if unavailable).
+    cpu: f64,
     stats: SolverStats,
 }
 
@@ -72,6 +75,14 @@ trait Case<const N: usize> {
     fn system(&self, u_wg: f64) -> Self::Sys<'_>;
     fn initial(&self) -> SVector<f64, N>;
     fn p_ac(&self, x: &SVector<f64, N>) -> f64;
+}
+
+/// CPU time of the calling thread [s] from /proc/thread-self/schedstat (Linux;
+/// robust against the machine being shared, unlike wall time).
+fn cpu_time() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = s.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
 }
 
 /// Timed repetitions per row; the fastest is reported (shared machine).
@@ -89,7 +100,7 @@ fn simulate<const N: usize, C: Case<N>, I: Integrator<N>>(
     for _ in 1..REPEATS {
         let r = simulate_once(case, integ.clone(), rtol, h)?;
         assert_eq!(r.p_ac, best.p_ac, "runs must be reproducible");
-        if r.wall < best.wall {
+        if r.cpu < best.cpu {
             best = r;
         }
     }
@@ -109,16 +120,22 @@ fn simulate_once<const N: usize, C: Case<N>, I: Integrator<N>>(
     let mut p_ac = Vec::with_capacity(n + 1);
     p_ac.push(case.p_ac(&x));
     let start = Instant::now();
+    let cpu0 = cpu_time();
     for k in 0..n {
         let sys = case.system(u_wg(k, h));
         integ.integrate(&sys, k as f64 * h, (k + 1) as f64 * h, &mut x)?;
         p_ac.push(case.p_ac(&x));
     }
     let wall = start.elapsed().as_secs_f64();
+    let cpu = match (cpu0, cpu_time()) {
+        (Some(a), Some(b)) => b - a,
+        _ => wall,
+    };
     Ok(Run {
         p_ac,
         h,
         wall,
+        cpu,
         stats: integ.stats(),
     })
 }
@@ -136,20 +153,30 @@ fn max_dev(run: &Run, reference: &Run) -> f64 {
 
 fn header() {
     println!(
-        "{:<9} {:>7} {:>6} {:>9} {:>9} {:>10} {:>8} {:>6} {:>10}",
-        "method", "rtol", "h_comm", "RTF [x]", "us/comm", "rhs", "steps", "rej", "err [Pa]"
+        "{:<9} {:>7} {:>6} {:>9} {:>9} {:>9} {:>10} {:>8} {:>6} {:>10}",
+        "method",
+        "rtol",
+        "h_comm",
+        "RTF(cpu)",
+        "RTF(wall)",
+        "us/comm",
+        "rhs",
+        "steps",
+        "rej",
+        "err [Pa]"
     );
 }
 
 fn row(name: &str, rtol: f64, run: &Run, err: f64) {
     let n_comm = run.p_ac.len() - 1;
     println!(
-        "{:<9} {:>7.0e} {:>6} {:>9.0} {:>9.2} {:>10} {:>8} {:>6} {:>10.3}{}",
+        "{:<9} {:>7.0e} {:>6} {:>9.0} {:>9.0} {:>9.2} {:>10} {:>8} {:>6} {:>10.3}{}",
         name,
         rtol,
         format!("{}ms", (run.h * 1e3).round()),
+        T_END / run.cpu,
         T_END / run.wall,
-        run.wall / n_comm as f64 * 1e6,
+        run.cpu / n_comm as f64 * 1e6,
         run.stats.rhs_evals,
         run.stats.steps,
         run.stats.rejected,
@@ -231,11 +258,11 @@ fn benchmark<const N: usize, C: Case<N>>(case: &C, methods: &[Method]) {
                 (Ok(f), Ok(c)) => {
                     let d = max_dev(&c, &f);
                     println!(
-                        "{:<9} {rtol:>7.0e} {:>10.3} Pa{}   (100 ms: RTF {:.0}, err vs ref {:.3} Pa)",
+                        "{:<9} {rtol:>7.0e} {:>10.3} Pa{}   (100 ms: RTF(cpu) {:.0}, err vs ref {:.3} Pa)",
                         m.name(),
                         d,
                         if d <= TARGET_PA { "" } else { "  > target" },
-                        T_END / c.wall,
+                        T_END / c.cpu,
                         max_dev(&c, &reference)
                     );
                 }
@@ -470,17 +497,22 @@ fn plant_advance_row(h: f64) {
         .expect("steady");
     let n = (T_END / h).round() as usize;
     let start = Instant::now();
+    let cpu0 = cpu_time();
     for k in 0..n {
         plant
             .advance(&plant_inputs(u_wg(k, h)), h)
             .expect("advance");
     }
     let wall = start.elapsed().as_secs_f64();
+    let cpu = match (cpu0, cpu_time()) {
+        (Some(a), Some(b)) => b - a,
+        _ => wall,
+    };
     println!(
-        "Plant::advance (its default integrator and rtol), {} ms: RTF {:.0}, {:.2} us/comm, {:?}",
+        "Plant::advance (its default integrator and rtol), {} ms: RTF(cpu) {:.0}, {:.2} us/comm, {:?}",
         h * 1e3,
-        T_END / wall,
-        wall / n as f64 * 1e6,
+        T_END / cpu,
+        cpu / n as f64 * 1e6,
         plant.stats()
     );
 }
