@@ -15,6 +15,24 @@ use nalgebra::{SMatrix, SVector};
 /// Must be conservative (an entry missing here is treated as exactly zero).
 pub type Sparsity<const N: usize> = [[bool; N]; N];
 
+/// A pattern from `N` rows of `N` characters, 'x' = structural nonzero, anything
+/// else = zero (e.g. the rows printed by the benchmark). Panics on a row of the
+/// wrong length (a programming error in a constant).
+pub fn pattern_from_rows<const N: usize>(rows: &[&str; N]) -> Sparsity<N> {
+    let mut p = [[false; N]; N];
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(
+            r.chars().count(),
+            N,
+            "pattern row {i} must have {N} columns"
+        );
+        for (j, c) in r.chars().enumerate() {
+            p[i][j] = c == 'x';
+        }
+    }
+    p
+}
+
 /// Relative increment sqrt(eps) of the forward differences.
 fn increment(x: f64, nominal: f64) -> f64 {
     f64::EPSILON.sqrt() * x.abs().max(nominal.abs())
@@ -208,12 +226,8 @@ mod tests {
             "x.x..........x.",
             ".............xx",
         ];
-        let mut p = [[false; 15]; 15];
-        for (i, r) in ROWS.iter().enumerate() {
-            for (j, c) in r.chars().enumerate() {
-                p[i][j] = c == 'x';
-            }
-        }
+        let p = pattern_from_rows(&ROWS);
+        assert!(p[0][12] && !p[0][3] && p[14][13]);
         let mut g = [0; 15];
         let n = column_groups(&p, &mut g);
         assert!(n <= 8, "{n} groups");
