@@ -4,7 +4,9 @@ use std::fmt::Write as _;
 use wastegate_engine::fmi2::{Kind, Model};
 
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 /// The HTML page: what the model is, every variable, the envelope, the solver, usage.
@@ -13,7 +15,14 @@ pub fn index_html<M: Model>() -> String {
     let mut rows = String::new();
     for v in M::variables() {
         let (ty, unit, start, range) = match &v.kind {
-            Kind::Real { start, unit, display_unit, min, max, .. } => (
+            Kind::Real {
+                start,
+                unit,
+                display_unit,
+                min,
+                max,
+                ..
+            } => (
                 "Real",
                 match display_unit {
                     Some(d) => format!("{unit} (display {d})"),

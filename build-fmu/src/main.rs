@@ -62,7 +62,8 @@ fn run() -> Result<PathBuf, String> {
         return Err("cargo build of fmu-src failed".into());
     }
     let so = target.join("release/libwastegate_engine.so");
-    let binary = fs::read(&so).map_err(|e| format!("{}: {e} (was the cdylib built?)", so.display()))?;
+    let binary =
+        fs::read(&so).map_err(|e| format!("{}: {e} (was the cdylib built?)", so.display()))?;
 
     let resources_dir = root.join("fmu-src/resources");
     let mut resources = Vec::new();
@@ -80,7 +81,10 @@ fn run() -> Result<PathBuf, String> {
     let mut entries: Vec<(String, Vec<u8>)> = vec![
         ("modelDescription.xml".into(), xml.into_bytes()),
         (format!("binaries/linux64/{id}.so"), binary),
-        ("documentation/index.html".into(), doc::index_html::<M>().into_bytes()),
+        (
+            "documentation/index.html".into(),
+            doc::index_html::<M>().into_bytes(),
+        ),
     ];
     entries.extend(resources);
     write_zip(&tmp, &entries)?;
@@ -98,7 +102,8 @@ fn write_zip(path: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), String> {
     let err = |e: zip::result::ZipError| format!("writing {}: {e}", path.display());
     for (name, data) in entries {
         zip.start_file(name.as_str(), options).map_err(err)?;
-        zip.write_all(data).map_err(|e| format!("writing {}: {e}", path.display()))?;
+        zip.write_all(data)
+            .map_err(|e| format!("writing {}: {e}", path.display()))?;
     }
     zip.finish().map_err(err)?;
     Ok(())

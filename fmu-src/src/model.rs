@@ -253,7 +253,7 @@ const PARAMS: &[(RealRow, &str)] = &[
             5e4,
             1.2e5,
             1e5,
-            "Ambient pressure",
+            "Ambient pressure p_amb",
         ),
         "p_amb",
     ),
@@ -265,9 +265,129 @@ const PARAMS: &[(RealRow, &str)] = &[
             230.0,
             330.0,
             300.0,
-            "Ambient temperature",
+            "Ambient temperature T_amb (also the intercooler coolant temperature)",
         ),
         "t_amb",
+    ),
+    (
+        (
+            "lambda",
+            "1",
+            None,
+            0.7,
+            1.5,
+            1.0,
+            "Air/fuel equivalence ratio lambda",
+        ),
+        "lambda",
+    ),
+    (
+        (
+            "dtheta",
+            "deg",
+            None,
+            -40.0,
+            10.0,
+            10.0,
+            "Spark advance from MBT (0 = MBT; negative = retard), eq. E18",
+        ),
+        "dtheta",
+    ),
+    (
+        (
+            "V_af",
+            "m3",
+            None,
+            1e-4,
+            0.1,
+            1e-2,
+            "Volume after the air filter V_af",
+        ),
+        "v_af",
+    ),
+    (
+        (
+            "V_c",
+            "m3",
+            None,
+            1e-4,
+            0.1,
+            1e-2,
+            "Volume after the compressor V_c",
+        ),
+        "v_c",
+    ),
+    (
+        (
+            "V_ic",
+            "m3",
+            None,
+            1e-4,
+            0.1,
+            1e-2,
+            "Volume after the intercooler V_ic",
+        ),
+        "v_ic",
+    ),
+    (
+        (
+            "V_im",
+            "m3",
+            None,
+            1e-4,
+            0.1,
+            1e-3,
+            "Intake manifold volume V_im",
+        ),
+        "v_im",
+    ),
+    (
+        (
+            "V_em",
+            "m3",
+            None,
+            1e-4,
+            0.1,
+            1e-3,
+            "Exhaust manifold volume V_em",
+        ),
+        "v_em",
+    ),
+    (
+        (
+            "V_es",
+            "m3",
+            None,
+            1e-4,
+            0.2,
+            1e-2,
+            "Exhaust system volume V_es",
+        ),
+        "v_es",
+    ),
+    (
+        (
+            "D_c",
+            "m",
+            None,
+            0.01,
+            0.2,
+            0.04,
+            "Compressor wheel diameter D_c",
+        ),
+        "d_c",
+    ),
+    (
+        (
+            "D_t",
+            "m",
+            None,
+            0.01,
+            0.2,
+            0.04,
+            "Turbine wheel diameter D_t",
+        ),
+        "d_t",
     ),
     (
         (
@@ -281,6 +401,150 @@ const PARAMS: &[(RealRow, &str)] = &[
         ),
         "j_tc",
     ),
+    (
+        (
+            "xi_tc",
+            "N.m.s/rad",
+            None,
+            0.0,
+            1e-3,
+            1e-6,
+            "Turbo shaft friction coefficient xi_tc",
+        ),
+        "xi_tc",
+    ),
+    (
+        (
+            "omega_max",
+            "rad/s",
+            Some("rpm"),
+            1e3,
+            5e4,
+            2e4,
+            "Maximum turbo speed omega_max (the state saturates there)",
+        ),
+        "omega_max",
+    ),
+    (
+        (
+            "CdA_wg",
+            "m2",
+            None,
+            0.0,
+            0.01,
+            1e-4,
+            "Effective full-open wastegate area C_d,wg*A_wg,max (eq. E26)",
+        ),
+        "cd_a_wg",
+    ),
+    (
+        (
+            "u_min",
+            "%",
+            None,
+            0.0,
+            100.0,
+            10.0,
+            "Duty cycle below which p_wg = p_ac (paper eq. 4)",
+        ),
+        "u_min",
+    ),
+    (
+        (
+            "u_max",
+            "%",
+            None,
+            0.0,
+            100.0,
+            100.0,
+            "Duty cycle above which p_wg = p_bc (paper eq. 4)",
+        ),
+        "u_max",
+    ),
+    (
+        (
+            "kappa",
+            "1",
+            None,
+            -1.0,
+            1.0,
+            1.0,
+            "Shape of the p_wg parabola between u_min and u_max (0 = linear; eq. 4)",
+        ),
+        "kappa",
+    ),
+    (
+        (
+            "k_wg",
+            "%/Pa",
+            None,
+            0.0,
+            1.0,
+            1e-3,
+            "Actuator gain k of the static position (paper eq. 1)",
+        ),
+        "k_wg",
+    ),
+    (
+        (
+            "p0_ref",
+            "Pa",
+            Some("kPa"),
+            5e4,
+            5e5,
+            1e5,
+            "Actuator opening pressure p0 at low speed (paper eq. 1)",
+        ),
+        "p0_ref",
+    ),
+    (
+        (
+            "p0_slope",
+            "Pa/rpm",
+            None,
+            -1e3,
+            1e3,
+            10.0,
+            "Slope of p0(N) between n_p0_lo and n_p0_hi",
+        ),
+        "p0_slope",
+    ),
+    (
+        (
+            "A_wg",
+            "%",
+            None,
+            0.0,
+            50.0,
+            5.0,
+            "Oscillation amplitude A of the small-opening correction (paper eqs. 2-3)",
+        ),
+        "amp_a",
+    ),
+    (
+        (
+            "beta_wg",
+            "1",
+            None,
+            1.0,
+            20.0,
+            3.0,
+            "Zero factor beta of the position dynamics H(s) (paper eq. 6), beta > 1",
+        ),
+        "beta_wg",
+    ),
+    (
+        (
+            "T_wg",
+            "s",
+            None,
+            1e-3,
+            10.0,
+            0.25,
+            "Time constant T of the position dynamics H(s) (paper eq. 6)",
+        ),
+        "t_wg",
+    ),
 ];
 
 /// Boolean parameters: FMI name, JSON key, description.
@@ -289,71 +553,77 @@ const SWITCHES: &[(&str, &str, &str)] = &[
     ("position_dynamics", "position_dynamics", "Wastegate position dynamics H(s) = (beta T s + 1)/(T s + 1)^2 (paper eq. 6) on; off = static position"),
 ];
 
+/// A unit: name, exponents of (kg, m, s, A, K, mol, cd, rad), factor to the base
+/// unit, display units.
+const fn unit(
+    name: &'static str,
+    exponents: [i8; 8],
+    factor: f64,
+    display: &'static [(&'static str, f64, f64)],
+) -> UnitDefinition {
+    UnitDefinition {
+        name,
+        exponents,
+        factor,
+        offset: 0.0,
+        display,
+    }
+}
+
 /// The units of the table.
 pub const UNITS: &[UnitDefinition] = &[
-    UnitDefinition {
-        name: "Pa",
-        exponents: [1, -1, -2, 0, 0, 0, 0, 0],
-        factor: 1.0,
-        offset: 0.0,
-        display: &[("kPa", 1e-3, 0.0), ("bar", 1e-5, 0.0)],
-    },
-    UnitDefinition {
-        name: "K",
-        exponents: [0, 0, 0, 0, 1, 0, 0, 0],
-        factor: 1.0,
-        offset: 0.0,
-        display: &[("degC", 1.0, -273.15)],
-    },
-    UnitDefinition {
-        name: "rpm",
-        exponents: [0, 0, -1, 0, 0, 0, 0, 1],
-        factor: std::f64::consts::PI / 30.0,
-        offset: 0.0,
-        display: &[],
-    },
-    UnitDefinition {
-        name: "rad/s",
-        exponents: [0, 0, -1, 0, 0, 0, 0, 1],
-        factor: 1.0,
-        offset: 0.0,
-        display: &[("rpm", 30.0 / std::f64::consts::PI, 0.0)],
-    },
-    UnitDefinition {
-        name: "%",
-        exponents: [0; 8],
-        factor: 0.01,
-        offset: 0.0,
-        display: &[],
-    },
-    UnitDefinition {
-        name: "1",
-        exponents: [0; 8],
-        factor: 1.0,
-        offset: 0.0,
-        display: &[],
-    },
-    UnitDefinition {
-        name: "kg/s",
-        exponents: [1, 0, -1, 0, 0, 0, 0, 0],
-        factor: 1.0,
-        offset: 0.0,
-        display: &[],
-    },
-    UnitDefinition {
-        name: "N.m",
-        exponents: [1, 2, -2, 0, 0, 0, 0, 0],
-        factor: 1.0,
-        offset: 0.0,
-        display: &[],
-    },
-    UnitDefinition {
-        name: "kg.m2",
-        exponents: [1, 2, 0, 0, 0, 0, 0, 0],
-        factor: 1.0,
-        offset: 0.0,
-        display: &[],
-    },
+    unit(
+        "Pa",
+        [1, -1, -2, 0, 0, 0, 0, 0],
+        1.0,
+        &[("kPa", 1e-3, 0.0), ("bar", 1e-5, 0.0)],
+    ),
+    unit(
+        "K",
+        [0, 0, 0, 0, 1, 0, 0, 0],
+        1.0,
+        &[("degC", 1.0, -273.15)],
+    ),
+    unit(
+        "rpm",
+        [0, 0, -1, 0, 0, 0, 0, 1],
+        std::f64::consts::PI / 30.0,
+        &[],
+    ),
+    unit(
+        "rad/s",
+        [0, 0, -1, 0, 0, 0, 0, 1],
+        1.0,
+        &[("rpm", 30.0 / std::f64::consts::PI, 0.0)],
+    ),
+    unit("%", [0; 8], 0.01, &[]),
+    unit("1", [0; 8], 1.0, &[]),
+    unit("kg/s", [1, 0, -1, 0, 0, 0, 0, 0], 1.0, &[]),
+    unit("N.m", [1, 2, -2, 0, 0, 0, 0, 0], 1.0, &[]),
+    unit("kg.m2", [1, 2, 0, 0, 0, 0, 0, 0], 1.0, &[]),
+    unit("N.m.s/rad", [1, 2, -1, 0, 0, 0, 0, -1], 1.0, &[]),
+    unit("m", [0, 1, 0, 0, 0, 0, 0, 0], 1.0, &[("mm", 1e3, 0.0)]),
+    unit("m2", [0, 2, 0, 0, 0, 0, 0, 0], 1.0, &[]),
+    unit("m3", [0, 3, 0, 0, 0, 0, 0, 0], 1.0, &[("l", 1e3, 0.0)]),
+    unit("s", [0, 0, 1, 0, 0, 0, 0, 0], 1.0, &[]),
+    unit(
+        "deg",
+        [0, 0, 0, 0, 0, 0, 0, 1],
+        std::f64::consts::PI / 180.0,
+        &[],
+    ),
+    unit(
+        "%/Pa",
+        [-1, 1, 2, 0, 0, 0, 0, 0],
+        0.01,
+        &[("%/kPa", 1e3, 0.0)],
+    ),
+    unit(
+        "Pa/rpm",
+        [1, -1, -1, 0, 0, 0, 0, -1],
+        30.0 / std::f64::consts::PI,
+        &[("kPa/rpm", 1e-3, 0.0)],
+    ),
 ];
 
 /// Model-level facts.
@@ -739,6 +1009,7 @@ impl Model for WastegateEngine {
         if let Some(p) = &self.plant {
             w.f64s(p.state().as_slice());
             w.f64(p.h_next());
+            w.f64(p.time());
         }
         w.bool(self.envelope.speed);
         w.bool(self.envelope.p_im);
@@ -792,8 +1063,9 @@ impl Model for WastegateEngine {
             let mut x = [0.0; N_STATES];
             r.f64s_into(&mut x)?;
             let h = r.f64()?;
-            if !(h.is_finite() && h >= 0.0) {
-                return Err(format!("invalid integrator step {h}"));
+            let t = r.f64()?;
+            if !(h.is_finite() && h >= 0.0 && t.is_finite()) {
+                return Err(format!("invalid integrator step {h} or time {t}"));
             }
             let mut plant = Plant::new(m.params.clone());
             plant.set_rtol(m.tolerance);
@@ -801,6 +1073,7 @@ impl Model for WastegateEngine {
                 .set_state(State::from_column_slice(&x))
                 .map_err(|e| e.to_string())?;
             plant.set_h_next(h);
+            plant.set_time(t);
             m.outputs = plant.outputs(&m.inputs);
             m.plant = Some(plant);
         } else {

@@ -10,7 +10,11 @@ use std::path::PathBuf;
 
 fn fmu_path() -> PathBuf {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/fmu/WastegateEngine.fmu");
-    assert!(p.exists(), "{} missing: run `cargo run --release -p build-fmu` first", p.display());
+    assert!(
+        p.exists(),
+        "{} missing: run `cargo run --release -p build-fmu` first",
+        p.display()
+    );
     p
 }
 
@@ -38,7 +42,14 @@ fn started(imp: &Fmi2Import, name: &str, u_wg: f64) -> Instance<CS> {
 
 /// Step from `t0` with `n` steps of `h`, with u_wg switched to `u_wg`, recording
 /// (p_ac, x_wg, p_wg).
-fn run(imp: &Fmi2Import, inst: &mut Instance<CS>, t0: f64, n: usize, h: f64, u_wg: f64) -> Vec<[f64; 3]> {
+fn run(
+    imp: &Fmi2Import,
+    inst: &mut Instance<CS>,
+    t0: f64,
+    n: usize,
+    h: f64,
+    u_wg: f64,
+) -> Vec<[f64; 3]> {
     let out = [vr(imp, "p_ac"), vr(imp, "x_wg"), vr(imp, "p_wg")];
     inst.set_real(&[vr(imp, "u_wg")], &[u_wg]).unwrap();
     let mut rec = Vec::with_capacity(n);
@@ -62,7 +73,10 @@ fn co_simulation_runs_and_stays_physical() {
     let mut inst = started(&imp, "cosim", 30.0);
     let rec = run(&imp, &mut inst, 0.0, 200, 0.01, 44.0);
     for [p_ac, x_wg, p_wg] in &rec {
-        assert!(p_ac.is_finite() && *p_ac > 5e4 && *p_ac < 5e5, "p_ac = {p_ac}");
+        assert!(
+            p_ac.is_finite() && *p_ac > 5e4 && *p_ac < 5e5,
+            "p_ac = {p_ac}"
+        );
         assert!((0.0..=100.0).contains(x_wg), "x_wg = {x_wg}");
         assert!(p_wg.is_finite() && *p_wg > 0.0, "p_wg = {p_wg}");
     }
@@ -85,7 +99,11 @@ fn fmu_state_round_trip_is_bit_exact_also_in_another_instance() {
     let restored = b.deserialize_fmu_state(&bytes).unwrap();
     b.set_fmu_state(&restored).ok().expect("set state");
     let other = run(&imp, &mut b, 0.5, 100, 0.01, 60.0);
-    assert_eq!(bits(&first), bits(&other), "trajectory in the second instance differs");
+    assert_eq!(
+        bits(&first),
+        bits(&other),
+        "trajectory in the second instance differs"
+    );
 
     // Corrupt bytes are refused with an error, never a crash.
     let mut bad = bytes.clone();

@@ -208,6 +208,11 @@ impl Plant {
     pub fn time(&self) -> f64 {
         self.t
     }
+    /// Set the plant's time [s] (restoring a saved state: the integrator's step
+    /// sequence depends on it through rounding).
+    pub fn set_time(&mut self, t: f64) {
+        self.t = t;
+    }
     /// Solver relative tolerance.
     pub fn set_rtol(&mut self, rtol: f64) {
         self.integrator.set_rtol(rtol);
