@@ -760,16 +760,30 @@ pub struct WastegateEngine {
     envelope: Envelope,
 }
 
-fn read_set(dir: Option<&Path>, name: &str) -> Result<Parameters, String> {
-    let Some(dir) = dir else {
-        return Ok(Parameters::default());
+/// The parameter sets as shipped, compiled in for importers that give no resources.
+const EMBEDDED_SETS: [&str; 2] = [
+    include_str!("../resources/baseline.json"),
+    include_str!("../resources/big_turbo.json"),
+];
+
+/// Read parameter set `i` from the resources folder, or the compiled-in copy when
+/// there is none.
+fn read_set(dir: Option<&Path>, i: usize) -> Result<Parameters, String> {
+    let name = PARAMETER_SETS[i];
+    let (origin, text) = match dir {
+        Some(dir) => {
+            let path = dir.join(format!("{name}.json"));
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+            (path.display().to_string(), text)
+        }
+        None => (
+            format!("built-in {name}.json"),
+            EMBEDDED_SETS[i].to_string(),
+        ),
     };
-    let path = dir.join(format!("{name}.json"));
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let p = Parameters::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-    p.validate()
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let p = Parameters::from_json(&text).map_err(|e| format!("{origin}: {e}"))?;
+    p.validate().map_err(|e| format!("{origin}: {e}"))?;
     Ok(p)
 }
 
@@ -865,10 +879,7 @@ impl Model for WastegateEngine {
                 "no resources folder: using the built-in parameter sets",
             );
         }
-        let sets = [
-            read_set(resources, PARAMETER_SETS[0])?,
-            read_set(resources, PARAMETER_SETS[1])?,
-        ];
+        let sets = [read_set(resources, 0)?, read_set(resources, 1)?];
         Ok(WastegateEngine {
             params: sets[0].clone(),
             sets,
@@ -1104,6 +1115,93 @@ mod tests {
     #[test]
     fn table_is_consistent() {
         validate_table(WastegateEngine::variables(), UNITS).unwrap();
+    }
+
+    struct Quiet;
+    impl Log for Quiet {
+        fn log(&mut self, _: Status, _: &str) {}
+    }
+
+    fn binding(name: &str) -> Binding {
+        WastegateEngine::variables()
+            .iter()
+            .find(|v| v.name == name)
+            .unwrap()
+            .binding
+    }
+
+    #[test]
+    fn checked_in_model_description_is_current() {
+        let checked_in = include_str!("../../modelDescription/modelDescription.xml");
+        assert!(
+            checked_in == crate::fmi2::model_description::<WastegateEngine>(),
+            "modelDescription/modelDescription.xml is stale: run \
+             `cargo run --release -p build-fmu -- --update-model-description`"
+        );
+    }
+
+    #[test]
+    fn resources_are_read_and_a_bad_key_is_named() {
+        let dir = std::env::temp_dir().join(format!("wge-res-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for (name, text) in PARAMETER_SETS.iter().zip(EMBEDDED_SETS) {
+            std::fs::write(dir.join(format!("{name}.json")), text).unwrap();
+        }
+        let m = WastegateEngine::instantiate(Some(&dir), &mut Quiet).unwrap();
+        assert_eq!(m.sets[1].j_tc, 1.252e-4);
+        let mut v: serde_json::Value = serde_json::from_str(EMBEDDED_SETS[1]).unwrap();
+        v.as_object_mut().unwrap().remove("v_im");
+        std::fs::write(dir.join("big_turbo.json"), v.to_string()).unwrap();
+        let e = WastegateEngine::instantiate(Some(&dir), &mut Quiet).unwrap_err();
+        assert!(e.contains("big_turbo.json") && e.contains("v_im"), "{e}");
+        std::fs::write(dir.join("big_turbo.json"), "{ not json").unwrap();
+        assert!(WastegateEngine::instantiate(Some(&dir), &mut Quiet).is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn explicit_parameters_survive_a_change_of_parameter_set() {
+        let mut m = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
+        m.set_real(binding("J_tc"), 5e-5, &mut Quiet).unwrap();
+        m.set_string(binding("parameter_set"), "big_turbo", &mut Quiet)
+            .unwrap();
+        assert_eq!(m.get_real(binding("J_tc")), 5e-5);
+        assert_eq!(m.get_real(binding("D_c")), m.sets[1].d_c);
+        assert_ne!(m.sets[1].d_c, m.sets[0].d_c);
+        assert_eq!(m.get_string(binding("parameter_set")), "big_turbo");
+        m.set_boolean(binding("position_dynamics"), false, &mut Quiet)
+            .unwrap();
+        assert!(!m.get_boolean(binding("position_dynamics")));
+        assert!(m.get_boolean(binding("small_opening_correction")));
+    }
+
+    #[test]
+    fn initialization_is_at_steady_state_and_save_load_round_trips() {
+        let mut m = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
+        m.initialize(0.0, &mut Quiet).unwrap();
+        let p0 = m.get_real(binding("p_ac"));
+        assert!((p0 / 1e3 - 162.7).abs() < 0.02 * 162.7, "p_ac = {p0}");
+        m.do_step(0.0, 0.1, &mut Quiet).unwrap();
+        assert!((m.get_real(binding("p_ac")) - p0).abs() < 1.0);
+        let mut w = Writer::new();
+        m.save(&mut w);
+        let bytes = w.into_bytes();
+        let mut n = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
+        let mut r = Reader::new(&bytes);
+        n.load(&mut r).unwrap();
+        r.finish().unwrap();
+        m.set_real(binding("u_wg"), 50.0, &mut Quiet).unwrap();
+        n.set_real(binding("u_wg"), 50.0, &mut Quiet).unwrap();
+        m.do_step(0.1, 0.5, &mut Quiet).unwrap();
+        n.do_step(0.1, 0.5, &mut Quiet).unwrap();
+        assert_eq!(
+            m.get_real(binding("p_ac")).to_bits(),
+            n.get_real(binding("p_ac")).to_bits()
+        );
+        // A truncated payload leaves the model untouched.
+        let before = format!("{n:?}");
+        assert!(n.load(&mut Reader::new(&bytes[..bytes.len() - 3])).is_err());
+        assert_eq!(before, format!("{n:?}"));
     }
 
     #[test]

@@ -204,3 +204,80 @@ def test_many_instances_do_not_grow_memory(md, unzipdir):
     cycle(2000)
     after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     assert after - before < 20_000, f"max RSS grew by {after - before} kB over 2000 cycles"
+
+
+def test_only_the_34_fmi_functions_are_exported(unzipdir):
+    import os
+    import subprocess
+
+    so = os.path.join(unzipdir, "binaries", "linux64", "WastegateEngine.so")
+    out = subprocess.run(["nm", "-D", "--defined-only", so], check=True,
+                         capture_output=True, text=True).stdout
+    names = sorted(line.split()[-1] for line in out.splitlines() if line.strip())
+    assert len(names) == 34, names
+    assert all(n.startswith("fmi2") for n in names), names
+
+
+def test_status_queries(md, unzipdir, vr):
+    s = slave(md, unzipdir, "status")
+    start(s, vr)
+    s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.25)
+    assert s.getRealStatus(2) == 0.25          # fmi2LastSuccessfulTime
+    assert s.getBooleanStatus(3) is False or s.getBooleanStatus(3) == 0  # fmi2Terminated
+    s.freeInstance()
+
+
+def test_log_messages_are_never_format_strings(md, unzipdir, vr):
+    s = slave(md, unzipdir, "fmt")
+    with pytest.raises(FMICallException):
+        s.setString([vr["parameter_set"]], ["%s%s%n%n%p"])
+    s.reset()
+    start(s, vr)
+    s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
+    s.freeInstance()
+
+
+def test_instances_run_in_parallel_threads_independently(md, unzipdir, vr):
+    from concurrent.futures import ThreadPoolExecutor
+
+    def trajectory(args):
+        name, u = args
+        s = slave(md, unzipdir, name)
+        start(s, vr, u_wg=30.0)
+        s.setReal([vr["u_wg"]], [u])
+        out = []
+        for k in range(300):
+            s.doStep(currentCommunicationPoint=k * 0.01, communicationStepSize=0.01)
+            out.append(s.getReal([vr["p_ac"]])[0])
+        s.freeInstance()
+        return out
+
+    jobs = [("t0", 44.0), ("t1", 60.0), ("t2", 44.0), ("t3", 60.0)]
+    sequential = [trajectory(j) for j in jobs[:2]]
+    with ThreadPoolExecutor(max_workers=4) as ex:
+        parallel = list(ex.map(trajectory, jobs))
+    assert parallel[0] == sequential[0] == parallel[2]
+    assert parallel[1] == sequential[1] == parallel[3]
+    assert parallel[0] != parallel[1]
+
+
+def test_any_step_size_gives_the_same_answer(md, unzipdir, vr):
+    """1 ms and 100 ms communication steps agree at shared times (inputs held)."""
+    def run(h, n):
+        s = slave(md, unzipdir, f"h{h}")
+        start(s, vr, u_wg=30.0)
+        s.setReal([vr["u_wg"]], [60.0])
+        t = 0.0
+        out = {}
+        for k in range(n):
+            s.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            t = (k + 1) * h
+            if (k + 1) % round(0.1 / h) == 0:
+                out[round(t, 6)] = s.getReal([vr["p_ac"]])[0]
+        s.freeInstance()
+        return out
+
+    fine = run(0.001, 3000)
+    coarse = run(0.1, 30)
+    worst = max(abs(fine[t] - coarse[t]) for t in coarse)
+    assert worst < 50.0, f"1 ms vs 100 ms: {worst:.1f} Pa apart"

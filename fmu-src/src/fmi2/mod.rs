@@ -126,3 +126,6 @@ pub fn guid<M: Model>() -> String {
 pub fn model_description<M: Model>() -> String {
     variables::model_description_xml(M::info(), M::variables(), M::units())
 }
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,481 @@
+//! Tests of the FMI layer on a toy model (a first-order lag), independent of the
+//! engine: state machine, value checks, time checks, reset, FMUstates, logging.
+
+use super::instance::{Instance, Logger, Sink};
+use super::state_machine::ModelState;
+use super::*;
+use std::sync::OnceLock;
+
+/// dy/dt = (u − y)/tau, integrated exactly over each step.
+#[derive(Clone, Debug, PartialEq)]
+struct Lag {
+    u: f64,
+    y: f64,
+    tau: f64,
+    hold: bool,
+    label: String,
+    initialized: u32,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum B {
+    U,
+    Y,
+    Tau,
+    Hold,
+    Label,
+}
+
+static INFO: ModelInfo = ModelInfo {
+    model_name: "Lag",
+    model_identifier: "Lag",
+    description: "first-order lag",
+    author: "",
+    version: "1",
+    copyright: "",
+    license: "",
+    generation_tool: "test",
+    default_experiment: (0.0, 1.0, 1e-6, 0.1),
+};
+
+const UNITS: &[UnitDefinition] = &[UnitDefinition {
+    name: "1",
+    exponents: [0; 8],
+    factor: 1.0,
+    offset: 0.0,
+    display: &[],
+}];
+
+fn real(
+    vr: u32,
+    name: &'static str,
+    causality: Causality,
+    start: Option<f64>,
+    range: (f64, f64),
+    binding: B,
+) -> Variable<B> {
+    let (variability, initial) = match causality {
+        Causality::Input => (Variability::Continuous, None),
+        Causality::Output => (Variability::Continuous, Some(Initial::Calculated)),
+        _ => (Variability::Fixed, Some(Initial::Exact)),
+    };
+    Variable {
+        vr,
+        name,
+        causality,
+        variability,
+        initial,
+        kind: Kind::Real {
+            start,
+            unit: "1",
+            display_unit: None,
+            min: range.0,
+            max: range.1,
+            nominal: 1.0,
+        },
+        description: name.to_string(),
+        binding,
+    }
+}
+
+impl Model for Lag {
+    type Binding = B;
+    fn info() -> &'static ModelInfo {
+        &INFO
+    }
+    fn variables() -> &'static [Variable<B>] {
+        static T: OnceLock<Vec<Variable<B>>> = OnceLock::new();
+        T.get_or_init(|| {
+            vec![
+                real(0, "u", Causality::Input, Some(0.0), (-10.0, 10.0), B::U),
+                real(1, "y", Causality::Output, None, (-1e3, 1e3), B::Y),
+                real(
+                    2,
+                    "tau",
+                    Causality::Parameter,
+                    Some(1.0),
+                    (1e-3, 1e3),
+                    B::Tau,
+                ),
+                Variable {
+                    vr: 3,
+                    name: "hold",
+                    causality: Causality::Parameter,
+                    variability: Variability::Fixed,
+                    initial: Some(Initial::Exact),
+                    kind: Kind::Boolean { start: Some(false) },
+                    description: "hold".into(),
+                    binding: B::Hold,
+                },
+                Variable {
+                    vr: 4,
+                    name: "label",
+                    causality: Causality::Parameter,
+                    variability: Variability::Fixed,
+                    initial: Some(Initial::Exact),
+                    kind: Kind::String {
+                        start: Some("a".into()),
+                        allowed: &["a", "b"],
+                    },
+                    description: "label".into(),
+                    binding: B::Label,
+                },
+            ]
+        })
+    }
+    fn units() -> &'static [UnitDefinition] {
+        UNITS
+    }
+    fn instantiate(_: Option<&std::path::Path>, _: &mut dyn Log) -> Result<Self, String> {
+        Ok(Lag {
+            u: 0.0,
+            y: 0.0,
+            tau: 1.0,
+            hold: false,
+            label: "a".into(),
+            initialized: 0,
+        })
+    }
+    fn get_real(&self, b: B) -> f64 {
+        match b {
+            B::U => self.u,
+            B::Y => self.y,
+            B::Tau => self.tau,
+            _ => f64::NAN,
+        }
+    }
+    fn get_boolean(&self, _: B) -> bool {
+        self.hold
+    }
+    fn get_string(&self, _: B) -> String {
+        self.label.clone()
+    }
+    fn set_real(&mut self, b: B, v: f64, _: &mut dyn Log) -> Result<(), String> {
+        match b {
+            B::U => self.u = v,
+            B::Tau => self.tau = v,
+            _ => return Err("not settable".into()),
+        }
+        Ok(())
+    }
+    fn set_boolean(&mut self, _: B, v: bool, _: &mut dyn Log) -> Result<(), String> {
+        self.hold = v;
+        Ok(())
+    }
+    fn set_string(&mut self, _: B, v: &str, _: &mut dyn Log) -> Result<(), String> {
+        self.label = v.to_string();
+        Ok(())
+    }
+    fn initialize(&mut self, _: f64, _: &mut dyn Log) -> Result<(), String> {
+        self.y = self.u;
+        self.initialized += 1;
+        Ok(())
+    }
+    fn do_step(&mut self, _t: f64, h: f64, _: &mut dyn Log) -> Result<(), StepError> {
+        if !self.hold {
+            self.y = self.u + (self.y - self.u) * (-h / self.tau).exp();
+        }
+        Ok(())
+    }
+    fn save(&self, w: &mut Writer) {
+        w.f64s(&[self.u, self.y, self.tau]);
+        w.bool(self.hold);
+        w.str(&self.label);
+        w.u32(self.initialized);
+    }
+    fn load(&mut self, r: &mut Reader) -> Result<(), String> {
+        let mut v = [0.0; 3];
+        r.f64s_into(&mut v)?;
+        let hold = r.bool()?;
+        let label = r.string()?;
+        let initialized = r.u32()?;
+        *self = Lag {
+            u: v[0],
+            y: v[1],
+            tau: v[2],
+            hold,
+            label,
+            initialized,
+        };
+        Ok(())
+    }
+}
+
+fn new() -> Instance<Lag> {
+    let logger = Logger::new(Sink::Capture(Vec::new()), "lag", true);
+    match Instance::<Lag>::new(logger, None, None) {
+        Ok(i) => i,
+        Err(_) => panic!("instantiate"),
+    }
+}
+
+fn started(u: f64) -> Instance<Lag> {
+    let mut i = new();
+    assert_eq!(i.setup_experiment(None, 0.0, Some(10.0)), Status::Ok);
+    assert_eq!(i.set_real(&[0], &[u]), Status::Ok);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    i
+}
+
+fn last_message(i: &Instance<Lag>) -> String {
+    i.logger
+        .captured()
+        .last()
+        .map(|m| m.1.clone())
+        .unwrap_or_default()
+}
+
+fn y(i: &mut Instance<Lag>) -> f64 {
+    let mut out = [0.0];
+    assert_eq!(i.get_real(&[1], &mut out), Status::Ok);
+    out[0]
+}
+
+#[test]
+fn table_of_the_toy_model_is_valid() {
+    variables::validate_table(Lag::variables(), Lag::units()).unwrap();
+}
+
+#[test]
+fn illegal_call_is_logged_and_enters_error() {
+    let mut i = new();
+    assert_eq!(i.do_step(0.0, 0.1), Status::Error);
+    assert_eq!(
+        last_message(&i),
+        "fmi2DoStep: illegal call in state Instantiated"
+    );
+    assert_eq!(i.state(), ModelState::Error);
+    assert_eq!(i.enter_initialization_mode(), Status::Error);
+    assert_eq!(
+        last_message(&i),
+        "fmi2EnterInitializationMode: illegal call in state Error"
+    );
+    assert_eq!(i.reset(), Status::Ok);
+    assert_eq!(i.state(), ModelState::Instantiated);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+}
+
+#[test]
+fn fatal_accepts_nothing_but_free() {
+    let mut i = started(1.0);
+    i.fatal("test", "simulated");
+    assert_eq!(i.reset(), Status::Error);
+    assert_eq!(i.state(), ModelState::Fatal);
+}
+
+#[test]
+fn non_finite_and_out_of_range_values() {
+    let mut i = new();
+    assert_eq!(i.set_real(&[0], &[f64::NAN]), Status::Error);
+    assert!(last_message(&i).contains("not a finite number"));
+    i.reset();
+    assert_eq!(i.set_real(&[0], &[50.0]), Status::Warning);
+    assert!(
+        last_message(&i).contains("clamped to 10"),
+        "{}",
+        last_message(&i)
+    );
+    assert_eq!(i.model().u, 10.0);
+    assert_eq!(
+        i.set_real(&[2], &[0.0]),
+        Status::Error,
+        "parameter below min"
+    );
+    i.reset();
+    assert_eq!(i.set_real(&[1], &[1.0]), Status::Error, "output set");
+    assert!(last_message(&i).contains("only inputs and parameters"));
+    i.reset();
+    assert_eq!(i.set_real(&[77], &[1.0]), Status::Error);
+    assert!(last_message(&i).contains("unknown value reference 77"));
+    i.reset();
+    assert_eq!(
+        i.set_real(&[3], &[1.0]),
+        Status::Error,
+        "Boolean via SetReal"
+    );
+    assert!(last_message(&i).contains("not a Real"));
+    i.reset();
+    assert_eq!(i.set_string(&[4], &["c".into()]), Status::Error);
+    i.reset();
+    assert_eq!(
+        i.set_real(&[0, 2], &[1.0]),
+        Status::Error,
+        "length mismatch"
+    );
+}
+
+#[test]
+fn fixed_parameters_only_before_initialization() {
+    let mut i = started(1.0);
+    assert_eq!(i.set_real(&[0], &[2.0]), Status::Ok, "input after init");
+    assert_eq!(i.set_real(&[2], &[2.0]), Status::Error);
+    assert!(last_message(&i).contains("fixed parameter"));
+}
+
+#[test]
+fn get_in_initialization_mode_initializes_lazily() {
+    let mut i = new();
+    i.set_real(&[0], &[3.0]);
+    i.enter_initialization_mode();
+    assert_eq!(y(&mut i), 3.0);
+    assert_eq!(i.model().initialized, 1);
+    i.set_real(&[0], &[4.0]);
+    assert_eq!(y(&mut i), 4.0);
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    assert_eq!(
+        i.model().initialized,
+        2,
+        "no re-initialization without a Set"
+    );
+}
+
+#[test]
+fn do_step_checks_time_step_and_stop_time() {
+    let mut i = started(1.0);
+    assert_eq!(i.do_step(0.0, 0.5), Status::Ok);
+    assert_eq!(i.do_step(0.5 + 1e-12, 0.5), Status::Ok, "within rounding");
+    assert_eq!(i.do_step(2.0, 0.5), Status::Error);
+    assert!(last_message(&i).contains("currentCommunicationPoint"));
+    let mut i = started(1.0);
+    assert_eq!(i.do_step(0.0, 0.0), Status::Error);
+    let mut i = started(1.0);
+    assert_eq!(i.do_step(0.0, f64::NAN), Status::Error);
+    let mut i = started(1.0);
+    assert_eq!(i.do_step(0.0, 11.0), Status::Error);
+    assert!(last_message(&i).contains("stop time"));
+    let mut i = started(1.0);
+    assert_eq!(i.do_step(0.0, 1e-6), Status::Ok);
+    assert_eq!(i.do_step(1e-6, 9.0), Status::Ok);
+    assert!((i.time() - (9.0 + 1e-6)).abs() < 1e-12);
+}
+
+#[test]
+fn reset_restores_start_values_exactly() {
+    let mut i = started(2.0);
+    i.do_step(0.0, 0.3);
+    let first = y(&mut i);
+    i.reset();
+    assert_eq!(i.model().u, 0.0);
+    i.setup_experiment(None, 0.0, Some(10.0));
+    i.set_real(&[0], &[2.0]);
+    i.enter_initialization_mode();
+    i.exit_initialization_mode();
+    i.do_step(0.0, 0.3);
+    assert_eq!(y(&mut i).to_bits(), first.to_bits());
+}
+
+#[test]
+fn fmu_state_round_trips_and_refuses_corruption() {
+    let mut a = started(1.0);
+    a.set_real(&[0], &[5.0]);
+    a.do_step(0.0, 0.2);
+    let snap = a.snapshot().unwrap_or_else(|_| panic!("snapshot"));
+    a.do_step(0.2, 0.2);
+    let y1 = y(&mut a);
+    assert_eq!(a.restore(&snap), Status::Ok);
+    a.do_step(0.2, 0.2);
+    assert_eq!(y(&mut a).to_bits(), y1.to_bits());
+
+    let bytes = a.serialize(&snap);
+    let mut b = new();
+    let s2 = b
+        .deserialize(&bytes)
+        .unwrap_or_else(|_| panic!("deserialize"));
+    assert_eq!(b.restore(&s2), Status::Ok);
+    assert_eq!(b.state(), ModelState::StepComplete);
+    b.do_step(0.2, 0.2);
+    assert_eq!(y(&mut b).to_bits(), y1.to_bits());
+
+    for cut in [0, 5, bytes.len() / 2, bytes.len() - 1] {
+        let mut c = new();
+        assert!(c.deserialize(&bytes[..cut]).is_err(), "prefix {cut}");
+        assert_eq!(c.state(), ModelState::Error);
+    }
+    let mut flipped = bytes.clone();
+    flipped[bytes.len() / 2] ^= 1;
+    let mut c = new();
+    assert!(c.deserialize(&flipped).is_err());
+    assert!(last_message(&c).contains("checksum"));
+}
+
+#[test]
+fn debug_logging_categories() {
+    let mut i = new();
+    assert_eq!(
+        i.set_debug_logging(true, &["logBogus".into()]),
+        Status::Error
+    );
+    assert!(last_message(&i).contains("unknown log category"));
+    let mut i = new();
+    assert_eq!(i.set_debug_logging(false, &[]), Status::Ok);
+    let before = i.logger.captured().len();
+    i.set_real(&[0], &[50.0]);
+    assert_eq!(i.logger.captured().len(), before, "warnings off");
+    i.set_real(&[0], &[f64::INFINITY]);
+    assert_eq!(
+        i.logger.captured().len(),
+        before + 1,
+        "errors always logged"
+    );
+    let mut i = new();
+    assert_eq!(
+        i.set_debug_logging(false, &["logStatusWarning".into()]),
+        Status::Ok
+    );
+    let before = i.logger.captured().len();
+    i.set_real(&[0], &[50.0]);
+    assert_eq!(i.logger.captured().len(), before);
+}
+
+#[test]
+fn status_queries() {
+    let mut i = started(1.0);
+    i.do_step(0.0, 0.25);
+    assert_eq!(
+        i.status_query(
+            "fmi2GetRealStatus",
+            types::status_kind::LAST_SUCCESSFUL_TIME,
+            BaseType::Real
+        ),
+        (Status::Ok, 0.25)
+    );
+    assert_eq!(
+        i.status_query(
+            "fmi2GetBooleanStatus",
+            types::status_kind::TERMINATED,
+            BaseType::Boolean
+        ),
+        (Status::Ok, 0.0)
+    );
+    let (s, _) = i.status_query(
+        "fmi2GetStatus",
+        types::status_kind::DO_STEP_STATUS,
+        BaseType::Integer,
+    );
+    assert_eq!(s, Status::Discard);
+    assert_eq!(
+        i.state(),
+        ModelState::StepComplete,
+        "Discard leaves the state"
+    );
+}
+
+#[test]
+fn resource_uris_are_percent_decoded() {
+    use super::ffi::file_uri_to_path;
+    assert_eq!(
+        file_uri_to_path("file:///tmp/a%20b/resources/").unwrap(),
+        std::path::PathBuf::from("/tmp/a b/resources/")
+    );
+    assert_eq!(
+        file_uri_to_path("file:/x/y").unwrap(),
+        std::path::PathBuf::from("/x/y")
+    );
+    assert_eq!(
+        file_uri_to_path("file://localhost/x").unwrap(),
+        std::path::PathBuf::from("/x")
+    );
+    assert!(file_uri_to_path("http://x/y").is_none());
+    assert!(file_uri_to_path("file:///bad%zz").is_none());
+}
