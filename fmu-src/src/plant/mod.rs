@@ -215,12 +215,15 @@ impl Plant {
     /// Put the plant at the steady state for inputs `u`.
     ///
     /// Method ([`steady`]): pseudo-transient continuation (damped, scaled Newton with
-    /// a growing pseudo time step) from the cold state of spec §5, then from a
-    /// low-turbo-speed guess, with z1 = z2 = x_s explicit; typically 15–40 iterations
-    /// of 14 RHS evaluations (well under a millisecond in release). Fallback, needed
-    /// where the steady state sits on the Π_c = 1 kink of (E8)–(E10) (throttle nearly
-    /// closed, choked): pre-simulation with the integrator from the best PTC iterate
-    /// in 10 s chunks, each followed by a short PTC, up to 600 s.
+    /// a growing pseudo time step, steps that double the residual rejected) from the
+    /// cold state of spec §5, then from a low-turbo-speed guess, with z1 = z2 = x_s
+    /// explicit. Over the grid 800–6500 rpm × throttle 0–100 % × u_wg 0–100 % it takes
+    /// 11–112 iterations of at most 14 RHS evaluations (release: about 0.2 ms
+    /// typical, a few ms at closed throttle, where the steady state lies within a few
+    /// Pa of the Π_c = 1 kink of (E8)–(E10)). Fallback if PTC fails: pre-simulation
+    /// with the integrator from the best PTC iterate in 10 s chunks, each followed by
+    /// a short PTC, up to 600 s; if that fails too, the error is returned and the state
+    /// is left at the end of the pre-simulation.
     pub fn initialize_steady(&mut self, u: &Inputs) -> Result<(), PlantError> {
         let start = match steady::solve_multi(&self.params, u) {
             Ok(r) => {

@@ -7,6 +7,10 @@
 //! state). Δτ grows by the switched-evolution-relaxation rule Δτ ← Δτ·‖f_old‖/‖f_new‖,
 //! so the iteration starts as implicit-Euler pre-simulation in pseudo time (robust
 //! from the cold state of spec §5) and ends as plain Newton (quadratic convergence).
+//! Δτ grows at least by [`MIN_GROWTH`] after a successful step (plain SER stagnates
+//! on slow modes), and a step that more than doubles the residual norm is rejected
+//! with Δτ quartered (Newton would otherwise cycle across the Π_c = 1 kink of the
+//! compressor at closed throttle).
 //! Steps are limited so that pressures and temperatures stay above 20 % of their
 //! value, and ω_tc is kept in [0, ω_max] (at the bound the clamped derivative is 0,
 //! which is the steady condition of (E29)).
@@ -29,6 +33,12 @@ const MAX_ITER: usize = 400;
 const DTAU_0: f64 = 1e-3;
 /// Largest pseudo time step [s].
 const DTAU_MAX: f64 = 1e12;
+/// Minimum growth factor of Δτ after a step that reduced the residual.
+const MIN_GROWTH: f64 = 1.5;
+/// A step that multiplies the residual norm by more than this is rejected.
+const REJECT_FACTOR: f64 = 2.0;
+/// Δτ factor after a rejected step.
+const REJECT_SHRINK: f64 = 0.25;
 /// Fraction of a pressure or temperature a step may remove.
 const MAX_DROP: f64 = 0.8;
 
@@ -89,9 +99,10 @@ pub fn ptc(par: &Parameters, u: &Inputs, x0: &State, max_iter: usize) -> Ptc {
         });
     }
     let mut best = (norm, x);
+    let mut jac_valid = false;
     for it in 0..max_iter {
-        // forward-difference Jacobian in scaled coordinates
-        for j in 0..NS {
+        // forward-difference Jacobian in scaled coordinates (kept after a rejection)
+        for j in (0..NS).filter(|_| !jac_valid) {
             let mut xp = x;
             let d = f64::EPSILON.sqrt() * (x[j].abs() / nom[j]).max(1.0);
             xp[j] += d * nom[j];
@@ -106,6 +117,7 @@ pub fn ptc(par: &Parameters, u: &Inputs, x0: &State, max_iter: usize) -> Ptc {
             };
             jac.set_column(j, &col);
         }
+        jac_valid = true;
         let a = SMatrix::<f64, NS, NS>::identity() / dtau - jac;
         let Some(delta) = a.lu().solve(&f) else {
             break;
@@ -126,16 +138,26 @@ pub fn ptc(par: &Parameters, u: &Inputs, x0: &State, max_iter: usize) -> Ptc {
         let fnew = residual(par, u, &xn, &nom);
         evals += 1;
         let nnew = fnew.norm();
-        if !nnew.is_finite() {
-            dtau = (dtau * 0.1).max(1e-9);
+        if !nnew.is_finite() || nnew > REJECT_FACTOR * norm {
+            // reject (non-finite, or a jump across a kink such as Π_c = 1)
+            dtau = (dtau * REJECT_SHRINK).max(1e-9);
             continue;
         }
+        jac_valid = false;
         let step = (0..NS)
             .map(|i| ((xn[i] - x[i]) / nom[i]).abs())
             .fold(0.0, f64::max);
         x = xn;
         f = fnew;
-        dtau = (dtau * (norm / nnew.max(1e-300))).clamp(1e-6, DTAU_MAX);
+        let ratio = norm / nnew.max(1e-300);
+        // SER, with a minimum growth while the residual decreases (plain SER
+        // stagnates on slow modes, e.g. T_es at closed throttle)
+        let growth = if ratio >= 1.0 {
+            ratio.max(MIN_GROWTH)
+        } else {
+            ratio
+        };
+        dtau = (dtau * growth).clamp(1e-6, DTAU_MAX);
         norm = nnew;
         if norm < best.0 {
             best = (norm, x);
@@ -167,7 +189,7 @@ pub fn solve_from(par: &Parameters, u: &Inputs, x0: &State) -> Option<SteadyResu
 /// spec §5, and a low-flow guess (closed throttle drives ω_tc to a few hundred rad/s).
 const OMEGA_GUESSES: [f64; 2] = [super::engine::COLD_OMEGA_TC, 1000.0];
 /// Iterations per initial guess.
-const ITER_PER_GUESS: usize = 60;
+const ITER_PER_GUESS: usize = 150;
 
 /// Steady state by PTC from the cold state of spec §5 and then from a low-speed
 /// guess. On failure returns the best iterate in `Err` (for a pre-simulation).
