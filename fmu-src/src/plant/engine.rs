@@ -291,11 +291,121 @@ pub struct Dynamics<'a> {
     pub u: Inputs,
 }
 
+/// Which states each derivative depends on (row i: the states f_i may depend on),
+/// from the connections of spec §3.2 (conservative: reverse flows included). The
+/// wastegate flow depends on p_c, p_af (through p_wg, x_s) and on z1, z2.
+#[rustfmt::skip]
+const DEPENDENCIES: [&[usize]; N_STATES] = [
+    &[P_AF, T_AF, P_C, T_C, OMEGA_TC],                                  // p_af
+    &[P_AF, T_AF, P_C, T_C, OMEGA_TC],                                  // T_af
+    &[P_AF, T_AF, P_C, T_C, P_IC, T_IC, OMEGA_TC],                      // p_c
+    &[P_AF, T_AF, P_C, T_C, P_IC, T_IC, OMEGA_TC],                      // T_c
+    &[P_C, T_C, P_IC, T_IC, P_IM, T_IM],                                // p_ic
+    &[P_C, T_C, P_IC, T_IC, P_IM, T_IM],                                // T_ic
+    &[P_IC, T_IC, P_IM, T_IM, P_EM],                                    // p_im
+    &[P_IC, T_IC, P_IM, T_IM, P_EM],                                    // T_im
+    &[P_AF, P_C, P_IM, T_IM, P_EM, T_EM, P_ES, T_ES, OMEGA_TC, Z1, Z2], // p_em
+    &[P_AF, P_C, P_IM, T_IM, P_EM, T_EM, P_ES, T_ES, OMEGA_TC, Z1, Z2], // T_em
+    &[P_AF, P_C, P_EM, T_EM, P_ES, T_ES, OMEGA_TC, Z1, Z2],             // p_es
+    &[P_AF, P_C, P_EM, T_EM, P_ES, T_ES, OMEGA_TC, Z1, Z2],             // T_es
+    &[P_AF, T_AF, P_C, P_EM, T_EM, P_ES, OMEGA_TC],                     // ω_tc
+    &[P_AF, P_C, Z1],                                                   // z1
+    &[Z1, Z2],                                                          // z2
+];
+
+/// The structural sparsity of ∂f/∂x (see [`DEPENDENCIES`]).
+pub fn sparsity() -> crate::solver::jacobian::Sparsity<N_STATES> {
+    let mut p = [[false; N_STATES]; N_STATES];
+    for (i, row) in DEPENDENCIES.iter().enumerate() {
+        for &j in row.iter() {
+            p[i][j] = true;
+        }
+    }
+    p
+}
+
 impl OdeSystem<N_STATES> for Dynamics<'_> {
     fn rhs(&self, _t: f64, x: &SVector<f64, N_STATES>, dxdt: &mut SVector<f64, N_STATES>) {
         *dxdt = derivatives(self.par, &self.u, x).0;
     }
     fn nominal(&self) -> SVector<f64, N_STATES> {
         nominal()
+    }
+    fn jacobian_sparsity(&self) -> Option<crate::solver::jacobian::Sparsity<N_STATES>> {
+        Some(sparsity())
+    }
+    /// Autonomous: the inputs are held, f does not depend on t.
+    fn time_derivative(
+        &self,
+        _t: f64,
+        _x: &SVector<f64, N_STATES>,
+        _f0: &SVector<f64, N_STATES>,
+        dfdt: &mut SVector<f64, N_STATES>,
+    ) -> usize {
+        dfdt.fill(0.0);
+        0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plant::steady;
+
+    /// The sparsity pattern is conservative: the dense FD Jacobian has no entry
+    /// outside it, at states across the envelope (and with reverse flows).
+    #[test]
+    fn sparsity_pattern_is_conservative() {
+        let pattern = sparsity();
+        for dynamics_on in [true, false] {
+            let par = Parameters {
+                position_dynamics: dynamics_on,
+                ..Parameters::default()
+            };
+            let mut states = vec![];
+            for (speed, throttle, u_wg) in [
+                (2500.0, 100.0, 44.0),
+                (4500.0, 30.0, 20.0),
+                (6000.0, 100.0, 100.0),
+            ] {
+                let u = Inputs {
+                    u_wg,
+                    throttle,
+                    speed,
+                };
+                states.push((u, steady::solve(&par, &u).unwrap().x));
+            }
+            // a state with reverse flows everywhere (pressures rising downstream)
+            let u = Inputs {
+                u_wg: 5.0,
+                throttle: 50.0,
+                speed: 3000.0,
+            };
+            let mut x = cold_state(&par, &u);
+            for (k, i) in [P_AF, P_C, P_IC, P_IM, P_EM, P_ES].iter().enumerate() {
+                x[*i] = 1.1e5 + 1e4 * k as f64;
+            }
+            x[Z1] = 30.0;
+            x[Z2] = 20.0;
+            states.push((u, x));
+            for (u, x) in states {
+                let sys = Dynamics { par: &par, u };
+                let mut f0 = State::zeros();
+                sys.rhs(0.0, &x, &mut f0);
+                let mut jac = nalgebra::SMatrix::<f64, N_STATES, N_STATES>::zeros();
+                crate::solver::jacobian::dense_fd(&sys, 0.0, &x, &f0, &mut jac);
+                for i in 0..N_STATES {
+                    for j in 0..N_STATES {
+                        if !pattern[i][j] {
+                            assert!(
+                                jac[(i, j)] == 0.0,
+                                "∂f{i}/∂x{j} = {} outside the pattern",
+                                jac[(i, j)]
+                            );
+                        }
+                    }
+                }
+            }
+        }
     }
 }

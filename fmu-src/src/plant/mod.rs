@@ -17,6 +17,9 @@
 //! (E26–E27), [`exhaust_system`] (E28), [`turbo_shaft`] (E29), [`actuator`]
 //! (P1–P6); [`engine`] assembles the 15-state RHS, [`steady`] finds steady states.
 
+// Units are written in brackets ([Pa], [s]) throughout; they are not doc links.
+#![allow(rustdoc::broken_intra_doc_links)]
+
 pub mod actuator;
 pub mod air_filter;
 pub mod compressor;
@@ -28,7 +31,6 @@ pub mod exhaust_temperature;
 pub mod intercooler;
 pub mod parameters;
 pub mod restriction;
-mod stand_in_integrator;
 pub mod steady;
 pub mod throttle;
 pub mod torque;
@@ -42,8 +44,8 @@ pub use parameters::Parameters;
 use crate::solver::{Integrator, SolverStats};
 use nalgebra::SVector;
 
-/// The integrator used by [`Plant::advance`].
-type PlantIntegrator = stand_in_integrator::StandInIntegrator;
+/// The integrator used by [`Plant::advance`] (the crate's stiff default).
+type PlantIntegrator = crate::solver::DefaultIntegrator<N_STATES>;
 
 /// Number of states (the paper's "15 states").
 pub const N_STATES: usize = 15;
