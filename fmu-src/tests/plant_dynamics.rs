@@ -15,7 +15,7 @@ fn step(par: &Parameters, speed: f64, u0: f64, u1: f64, t_end: f64) -> (f64, f64
     let b = Inputs { u_wg: u1, ..a };
     plant.initialize_steady(&a).unwrap();
     let p0 = plant.outputs(&a).p_ic / 1e3;
-    let dt = 1e-3;
+    let dt = 2e-3;
     let n = (t_end / dt).round() as usize;
     let mut trace = Vec::with_capacity(n);
     for _ in 0..n {
