@@ -281,3 +281,50 @@ def test_any_step_size_gives_the_same_answer(md, unzipdir, vr):
     coarse = run(0.1, 30)
     worst = max(abs(fine[t] - coarse[t]) for t in coarse)
     assert worst < 50.0, f"1 ms vs 100 ms: {worst:.1f} Pa apart"
+
+
+def capturing_slave(md, unzipdir, name, messages):
+    """A slave whose log messages (status, category, text) land in `messages`."""
+    from ctypes import byref
+
+    from fmpy import calloc, free
+    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                           fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+    from fmpy.logging import addLoggerProxy
+
+    def logger(env, instance, status, category, message):
+        messages.append((status, category.decode(), message.decode()))
+
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(logger)
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    addLoggerProxy(byref(cb))
+    s = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
+                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+    s.instantiate(callbacks=cb, loggingOn=False)
+    s._keep_callbacks = cb
+    return s
+
+
+def test_envelope_excursion_logs_one_warning(md, unzipdir, vr):
+    messages = []
+    s = capturing_slave(md, unzipdir, "env", messages)
+    start(s, vr, speed=3000.0)
+    s.setReal([vr["speed"]], [1000.0])
+    for k in range(20):
+        s.doStep(currentCommunicationPoint=k * 0.01, communicationStepSize=0.01)
+    warnings = [m for m in messages if m[0] == 1 and "engine speed" in m[2]]
+    assert len(warnings) == 1, messages
+    assert warnings[0][1] == "logStatusWarning"
+    s.freeInstance()
+
+
+def test_errors_are_logged_with_the_illegal_call_message(md, unzipdir, vr):
+    messages = []
+    s = capturing_slave(md, unzipdir, "err", messages)
+    with pytest.raises(FMICallException):
+        s.exitInitializationMode()
+    assert (3, "logStatusError",
+            "fmi2ExitInitializationMode: illegal call in state Instantiated") in messages
+    s.freeInstance()
