@@ -17,6 +17,9 @@
 //! (E26–E27), [`exhaust_system`] (E28), [`turbo_shaft`] (E29), [`actuator`]
 //! (P1–P6); [`engine`] assembles the 15-state RHS, [`steady`] finds steady states.
 
+// Units are written in brackets ([Pa], [s]) throughout; they are not doc links.
+#![allow(rustdoc::broken_intra_doc_links)]
+
 pub mod actuator;
 pub mod air_filter;
 pub mod compressor;
@@ -28,7 +31,6 @@ pub mod exhaust_temperature;
 pub mod intercooler;
 pub mod parameters;
 pub mod restriction;
-mod stand_in_integrator;
 pub mod steady;
 pub mod throttle;
 pub mod torque;
@@ -42,8 +44,8 @@ pub use parameters::Parameters;
 use crate::solver::{Integrator, SolverStats};
 use nalgebra::SVector;
 
-/// The integrator used by [`Plant::advance`].
-type PlantIntegrator = stand_in_integrator::StandInIntegrator;
+/// The integrator used by [`Plant::advance`] (the crate's stiff default).
+type PlantIntegrator = crate::solver::DefaultIntegrator<N_STATES>;
 
 /// Number of states (the paper's "15 states").
 pub const N_STATES: usize = 15;
@@ -208,6 +210,11 @@ impl Plant {
     pub fn time(&self) -> f64 {
         self.t
     }
+    /// Set the plant's time [s] (restoring a saved state: the integrator's step
+    /// sequence depends on it through rounding).
+    pub fn set_time(&mut self, t: f64) {
+        self.t = t;
+    }
     /// Solver relative tolerance.
     pub fn set_rtol(&mut self, rtol: f64) {
         self.integrator.set_rtol(rtol);
@@ -215,12 +222,15 @@ impl Plant {
     /// Put the plant at the steady state for inputs `u`.
     ///
     /// Method ([`steady`]): pseudo-transient continuation (damped, scaled Newton with
-    /// a growing pseudo time step) from the cold state of spec §5, then from a
-    /// low-turbo-speed guess, with z1 = z2 = x_s explicit; typically 15–40 iterations
-    /// of 14 RHS evaluations (well under a millisecond in release). Fallback, needed
-    /// where the steady state sits on the Π_c = 1 kink of (E8)–(E10) (throttle nearly
-    /// closed, choked): pre-simulation with the integrator from the best PTC iterate
-    /// in 10 s chunks, each followed by a short PTC, up to 600 s.
+    /// a growing pseudo time step, steps that double the residual rejected) from the
+    /// cold state of spec §5, then from a low-turbo-speed guess, with z1 = z2 = x_s
+    /// explicit. Over the grid 800–6500 rpm × throttle 0–100 % × u_wg 0–100 % it takes
+    /// 11–112 iterations of at most 14 RHS evaluations (release: about 0.2 ms
+    /// typical, a few ms at closed throttle, where the steady state lies within a few
+    /// Pa of the Π_c = 1 kink of (E8)–(E10)). Fallback if PTC fails: pre-simulation
+    /// with the integrator from the best PTC iterate in 10 s chunks, each followed by
+    /// a short PTC, up to 600 s; if that fails too, the error is returned and the state
+    /// is left at the end of the pre-simulation.
     pub fn initialize_steady(&mut self, u: &Inputs) -> Result<(), PlantError> {
         let start = match steady::solve_multi(&self.params, u) {
             Ok(r) => {
