@@ -7,15 +7,16 @@
 //! rejections, and max |p_ac − p_ac_ref| at the communication points against a
 //! converged run (ROS34PW2, rtol 1e-10, 1 ms), cross-checked with DOPRI5 at 1e-10.
 //!
-//! Cases: the plant (`plant::Dynamics`, baseline parameters, steady state from
-//! `Plant::initialize_steady`); the same with a declared Jacobian sparsity pattern
-//! and ∂f/∂t = 0 ([`Patterned`]); and a synthetic 15-state stiff air path. Also one
-//! row for `Plant::advance` itself (whatever integrator the plant uses).
+//! Cases: the plant (`plant::Dynamics` as the plant declares it, baseline
+//! parameters, steady state from `Plant::initialize_steady`); the same with a forced
+//! dense FD Jacobian ([`Patterned`]); a synthetic 15-state stiff air path, also with
+//! a numerically detected sparsity pattern. Also rows for `Plant::advance` itself
+//! (the FMU's path: default integrator, the plant's default rtol).
 //!
 //! Run: `cargo bench -p fmu-src --bench transient` (release). Plain `Instant`
 //! timing plus the thread's CPU time (/proc/thread-self/schedstat), fastest of
 //! [`REPEATS`] runs per row; RTF(cpu) is the figure to trust on a shared machine.
-//! Env: TRANSIENT_SYNTHETIC_ONLY, TRANSIENT_PLANT_ONLY, TRANSIENT_SPARSE_ONLY,
+//! Env: TRANSIENT_SYNTHETIC_ONLY, TRANSIENT_PLANT_ONLY, TRANSIENT_NO_DENSE,
 //! TRANSIENT_QUICK (stiffness report only).
 
 #[path = "common/synthetic.rs"]
@@ -272,11 +273,12 @@ fn benchmark<const N: usize, C: Case<N>>(case: &C, methods: &[Method]) {
     }
 }
 
-/// A system with a declared Jacobian sparsity pattern and ∂f/∂t = 0 (inputs held),
-/// wrapping another system: what the plant gains by declaring both.
+/// A system wrapper that replaces the Jacobian sparsity declaration of `inner`:
+/// `None` = dense finite differences, `Some` = the given pattern. Everything else
+/// (rhs, nominal, ∂f/∂t) is forwarded.
 struct Patterned<S> {
     inner: S,
-    pattern: Sparsity<15>,
+    pattern: Option<Sparsity<15>>,
 }
 
 impl<S: OdeSystem<15>> OdeSystem<15> for Patterned<S> {
@@ -287,30 +289,38 @@ impl<S: OdeSystem<15>> OdeSystem<15> for Patterned<S> {
         self.inner.nominal()
     }
     fn jacobian_sparsity(&self) -> Option<Sparsity<15>> {
-        Some(self.pattern)
+        self.pattern
     }
     fn time_derivative(
         &self,
-        _t: f64,
-        _x: &SVector<f64, 15>,
-        _f0: &SVector<f64, 15>,
+        t: f64,
+        x: &SVector<f64, 15>,
+        f0: &SVector<f64, 15>,
         dfdt: &mut SVector<f64, 15>,
     ) -> usize {
-        dfdt.fill(0.0);
-        0
+        self.inner.time_derivative(t, x, f0, dfdt)
     }
 }
 
 /// A case whose systems are wrapped in [`Patterned`].
 struct PatternedCase<'c, C> {
     inner: &'c C,
-    pattern: Sparsity<15>,
+    pattern: Option<Sparsity<15>>,
+    name: &'static str,
 }
 
 impl<'c, C: Case<15>> PatternedCase<'c, C> {
+    /// The same systems with dense FD Jacobians.
+    fn dense(inner: &'c C) -> Self {
+        PatternedCase {
+            inner,
+            pattern: None,
+            name: "same, forced dense FD Jacobian",
+        }
+    }
     /// Detect the pattern numerically: union of the nonzeros of the dense FD
     /// Jacobian at states sampled along a converged transient, for both inputs.
-    fn new(inner: &'c C) -> Self {
+    fn detected(inner: &'c C) -> Self {
         let mut pattern = [[false; 15]; 15];
         let mut integ = Ros34pw2::<15>::with_rtol(1e-8);
         let mut x = inner.initial();
@@ -334,14 +344,23 @@ impl<'c, C: Case<15>> PatternedCase<'c, C> {
                 .integrate(&sys, k as f64 * h, (k + 1) as f64 * h, &mut x)
                 .expect("pattern probe run");
         }
-        PatternedCase { inner, pattern }
+        let p = PatternedCase {
+            inner,
+            pattern: Some(pattern),
+            name: "same, with the numerically detected sparsity pattern",
+        };
+        p.print_pattern();
+        p
     }
     fn print_pattern(&self) {
-        let nnz: usize = self.pattern.iter().flatten().filter(|&&e| e).count();
+        let Some(pattern) = &self.pattern else {
+            return;
+        };
+        let nnz: usize = pattern.iter().flatten().filter(|&&e| e).count();
         let mut g = [0usize; 15];
-        let groups = wastegate_engine::solver::jacobian::column_groups(&self.pattern, &mut g);
+        let groups = wastegate_engine::solver::jacobian::column_groups(pattern, &mut g);
         println!("detected Jacobian pattern: {nnz} of 225 nonzeros, {groups} column groups");
-        for row in &self.pattern {
+        for row in pattern {
             println!(
                 "  {}",
                 row.iter()
@@ -358,7 +377,7 @@ impl<C: Case<15>> Case<15> for PatternedCase<'_, C> {
     where
         Self: 'a;
     fn name(&self) -> &'static str {
-        "same, with declared sparsity pattern and df/dt = 0"
+        self.name
     }
     fn system(&self, u_wg: f64) -> Self::Sys<'_> {
         Patterned {
@@ -472,7 +491,7 @@ impl PlantCase {
 impl Case<15> for PlantCase {
     type Sys<'a> = wastegate_engine::plant::Dynamics<'a>;
     fn name(&self) -> &'static str {
-        "plant (plant::Dynamics, baseline parameters)"
+        "plant (plant::Dynamics as declared: sparsity pattern, df/dt = 0; baseline parameters)"
     }
     fn system(&self, u_wg: f64) -> Self::Sys<'_> {
         wastegate_engine::plant::Dynamics {
@@ -488,33 +507,67 @@ impl Case<15> for PlantCase {
     }
 }
 
-/// The plant's own `advance` (what the FMU runs), at its default tolerance.
-fn plant_advance_row(h: f64) {
+/// The plant's own `advance` (what the FMU runs), at `rtol` (None = the plant's
+/// default), against `reference` (p_ac on a 1 ms grid).
+fn plant_advance_row(h: f64, rtol: Option<f64>, reference: &Run) {
     use wastegate_engine::plant::{Parameters, Plant};
     let mut plant = Plant::new(Parameters::default());
+    if let Some(r) = rtol {
+        plant.set_rtol(r);
+    }
     plant
         .initialize_steady(&plant_inputs(U_LOW))
         .expect("steady");
     let n = (T_END / h).round() as usize;
+    let mut p_ac = Vec::with_capacity(n + 1);
+    p_ac.push(plant.state()[2]);
     let start = Instant::now();
     let cpu0 = cpu_time();
     for k in 0..n {
         plant
             .advance(&plant_inputs(u_wg(k, h)), h)
             .expect("advance");
+        p_ac.push(plant.outputs(&plant_inputs(u_wg(k, h))).p_ac);
     }
     let wall = start.elapsed().as_secs_f64();
     let cpu = match (cpu0, cpu_time()) {
         (Some(a), Some(b)) => b - a,
         _ => wall,
     };
-    println!(
-        "Plant::advance (its default integrator and rtol), {} ms: RTF(cpu) {:.0}, {:.2} us/comm, {:?}",
-        h * 1e3,
-        T_END / cpu,
-        cpu / n as f64 * 1e6,
-        plant.stats()
+    let run = Run {
+        p_ac,
+        h,
+        wall,
+        cpu,
+        stats: plant.stats(),
+    };
+    let name = match rtol {
+        None => "advance*".to_string(),
+        Some(_) => "advance".to_string(),
+    };
+    row(
+        &name,
+        rtol.unwrap_or(f64::NAN),
+        &run,
+        max_dev(&run, reference),
     );
+}
+
+/// Rows for `Plant::advance` at its default rtol (marked *) and at the solver's
+/// default, for 1, 10 and 100 ms communication steps.
+fn plant_advance_rows(pc: &PlantCase) {
+    let reference = Method::Ros34pw2
+        .run(pc, RTOL_REF, 1e-3)
+        .expect("reference run");
+    println!(
+        "\n=== Plant::advance (the FMU path; * = the plant's default rtol {:.0e}) ===",
+        wastegate_engine::plant::DEFAULT_RTOL
+    );
+    header();
+    for h in [1e-3, 1e-2, 1e-1] {
+        plant_advance_row(h, None, &reference);
+        plant_advance_row(h, Some(wastegate_engine::solver::DEFAULT_RTOL), &reference);
+    }
 }
 
 fn main() {
@@ -525,13 +578,14 @@ fn main() {
         stiffness_report(&pc.system(U_LOW), &pc.x0);
         println!("steady p_ac (u_wg 30 %): {:.2} kPa", pc.x0[2] / 1e3);
         if !quick {
-            plant_advance_row(1e-2);
-            if !env("TRANSIENT_SPARSE_ONLY") {
-                benchmark(&pc, &Method::ALL);
+            plant_advance_rows(&pc);
+            benchmark(&pc, &Method::ALL);
+            if !env("TRANSIENT_NO_DENSE") {
+                benchmark(
+                    &PatternedCase::dense(&pc),
+                    &[Method::Ros34pw2, Method::TrBdf2],
+                );
             }
-            let sparse = PatternedCase::new(&pc);
-            sparse.print_pattern();
-            benchmark(&sparse, &[Method::Ros34pw2, Method::TrBdf2]);
         }
     }
     if env("TRANSIENT_PLANT_ONLY") {
@@ -544,7 +598,6 @@ fn main() {
         return;
     }
     benchmark(&synth, &Method::ALL);
-    let sparse = PatternedCase::new(&synth);
-    sparse.print_pattern();
+    let sparse = PatternedCase::detected(&synth);
     benchmark(&sparse, &[Method::Ros34pw2, Method::TrBdf2]);
 }
