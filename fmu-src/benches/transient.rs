@@ -457,6 +457,23 @@ fn stiffness_report<const N: usize, S: OdeSystem<N>>(sys: &S, x: &SVector<f64, N
             .join(", ")
     );
     println!("|rhs| at the start (steadiness): {:.2e}", f0.norm());
+    if let Some(p) = sys.jacobian_sparsity() {
+        let nnz: usize = p.iter().flatten().filter(|&&e| e).count();
+        let mut g = [0usize; N];
+        let groups = wastegate_engine::solver::jacobian::column_groups(&p, &mut g);
+        println!(
+            "declared Jacobian pattern: {nnz} of {} nonzeros, {groups} FD column groups",
+            N * N
+        );
+        for row in &p {
+            println!(
+                "  {}",
+                row.iter()
+                    .map(|&e| if e { 'x' } else { '.' })
+                    .collect::<String>()
+            );
+        }
+    }
 }
 
 /// The real plant through its `OdeSystem` (`plant::Dynamics`).
@@ -547,7 +564,7 @@ fn plant_advance_row(h: f64, rtol: Option<f64>, reference: &Run) {
     };
     row(
         &name,
-        rtol.unwrap_or(f64::NAN),
+        rtol.unwrap_or(wastegate_engine::plant::DEFAULT_RTOL),
         &run,
         max_dev(&run, reference),
     );
