@@ -17,19 +17,18 @@
 //! - [`TrBdf2`] (`esdirk.rs`): L-stable ESDIRK of order 2(3) with simplified Newton.
 //! - [`Dopri5`] (`dopri.rs`): explicit Dormand–Prince 5(4), the non-stiff reference.
 //!
-//! Choice (standard transient on the plant, `benches/transient.rs`; thread CPU time,
-//! loaded 2-core machine; full tables in `benches/transient-results.txt`): at 10 ms
-//! communication steps both implicit methods sit at one step per call, so cost per
-//! step decides speed and accuracy decides the method. ROS34PW2 at rtol 1e-5: max
-//! |Δp_ac| 0.55 Pa vs the rtol-1e-10 reference (TR-BDF2 at 1e-5: 13 Pa), ~860× real
-//! time with the dense FD Jacobian, ~1400× when the system declares
-//! [`OdeSystem::jacobian_sparsity`] (8 column groups instead of 15 evaluations) and a
-//! zero [`OdeSystem::time_derivative`]; 1 ms vs 100 ms communication steps agree
-//! within 4.7 Pa (TR-BDF2: 10.5 Pa). TR-BDF2 needs rtol 1e-7 for the same 10 ms
-//! accuracy (~430–680×). DOPRI5 is stability-limited (~4e5 steps, < 100×) and wrong
-//! at rtol ≥ 1e-4. Hence ROS34PW2 with [`DEFAULT_RTOL`] = 1e-5; rtol 1e-4 still
-//! meets the 50 Pa target but gives 36.6 Pa at 100 ms steps (too little margin),
-//! rtol 1e-3 fails it there (160 Pa).
+//! Choice (standard transient on the plant, `benches/transient.rs`; thread CPU time
+//! on a shared 2-core machine, ±15 %; full tables in `benches/transient-results.txt`):
+//! at 10 ms communication steps both implicit methods sit at about one step per
+//! call, so the cost per step sets the speed and the accuracy picks the method.
+//! ROS34PW2 at rtol 1e-5: max |Δp_ac| 0.55 Pa vs the rtol-1e-10 reference
+//! (TR-BDF2 at 1e-5: 13 Pa) at ~1250× real time with the plant's declared Jacobian
+//! pattern and ∂f/∂t = 0 (~1050× with dense FD Jacobians); 1 ms vs 100 ms
+//! communication steps agree within 4.7 Pa (TR-BDF2: 10.5 Pa). TR-BDF2 needs rtol
+//! 1e-7 for the same 10 ms accuracy (~610×). DOPRI5 is stability-limited (~4e5
+//! steps, ~100×) and wrong at rtol ≥ 1e-4. Hence ROS34PW2 with [`DEFAULT_RTOL`] =
+//! 1e-5; rtol 1e-4 still meets the 50 Pa target but gives 36.6 Pa at 100 ms steps
+//! (too little margin), rtol 1e-3 fails there (160 Pa).
 
 use nalgebra::{SMatrix, SVector};
 
