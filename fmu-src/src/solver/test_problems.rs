@@ -273,6 +273,23 @@ macro_rules! common_tests {
         }
 
         #[test]
+        fn common_empty_interval_and_bad_h_next_are_harmless() {
+            let mut integ = adaptive::<3, $m>(1e-6);
+            let mut x = Linear::exact(0.0);
+            integ.integrate(&Linear, 1.0, 1.0, &mut x).unwrap();
+            assert_eq!(x, Linear::exact(0.0));
+            assert_eq!(integ.stats().rhs_evals, 0);
+            integ.set_h_next(f64::NAN);
+            assert_eq!(integ.h_next(), 0.0);
+            integ.set_h_next(-1.0);
+            assert_eq!(integ.h_next(), 0.0);
+            // h_next = 0 → the starting-step heuristic; still accurate.
+            integ.integrate(&Linear, 0.0, 1.0, &mut x).unwrap();
+            assert!((x - Linear::exact(1.0)).amax() < 1e-3);
+            assert!(integ.h_next() > 0.0);
+        }
+
+        #[test]
         fn common_h_next_is_the_proposal_not_the_shortened_step() {
             // Over [0, 10] of the slowly varying Linear problem the controller grows
             // the step well beyond a 1e-3 communication interval; a short call must
