@@ -36,7 +36,12 @@ pub const MAX_STEPS: u64 = 1_000_000;
 /// A step that reaches within this fraction of itself of `t1` is stretched to end
 /// exactly at `t1` (avoids a sliver of a last step).
 pub const STRETCH: f64 = 0.01;
-/// Default relative tolerance of a fresh integrator.
+/// Smallest accepted relative tolerance (`set_rtol` clamps; NaN → [`DEFAULT_RTOL`]).
+pub const RTOL_MIN: f64 = 1e-14;
+/// Largest accepted relative tolerance.
+pub const RTOL_MAX: f64 = 1.0;
+/// Default relative tolerance of a fresh integrator (chosen by the benchmark, see
+/// the module documentation of `solver`).
 pub const DEFAULT_RTOL: f64 = 1e-5;
 
 /// Why a step attempt produced no usable error estimate.
@@ -180,14 +185,17 @@ impl<const N: usize> Tolerance<N> {
     }
 }
 
+/// Floor on error norms in the controller, so that a zero estimate gives the
+/// maximum growth instead of infinity.
+const ERR_FLOOR: f64 = 1e-10;
+
 /// Step-size factor after an accepted step with error `err` (≤ 1), previous
 /// accepted error `err_prev` (None on the first step of a call → elementary
 /// controller), exponent `k`. Growth is capped at 1 right after a rejection.
 pub fn accept_factor(err: f64, err_prev: Option<f64>, k: f64, after_reject: bool) -> f64 {
-    // Floor on err so that a zero error estimate gives the maximum growth, not inf.
-    let e = err.max(1e-10);
+    let e = err.max(ERR_FLOOR);
     let fac = match err_prev {
-        Some(ep) => SAFETY * e.powf(-PI_KI / k) * ep.max(1e-10).powf(PI_KP / k),
+        Some(ep) => SAFETY * e.powf(-PI_KI / k) * ep.max(ERR_FLOOR).powf(PI_KP / k),
         None => SAFETY * e.powf(-1.0 / k),
     };
     let cap = if after_reject { 1.0 } else { FAC_MAX };
@@ -200,7 +208,8 @@ pub fn reject_factor(err: f64, k: f64) -> f64 {
 }
 
 /// Starting step (Hairer–Nørsett–Wanner I, §II.4, "Starting step size", algorithm
-/// HINIT), limited to `h_max`. Spends one rhs evaluation.
+/// HINIT), limited to `h_max`. Spends one rhs evaluation. The literals below
+/// (1e-5, 1e-6, 0.01, 100, 1e-15, 1e-3) are the constants of that algorithm.
 #[allow(clippy::too_many_arguments)]
 pub fn initial_step<const N: usize, S: OdeSystem<N>>(
     sys: &S,
@@ -403,7 +412,11 @@ impl<const N: usize, M: StepMethod> Integrator<N> for Adaptive<N, M> {
     }
 
     fn set_rtol(&mut self, rtol: f64) {
-        self.rtol = rtol;
+        self.rtol = if rtol.is_nan() {
+            DEFAULT_RTOL
+        } else {
+            rtol.clamp(RTOL_MIN, RTOL_MAX)
+        };
     }
     fn stats(&self) -> SolverStats {
         self.stats
@@ -430,6 +443,18 @@ mod tests {
         assert!(accept_factor(1.0, Some(1.0), 3.0, false) < 1.0);
         assert_eq!(reject_factor(1e9, 3.0), FAC_MIN);
         assert!(reject_factor(1.01, 3.0) <= SAFETY);
+    }
+
+    #[test]
+    fn rtol_is_clamped() {
+        let mut a = Adaptive::<1, crate::solver::Ros34pw2Method>::default();
+        assert_eq!(a.rtol(), DEFAULT_RTOL);
+        a.set_rtol(0.0);
+        assert_eq!(a.rtol(), RTOL_MIN);
+        a.set_rtol(f64::NAN);
+        assert_eq!(a.rtol(), DEFAULT_RTOL);
+        a.set_rtol(1e-7);
+        assert_eq!(a.rtol(), 1e-7);
     }
 
     #[test]
