@@ -647,11 +647,7 @@ fn real(
     binding: Binding,
 ) -> Variable<Binding> {
     let (name, unit, display_unit, min, max, nominal, description) = row;
-    let (variability, initial) = match causality {
-        Causality::Input => (Variability::Continuous, None),
-        Causality::Output => (Variability::Continuous, Some(Initial::Calculated)),
-        _ => (Variability::Fixed, Some(Initial::Exact)),
-    };
+    let (variability, initial) = causality.default_variability();
     Variable {
         vr: 0,
         name,

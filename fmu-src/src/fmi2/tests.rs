@@ -54,11 +54,7 @@ fn real(
     range: (f64, f64),
     binding: B,
 ) -> Variable<B> {
-    let (variability, initial) = match causality {
-        Causality::Input => (Variability::Continuous, None),
-        Causality::Output => (Variability::Continuous, Some(Initial::Calculated)),
-        _ => (Variability::Fixed, Some(Initial::Exact)),
-    };
+    let (variability, initial) = causality.default_variability();
     Variable {
         vr,
         name,

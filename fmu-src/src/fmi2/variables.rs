@@ -37,6 +37,20 @@ pub enum Initial {
     Calculated,
 }
 
+impl Causality {
+    /// The usual variability and `initial` for this causality: inputs continuous
+    /// without `initial`, outputs continuous and calculated, parameters fixed and exact.
+    pub fn default_variability(self) -> (Variability, Option<Initial>) {
+        match self {
+            Causality::Input => (Variability::Continuous, None),
+            Causality::Output => (Variability::Continuous, Some(Initial::Calculated)),
+            Causality::CalculatedParameter => (Variability::Fixed, Some(Initial::Calculated)),
+            Causality::Parameter => (Variability::Fixed, Some(Initial::Exact)),
+            Causality::Local => (Variability::Continuous, Some(Initial::Calculated)),
+        }
+    }
+}
+
 /// Type-specific attributes of a variable.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Kind {
