@@ -1,0 +1,51 @@
+"""validation: the WastegateEngine FMU through fmpy, an external boost controller
+built the paper's way (Thomasson et al., IFAC 2009), and the paper's experiments
+P1-P14.
+
+Run it
+------
+``python -m validation``            all experiments -> validation/out/ (PNGs, report.md, report.json)
+``python -m validation step --speed 2500 --from 150 --to 180 [--lambda 2] [--json]``
+``python -m validation calibrate``  choose lambda(N) at 1500-5500 rpm, verify it on a step grid
+The FMU path: ``--fmu PATH``, or ``$WASTEGATE_FMU``, else ``<repo>/target/fmu/WastegateEngine.fmu``.
+
+Units: pressures in kPa everywhere in this package (the FMU's Pa are converted
+once, in :mod:`validation.fmu`), duty cycles and positions in %, speed in rpm,
+time in s. Controller gains: Kp [%/kPa], Ki [%/(kPa s)], Kd [% s/kPa].
+
+Reusing the tuning method on your own engine FMU
+------------------------------------------------
+Your FMU needs inputs ``u_wg`` [%] (higher = more boost), ``throttle`` [%],
+``speed`` [rpm], an output ``p_ac`` [Pa], and should start at the steady state
+of its start inputs (otherwise run it to steady state in
+:meth:`~validation.fmu.FmuRunner.reset`). Then::
+
+    from validation.fmu import FmuRunner
+    from validation.design import Design
+    from validation.calibrate import calibrate
+    from validation.loop import run_step
+
+    runner = FmuRunner("MyEngine.fmu")
+    design = Design(runner, speeds=(2000, 3000, 4000, 5000))
+    ff = design.feedforward           # 1. u_ff(p_ref, N) from stationary runs (speed x duty grid)
+    fits = design.fits()              # 2. eq. 7 per speed from open-loop u_wg steps (K, zeta, T, R^2, RMS)
+    ctl = design.controller(lam=2.0)  # 3. IMC gains (eq. 8) scheduled over speed + the Sec. 3.2 PID
+    metrics, trace = run_step(runner, ctl, 3000, 150, 180)   # 4. try a reference step
+    cal = calibrate(design)           # 5. lambda(N): <= 5 kPa overshoot, fastest rise; verified on a grid
+    ctl = design.controller()         #    now uses the calibrated lambda(N)
+
+Every piece also works without an FMU: :class:`~validation.feedforward.FeedforwardMap`
+from your own stationary measurements, :func:`~validation.identification.fit_step`
+on a logged step, :func:`~validation.imc.imc_gains` / :class:`~validation.imc.GainSchedule`,
+and :class:`~validation.pid.BoostPID` (``update(r, y, speed) -> u``) in your own loop.
+Designs are cached in ``validation/out/cache`` keyed by the FMU's GUID, file digest and parameters.
+
+Modules: :mod:`~validation.fmu` (runner), :mod:`~validation.feedforward`,
+:mod:`~validation.identification`, :mod:`~validation.imc`, :mod:`~validation.pid`,
+:mod:`~validation.loop` (closed loop and step metrics), :mod:`~validation.design`
+(the chain + cache), :mod:`~validation.calibrate`, :mod:`~validation.experiments`
+(P1-P14), :mod:`~validation.plots`, :mod:`~validation.report`.
+"""
+
+__all__ = ["fmu", "feedforward", "identification", "imc", "pid", "loop", "design",
+           "calibrate", "experiments", "plots", "report"]

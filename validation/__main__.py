@@ -1,0 +1,178 @@
+"""Command line: ``python -m validation [all|step|calibrate] ...``.
+
+- ``python -m validation`` (or ``all``): run P1-P14, write validation/out/ (PNG
+  per experiment, report.md, report.json); ``--calibrate`` adds the λ(N)
+  calibration over the speed grid to the report.
+- ``python -m validation step --speed RPM --from KPA --to KPA [--lambda L]
+  [--ff-error F] [--params baseline|big_turbo] [--json] [--plot FILE]``: one
+  closed-loop reference step, printed as one JSON object.
+- ``python -m validation calibrate``: choose λ(N) at 1500-5500 rpm and verify it
+  on the step grid.
+
+Exit status: 0 = done (all passed for ``all``), 1 = some experiment failed,
+2 = usage error / missing FMU / speed outside the envelope.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+import warnings
+from pathlib import Path
+
+from .design import OUT_DIR, Design, OutsideEnvelope, check_speed
+from .fmu import FmuMissing, FmuRunner, default_fmu_path
+
+
+def _runner(path):
+    return FmuRunner(path or default_fmu_path())
+
+
+def cmd_all(a):
+    from .calibrate import calibrate
+    from .experiments import EXPERIMENTS, Context, run_all
+    from .report import write_report
+
+    t0 = time.time()
+    runner = _runner(a.fmu)
+    out = Path(a.out)
+    ctx = Context(runner, out_dir=out, cache=not a.no_cache)
+    ids = [i.upper() for i in a.only] if a.only else list(EXPERIMENTS)
+    bad = [i for i in ids if i not in EXPERIMENTS]
+    if bad:
+        print(f"error: unknown experiment(s) {bad}", file=sys.stderr)
+        return 2
+    print(f"FMU {runner.path} (GUID {runner.guid}, sha {runner.digest})")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        results = run_all(ctx, ids)
+        cal = None
+        if a.calibrate:
+            t1 = time.time()
+            cal = ctx.base.calibration if (ctx.base.calibration and not a.recalibrate) else calibrate(
+                ctx.base, progress=lambda r: print(
+                    f"  C  {r['speed']:.0f} rpm: λ = {r['lambda']:.2f} s, design-step overshoot "
+                    f"{r['metrics']['overshoot_kpa']:.1f} kPa, grid {r.get('grid', {}).get('n', 0)} steps worst "
+                    f"{r.get('grid', {}).get('worst_overshoot_kpa', 0):.1f} kPa"))
+            print(f"  C  calibration {'PASS' if cal['passed'] else 'FAIL'} ({time.time() - t1:.1f} s)")
+    wall = time.time() - t0
+    header = {"FMU": str(runner.path), "GUID": runner.guid, "FMU sha256[:16]": runner.digest,
+              "nominal λ": f"{ctx.nominal_lambda:g} s (the paper's starting point)",
+              "controller": "IMC-PID (eq. 8), Ts = 10 ms, D on -y low-pass 20 rad/s, conditional "
+                            "integration, feedforward from stationary FMU runs",
+              "wall time": f"{wall:.1f} s", "FMU steps": runner.n_steps}
+    md, js = write_report(results, out, header, cal)
+    n_pass = sum(r["passed"] for r in results.values())
+    print(f"{n_pass}/{len(results)} experiments pass; wrote {md} and {js} ({wall:.1f} s)")
+    runner.close()
+    return 0 if n_pass == len(results) and (cal is None or cal["passed"]) else 1
+
+
+def cmd_step(a):
+    from .loop import run_step
+    from .plots import figure, trace_panels
+
+    check_speed(a.speed)
+    runner = _runner(a.fmu)
+    params = {} if a.params == "baseline" else {"parameter_set": a.params}
+    design = Design(runner, params, cache=not a.no_cache)
+    have_table = all(s in design._fits for s in design.speeds)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        ctl = design.controller(lam=a.lam, ff_error=a.ff_error, ff_error_band=(a.r0, a.r1),
+                                speed=None if have_table else a.speed)
+        lo, hi = design.feedforward.boost_range(a.speed)
+        met, tr = run_step(runner, ctl, a.speed, a.r0, a.r1, t_pre=1.0, t_post=a.t_post, params=params)
+    g = ctl.gains_at(a.speed)
+    out = dict(met)
+    out.update({"speed_rpm": a.speed, "from_kpa": a.r0, "to_kpa": a.r1, "params": a.params,
+                "ff_error": a.ff_error, "gains": g.to_dict(),
+                "schedule": "speed grid" if have_table else f"identified at {a.speed:g} rpm",
+                "reachable_kpa": [lo, hi],
+                "warnings": sorted({str(w.message) for w in caught})})
+    if a.plot:
+        figure(a.plot, f"step {a.r0:g} -> {a.r1:g} kPa at {a.speed:g} rpm, λ = {g.lam:g} s",
+               trace_panels([("", tr)], ("p_ac", "u_wg", "x_wg", "p_wg"), t_shift=1.0))
+    print(json.dumps(out, indent=None if a.json else 1))
+    runner.close()
+    return 0
+
+
+def cmd_calibrate(a):
+    from .calibrate import CAL_SPEEDS, calibrate
+
+    runner = _runner(a.fmu)
+    params = {} if a.params == "baseline" else {"parameter_set": a.params}
+    design = Design(runner, params, cache=not a.no_cache)
+    speeds = a.speeds or CAL_SPEEDS
+    for s in speeds:
+        check_speed(s)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        cal = calibrate(design, speeds, max_overshoot=a.max_overshoot, verify=not a.no_verify,
+                        progress=lambda r: print(json.dumps({
+                            "speed": r["speed"], "lambda": round(r["lambda"], 3),
+                            "design_step": r["design_step"],
+                            "overshoot_kpa": round(r["metrics"]["overshoot_kpa"], 2),
+                            "rise_time_s": r["metrics"]["rise_time_s"],
+                            "grid_steps": r.get("grid", {}).get("n"),
+                            "grid_worst_overshoot_kpa": r.get("grid", {}).get("worst_overshoot_kpa"),
+                            "grid_passed": r.get("grid", {}).get("passed")})))
+    print(f"calibration {'PASS' if cal['passed'] else 'FAIL'}; stored in {design.cache_file}")
+    runner.close()
+    return 0 if cal["passed"] else 1
+
+
+def build_parser():
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--fmu", help="path of WastegateEngine.fmu (default $WASTEGATE_FMU or "
+                                      "<repo>/target/fmu/WastegateEngine.fmu)")
+    common.add_argument("--no-cache", action="store_true", help="ignore the design cache")
+    p = argparse.ArgumentParser(prog="python -m validation", description=__doc__.split("\n\n")[0])
+    sub = p.add_subparsers(dest="cmd")
+    pa = sub.add_parser("all", parents=[common], help="run P1-P14 (default)")
+    pa.add_argument("--only", nargs="*", help="experiment ids, e.g. P3 P10")
+    pa.add_argument("--out", default=str(OUT_DIR))
+    pa.add_argument("--calibrate", action="store_true", help="also calibrate λ(N) over 1500-5500 rpm")
+    pa.add_argument("--recalibrate", action="store_true", help="ignore a cached calibration")
+    ps = sub.add_parser("step", parents=[common], help="one closed-loop reference step")
+    ps.add_argument("--speed", type=float, required=True, help="engine speed [rpm]")
+    ps.add_argument("--from", dest="r0", type=float, required=True, help="initial reference [kPa]")
+    ps.add_argument("--to", dest="r1", type=float, required=True, help="final reference [kPa]")
+    ps.add_argument("--lambda", dest="lam", type=float, default=None,
+                    help="IMC λ [s] (default: calibrated λ(N) if cached, else 2)")
+    ps.add_argument("--ff-error", type=float, default=0.0, help="relative feedforward error, e.g. -0.13")
+    ps.add_argument("--params", choices=("baseline", "big_turbo"), default="baseline")
+    ps.add_argument("--t-post", type=float, default=6.0, help="time after the step [s]")
+    ps.add_argument("--json", action="store_true", help="compact one-line JSON")
+    ps.add_argument("--plot", help="write a PNG of the step")
+    pc = sub.add_parser("calibrate", parents=[common], help="choose λ(N) per speed, verify on the step grid")
+    pc.add_argument("--speeds", type=float, nargs="*")
+    pc.add_argument("--params", choices=("baseline", "big_turbo"), default="baseline")
+    pc.add_argument("--max-overshoot", type=float, default=5.0)
+    pc.add_argument("--no-verify", action="store_true")
+    return p
+
+
+def main(argv=None):
+    argv = list(sys.argv[1:] if argv is None else argv)
+    p = build_parser()
+    if any(x in ("-h", "--help") for x in argv[:1]):
+        p.parse_args(argv)
+    cmd = next((x for x in argv if x in ("all", "step", "calibrate")), None)
+    if cmd is None:
+        argv = ["all"] + argv  # default sub-command
+    else:
+        argv.remove(cmd)
+        argv = [cmd] + argv
+    a = p.parse_args(argv)
+    try:
+        return {"all": cmd_all, "step": cmd_step, "calibrate": cmd_calibrate}[a.cmd](a)
+    except (FmuMissing, OutsideEnvelope) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

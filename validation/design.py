@@ -1,0 +1,171 @@
+"""The controller design chain on one FMU: feedforward map -> identification ->
+IMC gain schedule -> :class:`~validation.pid.BoostPID`, cached on disk.
+
+:class:`Design` computes each piece once, lazily, and keeps it in
+``validation/out/cache/design-<fmu sha>-<params>.json`` (keyed by the FMU's
+GUID, a digest of the .fmu file and the parameters) so later runs and the test
+suite re-use it.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from .feedforward import DEFAULT_DUTIES, DEFAULT_SPEEDS, FeedforwardMap, FeedforwardWarning, stationary_grid
+from .fmu import SPEED_ENVELOPE
+from .identification import StepFit, identify
+from .imc import DEFAULT_LAMBDA, GainSchedule
+from .pid import BoostPID
+
+OUT_DIR = Path(__file__).resolve().parent / "out"
+CACHE_VERSION = 3
+
+#: Boost band [kPa] of the identification step (the paper's operating range).
+IDENT_BAND = (150.0, 180.0)
+
+
+class OutsideEnvelope(ValueError):
+    """A speed outside the plant's validated envelope."""
+
+
+def check_speed(speed: float):
+    lo, hi = SPEED_ENVELOPE
+    if not (lo <= speed <= hi):
+        raise OutsideEnvelope(f"speed {speed:g} rpm outside the envelope {lo:g}-{hi:g} rpm")
+
+
+def ident_step_duties(ffmap: FeedforwardMap, speed: float, band=IDENT_BAND):
+    """The u_wg step [%] (u0, u1) moving p_ac across ``band`` [kPa], clipped to what the
+    speed can reach (2 kPa above the minimum, 5 kPa below the maximum boost)."""
+    lo, hi = ffmap.boost_range(speed)
+    r0 = min(max(band[0], lo + 2.0), hi - 12.0)
+    r1 = max(min(band[1], hi - 5.0), r0 + 10.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FeedforwardWarning)
+        return round(ffmap(r0, speed), 2), round(ffmap(r1, speed), 2)
+
+
+class Design:
+    """Feedforward, identification and gain schedule of one FMU + parameter set.
+
+    Parameters
+    ----------
+    runner : :class:`~validation.fmu.FmuRunner`.
+    params : FMU parameters for every run (e.g. ``{"parameter_set": "big_turbo"}``).
+    speeds : speed grid [rpm] for the map and the identification.
+    cache : use the JSON cache in ``validation/out/cache`` (True) or not.
+    """
+
+    def __init__(self, runner, params=None, speeds=DEFAULT_SPEEDS, duties=DEFAULT_DUTIES,
+                 cache=True, cache_dir: Path | None = None):
+        self.runner = runner
+        self.params = dict(params or {})
+        self.speeds = tuple(float(s) for s in speeds)
+        self.duties = tuple(float(u) for u in duties)
+        self._ff = None
+        self._fits: dict = {}
+        self._grid = None
+        self.calibration: dict | None = None
+        self.extra: dict = {}  # other cached results (e.g. lambda chosen at one speed)
+        self.cache = cache
+        key = json.dumps({"guid": runner.guid, "digest": runner.digest, "params": self.params,
+                          "speeds": self.speeds, "duties": self.duties, "v": CACHE_VERSION},
+                         sort_keys=True)
+        h = hashlib.sha256(key.encode()).hexdigest()[:12]
+        self.cache_file = (cache_dir or OUT_DIR / "cache") / f"design-{runner.digest}-{h}.json"
+        if cache and self.cache_file.is_file():
+            self._load()
+
+    # -- cache -----------------------------------------------------------
+    def _load(self):
+        d = json.loads(self.cache_file.read_text())
+        if d.get("ff"):
+            self._ff = FeedforwardMap.from_dict(d["ff"])
+        if d.get("grid"):
+            g = d["grid"]
+            self._grid = {"speeds": np.array(g["speeds"]), "duties": np.array(g["duties"]),
+                          "out": {k: np.array(v) for k, v in g["out"].items()}}
+        self._fits = {float(k): StepFit(**v) for k, v in d.get("fits", {}).items()}
+        self.calibration = d.get("calibration")
+        self.extra = d.get("extra", {})
+
+    def save(self):
+        """Write the cache file (no-op with cache=False)."""
+        if not self.cache:
+            return
+        self.cache_file.parent.mkdir(parents=True, exist_ok=True)
+        d = {"guid": self.runner.guid, "digest": self.runner.digest, "params": self.params,
+             "ff": self._ff.to_dict() if self._ff else None,
+             "grid": None if self._grid is None else {
+                 "speeds": self._grid["speeds"].tolist(), "duties": self._grid["duties"].tolist(),
+                 "out": {k: v.tolist() for k, v in self._grid["out"].items()}},
+             "fits": {str(k): v.to_dict() for k, v in self._fits.items()},
+             "calibration": self.calibration, "extra": self.extra}
+        tmp = self.cache_file.with_suffix(".tmp")
+        tmp.write_text(json.dumps(d, indent=1))
+        tmp.replace(self.cache_file)
+
+    # -- pieces ------------------------------------------------------------
+    @property
+    def grid(self):
+        """The stationary grid (see :func:`~validation.feedforward.stationary_grid`)."""
+        if self._grid is None:
+            self._grid = stationary_grid(self.runner, self.speeds, self.duties, params=self.params)
+            self._ff = FeedforwardMap.from_grid(self._grid)
+            self.save()
+        return self._grid
+
+    @property
+    def feedforward(self) -> FeedforwardMap:
+        """u_ff(p_ref [kPa], N [rpm]) from the stationary grid."""
+        if self._ff is None:
+            _ = self.grid
+        return self._ff
+
+    def fit(self, speed: float) -> StepFit:
+        """The eq. 7 model at ``speed`` from an open-loop step across :data:`IDENT_BAND`
+        (identified on first use, then cached)."""
+        speed = float(speed)
+        check_speed(speed)
+        if speed not in self._fits:
+            u0, u1 = ident_step_duties(self.feedforward, speed)
+            fit, _ = identify(self.runner, speed, u0, u1, params=self.params)
+            self._fits[speed] = fit
+            self.save()
+        return self._fits[speed]
+
+    def fits(self, speeds=None):
+        return [self.fit(s) for s in (speeds or self.speeds)]
+
+    def schedule(self, lam=None, speeds=None) -> GainSchedule:
+        """IMC gain schedule over the identified speeds. ``lam``: number, callable,
+        sequence, or None = the calibrated lambda(N) if there is one, else 2 s."""
+        fits = self.fits(speeds)
+        if lam is None:
+            lam = self.calibrated_lambda() or DEFAULT_LAMBDA
+        models = [(f.speed, f.K, f.zeta, f.T) for f in fits]
+        return GainSchedule(models, lam)
+
+    def calibrated_lambda(self):
+        """Callable speed -> lambda [s] from :func:`~validation.calibrate.calibrate`, or None."""
+        c = self.calibration
+        if not c:
+            return None
+        s = np.array([r["speed"] for r in c["per_speed"]])
+        l = np.array([r["lambda"] for r in c["per_speed"]])
+        return lambda n: float(np.interp(n, s, l))
+
+    def controller(self, lam=None, ff_error=0.0, Ts=0.01, anti_windup=True,
+                   speed=None, ff_error_band=None) -> BoostPID:
+        """A :class:`BoostPID` with this design's feedforward and IMC gains.
+
+        ``speed``: if given, only that speed is identified (a single-speed
+        schedule); else the whole grid is.
+        """
+        sched = self.schedule(lam, speeds=[speed] if speed is not None else None)
+        return BoostPID(sched, self.feedforward, Ts=Ts, ff_error=ff_error,
+                        ff_error_band=ff_error_band, anti_windup=anti_windup)

@@ -1,0 +1,128 @@
+"""The closed loop (FMU + :class:`~validation.pid.BoostPID`) and step metrics.
+
+One runner (:func:`run_closed_loop`), one step wrapper (:func:`run_step`) and one
+metrics function (:func:`step_metrics`) serve every closed-loop experiment.
+The controlled variable is p_ac [kPa]; the loop samples every ``controller.Ts``
+and holds u_wg between samples (the FMU's communication step = Ts).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .fmu import OUTPUTS, make_trace
+
+_IDX_PAC = OUTPUTS.index("p_ac")
+
+
+def run_closed_loop(runner, controller, speed, ref_of_t, t_end, params=None, throttle=100.0,
+                    u_init=None):
+    """Run the loop for t_end [s] from a steady state; returns a Trace (ref in kPa).
+
+    The plant starts at the steady state of ``u_init`` [%] (default: the exact
+    feedforward, i.e. ``controller.feedforward(r(0), speed)`` without any
+    ``ff_error``) and the controller starts bumplessly from there.
+    """
+    dt = controller.Ts
+    n = int(round(t_end / dt))
+    r0 = float(ref_of_t(0.0))
+    if u_init is None:
+        if controller.feedforward is None:
+            raise ValueError("u_init needed without feedforward")
+        u_init = controller.feedforward(r0, speed)
+    u_init = float(min(max(u_init, controller.u_min), controller.u_max))
+    runner.reset(u_init, throttle, speed, params)
+    y = runner.read_vector()
+    controller.initialise(r0, y[_IDX_PAC], speed, u_init)
+    ys = np.empty((n + 1, len(OUTPUTS)))
+    us = np.empty(n + 1)
+    rs = np.empty(n + 1)
+    ext = {k: np.empty(n + 1) for k in ("u_ff", "I", "D")}
+    for k in range(n + 1):
+        t = k * dt
+        r = float(ref_of_t(t))
+        ys[k] = y
+        rs[k] = r
+        u = controller.update(r, y[_IDX_PAC], speed)
+        us[k] = u
+        last = controller.last
+        ext["u_ff"][k] = last["u_ff"]
+        ext["I"][k] = last["I"]
+        ext["D"][k] = last["D"]
+        if k == n:
+            break
+        runner.set_inputs(u_wg=u)
+        runner.step(dt)
+        y = runner.read_vector()
+    return make_trace(np.arange(n + 1) * dt, ys, us, throttle, speed, ref=rs, extra=ext)
+
+
+def _nan_to_none(x):
+    return None if (isinstance(x, float) and not math.isfinite(x)) else x
+
+
+def step_metrics(t, y, u, t_step, r0, r1, band=1.0, settle_frac=0.02, u_lim=(0.0, 100.0)):
+    """Metrics of a reference step r0 -> r1 [kPa] at t_step [s].
+
+    Returns a dict: overshoot_kpa (beyond r1 in the step's direction, >= 0);
+    rise_time_s (10-90 % of the step); settling_time_s (after t_step, the last
+    entry into r1 +- settle_frac*|r1-r0|; NaN if it never settles); oscillations
+    (after the first crossing of r1, the excursions to either side whose
+    extreme lies beyond +-band kPa); iae_kpa_s (integral of |r - y| after the
+    step); saturated (u at a limit after the step); final_error_kpa (mean
+    r1 - y over the last 0.5 s).
+    """
+    t = np.asarray(t, float)
+    y = np.asarray(y, float)
+    u = np.asarray(u, float)
+    m = t >= t_step - 1e-9
+    tt, yy, uu = t[m] - t_step, y[m], u[m]
+    d = r1 - r0
+    sgn = 1.0 if d >= 0 else -1.0
+    z = sgn * (yy - r0) / abs(d)  # normalised progress 0 -> 1
+    overshoot = max(0.0, float(np.max(sgn * (yy - r1))))
+
+    def first(th):
+        idx = np.nonzero(z >= th)[0]
+        return float(tt[idx[0]]) if len(idx) else float("nan")
+
+    rise = first(0.9) - first(0.1)
+    tol = settle_frac * abs(d)
+    outside = np.nonzero(np.abs(yy - r1) > tol)[0]
+    if len(outside) == 0:
+        settle = 0.0
+    elif outside[-1] == len(yy) - 1:
+        settle = float("nan")
+    else:
+        settle = float(tt[outside[-1] + 1])
+    osc = 0
+    cross = np.nonzero(z >= 1.0)[0]
+    if len(cross):
+        e = yy[cross[0]:] - r1
+        s = np.sign(e)
+        # split into runs of constant sign and count the big excursions
+        start = 0
+        for i in range(1, len(e) + 1):
+            if i == len(e) or (s[i] != s[start] and s[i] != 0):
+                if np.max(np.abs(e[start:i])) > band:
+                    osc += 1
+                start = i
+    dt = np.diff(tt)
+    err = np.abs(r1 - yy)
+    iae = float(np.sum(0.5 * (err[1:] + err[:-1]) * dt))
+    sat = bool(np.any((uu <= u_lim[0] + 1e-9) | (uu >= u_lim[1] - 1e-9)))
+    tail = tt >= tt[-1] - 0.5
+    return {"overshoot_kpa": overshoot, "rise_time_s": _nan_to_none(rise),
+            "settling_time_s": _nan_to_none(settle), "oscillations": int(osc),
+            "iae_kpa_s": iae, "saturated": sat,
+            "final_error_kpa": float(np.mean(r1 - yy[tail]))}
+
+
+def run_step(runner, controller, speed, r0, r1, t_pre=1.0, t_post=6.0, params=None,
+             throttle=100.0):
+    """A reference step r0 -> r1 [kPa] at t_pre [s]; returns (metrics, Trace)."""
+    tr = run_closed_loop(runner, controller, speed, lambda t: r0 if t < t_pre - 1e-9 else r1,
+                         t_pre + t_post, params=params, throttle=throttle)
+    met = step_metrics(tr.t, tr["p_ac"], tr["u_wg"], t_pre, r0, r1)
+    return met, tr

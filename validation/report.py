@@ -1,0 +1,78 @@
+"""report.md and report.json from the experiment results."""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+
+def _clean(x):
+    """JSON-safe copy: numpy -> Python, NaN/inf -> None, tuple keys -> strings."""
+    if isinstance(x, dict):
+        return {str(k): _clean(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_clean(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _clean(x.tolist())
+    if isinstance(x, (np.bool_, bool)):
+        return bool(x)
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        x = float(x)
+        return x if math.isfinite(x) else None
+    return x
+
+
+def _cell(s):
+    return str(s).replace("|", "\\|").replace("\n", " ")
+
+
+def write_report(results: dict, out_dir: Path, header: dict, calibration: dict | None = None):
+    """Write ``report.md`` and ``report.json`` into ``out_dir``; returns their paths."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    n_pass = sum(r["passed"] for r in results.values())
+    lines = ["# Validation report: WastegateEngine FMU vs Thomasson et al. (IFAC 2009)", ""]
+    for k, v in header.items():
+        lines.append(f"- {k}: {v}")
+    lines += ["", f"**{n_pass} / {len(results)} experiments pass.**", "",
+              "| experiment | paper (figure / statement) | ours (FMU) | result |",
+              "|---|---|---|---|"]
+    for pid, r in results.items():
+        verdict = "pass" if r["passed"] else "**fail**: " + ", ".join(r.get("failed_checks", []))
+        plot = f" ([plot]({Path(r['plot']).name}))" if r.get("plot") else ""
+        lines.append(f"| {pid} | {_cell(r['figure'])}: {_cell(r['paper'])} | {_cell(r['ours'])}{plot} | "
+                     f"{_cell(verdict)} |")
+    lines += ["", "## Checks per experiment", ""]
+    for pid, r in results.items():
+        lines.append(f"### {pid} ({r['figure']})")
+        for name, ok in r["checks"].items():
+            lines.append(f"- [{'x' if ok else ' '}] {name}")
+        if r.get("note"):
+            lines.append(f"- note: {r['note']}")
+        lines.append("")
+    if calibration:
+        lines += ["## Beyond the paper: calibrated λ(N) (≤ 5 kPa overshoot on a 30 kPa step, fastest rise)", "",
+                  "| speed [rpm] | λ [s] | design step [kPa] | overshoot [kPa] | rise [s] | grid steps | worst overshoot [kPa] | max osc. | grid ok |",
+                  "|---|---|---|---|---|---|---|---|---|"]
+        for row in calibration["per_speed"]:
+            g = row.get("grid", {})
+            m = row["metrics"]
+            ds = row["design_step"]
+            lines.append(f"| {row['speed']:.0f} | {row['lambda']:.2f} | {ds[0]:.0f}→{ds[1]:.0f} | "
+                         f"{m['overshoot_kpa']:.1f} | {m['rise_time_s'] if m['rise_time_s'] is None else round(m['rise_time_s'], 2)} | "
+                         f"{g.get('n', '-')} | {g.get('worst_overshoot_kpa', float('nan')):.1f} | "
+                         f"{g.get('max_oscillations', '-')} | {g.get('passed', '-')} |")
+        lines += ["", f"Calibration passed at every speed and grid step: **{calibration['passed']}**", ""]
+    md = out_dir / "report.md"
+    md.write_text("\n".join(lines) + "\n")
+    js = out_dir / "report.json"
+    payload = {pid: dict(r) for pid, r in results.items()}
+    payload["summary"] = {"header": header, "passed": n_pass, "total": len(results)}
+    if calibration:
+        payload["calibration"] = calibration
+    js.write_text(json.dumps(_clean(payload), indent=1))
+    return md, js

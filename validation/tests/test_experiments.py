@@ -1,0 +1,131 @@
+"""P1-P14 on the FMU: each test asserts what the paper reports.
+
+The numbers asserted here are the paper's (paper-targets.md), not ours: a test
+fails when the FMU does not reproduce the paper.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+
+def _slow(x):
+    return math.inf if x is None else x
+
+
+def test_fmu_starts_at_steady_state(runner):
+    y0 = runner.reset(30.0, 100.0, 2500.0)
+    for _ in range(100):
+        runner.step(0.01)
+    y1 = runner.read()
+    assert abs(y1["p_ac"] - y0["p_ac"]) < 0.2  # kPa drift in 1 s
+    # model-spec §6.1 reference: 162.7 kPa at 2500 rpm, u_wg = 30 %
+    assert y0["p_ac"] == pytest.approx(162.7, rel=0.02)
+
+
+def test_p1_ramp_wg_shut_until_p0_then_opens(experiment):
+    r = experiment("P1")
+    assert r["passed"], r["failed_checks"]
+
+
+def test_p2_small_opening_correction(experiment):
+    r = experiment("P2")
+    m = r["metrics"]
+    assert m["x_at_xbar0"] == pytest.approx(m["A_over_pi"], abs=0.15)
+    assert r["passed"], r["failed_checks"]
+
+
+def test_p3_actuator_pressure_quadratic_and_continuous(experiment):
+    r = experiment("P3")
+    assert r["passed"], r["failed_checks"]
+
+
+def test_p4_pwg_and_xwg_overshoot(experiment):
+    m = experiment("P4")["metrics"]
+    assert m["p_wg_overshoot_kpa"]["dynamics"] > 0.3
+    assert m["x_wg_overshoot_pct"]["dynamics"] > m["x_wg_overshoot_pct"]["static"] + 0.5
+
+
+def test_p5_boost_overshoot_only_with_position_dynamics(experiment):
+    m = experiment("P5")["metrics"]
+    for n in ("2500", "4500"):
+        assert m[f"{n} dyn"]["overshoot_kpa"] > 0.3
+        assert m[f"{n} static"]["overshoot_kpa"] <= 0.01 * abs(m[f"{n} static"]["step_kpa"])
+
+
+def test_p6_second_order_fit_quality_and_speed_dependence(experiment):
+    r = experiment("P6")
+    fits = r["metrics"]["fits"]
+    assert min(f["r2"] for f in fits) >= 0.98
+    assert all(f["zeta"] <= 1.0 for f in fits)
+    assert sum(v > 0.10 for v in r["metrics"]["relative_range"].values()) >= 2
+
+
+def test_p7_imc_gains_and_lambda_2_start(experiment):
+    r = experiment("P7")
+    assert r["passed"], r["failed_checks"]
+
+
+def test_p8_pid_implementation(experiment):
+    r = experiment("P8")
+    assert r["passed"], r["failed_checks"]
+
+
+def test_p9_closed_loop_two_speeds(experiment):
+    r = experiment("P9")
+    for m in r["metrics"].values():
+        assert 1.0 <= m["overshoot_kpa"] <= 8.0
+        assert m["oscillations"] <= 1
+
+
+def test_p10_2500rpm_steps(experiment):
+    m = experiment("P10")["metrics"]
+    big, small = m["2500 rpm 150->180"], m["2500 rpm 170->180"]
+    assert 3.0 <= big["overshoot_kpa"] <= 7.0
+    assert 1.0 <= small["overshoot_kpa"] <= 5.0
+    assert big["oscillations"] <= 1 and small["oscillations"] <= 1
+
+
+def test_p11_4500rpm_steps(experiment):
+    m = experiment("P11")["metrics"]
+    big, small = m["4500 rpm 160->180"], m["4500 rpm 170->180"]
+    assert 3.0 <= big["overshoot_kpa"] <= 7.0
+    assert 1.0 <= small["overshoot_kpa"] <= 5.0
+    assert big["oscillations"] <= 1 and small["oscillations"] <= 1
+
+
+def test_p12_feedforward_error_slower_but_removed(experiment):
+    m = experiment("P12")["metrics"]
+    exact, low, high = m["ff error +0 %"], m["ff error -13 %"], m["ff error +13 %"]
+    assert _slow(low["settling_time_s"]) >= 1.2 * _slow(exact["settling_time_s"])
+    assert abs(low["final_error_kpa"]) < 0.5 and abs(high["final_error_kpa"]) < 0.5
+
+
+def test_p13_big_turbo(experiment):
+    m = experiment("P13")["metrics"]
+    assert m["t63_ratio"] >= 1.5
+    assert m["lambda_big"] < m["lambda_base"]
+    assert m["big_small_lambda"]["overshoot_kpa"] <= 5.0
+    assert m["big_small_lambda"]["iae_kpa_s"] < m["big_nominal_lambda"]["iae_kpa_s"]
+
+
+def test_p14_lambda_too_small_too_large(experiment):
+    m = experiment("P14")["metrics"]
+    small, mid, large = m["0.5"], m["2"], m["8"]
+    assert small["oscillations"] > mid["oscillations"] or small["overshoot_kpa"] > mid["overshoot_kpa"] + 0.5
+    assert _slow(large["settling_time_s"]) > _slow(mid["settling_time_s"])
+
+
+def test_report_written(experiment, ctx, tmp_path):
+    from validation.report import write_report
+
+    res = {pid: experiment(pid) for pid in ("P3", "P10")}
+    md, js = write_report(res, tmp_path, {"FMU": str(ctx.runner.path)})
+    import json
+
+    d = json.loads(js.read_text())
+    assert set(d) >= {"P3", "P10"} and isinstance(d["P10"]["passed"], bool)
+    assert "| P10 |" in md.read_text()
+    assert np.isfinite(d["P10"]["metrics"]["2500 rpm 150->180"]["overshoot_kpa"])
