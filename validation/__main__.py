@@ -21,12 +21,22 @@ import time
 import warnings
 from pathlib import Path
 
-from .design import OUT_DIR, Design, OutsideEnvelope, check_speed
+from .design import MIN_AUTHORITY, OUT_DIR, Design, NoAuthority, OutsideEnvelope, check_speed
 from .fmu import FmuMissing, FmuRunner, default_fmu_path
 
 
 def _runner(path):
     return FmuRunner(path or default_fmu_path())
+
+
+def _cal_line(r):
+    if r.get("no_authority"):
+        return f"{r['speed']:.0f} rpm: no control authority ({r['note']})"
+    g = r.get("grid", {})
+    return (f"{r['speed']:.0f} rpm: λ = {r['lambda']:.2f} s, design step {r['design_step'][0]:.0f}->"
+            f"{r['design_step'][1]:.0f} kPa overshoot {r['metrics']['overshoot_kpa']:.1f} kPa, rise "
+            f"{r['metrics']['rise_time_s']:.2f} s; grid {g.get('n', 0)} steps, worst overshoot "
+            f"{g.get('worst_overshoot_kpa', 0):.1f} kPa, max {g.get('max_oscillations', 0)} osc.")
 
 
 def cmd_all(a):
@@ -77,7 +87,11 @@ def cmd_step(a):
     runner = _runner(a.fmu)
     params = {} if a.params == "baseline" else {"parameter_set": a.params}
     design = Design(runner, params, cache=not a.no_cache)
-    have_table = all(s in design._fits for s in design.speeds)
+    if design.feedforward.authority(a.speed) < MIN_AUTHORITY:
+        lo, hi = design.feedforward.boost_range(a.speed)
+        raise NoAuthority(f"no boost control authority at {a.speed:g} rpm: steady p_ac is "
+                          f"{lo:.1f}-{hi:.1f} kPa over u_wg 0-100 %")
+    have_table = all(s in design._fits for s in design.controllable_speeds())
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         ctl = design.controller(lam=a.lam, ff_error=a.ff_error, ff_error_band=(a.r0, a.r1),
@@ -111,14 +125,7 @@ def cmd_calibrate(a):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         cal = calibrate(design, speeds, max_overshoot=a.max_overshoot, verify=not a.no_verify,
-                        progress=lambda r: print(json.dumps({
-                            "speed": r["speed"], "lambda": round(r["lambda"], 3),
-                            "design_step": r["design_step"],
-                            "overshoot_kpa": round(r["metrics"]["overshoot_kpa"], 2),
-                            "rise_time_s": r["metrics"]["rise_time_s"],
-                            "grid_steps": r.get("grid", {}).get("n"),
-                            "grid_worst_overshoot_kpa": r.get("grid", {}).get("worst_overshoot_kpa"),
-                            "grid_passed": r.get("grid", {}).get("passed")})))
+                        progress=lambda r: print(_cal_line(r)))
     print(f"calibration {'PASS' if cal['passed'] else 'FAIL'}; stored in {design.cache_file}")
     runner.close()
     return 0 if cal["passed"] else 1
@@ -169,7 +176,7 @@ def main(argv=None):
     a = p.parse_args(argv)
     try:
         return {"all": cmd_all, "step": cmd_step, "calibrate": cmd_calibrate}[a.cmd](a)
-    except (FmuMissing, OutsideEnvelope) as exc:
+    except (FmuMissing, OutsideEnvelope, NoAuthority) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
 

@@ -103,8 +103,17 @@ def calibrate(design, speeds=CAL_SPEEDS, max_overshoot=5.0, verify=True, progres
     ``{"per_speed": [{speed, lambda, design_step, metrics, grid: {n, worst_overshoot_kpa,
     max_oscillations, passed}}], "passed": bool}``.
     """
+    from .design import MIN_AUTHORITY
+
     rows = []
     for n in speeds:
+        if design.feedforward.authority(n) < MIN_AUTHORITY:
+            lo, hi = design.feedforward.boost_range(n)
+            rows.append({"speed": float(n), "lambda": None, "no_authority": True,
+                         "note": f"steady p_ac {lo:.1f}-{hi:.1f} kPa over u_wg 0-100 %: nothing to control"})
+            if progress:
+                progress(rows[-1])
+            continue
         lam, met, tried = choose_lambda(design, n, max_overshoot)
         row = {"speed": float(n), "lambda": float(lam), "design_step": design_step(design.feedforward, n),
                "metrics": met, "design_ok": acceptable(met, max_overshoot),
@@ -121,7 +130,8 @@ def calibrate(design, speeds=CAL_SPEEDS, max_overshoot=5.0, verify=True, progres
         if progress:
             progress(row)
     cal = {"per_speed": rows, "max_overshoot_kpa": max_overshoot,
-           "passed": all(r["design_ok"] and r.get("grid", {}).get("passed", True) for r in rows)}
+           "passed": all(r["design_ok"] and r.get("grid", {}).get("passed", True)
+                         for r in rows if not r.get("no_authority"))}
     design.calibration = cal
     design.save()
     return cal

@@ -28,6 +28,14 @@ CACHE_VERSION = 3
 IDENT_BAND = (150.0, 180.0)
 
 
+#: Minimum span of steady boost [kPa] over u_wg for a speed to be controllable.
+MIN_AUTHORITY = 10.0
+
+
+class NoAuthority(ValueError):
+    """u_wg cannot move the boost at this speed (the wastegate stays shut)."""
+
+
 class OutsideEnvelope(ValueError):
     """A speed outside the plant's validated envelope."""
 
@@ -132,14 +140,23 @@ class Design:
         speed = float(speed)
         check_speed(speed)
         if speed not in self._fits:
+            if self.feedforward.authority(speed) < MIN_AUTHORITY:
+                lo, hi = self.feedforward.boost_range(speed)
+                raise NoAuthority(f"no boost control authority at {speed:g} rpm: steady p_ac is "
+                                  f"{lo:.1f}-{hi:.1f} kPa over u_wg 0-100 %")
             u0, u1 = ident_step_duties(self.feedforward, speed)
             fit, _ = identify(self.runner, speed, u0, u1, params=self.params)
             self._fits[speed] = fit
             self.save()
         return self._fits[speed]
 
+    def controllable_speeds(self, speeds=None):
+        """The speeds where u_wg moves the steady boost by at least :data:`MIN_AUTHORITY` kPa."""
+        return [s for s in (speeds or self.speeds) if self.feedforward.authority(s) >= MIN_AUTHORITY]
+
     def fits(self, speeds=None):
-        return [self.fit(s) for s in (speeds or self.speeds)]
+        """Eq. 7 fits at the controllable speeds (of ``speeds``, default the grid)."""
+        return [self.fit(s) for s in self.controllable_speeds(speeds)]
 
     def schedule(self, lam=None, speeds=None) -> GainSchedule:
         """IMC gain schedule over the identified speeds. ``lam``: number, callable,
@@ -155,8 +172,9 @@ class Design:
         c = self.calibration
         if not c:
             return None
-        s = np.array([r["speed"] for r in c["per_speed"]])
-        l = np.array([r["lambda"] for r in c["per_speed"]])
+        rows = [r for r in c["per_speed"] if r.get("lambda") is not None]
+        s = np.array([r["speed"] for r in rows])
+        l = np.array([r["lambda"] for r in rows])
         return lambda n: float(np.interp(n, s, l))
 
     def controller(self, lam=None, ff_error=0.0, Ts=0.01, anti_windup=True,

@@ -76,7 +76,10 @@ class FeedforwardMap:
                     keep_u.append(u)
                 elif len(keep_p) == 1:  # flat start: move the anchor to the last flat duty
                     keep_u[0] = u
-            self._inv.append(PchipInterpolator(np.array(keep_p), np.array(keep_u)))
+            if len(keep_p) < 2:  # no authority at this speed: boost independent of u_wg
+                self._inv.append(lambda p, u=keep_u[0]: u)
+            else:
+                self._inv.append(PchipInterpolator(np.array(keep_p), np.array(keep_u)))
             self._range.append((keep_p[0], keep_p[-1]))
 
     @classmethod
@@ -90,6 +93,11 @@ class FeedforwardMap:
     @classmethod
     def from_dict(cls, d):
         return cls(d["speeds"], d["duties"], d["p_ac"])
+
+    def authority(self, speed: float) -> float:
+        """Span [kPa] of steady boost that u_wg can set at ``speed``."""
+        lo, hi = self.boost_range(speed)
+        return hi - lo
 
     def boost_range(self, speed: float):
         """(min, max) steady boost [kPa] reachable at ``speed`` (interpolated)."""

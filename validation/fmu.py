@@ -137,7 +137,8 @@ class FmuRunner(RunnerBase):
         self.fmu = FMU2Slave(guid=self.guid, unzipDirectory=self._unzip,
                              modelIdentifier=self.md.coSimulation.modelIdentifier,
                              instanceName="validation")
-        self.fmu.instantiate(loggingOn=False)
+        self.log: list = []  # (status, category, message) from the FMU's logger
+        self.fmu.instantiate(loggingOn=False, callbacks=self._callbacks())
         self._out_vr = [self.vars[n].valueReference for n in OUTPUTS]
         self._in_vr = [self.vars[n].valueReference for n in INPUTS]
         self._scale = np.array([1e-3 if n in PRESSURES else 1.0 for n in OUTPUTS])
@@ -147,6 +148,30 @@ class FmuRunner(RunnerBase):
         self.inputs = [0.0, 100.0, 2500.0]
         self.params: dict = {}
         self.n_steps = 0
+
+    def _callbacks(self):
+        """fmpy callbacks whose logger collects the FMU's messages in ``self.log``
+        (instead of printing them; the last 500 are kept)."""
+        from fmpy import fmi2 as f
+
+        def logger(env, instance, status, category, message):
+            if len(self.log) >= 500:
+                del self.log[:100]
+            self.log.append((int(status), (category or b"").decode(errors="replace"),
+                             (message or b"").decode(errors="replace")))
+
+        cb = f.fmi2CallbackFunctions()
+        cb.logger = f.fmi2CallbackLoggerTYPE(logger)
+        cb.allocateMemory = f.fmi2CallbackAllocateMemoryTYPE(f.calloc)
+        cb.freeMemory = f.fmi2CallbackFreeMemoryTYPE(f.free)
+        try:
+            from fmpy.logging import addLoggerProxy
+
+            addLoggerProxy(f.byref(cb))
+        except Exception:  # pragma: no cover - the proxy only formats printf arguments
+            pass
+        self._cb = cb  # keep alive
+        return cb
 
     # -- parameters -----------------------------------------------------
     def _set_param(self, name, value):

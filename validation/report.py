@@ -59,6 +59,9 @@ def write_report(results: dict, out_dir: Path, header: dict, calibration: dict |
                   "| speed [rpm] | λ [s] | design step [kPa] | overshoot [kPa] | rise [s] | grid steps | worst overshoot [kPa] | max osc. | grid ok |",
                   "|---|---|---|---|---|---|---|---|---|"]
         for row in calibration["per_speed"]:
+            if row.get("no_authority"):
+                lines.append(f"| {row['speed']:.0f} | - | - | - | - | 0 | - | - | no authority: {row['note']} |")
+                continue
             g = row.get("grid", {})
             m = row["metrics"]
             ds = row["design_step"]
