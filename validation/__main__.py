@@ -1,8 +1,8 @@
 """Command line: ``python -m validation [all|step|calibrate] ...``.
 
 - ``python -m validation`` (or ``all``): run P1-P14, write validation/out/ (PNG
-  per experiment, report.md, report.json); ``--calibrate`` adds the λ(N)
-  calibration over the speed grid to the report.
+  per experiment, report.md, report.json), then the λ(N) calibration over the
+  speed grid (beyond the paper; ``--no-calibrate`` skips it).
 - ``python -m validation step --speed RPM --from KPA --to KPA [--lambda L]
   [--ff-error F] [--params baseline|big_turbo] [--json] [--plot FILE]``: one
   closed-loop reference step, printed as one JSON object.
@@ -33,7 +33,11 @@ def _cal_line(r):
     if r.get("no_authority"):
         return f"{r['speed']:.0f} rpm: no control authority ({r['note']})"
     g = r.get("grid", {})
-    return (f"{r['speed']:.0f} rpm: λ = {r['lambda']:.2f} s, design step {r['design_step'][0]:.0f}->"
+    lo = r["lambda_only"]
+    pre = ("" if r["ff_tau"] == 0 else
+           f"λ alone: best {lo['overshoot_kpa']:.1f} kPa (λ = {lo['lambda']:.2g}) -> with ff low-pass "
+           f"τ_f = {r['ff_tau']:.2g} s: ")
+    return (f"{r['speed']:.0f} rpm: {pre}λ = {r['lambda']:.2f} s, design step {r['design_step'][0]:.0f}->"
             f"{r['design_step'][1]:.0f} kPa overshoot {r['metrics']['overshoot_kpa']:.1f} kPa, rise "
             f"{r['metrics']['rise_time_s']:.2f} s; grid {g.get('n', 0)} steps, worst overshoot "
             f"{g.get('worst_overshoot_kpa', 0):.1f} kPa, max {g.get('max_oscillations', 0)} osc.")
@@ -47,7 +51,8 @@ def cmd_all(a):
     t0 = time.time()
     runner = _runner(a.fmu)
     out = Path(a.out)
-    ctx = Context(runner, out_dir=out, cache=not a.no_cache)
+    nominal = a.nominal_lambda if a.nominal_lambda == "calibrated" else float(a.nominal_lambda)
+    ctx = Context(runner, out_dir=out, cache=not a.no_cache, nominal_lambda=nominal)
     ids = [i.upper() for i in a.only] if a.only else list(EXPERIMENTS)
     bad = [i for i in ids if i not in EXPERIMENTS]
     if bad:
@@ -58,17 +63,17 @@ def cmd_all(a):
         warnings.simplefilter("ignore")
         results = run_all(ctx, ids)
         cal = None
-        if a.calibrate:
+        if not a.no_calibrate:
             t1 = time.time()
             cal = ctx.base.calibration if (ctx.base.calibration and not a.recalibrate) else calibrate(
-                ctx.base, progress=lambda r: print(
-                    f"  C  {r['speed']:.0f} rpm: λ = {r['lambda']:.2f} s, design-step overshoot "
-                    f"{r['metrics']['overshoot_kpa']:.1f} kPa, grid {r.get('grid', {}).get('n', 0)} steps worst "
-                    f"{r.get('grid', {}).get('worst_overshoot_kpa', 0):.1f} kPa"))
+                ctx.base, progress=lambda r: print(f"  C  {_cal_line(r)}"))
             print(f"  C  calibration {'PASS' if cal['passed'] else 'FAIL'} ({time.time() - t1:.1f} s)")
     wall = time.time() - t0
     header = {"FMU": str(runner.path), "GUID": runner.guid, "FMU sha256[:16]": runner.digest,
-              "nominal λ": f"{ctx.nominal_lambda:g} s (the paper's starting point)",
+              "nominal λ": ("per speed, chosen like the paper's design target: the smallest λ with "
+                            "≤ 5 kPa overshoot and ≤ 1 oscillation on a 30 kPa step (calibrate.choose_lambda), "
+                            "or, where no λ of 0.25-8 s meets it, the λ with the least overshoot"
+                            if ctx.nominal_lambda == "calibrated" else f"{ctx.nominal_lambda} s at every speed"),
               "controller": "IMC-PID (eq. 8), Ts = 10 ms, D on -y low-pass 20 rad/s, conditional "
                             "integration, feedforward from stationary FMU runs",
               "wall time": f"{wall:.1f} s", "FMU steps": runner.n_steps}
@@ -141,8 +146,10 @@ def build_parser():
     pa = sub.add_parser("all", parents=[common], help="run P1-P14 (default)")
     pa.add_argument("--only", nargs="*", help="experiment ids, e.g. P3 P10")
     pa.add_argument("--out", default=str(OUT_DIR))
-    pa.add_argument("--calibrate", action="store_true", help="also calibrate λ(N) over 1500-5500 rpm")
+    pa.add_argument("--no-calibrate", action="store_true", help="skip the λ(N) calibration (beyond the paper)")
     pa.add_argument("--recalibrate", action="store_true", help="ignore a cached calibration")
+    pa.add_argument("--nominal-lambda", default="calibrated",
+                    help="λ [s] of the nominal controller, or 'calibrated' (default: per speed)")
     ps = sub.add_parser("step", parents=[common], help="one closed-loop reference step")
     ps.add_argument("--speed", type=float, required=True, help="engine speed [rpm]")
     ps.add_argument("--from", dest="r0", type=float, required=True, help="initial reference [kPa]")

@@ -167,23 +167,34 @@ class Design:
         models = [(f.speed, f.K, f.zeta, f.T) for f in fits]
         return GainSchedule(models, lam)
 
-    def calibrated_lambda(self):
-        """Callable speed -> lambda [s] from :func:`~validation.calibrate.calibrate`, or None."""
+    def _calibrated(self, key):
         c = self.calibration
         if not c:
             return None
         rows = [r for r in c["per_speed"] if r.get("lambda") is not None]
         s = np.array([r["speed"] for r in rows])
-        l = np.array([r["lambda"] for r in rows])
-        return lambda n: float(np.interp(n, s, l))
+        v = np.array([r.get(key, 0.0) for r in rows])
+        return lambda n: float(np.interp(n, s, v))
+
+    def calibrated_lambda(self):
+        """Callable speed -> lambda [s] from :func:`~validation.calibrate.calibrate`, or None."""
+        return self._calibrated("lambda")
+
+    def calibrated_ff_tau(self):
+        """Callable speed -> feedforward low-pass tau [s] from the calibration, or None."""
+        return self._calibrated("ff_tau")
 
     def controller(self, lam=None, ff_error=0.0, Ts=0.01, anti_windup=True,
-                   speed=None, ff_error_band=None) -> BoostPID:
+                   speed=None, ff_error_band=None, ff_tau=None) -> BoostPID:
         """A :class:`BoostPID` with this design's feedforward and IMC gains.
 
+        ``lam``/``ff_tau``: None = calibrated values if a calibration exists, else
+        lambda = 2 s and no feedforward filter (the paper's controller).
         ``speed``: if given, only that speed is identified (a single-speed
         schedule); else the whole grid is.
         """
         sched = self.schedule(lam, speeds=[speed] if speed is not None else None)
+        if ff_tau is None:
+            ff_tau = (self.calibrated_ff_tau() if lam is None else None) or 0.0
         return BoostPID(sched, self.feedforward, Ts=Ts, ff_error=ff_error,
-                        ff_error_band=ff_error_band, anti_windup=anti_windup)
+                        ff_error_band=ff_error_band, anti_windup=anti_windup, ff_tau=ff_tau)

@@ -67,7 +67,8 @@ def step_metrics(t, y, u, t_step, r0, r1, band=1.0, settle_frac=0.02, u_lim=(0.0
 
     Returns a dict: overshoot_kpa (beyond r1 in the step's direction, >= 0);
     rise_time_s (10-90 % of the step); settling_time_s (after t_step, the last
-    entry into r1 +- settle_frac*|r1-r0|; NaN if it never settles); oscillations
+    entry into r1 +- settle_frac*|r1-r0|; None if it never settles); time_to_band_s
+    (the first entry into that band); oscillations
     (after the first crossing of r1, the excursions to either side whose
     extreme lies beyond +-band kPa); iae_kpa_s (integral of |r - y| after the
     step); saturated (u at a limit after the step); final_error_kpa (mean
@@ -89,6 +90,8 @@ def step_metrics(t, y, u, t_step, r0, r1, band=1.0, settle_frac=0.02, u_lim=(0.0
 
     rise = first(0.9) - first(0.1)
     tol = settle_frac * abs(d)
+    inside = np.nonzero(np.abs(yy - r1) <= tol)[0]
+    to_band = float(tt[inside[0]]) if len(inside) else float("nan")
     outside = np.nonzero(np.abs(yy - r1) > tol)[0]
     if len(outside) == 0:
         settle = 0.0
@@ -114,7 +117,8 @@ def step_metrics(t, y, u, t_step, r0, r1, band=1.0, settle_frac=0.02, u_lim=(0.0
     sat = bool(np.any((uu <= u_lim[0] + 1e-9) | (uu >= u_lim[1] - 1e-9)))
     tail = tt >= tt[-1] - 0.5
     return {"overshoot_kpa": overshoot, "rise_time_s": _nan_to_none(rise),
-            "settling_time_s": _nan_to_none(settle), "oscillations": int(osc),
+            "settling_time_s": _nan_to_none(settle), "time_to_band_s": _nan_to_none(to_band),
+            "oscillations": int(osc),
             "iae_kpa_s": iae, "saturated": sat,
             "final_error_kpa": float(np.mean(r1 - yy[tail]))}
 

@@ -32,11 +32,15 @@ class BoostPID:
         the error is zero at p_a and grows linearly to ``ff_error`` at p_b (then
         stays), i.e. the map is "ff_error wrong at p_b" and right at p_a.
     anti_windup : conditional integration on (True) or plain integration (False).
+    ff_tau : time constant [s] of a first-order low-pass on the feedforward (a number
+        or a callable speed -> tau); 0 = the paper's unfiltered feedforward. Not in the
+        paper: :mod:`validation.calibrate` uses it where lambda alone cannot keep the
+        overshoot of an underdamped plant below the target.
     """
 
     def __init__(self, gains, feedforward=None, Ts: float = 0.01, omega_d: float = 20.0,
                  ff_error: float = 0.0, ff_error_band=None, anti_windup: bool = True,
-                 u_min: float = U_MIN, u_max: float = U_MAX):
+                 u_min: float = U_MIN, u_max: float = U_MAX, ff_tau=0.0):
         self.gains = gains
         self.feedforward = feedforward
         self.Ts = float(Ts)
@@ -45,6 +49,7 @@ class BoostPID:
         self.ff_error_band = ff_error_band
         self.anti_windup = bool(anti_windup)
         self.u_min, self.u_max = float(u_min), float(u_max)
+        self.ff_tau = ff_tau
         self.reset()
 
     def gains_at(self, speed: float) -> Gains:
@@ -64,6 +69,7 @@ class BoostPID:
         """Clear the state; optionally preset the integrator [%] and the last measurement [kPa]."""
         self.I = float(integrator)
         self.D = 0.0
+        self.uf = None  # filtered feedforward [%]
         self.y_prev = y
         self.saturated = False
         self.last = {}
@@ -72,6 +78,7 @@ class BoostPID:
         """Bumpless start: preset the integrator so that the first output equals ``u_now`` [%]."""
         g = self.gains_at(speed)
         self.reset(integrator=u_now - self.u_ff(r, speed) - g.Kp * (r - y), y=y)
+        self.uf = self.u_ff(r, speed)
 
     def update(self, r: float, y: float, speed: float) -> float:
         """One sample: reference r and measurement y [kPa] at speed [rpm] -> u_wg [%]."""
@@ -82,6 +89,12 @@ class BoostPID:
         self.D = (self.Tf * self.D - g.Kd * (y - self.y_prev)) / (self.Tf + self.Ts)
         self.y_prev = y
         uff = self.u_ff(r, speed)
+        tau = self.ff_tau(speed) if callable(self.ff_tau) else self.ff_tau
+        if tau and tau > 0 and self.uf is not None:
+            self.uf += self.Ts / (tau + self.Ts) * (uff - self.uf)
+            uff = self.uf
+        else:
+            self.uf = uff
         v = uff + g.Kp * e + self.I + self.D
         u = min(max(v, self.u_min), self.u_max)
         self.saturated = u != v

@@ -56,19 +56,23 @@ def write_report(results: dict, out_dir: Path, header: dict, calibration: dict |
         lines.append("")
     if calibration:
         lines += ["## Beyond the paper: calibrated λ(N) (≤ 5 kPa overshoot on a 30 kPa step, fastest rise)", "",
-                  "| speed [rpm] | λ [s] | design step [kPa] | overshoot [kPa] | rise [s] | grid steps | worst overshoot [kPa] | max osc. | grid ok |",
-                  "|---|---|---|---|---|---|---|---|---|"]
+                  "λ alone (the paper's knob) first; where no λ meets the target, a first-order low-pass "
+                  "on the feedforward (τ_f) is added (the plant alone overshoots after the feedforward jump).", "",
+                  "| speed [rpm] | λ alone: best overshoot [kPa] (λ) | λ [s] | τ_f [s] | design step [kPa] | overshoot [kPa] | rise [s] | grid steps | worst overshoot [kPa] | max osc. | ok |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|"]
         for row in calibration["per_speed"]:
             if row.get("no_authority"):
-                lines.append(f"| {row['speed']:.0f} | - | - | - | - | 0 | - | - | no authority: {row['note']} |")
+                lines.append(f"| {row['speed']:.0f} | - | - | - | - | - | - | 0 | - | - | no authority: {row['note']} |")
                 continue
             g = row.get("grid", {})
             m = row["metrics"]
             ds = row["design_step"]
-            lines.append(f"| {row['speed']:.0f} | {row['lambda']:.2f} | {ds[0]:.0f}→{ds[1]:.0f} | "
+            lo = row["lambda_only"]
+            lines.append(f"| {row['speed']:.0f} | {lo['overshoot_kpa']:.1f} ({lo['lambda']:.2g}){' ✓' if lo['met'] else ''} | "
+                         f"{row['lambda']:.2f} | {row['ff_tau']:.2g} | {ds[0]:.0f}→{ds[1]:.0f} | "
                          f"{m['overshoot_kpa']:.1f} | {m['rise_time_s'] if m['rise_time_s'] is None else round(m['rise_time_s'], 2)} | "
                          f"{g.get('n', '-')} | {g.get('worst_overshoot_kpa', float('nan')):.1f} | "
-                         f"{g.get('max_oscillations', '-')} | {g.get('passed', '-')} |")
+                         f"{g.get('max_oscillations', '-')} | {row['design_ok'] and g.get('passed', True)} |")
         lines += ["", f"Calibration passed at every speed and grid step: **{calibration['passed']}**", ""]
     md = out_dir / "report.md"
     md.write_text("\n".join(lines) + "\n")

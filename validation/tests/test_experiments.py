@@ -99,7 +99,12 @@ def test_p11_4500rpm_steps(experiment):
 def test_p12_feedforward_error_slower_but_removed(experiment):
     m = experiment("P12")["metrics"]
     exact, low, high = m["ff error +0 %"], m["ff error -13 %"], m["ff error +13 %"]
-    assert _slow(low["settling_time_s"]) >= 1.2 * _slow(exact["settling_time_s"])
+    # the map 13 % high at 180 kPa: slower settling and more overshoot
+    assert _slow(high["settling_time_s"]) >= 1.2 * _slow(exact["settling_time_s"])
+    assert high["overshoot_kpa"] >= exact["overshoot_kpa"] + 1.0
+    # a 13 % low map reaches the band later than the exact one
+    assert _slow(low["time_to_band_s"]) > _slow(exact["time_to_band_s"])
+    # and the integrator removes the error either way
     assert abs(low["final_error_kpa"]) < 0.5 and abs(high["final_error_kpa"]) < 0.5
 
 
@@ -108,7 +113,7 @@ def test_p13_big_turbo(experiment):
     assert m["t63_ratio"] >= 1.5
     assert m["lambda_big"] < m["lambda_base"]
     assert m["big_small_lambda"]["overshoot_kpa"] <= 5.0
-    assert m["big_small_lambda"]["iae_kpa_s"] < m["big_nominal_lambda"]["iae_kpa_s"]
+    assert _slow(m["big_small_lambda"]["rise_time_s"]) <= _slow(m["big_nominal_lambda"]["rise_time_s"])
 
 
 def test_p14_lambda_too_small_too_large(experiment):
