@@ -32,6 +32,42 @@ INPUTS = ("u_wg", "throttle", "speed")
 SPEED_ENVELOPE = (1500.0, 6000.0)
 
 
+_LOGS: dict = {}  # instance name -> list of (status, category, message)
+_CALLBACKS = None
+
+
+def _shared_callbacks():
+    """One fmpy callback struct for the whole process.
+
+    fmpy's native logger proxy (which formats the printf-style arguments) keeps
+    a single global Python logger, so every runner must share this one logger; it
+    files each message under the instance name (kept: the last 500 per instance).
+    """
+    global _CALLBACKS
+    if _CALLBACKS is None:
+        from fmpy import fmi2 as f
+
+        def logger(env, instance, status, category, message):
+            log = _LOGS.setdefault((instance or b"").decode(errors="replace"), [])
+            if len(log) >= 500:
+                del log[:100]
+            log.append((int(status), (category or b"").decode(errors="replace"),
+                        (message or b"").decode(errors="replace")))
+
+        cb = f.fmi2CallbackFunctions()
+        cb.logger = f.fmi2CallbackLoggerTYPE(logger)
+        cb.allocateMemory = f.fmi2CallbackAllocateMemoryTYPE(f.calloc)
+        cb.freeMemory = f.fmi2CallbackFreeMemoryTYPE(f.free)
+        try:
+            from fmpy.logging import addLoggerProxy
+
+            addLoggerProxy(f.byref(cb))
+        except Exception:  # pragma: no cover - the proxy only formats printf arguments
+            pass
+        _CALLBACKS = (cb, logger)
+    return _CALLBACKS[0]
+
+
 class FmuMissing(RuntimeError):
     """The FMU file does not exist."""
 
@@ -134,11 +170,12 @@ class FmuRunner(RunnerBase):
         if missing:
             raise RuntimeError(f"FMU {self.path} lacks variables {missing}")
         self._unzip = extract(str(self.path))
+        self.instance_name = f"validation-{id(self):x}"
         self.fmu = FMU2Slave(guid=self.guid, unzipDirectory=self._unzip,
                              modelIdentifier=self.md.coSimulation.modelIdentifier,
-                             instanceName="validation")
-        self.log: list = []  # (status, category, message) from the FMU's logger
-        self.fmu.instantiate(loggingOn=False, callbacks=self._callbacks())
+                             instanceName=self.instance_name)
+        self.log = _LOGS.setdefault(self.instance_name, [])  # (status, category, message)
+        self.fmu.instantiate(loggingOn=False, callbacks=_shared_callbacks())
         self._out_vr = [self.vars[n].valueReference for n in OUTPUTS]
         self._in_vr = [self.vars[n].valueReference for n in INPUTS]
         self._scale = np.array([1e-3 if n in PRESSURES else 1.0 for n in OUTPUTS])
@@ -148,30 +185,6 @@ class FmuRunner(RunnerBase):
         self.inputs = [0.0, 100.0, 2500.0]
         self.params: dict = {}
         self.n_steps = 0
-
-    def _callbacks(self):
-        """fmpy callbacks whose logger collects the FMU's messages in ``self.log``
-        (instead of printing them; the last 500 are kept)."""
-        from fmpy import fmi2 as f
-
-        def logger(env, instance, status, category, message):
-            if len(self.log) >= 500:
-                del self.log[:100]
-            self.log.append((int(status), (category or b"").decode(errors="replace"),
-                             (message or b"").decode(errors="replace")))
-
-        cb = f.fmi2CallbackFunctions()
-        cb.logger = f.fmi2CallbackLoggerTYPE(logger)
-        cb.allocateMemory = f.fmi2CallbackAllocateMemoryTYPE(f.calloc)
-        cb.freeMemory = f.fmi2CallbackFreeMemoryTYPE(f.free)
-        try:
-            from fmpy.logging import addLoggerProxy
-
-            addLoggerProxy(f.byref(cb))
-        except Exception:  # pragma: no cover - the proxy only formats printf arguments
-            pass
-        self._cb = cb  # keep alive
-        return cb
 
     # -- parameters -----------------------------------------------------
     def _set_param(self, name, value):
