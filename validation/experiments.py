@@ -478,7 +478,7 @@ def _closed_loop_steps(ctx, pid, title, steps, bands, paper, fig, lam=None, max_
     """Shared body of P9-P11: run ``steps`` [(speed, r0, r1)], check overshoot bands."""
     mets, traces, checks = {}, [], {}
     for (n, a, b), (lo, hi) in zip(steps, bands):
-        m, tr = ctx.step(n, a, b, lam=lam)
+        m, tr = ctx.step(n, a, b, lam=lam, t_post=10.0)
         key = f"{n:.0f} rpm {a:.0f}->{b:.0f}"
         mets[key] = m
         traces.append((key, tr))

@@ -50,15 +50,29 @@ class BoostPID:
         self.anti_windup = bool(anti_windup)
         self.u_min, self.u_max = float(u_min), float(u_max)
         self.ff_tau = ff_tau
+        self._g_cache = None
+        self._ff_cache = None
         self.reset()
 
     def gains_at(self, speed: float) -> Gains:
-        return self.gains(speed) if callable(self.gains) else self.gains
+        if not callable(self.gains):
+            return self.gains
+        if self._g_cache is None or self._g_cache[0] != speed:  # speed rarely changes
+            self._g_cache = (speed, self.gains(speed))
+        return self._g_cache[1]
 
     def u_ff(self, r: float, speed: float) -> float:
         """Feedforward [%] including the configured error."""
         if self.feedforward is None:
             return 0.0
+        key = (r, speed)
+        if self._ff_cache is not None and self._ff_cache[0] == key:  # r is piecewise constant
+            return self._ff_cache[1]
+        v = self._u_ff(r, speed)
+        self._ff_cache = (key, v)
+        return v
+
+    def _u_ff(self, r, speed):
         e = self.ff_error
         if e and self.ff_error_band is not None:
             a, b = self.ff_error_band

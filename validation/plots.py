@@ -24,10 +24,10 @@ def trace_panels(traces, signals=("p_ac", "u_wg", "x_wg", "p_wg"), ref=True, t_s
     panels = []
     for sig in signals:
         lines = []
-        for label, tr in traces:
+        for i, (label, tr) in enumerate(traces):
             lines.append((tr.t - t_shift, tr[sig], label, {}))
             if sig == "p_ac" and ref and tr.ref is not None:
-                lines.append((tr.t - t_shift, tr.ref, f"{label}: reference" if label else "reference",
+                lines.append((tr.t - t_shift, tr.ref, "reference" if i == 0 else None,
                               {"linestyle": "--", "color": "k", "linewidth": 0.8}))
         panels.append({"ylabel": LABELS.get(sig, sig), "xlabel": "t [s]", "lines": lines})
     return panels
