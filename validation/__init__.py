@@ -32,7 +32,14 @@ of its start inputs (otherwise run it to steady state in
     ctl = design.controller(lam=2.0)  # 3. IMC gains (eq. 8) scheduled over speed + the Sec. 3.2 PID
     metrics, trace = run_step(runner, ctl, 3000, 150, 180)   # 4. try a reference step
     cal = calibrate(design)           # 5. lambda(N): <= 5 kPa overshoot, fastest rise; verified on a grid
-    ctl = design.controller()         #    now uses the calibrated lambda(N)
+    ctl = design.controller()         #    now uses the calibrated lambda(N) (and tau_f(N))
+
+Step 5 first tries lambda alone (the paper's knob). Where the plant itself
+overshoots after the feedforward jump (underdamped, zeta ~ 0.45 here above
+3000 rpm), no lambda can reach the target, and ``calibrate`` adds a first-order
+low-pass on the feedforward (tau_f) and re-chooses lambda; every step of a 10 kPa
+reference grid (10/20/30 kPa, up and down) is then run, and failing steps are fed
+back into the choice.
 
 Every piece also works without an FMU: :class:`~validation.feedforward.FeedforwardMap`
 from your own stationary measurements, :func:`~validation.identification.fit_step`

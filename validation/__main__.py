@@ -99,21 +99,36 @@ def cmd_step(a):
     have_table = all(s in design._fits for s in design.controllable_speeds())
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        ctl = design.controller(lam=a.lam, ff_error=a.ff_error, ff_error_band=(a.r0, a.r1),
-                                speed=None if have_table else a.speed)
+        lam, ff_tau, tuning = a.lam, None, "λ given"
+        if lam is None and design.calibration:
+            tuning = "calibrated λ(N), τ_f(N) schedule"
+        elif lam is None:  # no calibration yet: tune at this speed (design step, no grid check)
+            from .calibrate import choose_pair
+
+            key = f"pair@{a.speed:g}"
+            if key not in design.extra:
+                l_, t_, m_, ok_ = choose_pair(design, a.speed)
+                design.extra[key] = {"lambda": l_, "ff_tau": t_, "met_target": ok_}
+                design.save()
+            lam, ff_tau = design.extra[key]["lambda"], design.extra[key]["ff_tau"]
+            tuning = (f"tuned at {a.speed:g} rpm (≤ 5 kPa on a 30 kPa step: "
+                      f"{'met' if design.extra[key]['met_target'] else 'not met'})")
+        ctl = design.controller(lam=lam, ff_error=a.ff_error, ff_error_band=(a.r0, a.r1),
+                                speed=None if have_table else a.speed, ff_tau=ff_tau)
         lo, hi = design.feedforward.boost_range(a.speed)
         met, tr = run_step(runner, ctl, a.speed, a.r0, a.r1, t_pre=1.0, t_post=a.t_post, params=params)
     g = ctl.gains_at(a.speed)
     out = dict(met)
     out.update({"speed_rpm": a.speed, "from_kpa": a.r0, "to_kpa": a.r1, "params": a.params,
-                "ff_error": a.ff_error, "gains": g.to_dict(),
+                "ff_error": a.ff_error, "gains": g.to_dict(), "tuning": tuning,
+                "ff_tau_s": ctl.ff_tau(a.speed) if callable(ctl.ff_tau) else ctl.ff_tau,
                 "schedule": "speed grid" if have_table else f"identified at {a.speed:g} rpm",
                 "reachable_kpa": [lo, hi],
                 "warnings": sorted({str(w.message) for w in caught})})
     if a.plot:
         figure(a.plot, f"step {a.r0:g} -> {a.r1:g} kPa at {a.speed:g} rpm, λ = {g.lam:g} s",
                trace_panels([("", tr)], ("p_ac", "u_wg", "x_wg", "p_wg"), t_shift=1.0))
-    print(json.dumps(out, indent=None if a.json else 1))
+    print(json.dumps(out, indent=None if a.json else 1, ensure_ascii=False))
     runner.close()
     return 0
 
@@ -155,7 +170,8 @@ def build_parser():
     ps.add_argument("--from", dest="r0", type=float, required=True, help="initial reference [kPa]")
     ps.add_argument("--to", dest="r1", type=float, required=True, help="final reference [kPa]")
     ps.add_argument("--lambda", dest="lam", type=float, default=None,
-                    help="IMC λ [s] (default: calibrated λ(N) if cached, else 2)")
+                    help="IMC λ [s] (default: the calibrated λ(N) if a calibration is cached, "
+                         "else λ (and τ_f) tuned at this speed for ≤ 5 kPa on a 30 kPa step)")
     ps.add_argument("--ff-error", type=float, default=0.0, help="relative feedforward error, e.g. -0.13")
     ps.add_argument("--params", choices=("baseline", "big_turbo"), default="baseline")
     ps.add_argument("--t-post", type=float, default=6.0, help="time after the step [s]")
