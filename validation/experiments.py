@@ -304,8 +304,12 @@ def p4(ctx):
                "x_wg_overshoot_pct": {"dynamics": o_xwg[True], "static": o_xwg[False]}}
     ours = (f"p_wg overshoot {o_pwg[True]:.1f} kPa (static: {o_pwg[False]:.1f}); x_wg overshoot "
             f"{o_xwg[True]:.1f} %-pt with (6) vs {o_xwg[False]:.1f} static")
+    note = (f"the x_wg peaks differ by only {o_xwg[True] - o_xwg[False]:.1f} %-pt: in the model the static "
+            f"position also spikes, because p_wg itself jumps with u_wg and then recovers with p_ac (p_wg "
+            f"overshoot {o_pwg[False]:.1f} kPa × k); the dynamics (6) delay the peak, raise it and add an "
+            f"undershoot (see the plot)")
     return result("P4", "Figs. 8-9, eq. 6", "p_wg overshoots (coupling through p_ac); x_wg overshoots "
-                  "more with the dynamics (6), β > 1, than static", ours, checks, metrics, plot)
+                  "more with the dynamics (6), β > 1, than static", ours, checks, metrics, plot, note=note)
 
 
 def p5(ctx):
@@ -339,6 +343,13 @@ def p6(ctx):
     shown = [n for n in (1500.0, 2000.0, 2500.0, 3500.0, 4500.0, 5500.0) if n in d.controllable_speeds()]
     lines = []
     from .design import ident_step_duties
+    paper_fits = []
+    for n in d.controllable_speeds():  # the paper's recipe (zeta from the overshoot) on the same steps
+        u0, u1 = ident_step_duties(d.feedforward, n)
+        tr = step_experiment(ctx.runner, n, u0, u1, 0.5, 5.0)
+        pf = fit_step(tr.t[50:] - tr.t[50], tr["p_ac"][50:], u1 - u0, method="paper")
+        pf.speed = n
+        paper_fits.append(pf)
     for i, n in enumerate(shown):
         u0, u1 = ident_step_duties(d.feedforward, n)
         f, tr = identify(ctx.runner, n, u0, u1)
@@ -359,15 +370,21 @@ def p6(ctx):
               {"ylabel": "ζ [-]", "xlabel": "N [rpm]", "lines": [(sp, [f.zeta for f in fits], None, {"marker": "o"})]},
               {"ylabel": "T [s]", "xlabel": "N [rpm]", "lines": [(sp, [f.T for f in fits], None, {"marker": "o"})]}]
     plot = ctx.plot("P6", "open-loop u_wg steps and eq. 7 fits (cf. Fig. 12)", panels)
-    metrics = {"fits": [f.to_dict() for f in fits], "relative_range": rel}
+    metrics = {"fits": [f.to_dict() for f in fits], "relative_range": rel,
+               "paper_method_fits": [f.to_dict() for f in paper_fits]}
     ours = (f"{len(fits)} speeds {fits[0].speed:.0f}-{fits[-1].speed:.0f} rpm"
             + (f" ({', '.join(f'{x:.0f}' for x in skipped)} rpm: no authority, WG shut at any u_wg)" if skipped else "")
             + f": R² {min(f.r2 for f in fits):.4f}-{max(f.r2 for f in fits):.4f}; "
             f"K {min(f.K for f in fits):.2f}-{max(f.K for f in fits):.2f} kPa/%, "
             f"ζ {min(f.zeta for f in fits):.2f}-{max(f.zeta for f in fits):.2f}, "
-            f"T {min(f.T for f in fits):.3f}-{max(f.T for f in fits):.3f} s")
+            f"T {min(f.T for f in fits):.3f}-{max(f.T for f in fits):.3f} s (ζ, T by least squares); "
+            f"the paper's recipe (ζ from the overshoot): R² {min(f.r2 for f in paper_fits):.3f}-"
+            f"{max(f.r2 for f in paper_fits):.3f}")
+    note = ("" if not skipped else
+            f"{', '.join(f'{x:.0f}' for x in skipped)} rpm: the wastegate never opens (p_wg = p_ac stays "
+            f"below the opening pressure p0), so u_wg has no effect on the boost; no model is identified there")
     return result("P6", "Fig. 12, eq. 7", "second-order fit explains the step (R² ≥ 0.98); K, ζ, T vary "
-                  "with speed", ours, checks, metrics, plot)
+                  "with speed", ours, checks, metrics, plot, note=note)
 
 
 def p7(ctx):
@@ -490,7 +507,26 @@ def _closed_loop_steps(ctx, pid, title, steps, bands, paper, fig, lam=None, max_
     lams = sorted({n for n, _, _ in steps})
     lam_note = ", ".join(f"{n:.0f} rpm {ctx.lam_label(ctx.base, n)}" if lam is None else f"λ = {lam:g} s"
                          for n in lams)
-    return result(pid, fig, paper, f"{lam_note}: {ours}", checks, mets, plot)
+    return result(pid, fig, paper, f"{lam_note}: {ours}", checks, mets, plot,
+                  note=_lambda_note(ctx, ctx.base, lams) if lam is None else "")
+
+
+def _lambda_note(ctx, design, speeds):
+    """Why the nominal lambda misses the 5 kPa target at some speeds (empty if it does not)."""
+    if ctx.nominal_lambda != "calibrated":
+        return ""
+    bad = [n for n in speeds if not design.extra[f"lambda@{float(n):g}"]["met_target"]]
+    if not bad:
+        return ""
+    parts = []
+    for n in bad:
+        e = design.extra[f"lambda@{float(n):g}"]
+        f = design.fit(n)
+        parts.append(f"{n:.0f} rpm: {e['metrics']['overshoot_kpa']:.1f} kPa at λ = {e['lambda']:g} s (ζ = {f.zeta:.2f})")
+    return ("no λ in 0.25-8 s keeps a 30 kPa step within 5 kPa (" + "; ".join(parts) + "): the identified "
+            "plant is underdamped, so the feedforward jump alone overshoots; λ only trades the integrator's "
+            "extra overshoot against slower settling. The λ with the least overshoot is used; "
+            "`calibrate` adds a feedforward low-pass to meet the target")
 
 
 def p9(ctx):
@@ -592,7 +628,8 @@ def p13(ctx, speed=3500.0):
             f"{m_big_nom['overshoot_kpa']:.1f} kPa, rise {_fmt(m_big_nom['rise_time_s'], 2)} s, IAE "
             f"{m_big_nom['iae_kpa_s']:.1f} kPa·s)")
     return result("P13", "Fig. 18", "bigger turbo: slower open-loop response; with a smaller λ the closed "
-                  "loop is still fast with small overshoot", ours, checks, metrics, plot)
+                  "loop is still fast with small overshoot", ours, checks, metrics, plot,
+                  note=_lambda_note(ctx, ctx.base, [speed]))
 
 
 def p14(ctx, lams=(0.5, 2.0, 8.0)):

@@ -54,6 +54,11 @@ def write_report(results: dict, out_dir: Path, header: dict, calibration: dict |
         if r.get("note"):
             lines.append(f"- note: {r['note']}")
         lines.append("")
+    notes = [(pid, r["note"]) for pid, r in results.items() if r.get("note")]
+    if notes:
+        lines += ["## Where the FMU departs from the paper, and why", ""]
+        lines += [f"- **{pid}**: {n}" for pid, n in notes]
+        lines.append("")
     if calibration:
         lines += ["## Beyond the paper: calibrated λ(N) (≤ 5 kPa overshoot on a 30 kPa step, fastest rise)", "",
                   "λ alone (the paper's knob) first; where no λ meets the target, a first-order low-pass "
