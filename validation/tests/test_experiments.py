@@ -134,3 +134,15 @@ def test_report_written(experiment, ctx, tmp_path):
     assert set(d) >= {"P3", "P10"} and isinstance(d["P10"]["passed"], bool)
     assert "| P10 |" in md.read_text()
     assert np.isfinite(d["P10"]["metrics"]["2500 rpm 150->180"]["overshoot_kpa"])
+
+
+def test_feedforward_map_from_stationary_fmu_runs(ctx):
+    """u_ff inverts the FMU's steady map (model-spec §6.1: 2500 rpm 30 % -> 162.7 kPa,
+    44 % -> 183.6 kPa; 4500 rpm 30 % -> 169.7 kPa), and 1500 rpm has no authority."""
+    ff = ctx.base.feedforward
+    assert ff(162.7, 2500.0) == pytest.approx(30.0, abs=0.5)
+    assert ff(183.6, 2500.0) == pytest.approx(44.0, abs=0.5)
+    assert ff(169.7, 4500.0) == pytest.approx(30.0, abs=0.5)
+    assert ff.authority(1500.0) < 1.0 and ff.authority(2500.0) > 50.0
+    p = np.linspace(*ff.boost_range(3500.0), 30)
+    assert np.all(np.diff([ff(x, 3500.0, warn=False) for x in p]) >= 0)
