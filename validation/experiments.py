@@ -632,23 +632,34 @@ def p13(ctx, speed=3500.0):
                   note=_lambda_note(ctx, ctx.base, [speed]))
 
 
-def p14(ctx, lams=(0.5, 2.0, 8.0)):
-    """Sec. 4: lambda too small / too large at 2500 rpm, 150 -> 180 kPa."""
+def p14(ctx, lams=(0.5, 2.0, 8.0), lam_osc=0.07):
+    """Sec. 4: lambda too small / too large at 2500 rpm, 150 -> 180 kPa.
+
+    The brief's values 0.5 / 2 / 8 s, plus ``lam_osc`` = 0.07 s: with T = 0.24 s at
+    2500 rpm, 0.5 s is 'too small' by overshoot only; the loop starts to oscillate
+    once lambda is below about T/2 (found by a sweep, see the report note)."""
     mets, traces = {}, []
-    for lam in lams:
+    for lam in (lam_osc,) + tuple(lams):
         m, tr = ctx.step(2500.0, 150.0, 180.0, lam=lam, t_post=15.0)
         mets[f"{lam:g}"] = m
         traces.append((f"λ = {lam:g} s", tr))
     small, mid, large = (mets[f"{x:g}"] for x in lams)
+    osc = mets[f"{lam_osc:g}"]
     checks = {f"λ = {lams[0]:g}: oscillates or overshoots more than λ = {lams[1]:g}":
                   small["oscillations"] > mid["oscillations"] or small["overshoot_kpa"] > mid["overshoot_kpa"] + 0.5,
               f"λ = {lams[2]:g}: settles slower than λ = {lams[1]:g}":
-                  _slow(large["settling_time_s"]) > _slow(mid["settling_time_s"])}
+                  _slow(large["settling_time_s"]) > _slow(mid["settling_time_s"]),
+              f"λ = {lam_osc:g}: oscillates (≥ 3 excursions beyond ±1 kPa)": osc["oscillations"] >= 3}
     plot = ctx.plot("P14", "λ too small / too large, 2500 rpm 150 -> 180 kPa",
                     trace_panels(traces, ("p_ac", "u_wg", "x_wg"), t_shift=1.0))
     ours = "; ".join(f"λ={k}: overshoot {v['overshoot_kpa']:.1f} kPa, {v['oscillations']} osc., settle "
                      f"{_fmt(v['settling_time_s'], 2)} s" for k, v in mets.items())
-    return result("P14", "Sec. 4", "λ too small: oscillations; too large: slow", ours, checks, mets, plot)
+    note = (f"λ = {lams[0]:g} s overshoots ({small['overshoot_kpa']:.1f} kPa) but does not oscillate "
+            f"({small['oscillations']} excursion); oscillations appear below λ ≈ 0.1 s (about T/2, T = "
+            f"{ctx.base.fit(2500.0).T:.2f} s), shown with λ = {lam_osc:g} s ({osc['oscillations']} excursions, "
+            f"u_wg saturating: {osc['saturated']})")
+    return result("P14", "Sec. 4", "λ too small: oscillations; too large: slow", ours, checks, mets, plot,
+                  note=note)
 
 
 EXPERIMENTS = {"P1": p1, "P2": p2, "P3": p3, "P4": p4, "P5": p5, "P6": p6, "P7": p7, "P8": p8,

@@ -121,6 +121,7 @@ def test_p14_lambda_too_small_too_large(experiment):
     small, mid, large = m["0.5"], m["2"], m["8"]
     assert small["oscillations"] > mid["oscillations"] or small["overshoot_kpa"] > mid["overshoot_kpa"] + 0.5
     assert _slow(large["settling_time_s"]) > _slow(mid["settling_time_s"])
+    assert m["0.07"]["oscillations"] >= 3  # well below T/2 the loop oscillates
 
 
 def test_report_written(experiment, ctx, tmp_path):
