@@ -225,7 +225,8 @@ class FmuRunner(RunnerBase):
         self.inputs = [float(u_wg), float(throttle), float(speed)]
         self.params = params
         if self._initialised and key in self._state_cache:
-            self.fmu.setFMUstate(self._state_cache[key])
+            self.fmu.setFMUstate(self._state_cache[key])  # parameters included (checked in tests)
+            self.fmu.setReal(self._in_vr, self.inputs)
         else:
             if self._initialised:
                 self.fmu.reset()

@@ -147,3 +147,19 @@ def test_feedforward_map_from_stationary_fmu_runs(ctx):
     assert ff.authority(1500.0) < 1.0 and ff.authority(2500.0) > 50.0
     p = np.linspace(*ff.boost_range(3500.0), 30)
     assert np.all(np.diff([ff(x, 3500.0, warn=False) for x in p]) >= 0)
+
+
+def test_runner_state_cache_restores_parameters_and_inputs(runner):
+    """reset() restores cached FMUstates: a baseline run after a big_turbo run is the baseline."""
+    def settle(params):
+        y0 = runner.reset(30.0, 100.0, 3500.0, params)["p_ac"]
+        for _ in range(100):
+            runner.step(0.01)
+        return y0, runner.read()["p_ac"]
+
+    a = settle({})
+    b = settle({"parameter_set": "big_turbo"})
+    runner.set_inputs(u_wg=80.0)
+    c = settle({})
+    assert abs(a[0] - b[0]) > 3.0  # the two sets differ
+    assert c == pytest.approx(a, abs=1e-6)
