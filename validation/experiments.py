@@ -578,8 +578,10 @@ def p12(ctx, ff_error=0.13):
                < 1.2 * _slow(m0["settling_time_s"]) else ""))
     panels = trace_panels(traces, ("p_ac", "u_wg", "x_wg"), t_shift=1.0)
     panels.insert(2, {"ylabel": "u_ff and I [%]", "xlabel": "t [s]",
-                      "lines": [(tr.t - 1.0, tr.extra["u_ff"], f"u_ff ({k})", {}) for k, tr in traces]
-                      + [(tr.t - 1.0, tr.extra["I"], f"I ({k})", {"linestyle": "--"}) for k, tr in traces]})
+                      "lines": [(tr.t - 1.0, tr.extra["u_ff"], f"u_ff ({k})", {"color": f"C{i}"})
+                                for i, (k, tr) in enumerate(traces)]
+                      + [(tr.t - 1.0, tr.extra["I"], f"I ({k})", {"linestyle": "--", "color": f"C{i}"})
+                         for i, (k, tr) in enumerate(traces)]})
     plot = ctx.plot("P12", "13 % feedforward error at 180 kPa, 2500 rpm 150 -> 180 kPa (cf. Fig. 17)", panels)
     ours = "; ".join(f"{k}: settling {_fmt(v['settling_time_s'], 2)} s, overshoot {v['overshoot_kpa']:.1f} kPa, "
                      f"IAE {v['iae_kpa_s']:.1f} kPa·s, final error {v['final_error_kpa']:.2f} kPa"
