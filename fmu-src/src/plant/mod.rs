@@ -41,7 +41,7 @@ pub mod wastegate;
 pub use engine::{derivatives, nominal, Dynamics};
 pub use parameters::Parameters;
 
-use crate::solver::{Integrator, SolverStats};
+use crate::solver::{Integrator, SolverError, SolverStats};
 use nalgebra::SVector;
 
 /// The integrator used by [`Plant::advance`] (the crate's stiff default).
@@ -257,8 +257,9 @@ impl Plant {
         self.x = x;
         Err(PlantError(format!("no steady state found within {PRESIM_TIME} s of pre-simulation; state left at the end of it")))
     }
-    /// Integrate over `h` [s] with `u` held. On failure the state is left at the last
-    /// accepted point and the error carries the solver's message.
+    /// Integrate over `h` [s] with `u` held. On failure the state (and [`Plant::time`])
+    /// is left at the last accepted point and the error carries the solver's message.
+    /// After each call ω_tc is clamped to [0, ω_max] (E29).
     pub fn advance(&mut self, u: &Inputs, h: f64) -> Result<(), PlantError> {
         if !(h.is_finite() && h >= 0.0) {
             return Err(PlantError(format!("invalid step size h = {h}")));
@@ -279,7 +280,15 @@ impl Plant {
                 self.t += h;
                 Ok(())
             }
-            Err(e) => Err(PlantError(format!("integration failed: {e}"))),
+            Err(e) => {
+                // the state is at the last accepted point: move the clock there
+                let (SolverError::StepTooSmall { t }
+                | SolverError::TooManySteps { t }
+                | SolverError::NonFinite { t }
+                | SolverError::Singular { t }) = e;
+                self.t = t;
+                Err(PlantError(format!("integration failed: {e}")))
+            }
         }
     }
     /// Outputs at the current state for inputs `u`.

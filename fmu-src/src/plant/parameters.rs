@@ -241,19 +241,19 @@ pub struct Parameters {
     pub beta_wg: f64,
     /// Time constant T of H(s) [s] (P6) [E].
     pub t_wg: f64,
-    /// Small-opening correction (P2, P3) on; off means x_s = max(0, x̄) (the A = 0 case).
+    /// Small-opening correction (P2, P3) on [S][spec §0]; off means x_s = max(0, x̄) (the A = 0 case).
     pub small_opening_correction: bool,
-    /// Position dynamics (P6) on; off means H = 1 (x_wg = clamp(x_s, 0, 100)).
+    /// Position dynamics (P6) on [S][spec §0]; off means H = 1 (x_wg = clamp(x_s, 0, 100)).
     pub position_dynamics: bool,
 
     // ---- validated envelope (spec §0, §5) -----------------------------------------
-    /// Lower engine speed of the validated envelope [rpm] (1500).
+    /// Lower engine speed of the validated envelope [rpm] (1500; spec §0, §5).
     pub n_env_min: f64,
-    /// Upper engine speed of the validated envelope [rpm] (6000).
+    /// Upper engine speed of the validated envelope [rpm] (6000; spec §0, §5).
     pub n_env_max: f64,
-    /// Lower intake manifold pressure of the validated envelope [Pa] (25 kPa).
+    /// Lower intake manifold pressure of the validated envelope [Pa] (25 kPa; spec §0, §5).
     pub p_im_env_min: f64,
-    /// Upper intake manifold pressure of the validated envelope [Pa] (200 kPa).
+    /// Upper intake manifold pressure of the validated envelope [Pa] (200 kPa; spec §0, §5).
     pub p_im_env_max: f64,
 }
 
