@@ -1,9 +1,6 @@
 //! Cylinder air, fuel and exhaust flow (spec §3.7, E14–E16).
 
-use super::parameters::Parameters;
-
-/// Pa per kPa: C_ηvol (E15) is a polynomial in p̃ [kPa].
-const PA_PER_KPA: f64 = 1000.0;
+use super::parameters::{Parameters, PA_PER_KPA};
 
 /// Cylinder flows.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

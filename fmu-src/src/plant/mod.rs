@@ -17,6 +17,25 @@
 //! (E26–E27), [`exhaust_system`] (E28), [`turbo_shaft`] (E29), [`actuator`]
 //! (P1–P6); [`engine`] assembles the 15-state RHS, [`steady`] finds steady states.
 
+//!
+//! Readings and deviations (each also documented at its place):
+//! - Compressor and turbine constants are named `k1_c`, `k2_c` (K1, K2 of E7) and
+//!   `k1_t`, `k2_t` (k1, k2 of E22); `k1_t` keeps its kPa-based unit and the C_ηvol
+//!   coefficients `c0`..`c4` take p̃ in kPa, as fitted.
+//! - η_c is clamped to [η_c,min, η_c,max] instead of [η_c,min, 1): identical for a
+//!   positive semi-definite Q (the baseline).
+//! - η_vol is limited to ≥ 0 (no reverse flow through the cylinders; only matters
+//!   for p_em/p_im > 22).
+//! - T_cool = T_amb + `dt_cool` (spec: T_cool = T_amb, so `dt_cool` = 0), so that
+//!   changing T_amb moves the coolant with it.
+//! - Small-opening correction off: x_s = max(0, x̄) (the A = 0 case). Position
+//!   dynamics off: x_wg = clamp(x_s, 0, 100) (H = 1); the lags still run.
+//! - Numerical guards (named consts): ω̂ = max(ω, 1 rad/s), ε_t = 1e-6,
+//!   Δh_is ≥ 1e-3 J/kg, W_e ≥ 1e-6 kg/s in (E21), and the RHS reads pressures as
+//!   ≥ 100 Pa and temperatures as ≥ 10 K so that integrator trial states never give
+//!   NaN. The throttle input is limited to [0, 100] %, the speed to ≥ 0, and the
+//!   torque divides by max(ω_e, 1 rad/s).
+
 // Units are written in brackets ([Pa], [s]) throughout; they are not doc links.
 #![allow(rustdoc::broken_intra_doc_links)]
 

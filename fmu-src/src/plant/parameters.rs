@@ -9,6 +9,9 @@
 
 use serde::{Deserialize, Serialize};
 
+/// Pa per kPa, for the equations fitted in kPa ((E15), (E22)).
+pub const PA_PER_KPA: f64 = 1000.0;
+
 /// The baseline parameter set as shipped (must equal [`Parameters::default`]).
 pub const BASELINE_JSON: &str = include_str!("../../resources/baseline.json");
 /// The bigger-turbo set (spec §4 note 2).

@@ -1,14 +1,12 @@
 //! Turbine (spec §3.10, E22–E25): Eriksson (2007) flow model, BSR-parabola efficiency.
 
-use super::parameters::Parameters;
+use super::parameters::{Parameters, PA_PER_KPA};
 use super::turbo_shaft::omega_div;
 
 /// ε_t of (E22): sqrt(max(ε_t, 1 − Π_t^k2)) [–] (spec §5 guard).
 pub const EPS_T: f64 = 1e-6;
 /// Lower bound of Δh_is in the BSR (E23) [J/kg] (spec §5 guard).
 pub const DH_IS_MIN: f64 = 1e-3;
-/// Pa per kPa: (E22) is fitted with p_em in kPa.
-const PA_PER_KPA: f64 = 1000.0;
 
 /// Turbine operating point.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
