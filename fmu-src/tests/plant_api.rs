@@ -221,3 +221,23 @@ fn plant_big_turbo_variant() {
         "{pc} {pd}"
     );
 }
+
+#[test]
+fn plant_trajectory_depends_only_on_state_and_h_next() {
+    // An FMUstate restore rebuilds the plant from (x, h_next) with its clock at 0.
+    let mut a = Plant::new(Parameters::default());
+    a.initialize_steady(&U30).unwrap();
+    for _ in 0..37 {
+        a.advance(&U44, 0.0137).unwrap();
+    }
+    let mut b = Plant::new(Parameters::default());
+    b.set_state(*a.state()).unwrap();
+    b.set_h_next(a.h_next());
+    assert!(a.time() > 0.5 && b.time() == 0.0);
+    for _ in 0..20 {
+        a.advance(&U44, 0.01).unwrap();
+        b.advance(&U44, 0.01).unwrap();
+        assert_eq!(a.state(), b.state());
+        assert_eq!(a.h_next().to_bits(), b.h_next().to_bits());
+    }
+}

@@ -291,7 +291,10 @@ impl Plant {
             u: *u,
         };
         let mut x = self.x;
-        let r = self.integrator.integrate(&sys, self.t, self.t + h, &mut x);
+        // The system is autonomous: integrate over [0, h] so that the trajectory depends
+        // only on (x, h_next, rtol, h), not on the plant clock (which an FMUstate
+        // restore does not carry).
+        let r = self.integrator.integrate(&sys, 0.0, h, &mut x);
         x[engine::OMEGA_TC] = x[engine::OMEGA_TC].clamp(0.0, self.params.omega_max);
         self.x = x;
         match r {
@@ -305,7 +308,7 @@ impl Plant {
                 | SolverError::TooManySteps { t }
                 | SolverError::NonFinite { t }
                 | SolverError::Singular { t }) = e;
-                self.t = t;
+                self.t += t;
                 Err(PlantError(format!("integration failed: {e}")))
             }
         }
