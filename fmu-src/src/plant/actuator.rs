@@ -9,7 +9,7 @@ use super::parameters::Parameters;
 /// Actuator position limits [%].
 pub const X_MIN: f64 = 0.0;
 /// Fully open wastegate [%].
-pub const X_MAX: f64 = 100.0;
+pub const X_MAX: f64 = super::parameters::FULL_PERCENT;
 
 /// (P4) actuator pressure p_wg [Pa] for duty cycle u_wg [%], with p_ac, p_bc [Pa]:
 /// p_ac below u_min, p_bc above u_max, and in between

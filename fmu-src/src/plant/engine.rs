@@ -11,7 +11,7 @@ use super::cylinder::cylinder;
 use super::exhaust_system::exhaust_system_flow;
 use super::exhaust_temperature::manifold_inlet_temperature;
 use super::intercooler::{intercooler_flow, outlet_temperature};
-use super::parameters::Parameters;
+use super::parameters::{Parameters, FULL_PERCENT};
 use super::throttle::throttle_flow;
 use super::torque::engine_torque;
 use super::turbine::turbine;
@@ -106,7 +106,7 @@ pub fn derivatives(par: &Parameters, u: &Inputs, x: &State) -> (State, Outputs) 
     let (p_im, t_im, p_em, t_em, p_es, t_es) =
         (p(P_IM), t(T_IM), p(P_EM), t(T_EM), p(P_ES), t(T_ES));
     let omega = clamp_speed(par, x[OMEGA_TC]);
-    let alpha = u.throttle.clamp(0.0, 100.0);
+    let alpha = u.throttle.clamp(0.0, FULL_PERCENT);
     let w_eng = omega_e(u.speed.max(0.0));
     let air = Gas {
         r: par.r_a,

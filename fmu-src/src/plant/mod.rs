@@ -71,6 +71,14 @@ pub const N_STATES: usize = 15;
 /// The state vector (order: see the table in `model-spec.md` §2 and [`engine`]).
 pub type State = SVector<f64, N_STATES>;
 
+/// Inputs at which [`Plant::new`] evaluates x_s for the cold state (WG duty 0 %,
+/// WOT, 2500 rpm; only z1 = z2 = x_s depend on them).
+const COLD_INPUTS: Inputs = Inputs {
+    u_wg: 0.0,
+    throttle: 100.0,
+    speed: 2500.0,
+};
+
 /// Default relative tolerance of the integrator.
 pub const DEFAULT_RTOL: f64 = 1e-6;
 /// Longest pre-simulation of the fallback in [`Plant::initialize_steady`] [s].
@@ -206,12 +214,7 @@ impl Plant {
     /// A plant at the cold initial state of spec §5 (actuator lags at x_s for u_wg = 0,
     /// throttle 100 %, 2500 rpm; call [`Plant::initialize_steady`] for a real start).
     pub fn new(params: Parameters) -> Plant {
-        let u = Inputs {
-            u_wg: 0.0,
-            throttle: 100.0,
-            speed: 2500.0,
-        };
-        let x = engine::cold_state(&params, &u);
+        let x = engine::cold_state(&params, &COLD_INPUTS);
         let mut integrator = PlantIntegrator::default();
         integrator.set_rtol(DEFAULT_RTOL);
         Plant {

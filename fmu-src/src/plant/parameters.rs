@@ -9,6 +9,9 @@
 
 use serde::{Deserialize, Serialize};
 
+/// 100 %: full opening of the throttle and the wastegate, full duty cycle.
+pub const FULL_PERCENT: f64 = 100.0;
+
 /// Pa per kPa, for the equations fitted in kPa ((E15), (E22)).
 pub const PA_PER_KPA: f64 = 1000.0;
 

@@ -2,12 +2,14 @@
 
 use super::parameters::Parameters;
 
+/// Scale of Δθ in the (E18) fit [deg].
+const DTHETA_SCALE: f64 = 100.0;
 /// Pa per bar: the bracket of (E19) is in bar.
 const PA_PER_BAR: f64 = 1e5;
 
 /// (E18) η_ign = 1 − c_ign2·(Δθ/100)² − c_ign3·(Δθ/100)³ [–], Δθ [deg].
 pub fn ignition_efficiency(par: &Parameters) -> f64 {
-    let d = par.dtheta / 100.0;
+    let d = par.dtheta / DTHETA_SCALE;
     1.0 - par.c_ign2 * d * d - par.c_ign3 * d * d * d
 }
 

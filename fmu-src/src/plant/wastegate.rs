@@ -1,11 +1,11 @@
 //! Wastegate flow (spec §3.11, E26–E27).
 
-use super::parameters::Parameters;
+use super::parameters::{Parameters, FULL_PERCENT};
 use super::restriction::{compressible, CompressibleGas, Flow};
 
 /// (E26) A_wg = C_d,wg·A_wg,max·x_wg/100 [m²], x_wg [%].
 pub fn area(par: &Parameters, x_wg: f64) -> f64 {
-    par.cd_a_wg * x_wg / 100.0
+    par.cd_a_wg * x_wg / FULL_PERCENT
 }
 
 /// (E27) W_wg = (E2)(A_wg, p_em, T_em → p_es; R_e, γ_e, Π_lin,wg) [kg/s], reversible.
