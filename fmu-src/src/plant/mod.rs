@@ -232,8 +232,9 @@ impl Plant {
     pub fn time(&self) -> f64 {
         self.t
     }
-    /// Set the plant's time [s] (restoring a saved state: the integrator's step
-    /// sequence depends on it through rounding).
+    /// Set the plant clock [s] (e.g. when restoring a saved state). Only
+    /// [`Plant::time`] reads it: [`Plant::advance`] integrates over [0, h], so the
+    /// trajectory does not depend on the clock.
     pub fn set_time(&mut self, t: f64) {
         self.t = t;
     }
