@@ -241,3 +241,32 @@ fn plant_trajectory_depends_only_on_state_and_h_next() {
         assert_eq!(a.h_next().to_bits(), b.h_next().to_bits());
     }
 }
+
+#[test]
+fn plant_steady_fallback_by_simulation() {
+    // The pre-simulation fallback of initialize_steady, from the cold state, at WOT
+    // and at closed throttle (the hardest case for PTC).
+    let par = Parameters::default();
+    for u in [
+        U44,
+        Inputs {
+            u_wg: 30.0,
+            throttle: 0.0,
+            speed: 2500.0,
+        },
+    ] {
+        let mut plant = Plant::new(par.clone());
+        let cold = wastegate_engine::plant::engine::cold_state(&par, &u);
+        plant.settle_by_simulation(&u, cold).unwrap();
+        assert!(steady::is_steady(&par, &u, plant.state()));
+        let mut direct = Plant::new(par.clone());
+        direct.initialize_steady(&u).unwrap();
+        for i in 0..13 {
+            let (a, b) = (plant.state()[i], direct.state()[i]);
+            assert!(
+                (a - b).abs() <= 1e-4 * b.abs().max(1.0),
+                "state {i}: {a} vs {b}"
+            );
+        }
+    }
+}

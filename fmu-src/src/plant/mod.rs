@@ -262,7 +262,12 @@ impl Plant {
             }
             Err(best) => best,
         };
-        // Fallback: pre-simulate from the best PTC iterate in chunks until steady.
+        self.settle_by_simulation(u, start)
+    }
+    /// The fallback of [`Plant::initialize_steady`]: simulate from `start` with `u`
+    /// held in 10 s chunks, each followed by a short PTC, until steady (at most
+    /// 600 s). On failure the state is left at the end of the pre-simulation.
+    pub fn settle_by_simulation(&mut self, u: &Inputs, start: State) -> Result<(), PlantError> {
         let mut x = start;
         let mut integ = PlantIntegrator::default();
         integ.set_rtol(DEFAULT_RTOL);
