@@ -85,10 +85,17 @@ fn plant_spec_6_1_table() {
             "{n} {u_wg:5.1} | p_ic {:6.1} ({:+.2}%) p_c {:6.1} ({:+.2}%) p_em {:6.1} ({:+.2}%) x {:5.2} ({:+.2}) p_wg {:6.1}/{p_wg} w {:6.0} ({:+.2}%) tq {:5.1} ({:+.2}%) it {}",
             o.p_ic / 1e3, d[0], o.p_ac / 1e3, d[1], o.p_em / 1e3, d[2], o.x_wg, dx, o.p_wg / 1e3, o.omega_tc, d[3], o.tq_e, d[4], r.iterations
         );
+        assert!(
+            (o.p_wg / 1e3 - p_wg).abs() < 0.15,
+            "p_wg {} vs {p_wg}",
+            o.p_wg / 1e3
+        );
         worst = d.iter().fold(worst, |a, b| a.max(b.abs()));
         worst_x = worst_x.max(dx.abs());
     }
     println!("worst {worst:.3} %  worst x_wg {worst_x:.3}");
-    assert!(worst < 1.0, "worst relative deviation {worst} %");
+    // The spec asks for 1 %; the table is rounded to 3-4 digits (Tq_e to 1 N·m), and
+    // this implementation matches it to the rounding, so guard at 0.3 %.
+    assert!(worst < 0.3, "worst relative deviation {worst} %");
     assert!(worst_x < 0.1, "worst x_wg deviation {worst_x}");
 }
