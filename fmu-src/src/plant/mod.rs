@@ -266,7 +266,7 @@ impl Plant {
     }
     /// The fallback of [`Plant::initialize_steady`]: simulate from `start` with `u`
     /// held in 10 s chunks, each followed by a short PTC, until steady (at most
-    /// 600 s). On failure the state is left at the end of the pre-simulation.
+    /// 600 s). On failure the state is left at the last point of the pre-simulation.
     pub fn settle_by_simulation(&mut self, u: &Inputs, start: State) -> Result<(), PlantError> {
         let mut x = start;
         let mut integ = PlantIntegrator::default();
@@ -277,9 +277,12 @@ impl Plant {
         };
         let mut t = 0.0;
         while t < PRESIM_TIME {
-            integ
-                .integrate(&sys, t, t + PRESIM_CHUNK, &mut x)
-                .map_err(|e| PlantError(format!("steady-state pre-simulation failed: {e}")))?;
+            if let Err(e) = integ.integrate(&sys, t, t + PRESIM_CHUNK, &mut x) {
+                self.x = x; // the last accepted point
+                return Err(PlantError(format!(
+                    "steady-state pre-simulation failed: {e}"
+                )));
+            }
             t += PRESIM_CHUNK;
             x[engine::OMEGA_TC] = x[engine::OMEGA_TC].clamp(0.0, self.params.omega_max);
             if let steady::Ptc::Converged(r) = steady::ptc(&self.params, u, &x, PRESIM_PTC_ITER) {
