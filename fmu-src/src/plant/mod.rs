@@ -17,6 +17,25 @@
 //! (E26–E27), [`exhaust_system`] (E28), [`turbo_shaft`] (E29), [`actuator`]
 //! (P1–P6); [`engine`] assembles the 15-state RHS, [`steady`] finds steady states.
 
+//!
+//! Readings and deviations (each also documented at its place):
+//! - Compressor and turbine constants are named `k1_c`, `k2_c` (K1, K2 of E7) and
+//!   `k1_t`, `k2_t` (k1, k2 of E22); `k1_t` keeps its kPa-based unit and the C_ηvol
+//!   coefficients `c0`..`c4` take p̃ in kPa, as fitted.
+//! - η_c is clamped to [η_c,min, η_c,max] instead of [η_c,min, 1): identical for a
+//!   positive semi-definite Q (the baseline).
+//! - η_vol is limited to ≥ 0 (no reverse flow through the cylinders; only matters
+//!   for p_em/p_im > 22).
+//! - T_cool = T_amb + `dt_cool` (spec: T_cool = T_amb, so `dt_cool` = 0), so that
+//!   changing T_amb moves the coolant with it.
+//! - Small-opening correction off: x_s = max(0, x̄) (the A = 0 case). Position
+//!   dynamics off: x_wg = clamp(x_s, 0, 100) (H = 1); the lags still run.
+//! - Numerical guards (named consts): ω̂ = max(ω, 1 rad/s), ε_t = 1e-6,
+//!   Δh_is ≥ 1e-3 J/kg, W_e ≥ 1e-6 kg/s in (E21), and the RHS reads pressures as
+//!   ≥ 100 Pa and temperatures as ≥ 10 K so that integrator trial states never give
+//!   NaN. The throttle input is limited to [0, 100] %, the speed to ≥ 0, and the
+//!   torque divides by max(ω_e, 1 rad/s).
+
 // Units are written in brackets ([Pa], [s]) throughout; they are not doc links.
 #![allow(rustdoc::broken_intra_doc_links)]
 
@@ -41,7 +60,7 @@ pub mod wastegate;
 pub use engine::{derivatives, nominal, Dynamics};
 pub use parameters::Parameters;
 
-use crate::solver::{Integrator, SolverStats};
+use crate::solver::{Integrator, SolverError, SolverStats};
 use nalgebra::SVector;
 
 /// The integrator used by [`Plant::advance`] (the crate's stiff default).
@@ -51,6 +70,14 @@ type PlantIntegrator = crate::solver::DefaultIntegrator<N_STATES>;
 pub const N_STATES: usize = 15;
 /// The state vector (order: see the table in `model-spec.md` §2 and [`engine`]).
 pub type State = SVector<f64, N_STATES>;
+
+/// Inputs at which [`Plant::new`] evaluates x_s for the cold state (WG duty 0 %,
+/// WOT, 2500 rpm; only z1 = z2 = x_s depend on them).
+const COLD_INPUTS: Inputs = Inputs {
+    u_wg: 0.0,
+    throttle: 100.0,
+    speed: 2500.0,
+};
 
 /// Default relative tolerance of the integrator.
 pub const DEFAULT_RTOL: f64 = 1e-6;
@@ -187,12 +214,7 @@ impl Plant {
     /// A plant at the cold initial state of spec §5 (actuator lags at x_s for u_wg = 0,
     /// throttle 100 %, 2500 rpm; call [`Plant::initialize_steady`] for a real start).
     pub fn new(params: Parameters) -> Plant {
-        let u = Inputs {
-            u_wg: 0.0,
-            throttle: 100.0,
-            speed: 2500.0,
-        };
-        let x = engine::cold_state(&params, &u);
+        let x = engine::cold_state(&params, &COLD_INPUTS);
         let mut integrator = PlantIntegrator::default();
         integrator.set_rtol(DEFAULT_RTOL);
         Plant {
@@ -210,8 +232,9 @@ impl Plant {
     pub fn time(&self) -> f64 {
         self.t
     }
-    /// Set the plant's time [s] (restoring a saved state: the integrator's step
-    /// sequence depends on it through rounding).
+    /// Set the plant clock [s] (e.g. when restoring a saved state). Only
+    /// [`Plant::time`] reads it: [`Plant::advance`] integrates over [0, h], so the
+    /// trajectory does not depend on the clock.
     pub fn set_time(&mut self, t: f64) {
         self.t = t;
     }
@@ -239,7 +262,12 @@ impl Plant {
             }
             Err(best) => best,
         };
-        // Fallback: pre-simulate from the best PTC iterate in chunks until steady.
+        self.settle_by_simulation(u, start)
+    }
+    /// The fallback of [`Plant::initialize_steady`]: simulate from `start` with `u`
+    /// held in 10 s chunks, each followed by a short PTC, until steady (at most
+    /// 600 s). On failure the state is left at the last point of the pre-simulation.
+    pub fn settle_by_simulation(&mut self, u: &Inputs, start: State) -> Result<(), PlantError> {
         let mut x = start;
         let mut integ = PlantIntegrator::default();
         integ.set_rtol(DEFAULT_RTOL);
@@ -249,9 +277,12 @@ impl Plant {
         };
         let mut t = 0.0;
         while t < PRESIM_TIME {
-            integ
-                .integrate(&sys, t, t + PRESIM_CHUNK, &mut x)
-                .map_err(|e| PlantError(format!("steady-state pre-simulation failed: {e}")))?;
+            if let Err(e) = integ.integrate(&sys, t, t + PRESIM_CHUNK, &mut x) {
+                self.x = x; // the last accepted point
+                return Err(PlantError(format!(
+                    "steady-state pre-simulation failed: {e}"
+                )));
+            }
             t += PRESIM_CHUNK;
             x[engine::OMEGA_TC] = x[engine::OMEGA_TC].clamp(0.0, self.params.omega_max);
             if let steady::Ptc::Converged(r) = steady::ptc(&self.params, u, &x, PRESIM_PTC_ITER) {
@@ -262,8 +293,9 @@ impl Plant {
         self.x = x;
         Err(PlantError(format!("no steady state found within {PRESIM_TIME} s of pre-simulation; state left at the end of it")))
     }
-    /// Integrate over `h` [s] with `u` held. On failure the state is left at the last
-    /// accepted point and the error carries the solver's message.
+    /// Integrate over `h` [s] with `u` held. On failure the state (and [`Plant::time`])
+    /// is left at the last accepted point and the error carries the solver's message.
+    /// After each call ω_tc is clamped to [0, ω_max] (E29).
     pub fn advance(&mut self, u: &Inputs, h: f64) -> Result<(), PlantError> {
         if !(h.is_finite() && h >= 0.0) {
             return Err(PlantError(format!("invalid step size h = {h}")));
@@ -276,7 +308,10 @@ impl Plant {
             u: *u,
         };
         let mut x = self.x;
-        let r = self.integrator.integrate(&sys, self.t, self.t + h, &mut x);
+        // The system is autonomous: integrate over [0, h] so that the trajectory depends
+        // only on (x, h_next, rtol, h), not on the plant clock (which an FMUstate
+        // restore does not carry).
+        let r = self.integrator.integrate(&sys, 0.0, h, &mut x);
         x[engine::OMEGA_TC] = x[engine::OMEGA_TC].clamp(0.0, self.params.omega_max);
         self.x = x;
         match r {
@@ -284,7 +319,15 @@ impl Plant {
                 self.t += h;
                 Ok(())
             }
-            Err(e) => Err(PlantError(format!("integration failed: {e}"))),
+            Err(e) => {
+                // the state is at the last accepted point: move the clock there
+                let (SolverError::StepTooSmall { t }
+                | SolverError::TooManySteps { t }
+                | SolverError::NonFinite { t }
+                | SolverError::Singular { t }) = e;
+                self.t += t;
+                Err(PlantError(format!("integration failed: {e}")))
+            }
         }
     }
     /// Outputs at the current state for inputs `u`.
