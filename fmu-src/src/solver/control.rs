@@ -136,7 +136,7 @@ pub trait StepMethod: Clone + Default + std::fmt::Debug {
     /// controller gains.
     const ERROR_ORDER: f64;
 
-    /// Attempt one step of size `h` [s] from (t, x), where `f0` = f(t, x).
+    /// Attempt one step of size `h` \[s\] from (t, x), where `f0` = f(t, x).
     /// `rtol`/`atol` are passed so implicit methods can scale their Newton test.
     /// Derivatives at (t, x) come from `cache`. Counts its own work in `stats` (rhs,
     /// Jacobian, LU); not steps.
@@ -157,7 +157,7 @@ pub trait StepMethod: Clone + Default + std::fmt::Debug {
 /// Error weights: atol_i = rtol · nominal_i.
 #[derive(Clone, Copy, Debug)]
 pub struct Tolerance<const N: usize> {
-    /// Relative tolerance [-].
+    /// Relative tolerance \[-\].
     pub rtol: f64,
     /// Absolute tolerance per component (unit of the state).
     pub atol: SVector<f64, N>,

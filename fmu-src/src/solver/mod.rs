@@ -127,13 +127,13 @@ pub struct SolverStats {
 /// accepted point (`t`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum SolverError {
-    /// The step size fell below the minimum at time `t` [s].
+    /// The step size fell below the minimum at time `t` \[s\].
     StepTooSmall { t: f64 },
-    /// More than the allowed number of steps in one `integrate` call, at time `t` [s].
+    /// More than the allowed number of steps in one `integrate` call, at time `t` \[s\].
     TooManySteps { t: f64 },
-    /// The right-hand side stayed non-finite at time `t` [s] even at the minimum step.
+    /// The right-hand side stayed non-finite at time `t` \[s\] even at the minimum step.
     NonFinite { t: f64 },
-    /// The iteration matrix was singular at time `t` [s].
+    /// The iteration matrix was singular at time `t` \[s\].
     Singular { t: f64 },
 }
 
@@ -150,7 +150,7 @@ impl std::fmt::Display for SolverError {
 
 /// An error-controlled integrator for systems of dimension `N`.
 pub trait Integrator<const N: usize>: Clone {
-    /// Advance `x` from `t0` to exactly `t1` (> t0) [s], with the inputs of `sys` held.
+    /// Advance `x` from `t0` to exactly `t1` (> t0) \[s\], with the inputs of `sys` held.
     fn integrate<S: OdeSystem<N>>(
         &mut self,
         sys: &S,
@@ -164,8 +164,8 @@ pub trait Integrator<const N: usize>: Clone {
     fn stats(&self) -> SolverStats;
     /// Reset the work counters.
     fn reset_stats(&mut self);
-    /// The step size [s] the next `integrate` call will try first (0 = choose).
+    /// The step size \[s\] the next `integrate` call will try first (0 = choose).
     fn h_next(&self) -> f64;
-    /// Set the step size [s] the next `integrate` call tries first (0 = choose).
+    /// Set the step size \[s\] the next `integrate` call tries first (0 = choose).
     fn set_h_next(&mut self, h: f64);
 }

@@ -38,7 +38,7 @@ impl OdeSystem<1> for Clock {
     }
 }
 
-/// Stiff eigenvalue of [`StiffLinear`] [1/s].
+/// Stiff eigenvalue of [`StiffLinear`] \[1/s\].
 pub const LAMBDA: f64 = -1.0e4;
 
 /// Prothero–Robinson component with λ = −1e4 plus a slow decaying component:
