@@ -137,7 +137,7 @@ pub trait StepMethod: Clone + Default + std::fmt::Debug {
     const ERROR_ORDER: f64;
 
     /// Attempt one step of size `h` \[s\] from (t, x), where `f0` = f(t, x).
-    /// `rtol`/`atol` are passed so implicit methods can scale their Newton test.
+    /// `tol` is passed so implicit methods can scale their Newton test.
     /// Derivatives at (t, x) come from `cache`. Counts its own work in `stats` (rhs,
     /// Jacobian, LU); not steps.
     #[allow(clippy::too_many_arguments)]
