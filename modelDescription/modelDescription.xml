@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WastegateEngine" guid="{3f1e2e2f-a78d-fa43-7aa6-6846ff5a7fb0}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="fmu-src 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WastegateEngine" guid="{eebf2c5f-f284-f118-2408-95604c2eb342}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="fmu-src 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WastegateEngine" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="kPa" factor="0.001"/><DisplayUnit name="bar" factor="1e-5"/></Unit>
@@ -27,7 +27,7 @@
     <Category name="logStatusError" description="Errors: illegal calls, invalid arguments (always logged)"/>
     <Category name="logStatusFatal" description="Fatal errors (always logged)"/>
   </LogCategories>
-  <DefaultExperiment startTime="0.0" stopTime="10.0" tolerance="1e-6" stepSize="0.01"/>
+  <DefaultExperiment startTime="0.0" stopTime="10.0" tolerance="1e-5" stepSize="0.01"/>
   <ModelVariables>
     <!-- 1 -->
     <ScalarVariable name="u_wg" valueReference="0" description="Wastegate duty cycle u_wg; higher closes the wastegate (more boost); below u_min p_wg = p_ac. Clamped to [0, 100] %" causality="input" variability="continuous">
@@ -103,7 +103,7 @@
     </ScalarVariable>
     <!-- 19 -->
     <ScalarVariable name="tolerance" valueReference="18" description="Relative tolerance of the internal stiff integrator (fmi2SetupExperiment&apos;s tolerance overrides it)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="1e-12" max="0.01" nominal="1e-6" start="1e-6"/>
+      <Real unit="1" min="1e-12" max="0.01" nominal="1e-5" start="1e-5"/>
     </ScalarVariable>
     <!-- 20 -->
     <ScalarVariable name="small_opening_correction" valueReference="19" description="Small-opening correction of the wastegate position (paper eqs. 2-3) on" causality="parameter" variability="fixed" initial="exact">

@@ -13,8 +13,8 @@ use std::sync::OnceLock;
 /// The names of the shipped parameter sets; `resources/<name>.json` each.
 pub const PARAMETER_SETS: [&str; 2] = ["baseline", "big_turbo"];
 
-/// Default relative tolerance of the integrator.
-pub const DEFAULT_RTOL: f64 = 1e-6;
+/// Default relative tolerance of the integrator (the plant's default).
+pub const DEFAULT_RTOL: f64 = crate::plant::DEFAULT_RTOL;
 
 /// Valid range of the engine speed input [rpm]; beyond it the input is clamped.
 pub const SPEED_RANGE: (f64, f64) = (500.0, 7000.0);
@@ -703,7 +703,7 @@ fn build_table() -> Vec<Variable<Binding>> {
         binding: Binding::ParameterSet,
     });
     rows.push(real(
-        ("tolerance", "1", None, 1e-12, 1e-2, 1e-6, "Relative tolerance of the internal stiff integrator (fmi2SetupExperiment's tolerance overrides it)"),
+        ("tolerance", "1", None, 1e-12, 1e-2, 1e-5, "Relative tolerance of the internal stiff integrator (fmi2SetupExperiment's tolerance overrides it)"),
         Causality::Parameter,
         Some(DEFAULT_RTOL),
         Binding::Tolerance,

@@ -79,8 +79,9 @@ const COLD_INPUTS: Inputs = Inputs {
     speed: 2500.0,
 };
 
-/// Default relative tolerance of the integrator.
-pub const DEFAULT_RTOL: f64 = 1e-6;
+/// Default relative tolerance of the plant's integrator: the solver's default, chosen
+/// by the benchmark (`fmu-src/benches/transient.rs`).
+pub const DEFAULT_RTOL: f64 = crate::solver::DEFAULT_RTOL;
 /// Longest pre-simulation of the fallback in [`Plant::initialize_steady`] [s].
 const PRESIM_TIME: f64 = 600.0;
 /// Pre-simulation chunk between steady-state checks [s].
