@@ -990,7 +990,7 @@ impl Model for WastegateEngine {
         }
         let outputs = plant.outputs(&self.inputs);
         let env = plant.envelope(&self.inputs);
-        if !output_values(&outputs).iter().all(|x| x.is_finite()) {
+        if !OUTPUTS.iter().all(|(_, get)| get(&outputs).is_finite()) {
             *plant = before;
             return Err(StepError::Discard {
                 last_successful_time: t,
@@ -1094,11 +1094,6 @@ impl Model for WastegateEngine {
         *self = m;
         Ok(())
     }
-}
-
-/// All outputs as a list, in table order.
-fn output_values(o: &Outputs) -> Vec<f64> {
-    OUTPUTS.iter().map(|(_, get)| get(o)).collect()
 }
 
 crate::export_fmi2!(WastegateEngine);

@@ -1,0 +1,85 @@
+//! Cost of one fmi2DoStep through the FMU's own entry layer.
+//!
+//! Drives `fmi2::instance::Instance<WastegateEngine>` — the safe API every exported
+//! C function forwards to (state machine, value checks, the model's step with its
+//! rollback copy, outputs, envelope check) — on the standard transient: throttle
+//! 100 %, 2500 rpm, u_wg square wave 30 % / 60 % with a 4 s period (30 % first),
+//! 100 s, starting at the steady state for u_wg = 30 %. Per communication step it
+//! sets u_wg, steps and reads p_ac, as a master would. Reports the real-time factor
+//! and the cost per DoStep at 10 ms and 1 ms communication steps, default tolerance.
+//!
+//! Run: `cargo bench -p fmu-src --bench fmu_step`.
+
+use std::time::Instant;
+use wastegate_engine::fmi2::instance::{Instance, Logger, Sink};
+use wastegate_engine::fmi2::{Model, Status};
+use wastegate_engine::model::WastegateEngine;
+
+const T_END: f64 = 100.0;
+const PERIOD: f64 = 4.0;
+const U_LOW: f64 = 30.0;
+const U_HIGH: f64 = 60.0;
+const REPEATS: usize = 3;
+
+fn vr(name: &str) -> u32 {
+    WastegateEngine::variables()
+        .iter()
+        .find(|v| v.name == name)
+        .map(|v| v.vr)
+        .expect("variable")
+}
+
+/// One run; returns (wall seconds, final p_ac).
+fn run(h: f64) -> (f64, f64) {
+    let logger = Logger::new(Sink::Capture(Vec::new()), "bench", false);
+    let Ok(mut inst) = Instance::<WastegateEngine>::new(logger, None, None) else {
+        panic!("instantiate")
+    };
+    let (u, p) = (vr("u_wg"), vr("p_ac"));
+    assert_eq!(inst.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(inst.enter_initialization_mode(), Status::Ok);
+    assert_eq!(inst.set_real(&[u], &[U_LOW]), Status::Ok);
+    assert_eq!(inst.exit_initialization_mode(), Status::Ok);
+    let n = (T_END / h).round() as usize;
+    let mut y = [0.0];
+    let start = Instant::now();
+    for k in 0..n {
+        let t = k as f64 * h;
+        let level = if (t / (PERIOD / 2.0)).floor() as u64 % 2 == 0 {
+            U_LOW
+        } else {
+            U_HIGH
+        };
+        inst.set_real(&[u], &[level]);
+        let s = inst.do_step(t, h);
+        assert!(s <= Status::Warning, "DoStep at t = {t}: {s:?}");
+        inst.get_real(&[p], &mut y);
+    }
+    (start.elapsed().as_secs_f64(), y[0])
+}
+
+fn main() {
+    println!("fmi2DoStep through Instance<WastegateEngine>, standard transient, default tolerance");
+    println!(
+        "{:>8} {:>10} {:>12} {:>12} {:>14}",
+        "h_comm", "steps", "RTF", "us/DoStep", "p_ac(end) kPa"
+    );
+    for h in [0.01, 0.001] {
+        let mut best = f64::INFINITY;
+        let mut p_end = 0.0;
+        for _ in 0..REPEATS {
+            let (wall, p) = run(h);
+            best = best.min(wall);
+            p_end = p;
+        }
+        let n = (T_END / h).round();
+        println!(
+            "{:>7}s {:>10} {:>11.0}x {:>12.2} {:>14.3}",
+            h,
+            n,
+            T_END / best,
+            best / n * 1e6,
+            p_end / 1e3
+        );
+    }
+}
