@@ -10,15 +10,15 @@
 //!
 //! Run: `cargo bench -p fmu-src --bench fmu_step`.
 
+#[path = "common/standard.rs"]
+mod standard;
+
+use standard::{u_wg, T_END, U_LOW};
 use std::time::Instant;
 use wastegate_engine::fmi2::instance::{Instance, Logger, Sink};
 use wastegate_engine::fmi2::{Model, Status};
 use wastegate_engine::model::WastegateEngine;
 
-const T_END: f64 = 100.0;
-const PERIOD: f64 = 4.0;
-const U_LOW: f64 = 30.0;
-const U_HIGH: f64 = 60.0;
 const REPEATS: usize = 3;
 
 fn vr(name: &str) -> u32 {
@@ -45,12 +45,7 @@ fn run(h: f64) -> (f64, f64) {
     let start = Instant::now();
     for k in 0..n {
         let t = k as f64 * h;
-        let level = if (t / (PERIOD / 2.0)).floor() as u64 % 2 == 0 {
-            U_LOW
-        } else {
-            U_HIGH
-        };
-        inst.set_real(&[u], &[level]);
+        inst.set_real(&[u], &[u_wg(k, h)]);
         let s = inst.do_step(t, h);
         assert!(s <= Status::Warning, "DoStep at t = {t}: {s:?}");
         inst.get_real(&[p], &mut y);
