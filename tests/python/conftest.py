@@ -28,3 +28,29 @@ def unzipdir(fmu_path, tmp_path_factory):
 @pytest.fixture(scope="session")
 def vr(md):
     return {v.name: v.valueReference for v in md.modelVariables}
+
+
+def capturing_slave(md, unzipdir, name, messages):
+    """An instantiated FMU2Slave whose log messages (status, category, text) are
+    appended to `messages` instead of printed."""
+    from ctypes import byref
+
+    from fmpy import calloc, free
+    from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE,
+                           fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                           fmi2CallbackLoggerTYPE)
+    from fmpy.logging import addLoggerProxy
+
+    def logger(env, instance, status, category, message):
+        messages.append((status, category.decode(), message.decode()))
+
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(logger)
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    addLoggerProxy(byref(cb))
+    s = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
+                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+    s.instantiate(callbacks=cb, loggingOn=False)
+    s._keep_callbacks = (cb, logger)  # the C side holds pointers to both
+    return s

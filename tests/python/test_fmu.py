@@ -7,6 +7,8 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
+from conftest import capturing_slave
+
 
 def slave(md, unzipdir, name="t"):
     s = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
@@ -281,30 +283,6 @@ def test_any_step_size_gives_the_same_answer(md, unzipdir, vr):
     coarse = run(0.1, 30)
     worst = max(abs(fine[t] - coarse[t]) for t in coarse)
     assert worst < 50.0, f"1 ms vs 100 ms: {worst:.1f} Pa apart"
-
-
-def capturing_slave(md, unzipdir, name, messages):
-    """A slave whose log messages (status, category, text) land in `messages`."""
-    from ctypes import byref
-
-    from fmpy import calloc, free
-    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                           fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-    from fmpy.logging import addLoggerProxy
-
-    def logger(env, instance, status, category, message):
-        messages.append((status, category.decode(), message.decode()))
-
-    cb = fmi2CallbackFunctions()
-    cb.logger = fmi2CallbackLoggerTYPE(logger)
-    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-    addLoggerProxy(byref(cb))
-    s = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
-                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
-    s.instantiate(callbacks=cb, loggingOn=False)
-    s._keep_callbacks = cb
-    return s
 
 
 def test_envelope_excursion_logs_one_warning(md, unzipdir, vr):

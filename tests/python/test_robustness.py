@@ -1,0 +1,88 @@
+"""A seeded random sequence of FMI calls, legal and illegal, with good and bad
+arguments: the FMU must answer every one with a status (never crash the host), and
+whatever it returns from a Get must be finite."""
+
+import math
+import random
+
+import pytest
+from fmpy.fmi1 import FMICallException
+
+from conftest import capturing_slave
+
+
+def test_random_call_sequences_never_crash(md, unzipdir, vr):
+    rng = random.Random(20261214)
+    reals = [v.valueReference for v in md.modelVariables if v.type == "Real"]
+    messages = []
+    s = capturing_slave(md, unzipdir, "fuzz", messages)
+    t = 0.0
+    states = []
+    blob = None
+    values = [0.0, 1.0, -1.0, 50.0, 1e9, -1e9, float("nan"), float("inf"), 3000.0, 1e-300]
+    ok = errors = steps = 0
+
+    def start_run():
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+        s.setReal([vr["u_wg"], vr["speed"]], [rng.uniform(0, 100), rng.uniform(800, 6500)])
+        s.exitInitializationMode()
+    for _ in range(3000):
+        op = rng.choice(["start", "setup", "enter", "exit", "step", "step", "step", "set", "get",
+                         "reset", "terminate", "getstate", "setstate", "serialize",
+                         "deserialize", "badbytes", "setstring", "setbool"])
+        try:
+            if op == "start":
+                start_run()
+                t = 0.0
+            elif op == "setup":
+                s.setupExperiment(startTime=0.0)
+                t = 0.0
+            elif op == "enter":
+                s.enterInitializationMode()
+            elif op == "exit":
+                s.exitInitializationMode()
+            elif op == "step":
+                h = rng.choice([1e-6, 1e-3, 0.01, 0.1, 1.0, 0.0, -0.1])
+                start = t if rng.random() < 0.9 else t + 1.0
+                s.doStep(currentCommunicationPoint=start, communicationStepSize=h)
+                t = start + h
+            elif op == "set":
+                s.setReal([rng.choice(reals + [10_000])], [rng.choice(values)])
+            elif op == "get":
+                out = s.getReal(reals)
+                assert all(math.isfinite(x) for x in out), out
+            elif op == "reset":
+                s.reset()
+                t = 0.0
+            elif op == "terminate":
+                s.terminate()
+            elif op == "getstate":
+                states.append(s.getFMUstate())
+            elif op == "setstate" and states:
+                s.setFMUstate(rng.choice(states))
+            elif op == "serialize" and states:
+                blob = s.serializeFMUstate(rng.choice(states))
+            elif op == "deserialize" and blob:
+                states.append(s.deSerializeFMUstate(blob))
+            elif op == "badbytes" and blob:
+                b = bytearray(blob)
+                b[rng.randrange(len(b))] ^= 1 << rng.randrange(8)
+                s.deSerializeFMUstate(bytes(b[: rng.randrange(1, len(b) + 1)]))
+            elif op == "setstring":
+                s.setString([vr["parameter_set"]], [rng.choice(["baseline", "big_turbo", "x"])])
+            elif op == "setbool":
+                s.setBoolean([vr["position_dynamics"]], [rng.random() < 0.5])
+            ok += 1
+            if op == "step":
+                steps += 1
+        except FMICallException:
+            errors += 1
+            if rng.random() < 0.8:  # a master that recovers by Reset and a new start
+                s.reset()
+                start_run()
+                t = 0.0
+    assert ok > 1000 and errors > 1000 and steps > 150, (ok, errors, steps)
+    assert all(m[0] >= 3 or m[0] <= 1 for m in messages if m[0] != 2), "unexpected status"
+    assert any("illegal call in state" in m[2] for m in messages)
+    s.freeInstance()
