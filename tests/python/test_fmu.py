@@ -306,3 +306,29 @@ def test_errors_are_logged_with_the_illegal_call_message(md, unzipdir, vr):
     assert (3, "logStatusError",
             "fmi2ExitInitializationMode: illegal call in state Instantiated") in messages
     s.freeInstance()
+
+
+def test_instantiate_refuses_bad_arguments(md, unzipdir):
+    """NULL callbacks, an empty name, a wrong GUID or Model Exchange give NULL."""
+    import pathlib
+    from ctypes import byref
+
+    from fmpy.fmi2 import defaultCallbacks
+
+    s = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
+                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="raw")
+    res = pathlib.Path(unzipdir, "resources").as_uri().encode()
+    guid = md.guid.encode()
+    cb = byref(defaultCallbacks)
+    ok = s.fmi2Instantiate(b"ok", 1, guid, res, cb, 0, 0)
+    assert ok is not None
+    s.fmi2FreeInstance(ok)
+    assert s.fmi2Instantiate(b"me", 0, guid, res, cb, 0, 0) is None
+    assert s.fmi2Instantiate(b"", 1, guid, res, cb, 0, 0) is None
+    assert s.fmi2Instantiate(None, 1, guid, res, cb, 0, 0) is None
+    assert s.fmi2Instantiate(b"g", 1, b"{wrong}", res, cb, 0, 0) is None
+    assert s.fmi2Instantiate(b"n", 1, guid, res, None, 0, 0) is None
+    # No resource location: the built-in parameter sets are used.
+    nores = s.fmi2Instantiate(b"nores", 1, guid, None, cb, 0, 0)
+    assert nores is not None
+    s.fmi2FreeInstance(nores)
