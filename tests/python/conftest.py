@@ -30,6 +30,12 @@ def vr(md):
     return {v.name: v.valueReference for v in md.modelVariables}
 
 
+# fmpy's native logger proxy keeps the last registered Python logger in a C global
+# and routes every proxied callback set through it: a registered logger must stay
+# alive for the rest of the session, or a later log call would jump into freed memory.
+_KEEP_ALIVE = []
+
+
 def capturing_slave(md, unzipdir, name, messages):
     """An instantiated FMU2Slave whose log messages (status, category, text) are
     appended to `messages` instead of printed."""
@@ -52,5 +58,5 @@ def capturing_slave(md, unzipdir, name, messages):
     s = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
                   modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
     s.instantiate(callbacks=cb, loggingOn=False)
-    s._keep_callbacks = (cb, logger)  # the C side holds pointers to both
+    _KEEP_ALIVE.append((cb, logger))
     return s
