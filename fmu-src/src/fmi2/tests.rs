@@ -167,7 +167,14 @@ impl Model for Lag {
         self.initialized += 1;
         Ok(())
     }
-    fn do_step(&mut self, _t: f64, h: f64, _: &mut dyn Log) -> Result<(), StepError> {
+    fn do_step(&mut self, t: f64, h: f64, _: &mut dyn Log) -> Result<(), StepError> {
+        // A step longer than 5 tau "fails" half-way, to exercise fmi2Discard.
+        if h > 5.0 * self.tau {
+            return Err(StepError::Discard {
+                last_successful_time: t + h / 2.0,
+                message: "step longer than 5 tau".into(),
+            });
+        }
         if !self.hold {
             self.y = self.u + (self.y - self.u) * (-h / self.tau).exp();
         }
@@ -342,8 +349,8 @@ fn do_step_checks_time_step_and_stop_time() {
     assert!(last_message(&i).contains("stop time"));
     let mut i = started(1.0);
     assert_eq!(i.do_step(0.0, 1e-6), Status::Ok);
-    assert_eq!(i.do_step(1e-6, 9.0), Status::Ok);
-    assert!((i.time() - (9.0 + 1e-6)).abs() < 1e-12);
+    assert_eq!(i.do_step(1e-6, 4.0), Status::Ok);
+    assert!((i.time() - (4.0 + 1e-6)).abs() < 1e-12);
 }
 
 #[test]
@@ -455,6 +462,41 @@ fn status_queries() {
         ModelState::StepComplete,
         "Discard leaves the state"
     );
+}
+
+#[test]
+fn discard_answers_last_successful_time_and_allows_only_what_the_standard_does() {
+    let mut i = started(1.0);
+    assert_eq!(i.do_step(0.0, 0.5), Status::Ok);
+    assert_eq!(i.do_step(0.5, 6.0), Status::Discard);
+    assert_eq!(i.state(), ModelState::StepFailed);
+    assert!(last_message(&i).contains("step longer than 5 tau"));
+    assert_eq!(
+        i.status_query(
+            "fmi2GetRealStatus",
+            types::status_kind::LAST_SUCCESSFUL_TIME,
+            BaseType::Real
+        ),
+        (Status::Ok, 3.5)
+    );
+    assert_eq!(
+        i.status_query(
+            "fmi2GetBooleanStatus",
+            types::status_kind::TERMINATED,
+            BaseType::Boolean
+        ),
+        (Status::Ok, 0.0)
+    );
+    y(&mut i);
+    assert_eq!(
+        i.do_step(1.5, 0.1),
+        Status::Error,
+        "no DoStep after a Discard"
+    );
+    let mut i = started(1.0);
+    i.do_step(0.0, 2.0);
+    assert_eq!(i.terminate(), Status::Ok);
+    assert_eq!(i.state(), ModelState::Terminated);
 }
 
 #[test]
