@@ -13,7 +13,7 @@ fn esc(s: &str) -> String {
 pub fn index_html<M: Model>() -> String {
     let info = M::info();
     let mut rows = String::new();
-    for v in M::variables() {
+    for v in &M::variables() {
         let (ty, unit, start, range) = match &v.kind {
             Kind::Real {
                 start,
@@ -46,7 +46,7 @@ pub fn index_html<M: Model>() -> String {
             Kind::String { start, allowed } => (
                 "String",
                 String::new(),
-                start.clone().unwrap_or_default(),
+                start.unwrap_or_default().to_string(),
                 allowed.join(", "),
             ),
         };
@@ -59,7 +59,7 @@ pub fn index_html<M: Model>() -> String {
             esc(&unit),
             esc(&start),
             esc(&range),
-            esc(&v.description)
+            esc(v.description)
         );
     }
     format!(

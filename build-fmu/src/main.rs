@@ -34,7 +34,7 @@ fn run() -> Result<PathBuf, String> {
         .map(PathBuf::from)
         .unwrap_or_else(|| root.join("target"));
 
-    fmi2::variables::validate_table(M::variables(), M::units())
+    fmi2::variables::validate_table(&M::variables(), M::units())
         .map_err(|e| format!("the variable table is inconsistent: {e}"))?;
     let xml = fmi2::model_description::<M>();
     let checked_in = root.join("modelDescription/modelDescription.xml");

@@ -8,7 +8,6 @@ use crate::fmi2::{
 };
 use crate::plant::{Envelope, Inputs, Outputs, Parameters, Plant, State, N_STATES};
 use std::path::Path;
-use std::sync::OnceLock;
 
 /// The names of the shipped parameter sets; `resources/<name>.json` each.
 pub const PARAMETER_SETS: [&str; 2] = ["baseline", "big_turbo"];
@@ -662,7 +661,7 @@ fn real(
             max,
             nominal,
         },
-        description: description.to_string(),
+        description,
         binding,
     }
 }
@@ -671,15 +670,9 @@ fn input_start(var: InputVar) -> f64 {
     WastegateEngine::input(&START_INPUTS, var)
 }
 
-/// A field of the default parameters as JSON.
-fn default_field(key: &str) -> serde_json::Value {
-    serde_json::to_value(Parameters::default())
-        .ok()
-        .and_then(|v| v.get(key).cloned())
-        .unwrap_or(serde_json::Value::Null)
-}
-
 fn build_table() -> Vec<Variable<Binding>> {
+    let defaults = serde_json::to_value(Parameters::default()).unwrap_or_default();
+    let default_field = |key: &str| defaults.get(key).cloned().unwrap_or_default();
     let mut rows = Vec::new();
     for &(row, var) in INPUTS {
         rows.push(real(
@@ -698,8 +691,8 @@ fn build_table() -> Vec<Variable<Binding>> {
         causality: Causality::Parameter,
         variability: Variability::Fixed,
         initial: Some(Initial::Exact),
-        kind: Kind::String { start: Some(PARAMETER_SETS[0].to_string()), allowed: &PARAMETER_SETS },
-        description: "Parameter set: \"baseline\" (spec section 4) or \"big_turbo\" (bigger, slower turbo). Parameters not set explicitly take the set's values".into(),
+        kind: Kind::String { start: Some(PARAMETER_SETS[0]), allowed: &PARAMETER_SETS },
+        description: "Parameter set: \"baseline\" (spec section 4) or \"big_turbo\" (bigger, slower turbo). Parameters not set explicitly take the set's values",
         binding: Binding::ParameterSet,
     });
     rows.push(real(
@@ -718,7 +711,7 @@ fn build_table() -> Vec<Variable<Binding>> {
             kind: Kind::Boolean {
                 start: default_field(key).as_bool(),
             },
-            description: d.to_string(),
+            description: d,
             binding: Binding::Switch(key),
         });
     }
@@ -859,9 +852,8 @@ impl Model for WastegateEngine {
         &INFO
     }
 
-    fn variables() -> &'static [Variable<Binding>] {
-        static TABLE: OnceLock<Vec<Variable<Binding>>> = OnceLock::new();
-        TABLE.get_or_init(build_table)
+    fn variables() -> Vec<Variable<Binding>> {
+        build_table()
     }
 
     fn units() -> &'static [UnitDefinition] {
@@ -1105,7 +1097,7 @@ mod tests {
 
     #[test]
     fn table_is_consistent() {
-        validate_table(WastegateEngine::variables(), UNITS).unwrap();
+        validate_table(&WastegateEngine::variables(), UNITS).unwrap();
     }
 
     struct Quiet;

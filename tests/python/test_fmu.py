@@ -193,19 +193,24 @@ def test_wrong_guid_is_refused(md, unzipdir):
         s.instantiate()
 
 
-def test_many_instances_do_not_grow_memory(md, unzipdir):
+def test_many_instances_do_not_grow_memory(md, unzipdir, vr):
+    """Load, instantiate, initialize, step, take an FMUstate, free and unload: as a
+    master that creates a fresh slave per run does. Memory must stay flat."""
     import resource
 
     def cycle(n):
         for i in range(n):
             s = slave(md, unzipdir, f"m{i}")
+            start(s, vr)
+            s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
+            s.getFMUstate()  # left for fmi2FreeInstance to free
             s.freeInstance()
 
     cycle(200)
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     cycle(2000)
     after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    assert after - before < 20_000, f"max RSS grew by {after - before} kB over 2000 cycles"
+    assert after - before < 4_000, f"max RSS grew by {after - before} kB over 2000 cycles"
 
 
 def test_only_the_34_fmi_functions_are_exported(unzipdir):

@@ -201,6 +201,8 @@ pub struct Instance<M: Model> {
     model: M,
     /// The model as instantiated: `fmi2Reset` returns to it exactly.
     pristine: M,
+    /// The model's variable table (vr = index).
+    vars: Vec<Variable<M::Binding>>,
     guid: String,
     /// Buffers behind the pointers handed out by `fmi2GetString`.
     pub(super) string_buffers: Vec<std::ffi::CString>,
@@ -224,6 +226,7 @@ impl<M: Model> Instance<M> {
                     clock: Clock::new(),
                     pristine: model.clone(),
                     model,
+                    vars: M::variables(),
                     guid: super::guid::<M>(),
                     string_buffers: Vec::new(),
                     live_states: Default::default(),
@@ -418,8 +421,8 @@ impl<M: Model> Instance<M> {
         function: &str,
         vr: u32,
         ty: BaseType,
-    ) -> Result<&'static Variable<M::Binding>, Status> {
-        match M::variables().get(vr as usize) {
+    ) -> Result<Variable<M::Binding>, Status> {
+        match self.vars.get(vr as usize).copied() {
             Some(v) if v.base_type() == ty => Ok(v),
             Some(v) => Err(self.fail(
                 function,
@@ -447,19 +450,14 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    /// Common part of every Set: state check and causality/variability check.
-    fn begin_set(
-        &mut self,
-        function: &str,
-        vrs: &[u32],
-        ty: BaseType,
-    ) -> Result<Vec<&'static Variable<M::Binding>>, Status> {
+    /// Common part of every Set: state check, and the type, causality and
+    /// variability of every value reference (nothing is set if one is wrong).
+    fn begin_set(&mut self, function: &str, vrs: &[u32], ty: BaseType) -> Result<(), Status> {
         self.begin(Call::SetVariable, function)?;
         let before_exit = matches!(
             self.clock.state,
             ModelState::Instantiated | ModelState::InitializationMode
         );
-        let mut vars = Vec::with_capacity(vrs.len());
         for &vr in vrs {
             let v = self.variable(function, vr, ty)?;
             if !v.settable(before_exit) {
@@ -469,12 +467,11 @@ impl<M: Model> Instance<M> {
                 };
                 return Err(self.fail(function, &format!("{} (vr {vr}): {why}", v.name)));
             }
-            vars.push(v);
         }
         if before_exit {
             self.clock.init_dirty = true;
         }
-        Ok(vars)
+        Ok(())
     }
 
     /// `fmi2GetReal`.
@@ -550,11 +547,11 @@ impl<M: Model> Instance<M> {
         if vrs.len() != values.len() {
             return self.fail(F, "value references and values differ in length");
         }
-        let vars = match self.begin_set(F, vrs, BaseType::Real) {
-            Ok(v) => v,
-            Err(s) => return s,
-        };
-        for (v, &x) in vars.into_iter().zip(values) {
+        if let Err(s) = self.begin_set(F, vrs, BaseType::Real) {
+            return s;
+        }
+        for (&vr, &x) in vrs.iter().zip(values) {
+            let v = self.vars[vr as usize];
             let Kind::Real { min, max, unit, .. } = v.kind else {
                 unreachable!("checked base type")
             };
@@ -592,11 +589,11 @@ impl<M: Model> Instance<M> {
         if vrs.len() != values.len() {
             return self.fail(F, "value references and values differ in length");
         }
-        let vars = match self.begin_set(F, vrs, BaseType::Integer) {
-            Ok(v) => v,
-            Err(s) => return s,
-        };
-        for (v, &x) in vars.into_iter().zip(values) {
+        if let Err(s) = self.begin_set(F, vrs, BaseType::Integer) {
+            return s;
+        }
+        for (&vr, &x) in vrs.iter().zip(values) {
+            let v = self.vars[vr as usize];
             let Kind::Integer { min, max, .. } = v.kind else {
                 unreachable!("checked base type")
             };
@@ -616,11 +613,11 @@ impl<M: Model> Instance<M> {
         if vrs.len() != values.len() {
             return self.fail(F, "value references and values differ in length");
         }
-        let vars = match self.begin_set(F, vrs, BaseType::Boolean) {
-            Ok(v) => v,
-            Err(s) => return s,
-        };
-        for (v, &x) in vars.into_iter().zip(values) {
+        if let Err(s) = self.begin_set(F, vrs, BaseType::Boolean) {
+            return s;
+        }
+        for (&vr, &x) in vrs.iter().zip(values) {
+            let v = self.vars[vr as usize];
             if let Err(e) = self.model.set_boolean(v.binding, x, &mut self.logger) {
                 return self.fail(F, &format!("{}: {e}", v.name));
             }
@@ -634,11 +631,11 @@ impl<M: Model> Instance<M> {
         if vrs.len() != values.len() {
             return self.fail(F, "value references and values differ in length");
         }
-        let vars = match self.begin_set(F, vrs, BaseType::String) {
-            Ok(v) => v,
-            Err(s) => return s,
-        };
-        for (v, x) in vars.into_iter().zip(values) {
+        if let Err(s) = self.begin_set(F, vrs, BaseType::String) {
+            return s;
+        }
+        for (&vr, x) in vrs.iter().zip(values) {
+            let v = self.vars[vr as usize];
             let Kind::String { allowed, .. } = v.kind else {
                 unreachable!("checked base type")
             };

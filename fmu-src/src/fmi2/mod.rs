@@ -61,8 +61,10 @@ pub trait Model: Clone + Sized + 'static {
 
     /// Model-level facts (identifier, name, default experiment).
     fn info() -> &'static ModelInfo;
-    /// The variable table; `vr` = index.
-    fn variables() -> &'static [Variable<Self::Binding>];
+    /// Build the variable table; `vr` = index. Called once per instance (and by the
+    /// description generator). Deliberately not cached in a static: masters load and
+    /// unload the library many times, and a static's heap memory is never freed.
+    fn variables() -> Vec<Variable<Self::Binding>>;
     /// The units the table uses.
     fn units() -> &'static [UnitDefinition];
 
@@ -119,12 +121,12 @@ pub trait Model: Clone + Sized + 'static {
 
 /// The GUID of model `M` (a hash of its description).
 pub fn guid<M: Model>() -> String {
-    variables::guid(M::info(), M::variables(), M::units())
+    variables::guid(M::info(), &M::variables(), M::units())
 }
 
 /// The modelDescription.xml of model `M`.
 pub fn model_description<M: Model>() -> String {
-    variables::model_description_xml(M::info(), M::variables(), M::units())
+    variables::model_description_xml(M::info(), &M::variables(), M::units())
 }
 
 #[cfg(test)]

@@ -4,7 +4,6 @@
 use super::instance::{Instance, Logger, Sink};
 use super::state_machine::ModelState;
 use super::*;
-use std::sync::OnceLock;
 
 /// dy/dt = (u − y)/tau, integrated exactly over each step.
 #[derive(Clone, Debug, PartialEq)]
@@ -69,7 +68,7 @@ fn real(
             max: range.1,
             nominal: 1.0,
         },
-        description: name.to_string(),
+        description: name,
         binding,
     }
 }
@@ -79,45 +78,42 @@ impl Model for Lag {
     fn info() -> &'static ModelInfo {
         &INFO
     }
-    fn variables() -> &'static [Variable<B>] {
-        static T: OnceLock<Vec<Variable<B>>> = OnceLock::new();
-        T.get_or_init(|| {
-            vec![
-                real(0, "u", Causality::Input, Some(0.0), (-10.0, 10.0), B::U),
-                real(1, "y", Causality::Output, None, (-1e3, 1e3), B::Y),
-                real(
-                    2,
-                    "tau",
-                    Causality::Parameter,
-                    Some(1.0),
-                    (1e-3, 1e3),
-                    B::Tau,
-                ),
-                Variable {
-                    vr: 3,
-                    name: "hold",
-                    causality: Causality::Parameter,
-                    variability: Variability::Fixed,
-                    initial: Some(Initial::Exact),
-                    kind: Kind::Boolean { start: Some(false) },
-                    description: "hold".into(),
-                    binding: B::Hold,
+    fn variables() -> Vec<Variable<B>> {
+        vec![
+            real(0, "u", Causality::Input, Some(0.0), (-10.0, 10.0), B::U),
+            real(1, "y", Causality::Output, None, (-1e3, 1e3), B::Y),
+            real(
+                2,
+                "tau",
+                Causality::Parameter,
+                Some(1.0),
+                (1e-3, 1e3),
+                B::Tau,
+            ),
+            Variable {
+                vr: 3,
+                name: "hold",
+                causality: Causality::Parameter,
+                variability: Variability::Fixed,
+                initial: Some(Initial::Exact),
+                kind: Kind::Boolean { start: Some(false) },
+                description: "hold",
+                binding: B::Hold,
+            },
+            Variable {
+                vr: 4,
+                name: "label",
+                causality: Causality::Parameter,
+                variability: Variability::Fixed,
+                initial: Some(Initial::Exact),
+                kind: Kind::String {
+                    start: Some("a"),
+                    allowed: &["a", "b"],
                 },
-                Variable {
-                    vr: 4,
-                    name: "label",
-                    causality: Causality::Parameter,
-                    variability: Variability::Fixed,
-                    initial: Some(Initial::Exact),
-                    kind: Kind::String {
-                        start: Some("a".into()),
-                        allowed: &["a", "b"],
-                    },
-                    description: "label".into(),
-                    binding: B::Label,
-                },
-            ]
-        })
+                description: "label",
+                binding: B::Label,
+            },
+        ]
     }
     fn units() -> &'static [UnitDefinition] {
         UNITS
@@ -237,7 +233,7 @@ fn y(i: &mut Instance<Lag>) -> f64 {
 
 #[test]
 fn table_of_the_toy_model_is_valid() {
-    variables::validate_table(Lag::variables(), Lag::units()).unwrap();
+    variables::validate_table(&Lag::variables(), Lag::units()).unwrap();
 }
 
 #[test]

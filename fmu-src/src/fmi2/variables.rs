@@ -52,7 +52,7 @@ impl Causality {
 }
 
 /// Type-specific attributes of a variable.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Kind {
     /// A Real, with its unit and bounds.
     Real {
@@ -73,7 +73,7 @@ pub enum Kind {
     Boolean { start: Option<bool> },
     /// A String, with the values it accepts (empty = any).
     String {
-        start: Option<String>,
+        start: Option<&'static str>,
         allowed: &'static [&'static str],
     },
 }
@@ -100,8 +100,9 @@ impl BaseType {
 }
 
 /// One row of the variable table. `B` is the model's binding (how the model finds
-/// the value); the FMI layer never looks inside it.
-#[derive(Clone, Debug)]
+/// the value); the FMI layer never looks inside it. Plain data (`Copy`), so that
+/// the layer can hand out rows without borrowing the table.
+#[derive(Clone, Copy, Debug)]
 pub struct Variable<B> {
     /// Value reference; must equal the row's index in the table.
     pub vr: u32,
@@ -113,7 +114,7 @@ pub struct Variable<B> {
     pub initial: Option<Initial>,
     pub kind: Kind,
     /// Meaning, with unit.
-    pub description: String,
+    pub description: &'static str,
     /// The model's handle for the value.
     pub binding: B,
 }
@@ -271,7 +272,7 @@ pub fn validate_table<B>(vars: &[Variable<B>], units: &[UnitDefinition]) -> Resu
             Kind::Boolean { .. } => {}
             Kind::String { start, allowed } => {
                 if let Some(s) = start {
-                    if !allowed.is_empty() && !allowed.contains(&s.as_str()) {
+                    if !allowed.is_empty() && !allowed.contains(s) {
                         return Err(ctx(&format!("start {s:?} not among {allowed:?}")));
                     }
                 }
@@ -401,7 +402,7 @@ fn body<B>(info: &ModelInfo, vars: &[Variable<B>], units: &[UnitDefinition], gui
             "\n",
             esc(v.name),
             v.vr,
-            esc(&v.description),
+            esc(v.description),
             causality_str(v.causality),
             variability_str(v.variability)
         );
@@ -575,7 +576,7 @@ mod tests {
                     max: 1e6,
                     nominal: 1e5,
                 },
-                description: "inlet".into(),
+                description: "inlet",
                 binding: (),
             },
             Variable {
@@ -592,7 +593,7 @@ mod tests {
                     max: 1e6,
                     nominal: 1e5,
                 },
-                description: "outlet".into(),
+                description: "outlet",
                 binding: (),
             },
         ]
