@@ -17,7 +17,8 @@
 //! timing plus the thread's CPU time (/proc/thread-self/schedstat), fastest of
 //! [`REPEATS`] runs per row; RTF(cpu) is the figure to trust on a shared machine.
 //! Env: TRANSIENT_SYNTHETIC_ONLY, TRANSIENT_PLANT_ONLY, TRANSIENT_NO_DENSE,
-//! TRANSIENT_QUICK (stiffness report only).
+//! TRANSIENT_QUICK (stiffness report only), TRANSIENT_JAC_SCAN (only the plant's
+//! Jacobian reuse scan).
 
 #[path = "common/synthetic.rs"]
 mod synthetic;
@@ -40,6 +41,11 @@ const U_HIGH: f64 = 60.0;
 const TARGET_PA: f64 = 50.0;
 /// Reference tolerance.
 const RTOL_REF: f64 = 1e-10;
+/// The reference integrator: ROS34PW2 with a fresh Jacobian every step (as before
+/// Jacobian reuse, so references stay comparable across versions).
+const REFERENCE: Method = Method::Ros34pw2K(1);
+/// Jacobian reuse limits K scanned by the K table.
+const JAC_REUSE_SCAN: [u32; 7] = [1, 2, 5, 10, 20, 50, 200];
 /// Tolerances scanned.
 const RTOLS: [f64; 5] = [1e-3, 1e-4, 1e-5, 1e-6, 1e-7];
 
@@ -189,18 +195,28 @@ fn row(name: &str, rtol: f64, run: &Run, err: f64) {
 /// Which integrator a row uses.
 #[derive(Clone, Copy)]
 enum Method {
+    /// ROS34PW2 with its default Jacobian reuse limit.
     Ros34pw2,
+    /// ROS34PW2 with at most K accepted steps per Jacobian (K = 1: fresh every step,
+    /// the behaviour before Jacobian reuse).
+    Ros34pw2K(u32),
     TrBdf2,
     Dopri5,
 }
 
 impl Method {
-    const ALL: [Method; 3] = [Method::Ros34pw2, Method::TrBdf2, Method::Dopri5];
-    fn name(self) -> &'static str {
+    const ALL: [Method; 4] = [
+        Method::Ros34pw2,
+        Method::Ros34pw2K(1),
+        Method::TrBdf2,
+        Method::Dopri5,
+    ];
+    fn name(self) -> String {
         match self {
-            Method::Ros34pw2 => "ROS34PW2",
-            Method::TrBdf2 => "TR-BDF2",
-            Method::Dopri5 => "DOPRI5",
+            Method::Ros34pw2 => "ROS34PW2".into(),
+            Method::Ros34pw2K(k) => format!("ROS-J{k}"),
+            Method::TrBdf2 => "TR-BDF2".into(),
+            Method::Dopri5 => "DOPRI5".into(),
         }
     }
     fn run<const N: usize, C: Case<N>>(
@@ -211,6 +227,11 @@ impl Method {
     ) -> Result<Run, SolverError> {
         match self {
             Method::Ros34pw2 => simulate(case, Ros34pw2::<N>::default(), rtol, h),
+            Method::Ros34pw2K(k) => {
+                let mut i = Ros34pw2::<N>::default();
+                i.set_jac_reuse(k);
+                simulate(case, i, rtol, h)
+            }
             Method::TrBdf2 => simulate(case, TrBdf2::<N>::default(), rtol, h),
             Method::Dopri5 => simulate(case, Dopri5::<N>::default(), rtol, h),
         }
@@ -220,9 +241,7 @@ impl Method {
 /// The full table for one case.
 fn benchmark<const N: usize, C: Case<N>>(case: &C, methods: &[Method]) {
     println!("\n=== {} ===", case.name());
-    let reference = Method::Ros34pw2
-        .run(case, RTOL_REF, 1e-3)
-        .expect("reference run");
+    let reference = REFERENCE.run(case, RTOL_REF, 1e-3).expect("reference run");
     let check = Method::Dopri5.run(case, RTOL_REF, 1e-3).expect("check run");
     println!(
         "reference: ROS34PW2 rtol {RTOL_REF:.0e} at 1 ms ({} steps, {:.2} s wall); \
@@ -243,7 +262,7 @@ fn benchmark<const N: usize, C: Case<N>>(case: &C, methods: &[Method]) {
         for &m in methods {
             for rtol in RTOLS {
                 match m.run(case, rtol, h) {
-                    Ok(run) => row(m.name(), rtol, &run, max_dev(&run, &reference)),
+                    Ok(run) => row(&m.name(), rtol, &run, max_dev(&run, &reference)),
                     Err(e) => println!("{:<9} {rtol:>7.0e} failed: {e}", m.name()),
                 }
             }
@@ -573,9 +592,7 @@ fn plant_advance_row(h: f64, rtol: Option<f64>, reference: &Run) {
 /// Rows for `Plant::advance` at its default rtol (marked *) and at the solver's
 /// default, for 1, 10 and 100 ms communication steps.
 fn plant_advance_rows(pc: &PlantCase) {
-    let reference = Method::Ros34pw2
-        .run(pc, RTOL_REF, 1e-3)
-        .expect("reference run");
+    let reference = REFERENCE.run(pc, RTOL_REF, 1e-3).expect("reference run");
     println!(
         "\n=== Plant::advance (the FMU path; * = the plant's default rtol {:.0e}) ===",
         wastegate_engine::plant::DEFAULT_RTOL
@@ -587,6 +604,44 @@ fn plant_advance_rows(pc: &PlantCase) {
     }
 }
 
+/// The Jacobian reuse scan on the plant: per K and rtol, the 10 ms and 1 ms rows and
+/// the 1 ms vs 100 ms difference.
+fn jac_reuse_scan(pc: &PlantCase) {
+    println!(
+        "\n=== plant, ROS34PW2 Jacobian reuse scan (ROS-JK: ≤ K accepted steps per Jacobian) ==="
+    );
+    let reference = REFERENCE.run(pc, RTOL_REF, 1e-3).expect("reference run");
+    header();
+    for h in [1e-2, 1e-3] {
+        for rtol in [1e-4, 1e-5, 1e-6] {
+            for k in JAC_REUSE_SCAN {
+                let m = Method::Ros34pw2K(k);
+                match m.run(pc, rtol, h) {
+                    Ok(run) => row(&m.name(), rtol, &run, max_dev(&run, &reference)),
+                    Err(e) => println!("{:<9} {rtol:>7.0e} failed: {e}", m.name()),
+                }
+            }
+        }
+    }
+    println!("\n1 ms vs 100 ms, max |Δp_ac| at the shared times:");
+    for rtol in [1e-4, 1e-5, 1e-6] {
+        for k in JAC_REUSE_SCAN {
+            let m = Method::Ros34pw2K(k);
+            match (m.run(pc, rtol, 1e-3), m.run(pc, rtol, 1e-1)) {
+                (Ok(f), Ok(c)) => println!(
+                    "{:<9} {rtol:>7.0e} {:>10.3} Pa   (100 ms: RTF(cpu) {:.0}, rhs {}, err vs ref {:.3} Pa)",
+                    m.name(),
+                    max_dev(&c, &f),
+                    T_END / c.cpu,
+                    c.stats.rhs_evals,
+                    max_dev(&c, &reference)
+                ),
+                _ => println!("{:<9} {rtol:>7.0e} failed", m.name()),
+            }
+        }
+    }
+}
+
 fn main() {
     let env = |k: &str| std::env::var_os(k).is_some();
     let quick = env("TRANSIENT_QUICK");
@@ -594,8 +649,13 @@ fn main() {
         let pc = PlantCase::new();
         stiffness_report(&pc.system(U_LOW), &pc.x0);
         println!("steady p_ac (u_wg 30 %): {:.2} kPa", pc.x0[2] / 1e3);
+        if env("TRANSIENT_JAC_SCAN") {
+            jac_reuse_scan(&pc);
+            return;
+        }
         if !quick {
             plant_advance_rows(&pc);
+            jac_reuse_scan(&pc);
             benchmark(&pc, &Method::ALL);
             if !env("TRANSIENT_NO_DENSE") {
                 benchmark(

@@ -7,6 +7,7 @@ use crate::fmi2::{
     Variability, Variable, Writer,
 };
 use crate::plant::{Envelope, Inputs, Outputs, Parameters, Plant, State, N_STATES};
+use crate::solver::WarmState;
 use std::path::Path;
 use std::sync::OnceLock;
 
@@ -1015,7 +1016,7 @@ impl Model for WastegateEngine {
         w.bool(self.plant.is_some());
         if let Some(p) = &self.plant {
             w.f64s(p.state().as_slice());
-            w.f64(p.h_next());
+            w.f64s(&p.warm_state().to_f64s());
             w.f64(p.time());
         }
         w.bool(self.envelope.speed);
@@ -1069,17 +1070,20 @@ impl Model for WastegateEngine {
         if r.bool()? {
             let mut x = [0.0; N_STATES];
             r.f64s_into(&mut x)?;
-            let h = r.f64()?;
+            let mut wv = vec![0.0; WarmState::<N_STATES>::LEN];
+            r.f64s_into(&mut wv)?;
+            // Validates: finite, h_next ≥ 0, flags 0/1, integer age within bounds.
+            let warm = WarmState::<N_STATES>::from_f64s(&wv)?;
             let t = r.f64()?;
-            if !(h.is_finite() && h >= 0.0 && t.is_finite()) {
-                return Err(format!("invalid integrator step {h} or time {t}"));
+            if !t.is_finite() {
+                return Err(format!("invalid time {t}"));
             }
             let mut plant = Plant::new(m.params.clone());
             plant.set_rtol(m.tolerance);
             plant
                 .set_state(State::from_column_slice(&x))
                 .map_err(|e| e.to_string())?;
-            plant.set_h_next(h);
+            plant.set_warm_state(warm);
             plant.set_time(t);
             m.outputs = plant.outputs(&m.inputs);
             m.plant = Some(plant);
@@ -1179,6 +1183,8 @@ mod tests {
         assert!((p0 / 1e3 - 162.7).abs() < 0.02 * 162.7, "p_ac = {p0}");
         m.do_step(0.0, 0.1, &mut Quiet).unwrap();
         assert!((m.get_real(binding("p_ac")) - p0).abs() < 1.0);
+        // The saved state must carry a reused Jacobian for this test to mean much.
+        assert!(m.plant.as_ref().unwrap().warm_state().jac_valid);
         let mut w = Writer::new();
         m.save(&mut w);
         let bytes = w.into_bytes();

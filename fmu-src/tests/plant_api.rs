@@ -223,8 +223,8 @@ fn plant_big_turbo_variant() {
 }
 
 #[test]
-fn plant_trajectory_depends_only_on_state_and_h_next() {
-    // An FMUstate restore rebuilds the plant from (x, h_next) with its clock at 0.
+fn plant_trajectory_depends_only_on_state_and_warm_state() {
+    // An FMUstate restore rebuilds the plant from (x, warm state) with its clock at 0.
     let mut a = Plant::new(Parameters::default());
     a.initialize_steady(&U30).unwrap();
     for _ in 0..37 {
@@ -232,13 +232,18 @@ fn plant_trajectory_depends_only_on_state_and_h_next() {
     }
     let mut b = Plant::new(Parameters::default());
     b.set_state(*a.state()).unwrap();
-    b.set_h_next(a.h_next());
+    b.set_warm_state(a.warm_state());
+    assert!(
+        a.warm_state().jac_valid,
+        "the Jacobian is reused across calls"
+    );
     assert!(a.time() > 0.5 && b.time() == 0.0);
     for _ in 0..20 {
         a.advance(&U44, 0.01).unwrap();
         b.advance(&U44, 0.01).unwrap();
         assert_eq!(a.state(), b.state());
         assert_eq!(a.h_next().to_bits(), b.h_next().to_bits());
+        assert_eq!(a.warm_state(), b.warm_state());
     }
 }
 

@@ -8,8 +8,9 @@
 
 /// First eight bytes of every serialized state.
 pub const MAGIC: [u8; 8] = *b"RSFMI2ST";
-/// Current format version.
-pub const FORMAT_VERSION: u32 = 1;
+/// Current format version (2: the plant block carries the integrator warm state,
+/// h_next plus the reused Jacobian, instead of h_next alone).
+pub const FORMAT_VERSION: u32 = 2;
 
 /// FNV-1a, 64 bit (offset basis and prime from the FNV specification).
 pub fn fnv1a64(bytes: &[u8]) -> u64 {
@@ -263,7 +264,7 @@ mod tests {
         let e = unframe("{other}", &bytes).unwrap_err();
         assert!(e.contains("belongs to model"), "{e}");
         let mut v2 = bytes.clone();
-        v2[8] = 2;
+        v2[8] = 3;
         assert!(unframe("{guid}", &v2).is_err());
     }
 

@@ -8,7 +8,8 @@
 //!   (the error names the offending key), `validate(&self) -> Result<(), String>`.
 //! - `Inputs`, `Outputs`, `Envelope` as below.
 //! - `Plant::new`, `set_rtol`, `initialize_steady`, `advance`, `outputs`, `envelope`,
-//!   `state`/`set_state`, `h_next`/`set_h_next`, `stats`.
+//!   `state`/`set_state`, `h_next`/`set_h_next`, `warm_state`/`set_warm_state`,
+//!   `stats`.
 //!
 //! Components, one file each: [`restriction`] (E1–E3), [`control_volume`] (E4),
 //! [`air_filter`] (E5), [`compressor`] (E6–E10), [`intercooler`] (E11–E12),
@@ -60,7 +61,7 @@ pub mod wastegate;
 pub use engine::{derivatives, nominal, Dynamics};
 pub use parameters::Parameters;
 
-use crate::solver::{Integrator, SolverError, SolverStats};
+use crate::solver::{Integrator, SolverError, SolverStats, WarmState};
 use nalgebra::SVector;
 
 /// The integrator used by [`Plant::advance`] (the crate's stiff default).
@@ -255,7 +256,10 @@ impl Plant {
     /// with the integrator from the best PTC iterate in 10 s chunks, each followed by
     /// a short PTC, up to 600 s; if that fails too, the error is returned and the state
     /// is left at the end of the pre-simulation.
+    ///
+    /// Leaves the integrator's warm state cold (no step proposal, no Jacobian).
     pub fn initialize_steady(&mut self, u: &Inputs) -> Result<(), PlantError> {
+        self.integrator.set_warm_state(WarmState::default());
         let start = match steady::solve_multi(&self.params, u) {
             Ok(r) => {
                 self.x = r.x;
@@ -310,7 +314,7 @@ impl Plant {
         };
         let mut x = self.x;
         // The system is autonomous: integrate over [0, h] so that the trajectory depends
-        // only on (x, h_next, rtol, h), not on the plant clock (which an FMUstate
+        // only on (x, warm state, rtol, h), not on the plant clock (which an FMUstate
         // restore does not carry).
         let r = self.integrator.integrate(&sys, 0.0, h, &mut x);
         x[engine::OMEGA_TC] = x[engine::OMEGA_TC].clamp(0.0, self.params.omega_max);
@@ -377,6 +381,16 @@ impl Plant {
     /// Set the integrator warm-start step [s].
     pub fn set_h_next(&mut self, h: f64) {
         self.integrator.set_h_next(h);
+    }
+    /// The integrator's warm state (h_next and the reused Jacobian with its age):
+    /// with [`Plant::state`] all that [`Plant::advance`] depends on besides the
+    /// inputs, the parameters and rtol.
+    pub fn warm_state(&self) -> WarmState<N_STATES> {
+        self.integrator.warm_state()
+    }
+    /// Restore the integrator's warm state (e.g. from an FMUstate).
+    pub fn set_warm_state(&mut self, w: WarmState<N_STATES>) {
+        self.integrator.set_warm_state(w);
     }
     /// Integrator work counters.
     pub fn stats(&self) -> SolverStats {

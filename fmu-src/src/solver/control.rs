@@ -10,6 +10,7 @@
 //!   Runge–Kutta methods", ACM TOMS 17 (1991) 533–554 (the PI controller), in the
 //!   form of Hairer & Wanner, *Solving ODEs II*, §IV.2 / DOPRI5 code.
 
+use super::linalg::Lu;
 use super::{Integrator, OdeSystem, SolverError, SolverStats};
 use nalgebra::{SMatrix, SVector};
 
@@ -66,16 +67,29 @@ pub struct StepOutput<const N: usize> {
     pub f_new: Option<SVector<f64, N>>,
 }
 
-/// ∂f/∂x and ∂f/∂t at the current step start (t, x), evaluated on first use and
-/// reused by retries of a rejected step from the same point (which would compute
-/// exactly the same values). Lives on the stack of one `integrate` call only and is
-/// invalidated whenever a step is accepted, so it never changes the trajectory.
+/// ∂f/∂x and ∂f/∂t as used by the step method, with their age.
+///
+/// Evaluated on first use at a step start (t, x). The driver [`Adaptive`] keeps it
+/// across steps *and* across `integrate` calls (it is part of the [`WarmState`]):
+/// a method whose order does not depend on the Jacobian being exact (a W-method such
+/// as ROS34PW2, or a simplified-Newton method such as TR-BDF2) may then step with a
+/// Jacobian from an earlier point. The reuse policy (refresh after
+/// [`StepMethod::JAC_REUSE`] accepted steps and after a rejection with a stale
+/// matrix) lives in the driver; `age` counts the accepted steps since the
+/// evaluation (0 = evaluated at the current step start).
+///
+/// The LU factors of the iteration matrix are cached too, keyed by the exact bits of
+/// its two coefficients; they are a pure function of (J, coefficients), so they are
+/// not part of the warm state and dropping them never changes the trajectory.
 #[derive(Clone, Copy, Debug)]
 pub struct JacobianCache<const N: usize> {
     jac: SMatrix<f64, N, N>,
     dfdt: SVector<f64, N>,
     have_jac: bool,
     have_dfdt: bool,
+    age: u32,
+    /// LU of `a·I − b·J` for `lu_key = (a, b)` bits, valid only with `have_jac`.
+    lu: Option<([u64; 2], Lu<N>)>,
 }
 
 impl<const N: usize> Default for JacobianCache<N> {
@@ -85,17 +99,31 @@ impl<const N: usize> Default for JacobianCache<N> {
             dfdt: SVector::zeros(),
             have_jac: false,
             have_dfdt: false,
+            age: 0,
+            lu: None,
         }
     }
 }
 
 impl<const N: usize> JacobianCache<N> {
-    /// Forget the cached values (the step start moved).
+    /// Forget the cached values (the next use evaluates them afresh).
     pub fn invalidate(&mut self) {
         self.have_jac = false;
         self.have_dfdt = false;
+        self.age = 0;
+        self.lu = None;
     }
-    /// ∂f/∂x at (t, x) with f0 = f(t, x); counts the work in `stats`.
+    /// Accepted steps since the cached derivatives were evaluated.
+    pub fn age(&self) -> u32 {
+        self.age
+    }
+    /// Whether a Jacobian is held.
+    pub fn has_jacobian(&self) -> bool {
+        self.have_jac
+    }
+    /// ∂f/∂x for a step from (t, x) with f0 = f(t, x): the cached matrix if there is
+    /// one (possibly from an earlier point), else evaluated here. Counts the work in
+    /// `stats`.
     pub fn jacobian<S: OdeSystem<N>>(
         &mut self,
         sys: &S,
@@ -108,10 +136,12 @@ impl<const N: usize> JacobianCache<N> {
             stats.rhs_evals += sys.jacobian(t, x, f0, &mut self.jac) as u64;
             stats.jac_evals += 1;
             self.have_jac = true;
+            self.lu = None;
         }
         &self.jac
     }
-    /// ∂f/∂t at (t, x) with f0 = f(t, x); counts the work in `stats`.
+    /// ∂f/∂t for a step from (t, x) with f0 = f(t, x) (cached like the Jacobian).
+    /// Counts the work in `stats`.
     pub fn time_derivative<S: OdeSystem<N>>(
         &mut self,
         sys: &S,
@@ -126,6 +156,132 @@ impl<const N: usize> JacobianCache<N> {
         }
         &self.dfdt
     }
+    /// LU factors of the iteration matrix a·I − b·J with J from
+    /// [`JacobianCache::jacobian`] (evaluated here if not held). Reuses the last
+    /// factorisation if (a, b) are bit-identical (e.g. the equal last steps of
+    /// equal communication intervals); counts new factorisations in `stats`.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn iteration_lu<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        x: &SVector<f64, N>,
+        f0: &SVector<f64, N>,
+        a: f64,
+        b: f64,
+        stats: &mut SolverStats,
+    ) -> Result<Lu<N>, StepFailure> {
+        let key = [a.to_bits(), b.to_bits()];
+        self.jacobian(sys, t, x, f0, stats);
+        if let Some((k, lu)) = &self.lu {
+            if *k == key {
+                return Ok(*lu);
+            }
+        }
+        let mut m = self.jac * (-b);
+        for i in 0..N {
+            m[(i, i)] += a;
+        }
+        let lu = Lu::new(m).ok_or(StepFailure::Singular)?;
+        stats.lu_decomps += 1;
+        self.lu = Some((key, lu));
+        Ok(lu)
+    }
+}
+
+/// Everything an [`Adaptive`] integrator carries from one `integrate` call to the
+/// next that can change the trajectory (besides rtol): the proposed step and the
+/// cached derivatives with their age. Saving and restoring it (with x) gives a
+/// bit-exact continuation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WarmState<const N: usize> {
+    /// The step size \[s\] the next call tries first (0 = choose by the heuristic).
+    pub h_next: f64,
+    /// Cached ∂f/∂x (unit: state unit / (state unit · s)), meaningful if `jac_valid`.
+    pub jac: SMatrix<f64, N, N>,
+    /// Cached ∂f/∂t (state unit / s²), meaningful if `dfdt_valid`.
+    pub dfdt: SVector<f64, N>,
+    /// Whether `jac` holds a Jacobian to (re)use.
+    pub jac_valid: bool,
+    /// Whether `dfdt` holds a time derivative to (re)use.
+    pub dfdt_valid: bool,
+    /// Accepted steps since `jac`/`dfdt` were evaluated.
+    pub jac_age: u32,
+}
+
+impl<const N: usize> Default for WarmState<N> {
+    /// Cold: no step proposal, no Jacobian.
+    fn default() -> Self {
+        WarmState {
+            h_next: 0.0,
+            jac: SMatrix::zeros(),
+            dfdt: SVector::zeros(),
+            jac_valid: false,
+            dfdt_valid: false,
+            jac_age: 0,
+        }
+    }
+}
+
+/// Largest `jac_age` accepted by [`WarmState::from_f64s`] (a sanity bound; the
+/// policy refreshes long before).
+pub const JAC_AGE_MAX: u32 = 1_000_000;
+
+impl<const N: usize> WarmState<N> {
+    /// Length of [`WarmState::to_f64s`]: h_next, J (column-major), ∂f/∂t, and the two
+    /// flags and the age as exact small integers.
+    pub const LEN: usize = 1 + N * N + N + 3;
+
+    /// Flatten for serialisation (bit exact; see [`WarmState::LEN`] for the layout).
+    pub fn to_f64s(&self) -> Vec<f64> {
+        let mut v = Vec::with_capacity(Self::LEN);
+        v.push(self.h_next);
+        v.extend_from_slice(self.jac.as_slice());
+        v.extend_from_slice(self.dfdt.as_slice());
+        v.push(f64::from(u8::from(self.jac_valid)));
+        v.push(f64::from(u8::from(self.dfdt_valid)));
+        v.push(f64::from(self.jac_age));
+        v
+    }
+
+    /// Inverse of [`WarmState::to_f64s`], validating: length, all values finite,
+    /// h_next ≥ 0, flags 0 or 1, age an integer in [0, [`JAC_AGE_MAX`]].
+    pub fn from_f64s(v: &[f64]) -> Result<Self, String> {
+        if v.len() != Self::LEN {
+            return Err(format!(
+                "warm state: expected {} values, got {}",
+                Self::LEN,
+                v.len()
+            ));
+        }
+        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+            return Err(format!("warm state: value {i} is not finite"));
+        }
+        let h_next = v[0];
+        if h_next < 0.0 {
+            return Err(format!("warm state: negative step {h_next}"));
+        }
+        let flag = |x: f64, what: &str| match x {
+            0.0 => Ok(false),
+            1.0 => Ok(true),
+            _ => Err(format!("warm state: invalid {what} flag {x}")),
+        };
+        let tail = &v[1 + N * N + N..];
+        let jac_valid = flag(tail[0], "Jacobian")?;
+        let dfdt_valid = flag(tail[1], "time-derivative")?;
+        let age = tail[2];
+        if !(age.fract() == 0.0 && (0.0..=f64::from(JAC_AGE_MAX)).contains(&age)) {
+            return Err(format!("warm state: invalid Jacobian age {age}"));
+        }
+        Ok(WarmState {
+            h_next,
+            jac: SMatrix::from_column_slice(&v[1..1 + N * N]),
+            dfdt: SVector::from_column_slice(&v[1 + N * N..1 + N * N + N]),
+            jac_valid,
+            dfdt_valid,
+            jac_age: age as u32,
+        })
+    }
 }
 
 /// A one-step method with an embedded error estimate.
@@ -135,10 +291,15 @@ pub trait StepMethod: Clone + Default + std::fmt::Debug {
     /// Exponent k with err ∝ h^k of the error estimate (min(p, p̂) + 1); it sets the
     /// controller gains.
     const ERROR_ORDER: f64;
+    /// Default of the Jacobian reuse policy of [`Adaptive`]: at most this many
+    /// accepted steps per Jacobian evaluation (1 = a fresh Jacobian every step).
+    /// Only a method whose order survives an inexact Jacobian may set it above 1.
+    const JAC_REUSE: u32 = 1;
 
     /// Attempt one step of size `h` \[s\] from (t, x), where `f0` = f(t, x).
     /// `tol` is passed so implicit methods can scale their Newton test.
-    /// Derivatives at (t, x) come from `cache`. Counts its own work in `stats` (rhs,
+    /// Derivatives come from `cache` (which may hold values from an earlier point,
+    /// see [`StepMethod::JAC_REUSE`]). Counts its own work in `stats` (rhs,
     /// Jacobian, LU); not steps.
     #[allow(clippy::too_many_arguments)]
     fn step<const N: usize, S: OdeSystem<N>>(
@@ -247,12 +408,23 @@ pub fn initial_step<const N: usize, S: OdeSystem<N>>(
 }
 
 /// An adaptive integrator built from a one-step method `M` and the shared step
-/// control above. State between calls: rtol and h_next only (plus work counters).
+/// control above. State between calls that determines the trajectory: the
+/// configuration (rtol, Jacobian reuse limit, max steps) and the [`WarmState`]
+/// (h_next and the cached derivatives); plus work counters.
+///
+/// Jacobian reuse policy (a W-method strategy, cf. Hairer & Wanner II, §IV.7,
+/// "W-methods", and the Jacobian reuse of ROS34PW-type codes): the cached ∂f/∂x and
+/// ∂f/∂t are used for every step, across `integrate` calls, until (a) a step with a
+/// stale matrix (age > 0) is rejected or fails — the retry evaluates them afresh at
+/// the current point; (b) `jac_reuse` steps were accepted with them. A rejection
+/// with a fresh matrix retries with it (re-evaluating would give the same values).
 #[derive(Clone, Debug)]
 pub struct Adaptive<const N: usize, M: StepMethod> {
     method: M,
     rtol: f64,
     h_next: f64,
+    cache: JacobianCache<N>,
+    jac_reuse: u32,
     max_steps: u64,
     stats: SolverStats,
 }
@@ -263,6 +435,8 @@ impl<const N: usize, M: StepMethod> Default for Adaptive<N, M> {
             method: M::default(),
             rtol: DEFAULT_RTOL,
             h_next: 0.0,
+            cache: JacobianCache::default(),
+            jac_reuse: M::JAC_REUSE,
             max_steps: MAX_STEPS,
             stats: SolverStats::default(),
         }
@@ -288,40 +462,40 @@ impl<const N: usize, M: StepMethod> Adaptive<N, M> {
     pub fn rtol(&self) -> f64 {
         self.rtol
     }
-}
+    /// Accepted steps per Jacobian evaluation at most (1 = fresh every step; default
+    /// [`StepMethod::JAC_REUSE`]); clamped to ≥ 1. Drops the cached derivatives.
+    pub fn set_jac_reuse(&mut self, k: u32) {
+        self.jac_reuse = k.max(1);
+        self.cache.invalidate();
+    }
+    /// The Jacobian reuse limit in use.
+    pub fn jac_reuse(&self) -> u32 {
+        self.jac_reuse
+    }
+    /// A rejected or failed step: if the cached derivatives are from an earlier
+    /// point, drop them so that the retry evaluates them at the current point.
+    fn refresh_if_stale(&mut self) {
+        if self.cache.age > 0 {
+            self.cache.invalidate();
+        }
+    }
 
-impl<const N: usize, M: StepMethod> Integrator<N> for Adaptive<N, M> {
-    fn integrate<S: OdeSystem<N>>(
+    /// The step loop of [`Integrator::integrate`] from (t0, x) with f0 = f(t0, x) and
+    /// first trial step `h`.
+    #[allow(clippy::too_many_arguments)]
+    fn run<S: OdeSystem<N>>(
         &mut self,
         sys: &S,
         t0: f64,
         t1: f64,
         x: &mut SVector<f64, N>,
+        mut f0: SVector<f64, N>,
+        mut h: f64,
+        h_min: f64,
+        tol: &Tolerance<N>,
     ) -> Result<(), SolverError> {
-        let span = t1 - t0;
-        if span.is_nan() || span <= 0.0 {
-            // Nothing to do (the contract requires t1 > t0).
-            return Ok(());
-        }
         let k = M::ERROR_ORDER;
-        let tol = Tolerance::new(self.rtol, &sys.nominal());
-        let h_min = H_MIN_REL * t0.abs().max(t1.abs()).max(span).max(1.0);
-
         let mut t = t0;
-        let mut f0 = SVector::<f64, N>::zeros();
-        sys.rhs(t, x, &mut f0);
-        self.stats.rhs_evals += 1;
-        if !f0.iter().all(|v| v.is_finite()) {
-            return Err(SolverError::NonFinite { t });
-        }
-        let mut h = if self.h_next > 0.0 {
-            self.h_next
-        } else {
-            initial_step(sys, t, x, &f0, &tol, k, span, &mut self.stats)
-        };
-        h = h.max(h_min);
-
-        let mut cache = JacobianCache::<N>::default();
         let mut err_prev: Option<f64> = None;
         let mut after_reject = false;
         let mut attempts: u64 = 0;
@@ -337,11 +511,12 @@ impl<const N: usize, M: StepMethod> Integrator<N> for Adaptive<N, M> {
             let out =
                 match self
                     .method
-                    .step(sys, t, h_try, x, &f0, &tol, &mut cache, &mut self.stats)
+                    .step(sys, t, h_try, x, &f0, tol, &mut self.cache, &mut self.stats)
                 {
                     Ok(out) => out,
                     Err(fail) => {
                         self.stats.rejected += 1;
+                        self.refresh_if_stale();
                         if h_try <= h_min {
                             return Err(match fail {
                                 StepFailure::Singular => SolverError::Singular { t },
@@ -358,6 +533,7 @@ impl<const N: usize, M: StepMethod> Integrator<N> for Adaptive<N, M> {
             let finite = err.is_finite() && out.x_new.iter().all(|v| v.is_finite());
             if !finite || err > 1.0 {
                 self.stats.rejected += 1;
+                self.refresh_if_stale();
                 if h_try <= h_min {
                     return Err(if finite {
                         SolverError::StepTooSmall { t }
@@ -377,7 +553,10 @@ impl<const N: usize, M: StepMethod> Integrator<N> for Adaptive<N, M> {
 
             // Accepted.
             self.stats.steps += 1;
-            cache.invalidate();
+            self.cache.age = self.cache.age.saturating_add(1);
+            if self.cache.age >= self.jac_reuse {
+                self.cache.invalidate();
+            }
             *x = out.x_new;
             let fac = accept_factor(err, err_prev, k, after_reject);
             let h_prop = h_try * fac;
@@ -410,6 +589,45 @@ impl<const N: usize, M: StepMethod> Integrator<N> for Adaptive<N, M> {
             }
         }
     }
+}
+
+impl<const N: usize, M: StepMethod> Integrator<N> for Adaptive<N, M> {
+    fn integrate<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        t0: f64,
+        t1: f64,
+        x: &mut SVector<f64, N>,
+    ) -> Result<(), SolverError> {
+        let span = t1 - t0;
+        if span.is_nan() || span <= 0.0 {
+            // Nothing to do (the contract requires t1 > t0).
+            return Ok(());
+        }
+        let k = M::ERROR_ORDER;
+        let tol = Tolerance::new(self.rtol, &sys.nominal());
+        let h_min = H_MIN_REL * t0.abs().max(t1.abs()).max(span).max(1.0);
+
+        let t = t0;
+        let mut f0 = SVector::<f64, N>::zeros();
+        sys.rhs(t, x, &mut f0);
+        self.stats.rhs_evals += 1;
+        if !f0.iter().all(|v| v.is_finite()) {
+            return Err(SolverError::NonFinite { t });
+        }
+        let mut h = if self.h_next > 0.0 {
+            self.h_next
+        } else {
+            initial_step(sys, t, x, &f0, &tol, k, span, &mut self.stats)
+        };
+        h = h.max(h_min);
+        let r = self.run(sys, t0, t1, x, f0, h, h_min, &tol);
+        if r.is_err() {
+            // The next call (e.g. a retry after a discard) starts from fresh derivatives.
+            self.cache.invalidate();
+        }
+        r
+    }
 
     fn set_rtol(&mut self, rtol: f64) {
         self.rtol = if rtol.is_nan() {
@@ -429,6 +647,31 @@ impl<const N: usize, M: StepMethod> Integrator<N> for Adaptive<N, M> {
     }
     fn set_h_next(&mut self, h: f64) {
         self.h_next = if h.is_finite() && h > 0.0 { h } else { 0.0 };
+    }
+    fn warm_state(&self) -> WarmState<N> {
+        let c = &self.cache;
+        WarmState {
+            h_next: self.h_next,
+            jac: c.jac,
+            dfdt: c.dfdt,
+            jac_valid: c.have_jac,
+            dfdt_valid: c.have_dfdt,
+            jac_age: if c.have_jac || c.have_dfdt { c.age } else { 0 },
+        }
+    }
+    fn set_warm_state(&mut self, w: WarmState<N>) {
+        self.set_h_next(w.h_next);
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        let jac_ok = w.jac_valid && finite(w.jac.as_slice());
+        let dfdt_ok = w.dfdt_valid && finite(w.dfdt.as_slice());
+        self.cache = JacobianCache {
+            jac: if jac_ok { w.jac } else { SMatrix::zeros() },
+            dfdt: if dfdt_ok { w.dfdt } else { SVector::zeros() },
+            have_jac: jac_ok,
+            have_dfdt: dfdt_ok,
+            age: if jac_ok || dfdt_ok { w.jac_age } else { 0 },
+            lu: None,
+        };
     }
 }
 

@@ -106,12 +106,8 @@ impl StepMethod for TrBdf2Method {
         stats: &mut SolverStats,
     ) -> Result<StepOutput<N>, StepFailure> {
         let hd = h * D;
-        let mut m = -*cache.jacobian(sys, t, x, f0, stats) * hd;
-        for i in 0..N {
-            m[(i, i)] += 1.0;
-        }
-        let lu = Lu::new(m).ok_or(StepFailure::Singular)?;
-        stats.lu_decomps += 1;
+        // Iteration matrix I − hd·J.
+        let lu = cache.iteration_lu(sys, t, x, f0, 1.0, hd, stats)?;
 
         // Stage 2 (trapezoidal rule to t + γh), predictor: explicit Euler.
         let base2 = x + f0 * hd;

@@ -5,15 +5,21 @@
 //!
 //! CONTRACT (shared by `plant` and `model`; change only together):
 //! - [`OdeSystem`] with `rhs`, optional analytic `jacobian`, `nominal`.
-//! - [`Integrator`]: `integrate`, `set_rtol`, `stats`, `h_next`/`set_h_next`.
-//!   The future trajectory depends only on (x, t, h_next, rtol): no Jacobian or
-//!   other cache survives between `integrate` calls, so saving x and h_next is
-//!   enough for a bit-exact restore.
+//! - [`Integrator`]: `integrate`, `set_rtol`, `stats`, `h_next`/`set_h_next`,
+//!   `warm_state`/`set_warm_state`. The future trajectory depends only on
+//!   (x, t, warm state, rtol) (and the fixed configuration: method, Jacobian reuse
+//!   limit, max steps). The [`WarmState`] is h_next plus the Jacobian and ∂f/∂t
+//!   that the driver reuses across `integrate` calls, with their age; saving x and
+//!   the warm state is enough for a bit-exact restore. (Cached LU factors are a pure
+//!   function of the Jacobian and the step size and are not part of it.)
 //! - No heap allocation in `integrate`.
 //!
 //! Methods (one file each; step control shared in [`control`]):
 //! - [`Ros34pw2`] (`rosenbrock.rs`): L-stable Rosenbrock-W method of order 3(2),
-//!   4 stages, one Jacobian and one LU per step. **The default.**
+//!   4 stages, one LU per step; as a W-method it keeps order 3 with a stale
+//!   Jacobian, so the driver reuses one Jacobian for up to
+//!   [`rosenbrock::ROS34PW2_JAC_REUSE`] accepted steps (policy in [`Adaptive`]).
+//!   **The default.**
 //! - [`TrBdf2`] (`esdirk.rs`): L-stable ESDIRK of order 2(3) with simplified Newton.
 //! - [`Dopri5`] (`dopri.rs`): explicit Dormand–Prince 5(4), the non-stiff reference.
 //!
@@ -41,7 +47,7 @@ pub mod rosenbrock;
 #[cfg(test)]
 mod test_problems;
 
-pub use control::{Adaptive, StepMethod, Tolerance, DEFAULT_RTOL};
+pub use control::{Adaptive, StepMethod, Tolerance, WarmState, DEFAULT_RTOL};
 pub use dopri::{Dopri5, Dopri5Method};
 pub use esdirk::{TrBdf2, TrBdf2Method};
 pub use rosenbrock::{Ros34pw2, Ros34pw2Method, Ros34pw2Tableau, Rosenbrock, RosenbrockTableau};
@@ -167,5 +173,13 @@ pub trait Integrator<const N: usize>: Clone {
     /// The step size \[s\] the next `integrate` call will try first (0 = choose).
     fn h_next(&self) -> f64;
     /// Set the step size \[s\] the next `integrate` call tries first (0 = choose).
+    /// Leaves the cached derivatives of the warm state alone.
     fn set_h_next(&mut self, h: f64);
+    /// Everything besides x, t and rtol that the future trajectory depends on
+    /// (h_next and the reused Jacobian with its age); save it with x for a bit-exact
+    /// restore.
+    fn warm_state(&self) -> WarmState<N>;
+    /// Restore a [`WarmState`] (non-finite derivatives are dropped, a bad h_next
+    /// becomes 0). `WarmState::default()` gives a cold start.
+    fn set_warm_state(&mut self, w: WarmState<N>);
 }

@@ -12,12 +12,16 @@
 //! with (a_ij) = (α_ij) Γ⁻¹, (c_ij) = diag(1/γ) − Γ⁻¹, m = b Γ⁻¹, m̂ = b̂ Γ⁻¹,
 //! α_i = Σ_j α_ij, γ_i = Σ_j γ_ij.
 //!
-//! Each step evaluates a fresh finite-difference (or analytic) Jacobian and ∂f/∂t at
-//! the step start and factorises the iteration matrix once; nothing is cached
-//! between steps, so a step depends only on (t, x, h).
+//! A step uses the matrix J and ∂f/∂t held by the driver's [`JacobianCache`]: for a
+//! classical Rosenbrock method they must be fresh (evaluated at the step start);
+//! for a W-method (order conditions independent of J, Hairer & Wanner II, §IV.7,
+//! Table 7.3 and (7.30)) they may be stale, and the driver reuses them across steps
+//! and communication intervals ([`RosenbrockTableau::JAC_REUSE`]). A stale ∂f/∂t is
+//! covered too: for the autonomised system (x, t)' = (f, 1) the pair (J, ∂f/∂t) is
+//! just an approximate Jacobian of that system. A step depends only on
+//! (t, x, h, cache).
 
 use super::control::{Adaptive, JacobianCache, StepFailure, StepMethod, StepOutput, Tolerance};
-use super::linalg::Lu;
 use super::{OdeSystem, SolverStats};
 use nalgebra::{SMatrix, SVector};
 use std::marker::PhantomData;
@@ -39,13 +43,34 @@ pub trait RosenbrockTableau<const S: usize>: Clone + Default + std::fmt::Debug {
     const B: [f64; S];
     /// Weights b̂_i of the embedded solution.
     const B_HAT: [f64; S];
+    /// [`StepMethod::JAC_REUSE`] for this tableau: 1 (a fresh Jacobian every step)
+    /// unless the method is a W-method, i.e. keeps its order with any matrix in
+    /// place of ∂f/∂x.
+    const JAC_REUSE: u32 = 1;
 }
 
+/// Accepted ROS34PW2 steps per Jacobian evaluation (see [`Ros34pw2Tableau`]).
+pub const ROS34PW2_JAC_REUSE: u32 = 20;
+
 /// ROS34PW2: 4 stages, order 3, embedded order 2, L-stable (R(∞) = 0), stiffly
-/// accurate, and a W-method (order 3 also with an approximate Jacobian).
+/// accurate, and a W-method.
 /// J. Rang, L. Angermann, "New Rosenbrock W-methods of order 3 for partial
 /// differential algebraic equations of index 1", BIT Numer. Math. 45 (2005)
-/// 761–787, Table "ROS34PW2".
+/// 761–787, Table "ROS34PW2" (the "W" in the name: constructed to satisfy the
+/// W-method conditions).
+///
+/// With an arbitrary matrix A in place of ∂f/∂x, the step (I − hγA)k_i =
+/// h f(x + Σ α_ij k_j) + hA Σ_{j<i} γ_ij k_j has separate elementary differentials
+/// for f′ and A; its conditions up to order 3 (Hairer & Wanner II, §IV.7, Table 7.3;
+/// Γ lower triangular with diagonal γ, α strictly lower, 𝟙 = ones) are
+/// bᵀ𝟙 = 1; bᵀα𝟙 = 1/2, bᵀΓ𝟙 = 0; bᵀ(α𝟙)² = 1/3, bᵀαα𝟙 = 1/6, bᵀαΓ𝟙 = bᵀΓα𝟙 =
+/// bᵀΓΓ𝟙 = 0. ROS34PW2's b satisfies all eight (to 5e-16, checked in
+/// `ros34pw2_w_order_conditions`), so it keeps **order 3 with any Jacobian
+/// approximation**; the embedded b̂ satisfies the first three, so the error estimate
+/// stays an order-2 W-method estimate (err ∝ h³) and step control remains valid.
+/// What a stale Jacobian costs is stability (L-stability holds only for A = ∂f/∂x):
+/// if the stiff eigenvalues have drifted the error test rejects the step and the
+/// driver refreshes the Jacobian. Hence [`ROS34PW2_JAC_REUSE`] > 1.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Ros34pw2Tableau;
 
@@ -54,6 +79,7 @@ pub struct Ros34pw2Tableau;
 impl RosenbrockTableau<4> for Ros34pw2Tableau {
     const NAME: &'static str = "ROS34PW2";
     const ERROR_ORDER: f64 = 3.0;
+    const JAC_REUSE: u32 = ROS34PW2_JAC_REUSE;
     const GAMMA_DIAG: f64 = 4.358_665_215_084_590e-1;
     const ALPHA: [[f64; 4]; 4] = [
         [0.0, 0.0, 0.0, 0.0],
@@ -172,6 +198,7 @@ impl<const S: usize, T: RosenbrockTableau<S>> Default for Rosenbrock<S, T> {
 impl<const S: usize, T: RosenbrockTableau<S>> StepMethod for Rosenbrock<S, T> {
     const NAME: &'static str = T::NAME;
     const ERROR_ORDER: f64 = T::ERROR_ORDER;
+    const JAC_REUSE: u32 = T::JAC_REUSE;
 
     fn step<const N: usize, Sys: OdeSystem<N>>(
         &self,
@@ -185,13 +212,8 @@ impl<const S: usize, T: RosenbrockTableau<S>> StepMethod for Rosenbrock<S, T> {
         stats: &mut SolverStats,
     ) -> Result<StepOutput<N>, StepFailure> {
         let dfdt = *cache.time_derivative(sys, t, x, f0, stats);
-        let mut iter = -*cache.jacobian(sys, t, x, f0, stats);
-        let d = 1.0 / (h * T::GAMMA_DIAG);
-        for i in 0..N {
-            iter[(i, i)] += d;
-        }
-        let lu = Lu::new(iter).ok_or(StepFailure::Singular)?;
-        stats.lu_decomps += 1;
+        // Iteration matrix I/(hγ) − J.
+        let lu = cache.iteration_lu(sys, t, x, f0, 1.0 / (h * T::GAMMA_DIAG), 1.0, stats)?;
 
         let mut u = [SVector::<f64, N>::zeros(); S];
         let mut xs = SVector::<f64, N>::zeros();
@@ -242,8 +264,9 @@ pub type Ros34pw2<const N: usize> = Adaptive<N, Ros34pw2Method>;
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::solver::linalg::Lu;
     use crate::solver::test_problems::*;
-    use crate::solver::Integrator;
+    use crate::solver::{Integrator, WarmState};
 
     /// Classical order conditions up to order 3 (Hairer & Wanner II, Table 7.1) with
     /// β_ij = α_ij + γ_ij, β_i = Σ_j β_ij, and order 2 for the embedded weights.
@@ -278,6 +301,44 @@ mod tests {
         assert!((sum(&bh, &|i| alpha[i] * alpha[i]) - 1.0 / 3.0).abs() > 1e-3);
     }
 
+    /// W-method conditions up to order 3 for b and up to order 2 for b̂ (see
+    /// [`Ros34pw2Tableau`]): the method keeps order 3 with an inexact Jacobian.
+    #[test]
+    fn ros34pw2_w_order_conditions() {
+        type T = Ros34pw2Tableau;
+        let mut al = SMatrix::<f64, 4, 4>::zeros();
+        let mut ga = SMatrix::<f64, 4, 4>::zeros();
+        for i in 0..4 {
+            for j in 0..i {
+                al[(i, j)] = T::ALPHA[i][j];
+                ga[(i, j)] = T::GAMMA[i][j];
+            }
+            ga[(i, i)] = T::GAMMA_DIAG;
+        }
+        let one = SVector::<f64, 4>::from_element(1.0);
+        let a1 = al * one;
+        let g1 = ga * one;
+        let tol = 1e-14;
+        for (w, order) in [(T::B, 3), (T::B_HAT, 2)] {
+            let b = SVector::<f64, 4>::from(w);
+            assert!((b.dot(&one) - 1.0).abs() < tol);
+            assert!((b.dot(&a1) - 0.5).abs() < tol);
+            assert!(b.dot(&g1).abs() < tol);
+            let third = [
+                b.dot(&a1.component_mul(&a1)) - 1.0 / 3.0,
+                b.dot(&(al * a1)) - 1.0 / 6.0,
+                b.dot(&(al * g1)),
+                b.dot(&(ga * a1)),
+                b.dot(&(ga * g1)),
+            ];
+            if order == 3 {
+                assert!(third.iter().all(|c| c.abs() < tol), "{third:?}");
+            } else {
+                assert!(third.iter().any(|c| c.abs() > 1e-2), "{third:?}");
+            }
+        }
+    }
+
     /// L-stability: the stability function R(z) = 1 + z bᵀ(I − z(α+Γ))⁻¹𝟙 vanishes
     /// at z → −∞ and |R| ≤ 1 on the negative real axis.
     #[test]
@@ -303,6 +364,172 @@ mod tests {
             let z = -10f64.powf(-3.0 + 0.05 * k as f64);
             assert!(r(z).abs() <= 1.0 + 1e-12, "|R({z})| > 1");
         }
+    }
+
+    /// ROS34PW2 integrator with a Jacobian reuse limit `k` (1 = fresh every step).
+    fn ros(rtol: f64, k: u32) -> Ros34pw2<3> {
+        let mut i = Ros34pw2::<3>::with_rtol(rtol);
+        i.set_jac_reuse(k);
+        i
+    }
+
+    /// With Jacobian reuse the stiff reference problems stay in the same accuracy
+    /// class as with a fresh Jacobian every step, with far fewer Jacobians.
+    #[test]
+    fn jacobian_reuse_keeps_accuracy_on_stiff_problems() {
+        const { assert!(ROS34PW2_JAC_REUSE > 1) };
+        assert_eq!(Ros34pw2::<3>::default().jac_reuse(), ROS34PW2_JAC_REUSE);
+        let [r1, r2] = ROBERTSON_T40;
+        let mut errs = [0.0; 2];
+        let mut jacs = [0; 2];
+        for (n, k) in [1, ROS34PW2_JAC_REUSE].into_iter().enumerate() {
+            let mut integ = ros(1e-7, k);
+            let mut y = SVector::<f64, 3>::new(1.0, 0.0, 0.0);
+            // In 40 calls, so the Jacobian is carried across calls.
+            integrate_in_calls(&mut integ, &Robertson, 0.0, 40.0, 40, &mut y).unwrap();
+            errs[n] = (y[0] - r1).abs().max((y[1] / r2 - 1.0).abs() * r2);
+            jacs[n] = integ.stats().jac_evals;
+            assert!((y.sum() - 1.0).abs() < 1e-10);
+        }
+        assert!(
+            errs[1] < 1e-5 && errs[1] < 10.0 * errs[0].max(1e-7),
+            "{errs:?}"
+        );
+        assert!(jacs[1] * 3 < jacs[0], "Jacobians {jacs:?}");
+
+        // Van der Pol μ = 1000 (strongly nonlinear: the Jacobian changes fast).
+        let mut v = Ros34pw2::<2>::with_rtol(1e-8);
+        let mut y = SVector::<f64, 2>::new(2.0, -0.66);
+        integrate_in_calls(&mut v, &VanDerPol, 0.0, 2.0, 200, &mut y).unwrap();
+        let [v1, v2] = VDPOL_T2;
+        assert!(
+            (y[0] - v1).abs() < 1e-4 && (y[1] - v2).abs() < 1e-3,
+            "{y:?}"
+        );
+        assert!(v.stats().jac_evals < v.stats().steps, "{:?}", v.stats());
+
+        // Stiff linear problem in many calls: tolerance-level error.
+        let mut s = Ros34pw2::<2>::with_rtol(1e-6);
+        let mut x = StiffLinear::exact(0.0);
+        integrate_in_calls(&mut s, &StiffLinear, 0.0, 10.0, 1000, &mut x).unwrap();
+        assert!((x - StiffLinear::exact(10.0)).amax() < 1e-4);
+        assert!(s.stats().jac_evals * 5 < s.stats().steps, "{:?}", s.stats());
+    }
+
+    /// The warm state carries the Jacobian: a restart from (x, warm state) is bit
+    /// exact, and perturbing only the saved Jacobian changes the trajectory (so the
+    /// Jacobian really is reused and the restart test can fail).
+    #[test]
+    fn restart_needs_the_saved_jacobian() {
+        let sys = VanDerPol;
+        let mut a = Ros34pw2::<2>::with_rtol(1e-6);
+        let mut x = SVector::<f64, 2>::new(2.0, -0.66);
+        integrate_in_calls(&mut a, &sys, 0.0, 0.5, 50, &mut x).unwrap();
+        let (xs, ws) = (x, a.warm_state());
+        assert!(ws.jac_valid && ws.jac_age > 0, "{ws:?}");
+        integrate_in_calls(&mut a, &sys, 0.5, 0.6, 10, &mut x).unwrap();
+
+        let mut b = Ros34pw2::<2>::with_rtol(1e-6);
+        b.set_warm_state(ws);
+        let mut y = xs;
+        integrate_in_calls(&mut b, &sys, 0.5, 0.6, 10, &mut y).unwrap();
+        assert_eq!(x, y);
+        assert_eq!(a.warm_state(), b.warm_state());
+
+        let mut c = Ros34pw2::<2>::with_rtol(1e-6);
+        let mut wc = ws;
+        wc.jac[(1, 1)] *= 1.0 + 1e-6;
+        c.set_warm_state(wc);
+        let mut z = xs;
+        integrate_in_calls(&mut c, &sys, 0.5, 0.6, 10, &mut z).unwrap();
+        assert_ne!(x, z);
+        // Same trajectory class though.
+        assert!((x - z).amax() < 1e-4, "{x:?} vs {z:?}");
+
+        // Only h_next (cold Jacobian) also differs: the old contract no longer holds.
+        let mut d = Ros34pw2::<2>::with_rtol(1e-6);
+        d.set_h_next(ws.h_next);
+        let mut w = xs;
+        integrate_in_calls(&mut d, &sys, 0.5, 0.6, 10, &mut w).unwrap();
+        assert_ne!(x, w);
+    }
+
+    /// A wrong (stale) Jacobian that makes the step unstable is replaced after the
+    /// first rejection, and the result is still accurate.
+    #[test]
+    fn stale_jacobian_is_refreshed_after_a_rejection() {
+        let sys = StiffLinear;
+        let mut integ = Ros34pw2::<2>::with_rtol(1e-6);
+        // A "Jacobian" with the wrong sign of the stiff eigenvalue, age 1 (stale).
+        let mut w = WarmState::<2> {
+            h_next: 0.01,
+            jac_valid: true,
+            dfdt_valid: true,
+            jac_age: 1,
+            ..Default::default()
+        };
+        w.jac[(0, 0)] = -LAMBDA;
+        w.jac[(1, 1)] = -1.0;
+        integ.set_warm_state(w);
+        let mut x = StiffLinear::exact(0.0);
+        integ.integrate(&sys, 0.0, 0.1, &mut x).unwrap();
+        let st = integ.stats();
+        assert!(st.rejected >= 1, "{st:?}");
+        assert_eq!(st.jac_evals, 1, "{st:?}");
+        let ws = integ.warm_state();
+        assert!(
+            ws.jac_valid && (ws.jac[(0, 0)] / LAMBDA - 1.0).abs() < 1e-6,
+            "{ws:?}"
+        );
+        assert!((x - StiffLinear::exact(0.1)).amax() < 1e-5);
+
+        // A fresh Jacobian (age 0) is not re-evaluated after a rejection: from off
+        // the slow manifold with a far too large first step, the rejections at the
+        // first point reuse the one Jacobian.
+        let mut f = Ros34pw2::<2>::with_rtol(1e-6);
+        f.set_jac_reuse(u32::MAX);
+        f.set_h_next(1.0);
+        let mut y = SVector::<f64, 2>::new(2.0, 1.0);
+        f.integrate(&sys, 0.0, 1.0, &mut y).unwrap();
+        let st = f.stats();
+        assert!(st.rejected >= 1 && st.jac_evals == 1, "{st:?}");
+    }
+
+    /// After K accepted steps the Jacobian is re-evaluated.
+    #[test]
+    fn jacobian_is_refreshed_after_k_steps() {
+        let mut integ = Ros34pw2::<3>::with_rtol(1e-6);
+        integ.set_jac_reuse(4);
+        let mut x = Linear::exact(0.0);
+        integrate_in_calls(&mut integ, &Linear, 0.0, 1.0, 40, &mut x).unwrap();
+        let st = integ.stats();
+        assert_eq!(st.rejected, 0, "{st:?}");
+        assert_eq!(st.jac_evals, st.steps.div_ceil(4), "{st:?}");
+        assert!(integ.warm_state().jac_age < 4);
+    }
+
+    /// Serialised warm states are validated.
+    #[test]
+    fn warm_state_round_trip_and_validation() {
+        let mut w = WarmState::<2> {
+            h_next: 1e-3,
+            jac_valid: true,
+            jac_age: 7,
+            ..Default::default()
+        };
+        w.jac[(0, 1)] = -3.5;
+        let v = w.to_f64s();
+        assert_eq!(v.len(), WarmState::<2>::LEN);
+        assert_eq!(WarmState::<2>::from_f64s(&v).unwrap(), w);
+        let bad = |i: usize, val: f64| {
+            let mut b = v.clone();
+            b[i] = val;
+            WarmState::<2>::from_f64s(&b).is_err()
+        };
+        let n = WarmState::<2>::LEN;
+        assert!(bad(0, -1.0) && bad(0, f64::NAN) && bad(2, f64::INFINITY));
+        assert!(bad(n - 3, 0.5) && bad(n - 2, 2.0) && bad(n - 1, 1.5) && bad(n - 1, -1.0));
+        assert!(WarmState::<2>::from_f64s(&v[1..]).is_err());
     }
 
     common_tests!(Ros34pw2Method, order = 3.0, stiff = true);

@@ -308,20 +308,23 @@ macro_rules! common_tests {
         }
 
         #[test]
-        fn common_bit_exact_restart_from_x_and_h_next() {
+        fn common_bit_exact_restart_from_x_and_warm_state() {
             let sys = StiffLinear;
             let mut a = adaptive::<2, $m>(1e-5);
             let mut x = StiffLinear::exact(0.0);
             a.integrate(&sys, 0.0, 0.3, &mut x).unwrap();
-            // Save the FMU state: x and h_next (and rtol).
-            let (xs, hs) = (x, a.h_next());
+            // Save the FMU state: x and the warm state (and rtol), through the
+            // serialised form.
+            let (xs, ws) = (x, a.warm_state());
+            let hs = ws.h_next;
             a.integrate(&sys, 0.3, 0.7, &mut x).unwrap();
             let mut b = adaptive::<2, $m>(1e-5);
-            b.set_h_next(hs);
+            b.set_warm_state($crate::solver::WarmState::from_f64s(&ws.to_f64s()).unwrap());
             let mut y = xs;
             b.integrate(&sys, 0.3, 0.7, &mut y).unwrap();
             assert_eq!(x, y);
             assert_eq!(a.h_next().to_bits(), b.h_next().to_bits());
+            assert_eq!(a.warm_state(), b.warm_state());
             // And a different h_next gives a (slightly) different trajectory, so the
             // test above can fail.
             let mut c = adaptive::<2, $m>(1e-5);
@@ -438,7 +441,11 @@ macro_rules! stiff_tests {
             let [y1, y2] = VDPOL_T2;
             assert!((y[0] - y1).abs() < 1e-4, "y1 {} vs {y1}", y[0]);
             assert!((y[1] - y2).abs() < 1e-3, "y2 {} vs {y2}", y[1]);
-            assert!(integ.stats().steps < 20_000, "{:?}", integ.stats());
+            // A work bound (rhs evaluations, including Jacobians) rather than a step
+            // bound: with Jacobian reuse a W-method takes more, cheaper steps here
+            // (ROS34PW2: 16.7k steps / 117k rhs with a fresh Jacobian every step,
+            // 27.3k steps / 115k rhs with the default reuse).
+            assert!(integ.stats().rhs_evals < 150_000, "{:?}", integ.stats());
         }
 
         #[test]
