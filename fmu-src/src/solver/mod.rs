@@ -16,7 +16,7 @@
 //!
 //! Methods (one file each; step control shared in [`control`]):
 //! - [`Ros34pw2`] (`rosenbrock.rs`): L-stable Rosenbrock-W method of order 3(2),
-//!   4 stages, one LU per step; as a W-method it keeps order 3 with a stale
+//!   4 stages, at most one LU per step; as a W-method it keeps order 3 with a stale
 //!   Jacobian, so the driver reuses one Jacobian for up to
 //!   [`rosenbrock::ROS34PW2_JAC_REUSE`] accepted steps (policy in [`Adaptive`]).
 //!   **The default.**
@@ -24,17 +24,23 @@
 //! - [`Dopri5`] (`dopri.rs`): explicit Dormand–Prince 5(4), the non-stiff reference.
 //!
 //! Choice (standard transient on the plant, `benches/transient.rs`; thread CPU time
-//! on a shared 2-core machine, ±15 %; full tables in `benches/transient-results.txt`):
-//! at 10 ms communication steps both implicit methods sit at about one step per
-//! call, so the cost per step sets the speed and the accuracy picks the method.
-//! ROS34PW2 at rtol 1e-5: max |Δp_ac| 0.55 Pa vs the rtol-1e-10 reference
-//! (TR-BDF2 at 1e-5: 13 Pa) at ~1250× real time with the plant's declared Jacobian
-//! pattern and ∂f/∂t = 0 (~1050× with dense FD Jacobians); 1 ms vs 100 ms
-//! communication steps agree within 4.7 Pa (TR-BDF2: 10.5 Pa). TR-BDF2 needs rtol
-//! 1e-7 for the same 10 ms accuracy (~610×). DOPRI5 is stability-limited (~4e5
-//! steps, ~100×) and wrong at rtol ≥ 1e-4. Hence ROS34PW2 with [`DEFAULT_RTOL`] =
-//! 1e-5; rtol 1e-4 still meets the 50 Pa target but gives 36.6 Pa at 100 ms steps
-//! (too little margin), rtol 1e-3 fails there (160 Pa).
+//! on a shared 2-core machine, tick-granular (±12 % at 10 ms steps), full tables in
+//! `benches/transient-results.txt`): at 10 ms communication steps the implicit
+//! methods sit at about one step per call, so the cost per step sets the speed and
+//! the accuracy picks the method. ROS34PW2 at rtol 1e-5 with a fresh Jacobian every
+//! step: 15 rhs per step (11 grouped FD for J), ~1340× real time, max |Δp_ac|
+//! 0.55 Pa vs the rtol-1e-10 reference. With Jacobian reuse (K = 20 accepted steps
+//! per Jacobian, [`rosenbrock::ROS34PW2_JAC_REUSE`]): 4.6 rhs per step, ~3100×
+//! (~360× instead of ~137× at 1 ms), 1.1 Pa; 1 ms vs 100 ms communication steps
+//! agree within 2.1 Pa (4.7 Pa without reuse). K was chosen by the scan in the
+//! benchmark (K ∈ {1, 2, 5, 10, 20, 50, 200} × rtol 1e-4…1e-6): K = 20–50 are
+//! equally fast within the timer resolution, K = 20 needs fewer steps and is more
+//! conservative for Jacobians that change fast (van der Pol in the tests); K = 200
+//! loses (more steps, 4.8 Pa). rtol 1e-4 gains only ~10 % (fewer rejections) for
+//! 8.2 Pa (> 5 Pa aim) and 19 Pa at 100 ms steps; at rtol 1e-3 reuse gives 109 Pa (error
+//! 5e-4 relative, within that tolerance; a fresh Jacobian was over-accurate there
+//! with 3 Pa). TR-BDF2 at 1e-5: 13 Pa; DOPRI5 is stability-limited (~4e5 steps,
+//! ~100×). Hence ROS34PW2 with Jacobian reuse and [`DEFAULT_RTOL`] = 1e-5.
 
 use nalgebra::{SMatrix, SVector};
 

@@ -49,7 +49,12 @@ pub trait RosenbrockTableau<const S: usize>: Clone + Default + std::fmt::Debug {
     const JAC_REUSE: u32 = 1;
 }
 
-/// Accepted ROS34PW2 steps per Jacobian evaluation (see [`Ros34pw2Tableau`]).
+/// Accepted ROS34PW2 steps per Jacobian evaluation (see [`Ros34pw2Tableau`] for why
+/// reuse is legitimate). Chosen by the K scan of `benches/transient.rs` on the plant
+/// (rtol 1e-5, 10 ms steps): K = 1 → 15 rhs per step, 0.55 Pa; K = 20 → 4.6 rhs per
+/// step, 1.1 Pa, 1 ms vs 100 ms 2.1 Pa; K = 50 about as fast; K = 200 slower (more
+/// steps). On the strongly nonlinear van der Pol test (μ = 1000) larger K costs
+/// steps (K = 50: 2.4× the steps of K = 1), so the smaller of the fast values.
 pub const ROS34PW2_JAC_REUSE: u32 = 20;
 
 /// ROS34PW2: 4 stages, order 3, embedded order 2, L-stable (R(∞) = 0), stiffly
