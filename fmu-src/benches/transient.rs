@@ -46,6 +46,8 @@ const RTOL_REF: f64 = 1e-10;
 const REFERENCE: Method = Method::Ros34pw2K(1);
 /// Jacobian reuse limits K scanned by the K table.
 const JAC_REUSE_SCAN: [u32; 7] = [1, 2, 5, 10, 20, 50, 200];
+/// State-move thresholds δ scanned (∞ = off).
+const JAC_MOVE_SCAN: [f64; 5] = [f64::INFINITY, 1.0, 0.3, 0.1, 0.03];
 /// Tolerances scanned.
 const RTOLS: [f64; 5] = [1e-3, 1e-4, 1e-5, 1e-6, 1e-7];
 
@@ -200,6 +202,8 @@ enum Method {
     /// ROS34PW2 with at most K accepted steps per Jacobian (K = 1: fresh every step,
     /// the behaviour before Jacobian reuse).
     Ros34pw2K(u32),
+    /// ROS34PW2 with state-move threshold δ for the Jacobian refresh (default K).
+    Ros34pw2M(f64),
     TrBdf2,
     Dopri5,
 }
@@ -215,6 +219,7 @@ impl Method {
         match self {
             Method::Ros34pw2 => "ROS34PW2".into(),
             Method::Ros34pw2K(k) => format!("ROS-J{k}"),
+            Method::Ros34pw2M(d) => format!("ROS-M{d}"),
             Method::TrBdf2 => "TR-BDF2".into(),
             Method::Dopri5 => "DOPRI5".into(),
         }
@@ -227,6 +232,11 @@ impl Method {
     ) -> Result<Run, SolverError> {
         match self {
             Method::Ros34pw2 => simulate(case, Ros34pw2::<N>::default(), rtol, h),
+            Method::Ros34pw2M(d) => {
+                let mut i = Ros34pw2::<N>::default();
+                i.set_jac_move(d);
+                simulate(case, i, rtol, h)
+            }
             Method::Ros34pw2K(k) => {
                 let mut i = Ros34pw2::<N>::default();
                 i.set_jac_reuse(k);
@@ -626,19 +636,43 @@ fn jac_reuse_scan(pc: &PlantCase) {
     println!("\n1 ms vs 100 ms, max |Δp_ac| at the shared times:");
     for rtol in [1e-4, 1e-5, 1e-6] {
         for k in JAC_REUSE_SCAN {
-            let m = Method::Ros34pw2K(k);
-            match (m.run(pc, rtol, 1e-3), m.run(pc, rtol, 1e-1)) {
-                (Ok(f), Ok(c)) => println!(
-                    "{:<9} {rtol:>7.0e} {:>10.3} Pa   (100 ms: RTF(cpu) {:.0}, rhs {}, err vs ref {:.3} Pa)",
-                    m.name(),
-                    max_dev(&c, &f),
-                    T_END / c.cpu,
-                    c.stats.rhs_evals,
-                    max_dev(&c, &reference)
-                ),
-                _ => println!("{:<9} {rtol:>7.0e} failed", m.name()),
+            scan_100ms_row(pc, Method::Ros34pw2K(k), rtol, &reference);
+        }
+    }
+    println!(
+        "\n=== plant, ROS34PW2 state-move threshold scan (ROS-Mδ: refresh J when the state moved by > δ, relative; K = {}) ===",
+        wastegate_engine::solver::rosenbrock::ROS34PW2_JAC_REUSE
+    );
+    header();
+    for rtol in [1e-3, 1e-4, 1e-5] {
+        for d in JAC_MOVE_SCAN {
+            let m = Method::Ros34pw2M(d);
+            match m.run(pc, rtol, 1e-2) {
+                Ok(run) => row(&m.name(), rtol, &run, max_dev(&run, &reference)),
+                Err(e) => println!("{:<9} {rtol:>7.0e} failed: {e}", m.name()),
             }
         }
+    }
+    println!("\n1 ms vs 100 ms, max |Δp_ac| at the shared times:");
+    for rtol in [1e-3, 1e-4, 1e-5] {
+        for d in JAC_MOVE_SCAN {
+            scan_100ms_row(pc, Method::Ros34pw2M(d), rtol, &reference);
+        }
+    }
+}
+
+/// One "1 ms vs 100 ms" line of the scans.
+fn scan_100ms_row(pc: &PlantCase, m: Method, rtol: f64, reference: &Run) {
+    match (m.run(pc, rtol, 1e-3), m.run(pc, rtol, 1e-1)) {
+        (Ok(f), Ok(c)) => println!(
+            "{:<9} {rtol:>7.0e} {:>10.3} Pa   (100 ms: RTF(cpu) {:.0}, rhs {}, err vs ref {:.3} Pa)",
+            m.name(),
+            max_dev(&c, &f),
+            T_END / c.cpu,
+            c.stats.rhs_evals,
+            max_dev(&c, reference)
+        ),
+        _ => println!("{:<9} {rtol:>7.0e} failed", m.name()),
     }
 }
 

@@ -45,6 +45,14 @@ pub const RTOL_MAX: f64 = 1.0;
 /// the module documentation of `solver`).
 pub const DEFAULT_RTOL: f64 = 1e-5;
 
+/// Jacobian reuse: largest relative state change since the Jacobian evaluation
+/// (max_i |x_i − x_jac,i| / max(|x_jac,i|, nominal_i), dimensionless) before it is
+/// re-evaluated. Chosen by the benchmark (`benches/transient.rs`, plant at 10 ms):
+/// without it the stale Jacobian after the wastegate steps costs accuracy at loose
+/// tolerances (rtol 1e-3: 109 Pa; with 0.3: 4.9 Pa; 0.1: 3.0 Pa but +13 % rhs at
+/// rtol 1e-5; 0.3 costs +3 %).
+pub const JAC_MOVE_MAX: f64 = 0.3;
+
 /// Why a step attempt produced no usable error estimate.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum StepFailure {
@@ -78,6 +86,8 @@ pub struct StepOutput<const N: usize> {
 /// matrix) lives in the driver; `age` counts the accepted steps since the
 /// evaluation (0 = evaluated at the current step start).
 ///
+/// `x_jac` (the state of the evaluation) serves the driver's state-move test.
+///
 /// The LU factors of the iteration matrix are cached too, keyed by the exact bits of
 /// its two coefficients; they are a pure function of (J, coefficients), so they are
 /// not part of the warm state and dropping them never changes the trajectory.
@@ -88,6 +98,8 @@ pub struct JacobianCache<const N: usize> {
     have_jac: bool,
     have_dfdt: bool,
     age: u32,
+    /// The state at which `jac` was evaluated.
+    x_jac: SVector<f64, N>,
     /// LU of `a·I − b·J` for `lu_key = (a, b)` bits, valid only with `have_jac`.
     lu: Option<([u64; 2], Lu<N>)>,
 }
@@ -100,6 +112,7 @@ impl<const N: usize> Default for JacobianCache<N> {
             have_jac: false,
             have_dfdt: false,
             age: 0,
+            x_jac: SVector::zeros(),
             lu: None,
         }
     }
@@ -136,6 +149,7 @@ impl<const N: usize> JacobianCache<N> {
             stats.rhs_evals += sys.jacobian(t, x, f0, &mut self.jac) as u64;
             stats.jac_evals += 1;
             self.have_jac = true;
+            self.x_jac = *x;
             self.lu = None;
         }
         &self.jac
@@ -205,6 +219,8 @@ pub struct WarmState<const N: usize> {
     pub jac_valid: bool,
     /// Whether `dfdt` holds a time derivative to (re)use.
     pub dfdt_valid: bool,
+    /// The state at which `jac` was evaluated (for the state-move test).
+    pub x_jac: SVector<f64, N>,
     /// Accepted steps since `jac`/`dfdt` were evaluated.
     pub jac_age: u32,
 }
@@ -218,6 +234,7 @@ impl<const N: usize> Default for WarmState<N> {
             dfdt: SVector::zeros(),
             jac_valid: false,
             dfdt_valid: false,
+            x_jac: SVector::zeros(),
             jac_age: 0,
         }
     }
@@ -228,9 +245,9 @@ impl<const N: usize> Default for WarmState<N> {
 pub const JAC_AGE_MAX: u32 = 1_000_000;
 
 impl<const N: usize> WarmState<N> {
-    /// Length of [`WarmState::to_f64s`]: h_next, J (column-major), ∂f/∂t, and the two
-    /// flags and the age as exact small integers.
-    pub const LEN: usize = 1 + N * N + N + 3;
+    /// Length of [`WarmState::to_f64s`]: h_next, J (column-major), ∂f/∂t, x_jac, and
+    /// the two flags and the age as exact small integers.
+    pub const LEN: usize = 1 + N * N + 2 * N + 3;
 
     /// Flatten for serialisation (bit exact; see [`WarmState::LEN`] for the layout).
     pub fn to_f64s(&self) -> Vec<f64> {
@@ -238,6 +255,7 @@ impl<const N: usize> WarmState<N> {
         v.push(self.h_next);
         v.extend_from_slice(self.jac.as_slice());
         v.extend_from_slice(self.dfdt.as_slice());
+        v.extend_from_slice(self.x_jac.as_slice());
         v.push(f64::from(u8::from(self.jac_valid)));
         v.push(f64::from(u8::from(self.dfdt_valid)));
         v.push(f64::from(self.jac_age));
@@ -266,7 +284,7 @@ impl<const N: usize> WarmState<N> {
             1.0 => Ok(true),
             _ => Err(format!("warm state: invalid {what} flag {x}")),
         };
-        let tail = &v[1 + N * N + N..];
+        let tail = &v[1 + N * N + 2 * N..];
         let jac_valid = flag(tail[0], "Jacobian")?;
         let dfdt_valid = flag(tail[1], "time-derivative")?;
         let age = tail[2];
@@ -277,6 +295,7 @@ impl<const N: usize> WarmState<N> {
             h_next,
             jac: SMatrix::from_column_slice(&v[1..1 + N * N]),
             dfdt: SVector::from_column_slice(&v[1 + N * N..1 + N * N + N]),
+            x_jac: SVector::from_column_slice(&v[1 + N * N + N..1 + N * N + 2 * N]),
             jac_valid,
             dfdt_valid,
             jac_age: age as u32,
@@ -416,7 +435,8 @@ pub fn initial_step<const N: usize, S: OdeSystem<N>>(
 /// "W-methods", and the Jacobian reuse of ROS34PW-type codes): the cached ∂f/∂x and
 /// ∂f/∂t are used for every step, across `integrate` calls, until (a) a step with a
 /// stale matrix (age > 0) is rejected or fails — the retry evaluates them afresh at
-/// the current point; (b) `jac_reuse` steps were accepted with them. A rejection
+/// the current point; (b) `jac_reuse` steps were accepted with them; (c) the state
+/// has moved by more than `jac_move` ([`JAC_MOVE_MAX`]) since. A rejection
 /// with a fresh matrix retries with it (re-evaluating would give the same values).
 #[derive(Clone, Debug)]
 pub struct Adaptive<const N: usize, M: StepMethod> {
@@ -425,6 +445,7 @@ pub struct Adaptive<const N: usize, M: StepMethod> {
     h_next: f64,
     cache: JacobianCache<N>,
     jac_reuse: u32,
+    jac_move: f64,
     max_steps: u64,
     stats: SolverStats,
 }
@@ -437,6 +458,7 @@ impl<const N: usize, M: StepMethod> Default for Adaptive<N, M> {
             h_next: 0.0,
             cache: JacobianCache::default(),
             jac_reuse: M::JAC_REUSE,
+            jac_move: JAC_MOVE_MAX,
             max_steps: MAX_STEPS,
             stats: SolverStats::default(),
         }
@@ -472,6 +494,29 @@ impl<const N: usize, M: StepMethod> Adaptive<N, M> {
     pub fn jac_reuse(&self) -> u32 {
         self.jac_reuse
     }
+    /// Largest relative state change before cached derivatives are re-evaluated
+    /// (default [`JAC_MOVE_MAX`]; NaN or ≤ 0 → refresh after any move, +∞ = off).
+    /// Drops the cached derivatives.
+    pub fn set_jac_move(&mut self, d: f64) {
+        self.jac_move = if d.is_nan() { 0.0 } else { d.max(0.0) };
+        self.cache.invalidate();
+    }
+    /// Before a step from `x`: drop cached derivatives from an earlier point if the
+    /// state has moved by more than `jac_move` since (max over i of
+    /// |x_i − x_jac,i| / max(|x_jac,i|, nominal_i)).
+    fn refresh_if_moved(&mut self, x: &SVector<f64, N>, nominal: &SVector<f64, N>) {
+        if self.cache.have_jac && self.cache.age > 0 {
+            let mut m: f64 = 0.0;
+            for i in 0..N {
+                let d = (x[i] - self.cache.x_jac[i]).abs()
+                    / self.cache.x_jac[i].abs().max(nominal[i].abs());
+                m = m.max(d);
+            }
+            if m > self.jac_move {
+                self.cache.invalidate();
+            }
+        }
+    }
     /// A rejected or failed step: if the cached derivatives are from an earlier
     /// point, drop them so that the retry evaluates them at the current point.
     fn refresh_if_stale(&mut self) {
@@ -495,6 +540,7 @@ impl<const N: usize, M: StepMethod> Adaptive<N, M> {
         tol: &Tolerance<N>,
     ) -> Result<(), SolverError> {
         let k = M::ERROR_ORDER;
+        let nominal = sys.nominal();
         let mut t = t0;
         let mut err_prev: Option<f64> = None;
         let mut after_reject = false;
@@ -508,6 +554,7 @@ impl<const N: usize, M: StepMethod> Adaptive<N, M> {
             let last = t + h * (1.0 + STRETCH) >= t1;
             let h_try = if last { remaining } else { h };
 
+            self.refresh_if_moved(x, &nominal);
             let out =
                 match self
                     .method
@@ -656,13 +703,18 @@ impl<const N: usize, M: StepMethod> Integrator<N> for Adaptive<N, M> {
             dfdt: c.dfdt,
             jac_valid: c.have_jac,
             dfdt_valid: c.have_dfdt,
+            x_jac: if c.have_jac {
+                c.x_jac
+            } else {
+                SVector::zeros()
+            },
             jac_age: if c.have_jac || c.have_dfdt { c.age } else { 0 },
         }
     }
     fn set_warm_state(&mut self, w: WarmState<N>) {
         self.set_h_next(w.h_next);
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-        let jac_ok = w.jac_valid && finite(w.jac.as_slice());
+        let jac_ok = w.jac_valid && finite(w.jac.as_slice()) && finite(w.x_jac.as_slice());
         let dfdt_ok = w.dfdt_valid && finite(w.dfdt.as_slice());
         self.cache = JacobianCache {
             jac: if jac_ok { w.jac } else { SMatrix::zeros() },
@@ -670,6 +722,7 @@ impl<const N: usize, M: StepMethod> Integrator<N> for Adaptive<N, M> {
             have_jac: jac_ok,
             have_dfdt: dfdt_ok,
             age: if jac_ok || dfdt_ok { w.jac_age } else { 0 },
+            x_jac: if jac_ok { w.x_jac } else { SVector::zeros() },
             lu: None,
         };
     }

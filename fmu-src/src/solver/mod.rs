@@ -18,7 +18,8 @@
 //! - [`Ros34pw2`] (`rosenbrock.rs`): L-stable Rosenbrock-W method of order 3(2),
 //!   4 stages, at most one LU per step; as a W-method it keeps order 3 with a stale
 //!   Jacobian, so the driver reuses one Jacobian for up to
-//!   [`rosenbrock::ROS34PW2_JAC_REUSE`] accepted steps (policy in [`Adaptive`]).
+//!   [`rosenbrock::ROS34PW2_JAC_REUSE`] accepted steps or until the state has moved
+//!   by [`control::JAC_MOVE_MAX`] (policy in [`Adaptive`]).
 //!   **The default.**
 //! - [`TrBdf2`] (`esdirk.rs`): L-stable ESDIRK of order 2(3) with simplified Newton.
 //! - [`Dopri5`] (`dopri.rs`): explicit Dormand–Prince 5(4), the non-stiff reference.
@@ -29,17 +30,20 @@
 //! methods sit at about one step per call, so the cost per step sets the speed and
 //! the accuracy picks the method. ROS34PW2 at rtol 1e-5 with a fresh Jacobian every
 //! step: 15 rhs per step (11 grouped FD for J), ~1340× real time, max |Δp_ac|
-//! 0.55 Pa vs the rtol-1e-10 reference. With Jacobian reuse (K = 20 accepted steps
-//! per Jacobian, [`rosenbrock::ROS34PW2_JAC_REUSE`]): 4.6 rhs per step, ~3100×
-//! (~360× instead of ~137× at 1 ms), 1.1 Pa; 1 ms vs 100 ms communication steps
-//! agree within 2.1 Pa (4.7 Pa without reuse). K was chosen by the scan in the
-//! benchmark (K ∈ {1, 2, 5, 10, 20, 50, 200} × rtol 1e-4…1e-6): K = 20–50 are
-//! equally fast within the timer resolution, K = 20 needs fewer steps and is more
-//! conservative for Jacobians that change fast (van der Pol in the tests); K = 200
-//! loses (more steps, 4.8 Pa). rtol 1e-4 gains only ~10 % (fewer rejections) for
-//! 8.2 Pa (> 5 Pa aim) and 19 Pa at 100 ms steps; at rtol 1e-3 reuse gives 109 Pa (error
-//! 5e-4 relative, within that tolerance; a fresh Jacobian was over-accurate there
-//! with 3 Pa). TR-BDF2 at 1e-5: 13 Pa; DOPRI5 is stability-limited (~4e5 steps,
+//! 0.55 Pa vs the rtol-1e-10 reference. With Jacobian reuse (at most K = 20
+//! accepted steps per Jacobian, [`rosenbrock::ROS34PW2_JAC_REUSE`], and a refresh
+//! when the state has moved by more than [`control::JAC_MOVE_MAX`] = 30 %):
+//! 4.9 rhs per step, ~3100× (~357× instead of ~137× at 1 ms), 0.58 Pa; 1 ms vs
+//! 100 ms communication steps agree within 3.9 Pa (4.7 Pa without reuse). K and δ
+//! were chosen by the scans in the benchmark (K ∈ {1, 2, 5, 10, 20, 50, 200},
+//! δ ∈ {∞, 1, 0.3, 0.1, 0.03}, rtol 1e-3…1e-6): K ≥ 10 are equally fast within the
+//! timer resolution, K = 20 is the more conservative of them for Jacobians that
+//! change fast (van der Pol in the tests). Without the state-move test a stale
+//! Jacobian after the wastegate steps costs accuracy at loose tolerances (rtol
+//! 1e-3: 109 Pa vs 3 Pa with a fresh one); δ = 0.3 brings that to 4.9 Pa for +3 %
+//! rhs at rtol 1e-5 (δ = 0.1: 3.0 Pa, +13 %). rtol 1e-4 would be ~14 % faster at
+//! 3.8 Pa but 28 Pa between 1 ms and 100 ms steps (aim ≤ 10 Pa). TR-BDF2 at 1e-5:
+//! 13 Pa; DOPRI5 is stability-limited (~4e5 steps,
 //! ~100×). Hence ROS34PW2 with Jacobian reuse and [`DEFAULT_RTOL`] = 1e-5.
 
 use nalgebra::{SMatrix, SVector};

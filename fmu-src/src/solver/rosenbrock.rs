@@ -51,10 +51,11 @@ pub trait RosenbrockTableau<const S: usize>: Clone + Default + std::fmt::Debug {
 
 /// Accepted ROS34PW2 steps per Jacobian evaluation (see [`Ros34pw2Tableau`] for why
 /// reuse is legitimate). Chosen by the K scan of `benches/transient.rs` on the plant
-/// (rtol 1e-5, 10 ms steps): K = 1 → 15 rhs per step, 0.55 Pa; K = 20 → 4.6 rhs per
-/// step, 1.1 Pa, 1 ms vs 100 ms 2.1 Pa; K = 50 about as fast; K = 200 slower (more
-/// steps). On the strongly nonlinear van der Pol test (μ = 1000) larger K costs
-/// steps (K = 50: 2.4× the steps of K = 1), so the smaller of the fast values.
+/// (rtol 1e-5, 10 ms steps, with the state-move test of the driver): K = 1 → 15 rhs
+/// per step, 0.55 Pa; K = 20 → 4.9 rhs per step, 0.58 Pa, 1 ms vs 100 ms 3.9 Pa;
+/// K = 50 and 200 no faster within the timer resolution (3 % fewer rhs, 0.81 Pa).
+/// On the strongly nonlinear van der Pol test (μ = 1000) larger K costs steps
+/// (K = 50: 2.4× the steps of K = 1), so the smaller of the fast values.
 pub const ROS34PW2_JAC_REUSE: u32 = 20;
 
 /// ROS34PW2: 4 stages, order 3, embedded order 2, L-stable (R(∞) = 0), stiffly
@@ -471,6 +472,8 @@ mod tests {
             jac_valid: true,
             dfdt_valid: true,
             jac_age: 1,
+            // Evaluated "here", so that the state-move test does not replace it.
+            x_jac: StiffLinear::exact(0.0),
             ..Default::default()
         };
         w.jac[(0, 0)] = -LAMBDA;
@@ -493,11 +496,35 @@ mod tests {
         // first point reuse the one Jacobian.
         let mut f = Ros34pw2::<2>::with_rtol(1e-6);
         f.set_jac_reuse(u32::MAX);
+        f.set_jac_move(f64::INFINITY);
         f.set_h_next(1.0);
         let mut y = SVector::<f64, 2>::new(2.0, 1.0);
         f.integrate(&sys, 0.0, 1.0, &mut y).unwrap();
         let st = f.stats();
         assert!(st.rejected >= 1 && st.jac_evals == 1, "{st:?}");
+    }
+
+    /// A Jacobian from a point far from the current state is re-evaluated before
+    /// the step (state-move test), one from nearby is reused.
+    #[test]
+    fn jacobian_is_refreshed_after_a_large_state_move() {
+        let sys = StiffLinear;
+        let mut a = Ros34pw2::<2>::with_rtol(1e-6);
+        let mut x = StiffLinear::exact(0.0);
+        a.integrate(&sys, 0.0, 0.1, &mut x).unwrap();
+        let w = a.warm_state();
+        assert!(w.jac_valid && w.jac_age > 0);
+        let step = |w: WarmState<2>| {
+            let mut b = Ros34pw2::<2>::with_rtol(1e-6);
+            b.set_warm_state(w);
+            let mut y = x;
+            b.integrate(&sys, 0.1, 0.1 + 1e-4, &mut y).unwrap();
+            b.stats().jac_evals
+        };
+        assert_eq!(step(w), 0);
+        let mut far = w;
+        far.x_jac[1] *= 1.0 + 2.0 * crate::solver::control::JAC_MOVE_MAX;
+        assert_eq!(step(far), 1);
     }
 
     /// After K accepted steps the Jacobian is re-evaluated.
