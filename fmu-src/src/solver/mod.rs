@@ -5,30 +5,46 @@
 //!
 //! CONTRACT (shared by `plant` and `model`; change only together):
 //! - [`OdeSystem`] with `rhs`, optional analytic `jacobian`, `nominal`.
-//! - [`Integrator`]: `integrate`, `set_rtol`, `stats`, `h_next`/`set_h_next`.
-//!   The future trajectory depends only on (x, t, h_next, rtol): no Jacobian or
-//!   other cache survives between `integrate` calls, so saving x and h_next is
-//!   enough for a bit-exact restore.
+//! - [`Integrator`]: `integrate`, `set_rtol`, `stats`, `h_next`/`set_h_next`,
+//!   `warm_state`/`set_warm_state`. The future trajectory depends only on
+//!   (x, t, warm state, rtol) (and the fixed configuration: method, Jacobian reuse
+//!   limit, max steps). The [`WarmState`] is h_next plus the Jacobian and ∂f/∂t
+//!   that the driver reuses across `integrate` calls, with their age; saving x and
+//!   the warm state is enough for a bit-exact restore. (Cached LU factors are a pure
+//!   function of the Jacobian and the step size and are not part of it.)
 //! - No heap allocation in `integrate`.
 //!
 //! Methods (one file each; step control shared in [`control`]):
 //! - [`Ros34pw2`] (`rosenbrock.rs`): L-stable Rosenbrock-W method of order 3(2),
-//!   4 stages, one Jacobian and one LU per step. **The default.**
+//!   4 stages, at most one LU per step; as a W-method it keeps order 3 with a stale
+//!   Jacobian, so the driver reuses one Jacobian for up to
+//!   [`rosenbrock::ROS34PW2_JAC_REUSE`] accepted steps or until the state has moved
+//!   by [`control::JAC_MOVE_MAX`] (policy in [`Adaptive`]).
+//!   **The default.**
 //! - [`TrBdf2`] (`esdirk.rs`): L-stable ESDIRK of order 2(3) with simplified Newton.
 //! - [`Dopri5`] (`dopri.rs`): explicit Dormand–Prince 5(4), the non-stiff reference.
 //!
 //! Choice (standard transient on the plant, `benches/transient.rs`; thread CPU time
-//! on a shared 2-core machine, ±15 %; full tables in `benches/transient-results.txt`):
-//! at 10 ms communication steps both implicit methods sit at about one step per
-//! call, so the cost per step sets the speed and the accuracy picks the method.
-//! ROS34PW2 at rtol 1e-5: max |Δp_ac| 0.55 Pa vs the rtol-1e-10 reference
-//! (TR-BDF2 at 1e-5: 13 Pa) at ~1250× real time with the plant's declared Jacobian
-//! pattern and ∂f/∂t = 0 (~1050× with dense FD Jacobians); 1 ms vs 100 ms
-//! communication steps agree within 4.7 Pa (TR-BDF2: 10.5 Pa). TR-BDF2 needs rtol
-//! 1e-7 for the same 10 ms accuracy (~610×). DOPRI5 is stability-limited (~4e5
-//! steps, ~100×) and wrong at rtol ≥ 1e-4. Hence ROS34PW2 with [`DEFAULT_RTOL`] =
-//! 1e-5; rtol 1e-4 still meets the 50 Pa target but gives 36.6 Pa at 100 ms steps
-//! (too little margin), rtol 1e-3 fails there (160 Pa).
+//! on a shared 2-core machine, tick-granular (±12 % at 10 ms steps), full tables in
+//! `benches/transient-results.txt`): at 10 ms communication steps the implicit
+//! methods sit at about one step per call, so the cost per step sets the speed and
+//! the accuracy picks the method. ROS34PW2 at rtol 1e-5 with a fresh Jacobian every
+//! step: 15 rhs per step (11 grouped FD for J), ~1340× real time, max |Δp_ac|
+//! 0.55 Pa vs the rtol-1e-10 reference. With Jacobian reuse (at most K = 20
+//! accepted steps per Jacobian, [`rosenbrock::ROS34PW2_JAC_REUSE`], and a refresh
+//! when the state has moved by more than [`control::JAC_MOVE_MAX`] = 30 %):
+//! 4.9 rhs per step, ~3100× (~357× instead of ~137× at 1 ms), 0.58 Pa; 1 ms vs
+//! 100 ms communication steps agree within 3.9 Pa (4.7 Pa without reuse). K and δ
+//! were chosen by the scans in the benchmark (K ∈ {1, 2, 5, 10, 20, 50, 200},
+//! δ ∈ {∞, 1, 0.3, 0.1, 0.03}, rtol 1e-3…1e-6): K ≥ 10 are equally fast within the
+//! timer resolution, K = 20 is the more conservative of them for Jacobians that
+//! change fast (van der Pol in the tests). Without the state-move test a stale
+//! Jacobian after the wastegate steps costs accuracy at loose tolerances (rtol
+//! 1e-3: 109 Pa vs 3 Pa with a fresh one); δ = 0.3 brings that to 4.9 Pa for +3 %
+//! rhs at rtol 1e-5 (δ = 0.1: 3.0 Pa, +13 %). rtol 1e-4 would be ~14 % faster at
+//! 3.8 Pa but 28 Pa between 1 ms and 100 ms steps (aim ≤ 10 Pa). TR-BDF2 at 1e-5:
+//! 13 Pa; DOPRI5 is stability-limited (~4e5 steps,
+//! ~100×). Hence ROS34PW2 with Jacobian reuse and [`DEFAULT_RTOL`] = 1e-5.
 
 use nalgebra::{SMatrix, SVector};
 
@@ -41,7 +57,7 @@ pub mod rosenbrock;
 #[cfg(test)]
 mod test_problems;
 
-pub use control::{Adaptive, StepMethod, Tolerance, DEFAULT_RTOL};
+pub use control::{Adaptive, StepMethod, Tolerance, WarmState, DEFAULT_RTOL};
 pub use dopri::{Dopri5, Dopri5Method};
 pub use esdirk::{TrBdf2, TrBdf2Method};
 pub use rosenbrock::{Ros34pw2, Ros34pw2Method, Ros34pw2Tableau, Rosenbrock, RosenbrockTableau};
@@ -167,5 +183,13 @@ pub trait Integrator<const N: usize>: Clone {
     /// The step size \[s\] the next `integrate` call will try first (0 = choose).
     fn h_next(&self) -> f64;
     /// Set the step size \[s\] the next `integrate` call tries first (0 = choose).
+    /// Leaves the cached derivatives of the warm state alone.
     fn set_h_next(&mut self, h: f64);
+    /// Everything besides x, t and rtol that the future trajectory depends on
+    /// (h_next and the reused Jacobian with its age); save it with x for a bit-exact
+    /// restore.
+    fn warm_state(&self) -> WarmState<N>;
+    /// Restore a [`WarmState`] (non-finite derivatives are dropped, a bad h_next
+    /// becomes 0). `WarmState::default()` gives a cold start.
+    fn set_warm_state(&mut self, w: WarmState<N>);
 }
