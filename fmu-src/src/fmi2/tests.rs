@@ -427,26 +427,24 @@ fn debug_logging_categories() {
     assert_eq!(i.logger.captured().len(), before);
 }
 
+/// fmi2GetRealStatus(fmi2LastSuccessfulTime).
+fn last_successful_time(i: &mut Instance<Lag>) -> (Status, f64) {
+    let kind = types::status_kind::LAST_SUCCESSFUL_TIME;
+    i.status_query("fmi2GetRealStatus", kind, BaseType::Real)
+}
+
+/// fmi2GetBooleanStatus(fmi2Terminated), the value as 0.0 / 1.0.
+fn terminated(i: &mut Instance<Lag>) -> (Status, f64) {
+    let kind = types::status_kind::TERMINATED;
+    i.status_query("fmi2GetBooleanStatus", kind, BaseType::Boolean)
+}
+
 #[test]
 fn status_queries() {
     let mut i = started(1.0);
     i.do_step(0.0, 0.25);
-    assert_eq!(
-        i.status_query(
-            "fmi2GetRealStatus",
-            types::status_kind::LAST_SUCCESSFUL_TIME,
-            BaseType::Real
-        ),
-        (Status::Ok, 0.25)
-    );
-    assert_eq!(
-        i.status_query(
-            "fmi2GetBooleanStatus",
-            types::status_kind::TERMINATED,
-            BaseType::Boolean
-        ),
-        (Status::Ok, 0.0)
-    );
+    assert_eq!(last_successful_time(&mut i), (Status::Ok, 0.25));
+    assert_eq!(terminated(&mut i), (Status::Ok, 0.0));
     let (s, _) = i.status_query(
         "fmi2GetStatus",
         types::status_kind::DO_STEP_STATUS,
@@ -467,22 +465,8 @@ fn discard_answers_last_successful_time_and_allows_only_what_the_standard_does()
     assert_eq!(i.do_step(0.5, 6.0), Status::Discard);
     assert_eq!(i.state(), ModelState::StepFailed);
     assert!(last_message(&i).contains("step longer than 5 tau"));
-    assert_eq!(
-        i.status_query(
-            "fmi2GetRealStatus",
-            types::status_kind::LAST_SUCCESSFUL_TIME,
-            BaseType::Real
-        ),
-        (Status::Ok, 3.5)
-    );
-    assert_eq!(
-        i.status_query(
-            "fmi2GetBooleanStatus",
-            types::status_kind::TERMINATED,
-            BaseType::Boolean
-        ),
-        (Status::Ok, 0.0)
-    );
+    assert_eq!(last_successful_time(&mut i), (Status::Ok, 3.5));
+    assert_eq!(terminated(&mut i), (Status::Ok, 0.0));
     y(&mut i);
     assert_eq!(
         i.do_step(1.5, 0.1),
