@@ -45,20 +45,19 @@ impl ModelState {
     pub fn code(self) -> u8 {
         self as u8
     }
+    /// Every state, in code order.
+    pub const ALL: [ModelState; 7] = [
+        ModelState::Instantiated,
+        ModelState::InitializationMode,
+        ModelState::StepComplete,
+        ModelState::StepFailed,
+        ModelState::Terminated,
+        ModelState::Error,
+        ModelState::Fatal,
+    ];
     /// Inverse of [`ModelState::code`].
     pub fn from_code(code: u8) -> Option<ModelState> {
-        use ModelState::*;
-        [
-            Instantiated,
-            InitializationMode,
-            StepComplete,
-            StepFailed,
-            Terminated,
-            Error,
-            Fatal,
-        ]
-        .into_iter()
-        .find(|s| s.code() == code)
+        Self::ALL.into_iter().find(|s| s.code() == code)
     }
 }
 
@@ -133,15 +132,7 @@ impl Call {
 mod tests {
     use super::*;
 
-    const ALL: [ModelState; 7] = [
-        S::Instantiated,
-        S::InitializationMode,
-        S::StepComplete,
-        S::StepFailed,
-        S::Terminated,
-        S::Error,
-        S::Fatal,
-    ];
+    const ALL: [ModelState; 7] = ModelState::ALL;
 
     #[test]
     fn fatal_allows_only_free_instance() {
