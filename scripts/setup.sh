@@ -1,18 +1,24 @@
 #!/usr/bin/env bash
 # Installs what the project needs beyond the Rust toolchain and python3, idempotently:
 # - libclang-dev (the `fmi` crate's bindgen build, used by the Rust importer test),
-#   when --with-libclang is given and it is missing;
+#   when --with-libclang is given and it is missing; libtbb12 (ecospy's engine);
 # - .venv/ at the repository root with requirements.txt.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 
-if [[ "${1:-}" == "--with-libclang" ]] && ! dpkg -s libclang-dev >/dev/null 2>&1; then
-  echo "setup: installing libclang-dev" >&2
+# Debian packages: libtbb12 (Ecos' engine, used by ecospy) always; libclang-dev with
+# --with-libclang.
+want_deb=(libtbb12)
+[[ "${1:-}" == "--with-libclang" ]] && want_deb+=(libclang-dev)
+missing=()
+for p in "${want_deb[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
+if (( ${#missing[@]} )); then
+  echo "setup: installing ${missing[*]}" >&2
   SUDO=""
   [[ "$(id -u)" != 0 ]] && SUDO="sudo"
   $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq libclang-dev >/dev/null
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
 fi
 
 stamp=".venv/.requirements.sha256"
