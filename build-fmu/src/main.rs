@@ -1,24 +1,42 @@
 //! `cargo run --release -p build-fmu [-- --update-model-description]`
 //!
-//! Builds the `fmu-src` cdylib in release mode and packages
-//! `target/fmu/WastegateEngine.fmu`:
-//! - `modelDescription.xml`, generated from the model's variable table; the checked-in
-//!   copy `modelDescription/modelDescription.xml` must be identical (with
-//!   `--update-model-description` it is rewritten instead),
-//! - `binaries/linux64/WastegateEngine.so`,
-//! - `resources/*.json` (the parameter sets),
-//! - `documentation/index.html`, generated from the same table.
+//! Builds every FMU of the workspace and packages each as `target/fmu/<id>.fmu`.
+//! An FMU crate is any workspace package with a `[package.metadata.fmu]` table:
+//!
+//! ```toml
+//! [package.metadata.fmu]
+//! describe = "describe-my-model"   # its binary that runs fmi2::describe_main
+//! resources = "resources"          # optional: folder copied into resources/
+//! ```
+//!
+//! The packager knows no model. For each FMU crate it builds the cdylib and the
+//! describe binary in release mode, runs the describe binary (which writes
+//! `modelDescription.xml` and `documentation/index.html` from the model's variable
+//! table), checks the description against the checked-in
+//! `modelDescription/<id>.xml` (with `--update-model-description` it rewrites it
+//! instead), and zips
+//! - `modelDescription.xml`,
+//! - `binaries/linux64/<id>.so`,
+//! - `resources/*` (when the crate has a resources folder),
+//! - `documentation/index.html`.
 
-mod doc;
-
+use serde_json::Value;
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
-use wastegate_engine::fmi2::{self, Model};
-use wastegate_engine::model::WastegateEngine;
 
-type M = WastegateEngine;
+/// One FMU crate of the workspace, from `cargo metadata`.
+#[derive(Debug)]
+struct FmuCrate {
+    package: String,
+    /// The cdylib's name (`lib<name>.so`).
+    lib_name: String,
+    /// The describe binary's name.
+    describe: String,
+    /// Folder whose files go into `resources/`.
+    resources: Option<PathBuf>,
+}
 
 fn workspace_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -27,69 +45,172 @@ fn workspace_root() -> PathBuf {
         .to_path_buf()
 }
 
-fn run() -> Result<PathBuf, String> {
+fn cargo() -> Command {
+    Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+}
+
+/// The FMU crates of the workspace, in `cargo metadata` order.
+fn fmu_crates(root: &Path) -> Result<Vec<FmuCrate>, String> {
+    let out = cargo()
+        .args(["metadata", "--format-version", "1", "--no-deps"])
+        .current_dir(root)
+        .output()
+        .map_err(|e| format!("cannot run cargo metadata: {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "cargo metadata failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    let meta: Value = serde_json::from_slice(&out.stdout)
+        .map_err(|e| format!("cargo metadata printed no JSON: {e}"))?;
+    let mut crates = Vec::new();
+    for p in meta["packages"].as_array().into_iter().flatten() {
+        let fmu = &p["metadata"]["fmu"];
+        if fmu.is_null() {
+            continue;
+        }
+        let package = p["name"].as_str().unwrap_or_default().to_string();
+        let ctx = |m: &str| format!("package {package}: {m}");
+        let lib_name = p["targets"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .find(|t| {
+                t["crate_types"]
+                    .as_array()
+                    .is_some_and(|k| k.iter().any(|k| k == "cdylib"))
+            })
+            .and_then(|t| t["name"].as_str())
+            .ok_or_else(|| ctx("[package.metadata.fmu] but no cdylib target"))?
+            .replace('-', "_");
+        let describe = fmu["describe"]
+            .as_str()
+            .ok_or_else(|| ctx("[package.metadata.fmu] needs describe = \"<bin>\""))?
+            .to_string();
+        let dir = Path::new(p["manifest_path"].as_str().unwrap_or_default())
+            .parent()
+            .map(Path::to_path_buf)
+            .ok_or_else(|| ctx("no manifest path"))?;
+        let resources = fmu["resources"].as_str().map(|r| dir.join(r));
+        crates.push(FmuCrate {
+            package,
+            lib_name,
+            describe,
+            resources,
+        });
+    }
+    if crates.is_empty() {
+        return Err("no workspace package has [package.metadata.fmu]".into());
+    }
+    Ok(crates)
+}
+
+/// `modelIdentifier="…"` of the CoSimulation element.
+fn model_identifier(xml: &str) -> Result<String, String> {
+    let key = "modelIdentifier=\"";
+    let start = xml
+        .find(key)
+        .ok_or("the model description has no modelIdentifier")?
+        + key.len();
+    let len = xml[start..]
+        .find('"')
+        .ok_or("unterminated modelIdentifier")?;
+    Ok(xml[start..start + len].to_string())
+}
+
+/// Files of `dir` (not recursive), sorted, as (`resources/<name>`, bytes).
+fn resource_entries(dir: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
+    let mut names: Vec<PathBuf> = fs::read_dir(dir)
+        .map_err(|e| format!("{}: {e}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_file())
+        .collect();
+    names.sort();
+    names
+        .into_iter()
+        .map(|p| {
+            let data = fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+            let name = p.file_name().unwrap_or_default().to_string_lossy();
+            Ok((format!("resources/{name}"), data))
+        })
+        .collect()
+}
+
+/// Package one built FMU crate; returns the .fmu path.
+fn package(c: &FmuCrate, root: &Path, target: &Path, update: bool) -> Result<PathBuf, String> {
+    let out_dir = target.join("fmu");
+    let stage = out_dir.join(format!(".{}.describe", c.package));
+    let _ = fs::remove_dir_all(&stage);
+    fs::create_dir_all(&stage).map_err(|e| format!("{}: {e}", stage.display()))?;
+    let describe = target.join("release").join(&c.describe);
+    let status = Command::new(&describe)
+        .arg(&stage)
+        .status()
+        .map_err(|e| format!("cannot run {}: {e}", describe.display()))?;
+    if !status.success() {
+        return Err(format!("{} failed", describe.display()));
+    }
+    let read = |p: PathBuf| fs::read(&p).map_err(|e| format!("{}: {e}", p.display()));
+    let xml = String::from_utf8(read(stage.join("modelDescription.xml"))?)
+        .map_err(|_| "modelDescription.xml is not UTF-8".to_string())?;
+    let doc = read(stage.join("documentation/index.html"))?;
+    let _ = fs::remove_dir_all(&stage);
+    let id = model_identifier(&xml)?;
+
+    let checked_in = root.join(format!("modelDescription/{id}.xml"));
+    if update {
+        fs::write(&checked_in, &xml).map_err(|e| format!("{}: {e}", checked_in.display()))?;
+        eprintln!("build-fmu: wrote {}", checked_in.display());
+    } else if fs::read_to_string(&checked_in).unwrap_or_default() != xml {
+        return Err(format!(
+            "{} is not current with {}'s variable table; run \
+             `cargo run --release -p build-fmu -- --update-model-description` and commit it",
+            checked_in.display(),
+            c.package
+        ));
+    }
+
+    let so = target.join(format!("release/lib{}.so", c.lib_name));
+    let mut entries: Vec<(String, Vec<u8>)> = vec![
+        ("modelDescription.xml".into(), xml.into_bytes()),
+        (format!("binaries/linux64/{id}.so"), read(so)?),
+        ("documentation/index.html".into(), doc),
+    ];
+    if let Some(dir) = &c.resources {
+        entries.extend(resource_entries(dir)?);
+    }
+    let fmu = out_dir.join(format!("{id}.fmu"));
+    let tmp = out_dir.join(format!("{id}.fmu.partial"));
+    write_zip(&tmp, &entries)?;
+    fs::rename(&tmp, &fmu).map_err(|e| format!("{}: {e}", fmu.display()))?;
+    Ok(fmu)
+}
+
+fn run() -> Result<Vec<PathBuf>, String> {
     let update = std::env::args().any(|a| a == "--update-model-description");
     let root = workspace_root();
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| root.join("target"));
+    let crates = fmu_crates(&root)?;
 
-    fmi2::variables::validate_table(&M::variables(), M::units())
-        .map_err(|e| format!("the variable table is inconsistent: {e}"))?;
-    let xml = fmi2::model_description::<M>();
-    let checked_in = root.join("modelDescription/modelDescription.xml");
-    if update {
-        fs::write(&checked_in, &xml).map_err(|e| format!("{}: {e}", checked_in.display()))?;
-        eprintln!("build-fmu: wrote {}", checked_in.display());
-    } else {
-        let current = fs::read_to_string(&checked_in).unwrap_or_default();
-        if current != xml {
-            return Err(format!(
-                "{} is not current with the variable table; run \
-                 `cargo run --release -p build-fmu -- --update-model-description` and commit it",
-                checked_in.display()
-            ));
-        }
+    let mut build = cargo();
+    build.args(["build", "--release"]).current_dir(&root);
+    for c in &crates {
+        build.args(["-p", &c.package]);
     }
-
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let status = Command::new(cargo)
-        .args(["build", "--release", "-p", "fmu-src", "--lib"])
-        .current_dir(&root)
+    let status = build
         .status()
         .map_err(|e| format!("cannot run cargo: {e}"))?;
     if !status.success() {
-        return Err("cargo build of fmu-src failed".into());
+        return Err("cargo build of the FMU crates failed".into());
     }
-    let so = target.join("release/libwastegate_engine.so");
-    let binary =
-        fs::read(&so).map_err(|e| format!("{}: {e} (was the cdylib built?)", so.display()))?;
-
-    let resources_dir = root.join("fmu-src/resources");
-    let mut resources = Vec::new();
-    for name in wastegate_engine::model::PARAMETER_SETS {
-        let p = resources_dir.join(format!("{name}.json"));
-        let text = fs::read(&p).map_err(|e| format!("missing resource {}: {e}", p.display()))?;
-        resources.push((format!("resources/{name}.json"), text));
-    }
-
-    let id = M::info().model_identifier;
-    let out_dir = target.join("fmu");
-    fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
-    let fmu = out_dir.join(format!("{id}.fmu"));
-    let tmp = out_dir.join(format!("{id}.fmu.partial"));
-    let mut entries: Vec<(String, Vec<u8>)> = vec![
-        ("modelDescription.xml".into(), xml.into_bytes()),
-        (format!("binaries/linux64/{id}.so"), binary),
-        (
-            "documentation/index.html".into(),
-            doc::index_html::<M>().into_bytes(),
-        ),
-    ];
-    entries.extend(resources);
-    write_zip(&tmp, &entries)?;
-    fs::rename(&tmp, &fmu).map_err(|e| format!("{}: {e}", fmu.display()))?;
-    Ok(fmu)
+    fs::create_dir_all(target.join("fmu")).map_err(|e| format!("target/fmu: {e}"))?;
+    crates
+        .iter()
+        .map(|c| package(c, &root, &target, update))
+        .collect()
 }
 
 fn write_zip(path: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), String> {
@@ -111,9 +232,11 @@ fn write_zip(path: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), String> {
 
 fn main() -> ExitCode {
     match run() {
-        Ok(fmu) => {
-            let size = fs::metadata(&fmu).map(|m| m.len()).unwrap_or(0);
-            println!("build-fmu: wrote {} ({size} bytes)", fmu.display());
+        Ok(fmus) => {
+            for fmu in fmus {
+                let size = fs::metadata(&fmu).map(|m| m.len()).unwrap_or(0);
+                println!("build-fmu: wrote {} ({size} bytes)", fmu.display());
+            }
             ExitCode::SUCCESS
         }
         Err(e) => {

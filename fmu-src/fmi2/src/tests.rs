@@ -35,6 +35,9 @@ static INFO: ModelInfo = ModelInfo {
     license: "",
     generation_tool: "test",
     default_experiment: (0.0, 1.0, 1e-6, 0.1),
+    capabilities: Capabilities {
+        variable_step: true,
+    },
 };
 
 const UNITS: &[UnitDefinition] = &[UnitDefinition {
@@ -75,6 +78,8 @@ fn real(
 
 impl Model for Lag {
     type Binding = B;
+    const STATE_VERSION: u32 = 1;
+
     fn info() -> &'static ModelInfo {
         &INFO
     }

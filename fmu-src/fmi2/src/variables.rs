@@ -176,6 +176,18 @@ pub struct ModelInfo {
     pub generation_tool: &'static str,
     /// DefaultExperiment: start, stop, tolerance, step size [s].
     pub default_experiment: (f64, f64, f64, f64),
+    /// What the model can do beyond what the layer always provides.
+    pub capabilities: Capabilities,
+}
+
+/// The model-dependent Co-Simulation capability flags. The others are fixed by what
+/// this layer implements (FMUstate get/set/serialize: yes; asynchronous steps,
+/// interpolated inputs, output derivatives, directional derivatives, memory callbacks:
+/// no).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Capabilities {
+    /// `canHandleVariableCommunicationStepSize`.
+    pub variable_step: bool,
 }
 
 /// Log categories of the FMI layer: (name, description). The category of a message
@@ -187,7 +199,7 @@ pub const LOG_CATEGORIES: [(&str, &str); 5] = [
     ),
     (
         "logStatusWarning",
-        "Warnings: clamped inputs, envelope excursions",
+        "Warnings: clamped inputs, the model's own warnings",
     ),
     ("logStatusDiscard", "Discarded steps"),
     (
@@ -312,19 +324,21 @@ fn bool_str(b: bool) -> &'static str {
     }
 }
 
-/// The capability flags this layer implements (all CoSimulation attributes, set
-/// explicitly).
-const CAPABILITIES: [(&str, bool); 9] = [
-    ("needsExecutionTool", false),
-    ("canHandleVariableCommunicationStepSize", true),
-    ("canInterpolateInputs", false),
-    ("canRunAsynchronuously", false),
-    ("canBeInstantiatedOnlyOncePerProcess", false),
-    ("canNotUseMemoryManagementFunctions", true),
-    ("canGetAndSetFMUstate", true),
-    ("canSerializeFMUstate", true),
-    ("providesDirectionalDerivative", false),
-];
+/// The CoSimulation capability flags, all set explicitly: the model's and the
+/// layer's fixed ones.
+fn capabilities(c: Capabilities) -> [(&'static str, bool); 9] {
+    [
+        ("needsExecutionTool", false),
+        ("canHandleVariableCommunicationStepSize", c.variable_step),
+        ("canInterpolateInputs", false),
+        ("canRunAsynchronuously", false),
+        ("canBeInstantiatedOnlyOncePerProcess", false),
+        ("canNotUseMemoryManagementFunctions", true),
+        ("canGetAndSetFMUstate", true),
+        ("canSerializeFMUstate", true),
+        ("providesDirectionalDerivative", false),
+    ]
+}
 
 fn body<B>(info: &ModelInfo, vars: &[Variable<B>], units: &[UnitDefinition], guid: &str) -> String {
     let mut x = String::new();
@@ -347,7 +361,7 @@ fn body<B>(info: &ModelInfo, vars: &[Variable<B>], units: &[UnitDefinition], gui
         r#"  <CoSimulation modelIdentifier="{}""#,
         esc(info.model_identifier)
     );
-    for (k, v) in CAPABILITIES {
+    for (k, v) in capabilities(info.capabilities) {
         let _ = write!(w, r#" {k}="{}""#, bool_str(v));
     }
     let _ = writeln!(w, r#" maxOutputDerivativeOrder="0"/>"#);
@@ -557,6 +571,9 @@ mod tests {
             license: "",
             generation_tool: "t",
             default_experiment: (0.0, 1.0, 1e-6, 0.01),
+            capabilities: Capabilities {
+                variable_step: true,
+            },
         }
     }
 

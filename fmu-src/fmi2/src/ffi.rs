@@ -890,9 +890,9 @@ macro_rules! export_fmi2 {
         mod fmi2_exports {
             use super::*;
             use std::os::raw::{c_char, c_int};
-            use $crate::fmi2::ffi as f;
-            use $crate::fmi2::types::*;
-            use $crate::fmi2::variables::BaseType;
+            use $crate::ffi as f;
+            use $crate::types::*;
+            use $crate::variables::BaseType;
             type M = $model;
 
             // SAFETY (all functions below): the FMI standard's contract on the

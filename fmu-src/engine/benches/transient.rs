@@ -13,7 +13,7 @@
 //! a numerically detected sparsity pattern. Also rows for `Plant::advance` itself
 //! (the FMU's path: default integrator, the plant's default rtol).
 //!
-//! Run: `cargo bench -p fmu-src --bench transient` (release). Plain `Instant`
+//! Run: `cargo bench -p wastegate-engine --bench transient` (release). Plain `Instant`
 //! timing plus the thread's CPU time (/proc/thread-self/schedstat), fastest of
 //! [`REPEATS`] runs per row; RTF(cpu) is the figure to trust on a shared machine.
 //! Env: TRANSIENT_SYNTHETIC_ONLY, TRANSIENT_PLANT_ONLY, TRANSIENT_NO_DENSE,

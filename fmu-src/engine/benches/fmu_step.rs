@@ -8,15 +8,15 @@
 //! sets u_wg, steps and reads p_ac, as a master would. Reports the real-time factor
 //! and the cost per DoStep at 10 ms and 1 ms communication steps, default tolerance.
 //!
-//! Run: `cargo bench -p fmu-src --bench fmu_step`.
+//! Run: `cargo bench -p wastegate-engine --bench fmu_step`.
 
 #[path = "common/standard.rs"]
 mod standard;
 
+use fmi2::instance::{Instance, Logger, Sink};
+use fmi2::{Model, Status};
 use standard::{u_wg, T_END, U_LOW};
 use std::time::Instant;
-use wastegate_engine::fmi2::instance::{Instance, Logger, Sink};
-use wastegate_engine::fmi2::{Model, Status};
 use wastegate_engine::model::WastegateEngine;
 
 const REPEATS: usize = 3;

@@ -12,8 +12,10 @@
 //! - [`variables`]: the variable table and the modelDescription.xml generated from it.
 //! - [`snapshot`]: the serialized FMUstate format.
 //! - [`instance`]: one instance's logic, in safe Rust.
+//! - [`documentation`]: the FMU's `documentation/index.html` from the same table.
 //! - [`ffi`]: the C ABI (the only `unsafe` code of the crate) and `export_fmi2!`.
 
+pub mod documentation;
 pub mod ffi;
 pub mod instance;
 pub mod snapshot;
@@ -24,7 +26,8 @@ pub mod variables;
 pub use snapshot::{Reader, Writer};
 pub use types::Status;
 pub use variables::{
-    BaseType, Causality, Initial, Kind, ModelInfo, UnitDefinition, Variability, Variable,
+    BaseType, Capabilities, Causality, Initial, Kind, ModelInfo, UnitDefinition, Variability,
+    Variable,
 };
 
 use std::path::Path;
@@ -59,8 +62,17 @@ pub trait Model: Clone + Sized + 'static {
     /// The model's handle for one variable (an enum, usually).
     type Binding: Copy + std::fmt::Debug + 'static;
 
-    /// Model-level facts (identifier, name, default experiment).
+    /// Version of the payload that [`Model::save`] writes; bump it whenever its
+    /// layout changes, so states of an older build are refused with a clear message.
+    const STATE_VERSION: u32;
+
+    /// Model-level facts (identifier, name, default experiment, capabilities).
     fn info() -> &'static ModelInfo;
+    /// The model's own part of `documentation/index.html`: an HTML fragment (what the
+    /// model is, its valid range, how to use it). The layer adds the variable table.
+    fn documentation() -> &'static str {
+        ""
+    }
     /// Build the variable table; `vr` = index. Called once per instance (and by the
     /// description generator). Deliberately not cached in a static: masters load and
     /// unload the library many times, and a static's heap memory is never freed.
@@ -131,3 +143,33 @@ pub fn model_description<M: Model>() -> String {
 
 #[cfg(test)]
 mod tests;
+
+/// Write what the packager needs besides the binary into `dir`:
+/// `modelDescription.xml` and `documentation/index.html`, after checking the table.
+pub fn write_description<M: Model>(dir: &Path) -> Result<(), String> {
+    variables::validate_table(&M::variables(), M::units())
+        .map_err(|e| format!("the variable table is inconsistent: {e}"))?;
+    let doc_dir = dir.join("documentation");
+    std::fs::create_dir_all(&doc_dir).map_err(|e| format!("{}: {e}", doc_dir.display()))?;
+    let md = dir.join("modelDescription.xml");
+    std::fs::write(&md, model_description::<M>()).map_err(|e| format!("{}: {e}", md.display()))?;
+    let index = doc_dir.join("index.html");
+    std::fs::write(&index, documentation::index_html::<M>())
+        .map_err(|e| format!("{}: {e}", index.display()))
+}
+
+/// `main` of an FMU crate's describe binary (`<bin> OUT_DIR`), which `build-fmu` runs:
+/// see [`write_description`].
+pub fn describe_main<M: Model>() -> std::process::ExitCode {
+    let Some(dir) = std::env::args_os().nth(1) else {
+        eprintln!("usage: describe OUT_DIR");
+        return std::process::ExitCode::from(2);
+    };
+    match write_description::<M>(Path::new(&dir)) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("describe {}: {e}", M::info().model_identifier);
+            std::process::ExitCode::FAILURE
+        }
+    }
+}

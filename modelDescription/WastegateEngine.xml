@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WastegateEngine" guid="{eebf2c5f-f284-f118-2408-95604c2eb342}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="fmu-src 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WastegateEngine" guid="{80a892f4-1e3b-b9e4-9ebd-dc3f363ea9f2}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="wastegate-engine 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WastegateEngine" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="kPa" factor="0.001"/><DisplayUnit name="bar" factor="1e-5"/></Unit>
@@ -22,7 +22,7 @@
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Informational messages: mode changes, initialization"/>
-    <Category name="logStatusWarning" description="Warnings: clamped inputs, envelope excursions"/>
+    <Category name="logStatusWarning" description="Warnings: clamped inputs, the model&apos;s own warnings"/>
     <Category name="logStatusDiscard" description="Discarded steps"/>
     <Category name="logStatusError" description="Errors: illegal calls, invalid arguments (always logged)"/>
     <Category name="logStatusFatal" description="Fatal errors (always logged)"/>

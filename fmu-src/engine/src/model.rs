@@ -1,13 +1,13 @@
 //! The WastegateEngine FMU: binds the [`plant`](crate::plant) to the generic
-//! [`fmi2`](crate::fmi2) layer. Everything an importer sees is in the variable table
+//! [`fmi2`](fmi2) layer. Everything an importer sees is in the variable table
 //! built here: inputs, outputs, parameters, with units and bounds.
 
-use crate::fmi2::{
-    Causality, Initial, Kind, Log, Model, ModelInfo, Reader, Status, StepError, UnitDefinition,
-    Variability, Variable, Writer,
-};
 use crate::plant::{Envelope, Inputs, Outputs, Parameters, Plant, State, N_STATES};
 use crate::solver::WarmState;
+use fmi2::{
+    Capabilities, Causality, Initial, Kind, Log, Model, ModelInfo, Reader, Status, StepError,
+    UnitDefinition, Variability, Variable, Writer,
+};
 use std::path::Path;
 
 /// The names of the shipped parameter sets; `resources/<name>.json` each.
@@ -635,8 +635,9 @@ static INFO: ModelInfo = ModelInfo {
     version: env!("CARGO_PKG_VERSION"),
     copyright: "WastegateEngine developers",
     license: "MIT",
-    generation_tool: concat!("fmu-src ", env!("CARGO_PKG_VERSION")),
+    generation_tool: concat!(env!("CARGO_PKG_NAME"), " ", env!("CARGO_PKG_VERSION")),
     default_experiment: (0.0, 10.0, DEFAULT_RTOL, 0.01),
+    capabilities: Capabilities { variable_step: true },
 };
 
 /// A Real variable of the table (its value reference is assigned in [`build_table`]).
@@ -849,8 +850,16 @@ impl WastegateEngine {
 impl Model for WastegateEngine {
     type Binding = Binding;
 
+    /// 1: plant state, inputs, parameters, the integrator's warm state (h_next and the
+    /// reused Jacobian), envelope flags.
+    const STATE_VERSION: u32 = 1;
+
     fn info() -> &'static ModelInfo {
         &INFO
+    }
+
+    fn documentation() -> &'static str {
+        include_str!("documentation.html")
     }
 
     fn variables() -> Vec<Variable<Binding>> {
@@ -1092,12 +1101,10 @@ impl Model for WastegateEngine {
     }
 }
 
-crate::export_fmi2!(WastegateEngine);
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fmi2::variables::validate_table;
+    use fmi2::variables::validate_table;
 
     #[test]
     fn table_is_consistent() {
@@ -1119,10 +1126,10 @@ mod tests {
 
     #[test]
     fn checked_in_model_description_is_current() {
-        let checked_in = include_str!("../../modelDescription/modelDescription.xml");
+        let checked_in = include_str!("../../../modelDescription/WastegateEngine.xml");
         assert!(
-            checked_in == crate::fmi2::model_description::<WastegateEngine>(),
-            "modelDescription/modelDescription.xml is stale: run \
+            checked_in == fmi2::model_description::<WastegateEngine>(),
+            "modelDescription/WastegateEngine.xml is stale: run \
              `cargo run --release -p build-fmu -- --update-model-description`"
         );
     }

@@ -3,10 +3,11 @@
 //!
 //! - [`plant`]: the physics, pure Rust, one file per component.
 //! - [`solver`]: generic stiff ODE integrators (no physics, no FMI).
-//! - [`fmi2`]: a generic FMI 2.0 Co-Simulation layer (no physics).
-//! - [`model`]: binds the plant to the FMI layer (variable table, start values).
+//! - [`model`]: binds the plant to the generic [`fmi2`] layer (variable table, start
+//!   values); this crate's cdylib exports the 34 FMI functions for it.
 
-pub mod fmi2;
 pub mod model;
 pub mod plant;
 pub mod solver;
+
+fmi2::export_fmi2!(model::WastegateEngine);

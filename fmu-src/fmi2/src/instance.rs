@@ -747,14 +747,14 @@ impl<M: Model> Instance<M> {
         let mut w = Writer::new();
         s.clock.save(&mut w);
         s.model.save(&mut w);
-        snapshot::frame(&self.guid, &w.into_bytes())
+        snapshot::frame(&self.guid, M::STATE_VERSION, &w.into_bytes())
     }
 
     /// `fmi2DeSerializeFMUstate`: check the bytes and build a snapshot.
     pub fn deserialize(&mut self, bytes: &[u8]) -> Result<Snapshot<M>, Status> {
         const F: &str = "fmi2DeSerializeFMUstate";
         self.begin(Call::DeSerializeFmuState, F)?;
-        let parsed = snapshot::unframe(&self.guid, bytes).and_then(|payload| {
+        let parsed = snapshot::unframe(&self.guid, M::STATE_VERSION, bytes).and_then(|payload| {
             let mut r = Reader::new(payload);
             let clock = Clock::load(&mut r)?;
             let mut model = self.pristine.clone();

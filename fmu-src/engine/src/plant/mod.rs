@@ -81,7 +81,7 @@ const COLD_INPUTS: Inputs = Inputs {
 };
 
 /// Default relative tolerance of the plant's integrator: the solver's default, chosen
-/// by the benchmark (`fmu-src/benches/transient.rs`).
+/// by the benchmark (`fmu-src/engine/benches/transient.rs`).
 pub const DEFAULT_RTOL: f64 = crate::solver::DEFAULT_RTOL;
 /// Longest pre-simulation of the fallback in [`Plant::initialize_steady`] [s].
 const PRESIM_TIME: f64 = 600.0;

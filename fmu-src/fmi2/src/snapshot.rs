@@ -1,16 +1,18 @@
 //! Serialized FMUstate format, and the reader/writer models use for their part.
 //!
 //! Layout (little endian):
-//! `magic[8] | format version u32 | model guid (u32 length + UTF-8) |
-//!  payload length u64 | payload | FNV-1a 64 checksum of all bytes before it`.
+//! `magic[8] | frame version u32 | model state version u32 |
+//!  model guid (u32 length + UTF-8) | payload length u64 | payload |
+//!  FNV-1a 64 checksum of all bytes before it`.
+//! The frame version is this layer's; the model state version is the model's
+//! ([`crate::Model::STATE_VERSION`]), bumped whenever its payload layout changes.
 //! Any mismatch (foreign magic, other version, other model, truncated, extra bytes,
 //! wrong checksum, malformed payload) is an error, never a crash.
 
 /// First eight bytes of every serialized state.
 pub const MAGIC: [u8; 8] = *b"RSFMI2ST";
-/// Current format version (2: the plant block carries the integrator warm state,
-/// h_next plus the reused Jacobian, instead of h_next alone).
-pub const FORMAT_VERSION: u32 = 2;
+/// Current frame version (3: the model's state version follows the frame version).
+pub const FORMAT_VERSION: u32 = 3;
 
 /// FNV-1a, 64 bit (offset basis and prime from the FNV specification).
 pub fn fnv1a64(bytes: &[u8]) -> u64 {
@@ -147,11 +149,13 @@ impl<'a> Reader<'a> {
     }
 }
 
-/// Wrap a payload in the framed format for the model with `guid`.
-pub fn frame(guid: &str, payload: &[u8]) -> Vec<u8> {
+/// Wrap a payload in the framed format for the model with `guid` whose payload
+/// layout is `state_version`.
+pub fn frame(guid: &str, state_version: u32, payload: &[u8]) -> Vec<u8> {
     let mut w = Writer::new();
     w.buf.extend_from_slice(&MAGIC);
     w.u32(FORMAT_VERSION);
+    w.u32(state_version);
     w.str(guid);
     w.u64(payload.len() as u64);
     w.buf.extend_from_slice(payload);
@@ -160,8 +164,8 @@ pub fn frame(guid: &str, payload: &[u8]) -> Vec<u8> {
     w.into_bytes()
 }
 
-/// Check the frame and return the payload.
-pub fn unframe<'a>(guid: &str, bytes: &'a [u8]) -> Result<&'a [u8], String> {
+/// Check the frame (magic, versions, model, length, checksum) and return the payload.
+pub fn unframe<'a>(guid: &str, state_version: u32, bytes: &'a [u8]) -> Result<&'a [u8], String> {
     if bytes.len() < MAGIC.len() || bytes[..MAGIC.len()] != MAGIC {
         return Err("not a serialized FMUstate of this FMU (bad magic)".into());
     }
@@ -176,6 +180,12 @@ pub fn unframe<'a>(guid: &str, bytes: &'a [u8]) -> Result<&'a [u8], String> {
     if version != FORMAT_VERSION {
         return Err(format!(
             "serialized FMUstate format version {version}, this FMU reads {FORMAT_VERSION}"
+        ));
+    }
+    let theirs = r.u32()?;
+    if theirs != state_version {
+        return Err(format!(
+            "serialized FMUstate of model state version {theirs}, this FMU reads {state_version}"
         ));
     }
     let their_guid = r.string()?;
@@ -206,7 +216,7 @@ mod tests {
         w.bool(true);
         w.str("baseline");
         w.u64(u64::MAX);
-        frame("{guid}", &w.into_bytes())
+        frame("{guid}", 7, &w.into_bytes())
     }
 
     #[test]
@@ -219,7 +229,7 @@ mod tests {
     #[test]
     fn round_trip_is_bit_exact() {
         let bytes = sample();
-        let payload = unframe("{guid}", &bytes).unwrap();
+        let payload = unframe("{guid}", 7, &bytes).unwrap();
         let mut r = Reader::new(payload);
         assert_eq!(r.f64().unwrap().to_bits(), 1.5f64.to_bits());
         let mut v = [0.0; 3];
@@ -239,7 +249,10 @@ mod tests {
             for bit in 0..8 {
                 let mut b = bytes.clone();
                 b[i] ^= 1 << bit;
-                assert!(unframe("{guid}", &b).is_err(), "flip at {i}:{bit} accepted");
+                assert!(
+                    unframe("{guid}", 7, &b).is_err(),
+                    "flip at {i}:{bit} accepted"
+                );
             }
         }
     }
@@ -249,23 +262,28 @@ mod tests {
         let bytes = sample();
         for n in 0..bytes.len() {
             assert!(
-                unframe("{guid}", &bytes[..n]).is_err(),
+                unframe("{guid}", 7, &bytes[..n]).is_err(),
                 "prefix {n} accepted"
             );
         }
         let mut longer = bytes.clone();
         longer.push(0);
-        assert!(unframe("{guid}", &longer).is_err());
+        assert!(unframe("{guid}", 7, &longer).is_err());
     }
 
     #[test]
     fn foreign_model_and_version_are_refused() {
         let bytes = sample();
-        let e = unframe("{other}", &bytes).unwrap_err();
+        let e = unframe("{other}", 7, &bytes).unwrap_err();
         assert!(e.contains("belongs to model"), "{e}");
-        let mut v2 = bytes.clone();
-        v2[8] = 3;
-        assert!(unframe("{guid}", &v2).is_err());
+        let e = unframe("{guid}", 8, &bytes).unwrap_err();
+        assert!(e.contains("model state version 7"), "{e}");
+        let mut w = Writer::new();
+        w.buf.extend_from_slice(&MAGIC);
+        w.u32(FORMAT_VERSION - 1);
+        w.u64(0);
+        let e = unframe("{guid}", 7, &w.into_bytes()).unwrap_err();
+        assert!(e.contains("format version 2"), "{e}");
     }
 
     #[test]
