@@ -862,6 +862,12 @@ impl Model for WastegateEngine {
         include_str!("documentation.html")
     }
 
+    /// The outputs are those of the plant state at the last communication point; a
+    /// new input value acts only through the next `do_step`.
+    fn output_dependencies(_b: Binding) -> Option<&'static [&'static str]> {
+        Some(&[])
+    }
+
     fn variables() -> Vec<Variable<Binding>> {
         build_table()
     }

@@ -90,26 +90,21 @@ impl Logger {
         }
     }
 
-    /// Switch categories (`fmi2SetDebugLogging`); an unknown name is an error.
-    fn set_categories(&mut self, on: bool, categories: &[String]) -> Result<(), String> {
+    /// Switch categories (`fmi2SetDebugLogging`). Unknown names (other tools'
+    /// categories such as `logAll`) are skipped and returned, for a warning.
+    fn set_categories(&mut self, on: bool, categories: &[String]) -> Vec<String> {
         if categories.is_empty() {
             self.enabled = [on; LOG_CATEGORIES.len()];
-            return Ok(());
+            return Vec::new();
         }
-        let mut idx = Vec::with_capacity(categories.len());
+        let mut unknown = Vec::new();
         for c in categories {
             match LOG_CATEGORIES.iter().position(|(n, _)| n == c) {
-                Some(i) => idx.push(i),
-                None => {
-                    let known: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
-                    return Err(format!("unknown log category {c:?} (known: {known:?})"));
-                }
+                Some(i) => self.enabled[i] = on,
+                None => unknown.push(c.clone()),
             }
         }
-        for i in idx {
-            self.enabled[i] = on;
-        }
-        Ok(())
+        unknown
     }
 }
 
@@ -118,6 +113,10 @@ impl Log for Logger {
         Logger::log(self, status, message)
     }
 }
+
+/// How many ulps of the larger bound a Real may lie beyond its [min, max] and still
+/// be taken as the bound without a warning (rounding in importers' interpolation).
+pub const ROUNDING_ULPS: f64 = 4.0;
 
 /// Everything of the layer that an FMUstate must carry besides the model.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -208,6 +207,9 @@ pub struct Instance<M: Model> {
     pub(super) string_buffers: Vec<std::ffi::CString>,
     /// Addresses of the FMUstates this instance handed out and not yet freed.
     pub(super) live_states: std::collections::HashSet<usize>,
+    /// Per value reference: an input is outside its range and was clamped (its one
+    /// warning per excursion has been logged).
+    excursion: Vec<bool>,
 }
 
 impl<M: Model> Instance<M> {
@@ -220,16 +222,18 @@ impl<M: Model> Instance<M> {
         match M::instantiate(resources, &mut logger) {
             Ok(model) => {
                 logger.worst = Status::Ok;
+                let vars = M::variables();
                 Ok(Instance {
                     logger,
                     resource_location,
                     clock: Clock::new(),
                     pristine: model.clone(),
                     model,
-                    vars: M::variables(),
                     guid: super::guid::<M>(),
                     string_buffers: Vec::new(),
                     live_states: Default::default(),
+                    excursion: vec![false; vars.len()],
+                    vars,
                 })
             }
             Err(e) => {
@@ -306,10 +310,15 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.begin(Call::SetDebugLogging, F) {
             return s;
         }
-        match self.logger.set_categories(on, categories) {
-            Ok(()) => self.done(),
-            Err(e) => self.fail(F, &e),
+        let unknown = self.logger.set_categories(on, categories);
+        if !unknown.is_empty() {
+            let known: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
+            self.log(
+                Status::Warning,
+                &format!("{F}: unknown log categories {unknown:?} ignored (known: {known:?})"),
+            );
         }
+        self.done()
     }
 
     /// `fmi2SetupExperiment`.
@@ -412,6 +421,7 @@ impl<M: Model> Instance<M> {
         }
         self.model = self.pristine.clone();
         self.clock = Clock::new();
+        self.excursion.fill(false);
         self.done()
     }
 
@@ -558,23 +568,34 @@ impl<M: Model> Instance<M> {
             if !x.is_finite() {
                 return self.fail(F, &format!("{} = {x} is not a finite number", v.name));
             }
+            // Beyond a bound by rounding (an importer's interpolation gives
+            // 100.00000000000001): taken as the bound, silently.
+            let slack = ROUNDING_ULPS * f64::EPSILON * min.abs().max(max.abs());
             let mut value = x;
-            if x < min || x > max {
+            if x < min - slack || x > max + slack {
                 if v.causality == Causality::Input {
                     value = x.clamp(min, max);
-                    self.log(
-                        Status::Warning,
-                        &format!(
-                            "{F}: {} = {x} {unit} outside [{min}, {max}]; clamped to {value}",
-                            v.name
-                        ),
-                    );
+                    if !self.excursion[vr as usize] {
+                        self.excursion[vr as usize] = true;
+                        self.log(
+                            Status::Warning,
+                            &format!(
+                                "{F}: {} = {x} {unit} outside [{min}, {max}]; clamped to {value} \
+                                 (further values outside the range are clamped without a \
+                                 warning until one is inside it again)",
+                                v.name
+                            ),
+                        );
+                    }
                 } else {
                     return self.fail(
                         F,
                         &format!("{} = {x} {unit} outside [{min}, {max}]", v.name),
                     );
                 }
+            } else {
+                value = x.clamp(min, max);
+                self.excursion[vr as usize] = false;
             }
             if let Err(e) = self.model.set_real(v.binding, value, &mut self.logger) {
                 return self.fail(F, &format!("{}: {e}", v.name));

@@ -79,6 +79,13 @@ pub trait Model: Clone + Sized + 'static {
     fn variables() -> Vec<Variable<Self::Binding>>;
     /// The units the table uses.
     fn units() -> &'static [UnitDefinition];
+    /// The knowns (inputs, parameters) that output `b` depends on directly, within one
+    /// communication point (FMI `<Outputs>` dependencies), by variable name; `None` =
+    /// on all of them. A model whose outputs change only in `do_step` returns
+    /// `Some(&[])`: then an importer sees no algebraic loop through it.
+    fn output_dependencies(_b: Self::Binding) -> Option<&'static [&'static str]> {
+        None
+    }
 
     /// A new model at its start values. `resources` is the FMU's resources folder,
     /// when the importer gave one that exists.
@@ -133,12 +140,16 @@ pub trait Model: Clone + Sized + 'static {
 
 /// The GUID of model `M` (a hash of its description).
 pub fn guid<M: Model>() -> String {
-    variables::guid(M::info(), &M::variables(), M::units())
+    variables::guid(M::info(), &M::variables(), M::units(), &|v| {
+        M::output_dependencies(v.binding)
+    })
 }
 
 /// The modelDescription.xml of model `M`.
 pub fn model_description<M: Model>() -> String {
-    variables::model_description_xml(M::info(), &M::variables(), M::units())
+    variables::model_description_xml(M::info(), &M::variables(), M::units(), &|v| {
+        M::output_dependencies(v.binding)
+    })
 }
 
 #[cfg(test)]
@@ -147,8 +158,22 @@ mod tests;
 /// Write what the packager needs besides the binary into `dir`:
 /// `modelDescription.xml` and `documentation/index.html`, after checking the table.
 pub fn write_description<M: Model>(dir: &Path) -> Result<(), String> {
-    variables::validate_table(&M::variables(), M::units())
+    let vars = M::variables();
+    variables::validate_table(&vars, M::units())
         .map_err(|e| format!("the variable table is inconsistent: {e}"))?;
+    for v in vars.iter().filter(|v| v.causality == Causality::Output) {
+        for name in M::output_dependencies(v.binding).unwrap_or_default() {
+            let known = vars.iter().any(|k| {
+                k.name == *name && matches!(k.causality, Causality::Input | Causality::Parameter)
+            });
+            if !known {
+                return Err(format!(
+                    "output {} depends on {name:?}, which is not an input or parameter",
+                    v.name
+                ));
+            }
+        }
+    }
     let doc_dir = dir.join("documentation");
     std::fs::create_dir_all(&doc_dir).map_err(|e| format!("{}: {e}", doc_dir.display()))?;
     let md = dir.join("modelDescription.xml");

@@ -269,6 +269,30 @@ fn fatal_accepts_nothing_but_free() {
 }
 
 #[test]
+fn rounding_beyond_a_bound_is_silent_and_an_excursion_warns_once() {
+    let mut i = new();
+    let above = 10.0f64.next_up();
+    assert_eq!(i.set_real(&[0], &[above]), Status::Ok, "one ulp above max");
+    assert_eq!(i.model().u, 10.0, "taken as the bound");
+    let before = i.logger.captured().len();
+    assert_eq!(i.set_real(&[0], &[11.0]), Status::Warning);
+    assert_eq!(i.set_real(&[0], &[12.0]), Status::Ok);
+    assert_eq!(i.set_real(&[0], &[50.0]), Status::Ok);
+    // The first of the three warned; the two after it were clamped quietly.
+    let warnings: Vec<_> = i.logger.captured()[before..]
+        .iter()
+        .filter(|(s, _)| *s == Status::Warning)
+        .collect();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(warnings[0].1.contains("= 11 "), "{warnings:?}");
+    assert_eq!(i.model().u, 10.0);
+    // Back inside, then out again: a new excursion, a new warning.
+    assert_eq!(i.set_real(&[0], &[5.0]), Status::Ok);
+    assert_eq!(i.set_real(&[0], &[20.0]), Status::Warning);
+    assert!(last_message(&i).contains("clamped to 10"));
+}
+
+#[test]
 fn non_finite_and_out_of_range_values() {
     let mut i = new();
     assert_eq!(i.set_real(&[0], &[f64::NAN]), Status::Error);
@@ -405,12 +429,31 @@ fn fmu_state_round_trips_and_refuses_corruption() {
 
 #[test]
 fn debug_logging_categories() {
+    // Other tools' categories (logAll) are skipped with a warning, the known ones
+    // in the same call still switch, and the instance goes on.
+    let mut i = new();
+    assert_eq!(
+        i.set_debug_logging(false, &["logAll".into(), "logStatusWarning".into()]),
+        Status::Warning
+    );
+    assert_eq!(i.state(), ModelState::Instantiated);
+    let before = i.logger.captured().len();
+    i.set_real(&[0], &[50.0]);
+    assert_eq!(
+        i.logger.captured().len(),
+        before,
+        "logStatusWarning switched off"
+    );
     let mut i = new();
     assert_eq!(
         i.set_debug_logging(true, &["logBogus".into()]),
-        Status::Error
+        Status::Warning
     );
-    assert!(last_message(&i).contains("unknown log category"));
+    assert!(
+        last_message(&i).contains("unknown log categories [\"logBogus\"] ignored"),
+        "{}",
+        last_message(&i)
+    );
     let mut i = new();
     assert_eq!(i.set_debug_logging(false, &[]), Status::Ok);
     let before = i.logger.captured().len();

@@ -340,7 +340,17 @@ fn capabilities(c: Capabilities) -> [(&'static str, bool); 9] {
     ]
 }
 
-fn body<B>(info: &ModelInfo, vars: &[Variable<B>], units: &[UnitDefinition], guid: &str) -> String {
+/// The direct dependencies of an output on the knowns, by variable name (FMI
+/// `<Outputs>`); `None` = on all of them (the attribute is omitted).
+pub type OutputDependencies<'a, B> = &'a dyn Fn(&Variable<B>) -> Option<&'static [&'static str]>;
+
+fn body<B>(
+    info: &ModelInfo,
+    vars: &[Variable<B>],
+    units: &[UnitDefinition],
+    deps: OutputDependencies<B>,
+    guid: &str,
+) -> String {
     let mut x = String::new();
     let w = &mut x;
     let _ = writeln!(w, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
@@ -483,13 +493,29 @@ fn body<B>(info: &ModelInfo, vars: &[Variable<B>], units: &[UnitDefinition], gui
         .collect();
     let _ = writeln!(w, "  <ModelStructure>");
     if !outputs.is_empty() {
-        for section in ["Outputs", "InitialUnknowns"] {
-            let _ = writeln!(w, "    <{section}>");
-            for i in &outputs {
-                let _ = writeln!(w, r#"      <Unknown index="{i}"/>"#);
+        // Outputs: the model's direct dependencies. InitialUnknowns: every output,
+        // with the attribute omitted (= may depend on every known), which is true
+        // of a model that computes its initial outputs from all inputs and
+        // parameters.
+        let _ = writeln!(w, "    <Outputs>");
+        for &i in &outputs {
+            let _ = write!(w, r#"      <Unknown index="{i}""#);
+            if let Some(names) = deps(&vars[i - 1]) {
+                let idx: Vec<String> = names
+                    .iter()
+                    .filter_map(|n| vars.iter().position(|v| v.name == *n))
+                    .map(|k| (k + 1).to_string())
+                    .collect();
+                let _ = write!(w, r#" dependencies="{}""#, idx.join(" "));
             }
-            let _ = writeln!(w, "    </{section}>");
+            let _ = writeln!(w, "/>");
         }
+        let _ = writeln!(w, "    </Outputs>");
+        let _ = writeln!(w, "    <InitialUnknowns>");
+        for i in &outputs {
+            let _ = writeln!(w, r#"      <Unknown index="{i}"/>"#);
+        }
+        let _ = writeln!(w, "    </InitialUnknowns>");
     }
     let _ = writeln!(w, "  </ModelStructure>");
     let _ = writeln!(w, "</fmiModelDescription>");
@@ -525,8 +551,13 @@ fn initial_str(i: Initial) -> &'static str {
 }
 
 /// The GUID: two FNV-1a 64 hashes of the description without GUID, as a UUID.
-pub fn guid<B>(info: &ModelInfo, vars: &[Variable<B>], units: &[UnitDefinition]) -> String {
-    let text = body(info, vars, units, "");
+pub fn guid<B>(
+    info: &ModelInfo,
+    vars: &[Variable<B>],
+    units: &[UnitDefinition],
+    deps: OutputDependencies<B>,
+) -> String {
+    let text = body(info, vars, units, deps, "");
     let a = fnv1a64(text.as_bytes());
     let b = fnv1a64(format!("{}{text}", a).as_bytes());
     format!(
@@ -544,8 +575,9 @@ pub fn model_description_xml<B>(
     info: &ModelInfo,
     vars: &[Variable<B>],
     units: &[UnitDefinition],
+    deps: OutputDependencies<B>,
 ) -> String {
-    body(info, vars, units, &guid(info, vars, units))
+    body(info, vars, units, deps, &guid(info, vars, units, deps))
 }
 
 #[cfg(test)]
@@ -620,7 +652,7 @@ mod tests {
     fn valid_table_passes_and_xml_lists_outputs() {
         let t = table();
         validate_table(&t, &UNITS).unwrap();
-        let xml = model_description_xml(&info(), &t, &UNITS);
+        let xml = model_description_xml(&info(), &t, &UNITS, &|_| None);
         assert!(xml.contains(r#"<Unknown index="2"/>"#));
         assert!(!xml.contains(r#"<Unknown index="1"/>"#));
         assert!(xml.contains("test &lt;model&gt;"));
@@ -630,11 +662,11 @@ mod tests {
     #[test]
     fn guid_changes_with_the_interface() {
         let t = table();
-        let g1 = guid(&info(), &t, &UNITS);
+        let g1 = guid(&info(), &t, &UNITS, &|_| None);
         let mut t2 = table();
         t2[1].name = "p_out2";
-        assert_ne!(g1, guid(&info(), &t2, &UNITS));
-        assert_eq!(g1, guid(&info(), &table(), &UNITS));
+        assert_ne!(g1, guid(&info(), &t2, &UNITS, &|_| None));
+        assert_eq!(g1, guid(&info(), &table(), &UNITS, &|_| None));
         assert_eq!(g1.len(), 38);
     }
 

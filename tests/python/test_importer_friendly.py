@@ -1,0 +1,84 @@
+"""What importers trip over: rounding at a bound, repeated warnings, foreign log
+categories, the dependencies the model description declares."""
+
+from fmpy.fmi2 import fmi2Warning
+
+from conftest import capturing_slave
+
+
+def _started(md, unzipdir, vr, name, messages):
+    s = capturing_slave(md, unzipdir, name, messages)
+    s.setDebugLogging(True, [])
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.setReal([vr["u_wg"], vr["throttle"], vr["speed"]], [30.0, 100.0, 2500.0])
+    s.exitInitializationMode()
+    return s
+
+
+def _warnings(messages):
+    return [m for m in messages if m[0] == fmi2Warning]
+
+
+def test_an_input_beyond_its_bound_by_rounding_is_taken_silently(md, unzipdir, vr):
+    messages = []
+    s = _started(md, unzipdir, vr, "rounding", messages)
+    before = len(_warnings(messages))
+    # fmpy and the compliance checker interpolate inputs; 100 % comes out one ulp high.
+    s.setReal([vr["throttle"]], [100.00000000000001])
+    assert s.getReal([vr["throttle"]])[0] == 100.0
+    assert len(_warnings(messages)) == before
+    s.freeInstance()
+
+
+def test_a_real_excursion_warns_once_not_on_every_set(md, unzipdir, vr):
+    messages = []
+    s = _started(md, unzipdir, vr, "flood", messages)
+    before = len(_warnings(messages))
+    t, h = 0.0, 0.01
+    for _ in range(1000):  # 10 s at 10 ms, u_wg = 120 % set before every step
+        s.setReal([vr["u_wg"]], [120.0])
+        s.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        t += h
+    clamp = [m for m in _warnings(messages)[before:] if "u_wg" in m[2]]
+    assert len(clamp) == 1, clamp
+    assert "clamped to 100" in clamp[0][2]
+    assert s.getReal([vr["u_wg"]])[0] == 100.0
+    # Inside again, then out again: a second excursion, a second warning.
+    s.setReal([vr["u_wg"]], [50.0])
+    s.setReal([vr["u_wg"]], [-5.0])
+    clamp = [m for m in _warnings(messages)[before:] if "u_wg" in m[2]]
+    assert len(clamp) == 2, clamp
+    s.freeInstance()
+
+
+def test_an_unknown_log_category_warns_and_goes_on(md, unzipdir, vr):
+    messages = []
+    s = capturing_slave(md, unzipdir, "logall", messages)
+    s.setDebugLogging(True, ["logAll"])  # fmpy raises on fmi2Error, not on a warning
+    assert [m for m in _warnings(messages) if "logAll" in m[2]], messages
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
+    assert s.getReal([vr["p_ac"]])[0] > 1e5
+    s.freeInstance()
+
+
+def test_outputs_declare_no_direct_dependency_on_inputs(md):
+    outputs = [v for v in md.modelVariables if v.causality == "output"]
+    assert {u.variable.name for u in md.outputs} == {v.name for v in outputs}
+    for u in md.outputs:
+        assert u.dependencies == [], (u.variable.name, u.dependencies)
+    assert {u.variable.name for u in md.initialUnknowns} == {v.name for v in outputs}
+
+
+def test_the_outputs_really_do_not_feed_through(md, unzipdir, vr):
+    messages = []
+    s = _started(md, unzipdir, vr, "feedthrough", messages)
+    s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
+    outs = [vr[n] for n in ["p_ac", "x_wg", "p_wg", "W_wg"]]
+    before = s.getReal(outs)
+    s.setReal([vr["u_wg"], vr["speed"], vr["throttle"]], [90.0, 4000.0, 20.0])
+    assert s.getReal(outs) == before
+    s.freeInstance()
