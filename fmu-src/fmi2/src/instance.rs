@@ -571,10 +571,9 @@ impl<M: Model> Instance<M> {
             // Beyond a bound by rounding (an importer's interpolation gives
             // 100.00000000000001): taken as the bound, silently.
             let slack = ROUNDING_ULPS * f64::EPSILON * min.abs().max(max.abs());
-            let mut value = x;
+            let value = x.clamp(min, max);
             if x < min - slack || x > max + slack {
                 if v.causality == Causality::Input {
-                    value = x.clamp(min, max);
                     if !self.excursion[vr as usize] {
                         self.excursion[vr as usize] = true;
                         self.log(
@@ -594,7 +593,6 @@ impl<M: Model> Instance<M> {
                     );
                 }
             } else {
-                value = x.clamp(min, max);
                 self.excursion[vr as usize] = false;
             }
             if let Err(e) = self.model.set_real(v.binding, value, &mut self.logger) {
