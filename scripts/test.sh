@@ -11,9 +11,9 @@ echo "== cargo fmt --check"
 cargo fmt --all --check
 echo "== cargo clippy"
 cargo clippy --workspace --all-targets -- -D warnings
-echo "== build the FMU"
+echo "== build the FMUs"
 cargo run --release -p build-fmu
 echo "== cargo test"
 cargo test --workspace
 echo "== pytest"
-.venv/bin/python -m pytest -q tests/python $( [[ -d validation/tests ]] && echo validation/tests )
+.venv/bin/python -m pytest -q tests/python validation/tests

@@ -15,7 +15,9 @@
 //! table), checks the description against the checked-in
 //! `modelDescription/<id>.xml` (with `--update-model-description` it rewrites it
 //! instead), and zips
-//! - `modelDescription.xml`,
+//! - `modelDescription.xml`, with `generationDateAndTime` from `SOURCE_DATE_EPOCH` or
+//!   else the time of the last commit, so that a build is reproducible (the checked-in
+//!   copy carries no date),
 //! - `binaries/linux64/<id>.so`,
 //! - `resources/*` (when the crate has a resources folder),
 //! - `documentation/index.html`.
@@ -119,6 +121,62 @@ fn model_identifier(xml: &str) -> Result<String, String> {
     Ok(xml[start..start + len].to_string())
 }
 
+/// The build's time [s since 1970, UTC]: `SOURCE_DATE_EPOCH`, else the last commit's
+/// time, else none (outside a git checkout).
+fn build_epoch(root: &Path) -> Option<i64> {
+    if let Ok(v) = std::env::var("SOURCE_DATE_EPOCH") {
+        return v.trim().parse().ok();
+    }
+    let out = Command::new("git")
+        .args(["log", "-1", "--format=%ct"])
+        .current_dir(root)
+        .output()
+        .ok()?;
+    String::from_utf8(out.stdout).ok()?.trim().parse().ok()
+}
+
+/// `t` [s since 1970-01-01T00:00:00Z] as an xs:dateTime in UTC.
+fn iso8601_utc(t: i64) -> String {
+    let (days, secs) = (t.div_euclid(86_400), t.rem_euclid(86_400));
+    // Civil date from days since the epoch (H. Hinnant, "chrono-Compatible Low-Level
+    // Date Algorithms", days_from_civil inverted).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        secs / 3600,
+        secs / 60 % 60,
+        secs % 60
+    )
+}
+
+/// The description with `generationDateAndTime` after `generationTool`.
+fn with_generation_time(xml: &str, t: i64) -> Result<String, String> {
+    let key = "generationTool=\"";
+    let start = xml
+        .find(key)
+        .ok_or("the model description has no generationTool")?
+        + key.len();
+    let end = start
+        + xml[start..]
+            .find('"')
+            .ok_or("unterminated generationTool")?
+        + 1;
+    Ok(format!(
+        "{} generationDateAndTime=\"{}\"{}",
+        &xml[..end],
+        iso8601_utc(t),
+        &xml[end..]
+    ))
+}
+
 /// Files of `dir` (not recursive), sorted, as (`resources/<name>`, bytes).
 fn resource_entries(dir: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
     let mut names: Vec<PathBuf> = fs::read_dir(dir)
@@ -171,6 +229,10 @@ fn package(c: &FmuCrate, root: &Path, target: &Path, update: bool) -> Result<Pat
         ));
     }
 
+    let xml = match build_epoch(root) {
+        Some(t) => with_generation_time(&xml, t)?,
+        None => xml,
+    };
     let so = target.join(format!("release/lib{}.so", c.lib_name));
     let mut entries: Vec<(String, Vec<u8>)> = vec![
         ("modelDescription.xml".into(), xml.into_bytes()),
@@ -243,5 +305,32 @@ fn main() -> ExitCode {
             eprintln!("build-fmu: error: {e}");
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dates_are_utc_calendar_dates() {
+        assert_eq!(iso8601_utc(0), "1970-01-01T00:00:00Z");
+        // 2000-02-29 (a leap day of a century leap year), 12:34:56.
+        assert_eq!(iso8601_utc(951_827_696), "2000-02-29T12:34:56Z");
+        assert_eq!(iso8601_utc(1_798_761_599), "2026-12-31T23:59:59Z");
+        assert_eq!(iso8601_utc(-1), "1969-12-31T23:59:59Z");
+    }
+
+    #[test]
+    fn generation_time_goes_after_the_tool() {
+        let x = with_generation_time(r#"<a generationTool="t 1" b="c">"#, 0).unwrap();
+        assert_eq!(
+            x,
+            r#"<a generationTool="t 1" generationDateAndTime="1970-01-01T00:00:00Z" b="c">"#
+        );
+        assert_eq!(
+            model_identifier(r#"<C modelIdentifier="M"/>"#).unwrap(),
+            "M"
+        );
     }
 }

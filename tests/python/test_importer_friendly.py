@@ -82,3 +82,21 @@ def test_the_outputs_really_do_not_feed_through(md, unzipdir, vr):
     s.setReal([vr["u_wg"], vr["speed"], vr["throttle"]], [90.0, 4000.0, 20.0])
     assert s.getReal(outs) == before
     s.freeInstance()
+
+
+def test_generation_date_is_the_build_epoch_not_the_wall_clock(md):
+    # build-fmu takes SOURCE_DATE_EPOCH or the last commit's time: reproducible builds.
+    import subprocess
+    from datetime import datetime, timezone
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    out = subprocess.run(["git", "log", "-1", "--format=%ct"], cwd=root,
+                         capture_output=True, text=True)
+    if out.returncode != 0 or not out.stdout.strip():
+        import pytest
+        pytest.skip("not a git checkout")
+    import os
+    epoch = int(os.environ.get("SOURCE_DATE_EPOCH", out.stdout.strip()))
+    want = datetime.fromtimestamp(epoch, tz=timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    assert md.generationDateAndTime == want
