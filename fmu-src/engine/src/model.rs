@@ -698,7 +698,7 @@ fn build_table() -> Vec<Variable<Binding>> {
         binding: Binding::ParameterSet,
     });
     rows.push(real(
-        ("tolerance", "1", None, 1e-12, 1e-2, 1e-5, "Relative tolerance of the internal stiff integrator (fmi2SetupExperiment's tolerance overrides it)"),
+        ("tolerance", "1", None, 1e-12, 1e-2, 1e-5, "Relative tolerance of the internal stiff integrator; when fmi2SetupExperiment defines a tolerance, that one is used instead, whichever is set last"),
         Causality::Parameter,
         Some(DEFAULT_RTOL),
         Binding::Tolerance,
@@ -742,7 +742,11 @@ pub struct WastegateEngine {
     overrides: Vec<(&'static str, serde_json::Value)>,
     /// The effective parameters.
     params: Parameters,
+    /// The `tolerance` parameter.
     tolerance: f64,
+    /// fmi2SetupExperiment's tolerance, when the importer defined one: it wins over
+    /// the parameter, whichever was set last (see [`WastegateEngine::rtol`]).
+    experiment_tolerance: Option<f64>,
     inputs: Inputs,
     /// Present after initialization.
     plant: Option<Plant>,
@@ -779,6 +783,12 @@ fn read_set(dir: Option<&Path>, i: usize) -> Result<Parameters, String> {
 }
 
 impl WastegateEngine {
+    /// The integrator's relative tolerance: fmi2SetupExperiment's when the importer
+    /// defined one, else the `tolerance` parameter.
+    fn rtol(&self) -> f64 {
+        self.experiment_tolerance.unwrap_or(self.tolerance)
+    }
+
     /// The value of one input.
     fn input(u: &Inputs, var: InputVar) -> f64 {
         match var {
@@ -850,9 +860,10 @@ impl WastegateEngine {
 impl Model for WastegateEngine {
     type Binding = Binding;
 
-    /// 1: plant state, inputs, parameters, the integrator's warm state (h_next and the
-    /// reused Jacobian), envelope flags.
-    const STATE_VERSION: u32 = 1;
+    /// 2: parameters, the tolerance parameter and the experiment's tolerance, inputs,
+    /// plant state, the integrator's warm state (h_next and the reused Jacobian),
+    /// envelope flags.
+    const STATE_VERSION: u32 = 2;
 
     fn info() -> &'static ModelInfo {
         &INFO
@@ -890,6 +901,7 @@ impl Model for WastegateEngine {
             set: 0,
             overrides: Vec::new(),
             tolerance: DEFAULT_RTOL,
+            experiment_tolerance: None,
             inputs: START_INPUTS,
             plant: None,
             outputs: Outputs::default(),
@@ -958,13 +970,11 @@ impl Model for WastegateEngine {
         tolerance: f64,
         log: &mut dyn Log,
     ) -> Result<(), String> {
-        self.tolerance = tolerance.clamp(1e-12, 1e-2);
+        let t = tolerance.clamp(1e-12, 1e-2);
+        self.experiment_tolerance = Some(t);
         log.log(
             Status::Ok,
-            &format!(
-                "integrator tolerance {} from fmi2SetupExperiment",
-                self.tolerance
-            ),
+            &format!("integrator tolerance {t} from fmi2SetupExperiment (overrides the tolerance parameter)"),
         );
         Ok(())
     }
@@ -972,7 +982,7 @@ impl Model for WastegateEngine {
     fn initialize(&mut self, _start_time: f64, log: &mut dyn Log) -> Result<(), String> {
         self.params.validate()?;
         let mut plant = Plant::new(self.params.clone());
-        plant.set_rtol(self.tolerance);
+        plant.set_rtol(self.rtol());
         plant
             .initialize_steady(&self.inputs)
             .map_err(|e| e.to_string())?;
@@ -1019,6 +1029,8 @@ impl Model for WastegateEngine {
             w.str(&v.to_string());
         }
         w.f64(self.tolerance);
+        w.bool(self.experiment_tolerance.is_some());
+        w.f64(self.experiment_tolerance.unwrap_or(0.0));
         w.f64s(&[self.inputs.u_wg, self.inputs.throttle, self.inputs.speed]);
         w.bool(self.plant.is_some());
         if let Some(p) = &self.plant {
@@ -1060,8 +1072,13 @@ impl Model for WastegateEngine {
             m.overrides.push((key, v));
         }
         m.tolerance = r.f64()?;
-        if !(1e-12..=1e-2).contains(&m.tolerance) {
-            return Err(format!("invalid tolerance {}", m.tolerance));
+        let defined = r.bool()?;
+        let experiment = r.f64()?;
+        m.experiment_tolerance = defined.then_some(experiment);
+        if !(1e-12..=1e-2).contains(&m.tolerance)
+            || !(!defined || (1e-12..=1e-2).contains(&experiment))
+        {
+            return Err(format!("invalid tolerance {} / {experiment}", m.tolerance));
         }
         let mut u = [0.0; 3];
         r.f64s_into(&mut u)?;
@@ -1086,7 +1103,7 @@ impl Model for WastegateEngine {
                 return Err(format!("invalid time {t}"));
             }
             let mut plant = Plant::new(m.params.clone());
-            plant.set_rtol(m.tolerance);
+            plant.set_rtol(m.rtol());
             plant
                 .set_state(State::from_column_slice(&x))
                 .map_err(|e| e.to_string())?;
@@ -1173,6 +1190,40 @@ mod tests {
             .unwrap();
         assert!(!m.get_boolean(binding("position_dynamics")));
         assert!(m.get_boolean(binding("small_opening_correction")));
+    }
+
+    #[test]
+    fn the_experiment_tolerance_wins_whichever_is_set_last() {
+        for parameter_last in [false, true] {
+            let mut m = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
+            if parameter_last {
+                m.set_experiment_tolerance(1e-7, &mut Quiet).unwrap();
+                m.set_real(binding("tolerance"), 1e-3, &mut Quiet).unwrap();
+            } else {
+                m.set_real(binding("tolerance"), 1e-3, &mut Quiet).unwrap();
+                m.set_experiment_tolerance(1e-7, &mut Quiet).unwrap();
+            }
+            assert_eq!(m.rtol(), 1e-7, "parameter set last: {parameter_last}");
+            assert_eq!(
+                m.get_real(binding("tolerance")),
+                1e-3,
+                "the parameter reads back"
+            );
+            // and it survives an FMUstate
+            let mut w = Writer::new();
+            m.save(&mut w);
+            let bytes = w.into_bytes();
+            let mut n = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
+            n.load(&mut Reader::new(&bytes)).unwrap();
+            assert_eq!(n.rtol(), 1e-7);
+        }
+        let mut m = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
+        m.set_real(binding("tolerance"), 1e-3, &mut Quiet).unwrap();
+        assert_eq!(
+            m.rtol(),
+            1e-3,
+            "without an experiment tolerance the parameter rules"
+        );
     }
 
     #[test]
