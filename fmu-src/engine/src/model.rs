@@ -1075,9 +1075,8 @@ impl Model for WastegateEngine {
         let defined = r.bool()?;
         let experiment = r.f64()?;
         m.experiment_tolerance = defined.then_some(experiment);
-        if !(1e-12..=1e-2).contains(&m.tolerance)
-            || !(!defined || (1e-12..=1e-2).contains(&experiment))
-        {
+        let legal = |t: f64| (1e-12..=1e-2).contains(&t);
+        if !legal(m.tolerance) || (defined && !legal(experiment)) {
             return Err(format!("invalid tolerance {} / {experiment}", m.tolerance));
         }
         let mut u = [0.0; 3];
