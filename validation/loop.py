@@ -72,7 +72,10 @@ def step_metrics(t, y, u, t_step, r0, r1, band=1.0, settle_frac=0.02, u_lim=(0.0
     (after the first crossing of r1, the excursions to either side whose
     extreme lies beyond +-band kPa); iae_kpa_s (integral of |r - y| after the
     step); saturated (u at a limit after the step); final_error_kpa (mean
-    r1 - y over the last 0.5 s).
+    r1 - y over the last 0.5 s); time_to_1kpa_s (the last entry into r1 +- band
+    kPa, i.e. within the band from then on; 0 if never outside, None if outside
+    at the end); error_at_5s_kpa (r1 - y 5 s after the step, None if the run is
+    shorter).
     """
     t = np.asarray(t, float)
     y = np.asarray(y, float)
@@ -99,6 +102,15 @@ def step_metrics(t, y, u, t_step, r0, r1, band=1.0, settle_frac=0.02, u_lim=(0.0
         settle = float("nan")
     else:
         settle = float(tt[outside[-1] + 1])
+    out1 = np.nonzero(np.abs(yy - r1) > band)[0]
+    if len(out1) == 0:
+        to_1kpa = 0.0
+    elif out1[-1] == len(yy) - 1:
+        to_1kpa = float("nan")
+    else:
+        to_1kpa = float(tt[out1[-1] + 1])
+    k5 = np.nonzero(tt >= 5.0 - 1e-9)[0]
+    err5 = float(r1 - yy[k5[0]]) if len(k5) else float("nan")
     osc = 0
     cross = np.nonzero(z >= 1.0)[0]
     if len(cross):
@@ -120,7 +132,8 @@ def step_metrics(t, y, u, t_step, r0, r1, band=1.0, settle_frac=0.02, u_lim=(0.0
             "settling_time_s": _nan_to_none(settle), "time_to_band_s": _nan_to_none(to_band),
             "oscillations": int(osc),
             "iae_kpa_s": iae, "saturated": sat,
-            "final_error_kpa": float(np.mean(r1 - yy[tail]))}
+            "final_error_kpa": float(np.mean(r1 - yy[tail])),
+            "time_to_1kpa_s": _nan_to_none(to_1kpa), "error_at_5s_kpa": _nan_to_none(err5)}
 
 
 def run_step(runner, controller, speed, r0, r1, t_pre=1.0, t_post=6.0, params=None,

@@ -1,0 +1,360 @@
+"""The new boost controller: two-degree-of-freedom feedforward + IMC-PID (beyond the paper).
+
+The structure is the paper's (Sec. 3.2): a static feedforward map plus a
+speed-scheduled PID tuned by IMC (eq. 8), derivative on -y through a 20 rad/s
+low-pass, conditional integration. Added:
+
+- a **reference filter** (``ref_filter_stages`` cascaded first-order lags with a
+  speed-dependent time constant tau_ref(N)); the feedforward and the PID both
+  track its output r_f, so the planned transient is smooth and the feedback only
+  acts on the deviation from it;
+- **integrator management**: the integrator is frozen while the filtered
+  reference is still moving (``|r_c - r_f| > freeze_band``), and otherwise
+  integrates the error clipped to ``+-integrator_clip``; conditional integration
+  at the output limits stays;
+- a small lambda(N) chosen for settling time and IAE (:mod:`validation.tune`);
+- a **feedforward accurate to a fraction of a kPa** (rows dense in speed where
+  the map bends, inverted in normalised pressure, see below);
+- the **reference clamped** to the reachable boost range at the current speed.
+
+Every operation inside :meth:`BoostController.update` is a table look-up with
+piecewise-linear interpolation or plain arithmetic, in the order written below,
+so that the algorithm can be ported exactly (the Rust ``BoostController.fmu``
+implements the same lines and loads the same JSON file).
+
+Per-sample algorithm (sample time Ts; inputs p_ref [kPa], y = p_ac [kPa], N [rpm])
+---------------------------------------------------------------------------------
+``lerp(xs, vs, x)``: piecewise-linear interpolation of the table (xs, vs) at x,
+with x clamped to [xs[0], xs[-1]]; the segment is the last i with xs[i] <= x
+(i <= len-2), w = (x - xs[i]) / (xs[i+1] - xs[i]),
+value = vs[i] + w * (vs[i+1] - vs[i]).
+
+1. Gains at N: for every schedule speed j, eq. 8 gives
+   Kp_j = 2 T_j zeta_j / (lambda_j K_j), Ki_j = 1 / (lambda_j K_j),
+   Kd_j = T_j^2 / (lambda_j K_j); then Kp = lerp(speeds, Kp_j, N), likewise Ki,
+   Kd and tau_ref = lerp(speeds, tau_ref_j, N). (Computed once per speed.)
+2. Reachable range at N: lo = lerp(ff.speeds, ff.p_low, N),
+   hi = lerp(ff.speeds, ff.p_high, N).
+   Clamped reference r_c = min(max(p_ref, lo + ref_margin_low), hi - ref_margin_high).
+3. Reference filter, stages x_1..x_n (n = ref_filter_stages >= 1). On the first
+   sample after :meth:`reset` every x_k = r_c. Otherwise, with
+   a = Ts / (tau_ref + Ts): x_1 += a (r_c - x_1), then x_k += a (x_{k-1} - x_k)
+   for k = 2..n (each with the already updated x_{k-1}). r_f = x_n.
+4. Feedforward u_ff = FF(r_f, N) [%] (see below).
+5. e = r_f - y.
+6. Derivative on -y: on the first sample after :meth:`reset` y_prev = y.
+   Tf = 1 / omega_d; D = (Tf D - Kd (y - y_prev)) / (Tf + Ts); y_prev = y.
+7. v = u_ff + Kp e + I + D; u = min(max(v, u_min), u_max).
+8. Integrator (after computing u, so it acts from the next sample on):
+   moving = |r_c - r_f| > freeze_band;
+   pushes_out = (v > u_max and e > 0) or (v < u_min and e < 0);
+   if not moving and not pushes_out: I += Ki Ts min(max(e, -clip), clip).
+9. Return u [%].
+
+Feedforward FF(p, N)
+--------------------
+Each row i of the table (speed ff.speeds[i]) holds the steady boost range
+[p_low_i, p_high_i] that u_wg can set at that speed and the duty cycle u_ik
+[%] at the normalised pressures s_k = k / (M - 1), k = 0..M-1 (M = len of a row),
+i.e. at p = p_low_i + s_k (p_high_i - p_low_i). At speed N (clamped to the table):
+i, w = the lerp segment and weight of N in ff.speeds; lo, hi as in step 2;
+s = min(max((p - lo) / (hi - lo), 0), 1) (s = 0 if hi <= lo);
+u_i(s) = lerp(s_k, u_ik, s) for rows i and i+1; FF = u_i(s) + w (u_{i+1}(s) - u_i(s)).
+Interpolating in normalised pressure keeps the start and the end of every row's
+authority aligned across speed (the duty where the wastegate is shut moves fast
+with speed near 2000-2500 rpm); rows are dense where the map still bends.
+
+Bumpless start (:meth:`BoostController.initialise`): every filter stage = r_c,
+y_prev = y, D = 0 and I = u_now - FF(r_c, N) - Kp (r_c - y), so that the first
+output equals u_now.
+
+JSON tables (schema ``"boost-controller/1"``), one file
+------------------------------------------------------
+``{``
+
+- ``"schema"``: ``"boost-controller/1"`` (this layout; readers refuse others).
+- ``"Ts_s"``: sample time Ts [s].
+- ``"omega_d_rad_s"``: derivative low-pass corner omega_d [rad/s].
+- ``"u_min_pct"``, ``"u_max_pct"``: output limits of u_wg [%].
+- ``"ref_margin_low_kpa"``, ``"ref_margin_high_kpa"``: the reference is clamped
+  to [lo + low, hi - high] [kPa].
+- ``"ref_filter_stages"``: number n of cascaded first-order stages (integer >= 1).
+- ``"freeze_band_kpa"``: the integrator is frozen while |r_c - r_f| exceeds it [kPa].
+- ``"integrator_clip_kpa"``: the integrator's input error is clipped to +- this [kPa].
+- ``"schedule"``: ``{"speeds_rpm": [..] (strictly increasing), "K_kpa_per_pct": [..]
+  (eq. 7 static gain [kPa/%]), "zeta": [..] (eq. 7 damping [-]), "T_s": [..]
+  (eq. 7 time constant [s]), "lambda_s": [..] (IMC closed-loop time constant [s]),
+  "tau_ref_s": [..] (reference filter time constant per stage [s])}``, one value
+  per speed.
+- ``"feedforward"``: ``{"speeds_rpm": [..] (strictly increasing),
+  "p_low_kpa": [..], "p_high_kpa": [..] (steady boost at the start / end of the
+  u_wg authority per speed [kPa]), "u_pct": [[..], ..] (one row of M duty cycles
+  [%] per speed, at s_k = k / (M - 1))}``.
+- ``"source"``: free-form provenance (FMU GUID and digest, parameter set, date,
+  measured feedforward accuracy); not used by the algorithm.
+
+``}``
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+SCHEMA = "boost-controller/1"
+
+#: The checked-in calibration of the shipped baseline engine.
+DEFAULT_TABLES = Path(__file__).resolve().parent / "controller-baseline.json"
+
+
+def lerp(xs, vs, x: float) -> float:
+    """Piecewise-linear interpolation of (xs, vs) at x, x clamped to the table's ends."""
+    n = len(xs)
+    if n == 1 or x <= xs[0]:
+        return float(vs[0])
+    if x >= xs[-1]:
+        return float(vs[-1])
+    i = _segment(xs, x)
+    w = (x - xs[i]) / (xs[i + 1] - xs[i])
+    return float(vs[i] + w * (vs[i + 1] - vs[i]))
+
+
+def _segment(xs, x: float) -> int:
+    """The last i <= len(xs) - 2 with xs[i] <= x (x inside the table)."""
+    lo, hi = 0, len(xs) - 2
+    while lo < hi:  # binary search
+        mid = (lo + hi + 1) // 2
+        if xs[mid] <= x:
+            lo = mid
+        else:
+            hi = mid - 1
+    return lo
+
+
+def _seg_weight(xs, x: float):
+    """(i, w) of x in xs (x clamped), as used by :func:`lerp`."""
+    if len(xs) == 1:
+        return 0, 0.0
+    x = min(max(x, xs[0]), xs[-1])
+    i = _segment(xs, x)
+    return i, (x - xs[i]) / (xs[i + 1] - xs[i])
+
+
+@dataclass
+class Tables:
+    """The controller's tables (the JSON file, see the module docstring); units in the names."""
+
+    Ts_s: float
+    omega_d_rad_s: float
+    u_min_pct: float
+    u_max_pct: float
+    ref_margin_low_kpa: float
+    ref_margin_high_kpa: float
+    ref_filter_stages: int
+    freeze_band_kpa: float
+    integrator_clip_kpa: float
+    schedule: dict
+    feedforward: dict
+    source: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        return {"schema": SCHEMA, "Ts_s": self.Ts_s, "omega_d_rad_s": self.omega_d_rad_s,
+                "u_min_pct": self.u_min_pct, "u_max_pct": self.u_max_pct,
+                "ref_margin_low_kpa": self.ref_margin_low_kpa,
+                "ref_margin_high_kpa": self.ref_margin_high_kpa,
+                "ref_filter_stages": self.ref_filter_stages,
+                "freeze_band_kpa": self.freeze_band_kpa,
+                "integrator_clip_kpa": self.integrator_clip_kpa,
+                "schedule": self.schedule, "feedforward": self.feedforward, "source": self.source}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Tables":
+        if d.get("schema") != SCHEMA:
+            raise ValueError(f"controller tables: schema {d.get('schema')!r}, expected {SCHEMA!r}")
+        t = cls(**{k: d[k] for k in ("Ts_s", "omega_d_rad_s", "u_min_pct", "u_max_pct",
+                                     "ref_margin_low_kpa", "ref_margin_high_kpa",
+                                     "ref_filter_stages", "freeze_band_kpa",
+                                     "integrator_clip_kpa", "schedule", "feedforward")},
+                source=d.get("source", {}))
+        t.validate()
+        return t
+
+    def validate(self):
+        """Raise ValueError on an inconsistent table (lengths, order, signs)."""
+        s, f = self.schedule, self.feedforward
+        n = len(s["speeds_rpm"])
+        for k in ("K_kpa_per_pct", "zeta", "T_s", "lambda_s", "tau_ref_s"):
+            if len(s[k]) != n:
+                raise ValueError(f"schedule.{k}: {len(s[k])} values for {n} speeds")
+        if any(b <= a for a, b in zip(s["speeds_rpm"], s["speeds_rpm"][1:])):
+            raise ValueError("schedule.speeds_rpm must be strictly increasing")
+        if any(k <= 0 for k in s["K_kpa_per_pct"]) or any(x <= 0 for x in s["lambda_s"]):
+            raise ValueError("schedule: K and lambda must be > 0")
+        if any(x < 0 for x in s["tau_ref_s"]):
+            raise ValueError("schedule: tau_ref must be >= 0")
+        m = len(f["speeds_rpm"])
+        if any(b <= a for a, b in zip(f["speeds_rpm"], f["speeds_rpm"][1:])):
+            raise ValueError("feedforward.speeds_rpm must be strictly increasing")
+        if len(f["p_low_kpa"]) != m or len(f["p_high_kpa"]) != m or len(f["u_pct"]) != m:
+            raise ValueError("feedforward: one p_low, p_high and u row per speed")
+        if len({len(r) for r in f["u_pct"]}) != 1 or len(f["u_pct"][0]) < 2:
+            raise ValueError("feedforward.u_pct: rows of equal length >= 2")
+        if self.Ts_s <= 0 or self.omega_d_rad_s <= 0 or self.ref_filter_stages < 1:
+            raise ValueError("Ts, omega_d > 0 and ref_filter_stages >= 1 required")
+
+    @classmethod
+    def load(cls, path: str | Path | None = None) -> "Tables":
+        return cls.from_dict(json.loads(Path(path or DEFAULT_TABLES).read_text()))
+
+    def save(self, path: str | Path):
+        Path(path).write_text(json.dumps(self.to_dict(), indent=1) + "\n")
+
+
+class BoostController:
+    """The per-sample algorithm of the module docstring on a :class:`Tables`.
+
+    ``update(p_ref_kpa, p_ac_kpa, speed_rpm) -> u_wg_pct`` once every ``Ts``.
+
+    Python-only test hook (not part of the tables, not in the Rust port):
+    ``ff_error`` scales the feedforward by (1 + ff_error), ramped from 0 at
+    ``ff_error_band[0]`` to the full value at ``ff_error_band[1]`` [kPa] if a band
+    is given (the "map is wrong at the target, right at the start" robustness case).
+    """
+
+    def __init__(self, tables: Tables | None = None, ff_error: float = 0.0, ff_error_band=None):
+        self.tables = tables or Tables.load()
+        t = self.tables
+        self.Ts = float(t.Ts_s)
+        self.Tf = 1.0 / float(t.omega_d_rad_s)
+        self.u_min, self.u_max = float(t.u_min_pct), float(t.u_max_pct)
+        s = t.schedule
+        self._sp = [float(x) for x in s["speeds_rpm"]]
+        self._Kp, self._Ki, self._Kd = [], [], []
+        for K, z, T, lam in zip(s["K_kpa_per_pct"], s["zeta"], s["T_s"], s["lambda_s"]):
+            d = lam * K  # eq. 8
+            self._Kp.append(2.0 * T * z / d)
+            self._Ki.append(1.0 / d)
+            self._Kd.append(T * T / d)
+        self._tau = [float(x) for x in s["tau_ref_s"]]
+        f = t.feedforward
+        self._fs = [float(x) for x in f["speeds_rpm"]]
+        self._plo = [float(x) for x in f["p_low_kpa"]]
+        self._phi = [float(x) for x in f["p_high_kpa"]]
+        self._u = [[float(x) for x in row] for row in f["u_pct"]]
+        m = len(self._u[0])
+        self._sk = [k / (m - 1) for k in range(m)]
+        self.ff_error = float(ff_error)
+        self.ff_error_band = ff_error_band
+        self._g_speed = None
+        self.reset()
+
+    # -- tables ----------------------------------------------------------
+    def gains_at(self, speed: float):
+        """(Kp [%/kPa], Ki [%/(kPa s)], Kd [% s/kPa], tau_ref [s]) at ``speed`` (step 1)."""
+        if self._g_speed != speed:
+            self._g = (lerp(self._sp, self._Kp, speed), lerp(self._sp, self._Ki, speed),
+                       lerp(self._sp, self._Kd, speed), lerp(self._sp, self._tau, speed))
+            self._g_speed = speed
+        return self._g
+
+    def lam_at(self, speed: float) -> float:
+        return lerp(self._sp, self.tables.schedule["lambda_s"], speed)
+
+    def boost_range(self, speed: float):
+        """(lo, hi) [kPa]: the steady boost range u_wg can set at ``speed`` (step 2)."""
+        return lerp(self._fs, self._plo, speed), lerp(self._fs, self._phi, speed)
+
+    def clamp_ref(self, p_ref: float, speed: float) -> float:
+        """r_c [kPa]: the reference clamped to the reachable range (step 2)."""
+        lo, hi = self.boost_range(speed)
+        t = self.tables
+        return min(max(p_ref, lo + t.ref_margin_low_kpa), hi - t.ref_margin_high_kpa)
+
+    def ff(self, p: float, speed: float) -> float:
+        """FF(p, N) [%] of the module docstring (exact tables, no test error)."""
+        i, w = _seg_weight(self._fs, speed)
+        lo, hi = self.boost_range(speed)
+        s = 0.0 if hi <= lo else min(max((p - lo) / (hi - lo), 0.0), 1.0)
+        a = lerp(self._sk, self._u[i], s)
+        if w == 0.0:
+            return a
+        b = lerp(self._sk, self._u[i + 1], s)
+        return a + w * (b - a)
+
+    def feedforward(self, p_ref: float, speed: float) -> float:
+        """FF of the clamped reference [%]: the duty that holds p_ref in steady state."""
+        return self.ff(self.clamp_ref(p_ref, speed), speed)
+
+    def _u_ff(self, r: float, speed: float) -> float:
+        u = self.ff(r, speed)
+        e = self.ff_error
+        if e:
+            if self.ff_error_band is not None:
+                a, b = self.ff_error_band
+                e *= min(1.0, max(0.0, (r - a) / (b - a))) if b != a else 1.0
+            u *= 1.0 + e
+        return u
+
+    # -- state -------------------------------------------------------------
+    def reset(self):
+        """Clear the state: the next :meth:`update` starts the filter at r_c and y_prev at y."""
+        self.x: list | None = None  # reference filter stages [kPa]
+        self.I = 0.0
+        self.D = 0.0
+        self.y_prev: float | None = None
+        self.last: dict = {}
+
+    def initialise(self, p_ref: float, p_ac: float, speed: float, u_now: float):
+        """Bumpless start at (p_ref, p_ac [kPa], speed): the first output equals u_now [%]."""
+        self.reset()
+        rc = self.clamp_ref(p_ref, speed)
+        self.x = [rc] * self.tables.ref_filter_stages
+        self.y_prev = p_ac
+        Kp = self.gains_at(speed)[0]
+        self.I = u_now - self._u_ff(rc, speed) - Kp * (rc - p_ac)
+
+    def update(self, p_ref_kpa: float, p_ac_kpa: float, speed_rpm: float) -> float:
+        """One sample (steps 1-9 of the module docstring) -> u_wg [%]."""
+        t = self.tables
+        Kp, Ki, Kd, tau = self.gains_at(speed_rpm)
+        rc = self.clamp_ref(p_ref_kpa, speed_rpm)
+        x = self.x
+        if x is None:
+            x = self.x = [rc] * t.ref_filter_stages
+        else:
+            a = self.Ts / (tau + self.Ts)
+            x[0] += a * (rc - x[0])
+            for k in range(1, len(x)):
+                x[k] += a * (x[k - 1] - x[k])
+        rf = x[-1]
+        uff = self._u_ff(rf, speed_rpm)
+        y = p_ac_kpa
+        e = rf - y
+        if self.y_prev is None:
+            self.y_prev = y
+        self.D = (self.Tf * self.D - Kd * (y - self.y_prev)) / (self.Tf + self.Ts)
+        self.y_prev = y
+        v = uff + Kp * e + self.I + self.D
+        u = min(max(v, self.u_min), self.u_max)
+        moving = abs(rc - rf) > t.freeze_band_kpa
+        pushes_out = (v > self.u_max and e > 0) or (v < self.u_min and e < 0)
+        if not moving and not pushes_out:
+            clip = t.integrator_clip_kpa
+            self.I += Ki * self.Ts * min(max(e, -clip), clip)
+        self.last = {"u_ff": uff, "P": Kp * e, "I": self.I, "D": self.D, "v": v, "r_f": rf,
+                     "r_c": rc, "frozen": moving}
+        return u
+
+
+def is_finite_tables(t: Tables) -> bool:
+    """Every number of the tables is finite."""
+    def ok(x):
+        if isinstance(x, dict):
+            return all(ok(v) for v in x.values())
+        if isinstance(x, (list, tuple)):
+            return all(ok(v) for v in x)
+        if isinstance(x, (int, float)):
+            return math.isfinite(x)
+        return True
+    return ok({k: v for k, v in t.to_dict().items() if k != "source"})

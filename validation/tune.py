@@ -1,0 +1,213 @@
+"""Calibrate the new controller (:mod:`validation.controller`) on an FMU -> one JSON file.
+
+1. **Feedforward** (:func:`build_feedforward`): per speed row the steady boost is
+   measured on a fine duty grid (:data:`FF_DUTIES`, the FMU initialises at the
+   steady state of its inputs), the authority range [p_low, p_high] is cut out and
+   inverted at normalised pressures s_k (the row format of the tables). Rows start
+   every 250 rpm over 2000-5500 rpm; an interval is split in two while the map at
+   its middle speed misses the FMU's steady boost by more than ``tol`` kPa (checked
+   by running the FMU at the feedforward's duty), down to 31.25 rpm.
+2. **Models** (eq. 7) per schedule speed from open-loop steps
+   (:meth:`validation.design.Design.fit`).
+3. **lambda(N), tau_ref(N)** (:func:`tune_speed`): per schedule speed, the pair
+   of :data:`LAMBDAS` x :data:`TAUS` with the least worst-case time to +-1 kPa on
+   :func:`tuning_steps` (10-40 kPa up and down), among the pairs meeting the
+   overshoot and error-at-5-s targets; ties go to the least IAE.
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import warnings
+
+import numpy as np
+
+from .controller import SCHEMA, BoostController, Tables
+from .loop import run_step
+
+FF_DUTIES = tuple(float(u) for u in np.arange(0.0, 100.0001, 0.5))
+FF_POINTS = 41
+FF_SPEEDS = tuple(float(s) for s in range(2000, 5501, 250))
+SCHED_SPEEDS = FF_SPEEDS
+LAMBDAS = (0.15, 0.2, 0.25, 0.3, 0.4, 0.5, 0.7)
+TAUS = (0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.6)
+
+#: Global constants of the algorithm (see the module docstring of controller).
+DEFAULTS = {"Ts_s": 0.01, "omega_d_rad_s": 20.0, "u_min_pct": 0.0, "u_max_pct": 100.0,
+            "ref_margin_low_kpa": 1.0, "ref_margin_high_kpa": 3.0, "ref_filter_stages": 2,
+            "freeze_band_kpa": 1.0, "integrator_clip_kpa": 2.0}
+
+
+def ff_row(runner, speed, params=None, duties=FF_DUTIES, points=FF_POINTS):
+    """(p_low, p_high, u_k) [kPa, kPa, %] of one feedforward row at ``speed``."""
+    d = np.asarray(duties, float)
+    p = np.maximum.accumulate([runner.reset(u, 100.0, speed, params)["p_ac"] for u in d])
+    eps = 1e-3
+    a = int(np.nonzero(p > p[0] + eps)[0][0]) - 1 if p[-1] > p[0] + eps else 0
+    b = int(np.nonzero(p >= p[-1] - eps)[0][0])
+    pp, uu = p[a:b + 1], d[a:b + 1]
+    if len(pp) < 2:
+        return float(p[0]), float(p[0]), [float(d[a])] * points
+    s = np.linspace(0.0, 1.0, points)
+    u = np.interp(pp[0] + s * (pp[-1] - pp[0]), pp, uu)
+    return float(pp[0]), float(pp[-1]), [round(float(x), 6) for x in u]
+
+
+def ff_errors(runner, ctl, speed, params=None, refs=None, top=210.0):
+    """Steady-boost error [kPa] of the feedforward at ``speed``: FMU p_ac at u = FF(r) minus r,
+    for references r inside the reachable range (default every 2.5 kPa up to ``top``)."""
+    lo, hi = ctl.boost_range(speed)
+    if refs is None:
+        refs = np.arange(lo + 1.0, min(hi - 1.0, top) + 1e-9, 2.5)
+    out = []
+    for r in refs:
+        u = ctl.ff(float(r), speed)
+        out.append(runner.reset(u, 100.0, speed, params)["p_ac"] - r)
+    return np.asarray(out)
+
+
+def _ff_tables(rows):
+    sp = sorted(rows)
+    return {"speeds_rpm": sp, "p_low_kpa": [rows[s][0] for s in sp],
+            "p_high_kpa": [rows[s][1] for s in sp], "u_pct": [rows[s][2] for s in sp]}
+
+
+def _probe_controller(ff):
+    sched = {"speeds_rpm": [2000.0], "K_kpa_per_pct": [1.0], "zeta": [1.0], "T_s": [0.1],
+             "lambda_s": [1.0], "tau_ref_s": [0.0]}
+    return BoostController(Tables(**DEFAULTS, schedule=sched, feedforward=ff))
+
+
+def build_feedforward(runner, params=None, speeds=FF_SPEEDS, tol=0.3, min_spacing=31.25,
+                      progress=None):
+    """The feedforward table (dict of the JSON layout) and its accuracy.
+
+    Returns (feedforward dict, accuracy dict: max |error| [kPa] at the row speeds and
+    at the middle of every final interval)."""
+    rows = {float(s): ff_row(runner, s, params) for s in speeds}
+    todo = list(zip(sorted(rows)[:-1], sorted(rows)[1:]))
+    mids = {}
+    while todo:
+        a, b = todo.pop(0)
+        m = 0.5 * (a + b)
+        ctl = _probe_controller(_ff_tables(rows))
+        err = float(np.max(np.abs(ff_errors(runner, ctl, m, params)), initial=0.0))
+        if err > tol and b - a > 2 * min_spacing - 1e-9:
+            rows[m] = ff_row(runner, m, params)
+            todo += [(a, m), (m, b)]
+            if progress:
+                progress(f"feedforward: {err:.2f} kPa at {m:g} rpm -> row added")
+        else:
+            mids[m] = err
+    ff = _ff_tables(rows)
+    ctl = _probe_controller(ff)
+    at_rows = max(float(np.max(np.abs(ff_errors(runner, ctl, s, params)), initial=0.0)) for s in rows)
+    acc = {"max_error_at_rows_kpa": at_rows, "max_error_between_rows_kpa": max(mids.values()),
+           "rows": len(rows), "tolerance_kpa": tol}
+    return ff, acc
+
+
+def tuning_steps(ctl, speed, sizes=(10.0, 20.0, 30.0, 40.0), lo_lim=150.0, hi_lim=200.0):
+    """Reference steps (r0, r1) [kPa] inside [lo_lim, hi_lim] and the clamped reachable range:
+    for each size, one step up and one down, placed at the top of the range
+    (the hardest: the least authority left), plus the same at the bottom."""
+    lo, hi = ctl.boost_range(speed)
+    t = ctl.tables
+    a = max(lo_lim, lo + t.ref_margin_low_kpa)
+    b = min(hi_lim, hi - t.ref_margin_high_kpa)
+    steps = []
+    for s in sizes:
+        if b - a < s - 1e-9:
+            continue
+        for r0, r1 in ((b - s, b), (b, b - s), (a, a + s), (a + s, a)):
+            if (r0, r1) not in steps:
+                steps.append((round(r0, 3), round(r1, 3)))
+    return steps
+
+
+def schedule_tables(fits, lambdas, taus):
+    return {"speeds_rpm": [float(f.speed) for f in fits],
+            "K_kpa_per_pct": [float(f.K) for f in fits], "zeta": [float(f.zeta) for f in fits],
+            "T_s": [float(f.T) for f in fits], "lambda_s": [float(x) for x in lambdas],
+            "tau_ref_s": [float(x) for x in taus]}
+
+
+def single_speed_tables(base: Tables, fit, lam, tau) -> Tables:
+    d = base.to_dict()
+    d["schedule"] = schedule_tables([fit], [lam], [tau])
+    return Tables.from_dict(d)
+
+
+def score(mets, limits):
+    """(feasible, worst time to +-1 kPa, total IAE) of a list of step metrics."""
+    worst_t = 0.0
+    iae = 0.0
+    ok = True
+    for m in mets:
+        t1 = m["time_to_1kpa_s"]
+        worst_t = max(worst_t, 99.0 if t1 is None else t1)
+        iae += m["iae_kpa_s"]
+        e5 = m["error_at_5s_kpa"]
+        if (m["overshoot_kpa"] > limits["overshoot_kpa"] or e5 is None
+                or abs(e5) > limits["error_at_5s_kpa"] or m["oscillations"] > 1):
+            ok = False
+    return ok, worst_t, iae
+
+
+def tune_speed(runner, base: Tables, fit, params=None, lambdas=LAMBDAS, taus=TAUS,
+               limits=None, t_post=5.5):
+    """(lambda, tau_ref, summary) at one speed: see the module docstring."""
+    limits = limits or {"overshoot_kpa": 1.2, "error_at_5s_kpa": 0.15}
+    speed = float(fit.speed)
+    probe = BoostController(single_speed_tables(base, fit, 1.0, 0.0))
+    steps = tuning_steps(probe, speed)
+    best = None
+    tried = []
+    for lam in lambdas:
+        for tau in taus:
+            ctl = BoostController(single_speed_tables(base, fit, lam, tau))
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                mets = [run_step(runner, ctl, speed, a, b, t_post=t_post, params=params)[0]
+                        for a, b in steps]
+            ok, wt, iae = score(mets, limits)
+            over = max(m["overshoot_kpa"] for m in mets)
+            tried.append((lam, tau, ok, wt, iae, over))
+            key = (not ok, wt if ok else over, iae)
+            if best is None or key < best[0]:
+                best = (key, lam, tau, {"feasible": ok, "worst_time_to_1kpa_s": wt,
+                                        "iae_kpa_s": iae, "worst_overshoot_kpa": over,
+                                        "steps": len(steps)})
+    return best[1], best[2], best[3]
+
+
+def calibrate_tables(runner, params=None, design=None, progress=None, tune=True,
+                     sched_speeds=SCHED_SPEEDS, **overrides) -> Tables:
+    """Every table of the new controller from the FMU (see the module docstring)."""
+    from .design import Design
+
+    params = dict(params or {})
+    design = design or Design(runner, params, speeds=tuple([1500.0] + list(sched_speeds)))
+    ff, acc = build_feedforward(runner, params, progress=progress)
+    if progress:
+        progress(f"feedforward: {acc['rows']} rows, max error {acc['max_error_at_rows_kpa']:.2f} kPa at "
+                 f"the rows, {acc['max_error_between_rows_kpa']:.2f} kPa between")
+    fits = design.fits(list(sched_speeds))
+    consts = dict(DEFAULTS, **overrides)
+    base = Tables(**consts, schedule=schedule_tables(fits, [0.3] * len(fits), [0.2] * len(fits)),
+                  feedforward=ff)
+    lams, taus, rows = [], [], []
+    for f in fits:
+        if tune:
+            lam, tau, summ = tune_speed(runner, base, f, params)
+        else:
+            lam, tau, summ = 0.3, 0.2, {}
+        lams.append(lam)
+        taus.append(tau)
+        rows.append(dict(speed=f.speed, **summ))
+        if progress:
+            progress(f"{f.speed:.0f} rpm: λ = {lam:g} s, τ_ref = {tau:g} s {summ}")
+    src = {"fmu_guid": runner.guid, "fmu_sha256_16": runner.digest,
+           "parameters": params or {"parameter_set": "baseline"},
+           "created": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+           "feedforward_accuracy": acc, "tuning": rows, "schema": SCHEMA}
+    return Tables(**consts, schedule=schedule_tables(fits, lams, taus), feedforward=ff, source=src)
