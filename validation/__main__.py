@@ -84,10 +84,63 @@ def cmd_all(a):
     return 0 if n_pass == len(results) and (cal is None or cal["passed"]) else 1
 
 
+def _no_authority_new(speed, tables):
+    """NoAuthority below the new controller's table (2000 rpm) or where u_wg moves < 10 kPa."""
+    from .controller import BoostController
+
+    c = BoostController(tables)
+    lo, hi = c.boost_range(speed)
+    if speed < c._fs[0] - 1e-9 or hi - lo < MIN_AUTHORITY:
+        raise NoAuthority(f"no boost control authority at {speed:g} rpm: below "
+                          f"{c._fs[0]:g} rpm the wastegate stays shut at any u_wg and the boost "
+                          f"cannot be controlled (the new controller's tables start at {c._fs[0]:g} rpm)")
+
+
+def cmd_step_new(a):
+    """``step --controller new``: the two-degree-of-freedom controller on its JSON tables."""
+    from .controller import BoostController, Tables
+    from .loop import run_step
+    from .plots import figure, trace_panels
+
+    check_speed(a.speed)
+    tables = Tables.load(a.tables)
+    _no_authority_new(a.speed, tables)
+    runner = _runner(a.fmu)
+    params = {} if a.params == "baseline" else {"parameter_set": a.params}
+    ctl = BoostController(tables, ff_error=a.ff_error, ff_error_band=(a.r0, a.r1))
+    u_init = None
+    if params:  # the tables are the baseline's: start at the plant's own steady state
+        from .grid import steady_duty
+
+        u_init = steady_duty(runner, a.speed, a.r0, params)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        met, tr = run_step(runner, ctl, a.speed, a.r0, a.r1, t_pre=1.0, t_post=a.t_post,
+                           params=params, u_init=u_init)
+    Kp, Ki, Kd, tau = ctl.gains_at(a.speed)
+    lo, hi = ctl.boost_range(a.speed)
+    out = dict(met)
+    out.update({"controller": "new", "speed_rpm": a.speed, "from_kpa": a.r0, "to_kpa": a.r1,
+                "params": a.params, "ff_error": a.ff_error,
+                "gains": {"Kp": Kp, "Ki": Ki, "Kd": Kd, "lambda": ctl.lam_at(a.speed)},
+                "tau_ref_s": tau, "tables": str(a.tables or "validation/controller-baseline.json"),
+                "reachable_kpa": [lo, hi], "reference_clamped_kpa": [ctl.clamp_ref(a.r0, a.speed),
+                                                                     ctl.clamp_ref(a.r1, a.speed)],
+                "warnings": sorted({str(w.message) for w in caught})})
+    if a.plot:
+        figure(a.plot, f"new controller: step {a.r0:g} -> {a.r1:g} kPa at {a.speed:g} rpm",
+               trace_panels([("", tr)], ("p_ac", "u_wg", "x_wg", "p_wg"), t_shift=1.0))
+    print(json.dumps(out, indent=None if a.json else 1, ensure_ascii=False))
+    runner.close()
+    return 0
+
+
 def cmd_step(a):
     from .loop import run_step
     from .plots import figure, trace_panels
 
+    if a.controller == "new":
+        return cmd_step_new(a)
     check_speed(a.speed)
     runner = _runner(a.fmu)
     params = {} if a.params == "baseline" else {"parameter_set": a.params}
@@ -119,7 +172,7 @@ def cmd_step(a):
         met, tr = run_step(runner, ctl, a.speed, a.r0, a.r1, t_pre=1.0, t_post=a.t_post, params=params)
     g = ctl.gains_at(a.speed)
     out = dict(met)
-    out.update({"speed_rpm": a.speed, "from_kpa": a.r0, "to_kpa": a.r1, "params": a.params,
+    out.update({"controller": "paper", "speed_rpm": a.speed, "from_kpa": a.r0, "to_kpa": a.r1, "params": a.params,
                 "ff_error": a.ff_error, "gains": g.to_dict(), "tuning": tuning,
                 "ff_tau_s": ctl.ff_tau(a.speed) if callable(ctl.ff_tau) else ctl.ff_tau,
                 "schedule": "speed grid" if have_table else f"identified at {a.speed:g} rpm",
@@ -133,8 +186,65 @@ def cmd_step(a):
     return 0
 
 
+def cmd_calibrate_new(a):
+    """``calibrate`` (new controller): every table from the FMU -> one JSON file."""
+    from .tune import calibrate_tables
+
+    runner = _runner(a.fmu)
+    params = {} if a.params == "baseline" else {"parameter_set": a.params}
+    t0 = time.time()
+    tables = calibrate_tables(runner, params, progress=print)
+    out = Path(a.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tables.save(out)
+    print(f"wrote {out} ({time.time() - t0:.1f} s)")
+    runner.close()
+    return 0
+
+
+def cmd_grid(a):
+    """``grid``: both controllers over the step grid (+ robustness rows) through dask."""
+    from .design import Design  # noqa: F401  (the paper design is prepared in run_grid)
+    from .grid import GRID_SPEEDS, heatmap, run_grid, summary, summary_markdown
+    from .report import _clean
+
+    speeds = tuple(float(s) for s in (a.speeds or GRID_SPEEDS))
+    for s in speeds:
+        check_speed(s)
+    tables = Path(a.tables) if a.tables else None
+    from .controller import DEFAULT_TABLES
+
+    tables = tables or DEFAULT_TABLES
+    for s in speeds:
+        from .controller import Tables
+
+        _no_authority_new(s, Tables.load(tables))
+    fmu = str(a.fmu or default_fmu_path())
+    if not Path(fmu).is_file():
+        raise FmuMissing(f"FMU not found: {fmu} (build it, or set WASTEGATE_FMU / --fmu)")
+    kinds = ("new", "paper") if a.controller == "both" else (a.controller,)
+    rows, wall = run_grid(fmu, tables, speeds, kinds, robust=not a.no_robust,
+                          scheduler=a.scheduler, workers=a.workers, local=a.local)
+    summ = summary(rows)
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    png = heatmap(rows, out / "grid.png")
+    payload = _clean({"summary": summ, "rows": rows, "wall_s": wall, "tables": str(tables)})
+    (out / "grid.json").write_text(json.dumps(payload, indent=1))
+    if a.json:
+        print(json.dumps(payload["summary"] | {"wall_s": wall}))
+    else:
+        print("\n".join(summary_markdown(summ, wall)))
+        print(f"wrote {png} and {out / 'grid.json'}")
+    new_ok = all(r["pass"] for r in rows if r["controller"] == "new")
+    return 0 if new_ok else 1
+
+
 def cmd_calibrate(a):
     from .calibrate import CAL_SPEEDS, calibrate
+
+    if a.controller == "new":
+        return cmd_calibrate_new(a)
 
     runner = _runner(a.fmu)
     params = {} if a.params == "baseline" else {"parameter_set": a.params}
@@ -174,6 +284,9 @@ def build_parser():
                          "else λ (and τ_f) tuned at this speed for ≤ 5 kPa on a 30 kPa step)")
     ps.add_argument("--ff-error", type=float, default=0.0, help="relative feedforward error, e.g. -0.13")
     ps.add_argument("--params", choices=("baseline", "big_turbo"), default="baseline")
+    ps.add_argument("--controller", choices=("new", "paper"), default="new",
+                    help="new: 2-DOF controller on its JSON tables (default); paper: the paper's PID")
+    ps.add_argument("--tables", help="controller tables JSON (default validation/controller-baseline.json)")
     ps.add_argument("--t-post", type=float, default=6.0, help="time after the step [s]")
     ps.add_argument("--json", action="store_true", help="compact one-line JSON")
     ps.add_argument("--plot", help="write a PNG of the step")
@@ -182,7 +295,25 @@ def build_parser():
     pc.add_argument("--params", choices=("baseline", "big_turbo"), default="baseline")
     pc.add_argument("--max-overshoot", type=float, default=5.0)
     pc.add_argument("--no-verify", action="store_true")
+    pc.add_argument("--controller", choices=("new", "paper"), default="new",
+                    help="new: write the new controller's tables JSON (default); paper: choose λ(N)")
+    pc.add_argument("--out", default=str(OUT_DIR / "controller.json"),
+                    help="tables JSON written by --controller new")
+    add_grid_parser(sub, common)
     return p
+
+
+def add_grid_parser(sub, common):
+    pg = sub.add_parser("grid", parents=[common], help="step grid of both controllers through dask")
+    pg.add_argument("--speeds", type=float, nargs="*", help="speeds [rpm] (default 2000-5500 every 250)")
+    pg.add_argument("--json", action="store_true", help="print the summary as one JSON line")
+    pg.add_argument("--scheduler", help="address of a running dask scheduler (default: a local cluster)")
+    pg.add_argument("--workers", type=int, help="local cluster workers (default: the machine's cores)")
+    pg.add_argument("--local", action="store_true", help="run in this process, without dask")
+    pg.add_argument("--controller", choices=("both", "new", "paper"), default="both")
+    pg.add_argument("--tables", help="controller tables JSON (default validation/controller-baseline.json)")
+    pg.add_argument("--no-robust", action="store_true", help="skip the robustness rows")
+    pg.add_argument("--out", default=str(OUT_DIR), help="directory for grid.png and grid.json")
 
 
 def main(argv=None):
@@ -190,7 +321,7 @@ def main(argv=None):
     p = build_parser()
     if any(x in ("-h", "--help") for x in argv[:1]):
         p.parse_args(argv)
-    cmd = next((x for x in argv if x in ("all", "step", "calibrate")), None)
+    cmd = next((x for x in argv if x in ("all", "step", "calibrate", "grid")), None)
     if cmd is None:
         argv = ["all"] + argv  # default sub-command
     else:
@@ -198,7 +329,7 @@ def main(argv=None):
         argv = [cmd] + argv
     a = p.parse_args(argv)
     try:
-        return {"all": cmd_all, "step": cmd_step, "calibrate": cmd_calibrate}[a.cmd](a)
+        return {"all": cmd_all, "step": cmd_step, "calibrate": cmd_calibrate, "grid": cmd_grid}[a.cmd](a)
     except (FmuMissing, OutsideEnvelope, NoAuthority) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

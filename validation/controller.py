@@ -47,7 +47,11 @@ value = vs[i] + w * (vs[i+1] - vs[i]).
 7. v = u_ff + Kp e + I + D; u = min(max(v, u_min), u_max).
 8. Integrator (after computing u, so it acts from the next sample on):
    moving = |r_c - r_f| > freeze_band;
-   pushes_out = (v > u_max and e > 0) or (v < u_min and e < 0);
+   the authority limits at N: u_top = FF(hi, N), u_bot = FF(lo, N) (the duty
+   where the wastegate is just shut / just fully open in steady state: a duty
+   beyond them only moves the actuator faster, so the loop is effectively
+   saturated there, e.g. while the turbo spools up at low speed);
+   pushes_out = (v > min(u_top, u_max) and e > 0) or (v < max(u_bot, u_min) and e < 0);
    if not moving and not pushes_out: I += Ki Ts min(max(e, -clip), clip).
 9. Return u [%].
 
@@ -247,6 +251,7 @@ class BoostController:
         self.ff_error = float(ff_error)
         self.ff_error_band = ff_error_band
         self._g_speed = None
+        self._a_speed = None
         self.reset()
 
     # -- tables ----------------------------------------------------------
@@ -281,6 +286,14 @@ class BoostController:
             return a
         b = lerp(self._sk, self._u[i + 1], s)
         return a + w * (b - a)
+
+    def authority_duties(self, speed: float):
+        """(u_bot, u_top) [%] = (FF(lo, N), FF(hi, N)): the ends of u_wg's authority (step 8)."""
+        if self._a_speed != speed:
+            lo, hi = self.boost_range(speed)
+            self._a = (self.ff(lo, speed), self.ff(hi, speed))
+            self._a_speed = speed
+        return self._a
 
     def feedforward(self, p_ref: float, speed: float) -> float:
         """FF of the clamped reference [%]: the duty that holds p_ref in steady state."""
@@ -338,7 +351,9 @@ class BoostController:
         v = uff + Kp * e + self.I + self.D
         u = min(max(v, self.u_min), self.u_max)
         moving = abs(rc - rf) > t.freeze_band_kpa
-        pushes_out = (v > self.u_max and e > 0) or (v < self.u_min and e < 0)
+        u_bot, u_top = self.authority_duties(speed_rpm)
+        pushes_out = ((v > min(u_top, self.u_max) and e > 0)
+                      or (v < max(u_bot, self.u_min) and e < 0))
         if not moving and not pushes_out:
             clip = t.integrator_clip_kpa
             self.I += Ki * self.Ts * min(max(e, -clip), clip)

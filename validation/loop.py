@@ -17,13 +17,16 @@ _IDX_PAC = OUTPUTS.index("p_ac")
 
 
 def run_closed_loop(runner, controller, speed, ref_of_t, t_end, params=None, throttle=100.0,
-                    u_init=None):
+                    u_init=None, noise_kpa=0.0, seed=0):
     """Run the loop for t_end [s] from a steady state; returns a Trace (ref in kPa).
 
     The plant starts at the steady state of ``u_init`` [%] (default: the exact
     feedforward, i.e. ``controller.feedforward(r(0), speed)`` without any
     ``ff_error``) and the controller starts bumplessly from there.
+    ``noise_kpa`` > 0 adds white Gaussian noise of that standard deviation to the
+    p_ac the controller sees (the recorded p_ac stays the plant's).
     """
+    rng = np.random.default_rng(seed) if noise_kpa > 0 else None
     dt = controller.Ts
     n = int(round(t_end / dt))
     r0 = float(ref_of_t(0.0))
@@ -34,7 +37,10 @@ def run_closed_loop(runner, controller, speed, ref_of_t, t_end, params=None, thr
     u_init = float(min(max(u_init, controller.u_min), controller.u_max))
     runner.reset(u_init, throttle, speed, params)
     y = runner.read_vector()
-    controller.initialise(r0, y[_IDX_PAC], speed, u_init)
+    def measured(v):
+        return v + noise_kpa * rng.standard_normal() if rng is not None else v
+
+    controller.initialise(r0, measured(y[_IDX_PAC]), speed, u_init)
     ys = np.empty((n + 1, len(OUTPUTS)))
     us = np.empty(n + 1)
     rs = np.empty(n + 1)
@@ -44,7 +50,7 @@ def run_closed_loop(runner, controller, speed, ref_of_t, t_end, params=None, thr
         r = float(ref_of_t(t))
         ys[k] = y
         rs[k] = r
-        u = controller.update(r, y[_IDX_PAC], speed)
+        u = controller.update(r, measured(y[_IDX_PAC]), speed)
         us[k] = u
         last = controller.last
         ext["u_ff"][k] = last["u_ff"]
@@ -137,9 +143,11 @@ def step_metrics(t, y, u, t_step, r0, r1, band=1.0, settle_frac=0.02, u_lim=(0.0
 
 
 def run_step(runner, controller, speed, r0, r1, t_pre=1.0, t_post=6.0, params=None,
-             throttle=100.0):
-    """A reference step r0 -> r1 [kPa] at t_pre [s]; returns (metrics, Trace)."""
+             throttle=100.0, u_init=None, noise_kpa=0.0, seed=0):
+    """A reference step r0 -> r1 [kPa] at t_pre [s]; returns (metrics, Trace).
+    ``u_init``, ``noise_kpa``, ``seed``: see :func:`run_closed_loop`."""
     tr = run_closed_loop(runner, controller, speed, lambda t: r0 if t < t_pre - 1e-9 else r1,
-                         t_pre + t_post, params=params, throttle=throttle)
+                         t_pre + t_post, params=params, throttle=throttle, u_init=u_init,
+                         noise_kpa=noise_kpa, seed=seed)
     met = step_metrics(tr.t, tr["p_ac"], tr["u_wg"], t_pre, r0, r1)
     return met, tr

@@ -28,13 +28,13 @@ FF_DUTIES = tuple(float(u) for u in np.arange(0.0, 100.0001, 0.5))
 FF_POINTS = 41
 FF_SPEEDS = tuple(float(s) for s in range(2000, 5501, 250))
 SCHED_SPEEDS = FF_SPEEDS
-LAMBDAS = (0.15, 0.2, 0.25, 0.3, 0.4, 0.5, 0.7)
-TAUS = (0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.6)
+LAMBDAS = (0.2, 0.25, 0.3, 0.4)
+TAUS = (0.05, 0.08, 0.1, 0.15, 0.2)
 
 #: Global constants of the algorithm (see the module docstring of controller).
 DEFAULTS = {"Ts_s": 0.01, "omega_d_rad_s": 20.0, "u_min_pct": 0.0, "u_max_pct": 100.0,
             "ref_margin_low_kpa": 1.0, "ref_margin_high_kpa": 3.0, "ref_filter_stages": 2,
-            "freeze_band_kpa": 1.0, "integrator_clip_kpa": 2.0}
+            "freeze_band_kpa": 1.0, "integrator_clip_kpa": 3.0}
 
 
 def ff_row(runner, speed, params=None, duties=FF_DUTIES, points=FF_POINTS):
@@ -106,14 +106,24 @@ def build_feedforward(runner, params=None, speeds=FF_SPEEDS, tol=0.3, min_spacin
     return ff, acc
 
 
-def tuning_steps(ctl, speed, sizes=(10.0, 20.0, 30.0, 40.0), lo_lim=150.0, hi_lim=200.0):
-    """Reference steps (r0, r1) [kPa] inside [lo_lim, hi_lim] and the clamped reachable range:
-    for each size, one step up and one down, placed at the top of the range
-    (the hardest: the least authority left), plus the same at the bottom."""
+def reference_band(ctl, speed, lo_lim=150.0, hi_lim=200.0):
+    """(a, b) [kPa]: the references the targets are stated for at ``speed``: inside
+    [lo_lim, hi_lim] and the clamped reachable range; where that leaves less than 10 kPa
+    (near 2000 rpm, where the turbo tops out at ~160 kPa) the whole reachable range."""
     lo, hi = ctl.boost_range(speed)
     t = ctl.tables
     a = max(lo_lim, lo + t.ref_margin_low_kpa)
     b = min(hi_lim, hi - t.ref_margin_high_kpa)
+    if b - a < 10.0:
+        a = lo + t.ref_margin_low_kpa
+    return a, b
+
+
+def tuning_steps(ctl, speed, sizes=(10.0, 20.0, 30.0, 40.0)):
+    """Reference steps (r0, r1) [kPa] inside :func:`reference_band`: for each size, one
+    step up and one down at the top of the band (the least authority left) and the same
+    at the bottom."""
+    a, b = reference_band(ctl, speed)
     steps = []
     for s in sizes:
         if b - a < s - 1e-9:

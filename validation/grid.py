@@ -1,0 +1,395 @@
+"""The step grid of the boost controllers, run in parallel through dask.distributed.
+
+Grid: WOT, 2000-5500 rpm every 250 rpm; reference levels every 10 kPa inside
+:func:`validation.tune.reference_band` (150-200 kPa and the reachable range;
+the whole reachable range near 2000 rpm, with levels every 5 kPa), plus the
+band's ends; every step of 10-40 kPa between two levels, up and down. Each
+step runs 1 s before and 6 s after the reference step.
+
+Both controllers run the same grid: ``new`` (:class:`validation.controller.BoostController`
+on the tables JSON) and ``paper`` (today's baseline: :class:`validation.pid.BoostPID`
+with the calibrated lambda(N), tau_f(N) of :mod:`validation.calibrate`).
+
+Robustness rows (both controllers, 2500-5500 rpm every 500 rpm, steps 150->180,
+170->200, 200->170, 180->150 where reachable): the feedforward 10 % high / low at
+the target (right at the start, as in P12); tuned on ``baseline`` and run on the
+``big_turbo`` plant (started at its own steady state of the initial reference);
+0.5 kPa white noise on the measured p_ac (the standard deviation of u_wg over the
+last 3 s is reported).
+
+Targets (:func:`targets`): at 2500-5500 rpm overshoot <= 1.5 kPa, within +-1 kPa
+<= 1.2 s after the step and staying, no oscillation beyond +-1 kPa, |error| <=
+0.2 kPa 5 s after the step; at 2000-2250 rpm (spool-limited) overshoot <= 1 kPa,
+no oscillation, within +-1 kPa by the full-effort time (u_wg = 100 % from the
+step on) + 0.5 s; robust: feedforward +-10 % overshoot <= 5 kPa and within
++-1 kPa <= 1.5 s, big_turbo overshoot <= 3 kPa and no oscillation.
+
+Each dask worker loads the FMU once (:func:`_runner`) and re-uses it for all its tasks.
+"""
+from __future__ import annotations
+
+import math
+import os
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+GRID_SPEEDS = tuple(float(s) for s in range(2000, 5501, 250))
+ROBUST_SPEEDS = (2500.0, 3000.0, 3500.0, 4000.0, 4500.0, 5000.0, 5500.0)
+ROBUST_STEPS = ((150.0, 180.0), (170.0, 200.0), (200.0, 170.0), (180.0, 150.0))
+T_PRE, T_POST = 1.0, 6.0
+NOISE_KPA = 0.5
+
+_W: dict = {}  # per process: FMU runners, designs, tables
+
+
+def _runner(fmu):
+    r = _W.get(("runner", fmu))
+    if r is None:
+        from .fmu import FmuRunner
+
+        r = _W[("runner", fmu)] = FmuRunner(fmu)
+    return r
+
+
+def _tables(path):
+    t = _W.get(("tables", path))
+    if t is None:
+        from .controller import Tables
+
+        t = _W[("tables", path)] = Tables.load(path)
+    return t
+
+
+def _design(fmu):
+    d = _W.get(("design", fmu))
+    if d is None:
+        from .design import Design
+
+        d = _W[("design", fmu)] = Design(_runner(fmu))
+    return d
+
+
+def make_controller(kind, fmu, tables_path, ff_error=0.0, band=None):
+    """The controller ``kind`` ('new' or 'paper') tuned on the baseline engine."""
+    if kind == "new":
+        from .controller import BoostController
+
+        return BoostController(_tables(tables_path), ff_error=ff_error, ff_error_band=band)
+    if kind == "paper":
+        d = _design(fmu)
+        if not d.calibration:
+            raise RuntimeError("the paper controller needs the λ(N) calibration (python -m validation calibrate --controller paper)")
+        return d.controller(ff_error=ff_error, ff_error_band=band)
+    raise ValueError(f"unknown controller {kind!r}")
+
+
+def steady_duty(runner, speed, p, params=None):
+    """u_wg [%] whose steady boost is p [kPa] on ``params`` (bisection on the FMU's initialisation)."""
+    lo, hi = 0.0, 100.0
+    for _ in range(30):
+        mid = 0.5 * (lo + hi)
+        if runner.reset(mid, 100.0, speed, params)["p_ac"] < p:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def full_effort_time(runner, speed, r0, r1, u0, params=None, band=1.0):
+    """Time [s] after the step for the plant with u_wg = 100 % (up) / 0 % (down) from the
+    step on to come within ``band`` of r1: the physical limit of any controller."""
+    u1 = 100.0 if r1 > r0 else 0.0
+    tr = runner.run_open_loop(lambda t: u0 if t < T_PRE - 1e-9 else u1, T_PRE + T_POST, 0.01,
+                              speed=speed, params=params, u0=u0)
+    k0 = int(round(T_PRE / 0.01))
+    y = tr["p_ac"][k0:]
+    idx = np.nonzero(np.abs(y - r1) <= band)[0]
+    return float(idx[0] * 0.01) if len(idx) else None
+
+
+def run_task(task: dict) -> dict:
+    """One closed-loop step (a grid or robustness case) -> a row of metrics."""
+    from .loop import run_step
+
+    fmu, kind, case = task["fmu"], task["controller"], task["case"]
+    speed, r0, r1 = task["speed"], task["r0"], task["r1"]
+    runner = _runner(fmu)
+    params = {"parameter_set": "big_turbo"} if case == "big_turbo" else None
+    fe = {"ff+10%": 0.10, "ff-10%": -0.10}.get(case, 0.0)
+    ctl = make_controller(kind, fmu, task["tables"], ff_error=fe, band=(r0, r1) if fe else None)
+    u_init = steady_duty(runner, speed, r0, params) if params else None
+    noise = NOISE_KPA if case == "noise" else 0.0
+    t0 = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        met, tr = run_step(runner, ctl, speed, r0, r1, t_pre=T_PRE, t_post=T_POST, params=params,
+                           u_init=u_init, noise_kpa=noise, seed=int(speed + 7 * r0 + 13 * r1))
+    row = {k: task[k] for k in ("controller", "case", "speed", "r0", "r1")}
+    row.update({k: met[k] for k in ("overshoot_kpa", "time_to_1kpa_s", "error_at_5s_kpa",
+                                    "oscillations", "iae_kpa_s", "saturated")})
+    if case == "noise":
+        tail = tr.t >= tr.t[-1] - 3.0
+        row["u_std_pct"] = float(np.std(tr["u_wg"][tail]))
+    if case == "nominal" and speed < 2500.0:
+        u0 = float(tr["u_wg"][0])
+        row["full_effort_s"] = full_effort_time(runner, speed, r0, r1, u0)
+    row["wall_s"] = time.perf_counter() - t0
+    return row
+
+
+def grid_steps(ctl, speed):
+    """(r0, r1) [kPa] of the grid at ``speed`` (see the module docstring)."""
+    from .tune import reference_band
+
+    a, b = reference_band(ctl, speed)
+    spacing = 10.0 if b - a >= 20.0 else 5.0
+    levels = [round(a, 1)] + [x for x in np.arange(math.ceil(a / spacing) * spacing, b + 1e-9, spacing)
+                              if x - a > 2.0 and b - x > 2.0] + [round(b, 1)]
+    steps = []
+    for x in levels:
+        for y in levels:
+            if 10.0 - 1e-6 <= abs(y - x) <= 40.0 + 1e-6:
+                steps.append((float(x), float(y)))
+    return steps
+
+
+def robust_steps(ctl, speed):
+    from .tune import reference_band
+
+    a, b = reference_band(ctl, speed)
+    return [(x, y) for x, y in ROBUST_STEPS if a - 1e-9 <= min(x, y) and max(x, y) <= b + 1e-9]
+
+
+def tasks(fmu, tables_path, speeds=GRID_SPEEDS, controllers=("new", "paper"), robust=True):
+    from .controller import BoostController, Tables
+
+    probe = BoostController(Tables.load(tables_path))
+    big = None
+    out = []
+    for kind in controllers:
+        for n in speeds:
+            for a, b in grid_steps(probe, n):
+                out.append(dict(fmu=fmu, tables=tables_path, controller=kind, case="nominal",
+                                speed=n, r0=a, r1=b))
+        if not robust:
+            continue
+        for n in [s for s in ROBUST_SPEEDS if s in speeds or len(speeds) > 3]:
+            for a, b in robust_steps(probe, n):
+                for case in ("ff+10%", "ff-10%", "noise"):
+                    out.append(dict(fmu=fmu, tables=tables_path, controller=kind, case=case,
+                                    speed=n, r0=a, r1=b))
+                if big is None:
+                    big = _big_ranges(fmu)
+                lo, hi = np.interp(n, big[0], big[1]), np.interp(n, big[0], big[2])
+                if lo + 1.0 <= min(a, b) and max(a, b) <= hi - 3.0:
+                    out.append(dict(fmu=fmu, tables=tables_path, controller=kind, case="big_turbo",
+                                    speed=n, r0=a, r1=b))
+    return out
+
+
+def _big_ranges(fmu):
+    r = _runner(fmu)
+    p = {"parameter_set": "big_turbo"}
+    sp = np.array(ROBUST_SPEEDS)
+    return (sp, np.array([r.reset(0.0, 100.0, s, p)["p_ac"] for s in sp]),
+            np.array([r.reset(100.0, 100.0, s, p)["p_ac"] for s in sp]))
+
+
+def targets(row) -> dict:
+    """name -> bool for the targets that apply to this row (module docstring)."""
+    t1, e5, os_, osc = row["time_to_1kpa_s"], row["error_at_5s_kpa"], row["overshoot_kpa"], row["oscillations"]
+    case, n = row["case"], row["speed"]
+    if case == "nominal" and n >= 2500.0:
+        return {"overshoot<=1.5": os_ <= 1.5, "t1<=1.2": t1 is not None and t1 <= 1.2,
+                "no_osc": osc == 0, "|e5|<=0.2": e5 is not None and abs(e5) <= 0.2}
+    if case == "nominal":
+        fe = row.get("full_effort_s")
+        return {"overshoot<=1": os_ <= 1.0, "no_osc": osc == 0,
+                "t1<=full+0.5": t1 is not None and fe is not None and t1 <= fe + 0.5}
+    if case in ("ff+10%", "ff-10%"):
+        return {"overshoot<=5": os_ <= 5.0, "t1<=1.5": t1 is not None and t1 <= 1.5}
+    if case == "big_turbo":
+        return {"overshoot<=3": os_ <= 3.0, "no_osc": osc == 0}
+    return {}
+
+
+def _start_client(scheduler=None, workers=None):
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler:
+        return Client(scheduler), None
+    n = workers or os.cpu_count() or 1
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                           dashboard_address=None, silence_logs=40)
+    return Client(cluster), cluster
+
+
+def run_grid(fmu, tables_path, speeds=GRID_SPEEDS, controllers=("new", "paper"), robust=True,
+             scheduler=None, workers=None, local=False):
+    """Run every task; returns (rows, wall time [s]). ``local``: in this process, no dask."""
+    t0 = time.time()
+    fmu, tables_path = str(fmu), str(tables_path)
+    if "paper" in controllers:
+        _prepare_paper(fmu)
+    todo = tasks(fmu, tables_path, speeds, controllers, robust)
+    if local:
+        rows = [run_task(t) for t in todo]
+    else:
+        client, cluster = _start_client(scheduler, workers)
+        try:
+            rows = client.gather(client.map(run_task, todo, pure=False))
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    for r in rows:
+        r["targets"] = targets(r)
+        r["pass"] = all(r["targets"].values())
+    return rows, time.time() - t0
+
+
+def _prepare_paper(fmu):
+    """Make sure the paper controller's design and λ(N) calibration are cached (the workers read them)."""
+    from .calibrate import calibrate
+
+    d = _design(fmu)
+    d.fits()
+    if not d.calibration:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            calibrate(d)
+
+
+def _worst(vals, key=max):
+    vals = [math.inf if v is None else v for v in vals]
+    return key(vals) if vals else None
+
+
+def summary(rows) -> dict:
+    """Worst cases per (controller, speed) of the nominal grid, and per (controller, case) of
+    the robustness rows."""
+    out = {"per_speed": {}, "robust": {}}
+    for kind in sorted({r["controller"] for r in rows}):
+        ps = {}
+        for n in sorted({r["speed"] for r in rows if r["controller"] == kind and r["case"] == "nominal"}):
+            rs = [r for r in rows if r["controller"] == kind and r["case"] == "nominal" and r["speed"] == n]
+            ps[n] = {"steps": len(rs), "worst_overshoot_kpa": _worst([r["overshoot_kpa"] for r in rs]),
+                     "worst_time_to_1kpa_s": _worst([r["time_to_1kpa_s"] for r in rs]),
+                     "worst_abs_error_at_5s_kpa": _worst([None if r["error_at_5s_kpa"] is None
+                                                          else abs(r["error_at_5s_kpa"]) for r in rs]),
+                     "max_oscillations": _worst([r["oscillations"] for r in rs]),
+                     "passed": sum(r["pass"] for r in rs)}
+            if n < 2500.0:
+                ps[n]["worst_margin_to_full_effort_s"] = _worst(
+                    [(r["time_to_1kpa_s"] if r["time_to_1kpa_s"] is not None else math.inf)
+                     - (r.get("full_effort_s") if r.get("full_effort_s") is not None else math.nan)
+                     for r in rs])
+        out["per_speed"][kind] = ps
+        rb = {}
+        for case in ("ff+10%", "ff-10%", "big_turbo", "noise"):
+            rs = [r for r in rows if r["controller"] == kind and r["case"] == case]
+            if not rs:
+                continue
+            rb[case] = {"steps": len(rs), "worst_overshoot_kpa": _worst([r["overshoot_kpa"] for r in rs]),
+                        "worst_time_to_1kpa_s": _worst([r["time_to_1kpa_s"] for r in rs]),
+                        "max_oscillations": _worst([r["oscillations"] for r in rs]),
+                        "passed": sum(r["pass"] for r in rs)}
+            if case == "noise":
+                rb[case]["u_std_pct_max"] = _worst([r["u_std_pct"] for r in rs])
+                rb[case]["u_std_pct_mean"] = float(np.mean([r["u_std_pct"] for r in rs]))
+        out["robust"][kind] = rb
+    return out
+
+
+SIGNED_SIZES = (40.0, 30.0, 20.0, 10.0, -10.0, -20.0, -30.0, -40.0)
+
+
+def heatmap(rows, path: Path):
+    """PNG: worst time to +-1 kPa and worst overshoot over (speed, signed step size),
+    one column per controller."""
+    from .plots import plt
+
+    kinds = sorted({r["controller"] for r in rows}, key=lambda k: k != "new")
+    nom = [r for r in rows if r["case"] == "nominal"]
+    speeds = sorted({r["speed"] for r in nom})
+
+    def cls(d):  # signed size class (10..40, low-speed 15 -> 20)
+        s = min(SIGNED_SIZES, key=lambda x: abs(x - d))
+        return s
+
+    fig, axes = plt.subplots(2, len(kinds), figsize=(6.5 * len(kinds), 8), squeeze=False)
+    for j, kind in enumerate(kinds):
+        for i, (key, label, vmax) in enumerate((("time_to_1kpa_s", "time to ±1 kPa [s]", 3.0),
+                                                ("overshoot_kpa", "overshoot [kPa]", 6.0))):
+            m = np.full((len(SIGNED_SIZES), len(speeds)), np.nan)
+            for r in nom:
+                if r["controller"] != kind:
+                    continue
+                a = SIGNED_SIZES.index(cls(r["r1"] - r["r0"]))
+                b = speeds.index(r["speed"])
+                v = r[key]
+                v = vmax * 2 if v is None else v
+                m[a, b] = v if np.isnan(m[a, b]) else max(m[a, b], v)
+            ax = axes[i][j]
+            im = ax.imshow(m, aspect="auto", cmap="viridis", vmin=0, vmax=vmax, origin="upper")
+            ax.set_xticks(range(len(speeds)), [f"{s:.0f}" for s in speeds], rotation=90, fontsize=7)
+            ax.set_yticks(range(len(SIGNED_SIZES)), [f"{s:+.0f}" for s in SIGNED_SIZES])
+            ax.set_xlabel("speed [rpm]")
+            ax.set_ylabel("step [kPa]")
+            ax.set_title(f"{kind}: worst {label}")
+            for a in range(m.shape[0]):
+                for b in range(m.shape[1]):
+                    if not np.isnan(m[a, b]):
+                        ax.text(b, a, f"{m[a, b]:.1f}", ha="center", va="center", fontsize=6,
+                                color="w" if m[a, b] < 0.6 * vmax else "k")
+            fig.colorbar(im, ax=ax)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def summary_markdown(summ, wall=None) -> list:
+    """Markdown lines: the worst case per speed, new beside paper, then the robustness rows."""
+    kinds = [k for k in ("new", "paper") if k in summ["per_speed"]]
+    head = "| speed [rpm] | " + " | ".join(
+        f"{k}: overshoot [kPa] | {k}: t ±1 kPa [s] | {k}: abs(e) at 5 s [kPa] | {k}: pass" for k in kinds) + " |"
+    lines = [head, "|---|" + "---|" * (4 * len(kinds))]
+
+    def f(x, nd=2):
+        return "never" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:.{nd}f}"
+
+    speeds = sorted({n for k in kinds for n in summ["per_speed"][k]})
+    for n in speeds:
+        cells = []
+        for k in kinds:
+            p = summ["per_speed"][k].get(n)
+            if p is None:
+                cells += ["-"] * 4
+                continue
+            cells += [f(p["worst_overshoot_kpa"]), f(p["worst_time_to_1kpa_s"]),
+                      f(p["worst_abs_error_at_5s_kpa"]), f"{p['passed']}/{p['steps']}"]
+        lines.append(f"| {n:.0f} | " + " | ".join(cells) + " |")
+    lines += ["", "| robustness | " + " | ".join(f"{k}: worst overshoot [kPa] | {k}: worst t ±1 kPa [s] | {k}: pass"
+                                              for k in kinds) + " |",
+              "|---|" + "---|" * (3 * len(kinds))]
+    for case in ("ff+10%", "ff-10%", "big_turbo", "noise"):
+        cells = []
+        for k in kinds:
+            p = summ["robust"].get(k, {}).get(case)
+            if p is None:
+                cells += ["-"] * 3
+                continue
+            extra = (f" (u_wg std max {p['u_std_pct_max']:.2f} %, mean {p['u_std_pct_mean']:.2f} %)"
+                     if case == "noise" else "")
+            cells += [f(p["worst_overshoot_kpa"]), f(p["worst_time_to_1kpa_s"]) + extra,
+                      f"{p['passed']}/{p['steps']}"]
+        lines.append(f"| {case} | " + " | ".join(cells) + " |")
+    if wall is not None:
+        lines += ["", f"Grid wall time: {wall:.1f} s."]
+    return lines
