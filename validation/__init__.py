@@ -6,7 +6,8 @@ Run it
 ------
 ``python -m validation``            all experiments -> validation/out/ (PNGs, report.md, report.json)
 ``python -m validation step --speed 2500 --from 150 --to 180 [--lambda 2] [--json]``
-``python -m validation calibrate``  choose lambda(N) at 1500-5500 rpm, verify it on a step grid
+``python -m validation calibrate``  the new controller's tables -> one JSON (``--controller paper``: lambda(N))
+``python -m validation grid``       both controllers over the step grid (dask)
 The FMU path: ``--fmu PATH``, or ``$WASTEGATE_FMU``, else ``<repo>/target/fmu/WastegateEngine.fmu``.
 
 Units: pressures in kPa everywhere in this package (the FMU's Pa are converted
@@ -55,4 +56,4 @@ Modules: :mod:`~validation.fmu` (runner), :mod:`~validation.feedforward`,
 """
 
 __all__ = ["fmu", "feedforward", "identification", "imc", "pid", "loop", "design",
-           "calibrate", "experiments", "plots", "report"]
+           "calibrate", "controller", "tune", "grid", "experiments", "plots", "report"]

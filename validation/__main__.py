@@ -6,8 +6,13 @@
 - ``python -m validation step --speed RPM --from KPA --to KPA [--lambda L]
   [--ff-error F] [--params baseline|big_turbo] [--json] [--plot FILE]``: one
   closed-loop reference step, printed as one JSON object.
-- ``python -m validation calibrate``: choose λ(N) at 1500-5500 rpm and verify it
-  on the step grid.
+- ``python -m validation step ... --controller new|paper``: the new controller
+  (default; tables ``--tables FILE``) or the paper's PID (default with ``--lambda``).
+- ``python -m validation calibrate [--out FILE]``: the new controller's tables from
+  the FMU, one JSON file; ``--controller paper``: choose the paper PID's λ(N) at
+  1500-5500 rpm and verify it on the step grid.
+- ``python -m validation grid [--speeds ...] [--json] [--scheduler ADDRESS]``: both
+  controllers over the step grid and the robustness rows, through dask.distributed.
 
 Exit status: 0 = done (all passed for ``all``), 1 = some experiment failed,
 2 = usage error / missing FMU / speed outside the envelope.
@@ -68,6 +73,7 @@ def cmd_all(a):
             cal = ctx.base.calibration if (ctx.base.calibration and not a.recalibrate) else calibrate(
                 ctx.base, progress=lambda r: print(f"  C  {_cal_line(r)}"))
             print(f"  C  calibration {'PASS' if cal['passed'] else 'FAIL'} ({time.time() - t1:.1f} s)")
+    grid = None if a.no_grid else _grid_for_report(runner, out)
     wall = time.time() - t0
     header = {"FMU": str(runner.path), "GUID": runner.guid, "FMU sha256[:16]": runner.digest,
               "nominal λ": ("per speed, chosen like the paper's design target: the smallest λ with "
@@ -77,7 +83,7 @@ def cmd_all(a):
               "controller": "IMC-PID (eq. 8), Ts = 10 ms, D on -y low-pass 20 rad/s, conditional "
                             "integration, feedforward from stationary FMU runs",
               "wall time": f"{wall:.1f} s", "FMU steps": runner.n_steps}
-    md, js = write_report(results, out, header, cal)
+    md, js = write_report(results, out, header, cal, grid)
     n_pass = sum(r["passed"] for r in results.values())
     print(f"{n_pass}/{len(results)} experiments pass; wrote {md} and {js} ({wall:.1f} s)")
     runner.close()
@@ -135,10 +141,27 @@ def cmd_step_new(a):
     return 0
 
 
+def _grid_for_report(runner, out):
+    """Both controllers over the step grid (dask, local cluster) for report.md."""
+    from .controller import DEFAULT_TABLES
+    from .grid import heatmap, run_grid, summary, summary_markdown
+
+    t1 = time.time()
+    rows, wall = run_grid(runner.path, DEFAULT_TABLES)
+    summ = summary(rows)
+    heatmap(rows, Path(out) / "grid.png")
+    n_new = sum(r["pass"] for r in rows if r["controller"] == "new")
+    print(f"  G  grid: new controller {n_new}/{sum(r['controller'] == 'new' for r in rows)} steps meet "
+          f"the targets ({time.time() - t1:.1f} s)")
+    return {"lines": summary_markdown(summ, wall), "summary": summ}
+
+
 def cmd_step(a):
     from .loop import run_step
     from .plots import figure, trace_panels
 
+    if a.controller is None:
+        a.controller = "paper" if a.lam is not None else "new"
     if a.controller == "new":
         return cmd_step_new(a)
     check_speed(a.speed)
@@ -273,6 +296,7 @@ def build_parser():
     pa.add_argument("--out", default=str(OUT_DIR))
     pa.add_argument("--no-calibrate", action="store_true", help="skip the λ(N) calibration (beyond the paper)")
     pa.add_argument("--recalibrate", action="store_true", help="ignore a cached calibration")
+    pa.add_argument("--no-grid", action="store_true", help="skip the step grid of both controllers")
     pa.add_argument("--nominal-lambda", default="calibrated",
                     help="λ [s] of the nominal controller, or 'calibrated' (default: per speed)")
     ps = sub.add_parser("step", parents=[common], help="one closed-loop reference step")
@@ -284,8 +308,9 @@ def build_parser():
                          "else λ (and τ_f) tuned at this speed for ≤ 5 kPa on a 30 kPa step)")
     ps.add_argument("--ff-error", type=float, default=0.0, help="relative feedforward error, e.g. -0.13")
     ps.add_argument("--params", choices=("baseline", "big_turbo"), default="baseline")
-    ps.add_argument("--controller", choices=("new", "paper"), default="new",
-                    help="new: 2-DOF controller on its JSON tables (default); paper: the paper's PID")
+    ps.add_argument("--controller", choices=("new", "paper"), default=None,
+                    help="new: 2-DOF controller on its JSON tables (default); paper: the paper's PID "
+                         "(the default when --lambda is given)")
     ps.add_argument("--tables", help="controller tables JSON (default validation/controller-baseline.json)")
     ps.add_argument("--t-post", type=float, default=6.0, help="time after the step [s]")
     ps.add_argument("--json", action="store_true", help="compact one-line JSON")

@@ -388,7 +388,7 @@ def summary_markdown(summ, wall=None) -> list:
             extra = (f" (u_wg std max {p['u_std_pct_max']:.2f} %, mean {p['u_std_pct_mean']:.2f} %)"
                      if case == "noise" else "")
             cells += [f(p["worst_overshoot_kpa"]), f(p["worst_time_to_1kpa_s"]) + extra,
-                      f"{p['passed']}/{p['steps']}"]
+                      "(no target)" if case == "noise" else f"{p['passed']}/{p['steps']}"]
         lines.append(f"| {case} | " + " | ".join(cells) + " |")
     if wall is not None:
         lines += ["", f"Grid wall time: {wall:.1f} s."]

@@ -30,8 +30,10 @@ def _cell(s):
     return str(s).replace("|", "\\|").replace("\n", " ")
 
 
-def write_report(results: dict, out_dir: Path, header: dict, calibration: dict | None = None):
-    """Write ``report.md`` and ``report.json`` into ``out_dir``; returns their paths."""
+def write_report(results: dict, out_dir: Path, header: dict, calibration: dict | None = None,
+                 grid: dict | None = None):
+    """Write ``report.md`` and ``report.json`` into ``out_dir``; returns their paths.
+    ``grid``: ``{"lines": markdown lines, "summary": ...}`` of :mod:`validation.grid`."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     n_pass = sum(r["passed"] for r in results.values())
@@ -79,6 +81,12 @@ def write_report(results: dict, out_dir: Path, header: dict, calibration: dict |
                          f"{g.get('n', '-')} | {g.get('worst_overshoot_kpa', float('nan')):.1f} | "
                          f"{g.get('max_oscillations', '-')} | {row['design_ok'] and g.get('passed', True)} |")
         lines += ["", f"Calibration passed at every speed and grid step: **{calibration['passed']}**", ""]
+    if grid:
+        lines += ["## Beyond the paper: the new controller beside the paper's, over the step grid", "",
+                  "new = two-degree-of-freedom feedforward + IMC-PID on `validation/controller-baseline.json` "
+                  "(`validation/controller.py`); paper = the paper's controller with the calibrated λ(N), τ_f(N) "
+                  "above. Worst case per speed over every grid step ([heat map](grid.png)):", ""]
+        lines += grid["lines"] + [""]
     md = out_dir / "report.md"
     md.write_text("\n".join(lines) + "\n")
     js = out_dir / "report.json"
@@ -86,5 +94,7 @@ def write_report(results: dict, out_dir: Path, header: dict, calibration: dict |
     payload["summary"] = {"header": header, "passed": n_pass, "total": len(results)}
     if calibration:
         payload["calibration"] = calibration
+    if grid:
+        payload["grid"] = grid["summary"]
     js.write_text(json.dumps(_clean(payload), indent=1))
     return md, js

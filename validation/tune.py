@@ -28,8 +28,8 @@ FF_DUTIES = tuple(float(u) for u in np.arange(0.0, 100.0001, 0.5))
 FF_POINTS = 41
 FF_SPEEDS = tuple(float(s) for s in range(2000, 5501, 250))
 SCHED_SPEEDS = FF_SPEEDS
-LAMBDAS = (0.2, 0.25, 0.3, 0.4)
-TAUS = (0.05, 0.08, 0.1, 0.15, 0.2)
+LAMBDAS = (0.2, 0.25, 0.3, 0.35, 0.4)
+TAUS = (0.03, 0.05, 0.08, 0.1, 0.13, 0.15, 0.2)
 
 #: Global constants of the algorithm (see the module docstring of controller).
 DEFAULTS = {"Ts_s": 0.01, "omega_d_rad_s": 20.0, "u_min_pct": 0.0, "u_max_pct": 100.0,
@@ -166,8 +166,10 @@ def score(mets, limits):
 def tune_speed(runner, base: Tables, fit, params=None, lambdas=LAMBDAS, taus=TAUS,
                limits=None, t_post=5.5):
     """(lambda, tau_ref, summary) at one speed: see the module docstring."""
-    limits = limits or {"overshoot_kpa": 1.2, "error_at_5s_kpa": 0.15}
     speed = float(fit.speed)
+    if limits is None:  # spool-limited below 2500 rpm: no error-at-5-s target there
+        limits = ({"overshoot_kpa": 0.9, "error_at_5s_kpa": 1.0} if speed < 2500.0 else
+                  {"overshoot_kpa": 1.2, "error_at_5s_kpa": 0.15})
     probe = BoostController(single_speed_tables(base, fit, 1.0, 0.0))
     steps = tuning_steps(probe, speed)
     best = None

@@ -23,7 +23,7 @@ def test_speed_outside_envelope(capsys, tmp_path):
 def test_step_prints_metrics_json(fmu_path, capsys, ctx):
     # ctx makes sure the design cache exists (shared with the experiment tests)
     ctx.base.fits()
-    rc = main(["step", "--speed", "2500", "--from", "150", "--to", "180", "--lambda", "2",
+    rc = main(["step", "--controller", "paper", "--speed", "2500", "--from", "150", "--to", "180", "--lambda", "2",
                "--json", "--fmu", str(fmu_path)])
     out = capsys.readouterr().out.strip().splitlines()
     assert rc == 0 and len(out) == 1
