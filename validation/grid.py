@@ -223,7 +223,7 @@ def _start_client(scheduler=None, workers=None):
         return Client(scheduler), None
     n = workers or os.cpu_count() or 1
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=40)
+                           dashboard_address=None, silence_logs=50)
     return Client(cluster), cluster
 
 
