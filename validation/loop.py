@@ -17,13 +17,16 @@ _IDX_PAC = OUTPUTS.index("p_ac")
 
 
 def run_closed_loop(runner, controller, speed, ref_of_t, t_end, params=None, throttle=100.0,
-                    u_init=None):
+                    u_init=None, noise_kpa=0.0, seed=0):
     """Run the loop for t_end [s] from a steady state; returns a Trace (ref in kPa).
 
     The plant starts at the steady state of ``u_init`` [%] (default: the exact
     feedforward, i.e. ``controller.feedforward(r(0), speed)`` without any
     ``ff_error``) and the controller starts bumplessly from there.
+    ``noise_kpa`` > 0 adds white Gaussian noise of that standard deviation to the
+    p_ac the controller sees (the recorded p_ac stays the plant's).
     """
+    rng = np.random.default_rng(seed) if noise_kpa > 0 else None
     dt = controller.Ts
     n = int(round(t_end / dt))
     r0 = float(ref_of_t(0.0))
@@ -34,7 +37,10 @@ def run_closed_loop(runner, controller, speed, ref_of_t, t_end, params=None, thr
     u_init = float(min(max(u_init, controller.u_min), controller.u_max))
     runner.reset(u_init, throttle, speed, params)
     y = runner.read_vector()
-    controller.initialise(r0, y[_IDX_PAC], speed, u_init)
+    def measured(v):
+        return v + noise_kpa * rng.standard_normal() if rng is not None else v
+
+    controller.initialise(r0, measured(y[_IDX_PAC]), speed, u_init)
     ys = np.empty((n + 1, len(OUTPUTS)))
     us = np.empty(n + 1)
     rs = np.empty(n + 1)
@@ -44,7 +50,7 @@ def run_closed_loop(runner, controller, speed, ref_of_t, t_end, params=None, thr
         r = float(ref_of_t(t))
         ys[k] = y
         rs[k] = r
-        u = controller.update(r, y[_IDX_PAC], speed)
+        u = controller.update(r, measured(y[_IDX_PAC]), speed)
         us[k] = u
         last = controller.last
         ext["u_ff"][k] = last["u_ff"]
@@ -72,7 +78,10 @@ def step_metrics(t, y, u, t_step, r0, r1, band=1.0, settle_frac=0.02, u_lim=(0.0
     (after the first crossing of r1, the excursions to either side whose
     extreme lies beyond +-band kPa); iae_kpa_s (integral of |r - y| after the
     step); saturated (u at a limit after the step); final_error_kpa (mean
-    r1 - y over the last 0.5 s).
+    r1 - y over the last 0.5 s); time_to_1kpa_s (the last entry into r1 +- band
+    kPa, i.e. within the band from then on; 0 if never outside, None if outside
+    at the end); error_at_5s_kpa (r1 - y 5 s after the step, None if the run is
+    shorter).
     """
     t = np.asarray(t, float)
     y = np.asarray(y, float)
@@ -99,6 +108,15 @@ def step_metrics(t, y, u, t_step, r0, r1, band=1.0, settle_frac=0.02, u_lim=(0.0
         settle = float("nan")
     else:
         settle = float(tt[outside[-1] + 1])
+    out1 = np.nonzero(np.abs(yy - r1) > band)[0]
+    if len(out1) == 0:
+        to_1kpa = 0.0
+    elif out1[-1] == len(yy) - 1:
+        to_1kpa = float("nan")
+    else:
+        to_1kpa = float(tt[out1[-1] + 1])
+    k5 = np.nonzero(tt >= 5.0 - 1e-9)[0]
+    err5 = float(r1 - yy[k5[0]]) if len(k5) else float("nan")
     osc = 0
     cross = np.nonzero(z >= 1.0)[0]
     if len(cross):
@@ -120,13 +138,16 @@ def step_metrics(t, y, u, t_step, r0, r1, band=1.0, settle_frac=0.02, u_lim=(0.0
             "settling_time_s": _nan_to_none(settle), "time_to_band_s": _nan_to_none(to_band),
             "oscillations": int(osc),
             "iae_kpa_s": iae, "saturated": sat,
-            "final_error_kpa": float(np.mean(r1 - yy[tail]))}
+            "final_error_kpa": float(np.mean(r1 - yy[tail])),
+            "time_to_1kpa_s": _nan_to_none(to_1kpa), "error_at_5s_kpa": _nan_to_none(err5)}
 
 
 def run_step(runner, controller, speed, r0, r1, t_pre=1.0, t_post=6.0, params=None,
-             throttle=100.0):
-    """A reference step r0 -> r1 [kPa] at t_pre [s]; returns (metrics, Trace)."""
+             throttle=100.0, u_init=None, noise_kpa=0.0, seed=0):
+    """A reference step r0 -> r1 [kPa] at t_pre [s]; returns (metrics, Trace).
+    ``u_init``, ``noise_kpa``, ``seed``: see :func:`run_closed_loop`."""
     tr = run_closed_loop(runner, controller, speed, lambda t: r0 if t < t_pre - 1e-9 else r1,
-                         t_pre + t_post, params=params, throttle=throttle)
+                         t_pre + t_post, params=params, throttle=throttle, u_init=u_init,
+                         noise_kpa=noise_kpa, seed=seed)
     met = step_metrics(tr.t, tr["p_ac"], tr["u_wg"], t_pre, r0, r1)
     return met, tr
