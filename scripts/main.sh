@@ -4,6 +4,8 @@
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
+# .venv/bin first: cargo-zigbuild finds zig there (the ziglang package).
+export PATH="$ROOT/.venv/bin:$HOME/.cargo/bin:$PATH"
 bash scripts/setup.sh
 cargo run --release -p build-fmu
 .venv/bin/python -m validation "$@"

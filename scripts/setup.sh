@@ -2,6 +2,7 @@
 # Installs what the project needs beyond the Rust toolchain and python3, idempotently:
 # - libclang-dev (the `fmi` crate's bindgen build, used by the Rust importer test),
 #   when --with-libclang is given and it is missing; libtbb12 (ecospy's engine);
+# - cargo-zigbuild (build-fmu's glibc 2.17 baseline);
 # - .venv/ at the repository root with requirements.txt.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -19,6 +20,14 @@ if (( ${#missing[@]} )); then
   [[ "$(id -u)" != 0 ]] && SUDO="sudo"
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+
+# cargo-zigbuild: build-fmu links the FMU binaries against glibc 2.17 with it (zig
+# itself comes from the ziglang package in requirements.txt).
+ZIGBUILD_VERSION=0.24.1
+if ! cargo-zigbuild --version 2>/dev/null | grep -q "$ZIGBUILD_VERSION"; then
+  echo "setup: installing cargo-zigbuild $ZIGBUILD_VERSION" >&2
+  cargo install --locked --quiet cargo-zigbuild --version "$ZIGBUILD_VERSION"
 fi
 
 stamp=".venv/.requirements.sha256"

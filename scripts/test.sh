@@ -5,6 +5,8 @@
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
+# .venv/bin first: cargo-zigbuild finds zig there (the ziglang package).
+export PATH="$ROOT/.venv/bin:$HOME/.cargo/bin:$PATH"
 bash scripts/setup.sh --with-libclang
 
 echo "== cargo fmt --check"

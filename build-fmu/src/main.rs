@@ -1,4 +1,9 @@
-//! `cargo run --release -p build-fmu [-- --update-model-description]`
+//! `cargo run --release -p build-fmu [-- --update-model-description] [--native]`
+//!
+//! The binaries are linked against glibc 2.17 ([`GLIBC_TARGET`], with
+//! `cargo zigbuild`), so that they load on older Linux hosts too; `--native` (or a
+//! machine without cargo-zigbuild, with a warning) links against the build host's
+//! glibc instead.
 //!
 //! Builds every FMU of the workspace and packages each as `target/fmu/<id>.fmu`.
 //! An FMU crate is any workspace package with a `[package.metadata.fmu]` table:
@@ -196,12 +201,17 @@ fn resource_entries(dir: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
 }
 
 /// Package one built FMU crate; returns the .fmu path.
-fn package(c: &FmuCrate, root: &Path, target: &Path, update: bool) -> Result<PathBuf, String> {
-    let out_dir = target.join("fmu");
+fn package(
+    c: &FmuCrate,
+    root: &Path,
+    release: &Path,
+    out_dir: &Path,
+    update: bool,
+) -> Result<PathBuf, String> {
     let stage = out_dir.join(format!(".{}.describe", c.package));
     let _ = fs::remove_dir_all(&stage);
     fs::create_dir_all(&stage).map_err(|e| format!("{}: {e}", stage.display()))?;
-    let describe = target.join("release").join(&c.describe);
+    let describe = release.join(&c.describe);
     let status = Command::new(&describe)
         .arg(&stage)
         .status()
@@ -233,7 +243,7 @@ fn package(c: &FmuCrate, root: &Path, target: &Path, update: bool) -> Result<Pat
         Some(t) => with_generation_time(&xml, t)?,
         None => xml,
     };
-    let so = target.join(format!("release/lib{}.so", c.lib_name));
+    let so = release.join(format!("lib{}.so", c.lib_name));
     let mut entries: Vec<(String, Vec<u8>)> = vec![
         ("modelDescription.xml".into(), xml.into_bytes()),
         (format!("binaries/linux64/{id}.so"), read(so)?),
@@ -249,16 +259,50 @@ fn package(c: &FmuCrate, root: &Path, target: &Path, update: bool) -> Result<Pat
     Ok(fmu)
 }
 
+/// The linux64 binaries' target: x86_64 with glibc 2.17 symbols at most (the
+/// oldest glibc that Rust's standard library supports).
+const GLIBC_TARGET: &str = "x86_64-unknown-linux-gnu.2.17";
+
+/// Whether `cargo zigbuild` runs here (`cargo-zigbuild` is on PATH).
+fn have_zigbuild() -> bool {
+    Command::new("cargo-zigbuild")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success())
+}
+
 fn run() -> Result<Vec<PathBuf>, String> {
-    let update = std::env::args().any(|a| a == "--update-model-description");
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let update = args.iter().any(|a| a == "--update-model-description");
+    let mut native = args.iter().any(|a| a == "--native");
+    if let Some(bad) = args
+        .iter()
+        .find(|a| !matches!(a.as_str(), "--update-model-description" | "--native"))
+    {
+        return Err(format!(
+            "unknown argument {bad:?} (known: --update-model-description, --native)"
+        ));
+    }
     let root = workspace_root();
-    let target = std::env::var_os("CARGO_TARGET_DIR")
+    let target_root = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| root.join("target"));
     let crates = fmu_crates(&root)?;
+    if !native && !have_zigbuild() {
+        eprintln!(
+            "build-fmu: warning: cargo-zigbuild not found (scripts/setup.sh installs it); \
+             the binaries need this host's glibc"
+        );
+        native = true;
+    }
 
     let mut build = cargo();
-    build.args(["build", "--release"]).current_dir(&root);
+    if native {
+        build.args(["build", "--release"]);
+    } else {
+        build.args(["zigbuild", "--release", "--target", GLIBC_TARGET]);
+    }
+    build.current_dir(&root);
     for c in &crates {
         build.args(["-p", &c.package]);
     }
@@ -268,10 +312,17 @@ fn run() -> Result<Vec<PathBuf>, String> {
     if !status.success() {
         return Err("cargo build of the FMU crates failed".into());
     }
-    fs::create_dir_all(target.join("fmu")).map_err(|e| format!("target/fmu: {e}"))?;
+    // Where cargo put the release artefacts (zigbuild drops the glibc suffix).
+    let release = if native {
+        target_root.join("release")
+    } else {
+        target_root.join("x86_64-unknown-linux-gnu/release")
+    };
+    let out_dir = target_root.join("fmu");
+    fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
     crates
         .iter()
-        .map(|c| package(c, &root, &target, update))
+        .map(|c| package(c, &root, &release, &out_dir, update))
         .collect()
 }
 

@@ -225,6 +225,26 @@ def test_only_the_34_fmi_functions_are_exported(unzipdir):
     assert all(n.startswith("fmi2") for n in names), names
 
 
+GLIBC_BASELINE = (2, 17)
+
+
+def test_the_binary_needs_no_glibc_newer_than_the_baseline(unzipdir):
+    # build-fmu links against glibc 2.17 (cargo zigbuild), so the FMU loads on older
+    # Linux hosts (RHEL/CentOS 7, Ubuntu 14.04 and later).
+    import os
+    import re
+    import subprocess
+
+    so = os.path.join(unzipdir, "binaries", "linux64", "WastegateEngine.so")
+    out = subprocess.run(["objdump", "-T", so], check=True, capture_output=True,
+                         text=True).stdout
+    versions = {tuple(int(x) for x in v.split("."))
+                for v in re.findall(r"GLIBC_([0-9.]+)", out)}
+    assert versions, "no versioned glibc symbols found"
+    newest = max(versions)
+    assert newest <= GLIBC_BASELINE, f"needs GLIBC_{'.'.join(map(str, newest))}"
+
+
 def test_status_queries(md, unzipdir, vr):
     s = slave(md, unzipdir, "status")
     start(s, vr)
