@@ -26,6 +26,14 @@
 //! - `binaries/linux64/<id>.so`,
 //! - `resources/*` (when the crate has a resources folder),
 //! - `documentation/index.html`.
+//!
+//! Then it packages every system of FMUs: a folder `fmu-src/systems/<Name>/` holding
+//! an SSP 1.0 `SystemStructure.ssd` and any other files (e.g. an OSP
+//! `OspSystemStructure.xml`) whose components name their FMU as
+//! `source="resources/<id>.fmu"`. It writes `target/fmu/<Name>.ssp` (the folder's
+//! files plus `resources/<id>.fmu`) and the same tree unpacked in
+//! `target/fmu/<Name>/`, where the OSP file finds its FMUs. A system that needs an
+//! FMU this workspace does not build is skipped with a warning.
 
 use serde_json::Value;
 use std::fs;
@@ -271,6 +279,108 @@ fn have_zigbuild() -> bool {
         .is_ok_and(|o| o.status.success())
 }
 
+/// The system folders `fmu-src/systems/*/` that hold a `SystemStructure.ssd`, sorted.
+fn system_dirs(root: &Path) -> Result<Vec<PathBuf>, String> {
+    let dir = root.join("fmu-src/systems");
+    if !dir.is_dir() {
+        return Ok(Vec::new());
+    }
+    let mut dirs: Vec<PathBuf> = fs::read_dir(&dir)
+        .map_err(|e| format!("{}: {e}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.join("SystemStructure.ssd").is_file())
+        .collect();
+    dirs.sort();
+    Ok(dirs)
+}
+
+/// Every file under `dir`, recursively and sorted, as (path relative to `dir` with
+/// `/` separators, bytes).
+fn tree_entries(dir: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in fs::read_dir(&d).map_err(|e| format!("{}: {e}", d.display()))? {
+            let p = e.map_err(|e| format!("{}: {e}", d.display()))?.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let rel = p.strip_prefix(dir).unwrap_or(&p);
+                let name: Vec<String> = rel
+                    .components()
+                    .map(|c| c.as_os_str().to_string_lossy().into_owned())
+                    .collect();
+                let data = fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+                out.push((name.join("/"), data));
+            }
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+/// The FMUs a system file names: every `source="resources/<id>.fmu"`, as `<id>`.
+fn fmu_sources(text: &str) -> Vec<String> {
+    let key = "source=\"resources/";
+    let mut ids = Vec::new();
+    let mut rest = text;
+    while let Some(i) = rest.find(key) {
+        rest = &rest[i + key.len()..];
+        let Some(end) = rest.find('"') else { break };
+        if let Some(id) = rest[..end].strip_suffix(".fmu") {
+            if !ids.iter().any(|x| x == id) {
+                ids.push(id.to_string());
+            }
+        }
+        rest = &rest[end..];
+    }
+    ids
+}
+
+/// Package the system in `dir` with the FMUs of `built` (model identifiers);
+/// returns the .ssp path, or None (with a warning) when it needs another FMU.
+fn package_system(dir: &Path, out_dir: &Path, built: &[String]) -> Result<Option<PathBuf>, String> {
+    let name = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .ok_or_else(|| format!("{}: no folder name", dir.display()))?;
+    let mut entries = tree_entries(dir)?;
+    let mut ids: Vec<String> = Vec::new();
+    for (_, data) in &entries {
+        for id in fmu_sources(&String::from_utf8_lossy(data)) {
+            if !ids.contains(&id) {
+                ids.push(id);
+            }
+        }
+    }
+    if let Some(missing) = ids.iter().find(|id| !built.contains(id)) {
+        eprintln!(
+            "build-fmu: warning: system {name} skipped: it needs {missing}.fmu, which no FMU \
+             crate of this workspace builds"
+        );
+        return Ok(None);
+    }
+    for id in &ids {
+        let fmu = out_dir.join(format!("{id}.fmu"));
+        let data = fs::read(&fmu).map_err(|e| format!("{}: {e}", fmu.display()))?;
+        entries.push((format!("resources/{id}.fmu"), data));
+    }
+    let tree = out_dir.join(&name);
+    let _ = fs::remove_dir_all(&tree);
+    for (rel, data) in &entries {
+        let path = tree.join(rel);
+        if let Some(parent) = path.parent() {
+            fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
+        }
+        fs::write(&path, data).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    let ssp = out_dir.join(format!("{name}.ssp"));
+    let tmp = out_dir.join(format!("{name}.ssp.partial"));
+    write_zip(&tmp, &entries)?;
+    fs::rename(&tmp, &ssp).map_err(|e| format!("{}: {e}", ssp.display()))?;
+    Ok(Some(ssp))
+}
+
 fn run() -> Result<Vec<PathBuf>, String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let update = args.iter().any(|a| a == "--update-model-description");
@@ -320,10 +430,18 @@ fn run() -> Result<Vec<PathBuf>, String> {
     };
     let out_dir = target_root.join("fmu");
     fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
-    crates
+    let mut written = crates
         .iter()
         .map(|c| package(c, &root, &release, &out_dir, update))
-        .collect()
+        .collect::<Result<Vec<_>, _>>()?;
+    let built: Vec<String> = written
+        .iter()
+        .filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
+        .collect();
+    for dir in system_dirs(&root)? {
+        written.extend(package_system(&dir, &out_dir, &built)?);
+    }
+    Ok(written)
 }
 
 fn write_zip(path: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), String> {
@@ -341,6 +459,50 @@ fn write_zip(path: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), String> {
     }
     zip.finish().map_err(err)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod system_tests {
+    use super::*;
+
+    #[test]
+    fn fmu_sources_are_the_resources_fmus_once_each_in_order() {
+        let ssd = r#"<ssd:Component name="a" source="resources/A.fmu"/>
+            <ssd:ParameterBinding source="resources/p.ssv"/>
+            <Simulator name="b" source="resources/B.fmu"/>
+            <Simulator name="c" source="resources/A.fmu"/>
+            <Simulator name="d" source="elsewhere/C.fmu"/>"#;
+        assert_eq!(fmu_sources(ssd), ["A", "B"]);
+        assert!(fmu_sources(r#"source="resources/unterminated.fmu"#).is_empty());
+    }
+
+    #[test]
+    fn a_system_is_packaged_with_its_fmus_or_skipped_without_them() {
+        let base = std::env::temp_dir().join(format!("build-fmu-sys-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&base);
+        let (sys, out) = (base.join("Loop"), base.join("out"));
+        fs::create_dir_all(sys.join("extra")).unwrap();
+        fs::create_dir_all(&out).unwrap();
+        fs::write(sys.join("SystemStructure.ssd"), r#"source="resources/A.fmu""#).unwrap();
+        fs::write(sys.join("extra/notes.txt"), "x").unwrap();
+        fs::write(out.join("A.fmu"), "fmu bytes").unwrap();
+        assert_eq!(package_system(&sys, &out, &["B".into()]).unwrap(), None);
+        let ssp = package_system(&sys, &out, &["A".into()]).unwrap().unwrap();
+        assert_eq!(ssp, out.join("Loop.ssp"));
+        let mut ar = zip::ZipArchive::new(fs::File::open(&ssp).unwrap()).unwrap();
+        let names: Vec<String> = (0..ar.len())
+            .map(|i| ar.by_index(i).unwrap().name().unwrap().to_string())
+            .collect();
+        assert_eq!(
+            names,
+            ["SystemStructure.ssd", "extra/notes.txt", "resources/A.fmu"]
+        );
+        assert_eq!(
+            fs::read(out.join("Loop/resources/A.fmu")).unwrap(),
+            b"fmu bytes"
+        );
+        fs::remove_dir_all(&base).unwrap();
+    }
 }
 
 fn main() -> ExitCode {
