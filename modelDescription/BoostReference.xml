@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BoostReference" guid="{341d18bf-fb07-ee79-3f37-2a8d0bceed3b}" description="Set-point generator of a boost control experiment: boost reference p_ref and engine speed over time (step, ramp or piecewise-constant table)" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="boost-reference 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BoostReference" guid="{6ee0eeb1-cd19-9ab3-c9b4-5a3f7403439d}" description="Set-point generator of a boost control experiment: boost reference p_ref and engine speed over time (step, ramp or piecewise-constant table)" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="boost-reference 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BoostReference" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="kPa" factor="0.001"/><DisplayUnit name="bar" factor="1e-5"/></Unit>
@@ -29,11 +29,11 @@
     </ScalarVariable>
     <!-- 4 -->
     <ScalarVariable name="p_ref_end" valueReference="3" description="p_ref from p_ref_time + p_ref_ramp on" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="Pa" displayUnit="kPa" min="0.0" max="2000000.0" nominal="100000.0" start="180000.0"/>
+      <Real unit="Pa" displayUnit="kPa" min="0.0" max="2000000.0" nominal="100000.0" start="150000.0"/>
     </ScalarVariable>
     <!-- 5 -->
     <ScalarVariable name="p_ref_time" valueReference="4" description="When p_ref starts to change from p_ref_start to p_ref_end" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="0.0" max="10000000.0" nominal="1.0" start="1.0"/>
+      <Real unit="s" min="0.0" max="10000000.0" nominal="1.0" start="0.0"/>
     </ScalarVariable>
     <!-- 6 -->
     <ScalarVariable name="p_ref_ramp" valueReference="5" description="Duration of the linear ramp of p_ref (0 = a step at p_ref_time)" causality="parameter" variability="fixed" initial="exact">

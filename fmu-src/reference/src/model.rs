@@ -57,11 +57,12 @@ const SIGNALS: [SignalSpec; 2] = [
         display_unit: Some("kPa"),
         range: (0.0, 2e6),
         nominal: 1e5,
-        // The 150 -> 180 kPa step at 1 s of the paper's Fig. 15.
+        // A constant 150 kPa: a system file sets the experiment (so that a test
+        // sees whether its parameters were applied).
         default: Ramp {
             start: 150e3,
-            end: 180e3,
-            time: 1.0,
+            end: 150e3,
+            time: 0.0,
             duration: 0.0,
         },
         what: "Boost pressure reference p_ref (for the controller's p_ref input)",
@@ -470,10 +471,13 @@ mod tests {
     }
 
     #[test]
-    fn default_is_the_150_to_180_kpa_step_at_1_s_at_2500_rpm() {
+    fn default_is_150_kpa_at_2500_rpm_and_a_step_is_seen_at_its_communication_point() {
         let mut i = instance();
         assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
         assert_eq!(i.enter_initialization_mode(), Status::Ok);
+        assert_eq!(outputs(&mut i), [150e3, 2500.0]);
+        let set = [vr("p_ref_end"), vr("p_ref_time")];
+        assert_eq!(i.set_real(&set, &[180e3, 1.0]), Status::Ok);
         assert_eq!(outputs(&mut i), [150e3, 2500.0]);
         assert_eq!(i.exit_initialization_mode(), Status::Ok);
         let mut t = 0.0;
@@ -514,6 +518,8 @@ mod tests {
         let mut m = BoostReference::instantiate(None, &mut Quiet).unwrap();
         m.set_string((Sig::Speed, Part::Table), "0 2000; 3 4500", &mut Quiet)
             .unwrap();
+        m.set_real((Sig::PRef, Part::End), 180e3, &mut Quiet).unwrap();
+        m.set_real((Sig::PRef, Part::Time), 1.0, &mut Quiet).unwrap();
         m.set_real((Sig::PRef, Part::Ramp), 0.5, &mut Quiet).unwrap();
         m.do_step(0.0, 1.2, &mut Quiet).unwrap();
         let mut w = Writer::new();

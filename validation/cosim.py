@@ -1,0 +1,283 @@
+"""The closed loop as a system: BoostReference + BoostController + WastegateEngine in
+existing co-simulation engines, beside the Python loop.
+
+``cargo run --release -p build-fmu`` writes the system ``BoostLoop`` (defined in
+``fmu-src/systems/BoostLoop/``) as ``target/fmu/BoostLoop.ssp`` (SSP 1.0) and unpacked
+in ``target/fmu/BoostLoop/`` (``SystemStructure.ssd``, ``OspSystemStructure.xml``,
+``resources/*.fmu``). This module runs it
+
+- in libcosim (:func:`run_libcosim`, libcosimpy) from the OSP file or from the .ssp,
+- in Ecos (:func:`run_ecos`, ecospy) from the .ssp,
+
+and the same experiment in Python (:func:`run_python`): validation's loop
+(:func:`validation.loop.run_step`) with :class:`validation.controller.BoostController`
+on the tables the FMU ships, driving the system's own WastegateEngine.fmu.
+
+Timing. The engines exchange values only at communication points (Jacobi): the
+controller samples its inputs at t_k = k Ts at the start of a step and its command
+reaches the engine one communication step h later, at t_k + h, where the Python loop
+applies it at t_k. The delay costs about (dp_ac/dt) h: with the systems' base step
+h = 1 ms and Ts = 10 ms the 150 -> 180 kPa step at 2500 rpm stays within ~0.05 kPa of
+the Python loop (h = 10 ms: ~0.5 kPa). The reference is exact at every point (the
+reference FMU's value at t_k is the one the controller samples at t_k).
+
+Traces are sampled every Ts: ``p_ac`` at t_k, ``u_wg`` the command of the sample at
+t_k (read after the step that computed it).
+"""
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .fmu import repo_root
+
+SYSTEM = "BoostLoop"
+#: The experiments of the validation row: P10 (2500 rpm) and P11 (4500 rpm) steps [kPa].
+STEPS = {"P10": [(2500.0, 150.0, 180.0), (2500.0, 170.0, 180.0)],
+         "P11": [(4500.0, 160.0, 180.0), (4500.0, 170.0, 180.0)]}
+#: Largest |p_ac difference| [kPa] between an engine's run and the Python loop.
+TOLERANCE_KPA = 0.2
+
+_SSD_NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+           "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+           "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+           "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations"}
+_OSP_NS = {"osp": "http://opensimulationplatform.com/MSMI/OSPSystemStructure"}
+
+
+class SystemMissing(RuntimeError):
+    """The system (or an FMU of it) is not built."""
+
+
+def system_dir() -> Path:
+    """``target/fmu/BoostLoop/``: the unpacked system (OSP file, .ssd, resources/)."""
+    return repo_root() / "target" / "fmu" / SYSTEM
+
+
+def ssp_path() -> Path:
+    return repo_root() / "target" / "fmu" / f"{SYSTEM}.ssp"
+
+
+def osp_path() -> Path:
+    return system_dir() / "OspSystemStructure.xml"
+
+
+def engine_fmu() -> Path:
+    """The WastegateEngine.fmu inside the system."""
+    return system_dir() / "resources" / "WastegateEngine.fmu"
+
+
+def check_built():
+    """Raise :class:`SystemMissing` (saying how to build it) unless the system is built."""
+    need = [ssp_path(), osp_path(), system_dir() / "SystemStructure.ssd"]
+    need += [system_dir() / "resources" / f"{m}.fmu"
+             for m in ("WastegateEngine", "BoostController", "BoostReference")]
+    missing = [str(p) for p in need if not p.is_file()]
+    if missing:
+        raise SystemMissing(f"the {SYSTEM} system is not built ({', '.join(missing)} missing): "
+                            "run `cargo run --release -p build-fmu` (it needs the BoostController "
+                            "crate fmu-src/controller)")
+
+
+def base_step() -> float:
+    """The communication step [s] of the system files (the .ssd's OSP annotation; the OSP
+    file's BaseStepSize must agree)."""
+    ssd = ET.parse(system_dir() / "SystemStructure.ssd")
+    fixed = ssd.find(".//osp:FixedStepAlgorithm", _SSD_NS)
+    osp = ET.parse(osp_path()).find("osp:BaseStepSize", _OSP_NS)
+    h_ssd, h_osp = float(fixed.get("baseStepSize")), float(osp.text)
+    if h_ssd != h_osp:
+        raise ValueError(f"SystemStructure.ssd says {h_ssd} s, OspSystemStructure.xml {h_osp} s")
+    return h_ssd
+
+
+def reference_parameters(speed: float, r0: float, r1: float, t_step: float = 1.0) -> dict:
+    """BoostReference parameters (SI) for a step r0 -> r1 [kPa] at t_step [s] at speed [rpm]."""
+    return {"p_ref_start": r0 * 1e3, "p_ref_end": r1 * 1e3, "p_ref_time": t_step,
+            "p_ref_ramp": 0.0, "speed_start": speed, "speed_end": speed}
+
+
+@dataclass
+class LoopTrace:
+    """One closed-loop run sampled every Ts: t [s], p_ac and p_ref [kPa], u_wg [%]."""
+
+    engine: str
+    t: np.ndarray
+    p_ac: np.ndarray
+    u_wg: np.ndarray
+    p_ref: np.ndarray
+    wall_s: float = 0.0
+
+
+def _samples(t_end: float, ts: float, h: float) -> tuple[int, int]:
+    """(number of samples after t = 0, communication steps per sample)."""
+    m = int(round(ts / h))
+    if m < 1 or not math.isclose(m * h, ts, rel_tol=1e-9):
+        raise ValueError(f"the base step {h} s does not divide the sample time {ts} s")
+    return int(round(t_end / ts)), m
+
+
+def controller_tables():
+    """The tables the system's BoostController.fmu uses (the JSON file of its resources/
+    that its ``tables`` parameter names by default), as :class:`validation.controller.Tables`."""
+    import json
+    import zipfile
+
+    from fmpy import read_model_description
+
+    from .controller import Tables
+
+    fmu = system_dir() / "resources" / "BoostController.fmu"
+    md = read_model_description(str(fmu))
+    name = next(v.start for v in md.modelVariables if v.name == "tables")
+    with zipfile.ZipFile(fmu) as z:
+        return Tables.from_dict(json.loads(z.read(f"resources/{name}")))
+
+
+def controller_ts() -> float:
+    """The controller's sample time Ts [s] (its tables' ``Ts_s``)."""
+    return float(controller_tables().Ts_s)
+
+
+def _record(engine: str, n: int, m: int, h: float, step, read_y, read_u, wall0: float,
+            at_start: bool = True) -> LoopTrace:
+    """Record n samples of a system stepped by ``step(k)`` (k communication steps):
+    ``read_y()`` -> (p_ac, p_ref) [Pa] at t_k, ``read_u()`` -> u_wg [%] one step after t_k
+    (the command of the sample at t_k). ``at_start``: read at t = 0 too (else NaN there)."""
+    import time
+
+    p_ac, u_wg, p_ref = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
+    p_ac[0], p_ref[0] = read_y() if at_start else (math.nan, math.nan)
+    for k in range(n + 1):
+        step(1)
+        u_wg[k] = read_u()
+        if k == n:
+            break
+        if m > 1:
+            step(m - 1)
+        p_ac[k + 1], p_ref[k + 1] = read_y()
+    return LoopTrace(engine, np.arange(n + 1) * m * h, p_ac * 1e-3, u_wg, p_ref * 1e-3,
+                     time.time() - wall0)
+
+
+def run_libcosim(speed: float = 2500.0, r0: float = 150.0, r1: float = 180.0, t_pre: float = 1.0,
+                 t_post: float = 6.0, source: str = "osp", set_step: bool = True) -> LoopTrace:
+    """The system in libcosim, from ``OspSystemStructure.xml`` (``source="osp"``) or from
+    ``BoostLoop.ssp`` (``"ssp"``, step size from its OSP annotation). ``set_step``: set the
+    reference's parameters for this step (False: run the files' own operating point)."""
+    import time
+
+    from libcosimpy.CosimEnums import CosimVariableType
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+
+    check_built()
+    log_output_level(CosimLogLevel.ERROR)
+    wall0 = time.time()
+    if source == "osp":
+        ex = CosimExecution.from_osp_config_file(str(osp_path()))
+    elif source == "ssp":
+        ex = CosimExecution.from_ssp_file(str(ssp_path()))
+    else:
+        raise ValueError(f"source must be 'osp' or 'ssp', not {source!r}")
+    idx = {s.name.decode(): s.index for s in ex.slave_infos()}
+    vr = {name: {v.name.decode(): v.reference for v in ex.slave_variables(i)}
+          for name, i in idx.items()}
+    if set_step:
+        for k, v in reference_parameters(speed, r0, r1, t_pre).items():
+            ex.real_initial_value(idx["reference"], vr["reference"][k], float(v))
+    n, m = _samples(t_pre + t_post, controller_ts(), base_step())
+    steps = n * m + 1  # one more for the command of the last sample
+    # A time-series observer (libcosim's last-value observer reads every variable of
+    # every FMU at every step: 40x slower here).
+    obs = CosimObserver.create_time_series(buffer_size=steps + 10)
+    ex.add_observer(obs)
+    signals = {"p_ac": ("engine", "p_ac"), "u_wg": ("controller", "u_wg"),
+               "p_ref": ("reference", "p_ref")}
+    for inst, var in signals.values():
+        obs.start_time_series(idx[inst], vr[inst][var], CosimVariableType.REAL)
+    h_ns = int(round(base_step() * 1e9))
+    ex.simulate_until(steps * h_ns)
+    got = {}
+    for key, (inst, var) in signals.items():
+        _, step_no, values = obs.time_series_real_samples(idx[inst], vr[inst][var], 1, steps)
+        got[key] = dict(zip(step_no, values))
+    # libcosim initializes the system in its first step: nothing is recorded at t = 0.
+    at = [k * m for k in range(n + 1)]
+    p_ac = np.array([got["p_ac"].get(i, math.nan) for i in at]) * 1e-3
+    p_ref = np.array([got["p_ref"].get(i, math.nan) for i in at]) * 1e-3
+    u_wg = np.array([got["u_wg"][i + 1] for i in at])
+    return LoopTrace(f"libcosim ({source})", np.arange(n + 1) * m * base_step(), p_ac, u_wg,
+                     p_ref, time.time() - wall0)
+
+
+def run_ecos(parameter_set: str | None = "operating_point", speed: float | None = None,
+             r0: float | None = None, r1: float | None = None, t_pre: float = 1.0,
+             t_post: float = 6.0) -> LoopTrace:
+    """The system in Ecos from ``BoostLoop.ssp`` with the .ssp's parameter set; or, with
+    ``parameter_set=None`` and a step (speed, r0, r1), the step's reference parameters
+    (Ecos applies a named parameter set after values set by hand)."""
+    import time
+
+    from ecospy import EcosLib, EcosSimulation
+
+    check_built()
+    EcosLib.set_log_level("warn")
+    wall0 = time.time()
+    h = base_step()
+    sim = EcosSimulation(ssp_path=str(ssp_path()), step_size=h)
+    try:
+        if parameter_set is None:
+            for k, v in reference_parameters(speed, r0, r1, t_pre).items():
+                sim.set_real(f"reference::{k}", float(v))
+        sim.init(parameter_set=parameter_set)
+        n, m = _samples(t_pre + t_post, controller_ts(), h)
+
+        def read_y():
+            return sim.get_real("engine::p_ac"), sim.get_real("reference::p_ref")
+
+        tr = _record("Ecos (ssp)", n, m, h, lambda k: sim.step(k), read_y,
+                     lambda: sim.get_real("controller::u_wg"), wall0)
+        sim.terminate()
+    finally:
+        sim.free()
+    return tr
+
+
+def run_python(speed: float = 2500.0, r0: float = 150.0, r1: float = 180.0, t_pre: float = 1.0,
+               t_post: float = 6.0, runner=None) -> LoopTrace:
+    """The Python loop: :func:`validation.loop.run_step` with the Python controller on the
+    FMU's tables, on the system's WastegateEngine.fmu (or ``runner``)."""
+    import time
+
+    from .controller import BoostController
+    from .fmu import FmuRunner
+    from .loop import run_step
+
+    own = runner is None
+    if own:
+        check_built()
+        runner = FmuRunner(engine_fmu())
+    wall0 = time.time()
+    try:
+        c = BoostController(controller_tables())
+        _, tr = run_step(runner, c, speed, r0, r1, t_pre=t_pre, t_post=t_post)
+    finally:
+        if own:
+            runner.close()
+    return LoopTrace("Python loop", tr.t, tr["p_ac"], tr["u_wg"], tr.ref, time.time() - wall0)
+
+
+def max_difference(a: LoopTrace, b: LoopTrace) -> float:
+    """max |p_ac_a - p_ac_b| [kPa] over the samples both recorded."""
+    if len(a.t) != len(b.t) or not np.allclose(a.t, b.t):
+        raise ValueError(f"{a.engine} and {b.engine} are sampled differently")
+    d = np.abs(a.p_ac - b.p_ac)
+    if np.count_nonzero(np.isfinite(d)) < len(d) - 1:
+        raise ValueError(f"{a.engine} or {b.engine} has non-finite p_ac samples")
+    return float(np.nanmax(d))
