@@ -249,7 +249,7 @@ pub unsafe fn fmi2_instantiate<M: Model>(
             .as_deref()
             .and_then(file_uri_to_path)
             .filter(|p| p.is_dir());
-        if let (Some(loc), None) = (&location, &dir) {
+        if let (true, Some(loc), None) = (M::USES_RESOURCES, &location, &dir) {
             logger.log(
                 Status::Warning,
                 &format!("fmi2Instantiate: resource location {loc:?} is not a readable folder; using built-in defaults"),

@@ -66,6 +66,11 @@ pub trait Model: Clone + Sized + 'static {
     /// layout changes, so states of an older build are refused with a clear message.
     const STATE_VERSION: u32;
 
+    /// Whether the model reads files from the FMU's `resources/` folder. When it does
+    /// not (and so ships none), a resource location that is no folder is not worth
+    /// the warning fmi2Instantiate gives otherwise.
+    const USES_RESOURCES: bool = true;
+
     /// Model-level facts (identifier, name, default experiment, capabilities).
     fn info() -> &'static ModelInfo;
     /// The model's own part of `documentation/index.html`: an HTML fragment (what the

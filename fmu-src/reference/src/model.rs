@@ -304,6 +304,9 @@ impl Model for BoostReference {
     /// 1: time, then per signal the ramp (start, end, time, duration) and the table text.
     const STATE_VERSION: u32 = 1;
 
+    /// The generator ships no resources.
+    const USES_RESOURCES: bool = false;
+
     fn info() -> &'static ModelInfo {
         &INFO
     }
