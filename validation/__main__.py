@@ -1,6 +1,7 @@
-"""Command line: ``python -m validation [all|step|calibrate] ...``.
+"""Command line: ``python -m validation [all|step|calibrate|grid|container] ...``.
 
-- ``python -m validation`` (or ``all``): run P1-P14, write validation/out/ (PNG
+- ``python -m validation`` (or ``all``): run P1-P14 and COSIM (P10, P11 with
+  BoostController.fmu in libcosim beside the Python loop), write validation/out/ (PNG
   per experiment, report.md, report.json), then the λ(N) calibration over the
   speed grid (beyond the paper; ``--no-calibrate`` skips it).
 - ``python -m validation step --speed RPM --from KPA --to KPA [--lambda L]
@@ -13,6 +14,9 @@
   1500-5500 rpm and verify it on the step grid.
 - ``python -m validation grid [--speeds ...] [--json] [--scheduler ADDRESS]``: both
   controllers over the step grid and the robustness rows, through dask.distributed.
+- ``python -m validation container [--ssp FILE] [--out FILE]``: the system
+  target/fmu/BoostLoop.ssp as one container FMU (target/fmu/BoostLoop.fmu) that
+  single-FMU importers (fmpy) run.
 
 Exit status: 0 = done (all passed for ``all``), 1 = some experiment failed,
 2 = usage error / missing FMU / speed outside the envelope.
@@ -325,7 +329,23 @@ def build_parser():
     pc.add_argument("--out", default=str(OUT_DIR / "controller.json"),
                     help="tables JSON written by --controller new")
     add_grid_parser(sub, common)
+    pk = sub.add_parser("container", help="BoostLoop.ssp -> one container FMU (fmu-manipulation-toolbox)")
+    pk.add_argument("--ssp", help="the system (default target/fmu/BoostLoop.ssp)")
+    pk.add_argument("--out", help="the container FMU (default target/fmu/BoostLoop.fmu)")
     return p
+
+
+def cmd_container(a):
+    """``container``: the system as one FMU that single-FMU importers run."""
+    from .cosim import SystemMissing, build_container
+
+    try:
+        out = build_container(a.out, a.ssp)
+    except SystemMissing as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(f"wrote {out}")
+    return 0
 
 
 def add_grid_parser(sub, common):
@@ -346,7 +366,7 @@ def main(argv=None):
     p = build_parser()
     if any(x in ("-h", "--help") for x in argv[:1]):
         p.parse_args(argv)
-    cmd = next((x for x in argv if x in ("all", "step", "calibrate", "grid")), None)
+    cmd = next((x for x in argv if x in ("all", "step", "calibrate", "grid", "container")), None)
     if cmd is None:
         argv = ["all"] + argv  # default sub-command
     else:
@@ -354,7 +374,8 @@ def main(argv=None):
         argv = [cmd] + argv
     a = p.parse_args(argv)
     try:
-        return {"all": cmd_all, "step": cmd_step, "calibrate": cmd_calibrate, "grid": cmd_grid}[a.cmd](a)
+        return {"all": cmd_all, "step": cmd_step, "calibrate": cmd_calibrate, "grid": cmd_grid,
+                "container": cmd_container}[a.cmd](a)
     except (FmuMissing, OutsideEnvelope, NoAuthority) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -221,7 +221,8 @@ def run_ecos(parameter_set: str | None = "operating_point", speed: float | None 
              t_post: float = 6.0) -> LoopTrace:
     """The system in Ecos from ``BoostLoop.ssp`` with the .ssp's parameter set; or, with
     ``parameter_set=None`` and a step (speed, r0, r1), the step's reference parameters
-    (Ecos applies a named parameter set after values set by hand)."""
+    (Ecos applies a named parameter set after values set by hand, and no set unless it
+    is named: ``parameter_set=None`` without a step runs the FMUs' defaults)."""
     import time
 
     from ecospy import EcosLib, EcosSimulation
@@ -232,7 +233,7 @@ def run_ecos(parameter_set: str | None = "operating_point", speed: float | None 
     h = base_step()
     sim = EcosSimulation(ssp_path=str(ssp_path()), step_size=h)
     try:
-        if parameter_set is None:
+        if parameter_set is None and speed is not None:
             for k, v in reference_parameters(speed, r0, r1, t_pre).items():
                 sim.set_real(f"reference::{k}", float(v))
         sim.init(parameter_set=parameter_set)
@@ -281,3 +282,155 @@ def max_difference(a: LoopTrace, b: LoopTrace) -> float:
     if np.count_nonzero(np.isfinite(d)) < len(d) - 1:
         raise ValueError(f"{a.engine} or {b.engine} has non-finite p_ac samples")
     return float(np.nanmax(d))
+
+
+# -- the system description (read from the .ssd) ---------------------------------------
+
+@dataclass
+class SystemDescription:
+    """What the .ssd says: components (name -> FMU file in resources/), connections
+    (start component, connector, end component, connector), the parameter values of
+    each component (name -> (type, value text)) and the base step [s]."""
+
+    components: dict
+    connections: list
+    parameters: dict
+    base_step: float
+
+
+def read_ssd(text: bytes | str) -> SystemDescription:
+    """Parse an SSP 1.0 SystemStructure.ssd of one flat system."""
+    root = ET.fromstring(text)
+    ns = _SSD_NS
+    comps, params = {}, {}
+    for c in root.iterfind("ssd:System/ssd:Elements/ssd:Component", ns):
+        comps[c.get("name")] = Path(c.get("source")).name
+        values = {}
+        for p in c.iterfind(".//ssv:ParameterSet/ssv:Parameters/ssv:Parameter", ns):
+            (typed,) = list(p)
+            values[p.get("name")] = (typed.tag.split("}")[1], typed.get("value"))
+        params[c.get("name")] = values
+    conns = [(c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
+             for c in root.iterfind("ssd:System/ssd:Connections/ssd:Connection", ns)]
+    step = root.find(".//osp:FixedStepAlgorithm", ns)
+    return SystemDescription(comps, conns, params, float(step.get("baseStepSize")))
+
+
+# -- BoostLoop.fmu: the system as one container FMU ------------------------------------
+
+def build_container(out: Path | None = None, ssp: Path | None = None) -> Path:
+    """Combine the FMUs of the .ssp into one FMI 2.0 CS container FMU with
+    fmu-manipulation-toolbox, for importers that run a single FMU (fmpy).
+
+    The toolbox reads an .ssp itself, but only its components and connections (its SSP
+    import ignores ParameterBindings, so the operating point would be lost); the container
+    is therefore described to it from :func:`read_ssd`: every component, every
+    connection, the parameter set as start values, each connection's source exposed as
+    an output ``<component>.<connector>`` (e.g. ``engine.p_ac``), the .ssd's base step
+    as the container's internal step. Unconnected ports (the engine's throttle, the
+    diagnostics) keep their start values; the toolbox lists them while it builds.
+    Returns the written file (default ``target/fmu/BoostLoop.fmu``)."""
+    import logging
+    import shutil
+    import tempfile
+    import zipfile
+
+    from fmu_manipulation_toolbox.assembly import AssemblyNode
+
+    ssp = Path(ssp) if ssp else ssp_path()
+    out = Path(out) if out else ssp.with_suffix(".fmu")
+    if not ssp.is_file():
+        raise SystemMissing(f"{ssp} missing: run `cargo run --release -p build-fmu`")
+    with tempfile.TemporaryDirectory() as tmp, zipfile.ZipFile(ssp) as z:
+        desc = read_ssd(z.read("SystemStructure.ssd"))
+        for fmu in set(desc.components.values()):
+            Path(tmp, fmu).write_bytes(z.read(f"resources/{fmu}"))
+        node = AssemblyNode(out.name, step_size=desc.base_step, auto_link=False, auto_input=False,
+                            auto_output=False, auto_parameter=False)
+        for fmu in desc.components.values():
+            node.add_fmu(fmu)
+        exposed = set()
+        for a, pa, b, pb in desc.connections:
+            node.add_link(desc.components[a], pa, desc.components[b], pb)
+            if (a, pa) not in exposed:
+                exposed.add((a, pa))
+                node.add_output(desc.components[a], pa, f"{a}.{pa}")
+        for comp, values in desc.parameters.items():
+            for name, (_, value) in values.items():
+                node.add_start_value(desc.components[comp], name, value)
+        log = logging.getLogger("fmu_manipulation_toolbox")
+        level = log.level
+        log.setLevel(logging.CRITICAL)  # it reports every unconnected port
+        try:
+            node.make_fmu(Path(tmp))
+        finally:
+            log.setLevel(level)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        shutil.move(str(Path(tmp, out.name)), out)
+    return out
+
+
+def run_container(fmu: Path | None = None, t_end: float = 7.0, start_values: dict | None = None) -> LoopTrace:
+    """The container FMU in fmpy (``simulate_fmu``), sampled every Ts. Its outputs at t_k
+    are the values after the step to t_k, so its u_wg at t_k + Ts is the command of t_k."""
+    import time
+
+    from fmpy import simulate_fmu
+
+    fmu = Path(fmu) if fmu else ssp_path().with_suffix(".fmu")
+    ts = controller_ts()
+    wall0 = time.time()
+    res = simulate_fmu(str(fmu), stop_time=t_end + ts, output_interval=ts,
+                       start_values=start_values or {},
+                       output=["engine.p_ac", "controller.u_wg", "reference.p_ref"])
+    n = int(round(t_end / ts))
+    return LoopTrace("container FMU (fmpy)", res["time"][:n + 1], res["engine.p_ac"][:n + 1] * 1e-3,
+                     res["controller.u_wg"][1:n + 2], res["reference.p_ref"][:n + 1] * 1e-3,
+                     time.time() - wall0)
+
+
+# -- the validation row ------------------------------------------------------------------
+
+def experiment(out_dir: Path, plots: bool = True) -> dict:
+    """The row of ``python -m validation``: P10 and P11 with BoostController.fmu in
+    libcosim (OspSystemStructure.xml, the reference set per step) beside the Python loop
+    (validation's controller on the same tables and engine); passes when every step's
+    p_ac traces agree within :data:`TOLERANCE_KPA`."""
+    from .experiments import result
+    from .fmu import Trace
+    from .loop import step_metrics
+    from .plots import figure, trace_panels
+
+    fig = "P10, P11 as a system"
+    paper = "Figs. 15-16 steps, the controller as an FMU in an existing co-simulation engine"
+    try:
+        check_built()
+    except SystemMissing as e:
+        return result("COSIM", fig, paper, f"not run: {e}", {"BoostLoop built": False}, {}, None)
+    mets, checks, panels, parts = {}, {}, [], []
+    for pid, steps in STEPS.items():
+        for speed, r0, r1 in steps:
+            t_post = 10.0  # as P10/P11
+            py = run_python(speed, r0, r1, t_post=t_post)
+            lc = run_libcosim(speed, r0, r1, t_post=t_post, source="osp")
+            d = max_difference(lc, py)
+            key = f"{pid} {speed:.0f} rpm {r0:.0f}->{r1:.0f}"
+            m = step_metrics(lc.t[1:], lc.p_ac[1:], lc.u_wg[1:], 1.0, r0, r1)
+            mets[key] = {"max_dp_ac_kpa": d, "libcosim_wall_s": lc.wall_s,
+                         "overshoot_kpa": m["overshoot_kpa"], "time_to_band_s": m["time_to_band_s"]}
+            checks[f"{key}: |p_ac libcosim - Python| ≤ {TOLERANCE_KPA:g} kPa"] = d <= TOLERANCE_KPA
+            parts.append(f"{key}: max |Δp_ac| {d:.3f} kPa, overshoot {m['overshoot_kpa']:.1f} kPa")
+            traces = [(tr.engine, Trace(tr.t, {"p_ac": tr.p_ac, "u_wg": tr.u_wg}, ref=tr.p_ref))
+                      for tr in (lc, py)]
+            for p in trace_panels(traces, ("p_ac", "u_wg"), t_shift=1.0):
+                p["title"] = key
+                panels.append(p)
+    plot = None
+    if plots:
+        plot = figure(Path(out_dir) / "COSIM.png", "P10/P11: BoostController.fmu in libcosim vs the Python loop",
+                      panels, ncols=2)
+    ours = (f"libcosim, OspSystemStructure.xml (h = {base_step() * 1e3:g} ms, Ts = {controller_ts() * 1e3:g} ms): "
+            + "; ".join(parts))
+    return result("COSIM", fig, paper, ours, checks, mets, plot,
+                  note="the engines exchange values at communication points only, so the command of a "
+                       "sample reaches the engine one base step after the Python loop applies it")

@@ -664,8 +664,17 @@ def p14(ctx, lams=(0.5, 2.0, 8.0), lam_osc=0.07):
                   note=note)
 
 
+def cosim(ctx):
+    """P10 and P11 with BoostController.fmu in libcosim beside the Python loop
+    (:func:`validation.cosim.experiment`)."""
+    from .cosim import experiment
+
+    return experiment(ctx.out_dir, ctx.plots)
+
+
 EXPERIMENTS = {"P1": p1, "P2": p2, "P3": p3, "P4": p4, "P5": p5, "P6": p6, "P7": p7, "P8": p8,
-               "P9": p9, "P10": p10, "P11": p11, "P12": p12, "P13": p13, "P14": p14}
+               "P9": p9, "P10": p10, "P11": p11, "P12": p12, "P13": p13, "P14": p14,
+               "COSIM": cosim}
 
 
 def run_all(ctx, ids=None, progress=print):
