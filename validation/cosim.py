@@ -165,10 +165,12 @@ def _record(engine: str, n: int, m: int, h: float, step, read_y, read_u, wall0: 
 
 
 def run_libcosim(speed: float = 2500.0, r0: float = 150.0, r1: float = 180.0, t_pre: float = 1.0,
-                 t_post: float = 6.0, source: str = "osp", set_step: bool = True) -> LoopTrace:
+                 t_post: float = 6.0, source: str = "osp", set_step: bool = True,
+                 path: Path | None = None) -> LoopTrace:
     """The system in libcosim, from ``OspSystemStructure.xml`` (``source="osp"``) or from
     ``BoostLoop.ssp`` (``"ssp"``, step size from its OSP annotation). ``set_step``: set the
-    reference's parameters for this step (False: run the files' own operating point)."""
+    reference's parameters for this step (False: run the files' own operating point).
+    ``path``: another OSP file or .ssp of the same system (default: the built ones)."""
     import time
 
     from libcosimpy.CosimEnums import CosimVariableType
@@ -180,9 +182,9 @@ def run_libcosim(speed: float = 2500.0, r0: float = 150.0, r1: float = 180.0, t_
     log_output_level(CosimLogLevel.ERROR)
     wall0 = time.time()
     if source == "osp":
-        ex = CosimExecution.from_osp_config_file(str(osp_path()))
+        ex = CosimExecution.from_osp_config_file(str(path or osp_path()))
     elif source == "ssp":
-        ex = CosimExecution.from_ssp_file(str(ssp_path()))
+        ex = CosimExecution.from_ssp_file(str(path or ssp_path()))
     else:
         raise ValueError(f"source must be 'osp' or 'ssp', not {source!r}")
     idx = {s.name.decode(): s.index for s in ex.slave_infos()}
@@ -218,8 +220,8 @@ def run_libcosim(speed: float = 2500.0, r0: float = 150.0, r1: float = 180.0, t_
 
 def run_ecos(parameter_set: str | None = "operating_point", speed: float | None = None,
              r0: float | None = None, r1: float | None = None, t_pre: float = 1.0,
-             t_post: float = 6.0) -> LoopTrace:
-    """The system in Ecos from ``BoostLoop.ssp`` with the .ssp's parameter set; or, with
+             t_post: float = 6.0, path: Path | None = None) -> LoopTrace:
+    """The system in Ecos from ``BoostLoop.ssp`` (or ``path``) with the .ssp's parameter set; or, with
     ``parameter_set=None`` and a step (speed, r0, r1), the step's reference parameters
     (Ecos applies a named parameter set after values set by hand, and no set unless it
     is named: ``parameter_set=None`` without a step runs the FMUs' defaults)."""
@@ -231,7 +233,7 @@ def run_ecos(parameter_set: str | None = "operating_point", speed: float | None 
     EcosLib.set_log_level("warn")
     wall0 = time.time()
     h = base_step()
-    sim = EcosSimulation(ssp_path=str(ssp_path()), step_size=h)
+    sim = EcosSimulation(ssp_path=str(path or ssp_path()), step_size=h)
     try:
         if parameter_set is None and speed is not None:
             for k, v in reference_parameters(speed, r0, r1, t_pre).items():

@@ -204,3 +204,60 @@ def test_container_fmu_reproduces_the_python_loop(built, python_loop, tmp_path):
 
     assert validate_fmu(str(fmu)) == []
     check_p10(cosim.run_container(fmu), python_loop, "container FMU")
+
+
+#: A connection with a linear transformation: p_ref' = 1.01 p_ref + 200 Pa (so the
+#: 180 kPa reference becomes 182 kPa), the form of a Pa -> kPa conversion (factor 0.001).
+SSD_TRANSFORM = ('<ssd:Connection startElement="reference" startConnector="p_ref" endElement="controller" '
+                 'endConnector="p_ref"><ssc:LinearTransformation factor="1.01" offset="200"/></ssd:Connection>')
+OSP_TRANSFORM_FUNCTION = ('<Functions><LinearTransformation name="p_ref_scaled" factor="1.01" offset="200"/>'
+                          '</Functions>')
+OSP_TRANSFORM_CONNECTIONS = ('<SignalConnection><Variable simulator="reference" name="p_ref"/>'
+                             '<Signal function="p_ref_scaled" name="in"/></SignalConnection>'
+                             '<SignalConnection><Variable simulator="controller" name="p_ref"/>'
+                             '<Signal function="p_ref_scaled" name="out"/></SignalConnection>')
+
+
+def transformed_system(tmp_path):
+    """A copy of the built system whose p_ref connection goes through the transformation
+    above, in the .ssd (ssc:LinearTransformation) and in the OSP file (a
+    LinearTransformation function); returns (OSP file, .ssp)."""
+    import shutil
+
+    d = tmp_path / "BoostLoop"
+    shutil.copytree(cosim.system_dir(), d)
+    ssd = (d / "SystemStructure.ssd").read_text()
+    plain = ('<ssd:Connection startElement="reference" startConnector="p_ref" endElement="controller" '
+             'endConnector="p_ref"/>')
+    assert plain in ssd
+    (d / "SystemStructure.ssd").write_text(ssd.replace(plain, SSD_TRANSFORM))
+    osp = (d / "OspSystemStructure.xml").read_text()
+    plain_osp = ET.tostring(ET.fromstring(osp).find("osp:Connections/osp:VariableConnection", OSP_NS))
+    start = osp.index("<VariableConnection>")
+    end = osp.index("</VariableConnection>", start) + len("</VariableConnection>")
+    assert 'simulator="reference" name="p_ref"' in osp[start:end] and b"p_ref" in plain_osp
+    osp = osp[:start] + OSP_TRANSFORM_CONNECTIONS + osp[end:]
+    osp = osp.replace("<Connections>", OSP_TRANSFORM_FUNCTION + "<Connections>")
+    (d / "OspSystemStructure.xml").write_text(osp)
+    ssp = tmp_path / "BoostLoop.ssp"
+    with zipfile.ZipFile(ssp, "w") as z:
+        for f in sorted(p for p in d.rglob("*") if p.is_file()):
+            z.write(f, f.relative_to(d).as_posix())
+    return d / "OspSystemStructure.xml", ssp
+
+
+def test_linear_transformations_of_a_connection_are_applied(built, tmp_path):
+    """The README's unit-conversion recipe: libcosim (OSP function, SSP) and Ecos (SSP)
+    apply a connection's linear transformation; the loop settles at 1.01 * 180 kPa + 0.2 kPa."""
+    from lxml import etree
+
+    osp, ssp = transformed_system(tmp_path)
+    schema = etree.XMLSchema(file=str(ssp_schema_dir() / "SystemStructureDescription.xsd"))
+    doc = etree.parse(str(osp.parent / "SystemStructure.ssd"))
+    assert schema.validate(doc), schema.error_log
+    runs = [cosim.run_libcosim(source="osp", set_step=False, path=osp),
+            cosim.run_libcosim(source="ssp", set_step=False, path=ssp),
+            cosim.run_ecos("operating_point", path=ssp)]
+    for tr in runs:
+        assert tr.p_ref[-1] == pytest.approx(180.0), tr.engine  # the reference's own output
+        assert np.mean(tr.p_ac[-50:]) == pytest.approx(182.0, abs=0.3), tr.engine
