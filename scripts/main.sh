@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The main job: build every FMU (target/fmu/*.fmu) and run the paper's validation
-# (writes validation/out/: a PNG per experiment, report.md, report.json).
+# The main job: build every FMU (target/fmu/*.fmu) and the BoostLoop system
+# (target/fmu/BoostLoop.ssp, BoostLoop/, the container FMU BoostLoop.fmu) and run the
+# paper's validation (writes validation/out/: a PNG per experiment, report.md, report.json).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
@@ -8,4 +9,5 @@ cd "$ROOT"
 export PATH="$ROOT/.venv/bin:$HOME/.cargo/bin:$PATH"
 bash scripts/setup.sh
 cargo run --release -p build-fmu
+.venv/bin/python -m validation container
 .venv/bin/python -m validation "$@"

@@ -291,11 +291,13 @@ def max_difference(a: LoopTrace, b: LoopTrace) -> float:
 @dataclass
 class SystemDescription:
     """What the .ssd says: components (name -> FMU file in resources/), connections
-    (start component, connector, end component, connector), the parameter values of
-    each component (name -> (type, value text)) and the base step [s]."""
+    (start component, connector, end component, connector), the connections with a
+    linear transformation (the same tuples), the parameter values of each component
+    (name -> (type, value text)) and the base step [s]."""
 
     components: dict
     connections: list
+    transformed: list
     parameters: dict
     base_step: float
 
@@ -312,10 +314,14 @@ def read_ssd(text: bytes | str) -> SystemDescription:
             (typed,) = list(p)
             values[p.get("name")] = (typed.tag.split("}")[1], typed.get("value"))
         params[c.get("name")] = values
-    conns = [(c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
-             for c in root.iterfind("ssd:System/ssd:Connections/ssd:Connection", ns)]
+    conns, transformed = [], []
+    for c in root.iterfind("ssd:System/ssd:Connections/ssd:Connection", ns):
+        t = (c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
+        conns.append(t)
+        if c.find("ssc:LinearTransformation", ns) is not None:
+            transformed.append(t)
     step = root.find(".//osp:FixedStepAlgorithm", ns)
-    return SystemDescription(comps, conns, params, float(step.get("baseStepSize")))
+    return SystemDescription(comps, conns, transformed, params, float(step.get("baseStepSize")))
 
 
 # -- BoostLoop.fmu: the system as one container FMU ------------------------------------
@@ -329,7 +335,8 @@ def build_container(out: Path | None = None, ssp: Path | None = None) -> Path:
     is therefore described to it from :func:`read_ssd`: every component, every
     connection, the parameter set as start values, each connection's source exposed as
     an output ``<component>.<connector>`` (e.g. ``engine.p_ac``), the .ssd's base step
-    as the container's internal step. Unconnected ports (the engine's throttle, the
+    as the container's internal step (a connection with a linear transformation is
+    refused: the toolbox links ports 1:1). Unconnected ports (the engine's throttle, the
     diagnostics) keep their start values; the toolbox lists them while it builds.
     Returns the written file (default ``target/fmu/BoostLoop.fmu``)."""
     import logging
@@ -345,6 +352,9 @@ def build_container(out: Path | None = None, ssp: Path | None = None) -> Path:
         raise SystemMissing(f"{ssp} missing: run `cargo run --release -p build-fmu`")
     with tempfile.TemporaryDirectory() as tmp, zipfile.ZipFile(ssp) as z:
         desc = read_ssd(z.read("SystemStructure.ssd"))
+        if desc.transformed:
+            raise ValueError(f"{ssp}: the container would link {desc.transformed} 1:1, without "
+                             "their ssc:LinearTransformation")
         for fmu in set(desc.components.values()):
             Path(tmp, fmu).write_bytes(z.read(f"resources/{fmu}"))
         node = AssemblyNode(out.name, step_size=desc.base_step, auto_link=False, auto_input=False,
@@ -426,6 +436,10 @@ def experiment(out_dir: Path, plots: bool = True) -> dict:
                       for tr in (lc, py)]
             for p in trace_panels(traces, ("p_ac", "u_wg"), t_shift=1.0):
                 p["title"] = key
+                # The Python loop dashed on top of libcosim's wider line: both stay visible.
+                p["lines"] = [(x, y, lbl, {"linestyle": "--", "linewidth": 1.0} if lbl == py.engine
+                               else ({"linewidth": 2.6, "alpha": 0.6} if lbl == lc.engine else st))
+                              for x, y, lbl, st in p["lines"]]
                 panels.append(p)
     plot = None
     if plots:

@@ -483,7 +483,11 @@ mod system_tests {
         let (sys, out) = (base.join("Loop"), base.join("out"));
         fs::create_dir_all(sys.join("extra")).unwrap();
         fs::create_dir_all(&out).unwrap();
-        fs::write(sys.join("SystemStructure.ssd"), r#"source="resources/A.fmu""#).unwrap();
+        fs::write(
+            sys.join("SystemStructure.ssd"),
+            r#"source="resources/A.fmu""#,
+        )
+        .unwrap();
         fs::write(sys.join("extra/notes.txt"), "x").unwrap();
         fs::write(out.join("A.fmu"), "fmu bytes").unwrap();
         assert_eq!(package_system(&sys, &out, &["B".into()]).unwrap(), None);

@@ -1,7 +1,7 @@
 """Shared fixtures: the built FMUs, extracted once per session.
 
 ``fmu_path``/``md``/``unzipdir``/``vr`` are WastegateEngine's; ``controller`` is
-BoostController's; ``any_fmu`` runs a test once per FMU."""
+BoostController's; ``any_fmu`` runs a test once per FMU (BoostReference too)."""
 
 import pathlib
 from dataclasses import dataclass
@@ -12,7 +12,8 @@ from fmpy import extract, read_model_description
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 FMU = ROOT / "target" / "fmu" / "WastegateEngine.fmu"
 CONTROLLER_FMU = ROOT / "target" / "fmu" / "BoostController.fmu"
-FMUS = {"WastegateEngine": FMU, "BoostController": CONTROLLER_FMU}
+REFERENCE_FMU = ROOT / "target" / "fmu" / "BoostReference.fmu"
+FMUS = {"WastegateEngine": FMU, "BoostController": CONTROLLER_FMU, "BoostReference": REFERENCE_FMU}
 
 
 @dataclass

@@ -24,6 +24,11 @@ SPECS = {
         "string": ("tables", ["controller-baseline.json", "missing.json", "/nonexistent/t.json"]),
         "boolean": "Ts",
     },
+    "BoostReference": {
+        "start": lambda rng: {"p_ref_end": rng.uniform(0, 2e6), "speed_end": rng.uniform(0, 1e4)},
+        "string": ("p_ref_table", ["0 150e3; 1 180e3", "", "1 x", "2 1; 1 2"]),
+        "boolean": "p_ref_time",
+    },
 }
 
 

@@ -261,3 +261,5 @@ def test_linear_transformations_of_a_connection_are_applied(built, tmp_path):
     for tr in runs:
         assert tr.p_ref[-1] == pytest.approx(180.0), tr.engine  # the reference's own output
         assert np.mean(tr.p_ac[-50:]) == pytest.approx(182.0, abs=0.3), tr.engine
+    with pytest.raises(ValueError, match="LinearTransformation"):
+        cosim.build_container(tmp_path / "refused.fmu", ssp)

@@ -132,17 +132,24 @@ static INFO: ModelInfo = ModelInfo {
     },
 };
 
+/// The common attributes of a Real variable: name, unit, display unit, [min, max],
+/// nominal, description.
+type RealRow = (
+    &'static str,
+    &'static str,
+    Option<&'static str>,
+    (f64, f64),
+    f64,
+    &'static str,
+);
+
 fn real(
-    name: &'static str,
+    row: RealRow,
     causality: Causality,
     start: Option<f64>,
-    unit: &'static str,
-    display_unit: Option<&'static str>,
-    (min, max): (f64, f64),
-    nominal: f64,
-    description: &'static str,
     binding: Binding,
 ) -> Variable<Binding> {
+    let (name, unit, display_unit, (min, max), nominal, description) = row;
     let (variability, initial) = causality.default_variability();
     Variable {
         vr: 0,
@@ -201,48 +208,40 @@ fn description(sig: Sig, part: Part) -> &'static str {
 fn build_table() -> Vec<Variable<Binding>> {
     let mut rows = Vec::new();
     for s in &SIGNALS {
-        let b = |p| (s.sig, p);
-        let d = |p| description(s.sig, p);
-        rows.push(real(
+        let row = (
             s.name,
-            Causality::Output,
-            None,
             s.unit,
             s.display_unit,
             s.range,
             s.nominal,
-            d(Part::Output),
-            b(Part::Output),
-        ));
+            description(s.sig, Part::Output),
+        );
+        rows.push(real(row, Causality::Output, None, (s.sig, Part::Output)));
     }
     for s in &SIGNALS {
         let p = Causality::Parameter;
         let (sig, r) = (s.sig, s.default);
         let value_row = |part, start| {
-            real(
+            let row = (
                 name(sig, part),
-                p,
-                Some(start),
                 s.unit,
                 s.display_unit,
                 s.range,
                 s.nominal,
                 description(sig, part),
-                (sig, part),
-            )
+            );
+            real(row, p, Some(start), (sig, part))
         };
         let time_row = |part, start| {
-            real(
+            let row = (
                 name(sig, part),
-                p,
-                Some(start),
                 "s",
                 None,
                 (0.0, T_MAX),
                 1.0,
                 description(sig, part),
-                (sig, part),
-            )
+            );
+            real(row, p, Some(start), (sig, part))
         };
         rows.push(value_row(Part::Start, r.start));
         rows.push(value_row(Part::End, r.end));
@@ -368,7 +367,12 @@ impl Model for BoostReference {
         Err(format!("{} is not a Boolean", name(b.0, b.1)))
     }
 
-    fn set_string(&mut self, (sig, part): Binding, v: &str, _log: &mut dyn Log) -> Result<(), String> {
+    fn set_string(
+        &mut self,
+        (sig, part): Binding,
+        v: &str,
+        _log: &mut dyn Log,
+    ) -> Result<(), String> {
         if part != Part::Table {
             return Err(format!("{} is not a String", name(sig, part)));
         }
@@ -497,7 +501,12 @@ mod tests {
     fn parameters_and_a_table_set_the_schedule_and_a_bad_table_is_an_error() {
         let mut i = instance();
         assert_eq!(i.setup_experiment(None, 0.5, None), Status::Ok);
-        let set = [vr("speed_start"), vr("speed_end"), vr("speed_time"), vr("speed_ramp")];
+        let set = [
+            vr("speed_start"),
+            vr("speed_end"),
+            vr("speed_time"),
+            vr("speed_ramp"),
+        ];
         assert_eq!(i.set_real(&set, &[3000.0, 4000.0, 1.0, 2.0]), Status::Ok);
         let bad = i.set_string(&[vr("p_ref_table")], &["0 1; 1".to_string()]);
         assert_eq!(bad, Status::Error);
@@ -505,7 +514,10 @@ mod tests {
         assert_eq!(i.setup_experiment(None, 0.5, None), Status::Ok);
         assert_eq!(i.set_real(&set, &[3000.0, 4000.0, 1.0, 2.0]), Status::Ok);
         let table = "0 160e3; 1.25 175e3".to_string();
-        assert_eq!(i.set_string(&[vr("p_ref_table")], &[table.clone()]), Status::Ok);
+        assert_eq!(
+            i.set_string(&[vr("p_ref_table")], std::slice::from_ref(&table)),
+            Status::Ok
+        );
         assert_eq!(i.enter_initialization_mode(), Status::Ok);
         assert_eq!(i.exit_initialization_mode(), Status::Ok);
         assert_eq!(outputs(&mut i), [160e3, 3000.0], "at the start time 0.5 s");
@@ -521,9 +533,12 @@ mod tests {
         let mut m = BoostReference::instantiate(None, &mut Quiet).unwrap();
         m.set_string((Sig::Speed, Part::Table), "0 2000; 3 4500", &mut Quiet)
             .unwrap();
-        m.set_real((Sig::PRef, Part::End), 180e3, &mut Quiet).unwrap();
-        m.set_real((Sig::PRef, Part::Time), 1.0, &mut Quiet).unwrap();
-        m.set_real((Sig::PRef, Part::Ramp), 0.5, &mut Quiet).unwrap();
+        m.set_real((Sig::PRef, Part::End), 180e3, &mut Quiet)
+            .unwrap();
+        m.set_real((Sig::PRef, Part::Time), 1.0, &mut Quiet)
+            .unwrap();
+        m.set_real((Sig::PRef, Part::Ramp), 0.5, &mut Quiet)
+            .unwrap();
         m.do_step(0.0, 1.2, &mut Quiet).unwrap();
         let mut w = Writer::new();
         m.save(&mut w);

@@ -179,7 +179,11 @@ mod tests {
             .unwrap()
             .unwrap();
         assert_eq!(t.points(), &[(2.0, 150e3), (3.0, 180e3), (5.0, 170e3)]);
-        assert_eq!(t.value(0.0), 150e3, "before the first time: the first value");
+        assert_eq!(
+            t.value(0.0),
+            150e3,
+            "before the first time: the first value"
+        );
         assert_eq!(t.value(2.5), 150e3);
         assert_eq!(t.value(3.0 - 1e-12), 180e3);
         assert_eq!(t.value(4.99), 180e3);
