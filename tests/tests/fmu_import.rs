@@ -1,5 +1,5 @@
-//! Loads the built `target/fmu/WastegateEngine.fmu` and `target/fmu/BoostController.fmu`
-//! with the `fmi` crate, as an importer would, and runs co-simulations, FMUstate round
+//! Loads the built `target/fmu/WastegateEngine.fmu`, `target/fmu/BoostController.fmu` and
+//! `target/fmu/BoostReference.fmu` with the `fmi` crate, as an importer would, and runs co-simulations, FMUstate round
 //! trips, resets and bad calls. Build the FMUs first: `cargo run --release -p build-fmu`.
 
 use fmi::fmi2::import::Fmi2Import;
@@ -261,4 +261,47 @@ fn controller_refuses_bad_calls() {
     Common::reset(&mut inst).unwrap();
     let mut c = controller_started(&imp, "ctl-bad2");
     assert!(c.set_real(&[vr(&imp, "Ts")], &[0.02]).is_err());
+}
+
+/// BoostReference with the 150 -> 180 kPa step at 1 s; `n` steps of 10 ms from `t0`,
+/// recording (p_ref, speed).
+fn reference_run(imp: &Fmi2Import, inst: &mut Instance<CS>, t0: f64, n: usize) -> Vec<[f64; 2]> {
+    let out = [vr(imp, "p_ref"), vr(imp, "speed")];
+    (0..n)
+        .map(|k| {
+            inst.do_step(t0 + k as f64 * 0.01, 0.01, true)
+                .expect("do_step");
+            let mut y = [0.0; 2];
+            inst.get_real(&out, &mut y).unwrap();
+            y
+        })
+        .collect()
+}
+
+#[test]
+fn reference_steps_at_its_time_round_trips_its_state_and_refuses_nan() {
+    let imp = import_fmu("BoostReference");
+    assert_eq!(imp.model_description().model_name, "BoostReference");
+    let mut a = imp
+        .instantiate_cs("ref-a", false, true)
+        .expect("instantiate");
+    Common::setup_experiment(&mut a, None, 0.0, Some(100.0)).unwrap();
+    Common::enter_initialization_mode(&mut a).unwrap();
+    let set = [vr(&imp, "p_ref_end"), vr(&imp, "p_ref_time")];
+    assert!(a.set_real(&set[..1], &[f64::NAN]).is_err());
+    Common::reset(&mut a).unwrap();
+    Common::setup_experiment(&mut a, None, 0.0, Some(100.0)).unwrap();
+    Common::enter_initialization_mode(&mut a).unwrap();
+    a.set_real(&set, &[180e3, 1.0]).unwrap();
+    Common::exit_initialization_mode(&mut a).unwrap();
+    let head = reference_run(&imp, &mut a, 0.0, 120);
+    // After the 99th step (t = 0.99 s) still 150 kPa, from the 100th (t = 1 s) on 180 kPa.
+    assert_eq!(head[98], [150e3, 2500.0]);
+    assert_eq!(head[99], [180e3, 2500.0]);
+    let state = a.get_fmu_state().unwrap();
+    let first = reference_run(&imp, &mut a, 1.2, 10);
+    a.set_fmu_state(&state).ok().expect("set state");
+    assert_eq!(first, reference_run(&imp, &mut a, 1.2, 10));
+    // A parameter is fixed after initialization.
+    assert!(a.set_real(&set[..1], &[170e3]).is_err());
 }
