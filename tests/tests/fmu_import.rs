@@ -1,6 +1,7 @@
 //! Loads the built `target/fmu/WastegateEngine.fmu`, `target/fmu/BoostController.fmu` and
-//! `target/fmu/BoostReference.fmu` with the `fmi` crate, as an importer would, and runs co-simulations, FMUstate round
-//! trips, resets and bad calls. Build the FMUs first: `cargo run --release -p build-fmu`.
+//! `target/fmu/BoostReference.fmu` with the `fmi` crate, as an importer would, and runs
+//! co-simulations, FMUstate round trips, resets and bad calls. Build the FMUs first:
+//! `cargo run --release -p build-fmu`.
 
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, Instance};
