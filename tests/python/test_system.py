@@ -263,3 +263,21 @@ def test_linear_transformations_of_a_connection_are_applied(built, tmp_path):
         assert np.mean(tr.p_ac[-50:]) == pytest.approx(182.0, abs=0.3), tr.engine
     with pytest.raises(ValueError, match="LinearTransformation"):
         cosim.build_container(tmp_path / "refused.fmu", ssp)
+
+
+def test_validation_row_runs_p10_and_p11_in_libcosim(built, tmp_path):
+    r = cosim.experiment(tmp_path, plots=True)
+    assert r["id"] == "COSIM" and r["passed"], r["failed_checks"]
+    assert sorted(r["metrics"]) == ["P10 2500 rpm 150->180", "P10 2500 rpm 170->180",
+                                    "P11 4500 rpm 160->180", "P11 4500 rpm 170->180"]
+    assert all(m["max_dp_ac_kpa"] <= cosim.TOLERANCE_KPA for m in r["metrics"].values())
+    assert pathlib.Path(r["plot"]).is_file()
+
+
+def test_container_command_writes_the_fmu(built, tmp_path, capsys):
+    from validation.__main__ import main
+
+    out = tmp_path / "Loop.fmu"
+    assert main(["container", "--out", str(out)]) == 0
+    assert out.is_file() and f"wrote {out}" in capsys.readouterr().out
+    assert main(["container", "--ssp", str(tmp_path / "none.ssp")]) == 2
