@@ -13,6 +13,12 @@
   1500-5500 rpm and verify it on the step grid.
 - ``python -m validation grid [--speeds ...] [--json] [--scheduler ADDRESS]``: both
   controllers over the step grid and the robustness rows, through dask.distributed.
+- ``python -m validation synth-data --out DIR [--noise LEVEL] [--seed N]``:
+  test-bench-like actuator data from the FMU with known true parameters
+  (:mod:`validation.synth`).
+- ``python -m validation identify --ramps FILE.csv [...] [--steps FILE.csv ...]
+  --out PARAMS.json [--plot DIR]``: the actuator parameters from measurements
+  (:mod:`validation.identify`).
 
 Exit status: 0 = done (all passed for ``all``), 1 = some experiment failed,
 2 = usage error / missing FMU / speed outside the envelope.
@@ -28,6 +34,7 @@ from pathlib import Path
 
 from .design import MIN_AUTHORITY, OUT_DIR, Design, NoAuthority, OutsideEnvelope, check_speed
 from .fmu import FmuMissing, FmuRunner, default_fmu_path
+from .identify import DataError
 
 
 def _runner(path):
@@ -284,6 +291,46 @@ def cmd_calibrate(a):
     return 0 if cal["passed"] else 1
 
 
+def cmd_synth(a):
+    from .synth import generate
+
+    paths = generate(Path(a.fmu) if a.fmu else default_fmu_path(), Path(a.out), noise=a.noise,
+                     seed=a.seed, ramp_time=a.ramp_time)
+    for name, path in paths.items():
+        print(f"{name}: {path}")
+    return 0
+
+
+def cmd_identify(a):
+    from .identify import run
+
+    r = run(a.ramps, a.steps or [], Path(a.out), Path(a.plot) if a.plot else None,
+            Path(a.base) if a.base else None, Path(a.fmu) if a.fmu else default_fmu_path())
+    out = Path(a.out)
+    print(out.with_suffix(".report.txt").read_text(), end="")
+    print(f"wrote {out} ({len(r.identified)} identified keys) and {out.with_suffix('.report.txt')}"
+          + (f"; plots in {a.plot}" if a.plot else ""))
+    return 0
+
+
+def _add_identification_parsers(sub, common):
+    """The identification tool's sub-commands (synth-data, identify)."""
+    pg = sub.add_parser("synth-data", parents=[common],
+                        help="synthetic actuator bench data from the FMU with known parameters")
+    pg.add_argument("--out", required=True, help="output directory")
+    pg.add_argument("--noise", type=float, default=1.0,
+                    help="sensor noise level: 1 = 0.5 kPa on pressures, 0.3 %%-points on x_wg")
+    pg.add_argument("--seed", type=int, default=0)
+    pg.add_argument("--ramp-time", type=float, default=100.0, help="duration of each ramp [s]")
+    pi = sub.add_parser("identify", parents=[common],
+                        help="identify the actuator (eqs. 1-6) from bench data -> parameter JSON")
+    pi.add_argument("--ramps", nargs="+", required=True, help="CSV files with the WOT duty-cycle ramps")
+    pi.add_argument("--steps", nargs="*", help="CSV files with duty-cycle steps (for beta, T)")
+    pi.add_argument("--out", required=True, help="parameter JSON to write (report next to it)")
+    pi.add_argument("--plot", help="directory for the figures (paper Figs. 5-7, 9)")
+    pi.add_argument("--base", help="starting parameter set (default: the shipped baseline.json)")
+
+
 def build_parser():
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--fmu", help="path of WastegateEngine.fmu (default $WASTEGATE_FMU or "
@@ -325,6 +372,7 @@ def build_parser():
     pc.add_argument("--out", default=str(OUT_DIR / "controller.json"),
                     help="tables JSON written by --controller new")
     add_grid_parser(sub, common)
+    _add_identification_parsers(sub, common)
     return p
 
 
@@ -346,7 +394,8 @@ def main(argv=None):
     p = build_parser()
     if any(x in ("-h", "--help") for x in argv[:1]):
         p.parse_args(argv)
-    cmd = next((x for x in argv if x in ("all", "step", "calibrate", "grid")), None)
+    cmd = next((x for x in argv if x in ("all", "step", "calibrate", "grid", "synth-data", "identify")),
+               None)
     if cmd is None:
         argv = ["all"] + argv  # default sub-command
     else:
@@ -354,8 +403,9 @@ def main(argv=None):
         argv = [cmd] + argv
     a = p.parse_args(argv)
     try:
-        return {"all": cmd_all, "step": cmd_step, "calibrate": cmd_calibrate, "grid": cmd_grid}[a.cmd](a)
-    except (FmuMissing, OutsideEnvelope, NoAuthority) as exc:
+        return {"all": cmd_all, "step": cmd_step, "calibrate": cmd_calibrate, "grid": cmd_grid,
+                "synth-data": cmd_synth, "identify": cmd_identify}[a.cmd](a)
+    except (FmuMissing, OutsideEnvelope, NoAuthority, DataError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
 

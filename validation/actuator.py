@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy import signal
+from scipy.linalg import expm
 
 #: JSON keys of the actuator parameters, with the factor from the JSON unit to
 #: the unit used here (k: %/Pa -> %/kPa, p0: Pa -> kPa, slope: Pa/rpm -> kPa/rpm).
@@ -81,8 +82,9 @@ def opening_pressure(speed, p0_ref: float, slope: float, n_lo: float, n_hi: floa
 
 def shape(u: np.ndarray, u_min: float, u_max: float, kappa: float) -> np.ndarray:
     """G(u) = (p_wg - p_ac)/(p_bc - p_ac) of eq. 4: 0 below u_min, 1 above u_max."""
-    s = np.clip((np.asarray(u, float) - u_min) / (u_max - u_min), 0.0, 1.0)
-    return (1.0 + kappa) * s - kappa * s * s
+    u = np.asarray(u, float)
+    s = np.clip((u - u_min) / (u_max - u_min), 0.0, 1.0)
+    return np.where(u > u_max, 1.0, (1.0 + kappa) * s - kappa * s * s)
 
 
 def actuator_pressure(u, p_ac, p_bc, u_min: float, u_max: float, kappa: float) -> np.ndarray:
@@ -108,11 +110,20 @@ def small_opening(x_bar, amp: float) -> np.ndarray:
 
 def position_filter(beta: float, t_const: float, h: float) -> tuple[np.ndarray, np.ndarray]:
     """Eq. 6, H(s) = (β·T·s + 1)/(T·s + 1)², discretised exactly for an input held
-    over each step h [s] (zero-order hold): (b, a) for :func:`scipy.signal.lfilter`."""
-    num = [beta * t_const, 1.0]
-    den = [t_const * t_const, 2.0 * t_const, 1.0]
-    b, a, _ = signal.cont2discrete((num, den), h, method="zoh")
-    return np.ravel(b), np.ravel(a)
+    over each step h [s] (zero-order hold): (b, a) for :func:`scipy.signal.lfilter`.
+
+    Realisation T·ż1 = x_s - z1, T·ż2 = z1 - z2, y = β·z1 + (1 - β)·z2 (as the FMU);
+    with Φ = e^{A·h}, Γ = A⁻¹(Φ - I)·B the transfer function is
+    C·(zI - Φ)⁻¹·Γ = [det(zI - Φ + Γ·C) - det(zI - Φ)]/det(zI - Φ).
+    """
+    a_c = np.array([[-1.0, 0.0], [1.0, -1.0]]) / t_const
+    b_c = np.array([[1.0], [0.0]]) / t_const
+    c = np.array([[beta, 1.0 - beta]])
+    phi = expm(a_c * h)
+    gamma = np.linalg.solve(a_c, (phi - np.eye(2)) @ b_c)
+    den = np.poly(phi)
+    num = np.poly(phi - gamma @ c) - den
+    return num, den
 
 
 def position_response(x_s: np.ndarray, beta: float, t_const: float, h: float) -> np.ndarray:

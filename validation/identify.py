@@ -55,7 +55,9 @@ UNITS: dict[str, dict[str, float]] = {
     "p_wg": {"Pa": 1e-3, "kPa": 1.0, "bar": 100.0},
 }
 RAMP_COLUMNS = ("time", "speed", "u_wg", "p_ac", "p_bc", "p_wg", "x_wg")
-STEP_COLUMNS = ("time", "speed", "u_wg", "p_ac", "p_bc", "x_wg")
+STEP_COLUMNS = ("time", "speed", "u_wg", "p_ac", "p_bc")
+#: FMI names of the eq. 6 parameters (the boost-based fit sets them on the FMU).
+FMI_BETA, FMI_T = "beta_wg", "T_wg"
 
 #: Quasi-static ramps: the position lag |2 - β|·T of eq. 6 and the lag of the
 #: actuator chamber pressure are taken to stay below TAU_QS [s]; a ramp is
@@ -126,10 +128,10 @@ def read_csv(path: str | Path, required: tuple[str, ...], optional: tuple[str, .
         raise DataError(f"{path}: missing column(s) {', '.join(missing)} "
                         f"(have: {', '.join(names) or 'none'})")
     try:
-        raw = np.genfromtxt(path, delimiter=",", skip_header=1, dtype=float, ndmin=2,
-                            invalid_raise=True)
+        raw = np.loadtxt(path, delimiter=",", skiprows=1, dtype=float, ndmin=2)
     except ValueError as exc:
-        raise DataError(f"{path}: {str(exc).splitlines()[-1].strip()}") from None
+        raise DataError(f"{path}: non-numeric or missing value: {str(exc).splitlines()[-1].strip()}"
+                        ) from None
     if raw.size == 0:
         raise DataError(f"{path}: no data rows")
     out: dict[str, np.ndarray] = {}
@@ -398,16 +400,13 @@ class DynFit:
     t_const: float
     ci: dict[str, float]
     stats: dict[str, float]
-    runs: list[tuple[Measurement, np.ndarray]]  # (run, model x_wg)
+    runs: list[tuple[Measurement, np.ndarray]]  # (run, model signal)
+    signal: str = "x_wg"  # the signal fitted: the position, or p_ac without position data
 
 
 def step_inputs(m: Measurement, act: Actuator) -> tuple[np.ndarray, float]:
     """x_s[k] of the identified static chain, held over [t_k, t_k+1), and the sample time."""
-    dt = np.diff(m.t)
-    h = float(np.median(dt))
-    if np.max(np.abs(dt - h)) > 0.01 * h:
-        raise DataError(f"{m.source}: the step data at {m.speed:.0f} rpm is not sampled at a "
-                        "constant rate")
+    h = float(np.median(np.diff(m.t)))
     p_ac = np.convolve(m["p_ac"], np.ones(STEP_SMOOTH) / STEP_SMOOTH, mode="same")
     p_bc = np.convolve(m["p_bc"], np.ones(STEP_SMOOTH) / STEP_SMOOTH, mode="same")
     half = STEP_SMOOTH // 2
@@ -416,17 +415,37 @@ def step_inputs(m: Measurement, act: Actuator) -> tuple[np.ndarray, float]:
     return act.static(m["u_wg"], p_ac, p_bc, m.speed), h
 
 
+def _check_steps(m: Measurement) -> float:
+    """The sample time of a step run; raise unless it holds a step from rest."""
+    u = m["u_wg"]
+    jumps = np.flatnonzero(np.abs(np.diff(u)) > 1.0)
+    if jumps.size == 0:
+        raise DataError(f"{m.source}: no u_wg step (> 1 %-point) at {m.speed:.0f} rpm")
+    if m.t[jumps[0]] - m.t[0] < REST_TIME:
+        raise DataError(f"{m.source}: the step data at {m.speed:.0f} rpm must start with "
+                        f"{REST_TIME:g} s at constant u_wg (the model starts at rest)")
+    dt = np.diff(m.t)
+    h = float(np.median(dt))
+    if np.max(np.abs(dt - h)) > 0.01 * h:
+        raise DataError(f"{m.source}: the step data at {m.speed:.0f} rpm is not sampled at a "
+                        "constant rate")
+    return h
+
+
+def _fit_beta_t(resid, n: int, diff_step=None):
+    """Least squares over (β, T) from the best of a small grid of starts."""
+    starts = [(b, t) for b in (1.5, 2.5, 4.0) for t in (0.1, 0.25, 0.5)]
+    x0 = min(starts, key=lambda th: float(np.sum(resid(th) ** 2)))
+    return least_squares(resid, x0=x0, bounds=([1.0 + 1e-6, 1e-3], [20.0, 10.0]),
+                         diff_step=diff_step)
+
+
 def fit_dynamics(runs: list[Measurement], act: Actuator) -> DynFit:
-    """Eq. 6: (β, T) by least squares of the model position on the measured one."""
+    """Eq. 6 from the position: (β, T) by least squares of the model position on
+    the measured one, the model driven by the identified static chain."""
     prepared = []
     for m in runs:
-        u = m["u_wg"]
-        jumps = np.flatnonzero(np.abs(np.diff(u)) > 1.0)
-        if jumps.size == 0:
-            raise DataError(f"{m.source}: no u_wg step (> 1 %-point) at {m.speed:.0f} rpm")
-        if m.t[jumps[0]] - m.t[0] < REST_TIME:
-            raise DataError(f"{m.source}: the step data at {m.speed:.0f} rpm must start with "
-                            f"{REST_TIME:g} s at constant u_wg (the model starts at rest)")
+        _check_steps(m)
         x_s, h = step_inputs(m, act)
         prepared.append((m, x_s, h))
     x_all = np.concatenate([m["x_wg"] for m, _, _ in prepared])
@@ -437,13 +456,64 @@ def fit_dynamics(runs: list[Measurement], act: Actuator) -> DynFit:
     def resid(th):
         return np.concatenate(model(th)) - x_all
 
-    starts = [(b, t) for b in (1.5, 2.5, 4.0) for t in (0.1, 0.25, 0.5)]
-    x0 = min(starts, key=lambda th: float(np.sum(resid(th) ** 2)))
-    res = least_squares(resid, x0=x0, bounds=([1.0 + 1e-6, 1e-3], [20.0, 10.0]))
+    res = _fit_beta_t(resid, len(x_all))
     beta, tc = (float(v) for v in res.x)
     ci = dict(zip(("beta", "T"), map(float, confidence(res, 2))))
     return DynFit(beta, tc, ci, fit_stats(res.fun, x_all),
                   [(m, y) for (m, _, _), y in zip(prepared, model(res.x))])
+
+
+def fit_dynamics_boost(runs: list[Measurement], params: dict, fmu: Path) -> DynFit:
+    """Eq. 6 from the boost, without position data: (β, T) by least squares of the
+    FMU's p_ac (the whole engine, with ``params``) on the measured p_ac.
+
+    The FMU's steady boost before the first step is aligned with the data's (a
+    constant offset per run, like the paper's bias removal before comparing
+    transients); the rest of the engine model must match the engine.
+    """
+    import tempfile
+    import warnings
+
+    from .fmu import FmuRunner
+    from .synth import fmu_with_params
+
+    hs = [_check_steps(m) for m in runs]
+    tmp = Path(tempfile.mkdtemp(prefix="identify-"))
+    runner = FmuRunner(fmu_with_params(Path(fmu), params, tmp / "engine.fmu"))
+    try:
+        for name in (FMI_BETA, FMI_T):
+            if not runner.has(name):
+                raise DataError(f"{fmu}: the FMU has no parameter {name!r}: cannot fit eq. 6 on boost")
+        p_all = np.concatenate([m["p_ac"] for m in runs])
+
+        def model(th) -> list[np.ndarray]:
+            out = []
+            for m, h in zip(runs, hs):
+                u = m["u_wg"]
+                n = len(u)
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    tr = runner.run_open_loop(lambda t: u[min(int(round(t / h)), n - 1)],
+                                              (n - 1) * h, dt=h, throttle=100.0, speed=m.speed,
+                                              params={FMI_BETA: float(th[0]), FMI_T: float(th[1])})
+                y = tr["p_ac"][:n]
+                rest = m.t - m.t[0] < REST_TIME
+                out.append(y + float(np.mean(m["p_ac"][rest] - y[rest])))
+            return out
+
+        def resid(th):
+            return np.concatenate(model(th)) - p_all
+
+        res = _fit_beta_t(resid, len(p_all), diff_step=1e-3)
+        beta, tc = (float(v) for v in res.x)
+        ci = dict(zip(("beta", "T"), map(float, confidence(res, 2))))
+        fits = model(res.x)
+    finally:
+        runner.close()
+        import shutil
+
+        shutil.rmtree(tmp, ignore_errors=True)
+    return DynFit(beta, tc, ci, fit_stats(res.fun, p_all), list(zip(runs, fits)), signal="p_ac")
 
 
 # -------------------------------------------------------------------- the tool
@@ -456,9 +526,10 @@ class Identification:
     identified: list[str]
 
 
-def identify(ramp_files: list[str | Path], step_files: list[str | Path], base: dict
-             ) -> Identification:
-    """The whole chain; ``base`` is the starting parameter set (JSON units)."""
+def identify(ramp_files: list[str | Path], step_files: list[str | Path], base: dict,
+             fmu: Path | None = None) -> Identification:
+    """The whole chain; ``base`` is the starting parameter set (JSON units). Steps
+    without ``x_wg`` are fitted on boost through ``fmu`` (:func:`fit_dynamics_boost`)."""
     ramps = load(ramp_files, RAMP_COLUMNS)
     for m in ramps:
         check_quasi_static(m)
@@ -470,13 +541,20 @@ def identify(ramp_files: list[str | Path], step_files: list[str | Path], base: d
     act.u_min, act.u_max, act.kappa = eq4.u_min, eq4.u_max, eq4.kappa
     act.k_wg, act.p0_ref, act.p0_slope, act.amp_a = st.k, st.p0_ref, st.p0_slope, st.amp
     keys = ["u_min", "u_max", "kappa", "k_wg", "p0_ref", "p0_slope", "amp_a"]
+    params = dict(base)
     dyn = None
     if step_files:
-        steps = load(step_files, STEP_COLUMNS)
-        dyn = fit_dynamics(steps, act)
+        steps = load(step_files, STEP_COLUMNS, ("x_wg",))
+        if all("x_wg" in m.data for m in steps):
+            dyn = fit_dynamics(steps, act)
+        else:
+            if fmu is None or not Path(fmu).is_file():
+                raise DataError(f"steps without x_wg are fitted on boost through the engine FMU, "
+                                f"which was not found ({fmu}); give --fmu")
+            static = act.to_json()
+            dyn = fit_dynamics_boost(steps, dict(params, **{k: static[k] for k in keys}), Path(fmu))
         act.beta_wg, act.t_wg = dyn.beta, dyn.t_const
         keys += ["beta_wg", "t_wg"]
-    params = dict(base)
     new = act.to_json()
     for k in keys:
         params[k] = new[k]
@@ -527,8 +605,10 @@ def report_text(r: Identification) -> str:
     lines.append(row("eqs. 1-3  x_wg(p_wg, N), all ramp samples", st.stats, "%"))
     if st.closing_stats:
         lines.append(row("eqs. 2-3  near closing (|x̄| < 2A)", st.closing_stats, "%"))
-    if r.dyn is not None:
+    if r.dyn is not None and r.dyn.signal == "x_wg":
         lines.append(row("eq. 6  x_wg step responses", r.dyn.stats, "%"))
+    elif r.dyn is not None:
+        lines.append(row("eq. 6  p_ac step responses (FMU, no x_wg)", r.dyn.stats, "kPa"))
     else:
         lines.append("eq. 6  not identified (no --steps): beta_wg, t_wg kept from the starting set")
     for n in st.notes:
@@ -581,9 +661,10 @@ def plot(r: Identification, ramp_runs: list[Measurement], out_dir: Path) -> list
                                     (xx, np.maximum(xx, 0), "without (A = 0)",
                                      {"color": "grey", "linestyle": "--"})]}]))
     if r.dyn is not None:
+        sig = r.dyn.signal
         panels = [{"title": f"{m.speed:.0f} rpm: β = {r.dyn.beta:.3f}, T = {r.dyn.t_const:.3f} s",
-                   "xlabel": "t [s]", "ylabel": "x_wg [%]",
-                   "lines": [(m.t, m["x_wg"], "data", {"linewidth": 0.6, "alpha": 0.7}),
+                   "xlabel": "t [s]", "ylabel": "x_wg [%]" if sig == "x_wg" else "p_ac [kPa]",
+                   "lines": [(m.t, m[sig], "data", {"linewidth": 0.6, "alpha": 0.7}),
                              (m.t, y, "model (eq. 6)", {"color": "k"})]} for m, y in r.dyn.runs]
         paths.append(figure(out_dir / "fig9_position_steps.png",
                             "Fig. 9: wastegate position, duty-cycle steps (eq. 6)", panels))
@@ -600,13 +681,13 @@ def repo_baseline() -> Path | None:
 
 
 def run(ramps: list[str], steps: list[str], out: Path, plot_dir: Path | None = None,
-        base_path: Path | None = None) -> Identification:
+        base_path: Path | None = None, fmu: Path | None = None) -> Identification:
     """The command: identify, write PARAMS.json and PARAMS.report.txt (and plots)."""
     base_path = base_path or repo_baseline()
     if base_path is None or not Path(base_path).is_file():
         raise DataError(f"starting parameter set not found ({base_path}); give --base FILE.json")
     base = json.loads(Path(base_path).read_text())
-    r = identify(ramps, steps, base)
+    r = identify(ramps, steps, base, fmu)
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(r.params, indent=2) + "\n")

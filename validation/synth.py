@@ -58,7 +58,7 @@ COLUMNS = (("time", "s"), ("speed", "rpm"), ("u_wg", "%"), ("p_ac", "kPa"),
            ("p_bc", "kPa"), ("p_wg", "kPa"), ("x_wg", "%"))
 
 #: Points per firing period used to average the oscillating position.
-_OSC_POINTS = 24
+_OSC_POINTS = 64
 
 
 def resources_json(fmu: Path, name: str = "baseline") -> dict:
