@@ -52,8 +52,11 @@ Modules: :mod:`~validation.fmu` (runner), :mod:`~validation.feedforward`,
 :mod:`~validation.identification`, :mod:`~validation.imc`, :mod:`~validation.pid`,
 :mod:`~validation.loop` (closed loop and step metrics), :mod:`~validation.design`
 (the chain + cache), :mod:`~validation.calibrate`, :mod:`~validation.experiments`
-(P1-P14), :mod:`~validation.plots`, :mod:`~validation.report`.
+(P1-P14), :mod:`~validation.plots`, :mod:`~validation.report`; actuator
+identification from bench data: :mod:`~validation.actuator`, :mod:`~validation.identify`,
+:mod:`~validation.synth`.
 """
 
 __all__ = ["fmu", "feedforward", "identification", "imc", "pid", "loop", "design",
-           "calibrate", "controller", "tune", "grid", "experiments", "plots", "report"]
+           "calibrate", "controller", "tune", "grid", "experiments", "plots", "report",
+           "actuator", "identify", "synth"]

@@ -1,6 +1,6 @@
 """The paper's wastegate actuator model (eqs. 1-6) in Python, for identification.
 
-The FMU is the reference implementation (``fmu-src``, ``plant/actuator.rs``);
+The FMU is the reference implementation (``fmu-src/engine/src/plant/actuator.rs``);
 this module evaluates the same chain on measured signals, vectorised, so that the
 identification (:mod:`validation.identify`) can fit it and the generator
 (:mod:`validation.synth`) can add what the FMU averages away. ``tests/test_identify.py``
