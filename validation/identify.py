@@ -22,9 +22,11 @@ experiment) or come in several files.
   N_lo), N_c = clamp(N, N_lo, N_hi) with the breakpoints of the starting set);
   eqs. 2-3: the oscillation amplitude A, which only the region near closing
   (|x̄| < A) shows.
-- Steps (u_wg steps from a steady state, with the position measured), for eq. 6:
-  β and T by least squares of the model's position response on the measured one,
-  driven by the identified static chain.
+- Steps (u_wg steps from a steady state), for eq. 6: β and T by least squares of
+  the model's position response on the measured one, driven by the identified
+  static chain (without position data: of the FMU's boost on the measured boost).
+  Then eqs. 1-3 are refitted on the ramps with eq. 6 applied (the ramp's finite
+  rate modelled, not a bias), and eq. 6 once more.
 
 Bad data stops the tool with one line naming the problem (:class:`DataError`):
 a missing column, an unknown unit, non-finite values, a speed where the
@@ -41,8 +43,8 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares
 
-from .actuator import (ACTUATOR_KEYS, Actuator, actuator_pressure, opening_pressure,
-                       position_response, shape, small_opening)
+from .actuator import (ACTUATOR_KEYS, X_MAX, Actuator, actuator_pressure, opening_pressure,
+                       position_response, position_unclamped, shape, small_opening)
 
 #: Unit factors to the units used here (s, rpm, %, kPa).
 UNITS: dict[str, dict[str, float]] = {
@@ -318,17 +320,20 @@ class StaticFit:
     stats: dict[str, float]
     closing_stats: dict[str, float]
     notes: list[str] = field(default_factory=list)
+    dynamic: bool = False  # fitted with eq. 6 applied (the refinement after the steps)
 
 
 def _static_start(p: np.ndarray, x: np.ndarray) -> tuple[float, float]:
-    """(k, p0) from a straight line through the clearly open samples."""
+    """(k, p0) from a straight line through the clearly open samples (which must
+    span at least 2 kPa of p_wg), else k = 1 %/kPa through the opening point."""
     for thr in (8.0, 4.0, 2.0):
         sel = x > thr
-        if sel.sum() >= 30 and np.ptp(p[sel]) > 0.5:
+        if sel.sum() >= 30 and np.ptp(p[sel]) > 2.0:
             k, c = np.polyfit(p[sel], x[sel], 1)
-            if k > 0:
+            if 0.01 < k < 50.0:
                 return float(k), float(-c / k)
-    return 1.0, float(np.max(p)) - 1.0
+    opening = p[x > 1.0]
+    return 1.0, float(np.min(opening)) if opening.size else float(np.max(p))
 
 
 def fit_static(runs: list[Measurement], n_lo: float, n_hi: float) -> StaticFit:
@@ -356,29 +361,54 @@ def fit_static(runs: list[Measurement], n_lo: float, n_hi: float) -> StaticFit:
         ci = confidence(res, 3)
         per.append(SpeedFit(float(n), *map(float, res.x),
                             dict(zip(("k", "p0", "amp"), map(float, ci))), fit_stats(res.fun, x)))
-        pooled.append((np.full(len(p), float(n)), p, x))
-    speed = np.concatenate([a for a, _, _ in pooled])
-    p = np.concatenate([b for _, b, _ in pooled])
-    x = np.concatenate([c for _, _, c in pooled])
+    return fit_static_global(runs, per, n_lo, n_hi)
+
+
+def fit_static_global(runs: list[Measurement], per: list[SpeedFit], n_lo: float, n_hi: float,
+                      dyn: tuple[float, float] | None = None,
+                      start: tuple[float, float, float, float] | None = None) -> StaticFit:
+    """Eqs. 1-3 in the model's speed form, jointly on all ramps: (k, p0_ref, slope, A).
+
+    With ``dyn`` = (β, T) the valve position x̄ first moves with eq. 6 and then
+    oscillates and saturates at the seat (eqs. 2-3 on H(s)·x̄, the physical order
+    for measured data): the finite ramp rate's lead/lag is then modelled rather
+    than a bias (uniformly sampled ramps only; others stay static). Far from the
+    seat this is the FMU's H(s)·x_s; near it, on a slow ramp, the two orders
+    differ by the lead/lag alone.
+    """
+    segs = []
+    for m in runs:
+        h = float(np.median(np.diff(m.t)))
+        uniform = bool(np.max(np.abs(np.diff(m.t) - h)) <= 0.01 * h)
+        segs.append((window_mean(m.t, m["p_wg"], RAMP_SMOOTH), m["x_wg"], m.speed, h, uniform))
+    p = np.concatenate([s[0] for s in segs])
+    x = np.concatenate([s[1] for s in segs])
+    speed = np.concatenate([np.full(len(s[0]), s[2]) for s in segs])
     notes = []
     ns = np.array([f.speed for f in per])
     p0s = np.array([f.p0 for f in per])
     basis = np.clip(ns, n_lo, n_hi) - n_lo
-    if np.ptp(basis) > 0:
+    fit_slope = bool(np.ptp(basis) > 0)
+    if fit_slope:
         slope0, ref0 = np.polyfit(basis, p0s, 1)
     else:
         slope0, ref0 = 0.0, float(np.mean(p0s))
         notes.append(f"all ramp speeds lie on one side of the p0(N) breakpoints {n_lo:.0f}-"
                      f"{n_hi:.0f} rpm: the slope of p0(N) cannot be found and is kept at 0")
-    fit_slope = np.ptp(basis) > 0
 
-    def model(th):
+    def model(th) -> np.ndarray:
         slope = th[2] if fit_slope else 0.0
-        return small_opening(th[0] * (p - opening_pressure(speed, th[1], slope, n_lo, n_hi)), th[3])
+        out = []
+        for ps, _, n, h, uniform in segs:
+            x_bar = th[0] * (ps - opening_pressure(n, th[1], slope, n_lo, n_hi))
+            if dyn and uniform:  # the valve moves with eq. 6, its oscillation saturates at the seat
+                x_bar = position_unclamped(x_bar, dyn[0], dyn[1], h)
+            out.append(np.minimum(small_opening(x_bar, th[3]), X_MAX))
+        return np.concatenate(out)
 
-    res = least_squares(lambda th: model(th) - x,
-                        x0=[np.mean([f.k for f in per]), ref0, slope0, np.mean([f.amp for f in per])],
-                        x_scale=[0.1, 1.0, 1e-3, 1.0],
+    x0 = list(start) if start else [np.mean([f.k for f in per]), ref0, slope0,
+                                   np.mean([f.amp for f in per])]
+    res = least_squares(lambda th: model(th) - x, x0=x0, x_scale=[0.1, 1.0, 1e-3, 1.0],
                         bounds=([1e-3, 0.0, -1.0, 0.0], [100.0, 1e3, 1.0, 50.0]))
     k, ref, slope, amp = (float(v) for v in res.x)
     ci = dict(zip(("k", "p0_ref", "p0_slope", "amp"), map(float, confidence(res, 4))))
@@ -390,7 +420,8 @@ def fit_static(runs: list[Measurement], n_lo: float, n_hi: float) -> StaticFit:
         notes.append("k differs between speeds by more than its uncertainty: the model's constant "
                      "k is a compromise (see the per-speed table)")
     return StaticFit(per, k, ref, slope, amp, n_lo, n_hi, ci, fit_stats(res.fun, x),
-                     fit_stats(res.fun[near], x[near]) if near.sum() > 2 else {}, notes)
+                     fit_stats(res.fun[near], x[near]) if near.sum() > 2 else {}, notes,
+                     dynamic=dyn is not None)
 
 
 # ------------------------------------------------------- eq. 6 (position dynamics)
@@ -545,14 +576,25 @@ def identify(ramp_files: list[str | Path], step_files: list[str | Path], base: d
     dyn = None
     if step_files:
         steps = load(step_files, STEP_COLUMNS, ("x_wg",))
-        if all("x_wg" in m.data for m in steps):
-            dyn = fit_dynamics(steps, act)
-        else:
-            if fmu is None or not Path(fmu).is_file():
-                raise DataError(f"steps without x_wg are fitted on boost through the engine FMU, "
-                                f"which was not found ({fmu}); give --fmu")
+        by_position = all("x_wg" in m.data for m in steps)
+        if not by_position and (fmu is None or not Path(fmu).is_file()):
+            raise DataError(f"steps without x_wg are fitted on boost through the engine FMU, "
+                            f"which was not found ({fmu}); give --fmu")
+
+        def fit_eq6() -> DynFit:
+            if by_position:
+                return fit_dynamics(steps, act)
             static = act.to_json()
-            dyn = fit_dynamics_boost(steps, dict(params, **{k: static[k] for k in keys}), Path(fmu))
+            return fit_dynamics_boost(steps, dict(params, **{k: static[k] for k in keys}), Path(fmu))
+
+        dyn = fit_eq6()
+        # refine: eqs. 1-3 on the ramps with the identified eq. 6 applied (the ramp's
+        # lead/lag is then modelled, not a bias), then eq. 6 again on the refined chain
+        st = fit_static_global(ramps, st.per_speed, st.n_lo, st.n_hi, (dyn.beta, dyn.t_const),
+                               (st.k, st.p0_ref, st.p0_slope, st.amp))
+        act.k_wg, act.p0_ref, act.p0_slope, act.amp_a = st.k, st.p0_ref, st.p0_slope, st.amp
+        if by_position:  # (the boost fit runs the FMU: once is enough)
+            dyn = fit_eq6()
         act.beta_wg, act.t_wg = dyn.beta, dyn.t_const
         keys += ["beta_wg", "t_wg"]
     new = act.to_json()
@@ -602,7 +644,8 @@ def report_text(r: Identification) -> str:
         return f"{name:<42} {s['rms']:>6.3f} {unit:<3} {s['r2']:>8.5f} {s['n']:>8d}"
 
     lines.append(row("eq. 4  p_wg(u_wg, p_ac, p_bc)", r.eq4.stats, "kPa"))
-    lines.append(row("eqs. 1-3  x_wg(p_wg, N), all ramp samples", st.stats, "%"))
+    lines.append(row("eqs. 1-3  x_wg(p_wg, N), all ramp samples" + (" (+ eq. 6)" if st.dynamic else ""),
+                     st.stats, "%"))
     if st.closing_stats:
         lines.append(row("eqs. 2-3  near closing (|x̄| < 2A)", st.closing_stats, "%"))
     if r.dyn is not None and r.dyn.signal == "x_wg":

@@ -129,6 +129,20 @@ def test_recovers_every_parameter(identified):
     assert set(p) == set(base)
 
 
+def test_ramps_alone_give_the_static_parameters(identify_at, tmp_path):
+    """Without steps: eqs. 1-4 from the ramps (static fit, the ramp's lead/lag left
+    as a bias), β and T kept from the starting set."""
+    data = identify_at(1.0)
+    r = run([str(data["paths"]["ramps"])], [], tmp_path / "ramps_only.json")
+    assert "beta_wg" not in r.identified and not r.static.dynamic
+    static_keys = [k for k in TRUE_ACTUATOR if k not in ("beta_wg", "t_wg")]
+    bad = {k: r.params[k] for k in static_keys if abs(r.params[k] / TRUE_ACTUATOR[k] - 1) > TOL[k]}
+    assert not bad, bad
+    base = json.loads((data["dir"] / "true_params.json").read_text())
+    assert r.params["beta_wg"] != base["beta_wg"]  # the starting set's value (baseline), not the truth
+    assert "eq. 6  not identified" in (tmp_path / "ramps_only.report.txt").read_text()
+
+
 def test_report_has_fit_quality_per_submodel(identified):
     text = identified["report"]
     for part in ("eq. 4", "eqs. 1-3", "eqs. 2-3  near closing", "eq. 6", "RMS", "R²"):
