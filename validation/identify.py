@@ -37,14 +37,20 @@ from __future__ import annotations
 
 import json
 import re
+import shutil
+import tempfile
+import warnings
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy.optimize import least_squares
+from scipy.optimize import OptimizeResult, least_squares
 
 from .actuator import (ACTUATOR_KEYS, X_MAX, Actuator, actuator_pressure, opening_pressure,
                        position_response, position_unclamped, shape, small_opening)
+from .fmu import FmuRunner
+from .synth import fmu_with_params
 
 #: Unit factors to the units used here (s, rpm, %, kPa).
 UNITS: dict[str, dict[str, float]] = {
@@ -213,7 +219,7 @@ def fit_stats(residual: np.ndarray, data: np.ndarray) -> dict[str, float]:
             "n": int(len(residual))}
 
 
-def confidence(res, n_par: int) -> np.ndarray:
+def confidence(res: OptimizeResult, n_par: int) -> np.ndarray:
     """95 % half-widths of least-squares estimates from the Jacobian at the optimum:
     cov = s²·(JᵀJ)⁻¹, s² = SSE/(n - p)."""
     j = res.jac
@@ -262,7 +268,7 @@ def fit_eq4(u: np.ndarray, p_ac: np.ndarray, p_bc: np.ndarray, p_wg: np.ndarray,
     u, p_ac, p_bc, p_wg = u[keep], p_ac[keep], p_bc[keep], p_wg[keep]
     d, y = p_bc - p_ac, p_wg - p_ac
 
-    def kappa_for(lo: float, hi: float, idx) -> tuple[float, float]:
+    def kappa_for(lo: float, hi: float, idx: np.ndarray) -> tuple[float, float]:
         s = np.clip((u[idx] - lo) / (hi - lo), 0.0, 1.0)
         base, phi = d[idx] * s, d[idx] * (s - s * s)
         den = float(phi @ phi)
@@ -353,7 +359,7 @@ def fit_static(runs: list[Measurement], n_lo: float, n_hi: float) -> StaticFit:
                             "or lower u_wg further")
         k0, p00 = _static_start(p, x)
 
-        def resid(th, p=p, x=x):
+        def resid(th: np.ndarray, p: np.ndarray = p, x: np.ndarray = x) -> np.ndarray:
             return small_opening(th[0] * (p - th[1]), th[2]) - x
 
         res = least_squares(resid, x0=[k0, p00, 2.0], x_scale=[0.1, 1.0, 1.0],
@@ -396,7 +402,7 @@ def fit_static_global(runs: list[Measurement], per: list[SpeedFit], n_lo: float,
         notes.append(f"all ramp speeds lie on one side of the p0(N) breakpoints {n_lo:.0f}-"
                      f"{n_hi:.0f} rpm: the slope of p0(N) cannot be found and is kept at 0")
 
-    def model(th) -> np.ndarray:
+    def model(th: np.ndarray) -> np.ndarray:
         slope = th[2] if fit_slope else 0.0
         out = []
         for ps, _, n, h, uniform in segs:
@@ -463,7 +469,8 @@ def _check_steps(m: Measurement) -> float:
     return h
 
 
-def _fit_beta_t(resid, n: int, diff_step=None):
+def _fit_beta_t(resid: Callable[[np.ndarray], np.ndarray], diff_step: float | None = None
+                ) -> OptimizeResult:
     """Least squares over (β, T) from the best of a small grid of starts."""
     starts = [(b, t) for b in (1.5, 2.5, 4.0) for t in (0.1, 0.25, 0.5)]
     x0 = min(starts, key=lambda th: float(np.sum(resid(th) ** 2)))
@@ -481,13 +488,13 @@ def fit_dynamics(runs: list[Measurement], act: Actuator) -> DynFit:
         prepared.append((m, x_s, h))
     x_all = np.concatenate([m["x_wg"] for m, _, _ in prepared])
 
-    def model(th) -> list[np.ndarray]:
+    def model(th: np.ndarray) -> list[np.ndarray]:
         return [position_response(x_s, th[0], th[1], h) for _, x_s, h in prepared]
 
-    def resid(th):
+    def resid(th: np.ndarray) -> np.ndarray:
         return np.concatenate(model(th)) - x_all
 
-    res = _fit_beta_t(resid, len(x_all))
+    res = _fit_beta_t(resid)
     beta, tc = (float(v) for v in res.x)
     ci = dict(zip(("beta", "T"), map(float, confidence(res, 2))))
     return DynFit(beta, tc, ci, fit_stats(res.fun, x_all),
@@ -502,12 +509,6 @@ def fit_dynamics_boost(runs: list[Measurement], params: dict, fmu: Path) -> DynF
     constant offset per run, like the paper's bias removal before comparing
     transients); the rest of the engine model must match the engine.
     """
-    import tempfile
-    import warnings
-
-    from .fmu import FmuRunner
-    from .synth import fmu_with_params
-
     hs = [_check_steps(m) for m in runs]
     tmp = Path(tempfile.mkdtemp(prefix="identify-"))
     runner = FmuRunner(fmu_with_params(Path(fmu), params, tmp / "engine.fmu"))
@@ -517,7 +518,7 @@ def fit_dynamics_boost(runs: list[Measurement], params: dict, fmu: Path) -> DynF
                 raise DataError(f"{fmu}: the FMU has no parameter {name!r}: cannot fit eq. 6 on boost")
         p_all = np.concatenate([m["p_ac"] for m in runs])
 
-        def model(th) -> list[np.ndarray]:
+        def model(th: np.ndarray) -> list[np.ndarray]:
             out = []
             for m, h in zip(runs, hs):
                 u = m["u_wg"]
@@ -532,17 +533,15 @@ def fit_dynamics_boost(runs: list[Measurement], params: dict, fmu: Path) -> DynF
                 out.append(y + float(np.mean(m["p_ac"][rest] - y[rest])))
             return out
 
-        def resid(th):
+        def resid(th: np.ndarray) -> np.ndarray:
             return np.concatenate(model(th)) - p_all
 
-        res = _fit_beta_t(resid, len(p_all), diff_step=1e-3)
+        res = _fit_beta_t(resid, diff_step=1e-3)
         beta, tc = (float(v) for v in res.x)
         ci = dict(zip(("beta", "T"), map(float, confidence(res, 2))))
         fits = model(res.x)
     finally:
         runner.close()
-        import shutil
-
         shutil.rmtree(tmp, ignore_errors=True)
     return DynFit(beta, tc, ci, fit_stats(res.fun, p_all), list(zip(runs, fits)), signal="p_ac")
 

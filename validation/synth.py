@@ -26,6 +26,7 @@ import shutil
 import tempfile
 import warnings
 import zipfile
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -113,7 +114,7 @@ class Segment:
 
 
 def run_segment(runner: FmuRunner, act: Actuator, n_cyl: float, speed: float,
-                u_of_t, t_end: float, dt: float, phase: float) -> Segment:
+                u_of_t: Callable[[float], float], t_end: float, dt: float, phase: float) -> Segment:
     """Run the FMU open loop from the steady state of u_of_t(0) at WOT and build
     the measured position (valve motion H·x̄ plus the saturated oscillation, averaged)."""
     with warnings.catch_warnings():
@@ -127,12 +128,13 @@ def run_segment(runner: FmuRunner, act: Actuator, n_cyl: float, speed: float,
     return Segment(tr, x_meas)
 
 
-def ramp_schedule(t_hold: float, t_ramp: float, u_hi: float = 100.0):
+def ramp_schedule(t_hold: float, t_ramp: float, u_hi: float = 100.0) -> Callable[[float], float]:
     """u_wg(t): u_hi for t_hold, then linearly down to 0 over t_ramp, then 0."""
     return lambda t: float(np.clip(u_hi * (1.0 - (t - t_hold) / t_ramp), 0.0, u_hi))
 
 
-def step_schedule(sequence=STEP_SEQUENCE, hold: float = STEP_HOLD):
+def step_schedule(sequence: Sequence[float] = STEP_SEQUENCE, hold: float = STEP_HOLD
+                  ) -> Callable[[float], float]:
     """u_wg(t): each value of ``sequence`` held ``hold`` s (t in s)."""
     seq = np.asarray(sequence, float)
     return lambda t: float(seq[min(int((t + 1e-9) // hold), len(seq) - 1)])
@@ -155,7 +157,7 @@ def to_table(segments: list[Segment], speeds: list[float], rng: np.random.Genera
     return np.vstack(rows)
 
 
-def write_csv(path: Path, table: np.ndarray, columns=COLUMNS) -> Path:
+def write_csv(path: Path, table: np.ndarray, columns: Sequence[tuple[str, str]] = COLUMNS) -> Path:
     """A measurement CSV: header ``name [unit]``, one row per sample."""
     header = ",".join(f"{n} [{u}]" for n, u in columns)
     np.savetxt(path, table, delimiter=",", header=header, comments="", fmt="%.6g")
@@ -163,7 +165,8 @@ def write_csv(path: Path, table: np.ndarray, columns=COLUMNS) -> Path:
 
 
 def generate(fmu: Path, out_dir: Path, noise: float = 1.0, seed: int = 0,
-             ramp_speeds=RAMP_SPEEDS, step_speeds=STEP_SPEEDS, ramp_time: float = 100.0,
+             ramp_speeds: Sequence[float] = RAMP_SPEEDS, step_speeds: Sequence[float] = STEP_SPEEDS,
+             ramp_time: float = 100.0,
              dt: float = 0.01, true: dict | None = None, keep_fmu: bool = False) -> dict:
     """Write ``ramps.csv``, ``steps.csv``, ``true_params.json`` and ``truth.json``
     to ``out_dir`` (see the module docstring); returns their paths by name
