@@ -308,9 +308,17 @@ def cmd_identify(a):
             Path(a.base) if a.base else None, Path(a.fmu) if a.fmu else default_fmu_path())
     out = Path(a.out)
     print(out.with_suffix(".report.txt").read_text(), end="")
-    print(f"wrote {out} ({len(r.identified)} identified keys) and {out.with_suffix('.report.txt')}"
+    print(f"wrote {out} ({len(r.identified)} identified keys), {out.with_suffix('.report.txt')}, "
+          f"{out.with_suffix('.fit.json')}"
           + (f"; plots in {a.plot}" if a.plot else ""))
     return 0
+
+
+def _non_negative(text: str) -> float:
+    v = float(text)
+    if not v >= 0.0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
+    return v
 
 
 def _add_identification_parsers(sub, common):
@@ -318,7 +326,7 @@ def _add_identification_parsers(sub, common):
     pg = sub.add_parser("synth-data", parents=[common],
                         help="synthetic actuator bench data from the FMU with known parameters")
     pg.add_argument("--out", required=True, help="output directory")
-    pg.add_argument("--noise", type=float, default=1.0,
+    pg.add_argument("--noise", type=_non_negative, default=1.0,
                     help="sensor noise level: 1 = 0.5 kPa on pressures, 0.3 %%-points on x_wg")
     pg.add_argument("--seed", type=int, default=0)
     pg.add_argument("--ramp-time", type=float, default=100.0, help="duration of each ramp [s]")

@@ -4,8 +4,9 @@
 --out PARAMS.json [--plot DIR]`` fits the actuator model of
 :mod:`validation.actuator` to measurements and writes a parameter set the FMU
 loads (the starting set, by default the shipped baseline, with the identified
-keys replaced), a text report (``PARAMS.report.txt``) and, with ``--plot``, the
-figures laid out like the paper's Figs. 5-7 and 9.
+keys replaced), a text report (``PARAMS.report.txt``), the same as data
+(``PARAMS.fit.json``: estimates, 95 % intervals, fit quality) and, with
+``--plot``, the figures laid out like the paper's Figs. 5-7 and 9.
 
 Data: CSV files whose header names each column with its unit in brackets:
 ``time [s]``, ``speed [rpm]``, ``u_wg [%]``, ``p_ac``, ``p_bc``, ``p_wg`` (in
@@ -89,6 +90,8 @@ STEP_SMOOTH = 5
 REST_TIME = 0.5
 #: Minimal share of ramp samples below u_min and above u_max (else that end is not seen).
 END_SHARE = 0.005
+#: Range of the opening pressure p0 [kPa] (the FMU's range of p0_ref).
+P0_RANGE = (50.0, 500.0)
 #: Confidence level of the intervals: 95 % (two-sided normal quantile).
 Z95 = 1.959964
 
@@ -287,8 +290,10 @@ def fit_eq4(u: np.ndarray, p_ac: np.ndarray, p_bc: np.ndarray, p_wg: np.ndarray,
     def resid(th: np.ndarray) -> np.ndarray:
         return actuator_pressure(u, p_ac, p_bc, th[0], th[1], th[2]) - p_wg
 
-    res = least_squares(resid, x0=[best[1], best[2], best[3]], x_scale=[1.0, 1.0, 0.1],
-                        bounds=([-1.0, 1.0, -1.0], [99.0, 101.0, 1.0]))
+    # bounds: the FMU needs u_min > 0; |κ| > 1 would make p_wg non-monotone in u_wg
+    lower, upper = np.array([0.01, 1.0, -1.0]), np.array([99.0, 100.0, 1.0])
+    res = least_squares(resid, x0=np.clip([best[1], best[2], best[3]], lower, upper),
+                        x_scale=[1.0, 1.0, 0.1], bounds=(lower, upper))
     lo, hi, kap = (float(v) for v in res.x)
     n_lo, n_hi = int(np.sum(u < lo)), int(np.sum(u > hi))
     if n_lo < END_SHARE * len(u):
@@ -362,8 +367,9 @@ def fit_static(runs: list[Measurement], n_lo: float, n_hi: float) -> StaticFit:
         def resid(th: np.ndarray, p: np.ndarray = p, x: np.ndarray = x) -> np.ndarray:
             return small_opening(th[0] * (p - th[1]), th[2]) - x
 
-        res = least_squares(resid, x0=[k0, p00, 2.0], x_scale=[0.1, 1.0, 1.0],
-                            bounds=([1e-3, 0.0, 0.0], [100.0, 1e3, 50.0]))
+        lower, upper = np.array([1e-3, P0_RANGE[0], 0.0]), np.array([100.0, P0_RANGE[1], 50.0])
+        res = least_squares(resid, x0=np.clip([k0, p00, 2.0], lower, upper), x_scale=[0.1, 1.0, 1.0],
+                            bounds=(lower, upper))
         ci = confidence(res, 3)
         per.append(SpeedFit(float(n), *map(float, res.x),
                             dict(zip(("k", "p0", "amp"), map(float, ci))), fit_stats(res.fun, x)))
@@ -414,8 +420,10 @@ def fit_static_global(runs: list[Measurement], per: list[SpeedFit], n_lo: float,
 
     x0 = list(start) if start else [np.mean([f.k for f in per]), ref0, slope0,
                                    np.mean([f.amp for f in per])]
-    res = least_squares(lambda th: model(th) - x, x0=x0, x_scale=[0.1, 1.0, 1e-3, 1.0],
-                        bounds=([1e-3, 0.0, -1.0, 0.0], [100.0, 1e3, 1.0, 50.0]))
+    lower = np.array([1e-3, P0_RANGE[0], -1.0, 0.0])
+    upper = np.array([100.0, P0_RANGE[1], 1.0, 50.0])
+    res = least_squares(lambda th: model(th) - x, x0=np.clip(x0, lower, upper),
+                        x_scale=[0.1, 1.0, 1e-3, 1.0], bounds=(lower, upper))
     k, ref, slope, amp = (float(v) for v in res.x)
     ci = dict(zip(("k", "p0_ref", "p0_slope", "amp"), map(float, confidence(res, 4))))
     x_bar = k * (p - opening_pressure(speed, ref, slope, n_lo, n_hi))
@@ -617,6 +625,21 @@ def estimates(r: Identification) -> dict[str, tuple[float, float]]:
     return out
 
 
+def fit_summary(r: Identification) -> dict:
+    """The identification as data (PARAMS.fit.json): estimates with 95 % half-widths
+    in JSON units, per-speed eq. 1 fits, fit quality per submodel."""
+    st = r.static
+    out = {"estimates": {k: {"value": v, "ci95": c} for k, (v, c) in estimates(r).items()},
+           "per_speed": [{"speed_rpm": f.speed, "k_pct_per_kPa": f.k, "p0_kPa": f.p0, "A_pct": f.amp,
+                          "ci95": f.ci, **f.stats} for f in st.per_speed],
+           "fit": {"eq4_p_wg_kPa": r.eq4.stats, "eq1_3_x_wg_pct": st.stats,
+                   "eq2_3_near_closing_pct": st.closing_stats},
+           "notes": st.notes, "eq1_3_with_eq6": st.dynamic}
+    if r.dyn is not None:
+        out["fit"]["eq6_" + ("x_wg_pct" if r.dyn.signal == "x_wg" else "p_ac_kPa")] = r.dyn.stats
+    return out
+
+
 def report_text(r: Identification) -> str:
     """The short text report: parameters with 95 % intervals, fit quality per submodel."""
     display = {"u_min": ("u_min", "%", 1.0), "u_max": ("u_max", "%", 1.0), "kappa": ("kappa", "-", 1.0),
@@ -735,6 +758,7 @@ def run(ramps: list[str], steps: list[str], out: Path, plot_dir: Path | None = N
     out.write_text(json.dumps(r.params, indent=2) + "\n")
     text = report_text(r)
     out.with_suffix(".report.txt").write_text(text)
+    out.with_suffix(".fit.json").write_text(json.dumps(fit_summary(r), indent=2) + "\n")
     if plot_dir is not None:
         plot(r, load(ramps, RAMP_COLUMNS), Path(plot_dir))
     return r

@@ -147,6 +147,11 @@ def test_report_has_fit_quality_per_submodel(identified):
     text = identified["report"]
     for part in ("eq. 4", "eqs. 1-3", "eqs. 2-3  near closing", "eq. 6", "RMS", "R²"):
         assert part in text, part
+    fit = json.loads((identified["dir"] / "params.fit.json").read_text())
+    assert set(fit["estimates"]) == set(TRUE_ACTUATOR) and len(fit["per_speed"]) == 5
+    assert fit["eq1_3_with_eq6"] and {"eq4_p_wg_kPa", "eq6_x_wg_pct"} <= set(fit["fit"])
+    for k, e in fit["estimates"].items():
+        assert e["value"] == identified["params"][k] and 0 < e["ci95"] < 0.03 * abs(e["value"]), k
     if identified["result"] is not None:
         r = identified["result"]
         assert r.eq4.stats["r2"] > 0.99 and r.static.stats["r2"] > 0.99 and r.dyn.stats["r2"] > 0.99
