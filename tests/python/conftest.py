@@ -1,12 +1,54 @@
-"""Shared fixtures: the built FMU, extracted once per session."""
+"""Shared fixtures: the built FMUs, extracted once per session.
+
+``fmu_path``/``md``/``unzipdir``/``vr`` are WastegateEngine's; ``controller`` is
+BoostController's; ``any_fmu`` runs a test once per FMU."""
 
 import pathlib
+from dataclasses import dataclass
 
 import pytest
 from fmpy import extract, read_model_description
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 FMU = ROOT / "target" / "fmu" / "WastegateEngine.fmu"
+CONTROLLER_FMU = ROOT / "target" / "fmu" / "BoostController.fmu"
+FMUS = {"WastegateEngine": FMU, "BoostController": CONTROLLER_FMU}
+
+
+@dataclass
+class Fmu:
+    """One built FMU: path, model description, extracted folder, name -> value reference."""
+
+    name: str
+    path: str
+    md: object
+    unzipdir: str
+    vr: dict
+
+
+_EXTRACTED: dict = {}
+
+
+def built_fmu(name, tmp_path_factory) -> Fmu:
+    """The FMU `name` of target/fmu, extracted once per session."""
+    if name not in _EXTRACTED:
+        path = FMUS[name]
+        assert path.exists(), f"{path} missing: run `cargo run --release -p build-fmu` first"
+        md = read_model_description(str(path))
+        unzipdir = extract(str(path), unzipdir=str(tmp_path_factory.mktemp(name)))
+        _EXTRACTED[name] = Fmu(name, str(path), md, unzipdir,
+                               {v.name: v.valueReference for v in md.modelVariables})
+    return _EXTRACTED[name]
+
+
+@pytest.fixture(scope="session")
+def controller(tmp_path_factory) -> Fmu:
+    return built_fmu("BoostController", tmp_path_factory)
+
+
+@pytest.fixture(scope="session", params=sorted(FMUS))
+def any_fmu(request, tmp_path_factory) -> Fmu:
+    return built_fmu(request.param, tmp_path_factory)
 
 
 @pytest.fixture(scope="session")

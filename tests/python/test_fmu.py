@@ -24,8 +24,8 @@ def start(s, vr, u_wg=30.0, speed=2500.0, stop=None):
     s.exitInitializationMode()
 
 
-def test_validate_fmu_reports_no_problems(fmu_path):
-    assert validate_fmu(fmu_path) == []
+def test_validate_fmu_reports_no_problems(any_fmu):
+    assert validate_fmu(any_fmu.path) == []
 
 
 def test_model_description_declares_units_and_capabilities(md):
@@ -186,7 +186,8 @@ def test_fmu_state_serialization_round_trip_and_corruption(md, unzipdir, vr):
     b.freeInstance()
 
 
-def test_wrong_guid_is_refused(md, unzipdir):
+def test_wrong_guid_is_refused(any_fmu):
+    md, unzipdir = any_fmu.md, any_fmu.unzipdir
     s = FMU2Slave(guid="{00000000-0000-0000-0000-000000000000}", unzipDirectory=unzipdir,
                   modelIdentifier=md.coSimulation.modelIdentifier, instanceName="guid")
     with pytest.raises(Exception):
@@ -213,11 +214,11 @@ def test_many_instances_do_not_grow_memory(md, unzipdir, vr):
     assert after - before < 4_000, f"max RSS grew by {after - before} kB over 2000 cycles"
 
 
-def test_only_the_34_fmi_functions_are_exported(unzipdir):
+def test_only_the_34_fmi_functions_are_exported(any_fmu):
     import os
     import subprocess
 
-    so = os.path.join(unzipdir, "binaries", "linux64", "WastegateEngine.so")
+    so = os.path.join(any_fmu.unzipdir, "binaries", "linux64", f"{any_fmu.name}.so")
     out = subprocess.run(["nm", "-D", "--defined-only", so], check=True,
                          capture_output=True, text=True).stdout
     names = sorted(line.split()[-1] for line in out.splitlines() if line.strip())
@@ -323,9 +324,9 @@ def test_envelope_excursion_logs_one_warning(md, unzipdir, vr):
     s.freeInstance()
 
 
-def test_errors_are_logged_with_the_illegal_call_message(md, unzipdir, vr):
+def test_errors_are_logged_with_the_illegal_call_message(any_fmu):
     messages = []
-    s = capturing_slave(md, unzipdir, "err", messages)
+    s = capturing_slave(any_fmu.md, any_fmu.unzipdir, "err", messages)
     with pytest.raises(FMICallException):
         s.exitInitializationMode()
     assert (3, "logStatusError",
@@ -333,13 +334,14 @@ def test_errors_are_logged_with_the_illegal_call_message(md, unzipdir, vr):
     s.freeInstance()
 
 
-def test_instantiate_refuses_bad_arguments(md, unzipdir):
+def test_instantiate_refuses_bad_arguments(any_fmu):
     """NULL callbacks, an empty name, a wrong GUID or Model Exchange give NULL."""
     import pathlib
     from ctypes import byref
 
     from fmpy.fmi2 import defaultCallbacks
 
+    md, unzipdir = any_fmu.md, any_fmu.unzipdir
     s = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
                   modelIdentifier=md.coSimulation.modelIdentifier, instanceName="raw")
     res = pathlib.Path(unzipdir, "resources").as_uri().encode()
@@ -353,7 +355,7 @@ def test_instantiate_refuses_bad_arguments(md, unzipdir):
     assert s.fmi2Instantiate(None, 1, guid, res, cb, 0, 0) is None
     assert s.fmi2Instantiate(b"g", 1, b"{wrong}", res, cb, 0, 0) is None
     assert s.fmi2Instantiate(b"n", 1, guid, res, None, 0, 0) is None
-    # No resource location: the built-in parameter sets are used.
+    # No resource location: the built-in parameter sets (tables) are used.
     nores = s.fmi2Instantiate(b"nores", 1, guid, None, cb, 0, 0)
     assert nores is not None
     s.fmi2FreeInstance(nores)

@@ -10,8 +10,26 @@ from fmpy.fmi1 import FMICallException
 
 from conftest import capturing_slave
 
+#: Per FMU: random start inputs, a String parameter with good and bad values, and a
+#: variable for SetBoolean (a Real where the FMU has no Boolean: always refused).
+SPECS = {
+    "WastegateEngine": {
+        "start": lambda rng: {"u_wg": rng.uniform(0, 100), "speed": rng.uniform(800, 6500)},
+        "string": ("parameter_set", ["baseline", "big_turbo", "x"]),
+        "boolean": "position_dynamics",
+    },
+    "BoostController": {
+        "start": lambda rng: {"p_ref": rng.uniform(0, 3e5), "p_ac": rng.uniform(5e4, 3e5),
+                              "speed": rng.uniform(800, 6500)},
+        "string": ("tables", ["controller-baseline.json", "missing.json", "/nonexistent/t.json"]),
+        "boolean": "Ts",
+    },
+}
 
-def test_random_call_sequences_never_crash(md, unzipdir, vr):
+
+def test_random_call_sequences_never_crash(any_fmu):
+    md, unzipdir, vr = any_fmu.md, any_fmu.unzipdir, any_fmu.vr
+    spec = SPECS[any_fmu.name]
     rng = random.Random(20261214)
     reals = [v.valueReference for v in md.modelVariables if v.type == "Real"]
     messages = []
@@ -25,7 +43,8 @@ def test_random_call_sequences_never_crash(md, unzipdir, vr):
     def start_run():
         s.setupExperiment(startTime=0.0)
         s.enterInitializationMode()
-        s.setReal([vr["u_wg"], vr["speed"]], [rng.uniform(0, 100), rng.uniform(800, 6500)])
+        start = spec["start"](rng)
+        s.setReal([vr[n] for n in start], list(start.values()))
         s.exitInitializationMode()
     for _ in range(3000):
         op = rng.choice(["start", "setup", "enter", "exit", "step", "step", "step", "set", "get",
@@ -70,9 +89,10 @@ def test_random_call_sequences_never_crash(md, unzipdir, vr):
                 b[rng.randrange(len(b))] ^= 1 << rng.randrange(8)
                 s.deSerializeFMUstate(bytes(b[: rng.randrange(1, len(b) + 1)]))
             elif op == "setstring":
-                s.setString([vr["parameter_set"]], [rng.choice(["baseline", "big_turbo", "x"])])
+                name, choices = spec["string"]
+                s.setString([vr[name]], [rng.choice(choices)])
             elif op == "setbool":
-                s.setBoolean([vr["position_dynamics"]], [rng.random() < 0.5])
+                s.setBoolean([vr[spec["boolean"]]], [rng.random() < 0.5])
             ok += 1
             if op == "step":
                 steps += 1

@@ -1,6 +1,6 @@
-//! Loads the built `target/fmu/WastegateEngine.fmu` with the `fmi` crate, as an
-//! importer would, and runs a co-simulation, FMUstate round trips, a reset and bad
-//! calls. Build the FMU first: `cargo run --release -p build-fmu`.
+//! Loads the built `target/fmu/WastegateEngine.fmu` and `target/fmu/BoostController.fmu`
+//! with the `fmi` crate, as an importer would, and runs co-simulations, FMUstate round
+//! trips, resets and bad calls. Build the FMUs first: `cargo run --release -p build-fmu`.
 
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, Instance};
@@ -8,8 +8,8 @@ use fmi::traits::{FmiImport, FmiStatus};
 use fmi::CS;
 use std::path::PathBuf;
 
-fn fmu_path() -> PathBuf {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/fmu/WastegateEngine.fmu");
+fn fmu_path(id: &str) -> PathBuf {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../target/fmu/{id}.fmu"));
     assert!(
         p.exists(),
         "{} missing: run `cargo run --release -p build-fmu` first",
@@ -19,7 +19,11 @@ fn fmu_path() -> PathBuf {
 }
 
 fn import() -> Fmi2Import {
-    fmi::import::from_path::<Fmi2Import>(fmu_path()).expect("import the FMU")
+    import_fmu("WastegateEngine")
+}
+
+fn import_fmu(id: &str) -> Fmi2Import {
+    fmi::import::from_path::<Fmi2Import>(fmu_path(id)).expect("import the FMU")
 }
 
 fn vr(imp: &Fmi2Import, name: &str) -> u32 {
@@ -158,4 +162,89 @@ fn bad_calls_are_errors_and_reset_recovers() {
     Common::exit_initialization_mode(&mut inst).unwrap();
     // A wrong communication point is refused.
     assert!(inst.do_step(5.0, 0.01, true).is_err());
+}
+
+/// BoostController initialized at a 150 kPa reference and boost, 2500 rpm.
+fn controller_started(imp: &Fmi2Import, name: &str) -> Instance<CS> {
+    let mut inst = imp.instantiate_cs(name, false, true).expect("instantiate");
+    Common::setup_experiment(&mut inst, None, 0.0, Some(100.0)).unwrap();
+    Common::enter_initialization_mode(&mut inst).unwrap();
+    let vrs = [vr(imp, "p_ref"), vr(imp, "p_ac"), vr(imp, "speed")];
+    inst.set_real(&vrs, &[150e3, 150e3, 2500.0]).unwrap();
+    Common::exit_initialization_mode(&mut inst).unwrap();
+    inst
+}
+
+/// `n` controller steps of 10 ms from `t0` with reference `p_ref` [Pa] and a boost
+/// rising 100 Pa per step; records (u_wg, u_i, p_ref_filtered).
+fn run_controller(
+    imp: &Fmi2Import,
+    inst: &mut Instance<CS>,
+    t0: f64,
+    n: usize,
+    p_ref: f64,
+) -> Vec<[f64; 3]> {
+    let out = [vr(imp, "u_wg"), vr(imp, "u_i"), vr(imp, "p_ref_filtered")];
+    inst.set_real(&[vr(imp, "p_ref")], &[p_ref]).unwrap();
+    let mut rec = Vec::with_capacity(n);
+    for k in 0..n {
+        let t = t0 + k as f64 * 0.01;
+        inst.set_real(&[vr(imp, "p_ac")], &[150e3 + 100.0 * (t / 0.01)])
+            .unwrap();
+        inst.do_step(t, 0.01, true).expect("do_step");
+        let mut y = [0.0; 3];
+        inst.get_real(&out, &mut y).unwrap();
+        rec.push(y);
+    }
+    rec
+}
+
+#[test]
+fn controller_steps_round_trips_its_state_and_resets() {
+    let imp = import_fmu("BoostController");
+    assert_eq!(imp.model_description().model_name, "BoostController");
+    let mut a = controller_started(&imp, "ctl-a");
+    let head = run_controller(&imp, &mut a, 0.0, 30, 170e3);
+    assert!(head
+        .iter()
+        .all(|[u, i, r]| (0.0..=100.0).contains(u) && i.is_finite() && *r > 1e5));
+    assert!(head[29][0] > head[0][0], "a higher reference raises the duty");
+    let state = a.get_fmu_state().unwrap();
+    let first = run_controller(&imp, &mut a, 0.3, 100, 160e3);
+    a.set_fmu_state(&state).ok().expect("set state");
+    let again = run_controller(&imp, &mut a, 0.3, 100, 160e3);
+    assert_eq!(bits(&first), bits(&again), "restored trajectory differs");
+    let bytes = a.serialize_fmu_state(&state).unwrap();
+    let mut b = controller_started(&imp, "ctl-b");
+    let restored = b.deserialize_fmu_state(&bytes).unwrap();
+    b.set_fmu_state(&restored).ok().expect("set state");
+    assert_eq!(bits(&first), bits(&run_controller(&imp, &mut b, 0.3, 100, 160e3)));
+    let mut bad = bytes.clone();
+    let mid = bad.len() / 2;
+    bad[mid] ^= 0x10;
+    assert!(b.deserialize_fmu_state(&bad).is_err());
+
+    Common::reset(&mut a).unwrap();
+    Common::setup_experiment(&mut a, None, 0.0, Some(100.0)).unwrap();
+    Common::enter_initialization_mode(&mut a).unwrap();
+    let vrs = [vr(&imp, "p_ref"), vr(&imp, "p_ac"), vr(&imp, "speed")];
+    a.set_real(&vrs, &[150e3, 150e3, 2500.0]).unwrap();
+    Common::exit_initialization_mode(&mut a).unwrap();
+    assert_eq!(bits(&head), bits(&run_controller(&imp, &mut a, 0.0, 30, 170e3)));
+}
+
+#[test]
+fn controller_refuses_bad_calls() {
+    let imp = import_fmu("BoostController");
+    let mut inst = imp.instantiate_cs("ctl-bad", false, true).expect("instantiate");
+    assert!(inst.do_step(0.0, 0.01, true).is_err());
+    Common::reset(&mut inst).unwrap();
+    assert!(inst.set_real(&[vr(&imp, "p_ac")], &[f64::NAN]).is_err());
+    Common::reset(&mut inst).unwrap();
+    assert!(inst.set_real(&[vr(&imp, "u_wg")], &[50.0]).is_err());
+    Common::reset(&mut inst).unwrap();
+    assert!(inst.set_real(&[vr(&imp, "Ts")], &[-1.0]).is_err());
+    Common::reset(&mut inst).unwrap();
+    let mut c = controller_started(&imp, "ctl-bad2");
+    assert!(c.set_real(&[vr(&imp, "Ts")], &[0.02]).is_err());
 }

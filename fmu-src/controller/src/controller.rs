@@ -1,0 +1,491 @@
+//! The boost controller, one sample at a time: a two-degree-of-freedom feedforward +
+//! IMC-tuned, speed-scheduled PID (the paper's Sec. 3.2 structure, eq. 8 gains).
+//!
+//! It is the algorithm of `validation/controller.py`, line by line in the same
+//! arithmetic order, so that both give the same numbers from the same tables. All
+//! pressures here are in kPa, duty cycles in %, speed in rpm, times in s; the FMU
+//! ([`crate::model`]) converts at its boundary (Pa → kPa by `· 1e-3`, as the Python
+//! runner does).
+//!
+//! Per sample (inputs p_ref, y = p_ac [kPa], N [rpm]; sample time Ts):
+//! 1. gains at N: eq. 8 at every schedule speed, then linear interpolation
+//!    ([`Controller::gains_at`]);
+//! 2. reachable range [lo, hi] at N and the clamped reference
+//!    r_c = min(max(p_ref, lo + margin_low), hi − margin_high);
+//! 3. reference filter: n cascaded first-order stages, a = Ts/(τ_ref + Ts),
+//!    r_f = last stage;
+//! 4. feedforward u_ff = FF(r_f, N) (normalised-pressure map, [`Controller::ff`]);
+//! 5. e = r_f − y;
+//! 6. derivative on −y through the ω_d low-pass (backward Euler):
+//!    D = (T_f D − K_d (y − y_prev)) / (T_f + Ts), T_f = 1/ω_d;
+//! 7. v = u_ff + K_p e + I + D, u = min(max(v, u_min), u_max);
+//! 8. integrator, after u: frozen while |r_c − r_f| > freeze_band (the planned
+//!    transient) and while v is beyond the authority (min(FF(hi), u_max) or
+//!    max(FF(lo), u_min)) with e pushing further out (conditional integration);
+//!    otherwise I += K_i Ts · clip(e, ±integrator_clip).
+
+use crate::tables::Tables;
+
+/// Piecewise-linear interpolation of (xs, vs) at x, x clamped to the table's ends.
+pub fn lerp(xs: &[f64], vs: &[f64], x: f64) -> f64 {
+    let n = xs.len();
+    if n == 1 || x <= xs[0] {
+        return vs[0];
+    }
+    if x >= xs[n - 1] {
+        return vs[n - 1];
+    }
+    let i = segment(xs, x);
+    let w = (x - xs[i]) / (xs[i + 1] - xs[i]);
+    vs[i] + w * (vs[i + 1] - vs[i])
+}
+
+/// The last i ≤ len − 2 with xs[i] ≤ x (x inside the table), by bisection.
+fn segment(xs: &[f64], x: f64) -> usize {
+    let (mut lo, mut hi) = (0usize, xs.len() - 2);
+    while lo < hi {
+        let mid = (lo + hi).div_ceil(2);
+        if xs[mid] <= x {
+            lo = mid;
+        } else {
+            hi = mid - 1;
+        }
+    }
+    lo
+}
+
+/// Segment and weight (i, w) of x in xs, x clamped, as [`lerp`] uses them.
+fn seg_weight(xs: &[f64], x: f64) -> (usize, f64) {
+    let n = xs.len();
+    if n == 1 {
+        return (0, 0.0);
+    }
+    let x = x.max(xs[0]).min(xs[n - 1]);
+    let i = segment(xs, x);
+    (i, (x - xs[i]) / (xs[i + 1] - xs[i]))
+}
+
+/// The active PID gains and reference-filter time constant at one speed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gains {
+    /// K_p [%/kPa].
+    pub kp: f64,
+    /// K_i [%/(kPa s)].
+    pub ki: f64,
+    /// K_d [% s/kPa].
+    pub kd: f64,
+    /// τ_ref [s].
+    pub tau_ref: f64,
+}
+
+/// Eq. 8: the ideal PID of IMC for K/(T²s² + 2ζTs + 1) and G_d = 1/(λs + 1):
+/// K_p = 2Tζ/(λK), K_i = 1/(λK), K_d = T²/(λK). (K [kPa/%], T, λ [s].)
+pub fn imc_gains(k: f64, zeta: f64, t: f64, lambda: f64) -> (f64, f64, f64) {
+    let d = lambda * k;
+    (2.0 * t * zeta / d, 1.0 / d, t * t / d)
+}
+
+/// What one sample computed (kPa, %, and the gains used).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Sample {
+    /// The command u_wg [%] (saturated).
+    pub u: f64,
+    /// The unsaturated sum v [%].
+    pub v: f64,
+    /// Feedforward part u_ff [%].
+    pub u_ff: f64,
+    /// Feedback part K_p e + I + D [%], with the I that entered v.
+    pub u_fb: f64,
+    /// Integrator after this sample [%].
+    pub integrator: f64,
+    /// Filtered reference r_f [kPa].
+    pub r_f: f64,
+    /// Clamped reference r_c [kPa].
+    pub r_c: f64,
+    /// The integrator was frozen because the filtered reference still moves.
+    pub moving: bool,
+    pub kp: f64,
+    pub ki: f64,
+    pub kd: f64,
+}
+
+/// The controller's memory between samples.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct State {
+    /// Reference-filter stages [kPa]; empty until the first sample after a reset.
+    pub x: Vec<f64>,
+    /// Integrator [%].
+    pub i: f64,
+    /// Filtered derivative term [%].
+    pub d: f64,
+    /// Last measurement [kPa]; `None` until the first sample after a reset.
+    pub y_prev: Option<f64>,
+}
+
+/// The algorithm on one set of tables and a sample time.
+#[derive(Clone, Debug)]
+pub struct Controller {
+    tables: Tables,
+    ts: f64,
+    tf: f64,
+    kp: Vec<f64>,
+    ki: Vec<f64>,
+    kd: Vec<f64>,
+    /// Normalised pressures s_k = k/(M − 1) of the feedforward rows.
+    sk: Vec<f64>,
+    pub state: State,
+}
+
+impl Controller {
+    /// A controller at sample time `ts` [s] (the tables' own `Ts_s` is only the
+    /// default the FMU offers); the state is reset.
+    pub fn new(tables: &Tables, ts: f64) -> Controller {
+        let s = &tables.schedule;
+        let mut kp = Vec::with_capacity(s.speeds_rpm.len());
+        let mut ki = Vec::with_capacity(s.speeds_rpm.len());
+        let mut kd = Vec::with_capacity(s.speeds_rpm.len());
+        for j in 0..s.speeds_rpm.len() {
+            let (p, i, d) = imc_gains(s.k_kpa_per_pct[j], s.zeta[j], s.t_s[j], s.lambda_s[j]);
+            kp.push(p);
+            ki.push(i);
+            kd.push(d);
+        }
+        let m = tables.feedforward.u_pct[0].len();
+        Controller {
+            tables: tables.clone(),
+            ts,
+            tf: 1.0 / tables.omega_d_rad_s,
+            kp,
+            ki,
+            kd,
+            sk: (0..m).map(|k| k as f64 / (m - 1) as f64).collect(),
+            state: State::default(),
+        }
+    }
+
+    /// The tables in use.
+    pub fn tables(&self) -> &Tables {
+        &self.tables
+    }
+
+    /// The sample time Ts [s].
+    pub fn ts(&self) -> f64 {
+        self.ts
+    }
+
+    /// Step 1: gains and τ_ref at `speed` [rpm] (linear in speed, end values held).
+    pub fn gains_at(&self, speed: f64) -> Gains {
+        let s = &self.tables.schedule.speeds_rpm;
+        Gains {
+            kp: lerp(s, &self.kp, speed),
+            ki: lerp(s, &self.ki, speed),
+            kd: lerp(s, &self.kd, speed),
+            tau_ref: lerp(s, &self.tables.schedule.tau_ref_s, speed),
+        }
+    }
+
+    /// Step 2: (lo, hi) [kPa], the steady boost range u_wg can set at `speed`.
+    pub fn boost_range(&self, speed: f64) -> (f64, f64) {
+        let f = &self.tables.feedforward;
+        (
+            lerp(&f.speeds_rpm, &f.p_low_kpa, speed),
+            lerp(&f.speeds_rpm, &f.p_high_kpa, speed),
+        )
+    }
+
+    /// Step 2: r_c [kPa], the reference clamped to the reachable range less the margins.
+    pub fn clamp_ref(&self, p_ref: f64, speed: f64) -> f64 {
+        let (lo, hi) = self.boost_range(speed);
+        let t = &self.tables;
+        p_ref
+            .max(lo + t.ref_margin_low_kpa)
+            .min(hi - t.ref_margin_high_kpa)
+    }
+
+    /// FF(p, N) [%]: duty cycle holding boost `p` [kPa] at `speed` [rpm] in steady
+    /// state. Interpolated in normalised pressure s = (p − lo)/(hi − lo) ∈ [0, 1]
+    /// along the two neighbouring rows, then linearly in speed.
+    pub fn ff(&self, p: f64, speed: f64) -> f64 {
+        let f = &self.tables.feedforward;
+        let (i, w) = seg_weight(&f.speeds_rpm, speed);
+        let (lo, hi) = self.boost_range(speed);
+        let s = if hi <= lo {
+            0.0
+        } else {
+            ((p - lo) / (hi - lo)).max(0.0).min(1.0)
+        };
+        let a = lerp(&self.sk, &f.u_pct[i], s);
+        if w == 0.0 {
+            return a;
+        }
+        let b = lerp(&self.sk, &f.u_pct[i + 1], s);
+        a + w * (b - a)
+    }
+
+    /// The feedforward of the clamped reference [%]: the steady-state duty for `p_ref`.
+    pub fn feedforward(&self, p_ref: f64, speed: f64) -> f64 {
+        self.ff(self.clamp_ref(p_ref, speed), speed)
+    }
+
+    /// (u_bot, u_top) = (FF(lo, N), FF(hi, N)) [%]: the ends of u_wg's authority.
+    pub fn authority_duties(&self, speed: f64) -> (f64, f64) {
+        let (lo, hi) = self.boost_range(speed);
+        (self.ff(lo, speed), self.ff(hi, speed))
+    }
+
+    /// Clear the state: the next [`Controller::update`] starts the filter at r_c
+    /// and y_prev at y.
+    pub fn reset(&mut self) {
+        self.state = State::default();
+    }
+
+    /// Bumpless start at (p_ref, p_ac [kPa], speed [rpm]): the filter stages at r_c,
+    /// y_prev = p_ac, D = 0 and I such that the next update's output is `u_now` [%].
+    pub fn initialise(&mut self, p_ref: f64, p_ac: f64, speed: f64, u_now: f64) {
+        self.reset();
+        let rc = self.clamp_ref(p_ref, speed);
+        self.state.x = vec![rc; self.tables.ref_filter_stages];
+        self.state.y_prev = Some(p_ac);
+        let kp = self.gains_at(speed).kp;
+        self.state.i = u_now - self.ff(rc, speed) - kp * (rc - p_ac);
+    }
+
+    /// One sample (steps 1–8 of the module documentation).
+    pub fn update(&mut self, p_ref: f64, p_ac: f64, speed: f64) -> Sample {
+        let t = &self.tables;
+        let g = self.gains_at(speed);
+        let rc = self.clamp_ref(p_ref, speed);
+        if self.state.x.is_empty() {
+            self.state.x = vec![rc; t.ref_filter_stages];
+        } else {
+            let a = self.ts / (g.tau_ref + self.ts);
+            let x = &mut self.state.x;
+            x[0] += a * (rc - x[0]);
+            for k in 1..x.len() {
+                x[k] += a * (x[k - 1] - x[k]);
+            }
+        }
+        let rf = self.state.x[self.state.x.len() - 1];
+        let uff = self.ff(rf, speed);
+        let y = p_ac;
+        let e = rf - y;
+        let y_prev = *self.state.y_prev.get_or_insert(y);
+        let st = &mut self.state;
+        st.d = (self.tf * st.d - g.kd * (y - y_prev)) / (self.tf + self.ts);
+        st.y_prev = Some(y);
+        let i_used = st.i;
+        let v = uff + g.kp * e + st.i + st.d;
+        let (u_min, u_max) = (t.u_min_pct, t.u_max_pct);
+        let u = v.max(u_min).min(u_max);
+        let moving = (rc - rf).abs() > t.freeze_band_kpa;
+        let (u_bot, u_top) = self.authority_duties(speed);
+        let pushes_out = (v > u_top.min(u_max) && e > 0.0) || (v < u_bot.max(u_min) && e < 0.0);
+        let st = &mut self.state;
+        if !moving && !pushes_out {
+            let clip = self.tables.integrator_clip_kpa;
+            st.i += g.ki * self.ts * e.max(-clip).min(clip);
+        }
+        Sample {
+            u,
+            v,
+            u_ff: uff,
+            u_fb: g.kp * e + i_used + st.d,
+            integrator: st.i,
+            r_f: rf,
+            r_c: rc,
+            moving,
+            kp: g.kp,
+            ki: g.ki,
+            kd: g.kd,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tables::{Feedforward, Schedule};
+
+    /// Small tables with round numbers: two schedule speeds, two feedforward rows of
+    /// three duties.
+    fn tables() -> Tables {
+        Tables {
+            ts_s: 0.01,
+            omega_d_rad_s: 20.0,
+            u_min_pct: 0.0,
+            u_max_pct: 100.0,
+            ref_margin_low_kpa: 1.0,
+            ref_margin_high_kpa: 3.0,
+            ref_filter_stages: 2,
+            freeze_band_kpa: 1.0,
+            integrator_clip_kpa: 2.0,
+            schedule: Schedule {
+                speeds_rpm: vec![2000.0, 4000.0],
+                k_kpa_per_pct: vec![1.0, 2.0],
+                zeta: vec![0.5, 0.8],
+                t_s: vec![0.2, 0.1],
+                lambda_s: vec![0.5, 0.25],
+                tau_ref_s: vec![0.1, 0.3],
+            },
+            feedforward: Feedforward {
+                speeds_rpm: vec![2000.0, 4000.0],
+                p_low_kpa: vec![140.0, 150.0],
+                p_high_kpa: vec![160.0, 210.0],
+                u_pct: vec![vec![20.0, 50.0, 100.0], vec![10.0, 40.0, 80.0]],
+            },
+        }
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-12 * b.abs().max(1.0)
+    }
+
+    #[test]
+    fn lerp_clamps_and_interpolates() {
+        let xs = [1.0, 2.0, 4.0];
+        let vs = [10.0, 20.0, 0.0];
+        assert_eq!(lerp(&xs, &vs, 0.0), 10.0);
+        assert_eq!(lerp(&xs, &vs, 5.0), 0.0);
+        assert_eq!(lerp(&xs, &vs, 1.5), 15.0);
+        assert_eq!(lerp(&xs, &vs, 2.0), 20.0);
+        assert_eq!(lerp(&xs, &vs, 3.0), 10.0);
+        assert_eq!(lerp(&[3.0], &[7.0], 100.0), 7.0);
+        assert_eq!(segment(&[0.0, 1.0, 2.0, 3.0, 4.0], 2.5), 2);
+        assert_eq!(segment(&[0.0, 1.0, 2.0, 3.0, 4.0], 3.0), 3);
+    }
+
+    #[test]
+    fn imc_gains_of_eq_8() {
+        // K = 2 kPa/%, ζ = 0.8, T = 0.1 s, λ = 0.25 s: λK = 0.5.
+        let (kp, ki, kd) = imc_gains(2.0, 0.8, 0.1, 0.25);
+        assert!(close(kp, 2.0 * 0.1 * 0.8 / 0.5), "{kp}"); // 0.32 %/kPa
+        assert!(close(kp, 0.32));
+        assert!(close(ki, 2.0)); // 1/0.5 %/(kPa s)
+        assert!(close(kd, 0.02)); // 0.01/0.5 % s/kPa
+                                  // Scheduled: at 3000 rpm the average of the two speeds' gains
+                                  // (2000 rpm: λK = 0.5 too, Kp = 0.4, Ki = 2, Kd = 0.08).
+        let c = Controller::new(&tables(), 0.01);
+        let g = c.gains_at(3000.0);
+        assert!(
+            close(g.kp, 0.36) && close(g.ki, 2.0) && close(g.kd, 0.05),
+            "{g:?}"
+        );
+        assert!(close(g.tau_ref, 0.2));
+        assert_eq!(c.gains_at(1000.0).kp, c.gains_at(2000.0).kp);
+    }
+
+    #[test]
+    fn feedforward_in_normalised_pressure() {
+        let c = Controller::new(&tables(), 0.01);
+        // At 2000 rpm, [140, 160] kPa: 150 kPa is s = 0.5 → 50 %; 145 → 35 %.
+        assert!(close(c.ff(150.0, 2000.0), 50.0));
+        assert!(close(c.ff(145.0, 2000.0), 35.0));
+        assert_eq!(c.ff(100.0, 2000.0), 20.0);
+        assert_eq!(c.ff(500.0, 2000.0), 100.0);
+        // At 3000 rpm: lo = 145, hi = 185; p = 165 is s = 0.5 on both rows
+        // → (50 + 40)/2 = 45 %.
+        assert!(close(c.ff(165.0, 3000.0), 45.0));
+        assert_eq!(c.boost_range(3000.0), (145.0, 185.0));
+        // The reference is clamped to [lo + 1, hi - 3].
+        assert_eq!(c.clamp_ref(100.0, 3000.0), 146.0);
+        assert_eq!(c.clamp_ref(300.0, 3000.0), 182.0);
+        assert_eq!(c.clamp_ref(170.0, 3000.0), 170.0);
+        assert_eq!(c.authority_duties(3000.0), (15.0, 90.0));
+    }
+
+    #[test]
+    fn one_sample_by_hand() {
+        // 3000 rpm: Kp = 0.36, Ki = 2, Kd = 0.05, τ_ref = 0.2; Ts = 0.01, Tf = 0.05.
+        let mut c = Controller::new(&tables(), 0.01);
+        c.state = State {
+            x: vec![160.0, 160.0],
+            i: 1.0,
+            d: 0.5,
+            y_prev: Some(161.0),
+        };
+        let s = c.update(165.0, 160.0, 3000.0);
+        let a = 0.01 / 0.21;
+        let x0 = 160.0 + a * 5.0;
+        let x1 = 160.0 + a * (x0 - 160.0);
+        assert!(close(c.state.x[0], x0) && close(s.r_f, x1), "{:?}", c.state);
+        let e = x1 - 160.0;
+        let d = (0.05 * 0.5 - 0.05 * (160.0 - 161.0)) / 0.06; // 0.8333 %
+        assert!(close(c.state.d, d), "{}", c.state.d);
+        let uff = 15.0 + (x1 - 145.0) / 40.0 * 60.0; // s < 0.5: rows 20 + 60 s, 10 + 60 s
+        assert!(close(s.u_ff, uff), "{} {uff}", s.u_ff);
+        assert!(close(s.v, uff + 0.36 * e + 1.0 + d));
+        assert_eq!(s.u, s.v);
+        // r_c - r_f ≈ 4.95 kPa > freeze band: the integrator holds.
+        assert!(s.moving && s.integrator == 1.0);
+        assert!(close(s.u_fb, s.v - s.u_ff));
+    }
+
+    #[test]
+    fn conditional_integration() {
+        let mut c = Controller::new(&tables(), 0.01);
+        // Settled filter (not moving): e = +5 kPa is clipped to 2 → I += 2·0.01·2.
+        c.state = State {
+            x: vec![170.0, 170.0],
+            i: 0.0,
+            d: 0.0,
+            y_prev: Some(165.0),
+        };
+        let s = c.update(170.0, 165.0, 3000.0);
+        assert!(!s.moving);
+        assert!(close(s.integrator, 0.04), "{}", s.integrator);
+        // v above the authority's top duty (90 %) with e > 0: frozen, u saturates
+        // at 100 % and the integrator does not wind up.
+        c.state.i = 60.0;
+        let s = c.update(170.0, 165.0, 3000.0);
+        assert!(s.v > 90.0 && s.integrator == 60.0 && s.u == s.v.min(100.0));
+        // Same v but e < 0 (the error pulls back in): integrates.
+        c.state.y_prev = Some(171.0);
+        let s = c.update(170.0, 171.0, 3000.0);
+        assert!(close(s.integrator, 60.0 + 0.02 * -1.0), "{}", s.integrator);
+        // Below the authority's bottom duty (15 %) with e < 0: frozen.
+        c.state.i = -60.0;
+        let s = c.update(170.0, 171.0, 3000.0);
+        assert!(s.v < 15.0 && s.integrator == -60.0 && s.u == s.v.max(0.0));
+    }
+
+    #[test]
+    fn reference_outside_the_reachable_range_saturates_without_windup() {
+        // 400 kPa at 3000 rpm: tracked as 182 kPa; the plant stays at 150 kPa.
+        let mut c = Controller::new(&tables(), 0.01);
+        c.initialise(150.0, 150.0, 3000.0, 20.0);
+        let mut last = c.update(400.0, 150.0, 3000.0);
+        for _ in 0..2000 {
+            last = c.update(400.0, 150.0, 3000.0);
+        }
+        assert_eq!(last.r_c, 182.0);
+        // The command is past the duty that shuts the wastegate (90 % at 3000 rpm):
+        // the integrator is frozen there, it does not wind up.
+        assert!(last.v > 90.0 && last.u == last.v.min(100.0), "{last:?}");
+        for _ in 0..2000 {
+            let s = c.update(400.0, 150.0, 3000.0);
+            assert_eq!(s.integrator, last.integrator);
+        }
+        // Plain integration would have added Ki Ts clip = 0.04 % per sample.
+        assert!(last.integrator < 5.0, "I = {}", last.integrator);
+        // Back to a reachable reference, the output leaves the limit at once.
+        let mut u = c.update(150.0, 150.0, 3000.0).u;
+        for _ in 0..300 {
+            u = c.update(150.0, 150.0, 3000.0).u;
+        }
+        assert!(u < 30.0, "u = {u}");
+    }
+
+    #[test]
+    fn bumpless_start_and_first_sample() {
+        let mut c = Controller::new(&tables(), 0.01);
+        // First update after reset: filter at r_c, y_prev = y, so D = 0.
+        let s = c.update(165.0, 160.0, 3000.0);
+        assert_eq!(c.state.x, vec![165.0, 165.0]);
+        assert_eq!(c.state.d, 0.0);
+        assert!(close(s.u_ff, 45.0) && close(s.v, 45.0 + 0.36 * 5.0));
+        // initialise: the next output equals u_now.
+        c.initialise(165.0, 160.0, 3000.0, 37.0);
+        let s = c.update(165.0, 160.0, 3000.0);
+        assert!(close(s.u, 37.0), "{}", s.u);
+    }
+}

@@ -1,0 +1,16 @@
+//! BoostController: an FMI 2.0 Co-Simulation FMU of the discrete boost pressure
+//! controller that pairs with WastegateEngine (feedforward map + speed-scheduled
+//! IMC PID of Thomasson et al., IFAC 2009, Sec. 3.2, with a reference filter and
+//! integrator management).
+//!
+//! - [`tables`]: the JSON tables file (schema `boost-controller/1`), read and checked.
+//! - [`controller`]: the per-sample algorithm, pure Rust, in kPa.
+//! - [`model`]: binds the controller to the generic [`fmi2`] layer (variable table,
+//!   sampling over communication steps); this crate's cdylib exports the 34 FMI
+//!   functions for it.
+
+pub mod controller;
+pub mod model;
+pub mod tables;
+
+fmi2::export_fmi2!(model::BoostController);

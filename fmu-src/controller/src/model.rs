@@ -1,0 +1,964 @@
+//! The BoostController FMU: binds the discrete [`Controller`] to the generic
+//! [`fmi2`] layer. Everything an importer sees is in the variable table built here.
+//!
+//! Sampling: sample j is at t_j = t_start + j·Ts. `fmi2DoStep(t, h)` takes every
+//! sample with t ≤ t_j < t + h, in order, each with the inputs held over the step
+//! (the values set before the call); the outputs after the step are those of its
+//! last sample, and they are held until the next sample. A step shorter than Ts
+//! that contains no sample changes nothing. The first sample starts bumplessly from
+//! the output of the initialization (the feedforward of the start reference).
+
+use crate::controller::{Controller, Sample, State};
+use crate::tables::{Tables, MAX_REF_FILTER_STAGES};
+use fmi2::{
+    Capabilities, Causality, Initial, Kind, Log, Model, ModelInfo, Reader, Status, StepError,
+    UnitDefinition, Variability, Variable, Writer,
+};
+use std::path::{Path, PathBuf};
+
+/// The shipped tables: the calibration of the shipped WastegateEngine (baseline set),
+/// in the FMU's `resources/`.
+pub const DEFAULT_TABLES: &str = "controller-baseline.json";
+
+/// The shipped tables, compiled in for importers that give no resources folder.
+const EMBEDDED_TABLES: &str = include_str!("../resources/controller-baseline.json");
+
+/// Pa → kPa at the boundary (the Python runner's factor, so both see the same kPa).
+const KPA_PER_PA: f64 = 1e-3;
+/// kPa → Pa.
+const PA_PER_KPA: f64 = 1e3;
+
+const P_MAX: f64 = 2.0e6;
+
+/// Range of the sample time parameter [s].
+pub const TS_RANGE: (f64, f64) = (1e-4, 1.0);
+
+/// An input of the FMU.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InputVar {
+    PRef,
+    PAc,
+    Speed,
+}
+
+/// How a variable of the table reaches the model's data.
+#[derive(Clone, Copy, Debug)]
+pub enum Binding {
+    Input(InputVar),
+    /// An output, read from the held [`Outputs`].
+    Output(OutputFn),
+    /// The tables file name.
+    Tables,
+    /// The sample time.
+    SampleTime,
+}
+
+/// Reads one output.
+type OutputFn = fn(&Outputs) -> f64;
+
+/// The common attributes of a Real variable: name, unit, display unit, min, max,
+/// nominal, description.
+type RealRow = (
+    &'static str,
+    &'static str,
+    Option<&'static str>,
+    f64,
+    f64,
+    f64,
+    &'static str,
+);
+
+/// The inputs in SI units [Pa, Pa, rpm].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Inputs {
+    pub p_ref: f64,
+    pub p_ac: f64,
+    pub speed: f64,
+}
+
+/// Start values of the inputs: 150 kPa reference and boost at 2500 rpm.
+pub const START_INPUTS: Inputs = Inputs {
+    p_ref: 1.5e5,
+    p_ac: 1.5e5,
+    speed: 2500.0,
+};
+
+/// The inputs.
+const INPUTS: &[(RealRow, InputVar)] = &[
+    (("p_ref", "Pa", Some("kPa"), 0.0, P_MAX, 1e5, "Boost pressure reference; clamped inside the controller to the range u_wg can reach at the current speed (less the tables' margins)"), InputVar::PRef),
+    (("p_ac", "Pa", Some("kPa"), 0.0, P_MAX, 1e5, "Measured boost pressure after the compressor (connect the engine's p_ac)"), InputVar::PAc),
+    (("speed", "rpm", None, 0.0, 1e4, 3000.0, "Engine speed (schedules gains, feedforward and reachable range; held at the tables' end speeds outside them)"), InputVar::Speed),
+];
+
+/// The held outputs in SI units.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Outputs {
+    pub u_wg: f64,
+    pub u_ff: f64,
+    pub u_fb: f64,
+    pub integrator: f64,
+    /// Gains [%/Pa, %/(Pa s), % s/Pa].
+    pub kp: f64,
+    pub ki: f64,
+    pub kd: f64,
+    /// Filtered and clamped reference [Pa].
+    pub p_ref_f: f64,
+    pub p_ref_c: f64,
+}
+
+impl Outputs {
+    const N: usize = 9;
+    fn to_array(self) -> [f64; Self::N] {
+        [
+            self.u_wg,
+            self.u_ff,
+            self.u_fb,
+            self.integrator,
+            self.kp,
+            self.ki,
+            self.kd,
+            self.p_ref_f,
+            self.p_ref_c,
+        ]
+    }
+    fn from_array(a: [f64; Self::N]) -> Outputs {
+        Outputs {
+            u_wg: a[0],
+            u_ff: a[1],
+            u_fb: a[2],
+            integrator: a[3],
+            kp: a[4],
+            ki: a[5],
+            kd: a[6],
+            p_ref_f: a[7],
+            p_ref_c: a[8],
+        }
+    }
+    /// The outputs of one sample, converted to SI.
+    fn of(s: &Sample) -> Outputs {
+        Outputs {
+            u_wg: s.u,
+            u_ff: s.u_ff,
+            u_fb: s.u_fb,
+            integrator: s.integrator,
+            kp: s.kp * KPA_PER_PA,
+            ki: s.ki * KPA_PER_PA,
+            kd: s.kd * KPA_PER_PA,
+            p_ref_f: s.r_f * PA_PER_KPA,
+            p_ref_c: s.r_c * PA_PER_KPA,
+        }
+    }
+}
+
+/// The outputs: the command and the diagnostics.
+const OUTPUTS: &[(RealRow, OutputFn)] = &[
+    (("u_wg", "%", None, 0.0, 100.0, 50.0, "Wastegate duty cycle command u_wg = min(max(u_ff + u_fb, u_min), u_max) (connect to the engine's u_wg); held between samples"), |o| o.u_wg),
+    (("u_ff", "%", None, -1e3, 1e3, 50.0, "Feedforward part: the steady-state duty of the filtered reference at the current speed"), |o| o.u_ff),
+    (("u_fb", "%", None, -1e6, 1e6, 10.0, "Feedback part Kp e + I + D (e = filtered reference - p_ac), with the integrator value that entered this sample"), |o| o.u_fb),
+    (("u_i", "%", None, -1e6, 1e6, 10.0, "Integrator state I after the last sample (frozen while the filtered reference moves or the output is beyond the authority)"), |o| o.integrator),
+    (("Kp", "%/Pa", Some("%/kPa"), -1.0, 1.0, 1e-3, "Active proportional gain (IMC, paper eq. 8, scheduled over speed)"), |o| o.kp),
+    (("Ki", "%/(Pa.s)", Some("%/(kPa.s)"), -1.0, 1.0, 1e-3, "Active integral gain (IMC, paper eq. 8, scheduled over speed)"), |o| o.ki),
+    (("Kd", "%.s/Pa", Some("%.s/kPa"), -1.0, 1.0, 1e-4, "Active derivative gain (IMC, paper eq. 8, scheduled over speed); acts on -p_ac through the omega_d low-pass"), |o| o.kd),
+    (("p_ref_filtered", "Pa", Some("kPa"), 0.0, P_MAX, 1e5, "Filtered reference r_f that feedforward and PID track"), |o| o.p_ref_f),
+    (("p_ref_clamped", "Pa", Some("kPa"), 0.0, P_MAX, 1e5, "Reference clamped to the reachable range r_c (the reference filter's input)"), |o| o.p_ref_c),
+];
+
+/// A unit: name, exponents of (kg, m, s, A, K, mol, cd, rad), factor to the base
+/// unit, display units.
+const fn unit(
+    name: &'static str,
+    exponents: [i8; 8],
+    factor: f64,
+    display: &'static [(&'static str, f64, f64)],
+) -> UnitDefinition {
+    UnitDefinition {
+        name,
+        exponents,
+        factor,
+        offset: 0.0,
+        display,
+    }
+}
+
+/// The units of the table (Pa, rpm and % as the engine declares them).
+pub const UNITS: &[UnitDefinition] = &[
+    unit(
+        "Pa",
+        [1, -1, -2, 0, 0, 0, 0, 0],
+        1.0,
+        &[("kPa", 1e-3, 0.0), ("bar", 1e-5, 0.0)],
+    ),
+    unit(
+        "rpm",
+        [0, 0, -1, 0, 0, 0, 0, 1],
+        std::f64::consts::PI / 30.0,
+        &[],
+    ),
+    unit("%", [0; 8], 0.01, &[]),
+    unit("s", [0, 0, 1, 0, 0, 0, 0, 0], 1.0, &[("ms", 1e3, 0.0)]),
+    unit(
+        "%/Pa",
+        [-1, 1, 2, 0, 0, 0, 0, 0],
+        0.01,
+        &[("%/kPa", 1e3, 0.0)],
+    ),
+    unit(
+        "%/(Pa.s)",
+        [-1, 1, 1, 0, 0, 0, 0, 0],
+        0.01,
+        &[("%/(kPa.s)", 1e3, 0.0)],
+    ),
+    unit(
+        "%.s/Pa",
+        [-1, 1, 3, 0, 0, 0, 0, 0],
+        0.01,
+        &[("%.s/kPa", 1e3, 0.0)],
+    ),
+];
+
+/// Model-level facts.
+static INFO: ModelInfo = ModelInfo {
+    model_name: "BoostController",
+    model_identifier: "BoostController",
+    description: "Discrete boost pressure controller for WastegateEngine: feedforward map + speed-scheduled IMC PID (Thomasson et al., IFAC 2009, Sec. 3.2 and eq. 8) with a reference filter and integrator management",
+    author: "WastegateEngine developers",
+    version: env!("CARGO_PKG_VERSION"),
+    copyright: "WastegateEngine developers",
+    license: "MIT",
+    generation_tool: concat!(env!("CARGO_PKG_NAME"), " ", env!("CARGO_PKG_VERSION")),
+    default_experiment: (0.0, 10.0, 1e-5, 0.01),
+    capabilities: Capabilities {
+        variable_step: true,
+    },
+};
+
+fn real(
+    row: RealRow,
+    causality: Causality,
+    variability: Variability,
+    start: Option<f64>,
+    binding: Binding,
+) -> Variable<Binding> {
+    let (name, unit, display_unit, min, max, nominal, description) = row;
+    let initial = causality.default_variability().1;
+    Variable {
+        vr: 0,
+        name,
+        causality,
+        variability,
+        initial,
+        kind: Kind::Real {
+            start,
+            unit,
+            display_unit,
+            min,
+            max,
+            nominal,
+        },
+        description,
+        binding,
+    }
+}
+
+fn input(u: &Inputs, var: InputVar) -> f64 {
+    match var {
+        InputVar::PRef => u.p_ref,
+        InputVar::PAc => u.p_ac,
+        InputVar::Speed => u.speed,
+    }
+}
+
+/// The shipped tables' sample time: the start value of `Ts`.
+fn default_ts() -> Option<f64> {
+    Tables::from_json(EMBEDDED_TABLES).ok().map(|t| t.ts_s)
+}
+
+fn build_table() -> Vec<Variable<Binding>> {
+    let mut rows = Vec::new();
+    for &(row, var) in INPUTS {
+        rows.push(real(
+            row,
+            Causality::Input,
+            Variability::Continuous,
+            Some(input(&START_INPUTS, var)),
+            Binding::Input(var),
+        ));
+    }
+    for &(row, get) in OUTPUTS {
+        rows.push(real(
+            row,
+            Causality::Output,
+            Variability::Discrete,
+            None,
+            Binding::Output(get),
+        ));
+    }
+    rows.push(Variable {
+        vr: 0,
+        name: "tables",
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        initial: Some(Initial::Exact),
+        kind: Kind::String {
+            start: Some(DEFAULT_TABLES),
+            allowed: &[],
+        },
+        description: "Controller tables (JSON, schema boost-controller/1: feedforward map, K/zeta/T, lambda and tau_ref per speed, filter constants): a file name in the FMU's resources/ or an absolute path. Written by `python -m validation calibrate`",
+        binding: Binding::Tables,
+    });
+    rows.push(real(
+        (
+            "Ts",
+            "s",
+            Some("ms"),
+            TS_RANGE.0,
+            TS_RANGE.1,
+            0.01,
+            "Sample time of the controller; not set explicitly = the tables' Ts_s",
+        ),
+        Causality::Parameter,
+        Variability::Fixed,
+        default_ts(),
+        Binding::SampleTime,
+    ));
+    for (i, r) in rows.iter_mut().enumerate() {
+        r.vr = i as u32;
+    }
+    rows
+}
+
+/// What the controller is doing, once initialized.
+#[derive(Clone, Debug)]
+struct Running {
+    ctl: Controller,
+    /// t_start [s]: sample j is at t_start + j·Ts.
+    t_start: f64,
+    /// Index of the next sample.
+    next: u64,
+    /// The first sample (bumpless start) is done.
+    started: bool,
+}
+
+/// The controller model behind the FMI layer.
+#[derive(Clone, Debug)]
+pub struct BoostController {
+    /// The FMU's resources folder, when the importer gave one.
+    resources: Option<PathBuf>,
+    /// Value of the `tables` parameter.
+    tables_name: String,
+    /// The JSON text of the loaded tables (kept for the FMUstate).
+    tables_text: String,
+    tables: Tables,
+    /// `Ts` when set explicitly.
+    ts_set: Option<f64>,
+    inputs: Inputs,
+    running: Option<Running>,
+    outputs: Outputs,
+    /// Warned that p_ref is clamped (once per excursion).
+    ref_warned: bool,
+    /// Warned that the speed is beyond the tables (once per excursion).
+    speed_warned: bool,
+}
+
+/// Read a tables file: `name` in the resources folder (or the compiled-in copy of
+/// the default when there is none) or an absolute path. Returns the text and the
+/// parsed tables; errors name the file and the key.
+fn read_tables(resources: Option<&Path>, name: &str) -> Result<(String, Tables), String> {
+    let path = Path::new(name);
+    let (origin, text) = if path.is_absolute() {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        (path.display().to_string(), text)
+    } else {
+        match resources {
+            Some(dir) => {
+                let p = dir.join(path);
+                let text = std::fs::read_to_string(&p)
+                    .map_err(|e| format!("cannot read {}: {e}", p.display()))?;
+                (p.display().to_string(), text)
+            }
+            None if name == DEFAULT_TABLES => {
+                (format!("built-in {name}"), EMBEDDED_TABLES.to_string())
+            }
+            None => {
+                return Err(format!(
+                    "tables {name:?}: no resources folder; give an absolute path"
+                ))
+            }
+        }
+    };
+    let t = Tables::from_json(&text).map_err(|e| format!("{origin}: {e}"))?;
+    Ok((text, t))
+}
+
+impl BoostController {
+    /// The effective sample time [s].
+    fn ts(&self) -> f64 {
+        self.ts_set.unwrap_or(self.tables.ts_s)
+    }
+
+    /// The inputs in the controller's units (kPa, kPa, rpm).
+    fn inputs_kpa(&self) -> (f64, f64, f64) {
+        (
+            self.inputs.p_ref * KPA_PER_PA,
+            self.inputs.p_ac * KPA_PER_PA,
+            self.inputs.speed,
+        )
+    }
+
+    /// One sample with the held inputs; the first one starts bumplessly from the
+    /// output held since initialization.
+    fn sample(&mut self, log: &mut dyn Log) {
+        let (p_ref, p_ac, speed) = self.inputs_kpa();
+        let u_now = self.outputs.u_wg;
+        let Some(run) = self.running.as_mut() else {
+            return;
+        };
+        if !run.started {
+            run.ctl.initialise(p_ref, p_ac, speed, u_now);
+            run.started = true;
+        }
+        let s = run.ctl.update(p_ref, p_ac, speed);
+        let (lo, hi) = run.ctl.boost_range(speed);
+        let schedule = &run.ctl.tables().schedule.speeds_rpm;
+        let speed_out = speed < schedule[0] || speed > schedule[schedule.len() - 1];
+        let (s0, s1) = (schedule[0], schedule[schedule.len() - 1]);
+        self.outputs = Outputs::of(&s);
+        let clamped = s.r_c != p_ref;
+        if clamped && !self.ref_warned {
+            log.log(
+                Status::Warning,
+                &format!(
+                    "p_ref = {p_ref:.1} kPa is outside what u_wg can reach at {speed:.0} rpm \
+                     (steady boost {lo:.1}-{hi:.1} kPa, less the margins): the controller \
+                     tracks {:.1} kPa",
+                    s.r_c
+                ),
+            );
+        }
+        self.ref_warned = clamped;
+        if speed_out && !self.speed_warned {
+            log.log(
+                Status::Warning,
+                &format!(
+                    "speed {speed:.0} rpm outside the tables' {s0:.0}-{s1:.0} rpm: gains and \
+                     feedforward held at the end values"
+                ),
+            );
+        }
+        self.speed_warned = speed_out;
+    }
+}
+
+impl Model for BoostController {
+    type Binding = Binding;
+
+    /// 1: tables (name, text), Ts, inputs, t_start, next sample, started, the
+    /// controller state (filter stages, I, D, y_prev), held outputs, warning flags.
+    const STATE_VERSION: u32 = 1;
+
+    fn info() -> &'static ModelInfo {
+        &INFO
+    }
+
+    fn documentation() -> &'static str {
+        include_str!("documentation.html")
+    }
+
+    fn variables() -> Vec<Variable<Binding>> {
+        build_table()
+    }
+
+    fn units() -> &'static [UnitDefinition] {
+        UNITS
+    }
+
+    fn instantiate(resources: Option<&Path>, log: &mut dyn Log) -> Result<Self, String> {
+        if resources.is_none() {
+            log.log(
+                Status::Ok,
+                "no resources folder: using the built-in controller tables",
+            );
+        }
+        let (tables_text, tables) = read_tables(resources, DEFAULT_TABLES)?;
+        Ok(BoostController {
+            resources: resources.map(Path::to_path_buf),
+            tables_name: DEFAULT_TABLES.to_string(),
+            tables_text,
+            tables,
+            ts_set: None,
+            inputs: START_INPUTS,
+            running: None,
+            outputs: Outputs::default(),
+            ref_warned: false,
+            speed_warned: false,
+        })
+    }
+
+    fn get_real(&self, b: Binding) -> f64 {
+        match b {
+            Binding::Input(var) => input(&self.inputs, var),
+            Binding::Output(get) => get(&self.outputs),
+            Binding::SampleTime => self.ts(),
+            Binding::Tables => f64::NAN,
+        }
+    }
+
+    fn get_string(&self, b: Binding) -> String {
+        match b {
+            Binding::Tables => self.tables_name.clone(),
+            _ => String::new(),
+        }
+    }
+
+    fn set_real(&mut self, b: Binding, v: f64, _log: &mut dyn Log) -> Result<(), String> {
+        match b {
+            Binding::Input(InputVar::PRef) => self.inputs.p_ref = v,
+            Binding::Input(InputVar::PAc) => self.inputs.p_ac = v,
+            Binding::Input(InputVar::Speed) => self.inputs.speed = v,
+            Binding::SampleTime => self.ts_set = Some(v),
+            other => return Err(format!("{other:?} is not a settable Real")),
+        }
+        Ok(())
+    }
+
+    fn set_boolean(&mut self, b: Binding, _v: bool, _log: &mut dyn Log) -> Result<(), String> {
+        Err(format!("{b:?} is not a Boolean"))
+    }
+
+    fn set_string(&mut self, b: Binding, v: &str, log: &mut dyn Log) -> Result<(), String> {
+        match b {
+            Binding::Tables => {
+                let (text, tables) = read_tables(self.resources.as_deref(), v)?;
+                log.log(Status::Ok, &format!("controller tables from {v}"));
+                self.tables_name = v.to_string();
+                self.tables_text = text;
+                self.tables = tables;
+                Ok(())
+            }
+            other => Err(format!("{other:?} is not a String")),
+        }
+    }
+
+    /// The controller starts: its output is the feedforward of the start reference
+    /// (clamped to [u_min, u_max]); the first sample is taken by the first DoStep.
+    fn initialize(&mut self, start_time: f64, _log: &mut dyn Log) -> Result<(), String> {
+        let ts = self.ts();
+        if !(TS_RANGE.0..=TS_RANGE.1).contains(&ts) {
+            return Err(format!(
+                "sample time Ts = {ts} s (the tables' Ts_s) outside [{}, {}] s",
+                TS_RANGE.0, TS_RANGE.1
+            ));
+        }
+        let ctl = Controller::new(&self.tables, ts);
+        let (p_ref, _, speed) = self.inputs_kpa();
+        let r_c = ctl.clamp_ref(p_ref, speed);
+        let u_ff = ctl.ff(r_c, speed);
+        let g = ctl.gains_at(speed);
+        let t = &self.tables;
+        self.outputs = Outputs::of(&Sample {
+            u: u_ff.max(t.u_min_pct).min(t.u_max_pct),
+            v: u_ff,
+            u_ff,
+            u_fb: 0.0,
+            integrator: 0.0,
+            r_f: r_c,
+            r_c,
+            moving: false,
+            kp: g.kp,
+            ki: g.ki,
+            kd: g.kd,
+        });
+        self.running = Some(Running {
+            ctl,
+            t_start: start_time,
+            next: 0,
+            started: false,
+        });
+        self.ref_warned = false;
+        self.speed_warned = false;
+        Ok(())
+    }
+
+    fn do_step(&mut self, t: f64, h: f64, log: &mut dyn Log) -> Result<(), StepError> {
+        let Some(run) = self.running.as_ref() else {
+            return Err(StepError::Error("the model is not initialized".into()));
+        };
+        let ts = run.ctl.ts();
+        // A sample within 1e-6 Ts of the step's end belongs to the next step.
+        let end = t + h - 1e-6 * ts;
+        loop {
+            let run = self.running.as_mut().expect("checked above");
+            let t_j = run.t_start + run.next as f64 * ts;
+            if t_j >= end {
+                break;
+            }
+            run.next += 1;
+            self.sample(log);
+        }
+        Ok(())
+    }
+
+    fn save(&self, w: &mut Writer) {
+        w.str(&self.tables_name);
+        w.str(&self.tables_text);
+        w.bool(self.ts_set.is_some());
+        w.f64(self.ts_set.unwrap_or(0.0));
+        w.f64s(&[self.inputs.p_ref, self.inputs.p_ac, self.inputs.speed]);
+        w.bool(self.running.is_some());
+        if let Some(run) = &self.running {
+            w.f64(run.t_start);
+            w.u64(run.next);
+            w.bool(run.started);
+            let st = &run.ctl.state;
+            w.f64s(&st.x);
+            w.f64(st.i);
+            w.f64(st.d);
+            w.bool(st.y_prev.is_some());
+            w.f64(st.y_prev.unwrap_or(0.0));
+        }
+        w.f64s(&self.outputs.to_array());
+        w.bool(self.ref_warned);
+        w.bool(self.speed_warned);
+    }
+
+    fn load(&mut self, r: &mut Reader) -> Result<(), String> {
+        let mut m = self.clone();
+        m.tables_name = r.string()?;
+        m.tables_text = r.string()?;
+        m.tables = Tables::from_json(&m.tables_text).map_err(|e| format!("tables: {e}"))?;
+        let has_ts = r.bool()?;
+        let ts = r.f64()?;
+        m.ts_set = has_ts.then_some(ts);
+        if has_ts && !(TS_RANGE.0..=TS_RANGE.1).contains(&ts) {
+            return Err(format!("invalid sample time {ts}"));
+        }
+        let mut u = [0.0; 3];
+        r.f64s_into(&mut u)?;
+        if !u.iter().all(|x| x.is_finite()) {
+            return Err("non-finite inputs".into());
+        }
+        m.inputs = Inputs {
+            p_ref: u[0],
+            p_ac: u[1],
+            speed: u[2],
+        };
+        m.running = None;
+        if r.bool()? {
+            let t_start = r.f64()?;
+            let next = r.u64()?;
+            let started = r.bool()?;
+            let n = r.u64()? as usize;
+            if n > MAX_REF_FILTER_STAGES || (n != 0 && n != m.tables.ref_filter_stages) {
+                return Err(format!("invalid number of filter stages {n}"));
+            }
+            let mut x = vec![0.0; n];
+            for v in x.iter_mut() {
+                *v = r.f64()?;
+            }
+            let i = r.f64()?;
+            let d = r.f64()?;
+            let has_y = r.bool()?;
+            let y = r.f64()?;
+            if !(t_start.is_finite() && i.is_finite() && d.is_finite() && y.is_finite())
+                || !x.iter().all(|v| v.is_finite())
+            {
+                return Err("non-finite controller state".into());
+            }
+            let ts = m.ts();
+            if !(TS_RANGE.0..=TS_RANGE.1).contains(&ts) {
+                return Err(format!("invalid sample time {ts}"));
+            }
+            let mut ctl = Controller::new(&m.tables, ts);
+            ctl.state = State {
+                x,
+                i,
+                d,
+                y_prev: has_y.then_some(y),
+            };
+            m.running = Some(Running {
+                ctl,
+                t_start,
+                next,
+                started,
+            });
+        }
+        let mut o = [0.0; Outputs::N];
+        r.f64s_into(&mut o)?;
+        if !o.iter().all(|v| v.is_finite()) {
+            return Err("non-finite outputs".into());
+        }
+        m.outputs = Outputs::from_array(o);
+        m.ref_warned = r.bool()?;
+        m.speed_warned = r.bool()?;
+        *self = m;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fmi2::variables::validate_table;
+
+    struct Quiet;
+    impl Log for Quiet {
+        fn log(&mut self, _: Status, _: &str) {}
+    }
+
+    /// Collects warnings.
+    #[derive(Default)]
+    struct Collect(Vec<String>);
+    impl Log for Collect {
+        fn log(&mut self, s: Status, m: &str) {
+            if s == Status::Warning {
+                self.0.push(m.to_string());
+            }
+        }
+    }
+
+    fn binding(name: &str) -> Binding {
+        BoostController::variables()
+            .iter()
+            .find(|v| v.name == name)
+            .unwrap()
+            .binding
+    }
+
+    fn get(m: &BoostController, name: &str) -> f64 {
+        m.get_real(binding(name))
+    }
+
+    fn set(m: &mut BoostController, name: &str, v: f64) {
+        m.set_real(binding(name), v, &mut Quiet).unwrap();
+    }
+
+    /// A model initialized at 2500 rpm, reference 150 kPa, boost 150 kPa.
+    fn started(ts: Option<f64>) -> BoostController {
+        let mut m = BoostController::instantiate(None, &mut Quiet).unwrap();
+        if let Some(ts) = ts {
+            set(&mut m, "Ts", ts);
+        }
+        set(&mut m, "p_ref", 1.5e5);
+        set(&mut m, "p_ac", 1.5e5);
+        set(&mut m, "speed", 2500.0);
+        m.initialize(0.0, &mut Quiet).unwrap();
+        m
+    }
+
+    #[test]
+    fn table_is_consistent() {
+        validate_table(&BoostController::variables(), UNITS).unwrap();
+        assert_eq!(default_ts(), Some(0.01));
+    }
+
+    #[test]
+    fn checked_in_model_description_is_current() {
+        let checked_in = include_str!("../../../modelDescription/BoostController.xml");
+        assert!(
+            checked_in == fmi2::model_description::<BoostController>(),
+            "modelDescription/BoostController.xml is stale: run \
+             `cargo run --release -p build-fmu -- --update-model-description`"
+        );
+    }
+
+    #[test]
+    fn initial_output_is_the_feedforward_and_the_first_sample_is_bumpless() {
+        let mut m = started(None);
+        let ctl = Controller::new(&m.tables, 0.01);
+        let u0 = ctl.feedforward(1.5e5 * KPA_PER_PA, 2500.0);
+        assert_eq!(get(&m, "u_wg"), u0);
+        assert_eq!(get(&m, "u_ff"), u0);
+        // The engine sits at another boost: the first sample still gives u0.
+        set(&mut m, "p_ac", 1.45e5);
+        m.do_step(0.0, 0.01, &mut Quiet).unwrap();
+        assert!((get(&m, "u_wg") - u0).abs() < 1e-12, "{}", get(&m, "u_wg"));
+        m.do_step(0.01, 0.01, &mut Quiet).unwrap();
+        assert!(get(&m, "u_wg") > u0, "positive error raises the duty");
+        assert_eq!(get(&m, "Kp"), ctl.gains_at(2500.0).kp * 1e-3);
+    }
+
+    /// Reference trajectory: the algorithm itself with the inputs of each sample.
+    fn reference(ts: f64, inputs: &[(f64, f64)]) -> Vec<f64> {
+        let t = Tables::from_json(EMBEDDED_TABLES).unwrap();
+        let mut c = Controller::new(&t, ts);
+        let u0 = c.feedforward(1.5e5 * KPA_PER_PA, 2500.0);
+        c.initialise(inputs[0].0, inputs[0].1, 2500.0, u0);
+        inputs
+            .iter()
+            .map(|&(r, y)| c.update(r, y, 2500.0).u)
+            .collect()
+    }
+
+    #[test]
+    fn communication_step_equal_to_ts_samples_once_per_step() {
+        let mut m = started(None);
+        let mut seen = Vec::new();
+        let mut inputs = Vec::new();
+        for k in 0..50 {
+            let (r, y) = (if k < 5 { 150.0 } else { 170.0 }, 150.0 + 0.3 * k as f64);
+            set(&mut m, "p_ref", r * 1e3);
+            set(&mut m, "p_ac", y * 1e3);
+            inputs.push((r * 1e3 * KPA_PER_PA, y * 1e3 * KPA_PER_PA));
+            m.do_step(k as f64 * 0.01, 0.01, &mut Quiet).unwrap();
+            seen.push(get(&m, "u_wg"));
+        }
+        assert_eq!(seen, reference(0.01, &inputs));
+    }
+
+    #[test]
+    fn communication_step_smaller_than_ts_holds_the_output_between_samples() {
+        // h = 2.5 ms, Ts = 10 ms: a sample at every 4th step (t = 0, 10, 20 ms ...),
+        // with the inputs of that step; the output is held in between.
+        let mut m = started(None);
+        let mut inputs = Vec::new();
+        let mut at_samples = Vec::new();
+        let mut t = 0.0;
+        for k in 0..80 {
+            let y = 150.0 + 0.05 * k as f64;
+            set(&mut m, "p_ref", 1.7e5);
+            set(&mut m, "p_ac", y * 1e3);
+            let before = get(&m, "u_wg");
+            m.do_step(t, 0.0025, &mut Quiet).unwrap();
+            t = (k + 1) as f64 * 0.0025;
+            if k % 4 == 0 {
+                inputs.push((170.0, y * 1e3 * KPA_PER_PA));
+                at_samples.push(get(&m, "u_wg"));
+            } else {
+                assert_eq!(
+                    get(&m, "u_wg"),
+                    before,
+                    "changed between samples at k = {k}"
+                );
+            }
+        }
+        assert_eq!(at_samples, reference(0.01, &inputs));
+    }
+
+    #[test]
+    fn communication_step_larger_than_ts_takes_every_sample_inside_it() {
+        // h = 30 ms, Ts = 10 ms: three samples per step, all with the step's inputs.
+        let mut m = started(None);
+        let mut inputs = Vec::new();
+        let mut ends = Vec::new();
+        for k in 0..20 {
+            let y = 150.0 + 0.5 * k as f64;
+            set(&mut m, "p_ref", 1.7e5);
+            set(&mut m, "p_ac", y * 1e3);
+            m.do_step(k as f64 * 0.03, 0.03, &mut Quiet).unwrap();
+            for _ in 0..3 {
+                inputs.push((170.0, y * 1e3 * KPA_PER_PA));
+            }
+            ends.push(get(&m, "u_wg"));
+        }
+        let r = reference(0.01, &inputs);
+        let every_third: Vec<f64> = r.iter().skip(2).step_by(3).copied().collect();
+        assert_eq!(ends, every_third);
+        // Odd steps: h = 15 ms from t = 0 takes samples 0, 10 | 20 | 30, 40 | ...
+        let mut m = started(None);
+        let mut n = 0;
+        for k in 0..10 {
+            let before = m.running.as_ref().unwrap().next;
+            m.do_step(k as f64 * 0.015, 0.015, &mut Quiet).unwrap();
+            let taken = m.running.as_ref().unwrap().next - before;
+            assert_eq!(taken, if k % 2 == 0 { 2 } else { 1 }, "k = {k}");
+            n += taken;
+        }
+        assert_eq!(n, 15);
+    }
+
+    #[test]
+    fn the_sample_time_parameter_changes_the_sampling() {
+        let mut m = started(Some(0.02));
+        assert_eq!(get(&m, "Ts"), 0.02);
+        m.do_step(0.0, 0.1, &mut Quiet).unwrap();
+        assert_eq!(m.running.as_ref().unwrap().next, 5);
+        let m = started(None);
+        assert_eq!(get(&m, "Ts"), 0.01);
+    }
+
+    #[test]
+    fn unreachable_reference_warns_once_and_saturates_without_windup() {
+        let mut m = started(None);
+        let mut log = Collect::default();
+        m.do_step(0.0, 0.01, &mut log).unwrap();
+        set(&mut m, "p_ref", 4e5);
+        for k in 1..500 {
+            m.do_step(k as f64 * 0.01, 0.01, &mut log).unwrap();
+        }
+        assert_eq!(log.0.len(), 1, "{:?}", log.0);
+        assert!(log.0[0].contains("p_ref = 400.0 kPa"), "{}", log.0[0]);
+        assert_eq!(get(&m, "u_wg"), 100.0);
+        let i = get(&m, "u_i");
+        for k in 500..1000 {
+            m.do_step(k as f64 * 0.01, 0.01, &mut log).unwrap();
+        }
+        assert_eq!(get(&m, "u_i"), i, "the integrator winds up");
+        assert!(get(&m, "p_ref_clamped") < 4e5);
+    }
+
+    #[test]
+    fn tables_parameter_reads_a_file_and_names_a_bad_key() {
+        let dir = std::env::temp_dir().join(format!("bc-res-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join(DEFAULT_TABLES), EMBEDDED_TABLES).unwrap();
+        let mut v: serde_json::Value = serde_json::from_str(EMBEDDED_TABLES).unwrap();
+        v["Ts_s"] = 0.02.into();
+        std::fs::write(dir.join("slow.json"), v.to_string()).unwrap();
+        v["schedule"]["K_kpa_per_pct"][0] = (-1.0).into();
+        std::fs::write(dir.join("bad.json"), v.to_string()).unwrap();
+        let mut m = BoostController::instantiate(Some(&dir), &mut Quiet).unwrap();
+        m.set_string(binding("tables"), "slow.json", &mut Quiet)
+            .unwrap();
+        assert_eq!(get(&m, "Ts"), 0.02);
+        assert_eq!(m.get_string(binding("tables")), "slow.json");
+        let e = m
+            .set_string(binding("tables"), "bad.json", &mut Quiet)
+            .unwrap_err();
+        assert!(
+            e.contains("bad.json") && e.contains("schedule.K_kpa_per_pct[0]"),
+            "{e}"
+        );
+        assert_eq!(m.get_string(binding("tables")), "slow.json");
+        let abs = dir.join("slow.json").display().to_string();
+        let mut n = BoostController::instantiate(None, &mut Quiet).unwrap();
+        n.set_string(binding("tables"), &abs, &mut Quiet).unwrap();
+        assert!(n
+            .set_string(binding("tables"), "slow.json", &mut Quiet)
+            .unwrap_err()
+            .contains("no resources"));
+        assert!(n
+            .set_string(binding("tables"), "missing.json", &mut Quiet)
+            .is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn save_load_round_trips_mid_run_and_refuses_truncation() {
+        let mut m = started(None);
+        set(&mut m, "p_ref", 1.7e5);
+        for k in 0..37 {
+            set(&mut m, "p_ac", 1.5e5 + 300.0 * k as f64);
+            m.do_step(k as f64 * 0.01, 0.01, &mut Quiet).unwrap();
+        }
+        let mut w = Writer::new();
+        m.save(&mut w);
+        let bytes = w.into_bytes();
+        let mut n = BoostController::instantiate(None, &mut Quiet).unwrap();
+        let mut r = Reader::new(&bytes);
+        n.load(&mut r).unwrap();
+        r.finish().unwrap();
+        for k in 37..100 {
+            for x in [&mut m, &mut n] {
+                set(x, "p_ac", 1.6e5 + 100.0 * k as f64);
+                x.do_step(k as f64 * 0.01, 0.01, &mut Quiet).unwrap();
+            }
+            for o in OUTPUTS {
+                assert_eq!(get(&m, o.0 .0).to_bits(), get(&n, o.0 .0).to_bits());
+            }
+        }
+        let before = format!("{n:?}");
+        assert!(n.load(&mut Reader::new(&bytes[..bytes.len() - 3])).is_err());
+        assert_eq!(before, format!("{n:?}"));
+    }
+}

@@ -1,0 +1,103 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="BoostController" guid="{5692de9a-0aa9-51ed-af11-d25d22dc9ea1}" description="Discrete boost pressure controller for WastegateEngine: feedforward map + speed-scheduled IMC PID (Thomasson et al., IFAC 2009, Sec. 3.2 and eq. 8) with a reference filter and integrator management" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="boost-controller 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="BoostController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" maxOutputDerivativeOrder="0"/>
+  <UnitDefinitions>
+    <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="kPa" factor="0.001"/><DisplayUnit name="bar" factor="1e-5"/></Unit>
+    <Unit name="rpm"><BaseUnit s="-1" rad="1" factor="0.10471975511965977"/></Unit>
+    <Unit name="%"><BaseUnit factor="0.01"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/><DisplayUnit name="ms" factor="1000.0"/></Unit>
+    <Unit name="%/Pa"><BaseUnit kg="-1" m="1" s="2" factor="0.01"/><DisplayUnit name="%/kPa" factor="1000.0"/></Unit>
+    <Unit name="%/(Pa.s)"><BaseUnit kg="-1" m="1" s="1" factor="0.01"/><DisplayUnit name="%/(kPa.s)" factor="1000.0"/></Unit>
+    <Unit name="%.s/Pa"><BaseUnit kg="-1" m="1" s="3" factor="0.01"/><DisplayUnit name="%.s/kPa" factor="1000.0"/></Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Informational messages: mode changes, initialization"/>
+    <Category name="logStatusWarning" description="Warnings: clamped inputs, the model&apos;s own warnings"/>
+    <Category name="logStatusDiscard" description="Discarded steps"/>
+    <Category name="logStatusError" description="Errors: illegal calls, invalid arguments (always logged)"/>
+    <Category name="logStatusFatal" description="Fatal errors (always logged)"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="10.0" tolerance="1e-5" stepSize="0.01"/>
+  <ModelVariables>
+    <!-- 1 -->
+    <ScalarVariable name="p_ref" valueReference="0" description="Boost pressure reference; clamped inside the controller to the range u_wg can reach at the current speed (less the tables&apos; margins)" causality="input" variability="continuous">
+      <Real unit="Pa" displayUnit="kPa" min="0.0" max="2000000.0" nominal="100000.0" start="150000.0"/>
+    </ScalarVariable>
+    <!-- 2 -->
+    <ScalarVariable name="p_ac" valueReference="1" description="Measured boost pressure after the compressor (connect the engine&apos;s p_ac)" causality="input" variability="continuous">
+      <Real unit="Pa" displayUnit="kPa" min="0.0" max="2000000.0" nominal="100000.0" start="150000.0"/>
+    </ScalarVariable>
+    <!-- 3 -->
+    <ScalarVariable name="speed" valueReference="2" description="Engine speed (schedules gains, feedforward and reachable range; held at the tables&apos; end speeds outside them)" causality="input" variability="continuous">
+      <Real unit="rpm" min="0.0" max="10000.0" nominal="3000.0" start="2500.0"/>
+    </ScalarVariable>
+    <!-- 4 -->
+    <ScalarVariable name="u_wg" valueReference="3" description="Wastegate duty cycle command u_wg = min(max(u_ff + u_fb, u_min), u_max) (connect to the engine&apos;s u_wg); held between samples" causality="output" variability="discrete" initial="calculated">
+      <Real unit="%" min="0.0" max="100.0" nominal="50.0"/>
+    </ScalarVariable>
+    <!-- 5 -->
+    <ScalarVariable name="u_ff" valueReference="4" description="Feedforward part: the steady-state duty of the filtered reference at the current speed" causality="output" variability="discrete" initial="calculated">
+      <Real unit="%" min="-1000.0" max="1000.0" nominal="50.0"/>
+    </ScalarVariable>
+    <!-- 6 -->
+    <ScalarVariable name="u_fb" valueReference="5" description="Feedback part Kp e + I + D (e = filtered reference - p_ac), with the integrator value that entered this sample" causality="output" variability="discrete" initial="calculated">
+      <Real unit="%" min="-1000000.0" max="1000000.0" nominal="10.0"/>
+    </ScalarVariable>
+    <!-- 7 -->
+    <ScalarVariable name="u_i" valueReference="6" description="Integrator state I after the last sample (frozen while the filtered reference moves or the output is beyond the authority)" causality="output" variability="discrete" initial="calculated">
+      <Real unit="%" min="-1000000.0" max="1000000.0" nominal="10.0"/>
+    </ScalarVariable>
+    <!-- 8 -->
+    <ScalarVariable name="Kp" valueReference="7" description="Active proportional gain (IMC, paper eq. 8, scheduled over speed)" causality="output" variability="discrete" initial="calculated">
+      <Real unit="%/Pa" displayUnit="%/kPa" min="-1.0" max="1.0" nominal="0.001"/>
+    </ScalarVariable>
+    <!-- 9 -->
+    <ScalarVariable name="Ki" valueReference="8" description="Active integral gain (IMC, paper eq. 8, scheduled over speed)" causality="output" variability="discrete" initial="calculated">
+      <Real unit="%/(Pa.s)" displayUnit="%/(kPa.s)" min="-1.0" max="1.0" nominal="0.001"/>
+    </ScalarVariable>
+    <!-- 10 -->
+    <ScalarVariable name="Kd" valueReference="9" description="Active derivative gain (IMC, paper eq. 8, scheduled over speed); acts on -p_ac through the omega_d low-pass" causality="output" variability="discrete" initial="calculated">
+      <Real unit="%.s/Pa" displayUnit="%.s/kPa" min="-1.0" max="1.0" nominal="0.0001"/>
+    </ScalarVariable>
+    <!-- 11 -->
+    <ScalarVariable name="p_ref_filtered" valueReference="10" description="Filtered reference r_f that feedforward and PID track" causality="output" variability="discrete" initial="calculated">
+      <Real unit="Pa" displayUnit="kPa" min="0.0" max="2000000.0" nominal="100000.0"/>
+    </ScalarVariable>
+    <!-- 12 -->
+    <ScalarVariable name="p_ref_clamped" valueReference="11" description="Reference clamped to the reachable range r_c (the reference filter&apos;s input)" causality="output" variability="discrete" initial="calculated">
+      <Real unit="Pa" displayUnit="kPa" min="0.0" max="2000000.0" nominal="100000.0"/>
+    </ScalarVariable>
+    <!-- 13 -->
+    <ScalarVariable name="tables" valueReference="12" description="Controller tables (JSON, schema boost-controller/1: feedforward map, K/zeta/T, lambda and tau_ref per speed, filter constants): a file name in the FMU&apos;s resources/ or an absolute path. Written by `python -m validation calibrate`" causality="parameter" variability="fixed" initial="exact">
+      <String start="controller-baseline.json"/>
+    </ScalarVariable>
+    <!-- 14 -->
+    <ScalarVariable name="Ts" valueReference="13" description="Sample time of the controller; not set explicitly = the tables&apos; Ts_s" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" displayUnit="ms" min="0.0001" max="1.0" nominal="0.01" start="0.01"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

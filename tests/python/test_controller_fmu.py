@@ -1,0 +1,189 @@
+"""BoostController.fmu as fmpy sees it: interface, sampling, states, bad calls.
+
+(validate_fmu, the exported symbols, GUID and Instantiate checks and the random call
+sequences run on both FMUs, in test_fmu.py and test_robustness.py.)"""
+
+import json
+import math
+
+import pytest
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave
+
+from conftest import built_fmu, capturing_slave
+
+
+def slave(c, name="c"):
+    s = FMU2Slave(guid=c.md.guid, unzipDirectory=c.unzipdir,
+                  modelIdentifier=c.md.coSimulation.modelIdentifier, instanceName=name)
+    s.instantiate(loggingOn=False)
+    return s
+
+
+def start(s, vr, p_ref=150e3, p_ac=150e3, speed=2500.0, stop=None, ts=None):
+    s.setupExperiment(startTime=0.0, stopTime=stop)
+    s.enterInitializationMode()
+    if ts is not None:
+        s.setReal([vr["Ts"]], [ts])
+    s.setReal([vr["p_ref"], vr["p_ac"], vr["speed"]], [p_ref, p_ac, speed])
+    s.exitInitializationMode()
+
+
+OUTPUTS = ["u_wg", "u_ff", "u_fb", "u_i", "Kp", "Ki", "Kd", "p_ref_filtered", "p_ref_clamped"]
+
+
+def run(s, vr, n, h, t0=0.0, p_ref=170e3, p_ac=lambda k: 150e3 + 50.0 * k):
+    """n steps of h with a reference step to p_ref; returns all outputs per step."""
+    out = []
+    s.setReal([vr["p_ref"]], [p_ref])
+    for k in range(n):
+        s.setReal([vr["p_ac"]], [p_ac(k)])
+        s.doStep(currentCommunicationPoint=t0 + k * h, communicationStepSize=h)
+        out.append(s.getReal([vr[n_] for n_ in OUTPUTS]))
+    return out
+
+
+def test_interface_units_match_the_engine(controller, tmp_path_factory):
+    engine = built_fmu("WastegateEngine", tmp_path_factory)
+    v = {x.name: x for x in controller.md.modelVariables}
+    assert [n for n in v if v[n].causality == "input"] == ["p_ref", "p_ac", "speed"]
+    assert set(OUTPUTS) <= {n for n in v if v[n].causality == "output"}
+    assert v["u_wg"].unit == "%" and v["p_ac"].unit == "Pa" and v["p_ac"].displayUnit == "kPa"
+    assert v["Ts"].causality == "parameter" and float(v["Ts"].start) == 0.01
+    assert v["tables"].start == "controller-baseline.json"
+    e = {x.name: x for x in engine.md.modelVariables}
+    for name in ["p_ac", "u_wg", "speed"]:
+        assert v[name].unit == e[name].unit, name
+
+    def unit_defs(md):
+        return {u.name: (u.baseUnit.__dict__ if u.baseUnit else None,
+                         [(d.name, d.factor, d.offset) for d in u.displayUnits])
+                for u in md.unitDefinitions}
+    cu, eu = unit_defs(controller.md), unit_defs(engine.md)
+    for name in ["Pa", "rpm", "%"]:
+        assert cu[name] == eu[name], name
+
+
+def test_output_is_held_between_samples_and_steps_agree(controller):
+    """h = 2.5 ms and h = 10 ms give the same command at every multiple of 10 ms
+    (the inputs change only at the samples); 30 ms steps see the last of three."""
+    vr = controller.vr
+    a = slave(controller, "fine")
+    start(a, vr)
+    fine = run(a, vr, 400, 0.0025, p_ac=lambda k: 150e3 + 200.0 * (k // 4))
+    b = slave(controller, "ts")
+    start(b, vr)
+    even = run(b, vr, 100, 0.01, p_ac=lambda k: 150e3 + 200.0 * k)
+    # The command after sample j is visible after the step that took it.
+    assert [fine[4 * j][0] for j in range(100)] == [x[0] for x in even]
+    for j in range(100):  # held in between
+        assert fine[4 * j + 1] == fine[4 * j + 2] == fine[4 * j + 3] == fine[4 * j]
+    assert len({x[0] for x in even}) > 50, "the command never moved"
+    for s in (a, b):
+        s.freeInstance()
+
+
+def test_non_finite_input_is_refused_with_a_message(controller):
+    vr = controller.vr
+    messages = []
+    s = capturing_slave(controller.md, controller.unzipdir, "nan", messages)
+    start(s, vr)
+    for bad in (float("nan"), float("inf")):
+        with pytest.raises(FMICallException):
+            s.setReal([vr["p_ac"]], [bad])
+        assert any("p_ac" in m[2] and "not a finite number" in m[2] for m in messages), messages
+        s.reset()
+        start(s, vr)
+    s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
+    assert all(math.isfinite(x) for x in s.getReal([vr[n] for n in OUTPUTS]))
+    s.freeInstance()
+
+
+def test_bad_calls_are_refused(controller, tmp_path):
+    vr = controller.vr
+    messages = []
+    s = capturing_slave(controller.md, controller.unzipdir, "bad", messages)
+    with pytest.raises(FMICallException):
+        s.setReal([vr["u_wg"]], [50.0])  # an output
+    s.reset()
+    with pytest.raises(FMICallException):
+        s.setReal([vr["Ts"]], [0.0])  # outside [1e-4, 1] s
+    s.reset()
+    with pytest.raises(FMICallException):
+        s.setString([vr["tables"]], ["no-such-tables.json"])
+    assert any("no-such-tables.json" in m[2] for m in messages)
+    s.reset()
+    bad = json.loads((pathlib_resources(controller) / "controller-baseline.json").read_text())
+    bad["schedule"]["lambda_s"][2] = -0.3
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(bad))
+    with pytest.raises(FMICallException):
+        s.setString([vr["tables"]], [str(path)])
+    assert any("schedule.lambda_s[2]" in m[2] and "bad.json" in m[2] for m in messages), messages
+    s.reset()
+    start(s, vr)
+    with pytest.raises(FMICallException):
+        s.setReal([vr["Ts"]], [0.02])  # fixed parameter after initialization
+    s.reset()
+    start(s, vr)
+    with pytest.raises(FMICallException):
+        s.doStep(currentCommunicationPoint=1.0, communicationStepSize=0.01)
+    s.reset()
+    start(s, vr)
+    s.setReal([vr["speed"]], [1e6])  # clamped with a warning
+    assert s.getReal([vr["speed"]])[0] == 1e4
+    s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
+    assert any(m[0] == 1 and "speed" in m[2] for m in messages)
+    s.freeInstance()
+
+
+def pathlib_resources(c):
+    import pathlib
+
+    return pathlib.Path(c.unzipdir, "resources")
+
+
+def test_unreachable_reference_saturates_and_warns_once(controller):
+    vr = controller.vr
+    messages = []
+    s = capturing_slave(controller.md, controller.unzipdir, "sat", messages)
+    start(s, vr)
+    out = run(s, vr, 600, 0.01, p_ref=400e3, p_ac=lambda k: 150e3)
+    warn = [m for m in messages if m[0] == 1 and "p_ref = 400.0 kPa" in m[2]]
+    assert len(warn) == 1, messages
+    assert out[-1][0] == 100.0
+    i = OUTPUTS.index("u_i")
+    assert out[-1][i] == out[-300][i], "the integrator winds up"
+    assert out[-1][OUTPUTS.index("p_ref_clamped")] < 300e3
+    s.freeInstance()
+
+
+def test_fmu_state_round_trip_reset_and_corruption(controller):
+    vr = controller.vr
+    a = slave(controller, "a")
+    start(a, vr)
+    run(a, vr, 37, 0.01)
+    st = a.getFMUstate()
+    blob = a.serializeFMUstate(st)
+    first = run(a, vr, 100, 0.01, t0=0.37, p_ref=160e3)
+    a.setFMUstate(st)
+    again = run(a, vr, 100, 0.01, t0=0.37, p_ref=160e3)
+    assert first == again
+    b = slave(controller, "b")
+    start(b, vr, p_ref=190e3, ts=0.02)
+    b.setFMUstate(b.deSerializeFMUstate(blob))
+    assert run(b, vr, 100, 0.01, t0=0.37, p_ref=160e3) == first
+    corrupt = bytearray(blob)
+    corrupt[len(corrupt) // 2] ^= 0x04
+    with pytest.raises(FMICallException):
+        b.deSerializeFMUstate(bytes(corrupt))
+    # Reset repeats the first run bit for bit.
+    b.reset()
+    start(b, vr)
+    r1 = run(b, vr, 137, 0.01)
+    b.reset()
+    start(b, vr)
+    assert run(b, vr, 137, 0.01) == r1
+    a.freeFMUstate(st)
+    a.freeInstance()
+    b.freeInstance()
