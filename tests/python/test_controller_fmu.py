@@ -56,7 +56,8 @@ def test_interface_units_match_the_engine(controller, tmp_path_factory):
         assert v[name].unit == e[name].unit, name
 
     def unit_defs(md):
-        return {u.name: (u.baseUnit.__dict__ if u.baseUnit else None,
+        keys = ("kg", "m", "s", "A", "K", "mol", "cd", "rad", "factor", "offset")
+        return {u.name: (tuple(getattr(u.baseUnit, k) for k in keys),
                          [(d.name, d.factor, d.offset) for d in u.displayUnits])
                 for u in md.unitDefinitions}
     cu, eu = unit_defs(controller.md), unit_defs(engine.md)
@@ -148,7 +149,8 @@ def test_unreachable_reference_saturates_and_warns_once(controller):
     messages = []
     s = capturing_slave(controller.md, controller.unzipdir, "sat", messages)
     start(s, vr)
-    out = run(s, vr, 600, 0.01, p_ref=400e3, p_ac=lambda k: 150e3)
+    run(s, vr, 1, 0.01, p_ref=150e3, p_ac=lambda k: 150e3)  # the bumpless first sample
+    out = run(s, vr, 600, 0.01, t0=0.01, p_ref=400e3, p_ac=lambda k: 150e3)
     warn = [m for m in messages if m[0] == 1 and "p_ref = 400.0 kPa" in m[2]]
     assert len(warn) == 1, messages
     assert out[-1][0] == 100.0

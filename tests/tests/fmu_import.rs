@@ -204,11 +204,20 @@ fn controller_steps_round_trips_its_state_and_resets() {
     let imp = import_fmu("BoostController");
     assert_eq!(imp.model_description().model_name, "BoostController");
     let mut a = controller_started(&imp, "ctl-a");
-    let head = run_controller(&imp, &mut a, 0.0, 30, 170e3);
+    // The first (bumpless) sample at the start reference, then a step to 170 kPa.
+    let head_run = |inst: &mut Instance<CS>| {
+        let mut rec = run_controller(&imp, inst, 0.0, 1, 150e3);
+        rec.extend(run_controller(&imp, inst, 0.01, 29, 170e3));
+        rec
+    };
+    let head = head_run(&mut a);
     assert!(head
         .iter()
         .all(|[u, i, r]| (0.0..=100.0).contains(u) && i.is_finite() && *r > 1e5));
-    assert!(head[29][0] > head[0][0], "a higher reference raises the duty");
+    assert!(
+        head[29][0] > head[0][0],
+        "a higher reference raises the duty"
+    );
     let state = a.get_fmu_state().unwrap();
     let first = run_controller(&imp, &mut a, 0.3, 100, 160e3);
     a.set_fmu_state(&state).ok().expect("set state");
@@ -218,7 +227,10 @@ fn controller_steps_round_trips_its_state_and_resets() {
     let mut b = controller_started(&imp, "ctl-b");
     let restored = b.deserialize_fmu_state(&bytes).unwrap();
     b.set_fmu_state(&restored).ok().expect("set state");
-    assert_eq!(bits(&first), bits(&run_controller(&imp, &mut b, 0.3, 100, 160e3)));
+    assert_eq!(
+        bits(&first),
+        bits(&run_controller(&imp, &mut b, 0.3, 100, 160e3))
+    );
     let mut bad = bytes.clone();
     let mid = bad.len() / 2;
     bad[mid] ^= 0x10;
@@ -230,13 +242,15 @@ fn controller_steps_round_trips_its_state_and_resets() {
     let vrs = [vr(&imp, "p_ref"), vr(&imp, "p_ac"), vr(&imp, "speed")];
     a.set_real(&vrs, &[150e3, 150e3, 2500.0]).unwrap();
     Common::exit_initialization_mode(&mut a).unwrap();
-    assert_eq!(bits(&head), bits(&run_controller(&imp, &mut a, 0.0, 30, 170e3)));
+    assert_eq!(bits(&head), bits(&head_run(&mut a)));
 }
 
 #[test]
 fn controller_refuses_bad_calls() {
     let imp = import_fmu("BoostController");
-    let mut inst = imp.instantiate_cs("ctl-bad", false, true).expect("instantiate");
+    let mut inst = imp
+        .instantiate_cs("ctl-bad", false, true)
+        .expect("instantiate");
     assert!(inst.do_step(0.0, 0.01, true).is_err());
     Common::reset(&mut inst).unwrap();
     assert!(inst.set_real(&[vr(&imp, "p_ac")], &[f64::NAN]).is_err());

@@ -212,7 +212,7 @@ impl Controller {
         let s = if hi <= lo {
             0.0
         } else {
-            ((p - lo) / (hi - lo)).max(0.0).min(1.0)
+            ((p - lo) / (hi - lo)).clamp(0.0, 1.0)
         };
         let a = lerp(&self.sk, &f.u_pct[i], s);
         if w == 0.0 {
@@ -441,7 +441,7 @@ mod tests {
         // Same v but e < 0 (the error pulls back in): integrates.
         c.state.y_prev = Some(171.0);
         let s = c.update(170.0, 171.0, 3000.0);
-        assert!(close(s.integrator, 60.0 + 0.02 * -1.0), "{}", s.integrator);
+        assert!(close(s.integrator, 60.0 - 0.02), "{}", s.integrator);
         // Below the authority's bottom duty (15 %) with e < 0: frozen.
         c.state.i = -60.0;
         let s = c.update(170.0, 171.0, 3000.0);

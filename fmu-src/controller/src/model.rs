@@ -660,9 +660,8 @@ impl Model for BoostController {
             let d = r.f64()?;
             let has_y = r.bool()?;
             let y = r.f64()?;
-            if !(t_start.is_finite() && i.is_finite() && d.is_finite() && y.is_finite())
-                || !x.iter().all(|v| v.is_finite())
-            {
+            let finite = [t_start, i, d, y].iter().chain(&x).all(|v| v.is_finite());
+            if !finite {
                 return Err("non-finite controller state".into());
             }
             let ts = m.ts();

@@ -308,9 +308,12 @@ mod tests {
         assert_eq!(t.feedforward.u_pct.len(), t.feedforward.speeds_rpm.len());
     }
 
+    /// An edit of the shipped file and the key its error must name.
+    type Case = (Box<dyn FnOnce(&mut Value)>, &'static str);
+
     #[test]
     fn errors_name_the_key() {
-        let cases: Vec<(Box<dyn FnOnce(&mut Value)>, &str)> = vec![
+        let cases: Vec<Case> = vec![
             (
                 Box::new(|v| v["schema"] = "boost-controller/0".into()),
                 "schema",
