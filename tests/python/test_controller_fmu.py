@@ -189,3 +189,17 @@ def test_fmu_state_round_trip_reset_and_corruption(controller):
     a.freeFMUstate(st)
     a.freeInstance()
     b.freeInstance()
+
+
+def test_outputs_do_not_feed_through(controller):
+    vr = controller.vr
+    s = slave(controller, "feedthrough")
+    start(s, vr)
+    run(s, vr, 10, 0.01)
+    outs = [vr[n] for n in OUTPUTS]
+    before = s.getReal(outs)
+    s.setReal([vr["p_ref"], vr["p_ac"], vr["speed"]], [190e3, 120e3, 4000.0])
+    assert s.getReal(outs) == before
+    s.doStep(currentCommunicationPoint=0.1, communicationStepSize=0.01)
+    assert s.getReal(outs) != before
+    s.freeInstance()

@@ -65,7 +65,8 @@ def test_an_unknown_log_category_warns_and_goes_on(md, unzipdir, vr):
     s.freeInstance()
 
 
-def test_outputs_declare_no_direct_dependency_on_inputs(md):
+def test_outputs_declare_no_direct_dependency_on_inputs(any_fmu):
+    md = any_fmu.md
     outputs = [v for v in md.modelVariables if v.causality == "output"]
     assert {u.variable.name for u in md.outputs} == {v.name for v in outputs}
     for u in md.outputs:

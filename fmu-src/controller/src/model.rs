@@ -465,6 +465,13 @@ impl Model for BoostController {
         include_str!("documentation.html")
     }
 
+    /// The outputs change only at the samples inside `do_step`: a new input value
+    /// acts through the next step (no direct feedthrough, no algebraic loop with the
+    /// engine).
+    fn output_dependencies(_b: Binding) -> Option<&'static [&'static str]> {
+        Some(&[])
+    }
+
     fn variables() -> Vec<Variable<Binding>> {
         build_table()
     }
