@@ -203,3 +203,42 @@ def test_outputs_do_not_feed_through(controller):
     s.doStep(currentCommunicationPoint=0.1, communicationStepSize=0.01)
     assert s.getReal(outs) != before
     s.freeInstance()
+
+
+def test_many_instances_do_not_grow_memory(controller):
+    """Load, instantiate, initialize, step, take an FMUstate, free and unload, as a
+    master that creates a fresh slave per run does: memory stays flat."""
+    import resource
+
+    vr = controller.vr
+
+    def cycle(n):
+        for i in range(n):
+            s = slave(controller, f"m{i}")
+            start(s, vr)
+            s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.05)
+            s.getFMUstate()  # left for fmi2FreeInstance to free
+            s.freeInstance()
+
+    cycle(200)
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    cycle(1000)
+    after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    assert after - before < 2_000, f"max RSS grew by {after - before} kB over 1000 cycles"
+
+
+def test_simulate_fmu_with_a_reference_step(controller):
+    """fmpy's own master (inputs from a table, 10 ms output interval)."""
+    import numpy as np
+    from fmpy import simulate_fmu
+
+    u = np.array([(0.0, 150e3, 150e3, 2500.0), (0.5, 150e3, 150e3, 2500.0),
+                  (0.5, 170e3, 150e3, 2500.0), (2.0, 170e3, 150e3, 2500.0)],
+                 dtype=[("time", float), ("p_ref", float), ("p_ac", float), ("speed", float)])
+    res = simulate_fmu(controller.path, stop_time=2.0, output_interval=0.01, input=u,
+                       output=["u_wg", "u_i", "p_ref_filtered"])
+    assert len(res) >= 200 and np.all(np.isfinite(res["u_wg"]))
+    assert np.all((res["u_wg"] >= 0.0) & (res["u_wg"] <= 100.0))
+    before, after = res["u_wg"][res["time"] < 0.45], res["u_wg"][res["time"] > 1.5]
+    assert np.ptp(before) < 1e-9 and after[-1] > before[-1] + 1.0
+    assert res["p_ref_filtered"][-1] == pytest.approx(170e3, abs=100.0)
