@@ -30,6 +30,10 @@ const PA_PER_KPA: f64 = 1e3;
 
 const P_MAX: f64 = 2.0e6;
 
+/// A sample time within this fraction of Ts before a step's end belongs to the next
+/// step (so that rounding of the communication points never drops or doubles one).
+const SAMPLE_EPS: f64 = 1e-6;
+
 /// Range of the sample time parameter [s].
 pub const TS_RANGE: (f64, f64) = (1e-4, 1.0);
 
@@ -333,7 +337,10 @@ struct Running {
     ctl: Controller,
     /// t_start [s]: sample j is at t_start + j·Ts.
     t_start: f64,
-    /// Index of the next sample.
+    /// End of the last step [s] (t_start before the first).
+    t_end: f64,
+    /// Index of the next sample: the first j with t_j ≥ t_end (within the
+    /// rounding allowance).
     next: u64,
     /// The first sample (bumpless start) is done.
     started: bool,
@@ -453,7 +460,7 @@ impl BoostController {
 impl Model for BoostController {
     type Binding = Binding;
 
-    /// 1: tables (name, text), Ts, inputs, t_start, next sample, started, the
+    /// 1: tables (name, text), Ts, inputs, t_start, t_end, next sample, started, the
     /// controller state (filter stages, I, D, y_prev), held outputs, warning flags.
     const STATE_VERSION: u32 = 1;
 
@@ -579,6 +586,7 @@ impl Model for BoostController {
         self.running = Some(Running {
             ctl,
             t_start: start_time,
+            t_end: start_time,
             next: 0,
             started: false,
         });
@@ -593,7 +601,8 @@ impl Model for BoostController {
         };
         let ts = run.ctl.ts();
         // A sample within 1e-6 Ts of the step's end belongs to the next step.
-        let end = t + h - 1e-6 * ts;
+        let end = t + h - SAMPLE_EPS * ts;
+        self.running.as_mut().expect("checked above").t_end = t + h;
         loop {
             let run = self.running.as_mut().expect("checked above");
             let t_j = run.t_start + run.next as f64 * ts;
@@ -615,6 +624,7 @@ impl Model for BoostController {
         w.bool(self.running.is_some());
         if let Some(run) = &self.running {
             w.f64(run.t_start);
+            w.f64(run.t_end);
             w.u64(run.next);
             w.bool(run.started);
             let st = &run.ctl.state;
@@ -653,6 +663,7 @@ impl Model for BoostController {
         m.running = None;
         if r.bool()? {
             let t_start = r.f64()?;
+            let t_end = r.f64()?;
             let next = r.u64()?;
             let started = r.bool()?;
             let n = r.u64()? as usize;
@@ -667,13 +678,23 @@ impl Model for BoostController {
             let d = r.f64()?;
             let has_y = r.bool()?;
             let y = r.f64()?;
-            let finite = [t_start, i, d, y].iter().chain(&x).all(|v| v.is_finite());
+            let finite = [t_start, t_end, i, d, y]
+                .iter()
+                .chain(&x)
+                .all(|v| v.is_finite());
             if !finite {
                 return Err("non-finite controller state".into());
             }
             let ts = m.ts();
             if !(TS_RANGE.0..=TS_RANGE.1).contains(&ts) {
                 return Err(format!("invalid sample time {ts}"));
+            }
+            // The sample clock must be where a run would have left it.
+            let t_next = t_start + next as f64 * ts;
+            if !(t_next >= t_end - 2.0 * SAMPLE_EPS * ts && t_next < t_end + ts) {
+                return Err(format!(
+                    "inconsistent sample clock: next sample at {t_next} s after a step to {t_end} s"
+                ));
             }
             let mut ctl = Controller::new(&m.tables, ts);
             ctl.state = State {
@@ -685,6 +706,7 @@ impl Model for BoostController {
             m.running = Some(Running {
                 ctl,
                 t_start,
+                t_end,
                 next,
                 started,
             });
@@ -966,5 +988,12 @@ mod tests {
         let before = format!("{n:?}");
         assert!(n.load(&mut Reader::new(&bytes[..bytes.len() - 3])).is_err());
         assert_eq!(before, format!("{n:?}"));
+        // A sample clock far behind the time (which would make the next step take
+        // a million samples) is refused.
+        m.running.as_mut().unwrap().next = 3;
+        let mut w = Writer::new();
+        m.save(&mut w);
+        let e = n.load(&mut Reader::new(&w.into_bytes())).unwrap_err();
+        assert!(e.contains("sample clock"), "{e}");
     }
 }
