@@ -1,13 +1,13 @@
 """The Rust controller (BoostController.fmu) and the Python controller
 (validation/controller.py) are one algorithm: the P10 reference steps at 2500 rpm,
 each controller driving WastegateEngine.fmu through fmpy's FMU2Slave at 10 ms, give
-p_ac traces that agree within 0.05 kPa at every sample.
+p_ac traces that agree within 0.05 kPa at every sample (measured: they are identical).
 
-Both loops are the same discrete loop: at t_k the controller reads p_ac(t_k) and the
-reference, its command u_k is applied over [t_k, t_k + 10 ms). With the FMU this is
-the order "set the controller's inputs, step the controller, pass u_wg, step the
-engine" (the controller samples at the start of its step). Both read the same tables
-file, the one shipped in the FMU's resources/."""
+The Python side is validation's own loop (loop.run_closed_loop): at t_k the controller
+reads p_ac(t_k) and the reference, its command u_k is applied over [t_k, t_k + 10 ms).
+With the FMU the same loop is the order "set the controller's inputs, step the
+controller, pass u_wg, step the engine" (the controller samples at the start of its
+step). Both read the same tables file, the one shipped in the FMU's resources/."""
 
 from __future__ import annotations
 
@@ -24,8 +24,11 @@ controller_py = pytest.importorskip("validation.controller",
 
 TABLES = ROOT / "fmu-src" / "controller" / "resources" / "controller-baseline.json"
 DT = 0.01
-#: P10 (cf. the paper's Fig. 15): 2500 rpm, WOT, reference steps at t = 1 s, 6 s after.
-P10_STEPS = [(2500.0, 150.0, 180.0), (2500.0, 170.0, 180.0)]
+#: P10 (cf. the paper's Fig. 15): 2500 rpm, WOT, reference steps at t = 1 s, 6 s after;
+#: also P11's (4500 rpm) and a step down between schedule speeds (interpolated tables).
+STEPS = [(2500.0, 150.0, 180.0), (2500.0, 170.0, 180.0), (4500.0, 160.0, 180.0),
+         (4500.0, 170.0, 180.0), (3700.0, 190.0, 165.0), (2000.0, 145.0, 200.0)]
+#: (the last one is beyond the reachable boost at 2000 rpm: the reference is clamped)
 T_PRE, T_POST = 1.0, 6.0
 
 
@@ -52,25 +55,16 @@ def ref(t: float, r0: float, r1: float) -> float:
 
 
 def python_loop(engine, speed, r0, r1):
-    """validation's controller in the loop; returns (p_ac [kPa], u_wg [%]) per sample."""
+    """validation's own closed loop (``loop.run_closed_loop`` on ``fmu.FmuRunner``)
+    with the Python controller; returns (p_ac [kPa], u_wg [%]) per sample."""
+    from validation.fmu import FmuRunner
+    from validation.loop import run_closed_loop
+
     c = controller_py.BoostController(controller_py.Tables.load(TABLES))
     assert c.Ts == DT
-    u0 = float(min(max(c.feedforward(r0, speed), c.u_min), c.u_max))
-    e = engine_at(engine, u0, speed)
-    pac, uwg = engine.vr["p_ac"], engine.vr["u_wg"]
-    y = e.getReal([pac])[0] * 1e-3
-    c.initialise(r0, y, speed, u0)
-    ys, us = [], []
-    for k in range(int(round((T_PRE + T_POST) / DT)) + 1):
-        t = k * DT
-        u = c.update(ref(t, r0, r1), y, speed)
-        ys.append(y)
-        us.append(u)
-        e.setReal([uwg], [u])
-        e.doStep(currentCommunicationPoint=t, communicationStepSize=DT)
-        y = e.getReal([pac])[0] * 1e-3
-    e.freeInstance()
-    return np.array(ys), np.array(us)
+    tr = run_closed_loop(FmuRunner(engine.path), c, speed, lambda t: ref(t, r0, r1),
+                         T_PRE + T_POST)
+    return np.asarray(tr["p_ac"]), np.asarray(tr["u_wg"])
 
 
 def fmu_loop(engine, ctl, speed, r0, r1):
@@ -105,14 +99,15 @@ def test_shipped_tables_are_the_python_default():
     assert controller_py.Tables.load(default).to_dict() == controller_py.Tables.load(TABLES).to_dict()
 
 
-@pytest.mark.parametrize("speed,r0,r1", P10_STEPS)
-def test_p10_steps_agree_with_the_python_controller(controller, tmp_path_factory, speed, r0, r1):
+@pytest.mark.parametrize("speed,r0,r1", STEPS)
+def test_steps_agree_with_the_python_controller(controller, tmp_path_factory, speed, r0, r1):
     engine = built_fmu("WastegateEngine", tmp_path_factory)
     y_py, u_py = python_loop(engine, speed, r0, r1)
     y_fmu, u_fmu = fmu_loop(engine, controller, speed, r0, r1)
     dy = np.max(np.abs(y_py - y_fmu))
     du = np.max(np.abs(u_py - u_fmu))
-    print(f"P10 {speed:.0f} rpm {r0:.0f}->{r1:.0f} kPa: max |dp_ac| = {dy:.3g} kPa, "
+    print(f"{speed:.0f} rpm {r0:.0f}->{r1:.0f} kPa: max |dp_ac| = {dy:.3g} kPa, "
           f"max |du_wg| = {du:.3g} %, p_ac end {y_fmu[-1]:.2f} kPa")
-    assert y_fmu[-1] == pytest.approx(r1, abs=1.0), "the loop does not reach the reference"
+    target = controller_py.BoostController(controller_py.Tables.load(TABLES)).clamp_ref(r1, speed)
+    assert y_fmu[-1] == pytest.approx(target, abs=1.0), "the loop does not reach the reference"
     assert dy < 0.05, f"p_ac traces differ by up to {dy:.3f} kPa"
