@@ -59,10 +59,12 @@ def system_dir() -> Path:
 
 
 def ssp_path() -> Path:
+    """``target/fmu/BoostLoop.ssp``."""
     return repo_root() / "target" / "fmu" / f"{SYSTEM}.ssp"
 
 
 def osp_path() -> Path:
+    """The OSP system structure of the unpacked system."""
     return system_dir() / "OspSystemStructure.xml"
 
 
@@ -71,7 +73,7 @@ def engine_fmu() -> Path:
     return system_dir() / "resources" / "WastegateEngine.fmu"
 
 
-def check_built():
+def check_built() -> None:
     """Raise :class:`SystemMissing` (saying how to build it) unless the system is built."""
     need = [ssp_path(), osp_path(), system_dir() / "SystemStructure.ssd"]
     need += [system_dir() / "resources" / f"{m}.fmu"
@@ -121,7 +123,7 @@ def _samples(t_end: float, ts: float, h: float) -> tuple[int, int]:
     return int(round(t_end / ts)), m
 
 
-def controller_tables():
+def controller_tables() -> "Tables":  # noqa: F821  (validation.controller.Tables)
     """The tables the system's BoostController.fmu uses (the JSON file of its resources/
     that its ``tables`` parameter names by default), as :class:`validation.controller.Tables`."""
     import json
