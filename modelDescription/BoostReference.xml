@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BoostReference" guid="{6ee0eeb1-cd19-9ab3-c9b4-5a3f7403439d}" description="Set-point generator of a boost control experiment: boost reference p_ref and engine speed over time (step, ramp or piecewise-constant table)" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="boost-reference 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BoostReference" guid="{fbe5c5d6-847f-e8bb-40f3-2488dd84e9b2}" description="Set-point generator of a boost control experiment: boost reference p_ref and engine speed over time (step, ramp or piecewise-constant table)" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="boost-reference 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BoostReference" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="kPa" factor="0.001"/><DisplayUnit name="bar" factor="1e-5"/></Unit>
@@ -66,8 +66,8 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="1"/>
-      <Unknown index="2"/>
+      <Unknown index="1" dependencies=""/>
+      <Unknown index="2" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="1"/>

@@ -314,6 +314,11 @@ impl Model for BoostReference {
         include_str!("documentation.html")
     }
 
+    /// The outputs are functions of time only (the generator has no inputs).
+    fn output_dependencies(_b: Binding) -> Option<&'static [&'static str]> {
+        Some(&[])
+    }
+
     fn variables() -> Vec<Variable<Binding>> {
         build_table()
     }
