@@ -263,6 +263,13 @@ def test_linear_transformations_of_a_connection_are_applied(built, tmp_path):
         assert np.mean(tr.p_ac[-50:]) == pytest.approx(182.0, abs=0.3), tr.engine
     with pytest.raises(ValueError, match="LinearTransformation"):
         cosim.build_container(tmp_path / "refused.fmu", ssp)
+    # What the README warns of: fmpy's SSP reader does not see the transformation (it
+    # looks for it in the ssd: namespace, the standard puts it in ssc:).
+    from fmpy.ssp.ssd import read_ssd
+
+    conns = read_ssd(str(ssp)).system.connections
+    scaled = [c for c in conns if (c.startElement, c.startConnector) == ("reference", "p_ref")]
+    assert len(scaled) == 1 and getattr(scaled[0], "linearTransformation", None) is None
 
 
 def test_validation_row_runs_p10_and_p11_in_libcosim(built, tmp_path):
