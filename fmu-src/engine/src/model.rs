@@ -2,6 +2,7 @@
 //! [`fmi2`](fmi2) layer. Everything an importer sees is in the variable table
 //! built here: inputs, outputs, parameters, with units and bounds.
 
+use crate::plant::parameters::{REALS, SWITCHES};
 use crate::plant::{Envelope, Inputs, Outputs, Parameters, Plant, State, N_STATES};
 use crate::solver::WarmState;
 use fmi2::{
@@ -15,6 +16,9 @@ pub const PARAMETER_SETS: [&str; 2] = ["baseline", "big_turbo"];
 
 /// Default relative tolerance of the integrator (the plant's default).
 pub const DEFAULT_RTOL: f64 = crate::plant::DEFAULT_RTOL;
+
+/// Range of the integrator's relative tolerance [–].
+pub const TOLERANCE_RANGE: (f64, f64) = (1e-12, 1e-2);
 
 /// Valid range of the engine speed input [rpm]; beyond it the input is clamped.
 pub const SPEED_RANGE: (f64, f64) = (500.0, 7000.0);
@@ -41,10 +45,10 @@ pub enum Binding {
     Input(InputVar),
     /// An output, read from the plant's [`Outputs`].
     Output(OutputFn),
-    /// A Real field of [`Parameters`], by its JSON key.
-    Param(&'static str),
-    /// A Boolean field of [`Parameters`], by its JSON key.
-    Switch(&'static str),
+    /// A Real field of [`Parameters`], by its index in [`REALS`].
+    Param(usize),
+    /// A Boolean field of [`Parameters`], by its index in [`SWITCHES`].
+    Switch(usize),
     /// The parameter set's name.
     ParameterSet,
     /// The integrator's relative tolerance.
@@ -240,319 +244,6 @@ const OUTPUTS: &[(RealRow, OutputFn)] = &[
     ),
 ];
 
-/// The Real parameters users tune (spec §0: volumes, turbo, actuator), each a field
-/// of [`Parameters`] named by its JSON key. The start value is the `baseline` set's;
-/// choosing another `parameter_set` changes the value of every parameter not set
-/// explicitly.
-const PARAMS: &[(RealRow, &str)] = &[
-    (
-        (
-            "p_amb",
-            "Pa",
-            Some("kPa"),
-            5e4,
-            1.2e5,
-            1e5,
-            "Ambient pressure p_amb",
-        ),
-        "p_amb",
-    ),
-    (
-        (
-            "T_amb",
-            "K",
-            Some("degC"),
-            230.0,
-            330.0,
-            300.0,
-            "Ambient temperature T_amb (also the intercooler coolant temperature)",
-        ),
-        "t_amb",
-    ),
-    (
-        (
-            "lambda",
-            "1",
-            None,
-            0.7,
-            1.5,
-            1.0,
-            "Air/fuel equivalence ratio lambda",
-        ),
-        "lambda",
-    ),
-    (
-        (
-            "dtheta",
-            "deg",
-            None,
-            -40.0,
-            10.0,
-            10.0,
-            "Spark advance from MBT (0 = MBT; negative = retard), eq. E18",
-        ),
-        "dtheta",
-    ),
-    (
-        (
-            "V_af",
-            "m3",
-            None,
-            1e-4,
-            0.1,
-            1e-2,
-            "Volume after the air filter V_af",
-        ),
-        "v_af",
-    ),
-    (
-        (
-            "V_c",
-            "m3",
-            None,
-            1e-4,
-            0.1,
-            1e-2,
-            "Volume after the compressor V_c",
-        ),
-        "v_c",
-    ),
-    (
-        (
-            "V_ic",
-            "m3",
-            None,
-            1e-4,
-            0.1,
-            1e-2,
-            "Volume after the intercooler V_ic",
-        ),
-        "v_ic",
-    ),
-    (
-        (
-            "V_im",
-            "m3",
-            None,
-            1e-4,
-            0.1,
-            1e-3,
-            "Intake manifold volume V_im",
-        ),
-        "v_im",
-    ),
-    (
-        (
-            "V_em",
-            "m3",
-            None,
-            1e-4,
-            0.1,
-            1e-3,
-            "Exhaust manifold volume V_em",
-        ),
-        "v_em",
-    ),
-    (
-        (
-            "V_es",
-            "m3",
-            None,
-            1e-4,
-            0.2,
-            1e-2,
-            "Exhaust system volume V_es",
-        ),
-        "v_es",
-    ),
-    (
-        (
-            "D_c",
-            "m",
-            None,
-            0.01,
-            0.2,
-            0.04,
-            "Compressor wheel diameter D_c",
-        ),
-        "d_c",
-    ),
-    (
-        (
-            "D_t",
-            "m",
-            None,
-            0.01,
-            0.2,
-            0.04,
-            "Turbine wheel diameter D_t",
-        ),
-        "d_t",
-    ),
-    (
-        (
-            "J_tc",
-            "kg.m2",
-            None,
-            1e-7,
-            1e-2,
-            1e-4,
-            "Turbocharger inertia J_tc",
-        ),
-        "j_tc",
-    ),
-    (
-        (
-            "xi_tc",
-            "N.m.s/rad",
-            None,
-            0.0,
-            1e-3,
-            1e-6,
-            "Turbo shaft friction coefficient xi_tc",
-        ),
-        "xi_tc",
-    ),
-    (
-        (
-            "omega_max",
-            "rad/s",
-            Some("rpm"),
-            1e3,
-            5e4,
-            2e4,
-            "Maximum turbo speed omega_max (the state saturates there)",
-        ),
-        "omega_max",
-    ),
-    (
-        (
-            "CdA_wg",
-            "m2",
-            None,
-            0.0,
-            0.01,
-            1e-4,
-            "Effective full-open wastegate area C_d,wg*A_wg,max (eq. E26)",
-        ),
-        "cd_a_wg",
-    ),
-    (
-        (
-            "u_min",
-            "%",
-            None,
-            0.0,
-            100.0,
-            10.0,
-            "Duty cycle below which p_wg = p_ac (paper eq. 4)",
-        ),
-        "u_min",
-    ),
-    (
-        (
-            "u_max",
-            "%",
-            None,
-            0.0,
-            100.0,
-            100.0,
-            "Duty cycle above which p_wg = p_bc (paper eq. 4)",
-        ),
-        "u_max",
-    ),
-    (
-        (
-            "kappa",
-            "1",
-            None,
-            -1.0,
-            1.0,
-            1.0,
-            "Shape of the p_wg parabola between u_min and u_max (0 = linear; eq. 4)",
-        ),
-        "kappa",
-    ),
-    (
-        (
-            "k_wg",
-            "%/Pa",
-            None,
-            0.0,
-            1.0,
-            1e-3,
-            "Actuator gain k of the static position (paper eq. 1)",
-        ),
-        "k_wg",
-    ),
-    (
-        (
-            "p0_ref",
-            "Pa",
-            Some("kPa"),
-            5e4,
-            5e5,
-            1e5,
-            "Actuator opening pressure p0 at low speed (paper eq. 1)",
-        ),
-        "p0_ref",
-    ),
-    (
-        (
-            "p0_slope",
-            "Pa/rpm",
-            None,
-            -1e3,
-            1e3,
-            10.0,
-            "Slope of p0(N) between n_p0_lo and n_p0_hi",
-        ),
-        "p0_slope",
-    ),
-    (
-        (
-            "A_wg",
-            "%",
-            None,
-            0.0,
-            50.0,
-            5.0,
-            "Oscillation amplitude A of the small-opening correction (paper eqs. 2-3)",
-        ),
-        "amp_a",
-    ),
-    (
-        (
-            "beta_wg",
-            "1",
-            None,
-            1.0,
-            20.0,
-            3.0,
-            "Zero factor beta of the position dynamics H(s) (paper eq. 6), beta > 1",
-        ),
-        "beta_wg",
-    ),
-    (
-        (
-            "T_wg",
-            "s",
-            None,
-            1e-3,
-            10.0,
-            0.25,
-            "Time constant T of the position dynamics H(s) (paper eq. 6)",
-        ),
-        "t_wg",
-    ),
-];
-
-/// Boolean parameters: FMI name, JSON key, description.
-const SWITCHES: &[(&str, &str, &str)] = &[
-    ("small_opening_correction", "small_opening_correction", "Small-opening correction of the wastegate position (paper eqs. 2-3) on"),
-    ("position_dynamics", "position_dynamics", "Wastegate position dynamics H(s) = (beta T s + 1)/(T s + 1)^2 (paper eq. 6) on; off = static position"),
-];
-
 /// A unit: name, exponents of (kg, m, s, A, K, mol, cd, rad), factor to the base
 /// unit, display units.
 const fn unit(
@@ -673,8 +364,7 @@ fn input_start(var: InputVar) -> f64 {
 }
 
 fn build_table() -> Vec<Variable<Binding>> {
-    let defaults = serde_json::to_value(Parameters::default()).unwrap_or_default();
-    let default_field = |key: &str| defaults.get(key).cloned().unwrap_or_default();
+    let defaults = Parameters::default();
     let mut rows = Vec::new();
     for &(row, var) in INPUTS {
         rows.push(real(
@@ -698,31 +388,41 @@ fn build_table() -> Vec<Variable<Binding>> {
         binding: Binding::ParameterSet,
     });
     rows.push(real(
-        ("tolerance", "1", None, 1e-12, 1e-2, 1e-5, "Relative tolerance of the internal stiff integrator; when fmi2SetupExperiment defines a tolerance, that one is used instead, whichever is set last"),
+        ("tolerance", "1", None, TOLERANCE_RANGE.0, TOLERANCE_RANGE.1, 1e-5, "Relative tolerance of the internal stiff integrator; when fmi2SetupExperiment defines a tolerance, that one is used instead, whichever is set last"),
         Causality::Parameter,
         Some(DEFAULT_RTOL),
         Binding::Tolerance,
     ));
-    for &(name, key, d) in SWITCHES {
+    for (i, s) in SWITCHES.iter().enumerate() {
         rows.push(Variable {
             vr: 0,
-            name,
+            name: s.fmi_name,
             causality: Causality::Parameter,
             variability: Variability::Fixed,
             initial: Some(Initial::Exact),
             kind: Kind::Boolean {
-                start: default_field(key).as_bool(),
+                start: Some((s.get)(&defaults)),
             },
-            description: d,
-            binding: Binding::Switch(key),
+            description: s.description,
+            binding: Binding::Switch(i),
         });
     }
-    for &(row, key) in PARAMS {
+    for (i, s) in REALS.iter().enumerate() {
+        let Some(f) = s.fmi else { continue };
+        let row = (
+            f.name,
+            s.unit,
+            f.display_unit,
+            s.min,
+            s.max,
+            f.nominal,
+            f.description,
+        );
         rows.push(real(
             row,
             Causality::Parameter,
-            default_field(key).as_f64(),
-            Binding::Param(key),
+            Some((s.get)(&defaults)),
+            Binding::Param(i),
         ));
     }
     for (i, r) in rows.iter_mut().enumerate() {
@@ -739,7 +439,7 @@ pub struct WastegateEngine {
     /// Index of the chosen set in [`PARAMETER_SETS`].
     set: usize,
     /// Parameters the user set explicitly, applied over the chosen set.
-    overrides: Vec<(&'static str, serde_json::Value)>,
+    overrides: Vec<Override>,
     /// The effective parameters.
     params: Parameters,
     /// The `tolerance` parameter.
@@ -753,6 +453,36 @@ pub struct WastegateEngine {
     outputs: Outputs,
     /// The envelope flags of the last step, to warn once per excursion.
     envelope: Envelope,
+    /// Bit i set: output i of [`OUTPUTS`] was outside its declared range after the
+    /// last step (to warn once per excursion).
+    outside: u32,
+}
+
+/// The name of the first non-finite output, if any.
+fn non_finite_output(o: &Outputs) -> Option<&'static str> {
+    OUTPUTS
+        .iter()
+        .find(|(_, get)| !get(o).is_finite())
+        .map(|(row, _)| row.0)
+}
+
+/// A parameter the user set explicitly (index into [`REALS`] or [`SWITCHES`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Override {
+    Real(usize, f64),
+    Switch(usize, bool),
+}
+
+impl Override {
+    fn apply(self, p: &mut Parameters) {
+        match self {
+            Override::Real(i, v) => (REALS[i].set)(p, v),
+            Override::Switch(i, v) => (SWITCHES[i].set)(p, v),
+        }
+    }
+    fn same_field(self, other: Override) -> bool {
+        matches!((self, other), (Override::Real(a, _), Override::Real(b, _)) | (Override::Switch(a, _), Override::Switch(b, _)) if a == b)
+    }
 }
 
 /// The parameter sets as shipped, compiled in for importers that give no resources.
@@ -798,26 +528,41 @@ impl WastegateEngine {
         }
     }
 
-    fn rebuild_params(&mut self) -> Result<(), String> {
-        let mut v = serde_json::to_value(&self.sets[self.set]).map_err(|e| e.to_string())?;
-        for (k, x) in &self.overrides {
-            v[*k] = x.clone();
+    /// The effective parameters: the chosen set with the explicit values over it.
+    fn rebuild_params(&mut self) {
+        let mut p = self.sets[self.set].clone();
+        for o in &self.overrides {
+            o.apply(&mut p);
         }
-        self.params = serde_json::from_value(v).map_err(|e| e.to_string())?;
-        Ok(())
+        self.params = p;
     }
 
-    fn set_override(&mut self, key: &'static str, value: serde_json::Value) -> Result<(), String> {
-        self.overrides.retain(|(k, _)| *k != key);
-        self.overrides.push((key, value));
-        self.rebuild_params()
+    fn set_override(&mut self, o: Override) {
+        self.overrides.retain(|x| !x.same_field(o));
+        self.overrides.push(o);
+        o.apply(&mut self.params);
     }
 
-    fn param_field(&self, key: &str) -> serde_json::Value {
-        serde_json::to_value(&self.params)
-            .ok()
-            .and_then(|v| v.get(key).cloned())
-            .unwrap_or(serde_json::Value::Null)
+    /// Log a warning for each output that has just left its declared range (once per
+    /// excursion; the value is still returned as computed).
+    fn report_outputs(&mut self, log: &mut dyn Log) {
+        let mut now = 0u32;
+        for (i, (row, get)) in OUTPUTS.iter().enumerate() {
+            let (name, unit, _, min, max, ..) = *row;
+            let v = get(&self.outputs);
+            if v < min || v > max {
+                now |= 1 << i;
+                if self.outside & (1 << i) == 0 {
+                    log.log(
+                        Status::Warning,
+                        &format!(
+                            "output {name} = {v} {unit} left its declared range [{min}, {max}]"
+                        ),
+                    );
+                }
+            }
+        }
+        self.outside = now;
     }
 
     /// Log a warning for each envelope flag that has just become true.
@@ -860,10 +605,11 @@ impl WastegateEngine {
 impl Model for WastegateEngine {
     type Binding = Binding;
 
-    /// 2: parameters, the tolerance parameter and the experiment's tolerance, inputs,
-    /// plant state, the integrator's warm state (h_next and the reused Jacobian),
-    /// envelope flags.
-    const STATE_VERSION: u32 = 2;
+    /// 3: parameter set and the explicit parameters (index and value, no JSON), the
+    /// tolerance parameter and the experiment's tolerance, inputs, plant state, the
+    /// integrator's warm state (h_next and the reused Jacobian), envelope flags and
+    /// the outputs outside their range.
+    const STATE_VERSION: u32 = 3;
 
     fn info() -> &'static ModelInfo {
         &INFO
@@ -906,6 +652,7 @@ impl Model for WastegateEngine {
             plant: None,
             outputs: Outputs::default(),
             envelope: Envelope::default(),
+            outside: 0,
         })
     }
 
@@ -913,7 +660,7 @@ impl Model for WastegateEngine {
         match b {
             Binding::Input(var) => Self::input(&self.inputs, var),
             Binding::Output(get) => get(&self.outputs),
-            Binding::Param(key) => self.param_field(key).as_f64().unwrap_or(f64::NAN),
+            Binding::Param(i) => (REALS[i].get)(&self.params),
             Binding::Tolerance => self.tolerance,
             Binding::Switch(_) | Binding::ParameterSet => f64::NAN,
         }
@@ -921,7 +668,7 @@ impl Model for WastegateEngine {
 
     fn get_boolean(&self, b: Binding) -> bool {
         match b {
-            Binding::Switch(key) => self.param_field(key).as_bool().unwrap_or(false),
+            Binding::Switch(i) => (SWITCHES[i].get)(&self.params),
             _ => false,
         }
     }
@@ -938,7 +685,10 @@ impl Model for WastegateEngine {
             Binding::Input(InputVar::UWg) => self.inputs.u_wg = v,
             Binding::Input(InputVar::Throttle) => self.inputs.throttle = v,
             Binding::Input(InputVar::Speed) => self.inputs.speed = v,
-            Binding::Param(key) => self.set_override(key, serde_json::Value::from(v))?,
+            Binding::Param(i) => {
+                REALS[i].check(v)?;
+                self.set_override(Override::Real(i, v))
+            }
             Binding::Tolerance => self.tolerance = v,
             other => return Err(format!("{other:?} is not a settable Real")),
         }
@@ -947,7 +697,10 @@ impl Model for WastegateEngine {
 
     fn set_boolean(&mut self, b: Binding, v: bool, _log: &mut dyn Log) -> Result<(), String> {
         match b {
-            Binding::Switch(key) => self.set_override(key, serde_json::Value::from(v)),
+            Binding::Switch(i) => {
+                self.set_override(Override::Switch(i, v));
+                Ok(())
+            }
             other => Err(format!("{other:?} is not a Boolean")),
         }
     }
@@ -959,7 +712,8 @@ impl Model for WastegateEngine {
                     .iter()
                     .position(|s| *s == v)
                     .ok_or_else(|| format!("unknown parameter set {v:?}"))?;
-                self.rebuild_params()
+                self.rebuild_params();
+                Ok(())
             }
             other => Err(format!("{other:?} is not a String")),
         }
@@ -970,7 +724,7 @@ impl Model for WastegateEngine {
         tolerance: f64,
         log: &mut dyn Log,
     ) -> Result<(), String> {
-        let t = tolerance.clamp(1e-12, 1e-2);
+        let t = tolerance.clamp(TOLERANCE_RANGE.0, TOLERANCE_RANGE.1);
         self.experiment_tolerance = Some(t);
         log.log(
             Status::Ok,
@@ -991,6 +745,8 @@ impl Model for WastegateEngine {
         self.plant = Some(plant);
         self.envelope = Envelope::default();
         self.report_envelope(env, log);
+        self.outside = 0;
+        self.report_outputs(log);
         Ok(())
     }
 
@@ -1003,30 +759,42 @@ impl Model for WastegateEngine {
             *plant = before;
             return Err(StepError::Discard {
                 last_successful_time: t,
-                message: format!("integration failed ({e}); the state is kept at t = {t} s"),
+                message: format!("{e}; the state is kept at t = {t} s"),
             });
         }
         let outputs = plant.outputs(&self.inputs);
         let env = plant.envelope(&self.inputs);
-        if !OUTPUTS.iter().all(|(_, get)| get(&outputs).is_finite()) {
+        if let Some(name) = non_finite_output(&outputs) {
             *plant = before;
             return Err(StepError::Discard {
                 last_successful_time: t,
-                message: "non-finite outputs; the state is kept at the start of the step".into(),
+                message: format!(
+                    "non-finite output {name}; the state is kept at the start of the step"
+                ),
             });
         }
         self.outputs = outputs;
         self.report_envelope(env, log);
+        self.report_outputs(log);
         Ok(())
     }
 
     fn save(&self, w: &mut Writer) {
         w.u64(self.set as u64);
-        w.str(&serde_json::to_string(&self.params).unwrap_or_default());
         w.u64(self.overrides.len() as u64);
-        for (k, v) in &self.overrides {
-            w.str(k);
-            w.str(&v.to_string());
+        for o in &self.overrides {
+            match *o {
+                Override::Real(i, v) => {
+                    w.u8(0);
+                    w.u64(i as u64);
+                    w.f64(v);
+                }
+                Override::Switch(i, v) => {
+                    w.u8(1);
+                    w.u64(i as u64);
+                    w.bool(v);
+                }
+            }
         }
         w.f64(self.tolerance);
         w.bool(self.experiment_tolerance.is_some());
@@ -1041,8 +809,13 @@ impl Model for WastegateEngine {
         w.bool(self.envelope.speed);
         w.bool(self.envelope.p_im);
         w.bool(self.envelope.omega_tc);
+        w.u32(self.outside);
     }
 
+    /// Restore from [`WastegateEngine::save`]'s bytes. Everything is checked as
+    /// `fmi2SetReal` and initialization would: the parameter set, each explicit
+    /// parameter against its range, the resulting set ([`Parameters::validate`]),
+    /// the tolerance and each input against its declared range, the plant state.
     fn load(&mut self, r: &mut Reader) -> Result<(), String> {
         let mut m = self.clone();
         let set = r.u64()? as usize;
@@ -1050,45 +823,48 @@ impl Model for WastegateEngine {
             return Err(format!("invalid parameter set index {set}"));
         }
         m.set = set;
-        m.params = Parameters::from_json(&r.string()?)?;
-        m.params.validate()?;
         let n = r.u64()?;
-        let known: Vec<&'static str> = Self::variables()
-            .iter()
-            .filter_map(|v| match v.binding {
-                Binding::Param(k) | Binding::Switch(k) => Some(k),
-                _ => None,
-            })
-            .collect();
+        if n > (REALS.len() + SWITCHES.len()) as u64 {
+            return Err(format!("{n} explicit parameters: more than there are"));
+        }
         m.overrides.clear();
         for _ in 0..n {
-            let k = r.string()?;
-            let key = *known
-                .iter()
-                .find(|x| **x == k)
-                .ok_or(format!("unknown parameter {k:?}"))?;
-            let v: serde_json::Value =
-                serde_json::from_str(&r.string()?).map_err(|e| e.to_string())?;
-            m.overrides.push((key, v));
+            let kind = r.u8()?;
+            let i = r.u64()? as usize;
+            let o = match kind {
+                0 if i < REALS.len() => {
+                    let v = r.f64()?;
+                    REALS[i].check(v)?;
+                    Override::Real(i, v)
+                }
+                1 if i < SWITCHES.len() => Override::Switch(i, r.bool()?),
+                _ => return Err(format!("invalid explicit parameter ({kind}, {i})")),
+            };
+            m.set_override(o);
         }
+        m.rebuild_params();
+        m.params.validate()?;
         m.tolerance = r.f64()?;
         let defined = r.bool()?;
         let experiment = r.f64()?;
         m.experiment_tolerance = defined.then_some(experiment);
-        let legal = |t: f64| (1e-12..=1e-2).contains(&t);
+        let legal = |t: f64| (TOLERANCE_RANGE.0..=TOLERANCE_RANGE.1).contains(&t);
         if !legal(m.tolerance) || (defined && !legal(experiment)) {
             return Err(format!("invalid tolerance {} / {experiment}", m.tolerance));
         }
         let mut u = [0.0; 3];
         r.f64s_into(&mut u)?;
-        if !u.iter().all(|x| x.is_finite()) {
-            return Err("non-finite inputs".into());
+        for ((row, var), v) in INPUTS.iter().zip(u) {
+            let (name, unit, _, min, max, ..) = *row;
+            if !(min..=max).contains(&v) {
+                return Err(format!("input {name} = {v} {unit} outside [{min}, {max}]"));
+            }
+            match var {
+                InputVar::UWg => m.inputs.u_wg = v,
+                InputVar::Throttle => m.inputs.throttle = v,
+                InputVar::Speed => m.inputs.speed = v,
+            }
         }
-        m.inputs = Inputs {
-            u_wg: u[0],
-            throttle: u[1],
-            speed: u[2],
-        };
         m.plant = None;
         if r.bool()? {
             let mut x = [0.0; N_STATES];
@@ -1109,6 +885,9 @@ impl Model for WastegateEngine {
             plant.set_warm_state(warm);
             plant.set_time(t);
             m.outputs = plant.outputs(&m.inputs);
+            if let Some(name) = non_finite_output(&m.outputs) {
+                return Err(format!("the state gives a non-finite {name}"));
+            }
             m.plant = Some(plant);
         } else {
             m.outputs = Outputs::default();
@@ -1118,6 +897,7 @@ impl Model for WastegateEngine {
             p_im: r.bool()?,
             omega_tc: r.bool()?,
         };
+        m.outside = r.u32()?;
         *self = m;
         Ok(())
     }
@@ -1257,19 +1037,77 @@ mod tests {
     }
 
     #[test]
-    fn every_parameter_key_is_a_field() {
-        let v = serde_json::to_value(Parameters::default()).unwrap();
-        for &((name, ..), key) in PARAMS {
-            assert!(
-                v.get(key).and_then(|x| x.as_f64()).is_some(),
-                "{name}: {key} not a Real field"
-            );
+    fn fmi_parameters_have_the_ranges_of_the_parameter_table() {
+        let vars = WastegateEngine::variables();
+        let mut n = 0;
+        for v in &vars {
+            if let (Binding::Param(i), Kind::Real { min, max, unit, .. }) = (v.binding, v.kind) {
+                let s = &REALS[i];
+                assert_eq!((min, max, unit), (s.min, s.max, s.unit), "{}", v.name);
+                assert_eq!(Some(v.name), s.fmi.map(|f| f.name));
+                n += 1;
+            }
         }
-        for &(name, key, _) in SWITCHES {
-            assert!(
-                v.get(key).and_then(|x| x.as_bool()).is_some(),
-                "{name}: {key} not a Boolean field"
-            );
+        assert_eq!(n, REALS.iter().filter(|s| s.fmi.is_some()).count());
+        // a value outside the range is refused by the model too (not only by fmi2SetReal)
+        let mut m = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
+        let e = m.set_real(binding("k_wg"), 0.5, &mut Quiet).unwrap_err();
+        assert!(e.contains("`k_wg`") && e.contains("0.5"), "{e}");
+    }
+
+    #[test]
+    fn a_forged_state_outside_the_ranges_is_refused() {
+        let mut m = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
+        m.initialize(0.0, &mut Quiet).unwrap();
+        let save = |m: &WastegateEngine| {
+            let mut w = Writer::new();
+            m.save(&mut w);
+            w.into_bytes()
+        };
+        let good = save(&m);
+        let mut n = m.clone();
+        n.load(&mut Reader::new(&good)).unwrap();
+        // an input outside its range
+        let mut forged = m.clone();
+        forged.inputs.u_wg = -1.7e308;
+        let e = n.load(&mut Reader::new(&save(&forged))).unwrap_err();
+        assert!(e.contains("u_wg"), "{e}");
+        let mut forged = m.clone();
+        forged.inputs.speed = 0.0;
+        assert!(n.load(&mut Reader::new(&save(&forged))).is_err());
+        // an explicit parameter outside its range
+        let mut forged = m.clone();
+        let i = REALS.iter().position(|s| s.key == "v_im").unwrap();
+        forged.overrides.push(Override::Real(i, 1e308));
+        let e = n.load(&mut Reader::new(&save(&forged))).unwrap_err();
+        assert!(e.contains("`v_im`") && e.contains("1e308"), "{e}");
+        // an index past the table
+        let mut forged = m.clone();
+        forged.overrides.push(Override::Real(REALS.len(), 1.0));
+        assert!(n.load(&mut Reader::new(&save(&forged))).is_err());
+    }
+
+    #[test]
+    fn an_output_outside_its_range_is_reported_once_per_excursion() {
+        struct Count(usize);
+        impl Log for Count {
+            fn log(&mut self, s: Status, m: &str) {
+                if s == Status::Warning && m.contains("declared range") {
+                    self.0 += 1;
+                }
+            }
         }
+        let mut m = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
+        m.initialize(0.0, &mut Quiet).unwrap();
+        let mut log = Count(0);
+        m.outputs.tq_e = 2e4;
+        m.report_outputs(&mut log);
+        m.report_outputs(&mut log);
+        assert_eq!(log.0, 1);
+        m.outputs.tq_e = 100.0;
+        m.report_outputs(&mut log);
+        m.outputs.tq_e = -2e4;
+        m.report_outputs(&mut log);
+        assert_eq!(log.0, 2);
     }
 }

@@ -262,7 +262,9 @@ fn plant_steady_fallback_by_simulation() {
     ] {
         let mut plant = Plant::new(par.clone());
         let cold = wastegate_engine::plant::engine::cold_state(&par, &u);
-        plant.settle_by_simulation(&u, cold).unwrap();
+        plant
+            .settle_by_simulation(&u, cold, wastegate_engine::plant::INIT_RHS_BUDGET)
+            .unwrap();
         assert!(steady::is_steady(&par, &u, plant.state()));
         let mut direct = Plant::new(par.clone());
         direct.initialize_steady(&u).unwrap();

@@ -143,13 +143,28 @@ unsafe fn string(p: *const c_char, what: &str) -> Result<String, String> {
         .map_err(|_| format!("{what} is not valid UTF-8"))
 }
 
-/// Percent-decode a `file:` URI into a path.
+/// Percent-decode a `file:` URI into a path (RFC 8089): the scheme and the host
+/// `localhost` are case-insensitive, a `?query` or `#fragment` is ignored; only an
+/// empty host or `localhost` is local.
 pub fn file_uri_to_path(uri: &str) -> Option<std::path::PathBuf> {
-    let rest = uri
-        .strip_prefix("file://")
-        .or_else(|| uri.strip_prefix("file:"))?;
-    // file://host/path: only an empty host or "localhost" is local.
-    let rest = rest.strip_prefix("localhost").unwrap_or(rest);
+    let scheme = uri.get(..5)?;
+    if !scheme.eq_ignore_ascii_case("file:") {
+        return None;
+    }
+    let rest = &uri[5..];
+    let rest = rest.split(['?', '#']).next().unwrap_or("");
+    let rest = match rest.strip_prefix("//") {
+        Some(auth) => {
+            // file://host/path
+            let slash = auth.find('/').unwrap_or(auth.len());
+            let host = &auth[..slash];
+            if !(host.is_empty() || host.eq_ignore_ascii_case("localhost")) {
+                return None;
+            }
+            &auth[slash..]
+        }
+        None => rest,
+    };
     let bytes = rest.as_bytes();
     let mut out = Vec::with_capacity(bytes.len());
     let mut i = 0;

@@ -543,5 +543,21 @@ fn resource_uris_are_percent_decoded() {
         std::path::PathBuf::from("/x")
     );
     assert!(file_uri_to_path("http://x/y").is_none());
+    // RFC 8089: the scheme is case-insensitive, query and fragment are not the path
+    for uri in [
+        "FILE:///tmp/r/",
+        "File:///tmp/r/",
+        "file:///tmp/r/?x=1",
+        "file:///tmp/r/#frag",
+        "file://LOCALHOST/tmp/r/?a#b",
+    ] {
+        assert_eq!(
+            file_uri_to_path(uri).unwrap(),
+            std::path::PathBuf::from("/tmp/r/"),
+            "{uri}"
+        );
+    }
+    assert!(file_uri_to_path("file://otherhost/tmp/r/").is_none());
+    assert!(file_uri_to_path("fil").is_none());
     assert!(file_uri_to_path("file:///bad%zz").is_none());
 }

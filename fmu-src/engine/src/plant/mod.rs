@@ -89,6 +89,32 @@ const PRESIM_TIME: f64 = 600.0;
 const PRESIM_CHUNK: f64 = 10.0;
 /// PTC iterations tried after each pre-simulation chunk.
 const PRESIM_PTC_ITER: usize = 10;
+/// Work budget of [`Plant::initialize_steady`] in RHS evaluations (PTC and
+/// pre-simulation together, Jacobian columns included). A count, not a clock, so the
+/// outcome does not depend on the machine or its load: one evaluation takes about
+/// 0.7 µs in a release build on the reference machine (2 shared cores), the whole
+/// initialization that spends this budget about 0.4 s including LU factorizations.
+/// A converging PTC needs 150–1600 evaluations (0.2–3 ms), so the budget only ends
+/// searches that would not finish.
+pub const INIT_RHS_BUDGET: u64 = 300_000;
+/// Work budget of one [`Plant::advance`] in RHS evaluations (Jacobians included):
+/// `STEP_BUDGET_BASE + STEP_BUDGET_PER_SECOND · h`, multiplied by (1e-5/rtol)^(1/3)
+/// for tolerances tighter than the default (the step count of a third-order method
+/// grows like rtol^(-1/3)). At the default tolerance a 10 ms step may spend 600
+/// evaluations: it spends 5.3 on average and at most 210 in the standard transient
+/// with throttle steps (release build: 7 µs on average, about 0.7 ms at the
+/// budget); a 1 s step may spend 6 500.
+pub const STEP_BUDGET_BASE: f64 = 500.0;
+/// See [`STEP_BUDGET_BASE`] [1/s].
+pub const STEP_BUDGET_PER_SECOND: f64 = 6000.0;
+
+/// The RHS budget of one [`Plant::advance`] over `h` [s] at relative tolerance
+/// `rtol` (see [`STEP_BUDGET_BASE`]).
+pub fn step_budget(h: f64, rtol: f64) -> u64 {
+    let tighter = (DEFAULT_RTOL / rtol).max(1.0).cbrt();
+    let n = (STEP_BUDGET_BASE + STEP_BUDGET_PER_SECOND * h.max(0.0)) * tighter;
+    n.min(1e9) as u64
+}
 
 /// Inputs, held constant over a communication step.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -244,35 +270,57 @@ impl Plant {
     pub fn set_rtol(&mut self, rtol: f64) {
         self.integrator.set_rtol(rtol);
     }
-    /// Put the plant at the steady state for inputs `u`.
+    /// Put the plant at the steady state for inputs `u`, within [`INIT_RHS_BUDGET`]
+    /// RHS evaluations.
     ///
     /// Method ([`steady`]): pseudo-transient continuation (damped, scaled Newton with
     /// a growing pseudo time step, steps that double the residual rejected) from the
-    /// cold state of spec §5, then from a low-turbo-speed guess, with z1 = z2 = x_s
-    /// explicit. Over the grid 800–6500 rpm × throttle 0–100 % × u_wg 0–100 % it takes
-    /// 11–112 iterations of at most 14 RHS evaluations (release: about 0.2 ms
-    /// typical, a few ms at closed throttle, where the steady state lies within a few
-    /// Pa of the Π_c = 1 kink of (E8)–(E10)). Fallback if PTC fails: pre-simulation
-    /// with the integrator from the best PTC iterate in 10 s chunks, each followed by
-    /// a short PTC, up to 600 s; if that fails too, the error is returned and the state
-    /// is left at the end of the pre-simulation.
+    /// cold state, then from a low-turbo-speed guess, with z1 = z2 = x_s explicit.
+    /// Over the grid 800–6500 rpm × throttle 0–100 % × u_wg 0–100 % it takes 11–112
+    /// iterations of at most 14 RHS evaluations (release: about 0.2 ms typical, a few
+    /// ms at closed throttle, where the steady state lies within a few Pa of the
+    /// Π_c = 1 kink of (E8)–(E10)). Fallback if PTC fails: pre-simulation with the
+    /// integrator from the best PTC iterate in 10 s chunks, each followed by a short
+    /// PTC, up to 600 s or until the budget is spent; then the error (naming the
+    /// inputs, the state that is furthest from steady and the parameters to check) is
+    /// returned and the state is left at the end of the pre-simulation.
     ///
     /// Leaves the integrator's warm state cold (no step proposal, no Jacobian).
     pub fn initialize_steady(&mut self, u: &Inputs) -> Result<(), PlantError> {
+        self.initialize_steady_within(u, INIT_RHS_BUDGET)
+    }
+    /// [`Plant::initialize_steady`] with a budget of `budget` RHS evaluations.
+    pub fn initialize_steady_within(&mut self, u: &Inputs, budget: u64) -> Result<(), PlantError> {
         self.integrator.set_warm_state(WarmState::default());
-        let start = match steady::solve_multi(&self.params, u) {
-            Ok(r) => {
+        let (start, spent) = match steady::solve_multi(&self.params, u) {
+            steady::Ptc::Converged(r) => {
                 self.x = r.x;
                 return Ok(());
             }
-            Err(best) => best,
+            steady::Ptc::Failed { best, rhs_evals } => (best, rhs_evals),
         };
-        self.settle_by_simulation(u, start)
+        self.presimulate(u, start, budget, spent as u64)
     }
     /// The fallback of [`Plant::initialize_steady`]: simulate from `start` with `u`
     /// held in 10 s chunks, each followed by a short PTC, until steady (at most
-    /// 600 s). On failure the state is left at the last point of the pre-simulation.
-    pub fn settle_by_simulation(&mut self, u: &Inputs, start: State) -> Result<(), PlantError> {
+    /// 600 s and `budget` RHS evaluations). On failure the state is left at the last
+    /// point of the pre-simulation.
+    pub fn settle_by_simulation(
+        &mut self,
+        u: &Inputs,
+        start: State,
+        budget: u64,
+    ) -> Result<(), PlantError> {
+        self.presimulate(u, start, budget, 0)
+    }
+    /// [`Plant::settle_by_simulation`] with `spent` of the `budget` already used.
+    fn presimulate(
+        &mut self,
+        u: &Inputs,
+        start: State,
+        budget: u64,
+        mut spent: u64,
+    ) -> Result<(), PlantError> {
         let mut x = start;
         let mut integ = PlantIntegrator::default();
         integ.set_rtol(DEFAULT_RTOL);
@@ -281,22 +329,51 @@ impl Plant {
             u: *u,
         };
         let mut t = 0.0;
+        let fail = |x: &State, t: f64, spent: u64, why: &str| {
+            PlantError(format!(
+                "no steady state found for u_wg = {} %, throttle = {} %, speed = {} rpm: \
+                 {why} after {t} s of pre-simulation ({spent} of {budget} RHS evaluations); \
+                 {}",
+                u.u_wg,
+                u.throttle,
+                u.speed,
+                steady::diagnose(&self.params, u, x)
+            ))
+        };
         while t < PRESIM_TIME {
-            if let Err(e) = integ.integrate(&sys, t, t + PRESIM_CHUNK, &mut x) {
+            let left = budget.saturating_sub(spent);
+            if left == 0 {
+                self.x = x;
+                return Err(fail(&x, t, spent, "the work budget is spent"));
+            }
+            integ.reset_stats();
+            integ.set_max_rhs_evals(left);
+            let r = integ.integrate(&sys, t, t + PRESIM_CHUNK, &mut x);
+            spent += integ.stats().rhs_evals;
+            if let Err(e) = r {
                 self.x = x; // the last accepted point
-                return Err(PlantError(format!(
-                    "steady-state pre-simulation failed: {e}"
-                )));
+                let why = match e {
+                    SolverError::TooManySteps { t: reached } => {
+                        t = reached;
+                        "the work budget is spent".to_string()
+                    }
+                    e => format!("the pre-simulation failed ({e})"),
+                };
+                return Err(fail(&x, t, spent, &why));
             }
             t += PRESIM_CHUNK;
             x[engine::OMEGA_TC] = x[engine::OMEGA_TC].clamp(0.0, self.params.omega_max);
-            if let steady::Ptc::Converged(r) = steady::ptc(&self.params, u, &x, PRESIM_PTC_ITER) {
-                self.x = r.x;
-                return Ok(());
+            let ptc = steady::ptc(&self.params, u, &x, PRESIM_PTC_ITER);
+            match ptc {
+                steady::Ptc::Converged(r) => {
+                    self.x = r.x;
+                    return Ok(());
+                }
+                steady::Ptc::Failed { rhs_evals, .. } => spent += rhs_evals as u64,
             }
         }
         self.x = x;
-        Err(PlantError(format!("no steady state found within {PRESIM_TIME} s of pre-simulation; state left at the end of it")))
+        Err(fail(&x, t, spent, "still not steady"))
     }
     /// Integrate over `h` [s] with `u` held. On failure the state (and [`Plant::time`])
     /// is left at the last accepted point and the error carries the solver's message.
@@ -312,6 +389,8 @@ impl Plant {
             par: &self.params,
             u: *u,
         };
+        let budget = step_budget(h, self.integrator.rtol());
+        self.integrator.set_max_rhs_evals(budget);
         let mut x = self.x;
         // The system is autonomous: integrate over [0, h] so that the trajectory depends
         // only on (x, warm state, rtol, h), not on the plant clock (which an FMUstate
@@ -331,7 +410,17 @@ impl Plant {
                 | SolverError::NonFinite { t }
                 | SolverError::Singular { t }) = e;
                 self.t += t;
-                Err(PlantError(format!("integration failed: {e}")))
+                let what = match e {
+                    SolverError::TooManySteps { t } => format!(
+                        "the step did not finish within its budget of {budget} RHS \
+                         evaluations (stopped at {t} s of {h} s)"
+                    ),
+                    e => format!("integration failed: {e}"),
+                };
+                Err(PlantError(format!(
+                    "{what}; {}",
+                    steady::diagnose(&self.params, u, &self.x)
+                )))
             }
         }
     }

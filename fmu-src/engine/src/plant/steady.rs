@@ -18,6 +18,7 @@
 use super::actuator::static_chain;
 use super::engine::{cold_state, derivatives, nominal, OMEGA_TC, P_AF, P_C, Z1, Z2};
 use super::parameters::Parameters;
+use super::N_STATES;
 use super::{Inputs, State};
 use nalgebra::{SMatrix, SVector};
 
@@ -29,6 +30,9 @@ const STEP_TOL: f64 = 1e-10;
 const RES_TOL: f64 = 1e-7;
 /// Maximum PTC iterations.
 const MAX_ITER: usize = 400;
+/// Most RHS evaluations one PTC iteration costs: a Jacobian (one per state solved)
+/// and the trial step.
+pub const RHS_PER_ITER: usize = NS + 1;
 /// Initial pseudo time step [s].
 const DTAU_0: f64 = 1e-3;
 /// Largest pseudo time step [s].
@@ -192,15 +196,22 @@ const OMEGA_GUESSES: [f64; 2] = [super::engine::COLD_OMEGA_TC, 1000.0];
 const ITER_PER_GUESS: usize = 150;
 
 /// Steady state by PTC from the cold state of spec §5 and then from a low-speed
-/// guess. On failure returns the best iterate in `Err` (for a pre-simulation).
-pub fn solve_multi(par: &Parameters, u: &Inputs) -> Result<SteadyResult, State> {
+/// guess. On failure returns the best iterate and the RHS evaluations spent (for a
+/// pre-simulation). At most 2 × [`ITER_PER_GUESS`] × [`RHS_PER_ITER`] RHS
+/// evaluations.
+pub fn solve_multi(par: &Parameters, u: &Inputs) -> Ptc {
     let mut best: Option<(f64, State)> = None;
+    let mut evals = 0;
     for &w in &OMEGA_GUESSES {
         let mut x0 = cold_state(par, u);
         x0[OMEGA_TC] = w;
         match ptc(par, u, &x0, ITER_PER_GUESS) {
-            Ptc::Converged(r) => return Ok(r),
-            Ptc::Failed { best: b, .. } => {
+            Ptc::Converged(mut r) => {
+                r.rhs_evals += evals;
+                return Ptc::Converged(r);
+            }
+            Ptc::Failed { best: b, rhs_evals } => {
+                evals += rhs_evals + 1;
                 let n = residual(par, u, &b, &nominal()).norm();
                 if best.is_none_or(|(bn, _)| n < bn) {
                     best = Some((n, b));
@@ -208,7 +219,11 @@ pub fn solve_multi(par: &Parameters, u: &Inputs) -> Result<SteadyResult, State> 
             }
         }
     }
-    Err(best.map(|b| b.1).unwrap_or_else(|| cold_state(par, u)))
+    let best = best.map(|b| b.1).unwrap_or_else(|| cold_state(par, u));
+    Ptc::Failed {
+        best,
+        rhs_evals: evals,
+    }
 }
 
 /// True if `x` is steady for inputs `u` (scaled residual below the tolerance).
@@ -218,5 +233,61 @@ pub fn is_steady(par: &Parameters, u: &Inputs, x: &State) -> bool {
 
 /// Steady state from the cold initial state of spec §5 (see [`solve_multi`]).
 pub fn solve(par: &Parameters, u: &Inputs) -> Option<SteadyResult> {
-    solve_multi(par, u).ok()
+    match solve_multi(par, u) {
+        Ptc::Converged(r) => Some(r),
+        Ptc::Failed { .. } => None,
+    }
+}
+
+/// The state names, in state order (see [`super::engine`]).
+pub const STATE_NAMES: [&str; N_STATES] = [
+    "p_af", "T_af", "p_c", "T_c", "p_ic", "T_ic", "p_im", "T_im", "p_em", "T_em", "p_es", "T_es",
+    "omega_tc", "z1", "z2",
+];
+
+/// For each state, the parameters (JSON keys) and inputs that set its dynamics most
+/// directly: what to check when it does not settle or makes the integrator crawl.
+const STATE_HINTS: [&str; N_STATES] = [
+    "v_af, h_af, p_lin_af, p_amb",
+    "v_af, t_amb",
+    "v_c, d_c, k1_c, k2_c, w_fix, pi_c_choke",
+    "v_c, eta_c_max, eta_c_min, q11, q12, q22",
+    "v_ic, h_ic, p_lin_ic",
+    "v_ic, eps_ic, dt_cool",
+    "v_im, a0, a1, a2, theta_gain, theta_offset, the throttle and speed inputs",
+    "v_im, a0, a1, a2 (the throttle area), t_amb, the throttle input",
+    "v_em, k1_t, k2_t, d_t, cd_a_wg, the speed input",
+    "v_em, t_0, k_t, h_tot, d_em, l_em",
+    "v_es, h_es, p_lin_es",
+    "v_es",
+    "j_tc, xi_tc, d_c, d_t, omega_max, the u_wg input",
+    "t_wg, k_wg, p0_ref, u_min, u_max, the u_wg input",
+    "t_wg, beta_wg",
+];
+
+/// The state that changes fastest relative to its nominal size at `x` (largest
+/// |dx_i/dt|/nominal_i, non-finite counting as largest), with that rate [1/s].
+pub fn fastest_state(par: &Parameters, u: &Inputs, x: &State) -> (usize, f64) {
+    let f = derivatives(par, u, x).0;
+    let nom = nominal();
+    let mut best = (0, -1.0);
+    for i in 0..N_STATES {
+        let r = (f[i] / nom[i]).abs();
+        let r = if r.is_finite() { r } else { f64::INFINITY };
+        if r > best.1 {
+            best = (i, r);
+        }
+    }
+    best
+}
+
+/// A sentence naming the state that moves fastest at `x` and what to check for it
+/// (for error messages of the initialization and of a step).
+pub fn diagnose(par: &Parameters, u: &Inputs, x: &State) -> String {
+    let (i, rate) = fastest_state(par, u, x);
+    format!(
+        "{} moves fastest (|d{}/dt|/nominal = {rate:.3e} 1/s at u_wg = {} %, throttle = {} %, \
+         speed = {} rpm): check {}",
+        STATE_NAMES[i], STATE_NAMES[i], u.u_wg, u.throttle, u.speed, STATE_HINTS[i]
+    )
 }

@@ -447,6 +447,7 @@ pub struct Adaptive<const N: usize, M: StepMethod> {
     jac_reuse: u32,
     jac_move: f64,
     max_steps: u64,
+    max_rhs_evals: u64,
     stats: SolverStats,
 }
 
@@ -460,6 +461,7 @@ impl<const N: usize, M: StepMethod> Default for Adaptive<N, M> {
             jac_reuse: M::JAC_REUSE,
             jac_move: JAC_MOVE_MAX,
             max_steps: MAX_STEPS,
+            max_rhs_evals: u64::MAX,
             stats: SolverStats::default(),
         }
     }
@@ -479,6 +481,12 @@ impl<const N: usize, M: StepMethod> Adaptive<N, M> {
     /// Limit the step attempts per `integrate` call (default [`MAX_STEPS`]).
     pub fn set_max_steps(&mut self, n: u64) {
         self.max_steps = n.max(1);
+    }
+    /// Limit the RHS evaluations (Jacobians included) of the step loop of one
+    /// `integrate` call: past it the call ends with [`SolverError::TooManySteps`]
+    /// (default: no limit; a work budget that does not depend on the machine).
+    pub fn set_max_rhs_evals(&mut self, n: u64) {
+        self.max_rhs_evals = n.max(1);
     }
     /// The relative tolerance in use.
     pub fn rtol(&self) -> f64 {
@@ -545,9 +553,10 @@ impl<const N: usize, M: StepMethod> Adaptive<N, M> {
         let mut err_prev: Option<f64> = None;
         let mut after_reject = false;
         let mut attempts: u64 = 0;
+        let rhs_start = self.stats.rhs_evals;
         loop {
             attempts += 1;
-            if attempts > self.max_steps {
+            if attempts > self.max_steps || self.stats.rhs_evals - rhs_start > self.max_rhs_evals {
                 return Err(SolverError::TooManySteps { t });
             }
             let remaining = t1 - t;

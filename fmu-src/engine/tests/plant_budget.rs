@@ -1,0 +1,119 @@
+//! Bounded work: the initialization and a step end within their budgets (counted in
+//! RHS evaluations, so the outcome is the same on every machine) with a message that
+//! names the inputs, the state that does not settle and the parameters to check.
+
+use wastegate_engine::plant::{step_budget, Inputs, Parameters, Plant};
+
+/// The slow initialization of the robustness report: the bigger turbo with the
+/// compressor wheel and the exhaust system volume at their maxima, near the lowest
+/// speed.
+fn huge_compressor() -> Parameters {
+    Parameters {
+        d_c: 0.2,
+        v_es: 0.2,
+        ..Parameters::big_turbo()
+    }
+}
+
+#[test]
+fn initialization_stops_at_its_budget_and_says_why() {
+    let par = huge_compressor();
+    par.validate().unwrap();
+    let u = Inputs {
+        u_wg: 30.0,
+        throttle: 100.0,
+        speed: 557.5,
+    };
+    let mut plant = Plant::new(par.clone());
+    let e = plant.initialize_steady_within(&u, 20_000).unwrap_err().0;
+    assert!(e.contains("no steady state found"), "{e}");
+    assert!(e.contains("557.5 rpm") && e.contains("30 %"), "{e}");
+    assert!(
+        e.contains("work budget") && e.contains("of 20000 RHS"),
+        "{e}"
+    );
+    assert!(e.contains("moves fastest") && e.contains("check"), "{e}");
+    // the state is left where the pre-simulation stopped: finite, usable
+    assert!(plant.state().iter().all(|v| v.is_finite()));
+    // the spent count in the message does not exceed the budget by more than one
+    // integrator step (≤ 20 evaluations)
+    let spent: u64 = e
+        .split(" of 20000 RHS")
+        .next()
+        .and_then(|s| s.rsplit('(').next())
+        .and_then(|s| s.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no count in {e}"));
+    assert!(spent <= 20_020, "{spent}");
+}
+
+#[test]
+fn a_step_stops_at_its_budget_and_says_why() {
+    // a1 = -1 m²/rad makes the throttle area negative: the parameter check refuses
+    // it, so this drives the plant directly to get a step that would crawl (before
+    // the budget: up to 10^6 internal steps, 2.7 s for one 10 ms step).
+    let par = Parameters {
+        a1: -1.0,
+        ..Parameters::default()
+    };
+    assert!(par.validate().unwrap_err().contains("`a1`"));
+    let mut plant = Plant::new(par);
+    let start = Inputs {
+        u_wg: 0.0,
+        throttle: 100.0,
+        speed: 2500.0,
+    };
+    plant.initialize_steady(&start).unwrap();
+    let closed = Inputs {
+        throttle: 0.0,
+        ..start
+    };
+    let budget = step_budget(0.01, 1e-5);
+    let mut failed = None;
+    for _ in 0..100 {
+        let before = plant.stats().rhs_evals;
+        let r = plant.advance(&closed, 0.01);
+        let spent = plant.stats().rhs_evals - before;
+        assert!(spent <= budget + 25, "{spent} > {budget}");
+        if let Err(e) = r {
+            failed = Some(e.0);
+            break;
+        }
+    }
+    let e = failed.expect("the closed throttle with a1 = -1 exhausts a step's budget");
+    assert!(e.contains("budget of 560 RHS evaluations"), "{e}");
+    assert!(e.contains("throttle = 0 %") && e.contains("check"), "{e}");
+}
+
+#[test]
+fn step_budget_grows_with_the_step_and_a_tighter_tolerance() {
+    assert_eq!(step_budget(0.01, 1e-5), 560);
+    assert_eq!(step_budget(1.0, 1e-5), 6500);
+    // looser than the default: no less than at the default
+    assert_eq!(step_budget(0.01, 1e-3), 560);
+    // 1000x tighter: 10x the budget (rtol^(-1/3))
+    assert_eq!(step_budget(0.01, 1e-8), 5600);
+}
+
+#[test]
+fn the_standard_transient_never_comes_near_the_budget() {
+    let mut plant = Plant::new(Parameters::default());
+    let u = |u_wg, throttle| Inputs {
+        u_wg,
+        throttle,
+        speed: 2500.0,
+    };
+    plant.initialize_steady(&u(30.0, 100.0)).unwrap();
+    let mut worst = 0;
+    for k in 0..600 {
+        let (uw, th) = match k / 100 {
+            0 | 2 | 4 => (30.0, 100.0),
+            1 => (60.0, 100.0),
+            3 => (60.0, 20.0),
+            _ => (100.0, 0.0),
+        };
+        let before = plant.stats().rhs_evals;
+        plant.advance(&u(uw, th), 0.01).unwrap();
+        worst = worst.max(plant.stats().rhs_evals - before);
+    }
+    assert!(worst * 2 < step_budget(0.01, 1e-5), "worst {worst}");
+}
