@@ -1,19 +1,25 @@
 """A seeded random sequence of FMI calls, legal and illegal, with good and bad
-arguments: the FMU must answer every one with a status (never crash the host), and
-whatever it returns from a Get must be finite."""
+arguments (parameters at the ends of their declared ranges, forged FMUstates with a
+valid checksum): the FMU must answer every one with a status (never crash the host)
+in bounded time, and whatever it returns from a Get must be finite."""
 
 import math
 import random
+import struct
+import time
 
 import pytest
 from fmpy.fmi1 import FMICallException
 
 from conftest import capturing_slave
+from test_bounds import INIT_LIMIT_S, STEP_LIMIT_S, fnv1a64
 
 
 def test_random_call_sequences_never_crash(md, unzipdir, vr):
     rng = random.Random(20261214)
     reals = [v.valueReference for v in md.modelVariables if v.type == "Real"]
+    edges = [(v.valueReference, float(v.min), float(v.max)) for v in md.modelVariables
+             if v.type == "Real" and v.causality == "parameter"]
     messages = []
     s = capturing_slave(md, unzipdir, "fuzz", messages)
     t = 0.0
@@ -27,10 +33,12 @@ def test_random_call_sequences_never_crash(md, unzipdir, vr):
         s.enterInitializationMode()
         s.setReal([vr["u_wg"], vr["speed"]], [rng.uniform(0, 100), rng.uniform(800, 6500)])
         s.exitInitializationMode()
+    slowest = {}
     for _ in range(3000):
         op = rng.choice(["start", "setup", "enter", "exit", "step", "step", "step", "set", "get",
                          "reset", "terminate", "getstate", "setstate", "serialize",
-                         "deserialize", "badbytes", "setstring", "setbool"])
+                         "deserialize", "badbytes", "setstring", "setbool", "edge", "forge"])
+        t0 = time.perf_counter()
         try:
             if op == "start":
                 start_run()
@@ -73,16 +81,33 @@ def test_random_call_sequences_never_crash(md, unzipdir, vr):
                 s.setString([vr["parameter_set"]], [rng.choice(["baseline", "big_turbo", "x"])])
             elif op == "setbool":
                 s.setBoolean([vr["position_dynamics"]], [rng.random() < 0.5])
+            elif op == "edge":  # a parameter at the end of its declared range
+                ref, lo, hi = rng.choice(edges)
+                s.setReal([ref], [rng.choice([lo, hi])])
+            elif op == "forge" and blob:  # an extreme double with a valid checksum
+                body = bytearray(blob[:-8])
+                at = rng.randrange(len(body) - 8)
+                x = rng.choice([-1.7e308, 1.7e308, 0.0, -1.0, 5e-324, float("nan"), 1e4])
+                body[at:at + 8] = struct.pack("<d", x)
+                states.append(s.deSerializeFMUstate(bytes(body) + struct.pack("<Q", fnv1a64(body))))
             ok += 1
             if op == "step":
                 steps += 1
         except FMICallException:
             errors += 1
+        finally:
+            dt = time.perf_counter() - t0
+            if dt > slowest.get(op, (0.0,))[0]:
+                slowest[op] = (dt, t)
             if rng.random() < 0.8:  # a master that recovers by Reset and a new start
                 s.reset()
                 start_run()
                 t = 0.0
     assert ok > 1000 and errors > 1000 and steps > 150, (ok, errors, steps)
+    print("slowest call per kind:", slowest)
+    # initialization happens in exit (or a Get in initialization mode, or start)
+    assert max(v[0] for v in slowest.values()) < INIT_LIMIT_S, slowest
+    assert slowest["step"][0] < STEP_LIMIT_S * 40, slowest  # steps of up to 1 s
     assert all(m[0] >= 3 or m[0] <= 1 for m in messages if m[0] != 2), "unexpected status"
     assert any("illegal call in state" in m[2] for m in messages)
     s.freeInstance()

@@ -1,0 +1,160 @@
+"""Bounded time and honest ranges, tried as a hostile host would: the slow cases of
+the robustness report, parameter files and forged FMUstates outside the declared
+ranges, and a seeded search for slow calls. Wall-time limits here are generous (the
+machine is shared); the budgets themselves are counts of RHS evaluations, tested
+exactly in fmu-src/tests/plant_budget.rs."""
+
+import json
+import math
+import random
+import shutil
+import struct
+import time
+
+import pytest
+from fmpy.fmi1 import FMICallException
+
+from conftest import capturing_slave
+
+#: Design budget of one initialization (INIT_RHS_BUDGET): about 0.4-0.6 s on the
+#: reference machine; the limit allows for a loaded machine.
+INIT_LIMIT_S = 3.0
+#: One 10 ms DoStep may cost at most 560 RHS evaluations (about 1 ms).
+STEP_LIMIT_S = 0.25
+
+
+def fnv1a64(data: bytes) -> int:
+    h = 0xCBF29CE484222325
+    for b in data:
+        h = ((h ^ b) * 0x100000001B3) & 0xFFFFFFFFFFFFFFFF
+    return h
+
+
+def forge(blob: bytes, old: float, new: float) -> bytes:
+    """Replace the one occurrence of the double `old` in a serialized FMUstate by
+    `new` and fix the checksum, as a forger would."""
+    needle = struct.pack("<d", old)
+    body = blob[:-8]
+    assert body.count(needle) == 1, old
+    body = body.replace(needle, struct.pack("<d", new))
+    return body + struct.pack("<Q", fnv1a64(body))
+
+
+def initialize(s, vr, reals=(), strings=()):
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    for name, v in strings:
+        s.setString([vr[name]], [v])
+    for name, v in reals:
+        s.setReal([vr[name]], [v])
+    t = time.perf_counter()
+    try:
+        s.exitInitializationMode()
+        ok = True
+    except FMICallException:
+        ok = False
+    return ok, time.perf_counter() - t
+
+
+@pytest.mark.parametrize("inputs", [{}, {"u_wg": 1.553, "throttle": 85.71}])
+def test_slow_initialization_ends_within_its_budget(md, unzipdir, vr, inputs):
+    # before the budget: 50.6 s (warning) and 95 s (error after 600 s pre-simulation)
+    messages = []
+    s = capturing_slave(md, unzipdir, "slowinit", messages)
+    reals = [("D_c", 0.2), ("V_es", 0.2), ("speed", 557.5)] + list(inputs.items())
+    ok, dt = initialize(s, vr, reals, [("parameter_set", "big_turbo")])
+    assert dt < INIT_LIMIT_S, dt
+    if not ok:
+        text = " ".join(m[2] for m in messages)
+        assert "no steady state found" in text and "557.5 rpm" in text, text
+        assert "work budget" in text and "check" in text, text
+        # the instance recovers: a reset and an ordinary start work
+        s.reset()
+        ok, _ = initialize(s, vr)
+        assert ok
+    s.freeInstance()
+
+
+@pytest.mark.parametrize("key,value", [("a1", -1.0), ("v_im", 1e308), ("p_amb", 5e-324),
+                                       ("k_wg", 1.0), ("lambda", float("nan"))])
+def test_a_parameter_file_outside_the_ranges_is_refused(md, unzipdir, tmp_path, key, value):
+    d = tmp_path / "fmu"
+    shutil.copytree(unzipdir, d)
+    f = d / "resources" / "baseline.json"
+    p = json.loads(f.read_text())
+    p[key] = value
+    f.write_text(json.dumps(p))  # NaN is written as the JSON extension NaN
+    messages = []
+    with pytest.raises(Exception):
+        capturing_slave(md, str(d), "badfile", messages)
+    text = " ".join(m[2] for m in messages)
+    assert "baseline.json" in text, text
+    if not math.isnan(value):
+        assert f"`{key}`" in text and "allowed range" in text, text
+
+
+def test_forged_states_outside_the_ranges_are_refused(md, unzipdir, vr):
+    messages = []
+    s = capturing_slave(md, unzipdir, "forge", messages)
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.setReal([vr["u_wg"], vr["speed"], vr["V_im"]], [37.125, 2345.625, 0.00123])
+    s.exitInitializationMode()
+    s.doStep(0.0, 0.01)
+    blob = s.serializeFMUstate(s.getFMUstate())
+    s.setFMUstate(s.deSerializeFMUstate(blob))  # the honest one loads
+    for old, new, name in [(37.125, -1.7e308, "u_wg"), (2345.625, 0.0, "speed"),
+                           (0.00123, 1e308, "v_im")]:
+        messages.clear()
+        with pytest.raises(FMICallException):
+            s.deSerializeFMUstate(forge(blob, old, new))
+        assert any(name in m[2] for m in messages), messages
+        s.reset()
+    s.freeInstance()
+
+
+def test_seeded_search_finds_no_slow_call(md, unzipdir, vr):
+    """Random legal parameters (each FMI parameter at its min, its max or inside),
+    random start inputs, then 10 ms steps with random input jumps: no call may take
+    long. Prints the slowest initialization and step found."""
+    rng = random.Random(13)
+    params = [v for v in md.modelVariables
+              if v.causality == "parameter" and v.type == "Real" and v.name != "tolerance"]
+    messages = []
+    s = capturing_slave(md, unzipdir, "search", messages)
+    slowest_init = (0.0, None)
+    slowest_step = (0.0, None)
+    for _ in range(25):
+        chosen = []
+        for v in rng.sample(params, 3):
+            lo, hi = float(v.min), float(v.max)
+            chosen.append((v.name, rng.choice([lo, hi, rng.uniform(lo, hi)])))
+        u = [("u_wg", rng.uniform(0, 100)), ("throttle", rng.choice([0.0, 5.0, rng.uniform(0, 100), 100.0])),
+             ("speed", rng.uniform(500, 7000))]
+        pset = [("parameter_set", rng.choice(["baseline", "big_turbo"]))]
+        s.reset()
+        ok, dt = initialize(s, vr, chosen + u, pset)
+        if dt > slowest_init[0]:
+            slowest_init = (dt, pset + chosen + u, ok)
+        if not ok:
+            continue
+        t = 0.0
+        for _ in range(20):
+            s.setReal([vr["u_wg"], vr["throttle"]], [rng.choice([0.0, 100.0, rng.uniform(0, 100)]),
+                                                     rng.choice([0.0, 5.0, 100.0])])
+            t0 = time.perf_counter()
+            try:
+                s.doStep(t, 0.01)
+                t += 0.01
+                failed = False
+            except FMICallException:
+                failed = True
+            dt = time.perf_counter() - t0
+            if dt > slowest_step[0]:
+                slowest_step = (dt, pset + chosen, failed)
+            if failed:
+                break
+    print(f"slowest initialization {slowest_init}\nslowest 10 ms step {slowest_step}")
+    assert slowest_init[0] < INIT_LIMIT_S, slowest_init
+    assert slowest_step[0] < STEP_LIMIT_S, slowest_step
+    s.freeInstance()
