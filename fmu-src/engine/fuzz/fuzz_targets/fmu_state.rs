@@ -8,9 +8,9 @@
 
 use libfuzzer_sys::fuzz_target;
 use std::sync::OnceLock;
-use wastegate_engine::fmi2::instance::{Instance, Logger, Sink};
-use wastegate_engine::fmi2::snapshot::{fnv1a64, frame};
-use wastegate_engine::fmi2::{self, Model, Status};
+use fmi2::instance::{Instance, Logger, Sink};
+use fmi2::snapshot::{fnv1a64, frame};
+use fmi2::{Model, Status};
 use wastegate_engine::model::WastegateEngine;
 
 type M = WastegateEngine;
@@ -52,7 +52,7 @@ fuzz_target!(|data: &[u8]| {
     };
     let bytes = match mode % 3 {
         0 => rest.to_vec(),
-        1 => frame(&fmi2::guid::<M>(), rest),
+        1 => frame(&fmi2::guid::<M>(), M::STATE_VERSION, rest),
         _ => {
             let mut b = real_state().to_vec();
             let body = b.len() - 8;
