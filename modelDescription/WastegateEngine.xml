@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WastegateEngine" guid="{1358a164-db2c-1593-b84a-385e78dafd17}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="wastegate-engine 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WastegateEngine" guid="{cc62da61-5a99-ddd3-b6ea-24a09ed8fc30}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="wastegate-engine 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WastegateEngine" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="kPa" factor="0.001"/><DisplayUnit name="bar" factor="1e-5"/></Unit>
@@ -126,36 +126,36 @@
       <Real unit="1" min="0.7" max="1.5" nominal="1.0" start="1.0"/>
     </ScalarVariable>
     <!-- 25 -->
-    <ScalarVariable name="dtheta" valueReference="24" description="Spark advance from MBT (0 = MBT; negative = retard), eq. E18" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="deg" min="-40.0" max="10.0" nominal="10.0" start="0.0"/>
-    </ScalarVariable>
-    <!-- 26 -->
-    <ScalarVariable name="V_af" valueReference="25" description="Volume after the air filter V_af" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="V_af" valueReference="24" description="Volume after the air filter V_af" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m3" min="0.0001" max="0.1" nominal="0.01" start="0.015085"/>
     </ScalarVariable>
-    <!-- 27 -->
-    <ScalarVariable name="V_c" valueReference="26" description="Volume after the compressor V_c" causality="parameter" variability="fixed" initial="exact">
+    <!-- 26 -->
+    <ScalarVariable name="V_c" valueReference="25" description="Volume after the compressor V_c" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m3" min="0.0001" max="0.1" nominal="0.01" start="0.006"/>
     </ScalarVariable>
-    <!-- 28 -->
-    <ScalarVariable name="V_ic" valueReference="27" description="Volume after the intercooler V_ic" causality="parameter" variability="fixed" initial="exact">
+    <!-- 27 -->
+    <ScalarVariable name="V_ic" valueReference="26" description="Volume after the intercooler V_ic" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m3" min="0.0001" max="0.1" nominal="0.01" start="0.0047"/>
     </ScalarVariable>
-    <!-- 29 -->
-    <ScalarVariable name="V_im" valueReference="28" description="Intake manifold volume V_im" causality="parameter" variability="fixed" initial="exact">
+    <!-- 28 -->
+    <ScalarVariable name="V_im" valueReference="27" description="Intake manifold volume V_im" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m3" min="0.0001" max="0.1" nominal="0.001" start="0.0018"/>
     </ScalarVariable>
-    <!-- 30 -->
-    <ScalarVariable name="V_em" valueReference="29" description="Exhaust manifold volume V_em" causality="parameter" variability="fixed" initial="exact">
+    <!-- 29 -->
+    <ScalarVariable name="V_em" valueReference="28" description="Exhaust manifold volume V_em" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m3" min="0.0001" max="0.1" nominal="0.001" start="0.00159"/>
     </ScalarVariable>
-    <!-- 31 -->
-    <ScalarVariable name="V_es" valueReference="30" description="Exhaust system volume V_es" causality="parameter" variability="fixed" initial="exact">
+    <!-- 30 -->
+    <ScalarVariable name="V_es" valueReference="29" description="Exhaust system volume V_es" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m3" min="0.0001" max="0.2" nominal="0.01" start="0.02"/>
     </ScalarVariable>
-    <!-- 32 -->
-    <ScalarVariable name="D_c" valueReference="31" description="Compressor wheel diameter D_c" causality="parameter" variability="fixed" initial="exact">
+    <!-- 31 -->
+    <ScalarVariable name="D_c" valueReference="30" description="Compressor wheel diameter D_c" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.01" max="0.2" nominal="0.04" start="0.0394"/>
+    </ScalarVariable>
+    <!-- 32 -->
+    <ScalarVariable name="dtheta" valueReference="31" description="Spark advance from MBT (0 = MBT; negative = retard), eq. E18" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="deg" min="-40.0" max="10.0" nominal="10.0" start="0.0"/>
     </ScalarVariable>
     <!-- 33 -->
     <ScalarVariable name="D_t" valueReference="32" description="Turbine wheel diameter D_t" causality="parameter" variability="fixed" initial="exact">
@@ -179,11 +179,11 @@
     </ScalarVariable>
     <!-- 38 -->
     <ScalarVariable name="u_min" valueReference="37" description="Duty cycle below which p_wg = p_ac (paper eq. 4)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="%" min="0.0" max="100.0" nominal="10.0" start="12.5"/>
+      <Real unit="%" min="0.0" max="50.0" nominal="10.0" start="12.5"/>
     </ScalarVariable>
     <!-- 39 -->
     <ScalarVariable name="u_max" valueReference="38" description="Duty cycle above which p_wg = p_bc (paper eq. 4)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="%" min="0.0" max="100.0" nominal="100.0" start="94.5"/>
+      <Real unit="%" min="55.0" max="100.0" nominal="100.0" start="94.5"/>
     </ScalarVariable>
     <!-- 40 -->
     <ScalarVariable name="kappa" valueReference="39" description="Shape of the p_wg parabola between u_min and u_max (0 = linear; eq. 4)" causality="parameter" variability="fixed" initial="exact">
@@ -191,7 +191,7 @@
     </ScalarVariable>
     <!-- 41 -->
     <ScalarVariable name="k_wg" valueReference="40" description="Actuator gain k of the static position (paper eq. 1)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="%/Pa" min="0.0" max="1.0" nominal="0.001" start="0.0015"/>
+      <Real unit="%/Pa" min="0.0" max="0.01" nominal="0.001" start="0.0015"/>
     </ScalarVariable>
     <!-- 42 -->
     <ScalarVariable name="p0_ref" valueReference="41" description="Actuator opening pressure p0 at low speed (paper eq. 1)" causality="parameter" variability="fixed" initial="exact">
@@ -206,7 +206,7 @@
       <Real unit="%" min="0.0" max="50.0" nominal="5.0" start="5.0"/>
     </ScalarVariable>
     <!-- 45 -->
-    <ScalarVariable name="beta_wg" valueReference="44" description="Zero factor beta of the position dynamics H(s) (paper eq. 6), beta &gt; 1" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="beta_wg" valueReference="44" description="Zero factor beta of the position dynamics H(s) (paper eq. 6); 1 = a first-order lag" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="1.0" max="20.0" nominal="3.0" start="3.0"/>
     </ScalarVariable>
     <!-- 46 -->
