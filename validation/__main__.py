@@ -8,9 +8,10 @@
   closed-loop reference step, printed as one JSON object.
 - ``python -m validation step ... --controller new|paper``: the new controller
   (default; tables ``--tables FILE``) or the paper's PID (default with ``--lambda``).
-- ``python -m validation calibrate [--out FILE]``: the new controller's tables from
-  the FMU, one JSON file; ``--controller paper``: choose the paper PID's λ(N) at
-  1500-5500 rpm and verify it on the step grid.
+- ``python -m validation calibrate [--out FILE] [--controller-fmu FILE]``: the new
+  controller's tables from the FMU, one JSON file (and a BoostController.fmu that
+  ships them); ``--controller paper``: choose the paper PID's λ(N) at 1500-5500 rpm
+  and verify it on the step grid.
 - ``python -m validation grid [--speeds ...] [--json] [--scheduler ADDRESS]``: both
   controllers over the step grid and the robustness rows, through dask.distributed.
 - ``python -m validation synth-data --out DIR [--noise LEVEL] [--seed N]``:
@@ -229,6 +230,11 @@ def cmd_calibrate_new(a):
     tables.save(out)
     print(f"wrote {out} ({time.time() - t0:.1f} s)")
     runner.close()
+    if a.controller_fmu:
+        from .controller_fmu import write_controller_fmu
+
+        print(f"wrote {write_controller_fmu(tables, a.controller_fmu)} (BoostController.fmu "
+              "with these tables)")
     return 0
 
 
@@ -379,6 +385,9 @@ def build_parser():
                     help="new: write the new controller's tables JSON (default); paper: choose λ(N)")
     pc.add_argument("--out", default=str(OUT_DIR / "controller.json"),
                     help="tables JSON written by --controller new")
+    pc.add_argument("--controller-fmu", metavar="FILE",
+                    help="also write FILE: BoostController.fmu with the new tables "
+                         "(the built one, $BOOST_CONTROLLER_FMU, with its tables replaced)")
     add_grid_parser(sub, common)
     _add_identification_parsers(sub, common)
     return p

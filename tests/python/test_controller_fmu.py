@@ -242,3 +242,35 @@ def test_simulate_fmu_with_a_reference_step(controller):
     before, after = res["u_wg"][res["time"] < 0.45], res["u_wg"][res["time"] > 1.5]
     assert np.ptp(before) < 1e-9 and after[-1] > before[-1] + 1.0
     assert res["p_ref_filtered"][-1] == pytest.approx(170e3, abs=100.0)
+
+
+def test_a_controller_fmu_with_other_tables(controller, tmp_path):
+    """validation.controller_fmu: the built FMU with its tables replaced is a valid FMU
+    that runs the new tables (halving lambda doubles every gain of eq. 8)."""
+    from fmpy.validation import validate_fmu
+    from validation.controller import Tables
+    from validation.controller_fmu import write_controller_fmu
+
+    shipped = pathlib_resources(controller) / "controller-baseline.json"
+    t = Tables.load(shipped)
+    t.schedule["lambda_s"] = [x / 2 for x in t.schedule["lambda_s"]]
+    out = write_controller_fmu(t, tmp_path / "Retuned.fmu", src=controller.path)
+    assert validate_fmu(str(out)) == []
+    from conftest import Fmu
+    from fmpy import extract, read_model_description
+
+    md = read_model_description(str(out))
+    assert md.guid == controller.md.guid
+    retuned = Fmu("BoostController", str(out), md, extract(str(out), str(tmp_path / "x")),
+                  controller.vr)
+    gains = []
+    for c in (controller, retuned):
+        s = slave(c, "retuned")
+        start(s, controller.vr)
+        gains.append(s.getReal([controller.vr[n] for n in ("Kp", "Ki", "Kd")]))
+        s.freeInstance()
+    for old, new in zip(*gains):
+        assert new == pytest.approx(2 * old, rel=1e-12)
+    t.Ts_s = 0.02
+    with pytest.raises(ValueError, match="Ts"):
+        write_controller_fmu(t, tmp_path / "Bad.fmu", src=controller.path)
