@@ -427,9 +427,12 @@ impl BoostController {
         }
         let s = run.ctl.update(p_ref, p_ac, speed);
         let (lo, hi) = run.ctl.boost_range(speed);
-        let schedule = &run.ctl.tables().schedule.speeds_rpm;
-        let speed_out = speed < schedule[0] || speed > schedule[schedule.len() - 1];
-        let (s0, s1) = (schedule[0], schedule[schedule.len() - 1]);
+        // The speeds both tables cover (beyond them, values are held).
+        let t = run.ctl.tables();
+        let (a, b) = (&t.schedule.speeds_rpm, &t.feedforward.speeds_rpm);
+        let s0 = a[0].max(b[0]);
+        let s1 = a[a.len() - 1].min(b[b.len() - 1]);
+        let speed_out = speed < s0 || speed > s1;
         self.outputs = Outputs::of(&s);
         let clamped = s.r_c != p_ref;
         if clamped && !self.ref_warned {
@@ -923,6 +926,20 @@ mod tests {
         }
         assert_eq!(get(&m, "u_i"), i, "the integrator winds up");
         assert!(get(&m, "p_ref_clamped") < 4e5);
+    }
+
+    #[test]
+    fn speed_beyond_the_tables_warns_once_per_excursion() {
+        let mut m = started(None);
+        let mut log = Collect::default();
+        for (k, n) in [1000.0, 1000.0, 3000.0, 6000.0, 6000.0].iter().enumerate() {
+            set(&mut m, "speed", *n);
+            m.do_step(k as f64 * 0.01, 0.01, &mut log).unwrap();
+        }
+        let speed: Vec<_> = log.0.iter().filter(|w| w.starts_with("speed")).collect();
+        assert_eq!(speed.len(), 2, "{speed:?}");
+        assert!(speed[0].contains("1000 rpm outside the tables' 2000-5500 rpm"));
+        assert!(get(&m, "u_wg").is_finite());
     }
 
     #[test]
