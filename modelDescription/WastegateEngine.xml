@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WastegateEngine" guid="{cc62da61-5a99-ddd3-b6ea-24a09ed8fc30}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="wastegate-engine 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WastegateEngine" guid="{f1eb2f57-2c2d-e34d-a79f-c8a2c102c950}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="wastegate-engine 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WastegateEngine" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="kPa" factor="0.001"/><DisplayUnit name="bar" factor="1e-5"/></Unit>
@@ -98,119 +98,115 @@
       <Real unit="N.m" min="-10000.0" max="10000.0" nominal="200.0"/>
     </ScalarVariable>
     <!-- 18 -->
-    <ScalarVariable name="parameter_set" valueReference="17" description="Parameter set: &quot;baseline&quot; (spec section 4) or &quot;big_turbo&quot; (bigger, slower turbo). Parameters not set explicitly take the set&apos;s values" causality="parameter" variability="fixed" initial="exact">
-      <String start="baseline"/>
-    </ScalarVariable>
-    <!-- 19 -->
-    <ScalarVariable name="tolerance" valueReference="18" description="Relative tolerance of the internal stiff integrator; when fmi2SetupExperiment defines a tolerance, that one is used instead, whichever is set last" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tolerance" valueReference="17" description="Relative tolerance of the internal stiff integrator; when fmi2SetupExperiment defines a tolerance, that one is used instead, whichever is set last" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="1e-12" max="0.01" nominal="1e-5" start="1e-5"/>
     </ScalarVariable>
+    <!-- 19 -->
+    <ScalarVariable name="small_opening_correction" valueReference="18" description="Small-opening correction of the wastegate position (paper eqs. 2-3) on" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
     <!-- 20 -->
-    <ScalarVariable name="small_opening_correction" valueReference="19" description="Small-opening correction of the wastegate position (paper eqs. 2-3) on" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="position_dynamics" valueReference="19" description="Wastegate position dynamics H(s) = (beta T s + 1)/(T s + 1)^2 (paper eq. 6) on; off = static position" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
     <!-- 21 -->
-    <ScalarVariable name="position_dynamics" valueReference="20" description="Wastegate position dynamics H(s) = (beta T s + 1)/(T s + 1)^2 (paper eq. 6) on; off = static position" causality="parameter" variability="fixed" initial="exact">
-      <Boolean start="true"/>
-    </ScalarVariable>
-    <!-- 22 -->
-    <ScalarVariable name="p_amb" valueReference="21" description="Ambient pressure p_amb" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="p_amb" valueReference="20" description="Ambient pressure p_amb" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Pa" displayUnit="kPa" min="50000.0" max="120000.0" nominal="100000.0" start="101300.0"/>
     </ScalarVariable>
-    <!-- 23 -->
-    <ScalarVariable name="T_amb" valueReference="22" description="Ambient temperature T_amb (also the intercooler coolant temperature)" causality="parameter" variability="fixed" initial="exact">
+    <!-- 22 -->
+    <ScalarVariable name="T_amb" valueReference="21" description="Ambient temperature T_amb (also the intercooler coolant temperature)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="K" displayUnit="degC" min="230.0" max="330.0" nominal="300.0" start="293.0"/>
     </ScalarVariable>
-    <!-- 24 -->
-    <ScalarVariable name="lambda" valueReference="23" description="Air/fuel equivalence ratio lambda" causality="parameter" variability="fixed" initial="exact">
+    <!-- 23 -->
+    <ScalarVariable name="lambda" valueReference="22" description="Air/fuel equivalence ratio lambda" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.7" max="1.5" nominal="1.0" start="1.0"/>
     </ScalarVariable>
-    <!-- 25 -->
-    <ScalarVariable name="V_af" valueReference="24" description="Volume after the air filter V_af" causality="parameter" variability="fixed" initial="exact">
+    <!-- 24 -->
+    <ScalarVariable name="V_af" valueReference="23" description="Volume after the air filter V_af" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m3" min="0.0001" max="0.1" nominal="0.01" start="0.015085"/>
     </ScalarVariable>
-    <!-- 26 -->
-    <ScalarVariable name="V_c" valueReference="25" description="Volume after the compressor V_c" causality="parameter" variability="fixed" initial="exact">
+    <!-- 25 -->
+    <ScalarVariable name="V_c" valueReference="24" description="Volume after the compressor V_c" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m3" min="0.0001" max="0.1" nominal="0.01" start="0.006"/>
     </ScalarVariable>
-    <!-- 27 -->
-    <ScalarVariable name="V_ic" valueReference="26" description="Volume after the intercooler V_ic" causality="parameter" variability="fixed" initial="exact">
+    <!-- 26 -->
+    <ScalarVariable name="V_ic" valueReference="25" description="Volume after the intercooler V_ic" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m3" min="0.0001" max="0.1" nominal="0.01" start="0.0047"/>
     </ScalarVariable>
-    <!-- 28 -->
-    <ScalarVariable name="V_im" valueReference="27" description="Intake manifold volume V_im" causality="parameter" variability="fixed" initial="exact">
+    <!-- 27 -->
+    <ScalarVariable name="V_im" valueReference="26" description="Intake manifold volume V_im" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m3" min="0.0001" max="0.1" nominal="0.001" start="0.0018"/>
     </ScalarVariable>
-    <!-- 29 -->
-    <ScalarVariable name="V_em" valueReference="28" description="Exhaust manifold volume V_em" causality="parameter" variability="fixed" initial="exact">
+    <!-- 28 -->
+    <ScalarVariable name="V_em" valueReference="27" description="Exhaust manifold volume V_em" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m3" min="0.0001" max="0.1" nominal="0.001" start="0.00159"/>
     </ScalarVariable>
-    <!-- 30 -->
-    <ScalarVariable name="V_es" valueReference="29" description="Exhaust system volume V_es" causality="parameter" variability="fixed" initial="exact">
+    <!-- 29 -->
+    <ScalarVariable name="V_es" valueReference="28" description="Exhaust system volume V_es" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m3" min="0.0001" max="0.2" nominal="0.01" start="0.02"/>
     </ScalarVariable>
-    <!-- 31 -->
-    <ScalarVariable name="D_c" valueReference="30" description="Compressor wheel diameter D_c" causality="parameter" variability="fixed" initial="exact">
+    <!-- 30 -->
+    <ScalarVariable name="D_c" valueReference="29" description="Compressor wheel diameter D_c" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.01" max="0.2" nominal="0.04" start="0.0394"/>
     </ScalarVariable>
-    <!-- 32 -->
-    <ScalarVariable name="dtheta" valueReference="31" description="Spark advance from MBT (0 = MBT; negative = retard), eq. E18" causality="parameter" variability="fixed" initial="exact">
+    <!-- 31 -->
+    <ScalarVariable name="dtheta" valueReference="30" description="Spark advance from MBT (0 = MBT; negative = retard), eq. E18" causality="parameter" variability="fixed" initial="exact">
       <Real unit="deg" min="-40.0" max="10.0" nominal="10.0" start="0.0"/>
     </ScalarVariable>
-    <!-- 33 -->
-    <ScalarVariable name="D_t" valueReference="32" description="Turbine wheel diameter D_t" causality="parameter" variability="fixed" initial="exact">
+    <!-- 32 -->
+    <ScalarVariable name="D_t" valueReference="31" description="Turbine wheel diameter D_t" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.01" max="0.2" nominal="0.04" start="0.0383"/>
     </ScalarVariable>
-    <!-- 34 -->
-    <ScalarVariable name="J_tc" valueReference="33" description="Turbocharger inertia J_tc" causality="parameter" variability="fixed" initial="exact">
+    <!-- 33 -->
+    <ScalarVariable name="J_tc" valueReference="32" description="Turbocharger inertia J_tc" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg.m2" min="1e-7" max="0.01" nominal="0.0001" start="3e-5"/>
     </ScalarVariable>
-    <!-- 35 -->
-    <ScalarVariable name="xi_tc" valueReference="34" description="Turbo shaft friction coefficient xi_tc" causality="parameter" variability="fixed" initial="exact">
+    <!-- 34 -->
+    <ScalarVariable name="xi_tc" valueReference="33" description="Turbo shaft friction coefficient xi_tc" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m.s/rad" min="0.0" max="0.001" nominal="1e-6" start="9.7187e-7"/>
     </ScalarVariable>
-    <!-- 36 -->
-    <ScalarVariable name="omega_max" valueReference="35" description="Maximum turbo speed omega_max (the state saturates there)" causality="parameter" variability="fixed" initial="exact">
+    <!-- 35 -->
+    <ScalarVariable name="omega_max" valueReference="34" description="Maximum turbo speed omega_max (the state saturates there)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" displayUnit="rpm" min="1000.0" max="50000.0" nominal="20000.0" start="22896.5"/>
     </ScalarVariable>
-    <!-- 37 -->
-    <ScalarVariable name="CdA_wg" valueReference="36" description="Effective full-open wastegate area C_d,wg*A_wg,max (eq. E26)" causality="parameter" variability="fixed" initial="exact">
+    <!-- 36 -->
+    <ScalarVariable name="CdA_wg" valueReference="35" description="Effective full-open wastegate area C_d,wg*A_wg,max (eq. E26)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m2" min="0.0" max="0.01" nominal="0.0001" start="0.00035"/>
     </ScalarVariable>
-    <!-- 38 -->
-    <ScalarVariable name="u_min" valueReference="37" description="Duty cycle below which p_wg = p_ac (paper eq. 4)" causality="parameter" variability="fixed" initial="exact">
+    <!-- 37 -->
+    <ScalarVariable name="u_min" valueReference="36" description="Duty cycle below which p_wg = p_ac (paper eq. 4)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="%" min="0.0" max="50.0" nominal="10.0" start="12.5"/>
     </ScalarVariable>
-    <!-- 39 -->
-    <ScalarVariable name="u_max" valueReference="38" description="Duty cycle above which p_wg = p_bc (paper eq. 4)" causality="parameter" variability="fixed" initial="exact">
+    <!-- 38 -->
+    <ScalarVariable name="u_max" valueReference="37" description="Duty cycle above which p_wg = p_bc (paper eq. 4)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="%" min="55.0" max="100.0" nominal="100.0" start="94.5"/>
     </ScalarVariable>
-    <!-- 40 -->
-    <ScalarVariable name="kappa" valueReference="39" description="Shape of the p_wg parabola between u_min and u_max (0 = linear; eq. 4)" causality="parameter" variability="fixed" initial="exact">
+    <!-- 39 -->
+    <ScalarVariable name="kappa" valueReference="38" description="Shape of the p_wg parabola between u_min and u_max (0 = linear; eq. 4)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="-1.0" max="1.0" nominal="1.0" start="0.5"/>
     </ScalarVariable>
-    <!-- 41 -->
-    <ScalarVariable name="k_wg" valueReference="40" description="Actuator gain k of the static position (paper eq. 1)" causality="parameter" variability="fixed" initial="exact">
+    <!-- 40 -->
+    <ScalarVariable name="k_wg" valueReference="39" description="Actuator gain k of the static position (paper eq. 1)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="%/Pa" min="0.0" max="0.01" nominal="0.001" start="0.0015"/>
     </ScalarVariable>
-    <!-- 42 -->
-    <ScalarVariable name="p0_ref" valueReference="41" description="Actuator opening pressure p0 at low speed (paper eq. 1)" causality="parameter" variability="fixed" initial="exact">
+    <!-- 41 -->
+    <ScalarVariable name="p0_ref" valueReference="40" description="Actuator opening pressure p0 at low speed (paper eq. 1)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Pa" displayUnit="kPa" min="50000.0" max="500000.0" nominal="100000.0" start="134000.0"/>
     </ScalarVariable>
-    <!-- 43 -->
-    <ScalarVariable name="p0_slope" valueReference="42" description="Slope of p0(N) between n_p0_lo and n_p0_hi" causality="parameter" variability="fixed" initial="exact">
+    <!-- 42 -->
+    <ScalarVariable name="p0_slope" valueReference="41" description="Slope of p0(N) between n_p0_lo and n_p0_hi" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Pa/rpm" min="-1000.0" max="1000.0" nominal="10.0" start="-8.5"/>
     </ScalarVariable>
-    <!-- 44 -->
-    <ScalarVariable name="A_wg" valueReference="43" description="Oscillation amplitude A of the small-opening correction (paper eqs. 2-3)" causality="parameter" variability="fixed" initial="exact">
+    <!-- 43 -->
+    <ScalarVariable name="A_wg" valueReference="42" description="Oscillation amplitude A of the small-opening correction (paper eqs. 2-3)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="%" min="0.0" max="50.0" nominal="5.0" start="5.0"/>
     </ScalarVariable>
-    <!-- 45 -->
-    <ScalarVariable name="beta_wg" valueReference="44" description="Zero factor beta of the position dynamics H(s) (paper eq. 6); 1 = a first-order lag" causality="parameter" variability="fixed" initial="exact">
+    <!-- 44 -->
+    <ScalarVariable name="beta_wg" valueReference="43" description="Zero factor beta of the position dynamics H(s) (paper eq. 6); 1 = a first-order lag" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="1.0" max="20.0" nominal="3.0" start="3.0"/>
     </ScalarVariable>
-    <!-- 46 -->
-    <ScalarVariable name="T_wg" valueReference="45" description="Time constant T of the position dynamics H(s) (paper eq. 6)" causality="parameter" variability="fixed" initial="exact">
+    <!-- 45 -->
+    <ScalarVariable name="T_wg" valueReference="44" description="Time constant T of the position dynamics H(s) (paper eq. 6)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0.001" max="10.0" nominal="0.25" start="0.25"/>
     </ScalarVariable>
   </ModelVariables>

@@ -155,23 +155,61 @@ class FmuRunner(RunnerBase):
     path : the .fmu file (default :func:`default_fmu_path`).
     """
 
-    def __init__(self, path: str | os.PathLike | None = None):
-        from fmpy import extract, read_model_description
-        from fmpy.fmi2 import FMU2Slave
+    #: What belongs to one loaded FMU (see :meth:`_use_set`).
+    _SLAVE_ATTRS = ("md", "vars", "_unzip", "instance_name", "fmu", "log", "_out_vr", "_in_vr",
+                    "_initialised", "_state_cache")
 
+    def __init__(self, path: str | os.PathLike | None = None):
         self.path = Path(path) if path else default_fmu_path()
         if not self.path.is_file():
             raise FmuMissing(f"FMU not found: {self.path} (build it, or set WASTEGATE_FMU / --fmu)")
         self.digest = file_digest(self.path)
-        self.md = read_model_description(str(self.path))
+        self._load(self.path)
         self.guid = self.md.guid
+        self._active = "baseline"
+        self._slaves: dict = {}
+        self.time = 0.0
+        self.inputs = [0.0, 100.0, 2500.0]
+        self.params: dict = {}
+        self.n_steps = 0
+
+    def set_path(self, name: str) -> Path:
+        """The FMU of parameter set ``name``: one FMU per set (its start values are the
+        set's), ``<stem><Name>.fmu`` beside this one, e.g. ``WastegateEngineBigTurbo.fmu``
+        for ``big_turbo``; ``baseline`` is this FMU."""
+        if name == "baseline":
+            return self.path
+        camel = "".join(w[:1].upper() + w[1:] for w in name.split("_"))
+        return self.path.with_name(f"{self.path.stem}{camel}.fmu")
+
+    def _use_set(self, name: str):
+        """Make the FMU of parameter set ``name`` the one that runs (loaded once)."""
+        if name == self._active:
+            return
+        self._slaves[self._active] = {a: getattr(self, a) for a in self._SLAVE_ATTRS}
+        if name in self._slaves:
+            for a, v in self._slaves.pop(name).items():
+                setattr(self, a, v)
+        else:
+            p = self.set_path(name)
+            if not p.is_file():
+                raise FmuMissing(f"parameter set {name!r}: {p} not found (build-fmu writes one "
+                                 "FMU per shipped set)")
+            self._load(p)
+        self._active = name
+
+    def _load(self, path: Path):
+        from fmpy import extract, read_model_description
+        from fmpy.fmi2 import FMU2Slave
+
+        self.md = read_model_description(str(path))
         self.vars = {v.name: v for v in self.md.modelVariables}
         missing = [n for n in OUTPUTS + INPUTS if n not in self.vars]
         if missing:
-            raise RuntimeError(f"FMU {self.path} lacks variables {missing}")
-        self._unzip = extract(str(self.path))
+            raise RuntimeError(f"FMU {path} lacks variables {missing}")
+        self._unzip = extract(str(path))
         self.instance_name = f"validation-{id(self):x}"
-        self.fmu = FMU2Slave(guid=self.guid, unzipDirectory=self._unzip,
+        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._unzip,
                              modelIdentifier=self.md.coSimulation.modelIdentifier,
                              instanceName=self.instance_name)
         self.log = _LOGS.setdefault(self.instance_name, [])  # (status, category, message)
@@ -181,10 +219,6 @@ class FmuRunner(RunnerBase):
         self._scale = np.array([1e-3 if n in PRESSURES else 1.0 for n in OUTPUTS])
         self._initialised = False
         self._state_cache: dict = {}
-        self.time = 0.0
-        self.inputs = [0.0, 100.0, 2500.0]
-        self.params: dict = {}
-        self.n_steps = 0
 
     # -- parameters -----------------------------------------------------
     def _set_param(self, name, value):
@@ -218,12 +252,14 @@ class FmuRunner(RunnerBase):
 
         ``params`` maps FMU parameter names to values (e.g.
         ``{"parameter_set": "big_turbo", "position_dynamics": False}``); the
-        parameters not named take their start values. Returns :meth:`read`.
+        parameters not named take their start values. ``parameter_set`` is not an FMU
+        variable: it selects the FMU of that set (:meth:`set_path`). Returns :meth:`read`.
         """
         params = dict(params or {})
+        self.params = dict(params)
+        self._use_set(str(params.pop("parameter_set", "baseline")))
         key = (tuple(sorted(params.items())), float(u_wg), float(throttle), float(speed))
         self.inputs = [float(u_wg), float(throttle), float(speed)]
-        self.params = params
         if self._initialised and key in self._state_cache:
             self.fmu.setFMUstate(self._state_cache[key])  # parameters included (checked in tests)
             self.fmu.setReal(self._in_vr, self.inputs)
@@ -264,6 +300,12 @@ class FmuRunner(RunnerBase):
         return np.asarray(self.fmu.getReal(self._out_vr)) * self._scale
 
     def close(self):
+        for name in list(self._slaves):
+            self._close_active()
+            self._use_set(name)
+        self._close_active()
+
+    def _close_active(self):
         try:
             for s in self._state_cache.values():
                 self.fmu.freeFMUstate(s)

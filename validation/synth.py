@@ -62,26 +62,31 @@ COLUMNS = (("time", "s"), ("speed", "rpm"), ("u_wg", "%"), ("p_ac", "kPa"),
 _OSC_POINTS = 64
 
 
-def resources_json(fmu: Path, name: str = "baseline") -> dict:
-    """The parameter set ``resources/<name>.json`` shipped in an FMU."""
+#: The resource of an engine FMU that holds its parameter set.
+PARAMETER_FILE = "resources/parameters.json"
+
+
+def resources_json(fmu: Path) -> dict:
+    """The parameter set an engine FMU ships (:data:`PARAMETER_FILE`)."""
     with zipfile.ZipFile(fmu) as z:
-        return json.loads(z.read(f"resources/{name}.json"))
+        return json.loads(z.read(PARAMETER_FILE))
 
 
 def fmu_with_params(fmu: Path, params: dict, out: Path) -> Path:
-    """A copy of ``fmu`` whose ``resources/baseline.json`` is ``params``.
+    """A copy of ``fmu`` whose parameter set (:data:`PARAMETER_FILE`) is ``params``.
 
-    The FMU reads its default set from that file at instantiation, so a master that
-    sets no parameters (fmpy, :class:`~validation.fmu.FmuRunner`) simulates
-    ``params``. The modelDescription's start values still show the shipped set
-    (a master that writes every start value back would undo it): for an FMU to
-    hand on, build one from the JSON with ``build-fmu --params``.
+    The FMU reads its set from that file at instantiation, so a master that sets no
+    parameters (fmpy, :class:`~validation.fmu.FmuRunner`) simulates ``params``. The
+    copy's modelDescription still shows the original set's start values and GUID:
+    the FMU refuses to instantiate when its GUID does not match its parameter file,
+    so the copy gets the description of ``params`` rewritten — for an FMU to hand
+    on, build one from the JSON with ``build-fmu --params FILE --name NAME``.
     """
     out = Path(out)
     with zipfile.ZipFile(fmu) as zi, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zo:
         for item in zi.infolist():
             data = zi.read(item.filename)
-            if item.filename == "resources/baseline.json":
+            if item.filename == PARAMETER_FILE:
                 data = (json.dumps(params, indent=2) + "\n").encode()
             zo.writestr(item, data)
     return out

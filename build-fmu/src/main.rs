@@ -12,7 +12,15 @@
 //! [package.metadata.fmu]
 //! describe = "describe-my-model"   # its binary that runs fmi2::describe_main
 //! resources = "resources"          # optional: folder copied into resources/
+//! # optional: the resource file that holds an FMU's parameter set, and one FMU per
+//! # shipped set (name, file); its start values are that set's
+//! params = "parameters.json"
+//! variants = [{ name = "MyModel", params = "sets/a.json" }, { name = "MyModelB", params = "sets/b.json" }]
 //! ```
+//!
+//! `--params FILE.json --name NAME` builds just one FMU, `target/fmu/NAME.fmu`, of the
+//! crate that declares `params`, with FILE as its parameter set (a user's own engine;
+//! no checked-in description to compare with).
 //!
 //! The packager knows no model. For each FMU crate it builds the cdylib and the
 //! describe binary in release mode, runs the describe binary (which writes
@@ -43,6 +51,17 @@ struct FmuCrate {
     describe: String,
     /// Folder whose files go into `resources/`.
     resources: Option<PathBuf>,
+    /// The resource file name of a parameter set (`params`).
+    params: Option<String>,
+    /// One FMU per entry; empty = one FMU under the model's own name.
+    variants: Vec<Variant>,
+}
+
+/// One FMU of a crate: its name and the parameter file it ships.
+#[derive(Clone, Debug)]
+struct Variant {
+    name: String,
+    params: PathBuf,
 }
 
 fn workspace_root() -> PathBuf {
@@ -100,11 +119,28 @@ fn fmu_crates(root: &Path) -> Result<Vec<FmuCrate>, String> {
             .map(Path::to_path_buf)
             .ok_or_else(|| ctx("no manifest path"))?;
         let resources = fmu["resources"].as_str().map(|r| dir.join(r));
+        let params = fmu["params"].as_str().map(str::to_string);
+        let mut variants = Vec::new();
+        for v in fmu["variants"].as_array().into_iter().flatten() {
+            match (v["name"].as_str(), v["params"].as_str()) {
+                (Some(name), Some(file)) if params.is_some() => variants.push(Variant {
+                    name: name.to_string(),
+                    params: dir.join(file),
+                }),
+                _ => {
+                    return Err(ctx(
+                        "each variant needs name and params, and the crate params",
+                    ))
+                }
+            }
+        }
         crates.push(FmuCrate {
             package,
             lib_name,
             describe,
             resources,
+            params,
+            variants,
         });
     }
     if crates.is_empty() {
@@ -200,20 +236,53 @@ fn resource_entries(dir: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
         .collect()
 }
 
-/// Package one built FMU crate; returns the .fmu path.
+/// How the description of a packaged FMU is checked.
+#[derive(Clone, Copy, PartialEq)]
+enum Check {
+    /// Against `modelDescription/<id>.xml`.
+    CheckedIn,
+    /// Rewrite `modelDescription/<id>.xml`.
+    Update,
+    /// Nothing to compare with (`--params`).
+    None,
+}
+
+/// Package one FMU of a built crate (a variant, or the crate's only FMU); returns
+/// the .fmu path.
 fn package(
     c: &FmuCrate,
+    variant: Option<&Variant>,
     root: &Path,
     release: &Path,
     out_dir: &Path,
-    update: bool,
+    check: Check,
 ) -> Result<PathBuf, String> {
-    let stage = out_dir.join(format!(".{}.describe", c.package));
+    let tag = variant.map_or(c.package.as_str(), |v| v.name.as_str());
+    let stage = out_dir.join(format!(".{tag}.stage"));
     let _ = fs::remove_dir_all(&stage);
-    fs::create_dir_all(&stage).map_err(|e| format!("{}: {e}", stage.display()))?;
+    let res_dir = stage.join("resources");
+    fs::create_dir_all(&res_dir).map_err(|e| format!("{}: {e}", res_dir.display()))?;
+    // resources/: the crate's folder, then the variant's parameter set.
+    let mut resources = match &c.resources {
+        Some(dir) => resource_entries(dir)?,
+        None => Vec::new(),
+    };
+    if let (Some(v), Some(file)) = (variant, &c.params) {
+        let data = fs::read(&v.params).map_err(|e| format!("{}: {e}", v.params.display()))?;
+        resources.retain(|(n, _)| *n != format!("resources/{file}"));
+        resources.push((format!("resources/{file}"), data));
+    }
+    for (name, data) in &resources {
+        let p = stage.join(name);
+        fs::write(&p, data).map_err(|e| format!("{}: {e}", p.display()))?;
+    }
     let describe = release.join(&c.describe);
-    let status = Command::new(&describe)
-        .arg(&stage)
+    let mut cmd = Command::new(&describe);
+    cmd.arg(&stage).arg("--resources").arg(&res_dir);
+    if let Some(v) = variant {
+        cmd.args(["--name", &v.name]);
+    }
+    let status = cmd
         .status()
         .map_err(|e| format!("cannot run {}: {e}", describe.display()))?;
     if !status.success() {
@@ -227,10 +296,12 @@ fn package(
     let id = model_identifier(&xml)?;
 
     let checked_in = root.join(format!("modelDescription/{id}.xml"));
-    if update {
+    if check == Check::Update {
         fs::write(&checked_in, &xml).map_err(|e| format!("{}: {e}", checked_in.display()))?;
         eprintln!("build-fmu: wrote {}", checked_in.display());
-    } else if fs::read_to_string(&checked_in).unwrap_or_default() != xml {
+    } else if check == Check::CheckedIn
+        && fs::read_to_string(&checked_in).unwrap_or_default() != xml
+    {
         return Err(format!(
             "{} is not current with {}'s variable table; run \
              `cargo run --release -p build-fmu -- --update-model-description` and commit it",
@@ -249,9 +320,7 @@ fn package(
         (format!("binaries/linux64/{id}.so"), read(so)?),
         ("documentation/index.html".into(), doc),
     ];
-    if let Some(dir) = &c.resources {
-        entries.extend(resource_entries(dir)?);
-    }
+    entries.extend(resources);
     let fmu = out_dir.join(format!("{id}.fmu"));
     let tmp = out_dir.join(format!("{id}.fmu.partial"));
     write_zip(&tmp, &entries)?;
@@ -272,22 +341,47 @@ fn have_zigbuild() -> bool {
 }
 
 fn run() -> Result<Vec<PathBuf>, String> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let update = args.iter().any(|a| a == "--update-model-description");
-    let mut native = args.iter().any(|a| a == "--native");
-    if let Some(bad) = args
-        .iter()
-        .find(|a| !matches!(a.as_str(), "--update-model-description" | "--native"))
-    {
-        return Err(format!(
-            "unknown argument {bad:?} (known: --update-model-description, --native)"
-        ));
+    let (mut update, mut native) = (false, false);
+    let (mut user_params, mut user_name) = (None, None);
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--update-model-description" => update = true,
+            "--native" => native = true,
+            "--params" => user_params = args.next().map(PathBuf::from),
+            "--name" => user_name = args.next(),
+            _ => {
+                return Err(format!(
+                    "unknown argument {a:?} (known: --update-model-description, --native, \
+                     --params FILE.json --name NAME)"
+                ))
+            }
+        }
     }
     let root = workspace_root();
     let target_root = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| root.join("target"));
-    let crates = fmu_crates(&root)?;
+    let mut crates = fmu_crates(&root)?;
+    // --params FILE --name NAME: one FMU of the crate that takes parameter files.
+    let user = match (user_params, user_name) {
+        (None, None) => None,
+        (Some(file), Some(name)) => {
+            let file = file
+                .canonicalize()
+                .map_err(|e| format!("--params {}: {e}", file.display()))?;
+            crates.retain(|c| c.params.is_some());
+            if crates.len() != 1 {
+                return Err(format!(
+                    "--params needs exactly one FMU crate with `params` in its \
+                     [package.metadata.fmu]; found {}",
+                    crates.len()
+                ));
+            }
+            Some(Variant { name, params: file })
+        }
+        _ => return Err("--params FILE.json and --name NAME go together".into()),
+    };
     if !native && !have_zigbuild() {
         eprintln!(
             "build-fmu: warning: cargo-zigbuild not found (scripts/setup.sh installs it); \
@@ -320,10 +414,24 @@ fn run() -> Result<Vec<PathBuf>, String> {
     };
     let out_dir = target_root.join("fmu");
     fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
-    crates
-        .iter()
-        .map(|c| package(c, &root, &release, &out_dir, update))
-        .collect()
+    let check = if update {
+        Check::Update
+    } else {
+        Check::CheckedIn
+    };
+    let mut fmus = Vec::new();
+    for c in &crates {
+        if let Some(v) = &user {
+            fmus.push(package(c, Some(v), &root, &release, &out_dir, Check::None)?);
+        } else if c.variants.is_empty() {
+            fmus.push(package(c, None, &root, &release, &out_dir, check)?);
+        } else {
+            for v in &c.variants {
+                fmus.push(package(c, Some(v), &root, &release, &out_dir, check)?);
+            }
+        }
+    }
+    Ok(fmus)
 }
 
 fn write_zip(path: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), String> {

@@ -1,6 +1,7 @@
 """Shared fixtures: the built FMUs, extracted once per session.
 
-``fmu_path``/``md``/``unzipdir``/``vr`` are WastegateEngine's; ``controller`` is
+``fmu_path``/``md``/``unzipdir``/``vr`` are WastegateEngine's; ``big_turbo`` is
+WastegateEngineBigTurbo's (the same binary with the big_turbo set); ``controller`` is
 BoostController's; ``any_fmu`` runs a test once per FMU."""
 
 import pathlib
@@ -12,7 +13,9 @@ from fmpy import extract, read_model_description
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 FMU = ROOT / "target" / "fmu" / "WastegateEngine.fmu"
 CONTROLLER_FMU = ROOT / "target" / "fmu" / "BoostController.fmu"
-FMUS = {"WastegateEngine": FMU, "BoostController": CONTROLLER_FMU}
+BIG_TURBO_FMU = ROOT / "target" / "fmu" / "WastegateEngineBigTurbo.fmu"
+FMUS = {"WastegateEngine": FMU, "WastegateEngineBigTurbo": BIG_TURBO_FMU,
+        "BoostController": CONTROLLER_FMU}
 
 
 @dataclass
@@ -39,6 +42,11 @@ def built_fmu(name, tmp_path_factory) -> Fmu:
         _EXTRACTED[name] = Fmu(name, str(path), md, unzipdir,
                                {v.name: v.valueReference for v in md.modelVariables})
     return _EXTRACTED[name]
+
+
+@pytest.fixture(scope="session")
+def big_turbo(tmp_path_factory) -> Fmu:
+    return built_fmu("WastegateEngineBigTurbo", tmp_path_factory)
 
 
 @pytest.fixture(scope="session")

@@ -57,12 +57,13 @@ def initialize(s, vr, reals=(), strings=()):
 
 
 @pytest.mark.parametrize("inputs", [{}, {"u_wg": 1.553, "throttle": 85.71}])
-def test_slow_initialization_ends_within_its_budget(md, unzipdir, vr, inputs):
+def test_slow_initialization_ends_within_its_budget(big_turbo, inputs):
     # before the budget: 50.6 s (warning) and 95 s (error after 600 s pre-simulation)
+    md, unzipdir, vr = big_turbo.md, big_turbo.unzipdir, big_turbo.vr
     messages = []
     s = capturing_slave(md, unzipdir, "slowinit", messages)
     reals = [("D_c", 0.2), ("V_es", 0.2), ("speed", 557.5)] + list(inputs.items())
-    ok, dt = initialize(s, vr, reals, [("parameter_set", "big_turbo")])
+    ok, dt = initialize(s, vr, reals)
     assert dt < INIT_LIMIT_S, dt
     if not ok:
         text = " ".join(m[2] for m in messages)
@@ -80,7 +81,7 @@ def test_slow_initialization_ends_within_its_budget(md, unzipdir, vr, inputs):
 def test_a_parameter_file_outside_the_ranges_is_refused(md, unzipdir, tmp_path, key, value):
     d = tmp_path / "fmu"
     shutil.copytree(unzipdir, d)
-    f = d / "resources" / "baseline.json"
+    f = d / "resources" / "parameters.json"
     p = json.loads(f.read_text())
     p[key] = value
     f.write_text(json.dumps(p))  # NaN is written as the JSON extension NaN
@@ -88,7 +89,7 @@ def test_a_parameter_file_outside_the_ranges_is_refused(md, unzipdir, tmp_path, 
     with pytest.raises(Exception):
         capturing_slave(md, str(d), "badfile", messages)
     text = " ".join(m[2] for m in messages)
-    assert "baseline.json" in text, text
+    assert "parameters.json" in text, text
     if not math.isnan(value):
         assert f"`{key}`" in text and "allowed range" in text, text
 
@@ -113,27 +114,33 @@ def test_forged_states_outside_the_ranges_are_refused(md, unzipdir, vr):
     s.freeInstance()
 
 
-def test_seeded_search_finds_no_slow_call(md, unzipdir, vr):
+@pytest.mark.parametrize("name", ["WastegateEngine", "WastegateEngineBigTurbo"])
+def test_seeded_search_finds_no_slow_call(name, tmp_path_factory):
     """Random legal parameters (each FMI parameter at its min, its max or inside),
     random start inputs, then 10 ms steps with random input jumps: no call may take
-    long. Prints the slowest initialization and step found."""
-    rng = random.Random(13)
+    long, with either shipped parameter set. Prints the slowest initialization and
+    step found."""
+    from conftest import built_fmu
+
+    f = built_fmu(name, tmp_path_factory)
+    md, unzipdir, vr = f.md, f.unzipdir, f.vr
+    rng = random.Random(13 if name == "WastegateEngine" else 14)
     params = [v for v in md.modelVariables
               if v.causality == "parameter" and v.type == "Real" and v.name != "tolerance"]
     messages = []
     s = capturing_slave(md, unzipdir, "search", messages)
     slowest_init = (0.0, None)
     slowest_step = (0.0, None)
-    for _ in range(25):
+    for _ in range(13):
         chosen = []
         for v in rng.sample(params, 3):
             lo, hi = float(v.min), float(v.max)
             chosen.append((v.name, rng.choice([lo, hi, rng.uniform(lo, hi)])))
         u = [("u_wg", rng.uniform(0, 100)), ("throttle", rng.choice([0.0, 5.0, rng.uniform(0, 100), 100.0])),
              ("speed", rng.uniform(500, 7000))]
-        pset = [("parameter_set", rng.choice(["baseline", "big_turbo"]))]
+        pset = [("fmu", name)]
         s.reset()
-        ok, dt = initialize(s, vr, chosen + u, pset)
+        ok, dt = initialize(s, vr, chosen + u)
         if dt > slowest_init[0]:
             slowest_init = (dt, pset + chosen + u, ok)
         if not ok:

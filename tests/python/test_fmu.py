@@ -121,7 +121,7 @@ def test_bad_values_and_references_are_refused(md, unzipdir, vr):
         s.setReal([vr["p_ac"]], [1e5])
     s.reset()
     with pytest.raises(FMICallException):
-        s.setString([vr["parameter_set"]], ["no_such_set"])
+        s.setString([vr["J_tc"]], ["no_such_set"])  # a String on a Real
     s.reset()
     with pytest.raises(FMICallException):
         s.setReal([vr["J_tc"]], [-1.0])
@@ -257,8 +257,7 @@ def test_status_queries(md, unzipdir, vr):
 
 def test_log_messages_are_never_format_strings(md, unzipdir, vr):
     s = slave(md, unzipdir, "fmt")
-    with pytest.raises(FMICallException):
-        s.setString([vr["parameter_set"]], ["%s%s%n%n%p"])
+    s.setDebugLogging(True, ["%s%s%n%n%p"])  # an unknown category: warned about, by name
     s.reset()
     start(s, vr)
     s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)

@@ -101,3 +101,82 @@ def test_generation_date_is_the_build_epoch_not_the_wall_clock(md):
     epoch = int(os.environ.get("SOURCE_DATE_EPOCH", out.stdout.strip()))
     want = datetime.fromtimestamp(epoch, tz=timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
     assert md.generationDateAndTime == want
+
+
+def _initial_outputs(f, write_every_start: bool):
+    from fmpy.fmi2 import FMU2Slave
+
+    s = FMU2Slave(guid=f.md.guid, unzipDirectory=f.unzipdir,
+                  modelIdentifier=f.md.coSimulation.modelIdentifier, instanceName="starts")
+    s.instantiate(loggingOn=False)
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    if write_every_start:  # as Modelica tools and Simulink's FMU block do
+        for v in f.md.modelVariables:
+            if v.causality in ("parameter", "input") and v.start is not None:
+                if v.type == "Real":
+                    s.setReal([v.valueReference], [float(v.start)])
+                elif v.type == "Boolean":
+                    s.setBoolean([v.valueReference], [v.start in (True, "true", "1")])
+    s.exitInitializationMode()
+    out = s.getReal([f.vr["p_ac"], f.vr["omega_tc"]])
+    s.terminate()
+    s.freeInstance()
+    return out
+
+
+def test_an_importer_writing_every_start_value_gets_exactly_the_fmus_set(tmp_path_factory):
+    # Was: parameter_set="big_turbo" plus the description's (baseline) D_c and J_tc
+    # gave a hybrid (p_ac 150.09 vs 152.23 kPa). Now one FMU is one set.
+    from conftest import built_fmu
+
+    results = {}
+    for name in ("WastegateEngine", "WastegateEngineBigTurbo"):
+        f = built_fmu(name, tmp_path_factory)
+        alone = _initial_outputs(f, False)
+        written = _initial_outputs(f, True)
+        assert written == alone, (name, alone, written)
+        results[name] = alone
+    base, big = results["WastegateEngine"], results["WastegateEngineBigTurbo"]
+    assert abs(base[1] - big[1]) > 100.0, (base, big)  # another turbo: another speed
+
+
+def test_build_fmu_params_makes_an_fmu_of_a_users_set(tmp_path):
+    # `build-fmu --params FILE.json --name NAME`: one more FMU whose start values,
+    # and behaviour, are the file's.
+    import json
+    import os
+    import subprocess
+    from pathlib import Path
+
+    from fmpy import read_model_description, simulate_fmu
+    from fmpy.validation import validate_fmu
+
+    root = Path(__file__).resolve().parents[2]
+    params = json.loads((root / "fmu-src/engine/resources/baseline.json").read_text())
+    params["j_tc"] = 4.5e-5
+    params["d_c"] = 0.042
+    f = tmp_path / "mine.json"
+    f.write_text(json.dumps(params))
+    out = root / "target" / "fmu" / "MyTestEngine.fmu"
+    import sys
+    env = dict(os.environ)  # zig comes from the venv's ziglang package
+    env["PATH"] = os.path.dirname(sys.executable) + os.pathsep + env.get("PATH", "")
+    try:
+        r = subprocess.run(["cargo", "run", "--release", "-q", "-p", "build-fmu", "--",
+                            "--params", str(f), "--name", "MyTestEngine"],
+                           cwd=root, capture_output=True, text=True, env=env)
+        assert r.returncode == 0, r.stderr
+        assert validate_fmu(str(out)) == []
+        md = read_model_description(str(out))
+        assert md.coSimulation.modelIdentifier == "MyTestEngine"
+        starts = {v.name: v.start for v in md.modelVariables}
+        assert float(starts["J_tc"]) == 4.5e-5 and float(starts["D_c"]) == 0.042
+        res = simulate_fmu(str(out), stop_time=0.1, output_interval=0.05, output=["p_ac"])
+        assert 1e5 < res["p_ac"][-1] < 3e5
+        bad = subprocess.run(["cargo", "run", "--release", "-q", "-p", "build-fmu", "--",
+                              "--params", str(f)], cwd=root, capture_output=True, text=True,
+                             env=env)
+        assert bad.returncode != 0 and "go together" in bad.stderr
+    finally:
+        out.unlink(missing_ok=True)

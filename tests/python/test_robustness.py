@@ -19,7 +19,12 @@ from test_bounds import INIT_LIMIT_S, STEP_LIMIT_S, fnv1a64
 SPECS = {
     "WastegateEngine": {
         "start": lambda rng: {"u_wg": rng.uniform(0, 100), "speed": rng.uniform(800, 6500)},
-        "string": ("parameter_set", ["baseline", "big_turbo", "x"]),
+        "string": ("J_tc", ["baseline", "x"]),  # no String parameter: always refused
+        "boolean": "position_dynamics",
+    },
+    "WastegateEngineBigTurbo": {
+        "start": lambda rng: {"u_wg": rng.uniform(0, 100), "speed": rng.uniform(800, 6500)},
+        "string": ("J_tc", ["baseline", "x"]),
         "boolean": "position_dynamics",
     },
     "BoostController": {

@@ -2,7 +2,7 @@
 //! [`fmi2`](fmi2) layer. Everything an importer sees is in the variable table
 //! built here: inputs, outputs, parameters, with units and bounds.
 
-use crate::plant::parameters::{REALS, SWITCHES};
+use crate::plant::parameters::{BASELINE_JSON, REALS, SWITCHES};
 use crate::plant::{Envelope, Inputs, Outputs, Parameters, Plant, State, N_STATES};
 use crate::solver::WarmState;
 use fmi2::{
@@ -12,7 +12,10 @@ use fmi2::{
 use std::path::Path;
 
 /// The names of the shipped parameter sets; `resources/<name>.json` each.
-pub const PARAMETER_SETS: [&str; 2] = ["baseline", "big_turbo"];
+/// The file in the FMU's `resources/` that holds its parameter set: one FMU is one
+/// set (its XML start values are that set's), so an importer that writes every
+/// start value back gets exactly that set. `build-fmu` ships one FMU per set.
+pub const PARAMETER_FILE: &str = "parameters.json";
 
 /// Default relative tolerance of the integrator (the plant's default).
 pub const DEFAULT_RTOL: f64 = crate::plant::DEFAULT_RTOL;
@@ -50,7 +53,6 @@ pub enum Binding {
     /// A Boolean field of [`Parameters`], by its index in [`SWITCHES`].
     Switch(usize),
     /// The parameter set's name.
-    ParameterSet,
     /// The integrator's relative tolerance.
     Tolerance,
 }
@@ -363,8 +365,8 @@ fn input_start(var: InputVar) -> f64 {
     WastegateEngine::input(&START_INPUTS, var)
 }
 
-fn build_table() -> Vec<Variable<Binding>> {
-    let defaults = Parameters::default();
+/// The table with the start values of `defaults` (the FMU's parameter set).
+fn build_table(defaults: &Parameters) -> Vec<Variable<Binding>> {
     let mut rows = Vec::new();
     for &(row, var) in INPUTS {
         rows.push(real(
@@ -377,16 +379,6 @@ fn build_table() -> Vec<Variable<Binding>> {
     for &(row, get) in OUTPUTS {
         rows.push(real(row, Causality::Output, None, Binding::Output(get)));
     }
-    rows.push(Variable {
-        vr: 0,
-        name: "parameter_set",
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        initial: Some(Initial::Exact),
-        kind: Kind::String { start: Some(PARAMETER_SETS[0]), allowed: &PARAMETER_SETS },
-        description: "Parameter set: \"baseline\" (spec section 4) or \"big_turbo\" (bigger, slower turbo). Parameters not set explicitly take the set's values",
-        binding: Binding::ParameterSet,
-    });
     rows.push(real(
         ("tolerance", "1", None, TOLERANCE_RANGE.0, TOLERANCE_RANGE.1, 1e-5, "Relative tolerance of the internal stiff integrator; when fmi2SetupExperiment defines a tolerance, that one is used instead, whichever is set last"),
         Causality::Parameter,
@@ -401,7 +393,7 @@ fn build_table() -> Vec<Variable<Binding>> {
             variability: Variability::Fixed,
             initial: Some(Initial::Exact),
             kind: Kind::Boolean {
-                start: Some((s.get)(&defaults)),
+                start: Some((s.get)(defaults)),
             },
             description: s.description,
             binding: Binding::Switch(i),
@@ -421,7 +413,7 @@ fn build_table() -> Vec<Variable<Binding>> {
         rows.push(real(
             row,
             Causality::Parameter,
-            Some((s.get)(&defaults)),
+            Some((s.get)(defaults)),
             Binding::Param(i),
         ));
     }
@@ -434,11 +426,9 @@ fn build_table() -> Vec<Variable<Binding>> {
 /// The engine model behind the FMI layer.
 #[derive(Clone, Debug)]
 pub struct WastegateEngine {
-    /// The shipped sets, as loaded at instantiation (baseline, big_turbo).
-    sets: [Parameters; 2],
-    /// Index of the chosen set in [`PARAMETER_SETS`].
-    set: usize,
-    /// Parameters the user set explicitly, applied over the chosen set.
+    /// This FMU's parameter set, as loaded at instantiation ([`PARAMETER_FILE`]).
+    base: Parameters,
+    /// Parameters the user set explicitly, applied over the base set.
     overrides: Vec<Override>,
     /// The effective parameters.
     params: Parameters,
@@ -485,26 +475,31 @@ impl Override {
     }
 }
 
-/// The parameter sets as shipped, compiled in for importers that give no resources.
-const EMBEDDED_SETS: [&str; 2] = [
-    include_str!("../resources/baseline.json"),
-    include_str!("../resources/big_turbo.json"),
-];
+/// A hash of every value of a parameter set, to tell sets apart in FMUstates.
+fn fingerprint(p: &Parameters) -> u64 {
+    let mut bytes = Vec::with_capacity(8 * REALS.len() + SWITCHES.len());
+    for s in REALS {
+        bytes.extend_from_slice(&(s.get)(p).to_bits().to_le_bytes());
+    }
+    for s in SWITCHES {
+        bytes.push(u8::from((s.get)(p)));
+    }
+    fmi2::snapshot::fnv1a64(&bytes)
+}
 
-/// Read parameter set `i` from the resources folder, or the compiled-in copy when
-/// there is none.
-fn read_set(dir: Option<&Path>, i: usize) -> Result<Parameters, String> {
-    let name = PARAMETER_SETS[i];
+/// Read this FMU's parameter set from its resources folder, or, when the importer
+/// gave none, the compiled-in baseline set.
+fn read_parameters(dir: Option<&Path>) -> Result<Parameters, String> {
     let (origin, text) = match dir {
         Some(dir) => {
-            let path = dir.join(format!("{name}.json"));
+            let path = dir.join(PARAMETER_FILE);
             let text = std::fs::read_to_string(&path)
                 .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
             (path.display().to_string(), text)
         }
         None => (
-            format!("built-in {name}.json"),
-            EMBEDDED_SETS[i].to_string(),
+            "built-in baseline.json".to_string(),
+            BASELINE_JSON.to_string(),
         ),
     };
     let p = Parameters::from_json(&text).map_err(|e| format!("{origin}: {e}"))?;
@@ -528,9 +523,9 @@ impl WastegateEngine {
         }
     }
 
-    /// The effective parameters: the chosen set with the explicit values over it.
+    /// The effective parameters: the base set with the explicit values over it.
     fn rebuild_params(&mut self) {
-        let mut p = self.sets[self.set].clone();
+        let mut p = self.base.clone();
         for o in &self.overrides {
             o.apply(&mut p);
         }
@@ -605,11 +600,11 @@ impl WastegateEngine {
 impl Model for WastegateEngine {
     type Binding = Binding;
 
-    /// 3: parameter set and the explicit parameters (index and value, no JSON), the
-    /// tolerance parameter and the experiment's tolerance, inputs, plant state, the
+    /// 4: a fingerprint of the FMU's own parameter set, the explicit parameters
+    /// (index and value, no JSON), the tolerance parameter and the experiment's tolerance, inputs, plant state, the
     /// integrator's warm state (h_next and the reused Jacobian), envelope flags and
     /// the outputs outside their range.
-    const STATE_VERSION: u32 = 3;
+    const STATE_VERSION: u32 = 4;
 
     fn info() -> &'static ModelInfo {
         &INFO
@@ -625,8 +620,14 @@ impl Model for WastegateEngine {
         Some(&[])
     }
 
+    /// The table at the compiled-in baseline set.
     fn variables() -> Vec<Variable<Binding>> {
-        build_table()
+        build_table(&Parameters::default())
+    }
+
+    /// The table at this FMU's parameter set.
+    fn table(&self) -> Vec<Variable<Binding>> {
+        build_table(&self.base)
     }
 
     fn units() -> &'static [UnitDefinition] {
@@ -637,14 +638,13 @@ impl Model for WastegateEngine {
         if resources.is_none() {
             log.log(
                 Status::Ok,
-                "no resources folder: using the built-in parameter sets",
+                "no resources folder: using the built-in baseline parameter set",
             );
         }
-        let sets = [read_set(resources, 0)?, read_set(resources, 1)?];
+        let base = read_parameters(resources)?;
         Ok(WastegateEngine {
-            params: sets[0].clone(),
-            sets,
-            set: 0,
+            params: base.clone(),
+            base,
             overrides: Vec::new(),
             tolerance: DEFAULT_RTOL,
             experiment_tolerance: None,
@@ -662,7 +662,7 @@ impl Model for WastegateEngine {
             Binding::Output(get) => get(&self.outputs),
             Binding::Param(i) => (REALS[i].get)(&self.params),
             Binding::Tolerance => self.tolerance,
-            Binding::Switch(_) | Binding::ParameterSet => f64::NAN,
+            Binding::Switch(_) => f64::NAN,
         }
     }
 
@@ -670,13 +670,6 @@ impl Model for WastegateEngine {
         match b {
             Binding::Switch(i) => (SWITCHES[i].get)(&self.params),
             _ => false,
-        }
-    }
-
-    fn get_string(&self, b: Binding) -> String {
-        match b {
-            Binding::ParameterSet => PARAMETER_SETS[self.set].to_string(),
-            _ => String::new(),
         }
     }
 
@@ -705,18 +698,8 @@ impl Model for WastegateEngine {
         }
     }
 
-    fn set_string(&mut self, b: Binding, v: &str, _log: &mut dyn Log) -> Result<(), String> {
-        match b {
-            Binding::ParameterSet => {
-                self.set = PARAMETER_SETS
-                    .iter()
-                    .position(|s| *s == v)
-                    .ok_or_else(|| format!("unknown parameter set {v:?}"))?;
-                self.rebuild_params();
-                Ok(())
-            }
-            other => Err(format!("{other:?} is not a String")),
-        }
+    fn set_string(&mut self, b: Binding, _v: &str, _log: &mut dyn Log) -> Result<(), String> {
+        Err(format!("{b:?} is not a String"))
     }
 
     fn set_experiment_tolerance(
@@ -780,7 +763,7 @@ impl Model for WastegateEngine {
     }
 
     fn save(&self, w: &mut Writer) {
-        w.u64(self.set as u64);
+        w.u64(fingerprint(&self.base));
         w.u64(self.overrides.len() as u64);
         for o in &self.overrides {
             match *o {
@@ -813,16 +796,16 @@ impl Model for WastegateEngine {
     }
 
     /// Restore from [`WastegateEngine::save`]'s bytes. Everything is checked as
-    /// `fmi2SetReal` and initialization would: the parameter set, each explicit
+    /// `fmi2SetReal` and initialization would: each explicit
     /// parameter against its range, the resulting set ([`Parameters::validate`]),
     /// the tolerance and each input against its declared range, the plant state.
     fn load(&mut self, r: &mut Reader) -> Result<(), String> {
         let mut m = self.clone();
-        let set = r.u64()? as usize;
-        if set >= PARAMETER_SETS.len() {
-            return Err(format!("invalid parameter set index {set}"));
+        if r.u64()? != fingerprint(&self.base) {
+            return Err(
+                "FMUstate of an FMU with another parameter set (its resources differ)".into(),
+            );
         }
-        m.set = set;
         let n = r.u64()?;
         if n > (REALS.len() + SWITCHES.len()) as u64 {
             return Err(format!("{n} explicit parameters: more than there are"));
@@ -906,6 +889,7 @@ impl Model for WastegateEngine {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::plant::parameters::BIG_TURBO_JSON;
     use fmi2::variables::validate_table;
 
     #[test]
@@ -940,31 +924,68 @@ mod tests {
     fn resources_are_read_and_a_bad_key_is_named() {
         let dir = std::env::temp_dir().join(format!("wge-res-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        for (name, text) in PARAMETER_SETS.iter().zip(EMBEDDED_SETS) {
-            std::fs::write(dir.join(format!("{name}.json")), text).unwrap();
-        }
+        std::fs::write(dir.join(PARAMETER_FILE), BIG_TURBO_JSON).unwrap();
         let m = WastegateEngine::instantiate(Some(&dir), &mut Quiet).unwrap();
-        assert_eq!(m.sets[1].j_tc, 1.252e-4);
-        let mut v: serde_json::Value = serde_json::from_str(EMBEDDED_SETS[1]).unwrap();
+        assert_eq!(m.base.j_tc, 1.252e-4, "big_turbo's J_tc");
+        let mut v: serde_json::Value = serde_json::from_str(BIG_TURBO_JSON).unwrap();
         v.as_object_mut().unwrap().remove("v_im");
-        std::fs::write(dir.join("big_turbo.json"), v.to_string()).unwrap();
+        std::fs::write(dir.join(PARAMETER_FILE), v.to_string()).unwrap();
         let e = WastegateEngine::instantiate(Some(&dir), &mut Quiet).unwrap_err();
-        assert!(e.contains("big_turbo.json") && e.contains("v_im"), "{e}");
-        std::fs::write(dir.join("big_turbo.json"), "{ not json").unwrap();
+        assert!(e.contains(PARAMETER_FILE) && e.contains("v_im"), "{e}");
+        std::fs::write(dir.join(PARAMETER_FILE), "{ not json").unwrap();
         assert!(WastegateEngine::instantiate(Some(&dir), &mut Quiet).is_err());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
+    /// What an importer that writes every start value of the description back
+    /// before initialization gets: exactly the FMU's own set, never a hybrid.
     #[test]
-    fn explicit_parameters_survive_a_change_of_parameter_set() {
+    fn writing_every_start_value_back_gives_exactly_the_fmus_set() {
+        let dir = std::env::temp_dir().join(format!("wge-big-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join(PARAMETER_FILE), BIG_TURBO_JSON).unwrap();
+        let mut m = WastegateEngine::instantiate(Some(&dir), &mut Quiet).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        let big = Parameters::from_json(BIG_TURBO_JSON).unwrap();
+        assert_ne!(big.d_c, Parameters::default().d_c);
+        for v in m.table() {
+            match (v.causality, v.kind) {
+                (Causality::Parameter, Kind::Real { start: Some(x), .. }) => {
+                    m.set_real(v.binding, x, &mut Quiet).unwrap()
+                }
+                (Causality::Parameter, Kind::Boolean { start: Some(x) }) => {
+                    m.set_boolean(v.binding, x, &mut Quiet).unwrap()
+                }
+                _ => {}
+            }
+        }
+        assert_eq!(m.params, big);
+        assert_eq!(m.get_real(binding("D_c")), big.d_c);
+        assert_eq!(m.get_real(binding("J_tc")), big.j_tc);
+        // The two descriptions differ in their start values only; they share the
+        // binary's GUID, and an FMUstate of one set is refused by the other.
+        let base = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
+        let xml = |m: &WastegateEngine| {
+            fmi2::model_description_of::<WastegateEngine>(WastegateEngine::info(), &m.table())
+        };
+        assert_ne!(xml(&m), xml(&base));
+        assert!(xml(&m).contains(&fmi2::guid::<WastegateEngine>()));
+        let mut w = Writer::new();
+        m.save(&mut w);
+        let bytes = w.into_bytes();
+        let mut other = base.clone();
+        let e = other.load(&mut Reader::new(&bytes)).unwrap_err();
+        assert!(e.contains("another parameter set"), "{e}");
+        let mut same = m.clone();
+        same.load(&mut Reader::new(&bytes)).unwrap();
+    }
+
+    #[test]
+    fn explicit_parameters_are_applied_over_the_base_set() {
         let mut m = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
         m.set_real(binding("J_tc"), 5e-5, &mut Quiet).unwrap();
-        m.set_string(binding("parameter_set"), "big_turbo", &mut Quiet)
-            .unwrap();
         assert_eq!(m.get_real(binding("J_tc")), 5e-5);
-        assert_eq!(m.get_real(binding("D_c")), m.sets[1].d_c);
-        assert_ne!(m.sets[1].d_c, m.sets[0].d_c);
-        assert_eq!(m.get_string(binding("parameter_set")), "big_turbo");
+        assert_eq!(m.get_real(binding("D_c")), m.base.d_c);
         m.set_boolean(binding("position_dynamics"), false, &mut Quiet)
             .unwrap();
         assert!(!m.get_boolean(binding("position_dynamics")));

@@ -1,7 +1,7 @@
 //! `documentation/index.html`: the model's own fragment ([`Model::documentation`])
 //! and the variable table.
 
-use crate::{Kind, Model};
+use crate::{Kind, Model, ModelInfo, Variable};
 use std::fmt::Write as _;
 
 fn esc(s: &str) -> String {
@@ -11,10 +11,9 @@ fn esc(s: &str) -> String {
 }
 
 /// The HTML page: the model's fragment, then every variable.
-pub fn index_html<M: Model>() -> String {
-    let info = M::info();
+pub fn index_html<M: Model>(info: &ModelInfo, table: &[Variable<M::Binding>]) -> String {
     let mut rows = String::new();
-    for v in &M::variables() {
+    for v in table {
         let (ty, unit, start, range) = match &v.kind {
             Kind::Real {
                 start,

@@ -213,6 +213,11 @@ pub struct Instance<M: Model> {
 }
 
 impl<M: Model> Instance<M> {
+    /// The GUID of this instance's description (its table as instantiated).
+    pub fn guid(&self) -> &str {
+        &self.guid
+    }
+
     /// Create an instance; the error (already logged) makes Instantiate return NULL.
     pub fn new(
         mut logger: Logger,
@@ -222,7 +227,7 @@ impl<M: Model> Instance<M> {
         match M::instantiate(resources, &mut logger) {
             Ok(model) => {
                 logger.worst = Status::Ok;
-                let vars = M::variables();
+                let vars = model.table();
                 Ok(Instance {
                     logger,
                     resource_location,

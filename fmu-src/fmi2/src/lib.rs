@@ -77,6 +77,14 @@ pub trait Model: Clone + Sized + 'static {
     /// description generator). Deliberately not cached in a static: masters load and
     /// unload the library many times, and a static's heap memory is never freed.
     fn variables() -> Vec<Variable<Self::Binding>>;
+    /// This instance's table: [`Model::variables`] with the start values of what the
+    /// instance loaded at instantiation (e.g. the parameter set in its resources);
+    /// the description `build-fmu` writes comes from it. It must have the same
+    /// variables as [`Model::variables`], only other start values: the GUID, which
+    /// identifies the interface of the binary, is that of [`Model::variables`].
+    fn table(&self) -> Vec<Variable<Self::Binding>> {
+        Self::variables()
+    }
     /// The units the table uses.
     fn units() -> &'static [UnitDefinition];
     /// The knowns (inputs, parameters) that output `b` depends on directly, within one
@@ -138,27 +146,69 @@ pub trait Model: Clone + Sized + 'static {
     fn load(&mut self, r: &mut Reader) -> Result<(), String>;
 }
 
-/// The GUID of model `M` (a hash of its description).
+/// The GUID of model `M`: a hash of its description at [`Model::variables`],
+/// without the model's name (variants of one binary under other names, with other
+/// start values, share it).
 pub fn guid<M: Model>() -> String {
     variables::guid(M::info(), &M::variables(), M::units(), &|v| {
         M::output_dependencies(v.binding)
     })
 }
 
-/// The modelDescription.xml of model `M`.
+/// The modelDescription.xml of model `M` at its static table.
 pub fn model_description<M: Model>() -> String {
-    variables::model_description_xml(M::info(), &M::variables(), M::units(), &|v| {
-        M::output_dependencies(v.binding)
-    })
+    model_description_of::<M>(M::info(), &M::variables())
+}
+
+/// The modelDescription.xml of `table` (an instance's [`Model::table`]) under `info`
+/// (whose names may be a variant's), with the GUID of model `M`.
+pub fn model_description_of<M: Model>(info: &ModelInfo, table: &[Variable<M::Binding>]) -> String {
+    let same_variables = table.len() == M::variables().len()
+        && table
+            .iter()
+            .zip(M::variables())
+            .all(|(a, b)| a.name == b.name);
+    assert!(
+        same_variables,
+        "Model::table must have the variables of Model::variables"
+    );
+    variables::description_xml(
+        info,
+        table,
+        M::units(),
+        &|v| M::output_dependencies(v.binding),
+        &guid::<M>(),
+    )
 }
 
 #[cfg(test)]
 mod tests;
 
+/// A logger that keeps the errors, for the describe binary.
+struct Collect(Vec<String>);
+
+impl Log for Collect {
+    fn log(&mut self, status: Status, message: &str) {
+        if status >= Status::Error {
+            self.0.push(message.to_string());
+        }
+    }
+}
+
 /// Write what the packager needs besides the binary into `dir`:
-/// `modelDescription.xml` and `documentation/index.html`, after checking the table.
-pub fn write_description<M: Model>(dir: &Path) -> Result<(), String> {
-    let vars = M::variables();
+/// `modelDescription.xml` and `documentation/index.html` of the model as instantiated
+/// from `resources` (the staged `resources/` folder of the FMU, so that start values
+/// are those the FMU will load), under `name` (a variant's model name and identifier)
+/// or the model's own.
+pub fn write_description<M: Model>(
+    dir: &Path,
+    resources: Option<&Path>,
+    name: Option<&str>,
+) -> Result<(), String> {
+    let mut log = Collect(Vec::new());
+    let model = M::instantiate(resources, &mut log)
+        .map_err(|e| format!("cannot instantiate: {e} {:?}", log.0))?;
+    let vars = model.table();
     variables::validate_table(&vars, M::units())
         .map_err(|e| format!("the variable table is inconsistent: {e}"))?;
     for v in vars.iter().filter(|v| v.causality == Causality::Output) {
@@ -174,23 +224,51 @@ pub fn write_description<M: Model>(dir: &Path) -> Result<(), String> {
             }
         }
     }
+    let mut info = M::info().clone();
+    if let Some(n) = name {
+        let valid = n.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
+            && n.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+        if !valid {
+            return Err(format!(
+                "model name {n:?}: letters, digits and _ only, starting with a letter \
+                 (it names the binary and the C identifiers' file)"
+            ));
+        }
+        let leaked: &'static str = Box::leak(n.to_string().into_boxed_str());
+        info.model_name = leaked;
+        info.model_identifier = leaked;
+    }
     let doc_dir = dir.join("documentation");
     std::fs::create_dir_all(&doc_dir).map_err(|e| format!("{}: {e}", doc_dir.display()))?;
     let md = dir.join("modelDescription.xml");
-    std::fs::write(&md, model_description::<M>()).map_err(|e| format!("{}: {e}", md.display()))?;
+    std::fs::write(&md, model_description_of::<M>(&info, &vars))
+        .map_err(|e| format!("{}: {e}", md.display()))?;
     let index = doc_dir.join("index.html");
-    std::fs::write(&index, documentation::index_html::<M>())
+    std::fs::write(&index, documentation::index_html::<M>(&info, &vars))
         .map_err(|e| format!("{}: {e}", index.display()))
 }
 
-/// `main` of an FMU crate's describe binary (`<bin> OUT_DIR`), which `build-fmu` runs:
-/// see [`write_description`].
+/// `main` of an FMU crate's describe binary, which `build-fmu` runs:
+/// `describe OUT_DIR [--resources DIR] [--name NAME]` (see [`write_description`]).
 pub fn describe_main<M: Model>() -> std::process::ExitCode {
-    let Some(dir) = std::env::args_os().nth(1) else {
-        eprintln!("usage: describe OUT_DIR");
-        return std::process::ExitCode::from(2);
+    let args: Vec<std::ffi::OsString> = std::env::args_os().skip(1).collect();
+    let usage = || {
+        eprintln!("usage: describe OUT_DIR [--resources DIR] [--name NAME]");
+        std::process::ExitCode::from(2)
     };
-    match write_description::<M>(Path::new(&dir)) {
+    let Some(dir) = args.first() else {
+        return usage();
+    };
+    let (mut resources, mut name) = (None, None);
+    let mut rest = args[1..].iter();
+    while let Some(a) = rest.next() {
+        match (a.to_str(), rest.next()) {
+            (Some("--resources"), Some(v)) => resources = Some(Path::new(v)),
+            (Some("--name"), Some(v)) => name = v.to_str(),
+            _ => return usage(),
+        }
+    }
+    match write_description::<M>(Path::new(dir), resources, name) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("describe {}: {e}", M::info().model_identifier);

@@ -557,7 +557,14 @@ pub fn guid<B>(
     units: &[UnitDefinition],
     deps: OutputDependencies<B>,
 ) -> String {
-    let text = body(info, vars, units, deps, "");
+    // The names are left out: variants of one binary under other names (same
+    // table) share the GUID, which the binary computes without knowing its name.
+    let anonymous = ModelInfo {
+        model_name: "",
+        model_identifier: "",
+        ..info.clone()
+    };
+    let text = body(&anonymous, vars, units, deps, "");
     let a = fnv1a64(text.as_bytes());
     let b = fnv1a64(format!("{}{text}", a).as_bytes());
     format!(
@@ -578,6 +585,18 @@ pub fn model_description_xml<B>(
     deps: OutputDependencies<B>,
 ) -> String {
     body(info, vars, units, deps, &guid(info, vars, units, deps))
+}
+
+/// The modelDescription.xml of a table under a GUID computed elsewhere (a variant's
+/// start values under the GUID of the model's own table).
+pub fn description_xml<B>(
+    info: &ModelInfo,
+    vars: &[Variable<B>],
+    units: &[UnitDefinition],
+    deps: OutputDependencies<B>,
+    guid: &str,
+) -> String {
+    body(info, vars, units, deps, guid)
 }
 
 #[cfg(test)]
