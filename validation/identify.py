@@ -739,7 +739,7 @@ def plot(r: Identification, ramp_runs: list[Measurement], out_dir: Path) -> list
 def repo_baseline() -> Path | None:
     """The shipped baseline set in this repository, wherever the engine crate keeps it."""
     root = Path(__file__).resolve().parent.parent
-    for rel in ("fmu-src/engine/resources/baseline.json", "fmu-src/resources/baseline.json"):
+    for rel in ("fmu-src/engine/resources/baseline.json",):
         if (root / rel).is_file():
             return root / rel
     return None

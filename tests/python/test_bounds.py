@@ -2,7 +2,7 @@
 the robustness report, parameter files and forged FMUstates outside the declared
 ranges, and a seeded search for slow calls. Wall-time limits here are generous (the
 machine is shared); the budgets themselves are counts of RHS evaluations, tested
-exactly in fmu-src/tests/plant_budget.rs."""
+exactly in fmu-src/engine/tests/plant_budget.rs."""
 
 import json
 import math
