@@ -17,7 +17,6 @@
         <Simulator name="controller" source="resources/BoostController.fmu"/>
         <Simulator name="engine" source="resources/WastegateEngine.fmu">
             <InitialValues>
-                <InitialValue variable="parameter_set"><String value="baseline"/></InitialValue>
                 <InitialValue variable="throttle"><Real value="100"/></InitialValue>
             </InitialValues>
         </Simulator>
