@@ -29,32 +29,20 @@ from .identification import fit_step, identify, step_characteristics, step_exper
 from .imc import GainSchedule, Gains, imc_gains
 from .loop import run_closed_loop, run_step, step_metrics
 from .pid import BoostPID
+from .actuator import Actuator, small_opening
 from .plots import LABELS, figure, trace_panels
+from .synth import resources_json
 
 NOMINAL_LAMBDA = "calibrated"
 BIG = {"parameter_set": "big_turbo"}
 NO_DYN = {"position_dynamics": False}
 
-# Actuator constants of the baseline set (model-spec §4), used where an
-# experiment needs the opening pressure p0(N), gain k or amplitude A.
-SPEC_K, SPEC_A = 1.5, 5.0
 
 
-def spec_p0(speed):
-    """p0(N) [kPa] of model-spec §4."""
-    nc = min(max(speed, 2500.0), 4500.0)
-    return 134.0 - 17.0 * (nc - 2500.0) / 2000.0
-
-
-def small_opening(xbar, A):
-    """Eq. 2-3: x_s [%] for the static position xbar [%] and amplitude A [%]."""
-    xbar = np.asarray(xbar, float)
-    if A <= 0:
-        return np.maximum(0.0, xbar)
-    m = np.clip(xbar, -A, A)
-    phi = np.arccos(-m / A)
-    dx = (A * np.sin(phi) + m * phi) / np.pi - m
-    return np.maximum(0.0, xbar + dx)
+def actuator_of(runner) -> Actuator:
+    """The actuator constants of the FMU under test (its resources/parameters.json),
+    where an experiment needs the opening pressure p0(N), gain k or amplitude A."""
+    return Actuator.from_json(resources_json(Path(runner.path)))
 
 
 class Context:
@@ -148,17 +136,19 @@ def p1(ctx):
     t_hold, t_ramp, dt = 2.0, 120.0, 0.1
     u_of_t = lambda t: float(np.clip(100.0 - 100.0 * (t - t_hold) / t_ramp, 0.0, 100.0))  # noqa: E731
     checks, metrics, traces = {}, {}, []
+    act = actuator_of(ctx.runner)
     for n in speeds:
         tr = ctx.runner.run_open_loop(u_of_t, t_hold + t_ramp + 2.0, dt, speed=n)
         traces.append((f"{n:.0f} rpm", tr))
         m = tr.t >= t_hold
         pwg, x, pac = tr["p_wg"][m], tr["x_wg"][m], tr["p_ac"][m]
-        p_open = spec_p0(n) - SPEC_A / SPEC_K
+        p0 = float(act.p0(n))
+        p_open = p0 - act.amp_a / act.k_wg
         shut = pwg < p_open - 1.5
-        openm = pwg > spec_p0(n) + 2.0
+        openm = pwg > p0 + 2.0
         k1s = int(round(1.0 / dt))
         # p0 estimate: p_wg where x_wg first exceeds A/pi (x_s(0) = A/pi)
-        above = np.nonzero(x > SPEC_A / np.pi)[0]
+        above = np.nonzero(x > act.amp_a / np.pi)[0]
         p0_est = float(pwg[above[0]]) if len(above) else float("nan")
         tag = f"{n:.0f}"
         checks[f"{tag}: p_wg rises as u_wg falls"] = np.min(np.diff(pwg[::k1s])) > -0.3
@@ -166,7 +156,7 @@ def p1(ctx):
         checks[f"{tag}: x_wg > 0 once p_wg > p0"] = openm.any() and np.min(x[openm]) > 1.0
         checks[f"{tag}: p_ac falls as the WG opens"] = (pac[-1] < pac[0] - 20.0
                                                         and np.max(np.diff(pac[::k1s])) < 0.3)
-        metrics[tag] = {"p0_estimate_kpa": p0_est, "p0_spec_kpa": spec_p0(n),
+        metrics[tag] = {"p0_estimate_kpa": p0_est, "p0_spec_kpa": p0,
                         "p_ac_at_u100_kpa": float(pac[0]), "p_ac_at_u0_kpa": float(pac[-1]),
                         "x_wg_at_u0": float(x[-1])}
     checks["p0 falls with speed"] = metrics["2500"]["p0_estimate_kpa"] > metrics["4500"]["p0_estimate_kpa"]
@@ -175,7 +165,7 @@ def p1(ctx):
                    "lines": [(tr["p_wg"], tr["x_wg"], lbl, {}) for lbl, tr in traces]})
     plot = ctx.plot("P1", "WOT, slow u_wg ramp 100 -> 0 % (cf. Fig. 3)", panels)
     ours = "; ".join(f"{k} rpm: WG opens at p_wg = {_fmt(v['p0_estimate_kpa'])} kPa "
-                     f"(spec p0 {v['p0_spec_kpa']:.0f}), p_ac {v['p_ac_at_u100_kpa']:.0f} -> "
+                     f"(FMU set p0 {v["p0_spec_kpa"]:.0f}), p_ac {v['p_ac_at_u100_kpa']:.0f} -> "
                      f"{v['p_ac_at_u0_kpa']:.0f} kPa" for k, v in metrics.items())
     return result("P1", "Fig. 3", "as u_wg falls p_wg rises; WG shut until p_wg > p0(N), then "
                   "x_wg rises and p_ac falls", ours, checks, metrics, plot)
@@ -196,7 +186,7 @@ def p2(ctx):
     k, c = np.polyfit(off["p_wg"][sel], off["x_wg"][sel], 1)
     p0 = -c / k
     xbar = k * (on["p_wg"] - p0)
-    A = SPEC_A
+    A = actuator_of(ctx.runner).amp_a
     model = small_opening(xbar, A)
     order = np.argsort(xbar)
     xs, xo = xbar[order], on["x_wg"][order]
@@ -684,5 +674,5 @@ def run_all(ctx, ids=None, progress=print):
     return out
 
 
-__all__ = ["Context", "EXPERIMENTS", "run_all", "small_opening", "spec_p0", "fit_step",
+__all__ = ["Context", "EXPERIMENTS", "run_all", "small_opening", "actuator_of", "fit_step",
            "GainSchedule"]
