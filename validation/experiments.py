@@ -165,7 +165,7 @@ def p1(ctx):
                    "lines": [(tr["p_wg"], tr["x_wg"], lbl, {}) for lbl, tr in traces]})
     plot = ctx.plot("P1", "WOT, slow u_wg ramp 100 -> 0 % (cf. Fig. 3)", panels)
     ours = "; ".join(f"{k} rpm: WG opens at p_wg = {_fmt(v['p0_estimate_kpa'])} kPa "
-                     f"(FMU set p0 {v["p0_spec_kpa"]:.0f}), p_ac {v['p_ac_at_u100_kpa']:.0f} -> "
+                     f"(FMU set p0 {v['p0_spec_kpa']:.0f}), p_ac {v['p_ac_at_u100_kpa']:.0f} -> "
                      f"{v['p_ac_at_u0_kpa']:.0f} kPa" for k, v in metrics.items())
     return result("P1", "Fig. 3", "as u_wg falls p_wg rises; WG shut until p_wg > p0(N), then "
                   "x_wg rises and p_ac falls", ours, checks, metrics, plot)
