@@ -165,3 +165,33 @@ def test_seeded_search_finds_no_slow_call(name, tmp_path_factory):
     assert slowest_init[0] < INIT_LIMIT_S, slowest_init
     assert slowest_step[0] < STEP_LIMIT_S, slowest_step
     s.freeInstance()
+
+
+@pytest.mark.parametrize("name", ["WastegateEngine", "WastegateEngineBigTurbo"])
+def test_every_declared_parameter_limit_works(name, tmp_path_factory):
+    """The FMU initializes and steps at each Real parameter's declared min and max
+    (the others at their start values), with either shipped parameter set."""
+    from conftest import built_fmu
+
+    f = built_fmu(name, tmp_path_factory)
+    md, vr = f.md, f.vr
+    messages = []
+    s = capturing_slave(md, f.unzipdir, "limits", messages)
+    failures = []
+    for v in md.modelVariables:
+        if v.causality != "parameter" or v.type != "Real":
+            continue
+        for x in [float(v.min), float(v.max)]:
+            s.reset()
+            ok, dt = initialize(s, vr, [(v.name, x)])
+            try:
+                if ok:
+                    s.setReal([vr["u_wg"]], [60.0])
+                    s.doStep(0.0, 0.1)
+                    ok = all(math.isfinite(y) for y in s.getReal([vr["p_ac"], vr["omega_tc"]]))
+            except FMICallException:
+                ok = False
+            if not ok:
+                failures.append((v.name, x, messages[-1][2] if messages else ""))
+    assert not failures, failures
+    s.freeInstance()
