@@ -117,3 +117,86 @@ fn the_standard_transient_never_comes_near_the_budget() {
     }
     assert!(worst * 2 < step_budget(0.01, 1e-5), "worst {worst}");
 }
+
+/// Small deterministic generator (64-bit LCG).
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn pick<T: Copy>(&mut self, xs: &[T]) -> T {
+        xs[(self.next() * xs.len() as f64) as usize % xs.len()]
+    }
+}
+
+#[test]
+fn random_parameter_sets_stay_within_their_budgets() {
+    use wastegate_engine::plant::parameters::REALS;
+    let mut rng = Lcg(13);
+    let (mut inits, mut steps) = (0, 0);
+    for case in 0..12 {
+        let mut par = if rng.next() < 0.5 {
+            Parameters::default()
+        } else {
+            Parameters::big_turbo()
+        };
+        let mut changed = vec![];
+        for _ in 0..4 {
+            let s = &REALS[(rng.next() * REALS.len() as f64) as usize % REALS.len()];
+            let inside = s.min + (s.max - s.min) * rng.next();
+            let v = rng.pick(&[s.min, s.max, inside]);
+            (s.set)(&mut par, v);
+            changed.push((s.key, v));
+        }
+        if par.validate().is_err() {
+            continue; // e.g. a negative throttle area: refused before any work
+        }
+        let throttle = 100.0 * rng.next();
+        let mut u = Inputs {
+            u_wg: 100.0 * rng.next(),
+            throttle: rng.pick(&[0.0, 5.0, throttle, 100.0]),
+            speed: 500.0 + 6500.0 * rng.next(),
+        };
+        let mut plant = Plant::new(par);
+        if plant.initialize_steady_within(&u, 20_000).is_err() {
+            continue;
+        }
+        inits += 1;
+        for _ in 0..10 {
+            let u_wg = 100.0 * rng.next();
+            u.u_wg = rng.pick(&[0.0, 100.0, u_wg]);
+            u.throttle = rng.pick(&[0.0, 5.0, 100.0]);
+            let before = plant.stats().rhs_evals;
+            let r = plant.advance(&u, 0.01);
+            let spent = plant.stats().rhs_evals - before;
+            assert!(
+                spent <= step_budget(0.01, 1e-5) + 25,
+                "case {case} {changed:?}: {spent}"
+            );
+            match r {
+                Ok(()) => {
+                    let o = plant.outputs(&u);
+                    assert!(
+                        [o.p_ac, o.p_im, o.t_em, o.omega_tc, o.x_wg, o.tq_e]
+                            .iter()
+                            .all(|v| v.is_finite()),
+                        "case {case} {changed:?}: {o:?}"
+                    );
+                    steps += 1;
+                }
+                Err(e) => {
+                    assert!(e.0.contains("check"), "{e}");
+                    break;
+                }
+            }
+        }
+    }
+    assert!(
+        inits >= 6 && steps >= 50,
+        "{inits} initializations, {steps} steps"
+    );
+}
