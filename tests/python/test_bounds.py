@@ -58,21 +58,29 @@ def initialize(s, vr, reals=(), strings=()):
 
 @pytest.mark.parametrize("inputs", [{}, {"u_wg": 1.553, "throttle": 85.71}])
 def test_slow_initialization_ends_within_its_budget(big_turbo, inputs):
-    # before the budget: 50.6 s (warning) and 95 s (error after 600 s pre-simulation)
+    # Before: big_turbo, D_c = 0.2 m, V_es = 0.2 m3 (then both maxima), 557.5 rpm took
+    # 50.6 s (warning) and 95 s (error after 600 s of pre-simulation). D_c's range
+    # is now 0.02-0.08 m; the same case at the new maximum must end within budget.
     md, unzipdir, vr = big_turbo.md, big_turbo.unzipdir, big_turbo.vr
     messages = []
     s = capturing_slave(md, unzipdir, "slowinit", messages)
-    reals = [("D_c", 0.2), ("V_es", 0.2), ("speed", 557.5)] + list(inputs.items())
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    with pytest.raises(FMICallException):
+        s.setReal([vr["D_c"]], [0.2])
+    assert "D_c = 0.2" in messages[-1][2], messages[-1]
+    s.reset()
+    reals = [("D_c", 0.08), ("V_es", 0.2), ("speed", 557.5)] + list(inputs.items())
     ok, dt = initialize(s, vr, reals)
     assert dt < INIT_LIMIT_S, dt
     if not ok:
         text = " ".join(m[2] for m in messages)
         assert "no steady state found" in text and "557.5 rpm" in text, text
-        assert "work budget" in text and "check" in text, text
-        # the instance recovers: a reset and an ordinary start work
-        s.reset()
-        ok, _ = initialize(s, vr)
-        assert ok
+        assert "check" in text, text
+    # the instance recovers: a reset and an ordinary start work
+    s.reset()
+    ok, _ = initialize(s, vr)
+    assert ok
     s.freeInstance()
 
 

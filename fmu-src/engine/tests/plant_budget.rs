@@ -4,9 +4,11 @@
 
 use wastegate_engine::plant::{step_budget, Inputs, Parameters, Plant};
 
-/// The slow initialization of the robustness report: the bigger turbo with the
-/// compressor wheel and the exhaust system volume at their maxima, near the lowest
-/// speed.
+/// The slow initialization of the robustness report (50-95 s before the budget):
+/// the bigger turbo with the compressor wheel and the exhaust system volume at what
+/// were their maxima, near the lowest speed. D_c = 0.2 m is now outside its range
+/// (the model finds no steady state for such wheels at closed throttle), so this
+/// drives the plant directly.
 fn huge_compressor() -> Parameters {
     Parameters {
         d_c: 0.2,
@@ -18,7 +20,7 @@ fn huge_compressor() -> Parameters {
 #[test]
 fn initialization_stops_at_its_budget_and_says_why() {
     let par = huge_compressor();
-    par.validate().unwrap();
+    assert!(par.validate().unwrap_err().contains("`d_c` = 0.2"));
     let u = Inputs {
         u_wg: 30.0,
         throttle: 100.0,

@@ -275,22 +275,22 @@ parameters! {
 
         // ---- control volumes (E4) -----------------------------------------------------
         /// Air filter volume V_af [m³] [V].
-        v_af: "m3", [1e-4, 0.1],
+        v_af: "m3", [5e-4, 0.1],
             fmi("V_af", None, 1e-2, "Volume after the air filter V_af");
         /// Compressor-outlet volume V_c [m³] [V].
-        v_c: "m3", [1e-4, 0.1],
+        v_c: "m3", [5e-4, 0.1],
             fmi("V_c", None, 1e-2, "Volume after the compressor V_c");
         /// Intercooler-outlet volume V_ic [m³] [V].
-        v_ic: "m3", [1e-4, 0.1],
+        v_ic: "m3", [5e-4, 0.1],
             fmi("V_ic", None, 1e-2, "Volume after the intercooler V_ic");
         /// Intake manifold volume V_im [m³] [V][G].
-        v_im: "m3", [1e-4, 0.1],
+        v_im: "m3", [5e-4, 0.1],
             fmi("V_im", None, 1e-3, "Intake manifold volume V_im");
         /// Exhaust manifold volume V_em [m³] [V].
-        v_em: "m3", [1e-4, 0.1],
+        v_em: "m3", [5e-4, 0.1],
             fmi("V_em", None, 1e-3, "Exhaust manifold volume V_em");
         /// Exhaust system volume V_es [m³] [V][G].
-        v_es: "m3", [1e-4, 0.2],
+        v_es: "m3", [1e-3, 0.2],
             fmi("V_es", None, 1e-2, "Exhaust system volume V_es");
 
         // ---- incompressible restrictions (E3) -----------------------------------------
@@ -309,7 +309,7 @@ parameters! {
 
         // ---- compressor (E6–E10) ------------------------------------------------------
         /// Compressor wheel diameter D_c [m] [V].
-        d_c: "m", [0.01, 0.2],
+        d_c: "m", [0.02, 0.08],
             fmi("D_c", None, 0.04, "Compressor wheel diameter D_c");
         /// Compressor ellipse constant K1 [–] (E7) [V].
         k1_c: "1", [0.05, 2.0];
@@ -441,12 +441,12 @@ parameters! {
         /// Minimum turbine efficiency η_t,min [–] (E24) [V].
         eta_t_min: "1", [0.05, 0.5];
         /// Turbine wheel diameter D_t [m] (E23) [V].
-        d_t: "m", [0.01, 0.2],
+        d_t: "m", [0.02, 0.08],
             fmi("D_t", None, 0.04, "Turbine wheel diameter D_t");
 
         // ---- turbo shaft (E29) --------------------------------------------------------
         /// Turbo inertia J_tc [kg·m²] [G].
-        j_tc: "kg.m2", [1e-7, 1e-2],
+        j_tc: "kg.m2", [5e-6, 1e-3],
             fmi("J_tc", None, 1e-4, "Turbocharger inertia J_tc");
         /// Turbo friction coefficient ξ_tc [N·m·s/rad] [V].
         xi_tc: "N.m.s/rad", [0.0, 1e-3],
