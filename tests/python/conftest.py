@@ -86,9 +86,10 @@ def vr(md):
 _KEEP_ALIVE = []
 
 
-def capturing_slave(md, unzipdir, name, messages):
+def capturing_slave(md, unzipdir, name, messages, resource_uri=None):
     """An instantiated FMU2Slave whose log messages (status, category, text) are
-    appended to `messages` instead of printed."""
+    appended to `messages` instead of printed; `resource_uri` replaces the
+    fmuResourceLocation fmpy would pass."""
     from ctypes import byref
 
     from fmpy import calloc, free
@@ -107,6 +108,14 @@ def capturing_slave(md, unzipdir, name, messages):
     addLoggerProxy(byref(cb))
     s = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
                   modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
-    s.instantiate(callbacks=cb, loggingOn=False)
     _KEEP_ALIVE.append((cb, logger))
+    if resource_uri is None:
+        s.instantiate(callbacks=cb, loggingOn=False)
+        return s
+    from fmpy.fmi2 import fmi2CoSimulation
+    s.callbacks = cb
+    s.component = s.fmi2Instantiate(name.encode(), fmi2CoSimulation, md.guid.encode(),
+                                    resource_uri.encode(), byref(cb), False, False)
+    if s.component is None:
+        raise RuntimeError("fmi2Instantiate returned NULL")
     return s
