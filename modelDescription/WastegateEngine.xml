@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WastegateEngine" guid="{f1eb2f57-2c2d-e34d-a79f-c8a2c102c950}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="wastegate-engine 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WastegateEngine" guid="{a22d7a67-2bd1-9922-ab77-602df3896095}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="wastegate-engine 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="WastegateEngine" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="kPa" factor="0.001"/><DisplayUnit name="bar" factor="1e-5"/></Unit>
@@ -123,31 +123,31 @@
     </ScalarVariable>
     <!-- 24 -->
     <ScalarVariable name="V_af" valueReference="23" description="Volume after the air filter V_af" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m3" min="0.0001" max="0.1" nominal="0.01" start="0.015085"/>
+      <Real unit="m3" min="0.0005" max="0.1" nominal="0.01" start="0.015085"/>
     </ScalarVariable>
     <!-- 25 -->
     <ScalarVariable name="V_c" valueReference="24" description="Volume after the compressor V_c" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m3" min="0.0001" max="0.1" nominal="0.01" start="0.006"/>
+      <Real unit="m3" min="0.0005" max="0.1" nominal="0.01" start="0.006"/>
     </ScalarVariable>
     <!-- 26 -->
     <ScalarVariable name="V_ic" valueReference="25" description="Volume after the intercooler V_ic" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m3" min="0.0001" max="0.1" nominal="0.01" start="0.0047"/>
+      <Real unit="m3" min="0.0005" max="0.1" nominal="0.01" start="0.0047"/>
     </ScalarVariable>
     <!-- 27 -->
     <ScalarVariable name="V_im" valueReference="26" description="Intake manifold volume V_im" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m3" min="0.0001" max="0.1" nominal="0.001" start="0.0018"/>
+      <Real unit="m3" min="0.0005" max="0.1" nominal="0.001" start="0.0018"/>
     </ScalarVariable>
     <!-- 28 -->
     <ScalarVariable name="V_em" valueReference="27" description="Exhaust manifold volume V_em" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m3" min="0.0001" max="0.1" nominal="0.001" start="0.00159"/>
+      <Real unit="m3" min="0.0005" max="0.1" nominal="0.001" start="0.00159"/>
     </ScalarVariable>
     <!-- 29 -->
     <ScalarVariable name="V_es" valueReference="28" description="Exhaust system volume V_es" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m3" min="0.0001" max="0.2" nominal="0.01" start="0.02"/>
+      <Real unit="m3" min="0.001" max="0.2" nominal="0.01" start="0.02"/>
     </ScalarVariable>
     <!-- 30 -->
     <ScalarVariable name="D_c" valueReference="29" description="Compressor wheel diameter D_c" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0.01" max="0.2" nominal="0.04" start="0.0394"/>
+      <Real unit="m" min="0.02" max="0.08" nominal="0.04" start="0.0394"/>
     </ScalarVariable>
     <!-- 31 -->
     <ScalarVariable name="dtheta" valueReference="30" description="Spark advance from MBT (0 = MBT; negative = retard), eq. E18" causality="parameter" variability="fixed" initial="exact">
@@ -155,11 +155,11 @@
     </ScalarVariable>
     <!-- 32 -->
     <ScalarVariable name="D_t" valueReference="31" description="Turbine wheel diameter D_t" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0.01" max="0.2" nominal="0.04" start="0.0383"/>
+      <Real unit="m" min="0.02" max="0.08" nominal="0.04" start="0.0383"/>
     </ScalarVariable>
     <!-- 33 -->
     <ScalarVariable name="J_tc" valueReference="32" description="Turbocharger inertia J_tc" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" min="1e-7" max="0.01" nominal="0.0001" start="3e-5"/>
+      <Real unit="kg.m2" min="5e-6" max="0.001" nominal="0.0001" start="3e-5"/>
     </ScalarVariable>
     <!-- 34 -->
     <ScalarVariable name="xi_tc" valueReference="33" description="Turbo shaft friction coefficient xi_tc" causality="parameter" variability="fixed" initial="exact">

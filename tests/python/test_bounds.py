@@ -209,11 +209,11 @@ def test_every_declared_parameter_limit_works(name, tmp_path_factory):
                                   "file://{}#frag", "file:{}?a#b"])
 def test_resource_uris_follow_rfc_8089(md, unzipdir, vr, tmp_path, form):
     """Scheme and localhost in any case, query and fragment ignored: the FMU reads
-    the given folder (a changed big_turbo.json shows it) instead of falling back to
-    the built-in sets."""
+    the given folder (a changed parameters.json shows it) instead of falling back to
+    the built-in set."""
     d = tmp_path / "fmu"
     shutil.copytree(unzipdir, d)
-    f = d / "resources" / "big_turbo.json"
+    f = d / "resources" / "parameters.json"
     p = json.loads(f.read_text())
     p["j_tc"] = 7.75e-5
     f.write_text(json.dumps(p))
@@ -222,7 +222,6 @@ def test_resource_uris_follow_rfc_8089(md, unzipdir, vr, tmp_path, form):
     assert not any("not a readable folder" in m[2] for m in messages), messages
     s.setupExperiment(startTime=0.0)
     s.enterInitializationMode()
-    s.setString([vr["parameter_set"]], ["big_turbo"])
     s.exitInitializationMode()
     assert s.getReal([vr["J_tc"]]) == [7.75e-5]
     s.freeInstance()
