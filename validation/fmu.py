@@ -36,20 +36,31 @@ _LOGS: dict = {}  # instance name -> list of (status, category, message)
 _CALLBACKS = None
 
 
-def _shared_callbacks():
+def capture(instance_name: str, messages: list) -> None:
+    """File every log message (status, category, text) of the instance named
+    ``instance_name`` into ``messages``, all of them (the runner's own instances
+    keep only their last 500)."""
+    _LOGS[instance_name] = messages
+
+
+def shared_callbacks():
     """One fmpy callback struct for the whole process.
 
     fmpy's native logger proxy (which formats the printf-style arguments) keeps
-    a single global Python logger, so every runner must share this one logger; it
-    files each message under the instance name (kept: the last 500 per instance).
+    a single global Python logger in a C global: a second registered logger would
+    take over the first one's messages, and a freed one would be jumped into. So
+    every instance of the process, the runners' and the tests', shares this one
+    logger, kept alive for the process; it files each message under the instance
+    name (see :func:`capture`).
     """
     global _CALLBACKS
     if _CALLBACKS is None:
         from fmpy import fmi2 as f
 
         def logger(env, instance, status, category, message):
-            log = _LOGS.setdefault((instance or b"").decode(errors="replace"), [])
-            if len(log) >= 500:
+            name = (instance or b"").decode(errors="replace")
+            log = _LOGS.setdefault(name, [])
+            if len(log) >= 500 and name.startswith("validation-"):
                 del log[:100]
             log.append((int(status), (category or b"").decode(errors="replace"),
                         (message or b"").decode(errors="replace")))
@@ -213,7 +224,7 @@ class FmuRunner(RunnerBase):
                              modelIdentifier=self.md.coSimulation.modelIdentifier,
                              instanceName=self.instance_name)
         self.log = _LOGS.setdefault(self.instance_name, [])  # (status, category, message)
-        self.fmu.instantiate(loggingOn=False, callbacks=_shared_callbacks())
+        self.fmu.instantiate(loggingOn=False, callbacks=shared_callbacks())
         self._out_vr = [self.vars[n].valueReference for n in OUTPUTS]
         self._in_vr = [self.vars[n].valueReference for n in INPUTS]
         self._scale = np.array([1e-3 if n in PRESSURES else 1.0 for n in OUTPUTS])

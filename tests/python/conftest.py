@@ -80,39 +80,25 @@ def vr(md):
     return {v.name: v.valueReference for v in md.modelVariables}
 
 
-# fmpy's native logger proxy keeps the last registered Python logger in a C global
-# and routes every proxied callback set through it: a registered logger must stay
-# alive for the rest of the session, or a later log call would jump into freed memory.
-_KEEP_ALIVE = []
-
-
 def capturing_slave(md, unzipdir, name, messages, resource_uri=None):
     """An instantiated FMU2Slave whose log messages (status, category, text) are
     appended to `messages` instead of printed; `resource_uri` replaces the
-    fmuResourceLocation fmpy would pass."""
+    fmuResourceLocation fmpy would pass. It logs through the process's one shared
+    callback struct (see validation.fmu.shared_callbacks: fmpy's logger proxy keeps
+    one logger in a C global)."""
     from ctypes import byref
 
-    from fmpy import calloc, free
-    from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE,
-                           fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                           fmi2CallbackLoggerTYPE)
-    from fmpy.logging import addLoggerProxy
+    from fmpy.fmi2 import FMU2Slave, fmi2CoSimulation
 
-    def logger(env, instance, status, category, message):
-        messages.append((status, category.decode(), message.decode()))
+    from validation.fmu import capture, shared_callbacks
 
-    cb = fmi2CallbackFunctions()
-    cb.logger = fmi2CallbackLoggerTYPE(logger)
-    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-    addLoggerProxy(byref(cb))
+    cb = shared_callbacks()
+    capture(name, messages)
     s = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
                   modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
-    _KEEP_ALIVE.append((cb, logger))
     if resource_uri is None:
         s.instantiate(callbacks=cb, loggingOn=False)
         return s
-    from fmpy.fmi2 import fmi2CoSimulation
     s.callbacks = cb
     s.component = s.fmi2Instantiate(name.encode(), fmi2CoSimulation, md.guid.encode(),
                                     resource_uri.encode(), byref(cb), False, False)
