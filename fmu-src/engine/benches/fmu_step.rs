@@ -9,6 +9,12 @@
 //! and the cost per DoStep at 10 ms and 1 ms communication steps, default tolerance.
 //!
 //! Run: `cargo bench -p wastegate-engine --bench fmu_step`.
+//!
+//! Instruction counts (stable on a shared machine): `--single H T` runs one pass of
+//! T seconds at communication step H and prints p_ac; with valgrind,
+//! `valgrind --tool=callgrind <bench binary> --single 0.01 100` minus the same with
+//! T = 0 (instantiation and initialization only), divided by T/H, is the cost per
+//! DoStep (script: `fmu-src/engine/benches/callgrind.sh`).
 
 #[path = "common/standard.rs"]
 mod standard;
@@ -29,8 +35,8 @@ fn vr(name: &str) -> u32 {
         .expect("variable")
 }
 
-/// One run; returns (wall seconds, final p_ac).
-fn run(h: f64) -> (f64, f64) {
+/// One run of `t_end` seconds; returns (wall seconds, final p_ac).
+fn run(h: f64, t_end: f64) -> (f64, f64) {
     let logger = Logger::new(Sink::Capture(Vec::new()), "bench", false);
     let Ok(mut inst) = Instance::<WastegateEngine>::new(logger, None, None) else {
         panic!("instantiate")
@@ -40,7 +46,7 @@ fn run(h: f64) -> (f64, f64) {
     assert_eq!(inst.enter_initialization_mode(), Status::Ok);
     assert_eq!(inst.set_real(&[u], &[U_LOW]), Status::Ok);
     assert_eq!(inst.exit_initialization_mode(), Status::Ok);
-    let n = (T_END / h).round() as usize;
+    let n = (t_end / h).round() as usize;
     let mut y = [0.0];
     let start = Instant::now();
     for k in 0..n {
@@ -54,6 +60,18 @@ fn run(h: f64) -> (f64, f64) {
 }
 
 fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    if let Some(i) = args.iter().position(|a| a == "--single") {
+        let num = |k: usize| -> f64 {
+            args.get(i + k)
+                .and_then(|s| s.parse().ok())
+                .expect("--single H T")
+        };
+        let (h, t_end) = (num(1), num(2));
+        let (wall, p) = run(h, t_end);
+        println!("single run h = {h} s, {t_end} s: {wall:.3} s wall, p_ac(end) = {p:.6} Pa");
+        return;
+    }
     println!("fmi2DoStep through Instance<WastegateEngine>, standard transient, default tolerance");
     println!(
         "{:>8} {:>10} {:>12} {:>12} {:>14}",
@@ -63,7 +81,7 @@ fn main() {
         let mut best = f64::INFINITY;
         let mut p_end = 0.0;
         for _ in 0..REPEATS {
-            let (wall, p) = run(h);
+            let (wall, p) = run(h, T_END);
             best = best.min(wall);
             p_end = p;
         }

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Instructions per fmi2DoStep on the standard transient (callgrind, stable on a
+# shared machine): one pass of T seconds at step H minus initialization alone,
+# divided by the number of steps. Usage: bash fmu-src/engine/benches/callgrind.sh [H T]...
+# (default: 0.01 100 and 0.001 100). Needs valgrind and a built bench binary
+# (`cargo bench -p wastegate-engine --bench fmu_step --no-run`).
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../../.." && pwd)"
+BIN=$(ls -t "$ROOT"/target/release/deps/fmu_step-* | grep -v '\.d$' | head -1)
+count() {
+    valgrind --tool=callgrind --callgrind-out-file=/dev/null "$BIN" --single "$1" "$2" 2>&1 \
+        | sed -n 's/.*Collected : \([0-9]*\).*/\1/p'
+}
+args=("$@")
+[[ ${#args[@]} -eq 0 ]] && args=(0.01 100 0.001 100)
+base=$(count 0.01 0)
+for ((k = 0; k < ${#args[@]}; k += 2)); do
+    h=${args[k]}; t=${args[k + 1]}
+    total=$(count "$h" "$t")
+    python3 -c "n = round($t / $h); print(f'h = $h s, {n} DoSteps: {($total - $base) / n:.0f} instructions per DoStep')"
+done
