@@ -48,6 +48,10 @@ fn run(h: f64, t_end: f64) -> (f64, f64) {
     assert_eq!(inst.exit_initialization_mode(), Status::Ok);
     let n = (t_end / h).round() as usize;
     let mut y = [0.0];
+    // FMU_STEP_DUMP=path: write p_ac after every step (little-endian f64) to compare
+    // trajectories between builds.
+    let dump = std::env::var_os("FMU_STEP_DUMP");
+    let mut trace = Vec::with_capacity(if dump.is_some() { n } else { 0 });
     let start = Instant::now();
     for k in 0..n {
         let t = k as f64 * h;
@@ -55,8 +59,16 @@ fn run(h: f64, t_end: f64) -> (f64, f64) {
         let s = inst.do_step(t, h);
         assert!(s <= Status::Warning, "DoStep at t = {t}: {s:?}");
         inst.get_real(&[p], &mut y);
+        if dump.is_some() {
+            trace.push(y[0]);
+        }
     }
-    (start.elapsed().as_secs_f64(), y[0])
+    let wall = start.elapsed().as_secs_f64();
+    if let Some(path) = dump {
+        let bytes: Vec<u8> = trace.iter().flat_map(|v| v.to_le_bytes()).collect();
+        std::fs::write(path, bytes).expect("write FMU_STEP_DUMP");
+    }
+    (wall, y[0])
 }
 
 fn main() {

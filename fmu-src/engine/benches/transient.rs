@@ -508,6 +508,7 @@ fn stiffness_report<const N: usize, S: OdeSystem<N>>(sys: &S, x: &SVector<f64, N
 /// The real plant through its `OdeSystem` (`plant::Dynamics`).
 struct PlantCase {
     params: wastegate_engine::plant::Parameters,
+    derived: wastegate_engine::plant::Derived,
     x0: SVector<f64, 15>,
 }
 
@@ -528,6 +529,7 @@ impl PlantCase {
             .initialize_steady(&plant_inputs(U_LOW))
             .expect("steady state");
         PlantCase {
+            derived: wastegate_engine::plant::Derived::new(&params),
             params,
             x0: *plant.state(),
         }
@@ -540,10 +542,7 @@ impl Case<15> for PlantCase {
         "plant (plant::Dynamics as declared: sparsity pattern, df/dt = 0; baseline parameters)"
     }
     fn system(&self, u_wg: f64) -> Self::Sys<'_> {
-        wastegate_engine::plant::Dynamics {
-            par: &self.params,
-            u: plant_inputs(u_wg),
-        }
+        wastegate_engine::plant::Dynamics::new(&self.params, &self.derived, plant_inputs(u_wg))
     }
     fn initial(&self) -> SVector<f64, 15> {
         self.x0

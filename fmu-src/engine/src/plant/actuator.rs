@@ -16,13 +16,29 @@ pub const X_MAX: f64 = super::parameters::FULL_PERCENT;
 /// p_wg = p_ac + (p_bc − p_ac)·((1 + κ)·s − κ·s²), s = (u − u_min)/(u_max − u_min),
 /// which is a·u² + b·u + c with both continuity constraints built in.
 pub fn actuator_pressure(par: &Parameters, u_wg: f64, p_ac: f64, p_bc: f64) -> f64 {
+    blend(pressure_blend(par, u_wg), p_ac, p_bc)
+}
+
+/// The weight of p_bc in (P4) at duty cycle u_wg [%]: 0 below u_min, 1 above u_max,
+/// (1 + κ)·s − κ·s² in between [–] (a function of the input alone).
+pub fn pressure_blend(par: &Parameters, u_wg: f64) -> f64 {
     if u_wg < par.u_min {
-        p_ac
+        0.0
     } else if u_wg > par.u_max {
-        p_bc
+        1.0
     } else {
         let s = (u_wg - par.u_min) / (par.u_max - par.u_min);
-        p_ac + (p_bc - p_ac) * ((1.0 + par.kappa) * s - par.kappa * s * s)
+        (1.0 + par.kappa) * s - par.kappa * s * s
+    }
+}
+
+/// (P4) p_wg = p_ac + (p_bc − p_ac)·b for the weight b of [`pressure_blend`] [Pa]
+/// (exactly p_ac at b = 0 and p_bc at b = 1).
+pub fn blend(b: f64, p_ac: f64, p_bc: f64) -> f64 {
+    if b == 1.0 {
+        p_bc
+    } else {
+        p_ac + (p_bc - p_ac) * b
     }
 }
 
@@ -46,8 +62,11 @@ pub fn small_opening(x_bar: f64, amp: f64) -> f64 {
         return x_bar.max(0.0);
     }
     let m = x_bar.clamp(-amp, amp);
-    let phi = (-m / amp).clamp(-1.0, 1.0).acos();
-    let dx = (amp * phi.sin() + m * phi) / std::f64::consts::PI - m;
+    let y = (-m / amp).clamp(-1.0, 1.0);
+    let phi = y.acos();
+    // sin(arccos y) = sqrt(1 − y²) on [−1, 1]
+    let sin_phi = (1.0 - y * y).max(0.0).sqrt();
+    let dx = (amp * sin_phi + m * phi) / std::f64::consts::PI - m;
     (x_bar + dx).max(0.0)
 }
 
@@ -60,8 +79,20 @@ pub fn static_chain(
     p_bc: f64,
     speed_rpm: f64,
 ) -> (f64, f64) {
-    let p_wg = actuator_pressure(par, u_wg, p_ac, p_bc);
-    let x_bar = static_position(par, p_wg, speed_rpm);
+    static_chain_at(
+        par,
+        pressure_blend(par, u_wg),
+        opening_pressure(par, speed_rpm),
+        p_ac,
+        p_bc,
+    )
+}
+
+/// [`static_chain`] with the input-only terms given: the (P4) weight `b`
+/// ([`pressure_blend`]) and the opening pressure `p0` [Pa] ([`opening_pressure`]).
+pub fn static_chain_at(par: &Parameters, b: f64, p0: f64, p_ac: f64, p_bc: f64) -> (f64, f64) {
+    let p_wg = blend(b, p_ac, p_bc);
+    let x_bar = par.k_wg * (p_wg - p0);
     let amp = if par.small_opening_correction {
         par.amp_a
     } else {
@@ -141,6 +172,19 @@ mod tests {
             let xs = small_opening(x, a);
             assert!(xs >= last - 1e-12 && xs >= x.max(0.0) - 1e-12);
             last = xs;
+        }
+    }
+
+    /// The sqrt form of sin φ equals the paper's sin(arccos(−m/A)) of (P3).
+    #[test]
+    fn p3_sqrt_form_equals_sin_acos() {
+        let a = 5.0;
+        for i in 0..=400 {
+            let x = -6.0 + 0.03 * i as f64;
+            let m: f64 = x.clamp(-a, a);
+            let phi = (-m / a).acos();
+            let paper = (x + (a * phi.sin() + m * phi) / PI - m).max(0.0);
+            assert!((small_opening(x, a) - paper).abs() < 1e-13, "{x}");
         }
     }
 

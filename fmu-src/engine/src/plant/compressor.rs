@@ -1,6 +1,7 @@
 //! Compressor (spec §3.4, E6–E10): ellipse Ψ–Φ flow characteristic with the VEP4
 //! choke-side blend, quadratic efficiency in transformed coordinates.
 
+use super::derived::Derived;
 use super::parameters::Parameters;
 use super::turbo_shaft::omega_div;
 
@@ -19,12 +20,21 @@ pub struct Compressor {
     pub tq_c: f64,
 }
 
+/// The isentropic temperature rise Π̂^((γ−1)/γ) − 1 [–], Π̂ = max(Π_c, 1), shared by
+/// (E7) and (E10): the compressor's one `pow`.
+pub fn isentropic_rise(d: &Derived, pi_c: f64) -> f64 {
+    if pi_c > 1.0 {
+        pi_c.powf(d.compressor_exponent) - 1.0
+    } else {
+        0.0
+    }
+}
+
 /// Head parameter Ψ_c = 2·c_p,a·T_af·(Π̂^((γ−1)/γ) − 1)/Û_c² [–] (E7), Π̂ = max(Π, 1),
-/// Û_c = ω̂·D_c/2.
-pub fn head_parameter(par: &Parameters, pi_c: f64, t_af: f64, omega_tc: f64) -> f64 {
+/// Û_c = ω̂·D_c/2; `rise` = Π̂^((γ−1)/γ) − 1 from [`isentropic_rise`].
+pub fn head_parameter(par: &Parameters, rise: f64, t_af: f64, omega_tc: f64) -> f64 {
     let u_hat = omega_div(omega_tc) * par.d_c / 2.0;
-    let pi_hat = pi_c.max(1.0);
-    2.0 * par.cp_a * t_af * (pi_hat.powf((par.gamma_a - 1.0) / par.gamma_a) - 1.0) / (u_hat * u_hat)
+    2.0 * par.cp_a * t_af * rise / (u_hat * u_hat)
 }
 
 /// Flow parameter Φ_c = sqrt(max(0, (1 − K1·Ψ_c²)/K2)) [–] (E7).
@@ -35,12 +45,24 @@ pub fn flow_parameter(par: &Parameters, psi_c: f64) -> f64 {
 }
 
 /// Mass flow W_c [kg/s] (E8). `omega_tc` is the clamped shaft speed [rad/s].
-pub fn mass_flow(par: &Parameters, p_af: f64, t_af: f64, p_c: f64, omega_tc: f64) -> f64 {
+pub fn mass_flow(
+    par: &Parameters,
+    d: &Derived,
+    p_af: f64,
+    t_af: f64,
+    p_c: f64,
+    omega_tc: f64,
+) -> f64 {
     let pi_c = p_c / p_af;
+    flow_at(par, p_af, t_af, pi_c, isentropic_rise(d, pi_c), omega_tc)
+}
+
+/// (E8) at Π_c = `pi_c` with its [`isentropic_rise`] `rise`.
+fn flow_at(par: &Parameters, p_af: f64, t_af: f64, pi_c: f64, rise: f64, omega_tc: f64) -> f64 {
     let u_c = omega_tc * par.d_c / 2.0;
     let scale = p_af * u_c * std::f64::consts::PI * par.d_c * par.d_c / (2.0 * par.r_a * t_af);
     if pi_c >= 1.0 {
-        scale * flow_parameter(par, head_parameter(par, pi_c, t_af, omega_tc))
+        scale * flow_parameter(par, head_parameter(par, rise, t_af, omega_tc))
     } else {
         // VEP4 blend: weight of W_c|Π=1 is (Π − Π_ch)/(1 − Π_ch) = 2Π − 1 for Π_ch = 0.5,
         // clamped at 0 so that W_c = W_fix below Π_ch.
@@ -64,11 +86,18 @@ pub fn efficiency(par: &Parameters, p_af: f64, t_af: f64, pi_c: f64, w_c: f64) -
 
 /// The full compressor (E6–E10) at inlet (p_af [Pa], T_af [K]), outlet pressure p_c
 /// [Pa] and clamped shaft speed ω_tc [rad/s].
-pub fn compressor(par: &Parameters, p_af: f64, t_af: f64, p_c: f64, omega_tc: f64) -> Compressor {
+pub fn compressor(
+    par: &Parameters,
+    d: &Derived,
+    p_af: f64,
+    t_af: f64,
+    p_c: f64,
+    omega_tc: f64,
+) -> Compressor {
     let pi_c = p_c / p_af;
-    let w_c = mass_flow(par, p_af, t_af, p_c, omega_tc);
+    let rise = isentropic_rise(d, pi_c);
+    let w_c = flow_at(par, p_af, t_af, pi_c, rise, omega_tc);
     let eta_c = efficiency(par, p_af, t_af, pi_c, w_c);
-    let rise = pi_c.max(1.0).powf((par.gamma_a - 1.0) / par.gamma_a) - 1.0;
     let t_out = t_af * (1.0 + rise / eta_c);
     let tq_c = w_c * par.cp_a * (t_out - t_af) / omega_div(omega_tc);
     Compressor {
@@ -94,30 +123,38 @@ mod tests {
     #[test]
     fn ellipse_limits() {
         let p = Parameters::default();
+        let d = Derived::new(&p);
         assert!((1.0 / p.k1_c.sqrt() - 1.769).abs() < 1e-3);
         assert!((1.0 / p.k2_c.sqrt() - 0.2347).abs() < 1e-4);
         let w = 15000.0;
         let pmax = max_pressure_ratio(&p, 293.0, w);
         // zero flow at and above Π_c,max, positive just below
-        assert_eq!(mass_flow(&p, 1e5, 293.0, 1e5 * pmax * 1.0001, w), 0.0);
-        assert_eq!(mass_flow(&p, 1e5, 293.0, 1e5 * pmax * 1.5, w), 0.0);
-        assert!(mass_flow(&p, 1e5, 293.0, 1e5 * pmax * 0.99, w) > 0.0);
+        assert_eq!(mass_flow(&p, &d, 1e5, 293.0, 1e5 * pmax * 1.0001, w), 0.0);
+        assert_eq!(mass_flow(&p, &d, 1e5, 293.0, 1e5 * pmax * 1.5, w), 0.0);
+        assert!(mass_flow(&p, &d, 1e5, 293.0, 1e5 * pmax * 0.99, w) > 0.0);
+        // the shared rise is the paper's Π^((γ−1)/γ) − 1
+        let pi: f64 = 1.7;
+        let r = pi.powf((p.gamma_a - 1.0) / p.gamma_a) - 1.0;
+        assert!((isentropic_rise(&d, pi) - r).abs() < 1e-15);
+        assert_eq!(isentropic_rise(&d, 0.8), 0.0);
     }
 
     #[test]
     fn choke_blend_continuous_and_clamped() {
         let p = Parameters::default();
+        let d = Derived::new(&p);
+        let mass_flow = |a, b, c, w| mass_flow(&p, &d, a, b, c, w);
         let w = 12000.0;
-        let a = mass_flow(&p, 1e5, 293.0, 1e5 * (1.0 + 1e-12), w);
-        let b = mass_flow(&p, 1e5, 293.0, 1e5 * (1.0 - 1e-12), w);
+        let a = mass_flow(1e5, 293.0, 1e5 * (1.0 + 1e-12), w);
+        let b = mass_flow(1e5, 293.0, 1e5 * (1.0 - 1e-12), w);
         assert!((a - b).abs() < 1e-9);
         let u = w * p.d_c / 2.0;
         let w1 = 1e5 * u * std::f64::consts::PI * p.d_c * p.d_c / (2.0 * p.r_a * 293.0)
             * (1.0 / p.k2_c).sqrt();
         assert!((a - w1).abs() < 1e-12);
-        assert!((mass_flow(&p, 1e5, 293.0, 0.5e5, w) - p.w_fix).abs() < 1e-12);
-        assert!((mass_flow(&p, 1e5, 293.0, 0.2e5, w) - p.w_fix).abs() < 1e-12);
-        let m = mass_flow(&p, 1e5, 293.0, 0.75e5, w);
+        assert!((mass_flow(1e5, 293.0, 0.5e5, w) - p.w_fix).abs() < 1e-12);
+        assert!((mass_flow(1e5, 293.0, 0.2e5, w) - p.w_fix).abs() < 1e-12);
+        let m = mass_flow(1e5, 293.0, 0.75e5, w);
         assert!((m - (0.5 * w1 + 0.5 * p.w_fix)).abs() < 1e-12);
     }
 
@@ -140,12 +177,13 @@ mod tests {
     #[test]
     fn torque_is_power_over_speed() {
         let p = Parameters::default();
-        let c = compressor(&p, 95e3, 293.0, 170e3, 13000.0);
+        let d = Derived::new(&p);
+        let c = compressor(&p, &d, 95e3, 293.0, 170e3, 13000.0);
         assert!(c.w_c > 0.0 && c.t_out > 293.0);
         let power = c.w_c * p.cp_a * (c.t_out - 293.0);
         assert!((c.tq_c * 13000.0 - power).abs() < 1e-9 * power);
         // zero speed: no division by zero
-        let c0 = compressor(&p, 95e3, 293.0, 170e3, 0.0);
+        let c0 = compressor(&p, &d, 95e3, 293.0, 170e3, 0.0);
         assert!(c0.tq_c.is_finite() && c0.w_c == 0.0);
     }
 }

@@ -1,5 +1,6 @@
 //! Cylinder air, fuel and exhaust flow (spec §3.7, E14–E16).
 
+use super::derived::Derived;
 use super::parameters::{Parameters, PA_PER_KPA};
 
 /// Cylinder flows.
@@ -25,14 +26,21 @@ pub fn c_eta_vol(par: &Parameters, p_im: f64) -> f64 {
 ///
 /// Deviation: limited to ≥ 0 (no reverse flow through the cylinders), which only
 /// matters for p_em/p_im > r_c^γ_e ≈ 22, far outside the envelope.
-pub fn volumetric_efficiency(par: &Parameters, p_im: f64, p_em: f64) -> f64 {
-    let residual = (p_em / p_im).powf(1.0 / par.gamma_e);
+pub fn volumetric_efficiency(par: &Parameters, d: &Derived, p_im: f64, p_em: f64) -> f64 {
+    let residual = (p_em / p_im).powf(d.inv_gamma_e);
     (c_eta_vol(par, p_im) * (par.r_c - residual) / (par.r_c - 1.0)).max(0.0)
 }
 
 /// (E14)–(E16) at p_im [Pa], T_im [K], p_em [Pa] and engine speed ω_e [rad/s].
-pub fn cylinder(par: &Parameters, p_im: f64, t_im: f64, p_em: f64, omega_e: f64) -> Cylinder {
-    let eta_vol = volumetric_efficiency(par, p_im, p_em);
+pub fn cylinder(
+    par: &Parameters,
+    d: &Derived,
+    p_im: f64,
+    t_im: f64,
+    p_em: f64,
+    omega_e: f64,
+) -> Cylinder {
+    let eta_vol = volumetric_efficiency(par, d, p_im, p_em);
     let w_ac = eta_vol * par.v_d * omega_e * p_im / (4.0 * std::f64::consts::PI * par.r_a * t_im);
     let w_f = w_ac / (par.lambda * par.afs);
     Cylinder {
@@ -60,7 +68,7 @@ mod tests {
     fn air_flow_hand_value() {
         let p = Parameters::default();
         let we = 2500.0 * std::f64::consts::PI / 30.0;
-        let c = cylinder(&p, 100e3, 300.0, 100e3, we);
+        let c = cylinder(&p, &Derived::new(&p), 100e3, 300.0, 100e3, we);
         let eta = c_eta_vol(&p, 100e3);
         let w = eta * 1.953e-3 * we * 100e3 / (4.0 * std::f64::consts::PI * 287.2 * 300.0);
         assert!((c.w_ac - w).abs() < 1e-12);

@@ -8,12 +8,13 @@ use super::air_filter::air_filter_flow;
 use super::compressor::compressor;
 use super::control_volume::{control_volume, Gas, Port};
 use super::cylinder::cylinder;
+use super::derived::{Derived, InputTerms};
 use super::exhaust_system::exhaust_system_flow;
 use super::exhaust_temperature::manifold_inlet_temperature;
 use super::intercooler::{intercooler_flow, outlet_temperature};
-use super::parameters::{Parameters, FULL_PERCENT};
+use super::parameters::Parameters;
 use super::throttle::throttle_flow;
-use super::torque::engine_torque;
+use super::torque::{engine_torque, fmep_at};
 use super::turbine::turbine;
 use super::turbo_shaft::{acceleration, clamp_speed, omega_div};
 use super::wastegate::wastegate_flow;
@@ -98,16 +99,22 @@ pub const COLD_OMEGA_TC: f64 = 12000.0;
 /// The full RHS: returns dx/dt and every algebraic output. Allocation-free.
 ///
 /// Inputs are limited to their ranges: throttle to [0, 100] %, speed ≥ 0; the RHS
-/// divides by max(ω_e, 1 rad/s).
+/// divides by max(ω_e, 1 rad/s). Derives the constants of `par` on every call: for
+/// repeated evaluations use [`Dynamics::evaluate`].
 pub fn derivatives(par: &Parameters, u: &Inputs, x: &State) -> (State, Outputs) {
+    Dynamics::new(par, &Derived::new(par), *u).evaluate(x)
+}
+
+/// [`derivatives`] with the derived constants `d` of `par` and the input terms `it`
+/// of the inputs.
+fn evaluate(par: &Parameters, d: &Derived, it: &InputTerms, x: &State) -> (State, Outputs) {
     let p = |i: usize| x[i].max(P_FLOOR);
     let t = |i: usize| x[i].max(T_FLOOR);
     let (p_af, t_af, p_c, t_c, p_ic, t_ic) = (p(P_AF), t(T_AF), p(P_C), t(T_C), p(P_IC), t(T_IC));
     let (p_im, t_im, p_em, t_em, p_es, t_es) =
         (p(P_IM), t(T_IM), p(P_EM), t(T_EM), p(P_ES), t(T_ES));
     let omega = clamp_speed(par, x[OMEGA_TC]);
-    let alpha = u.throttle.clamp(0.0, FULL_PERCENT);
-    let w_eng = omega_e(u.speed.max(0.0));
+    let w_eng = it.omega_e;
     let air = Gas {
         r: par.r_a,
         cp: par.cp_a,
@@ -119,16 +126,16 @@ pub fn derivatives(par: &Parameters, u: &Inputs, x: &State) -> (State, Outputs) 
 
     // flows
     let af = air_filter_flow(par, p_af, t_af);
-    let comp = compressor(par, p_af, t_af, p_c, omega);
+    let comp = compressor(par, d, p_af, t_af, p_c, omega);
     let ic = intercooler_flow(par, p_c, t_c, p_ic, t_ic);
     let t_ic_out = outlet_temperature(par, t_c);
-    let th = throttle_flow(par, alpha, p_ic, t_ic, p_im, t_im);
-    let cyl = cylinder(par, p_im, t_im, p_em, w_eng);
-    let t_em_in = manifold_inlet_temperature(par, cyl.w_e);
-    let turb = turbine(par, p_em, t_em, p_es, omega);
-    let (p_wg, x_s) = actuator::static_chain(par, u.u_wg, p_c, p_af, u.speed);
+    let th = throttle_flow(&d.throttle, it.a_th, p_ic, t_ic, p_im, t_im);
+    let cyl = cylinder(par, d, p_im, t_im, p_em, w_eng);
+    let t_em_in = manifold_inlet_temperature(par, d, cyl.w_e);
+    let turb = turbine(par, d, p_em, t_em, p_es, omega);
+    let (p_wg, x_s) = actuator::static_chain_at(par, it.wg_blend, it.p0, p_c, p_af);
     let x_wg = actuator::position(par, x_s, x[Z1], x[Z2]);
-    let wg = wastegate_flow(par, x_wg, p_em, t_em, p_es, t_es);
+    let wg = wastegate_flow(par, &d.wastegate, x_wg, p_em, t_em, p_es, t_es);
     let es = exhaust_system_flow(par, p_es, t_es);
 
     // volumes (E4); each Port carries the temperature the stream has on entry
@@ -257,7 +264,14 @@ pub fn derivatives(par: &Parameters, u: &Inputs, x: &State) -> (State, Outputs) 
         w_af: af.w,
         w_c: comp.w_c,
         w_wg: wg.w,
-        tq_e: engine_torque(par, cyl.w_f, p_im, p_em, omega_div(w_eng)),
+        tq_e: engine_torque(
+            par,
+            fmep_at(par, it.fmep_speed, p_im),
+            cyl.w_f,
+            p_im,
+            p_em,
+            omega_div(w_eng),
+        ),
         t_af,
         t_c,
         t_ic,
@@ -287,8 +301,29 @@ pub fn derivatives(par: &Parameters, u: &Inputs, x: &State) -> (State, Outputs) 
 pub struct Dynamics<'a> {
     /// Parameters.
     pub par: &'a Parameters,
+    /// Their derived constants ([`Derived::new`] of `par`).
+    pub derived: &'a Derived,
     /// Inputs held over the integration interval.
     pub u: Inputs,
+    /// The input terms of `u`.
+    pub terms: InputTerms,
+}
+
+impl<'a> Dynamics<'a> {
+    /// The system for parameters `par` with derived constants `derived` (of `par`)
+    /// and inputs `u`.
+    pub fn new(par: &'a Parameters, derived: &'a Derived, u: Inputs) -> Dynamics<'a> {
+        Dynamics {
+            par,
+            derived,
+            u,
+            terms: InputTerms::new(par, &u),
+        }
+    }
+    /// dx/dt and every algebraic output at `x` (as [`derivatives`]).
+    pub fn evaluate(&self, x: &State) -> (State, Outputs) {
+        evaluate(self.par, self.derived, &self.terms, x)
+    }
 }
 
 /// Which states each derivative depends on (row i: the states f_i may depend on),
@@ -326,7 +361,7 @@ pub fn sparsity() -> crate::solver::jacobian::Sparsity<N_STATES> {
 
 impl OdeSystem<N_STATES> for Dynamics<'_> {
     fn rhs(&self, _t: f64, x: &SVector<f64, N_STATES>, dxdt: &mut SVector<f64, N_STATES>) {
-        *dxdt = derivatives(self.par, &self.u, x).0;
+        *dxdt = self.evaluate(x).0;
     }
     fn nominal(&self) -> SVector<f64, N_STATES> {
         nominal()
@@ -388,8 +423,9 @@ mod tests {
             x[Z1] = 30.0;
             x[Z2] = 20.0;
             states.push((u, x));
+            let d = Derived::new(&par);
             for (u, x) in states {
-                let sys = Dynamics { par: &par, u };
+                let sys = Dynamics::new(&par, &d, u);
                 let mut f0 = State::zeros();
                 sys.rhs(0.0, &x, &mut f0);
                 let mut jac = nalgebra::SMatrix::<f64, N_STATES, N_STATES>::zeros();

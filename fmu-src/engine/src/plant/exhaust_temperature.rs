@@ -1,5 +1,6 @@
 //! Exhaust temperature (spec §3.9, E20–E21).
 
+use super::derived::Derived;
 use super::parameters::Parameters;
 
 /// Guard W_e > 0 in (E21) [kg/s] (spec §5).
@@ -10,12 +11,12 @@ pub fn engine_out_temperature(par: &Parameters, w_e: f64) -> f64 {
     par.t_0 + par.k_t * w_e
 }
 
-/// (E21) T_em,in = T_amb + (T_e − T_amb)·exp(−h_tot·π·d_em·L_em·n_pipes/(W_e·c_p,e)) [K].
-pub fn manifold_inlet_temperature(par: &Parameters, w_e: f64) -> f64 {
+/// (E21) T_em,in = T_amb + (T_e − T_amb)·exp(−h_tot·π·d_em·L_em·n_pipes/(W_e·c_p,e)) [K]
+/// (the conductance h_tot·π·d_em·L_em·n_pipes is [`Derived::ua_em`]).
+pub fn manifold_inlet_temperature(par: &Parameters, d: &Derived, w_e: f64) -> f64 {
     let w = w_e.max(W_E_MIN);
     let t_e = engine_out_temperature(par, w);
-    let ua = par.h_tot * std::f64::consts::PI * par.d_em * par.l_em * par.n_pipes;
-    par.t_amb + (t_e - par.t_amb) * (-ua / (w * par.cp_e)).exp()
+    par.t_amb + (t_e - par.t_amb) * (-d.ua_em / (w * par.cp_e)).exp()
 }
 
 #[cfg(test)]
@@ -24,12 +25,13 @@ mod tests {
     #[test]
     fn hand_value_and_limits() {
         let p = Parameters::default();
+        let d = Derived::new(&p);
         let w = 0.08;
         let te = 1146.83 + 843.36 * w;
         let ua = 36.46 * std::f64::consts::PI * 0.04 * 0.17 * 4.0;
         let expect = 293.0 + (te - 293.0) * (-ua / (w * 1256.67)).exp();
-        assert!((manifold_inlet_temperature(&p, w) - expect).abs() < 1e-9);
-        assert!(manifold_inlet_temperature(&p, 0.0).is_finite());
-        assert!(manifold_inlet_temperature(&p, 0.0) >= p.t_amb);
+        assert!((manifold_inlet_temperature(&p, &d, w) - expect).abs() < 1e-9);
+        assert!(manifold_inlet_temperature(&p, &d, 0.0).is_finite());
+        assert!(manifold_inlet_temperature(&p, &d, 0.0) >= p.t_amb);
     }
 }

@@ -45,6 +45,7 @@ pub mod air_filter;
 pub mod compressor;
 pub mod control_volume;
 pub mod cylinder;
+pub mod derived;
 pub mod engine;
 pub mod exhaust_system;
 pub mod exhaust_temperature;
@@ -58,6 +59,7 @@ pub mod turbine;
 pub mod turbo_shaft;
 pub mod wastegate;
 
+pub use derived::{Derived, InputTerms};
 pub use engine::{derivatives, nominal, Dynamics};
 pub use parameters::Parameters;
 
@@ -233,6 +235,8 @@ impl std::fmt::Display for PlantError {
 #[derive(Clone, Debug)]
 pub struct Plant {
     params: Parameters,
+    /// Constants derived from `params`.
+    derived: Derived,
     x: State,
     t: f64,
     integrator: PlantIntegrator,
@@ -246,6 +250,7 @@ impl Plant {
         let mut integrator = PlantIntegrator::default();
         integrator.set_rtol(DEFAULT_RTOL);
         Plant {
+            derived: Derived::new(&params),
             params,
             x,
             t: 0.0,
@@ -324,10 +329,7 @@ impl Plant {
         let mut x = start;
         let mut integ = PlantIntegrator::default();
         integ.set_rtol(DEFAULT_RTOL);
-        let sys = Dynamics {
-            par: &self.params,
-            u: *u,
-        };
+        let sys = Dynamics::new(&self.params, &self.derived, *u);
         let mut t = 0.0;
         let fail = |x: &State, t: f64, spent: u64, why: &str| {
             PlantError(format!(
@@ -385,10 +387,7 @@ impl Plant {
         if h == 0.0 {
             return Ok(());
         }
-        let sys = Dynamics {
-            par: &self.params,
-            u: *u,
-        };
+        let sys = Dynamics::new(&self.params, &self.derived, *u);
         let budget = step_budget(h, self.integrator.rtol());
         self.integrator.set_max_rhs_evals(budget);
         let mut x = self.x;
@@ -426,7 +425,9 @@ impl Plant {
     }
     /// Outputs at the current state for inputs `u`.
     pub fn outputs(&self, u: &Inputs) -> Outputs {
-        derivatives(&self.params, u, &self.x).1
+        Dynamics::new(&self.params, &self.derived, *u)
+            .evaluate(&self.x)
+            .1
     }
     /// Envelope flags at the current state for inputs `u`.
     pub fn envelope(&self, u: &Inputs) -> Envelope {

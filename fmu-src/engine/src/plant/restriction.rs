@@ -36,6 +36,71 @@ pub struct CompressibleGas {
     pub pi_lin: f64,
 }
 
+/// A compressible restriction's gas constants with what (E1) derives from them,
+/// computed once: Ψ_li(Π) then costs one `pow` (below Π_lin) or none (above).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Orifice {
+    /// The gas and Π_lin.
+    pub gas: CompressibleGas,
+    /// 1/γ [–].
+    pub inv_gamma: f64,
+    /// 2γ/(γ − 1) [–].
+    pub psi_factor: f64,
+    /// Π_cr = (2/(γ+1))^(γ/(γ−1)) [–]: the floor Π* = max(Π, Π_cr) of (E1).
+    pub pi_cr: f64,
+    /// max(Π_lin, Π_cr) [–]: where the linear segment of Ψ_li starts.
+    pub pi_star_min: f64,
+    /// Slope of the linear segment, Ψ(max(Π_lin, Π_cr))/(1 − Π_lin) [–].
+    pub lin_slope: f64,
+}
+
+impl Orifice {
+    /// The constants of `gas`.
+    pub fn new(gas: &CompressibleGas) -> Orifice {
+        let pi_cr = pi_critical(gas.gamma);
+        let pi_star_min = gas.pi_lin.max(pi_cr);
+        Orifice {
+            gas: *gas,
+            inv_gamma: 1.0 / gas.gamma,
+            psi_factor: 2.0 * gas.gamma / (gas.gamma - 1.0),
+            pi_cr,
+            pi_star_min,
+            lin_slope: psi(pi_star_min, gas.gamma) / (1.0 - gas.pi_lin),
+        }
+    }
+
+    /// Ψ(Π) of (E1) with one `pow`: with q = Π*^(1/γ),
+    /// Π*^(2/γ) − Π*^((γ+1)/γ) = q²·(1 − Π*/q), so Ψ = q·sqrt(2γ/(γ−1)·(1 − Π*/q)).
+    pub fn psi(&self, pi: f64) -> f64 {
+        let p = pi.max(self.pi_cr);
+        let q = p.powf(self.inv_gamma);
+        q * (self.psi_factor * (1.0 - p / q)).max(0.0).sqrt()
+    }
+
+    /// Ψ_li(Π) of (E1), as [`psi_lin`].
+    pub fn psi_lin(&self, pi: f64) -> f64 {
+        if pi <= self.gas.pi_lin {
+            self.psi(pi)
+        } else {
+            self.lin_slope * (1.0 - pi)
+        }
+    }
+
+    /// Compressible flow (E2), as [`compressible`].
+    pub fn flow(&self, a_eff: f64, (p1, t1): (f64, f64), (p2, t2): (f64, f64)) -> Flow {
+        let (pu, tu, pd, sign) = if p1 >= p2 {
+            (p1, t1, p2, 1.0)
+        } else {
+            (p2, t2, p1, -1.0)
+        };
+        let w = a_eff * pu / (self.gas.r * tu).sqrt() * self.psi_lin(pd / pu);
+        Flow {
+            w: sign * w,
+            t_up: tu,
+        }
+    }
+}
+
 /// A flow through a restriction and the temperature it carries.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Flow {
@@ -122,6 +187,40 @@ mod tests {
         gamma: 1.4,
         pi_lin: 0.99,
     };
+
+    /// The one-`pow` form of [`Orifice`] equals (E1)–(E2) as written, over the
+    /// whole range of Π (choked, Π_cr, below and above Π_lin, reverse flow).
+    #[test]
+    fn orifice_matches_the_formulas() {
+        for gas in [
+            AIR,
+            CompressibleGas {
+                r: 290.0,
+                gamma: 1.3,
+                pi_lin: 0.9,
+            },
+            CompressibleGas {
+                r: 287.0,
+                gamma: 1.4,
+                pi_lin: 0.4,
+            },
+        ] {
+            let o = Orifice::new(&gas);
+            for k in 0..=1000 {
+                let pi = 0.001 * k as f64;
+                let (a, b) = (o.psi_lin(pi), psi_lin(pi, gas.gamma, gas.pi_lin));
+                assert!((a - b).abs() <= 1e-14, "Π = {pi}: {a} vs {b}");
+                let f = o.flow(1e-3, (150e3, 300.0), (150e3 * pi, 800.0));
+                let g = compressible(1e-3, (150e3, 300.0), (150e3 * pi, 800.0), &gas);
+                assert!(
+                    (f.w - g.w).abs() <= 1e-12 * g.w.abs().max(1e-12),
+                    "Π = {pi}"
+                );
+                let r = o.flow(1e-3, (150e3 * pi, 800.0), (150e3, 300.0));
+                assert!(pi == 1.0 || (r.w == -f.w && r.t_up == 300.0));
+            }
+        }
+    }
 
     #[test]
     fn reverse_flow_antisymmetric() {

@@ -1,7 +1,7 @@
 //! Throttle (spec §3.6, E13): compressible restriction between V_ic and V_im.
 
 use super::parameters::Parameters;
-use super::restriction::{compressible, CompressibleGas, Flow};
+use super::restriction::{Flow, Orifice};
 
 /// Throttle plate angle θ = (gain·α + offset)·π/180 [rad], α [%] (E13: 0.86 and 4 deg).
 pub fn angle(par: &Parameters, alpha: f64) -> f64 {
@@ -14,26 +14,18 @@ pub fn area(par: &Parameters, alpha: f64) -> f64 {
     par.a0 + par.a1 * th + par.a2 * th * th
 }
 
-/// (E13) W_th = (E2)(A_th(α), p_ic, T_ic → p_im; R_a, γ_a, Π_lin,th) [kg/s].
+/// (E13) W_th = (E2)(A_th, p_ic, T_ic → p_im; R_a, γ_a, Π_lin,th) [kg/s] with the
+/// area A_th = [`area`](α) [m²] and the throttle's [`Orifice`] (air, Π_lin,th).
 /// Isenthalpic: the stream enters V_im at T_ic (or V_ic at T_im when reversed).
 pub fn throttle_flow(
-    par: &Parameters,
-    alpha: f64,
+    orifice: &Orifice,
+    a_th: f64,
     p_ic: f64,
     t_ic: f64,
     p_im: f64,
     t_im: f64,
 ) -> Flow {
-    compressible(
-        area(par, alpha),
-        (p_ic, t_ic),
-        (p_im, t_im),
-        &CompressibleGas {
-            r: par.r_a,
-            gamma: par.gamma_a,
-            pi_lin: par.pi_lin_th,
-        },
-    )
+    orifice.flow(a_th, (p_ic, t_ic), (p_im, t_im))
 }
 
 #[cfg(test)]

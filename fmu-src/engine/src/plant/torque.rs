@@ -13,18 +13,37 @@ pub fn ignition_efficiency(par: &Parameters) -> f64 {
     1.0 - par.c_ign2 * d * d - par.c_ign3 * d * d * d
 }
 
-/// (E19) FMEP [Pa] at p_im [Pa] and ω_e [rad/s]; S_p = S·ω_e/π, BMEP = C_tq1 + C_tq2·p_im.
-pub fn fmep(par: &Parameters, p_im: f64, omega_e: f64) -> f64 {
+/// The speed part of the (E19) bracket, (C_0 + C_1·S_p^e)·Π_bl [Pa] with
+/// S_p = S·ω_e/π, at ω_e [rad/s] (constant while the speed input is held).
+pub fn fmep_speed_term(par: &Parameters, omega_e: f64) -> f64 {
     let s_p = par.stroke * omega_e / std::f64::consts::PI;
+    (par.fmep_c0 + par.fmep_c1 * s_p.powf(par.fmep_sp_exp)) * par.pi_bl * PA_PER_BAR
+}
+
+/// (E19) FMEP [Pa] at p_im [Pa] with the speed term of [`fmep_speed_term`];
+/// BMEP = C_tq1 + C_tq2·p_im.
+pub fn fmep_at(par: &Parameters, speed_term: f64, p_im: f64) -> f64 {
     let bmep = par.c_tq1 + par.c_tq2 * p_im;
-    let bracket = (par.fmep_c0 + par.fmep_c1 * s_p.powf(par.fmep_sp_exp)) * par.pi_bl * PA_PER_BAR
-        + par.fmep_c_bmep * bmep;
+    let bracket = speed_term + par.fmep_c_bmep * bmep;
     par.xi_aux * bracket * (par.fmep_bore_ref / par.bore).sqrt()
 }
 
+/// (E19) FMEP [Pa] at p_im [Pa] and ω_e [rad/s].
+pub fn fmep(par: &Parameters, p_im: f64, omega_e: f64) -> f64 {
+    fmep_at(par, fmep_speed_term(par, omega_e), p_im)
+}
+
 /// (E17) Tq_e = Tq_ig − V_D·(p_em − p_im)/(4π) − V_D·FMEP/(4π) [N·m], with
-/// Tq_ig = η_ign·η_otto·η_ig,ch·min(1, λ)·W_f·q_HV/ω_e. `omega_e` must be > 0.
-pub fn engine_torque(par: &Parameters, w_f: f64, p_im: f64, p_em: f64, omega_e: f64) -> f64 {
+/// Tq_ig = η_ign·η_otto·η_ig,ch·min(1, λ)·W_f·q_HV/ω_e, with `fmep` from [`fmep`].
+/// `omega_e` must be > 0.
+pub fn engine_torque(
+    par: &Parameters,
+    fmep: f64,
+    w_f: f64,
+    p_im: f64,
+    p_em: f64,
+    omega_e: f64,
+) -> f64 {
     let tq_ig = ignition_efficiency(par)
         * par.eta_otto
         * par.eta_ig_ch
@@ -33,7 +52,7 @@ pub fn engine_torque(par: &Parameters, w_f: f64, p_im: f64, p_em: f64, omega_e: 
         * par.q_hv
         / omega_e;
     let four_pi = 4.0 * std::f64::consts::PI;
-    tq_ig - par.v_d * (p_em - p_im) / four_pi - par.v_d * fmep(par, p_im, omega_e) / four_pi
+    tq_ig - par.v_d * (p_em - p_im) / four_pi - par.v_d * fmep / four_pi
 }
 
 #[cfg(test)]
@@ -58,6 +77,7 @@ mod tests {
         let tq = 0.565188 * 0.676945 * 0.005 * 44e6 / we
             - 1.953e-3 * (1.2e5 - 1e5) / (4.0 * std::f64::consts::PI)
             - 1.953e-3 * fm / (4.0 * std::f64::consts::PI);
-        assert!((engine_torque(&p, 0.005, 1e5, 1.2e5, we) - tq).abs() < 1e-9);
+        let fm = fmep(&p, 1e5, we);
+        assert!((engine_torque(&p, fm, 0.005, 1e5, 1.2e5, we) - tq).abs() < 1e-9);
     }
 }

@@ -1,5 +1,6 @@
 //! Turbine (spec §3.10, E22–E25): Eriksson (2007) flow model, BSR-parabola efficiency.
 
+use super::derived::Derived;
 use super::parameters::{Parameters, PA_PER_KPA};
 use super::turbo_shaft::omega_div;
 
@@ -28,11 +29,20 @@ pub struct Turbine {
 }
 
 /// (E22)–(E25) at inlet (p_em [Pa], T_em [K]), outlet p_es [Pa], clamped ω_tc [rad/s].
-pub fn turbine(par: &Parameters, p_em: f64, t_em: f64, p_es: f64, omega_tc: f64) -> Turbine {
+/// The two powers of Π_t share one logarithm: Π_t^a = exp(a·ln Π_t).
+pub fn turbine(
+    par: &Parameters,
+    d: &Derived,
+    p_em: f64,
+    t_em: f64,
+    p_es: f64,
+    omega_tc: f64,
+) -> Turbine {
     let pi_t = (p_es / p_em).min(1.0);
-    let w_t = par.k1_t * (p_em / PA_PER_KPA) * (1.0 - pi_t.powf(par.k2_t)).max(EPS_T).sqrt()
+    let ln_pi_t = pi_t.ln();
+    let w_t = par.k1_t * (p_em / PA_PER_KPA) * (1.0 - (par.k2_t * ln_pi_t).exp()).max(EPS_T).sqrt()
         / t_em.sqrt();
-    let expansion = 1.0 - pi_t.powf((par.gamma_e - 1.0) / par.gamma_e);
+    let expansion = 1.0 - (d.turbine_exponent * ln_pi_t).exp();
     let dh_is = par.cp_e * t_em * expansion;
     let bsr = (omega_tc * par.d_t / 2.0) / (2.0 * dh_is.max(DH_IS_MIN)).sqrt();
     let eta_t = efficiency(par, bsr);
@@ -72,13 +82,16 @@ mod tests {
     #[test]
     fn flow_hand_value_and_guards() {
         let p = Parameters::default();
-        let t = turbine(&p, 180e3, 1100.0, 108e3, 14000.0);
+        let d = Derived::new(&p);
+        let t = turbine(&p, &d, 180e3, 1100.0, 108e3, 14000.0);
         let pi: f64 = 0.6;
         let w = 0.019 * 180.0 * (1.0 - pi.powf(1.93171)).sqrt() / 1100.0_f64.sqrt();
         assert!((t.w_t - w).abs() < 1e-12);
+        let e = 1.0 - pi.powf((p.gamma_e - 1.0) / p.gamma_e);
+        assert!((t.dh_is - p.cp_e * 1100.0 * e).abs() < 1e-9);
         assert!(t.t_out < 1100.0 && t.tq_t > 0.0);
         // no reverse flow, finite at Π_t ≥ 1 and zero speed
-        let t = turbine(&p, 100e3, 900.0, 120e3, 0.0);
+        let t = turbine(&p, &d, 100e3, 900.0, 120e3, 0.0);
         assert_eq!(t.pi_t, 1.0);
         assert!(t.w_t > 0.0 && t.w_t < 1e-3 && t.tq_t == 0.0 && t.bsr == 0.0);
         assert!((t.t_out - 900.0).abs() < 1e-9);
