@@ -560,38 +560,40 @@ impl WastegateEngine {
         self.outside = now;
     }
 
-    /// Log a warning for each envelope flag that has just become true.
+    /// Log a warning for each envelope flag that has just become true. The message
+    /// is formatted only then (no allocation in a step that stays inside or outside),
+    /// with the limits of the parameters in use.
     fn report_envelope(&mut self, now: Envelope, log: &mut dyn Log) {
-        let checks = [
-            (
-                now.speed,
-                self.envelope.speed,
-                format!(
-                    "engine speed {} rpm outside the validated 1500-6000 rpm",
-                    self.inputs.speed
+        let was = self.envelope;
+        let p = &self.params;
+        if now.speed && !was.speed {
+            log.log(
+                Status::Warning,
+                &format!(
+                    "engine speed {} rpm outside the validated {}-{} rpm",
+                    self.inputs.speed, p.n_env_min, p.n_env_max
                 ),
-            ),
-            (
-                now.p_im,
-                self.envelope.p_im,
-                format!(
-                    "intake manifold pressure {:.1} kPa outside the validated 25-200 kPa",
-                    self.outputs.p_im / 1e3
+            );
+        }
+        if now.p_im && !was.p_im {
+            log.log(
+                Status::Warning,
+                &format!(
+                    "intake manifold pressure {:.1} kPa outside the validated {}-{} kPa",
+                    self.outputs.p_im / 1e3,
+                    p.p_im_env_min / 1e3,
+                    p.p_im_env_max / 1e3
                 ),
-            ),
-            (
-                now.omega_tc,
-                self.envelope.omega_tc,
-                format!(
+            );
+        }
+        if now.omega_tc && !was.omega_tc {
+            log.log(
+                Status::Warning,
+                &format!(
                     "turbo speed at its limit ({:.0} rad/s)",
                     self.outputs.omega_tc
                 ),
-            ),
-        ];
-        for (on, was, msg) in checks {
-            if on && !was {
-                log.log(Status::Warning, &msg);
-            }
+            );
         }
         self.envelope = now;
     }
@@ -1055,6 +1057,39 @@ mod tests {
         let before = format!("{n:?}");
         assert!(n.load(&mut Reader::new(&bytes[..bytes.len() - 3])).is_err());
         assert_eq!(before, format!("{n:?}"));
+    }
+
+    /// Envelope warnings: one per excursion (none while it lasts), with the limits
+    /// of the parameters in use in the text.
+    #[test]
+    fn envelope_warning_once_with_the_limits_in_use() {
+        struct Capture(Vec<String>);
+        impl Log for Capture {
+            fn log(&mut self, s: Status, m: &str) {
+                if s == Status::Warning {
+                    self.0.push(m.to_string());
+                }
+            }
+        }
+        let mut m = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
+        m.params.n_env_max = 2000.0;
+        m.set_real(binding("speed"), 2500.0, &mut Quiet).unwrap();
+        let mut log = Capture(Vec::new());
+        m.initialize(0.0, &mut log).unwrap();
+        for k in 0..5 {
+            m.do_step(0.01 * k as f64, 0.01, &mut log).unwrap();
+        }
+        assert_eq!(log.0.len(), 1, "{:?}", log.0);
+        assert!(
+            log.0[0].contains("2500 rpm outside the validated 1500-2000 rpm"),
+            "{:?}",
+            log.0
+        );
+        m.set_real(binding("speed"), 1800.0, &mut Quiet).unwrap();
+        m.do_step(0.05, 0.01, &mut log).unwrap();
+        m.set_real(binding("speed"), 2100.0, &mut Quiet).unwrap();
+        m.do_step(0.06, 0.01, &mut log).unwrap();
+        assert_eq!(log.0.len(), 2, "{:?}", log.0);
     }
 
     #[test]
