@@ -739,9 +739,9 @@ impl Model for WastegateEngine {
         let Some(plant) = self.plant.as_mut() else {
             return Err(StepError::Error("the model is not initialized".into()));
         };
-        let before = plant.clone();
+        let before = plant.checkpoint();
         if let Err(e) = plant.advance(&self.inputs, h) {
-            *plant = before;
+            plant.restore(&before);
             return Err(StepError::Discard {
                 last_successful_time: t,
                 message: format!("{e}; the state is kept at t = {t} s"),
@@ -750,7 +750,7 @@ impl Model for WastegateEngine {
         let outputs = plant.outputs(&self.inputs);
         let env = plant.envelope(&self.inputs);
         if let Some(name) = non_finite_output(&outputs) {
-            *plant = before;
+            plant.restore(&before);
             return Err(StepError::Discard {
                 last_successful_time: t,
                 message: format!(
@@ -1072,8 +1072,8 @@ mod tests {
             }
         }
         let mut m = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
-        m.params.n_env_max = 2000.0;
-        m.set_real(binding("speed"), 2500.0, &mut Quiet).unwrap();
+        m.params.n_env_max = 3000.0;
+        m.set_real(binding("speed"), 3500.0, &mut Quiet).unwrap();
         let mut log = Capture(Vec::new());
         m.initialize(0.0, &mut log).unwrap();
         for k in 0..5 {
@@ -1081,13 +1081,13 @@ mod tests {
         }
         assert_eq!(log.0.len(), 1, "{:?}", log.0);
         assert!(
-            log.0[0].contains("2500 rpm outside the validated 1500-2000 rpm"),
+            log.0[0].contains("3500 rpm outside the validated 1500-3000 rpm"),
             "{:?}",
             log.0
         );
-        m.set_real(binding("speed"), 1800.0, &mut Quiet).unwrap();
+        m.set_real(binding("speed"), 2800.0, &mut Quiet).unwrap();
         m.do_step(0.05, 0.01, &mut log).unwrap();
-        m.set_real(binding("speed"), 2100.0, &mut Quiet).unwrap();
+        m.set_real(binding("speed"), 3100.0, &mut Quiet).unwrap();
         m.do_step(0.06, 0.01, &mut log).unwrap();
         assert_eq!(log.0.len(), 2, "{:?}", log.0);
     }

@@ -107,3 +107,46 @@ fn plant_spec_6_2_variant_beta_2_5() {
     assert!(os25 < 0.1, "{os25}");
     assert!((os45 - 2.1).abs() < 0.2, "{os45}");
 }
+
+/// The RHS evaluated for the outputs at the end of an `advance` is reused as the
+/// next step's f(x) when the inputs are unchanged, bit-identically to evaluating it
+/// again; and a checkpoint/restore around a step gives the same continuation.
+#[test]
+fn reused_rhs_and_restore_are_bit_exact() {
+    let lo = Inputs {
+        u_wg: 30.0,
+        throttle: 100.0,
+        speed: 2500.0,
+    };
+    let hi = Inputs { u_wg: 60.0, ..lo };
+    let mut a = Plant::new(Parameters::default());
+    a.initialize_steady(&lo).unwrap();
+    let mut b = a.clone();
+    for k in 0..60 {
+        let u = if k < 30 { hi } else { lo };
+        a.advance(&u, 0.01).unwrap();
+        // set_state drops b's cached evaluation: b evaluates f(x) afresh every step
+        let x = *b.state();
+        b.set_state(x).unwrap();
+        b.advance(&u, 0.01).unwrap();
+        assert_eq!(a.state(), b.state(), "step {k}");
+        assert_eq!(a.outputs(&u), b.outputs(&u));
+    }
+    // the reuse happened: one evaluation per step fewer (except at the input change)
+    assert_eq!(
+        b.stats().rhs_evals - a.stats().rhs_evals,
+        58,
+        "{:?} vs {:?}",
+        a.stats(),
+        b.stats()
+    );
+    let cp = a.checkpoint();
+    let mut c = a.clone();
+    a.advance(&hi, 0.05).unwrap();
+    c.advance(&lo, 0.3).unwrap();
+    c.restore(&cp);
+    c.advance(&hi, 0.05).unwrap();
+    assert_eq!(a.state(), c.state());
+    assert_eq!(a.outputs(&hi), c.outputs(&hi));
+    assert_eq!(a.warm_state(), c.warm_state());
+}

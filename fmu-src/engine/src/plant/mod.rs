@@ -240,6 +240,28 @@ pub struct Plant {
     x: State,
     t: f64,
     integrator: PlantIntegrator,
+    /// The RHS at the current state for the inputs of the last [`Plant::advance`]
+    /// (evaluated at its end for the outputs): the next `advance` with the same inputs
+    /// starts from it instead of evaluating f(x) again.
+    at_x: Option<Evaluation>,
+}
+
+/// dx/dt and the outputs at the plant's current state for inputs `u`.
+#[derive(Clone, Copy, Debug)]
+struct Evaluation {
+    u: Inputs,
+    f: State,
+    out: Outputs,
+}
+
+/// What [`Plant::restore`] needs to undo an [`Plant::advance`]: the state, the clock
+/// and the integrator's warm state (not the parameters, which do not change).
+#[derive(Clone, Copy, Debug)]
+pub struct Checkpoint {
+    x: State,
+    t: f64,
+    warm: WarmState<N_STATES>,
+    at_x: Option<Evaluation>,
 }
 
 impl Plant {
@@ -255,7 +277,26 @@ impl Plant {
             x,
             t: 0.0,
             integrator,
+            at_x: None,
         }
+    }
+    /// Save what an [`Plant::advance`] changes (for [`Plant::restore`]).
+    pub fn checkpoint(&self) -> Checkpoint {
+        Checkpoint {
+            x: self.x,
+            t: self.t,
+            warm: self.integrator.warm_state(),
+            at_x: self.at_x,
+        }
+    }
+    /// Return to a [`Plant::checkpoint`] of this plant: the continuation is the one
+    /// the checkpointed plant would have had (the cached LU factors, a pure function
+    /// of the warm state, are recomputed).
+    pub fn restore(&mut self, c: &Checkpoint) {
+        self.x = c.x;
+        self.t = c.t;
+        self.integrator.set_warm_state(c.warm);
+        self.at_x = c.at_x;
     }
     /// The parameters in use.
     pub fn params(&self) -> &Parameters {
@@ -297,6 +338,7 @@ impl Plant {
     /// [`Plant::initialize_steady`] with a budget of `budget` RHS evaluations.
     pub fn initialize_steady_within(&mut self, u: &Inputs, budget: u64) -> Result<(), PlantError> {
         self.integrator.set_warm_state(WarmState::default());
+        self.at_x = None;
         let (start, spent) = match steady::solve_multi(&self.params, u) {
             steady::Ptc::Converged(r) => {
                 self.x = r.x;
@@ -326,6 +368,7 @@ impl Plant {
         budget: u64,
         mut spent: u64,
     ) -> Result<(), PlantError> {
+        self.at_x = None;
         let mut x = start;
         let mut integ = PlantIntegrator::default();
         integ.set_rtol(DEFAULT_RTOL);
@@ -393,13 +436,19 @@ impl Plant {
         let mut x = self.x;
         // The system is autonomous: integrate over [0, h] so that the trajectory depends
         // only on (x, warm state, rtol, h), not on the plant clock (which an FMUstate
-        // restore does not carry).
-        let r = self.integrator.integrate(&sys, 0.0, h, &mut x);
+        // restore does not carry). f(x) is known if the inputs are those of the last
+        // call (bit-identical to evaluating it again).
+        let r = match self.at_x.take() {
+            Some(e) if e.u == *u => self.integrator.integrate_from(&sys, 0.0, h, &mut x, &e.f),
+            _ => self.integrator.integrate(&sys, 0.0, h, &mut x),
+        };
         x[engine::OMEGA_TC] = x[engine::OMEGA_TC].clamp(0.0, self.params.omega_max);
         self.x = x;
         match r {
             Ok(()) => {
                 self.t += h;
+                let (f, out) = sys.evaluate(&self.x);
+                self.at_x = Some(Evaluation { u: *u, f, out });
                 Ok(())
             }
             Err(e) => {
@@ -423,11 +472,17 @@ impl Plant {
             }
         }
     }
-    /// Outputs at the current state for inputs `u`.
+    /// Outputs at the current state for inputs `u` (those evaluated at the end of the
+    /// last [`Plant::advance`] if `u` are its inputs).
     pub fn outputs(&self, u: &Inputs) -> Outputs {
-        Dynamics::new(&self.params, &self.derived, *u)
-            .evaluate(&self.x)
-            .1
+        match &self.at_x {
+            Some(e) if e.u == *u => e.out,
+            _ => {
+                Dynamics::new(&self.params, &self.derived, *u)
+                    .evaluate(&self.x)
+                    .1
+            }
+        }
     }
     /// Envelope flags at the current state for inputs `u`.
     pub fn envelope(&self, u: &Inputs) -> Envelope {
@@ -462,6 +517,7 @@ impl Plant {
             )));
         }
         self.x = x;
+        self.at_x = None;
         Ok(())
     }
     /// Integrator warm-start step [s].

@@ -184,22 +184,23 @@ impl<const N: usize> JacobianCache<N> {
         a: f64,
         b: f64,
         stats: &mut SolverStats,
-    ) -> Result<Lu<N>, StepFailure> {
+    ) -> Result<&Lu<N>, StepFailure> {
         let key = [a.to_bits(), b.to_bits()];
         self.jacobian(sys, t, x, f0, stats);
-        if let Some((k, lu)) = &self.lu {
-            if *k == key {
-                return Ok(*lu);
+        let fresh = !matches!(&self.lu, Some((k, _)) if *k == key);
+        if fresh {
+            let mut m = self.jac * (-b);
+            for i in 0..N {
+                m[(i, i)] += a;
             }
+            let lu = Lu::new(m).ok_or(StepFailure::Singular)?;
+            stats.lu_decomps += 1;
+            self.lu = Some((key, lu));
         }
-        let mut m = self.jac * (-b);
-        for i in 0..N {
-            m[(i, i)] += a;
+        match &self.lu {
+            Some((_, lu)) => Ok(lu),
+            None => Err(StepFailure::Singular),
         }
-        let lu = Lu::new(m).ok_or(StepFailure::Singular)?;
-        stats.lu_decomps += 1;
-        self.lu = Some((key, lu));
-        Ok(lu)
     }
 }
 
@@ -533,6 +534,51 @@ impl<const N: usize, M: StepMethod> Adaptive<N, M> {
         }
     }
 
+    /// [`Integrator::integrate`] with f(t0, x) given (`f0_known`) or evaluated here.
+    fn integrate_impl<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        t0: f64,
+        t1: f64,
+        x: &mut SVector<f64, N>,
+        f0_known: Option<&SVector<f64, N>>,
+    ) -> Result<(), SolverError> {
+        let span = t1 - t0;
+        if span.is_nan() || span <= 0.0 {
+            // Nothing to do (the contract requires t1 > t0).
+            return Ok(());
+        }
+        let k = M::ERROR_ORDER;
+        let tol = Tolerance::new(self.rtol, &sys.nominal());
+        let h_min = H_MIN_REL * t0.abs().max(t1.abs()).max(span).max(1.0);
+
+        let t = t0;
+        let f0 = match f0_known {
+            Some(f) => *f,
+            None => {
+                let mut f = SVector::<f64, N>::zeros();
+                sys.rhs(t, x, &mut f);
+                self.stats.rhs_evals += 1;
+                f
+            }
+        };
+        if !f0.iter().all(|v| v.is_finite()) {
+            return Err(SolverError::NonFinite { t });
+        }
+        let mut h = if self.h_next > 0.0 {
+            self.h_next
+        } else {
+            initial_step(sys, t, x, &f0, &tol, k, span, &mut self.stats)
+        };
+        h = h.max(h_min);
+        let r = self.run(sys, t0, t1, x, f0, h, h_min, &tol);
+        if r.is_err() {
+            // The next call (e.g. a retry after a discard) starts from fresh derivatives.
+            self.cache.invalidate();
+        }
+        r
+    }
+
     /// The step loop of [`Integrator::integrate`] from (t0, x) with f0 = f(t0, x) and
     /// first trial step `h`.
     #[allow(clippy::too_many_arguments)]
@@ -655,34 +701,17 @@ impl<const N: usize, M: StepMethod> Integrator<N> for Adaptive<N, M> {
         t1: f64,
         x: &mut SVector<f64, N>,
     ) -> Result<(), SolverError> {
-        let span = t1 - t0;
-        if span.is_nan() || span <= 0.0 {
-            // Nothing to do (the contract requires t1 > t0).
-            return Ok(());
-        }
-        let k = M::ERROR_ORDER;
-        let tol = Tolerance::new(self.rtol, &sys.nominal());
-        let h_min = H_MIN_REL * t0.abs().max(t1.abs()).max(span).max(1.0);
-
-        let t = t0;
-        let mut f0 = SVector::<f64, N>::zeros();
-        sys.rhs(t, x, &mut f0);
-        self.stats.rhs_evals += 1;
-        if !f0.iter().all(|v| v.is_finite()) {
-            return Err(SolverError::NonFinite { t });
-        }
-        let mut h = if self.h_next > 0.0 {
-            self.h_next
-        } else {
-            initial_step(sys, t, x, &f0, &tol, k, span, &mut self.stats)
-        };
-        h = h.max(h_min);
-        let r = self.run(sys, t0, t1, x, f0, h, h_min, &tol);
-        if r.is_err() {
-            // The next call (e.g. a retry after a discard) starts from fresh derivatives.
-            self.cache.invalidate();
-        }
-        r
+        self.integrate_impl(sys, t0, t1, x, None)
+    }
+    fn integrate_from<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        t0: f64,
+        t1: f64,
+        x: &mut SVector<f64, N>,
+        f0: &SVector<f64, N>,
+    ) -> Result<(), SolverError> {
+        self.integrate_impl(sys, t0, t1, x, Some(f0))
     }
 
     fn set_rtol(&mut self, rtol: f64) {

@@ -112,12 +112,12 @@ impl StepMethod for TrBdf2Method {
         // Stage 2 (trapezoidal rule to t + γh), predictor: explicit Euler.
         let base2 = x + f0 * hd;
         let mut z2 = x + f0 * (GAMMA * h);
-        let f2 = newton(sys, t + GAMMA * h, &base2, hd, &lu, tol, &mut z2, stats)?;
+        let f2 = newton(sys, t + GAMMA * h, &base2, hd, lu, tol, &mut z2, stats)?;
 
         // Stage 3 (BDF2 to t + h), predictor: the stage-2 slope continued.
         let base3 = x + (f0 + f2) * (W * h);
         let mut z3 = base3 + f2 * hd;
-        let f3 = newton(sys, t + h, &base3, hd, &lu, tol, &mut z3, stats)?;
+        let f3 = newton(sys, t + h, &base3, hd, lu, tol, &mut z3, stats)?;
 
         let mut err = (f0 * E[0] + f2 * E[1] + f3 * E[2]) * h;
         lu.solve_mut(&mut err);

@@ -174,6 +174,21 @@ pub trait Integrator<const N: usize>: Clone {
         t1: f64,
         x: &mut SVector<f64, N>,
     ) -> Result<(), SolverError>;
+    /// [`Integrator::integrate`] when f(t0, x) is already known (`f0`, e.g. evaluated
+    /// for the outputs at the end of the previous call with the same inputs): saves
+    /// one rhs evaluation; the trajectory is the same as with `integrate` if `f0` is
+    /// exactly `sys.rhs(t0, x)`. The default ignores `f0`.
+    fn integrate_from<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        t0: f64,
+        t1: f64,
+        x: &mut SVector<f64, N>,
+        f0: &SVector<f64, N>,
+    ) -> Result<(), SolverError> {
+        let _ = f0;
+        self.integrate(sys, t0, t1, x)
+    }
     /// Relative tolerance (absolute tolerance is rtol * nominal).
     fn set_rtol(&mut self, rtol: f64);
     /// Work counters since construction (or the last `reset_stats`).
