@@ -19,8 +19,10 @@ use super::turbine::turbine;
 use super::turbo_shaft::{acceleration, clamp_speed, omega_div};
 use super::wastegate::wastegate_flow;
 use super::{Inputs, Outputs, State, N_STATES};
+use crate::solver::jacobian::{grouped_fd_with, ColumnGroups};
 use crate::solver::OdeSystem;
 use nalgebra::SVector;
+use std::sync::OnceLock;
 
 /// Index of p_af [Pa] in the state vector.
 pub const P_AF: usize = 0;
@@ -359,9 +361,25 @@ pub fn sparsity() -> crate::solver::jacobian::Sparsity<N_STATES> {
     p
 }
 
+/// The column groups of [`sparsity`], computed on first use.
+fn column_groups() -> &'static ColumnGroups<N_STATES> {
+    static GROUPS: OnceLock<ColumnGroups<N_STATES>> = OnceLock::new();
+    GROUPS.get_or_init(|| ColumnGroups::new(&sparsity()))
+}
+
 impl OdeSystem<N_STATES> for Dynamics<'_> {
     fn rhs(&self, _t: f64, x: &SVector<f64, N_STATES>, dxdt: &mut SVector<f64, N_STATES>) {
         *dxdt = self.evaluate(x).0;
+    }
+    /// Column-grouped finite differences on [`sparsity`] (grouping cached).
+    fn jacobian(
+        &self,
+        t: f64,
+        x: &SVector<f64, N_STATES>,
+        f0: &SVector<f64, N_STATES>,
+        jac: &mut nalgebra::SMatrix<f64, N_STATES, N_STATES>,
+    ) -> usize {
+        grouped_fd_with(self, column_groups(), t, x, f0, jac)
     }
     fn nominal(&self) -> SVector<f64, N_STATES> {
         nominal()
@@ -386,6 +404,30 @@ impl OdeSystem<N_STATES> for Dynamics<'_> {
 mod tests {
     use super::*;
     use crate::plant::steady;
+
+    /// The cached grouping gives the Jacobian of the per-call grouping, bit for bit,
+    /// with one evaluation per group.
+    #[test]
+    fn cached_column_groups_match_grouped_fd() {
+        let par = Parameters::default();
+        let d = Derived::new(&par);
+        let u = Inputs {
+            u_wg: 44.0,
+            throttle: 100.0,
+            speed: 2500.0,
+        };
+        let x = steady::solve(&par, &u).unwrap().x;
+        let sys = Dynamics::new(&par, &d, u);
+        let mut f0 = State::zeros();
+        sys.rhs(0.0, &x, &mut f0);
+        let mut a = nalgebra::SMatrix::<f64, N_STATES, N_STATES>::zeros();
+        let mut b = a;
+        let n = sys.jacobian(0.0, &x, &f0, &mut a);
+        let m = crate::solver::jacobian::grouped_fd(&sys, &sparsity(), 0.0, &x, &f0, &mut b);
+        assert_eq!((n, a), (m, b));
+        assert_eq!(n, column_groups().n_groups);
+        assert!(n < N_STATES && a[(P_C, P_C)] < 0.0);
+    }
 
     /// The sparsity pattern is conservative: the dense FD Jacobian has no entry
     /// outside it, at states across the envelope (and with reverse flows).

@@ -109,8 +109,34 @@ pub fn column_groups<const N: usize>(pattern: &Sparsity<N>, group: &mut [usize; 
     n_groups
 }
 
+/// A sparsity pattern with its column groups ([`column_groups`]), computed once for
+/// repeated [`grouped_fd_with`] calls.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ColumnGroups<const N: usize> {
+    /// The pattern.
+    pub pattern: Sparsity<N>,
+    /// Group index of each column.
+    pub group: [usize; N],
+    /// Number of groups.
+    pub n_groups: usize,
+}
+
+impl<const N: usize> ColumnGroups<N> {
+    /// The groups of `pattern`.
+    pub fn new(pattern: &Sparsity<N>) -> Self {
+        let mut group = [0usize; N];
+        let n_groups = column_groups(pattern, &mut group);
+        ColumnGroups {
+            pattern: *pattern,
+            group,
+            n_groups,
+        }
+    }
+}
+
 /// Column-grouped forward differences for a declared `pattern` (entries outside it
 /// are set to zero). Returns the number of rhs evaluations (the number of groups).
+/// Groups the columns on every call; see [`grouped_fd_with`] for a cached grouping.
 pub fn grouped_fd<const N: usize, S: OdeSystem<N> + ?Sized>(
     sys: &S,
     pattern: &Sparsity<N>,
@@ -119,9 +145,25 @@ pub fn grouped_fd<const N: usize, S: OdeSystem<N> + ?Sized>(
     f0: &SVector<f64, N>,
     jac: &mut SMatrix<f64, N, N>,
 ) -> usize {
+    grouped_fd_with(sys, &ColumnGroups::new(pattern), t, x, f0, jac)
+}
+
+/// [`grouped_fd`] with the column groups computed beforehand.
+pub fn grouped_fd_with<const N: usize, S: OdeSystem<N> + ?Sized>(
+    sys: &S,
+    groups: &ColumnGroups<N>,
+    t: f64,
+    x: &SVector<f64, N>,
+    f0: &SVector<f64, N>,
+    jac: &mut SMatrix<f64, N, N>,
+) -> usize {
     let nominal = sys.nominal();
-    let mut group = [0usize; N];
-    let n_groups = column_groups(pattern, &mut group);
+    let ColumnGroups {
+        pattern,
+        group,
+        n_groups,
+    } = groups;
+    let n_groups = *n_groups;
     let mut dx = [0.0f64; N];
     let mut xp = *x;
     let mut fp = SVector::<f64, N>::zeros();
