@@ -10,8 +10,9 @@
 //!
 //! Run: `cargo bench -p wastegate-engine --bench fmu_step`.
 //!
-//! Instruction counts (stable on a shared machine): `--single H T` runs one pass of
-//! T seconds at communication step H and prints p_ac; with valgrind,
+//! Instruction counts (stable on a shared machine): `--single H T [RTOL]` runs one
+//! pass of T seconds at communication step H (tolerance RTOL, default the FMU's)
+//! and prints p_ac; with valgrind,
 //! `valgrind --tool=callgrind <bench binary> --single 0.01 100` minus the same with
 //! T = 0 (instantiation and initialization only), divided by T/H, is the cost per
 //! DoStep (script: `fmu-src/engine/benches/callgrind.sh`).
@@ -35,14 +36,15 @@ fn vr(name: &str) -> u32 {
         .expect("variable")
 }
 
-/// One run of `t_end` seconds; returns (wall seconds, final p_ac).
-fn run(h: f64, t_end: f64) -> (f64, f64) {
+/// One run of `t_end` seconds at tolerance `rtol` (None: the FMU's default);
+/// returns (wall seconds, final p_ac).
+fn run(h: f64, t_end: f64, rtol: Option<f64>) -> (f64, f64) {
     let logger = Logger::new(Sink::Capture(Vec::new()), "bench", false);
     let Ok(mut inst) = Instance::<WastegateEngine>::new(logger, None, None) else {
         panic!("instantiate")
     };
     let (u, p) = (vr("u_wg"), vr("p_ac"));
-    assert_eq!(inst.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(inst.setup_experiment(rtol, 0.0, None), Status::Ok);
     assert_eq!(inst.enter_initialization_mode(), Status::Ok);
     assert_eq!(inst.set_real(&[u], &[U_LOW]), Status::Ok);
     assert_eq!(inst.exit_initialization_mode(), Status::Ok);
@@ -80,7 +82,8 @@ fn main() {
                 .expect("--single H T")
         };
         let (h, t_end) = (num(1), num(2));
-        let (wall, p) = run(h, t_end);
+        let rtol = args.get(i + 3).and_then(|s| s.parse().ok());
+        let (wall, p) = run(h, t_end, rtol);
         println!("single run h = {h} s, {t_end} s: {wall:.3} s wall, p_ac(end) = {p:.6} Pa");
         return;
     }
@@ -93,7 +96,7 @@ fn main() {
         let mut best = f64::INFINITY;
         let mut p_end = 0.0;
         for _ in 0..REPEATS {
-            let (wall, p) = run(h, T_END);
+            let (wall, p) = run(h, T_END, None);
             best = best.min(wall);
             p_end = p;
         }

@@ -316,6 +316,20 @@ pub trait StepMethod: Clone + Default + std::fmt::Debug {
     /// Only a method whose order survives an inexact Jacobian may set it above 1.
     const JAC_REUSE: u32 = 1;
 
+    /// The error exponent in use (default [`StepMethod::ERROR_ORDER`]; a method that
+    /// switches between schemes reports the current one's).
+    fn error_order(&self) -> f64 {
+        Self::ERROR_ORDER
+    }
+
+    /// Called at the start of every `integrate` call with its span t1 − t0 \[s\] and
+    /// the relative tolerance, for a method that picks its scheme by them (default:
+    /// nothing). The choice must depend on these arguments only, so that the
+    /// trajectory stays a function of (x, warm state, rtol, span).
+    fn select(&mut self, span: f64, rtol: f64) {
+        let _ = (span, rtol);
+    }
+
     /// Attempt one step of size `h` \[s\] from (t, x), where `f0` = f(t, x).
     /// `tol` is passed so implicit methods can scale their Newton test.
     /// Derivatives come from `cache` (which may hold values from an earlier point,
@@ -548,7 +562,8 @@ impl<const N: usize, M: StepMethod> Adaptive<N, M> {
             // Nothing to do (the contract requires t1 > t0).
             return Ok(());
         }
-        let k = M::ERROR_ORDER;
+        self.method.select(span, self.rtol);
+        let k = self.method.error_order();
         let tol = Tolerance::new(self.rtol, &sys.nominal());
         let h_min = H_MIN_REL * t0.abs().max(t1.abs()).max(span).max(1.0);
 
@@ -593,7 +608,7 @@ impl<const N: usize, M: StepMethod> Adaptive<N, M> {
         h_min: f64,
         tol: &Tolerance<N>,
     ) -> Result<(), SolverError> {
-        let k = M::ERROR_ORDER;
+        let k = self.method.error_order();
         let nominal = sys.nominal();
         let mut t = t0;
         let mut err_prev: Option<f64> = None;

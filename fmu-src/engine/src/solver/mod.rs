@@ -20,7 +20,15 @@
 //!   Jacobian, so the driver reuses one Jacobian for up to
 //!   [`rosenbrock::ROS34PW2_JAC_REUSE`] accepted steps or until the state has moved
 //!   by [`control::JAC_MOVE_MAX`] (policy in [`Adaptive`]).
-//!   **The default.**
+//!   **The default** above [`rosenbrock::ROS2_MAX_SPAN`].
+//! - [`Ros2`] (`rosenbrock.rs`): L-stable Rosenbrock-W method of order 2(1), 2
+//!   stages (Verwer et al. 1999), same Jacobian reuse. [`Ros2Ros34pw2`] uses it for
+//!   `integrate` spans up to [`rosenbrock::ROS2_MAX_SPAN`] = 4 ms at rtol 1e-5 (scaled
+//!   by sqrt(rtol/1e-5)), ROS34PW2 above: **the default** ([`DefaultIntegrator`]).
+//!   On the plant's standard transient (fmu_step, callgrind per DoStep, ROS2 vs
+//!   ROS34PW2): 1 ms 10.4k vs 16.4k instructions, 2 ms 11.4k vs 16.5k, 4 ms 15.5k vs
+//!   16.8k, 5 ms 18.5k vs 17.1k, 10 ms 35.2k vs 19.8k; max |Δp_ac| vs the rtol-1e-10
+//!   reference 0.37 Pa (ROS2, 1 ms) and 0.005 Pa (ROS34PW2, 1 ms).
 //! - [`TrBdf2`] (`esdirk.rs`): L-stable ESDIRK of order 2(3) with simplified Newton.
 //! - [`Dopri5`] (`dopri.rs`): explicit Dormand–Prince 5(4), the non-stiff reference.
 //!
@@ -60,11 +68,16 @@ mod test_problems;
 pub use control::{Adaptive, StepMethod, Tolerance, WarmState, DEFAULT_RTOL};
 pub use dopri::{Dopri5, Dopri5Method};
 pub use esdirk::{TrBdf2, TrBdf2Method};
-pub use rosenbrock::{Ros34pw2, Ros34pw2Method, Ros34pw2Tableau, Rosenbrock, RosenbrockTableau};
+pub use rosenbrock::{
+    Ros2, Ros2Method, Ros2Ros34, Ros2Ros34pw2, Ros2Tableau, Ros34pw2, Ros34pw2Method,
+    Ros34pw2Tableau, Rosenbrock, RosenbrockTableau,
+};
 
-/// The integrator the plant uses: ROS34PW2 with rtol [`DEFAULT_RTOL`] (chosen by the
-/// benchmark data summarised in the module documentation).
-pub type DefaultIntegrator<const N: usize> = Ros34pw2<N>;
+/// The integrator the plant uses: ROS2 for communication steps up to
+/// [`rosenbrock::ROS2_MAX_SPAN`] (scaled by sqrt(rtol/1e-5)), ROS34PW2 above, with
+/// rtol [`DEFAULT_RTOL`] (chosen by the benchmark data summarised in the module
+/// documentation).
+pub type DefaultIntegrator<const N: usize> = Ros2Ros34pw2<N>;
 
 /// A system of ordinary differential equations dx/dt = f(t, x) of dimension `N`.
 pub trait OdeSystem<const N: usize> {

@@ -262,8 +262,103 @@ impl<const S: usize, T: RosenbrockTableau<S>> StepMethod for Rosenbrock<S, T> {
     }
 }
 
+/// ROS2: 2 stages, order 2, embedded order 1, L-stable, a W-method (order 2 for any
+/// matrix in place of ∂f/∂x). J. G. Verwer, E. J. Spee, J. G. Blom, W. Hundsdorfer,
+/// "A second-order Rosenbrock method applied to photochemical dispersion problems",
+/// SIAM J. Sci. Comput. 20 (1999) 1456–1480, eq. (2.2): (I − γhA)k₁ = f(x),
+/// (I − γhA)k₂ = f(x + hk₁) − 2k₁, x_new = x + 3/2·hk₁ + 1/2·hk₂,
+/// γ = 1 − 1/√2. In the (α, γ) form of Hairer & Wanner II (7.4): α₂₁ = 1,
+/// γ₂₁ = −2γ, b = (1/2, 1/2) (with k₂ here = k₂ there + 2k₁). The W-conditions up
+/// to order 2 (bᵀ𝟙 = 1, bᵀα𝟙 = 1/2, bᵀΓ𝟙 = 0) hold for any γ; γ = 1 − 1/√2 makes
+/// it L-stable. Embedded: b̂ = (1, 0), the linearly implicit Euler step (order 1).
+///
+/// Two stages instead of four: at small communication steps (one or two internal
+/// steps per call) it is the cheaper method at the same tolerance (see
+/// [`Ros2Ros34`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Ros2Tableau;
+
+impl RosenbrockTableau<2> for Ros2Tableau {
+    const NAME: &'static str = "ROS2";
+    const ERROR_ORDER: f64 = 2.0;
+    const JAC_REUSE: u32 = ROS34PW2_JAC_REUSE;
+    const GAMMA_DIAG: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
+    const ALPHA: [[f64; 2]; 2] = [[0.0, 0.0], [1.0, 0.0]];
+    const GAMMA: [[f64; 2]; 2] = [[0.0, 0.0], [-2.0 * Self::GAMMA_DIAG, 0.0]];
+    const B: [f64; 2] = [0.5, 0.5];
+    const B_HAT: [f64; 2] = [1.0, 0.0];
+}
+
 /// ROS34PW2 step method.
 pub type Ros34pw2Method = Rosenbrock<4, Ros34pw2Tableau>;
+/// ROS2 step method.
+pub type Ros2Method = Rosenbrock<2, Ros2Tableau>;
+/// Adaptive ROS2 integrator for systems of dimension `N`.
+pub type Ros2<const N: usize> = Adaptive<N, Ros2Method>;
+
+/// Largest communication step \[s\] at rtol 1e-5 for which [`Ros2Ros34`] uses ROS2;
+/// it scales as sqrt(rtol/1e-5) (ROS2's error estimate is O(h²), so the step it
+/// can take at a given tolerance goes as rtol^(1/2)). Chosen by the benchmark
+/// (fmu_step at 1–10 ms on the standard transient, see `benches/transient-results.txt`).
+pub const ROS2_MAX_SPAN: f64 = 4e-3;
+/// The reference tolerance of [`ROS2_MAX_SPAN`].
+const ROS2_RTOL_REF: f64 = 1e-5;
+
+/// ROS2 for short `integrate` spans (≤ [`ROS2_MAX_SPAN`]·sqrt(rtol/1e-5)), ROS34PW2
+/// for longer ones: both W-methods sharing the driver's Jacobian, so switching keeps
+/// the reused matrix. The choice depends only on (span, rtol).
+#[derive(Clone, Debug, Default)]
+pub struct Ros2Ros34 {
+    ros2: Ros2Method,
+    ros34: Ros34pw2Method,
+    short: bool,
+}
+
+impl Ros2Ros34 {
+    /// Whether a call of `span` \[s\] at `rtol` uses ROS2.
+    pub fn uses_ros2(span: f64, rtol: f64) -> bool {
+        span <= ROS2_MAX_SPAN * (rtol / ROS2_RTOL_REF).sqrt()
+    }
+}
+
+impl StepMethod for Ros2Ros34 {
+    const NAME: &'static str = "ROS2/ROS34PW2";
+    const ERROR_ORDER: f64 = Ros34pw2Tableau::ERROR_ORDER;
+    const JAC_REUSE: u32 = ROS34PW2_JAC_REUSE;
+
+    fn error_order(&self) -> f64 {
+        if self.short {
+            Ros2Tableau::ERROR_ORDER
+        } else {
+            Ros34pw2Tableau::ERROR_ORDER
+        }
+    }
+
+    fn select(&mut self, span: f64, rtol: f64) {
+        self.short = Self::uses_ros2(span, rtol);
+    }
+
+    fn step<const N: usize, Sys: OdeSystem<N>>(
+        &self,
+        sys: &Sys,
+        t: f64,
+        h: f64,
+        x: &SVector<f64, N>,
+        f0: &SVector<f64, N>,
+        tol: &Tolerance<N>,
+        cache: &mut JacobianCache<N>,
+        stats: &mut SolverStats,
+    ) -> Result<StepOutput<N>, StepFailure> {
+        if self.short {
+            self.ros2.step(sys, t, h, x, f0, tol, cache, stats)
+        } else {
+            self.ros34.step(sys, t, h, x, f0, tol, cache, stats)
+        }
+    }
+}
+
+/// Adaptive ROS2/ROS34PW2 integrator (by communication step) for dimension `N`.
+pub type Ros2Ros34pw2<const N: usize> = Adaptive<N, Ros2Ros34>;
 /// Adaptive ROS34PW2 integrator for systems of dimension `N`.
 pub type Ros34pw2<const N: usize> = Adaptive<N, Ros34pw2Method>;
 
@@ -566,4 +661,90 @@ mod tests {
 
     common_tests!(Ros34pw2Method, order = 3.0, stiff = true);
     stiff_tests!(Ros34pw2Method);
+
+    mod ros2 {
+        use super::*;
+
+        /// W-method conditions up to order 2 for b (any Jacobian approximation), only
+        /// the first for the embedded b̂, and R(−∞) = 0, |R| ≤ 1 on the negative axis.
+        #[test]
+        fn ros2_w_order_conditions_and_l_stability() {
+            type T = Ros2Tableau;
+            let g = T::GAMMA_DIAG;
+            let b = T::B;
+            let tol = 1e-15;
+            assert!((b[0] + b[1] - 1.0).abs() < tol);
+            assert!((b[1] * T::ALPHA[1][0] - 0.5).abs() < tol);
+            assert!((b[0] * g + b[1] * (T::GAMMA[1][0] + g)).abs() < tol);
+            assert_eq!(T::B_HAT[0] + T::B_HAT[1], 1.0);
+            assert!((T::B_HAT[1] * T::ALPHA[1][0] - 0.5).abs() > 0.1);
+            // R(z) = 1 + z bᵀ(I − zB)⁻¹𝟙, B = α + Γ (lower triangular, diagonal γ)
+            let r = |z: f64| {
+                let b21 = T::ALPHA[1][0] + T::GAMMA[1][0];
+                let y1 = 1.0 / (1.0 - z * g);
+                let y2 = (1.0 + z * b21 * y1) / (1.0 - z * g);
+                1.0 + z * (b[0] * y1 + b[1] * y2)
+            };
+            assert!(r(-1e12).abs() < 1e-9, "R(-inf) = {}", r(-1e12));
+            for k in 0..200 {
+                let z = -10f64.powf(-3.0 + 0.05 * k as f64);
+                assert!(r(z).abs() <= 1.0 + 1e-12, "|R({z})| > 1");
+            }
+        }
+
+        /// The combined method is ROS2 for short calls and ROS34PW2 for long ones,
+        /// bit for bit, with the threshold scaling as sqrt(rtol).
+        #[test]
+        fn ros2_ros34_switches_by_span_and_tolerance() {
+            assert!(Ros2Ros34::uses_ros2(ROS2_MAX_SPAN, 1e-5));
+            assert!(!Ros2Ros34::uses_ros2(1.01 * ROS2_MAX_SPAN, 1e-5));
+            assert!(Ros2Ros34::uses_ros2(1.9 * ROS2_MAX_SPAN, 4e-5));
+            assert!(!Ros2Ros34::uses_ros2(0.49 * ROS2_MAX_SPAN, 1e-6 * 0.2));
+            for (span, short) in [(0.5 * ROS2_MAX_SPAN, true), (4.0 * ROS2_MAX_SPAN, false)] {
+                let mut c = Ros2Ros34pw2::<2>::with_rtol(1e-5);
+                let mut a = Ros2::<2>::with_rtol(1e-5);
+                let mut b = Ros34pw2::<2>::with_rtol(1e-5);
+                let (mut xc, mut xa, mut xb) = (
+                    StiffLinear::exact(0.0),
+                    StiffLinear::exact(0.0),
+                    StiffLinear::exact(0.0),
+                );
+                integrate_in_calls(&mut c, &StiffLinear, 0.0, 40.0 * span, 40, &mut xc).unwrap();
+                integrate_in_calls(&mut a, &StiffLinear, 0.0, 40.0 * span, 40, &mut xa).unwrap();
+                integrate_in_calls(&mut b, &StiffLinear, 0.0, 40.0 * span, 40, &mut xb).unwrap();
+                assert_eq!(xc, if short { xa } else { xb });
+                assert_ne!(xa, xb);
+                assert!((xc - StiffLinear::exact(40.0 * span)).amax() < 1e-4);
+            }
+        }
+
+        /// Observed order 2 with fixed steps, error estimate O(h²).
+        #[test]
+        fn ros2_orders() {
+            let (e1, e2) = (
+                fixed_step_error::<Ros2Method>(16),
+                fixed_step_error::<Ros2Method>(32),
+            );
+            let q = observed_order(e1, e2);
+            assert!((q - 2.0).abs() < 0.35, "observed order {q}");
+            let (e1, e2) = (
+                one_step_estimate::<Ros2Method>(0.1),
+                one_step_estimate::<Ros2Method>(0.05),
+            );
+            let q = observed_order(e1, e2);
+            assert!((q - 2.0).abs() < 0.4, "estimate order {q}");
+        }
+
+        /// Not stability-limited on λ = −1e4: at a loose tolerance the step count is
+        /// set by the slow component (an explicit method needs ≳ 3e4 steps).
+        #[test]
+        fn ros2_stiff_linear_is_not_stability_limited() {
+            let mut integ = Ros2::<2>::with_rtol(1e-4);
+            let mut x = StiffLinear::exact(0.0);
+            integ.integrate(&StiffLinear, 0.0, 10.0, &mut x).unwrap();
+            let st = integ.stats();
+            assert!((x - StiffLinear::exact(10.0)).amax() < 1e-3);
+            assert!(st.steps < 5_000, "{st:?}");
+        }
+    }
 }
