@@ -11,7 +11,7 @@ mod standard;
 
 use fmi2::instance::{Instance, Logger, Sink};
 use fmi2::{Model, Status};
-use standard::{u_wg, U_LOW};
+use standard::{u_wg, T_END, U_LOW};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicIsize, Ordering};
 use std::time::Instant;
@@ -94,7 +94,8 @@ fn main() {
         "{:>10} {:>12} {:>12}",
         "instances", "us/DoStep", "RTF/instance"
     );
-    for (n, steps) in [(1, 10_000), (10, 1_000), (100, 1_000)] {
+    let full = (T_END / H).round() as usize;
+    for (n, steps) in [(1, full), (10, full / 10), (100, full / 10)] {
         let best = (0..REPEATS)
             .map(|_| per_step(n, steps))
             .fold(f64::INFINITY, f64::min);
