@@ -21,10 +21,10 @@ pub struct Compressor {
 }
 
 /// The isentropic temperature rise Π̂^((γ−1)/γ) − 1 [–], Π̂ = max(Π_c, 1), shared by
-/// (E7) and (E10): the compressor's one `pow`.
+/// (E7) and (E10): the compressor's one power, as exp(((γ−1)/γ)·ln Π̂).
 pub fn isentropic_rise(d: &Derived, pi_c: f64) -> f64 {
     if pi_c > 1.0 {
-        pi_c.powf(d.compressor_exponent) - 1.0
+        (d.compressor_exponent * pi_c.ln()).exp() - 1.0
     } else {
         0.0
     }

@@ -27,7 +27,8 @@ pub fn c_eta_vol(par: &Parameters, p_im: f64) -> f64 {
 /// Deviation: limited to ≥ 0 (no reverse flow through the cylinders), which only
 /// matters for p_em/p_im > r_c^γ_e ≈ 22, far outside the envelope.
 pub fn volumetric_efficiency(par: &Parameters, d: &Derived, p_im: f64, p_em: f64) -> f64 {
-    let residual = (p_em / p_im).powf(d.inv_gamma_e);
+    // (p_em/p_im)^(1/γ_e) as exp(ln(p_em/p_im)/γ_e)
+    let residual = (d.inv_gamma_e * (p_em / p_im).ln()).exp();
     (c_eta_vol(par, p_im) * (par.r_c - residual) / (par.r_c - 1.0)).max(0.0)
 }
 

@@ -69,11 +69,11 @@ impl Orifice {
         }
     }
 
-    /// Ψ(Π) of (E1) with one `pow`: with q = Π*^(1/γ),
+    /// Ψ(Π) of (E1) with one power: with q = Π*^(1/γ) = exp(ln Π*/γ),
     /// Π*^(2/γ) − Π*^((γ+1)/γ) = q²·(1 − Π*/q), so Ψ = q·sqrt(2γ/(γ−1)·(1 − Π*/q)).
     pub fn psi(&self, pi: f64) -> f64 {
         let p = pi.max(self.pi_cr);
-        let q = p.powf(self.inv_gamma);
+        let q = (self.inv_gamma * p.ln()).exp();
         q * (self.psi_factor * (1.0 - p / q)).max(0.0).sqrt()
     }
 

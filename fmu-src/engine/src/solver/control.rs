@@ -390,7 +390,8 @@ const ERR_FLOOR: f64 = 1e-10;
 pub fn accept_factor(err: f64, err_prev: Option<f64>, k: f64, after_reject: bool) -> f64 {
     let e = err.max(ERR_FLOOR);
     let fac = match err_prev {
-        Some(ep) => SAFETY * e.powf(-PI_KI / k) * ep.max(ERR_FLOOR).powf(PI_KP / k),
+        // e^(−β₁)·ep^(β₂) with one exp
+        Some(ep) => SAFETY * ((PI_KP * ep.max(ERR_FLOOR).ln() - PI_KI * e.ln()) / k).exp(),
         None => SAFETY * e.powf(-1.0 / k),
     };
     let cap = if after_reject { 1.0 } else { FAC_MAX };
