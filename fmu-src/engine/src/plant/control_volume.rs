@@ -1,22 +1,34 @@
 //! Adiabatic control volume (spec §3.2, E4): one function serves all six volumes.
 
-/// Thermodynamic properties of a gas.
+/// Thermodynamic properties of a gas (c_v and γ·R derived once in [`Gas::new`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Gas {
     /// Gas constant R [J/(kg·K)].
     pub r: f64,
     /// Specific heat at constant pressure c_p [J/(kg·K)].
     pub cp: f64,
+    cv: f64,
+    gamma_r: f64,
 }
 
 impl Gas {
+    /// The gas with gas constant `r` and c_p `cp` [J/(kg·K)].
+    pub const fn new(r: f64, cp: f64) -> Gas {
+        let cv = cp - r;
+        Gas {
+            r,
+            cp,
+            cv,
+            gamma_r: cp / cv * r,
+        }
+    }
     /// c_v = c_p − R [J/(kg·K)].
     pub fn cv(&self) -> f64 {
-        self.cp - self.r
+        self.cv
     }
     /// γ = c_p/c_v [–].
     pub fn gamma(&self) -> f64 {
-        self.cp / self.cv()
+        self.cp / self.cv
     }
 }
 
@@ -50,8 +62,7 @@ pub struct VolumeRates {
 /// with T_k the entering temperature for inflows and T for outflows (so an outflow
 /// contributes −W_out·R·T to m·c_v·dT/dt, as in the spec).
 pub fn control_volume(gas: &Gas, v: f64, p: f64, t: f64, ports: &[Port]) -> VolumeRates {
-    let cv = gas.cv();
-    let m = p * v / (gas.r * t);
+    let cv = gas.cv;
     let mut dm = 0.0;
     let mut wt = 0.0;
     let mut energy = 0.0;
@@ -61,9 +72,10 @@ pub fn control_volume(gas: &Gas, v: f64, p: f64, t: f64, ports: &[Port]) -> Volu
         wt += port.w * tk;
         energy += port.w * (gas.cp * tk - cv * t);
     }
+    // m·c_v = p·V·c_v/(R·T)
     VolumeRates {
-        dp: gas.gamma() * gas.r / v * wt,
-        dt: energy / (m * cv),
+        dp: gas.gamma_r / v * wt,
+        dt: energy * (gas.r * t) / (p * v * cv),
         dm,
     }
 }
@@ -71,10 +83,7 @@ pub fn control_volume(gas: &Gas, v: f64, p: f64, t: f64, ports: &[Port]) -> Volu
 #[cfg(test)]
 mod tests {
     use super::*;
-    const AIR: Gas = Gas {
-        r: 287.2,
-        cp: 1005.2,
-    };
+    const AIR: Gas = Gas::new(287.2, 1005.2);
 
     #[test]
     fn zero_when_in_equals_out_at_equal_temperature() {

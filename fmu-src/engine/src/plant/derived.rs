@@ -9,6 +9,7 @@
 //! equation up to rounding (checked in the tests below and in the component tests).
 
 use super::actuator;
+use super::control_volume::Gas;
 use super::engine::omega_e;
 use super::parameters::{Parameters, FULL_PERCENT};
 use super::restriction::{CompressibleGas, Orifice};
@@ -31,6 +32,10 @@ pub struct Derived {
     pub ua_em: f64,
     /// η_ign (E18) [–]: depends only on Δθ.
     pub eta_ign: f64,
+    /// Air in the intake volumes (E4): R_a, c_p,a.
+    pub air: Gas,
+    /// Exhaust gas in the exhaust volumes (E4): R_e, c_p,e.
+    pub exhaust: Gas,
     /// The throttle as a compressible restriction: air, Π_lin,th (E1, E2, E13).
     pub throttle: Orifice,
     /// The wastegate as a compressible restriction: exhaust, Π_lin,wg (E1, E2, E27).
@@ -46,6 +51,8 @@ impl Derived {
             inv_gamma_e: 1.0 / par.gamma_e,
             ua_em: par.h_tot * std::f64::consts::PI * par.d_em * par.l_em * par.n_pipes,
             eta_ign: torque::ignition_efficiency(par),
+            air: Gas::new(par.r_a, par.cp_a),
+            exhaust: Gas::new(par.r_e, par.cp_e),
             throttle: Orifice::new(&CompressibleGas {
                 r: par.r_a,
                 gamma: par.gamma_a,

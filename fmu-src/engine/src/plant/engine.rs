@@ -6,7 +6,7 @@
 use super::actuator;
 use super::air_filter::air_filter_flow;
 use super::compressor::compressor;
-use super::control_volume::{control_volume, Gas, Port};
+use super::control_volume::{control_volume, Port};
 use super::cylinder::cylinder;
 use super::derived::{Derived, InputTerms};
 use super::exhaust_system::exhaust_system_flow;
@@ -117,14 +117,7 @@ fn evaluate(par: &Parameters, d: &Derived, it: &InputTerms, x: &State) -> (State
         (p(P_IM), t(T_IM), p(P_EM), t(T_EM), p(P_ES), t(T_ES));
     let omega = clamp_speed(par, x[OMEGA_TC]);
     let w_eng = it.omega_e;
-    let air = Gas {
-        r: par.r_a,
-        cp: par.cp_a,
-    };
-    let exh = Gas {
-        r: par.r_e,
-        cp: par.cp_e,
-    };
+    let (air, exh) = (&d.air, &d.exhaust);
 
     // flows
     let af = air_filter_flow(par, p_af, t_af);
@@ -142,7 +135,7 @@ fn evaluate(par: &Parameters, d: &Derived, it: &InputTerms, x: &State) -> (State
 
     // volumes (E4); each Port carries the temperature the stream has on entry
     let v_af = control_volume(
-        &air,
+        air,
         par.v_af,
         p_af,
         t_af,
@@ -158,7 +151,7 @@ fn evaluate(par: &Parameters, d: &Derived, it: &InputTerms, x: &State) -> (State
         ],
     );
     let v_c = control_volume(
-        &air,
+        air,
         par.v_c,
         p_c,
         t_c,
@@ -174,7 +167,7 @@ fn evaluate(par: &Parameters, d: &Derived, it: &InputTerms, x: &State) -> (State
         ],
     );
     let v_ic = control_volume(
-        &air,
+        air,
         par.v_ic,
         p_ic,
         t_ic,
@@ -190,7 +183,7 @@ fn evaluate(par: &Parameters, d: &Derived, it: &InputTerms, x: &State) -> (State
         ],
     );
     let v_im = control_volume(
-        &air,
+        air,
         par.v_im,
         p_im,
         t_im,
@@ -206,7 +199,7 @@ fn evaluate(par: &Parameters, d: &Derived, it: &InputTerms, x: &State) -> (State
         ],
     );
     let v_em = control_volume(
-        &exh,
+        exh,
         par.v_em,
         p_em,
         t_em,
@@ -226,7 +219,7 @@ fn evaluate(par: &Parameters, d: &Derived, it: &InputTerms, x: &State) -> (State
         ],
     );
     let v_es = control_volume(
-        &exh,
+        exh,
         par.v_es,
         p_es,
         t_es,
