@@ -3,7 +3,7 @@ p_ac; 10 ms, 100 s of the standard transient) of the engine FMU against a
 do-nothing FMU (`null_fmu.rs`, built here with rustc), side by side in one run
 (interleaved, best of 5 each). Prints both and their ratio.
 
-Usage: .venv/bin/python fmu-src/benches/fmpy/fmpy_ratio.py [path/to/WastegateEngine.fmu]
+Usage: .venv/bin/python fmu-src/engine/benches/fmpy/fmpy_ratio.py [path/to/WastegateEngine.fmu]
 (default target/fmu/WastegateEngine.fmu; build it with `cargo run --release -p build-fmu`).
 """
 
@@ -17,7 +17,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
 HERE = Path(__file__).resolve().parent
-ROOT = HERE.parents[2]
+ROOT = HERE.parents[3]
 H = 0.01
 T_END = 100.0
 PERIOD = 4.0
