@@ -9,7 +9,7 @@
 //! - `Inputs`, `Outputs`, `Envelope` as below.
 //! - `Plant::new`, `set_rtol`, `initialize_steady`, `advance`, `outputs`, `envelope`,
 //!   `state`/`set_state`, `h_next`/`set_h_next`, `warm_state`/`set_warm_state`,
-//!   `stats`.
+//!   `checkpoint`/`restore` (rollback of a step), `stats`.
 //!
 //! Components, one file each: [`restriction`] (E1–E3), [`control_volume`] (E4),
 //! [`air_filter`] (E5), [`compressor`] (E6–E10), [`intercooler`] (E11–E12),
