@@ -18,6 +18,7 @@ from fmpy.fmi2 import FMU2Slave
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[3]
+sys.path.insert(0, str(ROOT))  # for validation.fmu
 H = 0.01
 T_END = 100.0
 PERIOD = 4.0
@@ -30,32 +31,14 @@ def u_wg(k: int) -> float:
     return 30.0 if (k // half) % 2 == 0 else 60.0
 
 
-# fmpy's native logger proxy keeps the last registered logger in a C global: the
-# callbacks (and the Python logger) must outlive every instance.
-_KEEP_ALIVE: list[object] = []
-
-
 def quiet_slave(guid: str, unzip: str, identifier: str) -> FMU2Slave:
-    """An instantiated FMU2Slave whose log messages are dropped."""
-    from ctypes import byref
+    """An instantiated FMU2Slave on the process's one shared callback struct
+    (validation.fmu.shared_callbacks: fmpy's logger proxy allows only one)."""
+    from validation.fmu import shared_callbacks
 
-    from fmpy import calloc, free
-    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                           fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-    from fmpy.logging import addLoggerProxy
-
-    def logger(env: object, instance: object, status: int, category: bytes, message: bytes) -> None:
-        pass
-
-    cb = fmi2CallbackFunctions()
-    cb.logger = fmi2CallbackLoggerTYPE(logger)
-    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-    addLoggerProxy(byref(cb))
     slave = FMU2Slave(guid=guid, unzipDirectory=unzip, modelIdentifier=identifier,
                       instanceName=identifier)
-    slave.instantiate(callbacks=cb, loggingOn=False)
-    _KEEP_ALIVE.append((cb, logger))
+    slave.instantiate(callbacks=shared_callbacks(), loggingOn=False)
     return slave
 
 
