@@ -58,21 +58,29 @@ def initialize(s, vr, reals=(), strings=()):
 
 @pytest.mark.parametrize("inputs", [{}, {"u_wg": 1.553, "throttle": 85.71}])
 def test_slow_initialization_ends_within_its_budget(big_turbo, inputs):
-    # before the budget: 50.6 s (warning) and 95 s (error after 600 s pre-simulation)
+    # Before: big_turbo, D_c = 0.2 m, V_es = 0.2 m3 (then both maxima), 557.5 rpm took
+    # 50.6 s (warning) and 95 s (error after 600 s of pre-simulation). D_c's range
+    # is now 0.02-0.08 m; the same case at the new maximum must end within budget.
     md, unzipdir, vr = big_turbo.md, big_turbo.unzipdir, big_turbo.vr
     messages = []
     s = capturing_slave(md, unzipdir, "slowinit", messages)
-    reals = [("D_c", 0.2), ("V_es", 0.2), ("speed", 557.5)] + list(inputs.items())
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    with pytest.raises(FMICallException):
+        s.setReal([vr["D_c"]], [0.2])
+    assert "D_c = 0.2" in messages[-1][2], messages[-1]
+    s.reset()
+    reals = [("D_c", 0.08), ("V_es", 0.2), ("speed", 557.5)] + list(inputs.items())
     ok, dt = initialize(s, vr, reals)
     assert dt < INIT_LIMIT_S, dt
     if not ok:
         text = " ".join(m[2] for m in messages)
         assert "no steady state found" in text and "557.5 rpm" in text, text
-        assert "work budget" in text and "check" in text, text
-        # the instance recovers: a reset and an ordinary start work
-        s.reset()
-        ok, _ = initialize(s, vr)
-        assert ok
+        assert "check" in text, text
+    # the instance recovers: a reset and an ordinary start work
+    s.reset()
+    ok, _ = initialize(s, vr)
+    assert ok
     s.freeInstance()
 
 
@@ -164,4 +172,56 @@ def test_seeded_search_finds_no_slow_call(name, tmp_path_factory):
     print(f"slowest initialization {slowest_init}\nslowest 10 ms step {slowest_step}")
     assert slowest_init[0] < INIT_LIMIT_S, slowest_init
     assert slowest_step[0] < STEP_LIMIT_S, slowest_step
+    s.freeInstance()
+
+
+@pytest.mark.parametrize("name", ["WastegateEngine", "WastegateEngineBigTurbo"])
+def test_every_declared_parameter_limit_works(name, tmp_path_factory):
+    """The FMU initializes and steps at each Real parameter's declared min and max
+    (the others at their start values), with either shipped parameter set."""
+    from conftest import built_fmu
+
+    f = built_fmu(name, tmp_path_factory)
+    md, vr = f.md, f.vr
+    messages = []
+    s = capturing_slave(md, f.unzipdir, "limits", messages)
+    failures = []
+    for v in md.modelVariables:
+        if v.causality != "parameter" or v.type != "Real":
+            continue
+        for x in [float(v.min), float(v.max)]:
+            s.reset()
+            ok, dt = initialize(s, vr, [(v.name, x)])
+            try:
+                if ok:
+                    s.setReal([vr["u_wg"]], [60.0])
+                    s.doStep(0.0, 0.1)
+                    ok = all(math.isfinite(y) for y in s.getReal([vr["p_ac"], vr["omega_tc"]]))
+            except FMICallException:
+                ok = False
+            if not ok:
+                failures.append((v.name, x, messages[-1][2] if messages else ""))
+    assert not failures, failures
+    s.freeInstance()
+
+
+@pytest.mark.parametrize("form", ["FILE://{}", "File://{}", "file://LOCALHOST{}", "file://{}?x=1",
+                                  "file://{}#frag", "file:{}?a#b"])
+def test_resource_uris_follow_rfc_8089(md, unzipdir, vr, tmp_path, form):
+    """Scheme and localhost in any case, query and fragment ignored: the FMU reads
+    the given folder (a changed parameters.json shows it) instead of falling back to
+    the built-in set."""
+    d = tmp_path / "fmu"
+    shutil.copytree(unzipdir, d)
+    f = d / "resources" / "parameters.json"
+    p = json.loads(f.read_text())
+    p["j_tc"] = 7.75e-5
+    f.write_text(json.dumps(p))
+    messages = []
+    s = capturing_slave(md, str(d), "uri", messages, resource_uri=form.format(d / "resources"))
+    assert not any("not a readable folder" in m[2] for m in messages), messages
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    assert s.getReal([vr["J_tc"]]) == [7.75e-5]
     s.freeInstance()

@@ -184,22 +184,23 @@ impl<const N: usize> JacobianCache<N> {
         a: f64,
         b: f64,
         stats: &mut SolverStats,
-    ) -> Result<Lu<N>, StepFailure> {
+    ) -> Result<&Lu<N>, StepFailure> {
         let key = [a.to_bits(), b.to_bits()];
         self.jacobian(sys, t, x, f0, stats);
-        if let Some((k, lu)) = &self.lu {
-            if *k == key {
-                return Ok(*lu);
+        let fresh = !matches!(&self.lu, Some((k, _)) if *k == key);
+        if fresh {
+            let mut m = self.jac * (-b);
+            for i in 0..N {
+                m[(i, i)] += a;
             }
+            let lu = Lu::new(m).ok_or(StepFailure::Singular)?;
+            stats.lu_decomps += 1;
+            self.lu = Some((key, lu));
         }
-        let mut m = self.jac * (-b);
-        for i in 0..N {
-            m[(i, i)] += a;
+        match &self.lu {
+            Some((_, lu)) => Ok(lu),
+            None => Err(StepFailure::Singular),
         }
-        let lu = Lu::new(m).ok_or(StepFailure::Singular)?;
-        stats.lu_decomps += 1;
-        self.lu = Some((key, lu));
-        Ok(lu)
     }
 }
 
@@ -315,6 +316,20 @@ pub trait StepMethod: Clone + Default + std::fmt::Debug {
     /// Only a method whose order survives an inexact Jacobian may set it above 1.
     const JAC_REUSE: u32 = 1;
 
+    /// The error exponent in use (default [`StepMethod::ERROR_ORDER`]; a method that
+    /// switches between schemes reports the current one's).
+    fn error_order(&self) -> f64 {
+        Self::ERROR_ORDER
+    }
+
+    /// Called at the start of every `integrate` call with its span t1 − t0 \[s\] and
+    /// the relative tolerance, for a method that picks its scheme by them (default:
+    /// nothing). The choice must depend on these arguments only, so that the
+    /// trajectory stays a function of (x, warm state, rtol, span).
+    fn select(&mut self, span: f64, rtol: f64) {
+        let _ = (span, rtol);
+    }
+
     /// Attempt one step of size `h` \[s\] from (t, x), where `f0` = f(t, x).
     /// `tol` is passed so implicit methods can scale their Newton test.
     /// Derivatives come from `cache` (which may hold values from an earlier point,
@@ -375,7 +390,8 @@ const ERR_FLOOR: f64 = 1e-10;
 pub fn accept_factor(err: f64, err_prev: Option<f64>, k: f64, after_reject: bool) -> f64 {
     let e = err.max(ERR_FLOOR);
     let fac = match err_prev {
-        Some(ep) => SAFETY * e.powf(-PI_KI / k) * ep.max(ERR_FLOOR).powf(PI_KP / k),
+        // e^(−β₁)·ep^(β₂) with one exp
+        Some(ep) => SAFETY * ((PI_KP * ep.max(ERR_FLOOR).ln() - PI_KI * e.ln()) / k).exp(),
         None => SAFETY * e.powf(-1.0 / k),
     };
     let cap = if after_reject { 1.0 } else { FAC_MAX };
@@ -533,6 +549,52 @@ impl<const N: usize, M: StepMethod> Adaptive<N, M> {
         }
     }
 
+    /// [`Integrator::integrate`] with f(t0, x) given (`f0_known`) or evaluated here.
+    fn integrate_impl<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        t0: f64,
+        t1: f64,
+        x: &mut SVector<f64, N>,
+        f0_known: Option<&SVector<f64, N>>,
+    ) -> Result<(), SolverError> {
+        let span = t1 - t0;
+        if span.is_nan() || span <= 0.0 {
+            // Nothing to do (the contract requires t1 > t0).
+            return Ok(());
+        }
+        self.method.select(span, self.rtol);
+        let k = self.method.error_order();
+        let tol = Tolerance::new(self.rtol, &sys.nominal());
+        let h_min = H_MIN_REL * t0.abs().max(t1.abs()).max(span).max(1.0);
+
+        let t = t0;
+        let f0 = match f0_known {
+            Some(f) => *f,
+            None => {
+                let mut f = SVector::<f64, N>::zeros();
+                sys.rhs(t, x, &mut f);
+                self.stats.rhs_evals += 1;
+                f
+            }
+        };
+        if !f0.iter().all(|v| v.is_finite()) {
+            return Err(SolverError::NonFinite { t });
+        }
+        let mut h = if self.h_next > 0.0 {
+            self.h_next
+        } else {
+            initial_step(sys, t, x, &f0, &tol, k, span, &mut self.stats)
+        };
+        h = h.max(h_min);
+        let r = self.run(sys, t0, t1, x, f0, h, h_min, &tol);
+        if r.is_err() {
+            // The next call (e.g. a retry after a discard) starts from fresh derivatives.
+            self.cache.invalidate();
+        }
+        r
+    }
+
     /// The step loop of [`Integrator::integrate`] from (t0, x) with f0 = f(t0, x) and
     /// first trial step `h`.
     #[allow(clippy::too_many_arguments)]
@@ -547,7 +609,7 @@ impl<const N: usize, M: StepMethod> Adaptive<N, M> {
         h_min: f64,
         tol: &Tolerance<N>,
     ) -> Result<(), SolverError> {
-        let k = M::ERROR_ORDER;
+        let k = self.method.error_order();
         let nominal = sys.nominal();
         let mut t = t0;
         let mut err_prev: Option<f64> = None;
@@ -655,34 +717,17 @@ impl<const N: usize, M: StepMethod> Integrator<N> for Adaptive<N, M> {
         t1: f64,
         x: &mut SVector<f64, N>,
     ) -> Result<(), SolverError> {
-        let span = t1 - t0;
-        if span.is_nan() || span <= 0.0 {
-            // Nothing to do (the contract requires t1 > t0).
-            return Ok(());
-        }
-        let k = M::ERROR_ORDER;
-        let tol = Tolerance::new(self.rtol, &sys.nominal());
-        let h_min = H_MIN_REL * t0.abs().max(t1.abs()).max(span).max(1.0);
-
-        let t = t0;
-        let mut f0 = SVector::<f64, N>::zeros();
-        sys.rhs(t, x, &mut f0);
-        self.stats.rhs_evals += 1;
-        if !f0.iter().all(|v| v.is_finite()) {
-            return Err(SolverError::NonFinite { t });
-        }
-        let mut h = if self.h_next > 0.0 {
-            self.h_next
-        } else {
-            initial_step(sys, t, x, &f0, &tol, k, span, &mut self.stats)
-        };
-        h = h.max(h_min);
-        let r = self.run(sys, t0, t1, x, f0, h, h_min, &tol);
-        if r.is_err() {
-            // The next call (e.g. a retry after a discard) starts from fresh derivatives.
-            self.cache.invalidate();
-        }
-        r
+        self.integrate_impl(sys, t0, t1, x, None)
+    }
+    fn integrate_from<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        t0: f64,
+        t1: f64,
+        x: &mut SVector<f64, N>,
+        f0: &SVector<f64, N>,
+    ) -> Result<(), SolverError> {
+        self.integrate_impl(sys, t0, t1, x, Some(f0))
     }
 
     fn set_rtol(&mut self, rtol: f64) {
