@@ -17,8 +17,8 @@ Timing. The engines exchange values only at communication points (Jacobi): the
 controller samples its inputs at t_k = k Ts at the start of a step and its command
 reaches the engine one communication step h later, at t_k + h, where the Python loop
 applies it at t_k. The delay costs about (dp_ac/dt) h: with the systems' base step
-h = 1 ms and Ts = 10 ms the 150 -> 180 kPa step at 2500 rpm stays within ~0.05 kPa of
-the Python loop (h = 10 ms: ~0.5 kPa). The reference is exact at every point (the
+h = 1 ms and Ts = 10 ms the 150 -> 180 kPa step at 2500 rpm stays within 0.043 kPa of
+the Python loop (measured in libcosim: h = 2 ms 0.087 kPa, 5 ms 0.22 kPa, 10 ms 0.44 kPa). The reference is exact at every point (the
 reference FMU's value at t_k is the one the controller samples at t_k).
 
 Traces are sampled every Ts: ``p_ac`` at t_k, ``u_wg`` the command of the sample at
