@@ -20,10 +20,13 @@
 //! TRANSIENT_QUICK (stiffness report only), TRANSIENT_JAC_SCAN (only the plant's
 //! Jacobian reuse scan).
 
+#[path = "common/standard.rs"]
+mod standard;
 #[path = "common/synthetic.rs"]
 mod synthetic;
 
 use nalgebra::SVector;
+use standard::{u_wg, PERIOD, T_END, U_HIGH, U_LOW};
 use std::time::Instant;
 use synthetic::{SynthInputs, Synthetic};
 use wastegate_engine::solver::jacobian::Sparsity;
@@ -31,12 +34,6 @@ use wastegate_engine::solver::{
     Dopri5, Integrator, OdeSystem, Ros34pw2, SolverError, SolverStats, TrBdf2,
 };
 
-/// Simulated time [s].
-const T_END: f64 = 100.0;
-/// Square-wave period [s] and levels [%].
-const PERIOD: f64 = 4.0;
-const U_LOW: f64 = 30.0;
-const U_HIGH: f64 = 60.0;
 /// Accuracy target on p_ac [Pa] (0.05 kPa).
 const TARGET_PA: f64 = 50.0;
 /// Reference tolerance.
@@ -50,17 +47,6 @@ const JAC_REUSE_SCAN: [u32; 7] = [1, 2, 5, 10, 20, 50, 200];
 const JAC_MOVE_SCAN: [f64; 5] = [f64::INFINITY, 1.0, 0.3, 0.1, 0.03];
 /// Tolerances scanned.
 const RTOLS: [f64; 5] = [1e-3, 1e-4, 1e-5, 1e-6, 1e-7];
-
-/// u_wg [%] held over the communication step starting at k·h.
-fn u_wg(k: usize, h: f64) -> f64 {
-    // Integer arithmetic on the grid avoids round-off at the switching times.
-    let steps_per_half = (PERIOD / 2.0 / h).round() as usize;
-    if (k / steps_per_half).is_multiple_of(2) {
-        U_LOW
-    } else {
-        U_HIGH
-    }
-}
 
 /// One simulated transient.
 struct Run {

@@ -242,7 +242,6 @@ fn plant_trajectory_depends_only_on_state_and_warm_state() {
         a.advance(&U44, 0.01).unwrap();
         b.advance(&U44, 0.01).unwrap();
         assert_eq!(a.state(), b.state());
-        assert_eq!(a.h_next().to_bits(), b.h_next().to_bits());
         assert_eq!(a.warm_state(), b.warm_state());
     }
 }

@@ -8,7 +8,7 @@
 //!   (the error names the offending key), `validate(&self) -> Result<(), String>`.
 //! - `Inputs`, `Outputs`, `Envelope` as below.
 //! - `Plant::new`, `set_rtol`, `initialize_steady`, `advance`, `outputs`, `envelope`,
-//!   `state`/`set_state`, `h_next`/`set_h_next`, `warm_state`/`set_warm_state`,
+//!   `state`/`set_state`, `warm_state`/`set_warm_state`,
 //!   `checkpoint`/`restore` (rollback of a step), `stats`.
 //!
 //! Components, one file each: [`restriction`] (E1–E3), [`control_volume`] (E4),
@@ -212,13 +212,6 @@ pub struct Envelope {
     pub p_im: bool,
     /// Turbo speed at ω_max.
     pub omega_tc: bool,
-}
-
-impl Envelope {
-    /// True if any flag is set.
-    pub fn any(&self) -> bool {
-        self.speed || self.p_im || self.omega_tc
-    }
 }
 
 /// Plant failure (integration failed, or an invalid state was imposed).
@@ -519,14 +512,6 @@ impl Plant {
         self.x = x;
         self.at_x = None;
         Ok(())
-    }
-    /// Integrator warm-start step [s].
-    pub fn h_next(&self) -> f64 {
-        self.integrator.h_next()
-    }
-    /// Set the integrator warm-start step [s].
-    pub fn set_h_next(&mut self, h: f64) {
-        self.integrator.set_h_next(h);
     }
     /// The integrator's warm state (h_next and the reused Jacobian with its age):
     /// with [`Plant::state`] all that [`Plant::advance`] depends on besides the
