@@ -478,8 +478,8 @@ impl Model for BoostController {
     /// The outputs change only at the samples inside `do_step`: a new input value
     /// acts through the next step (no direct feedthrough, no algebraic loop with the
     /// engine).
-    fn output_dependencies(_b: Binding) -> Option<&'static [&'static str]> {
-        Some(&[])
+    fn dependencies(_b: Binding) -> Option<Vec<&'static str>> {
+        Some(vec![])
     }
 
     fn variables() -> Vec<Variable<Binding>> {

@@ -40,7 +40,7 @@ fn vr(name: &str) -> u32 {
 /// returns (wall seconds, final p_ac).
 fn run(h: f64, t_end: f64, rtol: Option<f64>) -> (f64, f64) {
     let logger = Logger::new(Sink::Capture(Vec::new()), "bench", false);
-    let Ok(mut inst) = Instance::<WastegateEngine>::new(logger, None, None) else {
+    let Ok(mut inst) = Instance::<WastegateEngine>::new(logger, None, None, None) else {
         panic!("instantiate")
     };
     let (u, p) = (vr("u_wg"), vr("p_ac"));

@@ -10,4 +10,4 @@ pub mod model;
 pub mod plant;
 pub mod solver;
 
-fmi2::export_fmi2!(model::WastegateEngine);
+fmi2::export_fmi2!(model::WastegateEngine, model_exchange);

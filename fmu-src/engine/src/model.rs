@@ -2,12 +2,17 @@
 //! [`fmi2`](fmi2) layer. Everything an importer sees is in the variable table
 //! built here: inputs, outputs, parameters, with units and bounds.
 
+use crate::plant::engine::{
+    self as rhs, OMEGA_TC, P_AF, P_C, P_EM, P_ES, P_IC, P_IM, T_AF, T_C, T_EM, T_ES, T_IC, T_IM,
+    Z1, Z2,
+};
 use crate::plant::parameters::{BASELINE_JSON, REALS, SWITCHES};
 use crate::plant::{Envelope, Inputs, Outputs, Parameters, Plant, State, N_STATES};
 use crate::solver::WarmState;
 use fmi2::{
-    Capabilities, Causality, Initial, Kind, Log, Model, ModelInfo, Reader, Status, StepError,
-    UnitDefinition, Variability, Variable, Writer,
+    Capabilities, Causality, ContinuousState, Initial, Kind, Log, Model, ModelExchange,
+    ModelExchangeInfo, ModelInfo, Reader, Status, StepError, UnitDefinition, Variability, Variable,
+    Writer,
 };
 use std::path::Path;
 
@@ -46,8 +51,12 @@ pub enum InputVar {
 pub enum Binding {
     /// One of the three inputs.
     Input(InputVar),
-    /// An output, read from the plant's [`Outputs`].
-    Output(OutputFn),
+    /// An output, read from the plant's [`Outputs`] (index into [`OUTPUTS`]).
+    Output(usize),
+    /// A continuous state that is not an output (index into the state vector).
+    State(usize),
+    /// The derivative of state i (Model Exchange's `der(...)`).
+    Derivative(usize),
     /// A Real field of [`Parameters`], by its index in [`REALS`].
     Param(usize),
     /// A Boolean field of [`Parameters`], by its index in [`SWITCHES`].
@@ -290,6 +299,15 @@ pub const UNITS: &[UnitDefinition] = &[
         &[("rpm", 30.0 / std::f64::consts::PI, 0.0)],
     ),
     unit("%", [0; 8], 0.01, &[]),
+    unit(
+        "Pa/s",
+        [1, -1, -3, 0, 0, 0, 0, 0],
+        1.0,
+        &[("kPa/s", 1e-3, 0.0)],
+    ),
+    unit("K/s", [0, 0, -1, 0, 1, 0, 0, 0], 1.0, &[]),
+    unit("rad/s2", [0, 0, -2, 0, 0, 0, 0, 1], 1.0, &[]),
+    unit("%/s", [0, 0, -1, 0, 0, 0, 0, 0], 0.01, &[]),
     unit("1", [0; 8], 1.0, &[]),
     unit("kg/s", [1, 0, -1, 0, 0, 0, 0, 0], 1.0, &[]),
     unit("N.m", [1, 2, -2, 0, 0, 0, 0, 0], 1.0, &[]),
@@ -376,8 +394,8 @@ fn build_table(defaults: &Parameters) -> Vec<Variable<Binding>> {
             Binding::Input(var),
         ));
     }
-    for &(row, get) in OUTPUTS {
-        rows.push(real(row, Causality::Output, None, Binding::Output(get)));
+    for (i, &(row, _)) in OUTPUTS.iter().enumerate() {
+        rows.push(real(row, Causality::Output, None, Binding::Output(i)));
     }
     rows.push(real(
         ("tolerance", "1", None, TOLERANCE_RANGE.0, TOLERANCE_RANGE.1, 1e-5, "Relative tolerance of the internal stiff integrator; when fmi2SetupExperiment defines a tolerance, that one is used instead, whichever is set last"),
@@ -417,10 +435,225 @@ fn build_table(defaults: &Parameters) -> Vec<Variable<Binding>> {
             Binding::Param(i),
         ));
     }
+    // The continuous states (Model Exchange): those that are not outputs as locals,
+    // then the derivatives in state order, at the end so that the value references
+    // above stay as they were.
+    for &(row, i) in LOCAL_STATES {
+        rows.push(real(row, Causality::Local, None, Binding::State(i)));
+    }
+    for (i, &(name, unit, nominal, description)) in DERIVATIVES.iter().enumerate() {
+        let row = (
+            name,
+            unit,
+            None,
+            -DERIVATIVE_MAX,
+            DERIVATIVE_MAX,
+            nominal,
+            description,
+        );
+        rows.push(real(row, Causality::Local, None, Binding::Derivative(i)));
+    }
     for (i, r) in rows.iter_mut().enumerate() {
         r.vr = i as u32;
     }
     rows
+}
+
+/// The continuous states that are not outputs, as local variables (index into the
+/// state vector). The others are the outputs p_bc (= p_af), p_ac (= p_c), p_ic, p_im,
+/// T_im, p_em, T_em and omega_tc.
+const LOCAL_STATES: &[(RealRow, usize)] = &[
+    (
+        (
+            "T_af",
+            "K",
+            Some("degC"),
+            0.0,
+            T_MAX,
+            300.0,
+            "Air filter volume temperature T_af (state)",
+        ),
+        T_AF,
+    ),
+    (
+        (
+            "T_c",
+            "K",
+            Some("degC"),
+            0.0,
+            T_MAX,
+            300.0,
+            "Compressor outlet volume temperature T_c (state)",
+        ),
+        T_C,
+    ),
+    (
+        (
+            "T_ic",
+            "K",
+            Some("degC"),
+            0.0,
+            T_MAX,
+            300.0,
+            "Intercooler outlet volume temperature T_ic (state)",
+        ),
+        T_IC,
+    ),
+    (
+        (
+            "p_es",
+            "Pa",
+            Some("kPa"),
+            0.0,
+            P_MAX,
+            1e5,
+            "Exhaust system pressure p_es (state)",
+        ),
+        P_ES,
+    ),
+    (
+        (
+            "T_es",
+            "K",
+            Some("degC"),
+            0.0,
+            T_MAX,
+            1000.0,
+            "Exhaust system temperature T_es (state)",
+        ),
+        T_ES,
+    ),
+    (
+        (
+            "z1_wg",
+            "%",
+            None,
+            -1e3,
+            1e3,
+            10.0,
+            "First lag of the actuator position dynamics z1 (state, eq. 6)",
+        ),
+        Z1,
+    ),
+    (
+        (
+            "z2_wg",
+            "%",
+            None,
+            -1e3,
+            1e3,
+            10.0,
+            "Second lag of the actuator position dynamics z2 (state, eq. 6)",
+        ),
+        Z2,
+    ),
+];
+
+/// The variable of each state, in state-vector order.
+const STATE_NAMES: [&str; N_STATES] = [
+    "p_bc", "T_af", "p_ac", "T_c", "p_ic", "T_ic", "p_im", "T_im", "p_em", "T_em", "p_es", "T_es",
+    "omega_tc", "z1_wg", "z2_wg",
+];
+
+/// Bound of the derivative variables (no physical limit; declared for importers).
+const DERIVATIVE_MAX: f64 = 1e15;
+
+/// The derivative variables in state order: name, unit, nominal, description.
+const DERIVATIVES: [(&str, &str, f64, &str); N_STATES] = [
+    ("der(p_bc)", "Pa/s", 1e5, "Time derivative of p_bc = p_af"),
+    ("der(T_af)", "K/s", 100.0, "Time derivative of T_af"),
+    ("der(p_ac)", "Pa/s", 1e5, "Time derivative of p_ac = p_c"),
+    ("der(T_c)", "K/s", 100.0, "Time derivative of T_c"),
+    ("der(p_ic)", "Pa/s", 1e5, "Time derivative of p_ic"),
+    ("der(T_ic)", "K/s", 100.0, "Time derivative of T_ic"),
+    ("der(p_im)", "Pa/s", 1e5, "Time derivative of p_im"),
+    ("der(T_im)", "K/s", 100.0, "Time derivative of T_im"),
+    ("der(p_em)", "Pa/s", 1e5, "Time derivative of p_em"),
+    ("der(T_em)", "K/s", 100.0, "Time derivative of T_em"),
+    ("der(p_es)", "Pa/s", 1e5, "Time derivative of p_es"),
+    ("der(T_es)", "K/s", 100.0, "Time derivative of T_es"),
+    (
+        "der(omega_tc)",
+        "rad/s2",
+        1e4,
+        "Time derivative of omega_tc",
+    ),
+    ("der(z1_wg)", "%/s", 100.0, "Time derivative of z1_wg"),
+    ("der(z2_wg)", "%/s", 100.0, "Time derivative of z2_wg"),
+];
+
+/// The states as the FMI layer declares them.
+static CONTINUOUS_STATES: [ContinuousState; N_STATES] = {
+    let mut s = [ContinuousState {
+        state: "",
+        derivative: "",
+    }; N_STATES];
+    let mut i = 0;
+    while i < N_STATES {
+        s[i] = ContinuousState {
+            state: STATE_NAMES[i],
+            derivative: DERIVATIVES[i].0,
+        };
+        i += 1;
+    }
+    s
+};
+
+/// Model Exchange: 15 states, no event indicators. The model's switches are all
+/// continuous in the states (the kinks of the actuator's u_min/u_max branches lie in
+/// an input, which changes only at events; the position clamps and max(0, ·) are
+/// continuous with a jump in the slope only), and the turbo-speed limit stops the
+/// acceleration at ω_max without a jump in the state; a test shows that CVode
+/// reproduces the Co-Simulation result without event indicators.
+static MODEL_EXCHANGE: ModelExchangeInfo = ModelExchangeInfo {
+    states: &CONTINUOUS_STATES,
+    event_indicators: 0,
+};
+
+/// The inputs each state derivative depends on directly (by state index), beyond
+/// the states of the solver's sparsity pattern. Conservative for both settings of
+/// `position_dynamics` (off: x_wg = x_s follows u_wg and the speed at once).
+fn derivative_inputs(i: usize) -> &'static [&'static str] {
+    match i {
+        P_IC | T_IC => &["throttle"],
+        P_IM | T_IM => &["throttle", "speed"],
+        P_EM | T_EM | P_ES | T_ES | Z1 => &["u_wg", "speed"],
+        _ => &[],
+    }
+}
+
+/// The states (by index) and inputs each output depends on directly (Model Exchange:
+/// the outputs follow the states and inputs at once; conservative for both settings
+/// of `position_dynamics`).
+fn output_knowns(i: usize) -> (&'static [usize], &'static [&'static str]) {
+    const X_WG: &[usize] = &[P_AF, P_C, Z1, Z2];
+    match OUTPUTS[i].0 .0 {
+        "p_ac" => (&[P_C], &[]),
+        "x_wg" => (X_WG, &["u_wg", "speed"]),
+        "p_wg" => (&[P_AF, P_C], &["u_wg"]),
+        "p_bc" => (&[P_AF], &[]),
+        "p_ic" => (&[P_IC], &[]),
+        "p_im" => (&[P_IM], &[]),
+        "T_im" => (&[T_IM], &[]),
+        "p_em" => (&[P_EM], &[]),
+        "T_em" => (&[T_EM], &[]),
+        "omega_tc" => (&[OMEGA_TC], &[]),
+        "W_af" => (&[P_AF, T_AF], &[]),
+        "W_c" => (&[P_AF, T_AF, P_C, OMEGA_TC], &[]),
+        "W_wg" => (
+            &[P_AF, P_C, Z1, Z2, P_EM, T_EM, P_ES, T_ES],
+            &["u_wg", "speed"],
+        ),
+        "Tq_e" => (&[P_IM, T_IM, P_EM], &["speed"]),
+        // every state and input: a new output is never under-declared
+        _ => (
+            &[
+                P_AF, T_AF, P_C, T_C, P_IC, T_IC, P_IM, T_IM, P_EM, T_EM, P_ES, T_ES, OMEGA_TC, Z1,
+                Z2,
+            ],
+            &["u_wg", "throttle", "speed"],
+        ),
+    }
 }
 
 /// The engine model behind the FMI layer.
@@ -446,6 +679,9 @@ pub struct WastegateEngine {
     /// Bit i set: output i of [`OUTPUTS`] was outside its declared range after the
     /// last step (to warn once per excursion).
     outside: u32,
+    /// A Model Exchange instance: the outputs follow every change of the states and
+    /// inputs at once (Co-Simulation: they change in `do_step` only).
+    model_exchange: bool,
 }
 
 /// The name of the first non-finite output, if any.
@@ -520,6 +756,16 @@ impl WastegateEngine {
             InputVar::UWg => u.u_wg,
             InputVar::Throttle => u.throttle,
             InputVar::Speed => u.speed,
+        }
+    }
+
+    /// Set input `b` of `u` (other bindings: nothing).
+    fn set_input(u: &mut Inputs, b: Binding, v: f64) {
+        match b {
+            Binding::Input(InputVar::UWg) => u.u_wg = v,
+            Binding::Input(InputVar::Throttle) => u.throttle = v,
+            Binding::Input(InputVar::Speed) => u.speed = v,
+            _ => {}
         }
     }
 
@@ -616,10 +862,36 @@ impl Model for WastegateEngine {
         include_str!("documentation.html")
     }
 
-    /// The outputs are those of the plant state at the last communication point; a
-    /// new input value acts only through the next `do_step`.
-    fn output_dependencies(_b: Binding) -> Option<&'static [&'static str]> {
-        Some(&[])
+    /// Co-Simulation: the outputs are those of the plant state at the last
+    /// communication point, a new input value acts only through the next `do_step`.
+    /// Model Exchange: the outputs follow the states and inputs at once. The
+    /// declaration covers both: the states and inputs of [`output_knowns`]; the
+    /// derivatives: the solver's sparsity pattern and [`derivative_inputs`].
+    fn dependencies(b: Binding) -> Option<Vec<&'static str>> {
+        match b {
+            Binding::Output(i) => {
+                let (states, inputs) = output_knowns(i);
+                Some(
+                    states
+                        .iter()
+                        .map(|&j| STATE_NAMES[j])
+                        .chain(inputs.iter().copied())
+                        .collect(),
+                )
+            }
+            Binding::Derivative(i) => {
+                let pattern = rhs::sparsity();
+                let states = (0..N_STATES)
+                    .filter(|&j| pattern[i][j])
+                    .map(|j| STATE_NAMES[j]);
+                Some(states.chain(derivative_inputs(i).iter().copied()).collect())
+            }
+            _ => None,
+        }
+    }
+
+    fn model_exchange() -> Option<&'static ModelExchangeInfo> {
+        Some(&MODEL_EXCHANGE)
     }
 
     /// The table at the compiled-in baseline set.
@@ -655,13 +927,18 @@ impl Model for WastegateEngine {
             outputs: Outputs::default(),
             envelope: Envelope::default(),
             outside: 0,
+            model_exchange: false,
         })
     }
 
     fn get_real(&self, b: Binding) -> f64 {
         match b {
             Binding::Input(var) => Self::input(&self.inputs, var),
-            Binding::Output(get) => get(&self.outputs),
+            Binding::Output(i) => (OUTPUTS[i].1)(&self.outputs),
+            Binding::State(i) => self.plant.as_ref().map_or(f64::NAN, |p| p.state()[i]),
+            Binding::Derivative(i) => self.plant.as_ref().map_or(f64::NAN, |p| {
+                rhs::derivatives(p.params(), &self.inputs, p.state()).0[i]
+            }),
             Binding::Param(i) => (REALS[i].get)(&self.params),
             Binding::Tolerance => self.tolerance,
             Binding::Switch(_) => f64::NAN,
@@ -676,6 +953,11 @@ impl Model for WastegateEngine {
     }
 
     fn set_real(&mut self, b: Binding, v: f64, _log: &mut dyn Log) -> Result<(), String> {
+        if let (true, Binding::Input(_), Some(plant)) = (self.model_exchange, b, &self.plant) {
+            let mut u = self.inputs;
+            Self::set_input(&mut u, b, v);
+            self.outputs = plant.outputs(&u);
+        }
         match b {
             Binding::Input(InputVar::UWg) => self.inputs.u_wg = v,
             Binding::Input(InputVar::Throttle) => self.inputs.throttle = v,
@@ -885,6 +1167,64 @@ impl Model for WastegateEngine {
         m.outside = r.u32()?;
         *self = m;
         Ok(())
+    }
+}
+
+impl ModelExchange for WastegateEngine {
+    fn use_model_exchange(&mut self) {
+        self.model_exchange = true;
+    }
+
+    fn set_time(&mut self, t: f64) {
+        if let Some(p) = self.plant.as_mut() {
+            p.set_time(t);
+        }
+    }
+
+    fn continuous_states(&self, x: &mut [f64]) {
+        match &self.plant {
+            Some(p) => x.copy_from_slice(p.state().as_slice()),
+            None => x.fill(f64::NAN),
+        }
+    }
+
+    /// ω_tc is taken within [0, ω_max] (an integrator may step a little past the
+    /// limit, where the acceleration is held at 0; Co-Simulation clamps it the same
+    /// way after each step); other unphysical states are refused.
+    fn set_continuous_states(&mut self, x: &[f64], _log: &mut dyn Log) -> Result<(), String> {
+        let Some(plant) = self.plant.as_mut() else {
+            return Err("the model is not initialized".into());
+        };
+        let mut s = State::from_column_slice(x);
+        s[OMEGA_TC] = s[OMEGA_TC].clamp(0.0, plant.params().omega_max);
+        plant.set_state(s).map_err(|e| e.to_string())?;
+        self.outputs = plant.outputs(&self.inputs);
+        Ok(())
+    }
+
+    fn derivatives(&self, dx: &mut [f64]) {
+        match &self.plant {
+            Some(p) => {
+                let d = rhs::derivatives(p.params(), &self.inputs, p.state()).0;
+                dx.copy_from_slice(d.as_slice());
+            }
+            None => dx.fill(f64::NAN),
+        }
+    }
+
+    /// Pressures 1e5 Pa, temperatures 300 K (intake) and 1000 K (exhaust), ω_tc
+    /// 1e4 rad/s, the actuator lags 10 %: the solver's own scaling.
+    fn nominals(&self, nominal: &mut [f64]) {
+        nominal.copy_from_slice(rhs::nominal().as_slice());
+    }
+
+    /// The envelope and output-range warnings of `do_step`, once per excursion.
+    fn completed_integrator_step(&mut self, log: &mut dyn Log) {
+        if let Some(p) = &self.plant {
+            let env = p.envelope(&self.inputs);
+            self.report_envelope(env, log);
+            self.report_outputs(log);
+        }
     }
 }
 

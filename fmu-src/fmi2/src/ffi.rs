@@ -6,11 +6,11 @@
 //! safe [`Instance`] methods, and catch panics (a panic becomes fmi2Fatal with a log
 //! line; it never unwinds into the host).
 
-use super::instance::{Instance, Logger, Sink, Snapshot};
+use super::instance::{EventInfo, Instance, Logger, Sink, Snapshot};
 use super::state_machine::Call;
 use super::types::*;
 use super::variables::BaseType;
-use super::Model;
+use super::{Model, ModelExchange};
 use std::ffi::{CStr, CString};
 use std::os::raw::{c_char, c_int};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -192,9 +192,9 @@ pub fn fmi2_get_version() -> *const c_char {
     c"2.0".as_ptr()
 }
 
-/// `fmi2Instantiate`: NULL (after logging where a logger exists) on NULL callbacks or
-/// logger, NULL/empty instance name, wrong GUID or an fmuType other than
-/// CoSimulation, or when the model refuses its resources.
+/// `fmi2Instantiate` of a Co-Simulation-only FMU: NULL (after logging where a logger
+/// exists) on NULL callbacks or logger, NULL/empty instance name, wrong GUID or an
+/// fmuType other than CoSimulation, or when the model refuses its resources.
 ///
 /// # Safety
 /// String arguments NULL or NUL-terminated; `functions` NULL or valid.
@@ -204,8 +204,70 @@ pub unsafe fn fmi2_instantiate<M: Model>(
     guid: Fmi2String,
     resource_location: Fmi2String,
     functions: *const CallbackFunctions,
+    visible: Fmi2Boolean,
+    logging_on: Fmi2Boolean,
+) -> Fmi2Component {
+    // SAFETY: forwarded contract.
+    unsafe {
+        instantiate::<M>(
+            instance_name,
+            fmu_type,
+            guid,
+            resource_location,
+            functions,
+            visible,
+            logging_on,
+            None,
+        )
+    }
+}
+
+/// `fmi2Instantiate` of an FMU with Model Exchange and Co-Simulation: as
+/// [`fmi2_instantiate`], and fmi2ModelExchange is accepted too.
+///
+/// # Safety
+/// As for [`fmi2_instantiate`].
+pub unsafe fn fmi2_instantiate_me<M: ModelExchange>(
+    instance_name: Fmi2String,
+    fmu_type: c_int,
+    guid: Fmi2String,
+    resource_location: Fmi2String,
+    functions: *const CallbackFunctions,
+    visible: Fmi2Boolean,
+    logging_on: Fmi2Boolean,
+) -> Fmi2Component {
+    let prepare: Option<fn(&mut M)> =
+        M::model_exchange().map(|_| M::use_model_exchange as fn(&mut M));
+    // SAFETY: forwarded contract.
+    unsafe {
+        instantiate::<M>(
+            instance_name,
+            fmu_type,
+            guid,
+            resource_location,
+            functions,
+            visible,
+            logging_on,
+            prepare,
+        )
+    }
+}
+
+/// The common part of the two instantiate functions; `me` = the model's Model
+/// Exchange preparation, when the FMU provides Model Exchange.
+///
+/// # Safety
+/// As for [`fmi2_instantiate`].
+#[allow(clippy::too_many_arguments)]
+unsafe fn instantiate<M: Model>(
+    instance_name: Fmi2String,
+    fmu_type: c_int,
+    guid: Fmi2String,
+    resource_location: Fmi2String,
+    functions: *const CallbackFunctions,
     _visible: Fmi2Boolean,
     logging_on: Fmi2Boolean,
+    me: Option<fn(&mut M)>,
 ) -> Fmi2Component {
     let result = catch_unwind(AssertUnwindSafe(|| {
         if functions.is_null() {
@@ -233,12 +295,21 @@ pub unsafe fn fmi2_instantiate<M: Model>(
             Ok(_) => return fail(&mut logger, "instanceName is empty".into()),
             Err(e) => return fail(&mut logger, e),
         }
-        if fmu_type != Fmi2Type::CoSimulation as c_int {
+        let prepare = if fmu_type == Fmi2Type::CoSimulation as c_int {
+            None
+        } else if fmu_type == Fmi2Type::ModelExchange as c_int && me.is_some() {
+            me
+        } else {
+            let provided = if me.is_some() {
+                "ModelExchange (0) and CoSimulation (1)"
+            } else {
+                "CoSimulation (1) only"
+            };
             return fail(
                 &mut logger,
-                format!("fmuType {fmu_type} not provided: this FMU is Co-Simulation only"),
+                format!("fmuType {fmu_type} not provided: this FMU provides {provided}"),
             );
-        }
+        };
         let expected = super::guid::<M>();
         // SAFETY: string contract of this function.
         match unsafe { string(guid, "fmuGUID") } {
@@ -270,7 +341,7 @@ pub unsafe fn fmi2_instantiate<M: Model>(
                 &format!("fmi2Instantiate: resource location {loc:?} is not a readable folder; using built-in defaults"),
             );
         }
-        match Instance::<M>::new(logger, location, dir.as_deref()) {
+        match Instance::<M>::new(logger, location, dir.as_deref(), prepare) {
             Ok(inst) => {
                 let h = Box::new(Handle {
                     cookie: COOKIE,
@@ -896,12 +967,251 @@ pub unsafe fn fmi2_get_status_value<M: Model, T>(
     }
 }
 
-/// Generate the 34 exported FMI 2.0 Co-Simulation functions for a model type.
+/// `fmi2SetTime`.
 ///
-/// Use once per cdylib: `export_fmi2!(MyModel);`.
+/// # Safety
+/// `c` NULL or a live instance.
+pub unsafe fn fmi2_set_time<M: ModelExchange>(c: Fmi2Component, t: f64) -> Status {
+    // SAFETY: contract of this function.
+    unsafe { with::<M>(c, "fmi2SetTime", |inst| inst.set_time(t)) }
+}
+
+/// `fmi2SetContinuousStates`.
+///
+/// # Safety
+/// `x` NULL or an array of `nx` elements.
+pub unsafe fn fmi2_set_continuous_states<M: ModelExchange>(
+    c: Fmi2Component,
+    x: *const f64,
+    nx: usize,
+) -> Status {
+    const F: &str = "fmi2SetContinuousStates";
+    // SAFETY: contracts of this function.
+    unsafe {
+        with::<M>(c, F, |inst| match slice(x, nx) {
+            Some(x) => inst.set_continuous_states(x),
+            None => inst.fail(F, "x is NULL"),
+        })
+    }
+}
+
+/// The ME functions that fill an array of `n` reals.
+macro_rules! array_calls {
+    ($($fname:ident => $cname:literal, $method:ident, $what:literal;)*) => {$(
+        #[doc = concat!("`", $cname, "`.")]
+        ///
+        /// # Safety
+        #[doc = concat!("`", $what, "` NULL or an array of `n` writable elements.")]
+        pub unsafe fn $fname<M: ModelExchange>(c: Fmi2Component, v: *mut f64, n: usize) -> Status {
+            // SAFETY: contracts of this function.
+            unsafe {
+                with::<M>(c, $cname, |inst| match slice_mut(v, n) {
+                    Some(out) => inst.$method(out),
+                    None => inst.fail($cname, concat!($what, " is NULL")),
+                })
+            }
+        }
+    )*};
+}
+
+array_calls! {
+    fmi2_get_continuous_states => "fmi2GetContinuousStates", get_continuous_states, "x";
+    fmi2_get_derivatives => "fmi2GetDerivatives", get_derivatives, "derivatives";
+    fmi2_get_event_indicators => "fmi2GetEventIndicators", get_event_indicators, "eventIndicators";
+    fmi2_get_nominals_of_continuous_states => "fmi2GetNominalsOfContinuousStates", get_nominals, "x_nominal";
+}
+
+/// `fmi2EnterEventMode`.
+///
+/// # Safety
+/// `c` NULL or a live instance.
+pub unsafe fn fmi2_enter_event_mode<M: ModelExchange>(c: Fmi2Component) -> Status {
+    // SAFETY: contract of this function.
+    unsafe { with::<M>(c, "fmi2EnterEventMode", |inst| inst.enter_event_mode()) }
+}
+
+/// `fmi2EnterContinuousTimeMode`.
+///
+/// # Safety
+/// `c` NULL or a live instance.
+pub unsafe fn fmi2_enter_continuous_time_mode<M: ModelExchange>(c: Fmi2Component) -> Status {
+    // SAFETY: contract of this function.
+    unsafe {
+        with::<M>(c, "fmi2EnterContinuousTimeMode", |inst| {
+            inst.enter_continuous_time_mode()
+        })
+    }
+}
+
+/// `fmi2EventInfo`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct Fmi2EventInfo {
+    pub new_discrete_states_needed: Fmi2Boolean,
+    pub terminate_simulation: Fmi2Boolean,
+    pub nominals_of_continuous_states_changed: Fmi2Boolean,
+    pub values_of_continuous_states_changed: Fmi2Boolean,
+    pub next_event_time_defined: Fmi2Boolean,
+    pub next_event_time: f64,
+}
+
+impl From<EventInfo> for Fmi2EventInfo {
+    fn from(e: EventInfo) -> Fmi2EventInfo {
+        Fmi2EventInfo {
+            new_discrete_states_needed: e.new_discrete_states_needed.into(),
+            terminate_simulation: e.terminate_simulation.into(),
+            nominals_of_continuous_states_changed: e.nominals_of_continuous_states_changed.into(),
+            values_of_continuous_states_changed: e.values_of_continuous_states_changed.into(),
+            next_event_time_defined: e.next_event_time.is_some().into(),
+            next_event_time: e.next_event_time.unwrap_or(0.0),
+        }
+    }
+}
+
+/// `fmi2NewDiscreteStates`.
+///
+/// # Safety
+/// `info` NULL or writable.
+pub unsafe fn fmi2_new_discrete_states<M: ModelExchange>(
+    c: Fmi2Component,
+    info: *mut Fmi2EventInfo,
+) -> Status {
+    const F: &str = "fmi2NewDiscreteStates";
+    // SAFETY: contracts of this function.
+    unsafe {
+        with::<M>(c, F, |inst| {
+            if info.is_null() {
+                return inst.fail(F, "fmi2EventInfo is NULL");
+            }
+            match inst.new_discrete_states() {
+                Ok(e) => {
+                    *info = e.into();
+                    inst.status()
+                }
+                Err(s) => s,
+            }
+        })
+    }
+}
+
+/// `fmi2CompletedIntegratorStep`.
+///
+/// # Safety
+/// `enter_event_mode` and `terminate` NULL or writable.
+pub unsafe fn fmi2_completed_integrator_step<M: ModelExchange>(
+    c: Fmi2Component,
+    _no_set_prior: Fmi2Boolean,
+    enter_event_mode: *mut Fmi2Boolean,
+    terminate: *mut Fmi2Boolean,
+) -> Status {
+    const F: &str = "fmi2CompletedIntegratorStep";
+    // SAFETY: contracts of this function.
+    unsafe {
+        with::<M>(c, F, |inst| {
+            if enter_event_mode.is_null() || terminate.is_null() {
+                return inst.fail(F, "enterEventMode or terminateSimulation is NULL");
+            }
+            let (s, e, t) = inst.completed_integrator_step();
+            *enter_event_mode = e.into();
+            *terminate = t.into();
+            s
+        })
+    }
+}
+
+/// Generate the exported FMI 2.0 functions for a model type: the 34 of Co-Simulation
+/// (`export_fmi2!(MyModel);`), or those plus the 10 of Model Exchange for a model
+/// that implements [`ModelExchange`] (`export_fmi2!(MyModel, model_exchange);`).
+///
+/// Use once per cdylib.
 #[macro_export]
 macro_rules! export_fmi2 {
     ($model:ty) => {
+        $crate::export_fmi2!(@cs $model, fmi2_instantiate);
+    };
+    ($model:ty, model_exchange) => {
+        $crate::export_fmi2!(@cs $model, fmi2_instantiate_me);
+        mod fmi2_me_exports {
+            use super::*;
+            use $crate::ffi as f;
+            use $crate::types::*;
+            type M = $model;
+
+            // SAFETY: as for the Co-Simulation functions.
+
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetTime(c: Fmi2Component, t: Fmi2Real) -> Status {
+                unsafe { f::fmi2_set_time::<M>(c, t) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetContinuousStates(
+                c: Fmi2Component,
+                x: *const Fmi2Real,
+                nx: usize,
+            ) -> Status {
+                unsafe { f::fmi2_set_continuous_states::<M>(c, x, nx) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterEventMode(c: Fmi2Component) -> Status {
+                unsafe { f::fmi2_enter_event_mode::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2NewDiscreteStates(
+                c: Fmi2Component,
+                info: *mut f::Fmi2EventInfo,
+            ) -> Status {
+                unsafe { f::fmi2_new_discrete_states::<M>(c, info) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: Fmi2Component) -> Status {
+                unsafe { f::fmi2_enter_continuous_time_mode::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+                c: Fmi2Component,
+                no_prior: Fmi2Boolean,
+                enter_event_mode: *mut Fmi2Boolean,
+                terminate: *mut Fmi2Boolean,
+            ) -> Status {
+                unsafe {
+                    f::fmi2_completed_integrator_step::<M>(c, no_prior, enter_event_mode, terminate)
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetDerivatives(
+                c: Fmi2Component,
+                v: *mut Fmi2Real,
+                n: usize,
+            ) -> Status {
+                unsafe { f::fmi2_get_derivatives::<M>(c, v, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetEventIndicators(
+                c: Fmi2Component,
+                v: *mut Fmi2Real,
+                n: usize,
+            ) -> Status {
+                unsafe { f::fmi2_get_event_indicators::<M>(c, v, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetContinuousStates(
+                c: Fmi2Component,
+                v: *mut Fmi2Real,
+                n: usize,
+            ) -> Status {
+                unsafe { f::fmi2_get_continuous_states::<M>(c, v, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+                c: Fmi2Component,
+                v: *mut Fmi2Real,
+                n: usize,
+            ) -> Status {
+                unsafe { f::fmi2_get_nominals_of_continuous_states::<M>(c, v, n) }
+            }
+        }
+    };
+    (@cs $model:ty, $instantiate:ident) => {
         mod fmi2_exports {
             use super::*;
             use std::os::raw::{c_char, c_int};
@@ -943,7 +1253,7 @@ macro_rules! export_fmi2 {
                 visible: Fmi2Boolean,
                 log: Fmi2Boolean,
             ) -> Fmi2Component {
-                unsafe { f::fmi2_instantiate::<M>(name, ty, guid, res, cb, visible, log) }
+                unsafe { f::$instantiate::<M>(name, ty, guid, res, cb, visible, log) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {

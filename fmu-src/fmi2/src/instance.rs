@@ -6,7 +6,7 @@ use super::snapshot::{self, Reader, Writer};
 use super::state_machine::{Call, ModelState};
 use super::types::{status_kind, LoggerFn, Status};
 use super::variables::{BaseType, Causality, Kind, LOG_CATEGORIES};
-use super::{Log, Model, StepError, Variable};
+use super::{Log, Model, ModelExchange, StepError, Variable};
 use std::os::raw::c_void;
 
 /// Relative tolerance for matching `currentCommunicationPoint` with the instance time
@@ -210,6 +210,8 @@ pub struct Instance<M: Model> {
     /// Per value reference: an input is outside its range and was clamped (its one
     /// warning per excursion has been logged).
     excursion: Vec<bool>,
+    /// A Model Exchange instance (else Co-Simulation).
+    model_exchange: bool,
 }
 
 impl<M: Model> Instance<M> {
@@ -219,13 +221,20 @@ impl<M: Model> Instance<M> {
     }
 
     /// Create an instance; the error (already logged) makes Instantiate return NULL.
+    ///
+    /// `model_exchange`: for a Model Exchange instance, the model's preparation
+    /// ([`ModelExchange::use_model_exchange`]); `None` = Co-Simulation.
     pub fn new(
         mut logger: Logger,
         resource_location: Option<String>,
         resources: Option<&std::path::Path>,
+        model_exchange: Option<fn(&mut M)>,
     ) -> Result<Instance<M>, Logger> {
         match M::instantiate(resources, &mut logger) {
-            Ok(model) => {
+            Ok(mut model) => {
+                if let Some(prepare) = model_exchange {
+                    prepare(&mut model);
+                }
                 logger.worst = Status::Ok;
                 let vars = model.table();
                 Ok(Instance {
@@ -239,6 +248,7 @@ impl<M: Model> Instance<M> {
                     live_states: Default::default(),
                     excursion: vec![false; vars.len()],
                     vars,
+                    model_exchange: model_exchange.is_some(),
                 })
             }
             Err(e) => {
@@ -402,7 +412,11 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.ensure_initialized(F) {
             return s;
         }
-        self.clock.state = ModelState::StepComplete;
+        self.clock.state = if self.model_exchange {
+            ModelState::EventMode
+        } else {
+            ModelState::StepComplete
+        };
         self.log(
             Status::Ok,
             &format!("{F}: initialized at t = {} s", self.clock.time),
@@ -758,8 +772,12 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2SetFMUstate`.
     pub fn restore(&mut self, s: &Snapshot<M>) -> Status {
-        if let Err(st) = self.begin(Call::SetFmuState, "fmi2SetFMUstate") {
+        const F: &str = "fmi2SetFMUstate";
+        if let Err(st) = self.begin(Call::SetFmuState, F) {
             return st;
+        }
+        if !s.clock.state.belongs_to(self.model_exchange) {
+            return self.fail(F, &self.wrong_interface(s.clock.state));
         }
         self.clock = s.clock;
         self.model = s.model.clone();
@@ -781,12 +799,27 @@ impl<M: Model> Instance<M> {
         let parsed = snapshot::unframe(&self.guid, M::STATE_VERSION, bytes).and_then(|payload| {
             let mut r = Reader::new(payload);
             let clock = Clock::load(&mut r)?;
+            if !clock.state.belongs_to(self.model_exchange) {
+                return Err(self.wrong_interface(clock.state));
+            }
             let mut model = self.pristine.clone();
             model.load(&mut r)?;
             r.finish()?;
             Ok(Snapshot { clock, model })
         });
         parsed.map_err(|e| self.fail(F, &e))
+    }
+
+    fn wrong_interface(&self, state: ModelState) -> String {
+        let this = if self.model_exchange {
+            "Model Exchange"
+        } else {
+            "Co-Simulation"
+        };
+        format!(
+            "the FMUstate was saved in state {} of the other interface; this is a {this} instance",
+            state.name()
+        )
     }
 
     /// Check that a call is legal (for the FMUstate and unsupported functions).
@@ -800,5 +833,187 @@ impl<M: Model> Instance<M> {
             return s;
         }
         self.fail(function, &format!("not supported: {why}"))
+    }
+}
+
+/// What fmi2NewDiscreteStates reports (`fmi2EventInfo`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EventInfo {
+    pub new_discrete_states_needed: bool,
+    pub terminate_simulation: bool,
+    pub nominals_of_continuous_states_changed: bool,
+    pub values_of_continuous_states_changed: bool,
+    pub next_event_time: Option<f64>,
+}
+
+/// The Model Exchange functions.
+impl<M: ModelExchange> Instance<M> {
+    /// Number of continuous states.
+    pub fn n_states(&self) -> usize {
+        M::model_exchange().map_or(0, |m| m.states.len())
+    }
+
+    /// Number of event indicators.
+    pub fn n_event_indicators(&self) -> usize {
+        M::model_exchange().map_or(0, |m| m.event_indicators)
+    }
+
+    /// Common start of the array calls: the state and the array's length.
+    fn begin_array(
+        &mut self,
+        call: Call,
+        function: &str,
+        what: &str,
+        n: usize,
+        expected: usize,
+    ) -> Result<(), Status> {
+        self.begin(call, function)?;
+        if n != expected {
+            let msg = format!("{what} has {n} elements; this model has {expected}");
+            return Err(self.fail(function, &msg));
+        }
+        Ok(())
+    }
+
+    /// A computed array must be finite.
+    fn check_finite(&mut self, function: &str, what: &str, v: &[f64]) -> Status {
+        match v.iter().position(|x| !x.is_finite()) {
+            Some(i) => {
+                let name = self.state_name(i);
+                let msg = format!(
+                    "{what}[{i}] ({name}) evaluated to {}; the model state is invalid",
+                    v[i]
+                );
+                self.fail(function, &msg)
+            }
+            None => self.done(),
+        }
+    }
+
+    fn state_name(&self, i: usize) -> &'static str {
+        M::model_exchange()
+            .and_then(|m| m.states.get(i))
+            .map_or("?", |s| s.state)
+    }
+
+    /// `fmi2SetTime`.
+    pub fn set_time(&mut self, t: f64) -> Status {
+        const F: &str = "fmi2SetTime";
+        if let Err(s) = self.begin(Call::SetTime, F) {
+            return s;
+        }
+        if !t.is_finite() {
+            return self.fail(F, &format!("time {t} is not finite"));
+        }
+        self.clock.time = t;
+        self.clock.last_successful_time = t;
+        self.model.set_time(t);
+        self.done()
+    }
+
+    /// `fmi2SetContinuousStates`: NaN/inf refused (nothing is set).
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Status {
+        const F: &str = "fmi2SetContinuousStates";
+        let n = self.n_states();
+        if let Err(s) = self.begin_array(Call::SetContinuousStates, F, "x", x.len(), n) {
+            return s;
+        }
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            let msg = format!("x[{i}] ({}) = {} is not finite", self.state_name(i), x[i]);
+            return self.fail(F, &msg);
+        }
+        match self.model.set_continuous_states(x, &mut self.logger) {
+            Ok(()) => self.done(),
+            Err(e) => self.fail(F, &e),
+        }
+    }
+
+    /// `fmi2GetContinuousStates`.
+    pub fn get_continuous_states(&mut self, out: &mut [f64]) -> Status {
+        const F: &str = "fmi2GetContinuousStates";
+        let n = self.n_states();
+        if let Err(s) = self.begin_array(Call::GetContinuousStates, F, "x", out.len(), n) {
+            return s;
+        }
+        self.model.continuous_states(out);
+        self.check_finite(F, "x", out)
+    }
+
+    /// `fmi2GetDerivatives`.
+    pub fn get_derivatives(&mut self, out: &mut [f64]) -> Status {
+        const F: &str = "fmi2GetDerivatives";
+        let n = self.n_states();
+        if let Err(s) = self.begin_array(Call::GetDerivatives, F, "derivatives", out.len(), n) {
+            return s;
+        }
+        self.model.derivatives(out);
+        self.check_finite(F, "derivatives", out)
+    }
+
+    /// `fmi2GetNominalsOfContinuousStates`.
+    pub fn get_nominals(&mut self, out: &mut [f64]) -> Status {
+        const F: &str = "fmi2GetNominalsOfContinuousStates";
+        let n = self.n_states();
+        let call = Call::GetNominalsOfContinuousStates;
+        if let Err(s) = self.begin_array(call, F, "x_nominal", out.len(), n) {
+            return s;
+        }
+        self.model.nominals(out);
+        if let Some(i) = out.iter().position(|v| !(v.is_finite() && *v > 0.0)) {
+            let msg = format!("nominal of {} is {}", self.state_name(i), out[i]);
+            return self.fail(F, &msg);
+        }
+        self.done()
+    }
+
+    /// `fmi2GetEventIndicators`.
+    pub fn get_event_indicators(&mut self, out: &mut [f64]) -> Status {
+        const F: &str = "fmi2GetEventIndicators";
+        let n = self.n_event_indicators();
+        let call = Call::GetEventIndicators;
+        if let Err(s) = self.begin_array(call, F, "eventIndicators", out.len(), n) {
+            return s;
+        }
+        self.model.event_indicators(out);
+        if let Some(i) = out.iter().position(|v| !v.is_finite()) {
+            return self.fail(F, &format!("event indicator {i} evaluated to {}", out[i]));
+        }
+        self.done()
+    }
+
+    /// `fmi2EnterEventMode`.
+    pub fn enter_event_mode(&mut self) -> Status {
+        if let Err(s) = self.begin(Call::EnterEventMode, "fmi2EnterEventMode") {
+            return s;
+        }
+        self.clock.state = ModelState::EventMode;
+        self.done()
+    }
+
+    /// `fmi2NewDiscreteStates`: the model has no discrete states and no time events,
+    /// so one call ends the event iteration.
+    pub fn new_discrete_states(&mut self) -> Result<EventInfo, Status> {
+        self.begin(Call::NewDiscreteStates, "fmi2NewDiscreteStates")?;
+        Ok(EventInfo::default())
+    }
+
+    /// `fmi2EnterContinuousTimeMode`.
+    pub fn enter_continuous_time_mode(&mut self) -> Status {
+        const F: &str = "fmi2EnterContinuousTimeMode";
+        if let Err(s) = self.begin(Call::EnterContinuousTimeMode, F) {
+            return s;
+        }
+        self.clock.state = ModelState::ContinuousTimeMode;
+        self.done()
+    }
+
+    /// `fmi2CompletedIntegratorStep`: (status, enterEventMode, terminateSimulation).
+    pub fn completed_integrator_step(&mut self) -> (Status, bool, bool) {
+        const F: &str = "fmi2CompletedIntegratorStep";
+        if let Err(s) = self.begin(Call::CompletedIntegratorStep, F) {
+            return (s, false, false);
+        }
+        self.model.completed_integrator_step(&mut self.logger);
+        (self.done(), false, false)
     }
 }

@@ -1,8 +1,13 @@
-//! A generic FMI 2.0 Co-Simulation layer.
+//! A generic FMI 2.0 layer: Co-Simulation, and Model Exchange in the same FMU for
+//! models that opt in.
 //!
 //! It knows nothing about engines. A model implements [`Model`] (its variable table,
 //! value access, initialization, a step, and its state bytes); `export_fmi2!(Type)`
-//! then generates the 34 C functions of the standard for it. The layer does all the
+//! then generates the 34 C functions of Co-Simulation for it. A model that also
+//! implements [`ModelExchange`] (states, derivatives, nominals, event indicators) and
+//! declares its states in [`Model::model_exchange`] is exported with
+//! `export_fmi2!(Type, model_exchange)`: the 10 Model Exchange functions are added
+//! and `fmi2Instantiate` accepts fmi2ModelExchange. The layer does all the
 //! checking: pointers, the state machine, value references, types, causality,
 //! NaN/inf and min/max, the communication point, FMUstates, logging, and panics
 //! (caught at every entry point and turned into fmi2Fatal).
@@ -26,8 +31,8 @@ pub mod variables;
 pub use snapshot::{Reader, Writer};
 pub use types::Status;
 pub use variables::{
-    BaseType, Capabilities, Causality, Initial, Kind, ModelInfo, UnitDefinition, Variability,
-    Variable,
+    BaseType, Capabilities, Causality, ContinuousState, Initial, Kind, ModelExchangeInfo,
+    ModelInfo, UnitDefinition, Variability, Variable,
 };
 
 use std::path::Path;
@@ -92,11 +97,17 @@ pub trait Model: Clone + Sized + 'static {
     }
     /// The units the table uses.
     fn units() -> &'static [UnitDefinition];
-    /// The knowns (inputs, parameters) that output `b` depends on directly, within one
-    /// communication point (FMI `<Outputs>` dependencies), by variable name; `None` =
-    /// on all of them. A model whose outputs change only in `do_step` returns
-    /// `Some(&[])`: then an importer sees no algebraic loop through it.
-    fn output_dependencies(_b: Self::Binding) -> Option<&'static [&'static str]> {
+    /// The knowns (inputs, parameters and, for Model Exchange, continuous states) that
+    /// output or state derivative `b` depends on directly, by variable name (FMI
+    /// `<Outputs>` and `<Derivatives>` dependencies); `None` = on all of them. A
+    /// Co-Simulation model whose outputs change only in `do_step` returns
+    /// `Some(vec![])`: then an importer sees no algebraic loop through it.
+    fn dependencies(_b: Self::Binding) -> Option<Vec<&'static str>> {
+        None
+    }
+    /// The continuous states, for a model that also implements [`ModelExchange`] and is
+    /// exported with `export_fmi2!(Type, model_exchange)`; `None` = Co-Simulation only.
+    fn model_exchange() -> Option<&'static ModelExchangeInfo> {
         None
     }
 
@@ -151,13 +162,44 @@ pub trait Model: Clone + Sized + 'static {
     fn load(&mut self, r: &mut Reader) -> Result<(), String>;
 }
 
+/// The Model Exchange side of a model: its continuous states and their derivatives,
+/// in the order of [`ModelExchangeInfo::states`], and its event indicators. The layer
+/// checks lengths, states, NaN/inf and the state machine; the model only computes.
+pub trait ModelExchange: Model {
+    /// Called once on a new Model Exchange instance, before it is copied for
+    /// `fmi2Reset` (e.g. to make the outputs follow the states and inputs at once).
+    fn use_model_exchange(&mut self) {}
+    /// The independent variable (fmi2SetTime) [s].
+    fn set_time(&mut self, _t: f64) {}
+    /// The current continuous states.
+    fn continuous_states(&self, x: &mut [f64]);
+    /// Impose continuous states (already checked finite and of the right length).
+    fn set_continuous_states(&mut self, x: &[f64], log: &mut dyn Log) -> Result<(), String>;
+    /// The state derivatives at the current time, states and inputs.
+    fn derivatives(&self, dx: &mut [f64]);
+    /// Typical magnitudes of the states (positive).
+    fn nominals(&self, nominal: &mut [f64]);
+    /// The event indicators (as many as [`ModelExchangeInfo::event_indicators`]).
+    fn event_indicators(&self, _z: &mut [f64]) {}
+    /// After an accepted integrator step (e.g. to warn about the envelope).
+    fn completed_integrator_step(&mut self, _log: &mut dyn Log) {}
+}
+
+fn dependencies_of<M: Model>(v: &Variable<M::Binding>) -> Option<Vec<&'static str>> {
+    M::dependencies(v.binding)
+}
+
 /// The GUID of model `M`: a hash of its description at [`Model::variables`],
 /// without the model's name (variants of one binary under other names, with other
 /// start values, share it).
 pub fn guid<M: Model>() -> String {
-    variables::guid(M::info(), &M::variables(), M::units(), &|v| {
-        M::output_dependencies(v.binding)
-    })
+    variables::guid(
+        M::info(),
+        &M::variables(),
+        M::units(),
+        M::model_exchange(),
+        &dependencies_of::<M>,
+    )
 }
 
 /// The modelDescription.xml of model `M` at its static table.
@@ -181,7 +223,8 @@ pub fn model_description_of<M: Model>(info: &ModelInfo, table: &[Variable<M::Bin
         info,
         table,
         M::units(),
-        &|v| M::output_dependencies(v.binding),
+        M::model_exchange(),
+        &dependencies_of::<M>,
         &guid::<M>(),
     )
 }
@@ -216,14 +259,26 @@ pub fn write_description<M: Model>(
     let vars = model.table();
     variables::validate_table(&vars, M::units())
         .map_err(|e| format!("the variable table is inconsistent: {e}"))?;
-    for v in vars.iter().filter(|v| v.causality == Causality::Output) {
-        for name in M::output_dependencies(v.binding).unwrap_or_default() {
+    let me = M::model_exchange();
+    if let Some(me) = me {
+        variables::validate_states(&vars, me)?;
+    }
+    let is_state = |name: &str| me.is_some_and(|me| me.states.iter().any(|s| s.state == name));
+    let is_derivative =
+        |name: &str| me.is_some_and(|me| me.states.iter().any(|s| s.derivative == name));
+    for v in &vars {
+        if !(v.causality == Causality::Output || is_derivative(v.name)) {
+            continue;
+        }
+        for name in M::dependencies(v.binding).unwrap_or_default() {
             let known = vars.iter().any(|k| {
-                k.name == *name && matches!(k.causality, Causality::Input | Causality::Parameter)
+                k.name == name
+                    && (matches!(k.causality, Causality::Input | Causality::Parameter)
+                        || is_state(k.name))
             });
             if !known {
                 return Err(format!(
-                    "output {} depends on {name:?}, which is not an input or parameter",
+                    "{} depends on {name:?}, which is not an input, parameter or state",
                     v.name
                 ));
             }

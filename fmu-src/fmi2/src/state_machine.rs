@@ -1,5 +1,9 @@
-//! The FMI 2.0 Co-Simulation state machine (FMI 2.0.4 §4.2.4), as the
-//! Reference-FMUs enforce it: each call is allowed in a set of states.
+//! The FMI 2.0 state machines of Co-Simulation (FMI 2.0.4 §4.2.4) and Model
+//! Exchange (§3.2.3), as the Reference-FMUs enforce them: each call is allowed in a
+//! set of states. The two machines share Instantiated, InitializationMode,
+//! Terminated, Error and Fatal; StepComplete/StepFailed occur only in a
+//! Co-Simulation instance and EventMode/ContinuousTimeMode only in a Model Exchange
+//! instance, so one mask per call serves both.
 //!
 //! One deliberate narrowing of the standard: in `Error` only Reset, FreeInstance,
 //! SetDebugLogging and the FMUstate restore/free/deserialize calls are accepted
@@ -22,11 +26,15 @@ pub enum ModelState {
     Error,
     /// A call returned fmi2Fatal.
     Fatal,
+    /// Model Exchange: after ExitInitializationMode or EnterEventMode.
+    EventMode,
+    /// Model Exchange: between EnterContinuousTimeMode and EnterEventMode.
+    ContinuousTimeMode,
 }
 
 impl ModelState {
     /// The state's bit in a mask.
-    pub const fn bit(self) -> u8 {
+    pub const fn bit(self) -> u16 {
         1 << (self as u8)
     }
     /// The state's name in log messages.
@@ -39,6 +47,8 @@ impl ModelState {
             ModelState::Terminated => "Terminated",
             ModelState::Error => "Error",
             ModelState::Fatal => "Fatal",
+            ModelState::EventMode => "EventMode",
+            ModelState::ContinuousTimeMode => "ContinuousTimeMode",
         }
     }
     /// Stable code used in serialized FMUstates.
@@ -46,7 +56,7 @@ impl ModelState {
         self as u8
     }
     /// Every state, in code order.
-    pub const ALL: [ModelState; 7] = [
+    pub const ALL: [ModelState; 9] = [
         ModelState::Instantiated,
         ModelState::InitializationMode,
         ModelState::StepComplete,
@@ -54,7 +64,17 @@ impl ModelState {
         ModelState::Terminated,
         ModelState::Error,
         ModelState::Fatal,
+        ModelState::EventMode,
+        ModelState::ContinuousTimeMode,
     ];
+    /// Whether an instance of the given interface can be in this state.
+    pub fn belongs_to(self, model_exchange: bool) -> bool {
+        match self {
+            ModelState::StepComplete | ModelState::StepFailed => !model_exchange,
+            ModelState::EventMode | ModelState::ContinuousTimeMode => model_exchange,
+            _ => true,
+        }
+    }
     /// Inverse of [`ModelState::code`].
     pub fn from_code(code: u8) -> Option<ModelState> {
         Self::ALL.into_iter().find(|s| s.code() == code)
@@ -63,16 +83,21 @@ impl ModelState {
 
 use ModelState as S;
 
-const INSTANTIATED: u8 = S::Instantiated.bit();
-const INIT: u8 = S::InitializationMode.bit();
-const STEP_COMPLETE: u8 = S::StepComplete.bit();
-const STEP_FAILED: u8 = S::StepFailed.bit();
-const TERMINATED: u8 = S::Terminated.bit();
-const ERROR: u8 = S::Error.bit();
-const FATAL: u8 = S::Fatal.bit();
-const ALIVE: u8 = INSTANTIATED | INIT | STEP_COMPLETE | STEP_FAILED | TERMINATED;
+const INSTANTIATED: u16 = S::Instantiated.bit();
+const INIT: u16 = S::InitializationMode.bit();
+const STEP_COMPLETE: u16 = S::StepComplete.bit();
+const STEP_FAILED: u16 = S::StepFailed.bit();
+const TERMINATED: u16 = S::Terminated.bit();
+const ERROR: u16 = S::Error.bit();
+const FATAL: u16 = S::Fatal.bit();
+const EVENT: u16 = S::EventMode.bit();
+const CONTINUOUS: u16 = S::ContinuousTimeMode.bit();
+const ALIVE: u16 =
+    INSTANTIATED | INIT | STEP_COMPLETE | STEP_FAILED | TERMINATED | EVENT | CONTINUOUS;
+/// After initialization, before termination (either interface).
+const RUNNING: u16 = STEP_COMPLETE | STEP_FAILED | EVENT | CONTINUOUS;
 
-/// Every FMI 2.0 CS function that takes an instance.
+/// Every FMI 2.0 function that takes an instance (CS and ME).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Call {
     SetDebugLogging,
@@ -96,29 +121,48 @@ pub enum Call {
     DoStep,
     CancelStep,
     GetStatus,
+    SetTime,
+    SetContinuousStates,
+    EnterEventMode,
+    NewDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
+    GetDerivatives,
+    GetEventIndicators,
+    GetContinuousStates,
+    GetNominalsOfContinuousStates,
 }
 
 impl Call {
     /// The states in which the call is allowed.
-    pub const fn allowed(self) -> u8 {
+    pub const fn allowed(self) -> u16 {
         match self {
             Call::SetDebugLogging => ALIVE | ERROR,
             Call::FreeInstance => ALIVE | ERROR | FATAL,
             Call::SetupExperiment | Call::EnterInitializationMode => INSTANTIATED,
             Call::ExitInitializationMode => INIT,
-            Call::Terminate => STEP_COMPLETE | STEP_FAILED,
+            Call::Terminate => RUNNING,
             Call::Reset => ALIVE | ERROR,
-            Call::GetVariable => INIT | STEP_COMPLETE | STEP_FAILED | TERMINATED,
-            Call::SetVariable => INSTANTIATED | INIT | STEP_COMPLETE,
+            Call::GetVariable => INIT | RUNNING | TERMINATED,
+            Call::SetVariable => INSTANTIATED | INIT | STEP_COMPLETE | EVENT | CONTINUOUS,
             Call::GetFmuState | Call::SerializedFmuStateSize | Call::SerializeFmuState => ALIVE,
             Call::SetFmuState | Call::FreeFmuState | Call::DeSerializeFmuState => ALIVE | ERROR,
-            Call::GetDirectionalDerivative => INIT | STEP_COMPLETE | STEP_FAILED | TERMINATED,
+            Call::GetDirectionalDerivative => INIT | RUNNING | TERMINATED,
             Call::SetRealInputDerivatives => INSTANTIATED | INIT | STEP_COMPLETE,
             Call::GetRealOutputDerivatives => STEP_COMPLETE | STEP_FAILED | TERMINATED,
             Call::DoStep => STEP_COMPLETE,
             // No asynchronous stepping: a step is never in progress.
             Call::CancelStep => 0,
             Call::GetStatus => STEP_COMPLETE | STEP_FAILED | TERMINATED,
+            Call::SetTime => EVENT | CONTINUOUS,
+            Call::SetContinuousStates => CONTINUOUS,
+            Call::EnterEventMode => EVENT | CONTINUOUS,
+            Call::NewDiscreteStates | Call::EnterContinuousTimeMode => EVENT,
+            Call::CompletedIntegratorStep => CONTINUOUS,
+            Call::GetDerivatives | Call::GetEventIndicators | Call::GetContinuousStates => {
+                EVENT | CONTINUOUS | TERMINATED
+            }
+            Call::GetNominalsOfContinuousStates => INSTANTIATED | EVENT | CONTINUOUS | TERMINATED,
         }
     }
 
@@ -132,7 +176,7 @@ impl Call {
 mod tests {
     use super::*;
 
-    const ALL: [ModelState; 7] = ModelState::ALL;
+    const ALL: [ModelState; 9] = ModelState::ALL;
 
     #[test]
     fn fatal_allows_only_free_instance() {
@@ -210,6 +254,45 @@ mod tests {
         assert!(!Call::SetVariable.is_allowed_in(S::Terminated));
         assert!(Call::Terminate.is_allowed_in(S::StepFailed));
         assert!(!Call::Terminate.is_allowed_in(S::Instantiated));
+    }
+
+    #[test]
+    fn model_exchange_sequence() {
+        let ok = |c: Call| -> Vec<ModelState> {
+            ALL.into_iter().filter(|s| c.is_allowed_in(*s)).collect()
+        };
+        assert_eq!(ok(Call::SetContinuousStates), vec![S::ContinuousTimeMode]);
+        assert_eq!(
+            ok(Call::CompletedIntegratorStep),
+            vec![S::ContinuousTimeMode]
+        );
+        assert_eq!(ok(Call::NewDiscreteStates), vec![S::EventMode]);
+        assert_eq!(ok(Call::EnterContinuousTimeMode), vec![S::EventMode]);
+        assert_eq!(
+            ok(Call::EnterEventMode),
+            vec![S::EventMode, S::ContinuousTimeMode]
+        );
+        assert_eq!(ok(Call::SetTime), vec![S::EventMode, S::ContinuousTimeMode]);
+        assert_eq!(
+            ok(Call::GetDerivatives),
+            vec![S::Terminated, S::EventMode, S::ContinuousTimeMode]
+        );
+        assert!(Call::GetNominalsOfContinuousStates.is_allowed_in(S::Instantiated));
+        assert!(!Call::GetDerivatives.is_allowed_in(S::InitializationMode));
+        assert!(Call::Terminate.is_allowed_in(S::EventMode));
+        assert!(Call::Terminate.is_allowed_in(S::ContinuousTimeMode));
+        assert!(Call::SetVariable.is_allowed_in(S::ContinuousTimeMode));
+        // no Co-Simulation call in a Model Exchange state, and vice versa
+        for s in [S::EventMode, S::ContinuousTimeMode] {
+            assert!(!Call::DoStep.is_allowed_in(s) && !Call::GetStatus.is_allowed_in(s));
+        }
+        for s in [S::StepComplete, S::StepFailed] {
+            assert!(ok(Call::GetDerivatives).iter().all(|x| *x != s));
+            assert!(!Call::EnterEventMode.is_allowed_in(s));
+        }
+        assert!(S::EventMode.belongs_to(true) && !S::EventMode.belongs_to(false));
+        assert!(S::StepComplete.belongs_to(false) && !S::StepComplete.belongs_to(true));
+        assert!(S::Terminated.belongs_to(true) && S::Terminated.belongs_to(false));
     }
 
     #[test]

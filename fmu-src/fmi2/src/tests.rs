@@ -207,7 +207,7 @@ impl Model for Lag {
 
 fn new() -> Instance<Lag> {
     let logger = Logger::new(Sink::Capture(Vec::new()), "lag", true);
-    match Instance::<Lag>::new(logger, None, None) {
+    match Instance::<Lag>::new(logger, None, None, None) {
         Ok(i) => i,
         Err(_) => panic!("instantiate"),
     }

@@ -190,6 +190,61 @@ pub struct Capabilities {
     pub variable_step: bool,
 }
 
+/// One continuous state of a Model Exchange model: the variable that holds it (a
+/// continuous output or local) and the variable of its derivative (a continuous local,
+/// written with `derivative="<index of the state>"`), by name.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContinuousState {
+    pub state: &'static str,
+    pub derivative: &'static str,
+}
+
+/// What makes a model Model Exchange: its continuous states in state-vector order (the
+/// order of `<Derivatives>`) and its number of event indicators.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModelExchangeInfo {
+    pub states: &'static [ContinuousState],
+    pub event_indicators: usize,
+}
+
+/// Check the states of a Model Exchange model against its table: every state and
+/// derivative is a continuous Real output or local, each used once, and the
+/// derivatives appear in the table in state-vector order (FMI lists `<Derivatives>`
+/// by ascending index, and that order is the state vector's).
+pub fn validate_states<B>(vars: &[Variable<B>], me: &ModelExchangeInfo) -> Result<(), String> {
+    let find = |name: &str| vars.iter().position(|v| v.name == name);
+    let mut last = None;
+    let mut seen = std::collections::HashSet::new();
+    for s in me.states {
+        for (role, name) in [("state", s.state), ("derivative", s.derivative)] {
+            let Some(i) = find(name) else {
+                return Err(format!("{role} {name:?} is not a variable"));
+            };
+            let v = &vars[i];
+            let ok = matches!(v.causality, Causality::Output | Causality::Local)
+                && v.variability == Variability::Continuous
+                && v.base_type() == BaseType::Real;
+            if !ok {
+                return Err(format!(
+                    "{role} {name} must be a continuous Real output or local"
+                ));
+            }
+            if !seen.insert(name) {
+                return Err(format!("{name} is used twice among the states"));
+            }
+        }
+        let d = find(s.derivative).unwrap_or(0);
+        if last.is_some_and(|l| d < l) {
+            return Err(format!(
+                "derivative {} comes before the previous state's in the table",
+                s.derivative
+            ));
+        }
+        last = Some(d);
+    }
+    Ok(())
+}
+
 /// Log categories of the FMI layer: (name, description). The category of a message
 /// follows from its status (see `Logger`).
 pub const LOG_CATEGORIES: [(&str, &str); 5] = [
@@ -324,6 +379,17 @@ fn bool_str(b: bool) -> &'static str {
     }
 }
 
+/// The ModelExchange capability flags, all set explicitly.
+const ME_CAPABILITIES: [(&str, bool); 7] = [
+    ("needsExecutionTool", false),
+    ("completedIntegratorStepNotNeeded", false),
+    ("canBeInstantiatedOnlyOncePerProcess", false),
+    ("canNotUseMemoryManagementFunctions", true),
+    ("canGetAndSetFMUstate", true),
+    ("canSerializeFMUstate", true),
+    ("providesDirectionalDerivative", false),
+];
+
 /// The CoSimulation capability flags, all set explicitly: the model's and the
 /// layer's fixed ones.
 fn capabilities(c: Capabilities) -> [(&'static str, bool); 9] {
@@ -340,23 +406,50 @@ fn capabilities(c: Capabilities) -> [(&'static str, bool); 9] {
     ]
 }
 
-/// The direct dependencies of an output on the knowns, by variable name (FMI
-/// `<Outputs>`); `None` = on all of them (the attribute is omitted).
-pub type OutputDependencies<'a, B> = &'a dyn Fn(&Variable<B>) -> Option<&'static [&'static str]>;
+/// The direct dependencies of an output or a state derivative on the knowns, by
+/// variable name (FMI `<Outputs>`, `<Derivatives>`); `None` = on all of them (the
+/// attribute is omitted).
+pub type Dependencies<'a, B> = &'a dyn Fn(&Variable<B>) -> Option<Vec<&'static str>>;
+
+/// A `<Unknown>` element: 1-based index and the dependencies' indices.
+fn unknown<B>(w: &mut String, vars: &[Variable<B>], i: usize, deps: Option<Vec<&'static str>>) {
+    let _ = write!(w, r#"      <Unknown index="{i}""#);
+    if let Some(names) = deps {
+        let mut idx: Vec<usize> = names
+            .iter()
+            .filter_map(|n| vars.iter().position(|v| v.name == *n))
+            .map(|k| k + 1)
+            .collect();
+        idx.sort_unstable();
+        idx.dedup();
+        let idx: Vec<String> = idx.iter().map(|k| k.to_string()).collect();
+        let _ = write!(w, r#" dependencies="{}""#, idx.join(" "));
+    }
+    let _ = writeln!(w, "/>");
+}
 
 fn body<B>(
     info: &ModelInfo,
     vars: &[Variable<B>],
     units: &[UnitDefinition],
-    deps: OutputDependencies<B>,
+    me: Option<&ModelExchangeInfo>,
+    deps: Dependencies<B>,
     guid: &str,
 ) -> String {
+    let index_of = |name: &str| vars.iter().position(|v| v.name == name).map(|i| i + 1);
+    // derivative variable index (1-based) -> its state's index
+    let derivative_of = |name: &str| -> Option<usize> {
+        me?.states
+            .iter()
+            .find(|s| s.derivative == name)
+            .and_then(|s| index_of(s.state))
+    };
     let mut x = String::new();
     let w = &mut x;
     let _ = writeln!(w, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
     let _ = writeln!(
         w,
-        r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{}" description="{}" author="{}" version="{}" copyright="{}" license="{}" generationTool="{}" variableNamingConvention="flat" numberOfEventIndicators="0">"#,
+        r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{}" description="{}" author="{}" version="{}" copyright="{}" license="{}" generationTool="{}" variableNamingConvention="flat" numberOfEventIndicators="{}">"#,
         esc(info.model_name),
         esc(guid),
         esc(info.description),
@@ -364,8 +457,20 @@ fn body<B>(
         esc(info.version),
         esc(info.copyright),
         esc(info.license),
-        esc(info.generation_tool)
+        esc(info.generation_tool),
+        me.map_or(0, |m| m.event_indicators)
     );
+    if me.is_some() {
+        let _ = write!(
+            w,
+            r#"  <ModelExchange modelIdentifier="{}""#,
+            esc(info.model_identifier)
+        );
+        for (k, v) in ME_CAPABILITIES {
+            let _ = write!(w, r#" {k}="{}""#, bool_str(v));
+        }
+        let _ = writeln!(w, "/>");
+    }
     let _ = write!(
         w,
         r#"  <CoSimulation modelIdentifier="{}""#,
@@ -457,6 +562,9 @@ fn body<B>(
                 if let Some(s) = start {
                     let _ = write!(w, r#" start="{}""#, num(*s));
                 }
+                if let Some(k) = derivative_of(v.name) {
+                    let _ = write!(w, r#" derivative="{k}""#);
+                }
                 let _ = write!(w, "/>");
             }
             Kind::Integer { start, min, max } => {
@@ -491,28 +599,47 @@ fn body<B>(
         .filter(|(_, v)| v.causality == Causality::Output)
         .map(|(i, _)| i + 1)
         .collect();
+    let derivatives: Vec<usize> = me
+        .map(|m| {
+            m.states
+                .iter()
+                .filter_map(|s| index_of(s.derivative))
+                .collect()
+        })
+        .unwrap_or_default();
+    let states: Vec<usize> = me
+        .map(|m| m.states.iter().filter_map(|s| index_of(s.state)).collect())
+        .unwrap_or_default();
     let _ = writeln!(w, "  <ModelStructure>");
     if !outputs.is_empty() {
-        // Outputs: the model's direct dependencies. InitialUnknowns: every output,
-        // with the attribute omitted (= may depend on every known), which is true
-        // of a model that computes its initial outputs from all inputs and
-        // parameters.
         let _ = writeln!(w, "    <Outputs>");
         for &i in &outputs {
-            let _ = write!(w, r#"      <Unknown index="{i}""#);
-            if let Some(names) = deps(&vars[i - 1]) {
-                let idx: Vec<String> = names
-                    .iter()
-                    .filter_map(|n| vars.iter().position(|v| v.name == *n))
-                    .map(|k| (k + 1).to_string())
-                    .collect();
-                let _ = write!(w, r#" dependencies="{}""#, idx.join(" "));
-            }
-            let _ = writeln!(w, "/>");
+            unknown(w, vars, i, deps(&vars[i - 1]));
         }
         let _ = writeln!(w, "    </Outputs>");
+    }
+    if !derivatives.is_empty() {
+        let _ = writeln!(w, "    <Derivatives>");
+        for &i in &derivatives {
+            unknown(w, vars, i, deps(&vars[i - 1]));
+        }
+        let _ = writeln!(w, "    </Derivatives>");
+    }
+    // InitialUnknowns: every output and every state and derivative (all calculated at
+    // initialization), ascending, with the attribute omitted (= may depend on every
+    // known), which is true of a model that computes its initial values from all
+    // inputs and parameters.
+    let mut initial: Vec<usize> = outputs
+        .iter()
+        .chain(&states)
+        .chain(&derivatives)
+        .copied()
+        .collect();
+    initial.sort_unstable();
+    initial.dedup();
+    if !initial.is_empty() {
         let _ = writeln!(w, "    <InitialUnknowns>");
-        for i in &outputs {
+        for i in &initial {
             let _ = writeln!(w, r#"      <Unknown index="{i}"/>"#);
         }
         let _ = writeln!(w, "    </InitialUnknowns>");
@@ -555,7 +682,8 @@ pub fn guid<B>(
     info: &ModelInfo,
     vars: &[Variable<B>],
     units: &[UnitDefinition],
-    deps: OutputDependencies<B>,
+    me: Option<&ModelExchangeInfo>,
+    deps: Dependencies<B>,
 ) -> String {
     // The names are left out: variants of one binary under other names (same
     // table) share the GUID, which the binary computes without knowing its name.
@@ -564,7 +692,7 @@ pub fn guid<B>(
         model_identifier: "",
         ..info.clone()
     };
-    let text = body(&anonymous, vars, units, deps, "");
+    let text = body(&anonymous, vars, units, me, deps, "");
     let a = fnv1a64(text.as_bytes());
     let b = fnv1a64(format!("{}{text}", a).as_bytes());
     format!(
@@ -582,9 +710,17 @@ pub fn model_description_xml<B>(
     info: &ModelInfo,
     vars: &[Variable<B>],
     units: &[UnitDefinition],
-    deps: OutputDependencies<B>,
+    me: Option<&ModelExchangeInfo>,
+    deps: Dependencies<B>,
 ) -> String {
-    body(info, vars, units, deps, &guid(info, vars, units, deps))
+    body(
+        info,
+        vars,
+        units,
+        me,
+        deps,
+        &guid(info, vars, units, me, deps),
+    )
 }
 
 /// The modelDescription.xml of a table under a GUID computed elsewhere (a variant's
@@ -593,10 +729,11 @@ pub fn description_xml<B>(
     info: &ModelInfo,
     vars: &[Variable<B>],
     units: &[UnitDefinition],
-    deps: OutputDependencies<B>,
+    me: Option<&ModelExchangeInfo>,
+    deps: Dependencies<B>,
     guid: &str,
 ) -> String {
-    body(info, vars, units, deps, guid)
+    body(info, vars, units, me, deps, guid)
 }
 
 #[cfg(test)]
@@ -671,7 +808,7 @@ mod tests {
     fn valid_table_passes_and_xml_lists_outputs() {
         let t = table();
         validate_table(&t, &UNITS).unwrap();
-        let xml = model_description_xml(&info(), &t, &UNITS, &|_| None);
+        let xml = model_description_xml(&info(), &t, &UNITS, None, &|_| None);
         assert!(xml.contains(r#"<Unknown index="2"/>"#));
         assert!(!xml.contains(r#"<Unknown index="1"/>"#));
         assert!(xml.contains("test &lt;model&gt;"));
@@ -681,11 +818,11 @@ mod tests {
     #[test]
     fn guid_changes_with_the_interface() {
         let t = table();
-        let g1 = guid(&info(), &t, &UNITS, &|_| None);
+        let g1 = guid(&info(), &t, &UNITS, None, &|_| None);
         let mut t2 = table();
         t2[1].name = "p_out2";
-        assert_ne!(g1, guid(&info(), &t2, &UNITS, &|_| None));
-        assert_eq!(g1, guid(&info(), &table(), &UNITS, &|_| None));
+        assert_ne!(g1, guid(&info(), &t2, &UNITS, None, &|_| None));
+        assert_eq!(g1, guid(&info(), &table(), &UNITS, None, &|_| None));
         assert_eq!(g1.len(), 38);
     }
 
