@@ -214,7 +214,15 @@ def test_many_instances_do_not_grow_memory(md, unzipdir, vr):
     assert after - before < 4_000, f"max RSS grew by {after - before} kB over 2000 cycles"
 
 
-def test_only_the_34_fmi_functions_are_exported(any_fmu):
+ME_FUNCTIONS = {
+    "fmi2SetTime", "fmi2SetContinuousStates", "fmi2EnterEventMode", "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode", "fmi2CompletedIntegratorStep", "fmi2GetDerivatives",
+    "fmi2GetEventIndicators", "fmi2GetContinuousStates", "fmi2GetNominalsOfContinuousStates",
+}
+
+
+def test_only_the_fmi_functions_are_exported(any_fmu):
+    """34 of Co-Simulation, plus the 10 of Model Exchange where it is declared."""
     import os
     import subprocess
 
@@ -222,8 +230,11 @@ def test_only_the_34_fmi_functions_are_exported(any_fmu):
     out = subprocess.run(["nm", "-D", "--defined-only", so], check=True,
                          capture_output=True, text=True).stdout
     names = sorted(line.split()[-1] for line in out.splitlines() if line.strip())
-    assert len(names) == 34, names
+    me = any_fmu.md.modelExchange is not None
+    assert len(names) == 34 + (10 if me else 0), names
     assert all(n.startswith("fmi2") for n in names), names
+    assert (ME_FUNCTIONS <= set(names)) == me
+    assert not me or any_fmu.name == "WastegateEngine"  # the controller stays CS only
 
 
 GLIBC_BASELINE = (2, 17)
@@ -334,7 +345,8 @@ def test_errors_are_logged_with_the_illegal_call_message(any_fmu):
 
 
 def test_instantiate_refuses_bad_arguments(any_fmu):
-    """NULL callbacks, an empty name, a wrong GUID or Model Exchange give NULL."""
+    """NULL callbacks, an empty name, a wrong GUID, Model Exchange on a CS-only FMU or
+    an unknown fmuType give NULL."""
     import pathlib
     from ctypes import byref
 
@@ -349,7 +361,11 @@ def test_instantiate_refuses_bad_arguments(any_fmu):
     ok = s.fmi2Instantiate(b"ok", 1, guid, res, cb, 0, 0)
     assert ok is not None
     s.fmi2FreeInstance(ok)
-    assert s.fmi2Instantiate(b"me", 0, guid, res, cb, 0, 0) is None
+    me = s.fmi2Instantiate(b"me", 0, guid, res, cb, 0, 0)
+    assert (me is not None) == (md.modelExchange is not None)
+    if me is not None:
+        s.fmi2FreeInstance(me)
+    assert s.fmi2Instantiate(b"type", 2, guid, res, cb, 0, 0) is None
     assert s.fmi2Instantiate(b"", 1, guid, res, cb, 0, 0) is None
     assert s.fmi2Instantiate(None, 1, guid, res, cb, 0, 0) is None
     assert s.fmi2Instantiate(b"g", 1, b"{wrong}", res, cb, 0, 0) is None

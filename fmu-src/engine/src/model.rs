@@ -1252,6 +1252,129 @@ mod tests {
             .binding
     }
 
+    /// The declared dependencies of the derivatives and outputs are conservative: a
+    /// perturbation of a state or input that is not declared changes nothing, at
+    /// operating points across the envelope, with and without position dynamics.
+    #[test]
+    fn declared_dependencies_are_conservative() {
+        let vars = WastegateEngine::variables();
+        let declared = |b: Binding| WastegateEngine::dependencies(b).unwrap();
+        let input_names = ["u_wg", "throttle", "speed"];
+        for dynamics in [true, false] {
+            for (u_wg, throttle, speed) in [
+                (30.0, 100.0, 2500.0),
+                (80.0, 40.0, 4500.0),
+                (5.0, 100.0, 6000.0),
+            ] {
+                let par = Parameters {
+                    position_dynamics: dynamics,
+                    ..Parameters::default()
+                };
+                let u = Inputs {
+                    u_wg,
+                    throttle,
+                    speed,
+                };
+                let mut x = crate::plant::steady::solve(&par, &u).unwrap().x;
+                // off the steady state, lags apart, so that every path is active
+                x[Z1] += 3.0;
+                x[Z2] -= 2.0;
+                x[P_ES] *= 1.02;
+                let (f0, o0) = rhs::derivatives(&par, &u, &x);
+                let check = |what: &str, f: State, o: Outputs| {
+                    for (i, d) in DERIVATIVES.iter().enumerate() {
+                        if f[i] != f0[i] {
+                            assert!(
+                                declared(Binding::Derivative(i)).contains(&what),
+                                "{} depends on {what}",
+                                d.0
+                            );
+                        }
+                    }
+                    for (i, (row, get)) in OUTPUTS.iter().enumerate() {
+                        if get(&o) != get(&o0) {
+                            assert!(
+                                declared(Binding::Output(i)).contains(&what),
+                                "{} depends on {what}",
+                                row.0
+                            );
+                        }
+                    }
+                };
+                for j in 0..N_STATES {
+                    let mut y = x;
+                    y[j] += 1e-4 * rhs::nominal()[j];
+                    let (f, o) = rhs::derivatives(&par, &u, &y);
+                    check(STATE_NAMES[j], f, o);
+                }
+                for name in input_names {
+                    let mut v = u;
+                    match name {
+                        "u_wg" => v.u_wg += 0.5,
+                        "throttle" => v.throttle -= 0.5,
+                        _ => v.speed += 5.0,
+                    }
+                    let (f, o) = rhs::derivatives(&par, &v, &x);
+                    check(name, f, o);
+                }
+            }
+        }
+        // and the names are variables of the table
+        for v in &vars {
+            for n in WastegateEngine::dependencies(v.binding).unwrap_or_default() {
+                assert!(vars.iter().any(|k| k.name == n), "{n}");
+            }
+        }
+    }
+
+    #[test]
+    fn model_exchange_states_match_the_table_and_the_solver() {
+        let vars = WastegateEngine::variables();
+        fmi2::variables::validate_states(&vars, &MODEL_EXCHANGE).unwrap();
+        let nominal = rhs::nominal();
+        let mut m = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
+        m.use_model_exchange();
+        m.initialize(0.0, &mut Quiet).unwrap();
+        let mut x = [0.0; N_STATES];
+        m.continuous_states(&mut x);
+        let mut n = [0.0; N_STATES];
+        m.nominals(&mut n);
+        for (i, name) in STATE_NAMES.iter().enumerate() {
+            let v = vars.iter().find(|v| v.name == *name).unwrap();
+            let Kind::Real {
+                nominal: declared, ..
+            } = v.kind
+            else {
+                panic!()
+            };
+            assert_eq!(declared, nominal[i], "{name}");
+            assert_eq!(n[i], nominal[i]);
+            assert_eq!(m.get_real(v.binding), x[i], "{name} reads the state");
+        }
+        // the derivative variables read the derivatives
+        let mut dx = [0.0; N_STATES];
+        x[P_C] *= 1.05;
+        m.set_continuous_states(&x, &mut Quiet).unwrap();
+        m.derivatives(&mut dx);
+        let d = vars.iter().find(|v| v.name == "der(p_ac)").unwrap();
+        assert_eq!(m.get_real(d.binding), dx[P_C]);
+        assert!(dx[P_C] < 0.0, "a raised boost pressure falls back");
+        assert_eq!(
+            m.get_real(binding("p_ac")),
+            x[P_C],
+            "outputs follow the states"
+        );
+        // ω_tc past the limit is taken at the limit; a negative pressure is refused
+        x[OMEGA_TC] = 1e9;
+        m.set_continuous_states(&x, &mut Quiet).unwrap();
+        let mut y = [0.0; N_STATES];
+        m.continuous_states(&mut y);
+        assert_eq!(y[OMEGA_TC], m.params.omega_max);
+        x[OMEGA_TC] = 1e4;
+        x[P_IM] = -5.0;
+        assert!(m.set_continuous_states(&x, &mut Quiet).is_err());
+    }
+
     #[test]
     fn checked_in_model_description_is_current() {
         let checked_in = include_str!("../../../modelDescription/WastegateEngine.xml");

@@ -23,6 +23,7 @@ enum B {
     Tau,
     Hold,
     Label,
+    DerY,
 }
 
 static INFO: ModelInfo = ModelInfo {
@@ -118,7 +119,24 @@ impl Model for Lag {
                 description: "label",
                 binding: B::Label,
             },
+            real(5, "der(y)", Causality::Local, None, (-1e6, 1e6), B::DerY),
         ]
+    }
+    fn model_exchange() -> Option<&'static ModelExchangeInfo> {
+        static ME: ModelExchangeInfo = ModelExchangeInfo {
+            states: &[ContinuousState {
+                state: "y",
+                derivative: "der(y)",
+            }],
+            event_indicators: 0,
+        };
+        Some(&ME)
+    }
+    fn dependencies(b: B) -> Option<Vec<&'static str>> {
+        match b {
+            B::DerY => Some(vec!["u", "y"]),
+            _ => None,
+        }
     }
     fn units() -> &'static [UnitDefinition] {
         UNITS
@@ -138,6 +156,7 @@ impl Model for Lag {
             B::U => self.u,
             B::Y => self.y,
             B::Tau => self.tau,
+            B::DerY => (self.u - self.y) / self.tau,
             _ => f64::NAN,
         }
     }
@@ -203,6 +222,183 @@ impl Model for Lag {
         };
         Ok(())
     }
+}
+
+impl ModelExchange for Lag {
+    fn continuous_states(&self, x: &mut [f64]) {
+        x[0] = self.y;
+    }
+    fn set_continuous_states(&mut self, x: &[f64], _: &mut dyn Log) -> Result<(), String> {
+        if x[0] > 1e3 {
+            return Err(format!("y = {} beyond 1e3", x[0]));
+        }
+        self.y = x[0];
+        Ok(())
+    }
+    fn derivatives(&self, dx: &mut [f64]) {
+        dx[0] = (self.u - self.y) / self.tau;
+    }
+    fn nominals(&self, nominal: &mut [f64]) {
+        nominal[0] = 2.0;
+    }
+}
+
+fn new_me() -> Instance<Lag> {
+    let logger = Logger::new(Sink::Capture(Vec::new()), "lag", true);
+    match Instance::<Lag>::new(logger, None, None, Some(Lag::use_model_exchange)) {
+        Ok(i) => i,
+        Err(_) => panic!("instantiate"),
+    }
+}
+
+fn started_me(u: f64) -> Instance<Lag> {
+    let mut i = new_me();
+    assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(i.set_real(&[0], &[u]), Status::Ok);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    i
+}
+
+#[test]
+fn model_exchange_runs_through_its_modes() {
+    let mut i = started_me(1.0);
+    assert_eq!(i.state(), ModelState::EventMode);
+    assert_eq!(i.do_step(0.0, 0.1), Status::Error, "no DoStep in ME");
+    assert_eq!(
+        last_message(&i),
+        "fmi2DoStep: illegal call in state EventMode"
+    );
+    let mut i = started_me(1.0);
+    let info = i.new_discrete_states().unwrap();
+    assert!(!info.new_discrete_states_needed && info.next_event_time.is_none());
+    assert_eq!(i.enter_continuous_time_mode(), Status::Ok);
+    assert_eq!(i.set_time(0.5), Status::Ok);
+    assert_eq!(i.time(), 0.5);
+    assert_eq!(i.set_continuous_states(&[3.0]), Status::Ok);
+    let mut dx = [0.0];
+    assert_eq!(i.get_derivatives(&mut dx), Status::Ok);
+    assert_eq!(dx[0], (1.0 - 3.0) / 1.0);
+    let mut out = [0.0];
+    assert_eq!(i.get_real(&[5], &mut out), Status::Ok);
+    assert_eq!(out[0], dx[0], "der(y) reads the derivative");
+    assert_eq!(y(&mut i), 3.0);
+    assert_eq!(i.get_nominals(&mut out), Status::Ok);
+    assert_eq!(out[0], 2.0);
+    assert_eq!(i.get_event_indicators(&mut []), Status::Ok);
+    assert_eq!(i.completed_integrator_step(), (Status::Ok, false, false));
+    assert_eq!(
+        i.set_real(&[0], &[2.0]),
+        Status::Ok,
+        "inputs in ContinuousTimeMode"
+    );
+    assert_eq!(i.enter_event_mode(), Status::Ok);
+    assert_eq!(i.set_continuous_states(&[1.0]), Status::Error);
+    assert_eq!(
+        last_message(&i),
+        "fmi2SetContinuousStates: illegal call in state EventMode"
+    );
+    let mut i = started_me(1.0);
+    assert_eq!(i.terminate(), Status::Ok, "Terminate from EventMode");
+    assert_eq!(
+        i.get_derivatives(&mut dx),
+        Status::Ok,
+        "derivatives after Terminate"
+    );
+}
+
+#[test]
+fn model_exchange_refuses_bad_arrays_with_a_message() {
+    let continuous = || {
+        let mut i = started_me(1.0);
+        i.new_discrete_states().unwrap();
+        assert_eq!(i.enter_continuous_time_mode(), Status::Ok);
+        i
+    };
+    let mut i = continuous();
+    assert_eq!(i.set_continuous_states(&[1.0, 2.0]), Status::Error);
+    assert_eq!(
+        last_message(&i),
+        "fmi2SetContinuousStates: x has 2 elements; this model has 1"
+    );
+    assert_eq!(i.state(), ModelState::Error);
+    let mut i = continuous();
+    assert_eq!(i.set_continuous_states(&[f64::NAN]), Status::Error);
+    assert_eq!(
+        last_message(&i),
+        "fmi2SetContinuousStates: x[0] (y) = NaN is not finite"
+    );
+    let mut i = continuous();
+    assert_eq!(i.set_continuous_states(&[5e3]), Status::Error);
+    assert!(last_message(&i).contains("beyond 1e3"));
+    let mut i = continuous();
+    assert_eq!(i.get_derivatives(&mut []), Status::Error);
+    let mut i = continuous();
+    assert_eq!(i.get_event_indicators(&mut [0.0]), Status::Error);
+    let mut i = continuous();
+    assert_eq!(i.get_continuous_states(&mut [0.0, 0.0]), Status::Error);
+    let mut i = new_me();
+    assert_eq!(
+        i.get_nominals(&mut [0.0]),
+        Status::Ok,
+        "nominals in Instantiated"
+    );
+    assert_eq!(i.get_derivatives(&mut [0.0]), Status::Error);
+    assert_eq!(
+        last_message(&i),
+        "fmi2GetDerivatives: illegal call in state Instantiated"
+    );
+    let mut i = continuous();
+    assert_eq!(i.set_time(f64::INFINITY), Status::Error);
+}
+
+#[test]
+fn an_fmu_state_of_the_other_interface_is_refused() {
+    let mut cs = started(1.0);
+    let snap = cs.snapshot().unwrap();
+    let bytes = cs.serialize(&snap);
+    let mut me = started_me(1.0);
+    assert!(me.deserialize(&bytes).is_err());
+    assert!(
+        last_message(&me).contains("other interface"),
+        "{}",
+        last_message(&me)
+    );
+    let mut me = started_me(1.0);
+    let own = me.snapshot().unwrap();
+    assert_eq!(me.restore(&own), Status::Ok);
+    let mut cs = started(1.0);
+    assert_eq!(cs.restore(&own), Status::Error);
+    let mut cs2 = started(1.0);
+    let back = cs2.deserialize(&bytes).unwrap();
+    assert_eq!(cs2.restore(&back), Status::Ok);
+}
+
+#[test]
+fn model_description_declares_model_exchange_and_the_state() {
+    let xml = model_description::<Lag>();
+    assert!(
+        xml.contains(r#"<ModelExchange modelIdentifier="Lag""#),
+        "{xml}"
+    );
+    let me = xml.find("<ModelExchange").unwrap();
+    assert!(me < xml.find("<CoSimulation").unwrap(), "schema order");
+    assert!(xml.contains(r#"nominal="1.0" derivative="2"/>"#), "{xml}");
+    assert!(
+        xml.contains("<Derivatives>\n      <Unknown index=\"6\" dependencies=\"1 2\"/>"),
+        "{xml}"
+    );
+    assert!(
+        xml.contains(
+            "<InitialUnknowns>\n      <Unknown index=\"2\"/>\n      <Unknown index=\"6\"/>"
+        ),
+        "{xml}"
+    );
+    assert!(xml.contains(r#"numberOfEventIndicators="0""#));
+    let mut bad = Lag::variables();
+    bad[5].causality = Causality::Parameter;
+    let e = variables::validate_states(&bad, Lag::model_exchange().unwrap()).unwrap_err();
+    assert!(e.contains("der(y)"), "{e}");
 }
 
 fn new() -> Instance<Lag> {
