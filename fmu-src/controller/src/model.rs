@@ -233,6 +233,7 @@ static INFO: ModelInfo = ModelInfo {
     default_experiment: (0.0, 10.0, 1e-5, 0.01),
     capabilities: Capabilities {
         variable_step: true,
+        directional_derivative: false,
     },
 };
 

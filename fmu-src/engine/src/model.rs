@@ -348,7 +348,10 @@ static INFO: ModelInfo = ModelInfo {
     license: "MIT",
     generation_tool: concat!(env!("CARGO_PKG_NAME"), " ", env!("CARGO_PKG_VERSION")),
     default_experiment: (0.0, 10.0, DEFAULT_RTOL, 0.01),
-    capabilities: Capabilities { variable_step: true },
+    capabilities: Capabilities {
+        variable_step: true,
+        directional_derivative: false,
+    },
 };
 
 /// A Real variable of the table (its value reference is assigned in [`build_table`]).

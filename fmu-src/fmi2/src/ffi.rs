@@ -858,20 +858,35 @@ pub unsafe fn fmi2_de_serialize_fmu_state<M: Model>(
     }
 }
 
-/// `fmi2GetDirectionalDerivative`: not provided (providesDirectionalDerivative="false").
+/// `fmi2GetDirectionalDerivative`: `dvUnknown = ∂(unknowns)/∂(knowns) · dvKnown`.
 ///
 /// # Safety
-/// `c` NULL or a live instance.
-pub unsafe fn fmi2_get_directional_derivative<M: Model>(c: Fmi2Component) -> Status {
+/// `unknowns` and `out` NULL or arrays of `n_unknown`, `knowns` and `seed` of
+/// `n_known` elements.
+pub unsafe fn fmi2_get_directional_derivative<M: Model>(
+    c: Fmi2Component,
+    unknowns: *const Fmi2ValueReference,
+    n_unknown: usize,
+    knowns: *const Fmi2ValueReference,
+    n_known: usize,
+    seed: *const f64,
+    out: *mut f64,
+) -> Status {
     const F: &str = "fmi2GetDirectionalDerivative";
-    // SAFETY: contract of this function.
+    // SAFETY: contracts of this function.
     unsafe {
         with::<M>(c, F, |inst| {
-            inst.unsupported(
-                Call::GetDirectionalDerivative,
-                F,
-                "providesDirectionalDerivative is false",
-            )
+            match (
+                slice(unknowns, n_unknown),
+                slice(knowns, n_known),
+                slice(seed, n_known),
+                slice_mut(out, n_unknown),
+            ) {
+                (Some(u), Some(k), Some(dv), Some(o)) => {
+                    inst.get_directional_derivative(u, k, dv, o)
+                }
+                _ => inst.fail(F, "an array argument is NULL"),
+            }
         })
     }
 }
@@ -1405,14 +1420,14 @@ macro_rules! export_fmi2 {
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
                 c: Fmi2Component,
-                _u: *const Fmi2ValueReference,
-                _nu: usize,
-                _z: *const Fmi2ValueReference,
-                _nz: usize,
-                _dz: *const Fmi2Real,
-                _du: *mut Fmi2Real,
+                u: *const Fmi2ValueReference,
+                nu: usize,
+                z: *const Fmi2ValueReference,
+                nz: usize,
+                dz: *const Fmi2Real,
+                du: *mut Fmi2Real,
             ) -> Status {
-                unsafe { f::fmi2_get_directional_derivative::<M>(c) }
+                unsafe { f::fmi2_get_directional_derivative::<M>(c, u, nu, z, nz, dz, du) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetRealInputDerivatives(

@@ -822,6 +822,81 @@ impl<M: Model> Instance<M> {
         )
     }
 
+    /// `fmi2GetDirectionalDerivative`: `out = ∂(unknowns)/∂(knowns) · seed`.
+    pub fn get_directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Status {
+        const F: &str = "fmi2GetDirectionalDerivative";
+        if let Err(s) = self.begin(Call::GetDirectionalDerivative, F) {
+            return s;
+        }
+        if !M::info().capabilities.directional_derivative {
+            return self.fail(F, "not supported: providesDirectionalDerivative is false");
+        }
+        if seed.len() != knowns.len() || out.len() != unknowns.len() {
+            return self.fail(F, "value references and values differ in length");
+        }
+        let me = M::model_exchange();
+        let is = |name: &str, derivative: bool| {
+            me.is_some_and(|m| {
+                m.states.iter().any(|s| {
+                    if derivative {
+                        s.derivative == name
+                    } else {
+                        s.state == name
+                    }
+                })
+            })
+        };
+        let mut u = Vec::with_capacity(unknowns.len());
+        for &vr in unknowns {
+            let v = match self.variable(F, vr, BaseType::Real) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            if !(v.causality == Causality::Output || is(v.name, false) || is(v.name, true)) {
+                let msg = format!("{} (vr {vr}) is not an output, state or derivative", v.name);
+                return self.fail(F, &msg);
+            }
+            u.push(v.binding);
+        }
+        let mut k = Vec::with_capacity(knowns.len());
+        for (&vr, &dv) in knowns.iter().zip(seed) {
+            let v = match self.variable(F, vr, BaseType::Real) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            if !(v.causality == Causality::Input || is(v.name, false)) {
+                let msg = format!("{} (vr {vr}) is not an input or state", v.name);
+                return self.fail(F, &msg);
+            }
+            if !dv.is_finite() {
+                return self.fail(F, &format!("seed of {} is {dv}", v.name));
+            }
+            k.push(v.binding);
+        }
+        if self.clock.state == ModelState::InitializationMode {
+            if let Err(s) = self.ensure_initialized(F) {
+                return s;
+            }
+        }
+        if let Err(e) = self.model.directional_derivative(&u, &k, seed, out) {
+            return self.fail(F, &e);
+        }
+        if let Some(i) = out.iter().position(|x| !x.is_finite()) {
+            let msg = format!(
+                "the derivative of vr {} evaluated to {}",
+                unknowns[i], out[i]
+            );
+            return self.fail(F, &msg);
+        }
+        self.done()
+    }
+
     /// Check that a call is legal (for the FMUstate and unsupported functions).
     pub fn allow(&mut self, call: Call, function: &str) -> Result<(), Status> {
         self.begin(call, function).map(|_| ())

@@ -153,6 +153,21 @@ pub trait Model: Clone + Sized + 'static {
     /// ExitInitializationMode, and before a Get in InitializationMode after a Set).
     fn initialize(&mut self, start_time: f64, log: &mut dyn Log) -> Result<(), String>;
 
+    /// Directional derivative at the current point (fmi2GetDirectionalDerivative):
+    /// `out = ∂(unknowns)/∂(knowns) · seed`, exactly, for a model that declares
+    /// [`Capabilities::directional_derivative`]. The layer has checked that the
+    /// unknowns are outputs, continuous states or state derivatives, the knowns
+    /// inputs or continuous states, the seed finite and the lengths matching.
+    fn directional_derivative(
+        &self,
+        _unknowns: &[Self::Binding],
+        _knowns: &[Self::Binding],
+        _seed: &[f64],
+        _out: &mut [f64],
+    ) -> Result<(), String> {
+        Err("providesDirectionalDerivative is false".into())
+    }
+
     /// Advance from `t` by `h` > 0 [s] with the inputs held.
     fn do_step(&mut self, t: f64, h: f64, log: &mut dyn Log) -> Result<(), StepError>;
 

@@ -38,6 +38,7 @@ static INFO: ModelInfo = ModelInfo {
     default_experiment: (0.0, 1.0, 1e-6, 0.1),
     capabilities: Capabilities {
         variable_step: true,
+        directional_derivative: true,
     },
 };
 
@@ -185,6 +186,28 @@ impl Model for Lag {
     fn initialize(&mut self, _: f64, _: &mut dyn Log) -> Result<(), String> {
         self.y = self.u;
         self.initialized += 1;
+        Ok(())
+    }
+    /// y' = (u − y)/τ: ∂y'/∂u = 1/τ, ∂y'/∂y = −1/τ; y is a state.
+    fn directional_derivative(
+        &self,
+        unknowns: &[B],
+        knowns: &[B],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), String> {
+        for (o, u) in out.iter_mut().zip(unknowns) {
+            *o = 0.0;
+            for (k, dv) in knowns.iter().zip(seed) {
+                let d = match (u, k) {
+                    (B::DerY, B::U) => 1.0 / self.tau,
+                    (B::DerY, B::Y) => -1.0 / self.tau,
+                    (B::Y, B::Y) => 1.0,
+                    _ => 0.0,
+                };
+                *o += d * dv;
+            }
+        }
         Ok(())
     }
     fn do_step(&mut self, t: f64, h: f64, _: &mut dyn Log) -> Result<(), StepError> {
@@ -350,6 +373,62 @@ fn model_exchange_refuses_bad_arrays_with_a_message() {
     );
     let mut i = continuous();
     assert_eq!(i.set_time(f64::INFINITY), Status::Error);
+}
+
+#[test]
+fn directional_derivatives_are_checked_and_forwarded() {
+    let mut i = started(1.0);
+    let mut out = [0.0; 2];
+    // unknowns der(y), y; knowns u, y with seed (2, 3)
+    assert_eq!(
+        i.get_directional_derivative(&[5, 1], &[0, 1], &[2.0, 3.0], &mut out),
+        Status::Ok
+    );
+    assert_eq!(out, [2.0 - 3.0, 3.0]);
+    let mut one = [0.0];
+    assert_eq!(
+        i.get_directional_derivative(&[0], &[0], &[1.0], &mut one),
+        Status::Error
+    );
+    assert_eq!(
+        last_message(&i),
+        "fmi2GetDirectionalDerivative: u (vr 0) is not an output, state or derivative"
+    );
+    let mut i = started(1.0);
+    assert_eq!(
+        i.get_directional_derivative(&[1], &[2], &[1.0], &mut one),
+        Status::Error
+    );
+    assert!(last_message(&i).contains("tau (vr 2) is not an input or state"));
+    let mut i = started(1.0);
+    assert_eq!(
+        i.get_directional_derivative(&[1], &[0], &[f64::NAN], &mut one),
+        Status::Error
+    );
+    let mut i = started(1.0);
+    assert_eq!(
+        i.get_directional_derivative(&[1], &[0, 1], &[1.0], &mut one),
+        Status::Error,
+        "lengths"
+    );
+    let mut i = new();
+    assert_eq!(
+        i.get_directional_derivative(&[1], &[0], &[1.0], &mut one),
+        Status::Error
+    );
+    assert_eq!(
+        last_message(&i),
+        "fmi2GetDirectionalDerivative: illegal call in state Instantiated"
+    );
+    // in InitializationMode the model is initialized first
+    let mut i = new();
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(
+        i.get_directional_derivative(&[5], &[0], &[1.0], &mut one),
+        Status::Ok
+    );
+    assert_eq!(one, [1.0]);
+    assert!(model_description::<Lag>().contains(r#"providesDirectionalDerivative="true""#));
 }
 
 #[test]

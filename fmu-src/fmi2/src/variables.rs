@@ -188,6 +188,9 @@ pub struct ModelInfo {
 pub struct Capabilities {
     /// `canHandleVariableCommunicationStepSize`.
     pub variable_step: bool,
+    /// `providesDirectionalDerivative` (CS and ME): the model implements
+    /// [`crate::Model::directional_derivative`] exactly (not by finite differences).
+    pub directional_derivative: bool,
 }
 
 /// One continuous state of a Model Exchange model: the variable that holds it (a
@@ -380,15 +383,17 @@ fn bool_str(b: bool) -> &'static str {
 }
 
 /// The ModelExchange capability flags, all set explicitly.
-const ME_CAPABILITIES: [(&str, bool); 7] = [
-    ("needsExecutionTool", false),
-    ("completedIntegratorStepNotNeeded", false),
-    ("canBeInstantiatedOnlyOncePerProcess", false),
-    ("canNotUseMemoryManagementFunctions", true),
-    ("canGetAndSetFMUstate", true),
-    ("canSerializeFMUstate", true),
-    ("providesDirectionalDerivative", false),
-];
+fn me_capabilities(c: Capabilities) -> [(&'static str, bool); 7] {
+    [
+        ("needsExecutionTool", false),
+        ("completedIntegratorStepNotNeeded", false),
+        ("canBeInstantiatedOnlyOncePerProcess", false),
+        ("canNotUseMemoryManagementFunctions", true),
+        ("canGetAndSetFMUstate", true),
+        ("canSerializeFMUstate", true),
+        ("providesDirectionalDerivative", c.directional_derivative),
+    ]
+}
 
 /// The CoSimulation capability flags, all set explicitly: the model's and the
 /// layer's fixed ones.
@@ -402,7 +407,7 @@ fn capabilities(c: Capabilities) -> [(&'static str, bool); 9] {
         ("canNotUseMemoryManagementFunctions", true),
         ("canGetAndSetFMUstate", true),
         ("canSerializeFMUstate", true),
-        ("providesDirectionalDerivative", false),
+        ("providesDirectionalDerivative", c.directional_derivative),
     ]
 }
 
@@ -466,7 +471,7 @@ fn body<B>(
             r#"  <ModelExchange modelIdentifier="{}""#,
             esc(info.model_identifier)
         );
-        for (k, v) in ME_CAPABILITIES {
+        for (k, v) in me_capabilities(info.capabilities) {
             let _ = write!(w, r#" {k}="{}""#, bool_str(v));
         }
         let _ = writeln!(w, "/>");
@@ -761,6 +766,7 @@ mod tests {
             default_experiment: (0.0, 1.0, 1e-6, 0.01),
             capabilities: Capabilities {
                 variable_step: true,
+                directional_derivative: false,
             },
         }
     }
