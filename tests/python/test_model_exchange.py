@@ -102,8 +102,8 @@ def test_cvode_matches_co_simulation_on_the_standard_transient(fmu_path):
     """The square wave crosses the model's non-smooth points (x_wg reaches its 0 %
     clamp at u_wg = 60 %) without event indicators, and CVode follows the internal
     integrator within 0.05 kPa: the kinks are continuous, CVode's error control
-    handles them."""
-    stop = 20.0
+    handles them. The whole standard transient (100 s) takes about 1 s."""
+    stop = 100.0
     u = square_wave(stop)
     me = simulate_fmu(fmu_path, fmi_type="ModelExchange", solver="CVode", stop_time=stop,
                       output_interval=0.01, input=u, relative_tolerance=1e-6,
