@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WastegateEngineBigTurbo" guid="{a22d7a67-2bd1-9922-ab77-602df3896095}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="wastegate-engine 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WastegateEngineBigTurbo" guid="{4b558cc0-a06b-9a7a-5941-b88f403765c9}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="wastegate-engine 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <ModelExchange modelIdentifier="WastegateEngineBigTurbo" needsExecutionTool="false" completedIntegratorStepNotNeeded="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="WastegateEngineBigTurbo" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="kPa" factor="0.001"/><DisplayUnit name="bar" factor="1e-5"/></Unit>
@@ -7,6 +8,10 @@
     <Unit name="rpm"><BaseUnit s="-1" rad="1" factor="0.10471975511965977"/></Unit>
     <Unit name="rad/s"><BaseUnit s="-1" rad="1"/><DisplayUnit name="rpm" factor="9.549296585513721"/></Unit>
     <Unit name="%"><BaseUnit factor="0.01"/></Unit>
+    <Unit name="Pa/s"><BaseUnit kg="1" m="-1" s="-3"/><DisplayUnit name="kPa/s" factor="0.001"/></Unit>
+    <Unit name="K/s"><BaseUnit s="-1" K="1"/></Unit>
+    <Unit name="rad/s2"><BaseUnit s="-2" rad="1"/></Unit>
+    <Unit name="%/s"><BaseUnit s="-1" factor="0.01"/></Unit>
     <Unit name="1"><BaseUnit/></Unit>
     <Unit name="kg/s"><BaseUnit kg="1" s="-1"/></Unit>
     <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/></Unit>
@@ -209,24 +214,129 @@
     <ScalarVariable name="T_wg" valueReference="44" description="Time constant T of the position dynamics H(s) (paper eq. 6)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0.001" max="10.0" nominal="0.25" start="0.25"/>
     </ScalarVariable>
+    <!-- 46 -->
+    <ScalarVariable name="T_af" valueReference="45" description="Air filter volume temperature T_af (state)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="K" displayUnit="degC" min="0.0" max="3000.0" nominal="300.0"/>
+    </ScalarVariable>
+    <!-- 47 -->
+    <ScalarVariable name="T_c" valueReference="46" description="Compressor outlet volume temperature T_c (state)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="K" displayUnit="degC" min="0.0" max="3000.0" nominal="300.0"/>
+    </ScalarVariable>
+    <!-- 48 -->
+    <ScalarVariable name="T_ic" valueReference="47" description="Intercooler outlet volume temperature T_ic (state)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="K" displayUnit="degC" min="0.0" max="3000.0" nominal="300.0"/>
+    </ScalarVariable>
+    <!-- 49 -->
+    <ScalarVariable name="p_es" valueReference="48" description="Exhaust system pressure p_es (state)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa" displayUnit="kPa" min="0.0" max="2000000.0" nominal="100000.0"/>
+    </ScalarVariable>
+    <!-- 50 -->
+    <ScalarVariable name="T_es" valueReference="49" description="Exhaust system temperature T_es (state)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="K" displayUnit="degC" min="0.0" max="3000.0" nominal="1000.0"/>
+    </ScalarVariable>
+    <!-- 51 -->
+    <ScalarVariable name="z1_wg" valueReference="50" description="First lag of the actuator position dynamics z1 (state, eq. 6)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="%" min="-1000.0" max="1000.0" nominal="10.0"/>
+    </ScalarVariable>
+    <!-- 52 -->
+    <ScalarVariable name="z2_wg" valueReference="51" description="Second lag of the actuator position dynamics z2 (state, eq. 6)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="%" min="-1000.0" max="1000.0" nominal="10.0"/>
+    </ScalarVariable>
+    <!-- 53 -->
+    <ScalarVariable name="der(p_bc)" valueReference="52" description="Time derivative of p_bc = p_af" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa/s" min="-1000000000000000.0" max="1000000000000000.0" nominal="100000.0" derivative="7"/>
+    </ScalarVariable>
+    <!-- 54 -->
+    <ScalarVariable name="der(T_af)" valueReference="53" description="Time derivative of T_af" causality="local" variability="continuous" initial="calculated">
+      <Real unit="K/s" min="-1000000000000000.0" max="1000000000000000.0" nominal="100.0" derivative="46"/>
+    </ScalarVariable>
+    <!-- 55 -->
+    <ScalarVariable name="der(p_ac)" valueReference="54" description="Time derivative of p_ac = p_c" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa/s" min="-1000000000000000.0" max="1000000000000000.0" nominal="100000.0" derivative="4"/>
+    </ScalarVariable>
+    <!-- 56 -->
+    <ScalarVariable name="der(T_c)" valueReference="55" description="Time derivative of T_c" causality="local" variability="continuous" initial="calculated">
+      <Real unit="K/s" min="-1000000000000000.0" max="1000000000000000.0" nominal="100.0" derivative="47"/>
+    </ScalarVariable>
+    <!-- 57 -->
+    <ScalarVariable name="der(p_ic)" valueReference="56" description="Time derivative of p_ic" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa/s" min="-1000000000000000.0" max="1000000000000000.0" nominal="100000.0" derivative="8"/>
+    </ScalarVariable>
+    <!-- 58 -->
+    <ScalarVariable name="der(T_ic)" valueReference="57" description="Time derivative of T_ic" causality="local" variability="continuous" initial="calculated">
+      <Real unit="K/s" min="-1000000000000000.0" max="1000000000000000.0" nominal="100.0" derivative="48"/>
+    </ScalarVariable>
+    <!-- 59 -->
+    <ScalarVariable name="der(p_im)" valueReference="58" description="Time derivative of p_im" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa/s" min="-1000000000000000.0" max="1000000000000000.0" nominal="100000.0" derivative="9"/>
+    </ScalarVariable>
+    <!-- 60 -->
+    <ScalarVariable name="der(T_im)" valueReference="59" description="Time derivative of T_im" causality="local" variability="continuous" initial="calculated">
+      <Real unit="K/s" min="-1000000000000000.0" max="1000000000000000.0" nominal="100.0" derivative="10"/>
+    </ScalarVariable>
+    <!-- 61 -->
+    <ScalarVariable name="der(p_em)" valueReference="60" description="Time derivative of p_em" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa/s" min="-1000000000000000.0" max="1000000000000000.0" nominal="100000.0" derivative="11"/>
+    </ScalarVariable>
+    <!-- 62 -->
+    <ScalarVariable name="der(T_em)" valueReference="61" description="Time derivative of T_em" causality="local" variability="continuous" initial="calculated">
+      <Real unit="K/s" min="-1000000000000000.0" max="1000000000000000.0" nominal="100.0" derivative="12"/>
+    </ScalarVariable>
+    <!-- 63 -->
+    <ScalarVariable name="der(p_es)" valueReference="62" description="Time derivative of p_es" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa/s" min="-1000000000000000.0" max="1000000000000000.0" nominal="100000.0" derivative="49"/>
+    </ScalarVariable>
+    <!-- 64 -->
+    <ScalarVariable name="der(T_es)" valueReference="63" description="Time derivative of T_es" causality="local" variability="continuous" initial="calculated">
+      <Real unit="K/s" min="-1000000000000000.0" max="1000000000000000.0" nominal="100.0" derivative="50"/>
+    </ScalarVariable>
+    <!-- 65 -->
+    <ScalarVariable name="der(omega_tc)" valueReference="64" description="Time derivative of omega_tc" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s2" min="-1000000000000000.0" max="1000000000000000.0" nominal="10000.0" derivative="13"/>
+    </ScalarVariable>
+    <!-- 66 -->
+    <ScalarVariable name="der(z1_wg)" valueReference="65" description="Time derivative of z1_wg" causality="local" variability="continuous" initial="calculated">
+      <Real unit="%/s" min="-1000000000000000.0" max="1000000000000000.0" nominal="100.0" derivative="51"/>
+    </ScalarVariable>
+    <!-- 67 -->
+    <ScalarVariable name="der(z2_wg)" valueReference="66" description="Time derivative of z2_wg" causality="local" variability="continuous" initial="calculated">
+      <Real unit="%/s" min="-1000000000000000.0" max="1000000000000000.0" nominal="100.0" derivative="52"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="4" dependencies=""/>
-      <Unknown index="5" dependencies=""/>
-      <Unknown index="6" dependencies=""/>
-      <Unknown index="7" dependencies=""/>
-      <Unknown index="8" dependencies=""/>
-      <Unknown index="9" dependencies=""/>
-      <Unknown index="10" dependencies=""/>
-      <Unknown index="11" dependencies=""/>
-      <Unknown index="12" dependencies=""/>
-      <Unknown index="13" dependencies=""/>
-      <Unknown index="14" dependencies=""/>
-      <Unknown index="15" dependencies=""/>
-      <Unknown index="16" dependencies=""/>
-      <Unknown index="17" dependencies=""/>
+      <Unknown index="4" dependencies="4"/>
+      <Unknown index="5" dependencies="1 3 4 7 51 52"/>
+      <Unknown index="6" dependencies="1 4 7"/>
+      <Unknown index="7" dependencies="7"/>
+      <Unknown index="8" dependencies="8"/>
+      <Unknown index="9" dependencies="9"/>
+      <Unknown index="10" dependencies="10"/>
+      <Unknown index="11" dependencies="11"/>
+      <Unknown index="12" dependencies="12"/>
+      <Unknown index="13" dependencies="13"/>
+      <Unknown index="14" dependencies="7 46"/>
+      <Unknown index="15" dependencies="4 7 13 46"/>
+      <Unknown index="16" dependencies="1 3 4 7 11 12 49 50 51 52"/>
+      <Unknown index="17" dependencies="3 9 10 11"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="53" dependencies="4 7 13 46 47"/>
+      <Unknown index="54" dependencies="4 7 13 46 47"/>
+      <Unknown index="55" dependencies="4 7 8 13 46 47 48"/>
+      <Unknown index="56" dependencies="4 7 8 13 46 47 48"/>
+      <Unknown index="57" dependencies="2 4 8 9 10 47 48"/>
+      <Unknown index="58" dependencies="2 4 8 9 10 47 48"/>
+      <Unknown index="59" dependencies="2 3 8 9 10 11 48"/>
+      <Unknown index="60" dependencies="2 3 8 9 10 11 48"/>
+      <Unknown index="61" dependencies="1 3 4 7 9 10 11 12 13 49 50 51 52"/>
+      <Unknown index="62" dependencies="1 3 4 7 9 10 11 12 13 49 50 51 52"/>
+      <Unknown index="63" dependencies="1 3 4 7 11 12 13 49 50 51 52"/>
+      <Unknown index="64" dependencies="1 3 4 7 11 12 13 49 50 51 52"/>
+      <Unknown index="65" dependencies="4 7 11 12 13 46 49"/>
+      <Unknown index="66" dependencies="1 3 4 7 51"/>
+      <Unknown index="67" dependencies="51 52"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="4"/>
       <Unknown index="5"/>
@@ -242,6 +352,28 @@
       <Unknown index="15"/>
       <Unknown index="16"/>
       <Unknown index="17"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
+      <Unknown index="53"/>
+      <Unknown index="54"/>
+      <Unknown index="55"/>
+      <Unknown index="56"/>
+      <Unknown index="57"/>
+      <Unknown index="58"/>
+      <Unknown index="59"/>
+      <Unknown index="60"/>
+      <Unknown index="61"/>
+      <Unknown index="62"/>
+      <Unknown index="63"/>
+      <Unknown index="64"/>
+      <Unknown index="65"/>
+      <Unknown index="66"/>
+      <Unknown index="67"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>
