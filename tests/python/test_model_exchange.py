@@ -10,7 +10,7 @@ from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Model
 
-from conftest import _KEEP_ALIVE  # noqa: F401  (keeps fmpy's logger proxy alive)
+from validation.fmu import capture, shared_callbacks
 
 N = 15
 STATE_NAMES = ["p_bc", "T_af", "p_ac", "T_c", "p_ic", "T_ic", "p_im", "T_im", "p_em",
@@ -132,27 +132,17 @@ def test_outputs_follow_the_inputs_at_once_in_model_exchange(md, unzipdir, vr):
 
 
 def test_illegal_sequences_are_errors_with_the_state_named(md, unzipdir, vr):
-    messages = []
-
-    def logger(component, instance, status, category, message):
-        messages.append(message.decode())
-
-    from ctypes import byref
-
-    from fmpy import calloc, free
-    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                           fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-    from fmpy.logging import addLoggerProxy
-
-    cb = fmi2CallbackFunctions()
-    cb.logger = fmi2CallbackLoggerTYPE(logger)
-    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-    addLoggerProxy(byref(cb))
-    _KEEP_ALIVE.append((cb, logger))
+    log = []
+    capture("seq", log)
     m = FMU2Model(guid=md.guid, unzipDirectory=unzipdir,
                   modelIdentifier=md.modelExchange.modelIdentifier, instanceName="seq")
-    m.instantiate(callbacks=cb, loggingOn=False)
+    m.instantiate(callbacks=shared_callbacks(), loggingOn=False)
+
+    class Messages:
+        def __contains__(self, text):
+            return any(entry[2] == text for entry in log)
+
+    messages = Messages()
     x = array(N)
     with pytest.raises(FMICallException):
         m.getDerivatives(x, N)  # Instantiated
