@@ -18,6 +18,10 @@
 - ``python -m validation container [--ssp FILE] [--out FILE]``: the system
   target/fmu/BoostLoop.ssp as one container FMU (target/fmu/BoostLoop.fmu) that
   single-FMU importers (fmpy) run.
+- ``python -m validation linearize --speed RPM --u-wg PCT [--throttle PCT] [--json]
+  [--plot FILE]``: the linear model (A, B, C, D, poles, DC gain, u_wg -> p_ac transfer
+  function, eq. 7 reduction) at a steady state, checked against the FMU
+  (:mod:`validation.linearize`).
 - ``python -m validation synth-data --out DIR [--noise LEVEL] [--seed N]``:
   test-bench-like actuator data from the FMU with known true parameters
   (:mod:`validation.synth`).
@@ -301,6 +305,37 @@ def cmd_calibrate(a):
     return 0 if cal["passed"] else 1
 
 
+def cmd_linearize(a):
+    from .linearize import bode_plot, check, linearize
+
+    check_speed(a.speed)
+    path = str(a.fmu or default_fmu_path())
+    lin = linearize(path, a.speed, a.u_wg, a.throttle)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        check(lin, FmuRunner(path))
+    if a.plot:
+        bode_plot(lin, a.plot)
+    d = lin.to_dict()
+    if a.json:
+        print(json.dumps(d, separators=(",", ":")))
+        return 0
+    c, e = d["checks"], d["eq7"]
+    print(f"{a.speed:.0f} rpm, u_wg {a.u_wg:g} %, throttle {a.throttle:g} % "
+          f"(Jacobian: {d['jacobian']})")
+    print("poles [1/s]: " + ", ".join(f"{p['re']:.3g}{p['im']:+.3g}j" for p in d["poles"]))
+    num, den = d["tf_u_wg_p_ac"]["num"], d["tf_u_wg_p_ac"]["den"]
+    print(f"u_wg -> p_ac: DC gain {d['dc_gain_kpa_per_pct']:.4g} kPa/% (map slope "
+          f"{c['map_slope_kpa_per_pct']:.4g}, {100 * c['dc_gain_error_rel']:.2f} %); "
+          f"transfer function of order {len(den) - 1}")
+    print(f"eq. 7 reduction: K {e['K']:.4g} kPa/%, T {e['T']:.4g} s, zeta {e['zeta']:.3g} "
+          f"(step fit: T {c['eq7_step_fit']['T']:.4g} s, zeta {c['eq7_step_fit']['zeta']:.3g})")
+    print(f"+1 % step over 5 s: linear vs FMU max error {100 * c['step_max_error_rel']:.2f} % "
+          f"of the amplitude {c['step_amplitude_kpa']:.3g} kPa")
+    print("A, B, C, D: --json")
+    return 0
+
+
 def cmd_synth(a):
     from .synth import generate
 
@@ -392,6 +427,13 @@ def build_parser():
     pc.add_argument("--controller-fmu", metavar="FILE",
                     help="also write FILE: BoostController.fmu with the new tables "
                          "(the built one, $BOOST_CONTROLLER_FMU, with its tables replaced)")
+    pl = sub.add_parser("linearize", parents=[common],
+                        help="linear model A, B, C, D at a steady state, checked against the FMU")
+    pl.add_argument("--speed", type=float, required=True, help="engine speed [rpm]")
+    pl.add_argument("--u-wg", dest="u_wg", type=float, required=True, help="duty cycle [%%]")
+    pl.add_argument("--throttle", type=float, default=100.0, help="throttle [%%] (default 100)")
+    pl.add_argument("--json", action="store_true", help="everything as one JSON line")
+    pl.add_argument("--plot", help="write the Bode plot of u_wg -> p_ac (PNG)")
     add_grid_parser(sub, common)
     _add_identification_parsers(sub, common)
     pk = sub.add_parser("container", help="BoostLoop.ssp -> one container FMU (fmu-manipulation-toolbox)")
@@ -432,7 +474,7 @@ def main(argv=None):
     if any(x in ("-h", "--help") for x in argv[:1]):
         p.parse_args(argv)
     cmd = next((x for x in argv if x in ("all", "step", "calibrate", "grid", "synth-data", "identify",
-                                         "container")), None)
+                                         "container", "linearize")), None)
     if cmd is None:
         argv = ["all"] + argv  # default sub-command
     else:
@@ -441,7 +483,8 @@ def main(argv=None):
     a = p.parse_args(argv)
     try:
         return {"all": cmd_all, "step": cmd_step, "calibrate": cmd_calibrate, "grid": cmd_grid,
-                "synth-data": cmd_synth, "identify": cmd_identify, "container": cmd_container}[a.cmd](a)
+                "synth-data": cmd_synth, "identify": cmd_identify, "container": cmd_container,
+                "linearize": cmd_linearize}[a.cmd](a)
     except (FmuMissing, OutsideEnvelope, NoAuthority, DataError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
