@@ -52,7 +52,7 @@ fn vr(name: &str) -> u32 {
 
 fn initialized() -> Box<Instance<WastegateEngine>> {
     let logger = Logger::new(Sink::Capture(Vec::new()), "bench", false);
-    let Ok(mut inst) = Instance::<WastegateEngine>::new(logger, None, None) else {
+    let Ok(mut inst) = Instance::<WastegateEngine>::new(logger, None, None, None) else {
         panic!("instantiate")
     };
     assert_eq!(inst.setup_experiment(None, 0.0, None), Status::Ok);

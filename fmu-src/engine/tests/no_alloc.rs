@@ -49,7 +49,7 @@ fn vr(name: &str) -> u32 {
 /// 30 / 45 % every `half` steps.
 fn allocations(h: f64, warmup: usize, steps: usize, half: usize) -> u64 {
     let logger = Logger::new(Sink::Capture(Vec::new()), "alloc", false);
-    let Ok(mut inst) = Instance::<WastegateEngine>::new(logger, None, None) else {
+    let Ok(mut inst) = Instance::<WastegateEngine>::new(logger, None, None, None) else {
         panic!("instantiate")
     };
     let (u, p) = (vr("u_wg"), vr("p_ac"));
@@ -84,6 +84,6 @@ fn do_step_does_not_allocate() {
     // The counter counts: instantiation allocates.
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     let logger = Logger::new(Sink::Capture(Vec::new()), "alloc", false);
-    let inst = Instance::<WastegateEngine>::new(logger, None, None);
+    let inst = Instance::<WastegateEngine>::new(logger, None, None, None);
     assert!(inst.is_ok() && ALLOCATIONS.load(Ordering::Relaxed) > before);
 }
