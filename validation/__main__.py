@@ -313,7 +313,7 @@ def cmd_linearize(a):
     lin = linearize(path, a.speed, a.u_wg, a.throttle)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        check(lin, FmuRunner(path))
+        check(lin, FmuRunner(path), lam=a.lam)
     if a.plot:
         bode_plot(lin, a.plot)
     d = lin.to_dict()
@@ -332,6 +332,10 @@ def cmd_linearize(a):
           f"(step fit: T {c['eq7_step_fit']['T']:.4g} s, zeta {c['eq7_step_fit']['zeta']:.3g})")
     print(f"+1 % step over 5 s: linear vs FMU max error {100 * c['step_max_error_rel']:.2f} % "
           f"of the amplitude {c['step_amplitude_kpa']:.3g} kPa")
+    for key, what in (("imc_linear", "linear model"), ("imc_step_fit", "step fit")):
+        g = c[key]
+        print(f"IMC PID (eq. 8, lambda {g['lambda']:g} s) from the {what}: Kp {g['Kp']:.4g} %/kPa, "
+              f"Ki {g['Ki']:.4g} %/(kPa s), Kd {g['Kd']:.4g} % s/kPa")
     print("A, B, C, D: --json")
     return 0
 
@@ -434,6 +438,8 @@ def build_parser():
     pl.add_argument("--throttle", type=float, default=100.0, help="throttle [%%] (default 100)")
     pl.add_argument("--json", action="store_true", help="everything as one JSON line")
     pl.add_argument("--plot", help="write the Bode plot of u_wg -> p_ac (PNG)")
+    pl.add_argument("--lambda", dest="lam", type=float, default=None,
+                    help="IMC λ [s] for the eq. 8 gains (default 2, the paper's)")
     add_grid_parser(sub, common)
     _add_identification_parsers(sub, common)
     pk = sub.add_parser("container", help="BoostLoop.ssp -> one container FMU (fmu-manipulation-toolbox)")

@@ -22,7 +22,8 @@ T = 1/sqrt(l1 l2), zeta = -(l1 + l2)/(2 sqrt(l1 l2)).
 ``check(...)`` compares the linear model with the FMU: a +1 % duty-cycle step over
 5 s (Co-Simulation) against the linear step response, the DC gain against the
 slope of the stationary map (steady states at u_wg +- 0.5 %), and the dominant
-poles against the eq. 7 fit of the same step (:mod:`validation.identification`).
+poles against the eq. 7 fit of the same step (:mod:`validation.identification`);
+beside them the IMC PID gains (eq. 8, :mod:`validation.imc`) of both reductions.
 """
 from __future__ import annotations
 
@@ -211,9 +212,16 @@ def linearize(path: str, speed: float, u_wg: float, throttle: float = 100.0) -> 
                          J[:n, :n], J[:n, n:], J[n:, :n], J[n:, n:], jacobian)
 
 
-def check(lin: Linearization, runner, t_end: float = 5.0, dt: float = 0.01) -> dict:
-    """Compare the linear model with the FMU (see the module doc); fills ``lin.checks``."""
+def check(lin: Linearization, runner, t_end: float = 5.0, dt: float = 0.01,
+          lam: float | None = None) -> dict:
+    """Compare the linear model with the FMU (see the module doc); fills ``lin.checks``.
+
+    Also the IMC PID gains of eq. 8 at ``lam`` [s] (default the paper's 2 s) from the
+    eq. 7 reduction of the linear model and from the step fit, side by side."""
     from .identification import fit_step
+    from .imc import DEFAULT_LAMBDA, imc_gains
+
+    lam = DEFAULT_LAMBDA if lam is None else lam
 
     u, thr, spd = lin.u_wg, lin.throttle, lin.speed
     tr = runner.run_open_loop(lambda t: u + 1.0, t_end, dt, throttle=thr, speed=spd, u0=u)
@@ -234,6 +242,8 @@ def check(lin: Linearization, runner, t_end: float = 5.0, dt: float = 0.01) -> d
         "dc_gain_error_rel": float(abs(lin.dc_gain() - slope) / abs(slope)),
         "eq7_linear": {"K": dom["K"], "T": dom["T"], "zeta": dom["zeta"]},
         "eq7_step_fit": {"K": fit.K, "T": fit.T, "zeta": fit.zeta, "r2": fit.r2},
+        "imc_linear": imc_gains(dom["K"], min(dom["zeta"], 1.0), dom["T"], lam).to_dict(),
+        "imc_step_fit": imc_gains(fit.K, fit.zeta, fit.T, lam).to_dict(),
     }
     return lin.checks
 

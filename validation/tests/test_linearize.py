@@ -31,6 +31,10 @@ def test_the_linear_model_agrees_with_the_fmu(fmu_path, runner, speed, u_wg, thr
     lin7, fit = c["eq7_linear"], c["eq7_step_fit"]
     assert abs(lin7["T"] - fit["T"]) < 0.25 * fit["T"], c
     assert abs(lin7["zeta"] - fit["zeta"]) < 0.25, c
+    # eq. 8: Ki = 1/(lambda K) from both reductions, K within 2 % of each other here
+    gl, gf = c["imc_linear"], c["imc_step_fit"]
+    assert gl["Ki"] == pytest.approx(1.0 / (2.0 * lin7["K"]))
+    assert gl["Ki"] == pytest.approx(gf["Ki"], rel=0.05)
 
 
 def test_matrices_are_named_and_stable(lin):
@@ -66,6 +70,10 @@ def test_cli_writes_json_and_a_bode_plot(fmu_path, tmp_path):
     assert len(d["A"]) == 15 and len(d["B"][0]) == 3 and len(d["poles"]) == 15
     assert d["checks"]["step_max_error_rel"] < 0.05
     assert png.stat().st_size > 10_000
+    text = subprocess.run([sys.executable, "-m", "validation", "linearize", "--fmu", str(fmu_path),
+                           "--speed", "3000", "--u-wg", "45", "--lambda", "1"],
+                          capture_output=True, text=True, check=True).stdout
+    assert "DC gain" in text and "IMC PID (eq. 8, lambda 1 s) from the linear model" in text
     bad = subprocess.run([sys.executable, "-m", "validation", "linearize", "--fmu", str(fmu_path),
                           "--speed", "9000", "--u-wg", "45"], capture_output=True, text=True)
     assert bad.returncode == 2 and "9000" in bad.stderr
