@@ -1,10 +1,11 @@
-//! WastegateEngine: an FMI 2.0 Co-Simulation FMU of a turbocharged SI engine's
+//! WastegateEngine: an FMI 2.0 FMU (Co-Simulation and Model Exchange) of a turbocharged SI engine's
 //! boost system (Thomasson et al., IFAC 2009, inside a LiU mean value engine model).
 //!
 //! - [`plant`]: the physics, pure Rust, one file per component.
 //! - [`solver`]: generic stiff ODE integrators (no physics, no FMI).
 //! - [`model`]: binds the plant to the generic [`fmi2`] layer (variable table, start
-//!   values); this crate's cdylib exports the 34 FMI functions for it.
+//!   values, the continuous states for Model Exchange); this crate's cdylib exports
+//!   the 34 Co-Simulation and the 10 Model Exchange functions for it.
 
 pub mod model;
 pub mod plant;

@@ -67,7 +67,7 @@ pub fn index_html<M: Model>(info: &ModelInfo, table: &[Variable<M::Binding>]) ->
 <html lang="en"><head><meta charset="utf-8"><title>{name}</title>
 <style>body{{font-family:sans-serif;max-width:70em;margin:auto}}table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:2px 6px;font-size:90%}}</style></head>
 <body>
-<h1>{name} — FMI 2.0 Co-Simulation FMU</h1>
+<h1>{name} — FMI 2.0 {interfaces} FMU</h1>
 <p>{description}</p>
 {model_doc}
 <h2>Variables</h2>
@@ -77,6 +77,11 @@ pub fn index_html<M: Model>(info: &ModelInfo, table: &[Variable<M::Binding>]) ->
 </body></html>
 "#,
         name = esc(info.model_name),
+        interfaces = if M::model_exchange().is_some() {
+            "Co-Simulation and Model Exchange"
+        } else {
+            "Co-Simulation"
+        },
         model_doc = M::documentation(),
         description = esc(info.description),
         version = info.version,
