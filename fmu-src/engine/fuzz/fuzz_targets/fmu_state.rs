@@ -17,7 +17,7 @@ type M = WastegateEngine;
 
 fn instance() -> Instance<M> {
     let logger = Logger::new(Sink::Capture(Vec::new()), "fuzz", false);
-    Instance::<M>::new(logger, None, None).unwrap_or_else(|_| panic!("instantiate"))
+    Instance::<M>::new(logger, None, None, None).unwrap_or_else(|_| panic!("instantiate"))
 }
 
 /// A real serialized state after initialization and one step.
