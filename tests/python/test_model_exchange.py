@@ -119,6 +119,26 @@ def test_cvode_matches_co_simulation_on_the_standard_transient(fmu_path):
     assert cs["p_ac"].max() - cs["p_ac"].min() > 50e3  # the transient really moves
 
 
+def test_cvode_needs_no_event_indicator_at_the_turbo_speed_limit(fmu_path):
+    """The one jump of the right-hand side: at omega_max the acceleration is held at 0
+    (E29). With omega_max lowered to 14 000 rad/s the square wave runs into the limit in
+    every 60 % phase; CVode's error control finds the switch without an event indicator
+    and follows Co-Simulation within 0.05 kPa."""
+    stop = 20.0
+    u = square_wave(stop)
+    sv = {"omega_max": 14000.0}
+    me = simulate_fmu(fmu_path, fmi_type="ModelExchange", solver="CVode", stop_time=stop,
+                      output_interval=0.01, input=u, relative_tolerance=1e-6,
+                      output=["p_ac", "omega_tc"], start_values=sv)
+    cs = simulate_fmu(fmu_path, fmi_type="CoSimulation", stop_time=stop, output_interval=0.01,
+                      input=u, output=["p_ac", "omega_tc"], start_values=sv)
+    at_limit = cs["omega_tc"] >= 14000.0 - 1e-6
+    assert at_limit.mean() > 0.2  # the limit is really reached, often
+    assert me["omega_tc"].max() <= 14000.0
+    err = np.abs(np.interp(cs["time"], me["time"], me["p_ac"]) - cs["p_ac"])
+    assert err.max() < 50.0, err.max()
+
+
 def test_outputs_follow_the_inputs_at_once_in_model_exchange(md, unzipdir, vr):
     m = initialized(md, unzipdir, vr, "feedthrough")
     m.newDiscreteStates()

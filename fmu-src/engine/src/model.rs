@@ -602,12 +602,12 @@ static CONTINUOUS_STATES: [ContinuousState; N_STATES] = {
     s
 };
 
-/// Model Exchange: 15 states, no event indicators. The model's switches are all
-/// continuous in the states (the kinks of the actuator's u_min/u_max branches lie in
-/// an input, which changes only at events; the position clamps and max(0, ·) are
-/// continuous with a jump in the slope only), and the turbo-speed limit stops the
-/// acceleration at ω_max without a jump in the state; a test shows that CVode
-/// reproduces the Co-Simulation result without event indicators.
+/// Model Exchange: 15 states, no event indicators. The actuator's u_min/u_max branches
+/// switch on an input (which changes only at events); the position clamps and
+/// max(0, ·) are continuous and only bend the right-hand side; the turbo-speed limit
+/// makes dω_tc/dt jump to 0 at ω_max (E29), a jump of the right-hand side, not of the
+/// state. Tests show that CVode reproduces the Co-Simulation result without event
+/// indicators through all of them (`tests/python/test_model_exchange.py`).
 static MODEL_EXCHANGE: ModelExchangeInfo = ModelExchangeInfo {
     states: &CONTINUOUS_STATES,
     event_indicators: 0,
