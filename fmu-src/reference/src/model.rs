@@ -129,6 +129,7 @@ static INFO: ModelInfo = ModelInfo {
     default_experiment: (0.0, 7.0, 1e-6, 0.01),
     capabilities: Capabilities {
         variable_step: true,
+        directional_derivative: false,
     },
 };
 
@@ -315,8 +316,8 @@ impl Model for BoostReference {
     }
 
     /// The outputs are functions of time only (the generator has no inputs).
-    fn output_dependencies(_b: Binding) -> Option<&'static [&'static str]> {
-        Some(&[])
+    fn dependencies(_b: Binding) -> Option<Vec<&'static str>> {
+        Some(vec![])
     }
 
     fn variables() -> Vec<Variable<Binding>> {
@@ -470,7 +471,7 @@ mod tests {
 
     fn instance() -> Instance<BoostReference> {
         let logger = Logger::new(Sink::Capture(Vec::new()), "ref", true);
-        match Instance::<BoostReference>::new(logger, None, None) {
+        match Instance::<BoostReference>::new(logger, None, None, None) {
             Ok(i) => i,
             Err(_) => panic!("instantiate"),
         }
