@@ -234,7 +234,7 @@ def test_only_the_fmi_functions_are_exported(any_fmu):
     assert len(names) == 34 + (10 if me else 0), names
     assert all(n.startswith("fmi2") for n in names), names
     assert (ME_FUNCTIONS <= set(names)) == me
-    assert me != (any_fmu.name == "BoostController")  # the controller stays CS only
+    assert me == any_fmu.name.startswith("WastegateEngine")  # controller, reference: CS only
 
 
 GLIBC_BASELINE = (2, 17)

@@ -66,7 +66,7 @@ def test_an_unknown_log_category_warns_and_goes_on(md, unzipdir, vr):
 
 
 def test_outputs_declare_no_direct_dependency_on_inputs(any_fmu):
-    """The controlled variable p_ac and the controller's outputs feed no input through
+    """The controlled variable p_ac and the CS-only FMUs' outputs feed no input through
     (no algebraic loop in the boost loop). The engine's ModelStructure also serves
     Model Exchange, where the algebraic outputs (p_wg, x_wg, W_wg, Tq_e) follow the
     inputs at once; those declare them (conservative for Co-Simulation)."""
@@ -77,7 +77,7 @@ def test_outputs_declare_no_direct_dependency_on_inputs(any_fmu):
     for u in md.outputs:
         deps = {d.name for d in u.dependencies}
         assert deps <= states | {v.name for v in md.modelVariables if v.causality == "input"}
-        if any_fmu.name == "BoostController" or u.variable.name == "p_ac":
+        if not any_fmu.name.startswith("WastegateEngine") or u.variable.name == "p_ac":
             assert not any(d.causality == "input" for d in u.dependencies), u.variable.name
     expected = {v.name for v in outputs} | states | {d.variable.name for d in md.derivatives}
     assert {u.variable.name for u in md.initialUnknowns} == expected
