@@ -224,7 +224,10 @@ def test_many_instances_do_not_grow_memory(controller):
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     cycle(1000)
     after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    assert after - before < 2_000, f"max RSS grew by {after - before} kB over 1000 cycles"
+    # Max RSS is the process's high-water mark, which other work of the session can
+    # move by ~2 MB; the leak this guards against (a table in a static) cost 12 kB
+    # per cycle, i.e. 12 MB here.
+    assert after - before < 4_000, f"max RSS grew by {after - before} kB over 1000 cycles"
 
 
 def test_simulate_fmu_with_a_reference_step(controller):
