@@ -11,8 +11,8 @@
 use crate::controller::{Controller, Sample, State};
 use crate::tables::{Tables, MAX_REF_FILTER_STAGES};
 use fmi2::{
-    Capabilities, Causality, Initial, Kind, Log, Model, ModelInfo, Reader, Status, StepError,
-    UnitDefinition, Variability, Variable, Writer,
+    Capabilities, Causality, Initial, Kind, Log, Model, ModelInfo, Reader, RealRow, Status,
+    StepError, UnitDefinition, Variability, Variable, Writer,
 };
 use std::path::{Path, PathBuf};
 
@@ -59,18 +59,6 @@ pub enum Binding {
 
 /// Reads one output.
 type OutputFn = fn(&Outputs) -> f64;
-
-/// The common attributes of a Real variable: name, unit, display unit, min, max,
-/// nominal, description.
-type RealRow = (
-    &'static str,
-    &'static str,
-    Option<&'static str>,
-    f64,
-    f64,
-    f64,
-    &'static str,
-);
 
 /// The inputs in SI units [Pa, Pa, rpm].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -237,34 +225,6 @@ static INFO: ModelInfo = ModelInfo {
     },
 };
 
-fn real(
-    row: RealRow,
-    causality: Causality,
-    variability: Variability,
-    start: Option<f64>,
-    binding: Binding,
-) -> Variable<Binding> {
-    let (name, unit, display_unit, min, max, nominal, description) = row;
-    let initial = causality.default_variability().1;
-    Variable {
-        vr: 0,
-        name,
-        causality,
-        variability,
-        initial,
-        kind: Kind::Real {
-            start,
-            unit,
-            display_unit,
-            min,
-            max,
-            nominal,
-        },
-        description,
-        binding,
-    }
-}
-
 fn input(u: &Inputs, var: InputVar) -> f64 {
     match var {
         InputVar::PRef => u.p_ref,
@@ -281,22 +241,19 @@ fn default_ts() -> Option<f64> {
 fn build_table() -> Vec<Variable<Binding>> {
     let mut rows = Vec::new();
     for &(row, var) in INPUTS {
-        rows.push(real(
+        rows.push(Variable::real(
             row,
             Causality::Input,
-            Variability::Continuous,
             Some(input(&START_INPUTS, var)),
             Binding::Input(var),
         ));
     }
     for &(row, get) in OUTPUTS {
-        rows.push(real(
-            row,
-            Causality::Output,
-            Variability::Discrete,
-            None,
-            Binding::Output(get),
-        ));
+        // Discrete: the outputs change only at the samples.
+        rows.push(Variable {
+            variability: Variability::Discrete,
+            ..Variable::real(row, Causality::Output, None, Binding::Output(get))
+        });
     }
     rows.push(Variable {
         vr: 0,
@@ -311,7 +268,7 @@ fn build_table() -> Vec<Variable<Binding>> {
         description: "Controller tables (JSON, schema boost-controller/1: feedforward map, K/zeta/T, lambda and tau_ref per speed, filter constants): a file name in the FMU's resources/ or an absolute path. Written by `python -m validation calibrate`",
         binding: Binding::Tables,
     });
-    rows.push(real(
+    rows.push(Variable::real(
         (
             "Ts",
             "s",
@@ -322,7 +279,6 @@ fn build_table() -> Vec<Variable<Binding>> {
             "Sample time of the controller; not set explicitly = the tables' Ts_s",
         ),
         Causality::Parameter,
-        Variability::Fixed,
         default_ts(),
         Binding::SampleTime,
     ));

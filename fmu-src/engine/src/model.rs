@@ -11,8 +11,8 @@ use crate::plant::{Envelope, Inputs, Outputs, Parameters, Plant, State, N_STATES
 use crate::solver::WarmState;
 use fmi2::{
     Capabilities, Causality, ContinuousState, Initial, Kind, Log, Model, ModelExchange,
-    ModelExchangeInfo, ModelInfo, Reader, Status, StepError, UnitDefinition, Variability, Variable,
-    Writer,
+    ModelExchangeInfo, ModelInfo, Reader, RealRow, Status, StepError, UnitDefinition, Variability,
+    Variable, Writer,
 };
 use std::path::Path;
 
@@ -65,18 +65,6 @@ pub enum Binding {
     /// The integrator's relative tolerance.
     Tolerance,
 }
-
-/// The common attributes of a Real variable: name, unit, display unit, min, max,
-/// nominal, description.
-type RealRow = (
-    &'static str,
-    &'static str,
-    Option<&'static str>,
-    f64,
-    f64,
-    f64,
-    &'static str,
-);
 
 /// Reads one output.
 type OutputFn = fn(&Outputs) -> f64;
@@ -354,34 +342,6 @@ static INFO: ModelInfo = ModelInfo {
     },
 };
 
-/// A Real variable of the table (its value reference is assigned in [`build_table`]).
-fn real(
-    row: RealRow,
-    causality: Causality,
-    start: Option<f64>,
-    binding: Binding,
-) -> Variable<Binding> {
-    let (name, unit, display_unit, min, max, nominal, description) = row;
-    let (variability, initial) = causality.default_variability();
-    Variable {
-        vr: 0,
-        name,
-        causality,
-        variability,
-        initial,
-        kind: Kind::Real {
-            start,
-            unit,
-            display_unit,
-            min,
-            max,
-            nominal,
-        },
-        description,
-        binding,
-    }
-}
-
 fn input_start(var: InputVar) -> f64 {
     WastegateEngine::input(&START_INPUTS, var)
 }
@@ -390,7 +350,7 @@ fn input_start(var: InputVar) -> f64 {
 fn build_table(defaults: &Parameters) -> Vec<Variable<Binding>> {
     let mut rows = Vec::new();
     for &(row, var) in INPUTS {
-        rows.push(real(
+        rows.push(Variable::real(
             row,
             Causality::Input,
             Some(input_start(var)),
@@ -398,9 +358,14 @@ fn build_table(defaults: &Parameters) -> Vec<Variable<Binding>> {
         ));
     }
     for (i, &(row, _)) in OUTPUTS.iter().enumerate() {
-        rows.push(real(row, Causality::Output, None, Binding::Output(i)));
+        rows.push(Variable::real(
+            row,
+            Causality::Output,
+            None,
+            Binding::Output(i),
+        ));
     }
-    rows.push(real(
+    rows.push(Variable::real(
         ("tolerance", "1", None, TOLERANCE_RANGE.0, TOLERANCE_RANGE.1, 1e-5, "Relative tolerance of the internal stiff integrator; when fmi2SetupExperiment defines a tolerance, that one is used instead, whichever is set last"),
         Causality::Parameter,
         Some(DEFAULT_RTOL),
@@ -431,7 +396,7 @@ fn build_table(defaults: &Parameters) -> Vec<Variable<Binding>> {
             f.nominal,
             f.description,
         );
-        rows.push(real(
+        rows.push(Variable::real(
             row,
             Causality::Parameter,
             Some((s.get)(defaults)),
@@ -442,7 +407,12 @@ fn build_table(defaults: &Parameters) -> Vec<Variable<Binding>> {
     // then the derivatives in state order, at the end so that the value references
     // above stay as they were.
     for &(row, i) in LOCAL_STATES {
-        rows.push(real(row, Causality::Local, None, Binding::State(i)));
+        rows.push(Variable::real(
+            row,
+            Causality::Local,
+            None,
+            Binding::State(i),
+        ));
     }
     for (i, &(name, unit, nominal, description)) in DERIVATIVES.iter().enumerate() {
         let row = (
@@ -454,7 +424,12 @@ fn build_table(defaults: &Parameters) -> Vec<Variable<Binding>> {
             nominal,
             description,
         );
-        rows.push(real(row, Causality::Local, None, Binding::Derivative(i)));
+        rows.push(Variable::real(
+            row,
+            Causality::Local,
+            None,
+            Binding::Derivative(i),
+        ));
     }
     for (i, r) in rows.iter_mut().enumerate() {
         r.vr = i as u32;

@@ -32,7 +32,7 @@ pub use snapshot::{Reader, Writer};
 pub use types::Status;
 pub use variables::{
     BaseType, Capabilities, Causality, ContinuousState, Initial, Kind, ModelExchangeInfo,
-    ModelInfo, UnitDefinition, Variability, Variable,
+    ModelInfo, RealRow, UnitDefinition, Variability, Variable,
 };
 
 use std::path::Path;

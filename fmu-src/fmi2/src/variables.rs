@@ -119,7 +119,43 @@ pub struct Variable<B> {
     pub binding: B,
 }
 
+/// The attributes of a Real variable that a model's table row gives: name, unit,
+/// display unit, min, max, nominal, description.
+pub type RealRow = (
+    &'static str,
+    &'static str,
+    Option<&'static str>,
+    f64,
+    f64,
+    f64,
+    &'static str,
+);
+
 impl<B> Variable<B> {
+    /// A Real variable with the causality's default variability and initial; the
+    /// value reference is assigned when the table is numbered (vr = index).
+    pub fn real(row: RealRow, causality: Causality, start: Option<f64>, binding: B) -> Self {
+        let (name, unit, display_unit, min, max, nominal, description) = row;
+        let (variability, initial) = causality.default_variability();
+        Variable {
+            vr: 0,
+            name,
+            causality,
+            variability,
+            initial,
+            kind: Kind::Real {
+                start,
+                unit,
+                display_unit,
+                min,
+                max,
+                nominal,
+            },
+            description,
+            binding,
+        }
+    }
+
     /// Base type of the variable.
     pub fn base_type(&self) -> BaseType {
         match self.kind {

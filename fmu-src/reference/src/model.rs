@@ -133,44 +133,6 @@ static INFO: ModelInfo = ModelInfo {
     },
 };
 
-/// The common attributes of a Real variable: name, unit, display unit, [min, max],
-/// nominal, description.
-type RealRow = (
-    &'static str,
-    &'static str,
-    Option<&'static str>,
-    (f64, f64),
-    f64,
-    &'static str,
-);
-
-fn real(
-    row: RealRow,
-    causality: Causality,
-    start: Option<f64>,
-    binding: Binding,
-) -> Variable<Binding> {
-    let (name, unit, display_unit, (min, max), nominal, description) = row;
-    let (variability, initial) = causality.default_variability();
-    Variable {
-        vr: 0,
-        name,
-        causality,
-        variability,
-        initial,
-        kind: Kind::Real {
-            start,
-            unit,
-            display_unit,
-            min,
-            max,
-            nominal,
-        },
-        description,
-        binding,
-    }
-}
-
 /// `<signal>_<suffix>` as a `&'static str` (the table is built from constants).
 fn name(sig: Sig, part: Part) -> &'static str {
     match (sig, part) {
@@ -213,11 +175,17 @@ fn build_table() -> Vec<Variable<Binding>> {
             s.name,
             s.unit,
             s.display_unit,
-            s.range,
+            s.range.0,
+            s.range.1,
             s.nominal,
             description(s.sig, Part::Output),
         );
-        rows.push(real(row, Causality::Output, None, (s.sig, Part::Output)));
+        rows.push(Variable::real(
+            row,
+            Causality::Output,
+            None,
+            (s.sig, Part::Output),
+        ));
     }
     for s in &SIGNALS {
         let p = Causality::Parameter;
@@ -227,22 +195,24 @@ fn build_table() -> Vec<Variable<Binding>> {
                 name(sig, part),
                 s.unit,
                 s.display_unit,
-                s.range,
+                s.range.0,
+                s.range.1,
                 s.nominal,
                 description(sig, part),
             );
-            real(row, p, Some(start), (sig, part))
+            Variable::real(row, p, Some(start), (sig, part))
         };
         let time_row = |part, start| {
             let row = (
                 name(sig, part),
                 "s",
                 None,
-                (0.0, T_MAX),
+                0.0,
+                T_MAX,
                 1.0,
                 description(sig, part),
             );
-            real(row, p, Some(start), (sig, part))
+            Variable::real(row, p, Some(start), (sig, part))
         };
         rows.push(value_row(Part::Start, r.start));
         rows.push(value_row(Part::End, r.end));
