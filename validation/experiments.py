@@ -1,6 +1,6 @@
 """The paper's experiments P1-P14 on the FMU.
 
-Each ``pN(ctx)`` runs one experiment of ``shared/paper-targets.md`` and returns a
+Each ``pN(ctx)`` runs one experiment of ``docs/validation.md`` §5 and returns a
 result dict: ``id``, ``figure`` (the paper's figure/section), ``paper`` (what the
 paper reports), ``ours`` (what the FMU gives), ``checks`` (name -> bool),
 ``passed``, ``metrics`` (numbers) and ``plot`` (PNG path). All closed-loop

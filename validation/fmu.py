@@ -21,14 +21,14 @@ from pathlib import Path
 
 import numpy as np
 
-#: Outputs the FMU must have (names fixed by the interface, model-spec §1).
+#: Outputs the FMU must have (names fixed by the interface, docs/model.md §3).
 OUTPUTS = ("p_ac", "x_wg", "p_wg", "p_bc", "p_ic", "p_im", "T_im", "p_em",
            "T_em", "omega_tc", "W_af", "W_c", "W_wg", "Tq_e")
 #: Outputs in Pa at the FMU boundary, in kPa everywhere in ``validation``.
 PRESSURES = ("p_ac", "p_wg", "p_bc", "p_ic", "p_im", "p_em")
 INPUTS = ("u_wg", "throttle", "speed")
 
-#: Validated speed envelope of the plant [rpm] (model-spec §0).
+#: Validated speed envelope of the plant [rpm] (docs/model.md §7).
 SPEED_ENVELOPE = (1500.0, 6000.0)
 
 

@@ -1,7 +1,7 @@
 """A synthetic plant for the unit tests of the controller pieces (no FMU).
 
 Boost p_ac [kPa] follows T^2 y'' + 2 T zeta y' + y = p_ss(u_wg, N), with the
-static map p_ss taken from model-spec §6.1 (WOT, 2500 and 4500 rpm, linear in
+static map p_ss taken from docs/validation.md §2.1 (WOT, 2500 and 4500 rpm, linear in
 speed between), integrated exactly per communication step. Only p_ac and
 x_wg/p_wg (crude) are meaningful; it implements the runner protocol of
 :class:`validation.fmu.RunnerBase`.

@@ -1,6 +1,6 @@
 """P1-P14 on the FMU: each test asserts what the paper reports.
 
-The numbers asserted here are the paper's (paper-targets.md), not ours: a test
+The numbers asserted here are the paper's (docs/validation.md §5), not ours: a test
 fails when the FMU does not reproduce the paper.
 """
 from __future__ import annotations
@@ -21,7 +21,7 @@ def test_fmu_starts_at_steady_state(runner):
         runner.step(0.01)
     y1 = runner.read()
     assert abs(y1["p_ac"] - y0["p_ac"]) < 0.2  # kPa drift in 1 s
-    # model-spec §6.1 reference: 162.7 kPa at 2500 rpm, u_wg = 30 %
+    # docs/validation.md §2.1 reference: 162.7 kPa at 2500 rpm, u_wg = 30 %
     assert y0["p_ac"] == pytest.approx(162.7, rel=0.02)
 
 
@@ -138,7 +138,7 @@ def test_report_written(experiment, ctx, tmp_path):
 
 
 def test_feedforward_map_from_stationary_fmu_runs(ctx):
-    """u_ff inverts the FMU's steady map (model-spec §6.1: 2500 rpm 30 % -> 162.7 kPa,
+    """u_ff inverts the FMU's steady map (docs/validation.md §2.1: 2500 rpm 30 % -> 162.7 kPa,
     44 % -> 183.6 kPa; 4500 rpm 30 % -> 169.7 kPa), and 1500 rpm has no authority."""
     ff = ctx.base.feedforward
     assert ff(162.7, 2500.0) == pytest.approx(30.0, abs=0.5)

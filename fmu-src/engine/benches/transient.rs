@@ -1,4 +1,4 @@
-//! Standard-transient benchmark of the candidate integrators (issue: Numerics).
+//! Standard-transient benchmark of the candidate integrators.
 //!
 //! Transient: throttle 100 %, 2500 rpm, u_wg square wave 30 % / 60 % with a 4 s
 //! period (30 % first), 100 s, inputs held over each communication step, starting at

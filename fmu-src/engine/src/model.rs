@@ -31,7 +31,7 @@ pub const TOLERANCE_RANGE: (f64, f64) = (1e-12, 1e-2);
 /// Valid range of the engine speed input [rpm]; beyond it the input is clamped.
 pub const SPEED_RANGE: (f64, f64) = (500.0, 7000.0);
 
-/// Start values of the inputs: WOT at 2500 rpm, u_wg 30 % (spec §6.1).
+/// Start values of the inputs: WOT at 2500 rpm, u_wg 30 % (docs/validation.md §2.1).
 pub const START_INPUTS: Inputs = Inputs {
     u_wg: 30.0,
     throttle: 100.0,
@@ -72,14 +72,14 @@ type OutputFn = fn(&Outputs) -> f64;
 const P_MAX: f64 = 2.0e6;
 const T_MAX: f64 = 3000.0;
 
-/// The inputs (spec §1), with their start values in [`START_INPUTS`].
+/// The inputs (docs/model.md §3), with their start values in [`START_INPUTS`].
 const INPUTS: &[(RealRow, InputVar)] = &[
     (("u_wg", "%", None, 0.0, 100.0, 50.0, "Wastegate duty cycle u_wg; higher closes the wastegate (more boost); below u_min p_wg = p_ac. Clamped to [0, 100] %"), InputVar::UWg),
     (("throttle", "%", None, 0.0, 100.0, 50.0, "Throttle position, % of full opening. Clamped to [0, 100] %"), InputVar::Throttle),
     (("speed", "rpm", None, SPEED_RANGE.0, SPEED_RANGE.1, 3000.0, "Engine speed (prescribed). Validated 1500-6000 rpm (a warning outside); clamped to [500, 7000] rpm"), InputVar::Speed),
 ];
 
-/// The outputs (spec §1).
+/// The outputs (docs/model.md §3).
 const OUTPUTS: &[(RealRow, OutputFn)] = &[
     (
         (

@@ -60,7 +60,7 @@ fn plant_advance_100_s_reaches_steady_state() {
         throttle: 100.0,
         speed: 4500.0,
     };
-    let mut plant = Plant::new(par.clone()); // cold state of spec §5
+    let mut plant = Plant::new(par.clone()); // cold state of docs/model.md §8.1
     plant.advance(&u, 100.0).unwrap();
     let s = steady::solve(&par, &u).unwrap();
     let o = plant.outputs(&u);
@@ -186,7 +186,7 @@ fn plant_steady_state_conserves_mass_and_lags_at_x_s() {
 
 #[test]
 fn plant_big_turbo_variant() {
-    // Spec §6.2 variants: 3500 rpm u 30 → 44 gives 154.9 → 174.0 kPa, t63 = 0.62 s.
+    // docs/validation.md §2.3 (variants): 3500 rpm u 30 → 44 gives 154.9 → 174.0 kPa, t63 = 0.62 s.
     let par = Parameters::big_turbo();
     let a = Inputs {
         u_wg: 30.0,

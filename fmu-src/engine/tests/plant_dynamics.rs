@@ -1,4 +1,4 @@
-//! Spec §6.2 open-loop u_wg steps at WOT, through `Plant::advance`.
+//! Open-loop u_wg steps at WOT (docs/validation.md §2.2), through `Plant::advance`.
 
 use wastegate_engine::plant::{Inputs, Parameters, Plant};
 
@@ -47,7 +47,7 @@ fn step(par: &Parameters, speed: f64, u0: f64, u1: f64, t_end: f64) -> (f64, f64
 #[test]
 fn plant_spec_6_2_remaining_steps() {
     let par = Parameters::default();
-    // (N, u0, u1, p_ic before, after, overshoot, t63) of spec §6.2
+    // (N, u0, u1, p_ic before, after, overshoot, t63) of docs/validation.md §2.2
     let cases = [
         (2500.0, 20.0, 44.0, 149.3, 179.4, 0.5, 0.50),
         (2500.0, 40.0, 44.0, 172.5, 179.4, 0.8, 0.27),

@@ -1,8 +1,8 @@
-//! Spec §6.1 steady states at WOT.
+//! Steady states at WOT (docs/validation.md §2.1).
 
 use wastegate_engine::plant::{steady, Inputs, Parameters, Plant};
 
-/// (N, u_wg, p_ic, p_c, p_em, x_wg, p_wg, ω_tc, Tq_e) from spec §6.1 (kPa, %, rad/s, N·m).
+/// (N, u_wg, p_ic, p_c, p_em, x_wg, p_wg, ω_tc, Tq_e) from docs/validation.md §2.1 (kPa, %, rad/s, N·m).
 /// One row of the table.
 type Row = (f64, f64, f64, f64, f64, f64, f64, f64, f64);
 
@@ -94,7 +94,7 @@ fn plant_spec_6_1_table() {
         worst_x = worst_x.max(dx.abs());
     }
     println!("worst {worst:.3} %  worst x_wg {worst_x:.3}");
-    // The spec asks for 1 %; the table is rounded to 3-4 digits (Tq_e to 1 N·m), and
+    // docs/validation.md §2.1 asks for 1 %; the table is rounded to 3-4 digits (Tq_e to 1 N·m), and
     // this implementation matches it to the rounding, so guard at 0.3 %.
     assert!(worst < 0.3, "worst relative deviation {worst} %");
     assert!(worst_x < 0.1, "worst x_wg deviation {worst_x}");

@@ -1,4 +1,4 @@
-//! The standard transient of the benchmarks (issue: Numerics): throttle 100 %,
+//! The standard transient of the benchmarks: throttle 100 %,
 //! 2500 rpm, u_wg square wave between 30 % and 60 % with a 4 s period (30 % first),
 //! 100 s, inputs held over each communication step.
 

@@ -1,5 +1,5 @@
 //! A representative stiff synthetic air-path model with 15 states (same layout as
-//! the plant, spec §2), used when the real plant is unavailable and to compare the
+//! the plant, docs/model.md §4), used when the real plant is unavailable and to compare the
 //! candidate integrators on a system of the same size and stiffness.
 //!
 //! Six adiabatic-ish volumes (pressure, temperature), turbo speed, two actuator lags.

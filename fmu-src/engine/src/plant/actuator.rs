@@ -1,8 +1,8 @@
-//! Pneumatic wastegate actuator (seed paper eqs. 1–6; spec §3.14, P1–P6).
+//! Pneumatic wastegate actuator (seed paper eqs. 1–6; docs/model.md §5.14, P1–P6).
 //!
-//! Order (spec §0, binding): p_wg (P4) → static x̄ (P1) → small-opening correction
+//! Order (docs/model.md §2, binding): p_wg (P4) → static x̄ (P1) → small-opening correction
 //! (P2, P3) → position dynamics H(s) (P6) → clamp to [0, 100] %. Pressures are in Pa
-//! (the spec's kPa values converted in [`Parameters`]), positions in %.
+//! (the kPa values of docs/model.md §6.2 converted in [`Parameters`]), positions in %.
 
 use super::parameters::Parameters;
 
@@ -42,14 +42,14 @@ pub fn blend(b: f64, p_ac: f64, p_bc: f64) -> f64 {
     }
 }
 
-/// p0(N) = p0_ref + slope·(N_c − N_lo), N_c = clamp(N, N_lo, N_hi) [Pa] (P1, spec §4:
+/// p0(N) = p0_ref + slope·(N_c − N_lo), N_c = clamp(N, N_lo, N_hi) [Pa] (P1, docs/model.md §6.3.3:
 /// 134 kPa − 17 kPa·(N_c − 2500)/2000).
 pub fn opening_pressure(par: &Parameters, speed_rpm: f64) -> f64 {
     let n_c = speed_rpm.clamp(par.n_p0_lo, par.n_p0_hi);
     par.p0_ref + par.p0_slope * (n_c - par.n_p0_lo)
 }
 
-/// (P1) static position x̄ = k(N)·(p_wg − p0(N)) [%] (k constant in speed, spec §4).
+/// (P1) static position x̄ = k(N)·(p_wg − p0(N)) [%] (k constant in speed, docs/model.md §6.3.3).
 pub fn static_position(par: &Parameters, p_wg: f64, speed_rpm: f64) -> f64 {
     par.k_wg * (p_wg - opening_pressure(par, speed_rpm))
 }
@@ -135,7 +135,7 @@ mod tests {
         assert!((actuator_pressure(&p, p.u_max, pac, pbc) - pbc).abs() < 1e-6);
         assert_eq!(actuator_pressure(&p, p.u_max + e, pac, pbc), pbc);
         assert_eq!(actuator_pressure(&p, 100.0, pac, pbc), pbc);
-        // a, b, c form of the spec
+        // a, b, c form of (P4), docs/model.md §5.14
         let (du, d, k, um) = (p.u_max - p.u_min, pbc - pac, p.kappa, p.u_min);
         let a = -k * d / (du * du);
         let b = (1.0 + k) * d / du + 2.0 * k * d * um / (du * du);

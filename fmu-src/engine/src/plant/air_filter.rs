@@ -1,4 +1,4 @@
-//! Air filter (spec §3.3, E5): incompressible restriction from ambient to V_af.
+//! Air filter (docs/model.md §5.3, E5): incompressible restriction from ambient to V_af.
 
 use super::parameters::Parameters;
 use super::restriction::{incompressible, Flow};

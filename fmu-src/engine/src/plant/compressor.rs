@@ -1,4 +1,4 @@
-//! Compressor (spec §3.4, E6–E10): ellipse Ψ–Φ flow characteristic with the VEP4
+//! Compressor (docs/model.md §5.4, E6–E10): ellipse Ψ–Φ flow characteristic with the VEP4
 //! choke-side blend, quadratic efficiency in transformed coordinates.
 
 use super::derived::Derived;
@@ -74,7 +74,7 @@ fn flow_at(par: &Parameters, p_af: f64, t_af: f64, pi_c: f64, rise: f64, omega_t
 
 /// Efficiency η_c (E9) at mass flow `w_c` [kg/s], clamped to [η_c,min, η_c,max].
 ///
-/// Deviation: the spec's upper bound is "< 1"; for a positive semi-definite Q (the
+/// Deviation: the sources' upper bound is "< 1" (docs/model.md §9 D12); for a positive semi-definite Q (the
 /// baseline) η_c ≤ η_c,max < 1 anyway, and η_c,max is the natural bound otherwise.
 pub fn efficiency(par: &Parameters, p_af: f64, t_af: f64, pi_c: f64, w_c: f64) -> f64 {
     let w_corr = w_c * (t_af / par.t_std).sqrt() / (p_af / par.p_std);

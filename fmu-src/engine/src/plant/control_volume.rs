@@ -1,4 +1,4 @@
-//! Adiabatic control volume (spec §3.2, E4): one function serves all six volumes.
+//! Adiabatic control volume (docs/model.md §5.2, E4): one function serves all six volumes.
 
 /// Thermodynamic properties of a gas (c_v and γ·R derived once in [`Gas::new`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -60,7 +60,7 @@ pub struct VolumeRates {
 /// - dp/dt = γ·R/V·Σ W_k·T_k
 ///
 /// with T_k the entering temperature for inflows and T for outflows (so an outflow
-/// contributes −W_out·R·T to m·c_v·dT/dt, as in the spec).
+/// contributes −W_out·R·T to m·c_v·dT/dt, as in docs/model.md §5.2).
 pub fn control_volume(gas: &Gas, v: f64, p: f64, t: f64, ports: &[Port]) -> VolumeRates {
     let cv = gas.cv;
     let mut dm = 0.0;

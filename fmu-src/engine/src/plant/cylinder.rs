@@ -1,4 +1,4 @@
-//! Cylinder air, fuel and exhaust flow (spec §3.7, E14–E16).
+//! Cylinder air, fuel and exhaust flow (docs/model.md §5.7, E14–E16).
 
 use super::derived::Derived;
 use super::parameters::{Parameters, PA_PER_KPA};

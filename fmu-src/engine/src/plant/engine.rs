@@ -1,6 +1,6 @@
-//! Assembly of the 15-state right-hand side (spec §2–3) from the components.
+//! Assembly of the 15-state right-hand side (docs/model.md §4–5) from the components.
 //!
-//! State order (spec §2): p_af, T_af, p_c, T_c, p_ic, T_ic, p_im, T_im, p_em, T_em,
+//! State order (docs/model.md §4.2): p_af, T_af, p_c, T_c, p_ic, T_ic, p_im, T_im, p_em, T_em,
 //! p_es, T_es, ω_tc, z1, z2 (Pa, K, rad/s, %).
 
 use super::actuator;
@@ -74,7 +74,7 @@ pub fn nominal() -> State {
     ])
 }
 
-/// The cold initial state of spec §5: all pressures p_amb, intake temperatures T_amb,
+/// The cold initial state of docs/model.md §8.1: all pressures p_amb, intake temperatures T_amb,
 /// T_em = T_es = 900 K, ω_tc = 12000 rad/s, z1 = z2 = x_s at p_ac = p_bc = p_amb.
 pub fn cold_state(par: &Parameters, u: &Inputs) -> State {
     let mut x = State::zeros();
@@ -93,9 +93,9 @@ pub fn cold_state(par: &Parameters, u: &Inputs) -> State {
     x
 }
 
-/// Cold-start exhaust temperature of spec §5 [K].
+/// Cold-start exhaust temperature of docs/model.md §8.1 [K].
 pub const COLD_T_EXHAUST: f64 = 900.0;
-/// Cold-start turbo speed of spec §5 [rad/s].
+/// Cold-start turbo speed of docs/model.md §8.1 [rad/s].
 pub const COLD_OMEGA_TC: f64 = 12000.0;
 
 /// The full RHS: returns dx/dt and every algebraic output. Allocation-free.
@@ -322,7 +322,7 @@ impl<'a> Dynamics<'a> {
 }
 
 /// Which states each derivative depends on (row i: the states f_i may depend on),
-/// from the connections of spec §3.2 (conservative: reverse flows included). The
+/// from the connections of docs/model.md §5.2 (conservative: reverse flows included). The
 /// wastegate flow depends on p_c, p_af (through p_wg, x_s) and on z1, z2.
 #[rustfmt::skip]
 const DEPENDENCIES: [&[usize]; N_STATES] = [

@@ -1,4 +1,4 @@
-//! Exhaust system / catalyst (spec §3.12, E28).
+//! Exhaust system / catalyst (docs/model.md §5.12, E28).
 
 use super::parameters::Parameters;
 use super::restriction::{incompressible, Flow};

@@ -1,9 +1,9 @@
-//! Exhaust temperature (spec §3.9, E20–E21).
+//! Exhaust temperature (docs/model.md §5.9, E20–E21).
 
 use super::derived::Derived;
 use super::parameters::Parameters;
 
-/// Guard W_e > 0 in (E21) [kg/s] (spec §5).
+/// Guard W_e > 0 in (E21) [kg/s] (docs/model.md §8.5).
 pub const W_E_MIN: f64 = 1e-6;
 
 /// (E20) engine-out temperature T_e = T_0 + K_t·W_e [K], W_e [kg/s].

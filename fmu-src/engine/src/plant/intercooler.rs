@@ -1,4 +1,4 @@
-//! Intercooler (spec §3.5, E11–E12).
+//! Intercooler (docs/model.md §5.5, E11–E12).
 
 use super::parameters::Parameters;
 use super::restriction::{incompressible, Flow};

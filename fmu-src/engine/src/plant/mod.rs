@@ -1,15 +1,6 @@
 //! The plant: Thomasson et al. (IFAC 2009) wastegate actuator inside the LiU mean
 //! value engine model (MVEM) of a 2.0 L turbocharged SI engine. Pure Rust, SI units.
-//! Equations and tags refer to `model-spec.md` (E1–E29, P1–P6).
-//!
-//! CONTRACT with `model` (the FMI binding); keep these signatures:
-//! - `Parameters`: flat serde struct (snake_case keys, SI units), `Default` = the
-//!   `baseline` set, `Parameters::from_json(&str) -> Result<Parameters, String>`
-//!   (the error names the offending key), `validate(&self) -> Result<(), String>`.
-//! - `Inputs`, `Outputs`, `Envelope` as below.
-//! - `Plant::new`, `set_rtol`, `initialize_steady`, `advance`, `outputs`, `envelope`,
-//!   `state`/`set_state`, `warm_state`/`set_warm_state`,
-//!   `checkpoint`/`restore` (rollback of a step), `stats`.
+//! Equations and tags refer to `docs/model.md` (E1–E29, P1–P6).
 //!
 //! Components, one file each: [`restriction`] (E1–E3), [`control_volume`] (E4),
 //! [`air_filter`] (E5), [`compressor`] (E6–E10), [`intercooler`] (E11–E12),
@@ -19,7 +10,7 @@
 //! (P1–P6); [`engine`] assembles the 15-state RHS, [`steady`] finds steady states.
 
 //!
-//! Readings and deviations (each also documented at its place):
+//! Readings and deviations (each also documented at its place; all in docs/model.md §9):
 //! - Compressor and turbine constants are named `k1_c`, `k2_c` (K1, K2 of E7) and
 //!   `k1_t`, `k2_t` (k1, k2 of E22); `k1_t` keeps its kPa-based unit and the C_ηvol
 //!   coefficients `c0`..`c4` take p̃ in kPa, as fitted.
@@ -27,7 +18,7 @@
 //!   positive semi-definite Q (the baseline).
 //! - η_vol is limited to ≥ 0 (no reverse flow through the cylinders; only matters
 //!   for p_em/p_im > 22).
-//! - T_cool = T_amb + `dt_cool` (spec: T_cool = T_amb, so `dt_cool` = 0), so that
+//! - T_cool = T_amb + `dt_cool` (the sources: T_cool = T_amb, so `dt_cool` = 0; docs/model.md §9 D14), so that
 //!   changing T_amb moves the coolant with it.
 //! - Small-opening correction off: x_s = max(0, x̄) (the A = 0 case). Position
 //!   dynamics off: x_wg = clamp(x_s, 0, 100) (H = 1); the lags still run.
@@ -71,7 +62,7 @@ type PlantIntegrator = crate::solver::DefaultIntegrator<N_STATES>;
 
 /// Number of states (the paper's "15 states").
 pub const N_STATES: usize = 15;
-/// The state vector (order: see the table in `model-spec.md` §2 and [`engine`]).
+/// The state vector (order: see the table in `docs/model.md` §4.2 and [`engine`]).
 pub type State = SVector<f64, N_STATES>;
 
 /// Inputs at which [`Plant::new`] evaluates x_s for the cold state (WG duty 0 %,
@@ -258,7 +249,7 @@ pub struct Checkpoint {
 }
 
 impl Plant {
-    /// A plant at the cold initial state of spec §5 (actuator lags at x_s for u_wg = 0,
+    /// A plant at the cold initial state of docs/model.md §8.1 (actuator lags at x_s for u_wg = 0,
     /// throttle 100 %, 2500 rpm; call [`Plant::initialize_steady`] for a real start).
     pub fn new(params: Parameters) -> Plant {
         let x = engine::cold_state(&params, &COLD_INPUTS);

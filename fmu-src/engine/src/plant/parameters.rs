@@ -269,7 +269,7 @@ parameters! {
         q_hv: "J/kg", [2e7, 6e7];
         /// Stoichiometric air/fuel ratio AFs [–] [E].
         afs: "1", [5.0, 20.0];
-        /// Air/fuel equivalence ratio λ [–] (spec §1, default 1).
+        /// Air/fuel equivalence ratio λ [–] (docs/model.md §3, default 1).
         lambda: "1", [0.7, 1.5],
             fmi("lambda", None, 1.0, "Air/fuel equivalence ratio lambda");
 
@@ -341,7 +341,7 @@ parameters! {
         // ---- intercooler (E12) --------------------------------------------------------
         /// Intercooler effectiveness ε_ic [–] [G].
         eps_ic: "1", [0.0, 1.0];
-        /// Coolant temperature offset T_cool − T_amb [K] (spec: T_cool = T_amb, so 0) [G].
+        /// Coolant temperature offset T_cool − T_amb [K] (T_cool = T_amb in the sources, so 0) [G].
         dt_cool: "K", [-50.0, 100.0];
 
         // ---- throttle (E13) -----------------------------------------------------------
@@ -430,7 +430,7 @@ parameters! {
         n_pipes: "1", [1.0, 16.0];
 
         // ---- turbine (E22–E25) --------------------------------------------------------
-        /// Turbine flow constant k1 [kg·K^0.5/(s·kPa)] (E22, p in kPa) [E] note 1.
+        /// Turbine flow constant k1 [kg·K^0.5/(s·kPa)] (E22, p in kPa) [E] (docs/model.md §6.3.1).
         k1_t: "kg.K^0.5/(s.kPa)", [0.005, 0.1];
         /// Turbine flow exponent k2 [–] (E22) [V].
         k2_t: "1", [1.1, 4.0];
@@ -472,18 +472,18 @@ parameters! {
         /// Shape parameter κ of the p_wg parabola [–] (P4) [E].
         kappa: "1", [-1.0, 1.0],
             fmi("kappa", None, 1.0, "Shape of the p_wg parabola between u_min and u_max (0 = linear; eq. 4)");
-        /// Actuator gain k(N) [%/Pa] (P1; spec 1.5 %/kPa at every speed) [E].
+        /// Actuator gain k(N) [%/Pa] (P1; 1.5 %/kPa at every speed) [E].
         k_wg: "%/Pa", [0.0, 0.01],
             fmi("k_wg", None, 1e-3, "Actuator gain k of the static position (paper eq. 1)");
-        /// Opening pressure p0 at speeds ≤ `n_p0_lo` [Pa abs] (P1; spec 134 kPa) [E].
+        /// Opening pressure p0 at speeds ≤ `n_p0_lo` [Pa abs] (P1; 134 kPa) [E].
         p0_ref: "Pa", [5e4, 5e5],
             fmi("p0_ref", Some("kPa"), 1e5, "Actuator opening pressure p0 at low speed (paper eq. 1)");
-        /// Slope of p0(N) between `n_p0_lo` and `n_p0_hi` [Pa/rpm] (spec −17 kPa/2000 rpm) [E].
+        /// Slope of p0(N) between `n_p0_lo` and `n_p0_hi` [Pa/rpm] (−17 kPa/2000 rpm) [E].
         p0_slope: "Pa/rpm", [-1e3, 1e3],
             fmi("p0_slope", None, 10.0, "Slope of p0(N) between n_p0_lo and n_p0_hi");
-        /// Lower speed of the p0(N) ramp [rpm] (spec 2500) [E].
+        /// Lower speed of the p0(N) ramp [rpm] (2500) [E].
         n_p0_lo: "rpm", [500.0, 3500.0];
-        /// Upper speed of the p0(N) ramp [rpm] (spec 4500) [E].
+        /// Upper speed of the p0(N) ramp [rpm] (4500) [E].
         n_p0_hi: "rpm", [3500.0, 7000.0];
         /// Oscillation amplitude A of the small-opening correction [%] (P2, P3) [E].
         amp_a: "%", [0.0, 50.0],
@@ -495,20 +495,20 @@ parameters! {
         t_wg: "s", [1e-3, 10.0],
             fmi("T_wg", None, 0.25, "Time constant T of the position dynamics H(s) (paper eq. 6)");
 
-        // ---- validated envelope (spec §0, §5) -----------------------------------------
-        /// Lower engine speed of the validated envelope [rpm] (1500; spec §0, §5).
+        // ---- validated envelope (docs/model.md §7) -----------------------------------------
+        /// Lower engine speed of the validated envelope [rpm] (1500; docs/model.md §7).
         n_env_min: "rpm", [0.0, 3000.0];
-        /// Upper engine speed of the validated envelope [rpm] (6000; spec §0, §5).
+        /// Upper engine speed of the validated envelope [rpm] (6000; docs/model.md §7).
         n_env_max: "rpm", [3000.0, 1e4];
-        /// Lower intake manifold pressure of the validated envelope [Pa] (25 kPa; spec §0, §5).
+        /// Lower intake manifold pressure of the validated envelope [Pa] (25 kPa; docs/model.md §7).
         p_im_env_min: "Pa", [0.0, 1e5];
-        /// Upper intake manifold pressure of the validated envelope [Pa] (200 kPa; spec §0, §5).
+        /// Upper intake manifold pressure of the validated envelope [Pa] (200 kPa; docs/model.md §7).
         p_im_env_max: "Pa", [1e5, 1e6];
     }
     switch {
-        /// Small-opening correction (P2, P3) on [S][spec §0]; off means x_s = max(0, x̄) (the A = 0 case).
+        /// Small-opening correction (P2, P3) on [S] (docs/model.md §2); off means x_s = max(0, x̄) (the A = 0 case).
         small_opening_correction, fmi("small_opening_correction", "Small-opening correction of the wastegate position (paper eqs. 2-3) on");
-        /// Position dynamics (P6) on [S][spec §0]; off means H = 1 (x_wg = clamp(x_s, 0, 100)).
+        /// Position dynamics (P6) on [S] (docs/model.md §2); off means H = 1 (x_wg = clamp(x_s, 0, 100)).
         position_dynamics, fmi("position_dynamics", "Wastegate position dynamics H(s) = (beta T s + 1)/(T s + 1)^2 (paper eq. 6) on; off = static position");
     }
 }

@@ -1,4 +1,4 @@
-//! Flow restrictions (spec §3.1, E1–E3): one compressible and one incompressible
+//! Flow restrictions (docs/model.md §5.1, E1–E3): one compressible and one incompressible
 //! function serve every restriction of the plant (throttle, wastegate; air filter,
 //! intercooler, exhaust system). Flows are signed: positive from port 1 to port 2.
 
@@ -243,7 +243,7 @@ mod tests {
 
     #[test]
     fn incompressible_hand_value_and_continuity() {
-        // Spec §4: Δp_af ≈ 8.4 kPa at 0.135 kg/s.
+        // docs/model.md §6.2: Δp_af ≈ 8.4 kPa at 0.135 kg/s.
         let f = incompressible(1.59598e8, 1600.0, 101.3e3, 293.0, 101.3e3 - 8.4e3, 293.0);
         assert!((f.w - 0.135).abs() < 0.001, "{}", f.w);
         let g = (101.3e3_f64 / (1.59598e8 * 293.0)).sqrt();

@@ -6,7 +6,7 @@
 //! (nalgebra LU). The actuator lags are explicit, z1 = z2 = x_s (their steady
 //! state). Δτ grows by the switched-evolution-relaxation rule Δτ ← Δτ·‖f_old‖/‖f_new‖,
 //! so the iteration starts as implicit-Euler pre-simulation in pseudo time (robust
-//! from the cold state of spec §5) and ends as plain Newton (quadratic convergence).
+//! from the cold state of docs/model.md §8.1) and ends as plain Newton (quadratic convergence).
 //! Δτ grows at least by [`MIN_GROWTH`] after a successful step (plain SER stagnates
 //! on slow modes), and a step that more than doubles the residual norm is rejected
 //! with Δτ quartered (Newton would otherwise cycle across the Π_c = 1 kink of the
@@ -190,12 +190,12 @@ pub fn solve_from(par: &Parameters, u: &Inputs, x0: &State) -> Option<SteadyResu
 }
 
 /// Turbo speeds [rad/s] of the initial guesses tried in turn: the cold state of
-/// spec §5, and a low-flow guess (closed throttle drives ω_tc to a few hundred rad/s).
+/// docs/model.md §8.1, and a low-flow guess (closed throttle drives ω_tc to a few hundred rad/s).
 const OMEGA_GUESSES: [f64; 2] = [super::engine::COLD_OMEGA_TC, 1000.0];
 /// Iterations per initial guess.
 const ITER_PER_GUESS: usize = 150;
 
-/// Steady state by PTC from the cold state of spec §5 and then from a low-speed
+/// Steady state by PTC from the cold state of docs/model.md §8.1 and then from a low-speed
 /// guess. On failure returns the best iterate and the RHS evaluations spent (for a
 /// pre-simulation). At most 2 × [`ITER_PER_GUESS`] × [`RHS_PER_ITER`] RHS
 /// evaluations.
@@ -231,7 +231,7 @@ pub fn is_steady(par: &Parameters, u: &Inputs, x: &State) -> bool {
     residual(par, u, x, &nominal()).amax() < RES_TOL
 }
 
-/// Steady state from the cold initial state of spec §5 (see [`solve_multi`]).
+/// Steady state from the cold initial state of docs/model.md §8.1 (see [`solve_multi`]).
 pub fn solve(par: &Parameters, u: &Inputs) -> Option<SteadyResult> {
     match solve_multi(par, u) {
         Ptc::Converged(r) => Some(r),

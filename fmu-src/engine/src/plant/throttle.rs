@@ -1,4 +1,4 @@
-//! Throttle (spec §3.6, E13): compressible restriction between V_ic and V_im.
+//! Throttle (docs/model.md §5.6, E13): compressible restriction between V_ic and V_im.
 
 use super::parameters::Parameters;
 use super::restriction::{Flow, Orifice};

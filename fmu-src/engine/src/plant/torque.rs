@@ -1,4 +1,4 @@
-//! Engine torque (spec §3.8, E17–E19).
+//! Engine torque (docs/model.md §5.8, E17–E19).
 
 use super::parameters::Parameters;
 

@@ -1,12 +1,12 @@
-//! Turbine (spec §3.10, E22–E25): Eriksson (2007) flow model, BSR-parabola efficiency.
+//! Turbine (docs/model.md §5.10, E22–E25): Eriksson (2007) flow model, BSR-parabola efficiency.
 
 use super::derived::Derived;
 use super::parameters::{Parameters, PA_PER_KPA};
 use super::turbo_shaft::omega_div;
 
-/// ε_t of (E22): sqrt(max(ε_t, 1 − Π_t^k2)) [–] (spec §5 guard).
+/// ε_t of (E22): sqrt(max(ε_t, 1 − Π_t^k2)) [–] (docs/model.md §8.5).
 pub const EPS_T: f64 = 1e-6;
-/// Lower bound of Δh_is in the BSR (E23) [J/kg] (spec §5 guard).
+/// Lower bound of Δh_is in the BSR (E23) [J/kg] (docs/model.md §8.5).
 pub const DH_IS_MIN: f64 = 1e-3;
 
 /// Turbine operating point.

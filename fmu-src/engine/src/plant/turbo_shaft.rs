@@ -1,8 +1,8 @@
-//! Turbo shaft (spec §3.13, E29) with the speed clamp.
+//! Turbo shaft (docs/model.md §5.13, E29) with the speed clamp.
 
 use super::parameters::Parameters;
 
-/// Guard in every division by ω_tc or U_c: ω̂ = max(ω_tc, 1 rad/s) (spec §3.4, §5).
+/// Guard in every division by ω_tc or U_c: ω̂ = max(ω_tc, 1 rad/s) (docs/model.md §5.4, §8.5).
 pub const OMEGA_DIV_MIN: f64 = 1.0;
 
 /// ω̂ = max(ω, [`OMEGA_DIV_MIN`]) [rad/s].

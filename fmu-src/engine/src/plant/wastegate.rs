@@ -1,4 +1,4 @@
-//! Wastegate flow (spec §3.11, E26–E27).
+//! Wastegate flow (docs/model.md §5.11, E26–E27).
 
 use super::parameters::{Parameters, FULL_PERCENT};
 use super::restriction::{Flow, Orifice};

@@ -3,7 +3,7 @@
 //! Nothing here knows about engines or FMI. A system implements [`OdeSystem`];
 //! an integrator advances it from `t0` to `t1` with error control.
 //!
-//! CONTRACT (shared by `plant` and `model`; change only together):
+//! Interface (used by `plant` and `model`):
 //! - [`OdeSystem`] with `rhs`, optional analytic `jacobian`, `nominal`.
 //! - [`Integrator`]: `integrate`, `set_rtol`, `stats`, `h_next`/`set_h_next`,
 //!   `warm_state`/`set_warm_state`. The future trajectory depends only on
