@@ -307,9 +307,8 @@ impl Plant {
     /// a growing pseudo time step, steps that double the residual rejected) from the
     /// cold state, then from a low-turbo-speed guess, with z1 = z2 = x_s explicit.
     /// Over the grid 800–6500 rpm × throttle 0–100 % × u_wg 0–100 % it takes 11–112
-    /// iterations of at most 14 RHS evaluations (release: about 0.2 ms typical, a few
-    /// ms at closed throttle, where the steady state lies within a few Pa of the
-    /// Π_c = 1 kink of (E8)–(E10)). Fallback if PTC fails: pre-simulation with the
+    /// iterations of at most 14 RHS evaluations (most at closed throttle, where the
+    /// steady state lies within a few Pa of the Π_c = 1 kink of (E8)–(E10)). Fallback if PTC fails: pre-simulation with the
     /// integrator from the best PTC iterate in 10 s chunks, each followed by a short
     /// PTC, up to 600 s or until the budget is spent; then the error (naming the
     /// inputs, the state that is furthest from steady and the parameters to check) is

@@ -47,10 +47,10 @@ pub const DEFAULT_RTOL: f64 = 1e-5;
 
 /// Jacobian reuse: largest relative state change since the Jacobian evaluation
 /// (max_i |x_i − x_jac,i| / max(|x_jac,i|, nominal_i), dimensionless) before it is
-/// re-evaluated. Chosen by the benchmark (`benches/transient.rs`, plant at 10 ms):
-/// without it the stale Jacobian after the wastegate steps costs accuracy at loose
-/// tolerances (rtol 1e-3: 109 Pa; with 0.3: 4.9 Pa; 0.1: 3.0 Pa but +13 % rhs at
-/// rtol 1e-5; 0.3 costs +3 %).
+/// re-evaluated. Without it the stale Jacobian after the wastegate steps costs
+/// accuracy at loose tolerances; 0.3 is the scan's compromise between that error
+/// and the extra Jacobians (`benches/transient.rs`; figures in
+/// `benches/transient-results.txt`).
 pub const JAC_MOVE_MAX: f64 = 0.3;
 
 /// Why a step attempt produced no usable error estimate.

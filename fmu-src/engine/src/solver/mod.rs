@@ -25,34 +25,23 @@
 //!   stages (Verwer et al. 1999), same Jacobian reuse. [`Ros2Ros34pw2`] uses it for
 //!   `integrate` spans up to [`rosenbrock::ROS2_MAX_SPAN`] = 4 ms at rtol 1e-5 (scaled
 //!   by sqrt(rtol/1e-5)), ROS34PW2 above: **the default** ([`DefaultIntegrator`]).
-//!   On the plant's standard transient (fmu_step, callgrind per DoStep, ROS2 vs
-//!   ROS34PW2): 1 ms 10.4k vs 16.4k instructions, 2 ms 11.4k vs 16.5k, 4 ms 15.5k vs
-//!   16.8k, 5 ms 18.5k vs 17.1k, 10 ms 35.2k vs 19.8k; max |Δp_ac| vs the rtol-1e-10
-//!   reference 0.37 Pa (ROS2, 1 ms) and 0.005 Pa (ROS34PW2, 1 ms).
+//!   The 4 ms switch point comes from a scan of both methods on the plant's
+//!   standard transient (figures in `benches/transient-results.txt`).
 //! - [`TrBdf2`] (`esdirk.rs`): L-stable ESDIRK of order 2(3) with simplified Newton.
 //! - [`Dopri5`] (`dopri.rs`): explicit Dormand–Prince 5(4), the non-stiff reference.
 //!
-//! Choice (standard transient on the plant, `benches/transient.rs`; thread CPU time
-//! on a shared 2-core machine, tick-granular (±12 % at 10 ms steps), full tables in
-//! `benches/transient-results.txt`): at 10 ms communication steps the implicit
-//! methods sit at about one step per call, so the cost per step sets the speed and
-//! the accuracy picks the method. ROS34PW2 at rtol 1e-5 with a fresh Jacobian every
-//! step: 15 rhs per step (11 grouped FD for J), ~1340× real time, max |Δp_ac|
-//! 0.55 Pa vs the rtol-1e-10 reference. With Jacobian reuse (at most K = 20
-//! accepted steps per Jacobian, [`rosenbrock::ROS34PW2_JAC_REUSE`], and a refresh
-//! when the state has moved by more than [`control::JAC_MOVE_MAX`] = 30 %):
-//! 4.9 rhs per step, ~3100× (~357× instead of ~137× at 1 ms), 0.58 Pa; 1 ms vs
-//! 100 ms communication steps agree within 3.9 Pa (4.7 Pa without reuse). K and δ
-//! were chosen by the scans in the benchmark (K ∈ {1, 2, 5, 10, 20, 50, 200},
-//! δ ∈ {∞, 1, 0.3, 0.1, 0.03}, rtol 1e-3…1e-6): K ≥ 10 are equally fast within the
-//! timer resolution, K = 20 is the more conservative of them for Jacobians that
-//! change fast (van der Pol in the tests). Without the state-move test a stale
-//! Jacobian after the wastegate steps costs accuracy at loose tolerances (rtol
-//! 1e-3: 109 Pa vs 3 Pa with a fresh one); δ = 0.3 brings that to 4.9 Pa for +3 %
-//! rhs at rtol 1e-5 (δ = 0.1: 3.0 Pa, +13 %). rtol 1e-4 would be ~14 % faster at
-//! 3.8 Pa but 28 Pa between 1 ms and 100 ms steps (aim ≤ 10 Pa). TR-BDF2 at 1e-5:
-//! 13 Pa; DOPRI5 is stability-limited (~4e5 steps,
-//! ~100×). Hence ROS34PW2 with Jacobian reuse and [`DEFAULT_RTOL`] = 1e-5.
+//! Choice: on the plant's standard transient (`benches/transient.rs`, figures in
+//! `benches/transient-results.txt`) the implicit methods take about one step per
+//! 10 ms communication step, so the cost per step sets the speed and the accuracy
+//! picks the method. ROS34PW2 with Jacobian reuse (at most
+//! [`rosenbrock::ROS34PW2_JAC_REUSE`] accepted steps per Jacobian, refreshed when
+//! the state has moved by more than [`control::JAC_MOVE_MAX`]) needs the fewest
+//! right-hand-side evaluations per step at the accuracy target (0.05 kPa on p_ac,
+//! 1 ms vs 100 ms communication steps within 10 Pa); K and δ were chosen by the
+//! scans in that benchmark. TR-BDF2 is less accurate at equal cost, DOPRI5 is
+//! stability-limited. Hence ROS34PW2 with Jacobian reuse, ROS2 for short spans,
+//! and [`DEFAULT_RTOL`] = 1e-5.
+//!
 
 use nalgebra::{SMatrix, SVector};
 

@@ -51,11 +51,9 @@ pub trait RosenbrockTableau<const S: usize>: Clone + Default + std::fmt::Debug {
 
 /// Accepted ROS34PW2 steps per Jacobian evaluation (see [`Ros34pw2Tableau`] for why
 /// reuse is legitimate). Chosen by the K scan of `benches/transient.rs` on the plant
-/// (rtol 1e-5, 10 ms steps, with the state-move test of the driver): K = 1 → 15 rhs
-/// per step, 0.55 Pa; K = 20 → 4.9 rhs per step, 0.58 Pa, 1 ms vs 100 ms 3.9 Pa;
-/// K = 50 and 200 no faster within the timer resolution (3 % fewer rhs, 0.81 Pa).
-/// On the strongly nonlinear van der Pol test (μ = 1000) larger K costs steps
-/// (K = 50: 2.4× the steps of K = 1), so the smaller of the fast values.
+/// (figures in `benches/transient-results.txt`): larger K are no faster there, and
+/// on the strongly nonlinear van der Pol test (μ = 1000) they cost steps, so the
+/// smaller of the fast values.
 pub const ROS34PW2_JAC_REUSE: u32 = 20;
 
 /// ROS34PW2: 4 stages, order 3, embedded order 2, L-stable (R(∞) = 0), stiffly
