@@ -34,7 +34,7 @@ TAUS = (0.03, 0.05, 0.08, 0.1, 0.13, 0.15, 0.2)
 #: Global constants of the algorithm (see the module docstring of controller).
 DEFAULTS = {"Ts_s": 0.01, "omega_d_rad_s": 20.0, "u_min_pct": 0.0, "u_max_pct": 100.0,
             "ref_margin_low_kpa": 1.0, "ref_margin_high_kpa": 3.0, "ref_filter_stages": 2,
-            "freeze_band_kpa": 1.0, "integrator_clip_kpa": 3.0}
+            "freeze_band_kpa": 0.5, "integrator_clip_kpa": 3.0}
 
 
 def ff_row(runner, speed, params=None, duties=FF_DUTIES, points=FF_POINTS):
