@@ -338,7 +338,7 @@ static INFO: ModelInfo = ModelInfo {
     default_experiment: (0.0, 10.0, DEFAULT_RTOL, 0.01),
     capabilities: Capabilities {
         variable_step: true,
-        directional_derivative: false,
+        directional_derivative: true,
     },
 };
 
@@ -526,6 +526,15 @@ const LOCAL_STATES: &[(RealRow, usize)] = &[
         Z2,
     ),
 ];
+
+/// The state index of a state variable (a local state or an output that is a state).
+fn state_index(b: Binding) -> Option<usize> {
+    match b {
+        Binding::State(i) => Some(i),
+        Binding::Output(i) => STATE_NAMES.iter().position(|&n| n == OUTPUTS[i].0 .0),
+        _ => None,
+    }
+}
 
 /// The variable of each state, in state-vector order.
 const STATE_NAMES: [&str; N_STATES] = [
@@ -978,6 +987,60 @@ impl Model for WastegateEngine {
         Ok(())
     }
 
+    /// Exact: forward-mode automatic differentiation of the RHS and the outputs
+    /// ([`rhs::directional_derivative`]) at the current states and inputs, in Model
+    /// Exchange and Co-Simulation alike. A state is its own variable (∂x_i/∂x_j = δ_ij);
+    /// the outputs' dependence on the inputs is that of the RHS's algebraic part.
+    fn directional_derivative(
+        &self,
+        unknowns: &[Binding],
+        knowns: &[Binding],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), String> {
+        let Some(plant) = &self.plant else {
+            return Err("the model is not initialized".into());
+        };
+        let mut v = State::zeros();
+        let mut w = Inputs {
+            u_wg: 0.0,
+            throttle: 0.0,
+            speed: 0.0,
+        };
+        for (&k, &s) in knowns.iter().zip(seed) {
+            match (k, state_index(k)) {
+                (Binding::Input(var), _) => {
+                    let sum = Self::input(&w, var) + s;
+                    Self::set_input(&mut w, k, sum);
+                }
+                (_, Some(j)) => v[j] += s,
+                _ => return Err(format!("{k:?} is not an input or a state")),
+            }
+        }
+        let (df, dy) = rhs::directional_derivative(
+            plant.params(),
+            plant.derived(),
+            &self.inputs,
+            plant.state(),
+            &v,
+            &w,
+        );
+        for (o, &u) in out.iter_mut().zip(unknowns) {
+            *o = match u {
+                Binding::Derivative(i) => df[i],
+                Binding::Output(i) => (OUTPUTS[i].1)(&dy),
+                Binding::State(i) => v[i],
+                _ => return Err(format!("{u:?} is not an output, a state or a derivative")),
+            };
+            if !o.is_finite() {
+                return Err(format!(
+                    "the derivative of {u:?} is not finite here (a square-root kink)"
+                ));
+            }
+        }
+        Ok(())
+    }
+
     fn initialize(&mut self, _start_time: f64, log: &mut dyn Log) -> Result<(), String> {
         self.params.validate()?;
         let mut plant = Plant::new(self.params.clone());
@@ -1228,6 +1291,149 @@ mod tests {
             .find(|v| v.name == name)
             .unwrap()
             .binding
+    }
+
+    /// Exact directional derivatives (dual numbers) of the derivatives and of every
+    /// output w.r.t. every state and input, against central differences (Richardson-
+    /// extrapolated, step 1e-4 of the known's nominal) at 50 seeded operating points:
+    /// random inputs, the steady state with every pressure, temperature and ω_tc moved
+    /// by up to ±3 % and the lags by up to ±5 %. An entry is smooth where the exact
+    /// derivative changes by less than 1e-3 (relative) across the difference stencil
+    /// x ± h (a kink or branch switch of max/min/clamp/flow direction inside the
+    /// stencil changes it by O(1)); those entries must agree within 1e-6, relative to
+    /// max(|exact|, 1e-4 · the row's largest entry scaled by the nominals).
+    #[test]
+    fn directional_derivatives_match_central_differences() {
+        let par = Parameters::default();
+        let d = crate::plant::Derived::new(&par);
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut uniform = move |lo: f64, hi: f64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            lo + (hi - lo) * (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let nominal = rhs::nominal();
+        const N_KNOWNS: usize = N_STATES + 3;
+        let input_nominal = [10.0, 10.0, 1000.0];
+        let known_nominal = |j: usize| {
+            if j < N_STATES {
+                nominal[j]
+            } else {
+                input_nominal[j - N_STATES]
+            }
+        };
+        let direction = |j: usize| {
+            let mut v = State::zeros();
+            let mut w = [0.0; 3];
+            if j < N_STATES {
+                v[j] = 1.0;
+            } else {
+                w[j - N_STATES] = 1.0;
+            }
+            (v, w)
+        };
+        let unknowns = |f: &State, o: &Outputs| -> Vec<f64> {
+            f.iter()
+                .copied()
+                .chain(OUTPUTS.iter().map(|(_, g)| g(o)))
+                .collect()
+        };
+        let (mut points, mut smooth, mut kinks, mut worst) = (0, 0, 0, 0.0_f64);
+        while points < 50 {
+            let u = Inputs {
+                u_wg: uniform(0.0, 100.0),
+                throttle: uniform(10.0, 100.0),
+                speed: uniform(1500.0, 6000.0),
+            };
+            let Some(s) = crate::plant::steady::solve(&par, &u) else {
+                continue;
+            };
+            let mut x = s.x;
+            for j in 0..=OMEGA_TC {
+                x[j] *= 1.0 + uniform(-0.03, 0.03);
+            }
+            x[Z1] += uniform(-5.0, 5.0);
+            x[Z2] += uniform(-5.0, 5.0);
+            points += 1;
+            // columns of the exact Jacobian at x and at the stencil's ends, and the
+            // extrapolated central difference
+            let mut exact = vec![];
+            let mut ends = vec![];
+            let mut fd = vec![];
+            for j in 0..N_KNOWNS {
+                let (v, w) = direction(j);
+                let h = 1e-4 * known_nominal(j);
+                let at = |s: f64| {
+                    let ui = Inputs {
+                        u_wg: u.u_wg + s * w[0],
+                        throttle: u.throttle + s * w[1],
+                        speed: u.speed + s * w[2],
+                    };
+                    (x + v * s, ui)
+                };
+                let dual = |s: f64| {
+                    let (xs, us) = at(s);
+                    let wi = Inputs {
+                        u_wg: w[0],
+                        throttle: w[1],
+                        speed: w[2],
+                    };
+                    let (f, o) = rhs::directional_derivative(&par, &d, &us, &xs, &v, &wi);
+                    unknowns(&f, &o)
+                };
+                let value = |s: f64| {
+                    let (xs, us) = at(s);
+                    let (f, o) = rhs::derivatives(&par, &us, &xs);
+                    unknowns(&f, &o)
+                };
+                let central = |k: f64| -> Vec<f64> {
+                    let (a, b) = (value(k * h), value(-k * h));
+                    a.iter()
+                        .zip(&b)
+                        .map(|(a, b)| (a - b) / (2.0 * k * h))
+                        .collect()
+                };
+                let (c1, c2) = (central(1.0), central(0.5));
+                fd.push(
+                    c1.iter()
+                        .zip(&c2)
+                        .map(|(c1, c2)| (4.0 * c2 - c1) / 3.0)
+                        .collect::<Vec<_>>(),
+                );
+                exact.push(dual(0.0));
+                ends.push((dual(-h), dual(h)));
+            }
+            for i in 0..exact[0].len() {
+                let row = (0..N_KNOWNS)
+                    .map(|j| exact[j][i].abs() * known_nominal(j))
+                    .fold(0.0, f64::max);
+                for j in 0..N_KNOWNS {
+                    let a = exact[j][i];
+                    let scale = a.abs().max(1e-4 * row / known_nominal(j));
+                    let (lo, hi) = (ends[j].0[i], ends[j].1[i]);
+                    if (lo - a).abs() > 1e-3 * scale || (hi - a).abs() > 1e-3 * scale {
+                        kinks += 1;
+                        continue;
+                    }
+                    smooth += 1;
+                    let e = if scale > 0.0 {
+                        (a - fd[j][i]).abs() / scale
+                    } else {
+                        fd[j][i].abs()
+                    };
+                    assert!(
+                        a.is_finite() && e <= 1e-6,
+                        "entry ({i}, {j}): {a} vs {}",
+                        fd[j][i]
+                    );
+                    worst = worst.max(e);
+                }
+            }
+        }
+        eprintln!("{smooth} smooth entries, worst relative error {worst:.2e}; {kinks} at kinks");
+        // most of the Jacobian is smooth: the test cannot pass by skipping
+        assert!(kinks * 20 < smooth, "{kinks} kinks, {smooth} smooth");
     }
 
     /// The declared dependencies of the derivatives and outputs are conservative: a

@@ -4,6 +4,8 @@
 //! (P2, P3) → position dynamics H(s) (P6) → clamp to [0, 100] %. Pressures are in Pa
 //! (the kPa values of docs/model.md §6.2 converted in [`Parameters`]), positions in %.
 
+use super::scalar::Scalar;
+
 use super::parameters::Parameters;
 
 /// Actuator position limits [%].
@@ -15,26 +17,26 @@ pub const X_MAX: f64 = super::parameters::FULL_PERCENT;
 /// p_ac below u_min, p_bc above u_max, and in between
 /// p_wg = p_ac + (p_bc − p_ac)·((1 + κ)·s − κ·s²), s = (u − u_min)/(u_max − u_min),
 /// which is a·u² + b·u + c with both continuity constraints built in.
-pub fn actuator_pressure(par: &Parameters, u_wg: f64, p_ac: f64, p_bc: f64) -> f64 {
+pub fn actuator_pressure<S: Scalar>(par: &Parameters, u_wg: S, p_ac: S, p_bc: S) -> S {
     blend(pressure_blend(par, u_wg), p_ac, p_bc)
 }
 
 /// The weight of p_bc in (P4) at duty cycle u_wg [%]: 0 below u_min, 1 above u_max,
 /// (1 + κ)·s − κ·s² in between [–] (a function of the input alone).
-pub fn pressure_blend(par: &Parameters, u_wg: f64) -> f64 {
+pub fn pressure_blend<S: Scalar>(par: &Parameters, u_wg: S) -> S {
     if u_wg < par.u_min {
-        0.0
+        S::cst(0.0)
     } else if u_wg > par.u_max {
-        1.0
+        S::cst(1.0)
     } else {
         let s = (u_wg - par.u_min) / (par.u_max - par.u_min);
-        (1.0 + par.kappa) * s - par.kappa * s * s
+        s * (1.0 + par.kappa) - s * par.kappa * s
     }
 }
 
 /// (P4) p_wg = p_ac + (p_bc − p_ac)·b for the weight b of [`pressure_blend`] [Pa]
 /// (exactly p_ac at b = 0 and p_bc at b = 1).
-pub fn blend(b: f64, p_ac: f64, p_bc: f64) -> f64 {
+pub fn blend<S: Scalar>(b: S, p_ac: S, p_bc: S) -> S {
     if b == 1.0 {
         p_bc
     } else {
@@ -44,20 +46,20 @@ pub fn blend(b: f64, p_ac: f64, p_bc: f64) -> f64 {
 
 /// p0(N) = p0_ref + slope·(N_c − N_lo), N_c = clamp(N, N_lo, N_hi) [Pa] (P1, docs/model.md §6.3.3:
 /// 134 kPa − 17 kPa·(N_c − 2500)/2000).
-pub fn opening_pressure(par: &Parameters, speed_rpm: f64) -> f64 {
+pub fn opening_pressure<S: Scalar>(par: &Parameters, speed_rpm: S) -> S {
     let n_c = speed_rpm.clamp(par.n_p0_lo, par.n_p0_hi);
-    par.p0_ref + par.p0_slope * (n_c - par.n_p0_lo)
+    (n_c - par.n_p0_lo) * par.p0_slope + par.p0_ref
 }
 
 /// (P1) static position x̄ = k(N)·(p_wg − p0(N)) [%] (k constant in speed, docs/model.md §6.3.3).
-pub fn static_position(par: &Parameters, p_wg: f64, speed_rpm: f64) -> f64 {
-    par.k_wg * (p_wg - opening_pressure(par, speed_rpm))
+pub fn static_position<S: Scalar>(par: &Parameters, p_wg: S, speed_rpm: S) -> S {
+    (p_wg - opening_pressure(par, speed_rpm)) * par.k_wg
 }
 
 /// (P2, P3) small-opening correction for an oscillation of amplitude A [%] that
 /// saturates at 0: m = clamp(x̄, −A, A), φ = arccos(−m/A),
 /// Δx = (A·sin φ + m·φ)/π − m, x_s = max(0, x̄ + Δx). A = 0 gives max(0, x̄).
-pub fn small_opening(x_bar: f64, amp: f64) -> f64 {
+pub fn small_opening<S: Scalar>(x_bar: S, amp: f64) -> S {
     if amp <= 0.0 {
         return x_bar.max(0.0);
     }
@@ -65,20 +67,20 @@ pub fn small_opening(x_bar: f64, amp: f64) -> f64 {
     let y = (-m / amp).clamp(-1.0, 1.0);
     let phi = y.acos();
     // sin(arccos y) = sqrt(1 − y²) on [−1, 1]
-    let sin_phi = (1.0 - y * y).max(0.0).sqrt();
-    let dx = (amp * sin_phi + m * phi) / std::f64::consts::PI - m;
+    let sin_phi = (S::cst(1.0) - y * y).max(0.0).sqrt();
+    let dx = (sin_phi * amp + m * phi) / std::f64::consts::PI - m;
     (x_bar + dx).max(0.0)
 }
 
 /// The static chain P4 → P1 → (P2, P3): the input x_s [%] of the position dynamics.
 /// With the correction switched off, x_s = max(0, x̄) (the A = 0 case).
-pub fn static_chain(
+pub fn static_chain<S: Scalar>(
     par: &Parameters,
-    u_wg: f64,
-    p_ac: f64,
-    p_bc: f64,
-    speed_rpm: f64,
-) -> (f64, f64) {
+    u_wg: S,
+    p_ac: S,
+    p_bc: S,
+    speed_rpm: S,
+) -> (S, S) {
     static_chain_at(
         par,
         pressure_blend(par, u_wg),
@@ -90,9 +92,9 @@ pub fn static_chain(
 
 /// [`static_chain`] with the input-only terms given: the (P4) weight `b`
 /// ([`pressure_blend`]) and the opening pressure `p0` [Pa] ([`opening_pressure`]).
-pub fn static_chain_at(par: &Parameters, b: f64, p0: f64, p_ac: f64, p_bc: f64) -> (f64, f64) {
+pub fn static_chain_at<S: Scalar>(par: &Parameters, b: S, p0: S, p_ac: S, p_bc: S) -> (S, S) {
     let p_wg = blend(b, p_ac, p_bc);
-    let x_bar = par.k_wg * (p_wg - p0);
+    let x_bar = (p_wg - p0) * par.k_wg;
     let amp = if par.small_opening_correction {
         par.amp_a
     } else {
@@ -104,15 +106,15 @@ pub fn static_chain_at(par: &Parameters, b: f64, p0: f64, p_ac: f64, p_bc: f64) 
 /// (P6) H(s) = (β·T·s + 1)/(T·s + 1)²: T·dz1/dt = x_s − z1, T·dz2/dt = z1 − z2.
 /// Returns (dz1/dt, dz2/dt) [%/s]. The lags always run (also with the dynamics
 /// switched off, where they are merely not used for the output).
-pub fn lag_rates(par: &Parameters, x_s: f64, z1: f64, z2: f64) -> (f64, f64) {
+pub fn lag_rates<S: Scalar>(par: &Parameters, x_s: S, z1: S, z2: S) -> (S, S) {
     ((x_s - z1) / par.t_wg, (z1 - z2) / par.t_wg)
 }
 
 /// (P6) output x_wg = clamp(β·z1 + (1 − β)·z2, 0, 100) [%]; with the position
 /// dynamics off (H = 1) x_wg = clamp(x_s, 0, 100).
-pub fn position(par: &Parameters, x_s: f64, z1: f64, z2: f64) -> f64 {
+pub fn position<S: Scalar>(par: &Parameters, x_s: S, z1: S, z2: S) -> S {
     let x = if par.position_dynamics {
-        par.beta_wg * z1 + (1.0 - par.beta_wg) * z2
+        z1 * par.beta_wg + z2 * (1.0 - par.beta_wg)
     } else {
         x_s
     };

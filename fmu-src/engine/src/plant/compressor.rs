@@ -1,66 +1,68 @@
 //! Compressor (docs/model.md §5.4, E6–E10): ellipse Ψ–Φ flow characteristic with the VEP4
 //! choke-side blend, quadratic efficiency in transformed coordinates.
 
+use super::scalar::Scalar;
+
 use super::derived::Derived;
 use super::parameters::Parameters;
 use super::turbo_shaft::omega_div;
 
 /// Compressor operating point.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Compressor {
+pub struct Compressor<S = f64> {
     /// Pressure ratio Π_c = p_c/p_af [–] (E6, raw).
-    pub pi_c: f64,
+    pub pi_c: S,
     /// Mass flow W_c [kg/s] (E8).
-    pub w_c: f64,
+    pub w_c: S,
     /// Efficiency η_c [–] (E9).
-    pub eta_c: f64,
+    pub eta_c: S,
     /// Outlet temperature T_c,out [K] (E10).
-    pub t_out: f64,
+    pub t_out: S,
     /// Torque Tq_c [N·m] (E10).
-    pub tq_c: f64,
+    pub tq_c: S,
 }
 
 /// The isentropic temperature rise Π̂^((γ−1)/γ) − 1 [–], Π̂ = max(Π_c, 1), shared by
 /// (E7) and (E10): the compressor's one power, as exp(((γ−1)/γ)·ln Π̂).
-pub fn isentropic_rise(d: &Derived, pi_c: f64) -> f64 {
+pub fn isentropic_rise<S: Scalar>(d: &Derived, pi_c: S) -> S {
     if pi_c > 1.0 {
-        (d.compressor_exponent * pi_c.ln()).exp() - 1.0
+        (pi_c.ln() * d.compressor_exponent).exp() - 1.0
     } else {
-        0.0
+        S::cst(0.0)
     }
 }
 
 /// Head parameter Ψ_c = 2·c_p,a·T_af·(Π̂^((γ−1)/γ) − 1)/Û_c² [–] (E7), Π̂ = max(Π, 1),
 /// Û_c = ω̂·D_c/2; `rise` = Π̂^((γ−1)/γ) − 1 from [`isentropic_rise`].
-pub fn head_parameter(par: &Parameters, rise: f64, t_af: f64, omega_tc: f64) -> f64 {
+pub fn head_parameter<S: Scalar>(par: &Parameters, rise: S, t_af: S, omega_tc: S) -> S {
     let u_hat = omega_div(omega_tc) * par.d_c / 2.0;
-    2.0 * par.cp_a * t_af * rise / (u_hat * u_hat)
+    t_af * (2.0 * par.cp_a) * rise / (u_hat * u_hat)
 }
 
 /// Flow parameter Φ_c = sqrt(max(0, (1 − K1·Ψ_c²)/K2)) [–] (E7).
-pub fn flow_parameter(par: &Parameters, psi_c: f64) -> f64 {
-    ((1.0 - par.k1_c * psi_c * psi_c) / par.k2_c)
+pub fn flow_parameter<S: Scalar>(par: &Parameters, psi_c: S) -> S {
+    ((S::cst(1.0) - psi_c * par.k1_c * psi_c) / par.k2_c)
         .max(0.0)
         .sqrt()
 }
 
 /// Mass flow W_c [kg/s] (E8). `omega_tc` is the clamped shaft speed [rad/s].
-pub fn mass_flow(
+pub fn mass_flow<S: Scalar>(
     par: &Parameters,
     d: &Derived,
-    p_af: f64,
-    t_af: f64,
-    p_c: f64,
-    omega_tc: f64,
-) -> f64 {
+    p_af: S,
+    t_af: S,
+    p_c: S,
+    omega_tc: S,
+) -> S {
     let pi_c = p_c / p_af;
     flow_at(par, p_af, t_af, pi_c, isentropic_rise(d, pi_c), omega_tc)
 }
 
 /// (E8) at Π_c = `pi_c` with its [`isentropic_rise`] `rise`.
-fn flow_at(par: &Parameters, p_af: f64, t_af: f64, pi_c: f64, rise: f64, omega_tc: f64) -> f64 {
+fn flow_at<S: Scalar>(par: &Parameters, p_af: S, t_af: S, pi_c: S, rise: S, omega_tc: S) -> S {
     let u_c = omega_tc * par.d_c / 2.0;
-    let scale = p_af * u_c * std::f64::consts::PI * par.d_c * par.d_c / (2.0 * par.r_a * t_af);
+    let scale = p_af * u_c * std::f64::consts::PI * par.d_c * par.d_c / (t_af * (2.0 * par.r_a));
     if pi_c >= 1.0 {
         scale * flow_parameter(par, head_parameter(par, rise, t_af, omega_tc))
     } else {
@@ -68,7 +70,7 @@ fn flow_at(par: &Parameters, p_af: f64, t_af: f64, pi_c: f64, rise: f64, omega_t
         // clamped at 0 so that W_c = W_fix below Π_ch.
         let w1 = scale / par.k2_c.sqrt();
         let f = ((pi_c - par.pi_c_choke) / (1.0 - par.pi_c_choke)).clamp(0.0, 1.0);
-        w1 * f + par.w_fix * (1.0 - f)
+        w1 * f + (S::cst(1.0) - f) * par.w_fix
     }
 }
 
@@ -76,29 +78,29 @@ fn flow_at(par: &Parameters, p_af: f64, t_af: f64, pi_c: f64, rise: f64, omega_t
 ///
 /// Deviation: the sources' upper bound is "< 1" (docs/model.md §9 D12); for a positive semi-definite Q (the
 /// baseline) η_c ≤ η_c,max < 1 anyway, and η_c,max is the natural bound otherwise.
-pub fn efficiency(par: &Parameters, p_af: f64, t_af: f64, pi_c: f64, w_c: f64) -> f64 {
+pub fn efficiency<S: Scalar>(par: &Parameters, p_af: S, t_af: S, pi_c: S, w_c: S) -> S {
     let w_corr = w_c * (t_af / par.t_std).sqrt() / (p_af / par.p_std);
     let x1 = w_corr - par.w_opt;
     let x2 = (pi_c.max(1.0) - 1.0).sqrt() + 1.0 - par.pi_opt;
-    let q = par.q11 * x1 * x1 + 2.0 * par.q12 * x1 * x2 + par.q22 * x2 * x2;
-    (par.eta_c_max - q).clamp(par.eta_c_min, par.eta_c_max)
+    let q = x1 * par.q11 * x1 + x1 * (2.0 * par.q12) * x2 + x2 * par.q22 * x2;
+    (S::cst(par.eta_c_max) - q).clamp(par.eta_c_min, par.eta_c_max)
 }
 
 /// The full compressor (E6–E10) at inlet (p_af [Pa], T_af [K]), outlet pressure p_c
 /// [Pa] and clamped shaft speed ω_tc [rad/s].
-pub fn compressor(
+pub fn compressor<S: Scalar>(
     par: &Parameters,
     d: &Derived,
-    p_af: f64,
-    t_af: f64,
-    p_c: f64,
-    omega_tc: f64,
-) -> Compressor {
+    p_af: S,
+    t_af: S,
+    p_c: S,
+    omega_tc: S,
+) -> Compressor<S> {
     let pi_c = p_c / p_af;
     let rise = isentropic_rise(d, pi_c);
     let w_c = flow_at(par, p_af, t_af, pi_c, rise, omega_tc);
     let eta_c = efficiency(par, p_af, t_af, pi_c, w_c);
-    let t_out = t_af * (1.0 + rise / eta_c);
+    let t_out = t_af * (rise / eta_c + 1.0);
     let tq_c = w_c * par.cp_a * (t_out - t_af) / omega_div(omega_tc);
     Compressor {
         pi_c,

@@ -1,5 +1,7 @@
 //! Adiabatic control volume (docs/model.md §5.2, E4): one function serves all six volumes.
 
+use super::scalar::Scalar;
+
 /// Thermodynamic properties of a gas (c_v and γ·R derived once in [`Gas::new`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Gas {
@@ -36,22 +38,22 @@ impl Gas {
 /// volume, and the temperature `t_in` [K] the stream has when it enters. When the
 /// flow leaves (w < 0), it leaves at the volume temperature and `t_in` is ignored.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Port {
+pub struct Port<S = f64> {
     /// Mass flow into the volume [kg/s] (negative = out).
-    pub w: f64,
+    pub w: S,
     /// Temperature of the entering stream [K].
-    pub t_in: f64,
+    pub t_in: S,
 }
 
 /// Derivatives of a control volume.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct VolumeRates {
+pub struct VolumeRates<S = f64> {
     /// dp/dt [Pa/s].
-    pub dp: f64,
+    pub dp: S,
     /// dT/dt [K/s].
-    pub dt: f64,
+    pub dt: S,
     /// dm/dt [kg/s] (for checks; m = p·V/(R·T)).
-    pub dm: f64,
+    pub dm: S,
 }
 
 /// (E4) for a volume `v` [m³] at pressure `p` [Pa] and temperature `t` [K]:
@@ -61,21 +63,27 @@ pub struct VolumeRates {
 ///
 /// with T_k the entering temperature for inflows and T for outflows (so an outflow
 /// contributes −W_out·R·T to m·c_v·dT/dt, as in docs/model.md §5.2).
-pub fn control_volume(gas: &Gas, v: f64, p: f64, t: f64, ports: &[Port]) -> VolumeRates {
+pub fn control_volume<S: Scalar>(
+    gas: &Gas,
+    v: f64,
+    p: S,
+    t: S,
+    ports: &[Port<S>],
+) -> VolumeRates<S> {
     let cv = gas.cv;
-    let mut dm = 0.0;
-    let mut wt = 0.0;
-    let mut energy = 0.0;
+    let mut dm = S::cst(0.0);
+    let mut wt = S::cst(0.0);
+    let mut energy = S::cst(0.0);
     for port in ports {
         let tk = if port.w > 0.0 { port.t_in } else { t };
         dm += port.w;
         wt += port.w * tk;
-        energy += port.w * (gas.cp * tk - cv * t);
+        energy += port.w * (tk * gas.cp - t * cv);
     }
     // m·c_v = p·V·c_v/(R·T)
     VolumeRates {
-        dp: gas.gamma_r / v * wt,
-        dt: energy * (gas.r * t) / (p * v * cv),
+        dp: wt * (gas.gamma_r / v),
+        dt: energy * (t * gas.r) / (p * v * cv),
         dm,
     }
 }

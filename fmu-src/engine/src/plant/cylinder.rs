@@ -1,48 +1,50 @@
 //! Cylinder air, fuel and exhaust flow (docs/model.md §5.7, E14–E16).
 
+use super::scalar::Scalar;
+
 use super::derived::Derived;
 use super::parameters::{Parameters, PA_PER_KPA};
 
 /// Cylinder flows.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Cylinder {
+pub struct Cylinder<S = f64> {
     /// Volumetric efficiency η_vol [–] (E15).
-    pub eta_vol: f64,
+    pub eta_vol: S,
     /// Air mass flow into the cylinders W_ac [kg/s] (E14).
-    pub w_ac: f64,
+    pub w_ac: S,
     /// Fuel mass flow W_f [kg/s] (E16).
-    pub w_f: f64,
+    pub w_f: S,
     /// Exhaust mass flow W_e = W_ac + W_f [kg/s] (E16).
-    pub w_e: f64,
+    pub w_e: S,
 }
 
 /// C_ηvol(p̃) = c4·p̃⁴ + … + c0 with p̃ = clamp(p_im, 25, 200 kPa) in kPa (E15).
-pub fn c_eta_vol(par: &Parameters, p_im: f64) -> f64 {
+pub fn c_eta_vol<S: Scalar>(par: &Parameters, p_im: S) -> S {
     let x = p_im.clamp(par.p_eta_vol_min, par.p_eta_vol_max) / PA_PER_KPA;
-    (((par.c4 * x + par.c3) * x + par.c2) * x + par.c1) * x + par.c0
+    (((x * par.c4 + par.c3) * x + par.c2) * x + par.c1) * x + par.c0
 }
 
 /// η_vol = C_ηvol(p̃)·(r_c − (p_em/p_im)^(1/γ_e))/(r_c − 1) (E15).
 ///
 /// Deviation: limited to ≥ 0 (no reverse flow through the cylinders), which only
 /// matters for p_em/p_im > r_c^γ_e ≈ 22, far outside the envelope.
-pub fn volumetric_efficiency(par: &Parameters, d: &Derived, p_im: f64, p_em: f64) -> f64 {
+pub fn volumetric_efficiency<S: Scalar>(par: &Parameters, d: &Derived, p_im: S, p_em: S) -> S {
     // (p_em/p_im)^(1/γ_e) as exp(ln(p_em/p_im)/γ_e)
-    let residual = (d.inv_gamma_e * (p_em / p_im).ln()).exp();
-    (c_eta_vol(par, p_im) * (par.r_c - residual) / (par.r_c - 1.0)).max(0.0)
+    let residual = ((p_em / p_im).ln() * d.inv_gamma_e).exp();
+    (c_eta_vol(par, p_im) * (S::cst(par.r_c) - residual) / (par.r_c - 1.0)).max(0.0)
 }
 
 /// (E14)–(E16) at p_im [Pa], T_im [K], p_em [Pa] and engine speed ω_e [rad/s].
-pub fn cylinder(
+pub fn cylinder<S: Scalar>(
     par: &Parameters,
     d: &Derived,
-    p_im: f64,
-    t_im: f64,
-    p_em: f64,
-    omega_e: f64,
-) -> Cylinder {
+    p_im: S,
+    t_im: S,
+    p_em: S,
+    omega_e: S,
+) -> Cylinder<S> {
     let eta_vol = volumetric_efficiency(par, d, p_im, p_em);
-    let w_ac = eta_vol * par.v_d * omega_e * p_im / (4.0 * std::f64::consts::PI * par.r_a * t_im);
+    let w_ac = eta_vol * par.v_d * omega_e * p_im / (t_im * (4.0 * std::f64::consts::PI * par.r_a));
     let w_f = w_ac / (par.lambda * par.afs);
     Cylinder {
         eta_vol,

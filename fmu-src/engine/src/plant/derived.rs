@@ -8,6 +8,8 @@
 //! them. Nothing here changes the model: every value equals the expression of its
 //! equation up to rounding (checked in the tests below and in the component tests).
 
+use super::scalar::Scalar;
+
 use super::actuator;
 use super::control_volume::Gas;
 use super::engine::omega_e;
@@ -70,33 +72,41 @@ impl Derived {
 /// Terms that depend only on the inputs (held over a communication step) and the
 /// parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct InputTerms {
+pub struct InputTerms<S = f64> {
     /// Throttle position α limited to [0, 100] % [%].
-    pub alpha: f64,
+    pub alpha: S,
     /// Throttle effective area A_th(α) [m²] (E13).
-    pub a_th: f64,
+    pub a_th: S,
     /// Engine speed ω_e = N·π/30 with N ≥ 0 [rad/s].
-    pub omega_e: f64,
+    pub omega_e: S,
     /// The speed part of the FMEP bracket (E19), (C_0 + C_1·S_p^e)·Π_bl [Pa].
-    pub fmep_speed: f64,
+    pub fmep_speed: S,
     /// Weight of p_bc in the actuator pressure p_wg (P4) at u_wg [–].
-    pub wg_blend: f64,
+    pub wg_blend: S,
     /// Wastegate opening pressure p0(N) [Pa] (P1).
-    pub p0: f64,
+    pub p0: S,
 }
 
 impl InputTerms {
     /// The terms for inputs `u` (throttle limited to [0, 100] %, speed to ≥ 0).
     pub fn new(par: &Parameters, u: &Inputs) -> InputTerms {
-        let alpha = u.throttle.clamp(0.0, FULL_PERCENT);
-        let w = omega_e(u.speed.max(0.0));
+        InputTerms::at(par, u.u_wg, u.throttle, u.speed)
+    }
+}
+
+impl<S: Scalar> InputTerms<S> {
+    /// The terms for the inputs u_wg [%], throttle [%] and speed [rpm] as numbers of
+    /// type `S` (with [`super::scalar::Dual`]: their derivatives along a direction).
+    pub fn at(par: &Parameters, u_wg: S, throttle: S, speed: S) -> InputTerms<S> {
+        let alpha = throttle.clamp(0.0, FULL_PERCENT);
+        let w = omega_e(speed.max(0.0));
         InputTerms {
             alpha,
             a_th: throttle::area(par, alpha),
             omega_e: w,
             fmep_speed: torque::fmep_speed_term(par, w),
-            wg_blend: actuator::pressure_blend(par, u.u_wg),
-            p0: actuator::opening_pressure(par, u.speed),
+            wg_blend: actuator::pressure_blend(par, u_wg),
+            p0: actuator::opening_pressure(par, speed),
         }
     }
 }

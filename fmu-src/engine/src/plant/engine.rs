@@ -13,6 +13,7 @@ use super::exhaust_system::exhaust_system_flow;
 use super::exhaust_temperature::manifold_inlet_temperature;
 use super::intercooler::{intercooler_flow, outlet_temperature};
 use super::parameters::Parameters;
+use super::scalar::{Dual, Scalar};
 use super::throttle::throttle_flow;
 use super::torque::{engine_torque, fmep_at};
 use super::turbine::turbine;
@@ -62,7 +63,7 @@ pub const P_FLOOR: f64 = 100.0;
 pub const T_FLOOR: f64 = 10.0;
 
 /// rpm → rad/s: ω_e = N·π/30.
-pub fn omega_e(speed_rpm: f64) -> f64 {
+pub fn omega_e<S: Scalar>(speed_rpm: S) -> S {
     speed_rpm * std::f64::consts::PI / 30.0
 }
 
@@ -107,9 +108,39 @@ pub fn derivatives(par: &Parameters, u: &Inputs, x: &State) -> (State, Outputs) 
     Dynamics::new(par, &Derived::new(par), *u).evaluate(x)
 }
 
+/// The directional derivative of [`derivatives`] at (x, u) along the state direction
+/// `v` and the input direction `w` (the rates of u_wg, throttle and speed):
+/// (∂f/∂x·v + ∂f/∂u·w, ∂y/∂x·v + ∂y/∂u·w), exact to rounding (forward-mode automatic
+/// differentiation: one evaluation of the RHS in [`Dual`] numbers). At a kink of a
+/// max/min/clamp the derivative is that of the branch the value lies on.
+pub fn directional_derivative(
+    par: &Parameters,
+    d: &Derived,
+    u: &Inputs,
+    x: &State,
+    v: &State,
+    w: &Inputs,
+) -> (State, Outputs) {
+    let it = InputTerms::at(
+        par,
+        Dual::new(u.u_wg, w.u_wg),
+        Dual::new(u.throttle, w.throttle),
+        Dual::new(u.speed, w.speed),
+    );
+    let xd = SVector::<Dual, N_STATES>::from_fn(|i, _| Dual::new(x[i], v[i]));
+    let (f, y) = evaluate(par, d, &it, &xd);
+    (f.map(|z| z.eps), y.map(|z| z.eps))
+}
+
 /// [`derivatives`] with the derived constants `d` of `par` and the input terms `it`
-/// of the inputs.
-fn evaluate(par: &Parameters, d: &Derived, it: &InputTerms, x: &State) -> (State, Outputs) {
+/// of the inputs, in numbers of type `S`: `f64`, or [`Dual`] for the directional
+/// derivative along the direction carried by `it` and `x`.
+pub fn evaluate<S: Scalar>(
+    par: &Parameters,
+    d: &Derived,
+    it: &InputTerms<S>,
+    x: &SVector<S, N_STATES>,
+) -> (SVector<S, N_STATES>, Outputs<S>) {
     let p = |i: usize| x[i].max(P_FLOOR);
     let t = |i: usize| x[i].max(T_FLOOR);
     let (p_af, t_af, p_c, t_c, p_ic, t_ic) = (p(P_AF), t(T_AF), p(P_C), t(T_C), p(P_IC), t(T_IC));
@@ -142,7 +173,7 @@ fn evaluate(par: &Parameters, d: &Derived, it: &InputTerms, x: &State) -> (State
         &[
             Port {
                 w: af.w,
-                t_in: par.t_amb,
+                t_in: S::cst(par.t_amb),
             },
             Port {
                 w: -comp.w_c,
@@ -234,14 +265,14 @@ fn evaluate(par: &Parameters, d: &Derived, it: &InputTerms, x: &State) -> (State
             },
             Port {
                 w: -es.w,
-                t_in: par.t_amb,
+                t_in: S::cst(par.t_amb),
             },
         ],
     );
     let d_omega = acceleration(par, x[OMEGA_TC], turb.tq_t, comp.tq_c);
     let (dz1, dz2) = actuator::lag_rates(par, x_s, x[Z1], x[Z2]);
 
-    let dx = State::from_column_slice(&[
+    let dx = SVector::from_column_slice(&[
         v_af.dp, v_af.dt, v_c.dp, v_c.dt, v_ic.dp, v_ic.dt, v_im.dp, v_im.dt, v_em.dp, v_em.dt,
         v_es.dp, v_es.dt, d_omega, dz1, dz2,
     ]);

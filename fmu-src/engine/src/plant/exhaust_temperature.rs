@@ -1,5 +1,7 @@
 //! Exhaust temperature (docs/model.md §5.9, E20–E21).
 
+use super::scalar::Scalar;
+
 use super::derived::Derived;
 use super::parameters::Parameters;
 
@@ -7,16 +9,16 @@ use super::parameters::Parameters;
 pub const W_E_MIN: f64 = 1e-6;
 
 /// (E20) engine-out temperature T_e = T_0 + K_t·W_e [K], W_e [kg/s].
-pub fn engine_out_temperature(par: &Parameters, w_e: f64) -> f64 {
-    par.t_0 + par.k_t * w_e
+pub fn engine_out_temperature<S: Scalar>(par: &Parameters, w_e: S) -> S {
+    w_e * par.k_t + par.t_0
 }
 
 /// (E21) T_em,in = T_amb + (T_e − T_amb)·exp(−h_tot·π·d_em·L_em·n_pipes/(W_e·c_p,e)) [K]
 /// (the conductance h_tot·π·d_em·L_em·n_pipes is [`Derived::ua_em`]).
-pub fn manifold_inlet_temperature(par: &Parameters, d: &Derived, w_e: f64) -> f64 {
+pub fn manifold_inlet_temperature<S: Scalar>(par: &Parameters, d: &Derived, w_e: S) -> S {
     let w = w_e.max(W_E_MIN);
     let t_e = engine_out_temperature(par, w);
-    par.t_amb + (t_e - par.t_amb) * (-d.ua_em / (w * par.cp_e)).exp()
+    (t_e - par.t_amb) * (S::cst(-d.ua_em) / (w * par.cp_e)).exp() + par.t_amb
 }
 
 #[cfg(test)]

@@ -2,6 +2,8 @@
 //! function serve every restriction of the plant (throttle, wastegate; air filter,
 //! intercooler, exhaust system). Flows are signed: positive from port 1 to port 2.
 
+use super::scalar::Scalar;
+
 /// Critical pressure ratio Π_cr = (2/(γ+1))^(γ/(γ−1)) [–] (E1).
 pub fn pi_critical(gamma: f64) -> f64 {
     (2.0 / (gamma + 1.0)).powf(gamma / (gamma - 1.0))
@@ -71,31 +73,31 @@ impl Orifice {
 
     /// Ψ(Π) of (E1) with one power: with q = Π*^(1/γ) = exp(ln Π*/γ),
     /// Π*^(2/γ) − Π*^((γ+1)/γ) = q²·(1 − Π*/q), so Ψ = q·sqrt(2γ/(γ−1)·(1 − Π*/q)).
-    pub fn psi(&self, pi: f64) -> f64 {
+    pub fn psi<S: Scalar>(&self, pi: S) -> S {
         let p = pi.max(self.pi_cr);
-        let q = (self.inv_gamma * p.ln()).exp();
-        q * (self.psi_factor * (1.0 - p / q)).max(0.0).sqrt()
+        let q = (p.ln() * self.inv_gamma).exp();
+        q * ((S::cst(1.0) - p / q) * self.psi_factor).max(0.0).sqrt()
     }
 
     /// Ψ_li(Π) of (E1), as [`psi_lin`].
-    pub fn psi_lin(&self, pi: f64) -> f64 {
+    pub fn psi_lin<S: Scalar>(&self, pi: S) -> S {
         if pi <= self.gas.pi_lin {
             self.psi(pi)
         } else {
-            self.lin_slope * (1.0 - pi)
+            (S::cst(1.0) - pi) * self.lin_slope
         }
     }
 
     /// Compressible flow (E2), as [`compressible`].
-    pub fn flow(&self, a_eff: f64, (p1, t1): (f64, f64), (p2, t2): (f64, f64)) -> Flow {
+    pub fn flow<S: Scalar>(&self, a_eff: S, (p1, t1): (S, S), (p2, t2): (S, S)) -> Flow<S> {
         let (pu, tu, pd, sign) = if p1 >= p2 {
             (p1, t1, p2, 1.0)
         } else {
             (p2, t2, p1, -1.0)
         };
-        let w = a_eff * pu / (self.gas.r * tu).sqrt() * self.psi_lin(pd / pu);
+        let w = a_eff * pu / (tu * self.gas.r).sqrt() * self.psi_lin(pd / pu);
         Flow {
-            w: sign * w,
+            w: w * sign,
             t_up: tu,
         }
     }
@@ -103,11 +105,11 @@ impl Orifice {
 
 /// A flow through a restriction and the temperature it carries.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Flow {
+pub struct Flow<S = f64> {
     /// Mass flow [kg/s], positive from port 1 to port 2.
-    pub w: f64,
+    pub w: S,
     /// Temperature of the actual upstream side [K].
-    pub t_up: f64,
+    pub t_up: S,
 }
 
 /// Compressible flow (E2): W = A_eff·p_us/sqrt(R·T_us)·Ψ_li(p_ds/p_us) [kg/s].
@@ -138,12 +140,12 @@ pub fn compressible(
 /// W = sign(Δp)·sqrt(p_u/(H·T_u))·sqrt(|Δp|) for |Δp| > p_lin, and
 /// sqrt(p_u/(H·T_u))·Δp/sqrt(p_lin) otherwise [kg/s], Δp = p1 − p2 [Pa],
 /// (p_u, T_u) the higher-pressure side.
-pub fn incompressible(h: f64, p_lin: f64, p1: f64, t1: f64, p2: f64, t2: f64) -> Flow {
+pub fn incompressible<S: Scalar>(h: f64, p_lin: f64, p1: S, t1: S, p2: S, t2: S) -> Flow<S> {
     let dp = p1 - p2;
     let (pu, tu) = if dp >= 0.0 { (p1, t1) } else { (p2, t2) };
-    let g = (pu / (h * tu)).sqrt();
+    let g = (pu / (tu * h)).sqrt();
     let w = if dp.abs() > p_lin {
-        dp.signum() * g * dp.abs().sqrt()
+        g * dp.signum() * dp.abs().sqrt()
     } else {
         g * dp / p_lin.sqrt()
     };

@@ -1,5 +1,7 @@
 //! Engine torque (docs/model.md §5.8, E17–E19).
 
+use super::scalar::Scalar;
+
 use super::parameters::Parameters;
 
 /// Scale of Δθ in the (E18) fit [deg].
@@ -15,44 +17,39 @@ pub fn ignition_efficiency(par: &Parameters) -> f64 {
 
 /// The speed part of the (E19) bracket, (C_0 + C_1·S_p^e)·Π_bl [Pa] with
 /// S_p = S·ω_e/π, at ω_e [rad/s] (constant while the speed input is held).
-pub fn fmep_speed_term(par: &Parameters, omega_e: f64) -> f64 {
-    let s_p = par.stroke * omega_e / std::f64::consts::PI;
-    (par.fmep_c0 + par.fmep_c1 * s_p.powf(par.fmep_sp_exp)) * par.pi_bl * PA_PER_BAR
+pub fn fmep_speed_term<S: Scalar>(par: &Parameters, omega_e: S) -> S {
+    let s_p = omega_e * par.stroke / std::f64::consts::PI;
+    (s_p.powf(par.fmep_sp_exp) * par.fmep_c1 + par.fmep_c0) * par.pi_bl * PA_PER_BAR
 }
 
 /// (E19) FMEP [Pa] at p_im [Pa] with the speed term of [`fmep_speed_term`];
 /// BMEP = C_tq1 + C_tq2·p_im.
-pub fn fmep_at(par: &Parameters, speed_term: f64, p_im: f64) -> f64 {
-    let bmep = par.c_tq1 + par.c_tq2 * p_im;
-    let bracket = speed_term + par.fmep_c_bmep * bmep;
-    par.xi_aux * bracket * (par.fmep_bore_ref / par.bore).sqrt()
+pub fn fmep_at<S: Scalar>(par: &Parameters, speed_term: S, p_im: S) -> S {
+    let bmep = p_im * par.c_tq2 + par.c_tq1;
+    let bracket = speed_term + bmep * par.fmep_c_bmep;
+    bracket * par.xi_aux * (par.fmep_bore_ref / par.bore).sqrt()
 }
 
 /// (E19) FMEP [Pa] at p_im [Pa] and ω_e [rad/s].
-pub fn fmep(par: &Parameters, p_im: f64, omega_e: f64) -> f64 {
+pub fn fmep<S: Scalar>(par: &Parameters, p_im: S, omega_e: S) -> S {
     fmep_at(par, fmep_speed_term(par, omega_e), p_im)
 }
 
 /// (E17) Tq_e = Tq_ig − V_D·(p_em − p_im)/(4π) − V_D·FMEP/(4π) [N·m], with
 /// Tq_ig = η_ign·η_otto·η_ig,ch·min(1, λ)·W_f·q_HV/ω_e, with `fmep` from [`fmep`].
 /// `omega_e` must be > 0.
-pub fn engine_torque(
+pub fn engine_torque<S: Scalar>(
     par: &Parameters,
-    fmep: f64,
-    w_f: f64,
-    p_im: f64,
-    p_em: f64,
-    omega_e: f64,
-) -> f64 {
-    let tq_ig = ignition_efficiency(par)
-        * par.eta_otto
-        * par.eta_ig_ch
-        * par.lambda.min(1.0)
-        * w_f
-        * par.q_hv
-        / omega_e;
+    fmep: S,
+    w_f: S,
+    p_im: S,
+    p_em: S,
+    omega_e: S,
+) -> S {
+    let efficiency = ignition_efficiency(par) * par.eta_otto * par.eta_ig_ch * par.lambda.min(1.0);
+    let tq_ig = w_f * efficiency * par.q_hv / omega_e;
     let four_pi = 4.0 * std::f64::consts::PI;
-    tq_ig - par.v_d * (p_em - p_im) / four_pi - par.v_d * fmep / four_pi
+    tq_ig - (p_em - p_im) * par.v_d / four_pi - fmep * par.v_d / four_pi
 }
 
 #[cfg(test)]

@@ -1,5 +1,7 @@
 //! Turbine (docs/model.md §5.10, E22–E25): Eriksson (2007) flow model, BSR-parabola efficiency.
 
+use super::scalar::Scalar;
+
 use super::derived::Derived;
 use super::parameters::{Parameters, PA_PER_KPA};
 use super::turbo_shaft::omega_div;
@@ -11,42 +13,44 @@ pub const DH_IS_MIN: f64 = 1e-3;
 
 /// Turbine operating point.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Turbine {
+pub struct Turbine<S = f64> {
     /// Pressure ratio Π_t = min(p_es/p_em, 1) [–] (E22).
-    pub pi_t: f64,
+    pub pi_t: S,
     /// Mass flow W_t [kg/s] (E22).
-    pub w_t: f64,
+    pub w_t: S,
     /// Isentropic enthalpy drop Δh_is [J/kg] (E23).
-    pub dh_is: f64,
+    pub dh_is: S,
     /// Blade speed ratio [–] (E23).
-    pub bsr: f64,
+    pub bsr: S,
     /// Efficiency η_t [–] (E24).
-    pub eta_t: f64,
+    pub eta_t: S,
     /// Outlet temperature T_t,out [K] (E25).
-    pub t_out: f64,
+    pub t_out: S,
     /// Torque Tq_t [N·m] (E25).
-    pub tq_t: f64,
+    pub tq_t: S,
 }
 
 /// (E22)–(E25) at inlet (p_em [Pa], T_em [K]), outlet p_es [Pa], clamped ω_tc [rad/s].
 /// The two powers of Π_t share one logarithm: Π_t^a = exp(a·ln Π_t).
-pub fn turbine(
+pub fn turbine<S: Scalar>(
     par: &Parameters,
     d: &Derived,
-    p_em: f64,
-    t_em: f64,
-    p_es: f64,
-    omega_tc: f64,
-) -> Turbine {
+    p_em: S,
+    t_em: S,
+    p_es: S,
+    omega_tc: S,
+) -> Turbine<S> {
     let pi_t = (p_es / p_em).min(1.0);
     let ln_pi_t = pi_t.ln();
-    let w_t = par.k1_t * (p_em / PA_PER_KPA) * (1.0 - (par.k2_t * ln_pi_t).exp()).max(EPS_T).sqrt()
+    let w_t = (p_em / PA_PER_KPA)
+        * par.k1_t
+        * (S::cst(1.0) - (ln_pi_t * par.k2_t).exp()).max(EPS_T).sqrt()
         / t_em.sqrt();
-    let expansion = 1.0 - (d.turbine_exponent * ln_pi_t).exp();
-    let dh_is = par.cp_e * t_em * expansion;
-    let bsr = (omega_tc * par.d_t / 2.0) / (2.0 * dh_is.max(DH_IS_MIN)).sqrt();
+    let expansion = S::cst(1.0) - (ln_pi_t * d.turbine_exponent).exp();
+    let dh_is = t_em * par.cp_e * expansion;
+    let bsr = (omega_tc * par.d_t / 2.0) / (dh_is.max(DH_IS_MIN) * 2.0).sqrt();
     let eta_t = efficiency(par, bsr);
-    let t_out = t_em * (1.0 - eta_t * expansion);
+    let t_out = t_em * (S::cst(1.0) - eta_t * expansion);
     let tq_t = w_t * eta_t * dh_is / omega_div(omega_tc);
     Turbine {
         pi_t,
@@ -60,9 +64,9 @@ pub fn turbine(
 }
 
 /// (E24) η_t = η_t,max·(1 − ((BSR − BSR_opt)/BSR_opt)²), clamped to [η_t,min, η_t,max].
-pub fn efficiency(par: &Parameters, bsr: f64) -> f64 {
+pub fn efficiency<S: Scalar>(par: &Parameters, bsr: S) -> S {
     let d = (bsr - par.bsr_opt) / par.bsr_opt;
-    (par.eta_t_max * (1.0 - d * d)).clamp(par.eta_t_min, par.eta_t_max)
+    ((S::cst(1.0) - d * d) * par.eta_t_max).clamp(par.eta_t_min, par.eta_t_max)
 }
 
 #[cfg(test)]

@@ -1,27 +1,29 @@
 //! Turbo shaft (docs/model.md §5.13, E29) with the speed clamp.
 
+use super::scalar::Scalar;
+
 use super::parameters::Parameters;
 
 /// Guard in every division by ω_tc or U_c: ω̂ = max(ω_tc, 1 rad/s) (docs/model.md §5.4, §8.5).
 pub const OMEGA_DIV_MIN: f64 = 1.0;
 
 /// ω̂ = max(ω, [`OMEGA_DIV_MIN`]) [rad/s].
-pub fn omega_div(omega: f64) -> f64 {
+pub fn omega_div<S: Scalar>(omega: S) -> S {
     omega.max(OMEGA_DIV_MIN)
 }
 
 /// clamp(ω_tc, 0, ω_max) [rad/s], used everywhere the speed enters (E29).
-pub fn clamp_speed(par: &Parameters, omega_tc: f64) -> f64 {
+pub fn clamp_speed<S: Scalar>(par: &Parameters, omega_tc: S) -> S {
     omega_tc.clamp(0.0, par.omega_max)
 }
 
 /// (E29) dω_tc/dt = (Tq_t − Tq_c − ξ_tc·ω)/J_tc [rad/s²] with ω = clamp(ω_tc), set
 /// to 0 at a bound when it points outward. `omega_tc` is the raw state.
-pub fn acceleration(par: &Parameters, omega_tc: f64, tq_t: f64, tq_c: f64) -> f64 {
+pub fn acceleration<S: Scalar>(par: &Parameters, omega_tc: S, tq_t: S, tq_c: S) -> S {
     let w = clamp_speed(par, omega_tc);
-    let a = (tq_t - tq_c - par.xi_tc * w) / par.j_tc;
+    let a = (tq_t - tq_c - w * par.xi_tc) / par.j_tc;
     if (omega_tc >= par.omega_max && a > 0.0) || (omega_tc <= 0.0 && a < 0.0) {
-        0.0
+        S::cst(0.0)
     } else {
         a
     }

@@ -1,0 +1,338 @@
+//! The number type of the right-hand side: `f64` for simulation, [`Dual`] for exact
+//! directional derivatives (forward-mode automatic differentiation).
+//!
+//! The plant's equations are written once, generic over [`Scalar`]; the `f64`
+//! instantiation calls the same `f64` operations as before (every method below is an
+//! inlined delegation), so simulation is as fast as with plain `f64` code. A [`Dual`]
+//! a + b·ε (ε² = 0) carries the derivative along one direction: evaluating the RHS at
+//! x + ε·v, u + ε·w gives f(x, u) + ε·(∂f/∂x·v + ∂f/∂u·w) to rounding error.
+//!
+//! At a kink (max, min, clamp) a dual takes the derivative of the branch that the
+//! value selects (the left branch at a tie), which is the one-sided derivative the
+//! integrator sees.
+
+use std::fmt::Debug;
+use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
+
+/// A real number of the RHS: `f64` or [`Dual`]. Parameters stay `f64`; an operation
+/// with an `f64` operand is written with the scalar on the left (`x * 2.0`).
+pub trait Scalar:
+    Copy
+    + Debug
+    + Default
+    + PartialEq
+    + PartialOrd
+    + PartialEq<f64>
+    + PartialOrd<f64>
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + Add<f64, Output = Self>
+    + Sub<f64, Output = Self>
+    + Mul<f64, Output = Self>
+    + Div<f64, Output = Self>
+    + AddAssign
+    + nalgebra::Scalar
+{
+    /// A constant (zero derivative).
+    fn cst(v: f64) -> Self;
+    /// The value (without derivative).
+    fn re(self) -> f64;
+    /// max(self, v), as `f64::max`.
+    fn max(self, v: f64) -> Self;
+    /// min(self, v), as `f64::min`.
+    fn min(self, v: f64) -> Self;
+    /// self limited to [lo, hi], as `f64::clamp`.
+    fn clamp(self, lo: f64, hi: f64) -> Self;
+    /// √self.
+    fn sqrt(self) -> Self;
+    /// ln self.
+    fn ln(self) -> Self;
+    /// e^self.
+    fn exp(self) -> Self;
+    /// self^n for a constant n.
+    fn powf(self, n: f64) -> Self;
+    /// arccos self.
+    fn acos(self) -> Self;
+    /// |self|.
+    fn abs(self) -> Self;
+    /// The sign of the value, as `f64::signum` (a constant).
+    fn signum(self) -> f64;
+}
+
+impl Scalar for f64 {
+    #[inline(always)]
+    fn cst(v: f64) -> f64 {
+        v
+    }
+    #[inline(always)]
+    fn re(self) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn max(self, v: f64) -> f64 {
+        f64::max(self, v)
+    }
+    #[inline(always)]
+    fn min(self, v: f64) -> f64 {
+        f64::min(self, v)
+    }
+    #[inline(always)]
+    fn clamp(self, lo: f64, hi: f64) -> f64 {
+        f64::clamp(self, lo, hi)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> f64 {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn ln(self) -> f64 {
+        f64::ln(self)
+    }
+    #[inline(always)]
+    fn exp(self) -> f64 {
+        f64::exp(self)
+    }
+    #[inline(always)]
+    fn powf(self, n: f64) -> f64 {
+        f64::powf(self, n)
+    }
+    #[inline(always)]
+    fn acos(self) -> f64 {
+        f64::acos(self)
+    }
+    #[inline(always)]
+    fn abs(self) -> f64 {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn signum(self) -> f64 {
+        f64::signum(self)
+    }
+}
+
+/// A dual number re + eps·ε with ε² = 0: the value and the derivative along one
+/// direction.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Dual {
+    /// The value.
+    pub re: f64,
+    /// The directional derivative.
+    pub eps: f64,
+}
+
+impl Dual {
+    /// re + eps·ε.
+    pub const fn new(re: f64, eps: f64) -> Dual {
+        Dual { re, eps }
+    }
+    /// f(re) with f'(re) = `slope` (chain rule).
+    #[inline]
+    fn chain(self, value: f64, slope: f64) -> Dual {
+        // a zero direction stays exactly zero (also where the slope is infinite)
+        let eps = if self.eps == 0.0 {
+            0.0
+        } else {
+            slope * self.eps
+        };
+        Dual::new(value, eps)
+    }
+}
+
+impl PartialEq<f64> for Dual {
+    fn eq(&self, o: &f64) -> bool {
+        self.re == *o
+    }
+}
+
+impl PartialOrd for Dual {
+    fn partial_cmp(&self, o: &Dual) -> Option<std::cmp::Ordering> {
+        self.re.partial_cmp(&o.re)
+    }
+}
+
+impl PartialOrd<f64> for Dual {
+    fn partial_cmp(&self, o: &f64) -> Option<std::cmp::Ordering> {
+        self.re.partial_cmp(o)
+    }
+}
+
+impl Add for Dual {
+    type Output = Dual;
+    fn add(self, o: Dual) -> Dual {
+        Dual::new(self.re + o.re, self.eps + o.eps)
+    }
+}
+
+impl Sub for Dual {
+    type Output = Dual;
+    fn sub(self, o: Dual) -> Dual {
+        Dual::new(self.re - o.re, self.eps - o.eps)
+    }
+}
+
+impl Mul for Dual {
+    type Output = Dual;
+    fn mul(self, o: Dual) -> Dual {
+        Dual::new(self.re * o.re, self.eps * o.re + self.re * o.eps)
+    }
+}
+
+impl Div for Dual {
+    type Output = Dual;
+    fn div(self, o: Dual) -> Dual {
+        let q = self.re / o.re;
+        Dual::new(q, (self.eps - q * o.eps) / o.re)
+    }
+}
+
+impl Neg for Dual {
+    type Output = Dual;
+    fn neg(self) -> Dual {
+        Dual::new(-self.re, -self.eps)
+    }
+}
+
+impl Add<f64> for Dual {
+    type Output = Dual;
+    fn add(self, o: f64) -> Dual {
+        Dual::new(self.re + o, self.eps)
+    }
+}
+
+impl Sub<f64> for Dual {
+    type Output = Dual;
+    fn sub(self, o: f64) -> Dual {
+        Dual::new(self.re - o, self.eps)
+    }
+}
+
+impl Mul<f64> for Dual {
+    type Output = Dual;
+    fn mul(self, o: f64) -> Dual {
+        Dual::new(self.re * o, self.eps * o)
+    }
+}
+
+impl Div<f64> for Dual {
+    type Output = Dual;
+    fn div(self, o: f64) -> Dual {
+        Dual::new(self.re / o, self.eps / o)
+    }
+}
+
+impl AddAssign for Dual {
+    fn add_assign(&mut self, o: Dual) {
+        *self = *self + o;
+    }
+}
+
+impl Scalar for Dual {
+    fn cst(v: f64) -> Dual {
+        Dual::new(v, 0.0)
+    }
+    fn re(self) -> f64 {
+        self.re
+    }
+    fn max(self, v: f64) -> Dual {
+        if self.re >= v || v.is_nan() {
+            self
+        } else {
+            Dual::cst(v)
+        }
+    }
+    fn min(self, v: f64) -> Dual {
+        if self.re <= v || v.is_nan() {
+            self
+        } else {
+            Dual::cst(v)
+        }
+    }
+    fn clamp(self, lo: f64, hi: f64) -> Dual {
+        if self.re < lo {
+            Dual::cst(lo)
+        } else if self.re > hi {
+            Dual::cst(hi)
+        } else {
+            self
+        }
+    }
+    fn sqrt(self) -> Dual {
+        let r = self.re.sqrt();
+        self.chain(r, 0.5 / r)
+    }
+    fn ln(self) -> Dual {
+        self.chain(self.re.ln(), 1.0 / self.re)
+    }
+    fn exp(self) -> Dual {
+        let e = self.re.exp();
+        self.chain(e, e)
+    }
+    fn powf(self, n: f64) -> Dual {
+        self.chain(self.re.powf(n), n * self.re.powf(n - 1.0))
+    }
+    fn acos(self) -> Dual {
+        self.chain(self.re.acos(), -1.0 / (1.0 - self.re * self.re).sqrt())
+    }
+    fn abs(self) -> Dual {
+        if self.re < 0.0 {
+            -self
+        } else {
+            self
+        }
+    }
+    fn signum(self) -> f64 {
+        self.re.signum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each rule against the hand derivative of a function of one variable.
+    #[test]
+    fn rules_match_hand_derivatives() {
+        let x = Dual::new(0.7, 1.0);
+        let close = |d: Dual, v: f64, s: f64| {
+            assert!(
+                (d.re - v).abs() < 1e-15 && (d.eps - s).abs() < 1e-14,
+                "{d:?} {v} {s}"
+            );
+        };
+        close(x * x * 3.0, 1.47, 4.2);
+        close(Dual::cst(1.0) / x, 1.0 / 0.7, -1.0 / 0.49);
+        close(x / (x + 1.0), 0.7 / 1.7, 1.0 / (1.7 * 1.7));
+        close(x.sqrt(), 0.7f64.sqrt(), 0.5 / 0.7f64.sqrt());
+        close(x.ln(), 0.7f64.ln(), 1.0 / 0.7);
+        close(x.exp(), 0.7f64.exp(), 0.7f64.exp());
+        close(x.powf(2.5), 0.7f64.powf(2.5), 2.5 * 0.7f64.powf(1.5));
+        close(x.acos(), 0.7f64.acos(), -1.0 / (1.0 - 0.49f64).sqrt());
+        close((-x).abs(), 0.7, 1.0);
+        close(x - x * 2.0, -0.7, -1.0);
+        close(-x + 2.0, 1.3, -1.0);
+        let mut s = x;
+        s += x;
+        close(s, 1.4, 2.0);
+        assert_eq!(x.signum(), 1.0);
+    }
+
+    /// The kinks pick the branch of the value; a constant stays constant at √0.
+    #[test]
+    fn kinks_and_constants() {
+        let x = Dual::new(2.0, 1.0);
+        assert_eq!(x.max(1.0), x);
+        assert_eq!(x.max(3.0), Dual::cst(3.0));
+        assert_eq!(x.min(1.0), Dual::cst(1.0));
+        assert_eq!(x.min(3.0), x);
+        assert_eq!(x.clamp(0.0, 1.0), Dual::cst(1.0));
+        assert_eq!(x.clamp(3.0, 4.0), Dual::cst(3.0));
+        assert_eq!(x.clamp(0.0, 4.0), x);
+        assert_eq!(Dual::cst(0.0).sqrt(), Dual::cst(0.0));
+        assert!(Dual::new(0.0, 1.0).sqrt().eps.is_infinite());
+        assert!(x > 1.5 && x < Dual::cst(2.5) && x == 2.0);
+        assert_eq!(Dual::cst(4.0).re(), 4.0);
+    }
+}
