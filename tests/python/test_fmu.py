@@ -32,7 +32,7 @@ def test_model_description_declares_units_and_capabilities(md):
     cs = md.coSimulation
     assert cs.canHandleVariableCommunicationStepSize
     assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
-    assert not cs.providesDirectionalDerivative
+    assert cs.providesDirectionalDerivative and md.modelExchange.providesDirectionalDerivative
     names = {v.name: v for v in md.modelVariables}
     for n in ["u_wg", "throttle", "speed"]:
         assert names[n].causality == "input"

@@ -38,6 +38,8 @@ def test_the_linear_model_agrees_with_the_fmu(fmu_path, runner, speed, u_wg, thr
 
 
 def test_matrices_are_named_and_stable(lin):
+    # the engine FMU provides exact directional derivatives: no finite differences
+    assert lin.jacobian == "directional derivatives (fmi2GetDirectionalDerivative)"
     assert lin.states[:3] == ["p_bc", "T_af", "p_ac"] and len(lin.states) == 15
     assert lin.inputs == ["u_wg", "throttle", "speed"]
     assert lin.outputs[0] == "p_ac" and len(lin.outputs) == 14
