@@ -4,9 +4,8 @@
 //! (P2, P3) → position dynamics H(s) (P6) → clamp to [0, 100] %. Pressures are in Pa
 //! (the kPa values of docs/model.md §6.2 converted in [`Parameters`]), positions in %.
 
-use super::scalar::Scalar;
-
 use super::parameters::Parameters;
+use super::scalar::Scalar;
 
 /// Actuator position limits [%].
 pub const X_MIN: f64 = 0.0;

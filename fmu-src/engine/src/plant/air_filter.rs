@@ -1,9 +1,8 @@
 //! Air filter (docs/model.md §5.3, E5): incompressible restriction from ambient to V_af.
 
-use super::scalar::Scalar;
-
 use super::parameters::Parameters;
 use super::restriction::{incompressible, Flow};
+use super::scalar::Scalar;
 
 /// (E5) W_af = (E3)(p_amb, T_amb → p_af; H_af, p_lin,af) [kg/s]; `p_af` [Pa], `t_af` [K].
 pub fn air_filter_flow<S: Scalar>(par: &Parameters, p_af: S, t_af: S) -> Flow<S> {

@@ -1,10 +1,9 @@
 //! Compressor (docs/model.md §5.4, E6–E10): ellipse Ψ–Φ flow characteristic with the VEP4
 //! choke-side blend, quadratic efficiency in transformed coordinates.
 
-use super::scalar::Scalar;
-
 use super::derived::Derived;
 use super::parameters::Parameters;
+use super::scalar::Scalar;
 use super::turbo_shaft::omega_div;
 
 /// Compressor operating point.

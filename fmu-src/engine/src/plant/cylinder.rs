@@ -1,9 +1,8 @@
 //! Cylinder air, fuel and exhaust flow (docs/model.md §5.7, E14–E16).
 
-use super::scalar::Scalar;
-
 use super::derived::Derived;
 use super::parameters::{Parameters, PA_PER_KPA};
+use super::scalar::Scalar;
 
 /// Cylinder flows.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -8,13 +8,12 @@
 //! them. Nothing here changes the model: every value equals the expression of its
 //! equation up to rounding (checked in the tests below and in the component tests).
 
-use super::scalar::Scalar;
-
 use super::actuator;
 use super::control_volume::Gas;
 use super::engine::omega_e;
 use super::parameters::{Parameters, FULL_PERCENT};
 use super::restriction::{CompressibleGas, Orifice};
+use super::scalar::Scalar;
 use super::throttle;
 use super::torque;
 use super::Inputs;

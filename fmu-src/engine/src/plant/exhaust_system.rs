@@ -1,9 +1,8 @@
 //! Exhaust system / catalyst (docs/model.md §5.12, E28).
 
-use super::scalar::Scalar;
-
 use super::parameters::Parameters;
 use super::restriction::{incompressible, Flow};
+use super::scalar::Scalar;
 
 /// (E28) W_es = (E3)(p_es, T_es → p_amb; H_es, p_lin,es) [kg/s]; reverse flow draws
 /// ambient air at T_amb.

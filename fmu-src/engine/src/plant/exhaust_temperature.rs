@@ -1,9 +1,8 @@
 //! Exhaust temperature (docs/model.md §5.9, E20–E21).
 
-use super::scalar::Scalar;
-
 use super::derived::Derived;
 use super::parameters::Parameters;
+use super::scalar::Scalar;
 
 /// Guard W_e > 0 in (E21) [kg/s] (docs/model.md §8.5).
 pub const W_E_MIN: f64 = 1e-6;

@@ -1,9 +1,8 @@
 //! Intercooler (docs/model.md §5.5, E11–E12).
 
-use super::scalar::Scalar;
-
 use super::parameters::Parameters;
 use super::restriction::{incompressible, Flow};
+use super::scalar::Scalar;
 
 /// (E11) W_ic = (E3)(p_c, T_c → p_ic; H_ic, p_lin,ic) [kg/s]. The temperature of the
 /// flow (`t_up`) is that of its upstream volume; use [`outlet_temperature`] for the

@@ -1,9 +1,8 @@
 //! Throttle (docs/model.md §5.6, E13): compressible restriction between V_ic and V_im.
 
-use super::scalar::Scalar;
-
 use super::parameters::Parameters;
 use super::restriction::{Flow, Orifice};
+use super::scalar::Scalar;
 
 /// Throttle plate angle θ = (gain·α + offset)·π/180 [rad], α [%] (E13: 0.86 and 4 deg).
 pub fn angle<S: Scalar>(par: &Parameters, alpha: S) -> S {

@@ -1,8 +1,7 @@
 //! Engine torque (docs/model.md §5.8, E17–E19).
 
-use super::scalar::Scalar;
-
 use super::parameters::Parameters;
+use super::scalar::Scalar;
 
 /// Scale of Δθ in the (E18) fit [deg].
 const DTHETA_SCALE: f64 = 100.0;

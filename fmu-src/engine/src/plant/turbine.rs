@@ -1,9 +1,8 @@
 //! Turbine (docs/model.md §5.10, E22–E25): Eriksson (2007) flow model, BSR-parabola efficiency.
 
-use super::scalar::Scalar;
-
 use super::derived::Derived;
 use super::parameters::{Parameters, PA_PER_KPA};
+use super::scalar::Scalar;
 use super::turbo_shaft::omega_div;
 
 /// ε_t of (E22): sqrt(max(ε_t, 1 − Π_t^k2)) [–] (docs/model.md §8.5).

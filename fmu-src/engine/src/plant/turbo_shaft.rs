@@ -1,8 +1,7 @@
 //! Turbo shaft (docs/model.md §5.13, E29) with the speed clamp.
 
-use super::scalar::Scalar;
-
 use super::parameters::Parameters;
+use super::scalar::Scalar;
 
 /// Guard in every division by ω_tc or U_c: ω̂ = max(ω_tc, 1 rad/s) (docs/model.md §5.4, §8.5).
 pub const OMEGA_DIV_MIN: f64 = 1.0;

@@ -1,9 +1,8 @@
 //! Wastegate flow (docs/model.md §5.11, E26–E27).
 
-use super::scalar::Scalar;
-
 use super::parameters::{Parameters, FULL_PERCENT};
 use super::restriction::{Flow, Orifice};
+use super::scalar::Scalar;
 
 /// (E26) A_wg = C_d,wg·A_wg,max·x_wg/100 [m²], x_wg [%].
 pub fn area<S: Scalar>(par: &Parameters, x_wg: S) -> S {
