@@ -116,6 +116,17 @@ def test_p13_big_turbo(experiment):
     assert _slow(m["big_small_lambda"]["rise_time_s"]) <= _slow(m["big_nominal_lambda"]["rise_time_s"])
 
 
+def test_lin_linearised_fmu_matches_map_and_step_fit(experiment):
+    r = experiment("LIN")
+    assert r["passed"], r["failed_checks"]
+    for speed, m in r["metrics"].items():
+        assert m["jacobian"].startswith("directional derivatives"), speed
+        # the eq. 7 reduction of the linear model and the step fit (P6) agree on T
+        assert m["eq7_linear"]["T"] == pytest.approx(m["eq7_step_fit"]["T"], rel=0.15), speed
+        for key in ("imc_linear", "imc_step_fit"):
+            assert m[key]["Kp"] > 0 and m[key]["Ki"] > 0, (speed, key)
+
+
 def test_p14_lambda_too_small_too_large(experiment):
     m = experiment("P14")["metrics"]
     small, mid, large = m["0.5"], m["2"], m["8"]
