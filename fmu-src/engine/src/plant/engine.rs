@@ -20,7 +20,7 @@ use super::turbine::turbine;
 use super::turbo_shaft::{acceleration, clamp_speed, omega_div};
 use super::wastegate::wastegate_flow;
 use super::{Inputs, Outputs, State, N_STATES};
-use crate::solver::jacobian::{grouped_fd_with, ColumnGroups};
+use crate::solver::jacobian::ColumnGroups;
 use crate::solver::OdeSystem;
 use nalgebra::SVector;
 use std::sync::OnceLock;
@@ -322,7 +322,7 @@ pub fn evaluate<S: Scalar>(
     (dx, out)
 }
 
-/// The plant as an [`OdeSystem`] for fixed inputs (default finite-difference Jacobian).
+/// The plant as an [`OdeSystem`] for fixed inputs (exact Jacobian, [`exact_jacobian`]).
 #[derive(Clone, Copy, Debug)]
 pub struct Dynamics<'a> {
     /// Parameters.
@@ -391,19 +391,57 @@ fn column_groups() -> &'static ColumnGroups<N_STATES> {
     GROUPS.get_or_init(|| ColumnGroups::new(&sparsity()))
 }
 
+/// The exact ∂f/∂x at (x, u) by forward-mode automatic differentiation, one [`Dual`]
+/// evaluation per column group of [`sparsity`]: the columns of a group are seeded
+/// together (ε on each of their states), and since no row depends on two columns of
+/// a group, the ε part of f_i is ∂f_i/∂x_j for the one column j of the group in row
+/// i's pattern. Entries outside the pattern are zero. Returns the number of
+/// evaluations (the number of groups).
+pub fn exact_jacobian(
+    par: &Parameters,
+    d: &Derived,
+    u: &Inputs,
+    x: &State,
+    jac: &mut nalgebra::SMatrix<f64, N_STATES, N_STATES>,
+) -> usize {
+    let groups = column_groups();
+    let it = InputTerms::at(
+        par,
+        Dual::cst(u.u_wg),
+        Dual::cst(u.throttle),
+        Dual::cst(u.speed),
+    );
+    jac.fill(0.0);
+    for g in 0..groups.n_groups {
+        let xd = SVector::<Dual, N_STATES>::from_fn(|j, _| {
+            Dual::new(x[j], if groups.group[j] == g { 1.0 } else { 0.0 })
+        });
+        let f = evaluate(par, d, &it, &xd).0;
+        for j in (0..N_STATES).filter(|&j| groups.group[j] == g) {
+            for i in 0..N_STATES {
+                if groups.pattern[i][j] {
+                    jac[(i, j)] = f[i].eps;
+                }
+            }
+        }
+    }
+    groups.n_groups
+}
+
 impl OdeSystem<N_STATES> for Dynamics<'_> {
     fn rhs(&self, _t: f64, x: &SVector<f64, N_STATES>, dxdt: &mut SVector<f64, N_STATES>) {
         *dxdt = self.evaluate(x).0;
     }
-    /// Column-grouped finite differences on [`sparsity`] (grouping cached).
+    /// Exact Jacobian ([`exact_jacobian`]); returns the number of dual evaluations
+    /// (one per column group).
     fn jacobian(
         &self,
-        t: f64,
+        _t: f64,
         x: &SVector<f64, N_STATES>,
-        f0: &SVector<f64, N_STATES>,
+        _f0: &SVector<f64, N_STATES>,
         jac: &mut nalgebra::SMatrix<f64, N_STATES, N_STATES>,
     ) -> usize {
-        grouped_fd_with(self, column_groups(), t, x, f0, jac)
+        exact_jacobian(self.par, self.derived, &self.u, x, jac)
     }
     fn nominal(&self) -> SVector<f64, N_STATES> {
         nominal()
@@ -429,10 +467,12 @@ mod tests {
     use super::*;
     use crate::plant::steady;
 
-    /// The cached grouping gives the Jacobian of the per-call grouping, bit for bit,
-    /// with one evaluation per group.
+    /// The exact Jacobian (one dual evaluation per group) equals, column by column,
+    /// the directional derivative along each unit vector (to rounding), and agrees with
+    /// the cached grouped finite differences to their truncation error; the cached
+    /// grouping gives the FD Jacobian of the per-call grouping bit for bit.
     #[test]
-    fn cached_column_groups_match_grouped_fd() {
+    fn exact_jacobian_matches_directional_derivatives_and_fd() {
         let par = Parameters::default();
         let d = Derived::new(&par);
         let u = Inputs {
@@ -444,13 +484,47 @@ mod tests {
         let sys = Dynamics::new(&par, &d, u);
         let mut f0 = State::zeros();
         sys.rhs(0.0, &x, &mut f0);
+        let mut exact = nalgebra::SMatrix::<f64, N_STATES, N_STATES>::zeros();
+        let n = sys.jacobian(0.0, &x, &f0, &mut exact);
+        assert_eq!(n, column_groups().n_groups);
+        assert!(n < N_STATES && exact[(P_C, P_C)] < 0.0);
+        let scale = nominal();
+        for j in 0..N_STATES {
+            let mut v = State::zeros();
+            v[j] = 1.0;
+            let zero = Inputs {
+                u_wg: 0.0,
+                throttle: 0.0,
+                speed: 0.0,
+            };
+            let col = directional_derivative(&par, &d, &u, &x, &v, &zero).0;
+            for i in 0..N_STATES {
+                let tol = 1e-12 * col[i].abs().max(1e-300);
+                assert!(
+                    (exact[(i, j)] - col[i]).abs() <= tol,
+                    "J[{i}][{j}] = {} vs {}",
+                    exact[(i, j)],
+                    col[i]
+                );
+            }
+        }
         let mut a = nalgebra::SMatrix::<f64, N_STATES, N_STATES>::zeros();
         let mut b = a;
-        let n = sys.jacobian(0.0, &x, &f0, &mut a);
-        let m = crate::solver::jacobian::grouped_fd(&sys, &sparsity(), 0.0, &x, &f0, &mut b);
-        assert_eq!((n, a), (m, b));
-        assert_eq!(n, column_groups().n_groups);
-        assert!(n < N_STATES && a[(P_C, P_C)] < 0.0);
+        let m =
+            crate::solver::jacobian::grouped_fd_with(&sys, column_groups(), 0.0, &x, &f0, &mut a);
+        let k = crate::solver::jacobian::grouped_fd(&sys, &sparsity(), 0.0, &x, &f0, &mut b);
+        assert_eq!((m, a), (k, b));
+        assert_eq!(m, n);
+        // FD vs exact, in the scaled norm of each row (entries · nominal_j / nominal_i)
+        for i in 0..N_STATES {
+            let row_max = (0..N_STATES)
+                .map(|j| (exact[(i, j)] * scale[j]).abs())
+                .fold(0.0, f64::max);
+            for j in 0..N_STATES {
+                let err = ((a[(i, j)] - exact[(i, j)]) * scale[j]).abs();
+                assert!(err <= 1e-5 * row_max, "FD J[{i}][{j}] off by {err:e}");
+            }
+        }
     }
 
     /// The sparsity pattern is conservative: the dense FD Jacobian has no entry
