@@ -13,14 +13,14 @@ use super::exhaust_system::exhaust_system_flow;
 use super::exhaust_temperature::manifold_inlet_temperature;
 use super::intercooler::{intercooler_flow, outlet_temperature};
 use super::parameters::Parameters;
-use super::scalar::{Dual, Scalar};
+use super::scalar::{Dual, DualN, Scalar};
 use super::throttle::throttle_flow;
 use super::torque::{engine_torque, fmep_at};
 use super::turbine::turbine;
 use super::turbo_shaft::{acceleration, clamp_speed, omega_div};
 use super::wastegate::wastegate_flow;
 use super::{Inputs, Outputs, State, N_STATES};
-use crate::solver::jacobian::ColumnGroups;
+use crate::solver::jacobian::{grouped_fd_with, ColumnGroups};
 use crate::solver::OdeSystem;
 use nalgebra::SVector;
 use std::sync::OnceLock;
@@ -135,6 +135,7 @@ pub fn directional_derivative(
 /// [`derivatives`] with the derived constants `d` of `par` and the input terms `it`
 /// of the inputs, in numbers of type `S`: `f64`, or [`Dual`] for the directional
 /// derivative along the direction carried by `it` and `x`.
+#[inline(always)]
 pub fn evaluate<S: Scalar>(
     par: &Parameters,
     d: &Derived,
@@ -391,49 +392,53 @@ fn column_groups() -> &'static ColumnGroups<N_STATES> {
     GROUPS.get_or_init(|| ColumnGroups::new(&sparsity()))
 }
 
-/// The exact ∂f/∂x at (x, u) by forward-mode automatic differentiation, one [`Dual`]
-/// evaluation per column group of [`sparsity`]: the columns of a group are seeded
-/// together (ε on each of their states), and since no row depends on two columns of
-/// a group, the ε part of f_i is ∂f_i/∂x_j for the one column j of the group in row
-/// i's pattern. Entries outside the pattern are zero. Returns the number of
-/// evaluations (the number of groups).
+/// Directions carried by the dual numbers of [`exact_jacobian`]: one per column group
+/// of [`sparsity`] (the test `jacobian_lanes_are_the_column_groups` keeps them equal).
+pub const JACOBIAN_LANES: usize = 11;
+
+/// The exact ∂f/∂x at (x, u) by forward-mode automatic differentiation in one
+/// evaluation of the RHS in [`DualN`] numbers, one direction per column group of
+/// [`sparsity`]: the columns of group g are seeded together in lane g, and since no
+/// row depends on two columns of a group, lane g of f_i is ∂f_i/∂x_j for the one
+/// column j of the group in row i's pattern. Entries outside the pattern are zero.
+/// Returns the number of RHS evaluations spent (1), or, should the groups outnumber
+/// the lanes, falls back to grouped finite differences.
 pub fn exact_jacobian(
-    par: &Parameters,
-    d: &Derived,
-    u: &Inputs,
+    sys: &Dynamics,
     x: &State,
     jac: &mut nalgebra::SMatrix<f64, N_STATES, N_STATES>,
 ) -> usize {
     let groups = column_groups();
-    let it = InputTerms::at(
-        par,
-        Dual::cst(u.u_wg),
-        Dual::cst(u.throttle),
-        Dual::cst(u.speed),
-    );
+    if groups.n_groups > JACOBIAN_LANES {
+        let mut f0 = State::zeros();
+        sys.rhs(0.0, x, &mut f0);
+        return grouped_fd_with(sys, groups, 0.0, x, &f0, jac) + 1;
+    }
+    type D = DualN<JACOBIAN_LANES>;
+    let u = &sys.u;
+    let it = InputTerms::at(sys.par, D::cst(u.u_wg), D::cst(u.throttle), D::cst(u.speed));
+    let xd = SVector::<D, N_STATES>::from_fn(|j, _| {
+        let mut eps = [0.0; JACOBIAN_LANES];
+        eps[groups.group[j]] = 1.0;
+        D::new(x[j], eps)
+    });
+    let f = evaluate(sys.par, sys.derived, &it, &xd).0;
     jac.fill(0.0);
-    for g in 0..groups.n_groups {
-        let xd = SVector::<Dual, N_STATES>::from_fn(|j, _| {
-            Dual::new(x[j], if groups.group[j] == g { 1.0 } else { 0.0 })
-        });
-        let f = evaluate(par, d, &it, &xd).0;
-        for j in (0..N_STATES).filter(|&j| groups.group[j] == g) {
-            for i in 0..N_STATES {
-                if groups.pattern[i][j] {
-                    jac[(i, j)] = f[i].eps;
-                }
+    for j in 0..N_STATES {
+        for i in 0..N_STATES {
+            if groups.pattern[i][j] {
+                jac[(i, j)] = f[i].eps[groups.group[j]];
             }
         }
     }
-    groups.n_groups
+    1
 }
 
 impl OdeSystem<N_STATES> for Dynamics<'_> {
     fn rhs(&self, _t: f64, x: &SVector<f64, N_STATES>, dxdt: &mut SVector<f64, N_STATES>) {
         *dxdt = self.evaluate(x).0;
     }
-    /// Exact Jacobian ([`exact_jacobian`]); returns the number of dual evaluations
-    /// (one per column group).
+    /// Exact Jacobian ([`exact_jacobian`]): one RHS evaluation in dual numbers.
     fn jacobian(
         &self,
         _t: f64,
@@ -441,7 +446,7 @@ impl OdeSystem<N_STATES> for Dynamics<'_> {
         _f0: &SVector<f64, N_STATES>,
         jac: &mut nalgebra::SMatrix<f64, N_STATES, N_STATES>,
     ) -> usize {
-        exact_jacobian(self.par, self.derived, &self.u, x, jac)
+        exact_jacobian(self, x, jac)
     }
     fn nominal(&self) -> SVector<f64, N_STATES> {
         nominal()
@@ -467,7 +472,7 @@ mod tests {
     use super::*;
     use crate::plant::steady;
 
-    /// The exact Jacobian (one dual evaluation per group) equals, column by column,
+    /// The exact Jacobian (one multi-direction dual evaluation) equals, column by column,
     /// the directional derivative along each unit vector (to rounding), and agrees with
     /// the cached grouped finite differences to their truncation error; the cached
     /// grouping gives the FD Jacobian of the per-call grouping bit for bit.
@@ -486,8 +491,8 @@ mod tests {
         sys.rhs(0.0, &x, &mut f0);
         let mut exact = nalgebra::SMatrix::<f64, N_STATES, N_STATES>::zeros();
         let n = sys.jacobian(0.0, &x, &f0, &mut exact);
-        assert_eq!(n, column_groups().n_groups);
-        assert!(n < N_STATES && exact[(P_C, P_C)] < 0.0);
+        assert_eq!(n, 1);
+        assert!(exact[(P_C, P_C)] < 0.0);
         let scale = nominal();
         for j in 0..N_STATES {
             let mut v = State::zeros();
@@ -514,7 +519,6 @@ mod tests {
             crate::solver::jacobian::grouped_fd_with(&sys, column_groups(), 0.0, &x, &f0, &mut a);
         let k = crate::solver::jacobian::grouped_fd(&sys, &sparsity(), 0.0, &x, &f0, &mut b);
         assert_eq!((m, a), (k, b));
-        assert_eq!(m, n);
         // FD vs exact, in the scaled norm of each row (entries · nominal_j / nominal_i)
         for i in 0..N_STATES {
             let row_max = (0..N_STATES)
@@ -525,6 +529,12 @@ mod tests {
                 assert!(err <= 1e-5 * row_max, "FD J[{i}][{j}] off by {err:e}");
             }
         }
+    }
+
+    /// The dual numbers of [`exact_jacobian`] carry exactly one lane per column group.
+    #[test]
+    fn jacobian_lanes_are_the_column_groups() {
+        assert_eq!(column_groups().n_groups, JACOBIAN_LANES);
     }
 
     /// The sparsity pattern is conservative: the dense FD Jacobian has no entry

@@ -288,6 +288,212 @@ impl Scalar for Dual {
     }
 }
 
+/// A dual number with `K` directions, re + Σ_k eps_k·ε_k (ε_k·ε_l = 0): the value and
+/// its derivatives along K directions at once, so that one evaluation of the RHS gives
+/// K directional derivatives (the transcendental functions are evaluated once).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DualN<const K: usize> {
+    /// The value.
+    pub re: f64,
+    /// The directional derivatives.
+    pub eps: [f64; K],
+}
+
+impl<const K: usize> Default for DualN<K> {
+    fn default() -> Self {
+        DualN::new(0.0, [0.0; K])
+    }
+}
+
+impl<const K: usize> DualN<K> {
+    /// re + Σ eps_k·ε_k.
+    pub const fn new(re: f64, eps: [f64; K]) -> Self {
+        DualN { re, eps }
+    }
+    /// Lane-wise combination a·self.eps + b·o.eps.
+    #[inline(always)]
+    fn lin(self, a: f64, o: Self, b: f64) -> [f64; K] {
+        std::array::from_fn(|k| a * self.eps[k] + b * o.eps[k])
+    }
+    /// Lane-wise scaling of the derivatives.
+    #[inline(always)]
+    fn scaled(self, a: f64) -> [f64; K] {
+        self.eps.map(|e| a * e)
+    }
+    /// f(re) with f'(re) = `slope` (chain rule); a zero lane stays exactly zero.
+    #[inline]
+    fn chain(self, value: f64, slope: f64) -> Self {
+        DualN::new(
+            value,
+            self.eps.map(|e| if e == 0.0 { 0.0 } else { slope * e }),
+        )
+    }
+}
+
+impl<const K: usize> PartialEq<f64> for DualN<K> {
+    fn eq(&self, o: &f64) -> bool {
+        self.re == *o
+    }
+}
+
+impl<const K: usize> PartialOrd for DualN<K> {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        self.re.partial_cmp(&o.re)
+    }
+}
+
+impl<const K: usize> PartialOrd<f64> for DualN<K> {
+    fn partial_cmp(&self, o: &f64) -> Option<std::cmp::Ordering> {
+        self.re.partial_cmp(o)
+    }
+}
+
+impl<const K: usize> Add for DualN<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        DualN::new(
+            self.re + o.re,
+            std::array::from_fn(|k| self.eps[k] + o.eps[k]),
+        )
+    }
+}
+
+impl<const K: usize> Sub for DualN<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        DualN::new(
+            self.re - o.re,
+            std::array::from_fn(|k| self.eps[k] - o.eps[k]),
+        )
+    }
+}
+
+impl<const K: usize> Mul for DualN<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        DualN::new(self.re * o.re, self.lin(o.re, o, self.re))
+    }
+}
+
+impl<const K: usize> Div for DualN<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn div(self, o: Self) -> Self {
+        let q = self.re / o.re;
+        let r = 1.0 / o.re;
+        DualN::new(q, self.lin(r, o, -q * r))
+    }
+}
+
+impl<const K: usize> Neg for DualN<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        DualN::new(-self.re, self.eps.map(|e| -e))
+    }
+}
+
+impl<const K: usize> Add<f64> for DualN<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: f64) -> Self {
+        DualN::new(self.re + o, self.eps)
+    }
+}
+
+impl<const K: usize> Sub<f64> for DualN<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: f64) -> Self {
+        DualN::new(self.re - o, self.eps)
+    }
+}
+
+impl<const K: usize> Mul<f64> for DualN<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, o: f64) -> Self {
+        DualN::new(self.re * o, self.scaled(o))
+    }
+}
+
+impl<const K: usize> Div<f64> for DualN<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn div(self, o: f64) -> Self {
+        DualN::new(self.re / o, self.eps.map(|e| e / o))
+    }
+}
+
+impl<const K: usize> AddAssign for DualN<K> {
+    #[inline(always)]
+    fn add_assign(&mut self, o: Self) {
+        *self = *self + o;
+    }
+}
+
+impl<const K: usize> Scalar for DualN<K> {
+    fn cst(v: f64) -> Self {
+        DualN::new(v, [0.0; K])
+    }
+    fn re(self) -> f64 {
+        self.re
+    }
+    fn max(self, v: f64) -> Self {
+        if self.re >= v || v.is_nan() {
+            self
+        } else {
+            Self::cst(v)
+        }
+    }
+    fn min(self, v: f64) -> Self {
+        if self.re <= v || v.is_nan() {
+            self
+        } else {
+            Self::cst(v)
+        }
+    }
+    fn clamp(self, lo: f64, hi: f64) -> Self {
+        if self.re < lo {
+            Self::cst(lo)
+        } else if self.re > hi {
+            Self::cst(hi)
+        } else {
+            self
+        }
+    }
+    fn sqrt(self) -> Self {
+        let r = self.re.sqrt();
+        self.chain(r, 0.5 / r)
+    }
+    fn ln(self) -> Self {
+        self.chain(self.re.ln(), 1.0 / self.re)
+    }
+    fn exp(self) -> Self {
+        let e = self.re.exp();
+        self.chain(e, e)
+    }
+    fn powf(self, n: f64) -> Self {
+        self.chain(self.re.powf(n), n * self.re.powf(n - 1.0))
+    }
+    fn acos(self) -> Self {
+        self.chain(self.re.acos(), -1.0 / (1.0 - self.re * self.re).sqrt())
+    }
+    fn abs(self) -> Self {
+        if self.re < 0.0 {
+            -self
+        } else {
+            self
+        }
+    }
+    fn signum(self) -> f64 {
+        self.re.signum()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -334,5 +540,28 @@ mod tests {
         assert!(Dual::new(0.0, 1.0).sqrt().eps.is_infinite());
         assert!(x > 1.5 && x < Dual::cst(2.5) && x == 2.0);
         assert_eq!(Dual::cst(4.0).re(), 4.0);
+    }
+
+    /// Every rule of [`DualN`] gives, lane by lane, what [`Dual`] gives along that lane.
+    #[test]
+    fn multi_direction_dual_matches_dual_per_lane() {
+        let a = DualN::<3>::new(0.7, [1.0, 0.0, -2.0]);
+        let b = DualN::<3>::new(1.9, [0.5, 3.0, 0.0]);
+        let f = |x: DualN<3>, y: DualN<3>| {
+            (x * y / (y - 0.3) + x.sqrt() * y.ln() + (-x).abs().exp() * 2.0).powf(1.5)
+                + (x / 2.0).acos()
+        };
+        let g = |x: Dual, y: Dual| {
+            (x * y / (y - 0.3) + x.sqrt() * y.ln() + (-x).abs().exp() * 2.0).powf(1.5)
+                + (x / 2.0).acos()
+        };
+        let r = f(a, b);
+        for k in 0..3 {
+            let s = g(Dual::new(a.re, a.eps[k]), Dual::new(b.re, b.eps[k]));
+            assert!((r.re - s.re).abs() < 1e-15 && (r.eps[k] - s.eps).abs() < 1e-13);
+        }
+        assert!(r.eps[1] != 0.0);
+        assert_eq!(a.max(1.0), DualN::cst(1.0));
+        assert_eq!(a.clamp(0.0, 0.5).eps, [0.0; 3]);
     }
 }
