@@ -123,13 +123,13 @@ pub fn directional_derivative(
 ) -> (State, Outputs) {
     let it = InputTerms::at(
         par,
-        Dual::new(u.u_wg, w.u_wg),
-        Dual::new(u.throttle, w.throttle),
-        Dual::new(u.speed, w.speed),
+        Dual::one(u.u_wg, w.u_wg),
+        Dual::one(u.throttle, w.throttle),
+        Dual::one(u.speed, w.speed),
     );
-    let xd = SVector::<Dual, N_STATES>::from_fn(|i, _| Dual::new(x[i], v[i]));
+    let xd = SVector::<Dual, N_STATES>::from_fn(|i, _| Dual::one(x[i], v[i]));
     let (f, y) = evaluate(par, d, &it, &xd);
-    (f.map(|z| z.eps), y.map(|z| z.eps))
+    (f.map(|z| z.eps[0]), y.map(|z| z.eps[0]))
 }
 
 /// [`derivatives`] with the derived constants `d` of `par` and the input terms `it`

@@ -114,177 +114,13 @@ impl Scalar for f64 {
 }
 
 /// A dual number re + eps·ε with ε² = 0: the value and the derivative along one
-/// direction.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Dual {
-    /// The value.
-    pub re: f64,
-    /// The directional derivative.
-    pub eps: f64,
-}
+/// direction (the directional derivatives of the FMU).
+pub type Dual = DualN<1>;
 
 impl Dual {
     /// re + eps·ε.
-    pub const fn new(re: f64, eps: f64) -> Dual {
-        Dual { re, eps }
-    }
-    /// f(re) with f'(re) = `slope` (chain rule).
-    #[inline]
-    fn chain(self, value: f64, slope: f64) -> Dual {
-        // a zero direction stays exactly zero (also where the slope is infinite)
-        let eps = if self.eps == 0.0 {
-            0.0
-        } else {
-            slope * self.eps
-        };
-        Dual::new(value, eps)
-    }
-}
-
-impl PartialEq<f64> for Dual {
-    fn eq(&self, o: &f64) -> bool {
-        self.re == *o
-    }
-}
-
-impl PartialOrd for Dual {
-    fn partial_cmp(&self, o: &Dual) -> Option<std::cmp::Ordering> {
-        self.re.partial_cmp(&o.re)
-    }
-}
-
-impl PartialOrd<f64> for Dual {
-    fn partial_cmp(&self, o: &f64) -> Option<std::cmp::Ordering> {
-        self.re.partial_cmp(o)
-    }
-}
-
-impl Add for Dual {
-    type Output = Dual;
-    fn add(self, o: Dual) -> Dual {
-        Dual::new(self.re + o.re, self.eps + o.eps)
-    }
-}
-
-impl Sub for Dual {
-    type Output = Dual;
-    fn sub(self, o: Dual) -> Dual {
-        Dual::new(self.re - o.re, self.eps - o.eps)
-    }
-}
-
-impl Mul for Dual {
-    type Output = Dual;
-    fn mul(self, o: Dual) -> Dual {
-        Dual::new(self.re * o.re, self.eps * o.re + self.re * o.eps)
-    }
-}
-
-impl Div for Dual {
-    type Output = Dual;
-    fn div(self, o: Dual) -> Dual {
-        let q = self.re / o.re;
-        Dual::new(q, (self.eps - q * o.eps) / o.re)
-    }
-}
-
-impl Neg for Dual {
-    type Output = Dual;
-    fn neg(self) -> Dual {
-        Dual::new(-self.re, -self.eps)
-    }
-}
-
-impl Add<f64> for Dual {
-    type Output = Dual;
-    fn add(self, o: f64) -> Dual {
-        Dual::new(self.re + o, self.eps)
-    }
-}
-
-impl Sub<f64> for Dual {
-    type Output = Dual;
-    fn sub(self, o: f64) -> Dual {
-        Dual::new(self.re - o, self.eps)
-    }
-}
-
-impl Mul<f64> for Dual {
-    type Output = Dual;
-    fn mul(self, o: f64) -> Dual {
-        Dual::new(self.re * o, self.eps * o)
-    }
-}
-
-impl Div<f64> for Dual {
-    type Output = Dual;
-    fn div(self, o: f64) -> Dual {
-        Dual::new(self.re / o, self.eps / o)
-    }
-}
-
-impl AddAssign for Dual {
-    fn add_assign(&mut self, o: Dual) {
-        *self = *self + o;
-    }
-}
-
-impl Scalar for Dual {
-    fn cst(v: f64) -> Dual {
-        Dual::new(v, 0.0)
-    }
-    fn re(self) -> f64 {
-        self.re
-    }
-    fn max(self, v: f64) -> Dual {
-        if self.re >= v || v.is_nan() {
-            self
-        } else {
-            Dual::cst(v)
-        }
-    }
-    fn min(self, v: f64) -> Dual {
-        if self.re <= v || v.is_nan() {
-            self
-        } else {
-            Dual::cst(v)
-        }
-    }
-    fn clamp(self, lo: f64, hi: f64) -> Dual {
-        if self.re < lo {
-            Dual::cst(lo)
-        } else if self.re > hi {
-            Dual::cst(hi)
-        } else {
-            self
-        }
-    }
-    fn sqrt(self) -> Dual {
-        let r = self.re.sqrt();
-        self.chain(r, 0.5 / r)
-    }
-    fn ln(self) -> Dual {
-        self.chain(self.re.ln(), 1.0 / self.re)
-    }
-    fn exp(self) -> Dual {
-        let e = self.re.exp();
-        self.chain(e, e)
-    }
-    fn powf(self, n: f64) -> Dual {
-        self.chain(self.re.powf(n), n * self.re.powf(n - 1.0))
-    }
-    fn acos(self) -> Dual {
-        self.chain(self.re.acos(), -1.0 / (1.0 - self.re * self.re).sqrt())
-    }
-    fn abs(self) -> Dual {
-        if self.re < 0.0 {
-            -self
-        } else {
-            self
-        }
-    }
-    fn signum(self) -> f64 {
-        self.re.signum()
+    pub const fn one(re: f64, eps: f64) -> Dual {
+        DualN::new(re, [eps])
     }
 }
 
@@ -501,10 +337,10 @@ mod tests {
     /// Each rule against the hand derivative of a function of one variable.
     #[test]
     fn rules_match_hand_derivatives() {
-        let x = Dual::new(0.7, 1.0);
+        let x = Dual::one(0.7, 1.0);
         let close = |d: Dual, v: f64, s: f64| {
             assert!(
-                (d.re - v).abs() < 1e-15 && (d.eps - s).abs() < 1e-14,
+                (d.re - v).abs() < 1e-15 && (d.eps[0] - s).abs() < 1e-14,
                 "{d:?} {v} {s}"
             );
         };
@@ -528,7 +364,7 @@ mod tests {
     /// The kinks pick the branch of the value; a constant stays constant at √0.
     #[test]
     fn kinks_and_constants() {
-        let x = Dual::new(2.0, 1.0);
+        let x = Dual::one(2.0, 1.0);
         assert_eq!(x.max(1.0), x);
         assert_eq!(x.max(3.0), Dual::cst(3.0));
         assert_eq!(x.min(1.0), Dual::cst(1.0));
@@ -537,12 +373,13 @@ mod tests {
         assert_eq!(x.clamp(3.0, 4.0), Dual::cst(3.0));
         assert_eq!(x.clamp(0.0, 4.0), x);
         assert_eq!(Dual::cst(0.0).sqrt(), Dual::cst(0.0));
-        assert!(Dual::new(0.0, 1.0).sqrt().eps.is_infinite());
+        assert!(Dual::one(0.0, 1.0).sqrt().eps[0].is_infinite());
         assert!(x > 1.5 && x < Dual::cst(2.5) && x == 2.0);
         assert_eq!(Dual::cst(4.0).re(), 4.0);
     }
 
-    /// Every rule of [`DualN`] gives, lane by lane, what [`Dual`] gives along that lane.
+    /// Every rule of [`DualN`] gives, lane by lane, what the one-lane [`Dual`] gives
+    /// along that lane: the lanes do not mix.
     #[test]
     fn multi_direction_dual_matches_dual_per_lane() {
         let a = DualN::<3>::new(0.7, [1.0, 0.0, -2.0]);
@@ -557,8 +394,8 @@ mod tests {
         };
         let r = f(a, b);
         for k in 0..3 {
-            let s = g(Dual::new(a.re, a.eps[k]), Dual::new(b.re, b.eps[k]));
-            assert!((r.re - s.re).abs() < 1e-15 && (r.eps[k] - s.eps).abs() < 1e-13);
+            let s = g(Dual::one(a.re, a.eps[k]), Dual::one(b.re, b.eps[k]));
+            assert!((r.re - s.re).abs() < 1e-15 && (r.eps[k] - s.eps[0]).abs() < 1e-13);
         }
         assert!(r.eps[1] != 0.0);
         assert_eq!(a.max(1.0), DualN::cst(1.0));
