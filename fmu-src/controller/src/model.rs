@@ -10,6 +10,7 @@
 
 use crate::controller::{Controller, Sample, State};
 use crate::tables::{Tables, MAX_REF_FILTER_STAGES};
+use fmi2::units;
 use fmi2::{
     Capabilities, Causality, Initial, Kind, Log, Model, ModelInfo, Reader, RealRow, Status,
     StepError, UnitDefinition, Variability, Variable, Writer,
@@ -155,52 +156,25 @@ const OUTPUTS: &[(RealRow, OutputFn)] = &[
     (("p_ref_clamped", "Pa", Some("kPa"), 0.0, P_MAX, 1e5, "Reference clamped to the reachable range r_c (the reference filter's input)"), |o| o.p_ref_c),
 ];
 
-/// A unit: name, exponents of (kg, m, s, A, K, mol, cd, rad), factor to the base
-/// unit, display units.
-const fn unit(
-    name: &'static str,
-    exponents: [i8; 8],
-    factor: f64,
-    display: &'static [(&'static str, f64, f64)],
-) -> UnitDefinition {
-    UnitDefinition {
-        name,
-        exponents,
-        factor,
-        offset: 0.0,
-        display,
-    }
-}
-
 /// The units of the table (Pa, rpm and % as the engine declares them).
 pub const UNITS: &[UnitDefinition] = &[
-    unit(
-        "Pa",
-        [1, -1, -2, 0, 0, 0, 0, 0],
-        1.0,
-        &[("kPa", 1e-3, 0.0), ("bar", 1e-5, 0.0)],
-    ),
-    unit(
-        "rpm",
-        [0, 0, -1, 0, 0, 0, 0, 1],
-        std::f64::consts::PI / 30.0,
-        &[],
-    ),
-    unit("%", [0; 8], 0.01, &[]),
-    unit("s", [0, 0, 1, 0, 0, 0, 0, 0], 1.0, &[("ms", 1e3, 0.0)]),
-    unit(
+    units::PASCAL,
+    units::RPM,
+    units::PERCENT,
+    UnitDefinition::new("s", [0, 0, 1, 0, 0, 0, 0, 0], 1.0, &[("ms", 1e3, 0.0)]),
+    UnitDefinition::new(
         "%/Pa",
         [-1, 1, 2, 0, 0, 0, 0, 0],
         0.01,
         &[("%/kPa", 1e3, 0.0)],
     ),
-    unit(
+    UnitDefinition::new(
         "%/(Pa.s)",
         [-1, 1, 1, 0, 0, 0, 0, 0],
         0.01,
         &[("%/(kPa.s)", 1e3, 0.0)],
     ),
-    unit(
+    UnitDefinition::new(
         "%.s/Pa",
         [-1, 1, 3, 0, 0, 0, 0, 0],
         0.01,

@@ -9,6 +9,7 @@ use crate::plant::engine::{
 use crate::plant::parameters::{BASELINE_JSON, REALS, SWITCHES};
 use crate::plant::{Envelope, Inputs, Outputs, Parameters, Plant, State, N_STATES};
 use crate::solver::WarmState;
+use fmi2::units;
 use fmi2::{
     Capabilities, Causality, ContinuousState, Initial, Kind, Log, Model, ModelExchange,
     ModelExchangeInfo, ModelInfo, Reader, RealRow, Status, StepError, UnitDefinition, Variability,
@@ -243,81 +244,54 @@ const OUTPUTS: &[(RealRow, OutputFn)] = &[
     ),
 ];
 
-/// A unit: name, exponents of (kg, m, s, A, K, mol, cd, rad), factor to the base
-/// unit, display units.
-const fn unit(
-    name: &'static str,
-    exponents: [i8; 8],
-    factor: f64,
-    display: &'static [(&'static str, f64, f64)],
-) -> UnitDefinition {
-    UnitDefinition {
-        name,
-        exponents,
-        factor,
-        offset: 0.0,
-        display,
-    }
-}
-
 /// The units of the table.
 pub const UNITS: &[UnitDefinition] = &[
-    unit(
-        "Pa",
-        [1, -1, -2, 0, 0, 0, 0, 0],
-        1.0,
-        &[("kPa", 1e-3, 0.0), ("bar", 1e-5, 0.0)],
-    ),
-    unit(
+    units::PASCAL,
+    UnitDefinition::new(
         "K",
         [0, 0, 0, 0, 1, 0, 0, 0],
         1.0,
         &[("degC", 1.0, -273.15)],
     ),
-    unit(
-        "rpm",
-        [0, 0, -1, 0, 0, 0, 0, 1],
-        std::f64::consts::PI / 30.0,
-        &[],
-    ),
-    unit(
+    units::RPM,
+    UnitDefinition::new(
         "rad/s",
         [0, 0, -1, 0, 0, 0, 0, 1],
         1.0,
         &[("rpm", 30.0 / std::f64::consts::PI, 0.0)],
     ),
-    unit("%", [0; 8], 0.01, &[]),
-    unit(
+    units::PERCENT,
+    UnitDefinition::new(
         "Pa/s",
         [1, -1, -3, 0, 0, 0, 0, 0],
         1.0,
         &[("kPa/s", 1e-3, 0.0)],
     ),
-    unit("K/s", [0, 0, -1, 0, 1, 0, 0, 0], 1.0, &[]),
-    unit("rad/s2", [0, 0, -2, 0, 0, 0, 0, 1], 1.0, &[]),
-    unit("%/s", [0, 0, -1, 0, 0, 0, 0, 0], 0.01, &[]),
-    unit("1", [0; 8], 1.0, &[]),
-    unit("kg/s", [1, 0, -1, 0, 0, 0, 0, 0], 1.0, &[]),
-    unit("N.m", [1, 2, -2, 0, 0, 0, 0, 0], 1.0, &[]),
-    unit("kg.m2", [1, 2, 0, 0, 0, 0, 0, 0], 1.0, &[]),
-    unit("N.m.s/rad", [1, 2, -1, 0, 0, 0, 0, -1], 1.0, &[]),
-    unit("m", [0, 1, 0, 0, 0, 0, 0, 0], 1.0, &[("mm", 1e3, 0.0)]),
-    unit("m2", [0, 2, 0, 0, 0, 0, 0, 0], 1.0, &[]),
-    unit("m3", [0, 3, 0, 0, 0, 0, 0, 0], 1.0, &[("l", 1e3, 0.0)]),
-    unit("s", [0, 0, 1, 0, 0, 0, 0, 0], 1.0, &[]),
-    unit(
+    UnitDefinition::new("K/s", [0, 0, -1, 0, 1, 0, 0, 0], 1.0, &[]),
+    UnitDefinition::new("rad/s2", [0, 0, -2, 0, 0, 0, 0, 1], 1.0, &[]),
+    UnitDefinition::new("%/s", [0, 0, -1, 0, 0, 0, 0, 0], 0.01, &[]),
+    UnitDefinition::new("1", [0; 8], 1.0, &[]),
+    UnitDefinition::new("kg/s", [1, 0, -1, 0, 0, 0, 0, 0], 1.0, &[]),
+    UnitDefinition::new("N.m", [1, 2, -2, 0, 0, 0, 0, 0], 1.0, &[]),
+    UnitDefinition::new("kg.m2", [1, 2, 0, 0, 0, 0, 0, 0], 1.0, &[]),
+    UnitDefinition::new("N.m.s/rad", [1, 2, -1, 0, 0, 0, 0, -1], 1.0, &[]),
+    UnitDefinition::new("m", [0, 1, 0, 0, 0, 0, 0, 0], 1.0, &[("mm", 1e3, 0.0)]),
+    UnitDefinition::new("m2", [0, 2, 0, 0, 0, 0, 0, 0], 1.0, &[]),
+    UnitDefinition::new("m3", [0, 3, 0, 0, 0, 0, 0, 0], 1.0, &[("l", 1e3, 0.0)]),
+    UnitDefinition::new("s", [0, 0, 1, 0, 0, 0, 0, 0], 1.0, &[]),
+    UnitDefinition::new(
         "deg",
         [0, 0, 0, 0, 0, 0, 0, 1],
         std::f64::consts::PI / 180.0,
         &[],
     ),
-    unit(
+    UnitDefinition::new(
         "%/Pa",
         [-1, 1, 2, 0, 0, 0, 0, 0],
         0.01,
         &[("%/kPa", 1e3, 0.0)],
     ),
-    unit(
+    UnitDefinition::new(
         "Pa/rpm",
         [1, -1, -1, 0, 0, 0, 0, -1],
         30.0 / std::f64::consts::PI,

@@ -30,6 +30,7 @@ pub mod variables;
 
 pub use snapshot::{Reader, Writer};
 pub use types::Status;
+pub use variables::units;
 pub use variables::{
     BaseType, Capabilities, Causality, ContinuousState, Initial, Kind, ModelExchangeInfo,
     ModelInfo, RealRow, UnitDefinition, Variability, Variable,

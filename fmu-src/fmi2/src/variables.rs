@@ -199,6 +199,48 @@ pub struct UnitDefinition {
     pub display: &'static [(&'static str, f64, f64)],
 }
 
+impl UnitDefinition {
+    /// A unit without offset: name, exponents of (kg, m, s, A, K, mol, cd, rad),
+    /// factor to the base unit, display units (name, factor, offset).
+    pub const fn new(
+        name: &'static str,
+        exponents: [i8; 8],
+        factor: f64,
+        display: &'static [(&'static str, f64, f64)],
+    ) -> UnitDefinition {
+        UnitDefinition {
+            name,
+            exponents,
+            factor,
+            offset: 0.0,
+            display,
+        }
+    }
+}
+
+/// Units that FMUs connected to each other declare alike (a connection needs the
+/// same unit on both sides), declared once here.
+pub mod units {
+    use super::UnitDefinition;
+
+    /// Pressure [Pa], displayed in kPa or bar.
+    pub const PASCAL: UnitDefinition = UnitDefinition::new(
+        "Pa",
+        [1, -1, -2, 0, 0, 0, 0, 0],
+        1.0,
+        &[("kPa", 1e-3, 0.0), ("bar", 1e-5, 0.0)],
+    );
+    /// Rotational speed [rpm] = π/30 rad/s.
+    pub const RPM: UnitDefinition = UnitDefinition::new(
+        "rpm",
+        [0, 0, -1, 0, 0, 0, 0, 1],
+        std::f64::consts::PI / 30.0,
+        &[],
+    );
+    /// Percent [%] = 0.01.
+    pub const PERCENT: UnitDefinition = UnitDefinition::new("%", [0; 8], 0.01, &[]);
+}
+
 /// The model-level facts of the description.
 #[derive(Clone, Debug)]
 pub struct ModelInfo {

@@ -5,6 +5,7 @@
 //! schedules' values at t (no delay, no interpolation between points).
 
 use crate::schedule::{Ramp, Signal};
+use fmi2::units;
 use fmi2::{
     Capabilities, Causality, Initial, Kind, Log, Model, ModelInfo, Reader, StepError,
     UnitDefinition, Variability, Variable, Writer,
@@ -93,27 +94,9 @@ fn spec(sig: Sig) -> &'static SignalSpec {
 
 /// The units of the table (as the engine declares them: SI with display units).
 pub const UNITS: &[UnitDefinition] = &[
-    UnitDefinition {
-        name: "Pa",
-        exponents: [1, -1, -2, 0, 0, 0, 0, 0],
-        factor: 1.0,
-        offset: 0.0,
-        display: &[("kPa", 1e-3, 0.0), ("bar", 1e-5, 0.0)],
-    },
-    UnitDefinition {
-        name: "rpm",
-        exponents: [0, 0, -1, 0, 0, 0, 0, 1],
-        factor: std::f64::consts::PI / 30.0,
-        offset: 0.0,
-        display: &[],
-    },
-    UnitDefinition {
-        name: "s",
-        exponents: [0, 0, 1, 0, 0, 0, 0, 0],
-        factor: 1.0,
-        offset: 0.0,
-        display: &[],
-    },
+    units::PASCAL,
+    units::RPM,
+    UnitDefinition::new("s", [0, 0, 1, 0, 0, 0, 0, 0], 1.0, &[]),
 ];
 
 /// Model-level facts.
