@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BoostController" guid="{b136064f-5998-87e9-a455-17b199390ea5}" description="Discrete boost pressure controller for WastegateEngine: feedforward map + speed-scheduled IMC PID (Thomasson et al., IFAC 2009, Sec. 3.2 and eq. 8) with a reference filter and integrator management" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="boost-controller 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BoostController" guid="{0d11f242-e635-f31a-b3cd-3e0674622616}" description="Discrete boost pressure controller for WastegateEngine: feedforward map + speed-scheduled IMC PID (Thomasson et al., IFAC 2009, Sec. 3.2 and eq. 8) with a reference filter and integrator management" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="boost-controller 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BoostController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="kPa" factor="0.001"/><DisplayUnit name="bar" factor="1e-5"/></Unit>
@@ -68,7 +68,7 @@
       <Real unit="Pa" displayUnit="kPa" min="0.0" max="2000000.0" nominal="100000.0"/>
     </ScalarVariable>
     <!-- 13 -->
-    <ScalarVariable name="tables" valueReference="12" description="Controller tables (JSON, schema boost-controller/1: feedforward map, K/zeta/T, lambda and tau_ref per speed, filter constants): a file name in the FMU&apos;s resources/ or an absolute path. Written by `python -m validation calibrate`" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tables" valueReference="12" description="Controller tables (JSON, schema boost-controller/2: feedforward map, K/zeta/T, lambda and tau_ref per speed, filter constants): a file name in the FMU&apos;s resources/ or an absolute path. Written by `python -m validation calibrate`" causality="parameter" variability="fixed" initial="exact">
       <String start="controller-baseline.json"/>
     </ScalarVariable>
     <!-- 14 -->

@@ -11,7 +11,11 @@ low-pass, conditional integration. Added:
 - **integrator management**: the integrator is frozen while the filtered
   reference is still moving (``|r_c - r_f| > freeze_band``), and otherwise
   integrates the error clipped to ``+-integrator_clip``; conditional integration
-  at the output limits stays;
+  stays, at the wastegate's **effective** limits: the duty that holds the valve on
+  its seat at the *measured* boost (a table from the actuator model, eqs. 1-4),
+  compared with both the command and the command lagged by the actuator's time
+  constant (eq. 6), so that the integrator does not charge while the valve is shut
+  and the turbo spools up (e.g. a turbo bigger or slower than the one tuned on);
 - a small lambda(N) chosen for settling time and IAE (:mod:`validation.tune`);
 - a **feedforward accurate to a fraction of a kPa** (rows dense in speed where
   the map bends, inverted in normalised pressure, see below);
@@ -47,11 +51,16 @@ value = vs[i] + w * (vs[i+1] - vs[i]).
 7. v = u_ff + Kp e + I + D; u = min(max(v, u_min), u_max).
 8. Integrator (after computing u, so it acts from the next sample on):
    moving = |r_c - r_f| > freeze_band;
-   the authority limits at N: u_top = FF(hi, N), u_bot = FF(lo, N) (the duty
-   where the wastegate is just shut / just fully open in steady state: a duty
-   beyond them only moves the actuator faster, so the loop is effectively
-   saturated there, e.g. while the turbo spools up at low speed);
-   pushes_out = (v > min(u_top, u_max) and e > 0) or (v < max(u_bot, u_min) and e < 0);
+   the lagged command: on the first sample after :meth:`reset` u_lag = u,
+   otherwise u_lag += b (u - u_lag), b = Ts / (actuator_lag + Ts);
+   the effective limits: u_shut = SHUT(y, N) (below), the duty beyond which the
+   wastegate stays on its seat at the measured boost y, and u_bot = FF(lo, N), the
+   duty below which the steady boost cannot fall further (valve open as far as the
+   boost lets it); beyond them a larger command only holds the valve where it is,
+   so the loop is effectively saturated there (while the turbo spools up, or at
+   low speed where even a shut valve cannot reach the reference);
+   pushes_out = (max(v, u_lag) > min(u_shut, u_max) and e > 0)
+                or (v < max(u_bot, u_min) and e < 0);
    if not moving and not pushes_out: I += Ki Ts min(max(e, -clip), clip).
 9. Return u [%].
 
@@ -68,15 +77,26 @@ Interpolating in normalised pressure keeps the start and the end of every row's
 authority aligned across speed (the duty where the wastegate is shut moves fast
 with speed near 2000-2500 rpm); rows are dense where the map still bends.
 
-Bumpless start (:meth:`BoostController.initialise`): every filter stage = r_c,
-y_prev = y, D = 0 and I = u_now - FF(r_c, N) - Kp (r_c - y), so that the first
-output equals u_now.
+Seat duty SHUT(p, N)
+--------------------
+The same interpolation on the rows ``u_shut_pct`` (same speeds, same s_k): the
+duty at which the wastegate is just held on its seat (the static position of
+eqs. 1-3 is 0) when the boost is p. It rises with p (the blender has more
+pressure to work with) and meets FF at p_high, where the steady valve is shut.
+The calibration computes it from the actuator model (eq. 4 solved for the duty
+at which p_wg = p0(N) - A/k, with the row's steady p_bc), i.e. from the actuator
+identification, not from the turbo: it stays right when the turbo changes.
 
-JSON tables (schema ``"boost-controller/1"``), one file
+Bumpless start (:meth:`BoostController.initialise`): every filter stage = r_c,
+y_prev = y, D = 0, u_lag = u_now and I = u_now - FF(r_c, N) - Kp (r_c - y), so
+that the first output equals u_now.
+
+JSON tables (schema ``"boost-controller/2"``), one file
 ------------------------------------------------------
 ``{``
 
-- ``"schema"``: ``"boost-controller/1"`` (this layout; readers refuse others).
+- ``"schema"``: ``"boost-controller/2"`` (this layout; readers refuse others;
+  ``/1`` had no ``u_shut_pct`` and no ``actuator_lag_s``).
 - ``"Ts_s"``: sample time Ts [s].
 - ``"omega_d_rad_s"``: derivative low-pass corner omega_d [rad/s].
 - ``"u_min_pct"``, ``"u_max_pct"``: output limits of u_wg [%].
@@ -85,6 +105,8 @@ JSON tables (schema ``"boost-controller/1"``), one file
 - ``"ref_filter_stages"``: number n of cascaded first-order stages (integer >= 1).
 - ``"freeze_band_kpa"``: the integrator is frozen while |r_c - r_f| exceeds it [kPa].
 - ``"integrator_clip_kpa"``: the integrator's input error is clipped to +- this [kPa].
+- ``"actuator_lag_s"``: time constant of the lagged command u_lag [s] (the
+  actuator's eq. 6 time constant T; >= 0, 0 = no lag).
 - ``"schedule"``: ``{"speeds_rpm": [..] (strictly increasing), "K_kpa_per_pct": [..]
   (eq. 7 static gain [kPa/%]), "zeta": [..] (eq. 7 damping [-]), "T_s": [..]
   (eq. 7 time constant [s]), "lambda_s": [..] (IMC closed-loop time constant [s]),
@@ -93,7 +115,8 @@ JSON tables (schema ``"boost-controller/1"``), one file
 - ``"feedforward"``: ``{"speeds_rpm": [..] (strictly increasing),
   "p_low_kpa": [..], "p_high_kpa": [..] (steady boost at the start / end of the
   u_wg authority per speed [kPa]), "u_pct": [[..], ..] (one row of M duty cycles
-  [%] per speed, at s_k = k / (M - 1))}``.
+  [%] per speed, at s_k = k / (M - 1)), "u_shut_pct": [[..], ..] (the seat duty
+  SHUT [%], rows like u_pct)}``.
 - ``"source"``: free-form provenance (FMU GUID and digest, parameter set, date,
   measured feedforward accuracy); not used by the algorithm.
 
@@ -106,7 +129,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-SCHEMA = "boost-controller/1"
+SCHEMA = "boost-controller/2"
 
 #: The checked-in calibration of the shipped baseline engine.
 DEFAULT_TABLES = Path(__file__).resolve().parent / "controller-baseline.json"
@@ -158,6 +181,7 @@ class Tables:
     ref_filter_stages: int
     freeze_band_kpa: float
     integrator_clip_kpa: float
+    actuator_lag_s: float
     schedule: dict
     feedforward: dict
     source: dict = field(default_factory=dict)
@@ -170,6 +194,7 @@ class Tables:
                 "ref_filter_stages": self.ref_filter_stages,
                 "freeze_band_kpa": self.freeze_band_kpa,
                 "integrator_clip_kpa": self.integrator_clip_kpa,
+                "actuator_lag_s": self.actuator_lag_s,
                 "schedule": self.schedule, "feedforward": self.feedforward, "source": self.source}
 
     @classmethod
@@ -179,7 +204,8 @@ class Tables:
         t = cls(**{k: d[k] for k in ("Ts_s", "omega_d_rad_s", "u_min_pct", "u_max_pct",
                                      "ref_margin_low_kpa", "ref_margin_high_kpa",
                                      "ref_filter_stages", "freeze_band_kpa",
-                                     "integrator_clip_kpa", "schedule", "feedforward")},
+                                     "integrator_clip_kpa", "actuator_lag_s", "schedule",
+                                     "feedforward")},
                 source=d.get("source", {}))
         t.validate()
         return t
@@ -204,6 +230,10 @@ class Tables:
             raise ValueError("feedforward: one p_low, p_high and u row per speed")
         if len({len(r) for r in f["u_pct"]}) != 1 or len(f["u_pct"][0]) < 2:
             raise ValueError("feedforward.u_pct: rows of equal length >= 2")
+        if len(f["u_shut_pct"]) != m or any(len(r) != len(f["u_pct"][0]) for r in f["u_shut_pct"]):
+            raise ValueError("feedforward.u_shut_pct: one row per speed, as long as the u_pct rows")
+        if self.actuator_lag_s < 0:
+            raise ValueError("actuator_lag_s must be >= 0")
         if self.Ts_s <= 0 or self.omega_d_rad_s <= 0 or self.ref_filter_stages < 1:
             raise ValueError("Ts, omega_d > 0 and ref_filter_stages >= 1 required")
 
@@ -246,6 +276,7 @@ class BoostController:
         self._plo = [float(x) for x in f["p_low_kpa"]]
         self._phi = [float(x) for x in f["p_high_kpa"]]
         self._u = [[float(x) for x in row] for row in f["u_pct"]]
+        self._shut = [[float(x) for x in row] for row in f["u_shut_pct"]]
         m = len(self._u[0])
         self._sk = [k / (m - 1) for k in range(m)]
         self.ff_error = float(ff_error)
@@ -276,22 +307,30 @@ class BoostController:
         t = self.tables
         return min(max(p_ref, lo + t.ref_margin_low_kpa), hi - t.ref_margin_high_kpa)
 
-    def ff(self, p: float, speed: float) -> float:
-        """FF(p, N) [%] of the module docstring (exact tables, no test error)."""
+    def _map(self, rows, p: float, speed: float) -> float:
+        """Rows (one per feedforward speed, at s_k) at boost p [kPa] and speed [rpm]:
+        normalised pressure along the two neighbouring rows, then linear in speed."""
         i, w = _seg_weight(self._fs, speed)
         lo, hi = self.boost_range(speed)
         s = 0.0 if hi <= lo else min(max((p - lo) / (hi - lo), 0.0), 1.0)
-        a = lerp(self._sk, self._u[i], s)
+        a = lerp(self._sk, rows[i], s)
         if w == 0.0:
             return a
-        b = lerp(self._sk, self._u[i + 1], s)
+        b = lerp(self._sk, rows[i + 1], s)
         return a + w * (b - a)
 
-    def authority_duties(self, speed: float):
-        """(u_bot, u_top) [%] = (FF(lo, N), FF(hi, N)): the ends of u_wg's authority (step 8)."""
+    def ff(self, p: float, speed: float) -> float:
+        """FF(p, N) [%] of the module docstring (exact tables, no test error)."""
+        return self._map(self._u, p, speed)
+
+    def shut_duty(self, p: float, speed: float) -> float:
+        """SHUT(p, N) [%]: the duty that just holds the wastegate on its seat at boost p."""
+        return self._map(self._shut, p, speed)
+
+    def bottom_duty(self, speed: float) -> float:
+        """u_bot = FF(lo, N) [%]: below it the steady boost cannot fall further (step 8)."""
         if self._a_speed != speed:
-            lo, hi = self.boost_range(speed)
-            self._a = (self.ff(lo, speed), self.ff(hi, speed))
+            self._a = self.ff(self.boost_range(speed)[0], speed)
             self._a_speed = speed
         return self._a
 
@@ -316,6 +355,7 @@ class BoostController:
         self.I = 0.0
         self.D = 0.0
         self.y_prev: float | None = None
+        self.u_lag: float | None = None
         self.last: dict = {}
 
     def initialise(self, p_ref: float, p_ac: float, speed: float, u_now: float):
@@ -324,6 +364,7 @@ class BoostController:
         rc = self.clamp_ref(p_ref, speed)
         self.x = [rc] * self.tables.ref_filter_stages
         self.y_prev = p_ac
+        self.u_lag = u_now
         Kp = self.gains_at(speed)[0]
         self.I = u_now - self._u_ff(rc, speed) - Kp * (rc - p_ac)
 
@@ -351,14 +392,19 @@ class BoostController:
         v = uff + Kp * e + self.I + self.D
         u = min(max(v, self.u_min), self.u_max)
         moving = abs(rc - rf) > t.freeze_band_kpa
-        u_bot, u_top = self.authority_duties(speed_rpm)
-        pushes_out = ((v > min(u_top, self.u_max) and e > 0)
-                      or (v < max(u_bot, self.u_min) and e < 0))
+        if self.u_lag is None:
+            self.u_lag = u
+        else:
+            self.u_lag += self.Ts / (t.actuator_lag_s + self.Ts) * (u - self.u_lag)
+        u_shut = self.shut_duty(y, speed_rpm)
+        pushes_out = ((max(v, self.u_lag) > min(u_shut, self.u_max) and e > 0)
+                      or (v < max(self.bottom_duty(speed_rpm), self.u_min) and e < 0))
         if not moving and not pushes_out:
             clip = t.integrator_clip_kpa
             self.I += Ki * self.Ts * min(max(e, -clip), clip)
         self.last = {"u_ff": uff, "P": Kp * e, "I": self.I, "D": self.D, "v": v, "r_f": rf,
-                     "r_c": rc, "frozen": moving}
+                     "r_c": rc, "frozen": moving, "u_shut": u_shut, "u_lag": self.u_lag,
+                     "saturated": pushes_out}
         return u
 
 

@@ -22,7 +22,9 @@ Targets (:func:`targets`): at 2500-5500 rpm overshoot <= 1.5 kPa, within +-1 kPa
 0.2 kPa 5 s after the step; at 2000-2250 rpm (spool-limited) overshoot <= 1 kPa,
 no oscillation, within +-1 kPa by the full-effort time (u_wg = 100 % from the
 step on) + 0.5 s; robust: feedforward +-10 % overshoot <= 5 kPa and within
-+-1 kPa <= 1.5 s, big_turbo overshoot <= 3 kPa and no oscillation.
++-1 kPa <= 1.5 s, big_turbo overshoot <= 3 kPa and no oscillation. "No oscillation"
+is ``swings == 0`` (:func:`validation.loop.step_metrics`): after the overshoot, which
+its own target bounds, no excursion beyond +-1 kPa.
 
 Each dask worker loads the FMU once (:func:`_runner`) and re-uses it for all its tasks.
 """
@@ -129,7 +131,7 @@ def run_task(task: dict) -> dict:
                            u_init=u_init, noise_kpa=noise, seed=int(speed + 7 * r0 + 13 * r1))
     row = {k: task[k] for k in ("controller", "case", "speed", "r0", "r1")}
     row.update({k: met[k] for k in ("overshoot_kpa", "time_to_1kpa_s", "error_at_5s_kpa",
-                                    "oscillations", "iae_kpa_s", "saturated")})
+                                    "oscillations", "swings", "iae_kpa_s", "saturated")})
     if case == "noise":
         tail = tr.t >= tr.t[-1] - 3.0
         row["u_std_pct"] = float(np.std(tr["u_wg"][tail]))
@@ -200,7 +202,7 @@ def _big_ranges(fmu):
 
 def targets(row) -> dict:
     """name -> bool for the targets that apply to this row (module docstring)."""
-    t1, e5, os_, osc = row["time_to_1kpa_s"], row["error_at_5s_kpa"], row["overshoot_kpa"], row["oscillations"]
+    t1, e5, os_, osc = row["time_to_1kpa_s"], row["error_at_5s_kpa"], row["overshoot_kpa"], row["swings"]
     case, n = row["case"], row["speed"]
     if case == "nominal" and n >= 2500.0:
         return {"overshoot<=1.5": os_ <= 1.5, "t1<=1.2": t1 is not None and t1 <= 1.2,
@@ -281,6 +283,7 @@ def summary(rows) -> dict:
                      "worst_abs_error_at_5s_kpa": _worst([None if r["error_at_5s_kpa"] is None
                                                           else abs(r["error_at_5s_kpa"]) for r in rs]),
                      "max_oscillations": _worst([r["oscillations"] for r in rs]),
+                     "max_swings": _worst([r["swings"] for r in rs]),
                      "passed": sum(r["pass"] for r in rs)}
             if n < 2500.0:
                 ps[n]["worst_margin_to_full_effort_s"] = _worst(
@@ -296,6 +299,7 @@ def summary(rows) -> dict:
             rb[case] = {"steps": len(rs), "worst_overshoot_kpa": _worst([r["overshoot_kpa"] for r in rs]),
                         "worst_time_to_1kpa_s": _worst([r["time_to_1kpa_s"] for r in rs]),
                         "max_oscillations": _worst([r["oscillations"] for r in rs]),
+                        "max_swings": _worst([r["swings"] for r in rs]),
                         "passed": sum(r["pass"] for r in rs)}
             if case == "noise":
                 rb[case]["u_std_pct_max"] = _worst([r["u_std_pct"] for r in rs])

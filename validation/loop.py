@@ -76,18 +76,22 @@ def step_metrics(t, y, u, t_step, r0, r1, band=1.0, settle_frac=0.02, u_lim=(0.0
     entry into r1 +- settle_frac*|r1-r0|; None if it never settles); time_to_band_s
     (the first entry into that band); oscillations
     (after the first crossing of r1, the excursions to either side whose
-    extreme lies beyond +-band kPa); iae_kpa_s (integral of |r - y| after the
+    extreme lies beyond +-band kPa; a single overshoot beyond the band counts 1);
+    swings (those excursions after the first one, i.e. the swings back and on
+    once the overshoot, which overshoot_kpa measures, is over: 0 = no oscillation
+    beyond +-band); iae_kpa_s (integral of |r - y| after the
     step); saturated (u at a limit after the step); final_error_kpa (mean
     r1 - y over the last 0.5 s); time_to_1kpa_s (the last entry into r1 +- band
     kPa, i.e. within the band from then on; 0 if never outside, None if outside
     at the end); error_at_5s_kpa (r1 - y 5 s after the step, None if the run is
-    shorter).
+    shorter). Times after the step are rounded to 1 ns, so that a sample 1.2 s after
+    the step reads 1.2 and not 1.2000000000000002.
     """
     t = np.asarray(t, float)
     y = np.asarray(y, float)
     u = np.asarray(u, float)
     m = t >= t_step - 1e-9
-    tt, yy, uu = t[m] - t_step, y[m], u[m]
+    tt, yy, uu = np.round(t[m] - t_step, 9), y[m], u[m]
     d = r1 - r0
     sgn = 1.0 if d >= 0 else -1.0
     z = sgn * (yy - r0) / abs(d)  # normalised progress 0 -> 1
@@ -117,17 +121,20 @@ def step_metrics(t, y, u, t_step, r0, r1, band=1.0, settle_frac=0.02, u_lim=(0.0
         to_1kpa = float(tt[out1[-1] + 1])
     k5 = np.nonzero(tt >= 5.0 - 1e-9)[0]
     err5 = float(r1 - yy[k5[0]]) if len(k5) else float("nan")
-    osc = 0
+    osc = swings = 0
     cross = np.nonzero(z >= 1.0)[0]
     if len(cross):
         e = yy[cross[0]:] - r1
         s = np.sign(e)
         # split into runs of constant sign and count the big excursions
         start = 0
+        first = True
         for i in range(1, len(e) + 1):
             if i == len(e) or (s[i] != s[start] and s[i] != 0):
                 if np.max(np.abs(e[start:i])) > band:
                     osc += 1
+                    swings += 0 if first else 1
+                first = False
                 start = i
     dt = np.diff(tt)
     err = np.abs(r1 - yy)
@@ -136,7 +143,7 @@ def step_metrics(t, y, u, t_step, r0, r1, band=1.0, settle_frac=0.02, u_lim=(0.0
     tail = tt >= tt[-1] - 0.5
     return {"overshoot_kpa": overshoot, "rise_time_s": _nan_to_none(rise),
             "settling_time_s": _nan_to_none(settle), "time_to_band_s": _nan_to_none(to_band),
-            "oscillations": int(osc),
+            "oscillations": int(osc), "swings": int(swings),
             "iae_kpa_s": iae, "saturated": sat,
             "final_error_kpa": float(np.mean(r1 - yy[tail])),
             "time_to_1kpa_s": _nan_to_none(to_1kpa), "error_at_5s_kpa": _nan_to_none(err5)}

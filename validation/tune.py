@@ -3,7 +3,9 @@
 1. **Feedforward** (:func:`build_feedforward`): per speed row the steady boost is
    measured on a fine duty grid (:data:`FF_DUTIES`, the FMU initialises at the
    steady state of its inputs), the authority range [p_low, p_high] is cut out and
-   inverted at normalised pressures s_k (the row format of the tables). Rows start
+   inverted at normalised pressures s_k (the row format of the tables); the seat
+   duties of the same points (:func:`seat_row`) come from the actuator model with
+   the FMU's own actuator constants and the row's steady p_bc. Rows start
    every 250 rpm over 2000-5500 rpm; an interval is split in two while the map at
    its middle speed misses the FMU's steady boost by more than ``tol`` kPa (checked
    by running the FMU at the feedforward's duty), down to 31.25 rpm.
@@ -18,11 +20,14 @@ from __future__ import annotations
 
 import datetime as _dt
 import warnings
+from pathlib import Path
 
 import numpy as np
 
+from .actuator import ACTUATOR_KEYS, Actuator, shape
 from .controller import SCHEMA, BoostController, Tables
 from .loop import run_step
+from .synth import resources_json
 
 FF_DUTIES = tuple(float(u) for u in np.arange(0.0, 100.0001, 0.5))
 FF_POINTS = 41
@@ -34,11 +39,54 @@ TAUS = (0.03, 0.05, 0.08, 0.1, 0.13, 0.15, 0.2)
 #: Global constants of the algorithm (see the module docstring of controller).
 DEFAULTS = {"Ts_s": 0.01, "omega_d_rad_s": 20.0, "u_min_pct": 0.0, "u_max_pct": 100.0,
             "ref_margin_low_kpa": 1.0, "ref_margin_high_kpa": 3.0, "ref_filter_stages": 2,
-            "freeze_band_kpa": 0.5, "integrator_clip_kpa": 3.0}
+            "freeze_band_kpa": 0.5, "integrator_clip_kpa": 3.0, "actuator_lag_s": 0.25}
 
 
-def ff_row(runner, speed, params=None, duties=FF_DUTIES, points=FF_POINTS):
-    """(p_low, p_high, u_k) [kPa, kPa, %] of one feedforward row at ``speed``."""
+def actuator_of(runner, params=None) -> Actuator:
+    """The actuator constants of the engine FMU ``runner`` simulates with ``params``:
+    its ``resources/parameters.json``, with any actuator parameter ``params`` names."""
+    runner.reset(0.0, 100.0, 2500.0, params)  # selects the FMU of params' parameter set
+    d = resources_json(Path(runner.path))
+    d.update({k: v for k, v in (params or {}).items() if k in ACTUATOR_KEYS})
+    return Actuator.from_json(d)
+
+
+def seat_duty(act: Actuator, p_ac: float, p_bc: float, speed: float) -> float:
+    """The duty [%] that just holds the wastegate on its seat at boost p_ac [kPa]:
+    eq. 4 solved for p_wg = p0(N) - A/k, where eqs. 1-3 give x_s = 0 (bisection on the
+    monotonic shape). 0 if the valve is shut at any duty (p_ac <= p0 - A/k), 100 if
+    no duty holds it shut."""
+    p_seat = float(act.p0(speed)) - act.amp_a / act.k_wg
+    if p_ac <= p_seat:
+        return 0.0
+    if p_bc >= p_seat:
+        return 100.0
+    g = (p_ac - p_seat) / (p_ac - p_bc)  # in (0, 1): the shape value needed
+    lo, hi = act.u_min, act.u_max
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if float(shape(mid, act.u_min, act.u_max, act.kappa)) < g:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def seat_row(runner, act: Actuator, speed, p_low, p_high, u_row, params=None):
+    """u_shut_pct row: :func:`seat_duty` at p = p_low + s_k (p_high - p_low), with the
+    p_bc of the steady state at the row's feedforward duty u_row[k]."""
+    m = len(u_row)
+    out = []
+    for k, u in enumerate(u_row):
+        p = p_low + k / (m - 1) * (p_high - p_low)
+        p_bc = runner.reset(u, 100.0, speed, params)["p_bc"]
+        out.append(round(seat_duty(act, p, p_bc, speed), 6))
+    return out
+
+
+def ff_row(runner, speed, params=None, duties=FF_DUTIES, points=FF_POINTS, act=None):
+    """(p_low, p_high, u_k, u_shut_k) [kPa, kPa, %, %] of one feedforward row at ``speed``
+    (u_shut_k by :func:`seat_row`; ``act`` default :func:`actuator_of`)."""
     d = np.asarray(duties, float)
     p = np.maximum.accumulate([runner.reset(u, 100.0, speed, params)["p_ac"] for u in d])
     eps = 1e-3
@@ -46,10 +94,14 @@ def ff_row(runner, speed, params=None, duties=FF_DUTIES, points=FF_POINTS):
     b = int(np.nonzero(p >= p[-1] - eps)[0][0])
     pp, uu = p[a:b + 1], d[a:b + 1]
     if len(pp) < 2:
-        return float(p[0]), float(p[0]), [float(d[a])] * points
-    s = np.linspace(0.0, 1.0, points)
-    u = np.interp(pp[0] + s * (pp[-1] - pp[0]), pp, uu)
-    return float(pp[0]), float(pp[-1]), [round(float(x), 6) for x in u]
+        u_row = [float(d[a])] * points
+        lo_p = hi_p = float(p[0])
+    else:
+        s = np.linspace(0.0, 1.0, points)
+        u_row = [round(float(x), 6) for x in np.interp(pp[0] + s * (pp[-1] - pp[0]), pp, uu)]
+        lo_p, hi_p = float(pp[0]), float(pp[-1])
+    act = act or actuator_of(runner, params)
+    return lo_p, hi_p, u_row, seat_row(runner, act, speed, lo_p, hi_p, u_row, params)
 
 
 def ff_errors(runner, ctl, speed, params=None, refs=None, top=210.0):
@@ -68,7 +120,8 @@ def ff_errors(runner, ctl, speed, params=None, refs=None, top=210.0):
 def _ff_tables(rows):
     sp = sorted(rows)
     return {"speeds_rpm": sp, "p_low_kpa": [rows[s][0] for s in sp],
-            "p_high_kpa": [rows[s][1] for s in sp], "u_pct": [rows[s][2] for s in sp]}
+            "p_high_kpa": [rows[s][1] for s in sp], "u_pct": [rows[s][2] for s in sp],
+            "u_shut_pct": [rows[s][3] for s in sp]}
 
 
 def _probe_controller(ff):
@@ -83,7 +136,8 @@ def build_feedforward(runner, params=None, speeds=FF_SPEEDS, tol=0.3, min_spacin
 
     Returns (feedforward dict, accuracy dict: max |error| [kPa] at the row speeds and
     at the middle of every final interval)."""
-    rows = {float(s): ff_row(runner, s, params) for s in speeds}
+    act = actuator_of(runner, params)
+    rows = {float(s): ff_row(runner, s, params, act=act) for s in speeds}
     todo = list(zip(sorted(rows)[:-1], sorted(rows)[1:]))
     mids = {}
     while todo:
@@ -92,7 +146,7 @@ def build_feedforward(runner, params=None, speeds=FF_SPEEDS, tol=0.3, min_spacin
         ctl = _probe_controller(_ff_tables(rows))
         err = float(np.max(np.abs(ff_errors(runner, ctl, m, params)), initial=0.0))
         if err > tol and b - a > 2 * min_spacing - 1e-9:
-            rows[m] = ff_row(runner, m, params)
+            rows[m] = ff_row(runner, m, params, act=act)
             todo += [(a, m), (m, b)]
             if progress:
                 progress(f"feedforward: {err:.2f} kPa at {m:g} rpm -> row added")
@@ -204,7 +258,7 @@ def calibrate_tables(runner, params=None, design=None, progress=None, tune=True,
         progress(f"feedforward: {acc['rows']} rows, max error {acc['max_error_at_rows_kpa']:.2f} kPa at "
                  f"the rows, {acc['max_error_between_rows_kpa']:.2f} kPa between")
     fits = design.fits(list(sched_speeds))
-    consts = dict(DEFAULTS, **overrides)
+    consts = {**DEFAULTS, "actuator_lag_s": actuator_of(runner, params).t_wg, **overrides}
     base = Tables(**consts, schedule=schedule_tables(fits, [0.3] * len(fits), [0.2] * len(fits)),
                   feedforward=ff)
     lams, taus, rows = [], [], []

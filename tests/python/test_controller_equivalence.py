@@ -26,9 +26,13 @@ TABLES = ROOT / "fmu-src" / "controller" / "resources" / "controller-baseline.js
 DT = 0.01
 #: P10 (cf. the paper's Fig. 15): 2500 rpm, WOT, reference steps at t = 1 s, 6 s after;
 #: also P11's (4500 rpm) and a step down between schedule speeds (interpolated tables).
-STEPS = [(2500.0, 150.0, 180.0), (2500.0, 170.0, 180.0), (4500.0, 160.0, 180.0),
-         (4500.0, 170.0, 180.0), (3700.0, 190.0, 165.0), (2000.0, 145.0, 200.0)]
-#: (the last one is beyond the reachable boost at 2000 rpm: the reference is clamped)
+STEPS = [("WastegateEngine", 2500.0, 150.0, 180.0), ("WastegateEngine", 2500.0, 170.0, 180.0),
+         ("WastegateEngine", 4500.0, 160.0, 180.0), ("WastegateEngine", 4500.0, 170.0, 180.0),
+         ("WastegateEngine", 3700.0, 190.0, 165.0), ("WastegateEngine", 2000.0, 145.0, 200.0),
+         ("WastegateEngineBigTurbo", 3000.0, 170.0, 200.0)]
+#: (the 2000 rpm one is beyond the reachable boost there: the reference is clamped; the
+#: big-turbo one holds the wastegate on its seat through the slow spool-up, so the
+#: integrator's seat-duty and actuator-lag rule decides the response)
 T_PRE, T_POST = 1.0, 6.0
 
 
@@ -99,9 +103,10 @@ def test_shipped_tables_are_the_python_default():
     assert controller_py.Tables.load(default).to_dict() == controller_py.Tables.load(TABLES).to_dict()
 
 
-@pytest.mark.parametrize("speed,r0,r1", STEPS)
-def test_steps_agree_with_the_python_controller(controller, tmp_path_factory, speed, r0, r1):
-    engine = built_fmu("WastegateEngine", tmp_path_factory)
+@pytest.mark.parametrize("engine_name,speed,r0,r1", STEPS)
+def test_steps_agree_with_the_python_controller(controller, tmp_path_factory, engine_name,
+                                                speed, r0, r1):
+    engine = built_fmu(engine_name, tmp_path_factory)
     y_py, u_py = python_loop(engine, speed, r0, r1)
     y_fmu, u_fmu = fmu_loop(engine, controller, speed, r0, r1)
     dy = np.max(np.abs(y_py - y_fmu))

@@ -135,6 +135,31 @@ def test_step_metrics_on_known_signal():
     assert m1["overshoot_kpa"] == 0.0 and m1["oscillations"] == 0
     assert m1["rise_time_s"] == pytest.approx(0.5 * math.log(9), abs=0.02)
     assert m1["settling_time_s"] == pytest.approx(0.5 * math.log(50), abs=0.02)
+    assert m1["swings"] == 0
+
+
+def test_swings_count_what_follows_the_overshoot():
+    """One overshoot of 2 kPa that decays without crossing back: 1 excursion beyond
+    1 kPa (oscillations), no swing; an undershoot of 1.5 kPa after it is one swing."""
+    t = np.arange(800) * 0.01
+    k = t - 1.0  # time after the step
+    # 64 kPa/s up to 182 kPa at k = 0.5 s, down 4 kPa/s to 180 kPa at k = 1 s, then held
+    once = np.clip(np.minimum(150.0 + 64.0 * k, 182.0 - 4.0 * (k - 0.5)), 150.0, None)
+    once[k > 1.0] = 180.0
+    m = step_metrics(t, once, np.full_like(t, 40.0), 1.0, 150.0, 180.0)
+    assert m["overshoot_kpa"] == pytest.approx(2.0) and m["oscillations"] == 1 and m["swings"] == 0
+    back = once.copy()
+    back[(k > 1.2) & (k < 1.5)] = 178.5  # then 1.5 kPa below
+    m = step_metrics(t, back, np.full_like(t, 40.0), 1.0, 150.0, 180.0)
+    assert m["oscillations"] == 2 and m["swings"] == 1
+
+
+def test_step_times_are_exact_on_the_sample_grid():
+    """The last entry into +-1 kPa 1.2 s after the step reads 1.2 (not 1.2000000000000002)."""
+    t = np.arange(801) * 0.01
+    y = np.where(t < 2.2 - 1e-9, 150.0, 180.0)
+    m = step_metrics(t, y, np.full_like(t, 40.0), 1.0, 150.0, 180.0)
+    assert m["time_to_1kpa_s"] == 1.2
 
 
 def test_closed_loop_on_synthetic_plant_tracks_and_lambda_orders_speed():

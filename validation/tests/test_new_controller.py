@@ -15,11 +15,13 @@ def small_tables(**kw) -> Tables:
     d = {"schema": SCHEMA, "Ts_s": 0.01, "omega_d_rad_s": 20.0, "u_min_pct": 0.0,
          "u_max_pct": 100.0, "ref_margin_low_kpa": 1.0, "ref_margin_high_kpa": 3.0,
          "ref_filter_stages": 2, "freeze_band_kpa": 1.0, "integrator_clip_kpa": 3.0,
+         "actuator_lag_s": 0.09,
          "schedule": {"speeds_rpm": [2500.0], "K_kpa_per_pct": [2.0], "zeta": [0.5],
                       "T_s": [0.2], "lambda_s": [0.5], "tau_ref_s": [0.1]},
          "feedforward": {"speeds_rpm": [2000.0, 3000.0], "p_low_kpa": [140.0, 150.0],
                          "p_high_kpa": [160.0, 250.0],
-                         "u_pct": [[10.0, 20.0, 40.0], [20.0, 40.0, 60.0]]}}
+                         "u_pct": [[10.0, 20.0, 40.0], [20.0, 40.0, 60.0]],
+                         "u_shut_pct": [[30.0, 35.0, 40.0], [40.0, 50.0, 60.0]]}}
     d.update(kw)
     return Tables.from_dict(d)
 
@@ -39,7 +41,11 @@ def test_feedforward_interpolates_in_normalised_pressure():
     # s = 0.25 -> row 0: 15, row 1: 30 -> 22.5 %
     assert c.ff(160.0, 2500.0) == pytest.approx(22.5)
     assert c.ff(100.0, 2000.0) == 10.0 and c.ff(999.0, 3000.0) == 60.0
-    assert c.authority_duties(2500.0) == (pytest.approx(15.0), pytest.approx(50.0))
+    assert c.bottom_duty(2500.0) == pytest.approx(15.0)
+    # the seat duty on the same grid: s = 0.5 -> 35 and 50 -> 42.5 %; at p_high it is
+    # FF(hi) (the steady valve is shut there)
+    assert c.shut_duty(175.0, 2500.0) == pytest.approx(42.5)
+    assert c.shut_duty(205.0, 2500.0) == pytest.approx(c.ff(205.0, 2500.0)) == pytest.approx(50.0)
 
 
 def test_reference_clamped_to_reachable_range():
@@ -64,8 +70,8 @@ def test_bumpless_start_and_frozen_integrator_during_the_planned_transient():
     c.initialise(170.0, 170.0, 2500.0, c.feedforward(170.0, 2500.0))
     I_start = c.I
     frozen = []
-    for _ in range(200):  # step to 190 kPa, plant held at 170 kPa
-        c.update(190.0, 170.0, 2500.0)
+    for _ in range(200):  # step to 190 kPa, plant held at 185 kPa (below the seat duty)
+        c.update(190.0, 185.0, 2500.0)
         frozen.append(c.last["frozen"])
     # two continuous lags of 0.1 s come within 1 kPa of a 20 kPa step after 0.474 s
     # (exp(-x)(1 + x) = 0.05); the discrete filter is close to that
@@ -86,10 +92,33 @@ def test_integrator_clip_and_conditional_integration():
     I0 = c.I
     c.update(170.0, 160.0, 2500.0)  # e = +10 kPa, clipped to 3
     assert c.I - I0 == pytest.approx(1.0 * 0.01 * 3.0)
-    c.initialise(200.0, 150.0, 2500.0, 100.0)  # v far beyond u_top and e > 0: frozen
+    c.initialise(200.0, 150.0, 2500.0, 100.0)  # v far beyond the seat duty and e > 0: frozen
     I1 = c.I
     c.update(200.0, 150.0, 2500.0)
-    assert c.last["v"] > 50.0 and c.I == I1
+    assert c.last["v"] > 50.0 and c.I == I1 and c.last["saturated"]
+
+
+def test_integrator_frozen_while_the_valve_is_held_on_its_seat():
+    """At 2500 rpm, y = 160 kPa: SHUT(160) = 0.5 (32.5 + 45) = 38.75 % (s = 0.25) while
+    FF(hi) = 50 %. A command of 45 % holds the valve shut at this boost: frozen (the old
+    FF(hi) rule integrated here). The lag (b = 0.01/0.1) keeps it frozen after the
+    command drops below the seat duty, until the lagged command follows."""
+    c = BoostController(small_tables(freeze_band_kpa=1e9))
+    assert c.shut_duty(160.0, 2500.0) == pytest.approx(38.75)
+    c.initialise(170.0, 160.0, 2500.0, 45.0)
+    I0 = c.I
+    assert c.update(170.0, 160.0, 2500.0) == pytest.approx(45.0)
+    assert c.last["saturated"] and c.I == I0
+    c.initialise(170.0, 160.0, 2500.0, 35.0)  # below the seat duty, lag settled: integrates
+    I0 = c.I
+    c.update(170.0, 160.0, 2500.0)
+    assert not c.last["saturated"] and c.I - I0 == pytest.approx(1.0 * 0.01 * 3.0)
+    c.u_lag = 45.0  # the valve still on its seat: 45 + 0.1 (u - 45) ~ 44 % > 38.75 %
+    I1 = c.I
+    u = c.update(170.0, 160.0, 2500.0)
+    assert u == pytest.approx(35.03)  # 35 % + the last sample's Ki Ts e
+    assert c.last["u_lag"] == pytest.approx(45.0 + 0.1 * (u - 45.0)) and c.last["saturated"]
+    assert c.I == I1
 
 
 def test_tables_refuse_other_schema_and_bad_lengths():
@@ -156,10 +185,20 @@ def test_nominal_targets(subset_rows, speed):
     assert len(rows) >= 4
     bad = [(r["r0"], r["r1"], {k: v for k, v in r["targets"].items() if not v}) for r in rows
            if not all(r["targets"].values())]
-    if speed == 2250.0:  # one 40 kPa step overshoots 1.06 kPa (target 1 kPa): known, reported
-        assert len(bad) <= 1 and all(set(x[2]) <= {"overshoot<=1"} for x in bad), bad
-    else:
-        assert not bad, bad
+    assert not bad, bad
+
+
+def test_big_turbo_tuned_on_baseline(fmu_path):
+    """Tuned on baseline, run on big_turbo (4x the turbo inertia): the valve sits on its
+    seat through the slow spool-up; the integrator does not charge (it did, to 9.3 kPa
+    of overshoot and two swings, before the seat-duty rule)."""
+    from validation import grid
+
+    for n, a, b in ((3000.0, 170.0, 200.0), (3000.0, 200.0, 170.0), (4500.0, 170.0, 200.0)):
+        r = grid.run_task(dict(fmu=str(fmu_path), tables=str(DEFAULT_TABLES), controller="new",
+                               case="big_turbo", speed=n, r0=a, r1=b))
+        assert all(grid.targets(r).values()), r
+        assert abs(r["error_at_5s_kpa"]) <= 0.2, r
 
 
 def test_robust_ff_error_and_noise_at_3500(subset_rows):
@@ -195,3 +234,57 @@ def test_step_new_prints_the_new_fields(capsys, fmu_path):
     d = json.loads(capsys.readouterr().out.strip())
     assert rc == 0 and d["controller"] == "new"
     assert d["time_to_1kpa_s"] <= 1.2 and abs(d["error_at_5s_kpa"]) <= 0.2 and d["overshoot_kpa"] <= 1.5
+
+
+# -- the seat duties (validation.tune) -------------------------------------------
+
+def _actuator(kappa: float):
+    from validation.actuator import Actuator
+
+    return Actuator(u_min=10.0, u_max=90.0, kappa=kappa, k_wg=0.1, p0_ref=130.0, p0_slope=0.0,
+                    n_p0_lo=2500.0, n_p0_hi=4500.0, amp_a=1.0, beta_wg=3.0, t_wg=0.25)
+
+
+def test_seat_duty_by_hand():
+    """p_seat = p0 - A/k = 130 - 1/0.1 = 120 kPa; at p_ac = 160, p_bc = 100 kPa eq. 4 needs
+    the shape value (160 - 120)/(160 - 100) = 2/3: s = 2/3 for kappa = 0 (u = 63.33 %),
+    1.5 s - 0.5 s^2 = 2/3, s = (3 - sqrt(9 - 16/3))/2 for kappa = 0.5."""
+    from validation.tune import seat_duty
+
+    assert seat_duty(_actuator(0.0), 160.0, 100.0, 3000.0) == pytest.approx(10.0 + 80.0 * 2 / 3)
+    s = (3.0 - math.sqrt(9.0 - 16.0 / 3.0)) / 2.0
+    assert seat_duty(_actuator(0.5), 160.0, 100.0, 3000.0) == pytest.approx(10.0 + 80.0 * s)
+    assert seat_duty(_actuator(0.5), 119.0, 100.0, 3000.0) == 0.0  # shut at any duty
+    assert seat_duty(_actuator(0.5), 160.0, 125.0, 3000.0) == 100.0  # no duty shuts it
+
+
+def test_seat_duty_is_where_the_static_position_reaches_zero():
+    """Invariant with the actuator chain (eqs. 4, 1, 2-3): x_s = 0 at the seat duty and
+    > 0 just below it."""
+    from validation.tune import seat_duty
+
+    act = _actuator(0.5)
+    for p_ac, p_bc in ((150.0, 98.0), (180.0, 95.0), (240.0, 90.0)):
+        u = seat_duty(act, p_ac, p_bc, 3000.0)
+        assert act.static(u + 1e-6, p_ac, p_bc, 3000.0) == pytest.approx(0.0, abs=1e-6)
+        assert act.static(u - 0.5, p_ac, p_bc, 3000.0) > 0.0
+
+
+def test_seat_rows_meet_the_feedforward_at_p_high(runner):
+    """On the FMU (both turbos, one actuator): the seat duty rises with the boost and at
+    p_high equals FF(p_high), the duty at which the steady valve is shut, within the
+    feedforward's 0.5 % duty grid."""
+    import numpy as np
+
+    from validation.tune import ff_row
+
+    for params, n in ((None, 2000.0), (None, 3000.0), (None, 5500.0),
+                      ({"parameter_set": "big_turbo"}, 2500.0), ({"parameter_set": "big_turbo"}, 4000.0)):
+        lo, hi, u, shut = ff_row(runner, n, params)
+        assert np.all(np.diff(shut) > 0.0), (n, shut)
+        assert abs(shut[-1] - u[-1]) <= 0.5, (n, shut[-1], u[-1])
+        assert all(s >= f - 0.5 for s, f in zip(shut, u))  # never below the steady duty
+    # big_turbo at 2000 rpm tops out at 123 kPa, below p0 - A/k: no authority, the
+    # valve is shut at any duty (row of zeros)
+    lo, hi, u, shut = ff_row(runner, 2000.0, {"parameter_set": "big_turbo"})
+    assert lo == hi and shut == [0.0] * len(shut)

@@ -20,9 +20,12 @@
 //!    D = (T_f D − K_d (y − y_prev)) / (T_f + Ts), T_f = 1/ω_d;
 //! 7. v = u_ff + K_p e + I + D, u = min(max(v, u_min), u_max);
 //! 8. integrator, after u: frozen while |r_c − r_f| > freeze_band (the planned
-//!    transient) and while v is beyond the authority (min(FF(hi), u_max) or
-//!    max(FF(lo), u_min)) with e pushing further out (conditional integration);
-//!    otherwise I += K_i Ts · clip(e, ±integrator_clip).
+//!    transient) and while the loop is effectively saturated with e pushing further
+//!    out (conditional integration): max(v, u_lag) above min(SHUT(y, N), u_max), the
+//!    duty that holds the wastegate on its seat at the measured boost, or v below
+//!    max(FF(lo), u_min); u_lag is u through a first-order lag of the actuator's
+//!    time constant, u_lag += Ts/(T_lag + Ts)·(u − u_lag); otherwise
+//!    I += K_i Ts · clip(e, ±integrator_clip).
 
 use crate::tables::Tables;
 
@@ -104,6 +107,10 @@ pub struct Sample {
     pub r_c: f64,
     /// The integrator was frozen because the filtered reference still moves.
     pub moving: bool,
+    /// The integrator was frozen at an effective limit (conditional integration).
+    pub saturated: bool,
+    /// The seat duty SHUT(y, N) at this sample's boost [%].
+    pub u_shut: f64,
     pub kp: f64,
     pub ki: f64,
     pub kd: f64,
@@ -120,6 +127,9 @@ pub struct State {
     pub d: f64,
     /// Last measurement [kPa]; `None` until the first sample after a reset.
     pub y_prev: Option<f64>,
+    /// The command through the actuator lag [%]; `None` until the first sample
+    /// after a reset.
+    pub u_lag: Option<f64>,
 }
 
 /// The algorithm on one set of tables and a sample time.
@@ -206,6 +216,18 @@ impl Controller {
     /// state. Interpolated in normalised pressure s = (p − lo)/(hi − lo) ∈ [0, 1]
     /// along the two neighbouring rows, then linearly in speed.
     pub fn ff(&self, p: f64, speed: f64) -> f64 {
+        self.map(&self.tables.feedforward.u_pct, p, speed)
+    }
+
+    /// SHUT(p, N) [%]: the duty that just holds the wastegate on its seat at boost
+    /// `p` [kPa], interpolated like [`Controller::ff`].
+    pub fn shut_duty(&self, p: f64, speed: f64) -> f64 {
+        self.map(&self.tables.feedforward.u_shut_pct, p, speed)
+    }
+
+    /// Rows shaped like the feedforward's at boost `p` [kPa] and `speed` [rpm]:
+    /// normalised pressure along the two neighbouring rows, then linear in speed.
+    fn map(&self, rows: &[Vec<f64>], p: f64, speed: f64) -> f64 {
         let f = &self.tables.feedforward;
         let (i, w) = seg_weight(&f.speeds_rpm, speed);
         let (lo, hi) = self.boost_range(speed);
@@ -214,11 +236,11 @@ impl Controller {
         } else {
             ((p - lo) / (hi - lo)).clamp(0.0, 1.0)
         };
-        let a = lerp(&self.sk, &f.u_pct[i], s);
+        let a = lerp(&self.sk, &rows[i], s);
         if w == 0.0 {
             return a;
         }
-        let b = lerp(&self.sk, &f.u_pct[i + 1], s);
+        let b = lerp(&self.sk, &rows[i + 1], s);
         a + w * (b - a)
     }
 
@@ -227,10 +249,9 @@ impl Controller {
         self.ff(self.clamp_ref(p_ref, speed), speed)
     }
 
-    /// (u_bot, u_top) = (FF(lo, N), FF(hi, N)) [%]: the ends of u_wg's authority.
-    pub fn authority_duties(&self, speed: f64) -> (f64, f64) {
-        let (lo, hi) = self.boost_range(speed);
-        (self.ff(lo, speed), self.ff(hi, speed))
+    /// u_bot = FF(lo, N) [%]: below it the steady boost cannot fall further.
+    pub fn bottom_duty(&self, speed: f64) -> f64 {
+        self.ff(self.boost_range(speed).0, speed)
     }
 
     /// Clear the state: the next [`Controller::update`] starts the filter at r_c
@@ -240,12 +261,14 @@ impl Controller {
     }
 
     /// Bumpless start at (p_ref, p_ac [kPa], speed [rpm]): the filter stages at r_c,
-    /// y_prev = p_ac, D = 0 and I such that the next update's output is `u_now` [%].
+    /// y_prev = p_ac, D = 0, u_lag = `u_now` and I such that the next update's
+    /// output is `u_now` [%].
     pub fn initialise(&mut self, p_ref: f64, p_ac: f64, speed: f64, u_now: f64) {
         self.reset();
         let rc = self.clamp_ref(p_ref, speed);
         self.state.x = vec![rc; self.tables.ref_filter_stages];
         self.state.y_prev = Some(p_ac);
+        self.state.u_lag = Some(u_now);
         let kp = self.gains_at(speed).kp;
         self.state.i = u_now - self.ff(rc, speed) - kp * (rc - p_ac);
     }
@@ -278,8 +301,14 @@ impl Controller {
         let (u_min, u_max) = (t.u_min_pct, t.u_max_pct);
         let u = v.max(u_min).min(u_max);
         let moving = (rc - rf).abs() > t.freeze_band_kpa;
-        let (u_bot, u_top) = self.authority_duties(speed);
-        let pushes_out = (v > u_top.min(u_max) && e > 0.0) || (v < u_bot.max(u_min) && e < 0.0);
+        let u_lag = match st.u_lag {
+            None => u,
+            Some(l) => l + self.ts / (t.actuator_lag_s + self.ts) * (u - l),
+        };
+        st.u_lag = Some(u_lag);
+        let u_shut = self.shut_duty(y, speed);
+        let pushes_out = (v.max(u_lag) > u_shut.min(u_max) && e > 0.0)
+            || (v < self.bottom_duty(speed).max(u_min) && e < 0.0);
         let st = &mut self.state;
         if !moving && !pushes_out {
             let clip = self.tables.integrator_clip_kpa;
@@ -294,6 +323,8 @@ impl Controller {
             r_f: rf,
             r_c: rc,
             moving,
+            saturated: pushes_out,
+            u_shut,
             kp: g.kp,
             ki: g.ki,
             kd: g.kd,
@@ -319,6 +350,7 @@ mod tests {
             ref_filter_stages: 2,
             freeze_band_kpa: 1.0,
             integrator_clip_kpa: 2.0,
+            actuator_lag_s: 0.09,
             schedule: Schedule {
                 speeds_rpm: vec![2000.0, 4000.0],
                 k_kpa_per_pct: vec![1.0, 2.0],
@@ -332,6 +364,7 @@ mod tests {
                 p_low_kpa: vec![140.0, 150.0],
                 p_high_kpa: vec![160.0, 210.0],
                 u_pct: vec![vec![20.0, 50.0, 100.0], vec![10.0, 40.0, 80.0]],
+                u_shut_pct: vec![vec![60.0, 80.0, 100.0], vec![50.0, 70.0, 90.0]],
             },
         }
     }
@@ -390,7 +423,12 @@ mod tests {
         assert_eq!(c.clamp_ref(100.0, 3000.0), 146.0);
         assert_eq!(c.clamp_ref(300.0, 3000.0), 182.0);
         assert_eq!(c.clamp_ref(170.0, 3000.0), 170.0);
-        assert_eq!(c.authority_duties(3000.0), (15.0, 90.0));
+        assert_eq!(c.bottom_duty(3000.0), 15.0);
+        // The seat duty on the same grid: at 3000 rpm s = 0.5 → (80 + 70)/2;
+        // at p_high it is that of the steady shut valve, FF(hi) = 90 %.
+        assert!(close(c.shut_duty(165.0, 3000.0), 75.0));
+        assert_eq!(c.shut_duty(185.0, 3000.0), 95.0);
+        assert!(close(c.shut_duty(155.0, 3000.0), 65.0));
     }
 
     #[test]
@@ -402,6 +440,7 @@ mod tests {
             i: 1.0,
             d: 0.5,
             y_prev: Some(161.0),
+            u_lag: Some(30.0),
         };
         let s = c.update(165.0, 160.0, 3000.0);
         let a = 0.01 / 0.21;
@@ -424,25 +463,45 @@ mod tests {
     fn conditional_integration() {
         let mut c = Controller::new(&tables(), 0.01);
         // Settled filter (not moving): e = +5 kPa is clipped to 2 → I += 2·0.01·2.
+        // v = FF(170) + Kp·5 = 56.25 + 1.8 = 58.05 % is below the seat duty at the
+        // measured 165 kPa, SHUT(165, 3000) = 75 %.
         c.state = State {
             x: vec![170.0, 170.0],
             i: 0.0,
             d: 0.0,
             y_prev: Some(165.0),
+            u_lag: None,
         };
         let s = c.update(170.0, 165.0, 3000.0);
-        assert!(!s.moving);
+        assert!(!s.moving && !s.saturated);
+        assert!(close(s.v, 58.05) && close(s.u_shut, 75.0), "{s:?}");
         assert!(close(s.integrator, 0.04), "{}", s.integrator);
-        // v above the authority's top duty (90 %) with e > 0: frozen, u saturates
-        // at 100 % and the integrator does not wind up.
-        c.state.i = 60.0;
-        let s = c.update(170.0, 165.0, 3000.0);
-        assert!(s.v > 90.0 && s.integrator == 60.0 && s.u == s.v.min(100.0));
+        // v = 80 %: below FF(hi) = 90 % but above the seat duty at this boost — the
+        // valve is held shut, a larger command cannot raise the boost faster: frozen.
+        let held = |c: &mut Controller, i: f64, lag: f64| {
+            c.state.i = i;
+            c.state.u_lag = Some(lag);
+            c.state.y_prev = Some(165.0);
+            c.update(170.0, 165.0, 3000.0)
+        };
+        let s = held(&mut c, 80.0 - 58.05, 80.0);
+        assert!(close(s.v, 80.0) && s.saturated && s.integrator == 80.0 - 58.05);
+        // v = 70 % < 75 %, but the lagged command (95 → 95 + 0.1·(70 − 95) = 92.5 %)
+        // says the valve has not left its seat yet: frozen.
+        let s = held(&mut c, 70.0 - 58.05, 95.0);
+        assert!(close(c.state.u_lag.unwrap(), 92.5) && s.saturated);
+        // The same v with the lag caught up (50 → 52 %): integrates.
+        let s = held(&mut c, 70.0 - 58.05, 50.0);
+        assert!(close(c.state.u_lag.unwrap(), 52.0) && !s.saturated);
+        assert!(close(s.integrator, 70.0 - 58.05 + 0.04));
+        // Far above (u saturates at 100 %) with e > 0: frozen, no windup.
+        let s = held(&mut c, 60.0, 100.0);
+        assert!(s.v > 100.0 && s.u == 100.0 && s.integrator == 60.0);
         // Same v but e < 0 (the error pulls back in): integrates.
         c.state.y_prev = Some(171.0);
         let s = c.update(170.0, 171.0, 3000.0);
         assert!(close(s.integrator, 60.0 - 0.02), "{}", s.integrator);
-        // Below the authority's bottom duty (15 %) with e < 0: frozen.
+        // Below the bottom duty FF(lo) = 15 % with e < 0: frozen.
         c.state.i = -60.0;
         let s = c.update(170.0, 171.0, 3000.0);
         assert!(s.v < 15.0 && s.integrator == -60.0 && s.u == s.v.max(0.0));

@@ -239,7 +239,7 @@ fn build_table() -> Vec<Variable<Binding>> {
             start: Some(DEFAULT_TABLES),
             allowed: &[],
         },
-        description: "Controller tables (JSON, schema boost-controller/1: feedforward map, K/zeta/T, lambda and tau_ref per speed, filter constants): a file name in the FMU's resources/ or an absolute path. Written by `python -m validation calibrate`",
+        description: "Controller tables (JSON, schema boost-controller/2: feedforward map, K/zeta/T, lambda and tau_ref per speed, filter constants): a file name in the FMU's resources/ or an absolute path. Written by `python -m validation calibrate`",
         binding: Binding::Tables,
     });
     rows.push(Variable::real(
@@ -394,9 +394,10 @@ impl BoostController {
 impl Model for BoostController {
     type Binding = Binding;
 
-    /// 1: tables (name, text), Ts, inputs, t_start, t_end, next sample, started, the
-    /// controller state (filter stages, I, D, y_prev), held outputs, warning flags.
-    const STATE_VERSION: u32 = 1;
+    /// 2: tables (name, text), Ts, inputs, t_start, t_end, next sample, started, the
+    /// controller state (filter stages, I, D, y_prev, u_lag), held outputs, warning
+    /// flags. (1 had no u_lag.)
+    const STATE_VERSION: u32 = 2;
 
     fn info() -> &'static ModelInfo {
         &INFO
@@ -499,7 +500,7 @@ impl Model for BoostController {
             ));
         }
         let ctl = Controller::new(&self.tables, ts);
-        let (p_ref, _, speed) = self.inputs_kpa();
+        let (p_ref, p_ac, speed) = self.inputs_kpa();
         let r_c = ctl.clamp_ref(p_ref, speed);
         let u_ff = ctl.ff(r_c, speed);
         let g = ctl.gains_at(speed);
@@ -513,6 +514,8 @@ impl Model for BoostController {
             r_f: r_c,
             r_c,
             moving: false,
+            saturated: false,
+            u_shut: ctl.shut_duty(p_ac, speed),
             kp: g.kp,
             ki: g.ki,
             kd: g.kd,
@@ -567,6 +570,8 @@ impl Model for BoostController {
             w.f64(st.d);
             w.bool(st.y_prev.is_some());
             w.f64(st.y_prev.unwrap_or(0.0));
+            w.bool(st.u_lag.is_some());
+            w.f64(st.u_lag.unwrap_or(0.0));
         }
         w.f64s(&self.outputs.to_array());
         w.bool(self.ref_warned);
@@ -612,7 +617,9 @@ impl Model for BoostController {
             let d = r.f64()?;
             let has_y = r.bool()?;
             let y = r.f64()?;
-            let finite = [t_start, t_end, i, d, y]
+            let has_lag = r.bool()?;
+            let lag = r.f64()?;
+            let finite = [t_start, t_end, i, d, y, lag]
                 .iter()
                 .chain(&x)
                 .all(|v| v.is_finite());
@@ -636,6 +643,7 @@ impl Model for BoostController {
                 i,
                 d,
                 y_prev: has_y.then_some(y),
+                u_lag: has_lag.then_some(lag),
             };
             m.running = Some(Running {
                 ctl,

@@ -1,4 +1,4 @@
-//! The controller's tables: one JSON file (schema `boost-controller/1`), shared with
+//! The controller's tables: one JSON file (schema `boost-controller/2`), shared with
 //! the Python controller of `validation/` (`validation/controller.py` documents the
 //! layout and writes it with `python -m validation calibrate`).
 //!
@@ -9,7 +9,7 @@
 use serde_json::Value;
 
 /// The layout this reader understands (`"schema"` of the file).
-pub const SCHEMA: &str = "boost-controller/1";
+pub const SCHEMA: &str = "boost-controller/2";
 
 /// Most reference-filter stages accepted (the state carries one value per stage).
 pub const MAX_REF_FILTER_STAGES: usize = 16;
@@ -42,6 +42,9 @@ pub struct Feedforward {
     pub p_high_kpa: Vec<f64>,
     /// One row of M duty cycles [%] per speed, at s_k = k/(M-1) of [p_low, p_high].
     pub u_pct: Vec<Vec<f64>>,
+    /// The seat duty [%] at the same points: the duty that just holds the wastegate
+    /// on its seat when the boost is p_low + s_k (p_high − p_low).
+    pub u_shut_pct: Vec<Vec<f64>>,
 }
 
 /// Everything the controller reads from the file.
@@ -63,6 +66,8 @@ pub struct Tables {
     pub freeze_band_kpa: f64,
     /// The integrator's input error is clipped to ± this [kPa].
     pub integrator_clip_kpa: f64,
+    /// Time constant of the lagged command u_lag [s] (the actuator's eq. 6 T; ≥ 0).
+    pub actuator_lag_s: f64,
     pub schedule: Schedule,
     pub feedforward: Feedforward,
 }
@@ -119,6 +124,45 @@ fn increasing(xs: &[f64], name: &str) -> Result<(), String> {
     }
 }
 
+/// The rows of `f[key]`: arrays of finite numbers (lengths checked by `validate`).
+fn rows(f: &Value, key: &str) -> Result<Vec<Vec<f64>>, String> {
+    let top = format!("feedforward.{key}");
+    array(get(f, "feedforward.", key)?, &top)?
+        .iter()
+        .enumerate()
+        .map(|(i, row)| {
+            let name = format!("{top}[{i}]");
+            array(row, &name)?
+                .iter()
+                .enumerate()
+                .map(|(k, x)| number(x, &format!("{name}[{k}]")))
+                .collect::<Result<Vec<f64>, String>>()
+        })
+        .collect()
+}
+
+/// Rows of a feedforward-shaped table: one per speed, all `len` long (≥ 2).
+fn row_shape(rows: &[Vec<f64>], m: usize, len: usize, key: &str) -> Result<(), String> {
+    if rows.len() != m {
+        return Err(format!(
+            "feedforward.{key}: {} rows for {m} feedforward.speeds_rpm",
+            rows.len()
+        ));
+    }
+    if len < 2 {
+        return Err(format!(
+            "feedforward.{key}[0]: a row needs at least 2 duty cycles"
+        ));
+    }
+    if let Some(i) = rows.iter().position(|r| r.len() != len) {
+        return Err(format!(
+            "feedforward.{key}[{i}]: {} duty cycles, feedforward.u_pct[0] has {len}",
+            rows[i].len()
+        ));
+    }
+    Ok(())
+}
+
 fn same_length(xs: &[f64], n: usize, name: &str, of: &str) -> Result<(), String> {
     if xs.len() != n {
         return Err(format!("{name}: {} values for {n} {of}", xs.len()));
@@ -168,24 +212,12 @@ impl Tables {
         };
         let f = get(v, "", "feedforward")?;
         let fp = "feedforward.";
-        let rows = array(get(f, fp, "u_pct")?, "feedforward.u_pct")?;
-        let u_pct = rows
-            .iter()
-            .enumerate()
-            .map(|(i, row)| {
-                let name = format!("feedforward.u_pct[{i}]");
-                array(row, &name)?
-                    .iter()
-                    .enumerate()
-                    .map(|(k, x)| number(x, &format!("{name}[{k}]")))
-                    .collect::<Result<Vec<f64>, String>>()
-            })
-            .collect::<Result<Vec<_>, String>>()?;
         let feedforward = Feedforward {
+            u_pct: rows(f, "u_pct")?,
+            u_shut_pct: rows(f, "u_shut_pct")?,
             speeds_rpm: numbers(f, fp, "speeds_rpm")?,
             p_low_kpa: numbers(f, fp, "p_low_kpa")?,
             p_high_kpa: numbers(f, fp, "p_high_kpa")?,
-            u_pct,
         };
         let t = Tables {
             ts_s: num_key(v, "", "Ts_s")?,
@@ -197,6 +229,7 @@ impl Tables {
             ref_filter_stages: stages,
             freeze_band_kpa: num_key(v, "", "freeze_band_kpa")?,
             integrator_clip_kpa: num_key(v, "", "integrator_clip_kpa")?,
+            actuator_lag_s: num_key(v, "", "actuator_lag_s")?,
             schedule,
             feedforward,
         };
@@ -235,6 +268,7 @@ impl Tables {
             ">= 0",
             nonneg,
         )?;
+        each(&[self.actuator_lag_s], "actuator_lag_s", ">= 0", nonneg)?;
         let s = &self.schedule;
         increasing(&s.speeds_rpm, "schedule.speeds_rpm")?;
         let n = s.speeds_rpm.len();
@@ -269,22 +303,9 @@ impl Tables {
             "feedforward.p_high_kpa",
             "feedforward.speeds_rpm",
         )?;
-        if f.u_pct.len() != m {
-            return Err(format!(
-                "feedforward.u_pct: {} rows for {m} feedforward.speeds_rpm",
-                f.u_pct.len()
-            ));
-        }
-        let len = f.u_pct[0].len();
-        if len < 2 {
-            return Err("feedforward.u_pct[0]: a row needs at least 2 duty cycles".into());
-        }
-        if let Some(i) = f.u_pct.iter().position(|r| r.len() != len) {
-            return Err(format!(
-                "feedforward.u_pct[{i}]: {} duty cycles, row 0 has {len}",
-                f.u_pct[i].len()
-            ));
-        }
+        let len = f.u_pct.first().map_or(0, Vec::len);
+        row_shape(&f.u_pct, m, len, "u_pct")?;
+        row_shape(&f.u_shut_pct, m, len, "u_shut_pct")?;
         Ok(())
     }
 }
@@ -374,6 +395,35 @@ mod tests {
             (
                 Box::new(|v| v["feedforward"] = 3.into()),
                 "feedforward.u_pct missing",
+            ),
+            (
+                Box::new(|v| {
+                    v["feedforward"]["u_shut_pct"].as_array_mut().unwrap().pop();
+                }),
+                "feedforward.u_shut_pct: 24 rows",
+            ),
+            (
+                Box::new(|v| {
+                    v["feedforward"]["u_shut_pct"][7]
+                        .as_array_mut()
+                        .unwrap()
+                        .push(1.0.into());
+                }),
+                "feedforward.u_shut_pct[7]",
+            ),
+            (
+                Box::new(|v| v["feedforward"]["u_shut_pct"][0][0] = f64::NAN.into()),
+                "feedforward.u_shut_pct[0][0]",
+            ),
+            (
+                Box::new(|v| v["actuator_lag_s"] = (-0.1).into()),
+                "actuator_lag_s",
+            ),
+            (
+                Box::new(|v| {
+                    v.as_object_mut().unwrap().remove("actuator_lag_s");
+                }),
+                "actuator_lag_s missing",
             ),
         ];
         for (edit, key) in cases {
