@@ -9,7 +9,9 @@ low-pass, conditional integration. Added:
   track its output r_f, so the planned transient is smooth and the feedback only
   acts on the deviation from it;
 - **integrator management**: the integrator is frozen while the filtered
-  reference is still moving (``|r_c - r_f| > freeze_band``), and otherwise
+  reference is still moving (``|r_c - r_f| > freeze_band``) and the boost lags
+  behind it as planned (a boost running ahead of the filtered reference is no
+  planned lag: the feedforward is too high, and that error integrates), and otherwise
   integrates the error clipped to ``+-integrator_clip``; conditional integration
   stays, at the wastegate's **effective** limits: the duty that holds the valve on
   its seat at the *measured* boost (a table from the actuator model, eqs. 1-4),
@@ -50,7 +52,8 @@ value = vs[i] + w * (vs[i+1] - vs[i]).
    Tf = 1 / omega_d; D = (Tf D - Kd (y - y_prev)) / (Tf + Ts); y_prev = y.
 7. v = u_ff + Kp e + I + D; u = min(max(v, u_min), u_max).
 8. Integrator (after computing u, so it acts from the next sample on):
-   moving = |r_c - r_f| > freeze_band;
+   moving = |r_c - r_f| > freeze_band and e (r_c - r_f) >= 0 (the boost lags behind
+   the filtered reference in the direction it moves, or is on it);
    the lagged command: on the first sample after :meth:`reset` u_lag = u,
    otherwise u_lag += b (u - u_lag), b = Ts / (actuator_lag + Ts);
    the effective limits: u_shut = SHUT(y, N) (below), the duty beyond which the
@@ -391,7 +394,7 @@ class BoostController:
         self.y_prev = y
         v = uff + Kp * e + self.I + self.D
         u = min(max(v, self.u_min), self.u_max)
-        moving = abs(rc - rf) > t.freeze_band_kpa
+        moving = abs(rc - rf) > t.freeze_band_kpa and e * (rc - rf) >= 0.0
         if self.u_lag is None:
             self.u_lag = u
         else:

@@ -70,20 +70,38 @@ def test_bumpless_start_and_frozen_integrator_during_the_planned_transient():
     c.initialise(170.0, 170.0, 2500.0, c.feedforward(170.0, 2500.0))
     I_start = c.I
     frozen = []
-    for _ in range(200):  # step to 190 kPa, plant held at 185 kPa (below the seat duty)
-        c.update(190.0, 185.0, 2500.0)
+    for _ in range(200):  # step to 190 kPa, plant held at 170 kPa (behind the reference)
+        c.update(190.0, 170.0, 2500.0)
         frozen.append(c.last["frozen"])
     # two continuous lags of 0.1 s come within 1 kPa of a 20 kPa step after 0.474 s
     # (exp(-x)(1 + x) = 0.05); the discrete filter is close to that
     first_free = frozen.index(False)
     assert 44 <= first_free <= 52 and not any(frozen[first_free:])
-    assert c.I != I_start  # integrates afterwards
+    # afterwards the command, FF(190) + Kp 20 = 40 + 4 = 44 %, is beyond the seat duty at
+    # the boost held at 170 kPa (41.25 %): the valve is shut, the integrator still holds
+    assert c.last["v"] == pytest.approx(44.0, abs=0.01) and c.last["saturated"]
+    assert c.last["u_shut"] == pytest.approx(41.25) and c.I == I_start
     # reference filter: two stages a = Ts/(tau+Ts) = 1/11, by hand for the first sample
     c.initialise(170.0, 170.0, 2500.0, 30.0)
     c.update(190.0, 170.0, 2500.0)
     a = 0.01 / 0.11
     x1 = 170.0 + a * 20.0
     assert c.last["r_f"] == pytest.approx(170.0 + a * (x1 - 170.0))
+
+
+def test_a_boost_ahead_of_the_moving_reference_integrates():
+    """While the filtered reference still moves up, a boost above it is no planned lag
+    (the feedforward is too high): it integrates; a boost below it is frozen."""
+    c = BoostController(small_tables())
+    c.initialise(170.0, 170.0, 2500.0, c.feedforward(170.0, 2500.0))
+    I0 = c.I
+    c.update(190.0, 172.0, 2500.0)  # r_f = 170.17 < y: ahead
+    e = c.last["r_f"] - 172.0
+    assert not c.last["frozen"] and e < 0 and c.I - I0 == pytest.approx(1.0 * 0.01 * e)
+    c.initialise(170.0, 170.0, 2500.0, c.feedforward(170.0, 2500.0))
+    I0 = c.I
+    c.update(190.0, 169.0, 2500.0)  # behind: the planned lag
+    assert c.last["frozen"] and c.I == I0
 
 
 def test_integrator_clip_and_conditional_integration():

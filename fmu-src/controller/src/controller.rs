@@ -19,8 +19,9 @@
 //! 6. derivative on −y through the ω_d low-pass (backward Euler):
 //!    D = (T_f D − K_d (y − y_prev)) / (T_f + Ts), T_f = 1/ω_d;
 //! 7. v = u_ff + K_p e + I + D, u = min(max(v, u_min), u_max);
-//! 8. integrator, after u: frozen while |r_c − r_f| > freeze_band (the planned
-//!    transient) and while the loop is effectively saturated with e pushing further
+//! 8. integrator, after u: frozen while |r_c − r_f| > freeze_band and
+//!    e·(r_c − r_f) ≥ 0 (the planned transient: the boost lags behind the filtered
+//!    reference; a boost ahead of it is a feedforward error and integrates), and while the loop is effectively saturated with e pushing further
 //!    out (conditional integration): max(v, u_lag) above min(SHUT(y, N), u_max), the
 //!    duty that holds the wastegate on its seat at the measured boost, or v below
 //!    max(FF(lo), u_min); u_lag is u through a first-order lag of the actuator's
@@ -105,7 +106,8 @@ pub struct Sample {
     pub r_f: f64,
     /// Clamped reference r_c [kPa].
     pub r_c: f64,
-    /// The integrator was frozen because the filtered reference still moves.
+    /// The integrator was frozen because the filtered reference still moves and the
+    /// boost lags behind it.
     pub moving: bool,
     /// The integrator was frozen at an effective limit (conditional integration).
     pub saturated: bool,
@@ -300,7 +302,7 @@ impl Controller {
         let v = uff + g.kp * e + st.i + st.d;
         let (u_min, u_max) = (t.u_min_pct, t.u_max_pct);
         let u = v.max(u_min).min(u_max);
-        let moving = (rc - rf).abs() > t.freeze_band_kpa;
+        let moving = (rc - rf).abs() > t.freeze_band_kpa && e * (rc - rf) >= 0.0;
         let u_lag = match st.u_lag {
             None => u,
             Some(l) => l + self.ts / (t.actuator_lag_s + self.ts) * (u - l),
@@ -457,6 +459,33 @@ mod tests {
         // r_c - r_f ≈ 4.95 kPa > freeze band: the integrator holds.
         assert!(s.moving && s.integrator == 1.0);
         assert!(close(s.u_fb, s.v - s.u_ff));
+    }
+
+    #[test]
+    fn a_boost_ahead_of_the_moving_reference_integrates() {
+        // Filter moving up (r_c = 165, r_f ≈ 160.02) but the boost is at 162 kPa,
+        // ahead of it: no planned lag, e = r_f − 162 < 0 integrates (Ki = 2 at 3000 rpm).
+        let mut c = Controller::new(&tables(), 0.01);
+        c.state = State {
+            x: vec![160.0, 160.0],
+            i: 1.0,
+            d: 0.0,
+            y_prev: Some(162.0),
+            u_lag: None,
+        };
+        let s = c.update(165.0, 162.0, 3000.0);
+        let e = s.r_f - 162.0;
+        assert!(!s.moving && !s.saturated && e < 0.0);
+        assert!(
+            close(s.integrator, 1.0 + 2.0 * 0.01 * e),
+            "{}",
+            s.integrator
+        );
+        // The same filter with the boost behind it (158 kPa): the planned lag, frozen.
+        c.state.x = vec![160.0, 160.0];
+        c.state.y_prev = Some(158.0);
+        let s = c.update(165.0, 158.0, 3000.0);
+        assert!(s.moving && s.integrator == c.state.i);
     }
 
     #[test]
