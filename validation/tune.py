@@ -12,13 +12,21 @@
 2. **Models** (eq. 7) per schedule speed from open-loop steps
    (:meth:`validation.design.Design.fit`).
 3. **lambda(N), tau_ref(N)** (:func:`tune_speed`): per schedule speed, the pair
-   of :data:`LAMBDAS` x :data:`TAUS` with the least worst-case time to +-1 kPa on
-   :func:`tuning_steps` (10-40 kPa up and down), among the pairs meeting the
-   overshoot and error-at-5-s targets; ties go to the least IAE.
+   of :data:`LAMBDAS` x :data:`TAUS` chosen, in this order of preference: meeting
+   the overshoot and error-at-5-s targets on :func:`tuning_steps` (10-40 kPa up
+   and down); meeting the time-to-+-1-kPa target there (1.2 s, from 2500 rpm on);
+   the fewest misses of the robustness target (overshoot <= 5 kPa and within
+   +-1 kPa <= 1.5 s with the feedforward 10 % high and 10 % low at the target, on the
+   grid's robustness steps, from 2500 rpm on); then, among the pairs meeting all of
+   that, the largest lambda (the least feedback gain: least noise through to u_wg),
+   then the least worst-case time to +-1 kPa and the least IAE. (Preferring the
+   least IAE instead gives smaller lambda and the same grid score with 2.3 % instead
+   of 1.7 % duty-cycle noise.)
 """
 from __future__ import annotations
 
 import datetime as _dt
+import math
 import warnings
 from pathlib import Path
 
@@ -217,32 +225,54 @@ def score(mets, limits):
     return ok, worst_t, iae
 
 
+def robust_misses(runner, ctl_of, speed, steps, params=None, t_post=5.5):
+    """How many of the feedforward +-10 % cases (each of ``steps`` with the map 10 % high
+    and 10 % low at the target, as in the grid) miss overshoot <= 5 kPa or within
+    +-1 kPa <= 1.5 s; ``ctl_of(ff_error, band)`` makes the controller."""
+    misses = 0
+    for a, b in steps:
+        for fe in (0.10, -0.10):
+            m = run_step(runner, ctl_of(fe, (a, b)), speed, a, b, t_post=t_post, params=params)[0]
+            t1 = m["time_to_1kpa_s"]
+            misses += not (m["overshoot_kpa"] <= 5.0 and t1 is not None and t1 <= 1.5)
+    return misses
+
+
 def tune_speed(runner, base: Tables, fit, params=None, lambdas=LAMBDAS, taus=TAUS,
                limits=None, t_post=5.5):
     """(lambda, tau_ref, summary) at one speed: see the module docstring."""
+    from .grid import robust_steps
+
     speed = float(fit.speed)
     if limits is None:  # spool-limited below 2500 rpm: no error-at-5-s target there
         limits = ({"overshoot_kpa": 0.9, "error_at_5s_kpa": 1.0} if speed < 2500.0 else
-                  {"overshoot_kpa": 1.2, "error_at_5s_kpa": 0.15})
+                  {"overshoot_kpa": 1.2, "error_at_5s_kpa": 0.15, "time_to_1kpa_s": 1.2})
     probe = BoostController(single_speed_tables(base, fit, 1.0, 0.0))
     steps = tuning_steps(probe, speed)
+    rsteps = robust_steps(probe, speed) if speed >= 2500.0 else []
     best = None
     tried = []
     for lam in lambdas:
         for tau in taus:
-            ctl = BoostController(single_speed_tables(base, fit, lam, tau))
+            tables = single_speed_tables(base, fit, lam, tau)
+            ctl = BoostController(tables)
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 mets = [run_step(runner, ctl, speed, a, b, t_post=t_post, params=params)[0]
                         for a, b in steps]
-            ok, wt, iae = score(mets, limits)
+                ok, wt, iae = score(mets, limits)
+                miss = robust_misses(runner, lambda fe, band: BoostController(
+                    tables, ff_error=fe, ff_error_band=band), speed, rsteps, params,
+                    t_post=t_post) if ok else 2 * len(rsteps)
             over = max(m["overshoot_kpa"] for m in mets)
-            tried.append((lam, tau, ok, wt, iae, over))
-            key = (not ok, wt if ok else over, iae)
+            tried.append((lam, tau, ok, miss, wt, iae, over))
+            t_ok = wt <= limits.get("time_to_1kpa_s", math.inf)
+            key = (not ok, not t_ok, miss, -lam if ok and t_ok else 0.0, wt if ok else over, iae)
             if best is None or key < best[0]:
                 best = (key, lam, tau, {"feasible": ok, "worst_time_to_1kpa_s": wt,
                                         "iae_kpa_s": iae, "worst_overshoot_kpa": over,
-                                        "steps": len(steps)})
+                                        "steps": len(steps), "robust_misses": miss,
+                                        "robust_cases": 2 * len(rsteps)})
     return best[1], best[2], best[3]
 
 

@@ -306,3 +306,19 @@ def test_seat_rows_meet_the_feedforward_at_p_high(runner):
     # valve is shut at any duty (row of zeros)
     lo, hi, u, shut = ff_row(runner, 2000.0, {"parameter_set": "big_turbo"})
     assert lo == hi and shut == [0.0] * len(shut)
+
+
+def test_tune_speed_prefers_the_gentlest_pair_meeting_every_target(runner):
+    """tune_speed at 3500 rpm on a 2 x 2 candidate set: the choice meets the nominal and
+    robustness targets on its steps, and no candidate meeting them has a larger lambda."""
+    from validation.design import Design
+    from validation.tune import tune_speed
+
+    fit = Design(runner).fit(3500.0)
+    base = BoostController().tables
+    lam, tau, summ = tune_speed(runner, base, fit, lambdas=(0.25, 0.4), taus=(0.08, 0.12))
+    assert summ["feasible"] and summ["worst_time_to_1kpa_s"] <= 1.2
+    # 170 -> 200 and 200 -> 170 (150 kPa is below the reachable range at 3500 rpm), +-10 %
+    assert summ["robust_misses"] == 0 and summ["robust_cases"] == 4
+    # the 0.4 s pairs meet the targets at 3500 rpm (the checked-in calibration's sweep)
+    assert lam == 0.4
