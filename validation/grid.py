@@ -43,6 +43,8 @@ ROBUST_SPEEDS = (2500.0, 3000.0, 3500.0, 4000.0, 4500.0, 5000.0, 5500.0)
 ROBUST_STEPS = ((150.0, 180.0), (170.0, 200.0), (200.0, 170.0), (180.0, 150.0))
 T_PRE, T_POST = 1.0, 6.0
 NOISE_KPA = 0.5
+#: Time to +-1 kPa of the nominal target at 2500-5500 rpm [s] (also the tuning's, tune.py).
+NOMINAL_T1_S = 1.2
 
 _W: dict = {}  # per process: FMU runners, designs, tables
 
@@ -205,7 +207,7 @@ def targets(row) -> dict:
     t1, e5, os_, osc = row["time_to_1kpa_s"], row["error_at_5s_kpa"], row["overshoot_kpa"], row["swings"]
     case, n = row["case"], row["speed"]
     if case == "nominal" and n >= 2500.0:
-        return {"overshoot<=1.5": os_ <= 1.5, "t1<=1.2": t1 is not None and t1 <= 1.2,
+        return {"overshoot<=1.5": os_ <= 1.5, "t1<=1.2": t1 is not None and t1 <= NOMINAL_T1_S,
                 "no_osc": osc == 0, "|e5|<=0.2": e5 is not None and abs(e5) <= 0.2}
     if case == "nominal":
         fe = row.get("full_effort_s")

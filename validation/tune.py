@@ -13,8 +13,8 @@
    (:meth:`validation.design.Design.fit`).
 3. **lambda(N), tau_ref(N)** (:func:`tune_speed`): per schedule speed, the pair
    of :data:`LAMBDAS` x :data:`TAUS` chosen, in this order of preference: meeting
-   the overshoot and error-at-5-s targets on :func:`tuning_steps` (10-40 kPa up
-   and down); meeting the time-to-+-1-kPa target there (1.2 s, from 2500 rpm on);
+   the overshoot (with a margin), no-swing and error-at-5-s targets on
+   :func:`tuning_steps` (10-40 kPa up and down); meeting the time-to-+-1-kPa target there (1.2 s, from 2500 rpm on);
    the fewest misses of the robustness target (overshoot <= 5 kPa and within
    +-1 kPa <= 1.5 s with the feedforward 10 % high and 10 % low at the target, on the
    grid's robustness steps, from 2500 rpm on); then, among the pairs meeting all of
@@ -220,33 +220,34 @@ def score(mets, limits):
         iae += m["iae_kpa_s"]
         e5 = m["error_at_5s_kpa"]
         if (m["overshoot_kpa"] > limits["overshoot_kpa"] or e5 is None
-                or abs(e5) > limits["error_at_5s_kpa"] or m["oscillations"] > 1):
+                or abs(e5) > limits["error_at_5s_kpa"] or m["swings"] > 0):
             ok = False
     return ok, worst_t, iae
 
 
 def robust_misses(runner, ctl_of, speed, steps, params=None, t_post=5.5):
     """How many of the feedforward +-10 % cases (each of ``steps`` with the map 10 % high
-    and 10 % low at the target, as in the grid) miss overshoot <= 5 kPa or within
-    +-1 kPa <= 1.5 s; ``ctl_of(ff_error, band)`` makes the controller."""
+    and 10 % low at the target, as in the grid) miss the grid's target for them
+    (:func:`validation.grid.targets`); ``ctl_of(ff_error, band)`` makes the controller."""
+    from .grid import targets
+
     misses = 0
     for a, b in steps:
-        for fe in (0.10, -0.10):
+        for case, fe in (("ff+10%", 0.10), ("ff-10%", -0.10)):
             m = run_step(runner, ctl_of(fe, (a, b)), speed, a, b, t_post=t_post, params=params)[0]
-            t1 = m["time_to_1kpa_s"]
-            misses += not (m["overshoot_kpa"] <= 5.0 and t1 is not None and t1 <= 1.5)
+            misses += not all(targets(dict(m, case=case, speed=speed)).values())
     return misses
 
 
 def tune_speed(runner, base: Tables, fit, params=None, lambdas=LAMBDAS, taus=TAUS,
                limits=None, t_post=5.5):
     """(lambda, tau_ref, summary) at one speed: see the module docstring."""
-    from .grid import robust_steps
+    from .grid import NOMINAL_T1_S, robust_steps
 
     speed = float(fit.speed)
     if limits is None:  # spool-limited below 2500 rpm: no error-at-5-s target there
         limits = ({"overshoot_kpa": 0.9, "error_at_5s_kpa": 1.0} if speed < 2500.0 else
-                  {"overshoot_kpa": 1.2, "error_at_5s_kpa": 0.15, "time_to_1kpa_s": 1.2})
+                  {"overshoot_kpa": 1.2, "error_at_5s_kpa": 0.15, "time_to_1kpa_s": NOMINAL_T1_S})
     probe = BoostController(single_speed_tables(base, fit, 1.0, 0.0))
     steps = tuning_steps(probe, speed)
     rsteps = robust_steps(probe, speed) if speed >= 2500.0 else []
