@@ -29,20 +29,14 @@ from .identification import fit_step, identify, step_characteristics, step_exper
 from .imc import GainSchedule, Gains, imc_gains
 from .loop import run_closed_loop, run_step, step_metrics
 from .pid import BoostPID
-from .actuator import Actuator, small_opening
+from .actuator import small_opening
 from .plots import LABELS, figure, trace_panels
-from .synth import resources_json
+from .synth import actuator_of
 
 NOMINAL_LAMBDA = "calibrated"
 BIG = {"parameter_set": "big_turbo"}
 NO_DYN = {"position_dynamics": False}
 
-
-
-def actuator_of(runner) -> Actuator:
-    """The actuator constants of the FMU under test (its resources/parameters.json),
-    where an experiment needs the opening pressure p0(N), gain k or amplitude A."""
-    return Actuator.from_json(resources_json(Path(runner.path)))
 
 
 class Context:

@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .actuator import Actuator, actuator_pressure, position_unclamped
+from .actuator import ACTUATOR_KEYS, Actuator, actuator_pressure, position_unclamped
 from .fmu import FmuRunner, Trace
 
 #: The true actuator of the synthetic engine (JSON keys and units: Pa, %/Pa, Pa/rpm).
@@ -70,6 +70,16 @@ def resources_json(fmu: Path) -> dict:
     """The parameter set an engine FMU ships (:data:`PARAMETER_FILE`)."""
     with zipfile.ZipFile(fmu) as z:
         return json.loads(z.read(PARAMETER_FILE))
+
+
+def actuator_of(runner, params: dict | None = None) -> Actuator:
+    """The actuator constants of the engine FMU that ``runner`` simulates with ``params``:
+    the :data:`PARAMETER_FILE` of that parameter set's FMU (``runner.set_path``), with
+    any actuator parameter ``params`` names (JSON units)."""
+    params = params or {}
+    d = resources_json(runner.set_path(str(params.get("parameter_set", "baseline"))))
+    d.update({k: v for k, v in params.items() if k in ACTUATOR_KEYS})
+    return Actuator.from_json(d)
 
 
 def fmu_with_params(fmu: Path, params: dict, out: Path) -> Path:

@@ -28,14 +28,13 @@ from __future__ import annotations
 import datetime as _dt
 import math
 import warnings
-from pathlib import Path
 
 import numpy as np
 
-from .actuator import ACTUATOR_KEYS, Actuator, shape
+from .actuator import Actuator, shape
 from .controller import SCHEMA, BoostController, Tables
 from .loop import run_step
-from .synth import resources_json
+from .synth import actuator_of
 
 FF_DUTIES = tuple(float(u) for u in np.arange(0.0, 100.0001, 0.5))
 FF_POINTS = 41
@@ -48,15 +47,6 @@ TAUS = (0.03, 0.05, 0.08, 0.1, 0.13, 0.15, 0.2)
 DEFAULTS = {"Ts_s": 0.01, "omega_d_rad_s": 20.0, "u_min_pct": 0.0, "u_max_pct": 100.0,
             "ref_margin_low_kpa": 1.0, "ref_margin_high_kpa": 3.0, "ref_filter_stages": 2,
             "freeze_band_kpa": 0.5, "integrator_clip_kpa": 3.0, "actuator_lag_s": 0.25}
-
-
-def actuator_of(runner, params=None) -> Actuator:
-    """The actuator constants of the engine FMU ``runner`` simulates with ``params``:
-    its ``resources/parameters.json``, with any actuator parameter ``params`` names."""
-    runner.reset(0.0, 100.0, 2500.0, params)  # selects the FMU of params' parameter set
-    d = resources_json(Path(runner.path))
-    d.update({k: v for k, v in (params or {}).items() if k in ACTUATOR_KEYS})
-    return Actuator.from_json(d)
 
 
 def seat_duty(act: Actuator, p_ac: float, p_bc: float, speed: float) -> float:
@@ -139,12 +129,12 @@ def _probe_controller(ff):
 
 
 def build_feedforward(runner, params=None, speeds=FF_SPEEDS, tol=0.3, min_spacing=31.25,
-                      progress=None):
+                      progress=None, act=None):
     """The feedforward table (dict of the JSON layout) and its accuracy.
 
     Returns (feedforward dict, accuracy dict: max |error| [kPa] at the row speeds and
     at the middle of every final interval)."""
-    act = actuator_of(runner, params)
+    act = act or actuator_of(runner, params)
     rows = {float(s): ff_row(runner, s, params, act=act) for s in speeds}
     todo = list(zip(sorted(rows)[:-1], sorted(rows)[1:]))
     mids = {}
@@ -252,7 +242,6 @@ def tune_speed(runner, base: Tables, fit, params=None, lambdas=LAMBDAS, taus=TAU
     steps = tuning_steps(probe, speed)
     rsteps = robust_steps(probe, speed) if speed >= 2500.0 else []
     best = None
-    tried = []
     for lam in lambdas:
         for tau in taus:
             tables = single_speed_tables(base, fit, lam, tau)
@@ -266,7 +255,6 @@ def tune_speed(runner, base: Tables, fit, params=None, lambdas=LAMBDAS, taus=TAU
                     tables, ff_error=fe, ff_error_band=band), speed, rsteps, params,
                     t_post=t_post) if ok else 2 * len(rsteps)
             over = max(m["overshoot_kpa"] for m in mets)
-            tried.append((lam, tau, ok, miss, wt, iae, over))
             t_ok = wt <= limits.get("time_to_1kpa_s", math.inf)
             key = (not ok, not t_ok, miss, -lam if ok and t_ok else 0.0, wt if ok else over, iae)
             if best is None or key < best[0]:
@@ -284,12 +272,13 @@ def calibrate_tables(runner, params=None, design=None, progress=None, tune=True,
 
     params = dict(params or {})
     design = design or Design(runner, params, speeds=tuple([1500.0] + list(sched_speeds)))
-    ff, acc = build_feedforward(runner, params, progress=progress)
+    act = actuator_of(runner, params)
+    ff, acc = build_feedforward(runner, params, progress=progress, act=act)
     if progress:
         progress(f"feedforward: {acc['rows']} rows, max error {acc['max_error_at_rows_kpa']:.2f} kPa at "
                  f"the rows, {acc['max_error_between_rows_kpa']:.2f} kPa between")
     fits = design.fits(list(sched_speeds))
-    consts = {**DEFAULTS, "actuator_lag_s": actuator_of(runner, params).t_wg, **overrides}
+    consts = {**DEFAULTS, "actuator_lag_s": act.t_wg, **overrides}
     base = Tables(**consts, schedule=schedule_tables(fits, [0.3] * len(fits), [0.2] * len(fits)),
                   feedforward=ff)
     lams, taus, rows = [], [], []
