@@ -2,7 +2,9 @@
 # Installs what the project needs beyond the Rust toolchain and python3, idempotently:
 # - libclang-dev (the `fmi` crate's bindgen build, used by the Rust importer test),
 #   when --with-libclang is given and it is missing; libtbb12 (ecospy's engine);
-# - cargo-zigbuild (build-fmu's glibc 2.17 baseline);
+# - cargo-zigbuild (build-fmu's glibc 2.17 baseline and cross builds);
+# - the Rust targets of the other platforms (Windows, macOS, ARM64 Linux) and what runs
+#   their binaries here: wine, qemu-user and the ARM64 glibc (libc6-arm64-cross);
 # - .venv/ at the repository root with requirements.txt.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -12,6 +14,8 @@ cd "$ROOT"
 # --with-libclang.
 want_deb=(libtbb12)
 [[ "${1:-}" == "--with-libclang" ]] && want_deb+=(libclang-dev)
+# The tests run the win64 binaries under Wine and the ARM64 Linux ones under qemu-user.
+want_deb+=(wine qemu-user libc6-arm64-cross)
 missing=()
 for p in "${want_deb[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
 if (( ${#missing[@]} )); then
@@ -21,6 +25,17 @@ if (( ${#missing[@]} )); then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
 fi
+
+# The Rust standard libraries of build-fmu's other targets (see build-fmu/src/main.rs).
+want_targets=(x86_64-pc-windows-gnu x86_64-apple-darwin aarch64-apple-darwin
+              aarch64-unknown-linux-gnu)
+have_targets="$(rustup target list --installed)"
+for t in "${want_targets[@]}"; do
+  if ! grep -qx "$t" <<<"$have_targets"; then
+    echo "setup: rustup target add $t" >&2
+    rustup target add "$t" >/dev/null 2>&1
+  fi
+done
 
 # cargo-zigbuild: build-fmu links the FMU binaries against glibc 2.17 with it (zig
 # itself comes from the ziglang package in requirements.txt).

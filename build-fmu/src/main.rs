@@ -1,9 +1,11 @@
 //! `cargo run --release -p build-fmu [-- --update-model-description] [--native]`
 //!
-//! The binaries are linked against glibc 2.17 ([`GLIBC_TARGET`], with
-//! `cargo zigbuild`), so that they load on older Linux hosts too; `--native` (or a
-//! machine without cargo-zigbuild, with a warning) links against the build host's
-//! glibc instead.
+//! Every FMU carries the binaries of every platform of [`PLATFORMS`]: `linux64`
+//! (glibc 2.17), `win64` and `darwin64` (one universal x86_64 + arm64 dylib), built
+//! with `cargo zigbuild` (zig from the project's `.venv/`, see [`zig_env`]), each
+//! target once per run; ARM64 Linux is built too but not shipped in FMI 2.0 (see
+//! [`PLATFORMS`]). `--native` builds this host's platform alone, linked against its
+//! own C library (quick, for local work).
 //!
 //! Builds every FMU of the workspace and packages each as `target/fmu/<id>.fmu`.
 //! An FMU crate is any workspace package with a `[package.metadata.fmu]` table:
@@ -18,11 +20,14 @@
 //! variants = [{ name = "MyModel", params = "sets/a.json" }, { name = "MyModelB", params = "sets/b.json" }]
 //! ```
 //!
+//! and an `[[example]]` of `crate-type = ["cdylib"]` that re-exports the library: the
+//! FMU's binary (a target of its own so that cargo applies the release profile's LTO).
+//!
 //! `--params FILE.json --name NAME` builds just one FMU, `target/fmu/NAME.fmu`, of the
 //! crate that declares `params`, with FILE as its parameter set (a user's own engine;
 //! no checked-in description to compare with).
 //!
-//! The packager knows no model. For each FMU crate it builds the cdylib and the
+//! The packager knows no model. For each FMU crate it builds that cdylib and the
 //! describe binary in release mode, runs the describe binary (which writes
 //! `modelDescription.xml` and `documentation/index.html` from the model's variable
 //! table), checks the description against the checked-in
@@ -31,7 +36,8 @@
 //! - `modelDescription.xml`, with `generationDateAndTime` from `SOURCE_DATE_EPOCH` or
 //!   else the time of the last commit, so that a build is reproducible (the checked-in
 //!   copy carries no date),
-//! - `binaries/linux64/<id>.so`,
+//! - `binaries/linux64/<id>.so`, `binaries/win64/<id>.dll`, `binaries/darwin64/<id>.dylib`
+//!   (the crate's `[[example]]` of crate type cdylib),
 //! - `resources/*` (when the crate has a resources folder),
 //! - `documentation/index.html`.
 //!
@@ -54,7 +60,8 @@ use std::process::{Command, ExitCode};
 #[derive(Debug)]
 struct FmuCrate {
     package: String,
-    /// The cdylib's name (`lib<name>.so`).
+    /// The FMU binary's target: the package's example of crate type cdylib
+    /// (`lib<name>.so`, `<name>.dll`, `lib<name>.dylib`).
     lib_name: String,
     /// The describe binary's name.
     describe: String,
@@ -112,12 +119,17 @@ fn fmu_crates(root: &Path) -> Result<Vec<FmuCrate>, String> {
             .into_iter()
             .flatten()
             .find(|t| {
-                t["crate_types"]
+                t["kind"]
                     .as_array()
-                    .is_some_and(|k| k.iter().any(|k| k == "cdylib"))
+                    .is_some_and(|k| k.iter().any(|k| k == "example"))
+                    && t["crate_types"]
+                        .as_array()
+                        .is_some_and(|k| k.iter().any(|k| k == "cdylib"))
             })
             .and_then(|t| t["name"].as_str())
-            .ok_or_else(|| ctx("[package.metadata.fmu] but no cdylib target"))?
+            .ok_or_else(|| {
+                ctx("[package.metadata.fmu] but no [[example]] with crate-type = [\"cdylib\"]")
+            })?
             .replace('-', "_");
         let describe = fmu["describe"]
             .as_str()
@@ -262,7 +274,8 @@ fn package(
     c: &FmuCrate,
     variant: Option<&Variant>,
     root: &Path,
-    release: &Path,
+    describe_dir: &Path,
+    binaries: &[Binary],
     out_dir: &Path,
     check: Check,
 ) -> Result<PathBuf, String> {
@@ -285,7 +298,7 @@ fn package(
         let p = stage.join(name);
         fs::write(&p, data).map_err(|e| format!("{}: {e}", p.display()))?;
     }
-    let describe = release.join(&c.describe);
+    let describe = describe_dir.join(&c.describe);
     let mut cmd = Command::new(&describe);
     cmd.arg(&stage).arg("--resources").arg(&res_dir);
     if let Some(v) = variant {
@@ -323,12 +336,12 @@ fn package(
         Some(t) => with_generation_time(&xml, t)?,
         None => xml,
     };
-    let so = release.join(format!("lib{}.so", c.lib_name));
-    let mut entries: Vec<(String, Vec<u8>)> = vec![
-        ("modelDescription.xml".into(), xml.into_bytes()),
-        (format!("binaries/linux64/{id}.so"), read(so)?),
-        ("documentation/index.html".into(), doc),
-    ];
+    let mut entries: Vec<(String, Vec<u8>)> =
+        vec![("modelDescription.xml".into(), xml.into_bytes())];
+    for b in binaries {
+        entries.push((format!("binaries/{}/{id}.{}", b.dir, b.ext), b.data.clone()));
+    }
+    entries.push(("documentation/index.html".into(), doc));
     entries.extend(resources);
     let fmu = out_dir.join(format!("{id}.fmu"));
     let tmp = out_dir.join(format!("{id}.fmu.partial"));
@@ -337,16 +350,270 @@ fn package(
     Ok(fmu)
 }
 
-/// The linux64 binaries' target: x86_64 with glibc 2.17 symbols at most (the
-/// oldest glibc that Rust's standard library supports).
-const GLIBC_TARGET: &str = "x86_64-unknown-linux-gnu.2.17";
+/// One platform an FMU can carry a binary for.
+#[derive(Debug)]
+struct Platform {
+    /// The FMI 2.0 folder under `binaries/`; `None`: built (and tested) but not
+    /// shipped, because FMI 2.0 names no folder for it.
+    fmi2_dir: Option<&'static str>,
+    /// The Rust targets as `cargo zigbuild` takes them (a `.2.17` suffix links against
+    /// glibc 2.17); two make one universal Mach-O.
+    targets: &'static [&'static str],
+}
 
-/// Whether `cargo zigbuild` runs here (`cargo-zigbuild` is on PATH).
-fn have_zigbuild() -> bool {
-    Command::new("cargo-zigbuild")
-        .arg("--version")
+/// Every platform of a full build, each built once per run (in one `cargo zigbuild`).
+/// - linux64: x86_64 with glibc 2.17 symbols at most (the oldest glibc that Rust's
+///   standard library supports: RHEL/CentOS 7, Ubuntu 14.04 and later).
+/// - win64: x86_64-pc-windows-gnu (Windows 10 and later: Rust's standard library needs
+///   `ProcessPrng` of bcryptprimitives.dll, the C runtime is the UCRT).
+/// - darwin64: one universal binary of x86_64 and arm64 (macOS 11 and later, see
+///   [`MACOS_DEPLOYMENT_TARGET`]). FMI 2.0 has a single macOS folder, and the importers
+///   on Apple silicon (fmpy, fmu-manipulation-toolbox's container) load `darwin64` into
+///   a native arm64 process, where an x86_64-only dylib does not load; the universal
+///   binary serves those and the x86_64 processes (Intel Macs, Rosetta) alike.
+/// - aarch64-linux: ARM64 Linux, glibc 2.17. Not in the FMI 2.0 FMUs: FMI 2.0 names no
+///   folder for it (fmpy on ARM64 Linux looks in `linux64`, the container runtime
+///   knows only win64, linux64 and darwin64), so it would be dead weight there; the FMI
+///   3.0 platform tuple `aarch64-linux` is its standard home.
+const PLATFORMS: [Platform; 4] = [
+    Platform {
+        fmi2_dir: Some("linux64"),
+        targets: &["x86_64-unknown-linux-gnu.2.17"],
+    },
+    Platform {
+        fmi2_dir: Some("win64"),
+        targets: &["x86_64-pc-windows-gnu"],
+    },
+    Platform {
+        fmi2_dir: Some("darwin64"),
+        targets: &["x86_64-apple-darwin", "aarch64-apple-darwin"],
+    },
+    Platform {
+        fmi2_dir: None,
+        targets: &["aarch64-unknown-linux-gnu.2.17"],
+    },
+];
+
+/// The oldest macOS the darwin64 binaries load on: 11 (Big Sur, the first with Apple
+/// silicon), for both slices, because one `cargo zigbuild` builds both and
+/// `MACOSX_DEPLOYMENT_TARGET` is one variable.
+const MACOS_DEPLOYMENT_TARGET: &str = "11.0";
+
+/// One binary of a packaged FMU: `binaries/<dir>/<id>.<ext>`.
+struct Binary {
+    dir: &'static str,
+    ext: &'static str,
+    data: Vec<u8>,
+}
+
+/// The FMI 2.0 folder of the build host's platform (`--native`).
+fn host_fmi2_dir() -> Option<&'static str> {
+    match (std::env::consts::OS, std::env::consts::ARCH) {
+        ("linux", "x86_64") => Some("linux64"),
+        ("windows", "x86_64") => Some("win64"),
+        ("macos", _) => Some("darwin64"),
+        _ => None,
+    }
+}
+
+/// The shared-library file name of target `name` for a Rust target triple (or an
+/// `std::env::consts::OS`).
+fn library_file(triple: &str, name: &str) -> String {
+    if triple.contains("windows") {
+        format!("{name}.dll")
+    } else if triple.contains("apple") || triple.contains("macos") {
+        format!("lib{name}.dylib")
+    } else {
+        format!("lib{name}.so")
+    }
+}
+
+/// The extension of the FMU binaries in FMI 2.0 folder `dir`.
+fn extension(dir: &str) -> &'static str {
+    match dir {
+        "win64" | "win32" => "dll",
+        "darwin64" => "dylib",
+        _ => "so",
+    }
+}
+
+/// Where cargo puts the release examples of `triple` (zigbuild drops the glibc suffix).
+fn examples_dir(target_root: &Path, triple: &str) -> PathBuf {
+    let triple = triple.split('.').next().unwrap_or(triple);
+    target_root.join(triple).join("release/examples")
+}
+
+/// A universal ("fat") Mach-O of the thin Mach-O `slices`: the big-endian fat header,
+/// one `fat_arch` per slice (its CPU type and subtype from the slice's own header), and
+/// each slice at an offset aligned to 2^14 bytes (16 KiB, the arm64 page; what Apple's
+/// `lipo` uses for arm64, more than x86_64 needs). The slices' bytes are unchanged, so
+/// their code signatures stay valid.
+fn universal_macho(slices: &[Vec<u8>]) -> Result<Vec<u8>, String> {
+    const FAT_MAGIC: u32 = 0xcafe_babe;
+    const MH_MAGIC_64: u32 = 0xfeed_facf;
+    const ALIGN_LOG2: u32 = 14;
+    let align = 1usize << ALIGN_LOG2;
+    let le32 = |b: &[u8], at: usize| -> Option<u32> {
+        Some(u32::from_le_bytes(b.get(at..at + 4)?.try_into().ok()?))
+    };
+    let mut header = Vec::new();
+    header.extend(FAT_MAGIC.to_be_bytes());
+    header.extend((slices.len() as u32).to_be_bytes());
+    let mut offset = align; // the header (8 + 20 per slice bytes) fits before it
+    let mut body: Vec<u8> = Vec::new();
+    for s in slices {
+        if le32(s, 0) != Some(MH_MAGIC_64) {
+            return Err("a darwin64 slice is not a 64-bit Mach-O".into());
+        }
+        let (cpu, sub) = (le32(s, 4).unwrap_or(0), le32(s, 8).unwrap_or(0));
+        let (off, size) = (u32::try_from(offset), u32::try_from(s.len()));
+        let (Ok(off), Ok(size)) = (off, size) else {
+            return Err("a darwin64 slice is too large for a fat header".into());
+        };
+        for v in [cpu, sub, off, size, ALIGN_LOG2] {
+            header.extend(v.to_be_bytes());
+        }
+        body.resize(offset - align, 0);
+        body.extend(s);
+        offset = (align + body.len()).div_ceil(align) * align;
+    }
+    header.resize(align, 0);
+    header.extend(body);
+    Ok(header)
+}
+
+/// Whether `program args…` runs and exits 0.
+fn runs(program: &Path, args: &[&str]) -> bool {
+    Command::new(program)
+        .args(args)
         .output()
         .is_ok_and(|o| o.status.success())
+}
+
+/// The environment that lets `cargo zigbuild` find zig: the project's own (the
+/// ziglang package in `.venv/`, which `scripts/setup.sh` installs), else whatever
+/// cargo-zigbuild finds itself (`CARGO_ZIGBUILD_ZIG_PATH`, `zig` or `python3 -m
+/// ziglang` on PATH). `Err` is one line naming the fix.
+fn zig_env(root: &Path) -> Result<Vec<(&'static str, PathBuf)>, String> {
+    if !runs(Path::new("cargo-zigbuild"), &["--version"]) {
+        return Err(
+            "cargo-zigbuild not found: run `bash scripts/setup.sh` (installs it), \
+                    or pass --native to build this host's platform alone"
+                .into(),
+        );
+    }
+    let chosen = ["CARGO_ZIGBUILD_ZIG_PATH", "CARGO_ZIGBUILD_PYTHON_PATH"];
+    if chosen.iter().any(|v| std::env::var_os(v).is_some()) {
+        return Ok(Vec::new());
+    }
+    let venv_python = root.join(".venv/bin/python");
+    if runs(&venv_python, &["-m", "ziglang", "version"]) {
+        return Ok(vec![("CARGO_ZIGBUILD_PYTHON_PATH", venv_python)]);
+    }
+    if runs(Path::new("zig"), &["version"])
+        || runs(Path::new("python3"), &["-m", "ziglang", "version"])
+    {
+        return Ok(Vec::new());
+    }
+    Err(format!(
+        "zig not found ({} -m ziglang, zig, python3 -m ziglang): run `bash scripts/setup.sh` \
+         (installs the ziglang package of requirements.txt into .venv/), or pass --native to \
+         build this host's platform alone",
+        venv_python.display()
+    ))
+}
+
+/// Runs one cargo build; `Err` if it fails.
+fn cargo_build(args: &[&str], env: &[(&str, PathBuf)], root: &Path) -> Result<(), String> {
+    let mut cmd = cargo();
+    cmd.args(args).current_dir(root);
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    let status = cmd.status().map_err(|e| format!("cannot run cargo: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("`cargo {}` failed", args.join(" ")))
+    }
+}
+
+/// Builds the describe binaries (for this host) and the FMU binaries of `crates`,
+/// for every platform or (`native`) for this host's alone; returns the describe
+/// binaries' folder and, per crate, its binaries.
+fn build(
+    crates: &[FmuCrate],
+    native: bool,
+    root: &Path,
+    target_root: &Path,
+) -> Result<(PathBuf, Vec<Vec<Binary>>), String> {
+    let mut packages = Vec::new();
+    for c in crates {
+        packages.extend(["-p", c.package.as_str()]);
+    }
+    let read = |p: PathBuf| fs::read(&p).map_err(|e| format!("{}: {e}", p.display()));
+    if native {
+        let dir = host_fmi2_dir().ok_or("--native: FMI 2.0 names no folder for this host")?;
+        let mut args = vec!["build", "--release", "--bins", "--examples"];
+        args.extend(&packages);
+        cargo_build(&args, &[], root)?;
+        let release = target_root.join("release");
+        let mut binaries = Vec::new();
+        for c in crates {
+            let file = library_file(std::env::consts::OS, &c.lib_name);
+            binaries.push(vec![Binary {
+                dir,
+                ext: extension(dir),
+                data: read(release.join("examples").join(file))?,
+            }]);
+        }
+        return Ok((release, binaries));
+    }
+    let mut env = zig_env(root)?;
+    env.push(("MACOSX_DEPLOYMENT_TARGET", MACOS_DEPLOYMENT_TARGET.into()));
+    // The describe binaries run here: linux64's target, whose dependencies the FMU
+    // binaries share.
+    let host = PLATFORMS[0].targets[0];
+    let mut args = vec!["zigbuild", "--release", "--bins", "--target", host];
+    args.extend(&packages);
+    cargo_build(&args, &env, root)?;
+    // Every platform's binaries in one cargo run, so that cargo builds the targets
+    // side by side.
+    let mut args = vec!["zigbuild", "--release", "--examples"];
+    for p in &PLATFORMS {
+        for t in p.targets {
+            args.extend(["--target", t]);
+        }
+    }
+    args.extend(&packages);
+    cargo_build(&args, &env, root)?;
+    let mut binaries = Vec::new();
+    for c in crates {
+        let mut of_crate = Vec::new();
+        for p in &PLATFORMS {
+            let Some(dir) = p.fmi2_dir else { continue };
+            let mut slices = Vec::new();
+            for t in p.targets {
+                let file = library_file(t, &c.lib_name);
+                slices.push(read(examples_dir(target_root, t).join(file))?);
+            }
+            let data = if slices.len() == 1 {
+                slices.remove(0)
+            } else {
+                universal_macho(&slices)?
+            };
+            of_crate.push(Binary {
+                dir,
+                ext: extension(dir),
+                data,
+            });
+        }
+        binaries.push(of_crate);
+    }
+    let describe_dir = target_root
+        .join(host.split('.').next().unwrap_or(host))
+        .join("release");
+    Ok((describe_dir, binaries))
 }
 
 /// The system folders `fmu-src/systems/*/` that hold a `SystemStructure.ssd`, sorted.
@@ -493,36 +760,7 @@ fn run() -> Result<Vec<PathBuf>, String> {
         }
         _ => return Err("--params FILE.json and --name NAME go together".into()),
     };
-    if !native && !have_zigbuild() {
-        eprintln!(
-            "build-fmu: warning: cargo-zigbuild not found (scripts/setup.sh installs it); \
-             the binaries need this host's glibc"
-        );
-        native = true;
-    }
-
-    let mut build = cargo();
-    if native {
-        build.args(["build", "--release"]);
-    } else {
-        build.args(["zigbuild", "--release", "--target", GLIBC_TARGET]);
-    }
-    build.current_dir(&root);
-    for c in &crates {
-        build.args(["-p", &c.package]);
-    }
-    let status = build
-        .status()
-        .map_err(|e| format!("cannot run cargo: {e}"))?;
-    if !status.success() {
-        return Err("cargo build of the FMU crates failed".into());
-    }
-    // Where cargo put the release artefacts (zigbuild drops the glibc suffix).
-    let release = if native {
-        target_root.join("release")
-    } else {
-        target_root.join("x86_64-unknown-linux-gnu/release")
-    };
+    let (describe_dir, binaries) = build(&crates, native, &root, &target_root)?;
     let out_dir = target_root.join("fmu");
     fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
     let check = if update {
@@ -531,14 +769,23 @@ fn run() -> Result<Vec<PathBuf>, String> {
         Check::CheckedIn
     };
     let mut fmus = Vec::new();
-    for c in &crates {
+    for (c, bins) in crates.iter().zip(&binaries) {
+        let dir = describe_dir.as_path();
         if let Some(v) = &user {
-            fmus.push(package(c, Some(v), &root, &release, &out_dir, Check::None)?);
+            fmus.push(package(
+                c,
+                Some(v),
+                &root,
+                dir,
+                bins,
+                &out_dir,
+                Check::None,
+            )?);
         } else if c.variants.is_empty() {
-            fmus.push(package(c, None, &root, &release, &out_dir, check)?);
+            fmus.push(package(c, None, &root, dir, bins, &out_dir, check)?);
         } else {
             for v in &c.variants {
-                fmus.push(package(c, Some(v), &root, &release, &out_dir, check)?);
+                fmus.push(package(c, Some(v), &root, dir, bins, &out_dir, check)?);
             }
         }
     }
@@ -647,6 +894,64 @@ mod tests {
         assert_eq!(iso8601_utc(951_827_696), "2000-02-29T12:34:56Z");
         assert_eq!(iso8601_utc(1_798_761_599), "2026-12-31T23:59:59Z");
         assert_eq!(iso8601_utc(-1), "1969-12-31T23:59:59Z");
+    }
+
+    /// A thin 64-bit Mach-O header (magic, CPU type, subtype) padded to `len` bytes.
+    fn thin(cpu: u32, sub: u32, len: usize) -> Vec<u8> {
+        let mut b = Vec::new();
+        for v in [0xfeed_facf_u32, cpu, sub] {
+            b.extend(v.to_le_bytes());
+        }
+        b.resize(len, 0xab);
+        b
+    }
+
+    #[test]
+    fn a_universal_macho_holds_each_slice_aligned_with_its_cpu() {
+        let be = |b: &[u8], at: usize| u32::from_be_bytes(b[at..at + 4].try_into().unwrap());
+        let (x86, arm) = (thin(0x0100_0007, 3, 20_000), thin(0x0100_000c, 0, 5_000));
+        let fat = universal_macho(&[x86.clone(), arm.clone()]).unwrap();
+        assert_eq!((be(&fat, 0), be(&fat, 4)), (0xcafe_babe, 2));
+        // fat_arch: cputype, cpusubtype, offset, size, align (log2)
+        let arch = |i: usize| -> [u32; 5] { std::array::from_fn(|k| be(&fat, 8 + 20 * i + 4 * k)) };
+        assert_eq!(arch(0), [0x0100_0007, 3, 16_384, 20_000, 14]);
+        // 16 384 + 20 000 rounded up to the next 16 KiB
+        assert_eq!(arch(1), [0x0100_000c, 0, 49_152, 5_000, 14]);
+        assert_eq!(&fat[16_384..36_384], &x86[..]);
+        assert_eq!(&fat[49_152..], &arm[..]);
+        assert!(universal_macho(&[vec![0; 64]]).is_err(), "not a Mach-O");
+    }
+
+    #[test]
+    fn library_files_are_named_per_platform() {
+        assert_eq!(library_file("x86_64-pc-windows-gnu", "m_fmu"), "m_fmu.dll");
+        assert_eq!(
+            library_file("aarch64-apple-darwin", "m_fmu"),
+            "libm_fmu.dylib"
+        );
+        assert_eq!(library_file("macos", "m_fmu"), "libm_fmu.dylib");
+        assert_eq!(
+            library_file("aarch64-unknown-linux-gnu.2.17", "m_fmu"),
+            "libm_fmu.so"
+        );
+        let root = Path::new("/t");
+        assert_eq!(
+            examples_dir(root, "x86_64-unknown-linux-gnu.2.17"),
+            Path::new("/t/x86_64-unknown-linux-gnu/release/examples")
+        );
+        // Every shipped folder has its extension; one target per platform but darwin64.
+        for p in &PLATFORMS {
+            let n = if p.fmi2_dir == Some("darwin64") { 2 } else { 1 };
+            assert_eq!(p.targets.len(), n, "{p:?}");
+        }
+        assert_eq!(
+            PLATFORMS
+                .iter()
+                .filter_map(|p| p.fmi2_dir)
+                .map(extension)
+                .collect::<Vec<_>>(),
+            ["so", "dll", "dylib"]
+        );
     }
 
     #[test]

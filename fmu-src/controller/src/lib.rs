@@ -6,7 +6,7 @@
 //! - [`tables`]: the JSON tables file (schema `boost-controller/2`), read and checked.
 //! - [`controller`]: the per-sample algorithm, pure Rust, in kPa.
 //! - [`model`]: binds the controller to the generic [`fmi2`] layer (variable table,
-//!   sampling over communication steps); this crate's cdylib exports the 34 FMI
+//!   sampling over communication steps); the FMU binary (`src/fmu.rs`) exports the 34 FMI
 //!   functions for it.
 
 pub mod controller;

@@ -4,7 +4,7 @@
 //! - [`plant`]: the physics, pure Rust, one file per component.
 //! - [`solver`]: generic stiff ODE integrators (no physics, no FMI).
 //! - [`model`]: binds the plant to the generic [`fmi2`] layer (variable table, start
-//!   values, the continuous states for Model Exchange); this crate's cdylib exports
+//!   values, the continuous states for Model Exchange); the FMU binary (`src/fmu.rs`) exports
 //!   the 34 Co-Simulation and the 10 Model Exchange functions for it.
 
 pub mod model;

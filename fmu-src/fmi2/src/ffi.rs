@@ -143,29 +143,60 @@ unsafe fn string(p: *const c_char, what: &str) -> Result<String, String> {
         .map_err(|_| format!("{what} is not valid UTF-8"))
 }
 
-/// Percent-decode a `file:` URI into a path (RFC 8089): the scheme and the host
-/// `localhost` are case-insensitive, a `?query` or `#fragment` is ignored; only an
-/// empty host or `localhost` is local.
+/// Percent-decode a `file:` URI into a path of this host (RFC 8089): the scheme and
+/// the host `localhost` are case-insensitive, a `?query` or `#fragment` is ignored.
+/// See [`file_uri_to_host_path`] for what is local on Windows and elsewhere.
 pub fn file_uri_to_path(uri: &str) -> Option<std::path::PathBuf> {
+    file_uri_to_host_path(uri, cfg!(windows)).map(std::path::PathBuf::from)
+}
+
+/// [`file_uri_to_path`] for a Windows host (`windows`) or a POSIX one, as text.
+///
+/// POSIX: only an empty host or `localhost` is local; the path is the URI's path.
+/// Windows (RFC 8089, Appendix E): a drive letter after the authority
+/// (`file:///C:/d/`, `file://localhost/C:/d/`, `file:/C:/d/`, `file:C:/d/`, also
+/// with `|` for `:`) gives `C:\d\`; another host (`file://server/share/d/`, E.3.1)
+/// or a UNC path inside the path (`file:////server/share/d/`, E.3.2) gives the UNC
+/// path `\\server\share\d\`.
+pub fn file_uri_to_host_path(uri: &str, windows: bool) -> Option<String> {
     let scheme = uri.get(..5)?;
     if !scheme.eq_ignore_ascii_case("file:") {
         return None;
     }
-    let rest = &uri[5..];
-    let rest = rest.split(['?', '#']).next().unwrap_or("");
-    let rest = match rest.strip_prefix("//") {
-        Some(auth) => {
-            // file://host/path
-            let slash = auth.find('/').unwrap_or(auth.len());
-            let host = &auth[..slash];
-            if !(host.is_empty() || host.eq_ignore_ascii_case("localhost")) {
-                return None;
-            }
-            &auth[slash..]
-        }
-        None => rest,
+    let rest = uri[5..].split(['?', '#']).next().unwrap_or("");
+    let (host, path) = match rest.strip_prefix("//") {
+        // file://host/path
+        Some(auth) => auth.split_at(auth.find('/').unwrap_or(auth.len())),
+        None => ("", rest),
     };
-    let bytes = rest.as_bytes();
+    let local = host.is_empty() || host.eq_ignore_ascii_case("localhost");
+    let path = percent_decode(path)?;
+    if !windows {
+        return local.then_some(path);
+    }
+    let backslashes = |s: &str| s.replace('/', "\\");
+    if !local {
+        return Some(format!(r"\\{host}{}", backslashes(&path)));
+    }
+    if path.starts_with("//") {
+        return Some(format!(r"\\{}", backslashes(path.trim_start_matches('/'))));
+    }
+    let p = path.strip_prefix('/').unwrap_or(&path);
+    let b = p.as_bytes();
+    let drive = b.len() >= 2
+        && b[0].is_ascii_alphabetic()
+        && (b[1] == b':' || b[1] == b'|')
+        && (b.len() == 2 || b[2] == b'/');
+    if drive {
+        Some(format!("{}:{}", &p[..1], backslashes(&p[2..])))
+    } else {
+        Some(backslashes(&path))
+    }
+}
+
+/// `%XX` escapes decoded; `None` for a bad escape or text that is not UTF-8.
+fn percent_decode(s: &str) -> Option<String> {
+    let bytes = s.as_bytes();
     let mut out = Vec::with_capacity(bytes.len());
     let mut i = 0;
     while i < bytes.len() {
@@ -178,8 +209,7 @@ pub fn file_uri_to_path(uri: &str) -> Option<std::path::PathBuf> {
             i += 1;
         }
     }
-    let s = String::from_utf8(out).ok()?;
-    Some(std::path::PathBuf::from(s))
+    String::from_utf8(out).ok()
 }
 
 /// `fmi2GetTypesPlatform`.

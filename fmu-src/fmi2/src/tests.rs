@@ -836,3 +836,43 @@ fn resource_uris_are_percent_decoded() {
     assert!(file_uri_to_path("fil").is_none());
     assert!(file_uri_to_path("file:///bad%zz").is_none());
 }
+
+#[test]
+fn resource_uris_on_windows_follow_rfc_8089_appendix_e() {
+    use super::ffi::file_uri_to_host_path;
+    let win = |uri: &str| file_uri_to_host_path(uri, true);
+    for uri in [
+        "file:///C:/fmu%20dir/resources/",
+        "file://localhost/C:/fmu%20dir/resources/",
+        "file://LocalHost/C:/fmu%20dir/resources/?q#f",
+        "file:/C:/fmu%20dir/resources/",
+        "file:C:/fmu%20dir/resources/",
+        "file:///C|/fmu%20dir/resources/",
+    ] {
+        assert_eq!(win(uri).as_deref(), Some(r"C:\fmu dir\resources\"), "{uri}");
+    }
+    assert_eq!(win("file:///z:").as_deref(), Some("z:"));
+    // E.3.1 (the host is the file server) and E.3.2 (a UNC path inside the path)
+    for uri in [
+        "file://server/share/fmu%20dir/resources/",
+        "file:////server/share/fmu%20dir/resources/",
+        "file://///server/share/fmu%20dir/resources/",
+    ] {
+        assert_eq!(
+            win(uri).as_deref(),
+            Some(r"\\server\share\fmu dir\resources\"),
+            "{uri}"
+        );
+    }
+    // No drive letter: a path on the current drive; "C:x" is no drive.
+    assert_eq!(win("file:///dir/r/").as_deref(), Some(r"\dir\r\"));
+    assert_eq!(win("file:///Cx/r").as_deref(), Some(r"\Cx\r"));
+    assert!(win("file:///C:/bad%zz").is_none());
+    assert!(win("http://server/share/").is_none());
+    // The same URIs on a POSIX host: another host is not local.
+    assert_eq!(
+        file_uri_to_host_path("file:///C:/r/", false).as_deref(),
+        Some("/C:/r/")
+    );
+    assert!(file_uri_to_host_path("file://server/share/", false).is_none());
+}

@@ -5,7 +5,7 @@
 //!
 //! - [`schedule`]: a signal of time: a step, a ramp, or a piecewise-constant table.
 //! - [`model`]: the variable table binding two schedules to the generic [`fmi2`]
-//!   layer; this crate's cdylib exports the 34 FMI functions for it.
+//!   layer; the FMU binary (`src/fmu.rs`) exports the 34 FMI functions for it.
 
 pub mod model;
 pub mod schedule;
