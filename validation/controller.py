@@ -65,6 +65,8 @@ value = vs[i] + w * (vs[i+1] - vs[i]).
    pushes_out = (max(v, u_lag) > min(u_shut, u_max) and e > 0)
                 or (v < max(u_bot, u_min) and e < 0);
    if not moving and not pushes_out: I += Ki Ts min(max(e, -clip), clip).
+   I and D are held within +-FEEDBACK_STATE_LIMIT_PCT (a guard against hostile
+   tables and inputs; the shipped tables stay far inside it).
 9. Return u [%].
 
 Feedforward FF(p, N)
@@ -133,6 +135,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 SCHEMA = "boost-controller/2"
+
+# Bound of the integrator I and the derivative state D [%] (the Rust controller's
+# FEEDBACK_STATE_LIMIT_PCT; the FMU's tables reader gives every field its range).
+FEEDBACK_STATE_LIMIT_PCT = 1e5
+
+
+def _held(x: float) -> float:
+    """x within +-FEEDBACK_STATE_LIMIT_PCT."""
+    return min(max(x, -FEEDBACK_STATE_LIMIT_PCT), FEEDBACK_STATE_LIMIT_PCT)
 
 #: The checked-in calibration of the shipped baseline engine.
 DEFAULT_TABLES = Path(__file__).resolve().parent / "controller-baseline.json"
@@ -369,7 +380,7 @@ class BoostController:
         self.y_prev = p_ac
         self.u_lag = u_now
         Kp = self.gains_at(speed)[0]
-        self.I = u_now - self._u_ff(rc, speed) - Kp * (rc - p_ac)
+        self.I = _held(u_now - self._u_ff(rc, speed) - Kp * (rc - p_ac))
 
     def update(self, p_ref_kpa: float, p_ac_kpa: float, speed_rpm: float) -> float:
         """One sample (steps 1-9 of the module docstring) -> u_wg [%]."""
@@ -390,7 +401,7 @@ class BoostController:
         e = rf - y
         if self.y_prev is None:
             self.y_prev = y
-        self.D = (self.Tf * self.D - Kd * (y - self.y_prev)) / (self.Tf + self.Ts)
+        self.D = _held((self.Tf * self.D - Kd * (y - self.y_prev)) / (self.Tf + self.Ts))
         self.y_prev = y
         v = uff + Kp * e + self.I + self.D
         u = min(max(v, self.u_min), self.u_max)
@@ -404,7 +415,7 @@ class BoostController:
                       or (v < max(self.bottom_duty(speed_rpm), self.u_min) and e < 0))
         if not moving and not pushes_out:
             clip = t.integrator_clip_kpa
-            self.I += Ki * self.Ts * min(max(e, -clip), clip)
+            self.I = _held(self.I + Ki * self.Ts * min(max(e, -clip), clip))
         self.last = {"u_ff": uff, "P": Kp * e, "I": self.I, "D": self.D, "v": v, "r_f": rf,
                      "r_c": rc, "frozen": moving, "u_shut": u_shut, "u_lag": self.u_lag,
                      "saturated": pushes_out}

@@ -27,8 +27,23 @@
 //!    max(FF(lo), u_min); u_lag is u through a first-order lag of the actuator's
 //!    time constant, u_lag += Ts/(T_lag + Ts)·(u − u_lag); otherwise
 //!    I += K_i Ts · clip(e, ±integrator_clip).
+//!
+//! The integrator I and the derivative state D are held within
+//! ±[`FEEDBACK_STATE_LIMIT_PCT`] (a guard for hostile tables and inputs: the shipped
+//! tables stay below 100 %), so every output is finite for any tables that pass
+//! [`Tables::validate`].
 
 use crate::tables::Tables;
+
+/// Bound of the integrator I and the derivative state D [%]: a thousand times the
+/// duty cycle's range, far beyond what can move u_wg, small enough that
+/// K_p e + I + D stays finite and inside the declared range of `u_fb`.
+pub const FEEDBACK_STATE_LIMIT_PCT: f64 = 1e5;
+
+/// x within ±[`FEEDBACK_STATE_LIMIT_PCT`].
+fn held(x: f64) -> f64 {
+    x.clamp(-FEEDBACK_STATE_LIMIT_PCT, FEEDBACK_STATE_LIMIT_PCT)
+}
 
 /// Piecewise-linear interpolation of (xs, vs) at x, x clamped to the table's ends.
 pub fn lerp(xs: &[f64], vs: &[f64], x: f64) -> f64 {
@@ -272,7 +287,7 @@ impl Controller {
         self.state.y_prev = Some(p_ac);
         self.state.u_lag = Some(u_now);
         let kp = self.gains_at(speed).kp;
-        self.state.i = u_now - self.ff(rc, speed) - kp * (rc - p_ac);
+        self.state.i = held(u_now - self.ff(rc, speed) - kp * (rc - p_ac));
     }
 
     /// One sample (steps 1–8 of the module documentation).
@@ -296,7 +311,7 @@ impl Controller {
         let e = rf - y;
         let y_prev = *self.state.y_prev.get_or_insert(y);
         let st = &mut self.state;
-        st.d = (self.tf * st.d - g.kd * (y - y_prev)) / (self.tf + self.ts);
+        st.d = held((self.tf * st.d - g.kd * (y - y_prev)) / (self.tf + self.ts));
         st.y_prev = Some(y);
         let i_used = st.i;
         let v = uff + g.kp * e + st.i + st.d;
@@ -314,7 +329,7 @@ impl Controller {
         let st = &mut self.state;
         if !moving && !pushes_out {
             let clip = self.tables.integrator_clip_kpa;
-            st.i += g.ki * self.ts * e.max(-clip).min(clip);
+            st.i = held(st.i + g.ki * self.ts * e.max(-clip).min(clip));
         }
         Sample {
             u,

@@ -9,7 +9,8 @@
 //! the output of the initialization (the feedforward of the start reference).
 
 use crate::controller::{Controller, Sample, State};
-use crate::tables::{Tables, MAX_REF_FILTER_STAGES};
+pub use crate::tables::TS_RANGE;
+use crate::tables::{Tables, MAX_REF_FILTER_STAGES, SPEED_RANGE_RPM};
 use fmi2::units;
 use fmi2::{
     Capabilities, Causality, Initial, Kind, Log, Model, ModelInfo, Reader, RealRow, Status,
@@ -34,9 +35,6 @@ const P_MAX: f64 = 2.0e6;
 /// A sample time within this fraction of Ts before a step's end belongs to the next
 /// step (so that rounding of the communication points never drops or doubles one).
 const SAMPLE_EPS: f64 = 1e-6;
-
-/// Range of the sample time parameter [s].
-pub const TS_RANGE: (f64, f64) = (1e-4, 1.0);
 
 /// An input of the FMU.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -80,7 +78,7 @@ pub const START_INPUTS: Inputs = Inputs {
 const INPUTS: &[(RealRow, InputVar)] = &[
     (("p_ref", "Pa", Some("kPa"), 0.0, P_MAX, 1e5, "Boost pressure reference; clamped inside the controller to the range u_wg can reach at the current speed (less the tables' margins)"), InputVar::PRef),
     (("p_ac", "Pa", Some("kPa"), 0.0, P_MAX, 1e5, "Measured boost pressure after the compressor (connect the engine's p_ac)"), InputVar::PAc),
-    (("speed", "rpm", None, 0.0, 1e4, 3000.0, "Engine speed (schedules gains, feedforward and reachable range; held at the tables' end speeds outside them)"), InputVar::Speed),
+    (("speed", "rpm", None, SPEED_RANGE_RPM.0, SPEED_RANGE_RPM.1, 3000.0, "Engine speed (schedules gains, feedforward and reachable range; held at the tables' end speeds outside them)"), InputVar::Speed),
 ];
 
 /// The held outputs in SI units.
@@ -951,5 +949,205 @@ mod tests {
         m.save(&mut w);
         let e = n.load(&mut Reader::new(&w.into_bytes())).unwrap_err();
         assert!(e.contains("sample clock"), "{e}");
+    }
+
+    /// The declared range of output `name`.
+    fn declared(name: &str) -> (f64, f64) {
+        let v = BoostController::variables();
+        let v = v.iter().find(|v| v.name == name).unwrap();
+        let Kind::Real { min, max, .. } = v.kind else {
+            panic!("{name} is not a Real")
+        };
+        (min, max)
+    }
+
+    /// The bounds the table ranges and the state guard give (tables.rs, module
+    /// documentation) lie inside the declared output ranges.
+    #[test]
+    fn declared_output_ranges_hold_the_bounds_the_table_ranges_give() {
+        use crate::controller::FEEDBACK_STATE_LIMIT_PCT as LIMIT;
+        use crate::tables::{Feedforward, GAIN_MAX};
+        let field = |key: &str| Feedforward::FIELDS.iter().find(|f| f.key == key).unwrap();
+        let duty = field("u_pct");
+        let (p_lo, p_hi) = (field("p_low_kpa"), field("p_high_kpa"));
+        let margin = Tables::FIELDS
+            .iter()
+            .find(|f| f.key == "ref_margin_high_kpa")
+            .unwrap();
+        let inside = |name: &str, lo: f64, hi: f64| {
+            let (min, max) = declared(name);
+            assert!(
+                min <= lo && hi <= max,
+                "{name}: [{lo}, {hi}] not in [{min}, {max}]"
+            );
+        };
+        let e_max = P_MAX * KPA_PER_PA;
+        inside("u_wg", 0.0, 100.0);
+        inside("u_ff", duty.min, duty.max);
+        inside("u_i", -LIMIT, LIMIT);
+        inside(
+            "u_fb",
+            -(GAIN_MAX * e_max + 2.0 * LIMIT),
+            GAIN_MAX * e_max + 2.0 * LIMIT,
+        );
+        for k in ["Kp", "Ki", "Kd"] {
+            inside(k, -GAIN_MAX * KPA_PER_PA, GAIN_MAX * KPA_PER_PA);
+        }
+        let r_min = (p_lo.min.min(p_hi.min) - margin.max) * PA_PER_KPA;
+        let r_max = p_hi.max * PA_PER_KPA;
+        assert!(r_min >= 0.0);
+        inside("p_ref_filtered", r_min, r_max);
+        inside("p_ref_clamped", r_min, r_max);
+    }
+
+    /// xorshift64*: a small deterministic generator for the mutation test.
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+        }
+        /// Uniform in [0, 1).
+        fn unit(&mut self) -> f64 {
+            (self.next() >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn below(&mut self, n: usize) -> usize {
+            (self.next() % n as u64) as usize
+        }
+    }
+
+    /// A hostile value for a field with range [min, max].
+    fn hostile(rng: &mut Rng, min: f64, max: f64) -> serde_json::Value {
+        let x = match rng.below(16) {
+            0 => 1e308,
+            1 => -1e308,
+            2 => 5e-324,
+            3 => -5e-324,
+            4 => 0.0,
+            5 => -1.0,
+            6 => 1e-300,
+            7 => -1e6,
+            8 => f64::NAN, // JSON has no NaN: becomes null
+            9 => min,
+            10 => max,
+            11 => min - 1e-9 * (1.0 + min.abs()),
+            12 => max + 1e-9 * (1.0 + max.abs()),
+            13 => min + (max - min) * rng.unit() * 1e-6,
+            _ => min + (max - min) * rng.unit(),
+        };
+        if min.fract() == 0.0 && max.fract() == 0.0 && max - min < 100.0 && rng.below(2) == 0 {
+            // An integer field (ref_filter_stages) gets a whole number too.
+            return serde_json::Value::from(x.round().clamp(-1e6, 1e6) as i64);
+        }
+        serde_json::Value::from(x)
+    }
+
+    /// One random number of the shipped file set to a hostile value; returns its name.
+    fn mutate(rng: &mut Rng, v: &mut serde_json::Value) -> String {
+        use crate::tables::{Feedforward, Schedule};
+        let top: Vec<_> = Tables::FIELDS
+            .iter()
+            .map(|f| ("", f.key, f.min, f.max))
+            .collect();
+        let sched = Schedule::FIELDS
+            .iter()
+            .map(|f| ("schedule", f.key, f.min, f.max));
+        let ff = Feedforward::FIELDS
+            .iter()
+            .map(|f| ("feedforward", f.key, f.min, f.max));
+        let all: Vec<_> = top.into_iter().chain(sched).chain(ff).collect();
+        let (table, key, min, max) = all[rng.below(all.len())];
+        let mut at = if table.is_empty() {
+            &mut *v
+        } else {
+            &mut v[table]
+        };
+        at = &mut at[key];
+        let mut name = format!("{table}.{key}");
+        while at.is_array() {
+            let i = rng.below(at.as_array().map_or(1, Vec::len).max(1));
+            name += &format!("[{i}]");
+            at = &mut at[i];
+        }
+        let x = hostile(rng, min, max);
+        name += &format!(" = {x}");
+        *at = x;
+        name
+    }
+
+    /// Issue 22: every table a user can write is refused when read, or runs with
+    /// finite outputs inside their declared ranges (here: the shipped file with one
+    /// to three random numbers set to extreme, tiny, negative, non-finite or
+    /// boundary values, run at random inputs over their whole ranges).
+    #[test]
+    fn mutated_tables_are_refused_or_run_with_finite_in_range_outputs() {
+        let shipped: serde_json::Value = serde_json::from_str(EMBEDDED_TABLES).unwrap();
+        let outputs: Vec<_> = OUTPUTS
+            .iter()
+            .map(|&((name, ..), _)| (name, binding(name), declared(name)))
+            .collect();
+        let inputs: Vec<_> = [
+            ("p_ref", P_MAX),
+            ("p_ac", P_MAX),
+            ("speed", SPEED_RANGE_RPM.1),
+        ]
+        .map(|(name, hi)| (binding(name), hi))
+        .to_vec();
+        let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+        let (mut refused, mut ran) = (0, 0);
+        for case in 0..1000 {
+            let mut v = shipped.clone();
+            let edits: Vec<String> = (0..1 + rng.below(3))
+                .map(|_| mutate(&mut rng, &mut v))
+                .collect();
+            let text = v.to_string();
+            let tables = match Tables::from_json(&text) {
+                Ok(t) => t,
+                Err(e) => {
+                    assert!(!e.is_empty());
+                    refused += 1;
+                    continue;
+                }
+            };
+            ran += 1;
+            let mut m = BoostController::instantiate(None, &mut Quiet).unwrap();
+            m.tables_text = text;
+            m.tables = tables;
+            let ts = [TS_RANGE.0, 0.01, TS_RANGE.1][rng.below(3)];
+            set(&mut m, "Ts", ts);
+            // Speeds: often one of the tables' own (where a mutated value acts fully).
+            let t = &m.tables;
+            let speeds = [&t.schedule.speeds_rpm[..], &t.feedforward.speeds_rpm[..]].concat();
+            let input = |rng: &mut Rng, m: &mut BoostController| {
+                for (k, &(b, hi)) in inputs.iter().enumerate() {
+                    let x = match rng.below(5) {
+                        0 => 0.0,
+                        1 => hi,
+                        2 if k == 2 => speeds[rng.below(speeds.len())],
+                        _ => hi * rng.unit(),
+                    };
+                    m.set_real(b, x, &mut Quiet).unwrap();
+                }
+            };
+            input(&mut rng, &mut m);
+            m.initialize(0.0, &mut Quiet).unwrap();
+            for k in 0..60 {
+                if k % 3 == 0 {
+                    input(&mut rng, &mut m);
+                }
+                m.do_step(k as f64 * ts, ts, &mut Quiet).unwrap();
+                for &(name, b, (min, max)) in &outputs {
+                    let y = m.get_real(b);
+                    assert!(
+                        y.is_finite() && min <= y && y <= max,
+                        "case {case}, {edits:?}, step {k}: {name} = {y} outside [{min}, {max}]"
+                    );
+                }
+            }
+        }
+        // Both branches are exercised.
+        assert!(refused > 100 && ran > 100, "refused {refused}, ran {ran}");
     }
 }

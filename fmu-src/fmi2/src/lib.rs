@@ -205,6 +205,16 @@ fn dependencies_of<M: Model>(v: &Variable<M::Binding>) -> Option<Vec<&'static st
     M::dependencies(v.binding)
 }
 
+/// A number for a message: plain between 1e-4 and 1e7 (and 0), else in exponent
+/// form (Rust's `Display` writes 1e308 with 309 digits).
+pub fn readable(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-4..1e7).contains(&v.abs()) {
+        v.to_string()
+    } else {
+        format!("{v:e}")
+    }
+}
+
 /// The GUID of model `M`: a hash of its description at [`Model::variables`],
 /// without the model's name (variants of one binary under other names, with other
 /// start values, share it).

@@ -84,15 +84,7 @@ impl RealSpec {
     }
 }
 
-/// A number for a message: plain between 1e-4 and 1e7 (and 0), else in exponent
-/// form (Rust's `Display` writes 1e308 with 309 digits).
-pub fn readable(v: f64) -> String {
-    if v == 0.0 || !v.is_finite() || (1e-4..1e7).contains(&v.abs()) {
-        v.to_string()
-    } else {
-        format!("{v:e}")
-    }
-}
+pub use fmi2::readable;
 
 /// One Boolean parameter (a model switch).
 #[derive(Clone, Copy, Debug)]
