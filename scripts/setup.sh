@@ -39,3 +39,23 @@ if [[ ! -x .venv/bin/python || "$(cat "$stamp" 2>/dev/null)" != "$want" ]]; then
   .venv/bin/pip install -q -r requirements.txt
   echo "$want" > "$stamp"
 fi
+
+# The validation package (pyproject.toml) in .venv, editable: the dask workers of
+# `python -m validation grid --scheduler` started from this .venv import it from any
+# folder. Its dependencies are requirements.txt's pinned set (installed above, hence
+# --no-deps; `pip check` fails if pyproject.toml names one that set lacks).
+pkg_stamp=".venv/.validation-package.sha256"
+pkg_want="$(cat pyproject.toml requirements.txt | sha256sum | cut -d' ' -f1)"
+if [[ "$(cat "$pkg_stamp" 2>/dev/null)" != "$pkg_want" ]]; then
+  echo "setup: installing the validation package (editable)" >&2
+  .venv/bin/pip install -q --no-build-isolation --no-deps -e .
+  .venv/bin/pip check >/dev/null
+  echo "$pkg_want" > "$pkg_stamp"
+fi
+
+# Ecos' proxyfmu (ecospy/binaries/proxyfmu) runs an FMU in a process of its own
+# (`proxyfmu://localhost?file=...`) or serves FMUs on a port (`proxyfmu boot --port N`).
+# The ecospy wheel ships it without its execute bit, so Ecos cannot start it: give it the
+# bit here (the file is ecospy's, inside .venv; validation/README.md, "Remote instances").
+proxyfmu="$(.venv/bin/python -c 'import importlib.util, pathlib; print(pathlib.Path(importlib.util.find_spec("ecospy").origin).parent / "binaries" / "proxyfmu")')"
+[[ -x "$proxyfmu" ]] || chmod +x "$proxyfmu"

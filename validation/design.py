@@ -90,7 +90,10 @@ class Design:
 
     # -- cache -----------------------------------------------------------
     def _load(self):
-        d = json.loads(self.cache_file.read_text())
+        self._apply(json.loads(self.cache_file.read_text()))
+
+    def _apply(self, d: dict):
+        """Take the pieces of :meth:`to_dict`'s ``d``."""
         if d.get("ff"):
             self._ff = FeedforwardMap.from_dict(d["ff"])
         if d.get("grid"):
@@ -101,20 +104,36 @@ class Design:
         self.calibration = d.get("calibration")
         self.extra = d.get("extra", {})
 
+    def to_dict(self) -> dict:
+        """Every piece computed so far, as JSON values (the cache file's content)."""
+        return {"guid": self.runner.guid, "digest": self.runner.digest, "params": self.params,
+                "speeds": list(self.speeds), "duties": list(self.duties),
+                "ff": self._ff.to_dict() if self._ff else None,
+                "grid": None if self._grid is None else {
+                    "speeds": self._grid["speeds"].tolist(), "duties": self._grid["duties"].tolist(),
+                    "out": {k: v.tolist() for k, v in self._grid["out"].items()}},
+                "fits": {str(k): v.to_dict() for k, v in self._fits.items()},
+                "calibration": self.calibration, "extra": self.extra}
+
+    @classmethod
+    def from_dict(cls, runner, d: dict) -> "Design":
+        """The design of :meth:`to_dict`'s ``d`` on ``runner`` (the same FMU, checked by its
+        digest), without the disk cache: how a dask worker that shares no files with the
+        client gets the paper controller (:mod:`validation.grid`)."""
+        if d.get("digest") != runner.digest:
+            raise ValueError(f"design of FMU {d.get('digest')} given for FMU {runner.digest}")
+        design = cls(runner, d.get("params"), speeds=d.get("speeds", DEFAULT_SPEEDS),
+                     duties=d.get("duties", DEFAULT_DUTIES), cache=False)
+        design._apply(d)
+        return design
+
     def save(self):
         """Write the cache file (no-op with cache=False)."""
         if not self.cache:
             return
         self.cache_file.parent.mkdir(parents=True, exist_ok=True)
-        d = {"guid": self.runner.guid, "digest": self.runner.digest, "params": self.params,
-             "ff": self._ff.to_dict() if self._ff else None,
-             "grid": None if self._grid is None else {
-                 "speeds": self._grid["speeds"].tolist(), "duties": self._grid["duties"].tolist(),
-                 "out": {k: v.tolist() for k, v in self._grid["out"].items()}},
-             "fits": {str(k): v.to_dict() for k, v in self._fits.items()},
-             "calibration": self.calibration, "extra": self.extra}
         tmp = self.cache_file.with_suffix(".tmp")
-        tmp.write_text(json.dumps(d, indent=1))
+        tmp.write_text(json.dumps(self.to_dict(), indent=1))
         tmp.replace(self.cache_file)
 
     # -- pieces ------------------------------------------------------------

@@ -26,12 +26,21 @@ step on) + 0.5 s; robust: feedforward +-10 % overshoot <= 5 kPa and within
 is ``swings == 0`` (:func:`validation.loop.step_metrics`): after the overshoot, which
 its own target bounds, no excursion beyond +-1 kPa.
 
-Each dask worker loads the FMU once (:func:`_runner`) and re-uses it for all its tasks.
+The tasks carry what they read (:func:`shipment`): the FMUs' bytes, the controller
+tables and the paper controller's design and calibration, computed on the client. A
+worker needs the installed ``validation`` package and nothing of the client's files; it
+unpacks a shipment once (:func:`_unpack`, keyed by its content hash), loads the FMU once
+(:func:`_runner`) and re-uses both for all its tasks. ``--local`` runs the same tasks on
+the same shipment in this process.
 """
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 import os
+import tempfile
+import threading
 import time
 import warnings
 from pathlib import Path
@@ -46,15 +55,18 @@ NOISE_KPA = 0.5
 #: Time to +-1 kPa of the nominal target at 2500-5500 rpm [s] (also the tuning's, tune.py).
 NOMINAL_T1_S = 1.2
 
-_W: dict = {}  # per process: FMU runners, designs, tables
+_W: dict = {}  # per process: FMU runners (one per thread), designs, tables, shipments
+_UNPACK = threading.Lock()
 
 
 def _runner(fmu):
-    r = _W.get(("runner", fmu))
+    """This thread's runner of ``fmu`` (a dask worker may run tasks on several threads)."""
+    key = ("runner", fmu, threading.get_ident())
+    r = _W.get(key)
     if r is None:
         from .fmu import FmuRunner
 
-        r = _W[("runner", fmu)] = FmuRunner(fmu)
+        r = _W[key] = FmuRunner(fmu)
     return r
 
 
@@ -114,16 +126,19 @@ def full_effort_time(runner, speed, r0, r1, u0, params=None, band=1.0):
     return float(idx[0] * 0.01) if len(idx) else None
 
 
-def run_task(task: dict) -> dict:
-    """One closed-loop step (a grid or robustness case) -> a row of metrics."""
+def run_task(task: dict, ship: dict | None = None) -> dict:
+    """One closed-loop step (a grid or robustness case) -> a row of metrics. ``ship``: the
+    :func:`shipment` it runs on (the task's own ``fmu`` and ``tables`` paths, the client's,
+    are then not read); without it, those paths."""
     from .loop import run_step
 
-    fmu, kind, case = task["fmu"], task["controller"], task["case"]
+    fmu, tables = _unpack(ship) if ship is not None else (task["fmu"], task["tables"])
+    kind, case = task["controller"], task["case"]
     speed, r0, r1 = task["speed"], task["r0"], task["r1"]
     runner = _runner(fmu)
     params = {"parameter_set": "big_turbo"} if case == "big_turbo" else None
     fe = {"ff+10%": 0.10, "ff-10%": -0.10}.get(case, 0.0)
-    ctl = make_controller(kind, fmu, task["tables"], ff_error=fe, band=(r0, r1) if fe else None)
+    ctl = make_controller(kind, fmu, tables, ff_error=fe, band=(r0, r1) if fe else None)
     u_init = steady_duty(runner, speed, r0, params) if params else None
     noise = NOISE_KPA if case == "noise" else 0.0
     t0 = time.perf_counter()
@@ -232,19 +247,26 @@ def _start_client(scheduler=None, workers=None):
 
 
 def run_grid(fmu, tables_path, speeds=GRID_SPEEDS, controllers=("new", "paper"), robust=True,
-             scheduler=None, workers=None, local=False):
-    """Run every task; returns (rows, wall time [s]). ``local``: in this process, no dask."""
+             scheduler=None, workers=None, local=False, design=None):
+    """Run every task; returns (rows, wall time [s]). ``local``: in this process, no dask.
+    ``design``: the paper controller's :class:`~validation.design.Design` on ``fmu``
+    (default: the one of the disk cache, calibrated here if it is not)."""
     t0 = time.time()
     fmu, tables_path = str(fmu), str(tables_path)
     if "paper" in controllers:
-        _prepare_paper(fmu)
+        design = _prepare_paper(fmu, design)
     todo = tasks(fmu, tables_path, speeds, controllers, robust)
+    ship = shipment(fmu, tables_path, todo, design)
     if local:
-        rows = [run_task(t) for t in todo]
+        rows = [run_task(t, ship) for t in todo]
     else:
         client, cluster = _start_client(scheduler, workers)
         try:
-            rows = client.gather(client.map(run_task, todo, pure=False))
+            # One key holds the shipment and every task depends on it: a worker fetches it
+            # once (from the scheduler's graph or a peer), and if the workers holding it die
+            # dask recomputes it from the graph like any lost result.
+            carried = client.submit(_carry, ship, pure=False)
+            rows = client.gather(client.map(run_task, todo, ship=carried, pure=False))
         finally:
             client.close()
             if cluster is not None:
@@ -255,16 +277,87 @@ def run_grid(fmu, tables_path, speeds=GRID_SPEEDS, controllers=("new", "paper"),
     return rows, time.time() - t0
 
 
-def _prepare_paper(fmu):
-    """Make sure the paper controller's design and λ(N) calibration are cached (the workers read them)."""
+def _prepare_paper(fmu, design=None):
+    """The paper controller's design (``design``, default :func:`_design`) with its fits and
+    λ(N) calibration, computed here, on the client, where missing; the tasks carry it
+    (:func:`shipment`)."""
     from .calibrate import calibrate
 
-    d = _design(fmu)
+    d = design or _design(fmu)
     d.fits()
     if not d.calibration:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             calibrate(d)
+    return d
+
+
+# -- what the tasks carry: the workers of a cluster share no files with the client ------
+
+def shipment(fmu, tables_path, todo, design=None) -> dict:
+    """Everything the tasks ``todo`` read, as values: the bytes of the FMU and of the
+    parameter sets' FMUs beside it that the tasks run (:meth:`~validation.fmu.FmuRunner.set_path`),
+    the controller tables, and the paper controller's design and calibration
+    (``design``, default :func:`_design`; :meth:`~validation.design.Design.to_dict`, after
+    :func:`_prepare_paper`). ``key``: SHA-256 of all of it (16 hex digits)."""
+    from .controller import Tables
+
+    runner = _runner(fmu)
+    sets = {"baseline"} | {"big_turbo" for t in todo if t["case"] == "big_turbo"}  # run_task's
+    fmus = {runner.set_path(n).name: runner.set_path(n).read_bytes() for n in sorted(sets)}
+    tables = Tables.load(tables_path).to_dict()
+    paper = any(t["controller"] == "paper" for t in todo)
+    design = (design or _design(fmu)).to_dict() if paper else None
+    h = hashlib.sha256()
+    for name, data in sorted(fmus.items()):
+        h.update(f"{name}:{len(data)}:".encode())
+        h.update(data)
+    h.update(json.dumps([tables, design], sort_keys=True).encode())
+    return {"key": h.hexdigest()[:16], "fmu": runner.path.name, "fmus": fmus, "tables": tables,
+            "design": design}
+
+
+def _carry(ship: dict) -> dict:
+    """The shipment as the result of one task (run_grid)."""
+    return ship
+
+
+def _scratch() -> Path:
+    """A folder of this process for unpacked shipments: the dask worker's own directory
+    (removed with the worker), else a temporary folder removed at exit."""
+    try:
+        from distributed import get_worker
+
+        return Path(get_worker().local_directory)
+    except (ImportError, ValueError):  # not in a dask worker
+        d = _W.get("scratch")
+        if d is None:
+            d = _W["scratch"] = tempfile.TemporaryDirectory(prefix="validation-grid-")
+        return Path(d.name)
+
+
+def _unpack(ship: dict) -> tuple[str, str]:
+    """(FMU path, tables key) of the shipment ``ship`` in this process, unpacked once per
+    ``key`` (the threads of a worker wait for the first): the FMUs written to
+    :func:`_scratch`, the tables and the paper design put in the process cache."""
+    with _UNPACK:
+        return _W.get(("shipment", ship["key"])) or _unpack_new(ship)
+
+
+def _unpack_new(ship: dict) -> tuple[str, str]:
+    from .controller import Tables
+    from .design import Design
+
+    folder = _scratch() / f"grid-{ship['key']}"
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, data in ship["fmus"].items():
+        (folder / name).write_bytes(data)
+    fmu, tables = str(folder / ship["fmu"]), f"shipment:{ship['key']}"
+    _W[("tables", tables)] = Tables.from_dict(ship["tables"])
+    if ship["design"] is not None:
+        _W[("design", fmu)] = Design.from_dict(_runner(fmu), ship["design"])
+    got = _W[("shipment", ship["key"])] = (fmu, tables)
+    return got
 
 
 def _worst(vals, key=max):
