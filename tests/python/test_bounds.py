@@ -19,7 +19,7 @@ from conftest import capturing_slave
 #: Design budget of one initialization (INIT_RHS_BUDGET): about 0.4-0.6 s on the
 #: reference machine; the limit allows for a loaded machine.
 INIT_LIMIT_S = 3.0
-#: One 10 ms DoStep may cost at most 560 RHS evaluations (about 1 ms).
+#: One 10 ms DoStep may cost at most 700 RHS evaluations (about 1 ms).
 STEP_LIMIT_S = 0.25
 
 
@@ -224,4 +224,30 @@ def test_resource_uris_follow_rfc_8089(md, unzipdir, vr, tmp_path, form):
     s.enterInitializationMode()
     s.exitInitializationMode()
     assert s.getReal([vr["J_tc"]]) == [7.75e-5]
+    s.freeInstance()
+
+
+def test_the_throttle_slam_takes_one_long_step(md, unzipdir, vr):
+    """Issue 22: from WOT at 7000 rpm with the wastegate at 100 %, throttle to 0 and
+    one DoStep of 1, 2, 4 or 6 s: it succeeds (it was discarded at 0.77 s of 1 s) and
+    lands where 10 ms steps do."""
+    messages = []
+    s = capturing_slave(md, unzipdir, "slam", messages)
+    start = [("u_wg", 100.0), ("throttle", 100.0), ("speed", 7000.0)]
+    for h in (1.0, 2.0, 4.0, 6.0):
+        ends = []
+        for step in (h, 0.01):
+            s.reset()
+            ok, _ = initialize(s, vr, start)
+            assert ok
+            s.setReal([vr["throttle"]], [0.0])
+            t0 = time.perf_counter()
+            for k in range(round(h / step)):
+                s.doStep(k * step, step)
+            if step == h:
+                assert time.perf_counter() - t0 < 10 * STEP_LIMIT_S, h
+            ends.append(s.getReal([vr["p_ac"], vr["omega_tc"]]))
+        (p_long, w_long), (p_short, w_short) = ends
+        assert abs(p_long - p_short) < 1000.0, (h, ends)
+        assert abs(w_long - w_short) < 5e-3 * w_short, (h, ends)
     s.freeInstance()

@@ -1,8 +1,11 @@
 //! Bounded work: the initialization and a step end within their budgets (counted in
 //! RHS evaluations, so the outcome is the same on every machine) with a message that
-//! names the inputs, the state that does not settle and the parameters to check.
+//! names the inputs, the state that does not settle and the parameters to check. A
+//! step's allowance grows with its progress (`plant::step_allowance`): a crawling
+//! step ends after about 500 evaluations whatever its length, a long step that
+//! progresses may take what it needs.
 
-use wastegate_engine::plant::{step_budget, Inputs, Parameters, Plant};
+use wastegate_engine::plant::{step_allowance, step_budget, Inputs, Parameters, Plant};
 
 /// The slow initialization of the robustness report (50-95 s before the budget):
 /// the bigger turbo with the compressor wheel and the exhaust system volume at what
@@ -52,7 +55,8 @@ fn initialization_stops_at_its_budget_and_says_why() {
 fn a_step_stops_at_its_budget_and_says_why() {
     // a1 = -1 m²/rad makes the throttle area negative: the parameter check refuses
     // it, so this drives the plant directly to get a step that would crawl (before
-    // the budget: up to 10^6 internal steps, 2.7 s for one 10 ms step).
+    // the budget: up to 10^6 internal steps, 2.7 s for one 10 ms step). It falls
+    // behind the allowance after about 500 evaluations, for a 10 ms or a 6 s step.
     let par = Parameters {
         a1: -1.0,
         ..Parameters::default()
@@ -69,31 +73,37 @@ fn a_step_stops_at_its_budget_and_says_why() {
         throttle: 0.0,
         ..start
     };
-    let budget = step_budget(0.01, 1e-5);
-    let mut failed = None;
-    for _ in 0..100 {
-        let before = plant.stats().rhs_evals;
-        let r = plant.advance(&closed, 0.01);
-        let spent = plant.stats().rhs_evals - before;
-        assert!(spent <= budget + 25, "{spent} > {budget}");
-        if let Err(e) = r {
-            failed = Some(e.0);
-            break;
+    for h in [0.01, 1.0, 6.0] {
+        let mut plant = plant.clone();
+        let mut failed = None;
+        for _ in 0..100 {
+            let before = plant.stats().rhs_evals;
+            let r = plant.advance(&closed, h);
+            let spent = plant.stats().rhs_evals - before;
+            assert!(spent <= 500 + 25, "h = {h}: {spent}");
+            if let Err(e) = r {
+                failed = Some(e.0);
+                break;
+            }
         }
+        let e = failed.expect("the closed throttle with a1 = -1 falls behind the allowance");
+        assert!(
+            e.contains("fell behind its work allowance of 500 + 20000/s of progress"),
+            "{e}"
+        );
+        assert!(e.contains("throttle = 0 %") && e.contains("check"), "{e}");
     }
-    let e = failed.expect("the closed throttle with a1 = -1 exhausts a step's budget");
-    assert!(e.contains("budget of 560 RHS evaluations"), "{e}");
-    assert!(e.contains("throttle = 0 %") && e.contains("check"), "{e}");
 }
 
 #[test]
 fn step_budget_grows_with_the_step_and_a_tighter_tolerance() {
-    assert_eq!(step_budget(0.01, 1e-5), 560);
-    assert_eq!(step_budget(1.0, 1e-5), 6500);
+    assert_eq!(step_budget(0.01, 1e-5), 700);
+    assert_eq!(step_budget(1.0, 1e-5), 20_500);
+    assert_eq!(step_allowance(1e-5).at(0.5), 10_500.0);
     // looser than the default: no less than at the default
-    assert_eq!(step_budget(0.01, 1e-3), 560);
+    assert_eq!(step_budget(0.01, 1e-3), 700);
     // 1000x tighter: 10x the budget (rtol^(-1/3))
-    assert_eq!(step_budget(0.01, 1e-8), 5600);
+    assert_eq!(step_budget(0.01, 1e-8), 7000);
 }
 
 #[test]
@@ -201,4 +211,66 @@ fn random_parameter_sets_stay_within_their_budgets() {
         inits >= 6 && steps >= 50,
         "{inits} initializations, {steps} steps"
     );
+}
+
+/// Issue 22: the throttle slam at 7000 rpm (wastegate open, throttle 100 % → 0 %) is a
+/// stiff transient of several seconds that one long step integrates in about 8 600
+/// RHS evaluations per second (the old fixed budget of 500 + 6000·h discarded it at
+/// 0.77 s of 1 s). One step of h = 1, 2, 4 and 6 s succeeds, within its allowance,
+/// and lands where 1 ms steps do.
+#[test]
+fn the_throttle_slam_takes_one_long_step() {
+    let start = Inputs {
+        u_wg: 100.0,
+        throttle: 100.0,
+        speed: 7000.0,
+    };
+    let closed = Inputs {
+        throttle: 0.0,
+        ..start
+    };
+    let mut plant = Plant::new(Parameters::default());
+    plant.initialize_steady(&start).unwrap();
+    // (h, p_ac tolerance [Pa]): through 5 s the long step stays within 40 Pa; between
+    // 5 and 5.5 s it drifts to about 0.45 kPa (0.3 %) from the short steps.
+    for (h, tol_pa) in [(1.0, 50.0), (2.0, 50.0), (4.0, 50.0), (6.0, 1000.0)] {
+        let mut long = plant.clone();
+        let before = long.stats().rhs_evals;
+        long.advance(&closed, h).unwrap();
+        let spent = long.stats().rhs_evals - before;
+        assert!(spent <= step_budget(h, 1e-5), "h = {h}: {spent}");
+        assert!(
+            spent as f64 > 4000.0 * h,
+            "h = {h}: {spent} (the slam is not stiff?)"
+        );
+        let mut short = plant.clone();
+        for _ in 0..(h * 1000.0) as usize {
+            short.advance(&closed, 0.001).unwrap();
+        }
+        let (a, b) = (long.outputs(&closed), short.outputs(&closed));
+        assert!(
+            (a.p_ac - b.p_ac).abs() < tol_pa,
+            "h = {h}: {} vs {}",
+            a.p_ac,
+            b.p_ac
+        );
+        assert!(
+            (a.p_im - b.p_im).abs() < 20.0,
+            "h = {h}: {} vs {}",
+            a.p_im,
+            b.p_im
+        );
+        assert!(
+            (a.omega_tc - b.omega_tc).abs() < 5e-3 * b.omega_tc,
+            "h = {h}: {} vs {}",
+            a.omega_tc,
+            b.omega_tc
+        );
+        // the manifold has emptied and the turbo slows: the step covered the transient
+        let s = plant.outputs(&start);
+        assert!(
+            a.p_im < 0.5 * s.p_im && a.omega_tc < s.omega_tc,
+            "h = {h}: {a:?}"
+        );
+    }
 }

@@ -55,7 +55,7 @@ pub use derived::{Derived, InputTerms};
 pub use engine::{derivatives, nominal, Dynamics};
 pub use parameters::Parameters;
 
-use crate::solver::{Integrator, SolverError, SolverStats, WarmState};
+use crate::solver::{Integrator, SolverError, SolverStats, WarmState, WorkAllowance};
 use nalgebra::SVector;
 
 /// The integrator used by [`Plant::advance`] (the crate's stiff default).
@@ -91,23 +91,38 @@ const PRESIM_PTC_ITER: usize = 10;
 /// A converging PTC needs 150–1600 evaluations (0.2–3 ms), so the budget only ends
 /// searches that would not finish.
 pub const INIT_RHS_BUDGET: u64 = 300_000;
-/// Work budget of one [`Plant::advance`] in RHS evaluations (Jacobians included):
-/// `STEP_BUDGET_BASE + STEP_BUDGET_PER_SECOND · h`, multiplied by (1e-5/rtol)^(1/3)
-/// for tolerances tighter than the default (the step count of a third-order method
-/// grows like rtol^(-1/3)). At the default tolerance a 10 ms step may spend 600
-/// evaluations: it spends 5.3 on average and at most 210 in the standard transient
-/// with throttle steps (release build: 7 µs on average, about 0.7 ms at the
-/// budget); a 1 s step may spend 6 500.
+/// Work allowance of one [`Plant::advance`] in RHS evaluations (Jacobians
+/// included), by progress ([`WorkAllowance`]): having integrated τ of the step's h
+/// seconds, it may have spent `STEP_BUDGET_BASE + STEP_BUDGET_PER_SECOND · τ`, both
+/// multiplied by (1e-5/rtol)^(1/3) for tolerances tighter than the default (the
+/// step count of a third-order method grows like rtol^(-1/3)). A step that falls
+/// behind is discarded; the integrator reduces its internal step as the error
+/// control asks until then. So a step that crawls (internal steps far below the
+/// model's time scales: a negative throttle area, forced extremes) ends after
+/// about 500 evaluations whatever h, and a long step that makes progress may spend
+/// in proportion to h: at the default tolerance 700 for 10 ms (the standard
+/// transient with throttle steps spends 5.3 on average and at most 210; release
+/// build: 7 µs on average, about 0.7 ms at the allowance), 20 500 for 1 s. The rate
+/// is 2.4 times the worst found: the throttle slam at 7000 rpm (wastegate open,
+/// throttle 100 → 0 %) needs about 8 400 evaluations per second in one long step.
 pub const STEP_BUDGET_BASE: f64 = 500.0;
 /// See [`STEP_BUDGET_BASE`] [1/s].
-pub const STEP_BUDGET_PER_SECOND: f64 = 6000.0;
+pub const STEP_BUDGET_PER_SECOND: f64 = 20_000.0;
 
-/// The RHS budget of one [`Plant::advance`] over `h` [s] at relative tolerance
-/// `rtol` (see [`STEP_BUDGET_BASE`]).
+/// The work allowance of one [`Plant::advance`] at relative tolerance `rtol` (see
+/// [`STEP_BUDGET_BASE`]).
+pub fn step_allowance(rtol: f64) -> WorkAllowance {
+    let tighter = (DEFAULT_RTOL / rtol).max(1.0).cbrt().min(1e6);
+    WorkAllowance {
+        base: STEP_BUDGET_BASE * tighter,
+        per_second: STEP_BUDGET_PER_SECOND * tighter,
+    }
+}
+
+/// The most RHS evaluations one [`Plant::advance`] over `h` [s] at relative
+/// tolerance `rtol` may spend: its allowance at full progress.
 pub fn step_budget(h: f64, rtol: f64) -> u64 {
-    let tighter = (DEFAULT_RTOL / rtol).max(1.0).cbrt();
-    let n = (STEP_BUDGET_BASE + STEP_BUDGET_PER_SECOND * h.max(0.0)) * tighter;
-    n.min(1e9) as u64
+    step_allowance(rtol).at(h).min(1e15) as u64
 }
 
 /// Inputs, held constant over a communication step.
@@ -461,8 +476,9 @@ impl Plant {
             return Ok(());
         }
         let sys = Dynamics::new(&self.params, &self.derived, *u);
-        let budget = step_budget(h, self.integrator.rtol());
-        self.integrator.set_max_rhs_evals(budget);
+        let allowance = step_allowance(self.integrator.rtol());
+        self.integrator.set_work_allowance(allowance);
+        let before = self.integrator.stats().rhs_evals;
         let mut x = self.x;
         // The system is autonomous: integrate over [0, h] so that the trajectory depends
         // only on (x, warm state, rtol, h), not on the plant clock (which an FMUstate
@@ -490,8 +506,11 @@ impl Plant {
                 self.t += t;
                 let what = match e {
                     SolverError::TooManySteps { t } => format!(
-                        "the step did not finish within its budget of {budget} RHS \
-                         evaluations (stopped at {t} s of {h} s)"
+                        "the step fell behind its work allowance of {} + {}/s of progress \
+                         RHS evaluations: {} evaluations for {t} s of {h} s",
+                        allowance.base,
+                        allowance.per_second,
+                        self.integrator.stats().rhs_evals - before
                     ),
                     e => format!("integration failed: {e}"),
                 };

@@ -463,8 +463,34 @@ pub struct Adaptive<const N: usize, M: StepMethod> {
     jac_reuse: u32,
     jac_move: f64,
     max_steps: u64,
-    max_rhs_evals: u64,
+    allowance: WorkAllowance,
     stats: SolverStats,
+}
+
+/// The work one `integrate` call may spend, in RHS evaluations (Jacobians included),
+/// growing with its progress: at time t of a call from t0 it may have spent
+/// `base + per_second · (t − t0)`. A call that falls behind ends with
+/// [`SolverError::TooManySteps`]: one that crawls (steps far below the time scales
+/// of the model) ends after about `base` evaluations whatever its span, while a long
+/// call that makes progress may spend in proportion to the time it covers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WorkAllowance {
+    /// Evaluations allowed before any progress.
+    pub base: f64,
+    /// Evaluations allowed per second of progress \[1/s\].
+    pub per_second: f64,
+}
+
+impl WorkAllowance {
+    /// No limit.
+    pub const UNLIMITED: WorkAllowance = WorkAllowance {
+        base: f64::INFINITY,
+        per_second: 0.0,
+    };
+    /// The evaluations allowed after `progress` \[s\] of a call.
+    pub fn at(&self, progress: f64) -> f64 {
+        self.base + self.per_second * progress.max(0.0)
+    }
 }
 
 impl<const N: usize, M: StepMethod> Default for Adaptive<N, M> {
@@ -477,7 +503,7 @@ impl<const N: usize, M: StepMethod> Default for Adaptive<N, M> {
             jac_reuse: M::JAC_REUSE,
             jac_move: JAC_MOVE_MAX,
             max_steps: MAX_STEPS,
-            max_rhs_evals: u64::MAX,
+            allowance: WorkAllowance::UNLIMITED,
             stats: SolverStats::default(),
         }
     }
@@ -499,10 +525,22 @@ impl<const N: usize, M: StepMethod> Adaptive<N, M> {
         self.max_steps = n.max(1);
     }
     /// Limit the RHS evaluations (Jacobians included) of the step loop of one
-    /// `integrate` call: past it the call ends with [`SolverError::TooManySteps`]
-    /// (default: no limit; a work budget that does not depend on the machine).
+    /// `integrate` call to `n` whatever its progress: past it the call ends with
+    /// [`SolverError::TooManySteps`] (default: no limit; a work budget that does not
+    /// depend on the machine).
     pub fn set_max_rhs_evals(&mut self, n: u64) {
-        self.max_rhs_evals = n.max(1);
+        self.set_work_allowance(WorkAllowance {
+            base: n.max(1) as f64,
+            per_second: 0.0,
+        });
+    }
+    /// Limit the RHS evaluations of one `integrate` call by its progress (see
+    /// [`WorkAllowance`]).
+    pub fn set_work_allowance(&mut self, a: WorkAllowance) {
+        self.allowance = WorkAllowance {
+            base: a.base.max(1.0),
+            per_second: a.per_second.max(0.0),
+        };
     }
     /// The relative tolerance in use.
     pub fn rtol(&self) -> f64 {
@@ -618,7 +656,8 @@ impl<const N: usize, M: StepMethod> Adaptive<N, M> {
         let rhs_start = self.stats.rhs_evals;
         loop {
             attempts += 1;
-            if attempts > self.max_steps || self.stats.rhs_evals - rhs_start > self.max_rhs_evals {
+            let spent = (self.stats.rhs_evals - rhs_start) as f64;
+            if attempts > self.max_steps || spent > self.allowance.at(t - t0) {
                 return Err(SolverError::TooManySteps { t });
             }
             let remaining = t1 - t;

@@ -54,7 +54,7 @@ pub mod rosenbrock;
 #[cfg(test)]
 mod test_problems;
 
-pub use control::{Adaptive, StepMethod, Tolerance, WarmState, DEFAULT_RTOL};
+pub use control::{Adaptive, StepMethod, Tolerance, WarmState, WorkAllowance, DEFAULT_RTOL};
 pub use dopri::{Dopri5, Dopri5Method};
 pub use esdirk::{TrBdf2, TrBdf2Method};
 pub use rosenbrock::{
