@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The main job: build every FMU (target/fmu/*.fmu) and the BoostLoop system
+# The main job: build every FMU for every platform (target/fmu/*.fmu) and the BoostLoop system
 # (target/fmu/BoostLoop.ssp, BoostLoop/, the container FMU BoostLoop.fmu) and run the
 # paper's validation (writes validation/out/: a PNG per experiment, report.md, report.json).
 set -euo pipefail

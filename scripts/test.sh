@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Every test: formatting and lints, the Rust unit tests, the FMU build, the Rust
-# importer test (fmi crate), the Python FMU tests (fmpy, libcosim) and the
-# validation tests. Installs what it needs (libclang-dev, .venv/).
+# Every test: formatting and lints, the Rust unit tests, the FMU build (every platform),
+# the Rust importer test (fmi crate), the Python FMU tests (fmpy, libcosim; the win64
+# and ARM64 Linux binaries under Wine and qemu-user) and the validation tests. Installs what it needs (libclang-dev, .venv/).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
