@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every test: formatting and lints, the Rust unit tests, the FMU build (every platform),
 # the Rust importer test (fmi crate), the Python FMU tests (fmpy, libcosim; the win64
-# and ARM64 Linux binaries under Wine and qemu-user) and the validation tests. Installs what it needs (libclang-dev, .venv/).
+# and ARM64 Linux binaries under Wine and qemu-user) and the validation tests.
+# Installs what it needs (scripts/setup.sh: libclang-dev, wine, qemu-user, .venv/, ...).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
