@@ -30,7 +30,7 @@
  *   time I T                         fmi2SetTime
  *   square I VR_U LO HI HALF H N VR_Y  N steps of H from 0 with VR_U = LO for HALF
  *                                    steps, then HI for HALF, ...; prints VR_Y at the end
- *   clock                            a monotonic time in seconds
+ *   clock                            a monotonic time and the thread's CPU time [s]
  */
 #include <stdarg.h>
 #include <stdio.h>
@@ -125,6 +125,12 @@ static double now(void) {
     QueryPerformanceCounter(&t);
     return (double)t.QuadPart / (double)f.QuadPart;
 }
+static double cpu(void) {
+    FILETIME created, exited, kernel, user;
+    GetThreadTimes(GetCurrentThread(), &created, &exited, &kernel, &user);
+    return 1e-7 * ((double)(((unsigned long long)kernel.dwHighDateTime << 32) | kernel.dwLowDateTime)
+                   + (double)(((unsigned long long)user.dwHighDateTime << 32) | user.dwLowDateTime));
+}
 #else
 static void *library;
 static void *symbol(const char *name) { return dlsym(library, name); }
@@ -133,11 +139,13 @@ static int open_library(const char *path) {
     if (!library) printf("load error %s\n", dlerror());
     return library != NULL;
 }
-static double now(void) {
+static double seconds(clockid_t clock) {
     struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
+    clock_gettime(clock, &t);
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
+static double now(void) { return seconds(CLOCK_MONOTONIC); }
+static double cpu(void) { return seconds(CLOCK_THREAD_CPUTIME_ID); }
 #endif
 
 static void logger(void *env, const char *name, Status status, const char *category,
@@ -350,7 +358,7 @@ static void run(void) {
         if (st <= 1) st = api.GetReal(inst, &y, 1, v);
         print_reals("square", st, v, 1);
     } else if (!strcmp(c, "clock")) {
-        printf("clock 0 %.9f\n", now());
+        printf("clock 0 %.9f %.9f\n", now(), cpu());
     } else {
         printf("%s 3 unknown command\n", c);
     }

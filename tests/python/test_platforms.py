@@ -457,3 +457,61 @@ def test_the_aarch64_linux_binaries_export_the_fmi_functions_only(any_fmu):
     out = subprocess.run(["nm", "-D", "--defined-only", str(lib)], check=True,
                          capture_output=True, text=True).stdout
     assert {ln.split()[-1] for ln in out.splitlines() if ln.strip()} == fmi_functions(any_fmu)
+
+
+# --- the system: the .ssp's copies and the container FMU -------------------------------
+
+def binaries_of(fmu_bytes_or_path) -> dict[str, bytes]:
+    import io
+    import zipfile
+    src = io.BytesIO(fmu_bytes_or_path) if isinstance(fmu_bytes_or_path, bytes) \
+        else fmu_bytes_or_path
+    with zipfile.ZipFile(src) as z:
+        return {n: z.read(n) for n in z.namelist() if n.startswith("binaries/")}
+
+
+def test_the_ssp_carries_the_fmus_with_every_platform(tmp_path_factory):
+    import zipfile
+    ssp = ph.ROOT / "target" / "fmu" / "BoostLoop.ssp"
+    with zipfile.ZipFile(ssp) as z:
+        inner = {n: z.read(n) for n in z.namelist() if n.endswith(".fmu")}
+    assert inner, "no FMU inside BoostLoop.ssp"
+    for name, data in inner.items():
+        own = binaries_of(ph.ROOT / "target" / "fmu" / pathlib.Path(name).name)
+        assert binaries_of(data) == own, name
+        assert {pathlib.PurePosixPath(n).parent.name for n in own} == \
+            {"linux64", "win64", "darwin64"}, name
+
+
+def test_the_container_fmu_runs_under_wine_as_on_linux64(tmp_path):
+    """BoostLoop.fmu (fmu-manipulation-toolbox's container): its win64 runtime runs the
+    embedded win64 FMUs under Wine; the P10 step (150 -> 180 kPa at 1 s) for 2 s in
+    1 ms steps gives engine.p_ac and controller.u_wg as linux64's container does."""
+    import zipfile
+
+    from fmpy import read_model_description
+
+    from validation import cosim
+    fmu = cosim.build_container(tmp_path / "BoostLoop.fmu")
+    unzipdir = tmp_path / "BoostLoop"
+    zipfile.ZipFile(fmu).extractall(unzipdir)
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    outs = f"{vr['engine.p_ac']} {vr['controller.u_wg']}"
+
+    def script(platform: ph.Platform) -> str:
+        s = [f"inst 0 0 loop cs {md.guid} {uri(platform, str(unzipdir))}", "setup 0 0 -",
+             "enter 0", "exit 0"]
+        for k in range(2000):
+            s.append(f"step 0 {k * 0.001!r} 0.001")
+            if k % 50 == 49:
+                s.append(f"getr 0 {outs}")
+        return "\n".join(s + ["free 0"]) + "\n"
+
+    ext = {"linux64": "so", "win64": "dll"}
+    runs = {p.name: p.run([unzipdir / "binaries" / p.name / f"BoostLoop.{ext[p.name]}"],
+                          script(p)) for p in (ph.LINUX64, ph.WIN64)}
+    boost = ph.values_of(script(ph.LINUX64), runs["linux64"], "getr 0 ")
+    assert boost[-1] > 175e3 and max(boost[:19]) < 151e3, boost
+    worst = assert_same(runs["win64"], runs["linux64"], "win64 container")
+    print(f"win64 container: largest difference from linux64 {worst:.2e}")

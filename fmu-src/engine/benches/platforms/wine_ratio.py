@@ -3,7 +3,8 @@
 of WastegateEngine.fmu, in the C harness of tests/platforms: linux64 natively, win64
 under Wine, ARM64 Linux under qemu-user (emulated: says nothing about an ARM CPU's
 speed). Wall time of the step loop alone (the harness's `clock` around its `square`
-command), the fastest of ROUNDS x 5 fresh instances, the platforms taking turns round
+command; also the thread's CPU time, which Wine counts in ticks of about 10 ms),
+the fastest of ROUNDS x 5 fresh instances, the platforms taking turns round
 by round (the machine is shared: the fastest run is the least disturbed); prints
 the ratio to linux64.
 
@@ -46,6 +47,7 @@ def main() -> None:
     res = pathlib.Path(unzipdir) / "resources"
     platforms = (ph.LINUX64, ph.WIN64, ph.AARCH64_LINUX)
     best = {p.name: float("inf") for p in platforms}
+    best_cpu = dict(best)
     p_ac: dict = {}
     for r in range(rounds):
         for platform in platforms:
@@ -54,17 +56,21 @@ def main() -> None:
             lib = ph.fmu_library(unzipdir, platform, "WastegateEngine")
             lines = ph.results(platform.run(
                 [lib], script(md, vr, f"file://{platform.uri_path(res)}/", repeats)))
-            clocks = [float(ln.split()[2]) for ln in lines if ln.startswith("clock")]
-            best[platform.name] = min([best[platform.name]]
-                                      + [b - a for a, b in zip(clocks[::2], clocks[1::2])])
+            clocks = [ln.split()[2:4] for ln in lines if ln.startswith("clock")]
+            for col, table in ((0, best), (1, best_cpu)):
+                ticks = [float(c[col]) for c in clocks]
+                table[platform.name] = min([table[platform.name]]
+                                           + [b - a for a, b in zip(ticks[::2], ticks[1::2])])
             p_ac[platform.name] = [float(ln.split()[2]) for ln in lines
                                    if ln.startswith("square")][0]
-    base = best["linux64"]
+    base, base_cpu = best["linux64"], best_cpu["linux64"]
     print(f"standard transient, {STEPS} DoSteps of {H * 1e3:.0f} ms, fastest of "
-          f"{rounds} x {repeats} (aarch64: 1 x {repeats}):")
+          f"{rounds} x {repeats} (aarch64: 1 x {repeats}); wall, and the thread's CPU time:")
     for name, t in best.items():
-        print(f"  {name:14s} {t * 1e3:8.1f} ms  {t / STEPS * 1e6:6.2f} us/DoStep  "
-              f"x{t / base:5.2f} of linux64  p_ac(100 s) {p_ac[name]:.6f} Pa")
+        c = best_cpu[name]
+        print(f"  {name:14s} wall {t * 1e3:7.1f} ms {t / STEPS * 1e6:6.2f} us/DoStep "
+              f"x{t / base:5.2f}  cpu {c * 1e3:7.1f} ms x{c / base_cpu:5.2f}  "
+              f"p_ac(100 s) {p_ac[name]:.6f} Pa")
 
 
 if __name__ == "__main__":
