@@ -7,7 +7,9 @@ in ``target/fmu/BoostLoop/`` (``SystemStructure.ssd``, ``OspSystemStructure.xml`
 ``resources/*.fmu``). This module runs it
 
 - in libcosim (:func:`run_libcosim`, libcosimpy) from the OSP file or from the .ssp,
-- in Ecos (:func:`run_ecos`, ecospy) from the .ssp,
+- in Ecos (:func:`run_ecos`, ecospy) from the .ssp, also with the engine behind Ecos'
+  proxyfmu, in a process of its own or on a boot server (:func:`remote_engine_system`,
+  :func:`run_ecos_isolated`),
 
 and the same experiment in Python (:func:`run_python`): validation's loop
 (:func:`validation.loop.run_step`) with :class:`validation.controller.BoostController`
