@@ -183,12 +183,14 @@ def paper_design(fmu_path):
     from validation.design import Design
     from validation.fmu import FmuRunner
 
-    d = Design(FmuRunner(fmu_path), speeds=SPEEDS, cache=False)
+    runner = FmuRunner(fmu_path)
+    d = Design(runner, speeds=SPEEDS, cache=False)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         calibrate(d, speeds=SPEEDS)
     assert d.calibration
-    return d
+    yield d
+    runner.close()
 
 
 def test_workers_import_the_installed_package_and_see_no_checkout(cluster, site, fmu_path):
