@@ -324,8 +324,8 @@ def run_ecos_isolated(path: Path, timeout: float = ISOLATED_TIMEOUT_S, **kw) -> 
     longer the engine's. So the run is a child of its own, and a child that dies, exits
     with an error, logs an Ecos ``[error]`` or overruns ``timeout`` (then it is killed)
     raises :class:`RemoteInstanceError` here, with Ecos' lines; the caller's process
-    is never taken down. The FMUs Ecos and a local proxyfmu unpack go to a temporary
-    folder of the run (TMPDIR), removed after it.
+    is never taken down. The FMUs Ecos and a local proxyfmu unpack, and proxyfmu's
+    ``logs/``, go to a temporary folder of the run (TMPDIR, working folder), removed after it.
     """
     import json
     import signal
@@ -335,14 +335,14 @@ def run_ecos_isolated(path: Path, timeout: float = ISOLATED_TIMEOUT_S, **kw) -> 
 
     with tempfile.TemporaryDirectory(prefix="validation-ecos-") as tmp:
         out = Path(tmp) / "trace.json"
-        arg = json.dumps({"path": str(path), "kw": kw, "out": str(out)})
+        arg = json.dumps({"path": str(Path(path).resolve()), "kw": kw, "out": str(out)})
         env = dict(os.environ, TMPDIR=tmp, PYTHONPATH=os.pathsep.join(
             [str(Path(__file__).resolve().parent.parent)] + os.environ.get("PYTHONPATH", "").split(os.pathsep)))
         child = subprocess.Popen(
             [sys.executable, "-c", "import sys; from validation.cosim import _isolated_child; "
              "_isolated_child(sys.argv[1])", arg],
             stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env,
-            start_new_session=True)
+            cwd=tmp, start_new_session=True)  # cwd: a local proxyfmu writes logs/<instance>.txt there
         try:
             log, _ = child.communicate(timeout=timeout)
         except subprocess.TimeoutExpired:

@@ -219,7 +219,7 @@ def _scenario(mode: str, tmp: Path) -> dict:
         boot = subprocess.Popen([str(cosim.proxyfmu_exe()), "boot", "--port", str(BOOT_PORT)],
                                 stdin=subprocess.DEVNULL, stdout=f, stderr=subprocess.STDOUT,
                                 env=dict(os.environ, TMPDIR=str(tmp)),  # its unpacked FMUs
-                                start_new_session=True)
+                                cwd=tmp, start_new_session=True)  # its instances' logs/
     try:
         _wait(lambda: b"serving on port" in log.read_bytes(), 20.0, "the boot server did not start")
         if mode == "boot-ok":
