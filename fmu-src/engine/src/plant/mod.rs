@@ -41,6 +41,7 @@ pub mod engine;
 pub mod exhaust_system;
 pub mod exhaust_temperature;
 pub mod intercooler;
+pub mod parameter_table;
 pub mod parameters;
 pub mod restriction;
 pub mod scalar;

@@ -45,6 +45,18 @@ pub struct FmiReal {
     pub description: &'static str,
 }
 
+/// What the parameter table of docs/model.md says of a parameter besides its key,
+/// unit, range and values (see [`super::parameter_table`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParamDoc {
+    /// The section (one table) it is listed in.
+    pub section: &'static str,
+    /// Symbol and meaning.
+    pub meaning: &'static str,
+    /// Where its value comes from: the source tags of docs/model.md §1.1, with notes.
+    pub source: &'static str,
+}
+
 /// One Real parameter: JSON key (= field name), unit, allowed range, FMI view, and
 /// the accessors of its field.
 #[derive(Clone, Copy, Debug)]
@@ -59,6 +71,8 @@ pub struct RealSpec {
     pub max: f64,
     /// The FMI variable, if an importer can set it.
     pub fmi: Option<FmiReal>,
+    /// Its row of the parameter table in docs/model.md.
+    pub doc: ParamDoc,
     /// Read the field.
     pub get: fn(&Parameters) -> f64,
     /// Write the field.
@@ -95,56 +109,68 @@ pub struct SwitchSpec {
     pub fmi_name: &'static str,
     /// Description in the model description.
     pub description: &'static str,
+    /// Its row of the parameter table in docs/model.md.
+    pub doc: ParamDoc,
     /// Read the field.
     pub get: fn(&Parameters) -> bool,
     /// Write the field.
     pub set: fn(&mut Parameters, bool),
 }
 
-/// Declares [`Parameters`], [`REALS`] and [`SWITCHES`] from one row per parameter.
+/// Declares [`Parameters`], [`REALS`] and [`SWITCHES`] from one row per parameter,
+/// grouped in sections (the sections of the table in docs/model.md §6.2). A row:
+/// `field: "unit", [min, max], "symbol, meaning", "source"` and, for the parameters an
+/// importer can set, `fmi(name, display unit, nominal, description)`; the field's
+/// documentation is made of the meaning, unit and source.
 macro_rules! parameters {
     (
-        real { $(
-            $(#[$ra:meta])*
-            $rf:ident : $ru:literal, [$rmin:expr, $rmax:expr]
+        real { $( $rsec:literal { $(
+            $rf:ident : $ru:literal, [$rmin:expr, $rmax:expr], $rmean:literal, $rsrc:literal
             $(, fmi($rn:literal, $rd:expr, $rnom:expr, $rdesc:literal))? ;
-        )* }
-        switch { $(
-            $(#[$sa:meta])*
-            $sf:ident, fmi($sn:literal, $sdesc:literal);
-        )* }
+        )* } )* }
+        switch { $( $ssec:literal { $(
+            $sf:ident, $smean:literal, $ssrc:literal, fmi($sn:literal, $sdesc:literal);
+        )* } )* }
     ) => {
         /// All plant parameters: a flat struct whose JSON keys are the field names.
         #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
         #[serde(deny_unknown_fields)]
         pub struct Parameters {
-            $( $(#[$ra])* pub $rf: f64, )*
-            $( $(#[$sa])* pub $sf: bool, )*
+            $( $(
+                #[doc = concat!($rmean, " [", $ru, "]; source: ", $rsrc, ".")]
+                pub $rf: f64,
+            )* )*
+            $( $(
+                #[doc = concat!($smean, "; source: ", $ssrc, ".")]
+                pub $sf: bool,
+            )* )*
         }
 
         /// Every Real parameter, in field order.
-        pub const REALS: &[RealSpec] = &[ $(
+        pub const REALS: &[RealSpec] = &[ $( $(
             RealSpec {
                 key: stringify!($rf),
                 unit: $ru,
                 min: $rmin,
                 max: $rmax,
                 fmi: parameters!(@fmi $($rn, $rd, $rnom, $rdesc)?),
+                doc: ParamDoc { section: $rsec, meaning: $rmean, source: $rsrc },
                 get: |p| p.$rf,
                 set: |p, v| p.$rf = v,
             },
-        )* ];
+        )* )* ];
 
         /// Every Boolean parameter, in field order.
-        pub const SWITCHES: &[SwitchSpec] = &[ $(
+        pub const SWITCHES: &[SwitchSpec] = &[ $( $(
             SwitchSpec {
                 key: stringify!($sf),
                 fmi_name: $sn,
                 description: $sdesc,
+                doc: ParamDoc { section: $ssec, meaning: $smean, source: $ssrc },
                 get: |p| p.$sf,
                 set: |p, v| p.$sf = v,
             },
-        )* ];
+        )* )* ];
     };
     (@fmi) => { None };
     (@fmi $n:literal, $d:expr, $nom:expr, $desc:literal) => {
@@ -238,270 +264,389 @@ impl Parameters {
 
 parameters! {
     real {
-        // ---- ambient and gases --------------------------------------------------------
-        /// Ambient pressure p_amb [Pa] [V].
-        p_amb: "Pa", [5e4, 1.2e5],
-            fmi("p_amb", Some("kPa"), 1e5, "Ambient pressure p_amb");
-        /// Ambient temperature T_amb [K] [V].
-        t_amb: "K", [230.0, 330.0],
-            fmi("T_amb", Some("degC"), 300.0, "Ambient temperature T_amb (also the intercooler coolant temperature)");
-        /// Gas constant of air R_a [J/(kg·K)] [V][G].
-        r_a: "J/(kg.K)", [250.0, 320.0];
-        /// Specific heat of air at constant pressure c_p,a [J/(kg·K)] [V][G].
-        cp_a: "J/(kg.K)", [900.0, 1200.0];
-        /// Ratio of specific heats of air γ_a [–] [V][G].
-        gamma_a: "1", [1.2, 1.67];
-        /// Gas constant of exhaust R_e [J/(kg·K)] [V][G].
-        r_e: "J/(kg.K)", [250.0, 320.0];
-        /// Specific heat of exhaust at constant pressure c_p,e [J/(kg·K)] [V][G].
-        cp_e: "J/(kg.K)", [1000.0, 1500.0];
-        /// Ratio of specific heats of exhaust γ_e [–] [V][G].
-        gamma_e: "1", [1.2, 1.67];
-        /// Fuel lower heating value q_HV [J/kg] [V][G].
-        q_hv: "J/kg", [2e7, 6e7];
-        /// Stoichiometric air/fuel ratio AFs [–] [E].
-        afs: "1", [5.0, 20.0];
-        /// Air/fuel equivalence ratio λ [–] (docs/model.md §3, default 1).
-        lambda: "1", [0.7, 1.5],
-            fmi("lambda", None, 1.0, "Air/fuel equivalence ratio lambda");
+        "Ambient and gases" {
+            p_amb: "Pa", [5e4, 1.2e5],
+                "ambient pressure p_amb",
+                "[V]",
+                fmi("p_amb", Some("kPa"), 1e5, "Ambient pressure p_amb");
+            t_amb: "K", [230.0, 330.0],
+                "ambient temperature T_amb (also sets T_cool)",
+                "[V]",
+                fmi("T_amb", Some("degC"), 300.0, "Ambient temperature T_amb (also the intercooler coolant temperature)");
+            r_a: "J/(kg.K)", [250.0, 320.0],
+                "gas constant of air R_a",
+                "[V][G]";
+            cp_a: "J/(kg.K)", [900.0, 1200.0],
+                "c_p,a of air",
+                "[V][G]";
+            gamma_a: "1", [1.2, 1.67],
+                "γ_a of air",
+                "[V][G]";
+            r_e: "J/(kg.K)", [250.0, 320.0],
+                "gas constant of exhaust R_e",
+                "[V][G]";
+            cp_e: "J/(kg.K)", [1000.0, 1500.0],
+                "c_p,e of exhaust",
+                "[V][G]";
+            gamma_e: "1", [1.2, 1.67],
+                "γ_e of exhaust",
+                "[V][G]";
+            q_hv: "J/kg", [2e7, 6e7],
+                "fuel lower heating value q_HV",
+                "[V][G]";
+            afs: "1", [5.0, 20.0],
+                "stoichiometric air/fuel ratio AFs",
+                "[E] standard gasoline; [V] 14.0, [G] 15.1, [T] 15.0 (D15)";
+            lambda: "1", [0.7, 1.5],
+                "air/fuel equivalence ratio λ",
+                "interface default",
+                fmi("lambda", None, 1.0, "Air/fuel equivalence ratio lambda");
+        }
 
-        // ---- control volumes (E4) -----------------------------------------------------
-        /// Air filter volume V_af [m³] [V].
-        v_af: "m3", [5e-4, 0.1],
-            fmi("V_af", None, 1e-2, "Volume after the air filter V_af");
-        /// Compressor-outlet volume V_c [m³] [V].
-        v_c: "m3", [5e-4, 0.1],
-            fmi("V_c", None, 1e-2, "Volume after the compressor V_c");
-        /// Intercooler-outlet volume V_ic [m³] [V].
-        v_ic: "m3", [5e-4, 0.1],
-            fmi("V_ic", None, 1e-2, "Volume after the intercooler V_ic");
-        /// Intake manifold volume V_im [m³] [V][G].
-        v_im: "m3", [5e-4, 0.1],
-            fmi("V_im", None, 1e-3, "Intake manifold volume V_im");
-        /// Exhaust manifold volume V_em [m³] [V].
-        v_em: "m3", [5e-4, 0.1],
-            fmi("V_em", None, 1e-3, "Exhaust manifold volume V_em");
-        /// Exhaust system volume V_es [m³] [V][G].
-        v_es: "m3", [1e-3, 0.2],
-            fmi("V_es", None, 1e-2, "Exhaust system volume V_es");
+        "Control volumes (E4)" {
+            v_af: "m3", [5e-4, 0.1],
+                "V_af, after the air filter",
+                "[V] ([G] 10e-3)",
+                fmi("V_af", None, 1e-2, "Volume after the air filter V_af");
+            v_c: "m3", [5e-4, 0.1],
+                "V_c, compressor outlet",
+                "[V] ([G] 5e-3)",
+                fmi("V_c", None, 1e-2, "Volume after the compressor V_c");
+            v_ic: "m3", [5e-4, 0.1],
+                "V_ic, intercooler outlet",
+                "[V] ([G] 5e-3; [T] 10e-3 for c + ic)",
+                fmi("V_ic", None, 1e-2, "Volume after the intercooler V_ic");
+            v_im: "m3", [5e-4, 0.1],
+                "V_im, intake manifold",
+                "[V][G] ([T] 2e-3)",
+                fmi("V_im", None, 1e-3, "Intake manifold volume V_im");
+            v_em: "m3", [5e-4, 0.1],
+                "V_em, exhaust manifold",
+                "[V] ([G] 2.5e-3, [T] 2e-3)",
+                fmi("V_em", None, 1e-3, "Exhaust manifold volume V_em");
+            v_es: "m3", [1e-3, 0.2],
+                "V_es, exhaust system",
+                "[V][G] ([T] 10e-3)",
+                fmi("V_es", None, 1e-2, "Exhaust system volume V_es");
+        }
 
-        // ---- incompressible restrictions (E3) -----------------------------------------
-        /// Air filter flow resistance H_af [m⁻²·s⁻²·K⁻¹ as used in (E3)] [V].
-        h_af: "1/(m2.s2.K)", [1e7, 2e9];
-        /// Air filter linearisation pressure difference p_lin,af [Pa] [V].
-        p_lin_af: "Pa", [100.0, 1e4];
-        /// Intercooler flow resistance H_ic [as H_af] [V].
-        h_ic: "1/(m2.s2.K)", [1e7, 2e9];
-        /// Intercooler linearisation pressure difference p_lin,ic [Pa] [V].
-        p_lin_ic: "Pa", [10.0, 1e4];
-        /// Exhaust system flow resistance H_es [as H_af] [V].
-        h_es: "1/(m2.s2.K)", [1e7, 2e9];
-        /// Exhaust system linearisation pressure difference p_lin,es [Pa] [V].
-        p_lin_es: "Pa", [10.0, 1e4];
+        "Incompressible restrictions (E3, E5, E11, E28)" {
+            h_af: "1/(m2.s2.K)", [1e7, 2e9],
+                "air filter resistance H_af (as used in E3, without R)",
+                "[V] ([G] 2e8); Δp_af ≈ 8.4 kPa at 0.135 kg/s";
+            p_lin_af: "Pa", [100.0, 1e4],
+                "air filter linearisation Δp, p_lin,af",
+                "[V] ([G] 2000)";
+            h_ic: "1/(m2.s2.K)", [1e7, 2e9],
+                "intercooler resistance H_ic (as H_af)",
+                "[V] ([G] 4e8)";
+            p_lin_ic: "Pa", [10.0, 1e4],
+                "p_lin,ic",
+                "[V] ([G] 500)";
+            h_es: "1/(m2.s2.K)", [1e7, 2e9],
+                "exhaust system resistance H_es (as H_af)",
+                "[V] ([G] 3e8)";
+            p_lin_es: "Pa", [10.0, 1e4],
+                "p_lin,es",
+                "[V] ([G] 300)";
+        }
 
-        // ---- compressor (E6–E10) ------------------------------------------------------
-        /// Compressor wheel diameter D_c [m] [V].
-        d_c: "m", [0.02, 0.08],
-            fmi("D_c", None, 0.04, "Compressor wheel diameter D_c");
-        /// Compressor ellipse constant K1 [–] (E7) [V].
-        k1_c: "1", [0.05, 2.0];
-        /// Compressor ellipse constant K2 [–] (E7) [V].
-        k2_c: "1", [1.0, 100.0];
-        /// Choke-side flow W_fix [kg/s] (E8) [V] `fix_gain`.
-        w_fix: "kg/s", [0.01, 2.0];
-        /// Pressure ratio Π_c below which W_c = W_fix [–] (E8: 0.5) [V].
-        pi_c_choke: "1", [0.1, 0.9];
-        /// Maximum compressor efficiency η_c,max [–] (E9) [V].
-        eta_c_max: "1", [0.5, 0.95];
-        /// Corrected flow at the efficiency optimum W_opt [kg/s] (E9) [V].
-        w_opt: "kg/s", [0.01, 1.0];
-        /// Pressure ratio at the efficiency optimum Π_opt [–] (E9) [V].
-        pi_opt: "1", [1.1, 5.0];
-        /// Efficiency quadratic form Q11 [s²/kg²] (E9) [V].
-        q11: "s2/kg2", [0.0, 1000.0];
-        /// Efficiency quadratic form Q12 [s/kg] (E9) [V].
-        q12: "s/kg", [-100.0, 100.0];
-        /// Efficiency quadratic form Q22 [–] (E9) [V].
-        q22: "1", [0.0, 100.0];
-        /// Minimum compressor efficiency η_c,min [–] (E9) [V][G].
-        eta_c_min: "1", [0.05, 0.5];
-        /// Standard pressure for corrected flow p_std [Pa] (E9) [V].
-        p_std: "Pa", [9e4, 1.1e5];
-        /// Standard temperature for corrected flow T_std [K] (E9) [V].
-        t_std: "K", [250.0, 320.0];
+        "Compressor (E6–E10)" {
+            d_c: "m", [0.02, 0.08],
+                "wheel diameter D_c",
+                "[V]; big_turbo [E] base × 1.15",
+                fmi("D_c", None, 0.04, "Compressor wheel diameter D_c");
+            k1_c: "1", [0.05, 2.0],
+                "ellipse constant K1 (Ψ_max = 1/sqrt(K1) = 1.769)",
+                "[V]";
+            k2_c: "1", [1.0, 100.0],
+                "ellipse constant K2 (Φ_max = 1/sqrt(K2) = 0.2347)",
+                "[V]";
+            w_fix: "kg/s", [0.01, 2.0],
+                "choke-side flow W_fix",
+                "[V] `fix_gain`";
+            pi_c_choke: "1", [0.1, 0.9],
+                "Π_c below which W_c = W_fix (E8)",
+                "[V]";
+            eta_c_max: "1", [0.5, 0.95],
+                "maximum efficiency η_c,max",
+                "[V]";
+            w_opt: "kg/s", [0.01, 1.0],
+                "corrected flow at the optimum W_opt",
+                "[V]";
+            pi_opt: "1", [1.1, 5.0],
+                "pressure ratio at the optimum Π_opt",
+                "[V]";
+            q11: "s2/kg2", [0.0, 1000.0],
+                "efficiency form Q11",
+                "[V]";
+            q12: "s/kg", [-100.0, 100.0],
+                "efficiency form Q12",
+                "[V]";
+            q22: "1", [0.0, 100.0],
+                "efficiency form Q22",
+                "[V]";
+            eta_c_min: "1", [0.05, 0.5],
+                "minimum efficiency η_c,min",
+                "[V][G]";
+            p_std: "Pa", [9e4, 1.1e5],
+                "standard pressure of the corrected flow",
+                "[V]";
+            t_std: "K", [250.0, 320.0],
+                "standard temperature of the corrected flow",
+                "[V]";
+        }
 
-        // ---- intercooler (E12) --------------------------------------------------------
-        /// Intercooler effectiveness ε_ic [–] [G].
-        eps_ic: "1", [0.0, 1.0];
-        /// Coolant temperature offset T_cool − T_amb [K] (T_cool = T_amb in the sources, so 0) [G].
-        dt_cool: "K", [-50.0, 100.0];
+        "Intercooler (E12)" {
+            eps_ic: "1", [0.0, 1.0],
+                "effectiveness ε_ic",
+                "[G]";
+            dt_cool: "K", [-50.0, 100.0],
+                "coolant offset T_cool − T_amb",
+                "[G] (T_cool = T_amb)";
+        }
 
-        // ---- throttle (E13) -----------------------------------------------------------
-        /// Throttle area polynomial a0 [m²] [V].
-        a0: "m2", [0.0, 1e-4];
-        /// Throttle area polynomial a1 [m²/rad] [V].
-        a1: "m2/rad", [-1.5e-4, 1e-3];
-        /// Throttle area polynomial a2 [m²/rad²] [V].
-        a2: "m2/rad2", [2.5e-4, 1e-2];
-        /// Throttle angle per % opening (θ = gain·α + offset) [deg/%] (E13: 0.86) [V].
-        theta_gain: "deg/%", [0.5, 0.9];
-        /// Throttle angle at α = 0 [deg] (E13: 4) [V].
-        theta_offset: "deg", [0.0, 10.0];
-        /// Throttle linearisation pressure ratio Π_lin,th [–] (E1) [V].
-        pi_lin_th: "1", [0.9, 0.999];
+        "Throttle (E13)" {
+            a0: "m2", [0.0, 1e-4],
+                "area polynomial a0",
+                "[V]";
+            a1: "m2/rad", [-1.5e-4, 1e-3],
+                "area polynomial a1",
+                "[V]";
+            a2: "m2/rad2", [2.5e-4, 1e-2],
+                "area polynomial a2",
+                "[V]";
+            theta_gain: "deg/%", [0.5, 0.9],
+                "plate angle per % opening (θ = gain·α + offset)",
+                "[V]";
+            theta_offset: "deg", [0.0, 10.0],
+                "plate angle at α = 0",
+                "[V]";
+            pi_lin_th: "1", [0.9, 0.999],
+                "linearisation ratio Π_lin,th (E1)",
+                "[V] ([G] 0.9, [M] 0.97)";
+        }
 
-        // ---- cylinders (E14–E16) ------------------------------------------------------
-        /// Displacement V_D [m³] [V].
-        v_d: "m3", [5e-4, 8e-3];
-        /// Number of cylinders n_cyl [–] [V] (documentation; the MVEM uses V_D only).
-        n_cyl: "1", [1.0, 16.0];
-        /// Compression ratio r_c [–] [V].
-        r_c: "1", [6.0, 16.0];
-        /// Bore B [m] (E19) [V].
-        bore: "m", [0.05, 0.15];
-        /// Stroke S [m] (E19) [V].
-        stroke: "m", [0.05, 0.15];
-        /// C_ηvol coefficient c4 [kPa⁻⁴] (E15, p̃ in kPa) [V].
-        c4: "1/kPa4", [-5e-9, 5e-9];
-        /// C_ηvol coefficient c3 [kPa⁻³] (E15) [V].
-        c3: "1/kPa3", [-3e-6, 3e-6];
-        /// C_ηvol coefficient c2 [kPa⁻²] (E15) [V].
-        c2: "1/kPa2", [-5e-4, 5e-4];
-        /// C_ηvol coefficient c1 [kPa⁻¹] (E15) [V].
-        c1: "1/kPa", [-0.03, 0.03];
-        /// C_ηvol coefficient c0 [–] (E15) [V].
-        c0: "1", [0.0, 2.0];
-        /// Lower clamp of p̃ in C_ηvol [Pa] (E15: 25 kPa) [V].
-        p_eta_vol_min: "Pa", [1e3, 5e4];
-        /// Upper clamp of p̃ in C_ηvol [Pa] (E15: 200 kPa) [E].
-        p_eta_vol_max: "Pa", [1e5, 1e6];
+        "Cylinders (E14–E16, E19)" {
+            v_d: "m3", [5e-4, 8e-3],
+                "displacement V_D",
+                "[V] (2.0 L class)";
+            n_cyl: "1", [1.0, 16.0],
+                "number of cylinders (documentation; the MVEM uses V_D only)",
+                "[V]";
+            r_c: "1", [6.0, 16.0],
+                "compression ratio r_c",
+                "[V]";
+            bore: "m", [0.05, 0.15],
+                "bore B",
+                "[V]";
+            stroke: "m", [0.05, 0.15],
+                "stroke S",
+                "[V]";
+            c4: "1/kPa4", [-5e-9, 5e-9],
+                "C_ηvol coefficient (p̃ in kPa)",
+                "[V]";
+            c3: "1/kPa3", [-3e-6, 3e-6],
+                "C_ηvol coefficient",
+                "[V]";
+            c2: "1/kPa2", [-5e-4, 5e-4],
+                "C_ηvol coefficient",
+                "[V]";
+            c1: "1/kPa", [-0.03, 0.03],
+                "C_ηvol coefficient",
+                "[V]";
+            c0: "1", [0.0, 2.0],
+                "C_ηvol coefficient (C = 0.81/0.89/0.95/0.97 at 50/100/180/200 kPa)",
+                "[V]";
+            p_eta_vol_min: "Pa", [1e3, 5e4],
+                "lower clamp of p̃",
+                "[V]";
+            p_eta_vol_max: "Pa", [1e5, 1e6],
+                "upper clamp of p̃",
+                "[E] (D7)";
+        }
 
-        // ---- torque (E17–E19) ---------------------------------------------------------
-        /// Otto-cycle efficiency η_otto [–] [V].
-        eta_otto: "1", [0.3, 0.75];
-        /// Indicated-efficiency factor η_ig,ch [–] [V].
-        eta_ig_ch: "1", [0.3, 1.0];
-        /// Ignition efficiency coefficient c_ign2 [–] (E18) [V].
-        c_ign2: "1", [0.0, 10.0];
-        /// Ignition efficiency coefficient c_ign3 [–] (E18) [V].
-        c_ign3: "1", [0.0, 10.0];
-        /// Spark advance from MBT Δθ [deg] (E18; 0 = MBT) [V].
-        dtheta: "deg", [-40.0, 10.0],
-            fmi("dtheta", None, 10.0, "Spark advance from MBT (0 = MBT; negative = retard), eq. E18");
-        /// Friction: boundary-lubrication factor Π_bl [–] (E19) [V].
-        pi_bl: "1", [0.5, 5.0];
-        /// Friction: auxiliary scaling ξ_aux [–] (E19) [V].
-        xi_aux: "1", [0.0, 2.0];
-        /// Friction: constant term of the bracket [bar] (E19: 0.464) [V].
-        fmep_c0: "bar", [0.0, 2.0];
-        /// Friction: piston-speed coefficient [bar/(m/s)^exp] (E19: 0.0072) [V].
-        fmep_c1: "bar", [0.0, 0.05];
-        /// Friction: piston-speed exponent [–] (E19: 1.8) [V].
-        fmep_sp_exp: "1", [1.0, 3.0];
-        /// Friction: BMEP coefficient [–] (E19: 0.0215) [V].
-        fmep_c_bmep: "1", [0.0, 0.1];
-        /// Friction: reference bore of the bore scaling sqrt(B_ref/B) [m] (E19: 0.075) [V].
-        fmep_bore_ref: "m", [0.05, 0.15];
-        /// BMEP model constant C_tq1 [Pa] (E19) [V].
-        c_tq1: "Pa", [-1e6, 0.0];
-        /// BMEP model slope C_tq2 [Pa/Pa] (E19) [V].
-        c_tq2: "1", [1.0, 50.0];
+        "Torque (E17–E19)" {
+            eta_otto: "1", [0.3, 0.75],
+                "Otto efficiency η_otto = 1 − r_c^−0.35",
+                "[V]";
+            eta_ig_ch: "1", [0.3, 1.0],
+                "indicated-efficiency factor η_ig,ch",
+                "[V]";
+            c_ign2: "1", [0.0, 10.0],
+                "ignition efficiency coefficient",
+                "[V]";
+            c_ign3: "1", [0.0, 10.0],
+                "ignition efficiency coefficient",
+                "[V]";
+            dtheta: "deg", [-40.0, 10.0],
+                "spark advance from MBT Δθ (E18; 0 = MBT, negative = retard)",
+                "MBT (D9)",
+                fmi("dtheta", None, 10.0, "Spark advance from MBT (0 = MBT; negative = retard), eq. E18");
+            pi_bl: "1", [0.5, 5.0],
+                "boundary-lubrication factor Π_bl",
+                "[V] ([T] 1.85)";
+            xi_aux: "1", [0.0, 2.0],
+                "auxiliary friction scaling ξ_aux",
+                "[V]";
+            fmep_c0: "bar", [0.0, 2.0],
+                "constant of the FMEP bracket",
+                "[V]";
+            fmep_c1: "bar/(m/s)^1.8", [0.0, 0.05],
+                "piston-speed coefficient of the FMEP bracket",
+                "[V]";
+            fmep_sp_exp: "1", [1.0, 3.0],
+                "piston-speed exponent of the FMEP bracket",
+                "[V]";
+            fmep_c_bmep: "1", [0.0, 0.1],
+                "BMEP coefficient of the FMEP bracket",
+                "[V]";
+            fmep_bore_ref: "m", [0.05, 0.15],
+                "reference bore of sqrt(B_ref/B)",
+                "[V]";
+            c_tq1: "Pa", [-1e6, 0.0],
+                "BMEP model constant C_tq1",
+                "[V]";
+            c_tq2: "Pa/Pa", [1.0, 50.0],
+                "BMEP model slope C_tq2",
+                "[V]";
+        }
 
-        // ---- exhaust temperature (E20–E21) --------------------------------------------
-        /// Engine-out temperature at zero flow T_0 [K] (E20) [V].
-        t_0: "K", [500.0, 1500.0];
-        /// Engine-out temperature slope K_t [K·s/kg] (E20) [V].
-        k_t: "K.s/kg", [0.0, 3000.0];
-        /// Exhaust pipe heat-transfer coefficient h_tot [W/(m²·K)] (E21) [V].
-        h_tot: "W/(m2.K)", [0.0, 500.0];
-        /// Exhaust pipe diameter d_em [m] (E21) [V].
-        d_em: "m", [0.01, 0.1];
-        /// Exhaust pipe length L_em [m] (E21) [V].
-        l_em: "m", [0.01, 2.0];
-        /// Number of exhaust pipes n_pipes [–] (E21) [V].
-        n_pipes: "1", [1.0, 16.0];
+        "Exhaust temperature (E20–E21)" {
+            t_0: "K", [500.0, 1500.0],
+                "engine-out temperature at zero flow T_0",
+                "[V] ([G] 1100)";
+            k_t: "K.s/kg", [0.0, 3000.0],
+                "engine-out temperature slope K_t",
+                "[V] ([G] 3000)";
+            h_tot: "W/(m2.K)", [0.0, 500.0],
+                "pipe heat-transfer coefficient h_tot",
+                "[V]";
+            d_em: "m", [0.01, 0.1],
+                "pipe diameter d_em",
+                "[V]";
+            l_em: "m", [0.01, 2.0],
+                "pipe length L_em",
+                "[V]";
+            n_pipes: "1", [1.0, 16.0],
+                "number of pipes",
+                "[V]";
+        }
 
-        // ---- turbine (E22–E25) --------------------------------------------------------
-        /// Turbine flow constant k1 [kg·K^0.5/(s·kPa)] (E22, p in kPa) [E] (docs/model.md §6.3.1).
-        k1_t: "kg.K^0.5/(s.kPa)", [0.005, 0.1];
-        /// Turbine flow exponent k2 [–] (E22) [V].
-        k2_t: "1", [1.1, 4.0];
-        /// Maximum turbine efficiency η_t,max [–] (E24) [V].
-        eta_t_max: "1", [0.5, 0.95];
-        /// Optimum blade speed ratio BSR_opt [–] (E24) [V].
-        bsr_opt: "1", [0.2, 1.0];
-        /// Minimum turbine efficiency η_t,min [–] (E24) [V].
-        eta_t_min: "1", [0.05, 0.5];
-        /// Turbine wheel diameter D_t [m] (E23) [V].
-        d_t: "m", [0.02, 0.08],
-            fmi("D_t", None, 0.04, "Turbine wheel diameter D_t");
+        "Turbine (E22–E25)" {
+            k1_t: "kg.K^0.5/(s.kPa)", [0.005, 0.1],
+                "flow constant k1 (p in kPa)",
+                "**[E]** §6.3.1 ([V] 0.0292, [G] 0.017); big_turbo [E]";
+            k2_t: "1", [1.1, 4.0],
+                "flow exponent k2",
+                "[V] ([G] 1.4)";
+            eta_t_max: "1", [0.5, 0.95],
+                "maximum efficiency η_t,max",
+                "[V]";
+            bsr_opt: "1", [0.2, 1.0],
+                "optimum blade speed ratio BSR_opt",
+                "[V]";
+            eta_t_min: "1", [0.05, 0.5],
+                "minimum efficiency η_t,min",
+                "[V]";
+            d_t: "m", [0.02, 0.08],
+                "wheel diameter D_t",
+                "[V]",
+                fmi("D_t", None, 0.04, "Turbine wheel diameter D_t");
+        }
 
-        // ---- turbo shaft (E29) --------------------------------------------------------
-        /// Turbo inertia J_tc [kg·m²] [G].
-        j_tc: "kg.m2", [5e-6, 1e-3],
-            fmi("J_tc", None, 1e-4, "Turbocharger inertia J_tc");
-        /// Turbo friction coefficient ξ_tc [N·m·s/rad] [V].
-        xi_tc: "N.m.s/rad", [0.0, 1e-3],
-            fmi("xi_tc", None, 1e-6, "Turbo shaft friction coefficient xi_tc");
-        /// Maximum turbo speed ω_max [rad/s] [V].
-        omega_max: "rad/s", [1e3, 5e4],
-            fmi("omega_max", Some("rpm"), 2e4, "Maximum turbo speed omega_max (the state saturates there)");
+        "Turbo shaft (E29)" {
+            j_tc: "kg.m2", [5e-6, 1e-3],
+                "inertia J_tc",
+                "**[G]**; [T] 2.55e-5 (Westin 2002, TD04HL-15T); [V] 1.252e-4, used by big_turbo (§6.3.2)",
+                fmi("J_tc", None, 1e-4, "Turbocharger inertia J_tc");
+            xi_tc: "N.m.s/rad", [0.0, 1e-3],
+                "friction coefficient ξ_tc",
+                "[V] ([G] 1e-6, [T] 1e-6)",
+                fmi("xi_tc", None, 1e-6, "Turbo shaft friction coefficient xi_tc");
+            omega_max: "rad/s", [1e3, 5e4],
+                "maximum speed ω_max",
+                "[V]",
+                fmi("omega_max", Some("rpm"), 2e4, "Maximum turbo speed omega_max (the state saturates there)");
+        }
 
-        // ---- wastegate flow (E26–E27) -------------------------------------------------
-        /// Effective full-open wastegate area C_d,wg·A_wg,max [m²] [E].
-        cd_a_wg: "m2", [0.0, 0.01],
-            fmi("CdA_wg", None, 1e-4, "Effective full-open wastegate area C_d,wg*A_wg,max (eq. E26)");
-        /// Wastegate linearisation pressure ratio Π_lin,wg [–] (E1) [V].
-        pi_lin_wg: "1", [0.9, 0.999];
+        "Wastegate flow (E26–E27)" {
+            cd_a_wg: "m2", [0.0, 0.01],
+                "effective full-open area C_d,wg·A_wg,max",
+                "**[E]**: between [G] (0.9 × 3.5e-4) and [V] (1.0 × 4.9087e-4, a 25 mm port); [T] 0.9 × 9.62e-4",
+                fmi("CdA_wg", None, 1e-4, "Effective full-open wastegate area C_d,wg*A_wg,max (eq. E26)");
+            pi_lin_wg: "1", [0.9, 0.999],
+                "linearisation ratio Π_lin,wg (E1)",
+                "[V]";
+        }
 
-        // ---- wastegate actuator (P1–P6) -----------------------------------------------
-        /// Lower duty-cycle limit of the p_wg law u_min [%] (P4) [S].
-        u_min: "%", [0.0, 50.0],
-            fmi("u_min", None, 10.0, "Duty cycle below which p_wg = p_ac (paper eq. 4)");
-        /// Upper duty-cycle limit of the p_wg law u_max [%] (P4) [S].
-        u_max: "%", [55.0, 100.0],
-            fmi("u_max", None, 100.0, "Duty cycle above which p_wg = p_bc (paper eq. 4)");
-        /// Shape parameter κ of the p_wg parabola [–] (P4) [E].
-        kappa: "1", [-1.0, 1.0],
-            fmi("kappa", None, 1.0, "Shape of the p_wg parabola between u_min and u_max (0 = linear; eq. 4)");
-        /// Actuator gain k(N) [%/Pa] (P1; 1.5 %/kPa at every speed) [E].
-        k_wg: "%/Pa", [0.0, 0.01],
-            fmi("k_wg", None, 1e-3, "Actuator gain k of the static position (paper eq. 1)");
-        /// Opening pressure p0 at speeds ≤ `n_p0_lo` [Pa abs] (P1; 134 kPa) [E].
-        p0_ref: "Pa", [5e4, 5e5],
-            fmi("p0_ref", Some("kPa"), 1e5, "Actuator opening pressure p0 at low speed (paper eq. 1)");
-        /// Slope of p0(N) between `n_p0_lo` and `n_p0_hi` [Pa/rpm] (−17 kPa/2000 rpm) [E].
-        p0_slope: "Pa/rpm", [-1e3, 1e3],
-            fmi("p0_slope", None, 10.0, "Slope of p0(N) between n_p0_lo and n_p0_hi");
-        /// Lower speed of the p0(N) ramp [rpm] (2500) [E].
-        n_p0_lo: "rpm", [500.0, 3500.0];
-        /// Upper speed of the p0(N) ramp [rpm] (4500) [E].
-        n_p0_hi: "rpm", [3500.0, 7000.0];
-        /// Oscillation amplitude A of the small-opening correction [%] (P2, P3) [E].
-        amp_a: "%", [0.0, 50.0],
-            fmi("A_wg", None, 5.0, "Oscillation amplitude A of the small-opening correction (paper eqs. 2-3)");
-        /// Zero factor β of H(s) = (βTs+1)/(Ts+1)² [–] (P6), β > 1 [E].
-        beta_wg: "1", [1.0, 20.0],
-            fmi("beta_wg", None, 3.0, "Zero factor beta of the position dynamics H(s) (paper eq. 6); 1 = a first-order lag");
-        /// Time constant T of H(s) [s] (P6) [E].
-        t_wg: "s", [1e-3, 10.0],
-            fmi("T_wg", None, 0.25, "Time constant T of the position dynamics H(s) (paper eq. 6)");
+        "Wastegate actuator (P1–P6)" {
+            u_min: "%", [0.0, 50.0],
+                "duty cycle below which p_wg = p_ac (P4)",
+                "**[S]** (Fig. 6)",
+                fmi("u_min", None, 10.0, "Duty cycle below which p_wg = p_ac (paper eq. 4)");
+            u_max: "%", [55.0, 100.0],
+                "duty cycle above which p_wg = p_bc (P4)",
+                "**[S]** (Fig. 6)",
+                fmi("u_max", None, 100.0, "Duty cycle above which p_wg = p_bc (paper eq. 4)");
+            kappa: "1", [-1.0, 1.0],
+                "shape κ of the p_wg parabola (0 = linear)",
+                "**[E]** §6.3.3",
+                fmi("kappa", None, 1.0, "Shape of the p_wg parabola between u_min and u_max (0 = linear; eq. 4)");
+            k_wg: "%/Pa", [0.0, 0.01],
+                "actuator gain k (P1), constant in speed; 1.5 %/kPa",
+                "**[E]** §6.3.3",
+                fmi("k_wg", None, 1e-3, "Actuator gain k of the static position (paper eq. 1)");
+            p0_ref: "Pa", [5e4, 5e5],
+                "opening pressure p0 at N ≤ N_lo (P1), absolute",
+                "**[E]** §6.3.3",
+                fmi("p0_ref", Some("kPa"), 1e5, "Actuator opening pressure p0 at low speed (paper eq. 1)");
+            p0_slope: "Pa/rpm", [-1e3, 1e3],
+                "slope of p0(N) between N_lo and N_hi; −17 kPa/2000 rpm",
+                "**[E]** §6.3.3",
+                fmi("p0_slope", None, 10.0, "Slope of p0(N) between n_p0_lo and n_p0_hi");
+            n_p0_lo: "rpm", [500.0, 3500.0],
+                "lower speed N_lo of the p0 ramp",
+                "[E]";
+            n_p0_hi: "rpm", [3500.0, 7000.0],
+                "upper speed N_hi of the p0 ramp",
+                "[E]";
+            amp_a: "%", [0.0, 50.0],
+                "oscillation amplitude A (P2, P3)",
+                "**[E]** §6.3.3",
+                fmi("A_wg", None, 5.0, "Oscillation amplitude A of the small-opening correction (paper eqs. 2-3)");
+            beta_wg: "1", [1.0, 20.0],
+                "zero factor β of H(s) = (βTs + 1)/(Ts + 1)² (P6); the paper has β > 1, β = 1 gives a first-order lag",
+                "**[E]** §6.3.3",
+                fmi("beta_wg", None, 3.0, "Zero factor beta of the position dynamics H(s) (paper eq. 6); 1 = a first-order lag");
+            t_wg: "s", [1e-3, 10.0],
+                "time constant T of H(s) (P6)",
+                "**[E]** §6.3.3",
+                fmi("T_wg", None, 0.25, "Time constant T of the position dynamics H(s) (paper eq. 6)");
+        }
 
-        // ---- validated envelope (docs/model.md §7) -----------------------------------------
-        /// Lower engine speed of the validated envelope [rpm] (1500; docs/model.md §7).
-        n_env_min: "rpm", [0.0, 3000.0];
-        /// Upper engine speed of the validated envelope [rpm] (6000; docs/model.md §7).
-        n_env_max: "rpm", [3000.0, 1e4];
-        /// Lower intake manifold pressure of the validated envelope [Pa] (25 kPa; docs/model.md §7).
-        p_im_env_min: "Pa", [0.0, 1e5];
-        /// Upper intake manifold pressure of the validated envelope [Pa] (200 kPa; docs/model.md §7).
-        p_im_env_max: "Pa", [1e5, 1e6];
+        "Valid envelope (§7)" {
+            n_env_min: "rpm", [0.0, 3000.0],
+                "lower engine speed",
+                "§7";
+            n_env_max: "rpm", [3000.0, 1e4],
+                "upper engine speed",
+                "§7";
+            p_im_env_min: "Pa", [0.0, 1e5],
+                "lower intake manifold pressure",
+                "§7";
+            p_im_env_max: "Pa", [1e5, 1e6],
+                "upper intake manifold pressure",
+                "§7";
+        }
     }
     switch {
-        /// Small-opening correction (P2, P3) on [S] (docs/model.md §2); off means x_s = max(0, x̄) (the A = 0 case).
-        small_opening_correction, fmi("small_opening_correction", "Small-opening correction of the wastegate position (paper eqs. 2-3) on");
-        /// Position dynamics (P6) on [S] (docs/model.md §2); off means H = 1 (x_wg = clamp(x_s, 0, 100)).
-        position_dynamics, fmi("position_dynamics", "Wastegate position dynamics H(s) = (beta T s + 1)/(T s + 1)^2 (paper eq. 6) on; off = static position");
+        "Wastegate actuator (P1–P6)" {
+            small_opening_correction, "small-opening correction (P2, P3) on; off means x_s = max(0, x̄) (the A = 0 case)", "[S] (§2)",
+                fmi("small_opening_correction", "Small-opening correction of the wastegate position (paper eqs. 2-3) on");
+            position_dynamics, "position dynamics (P6) on; off means H = 1 (x_wg = clamp(x_s, 0, 100))", "[S] (§2)",
+                fmi("position_dynamics", "Wastegate position dynamics H(s) = (beta T s + 1)/(T s + 1)^2 (paper eq. 6) on; off = static position");
+        }
     }
 }
 
