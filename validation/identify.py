@@ -27,11 +27,14 @@ experiment) or come in several files.
   the model's position response on the measured one, driven by the identified
   static chain (without position data: of the FMU's boost on the measured boost).
   Then eqs. 1-3 are refitted on the ramps with eq. 6 applied (the ramp's finite
-  rate modelled, not a bias), and eq. 6 once more.
+  rate modelled, not a bias), and eq. 6 once more. Ramps faster than quasi-static
+  in position are then fitted too, up to the rate that this lag model covers
+  (:func:`lag_model_limit`, about 15 %/s) and with a warning beyond it.
 
 Bad data stops the tool with one line naming the problem (:class:`DataError`):
 a missing column, an unknown unit, non-finite values, a speed where the
-wastegate never opens, a ramp that is not quasi-static, data that does not reach
+wastegate never opens, a ramp faster than the tool can fit (p_wg faster than
+quasi-static, or the position faster than quasi-static without steps), data that does not reach
 u_min or u_max, a step file without a step or not starting at rest.
 """
 from __future__ import annotations
@@ -86,6 +89,18 @@ MIN_SPAN_KPA = 5.0
 #: noise from the regressor of eq. 1) and on steps [samples] (short: the boost moves).
 RAMP_SMOOTH = 0.5
 STEP_SMOOTH = 5
+#: With steps the valve's lag is modelled on the ramps (eqs. 1-3 refitted with eq. 6
+#: applied, :func:`fit_static_global`), so the position's rate no longer costs
+#: |2 - β|·T·rate. What it still costs (the "lag" the model does not cover, per unit rate):
+#: - the centred mean of p_wg over RAMP_SMOOTH = W: exact on a straight ramp, off by at
+#:   most rate·W/8 where the slope changes from 0 to the rate (at u_max, where p_wg starts
+#:   to move; the mean over [-W/2, W/2] of max(0, r·t) is r·W/8), i.e. SMOOTH_LAG = W/8 s;
+#: - the uncertainty of the identified lag τ = (2 - β)·T: δτ = T·δβ + |2 - β|·δT (95 %).
+#: The lag model covers a ramp while these cost at most X_LAG_TOL:
+#: |dx_wg/dt| <= X_LAG_TOL / (SMOOTH_LAG + δτ), about 15 %/s (:func:`lag_model_limit`);
+#: beyond it the ramps are still fitted, with a warning. The chamber-pressure lag is in no
+#: model (steps carry no p_wg), so the p_wg limit holds with steps too.
+SMOOTH_LAG = RAMP_SMOOTH / 8
 #: A step must start with this much time at constant u_wg [s] (the model starts at rest).
 REST_TIME = 0.5
 #: Minimal share of ramp samples below u_min and above u_max (else that end is not seen).
@@ -201,15 +216,17 @@ def window_mean(t: np.ndarray, y: np.ndarray, width: float) -> np.ndarray:
 
 def window_rate(t: np.ndarray, y: np.ndarray, width: float) -> np.ndarray:
     """Rate of change of y [unit/s]: mean over the next ``width`` s minus mean over
-    the previous ``width`` s, divided by ``width`` (noise-robust); NaN near the ends."""
+    the previous ``width`` s, divided by the distance of the two windows' mean times
+    (noise-robust, exact on a straight line); NaN near the ends."""
     c = np.concatenate([[0.0], np.cumsum(y)])
+    ct = np.concatenate([[0.0], np.cumsum(t)])
     k = np.arange(len(t))
     lo = np.searchsorted(t, t - width, side="left")
     hi = np.searchsorted(t, t + width, side="right")
     with np.errstate(invalid="ignore", divide="ignore"):
-        after = (c[hi] - c[k]) / (hi - k)
-        before = (c[k] - c[lo]) / (k - lo)
-        rate = (after - before) / width
+        after, t_after = (c[hi] - c[k]) / (hi - k), (ct[hi] - ct[k]) / (hi - k)
+        before, t_before = (c[k] - c[lo]) / (k - lo), (ct[k] - ct[lo]) / (k - lo)
+        rate = (after - before) / (t_after - t_before)
     ok = (t - t[0] >= width) & (t[-1] - t >= width)
     return np.where(ok, rate, np.nan)
 
@@ -235,16 +252,98 @@ def confidence(res: OptimizeResult, n_par: int) -> np.ndarray:
     return Z95 * np.sqrt(np.clip(np.diag(cov), 0.0, None))
 
 
+def distinct(value: float, limit: float) -> tuple[str, str]:
+    """``value`` and ``limit`` with the fewest significant digits (at least 2) that
+    tell them apart: (2.03, 2) -> ("2.03", "2"), not ("2", "2")."""
+    a = b = ""
+    for digits in range(2, 10):
+        a, b = f"{value:.{digits}g}", f"{limit:.{digits}g}"
+        if a != b:
+            break
+    return a, b
+
+
+def is_uniform(m: Measurement) -> bool:
+    """Sampled at a constant rate (to 1 %): eq. 6 is applied to such ramps only."""
+    dt = np.diff(m.t)
+    h = float(np.median(dt))
+    return bool(np.max(np.abs(dt - h)) <= 0.01 * h)
+
+
+@dataclass
+class RampRate:
+    """The largest rates of a ramp over RATE_WINDOW: position [%/s] and p_wg [kPa/s]."""
+
+    m: Measurement
+    x: float
+    p: float
+
+    @classmethod
+    def of(cls, m: Measurement) -> RampRate:
+        rx = np.nanmax(np.abs(window_rate(m.t, m["x_wg"], RATE_WINDOW)), initial=0.0)
+        rp = np.nanmax(np.abs(window_rate(m.t, m["p_wg"], RATE_WINDOW)), initial=0.0)
+        return cls(m, float(rx), float(rp))
+
+    def where(self) -> str:
+        return f"{self.m.source}: the ramp at {self.m.speed:.0f} rpm"
+
+
+#: The quasi-static limits (no lag modelled): position [%/s], p_wg [kPa/s].
+X_RATE_QS = X_LAG_TOL / TAU_QS
+P_RATE_QS = P_LAG_TOL / TAU_QS
+
+
+def lag_model_limit(dyn: DynFit) -> float:
+    """The position rate [%/s] up to which the identified eq. 6 covers a ramp's lag
+    (see :data:`SMOOTH_LAG`): X_LAG_TOL / (SMOOTH_LAG + δτ), δτ the 95 % uncertainty of
+    the lag (2 - β)·T from the intervals of β and T."""
+    d_tau = dyn.t_const * dyn.ci["beta"] + abs(2.0 - dyn.beta) * dyn.ci["T"]
+    return X_LAG_TOL / (SMOOTH_LAG + d_tau)
+
+
+def check_ramp_rate(r: RampRate, lag_modelled: bool) -> None:
+    """Raise :class:`DataError` if the ramp is faster than the tool can fit: p_wg faster
+    than quasi-static (the chamber's lag is in no model), or the position faster than
+    quasi-static when its lag is not modelled (no steps, or not sampled uniformly)."""
+    if r.p > P_RATE_QS:
+        v, lim = distinct(r.p, P_RATE_QS)
+        raise DataError(f"{r.where()} is too fast: p_wg changes by up to {v} kPa/s (limit "
+                        f"{lim} kPa/s: the actuator chamber's lag of up to {TAU_QS:g} s is in no "
+                        "model); ramp u_wg more slowly")
+    if r.x > X_RATE_QS and not lag_modelled:
+        v, lim = distinct(r.x, X_RATE_QS)
+        why = ("give --steps: the valve's lag is then modelled on the ramps" if is_uniform(r.m)
+               else "it is not sampled at a constant rate, so the valve's lag cannot be modelled")
+        raise DataError(f"{r.where()} is not slow enough to be quasi-static: x_wg changes by up "
+                        f"to {v} %/s (quasi-static: <= {lim} %/s, a lag of up to {TAU_QS:g} s "
+                        f"costing <= {X_LAG_TOL:g} %-point); ramp u_wg more slowly, or {why}")
+
+
 def check_quasi_static(m: Measurement) -> None:
     """Raise :class:`DataError` if a ramp moves faster than quasi-static allows."""
-    rx = np.nanmax(np.abs(window_rate(m.t, m["x_wg"], RATE_WINDOW)), initial=0.0)
-    rp = np.nanmax(np.abs(window_rate(m.t, m["p_wg"], RATE_WINDOW)), initial=0.0)
-    x_max, p_max = X_LAG_TOL / TAU_QS, P_LAG_TOL / TAU_QS
-    if rx > x_max or rp > p_max:
-        what = (f"x_wg changes by up to {rx:.2g} %/s (quasi-static: <= {x_max:g} %/s)" if rx > x_max
-                else f"p_wg changes by up to {rp:.2g} kPa/s (quasi-static: <= {p_max:g} kPa/s)")
-        raise DataError(f"{m.source}: the ramp at {m.speed:.0f} rpm is not slow enough to be "
-                        f"quasi-static: {what}; ramp u_wg more slowly")
+    check_ramp_rate(RampRate.of(m), lag_modelled=False)
+
+
+def lag_notes(rates: list[RampRate], dyn: DynFit) -> tuple[list[str], list[str]]:
+    """(notes, warnings) on the ramps faster than quasi-static, fitted with eq. 6:
+    a note when the lag model covers them, a warning beyond its limit."""
+    limit = lag_model_limit(dyn)
+    notes, warns = [], []
+    for r in rates:
+        if r.x <= X_RATE_QS:
+            continue
+        if r.x <= limit:
+            v, lim = distinct(r.x, X_RATE_QS)
+            notes.append(f"{r.where()}: x_wg changes by up to {v} %/s, faster than quasi-static "
+                         f"({lim} %/s); fitted with the valve's lag from the steps (eq. 6 covers "
+                         f"up to {limit:.3g} %/s)")
+        else:
+            v, lim = distinct(r.x, limit)
+            warns.append(f"{r.where()}: x_wg changes by up to {v} %/s, beyond the {lim} %/s "
+                         f"that the valve's lag model covers (to {X_LAG_TOL:g} %-point: p_wg "
+                         f"smoothing {SMOOTH_LAG:g} s + lag uncertainty); fitted, but k, p0 and "
+                         "A may be biased: ramp u_wg more slowly")
+    return notes, warns
 
 
 # ----------------------------------------------------------------- eq. 4 (p_wg)
@@ -391,8 +490,8 @@ def fit_static_global(runs: list[Measurement], per: list[SpeedFit], n_lo: float,
     segs = []
     for m in runs:
         h = float(np.median(np.diff(m.t)))
-        uniform = bool(np.max(np.abs(np.diff(m.t) - h)) <= 0.01 * h)
-        segs.append((window_mean(m.t, m["p_wg"], RAMP_SMOOTH), m["x_wg"], m.speed, h, uniform))
+        segs.append((window_mean(m.t, m["p_wg"], RAMP_SMOOTH), m["x_wg"], m.speed, h,
+                     is_uniform(m)))
     p = np.concatenate([s[0] for s in segs])
     x = np.concatenate([s[1] for s in segs])
     speed = np.concatenate([np.full(len(s[0]), s[2]) for s in segs])
@@ -562,6 +661,7 @@ class Identification:
     dyn: DynFit | None
     params: dict
     identified: list[str]
+    warnings: list[str] = field(default_factory=list)  # data beyond what the model covers
 
 
 def identify(ramp_files: list[str | Path], step_files: list[str | Path], base: dict,
@@ -569,8 +669,9 @@ def identify(ramp_files: list[str | Path], step_files: list[str | Path], base: d
     """The whole chain; ``base`` is the starting parameter set (JSON units). Steps
     without ``x_wg`` are fitted on boost through ``fmu`` (:func:`fit_dynamics_boost`)."""
     ramps = load(ramp_files, RAMP_COLUMNS)
-    for m in ramps:
-        check_quasi_static(m)
+    rates = [RampRate.of(m) for m in ramps]
+    for r in rates:
+        check_ramp_rate(r, lag_modelled=bool(step_files) and is_uniform(r.m))
     cat = {c: np.concatenate([m[c] for m in ramps]) for c in ("u_wg", "p_ac", "p_bc", "p_wg")}
     src = ", ".join(sorted({str(Path(m.source).name) for m in ramps}))
     eq4 = fit_eq4(cat["u_wg"], cat["p_ac"], cat["p_bc"], cat["p_wg"], src)
@@ -580,7 +681,7 @@ def identify(ramp_files: list[str | Path], step_files: list[str | Path], base: d
     act.k_wg, act.p0_ref, act.p0_slope, act.amp_a = st.k, st.p0_ref, st.p0_slope, st.amp
     keys = ["u_min", "u_max", "kappa", "k_wg", "p0_ref", "p0_slope", "amp_a"]
     params = dict(base)
-    dyn = None
+    dyn, warns = None, []
     if step_files:
         steps = load(step_files, STEP_COLUMNS, ("x_wg",))
         by_position = all("x_wg" in m.data for m in steps)
@@ -604,10 +705,12 @@ def identify(ramp_files: list[str | Path], step_files: list[str | Path], base: d
             dyn = fit_eq6()
         act.beta_wg, act.t_wg = dyn.beta, dyn.t_const
         keys += ["beta_wg", "t_wg"]
+        notes, warns = lag_notes(rates, dyn)
+        st.notes += notes
     new = act.to_json()
     for k in keys:
         params[k] = new[k]
-    return Identification(eq4, st, dyn, params, keys)
+    return Identification(eq4, st, dyn, params, keys, warns)
 
 
 def estimates(r: Identification) -> dict[str, tuple[float, float]]:
@@ -634,7 +737,10 @@ def fit_summary(r: Identification) -> dict:
                           "ci95": f.ci, **f.stats} for f in st.per_speed],
            "fit": {"eq4_p_wg_kPa": r.eq4.stats, "eq1_3_x_wg_pct": st.stats,
                    "eq2_3_near_closing_pct": st.closing_stats},
-           "notes": st.notes, "eq1_3_with_eq6": st.dynamic}
+           "notes": st.notes, "warnings": r.warnings, "eq1_3_with_eq6": st.dynamic}
+    if r.dyn is not None:
+        out["ramp_rate_limit_pct_per_s"] = {"quasi_static": X_RATE_QS,
+                                            "lag_modelled": lag_model_limit(r.dyn)}
     if r.dyn is not None:
         out["fit"]["eq6_" + ("x_wg_pct" if r.dyn.signal == "x_wg" else "p_ac_kPa")] = r.dyn.stats
     return out
@@ -678,6 +784,8 @@ def report_text(r: Identification) -> str:
         lines.append("eq. 6  not identified (no --steps): beta_wg, t_wg kept from the starting set")
     for n in st.notes:
         lines.append(f"note: {n}")
+    for w in r.warnings:
+        lines.append(f"warning: {w}")
     return "\n".join(lines) + "\n"
 
 

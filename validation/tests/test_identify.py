@@ -17,8 +17,10 @@ import pytest
 from validation.__main__ import main
 from validation.actuator import (Actuator, actuator_pressure, position_response, shape,
                                  small_opening)
-from validation.identify import (STEP_COLUMNS, DataError, fit_dynamics, fit_dynamics_boost, fit_eq4,
-                                 load, run)
+from validation.identify import (P_RATE_QS, SMOOTH_LAG, STEP_COLUMNS, X_RATE_QS, DataError, DynFit,
+                                 Measurement, RampRate, check_ramp_rate, distinct, fit_dynamics,
+                                 fit_dynamics_boost, fit_eq4, lag_model_limit, lag_notes, load, run,
+                                 window_mean)
 from validation.synth import (TRUE_ACTUATOR, fmu_with_params, generate, oscillating_position,
                               ramp_schedule, resources_json, run_segment, step_schedule)
 
@@ -234,7 +236,7 @@ def _bad_cases(fmu_path: Path, small: dict, tmp: Path) -> dict:
         "non-finite": (_edit(ramps, tmp / "f.csv", row=(100, lambda r: r.rsplit(",", 1)[0] + ",nan")),
                        "non-finite value in column 'x_wg' at data row 100"),
         "never opens": (never, "at 1500 rpm the wastegate never opens"),
-        "not quasi-static": (fast, "not slow enough to be quasi-static"),
+        "too fast": (fast, "is too fast: p_wg changes by up to"),
     }
 
 
@@ -269,3 +271,76 @@ def resources_json_default() -> dict:
     from validation.identify import repo_baseline
 
     return json.loads(repo_baseline().read_text())
+
+
+# ------------------------------------------------------------ ramp rate limits
+def _ramp(x_rate: float, p_rate: float, t_end: float = 20.0, h: float = 0.01) -> Measurement:
+    """A straight ramp: x_wg and p_wg at the given rates [%/s, kPa/s]."""
+    t = np.arange(0.0, t_end, h)
+    data = {"time": t, "speed": np.full(len(t), 3500.0), "x_wg": x_rate * t, "p_wg": 100.0 + p_rate * t}
+    return Measurement("ramp.csv", 3500.0, data)
+
+
+def test_limits_print_with_the_digits_that_tell_them_apart():
+    assert distinct(2.03, 2.0) == ("2.03", "2") and distinct(2.0004, 2.0) == ("2.0004", "2")
+    assert distinct(5.1, 3.0) == ("5.1", "3")
+    # the issue's case: a ramp just above 2 %/s used to print "2 %/s (quasi-static: <= 2 %/s)"
+    r = RampRate.of(_ramp(2.03, 1.0))
+    assert abs(r.x - 2.03) < 1e-9 and abs(r.p - 1.0) < 1e-9  # window rate of a straight line
+    with pytest.raises(DataError, match=r"x_wg changes by up to 2\.03 %/s \(quasi-static: <= 2 %/s"
+                       ) as e:
+        check_ramp_rate(r, lag_modelled=False)
+    assert "give --steps" in str(e.value)
+    check_ramp_rate(r, lag_modelled=True)  # with steps the lag is modelled: no error
+    with pytest.raises(DataError, match=r"p_wg changes by up to 3\.2 kPa/s \(limit 3 kPa/s"):
+        check_ramp_rate(RampRate.of(_ramp(1.0, 3.2)), lag_modelled=True)
+    assert X_RATE_QS == 2.0 and P_RATE_QS == 3.0
+
+
+def test_lag_model_limit_hand_value_and_warning():
+    """X_LAG_TOL / (W/8 + T·δβ + |2 - β|·δT): 1 / (0.0625 + 0.3·0.01 + 0.5·0.002) = 15.04 %/s."""
+    assert SMOOTH_LAG == 0.0625
+    # the bound W/8: the centred mean of max(0, r·t) at the kink is r·W/8
+    t = np.arange(-2.0, 2.0, 0.001)
+    err = window_mean(t, np.maximum(0.0, 4.0 * t), 0.5) - np.maximum(0.0, 4.0 * t)
+    inner = np.abs(t) < 1.0  # (the window is cut at the ends of the record)
+    assert abs(np.max(np.abs(err[inner])) - 4.0 * 0.5 / 8) < 0.01
+    dyn = DynFit(2.5, 0.3, {"beta": 0.01, "T": 0.002}, {}, [])
+    limit = lag_model_limit(dyn)
+    assert abs(limit - 1.0 / 0.0665) < 1e-9
+    slow, covered, fast = (RampRate.of(_ramp(x, 1.0)) for x in (1.5, 10.0, 15.2))
+    notes, warns = lag_notes([slow, covered, fast], dyn)
+    assert len(notes) == 1 and "10 %/s" in notes[0] and "15 %/s" in notes[0]
+    assert len(warns) == 1 and "up to 15.2 %/s, beyond the 15 %/s" in warns[0], warns
+
+
+@pytest.fixture(scope="module")
+def ramp_80s(fmu_path, tmp_path_factory):
+    """The issue's case, a little faster: the 90 s ramp it tried measures 2.0 %/s at 4500 rpm
+    (refused then by the rate estimator's +0.5 % bias, h/(2·RATE_WINDOW), since removed);
+    80 s ramps at 3500 and 4500 rpm move x_wg by just over 2 %/s and p_wg by < 3 kPa/s."""
+    d = tmp_path_factory.mktemp("ramp80")
+    return generate(fmu_path, d, noise=1.0, seed=3, ramp_speeds=(3500.0, 4500.0),
+                    step_speeds=(3500.0,), ramp_time=80.0)
+
+
+def test_a_fast_ramp_is_refused_without_steps_with_digits(ramp_80s, tmp_path, capsys):
+    rc = main(["identify", "--ramps", str(ramp_80s["ramps"]), "--out", str(tmp_path / "p.json")])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and "not slow enough to be quasi-static" in err, err
+    value = float(err.split("x_wg changes by up to ")[1].split(" %/s")[0])
+    assert 2.0 < value < 2.5 and "<= 2 %/s" in err and "give --steps" in err, err
+
+
+def test_a_fast_ramp_with_steps_is_fitted(ramp_80s, fmu_path, tmp_path, capsys):
+    out = tmp_path / "p.json"
+    rc = main(["identify", "--ramps", str(ramp_80s["ramps"]), "--steps", str(ramp_80s["steps"]),
+               "--out", str(out), "--fmu", str(fmu_path)])
+    text = capsys.readouterr().out
+    assert rc == 0
+    assert "faster than quasi-static (2 %/s); fitted with the valve's lag" in text, text
+    fit = json.loads(out.with_suffix(".fit.json").read_text())
+    assert fit["warnings"] == [] and fit["ramp_rate_limit_pct_per_s"]["lag_modelled"] > 10
+    p = json.loads(out.read_text())
+    bad = {k: p[k] for k, v in TRUE_ACTUATOR.items() if abs(p[k] / v - 1) > TOL[k]}
+    assert not bad, bad
