@@ -22,6 +22,7 @@ column with its unit; pressures are written in kPa.
 from __future__ import annotations
 
 import json
+import re
 import shutil
 import tempfile
 import warnings
@@ -87,19 +88,39 @@ def fmu_with_params(fmu: Path, params: dict, out: Path) -> Path:
 
     The FMU reads its set from that file at instantiation, so a master that sets no
     parameters (fmpy, :class:`~validation.fmu.FmuRunner`) simulates ``params``. The
-    copy's modelDescription still shows the original set's start values and GUID:
-    the FMU refuses to instantiate when its GUID does not match its parameter file,
-    so the copy gets the description of ``params`` rewritten — for an FMU to hand
-    on, build one from the JSON with ``build-fmu --params FILE --name NAME``.
+    FMU refuses to instantiate when its GUID does not name its parameter file
+    (:func:`guid_for_file`), so the copy's GUID is rewritten; its modelDescription
+    still shows the original set's start values — for an FMU to hand on, build one
+    from the JSON with ``build-fmu --params FILE --name NAME``.
     """
     out = Path(out)
+    data = (json.dumps(params, indent=2) + "\n").encode()
     with zipfile.ZipFile(fmu) as zi, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zo:
         for item in zi.infolist():
-            data = zi.read(item.filename)
+            body = zi.read(item.filename)
             if item.filename == PARAMETER_FILE:
-                data = (json.dumps(params, indent=2) + "\n").encode()
-            zo.writestr(item, data)
+                body = data
+            elif item.filename == "modelDescription.xml":
+                old = re.search(rb'guid="([^"]*)"', body).group(1).decode()
+                body = body.replace(old.encode(), guid_for_file(old, data).encode(), 1)
+            zo.writestr(item, body)
     return out
+
+
+def fnv1a64(data: bytes) -> int:
+    """FNV-1a 64 of ``data`` (the FMUs' hash for FMUstate checksums and GUIDs)."""
+    h = 0xCBF29CE484222325
+    for b in data:
+        h = ((h ^ b) * 0x100000001B3) & 0xFFFFFFFFFFFFFFFF
+    return h
+
+
+def guid_for_file(guid: str, data: bytes) -> str:
+    """The GUID of an engine FMU of ``guid``'s interface whose :data:`PARAMETER_FILE`
+    holds ``data``: its last 16 hex digits are the file's fingerprint (FNV-1a 64 of
+    its bytes, ``file_fingerprint`` in ``fmu-src/engine/src/model.rs``)."""
+    f = fnv1a64(data)
+    return f"{guid[:20]}{f >> 48:04x}-{f & 0xFFFFFFFFFFFF:012x}}}"
 
 
 def firing_frequency(speed_rpm: float, n_cyl: float) -> float:

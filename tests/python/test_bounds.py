@@ -15,19 +15,13 @@ import pytest
 from fmpy.fmi1 import FMICallException
 
 from conftest import capturing_slave
+from validation.synth import fnv1a64
 
 #: Design budget of one initialization (INIT_RHS_BUDGET): about 0.4-0.6 s on the
 #: reference machine; the limit allows for a loaded machine.
 INIT_LIMIT_S = 3.0
 #: One 10 ms DoStep may cost at most 700 RHS evaluations (about 1 ms).
 STEP_LIMIT_S = 0.25
-
-
-def fnv1a64(data: bytes) -> int:
-    h = 0xCBF29CE484222325
-    for b in data:
-        h = ((h ^ b) * 0x100000001B3) & 0xFFFFFFFFFFFFFFFF
-    return h
 
 
 def forge(blob: bytes, old: float, new: float) -> bytes:
@@ -207,23 +201,21 @@ def test_every_declared_parameter_limit_works(name, tmp_path_factory):
 
 @pytest.mark.parametrize("form", ["FILE://{}", "File://{}", "file://LOCALHOST{}", "file://{}?x=1",
                                   "file://{}#frag", "file:{}?a#b"])
-def test_resource_uris_follow_rfc_8089(md, unzipdir, vr, tmp_path, form):
+def test_resource_uris_follow_rfc_8089(big_turbo, tmp_path, form):
     """Scheme and localhost in any case, query and fragment ignored: the FMU reads
-    the given folder (a changed parameters.json shows it) instead of falling back to
-    the built-in set."""
+    the given folder (the bigger turbo's J_tc shows it; falling back to the built-in
+    baseline set, it would refuse to instantiate)."""
+    md, vr = big_turbo.md, big_turbo.vr
     d = tmp_path / "fmu"
-    shutil.copytree(unzipdir, d)
-    f = d / "resources" / "parameters.json"
-    p = json.loads(f.read_text())
-    p["j_tc"] = 7.75e-5
-    f.write_text(json.dumps(p))
+    shutil.copytree(big_turbo.unzipdir, d)
     messages = []
     s = capturing_slave(md, str(d), "uri", messages, resource_uri=form.format(d / "resources"))
     assert not any("not a readable folder" in m[2] for m in messages), messages
     s.setupExperiment(startTime=0.0)
     s.enterInitializationMode()
     s.exitInitializationMode()
-    assert s.getReal([vr["J_tc"]]) == [7.75e-5]
+    j_tc = json.loads((d / "resources" / "parameters.json").read_text())["j_tc"]
+    assert s.getReal([vr["J_tc"]]) == [j_tc] and j_tc == 1.252e-4
     s.freeInstance()
 
 

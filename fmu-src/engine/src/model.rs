@@ -622,6 +622,9 @@ fn output_knowns(i: usize) -> (&'static [usize], &'static [&'static str]) {
 pub struct WastegateEngine {
     /// This FMU's parameter set, as loaded at instantiation ([`PARAMETER_FILE`]).
     base: Parameters,
+    /// Where `base` came from and the fingerprint of its file, which the FMU's GUID
+    /// names ([`Model::loaded`]).
+    loaded: fmi2::Loaded,
     /// Parameters the user set explicitly, applied over the base set.
     overrides: Vec<Override>,
     /// The effective parameters.
@@ -684,9 +687,18 @@ fn fingerprint(p: &Parameters) -> u64 {
     fmi2::snapshot::fnv1a64(&bytes)
 }
 
+/// The fingerprint of a parameter file that the FMU's GUID carries in its last 16 hex
+/// digits (FNV-1a 64 of the file's bytes, so `validation.synth` can compute it too).
+pub fn file_fingerprint(text: &str) -> u64 {
+    fmi2::snapshot::fnv1a64(text.as_bytes())
+}
+
 /// Read this FMU's parameter set from its resources folder, or, when the importer
-/// gave none, the compiled-in baseline set.
-fn read_parameters(dir: Option<&Path>) -> Result<Parameters, String> {
+/// gave none, the compiled-in baseline set; with where it came from and its file's
+/// fingerprint. The FMI layer then refuses the instance unless the importer's GUID
+/// names that fingerprint: an FMU of another set (the bigger turbo, a user's
+/// `build-fmu --params`) never runs as the baseline when its resources are missing.
+fn read_parameters(dir: Option<&Path>) -> Result<(Parameters, fmi2::Loaded), String> {
     let (origin, text) = match dir {
         Some(dir) => {
             let path = dir.join(PARAMETER_FILE);
@@ -695,13 +707,21 @@ fn read_parameters(dir: Option<&Path>) -> Result<Parameters, String> {
             (path.display().to_string(), text)
         }
         None => (
-            "built-in baseline.json".to_string(),
+            format!("the built-in baseline parameter set (no resources/{PARAMETER_FILE})"),
             BASELINE_JSON.to_string(),
         ),
     };
     let p = Parameters::from_json(&text).map_err(|e| format!("{origin}: {e}"))?;
     p.validate().map_err(|e| format!("{origin}: {e}"))?;
-    Ok(p)
+    let fingerprint = file_fingerprint(&text);
+    let origin = format!("{origin}, file fingerprint {fingerprint:016x}");
+    Ok((
+        p,
+        fmi2::Loaded {
+            fingerprint,
+            origin,
+        },
+    ))
 }
 
 impl WastegateEngine {
@@ -869,6 +889,11 @@ impl Model for WastegateEngine {
         UNITS
     }
 
+    /// The parameter file: the GUID names its fingerprint.
+    fn loaded(&self) -> Option<fmi2::Loaded> {
+        Some(self.loaded.clone())
+    }
+
     fn instantiate(resources: Option<&Path>, log: &mut dyn Log) -> Result<Self, String> {
         if resources.is_none() {
             log.log(
@@ -876,10 +901,11 @@ impl Model for WastegateEngine {
                 "no resources folder: using the built-in baseline parameter set",
             );
         }
-        let base = read_parameters(resources)?;
+        let (base, loaded) = read_parameters(resources)?;
         Ok(WastegateEngine {
             params: base.clone(),
             base,
+            loaded,
             overrides: Vec::new(),
             tolerance: DEFAULT_RTOL,
             experiment_tolerance: None,
@@ -1536,8 +1562,16 @@ mod tests {
     #[test]
     fn checked_in_model_description_is_current() {
         let checked_in = include_str!("../../../modelDescription/WastegateEngine.xml");
+        // The baseline FMU's: the built-in set, whose fingerprint its GUID carries.
+        let m = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
+        let table = m.table();
+        let xml = fmi2::model_description_of::<WastegateEngine>(
+            WastegateEngine::info(),
+            &table,
+            &fmi2::guid_of(&m),
+        );
         assert!(
-            checked_in == fmi2::model_description::<WastegateEngine>(),
+            checked_in == xml,
             "modelDescription/WastegateEngine.xml is stale: run \
              `cargo run --release -p build-fmu -- --update-model-description`"
         );
@@ -1585,14 +1619,35 @@ mod tests {
         assert_eq!(m.params, big);
         assert_eq!(m.get_real(binding("D_c")), big.d_c);
         assert_eq!(m.get_real(binding("J_tc")), big.j_tc);
-        // The two descriptions differ in their start values only; they share the
-        // binary's GUID, and an FMUstate of one set is refused by the other.
+        // The two descriptions differ in their start values and in the last 16 hex
+        // digits of their GUIDs (the fingerprint of the parameter file: issue 22),
+        // and an FMUstate of one set is refused by the other.
         let base = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
         let xml = |m: &WastegateEngine| {
-            fmi2::model_description_of::<WastegateEngine>(WastegateEngine::info(), &m.table())
+            fmi2::model_description_of::<WastegateEngine>(
+                WastegateEngine::info(),
+                &m.table(),
+                &fmi2::guid_of(m),
+            )
         };
         assert_ne!(xml(&m), xml(&base));
-        assert!(xml(&m).contains(&fmi2::guid::<WastegateEngine>()));
+        let (g_big, g_base) = (fmi2::guid_of(&m), fmi2::guid_of(&base));
+        assert!(xml(&m).contains(&g_big) && xml(&base).contains(&g_base));
+        assert_ne!(g_big, g_base);
+        let interface = fmi2::guid::<WastegateEngine>();
+        assert_eq!(g_big[..20], interface[..20]);
+        assert!(g_big.ends_with(&format!(
+            "{:04x}-{:012x}}}",
+            file_fingerprint(BIG_TURBO_JSON) >> 48,
+            file_fingerprint(BIG_TURBO_JSON) & 0xffff_ffff_ffff
+        )));
+        // The built-in set is the baseline file's: the baseline FMU's GUID.
+        assert_eq!(
+            base.loaded().unwrap().fingerprint,
+            file_fingerprint(BASELINE_JSON)
+        );
+        assert!(base.loaded().unwrap().origin.contains("built-in baseline"));
+        assert!(m.loaded().unwrap().origin.contains(PARAMETER_FILE));
         let mut w = Writer::new();
         m.save(&mut w);
         let bytes = w.into_bytes();

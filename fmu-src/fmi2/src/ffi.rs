@@ -312,8 +312,8 @@ unsafe fn instantiate<M: Model>(
         };
         let expected = super::guid::<M>();
         // SAFETY: string contract of this function.
-        match unsafe { string(guid, "fmuGUID") } {
-            Ok(g) if g == expected => {}
+        let given = match unsafe { string(guid, "fmuGUID") } {
+            Ok(g) if crate::variables::same_interface(&g, &expected) => g,
             Ok(g) => {
                 return fail(
                     &mut logger,
@@ -321,7 +321,7 @@ unsafe fn instantiate<M: Model>(
                 )
             }
             Err(e) => return fail(&mut logger, e),
-        }
+        };
         let location = if resource_location.is_null() {
             None
         } else {
@@ -341,7 +341,28 @@ unsafe fn instantiate<M: Model>(
                 &format!("fmi2Instantiate: resource location {loc:?} is not a readable folder; using built-in defaults"),
             );
         }
+        let why = match (&location, &dir) {
+            (None, _) => " (fmuResourceLocation is NULL: no resources were read)".to_string(),
+            (Some(loc), None) => {
+                format!(" (fmuResourceLocation {loc:?} is not a readable folder: no resources were read)")
+            }
+            (Some(_), Some(_)) => String::new(),
+        };
         match Instance::<M>::new(logger, location, dir.as_deref(), prepare) {
+            Ok(mut inst) if inst.guid() != given => {
+                // The interface matches (checked above), what the model loaded does not.
+                let origin = inst
+                    .loaded()
+                    .map_or_else(|| "its built-in data".to_string(), |l| l.origin);
+                let msg = format!(
+                    "fmi2Instantiate: GUID {given} names other data than this instance \
+                     loaded, {origin}{why}, whose GUID is {}; refusing to run with another \
+                     FMU's data",
+                    inst.guid()
+                );
+                inst.logger.log(Status::Error, &msg);
+                std::ptr::null_mut()
+            }
             Ok(inst) => {
                 let h = Box::new(Handle {
                     cookie: COOKIE,

@@ -215,9 +215,15 @@ pub struct Instance<M: Model> {
 }
 
 impl<M: Model> Instance<M> {
-    /// The GUID of this instance's description (its table as instantiated).
+    /// The GUID of this instance's description (its table as instantiated, with
+    /// the fingerprint of what it loaded: [`super::guid_of`]).
     pub fn guid(&self) -> &str {
         &self.guid
+    }
+
+    /// What the model loaded at instantiation ([`Model::loaded`]).
+    pub fn loaded(&self) -> Option<super::Loaded> {
+        self.model.loaded()
     }
 
     /// Create an instance; the error (already logged) makes Instantiate return NULL.
@@ -237,13 +243,14 @@ impl<M: Model> Instance<M> {
                 }
                 logger.worst = Status::Ok;
                 let vars = model.table();
+                let guid = super::guid_of(&model);
                 Ok(Instance {
                     logger,
                     resource_location,
                     clock: Clock::new(),
                     pristine: model.clone(),
                     model,
-                    guid: super::guid::<M>(),
+                    guid,
                     string_buffers: Vec::new(),
                     live_states: Default::default(),
                     excursion: vec![false; vars.len()],

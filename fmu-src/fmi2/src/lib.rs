@@ -96,6 +96,16 @@ pub trait Model: Clone + Sized + 'static {
     fn table(&self) -> Vec<Variable<Self::Binding>> {
         Self::variables()
     }
+    /// What this instance loaded at instantiation that its FMU's GUID must name (e.g.
+    /// the parameter set in its resources), or `None` (the default): then the GUID is
+    /// the interface's alone ([`guid`]). With `Some`, the GUID's last 16 hex digits are
+    /// the fingerprint ([`guid_of`]), the description `build-fmu` writes carries that
+    /// GUID, and fmi2Instantiate refuses an instance whose fingerprint is not the one
+    /// the importer's GUID names (so an FMU never runs with another FMU's data, e.g.
+    /// when its resources are missing and the model would fall back to built-in ones).
+    fn loaded(&self) -> Option<Loaded> {
+        None
+    }
     /// The units the table uses.
     fn units() -> &'static [UnitDefinition];
     /// The knowns (inputs, parameters and, for Model Exchange, continuous states) that
@@ -215,7 +225,26 @@ pub fn readable(v: f64) -> String {
     }
 }
 
-/// The GUID of model `M`: a hash of its description at [`Model::variables`],
+/// What an instance loaded at instantiation that its FMU's GUID names
+/// ([`Model::loaded`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Loaded {
+    /// A 64-bit fingerprint of it: the GUID's last 16 hex digits.
+    pub fingerprint: u64,
+    /// What it is and where it came from, for messages.
+    pub origin: String,
+}
+
+/// The GUID of the FMU `model` was instantiated for: [`guid`] with the fingerprint of
+/// what it loaded ([`Model::loaded`]) in its last 16 hex digits, when it names one.
+pub fn guid_of<M: Model>(model: &M) -> String {
+    match model.loaded() {
+        Some(l) => variables::guid_with(&guid::<M>(), l.fingerprint),
+        None => guid::<M>(),
+    }
+}
+
+/// The GUID of model `M`'s interface: a hash of its description at [`Model::variables`],
 /// without the model's name (variants of one binary under other names, with other
 /// start values, share it).
 pub fn guid<M: Model>() -> String {
@@ -230,12 +259,16 @@ pub fn guid<M: Model>() -> String {
 
 /// The modelDescription.xml of model `M` at its static table.
 pub fn model_description<M: Model>() -> String {
-    model_description_of::<M>(M::info(), &M::variables())
+    model_description_of::<M>(M::info(), &M::variables(), &guid::<M>())
 }
 
 /// The modelDescription.xml of `table` (an instance's [`Model::table`]) under `info`
-/// (whose names may be a variant's), with the GUID of model `M`.
-pub fn model_description_of<M: Model>(info: &ModelInfo, table: &[Variable<M::Binding>]) -> String {
+/// (whose names may be a variant's), with `guid` (the instance's [`guid_of`]).
+pub fn model_description_of<M: Model>(
+    info: &ModelInfo,
+    table: &[Variable<M::Binding>],
+    guid: &str,
+) -> String {
     let same_variables = table.len() == M::variables().len()
         && table
             .iter()
@@ -251,7 +284,7 @@ pub fn model_description_of<M: Model>(info: &ModelInfo, table: &[Variable<M::Bin
         M::units(),
         M::model_exchange(),
         &dependencies_of::<M>,
-        &guid::<M>(),
+        guid,
     )
 }
 
@@ -327,8 +360,11 @@ pub fn write_description<M: Model>(
     let doc_dir = dir.join("documentation");
     std::fs::create_dir_all(&doc_dir).map_err(|e| format!("{}: {e}", doc_dir.display()))?;
     let md = dir.join("modelDescription.xml");
-    std::fs::write(&md, model_description_of::<M>(&info, &vars))
-        .map_err(|e| format!("{}: {e}", md.display()))?;
+    std::fs::write(
+        &md,
+        model_description_of::<M>(&info, &vars, &guid_of(&model)),
+    )
+    .map_err(|e| format!("{}: {e}", md.display()))?;
     let index = doc_dir.join("index.html");
     std::fs::write(&index, documentation::index_html::<M>(&info, &vars))
         .map_err(|e| format!("{}: {e}", index.display()))

@@ -788,6 +788,28 @@ pub fn guid<B>(
     )
 }
 
+/// Characters of a GUID before its last 16 hex digits: `{xxxxxxxx-xxxx-xxxx-`.
+const GUID_INTERFACE_LEN: usize = 20;
+
+/// `interface` (a [`guid`]) with its last 16 hex digits replaced by `fingerprint`:
+/// the GUID of an FMU of that interface whose instance loads what `fingerprint`
+/// names (e.g. its parameter set).
+pub fn guid_with(interface: &str, fingerprint: u64) -> String {
+    let head = interface.get(..GUID_INTERFACE_LEN).unwrap_or(interface);
+    format!(
+        "{head}{:04x}-{:012x}}}",
+        fingerprint >> 48,
+        fingerprint & 0xffff_ffff_ffff
+    )
+}
+
+/// Whether two GUIDs share their interface part (all but the last 16 hex digits).
+pub fn same_interface(a: &str, b: &str) -> bool {
+    a.len() == b.len()
+        && a.len() > GUID_INTERFACE_LEN
+        && a.as_bytes()[..GUID_INTERFACE_LEN] == b.as_bytes()[..GUID_INTERFACE_LEN]
+}
+
 /// The complete modelDescription.xml.
 pub fn model_description_xml<B>(
     info: &ModelInfo,
@@ -908,6 +930,17 @@ mod tests {
         assert_ne!(g1, guid(&info(), &t2, &UNITS, None, &|_| None));
         assert_eq!(g1, guid(&info(), &table(), &UNITS, None, &|_| None));
         assert_eq!(g1.len(), 38);
+        // A fingerprint replaces the last 16 hex digits only.
+        let g = guid_with(&g1, 0x0123_4567_89ab_cdef);
+        assert_eq!(g.len(), 38);
+        assert_eq!(&g[..20], &g1[..20]);
+        assert_eq!(&g[20..], "0123-456789abcdef}");
+        assert!(same_interface(&g, &g1) && same_interface(&g1, &g));
+        assert!(!same_interface(
+            &g,
+            &guid(&info(), &t2, &UNITS, None, &|_| None)
+        ));
+        assert!(!same_interface(&g, "{short}") && !same_interface("é", "é"));
     }
 
     #[test]

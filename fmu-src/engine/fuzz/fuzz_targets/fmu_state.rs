@@ -50,9 +50,10 @@ fuzz_target!(|data: &[u8]| {
     let Some((&mode, rest)) = data.split_first() else {
         return;
     };
+    let mut i = instance();
     let bytes = match mode % 3 {
         0 => rest.to_vec(),
-        1 => frame(&fmi2::guid::<M>(), M::STATE_VERSION, rest),
+        1 => frame(i.guid(), M::STATE_VERSION, rest),
         _ => {
             let mut b = real_state().to_vec();
             let body = b.len() - 8;
@@ -65,7 +66,6 @@ fuzz_target!(|data: &[u8]| {
             b
         }
     };
-    let mut i = instance();
     let Ok(snap) = i.deserialize(&bytes) else {
         return;
     };
