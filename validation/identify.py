@@ -319,11 +319,6 @@ def check_ramp_rate(r: RampRate, lag_modelled: bool) -> None:
                         f"costing <= {X_LAG_TOL:g} %-point); ramp u_wg more slowly, or {why}")
 
 
-def check_quasi_static(m: Measurement) -> None:
-    """Raise :class:`DataError` if a ramp moves faster than quasi-static allows."""
-    check_ramp_rate(RampRate.of(m), lag_modelled=False)
-
-
 def lag_notes(rates: list[RampRate], dyn: DynFit) -> tuple[list[str], list[str]]:
     """(notes, warnings) on the ramps faster than quasi-static, fitted with eq. 6:
     a note when the lag model covers them, a warning beyond its limit."""

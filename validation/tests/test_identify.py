@@ -3,7 +3,9 @@
 The data sets come from the FMU with the true actuator of ``synth.TRUE_ACTUATOR``
 (validation.synth), at two sensor-noise levels; the tool must recover every
 parameter within 3 % (β and T within 5 %), and the FMU loaded with the
-identified JSON must reproduce the true step responses within 1 kPa of boost.
+identified JSON must reproduce the true step responses within 1 kPa of boost. Ramps
+faster than quasi-static are refused without steps and fitted with them (the limits
+printed with the digits that tell value and limit apart).
 """
 from __future__ import annotations
 
