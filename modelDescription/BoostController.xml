@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BoostController" guid="{0d11f242-e635-f31a-b3cd-3e0674622616}" description="Discrete boost pressure controller for WastegateEngine: feedforward map + speed-scheduled IMC PID (Thomasson et al., IFAC 2009, Sec. 3.2 and eq. 8) with a reference filter and integrator management" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="boost-controller 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BoostController" guid="{3dc0382b-9f27-cdca-d555-8bf906103520}" description="Discrete boost pressure controller for WastegateEngine: feedforward map + speed-scheduled IMC PID (Thomasson et al., IFAC 2009, Sec. 3.2 and eq. 8) with a reference filter and integrator management" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="boost-controller 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BoostController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="kPa" factor="0.001"/><DisplayUnit name="bar" factor="1e-5"/></Unit>
@@ -68,11 +68,15 @@
       <Real unit="Pa" displayUnit="kPa" min="0.0" max="2000000.0" nominal="100000.0"/>
     </ScalarVariable>
     <!-- 13 -->
-    <ScalarVariable name="tables" valueReference="12" description="Controller tables (JSON, schema boost-controller/2: feedforward map, K/zeta/T, lambda and tau_ref per speed, filter constants): a file name in the FMU&apos;s resources/ or an absolute path. Written by `python -m validation calibrate`" causality="parameter" variability="fixed" initial="exact">
-      <String start="controller-baseline.json"/>
+    <ScalarVariable name="p_ref_excess" valueReference="12" description="How much the reference is clamped by: p_ref - p_ref_clamped; 0 while u_wg can reach p_ref, &gt; 0 above the steady boost of the shut wastegate less the tables&apos; ref_margin_high_kpa, &lt; 0 below the lowest steady boost plus ref_margin_low_kpa (a warning is logged once per excursion)" causality="output" variability="discrete" initial="calculated">
+      <Real unit="Pa" displayUnit="kPa" min="-2000000.0" max="2000000.0" nominal="1000.0"/>
     </ScalarVariable>
     <!-- 14 -->
-    <ScalarVariable name="Ts" valueReference="13" description="Sample time of the controller; not set explicitly = the tables&apos; Ts_s" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tables" valueReference="13" description="Controller tables (JSON, schema boost-controller/3: feedforward map, K/zeta/T, lambda, integral factor and tau_ref per speed, filter constants): a file name in the FMU&apos;s resources/ or an absolute path. Written by `python -m validation calibrate`" causality="parameter" variability="fixed" initial="exact">
+      <String start="controller-baseline.json"/>
+    </ScalarVariable>
+    <!-- 15 -->
+    <ScalarVariable name="Ts" valueReference="14" description="Sample time of the controller; not set explicitly = the tables&apos; Ts_s" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" displayUnit="ms" min="0.0001" max="1.0" nominal="0.01" start="0.01"/>
     </ScalarVariable>
   </ModelVariables>
@@ -87,6 +91,7 @@
       <Unknown index="10" dependencies=""/>
       <Unknown index="11" dependencies=""/>
       <Unknown index="12" dependencies=""/>
+      <Unknown index="13" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="4"/>
@@ -98,6 +103,7 @@
       <Unknown index="10"/>
       <Unknown index="11"/>
       <Unknown index="12"/>
+      <Unknown index="13"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -141,18 +141,26 @@ def cmd_step_new(a):
                            params=params, u_init=u_init)
     Kp, Ki, Kd, tau = ctl.gains_at(a.speed)
     lo, hi = ctl.boost_range(a.speed)
+    clamped = [ctl.clamp_ref(a.r0, a.speed), ctl.clamp_ref(a.r1, a.speed)]
+    by = [round(r - c, 6) for r, c in zip((a.r0, a.r1), clamped)]
+    notes = [f"reference {r:g} kPa is outside what u_wg can reach at {a.speed:g} rpm (steady boost "
+             f"{lo:.1f}-{hi:.1f} kPa, less the tables' margins): the controller tracks {c:.1f} kPa, "
+             f"clamped by {b:+.1f} kPa" for r, c, b in zip((a.r0, a.r1), clamped, by) if b != 0.0]
     out = dict(met)
     out.update({"controller": "new", "speed_rpm": a.speed, "from_kpa": a.r0, "to_kpa": a.r1,
                 "params": a.params, "ff_error": a.ff_error,
                 "gains": {"Kp": Kp, "Ki": Ki, "Kd": Kd, "lambda": ctl.lam_at(a.speed)},
                 "tau_ref_s": tau, "tables": str(a.tables or "validation/controller-baseline.json"),
-                "reachable_kpa": [lo, hi], "reference_clamped_kpa": [ctl.clamp_ref(a.r0, a.speed),
-                                                                     ctl.clamp_ref(a.r1, a.speed)],
-                "warnings": sorted({str(w.message) for w in caught})})
+                "reachable_kpa": [lo, hi], "reference_clamped_kpa": clamped,
+                "reference_clamped_by_kpa": by,
+                "warnings": notes + sorted({str(w.message) for w in caught})})
     if a.plot:
         figure(a.plot, f"new controller: step {a.r0:g} -> {a.r1:g} kPa at {a.speed:g} rpm",
                trace_panels([("", tr)], ("p_ac", "u_wg", "x_wg", "p_wg"), t_shift=1.0))
     print(json.dumps(out, indent=None if a.json else 1, ensure_ascii=False))
+    if not a.json:
+        for n in notes:
+            print(f"warning: {n}", file=sys.stderr)
     runner.close()
     return 0
 

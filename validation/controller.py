@@ -4,6 +4,20 @@ The structure is the paper's (Sec. 3.2): a static feedforward map plus a
 speed-scheduled PID tuned by IMC (eq. 8), derivative on -y through a 20 rad/s
 low-pass, conditional integration. Added:
 
+- a **measurement filter**: the PID (P, I, D and the integrator's seat-duty rule)
+  acts on y_f, the measured boost through a first-order low-pass of time constant
+  ``meas_filter_tau_s`` (20 ms: -3 dB at 50 rad/s, ten times the loop's bandwidth),
+  so that sensor noise reaches u_wg attenuated (white noise at Ts by
+  sqrt(c/(2-c)), c = Ts/(tau_m + Ts): 0.45 at 20 ms), above all through the
+  derivative; with the noise in the tuning's score (:mod:`validation.tune`) the
+  lambda(N) chosen at low speed is larger than before (less high-frequency gain);
+- an **integral time that may be shorter than eq. 8's**: K_i = g / (lambda K)
+  with a factor g(N) >= 1 per schedule speed (eq. 8 is g = 1, T_i = 2 zeta T),
+  chosen by the tuning, so that a feedforward error is integrated out within the
+  robustness target's 1.5 s while lambda is large for the noise; the integrator
+  is a low-pass, so this adds little noise (documented deviation from eq. 8,
+  docs/controller.md);
+
 - a **reference filter** (``ref_filter_stages`` cascaded first-order lags with a
   speed-dependent time constant tau_ref(N)); the feedforward and the PID both
   track its output r_f, so the planned transient is smooth and the feedback only
@@ -21,7 +35,9 @@ low-pass, conditional integration. Added:
 - a small lambda(N) chosen for settling time and IAE (:mod:`validation.tune`);
 - a **feedforward accurate to a fraction of a kPa** (rows dense in speed where
   the map bends, inverted in normalised pressure, see below);
-- the **reference clamped** to the reachable boost range at the current speed.
+- the **reference clamped** to the reachable boost range at the current speed
+  (to 0.5 kPa below the steady boost of the shut wastegate), with the amount it
+  clamped by reported (``last["clamp"]``, the FMU's output ``p_ref_excess``).
 
 Every operation inside :meth:`BoostController.update` is a table look-up with
 piecewise-linear interpolation or plain arithmetic, in the order written below,
@@ -36,18 +52,22 @@ with x clamped to [xs[0], xs[-1]]; the segment is the last i with xs[i] <= x
 value = vs[i] + w * (vs[i+1] - vs[i]).
 
 1. Gains at N: for every schedule speed j, eq. 8 gives
-   Kp_j = 2 T_j zeta_j / (lambda_j K_j), Ki_j = 1 / (lambda_j K_j),
-   Kd_j = T_j^2 / (lambda_j K_j); then Kp = lerp(speeds, Kp_j, N), likewise Ki,
+   Kp_j = 2 T_j zeta_j / (lambda_j K_j), Ki_j = g_j / (lambda_j K_j) (g_j =
+   schedule.integral_factor; eq. 8 has g = 1), Kd_j = T_j^2 / (lambda_j K_j); then
+   Kp = lerp(speeds, Kp_j, N), likewise Ki,
    Kd and tau_ref = lerp(speeds, tau_ref_j, N). (Computed once per speed.)
 2. Reachable range at N: lo = lerp(ff.speeds, ff.p_low, N),
    hi = lerp(ff.speeds, ff.p_high, N).
-   Clamped reference r_c = min(max(p_ref, lo + ref_margin_low), hi - ref_margin_high).
+   Clamped reference r_c = min(max(p_ref, lo + ref_margin_low), hi - ref_margin_high);
+   it clamped by p_ref - r_c (0 inside the range).
 3. Reference filter, stages x_1..x_n (n = ref_filter_stages >= 1). On the first
    sample after :meth:`reset` every x_k = r_c. Otherwise, with
    a = Ts / (tau_ref + Ts): x_1 += a (r_c - x_1), then x_k += a (x_{k-1} - x_k)
    for k = 2..n (each with the already updated x_{k-1}). r_f = x_n.
 4. Feedforward u_ff = FF(r_f, N) [%] (see below).
-5. e = r_f - y.
+5. Measurement filter: on the first sample after :meth:`reset` y_f = y (the
+   measured p_ac), otherwise y_f += c (y - y_f), c = Ts / (meas_filter_tau + Ts).
+   From here on ``y`` means y_f. e = r_f - y.
 6. Derivative on -y: on the first sample after :meth:`reset` y_prev = y.
    Tf = 1 / omega_d; D = (Tf D - Kd (y - y_prev)) / (Tf + Ts); y_prev = y.
 7. v = u_ff + Kp e + I + D; u = min(max(v, u_min), u_max).
@@ -91,15 +111,16 @@ at which p_wg = p0(N) - A/k, with the row's steady p_bc), i.e. from the actuator
 identification, not from the turbo: it stays right when the turbo changes.
 
 Bumpless start (:meth:`BoostController.initialise`): every filter stage = r_c,
-y_prev = y, D = 0, u_lag = u_now and I = u_now - FF(r_c, N) - Kp (r_c - y), so
+y_f = y_prev = y, D = 0, u_lag = u_now and I = u_now - FF(r_c, N) - Kp (r_c - y), so
 that the first output equals u_now.
 
-JSON tables (schema ``"boost-controller/2"``), one file
+JSON tables (schema ``"boost-controller/3"``), one file
 ------------------------------------------------------
 ``{``
 
-- ``"schema"``: ``"boost-controller/2"`` (this layout; readers refuse others;
-  ``/1`` had no ``u_shut_pct`` and no ``actuator_lag_s``).
+- ``"schema"``: ``"boost-controller/3"`` (this layout; readers refuse others;
+  ``/2`` had no ``meas_filter_tau_s`` and no ``integral_factor``, ``/1`` no
+  ``u_shut_pct`` and no ``actuator_lag_s``).
 - ``"Ts_s"``: sample time Ts [s].
 - ``"omega_d_rad_s"``: derivative low-pass corner omega_d [rad/s].
 - ``"u_min_pct"``, ``"u_max_pct"``: output limits of u_wg [%].
@@ -110,9 +131,12 @@ JSON tables (schema ``"boost-controller/2"``), one file
 - ``"integrator_clip_kpa"``: the integrator's input error is clipped to +- this [kPa].
 - ``"actuator_lag_s"``: time constant of the lagged command u_lag [s] (the
   actuator's eq. 6 time constant T; >= 0, 0 = no lag).
+- ``"meas_filter_tau_s"``: time constant tau_m of the measurement filter [s]
+  (>= 0, 0 = no filter).
 - ``"schedule"``: ``{"speeds_rpm": [..] (strictly increasing), "K_kpa_per_pct": [..]
   (eq. 7 static gain [kPa/%]), "zeta": [..] (eq. 7 damping [-]), "T_s": [..]
   (eq. 7 time constant [s]), "lambda_s": [..] (IMC closed-loop time constant [s]),
+  "integral_factor": [..] (g, K_i = g / (lambda K) [-], > 0; 1 = eq. 8),
   "tau_ref_s": [..] (reference filter time constant per stage [s])}``, one value
   per speed.
 - ``"feedforward"``: ``{"speeds_rpm": [..] (strictly increasing),
@@ -132,7 +156,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-SCHEMA = "boost-controller/2"
+SCHEMA = "boost-controller/3"
 
 #: The checked-in calibration of the shipped baseline engine.
 DEFAULT_TABLES = Path(__file__).resolve().parent / "controller-baseline.json"
@@ -185,6 +209,7 @@ class Tables:
     freeze_band_kpa: float
     integrator_clip_kpa: float
     actuator_lag_s: float
+    meas_filter_tau_s: float
     schedule: dict
     feedforward: dict
     source: dict = field(default_factory=dict)
@@ -198,6 +223,7 @@ class Tables:
                 "freeze_band_kpa": self.freeze_band_kpa,
                 "integrator_clip_kpa": self.integrator_clip_kpa,
                 "actuator_lag_s": self.actuator_lag_s,
+                "meas_filter_tau_s": self.meas_filter_tau_s,
                 "schedule": self.schedule, "feedforward": self.feedforward, "source": self.source}
 
     @classmethod
@@ -207,7 +233,8 @@ class Tables:
         t = cls(**{k: d[k] for k in ("Ts_s", "omega_d_rad_s", "u_min_pct", "u_max_pct",
                                      "ref_margin_low_kpa", "ref_margin_high_kpa",
                                      "ref_filter_stages", "freeze_band_kpa",
-                                     "integrator_clip_kpa", "actuator_lag_s", "schedule",
+                                     "integrator_clip_kpa", "actuator_lag_s",
+                                     "meas_filter_tau_s", "schedule",
                                      "feedforward")},
                 source=d.get("source", {}))
         t.validate()
@@ -217,7 +244,7 @@ class Tables:
         """Raise ValueError on an inconsistent table (lengths, order, signs)."""
         s, f = self.schedule, self.feedforward
         n = len(s["speeds_rpm"])
-        for k in ("K_kpa_per_pct", "zeta", "T_s", "lambda_s", "tau_ref_s"):
+        for k in ("K_kpa_per_pct", "zeta", "T_s", "lambda_s", "integral_factor", "tau_ref_s"):
             if len(s[k]) != n:
                 raise ValueError(f"schedule.{k}: {len(s[k])} values for {n} speeds")
         if any(b <= a for a, b in zip(s["speeds_rpm"], s["speeds_rpm"][1:])):
@@ -237,6 +264,10 @@ class Tables:
             raise ValueError("feedforward.u_shut_pct: one row per speed, as long as the u_pct rows")
         if self.actuator_lag_s < 0:
             raise ValueError("actuator_lag_s must be >= 0")
+        if self.meas_filter_tau_s < 0:
+            raise ValueError("meas_filter_tau_s must be >= 0")
+        if any(g <= 0 for g in s["integral_factor"]):
+            raise ValueError("schedule: integral_factor must be > 0")
         if self.Ts_s <= 0 or self.omega_d_rad_s <= 0 or self.ref_filter_stages < 1:
             raise ValueError("Ts, omega_d > 0 and ref_filter_stages >= 1 required")
 
@@ -268,10 +299,11 @@ class BoostController:
         s = t.schedule
         self._sp = [float(x) for x in s["speeds_rpm"]]
         self._Kp, self._Ki, self._Kd = [], [], []
-        for K, z, T, lam in zip(s["K_kpa_per_pct"], s["zeta"], s["T_s"], s["lambda_s"]):
-            d = lam * K  # eq. 8
+        for K, z, T, lam, g in zip(s["K_kpa_per_pct"], s["zeta"], s["T_s"], s["lambda_s"],
+                                   s["integral_factor"]):
+            d = lam * K  # eq. 8 (K_i times g)
             self._Kp.append(2.0 * T * z / d)
-            self._Ki.append(1.0 / d)
+            self._Ki.append(g / d)
             self._Kd.append(T * T / d)
         self._tau = [float(x) for x in s["tau_ref_s"]]
         f = t.feedforward
@@ -359,6 +391,7 @@ class BoostController:
         self.D = 0.0
         self.y_prev: float | None = None
         self.u_lag: float | None = None
+        self.y_f: float | None = None  # measurement filter [kPa]
         self.last: dict = {}
 
     def initialise(self, p_ref: float, p_ac: float, speed: float, u_now: float):
@@ -367,6 +400,7 @@ class BoostController:
         rc = self.clamp_ref(p_ref, speed)
         self.x = [rc] * self.tables.ref_filter_stages
         self.y_prev = p_ac
+        self.y_f = p_ac
         self.u_lag = u_now
         Kp = self.gains_at(speed)[0]
         self.I = u_now - self._u_ff(rc, speed) - Kp * (rc - p_ac)
@@ -386,7 +420,11 @@ class BoostController:
                 x[k] += a * (x[k - 1] - x[k])
         rf = x[-1]
         uff = self._u_ff(rf, speed_rpm)
-        y = p_ac_kpa
+        if self.y_f is None:
+            self.y_f = p_ac_kpa
+        else:
+            self.y_f += self.Ts / (t.meas_filter_tau_s + self.Ts) * (p_ac_kpa - self.y_f)
+        y = self.y_f
         e = rf - y
         if self.y_prev is None:
             self.y_prev = y
@@ -406,7 +444,7 @@ class BoostController:
             clip = t.integrator_clip_kpa
             self.I += Ki * self.Ts * min(max(e, -clip), clip)
         self.last = {"u_ff": uff, "P": Kp * e, "I": self.I, "D": self.D, "v": v, "r_f": rf,
-                     "r_c": rc, "frozen": moving, "u_shut": u_shut, "u_lag": self.u_lag,
+                     "r_c": rc, "clamp": p_ref_kpa - rc, "y_f": y, "frozen": moving, "u_shut": u_shut, "u_lag": self.u_lag,
                      "saturated": pushes_out}
         return u
 

@@ -14,15 +14,22 @@ Robustness rows (both controllers, 2500-5500 rpm every 500 rpm, steps 150->180,
 170->200, 200->170, 180->150 where reachable): the feedforward 10 % high / low at
 the target (right at the start, as in P12); tuned on ``baseline`` and run on the
 ``big_turbo`` plant (started at its own steady state of the initial reference);
-0.5 kPa white noise on the measured p_ac (the standard deviation of u_wg over the
-last 3 s is reported).
+0.5 kPa white noise on the measured p_ac (a step under noise: the metrics are of
+the true p_ac; the standard deviation of u_wg over the last 3 s is reported).
+
+Noise rows (both controllers, every grid speed): steady references at the ends and
+the middle of the reference band (:func:`validation.tune.noise_refs`), white noise of
+0.5 kPa (``noise_steady``) and 1 kPa (``noise_1kpa``) on the measured p_ac, 8 s; the
+standard deviations of u_wg and of the true p_ac over the last 5 s.
 
 Targets (:func:`targets`): at 2500-5500 rpm overshoot <= 1.5 kPa, within +-1 kPa
 <= 1.2 s after the step and staying, no oscillation beyond +-1 kPa, |error| <=
 0.2 kPa 5 s after the step; at 2000-2250 rpm (spool-limited) overshoot <= 1 kPa,
 no oscillation, within +-1 kPa by the full-effort time (u_wg = 100 % from the
 step on) + 0.5 s; robust: feedforward +-10 % overshoot <= 5 kPa and within
-+-1 kPa <= 1.5 s, big_turbo overshoot <= 3 kPa and no oscillation. "No oscillation"
++-1 kPa <= 1.5 s, big_turbo overshoot <= 3 kPa and no oscillation; a step under
+0.5 kPa of noise: overshoot <= 1.5 kPa and within +-1 kPa <= 1.5 s (true p_ac); the
+noise rows: the limits of :func:`noise_limits`. "No oscillation"
 is ``swings == 0`` (:func:`validation.loop.step_metrics`): after the overshoot, which
 its own target bounds, no excursion beyond +-1 kPa.
 
@@ -43,6 +50,21 @@ ROBUST_SPEEDS = (2500.0, 3000.0, 3500.0, 4000.0, 4500.0, 5000.0, 5500.0)
 ROBUST_STEPS = ((150.0, 180.0), (170.0, 200.0), (200.0, 170.0), (180.0, 150.0))
 T_PRE, T_POST = 1.0, 6.0
 NOISE_KPA = 0.5
+#: The second, larger sensor noise of the steady noise rows [kPa].
+NOISE_HIGH_KPA = 1.0
+#: Speeds below this are spool-limited (their own targets) [rpm].
+SPOOL_LIMITED_BELOW = 2500.0
+
+
+def noise_limits(speed, sigma=NOISE_KPA):
+    """(u_wg std limit [%], true p_ac std limit [kPa]) with white noise of ``sigma`` kPa on
+    the measured p_ac at a steady reference: at 0.5 kPa 0.75 % from 2500 rpm on, 2 % below
+    (the engine's gain is small there), and 0.5 kPa of p_ac; at 1 kPa 1.5 % (and twice the
+    0.5 kPa limit, 4 %, below 2500 rpm: the limits scale with sigma, the loop is linear
+    there) and p_ac within sigma (no limit cycle: the loop does not amplify the noise)."""
+    if sigma <= NOISE_KPA:
+        return (0.75 if speed >= SPOOL_LIMITED_BELOW else 2.0), 0.5
+    return (0.75 if speed >= SPOOL_LIMITED_BELOW else 2.0) * sigma / NOISE_KPA, sigma
 #: Time to +-1 kPa of the nominal target at 2500-5500 rpm [s] (also the tuning's, tune.py).
 NOMINAL_T1_S = 1.2
 
@@ -114,13 +136,36 @@ def full_effort_time(runner, speed, r0, r1, u0, params=None, band=1.0):
     return float(idx[0] * 0.01) if len(idx) else None
 
 
+#: The steady noise cases and their noise [kPa].
+NOISE_CASES = {"noise_steady": NOISE_KPA, "noise_1kpa": NOISE_HIGH_KPA}
+
+
+def _noise_row(task, runner) -> dict:
+    """A steady noise row: standard deviations of u_wg and the true p_ac."""
+    from .tune import steady_noise
+
+    ctl = make_controller(task["controller"], task["fmu"], task["tables"])
+    sigma = NOISE_CASES[task["case"]]
+    t0 = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        su, sp, bias, u_lo, u_hi = steady_noise(runner, ctl, task["speed"], task["r0"], sigma,
+                                                seed=int(task["speed"] + 7 * task["r0"]))
+    row = {k: task[k] for k in ("controller", "case", "speed", "r0", "r1")}
+    row.update({"noise_kpa": sigma, "u_std_pct": su, "p_ac_std_kpa": sp, "p_ac_bias_kpa": bias,
+                "u_min_pct": u_lo, "u_max_pct": u_hi, "wall_s": time.perf_counter() - t0})
+    return row
+
+
 def run_task(task: dict) -> dict:
-    """One closed-loop step (a grid or robustness case) -> a row of metrics."""
+    """One closed-loop step (a grid or robustness case) or steady noise row -> a row of metrics."""
     from .loop import run_step
 
     fmu, kind, case = task["fmu"], task["controller"], task["case"]
     speed, r0, r1 = task["speed"], task["r0"], task["r1"]
     runner = _runner(fmu)
+    if case in NOISE_CASES:
+        return _noise_row(task, runner)
     params = {"parameter_set": "big_turbo"} if case == "big_turbo" else None
     fe = {"ff+10%": 0.10, "ff-10%": -0.10}.get(case, 0.0)
     ctl = make_controller(kind, fmu, task["tables"], ff_error=fe, band=(r0, r1) if fe else None)
@@ -180,6 +225,13 @@ def tasks(fmu, tables_path, speeds=GRID_SPEEDS, controllers=("new", "paper"), ro
                                 speed=n, r0=a, r1=b))
         if not robust:
             continue
+        from .tune import noise_refs
+
+        for n in speeds:
+            for p in noise_refs(probe, n):
+                for case in NOISE_CASES:
+                    out.append(dict(fmu=fmu, tables=tables_path, controller=kind, case=case,
+                                    speed=n, r0=p, r1=p))
         for n in [s for s in ROBUST_SPEEDS if s in speeds or len(speeds) > 3]:
             for a, b in robust_steps(probe, n):
                 for case in ("ff+10%", "ff-10%", "noise"):
@@ -204,8 +256,17 @@ def _big_ranges(fmu):
 
 def targets(row) -> dict:
     """name -> bool for the targets that apply to this row (module docstring)."""
-    t1, e5, os_, osc = row["time_to_1kpa_s"], row["error_at_5s_kpa"], row["overshoot_kpa"], row["swings"]
     case, n = row["case"], row["speed"]
+    if case in NOISE_CASES:
+        u_lim, p_lim = noise_limits(n, NOISE_CASES[case])
+        out = {f"u_std<={u_lim:g}": row["u_std_pct"] <= u_lim}
+        if case == "noise_steady":
+            out[f"p_std<={p_lim:g}"] = row["p_ac_std_kpa"] <= p_lim
+        else:  # no limit cycle: the boost does not swing beyond the noise, u_wg off its limits
+            out["no_limit_cycle"] = (row["p_ac_std_kpa"] <= p_lim and row["u_min_pct"] > 0.0
+                                     and row["u_max_pct"] < 100.0)
+        return out
+    t1, e5, os_, osc = row["time_to_1kpa_s"], row["error_at_5s_kpa"], row["overshoot_kpa"], row["swings"]
     if case == "nominal" and n >= 2500.0:
         return {"overshoot<=1.5": os_ <= 1.5, "t1<=1.2": t1 is not None and t1 <= NOMINAL_T1_S,
                 "no_osc": osc == 0, "|e5|<=0.2": e5 is not None and abs(e5) <= 0.2}
@@ -217,6 +278,8 @@ def targets(row) -> dict:
         return {"overshoot<=5": os_ <= 5.0, "t1<=1.5": t1 is not None and t1 <= 1.5}
     if case == "big_turbo":
         return {"overshoot<=3": os_ <= 3.0, "no_osc": osc == 0}
+    if case == "noise":
+        return {"overshoot<=1.5": os_ <= 1.5, "t1<=1.5": t1 is not None and t1 <= 1.5}
     return {}
 
 
@@ -275,7 +338,7 @@ def _worst(vals, key=max):
 def summary(rows) -> dict:
     """Worst cases per (controller, speed) of the nominal grid, and per (controller, case) of
     the robustness rows."""
-    out = {"per_speed": {}, "robust": {}}
+    out = {"per_speed": {}, "robust": {}, "noise": {}}
     for kind in sorted({r["controller"] for r in rows}):
         ps = {}
         for n in sorted({r["speed"] for r in rows if r["controller"] == kind and r["case"] == "nominal"}):
@@ -307,10 +370,42 @@ def summary(rows) -> dict:
                 rb[case]["u_std_pct_max"] = _worst([r["u_std_pct"] for r in rs])
                 rb[case]["u_std_pct_mean"] = float(np.mean([r["u_std_pct"] for r in rs]))
         out["robust"][kind] = rb
+        nz = {}
+        for n in sorted({r["speed"] for r in rows if r["controller"] == kind and r["case"] in NOISE_CASES}):
+            cell = {}
+            for case in NOISE_CASES:
+                rs = [r for r in rows if r["controller"] == kind and r["case"] == case and r["speed"] == n]
+                if rs:
+                    cell[case] = {"rows": len(rs), "u_std_pct_max": max(r["u_std_pct"] for r in rs),
+                                  "p_ac_std_kpa_max": max(r["p_ac_std_kpa"] for r in rs),
+                                  "passed": sum(r["pass"] for r in rs)}
+            nz[n] = cell
+        out["noise"][kind] = nz
     return out
 
 
 SIGNED_SIZES = (40.0, 30.0, 20.0, 10.0, -10.0, -20.0, -30.0, -40.0)
+
+
+def _noise_strip(ax, rows, kind, speeds):
+    """The worst u_wg std per speed of the steady noise rows (one line per noise level),
+    colour scaled to the 0.5 kPa limit at 2500-5500 rpm (0.75 %: 1 = at the limit)."""
+    cases = list(NOISE_CASES)
+    m = np.full((len(cases), len(speeds)), np.nan)
+    for r in rows:
+        if r["controller"] == kind and r["case"] in NOISE_CASES and r["speed"] in speeds:
+            a, b = cases.index(r["case"]), speeds.index(r["speed"])
+            m[a, b] = r["u_std_pct"] if np.isnan(m[a, b]) else max(m[a, b], r["u_std_pct"])
+    vmax = 2.0
+    ax.imshow(m, aspect="auto", cmap="magma_r", vmin=0, vmax=vmax)
+    ax.set_xticks(range(len(speeds)), [f"{s:.0f}" for s in speeds], rotation=90, fontsize=7)
+    ax.set_yticks(range(len(cases)), [f"σ {NOISE_CASES[c]:g} kPa" for c in cases], fontsize=7)
+    ax.set_title(f"{kind}: worst u_wg std [%] with noise on p_ac, steady references", fontsize=9)
+    for a in range(m.shape[0]):
+        for b in range(m.shape[1]):
+            if not np.isnan(m[a, b]):
+                ax.text(b, a, f"{m[a, b]:.2f}", ha="center", va="center", fontsize=6,
+                        color="w" if m[a, b] > 0.6 * vmax else "k")
 
 
 def heatmap(rows, path: Path):
@@ -321,12 +416,14 @@ def heatmap(rows, path: Path):
     kinds = sorted({r["controller"] for r in rows}, key=lambda k: k != "new")
     nom = [r for r in rows if r["case"] == "nominal"]
     speeds = sorted({r["speed"] for r in nom})
+    speeds = speeds or sorted({r["speed"] for r in rows})
 
     def cls(d):  # signed size class (10..40, low-speed 15 -> 20)
         s = min(SIGNED_SIZES, key=lambda x: abs(x - d))
         return s
 
-    fig, axes = plt.subplots(2, len(kinds), figsize=(6.5 * len(kinds), 8), squeeze=False)
+    fig, axes = plt.subplots(3, len(kinds), figsize=(6.5 * len(kinds), 10.5), squeeze=False,
+                             gridspec_kw={"height_ratios": [4, 4, 1.6]})
     for j, kind in enumerate(kinds):
         for i, (key, label, vmax) in enumerate((("time_to_1kpa_s", "time to ±1 kPa [s]", 3.0),
                                                 ("overshoot_kpa", "overshoot [kPa]", 6.0))):
@@ -352,6 +449,7 @@ def heatmap(rows, path: Path):
                         ax.text(b, a, f"{m[a, b]:.1f}", ha="center", va="center", fontsize=6,
                                 color="w" if m[a, b] < 0.6 * vmax else "k")
             fig.colorbar(im, ax=ax)
+        _noise_strip(axes[2][j], rows, kind, speeds)
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -394,8 +492,31 @@ def summary_markdown(summ, wall=None) -> list:
             extra = (f" (u_wg std max {p['u_std_pct_max']:.2f} %, mean {p['u_std_pct_mean']:.2f} %)"
                      if case == "noise" else "")
             cells += [f(p["worst_overshoot_kpa"]), f(p["worst_time_to_1kpa_s"]) + extra,
-                      "(no target)" if case == "noise" else f"{p['passed']}/{p['steps']}"]
-        lines.append(f"| {case} | " + " | ".join(cells) + " |")
+                      f"{p['passed']}/{p['steps']}"]
+        lines.append(f"| {'noise (step, σ 0.5 kPa)' if case == 'noise' else case} | " + " | ".join(cells) + " |")
+    nz = summ.get("noise", {})
+    nspeeds = sorted({n for k in kinds for n in nz.get(k, {})})
+    if nspeeds:
+        lines += ["", "Noise on the measured p_ac at steady references (the ends and the middle of the "
+                  "band; worst of the three): standard deviations of u_wg and of the true p_ac. Limits: "
+                  "σ 0.5 kPa: u_wg ≤ 0.75 % (2 % below 2500 rpm), p_ac ≤ 0.5 kPa; σ 1 kPa: u_wg ≤ 1.5 % "
+                  "(4 %), no limit cycle.", "",
+                  "| speed [rpm] | " + " | ".join(
+                      f"{k}: u_wg std σ 0.5 [%] | {k}: p_ac std σ 0.5 [kPa] | {k}: u_wg std σ 1 [%] | "
+                      f"{k}: p_ac std σ 1 [kPa] | {k}: pass" for k in kinds) + " |",
+                  "|---|" + "---|" * (5 * len(kinds))]
+        for n in nspeeds:
+            cells = []
+            for k in kinds:
+                c = nz.get(k, {}).get(n, {})
+                a, b = c.get("noise_steady"), c.get("noise_1kpa")
+                if not a or not b:
+                    cells += ["-"] * 5
+                    continue
+                cells += [f(a["u_std_pct_max"]), f(a["p_ac_std_kpa_max"]), f(b["u_std_pct_max"]),
+                          f(b["p_ac_std_kpa_max"]),
+                          f"{a['passed'] + b['passed']}/{a['rows'] + b['rows']}"]
+            lines.append(f"| {n:.0f} | " + " | ".join(cells) + " |")
     if wall is not None:
         lines += ["", f"Grid wall time: {wall:.1f} s."]
     return lines

@@ -11,17 +11,23 @@
    by running the FMU at the feedforward's duty), down to 31.25 rpm.
 2. **Models** (eq. 7) per schedule speed from open-loop steps
    (:meth:`validation.design.Design.fit`).
-3. **lambda(N), tau_ref(N)** (:func:`tune_speed`): per schedule speed, the pair
-   of :data:`LAMBDAS` x :data:`TAUS` chosen, in this order of preference: meeting
-   the overshoot (with a margin), no-swing and error-at-5-s targets on
-   :func:`tuning_steps` (10-40 kPa up and down); meeting the time-to-+-1-kPa target there (1.2 s, from 2500 rpm on);
+3. **lambda(N), g(N), tau_ref(N)** (:func:`tune_speed`): per schedule speed, the
+   triple of :data:`LAMBDAS` x :data:`INTEGRAL_FACTORS` x :data:`TAUS` chosen, in
+   this order of preference: meeting the overshoot (with a margin), no-swing and
+   error-at-5-s targets on :func:`tuning_steps` (10-40 kPa up and down); meeting the
+   noise target (:func:`noise_score`: the duty cycle's and the true p_ac's standard
+   deviations with 0.5 kPa of white noise on the measured p_ac at three steady
+   references of the band, within :data:`NOISE_MARGIN` of :func:`validation.grid.noise_limits`);
+   meeting the time-to-+-1-kPa target there (1.2 s, from 2500 rpm on);
    the fewest misses of the robustness target (overshoot <= 5 kPa and within
    +-1 kPa <= 1.5 s with the feedforward 10 % high and 10 % low at the target, on the
-   grid's robustness steps, from 2500 rpm on); then, among the pairs meeting all of
+   grid's robustness steps, from 2500 rpm on); then, among the triples meeting all of
    that, the largest lambda (the least feedback gain: least noise through to u_wg),
-   then the least worst-case time to +-1 kPa and the least IAE. (Preferring the
-   least IAE instead gives smaller lambda and the same grid score with 2.3 % instead
-   of 1.7 % duty-cycle noise.)
+   the smallest g (closest to eq. 8), then the least worst-case time to +-1 kPa and the
+   least IAE. The search runs lambda from the largest down and stops after the first
+   lambda at which a triple meets every target (no smaller lambda can be preferred);
+   a candidate's steps stop at its first nominal miss (it cannot be preferred to one
+   meeting the targets, and the score of the others does not depend on it).
 """
 from __future__ import annotations
 
@@ -33,20 +39,27 @@ import numpy as np
 
 from .actuator import Actuator, shape
 from .controller import SCHEMA, BoostController, Tables
-from .loop import run_step
+from .loop import run_closed_loop, run_step
 from .synth import actuator_of
 
 FF_DUTIES = tuple(float(u) for u in np.arange(0.0, 100.0001, 0.5))
 FF_POINTS = 41
 FF_SPEEDS = tuple(float(s) for s in range(2000, 5501, 250))
 SCHED_SPEEDS = FF_SPEEDS
-LAMBDAS = (0.2, 0.25, 0.3, 0.35, 0.4)
-TAUS = (0.03, 0.05, 0.08, 0.1, 0.13, 0.15, 0.2)
+LAMBDAS = (0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.25, 1.5, 2.0)
+INTEGRAL_FACTORS = (1.0, 2.0, 3.0)
+TAUS = (0.03, 0.05, 0.08, 0.12, 0.16)
+#: The tuning's noise check must pass with this fraction of the grid's limits (the
+#: grid measures with other noise seeds and references).
+NOISE_MARGIN = 0.9
+#: Length of a steady noise run [s] and the tail its statistics use [s].
+NOISE_RUN_S, NOISE_TAIL_S = 8.0, 5.0
 
 #: Global constants of the algorithm (see the module docstring of controller).
 DEFAULTS = {"Ts_s": 0.01, "omega_d_rad_s": 20.0, "u_min_pct": 0.0, "u_max_pct": 100.0,
-            "ref_margin_low_kpa": 1.0, "ref_margin_high_kpa": 3.0, "ref_filter_stages": 2,
-            "freeze_band_kpa": 0.5, "integrator_clip_kpa": 3.0, "actuator_lag_s": 0.25}
+            "ref_margin_low_kpa": 1.0, "ref_margin_high_kpa": 0.5, "ref_filter_stages": 2,
+            "freeze_band_kpa": 0.5, "integrator_clip_kpa": 3.0, "actuator_lag_s": 0.25,
+            "meas_filter_tau_s": 0.02}
 
 
 def seat_duty(act: Actuator, p_ac: float, p_bc: float, speed: float) -> float:
@@ -124,7 +137,7 @@ def _ff_tables(rows):
 
 def _probe_controller(ff):
     sched = {"speeds_rpm": [2000.0], "K_kpa_per_pct": [1.0], "zeta": [1.0], "T_s": [0.1],
-             "lambda_s": [1.0], "tau_ref_s": [0.0]}
+             "lambda_s": [1.0], "integral_factor": [1.0], "tau_ref_s": [0.0]}
     return BoostController(Tables(**DEFAULTS, schedule=sched, feedforward=ff))
 
 
@@ -186,17 +199,57 @@ def tuning_steps(ctl, speed, sizes=(10.0, 20.0, 30.0, 40.0)):
     return steps
 
 
-def schedule_tables(fits, lambdas, taus):
+def schedule_tables(fits, lambdas, taus, gains=None):
     return {"speeds_rpm": [float(f.speed) for f in fits],
             "K_kpa_per_pct": [float(f.K) for f in fits], "zeta": [float(f.zeta) for f in fits],
             "T_s": [float(f.T) for f in fits], "lambda_s": [float(x) for x in lambdas],
+            "integral_factor": [float(x) for x in (gains or [1.0] * len(fits))],
             "tau_ref_s": [float(x) for x in taus]}
 
 
-def single_speed_tables(base: Tables, fit, lam, tau) -> Tables:
+def single_speed_tables(base: Tables, fit, lam, tau, g=1.0) -> Tables:
     d = base.to_dict()
-    d["schedule"] = schedule_tables([fit], [lam], [tau])
+    d["schedule"] = schedule_tables([fit], [lam], [tau], [g])
     return Tables.from_dict(d)
+
+
+def steady_noise(runner, ctl, speed, p_ref, sigma, params=None, seed=0, t_end=NOISE_RUN_S,
+                 tail=NOISE_TAIL_S):
+    """(std of u_wg [%], std of the true p_ac [kPa], mean p_ac - p_ref [kPa], min and max
+    u_wg [%]) over the last ``tail`` s of a run at the steady reference ``p_ref`` with white
+    noise of ``sigma`` kPa on the measured p_ac (seeded)."""
+    tr = run_closed_loop(runner, ctl, speed, lambda t: p_ref, t_end, params=params,
+                         noise_kpa=sigma, seed=seed)
+    m = tr.t >= tr.t[-1] - tail + 1e-9
+    u, y = tr["u_wg"][m], tr["p_ac"][m]
+    return (float(np.std(u)), float(np.std(y)), float(np.mean(y) - p_ref), float(np.min(u)),
+            float(np.max(u)))
+
+
+def noise_refs(ctl, speed):
+    """Three steady references across :func:`reference_band`: its ends and its middle."""
+    a, b = reference_band(ctl, speed)
+    return [round(float(x), 3) for x in (a, 0.5 * (a + b), b)]
+
+
+def noise_score(runner, ctl_of, speed, params=None):
+    """(meets the noise target within :data:`NOISE_MARGIN`, worst u_wg std [%], worst true
+    p_ac std [kPa]) at :func:`noise_refs` with 0.5 kPa of noise (grid.NOISE_KPA)."""
+    from .grid import NOISE_KPA, noise_limits
+
+    u_lim, p_lim = noise_limits(speed, NOISE_KPA)
+    us = ps = 0.0
+    for k, p in enumerate(noise_refs(ctl_of(), speed)):
+        su, sp = steady_noise(runner, ctl_of(), speed, p, NOISE_KPA, params, seed=k + 1)[:2]
+        us, ps = max(us, su), max(ps, sp)
+    return us <= NOISE_MARGIN * u_lim and ps <= NOISE_MARGIN * p_lim, us, ps
+
+
+def meets(m, limits) -> bool:
+    """The step metrics ``m`` meet the overshoot, error-at-5-s and no-swing limits."""
+    e5 = m["error_at_5s_kpa"]
+    return not (m["overshoot_kpa"] > limits["overshoot_kpa"] or e5 is None
+                or abs(e5) > limits["error_at_5s_kpa"] or m["swings"] > 0)
 
 
 def score(mets, limits):
@@ -208,10 +261,7 @@ def score(mets, limits):
         t1 = m["time_to_1kpa_s"]
         worst_t = max(worst_t, 99.0 if t1 is None else t1)
         iae += m["iae_kpa_s"]
-        e5 = m["error_at_5s_kpa"]
-        if (m["overshoot_kpa"] > limits["overshoot_kpa"] or e5 is None
-                or abs(e5) > limits["error_at_5s_kpa"] or m["swings"] > 0):
-            ok = False
+        ok = ok and meets(m, limits)
     return ok, worst_t, iae
 
 
@@ -230,8 +280,8 @@ def robust_misses(runner, ctl_of, speed, steps, params=None, t_post=5.5):
 
 
 def tune_speed(runner, base: Tables, fit, params=None, lambdas=LAMBDAS, taus=TAUS,
-               limits=None, t_post=5.5):
-    """(lambda, tau_ref, summary) at one speed: see the module docstring."""
+               gains=INTEGRAL_FACTORS, limits=None, t_post=5.5):
+    """(lambda, tau_ref, g, summary) at one speed: see the module docstring."""
     from .grid import NOMINAL_T1_S, robust_steps
 
     speed = float(fit.speed)
@@ -242,27 +292,41 @@ def tune_speed(runner, base: Tables, fit, params=None, lambdas=LAMBDAS, taus=TAU
     steps = tuning_steps(probe, speed)
     rsteps = robust_steps(probe, speed) if speed >= 2500.0 else []
     best = None
-    for lam in lambdas:
-        for tau in taus:
-            tables = single_speed_tables(base, fit, lam, tau)
-            ctl = BoostController(tables)
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                mets = [run_step(runner, ctl, speed, a, b, t_post=t_post, params=params)[0]
-                        for a, b in steps]
-                ok, wt, iae = score(mets, limits)
-                miss = robust_misses(runner, lambda fe, band: BoostController(
-                    tables, ff_error=fe, ff_error_band=band), speed, rsteps, params,
-                    t_post=t_post) if ok else 2 * len(rsteps)
-            over = max(m["overshoot_kpa"] for m in mets)
-            t_ok = wt <= limits.get("time_to_1kpa_s", math.inf)
-            key = (not ok, not t_ok, miss, -lam if ok and t_ok else 0.0, wt if ok else over, iae)
-            if best is None or key < best[0]:
-                best = (key, lam, tau, {"feasible": ok, "worst_time_to_1kpa_s": wt,
-                                        "iae_kpa_s": iae, "worst_overshoot_kpa": over,
-                                        "steps": len(steps), "robust_misses": miss,
-                                        "robust_cases": 2 * len(rsteps)})
-    return best[1], best[2], best[3]
+    for lam in sorted(lambdas, reverse=True):
+        for g in gains:
+            quiet, u_std, p_std = noise_score(runner, lambda: BoostController(
+                single_speed_tables(base, fit, lam, 0.1, g)), speed, params)
+            if not quiet and best is not None and not best[0][0] and not best[0][1]:
+                continue  # noisier than a candidate already meeting the nominal and noise targets
+            for tau in taus:
+                tables = single_speed_tables(base, fit, lam, tau, g)
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    mets = []
+                    for a, b in steps:
+                        mets.append(run_step(runner, BoostController(tables), speed, a, b,
+                                             t_post=t_post, params=params)[0])
+                        if not meets(mets[-1], limits):
+                            break
+                    ok, wt, iae = score(mets, limits)
+                    ok = ok and len(mets) == len(steps)
+                    miss = robust_misses(runner, lambda fe, band: BoostController(
+                        tables, ff_error=fe, ff_error_band=band), speed, rsteps, params,
+                        t_post=t_post) if ok else 2 * len(rsteps)
+                over = max(m["overshoot_kpa"] for m in mets)
+                t_ok = wt <= limits.get("time_to_1kpa_s", math.inf)
+                good = ok and quiet and t_ok
+                key = (not ok, not quiet, not t_ok, miss, -lam if good else 0.0, g if good else 0.0,
+                       wt if ok else over, iae)
+                if best is None or key < best[0]:
+                    best = (key, lam, tau, g, {
+                        "feasible": ok, "worst_time_to_1kpa_s": wt, "iae_kpa_s": iae,
+                        "worst_overshoot_kpa": over, "steps": len(steps), "robust_misses": miss,
+                        "robust_cases": 2 * len(rsteps), "u_std_pct": u_std, "p_ac_std_kpa": p_std,
+                        "quiet": quiet})
+        if best is not None and best[0][:4] == (False, False, False, 0):
+            break  # every target met: no smaller lambda is preferred
+    return best[1], best[2], best[3], best[4]
 
 
 def calibrate_tables(runner, params=None, design=None, progress=None, tune=True,
@@ -281,19 +345,21 @@ def calibrate_tables(runner, params=None, design=None, progress=None, tune=True,
     consts = {**DEFAULTS, "actuator_lag_s": act.t_wg, **overrides}
     base = Tables(**consts, schedule=schedule_tables(fits, [0.3] * len(fits), [0.2] * len(fits)),
                   feedforward=ff)
-    lams, taus, rows = [], [], []
+    lams, taus, gis, rows = [], [], [], []
     for f in fits:
         if tune:
-            lam, tau, summ = tune_speed(runner, base, f, params)
+            lam, tau, g, summ = tune_speed(runner, base, f, params)
         else:
-            lam, tau, summ = 0.3, 0.2, {}
+            lam, tau, g, summ = 0.3, 0.2, 1.0, {}
         lams.append(lam)
         taus.append(tau)
+        gis.append(g)
         rows.append(dict(speed=f.speed, **summ))
         if progress:
-            progress(f"{f.speed:.0f} rpm: λ = {lam:g} s, τ_ref = {tau:g} s {summ}")
+            progress(f"{f.speed:.0f} rpm: λ = {lam:g} s, g = {g:g}, τ_ref = {tau:g} s {summ}")
     src = {"fmu_guid": runner.guid, "fmu_sha256_16": runner.digest,
            "parameters": params or {"parameter_set": "baseline"},
            "created": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
            "feedforward_accuracy": acc, "tuning": rows, "schema": SCHEMA}
-    return Tables(**consts, schedule=schedule_tables(fits, lams, taus), feedforward=ff, source=src)
+    return Tables(**consts, schedule=schedule_tables(fits, lams, taus, gis), feedforward=ff,
+                  source=src)

@@ -8,14 +8,17 @@
 //! runner does).
 //!
 //! Per sample (inputs p_ref, y = p_ac [kPa], N [rpm]; sample time Ts):
-//! 1. gains at N: eq. 8 at every schedule speed, then linear interpolation
+//! 1. gains at N: eq. 8 at every schedule speed, the integral gain times the
+//!    schedule's factor g (g = 1 is eq. 8), then linear interpolation
 //!    ([`Controller::gains_at`]);
 //! 2. reachable range [lo, hi] at N and the clamped reference
-//!    r_c = min(max(p_ref, lo + margin_low), hi − margin_high);
+//!    r_c = min(max(p_ref, lo + margin_low), hi − margin_high), which clamped by
+//!    p_ref − r_c;
 //! 3. reference filter: n cascaded first-order stages, a = Ts/(τ_ref + Ts),
 //!    r_f = last stage;
 //! 4. feedforward u_ff = FF(r_f, N) (normalised-pressure map, [`Controller::ff`]);
-//! 5. e = r_f − y;
+//! 5. measurement filter y_f += c (y − y_f), c = Ts/(τ_m + Ts) (y_f = y on the
+//!    first sample); from here on y is y_f; e = r_f − y;
 //! 6. derivative on −y through the ω_d low-pass (backward Euler):
 //!    D = (T_f D − K_d (y − y_prev)) / (T_f + Ts), T_f = 1/ω_d;
 //! 7. v = u_ff + K_p e + I + D, u = min(max(v, u_min), u_max);
@@ -106,6 +109,11 @@ pub struct Sample {
     pub r_f: f64,
     /// Clamped reference r_c [kPa].
     pub r_c: f64,
+    /// How much the reference was clamped by, p_ref − r_c [kPa] (0 inside the
+    /// range, > 0 above what u_wg can reach, < 0 below).
+    pub clamp: f64,
+    /// The filtered measurement y_f the PID acted on [kPa].
+    pub y_f: f64,
     /// The integrator was frozen because the filtered reference still moves and the
     /// boost lags behind it.
     pub moving: bool,
@@ -132,6 +140,9 @@ pub struct State {
     /// The command through the actuator lag [%]; `None` until the first sample
     /// after a reset.
     pub u_lag: Option<f64>,
+    /// The measurement filter's state y_f [kPa]; `None` until the first sample
+    /// after a reset.
+    pub y_f: Option<f64>,
 }
 
 /// The algorithm on one set of tables and a sample time.
@@ -159,7 +170,7 @@ impl Controller {
         for j in 0..s.speeds_rpm.len() {
             let (p, i, d) = imc_gains(s.k_kpa_per_pct[j], s.zeta[j], s.t_s[j], s.lambda_s[j]);
             kp.push(p);
-            ki.push(i);
+            ki.push(s.integral_factor[j] * i);
             kd.push(d);
         }
         let m = tables.feedforward.u_pct[0].len();
@@ -263,13 +274,14 @@ impl Controller {
     }
 
     /// Bumpless start at (p_ref, p_ac [kPa], speed [rpm]): the filter stages at r_c,
-    /// y_prev = p_ac, D = 0, u_lag = `u_now` and I such that the next update's
+    /// y_f = y_prev = p_ac, D = 0, u_lag = `u_now` and I such that the next update's
     /// output is `u_now` [%].
     pub fn initialise(&mut self, p_ref: f64, p_ac: f64, speed: f64, u_now: f64) {
         self.reset();
         let rc = self.clamp_ref(p_ref, speed);
         self.state.x = vec![rc; self.tables.ref_filter_stages];
         self.state.y_prev = Some(p_ac);
+        self.state.y_f = Some(p_ac);
         self.state.u_lag = Some(u_now);
         let kp = self.gains_at(speed).kp;
         self.state.i = u_now - self.ff(rc, speed) - kp * (rc - p_ac);
@@ -292,7 +304,11 @@ impl Controller {
         }
         let rf = self.state.x[self.state.x.len() - 1];
         let uff = self.ff(rf, speed);
-        let y = p_ac;
+        let y = match self.state.y_f {
+            None => p_ac,
+            Some(yf) => yf + self.ts / (t.meas_filter_tau_s + self.ts) * (p_ac - yf),
+        };
+        self.state.y_f = Some(y);
         let e = rf - y;
         let y_prev = *self.state.y_prev.get_or_insert(y);
         let st = &mut self.state;
@@ -324,6 +340,8 @@ impl Controller {
             integrator: st.i,
             r_f: rf,
             r_c: rc,
+            clamp: p_ref - rc,
+            y_f: y,
             moving,
             saturated: pushes_out,
             u_shut,
@@ -353,12 +371,14 @@ mod tests {
             freeze_band_kpa: 1.0,
             integrator_clip_kpa: 2.0,
             actuator_lag_s: 0.09,
+            meas_filter_tau_s: 0.0,
             schedule: Schedule {
                 speeds_rpm: vec![2000.0, 4000.0],
                 k_kpa_per_pct: vec![1.0, 2.0],
                 zeta: vec![0.5, 0.8],
                 t_s: vec![0.2, 0.1],
                 lambda_s: vec![0.5, 0.25],
+                integral_factor: vec![1.0, 1.0],
                 tau_ref_s: vec![0.1, 0.3],
             },
             feedforward: Feedforward {
@@ -443,6 +463,7 @@ mod tests {
             d: 0.5,
             y_prev: Some(161.0),
             u_lag: Some(30.0),
+            y_f: None,
         };
         let s = c.update(165.0, 160.0, 3000.0);
         let a = 0.01 / 0.21;
@@ -472,6 +493,7 @@ mod tests {
             d: 0.0,
             y_prev: Some(162.0),
             u_lag: None,
+            y_f: None,
         };
         let s = c.update(165.0, 162.0, 3000.0);
         let e = s.r_f - 162.0;
@@ -500,6 +522,7 @@ mod tests {
             d: 0.0,
             y_prev: Some(165.0),
             u_lag: None,
+            y_f: None,
         };
         let s = c.update(170.0, 165.0, 3000.0);
         assert!(!s.moving && !s.saturated);
@@ -561,6 +584,52 @@ mod tests {
             u = c.update(150.0, 150.0, 3000.0).u;
         }
         assert!(u < 30.0, "u = {u}");
+    }
+
+    #[test]
+    fn measurement_filter_and_integral_factor_by_hand() {
+        // τ_m = 0.04 s, Ts = 0.01: c = 0.2. g = 3 at 2000 rpm, 1 at 4000 rpm.
+        let mut t = tables();
+        t.meas_filter_tau_s = 0.04;
+        t.schedule.integral_factor = vec![3.0, 1.0];
+        let mut c = Controller::new(&t, 0.01);
+        // Ki at 3000 rpm: the mean of 3·2 and 1·2 %/(kPa s).
+        assert!(close(c.gains_at(3000.0).ki, 4.0));
+        c.state = State {
+            x: vec![170.0, 170.0],
+            i: 0.0,
+            d: 0.0,
+            y_prev: Some(165.0),
+            u_lag: None,
+            y_f: Some(165.0),
+        };
+        // The measurement jumps to 170 kPa: y_f = 165 + 0.2·5 = 166 kPa, e = 4 kPa.
+        let s = c.update(170.0, 170.0, 3000.0);
+        assert!(close(s.y_f, 166.0) && close(c.state.y_f.unwrap(), 166.0));
+        // D on y_f: (0.05·0 − 0.05·(166 − 165))/0.06; P on y_f.
+        assert!(close(c.state.d, -0.05 / 0.06), "{}", c.state.d);
+        let uff = c.ff(170.0, 3000.0);
+        assert!(close(s.v, uff + 0.36 * 4.0 - 0.05 / 0.06), "{s:?}");
+        // Not moving, not saturated: I += Ki Ts e = 4·0.01·2 (e clipped to 2 kPa).
+        assert!(!s.moving && !s.saturated);
+        assert!(close(s.integrator, 0.08), "{}", s.integrator);
+        // A second sample at the same measurement: y_f = 166 + 0.2·4 = 166.8 kPa.
+        let s = c.update(170.0, 170.0, 3000.0);
+        assert!(close(s.y_f, 166.8));
+        // τ_m = 0: y_f is the measurement.
+        let mut c = Controller::new(&tables(), 0.01);
+        c.initialise(170.0, 165.0, 3000.0, 40.0);
+        assert!(close(c.update(170.0, 168.0, 3000.0).y_f, 168.0));
+    }
+
+    #[test]
+    fn clamp_says_by_how_much() {
+        // 3000 rpm: reachable [145, 185] kPa, margins 1 and 3 kPa.
+        let mut c = Controller::new(&tables(), 0.01);
+        assert_eq!(c.update(190.0, 170.0, 3000.0).clamp, 8.0);
+        assert_eq!(c.update(170.0, 170.0, 3000.0).clamp, 0.0);
+        assert_eq!(c.update(182.0, 170.0, 3000.0).clamp, 0.0);
+        assert_eq!(c.update(140.0, 170.0, 3000.0).clamp, -6.0);
     }
 
     #[test]

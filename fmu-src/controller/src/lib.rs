@@ -3,7 +3,7 @@
 //! IMC PID of Thomasson et al., IFAC 2009, Sec. 3.2, with a reference filter and
 //! integrator management).
 //!
-//! - [`tables`]: the JSON tables file (schema `boost-controller/2`), read and checked.
+//! - [`tables`]: the JSON tables file (schema `boost-controller/3`), read and checked.
 //! - [`controller`]: the per-sample algorithm, pure Rust, in kPa.
 //! - [`model`]: binds the controller to the generic [`fmi2`] layer (variable table,
 //!   sampling over communication steps); this crate's cdylib exports the 34 FMI

@@ -97,10 +97,12 @@ pub struct Outputs {
     /// Filtered and clamped reference [Pa].
     pub p_ref_f: f64,
     pub p_ref_c: f64,
+    /// How much the reference was clamped by, p_ref − p_ref_c [Pa].
+    pub p_ref_excess: f64,
 }
 
 impl Outputs {
-    const N: usize = 9;
+    const N: usize = 10;
     fn to_array(self) -> [f64; Self::N] {
         [
             self.u_wg,
@@ -112,6 +114,7 @@ impl Outputs {
             self.kd,
             self.p_ref_f,
             self.p_ref_c,
+            self.p_ref_excess,
         ]
     }
     fn from_array(a: [f64; Self::N]) -> Outputs {
@@ -125,6 +128,7 @@ impl Outputs {
             kd: a[6],
             p_ref_f: a[7],
             p_ref_c: a[8],
+            p_ref_excess: a[9],
         }
     }
     /// The outputs of one sample, converted to SI.
@@ -139,6 +143,7 @@ impl Outputs {
             kd: s.kd * KPA_PER_PA,
             p_ref_f: s.r_f * PA_PER_KPA,
             p_ref_c: s.r_c * PA_PER_KPA,
+            p_ref_excess: s.clamp * PA_PER_KPA,
         }
     }
 }
@@ -154,6 +159,7 @@ const OUTPUTS: &[(RealRow, OutputFn)] = &[
     (("Kd", "%.s/Pa", Some("%.s/kPa"), -1.0, 1.0, 1e-4, "Active derivative gain (IMC, paper eq. 8, scheduled over speed); acts on -p_ac through the omega_d low-pass"), |o| o.kd),
     (("p_ref_filtered", "Pa", Some("kPa"), 0.0, P_MAX, 1e5, "Filtered reference r_f that feedforward and PID track"), |o| o.p_ref_f),
     (("p_ref_clamped", "Pa", Some("kPa"), 0.0, P_MAX, 1e5, "Reference clamped to the reachable range r_c (the reference filter's input)"), |o| o.p_ref_c),
+    (("p_ref_excess", "Pa", Some("kPa"), -P_MAX, P_MAX, 1e3, "How much the reference is clamped by: p_ref - p_ref_clamped; 0 while u_wg can reach p_ref, > 0 above the steady boost of the shut wastegate less the tables' ref_margin_high_kpa, < 0 below the lowest steady boost plus ref_margin_low_kpa (a warning is logged once per excursion)"), |o| o.p_ref_excess),
 ];
 
 /// The units of the table (Pa, rpm and % as the engine declares them).
@@ -239,7 +245,7 @@ fn build_table() -> Vec<Variable<Binding>> {
             start: Some(DEFAULT_TABLES),
             allowed: &[],
         },
-        description: "Controller tables (JSON, schema boost-controller/2: feedforward map, K/zeta/T, lambda and tau_ref per speed, filter constants): a file name in the FMU's resources/ or an absolute path. Written by `python -m validation calibrate`",
+        description: "Controller tables (JSON, schema boost-controller/3: feedforward map, K/zeta/T, lambda, integral factor and tau_ref per speed, filter constants): a file name in the FMU's resources/ or an absolute path. Written by `python -m validation calibrate`",
         binding: Binding::Tables,
     });
     rows.push(Variable::real(
@@ -365,15 +371,15 @@ impl BoostController {
         let s1 = a[a.len() - 1].min(b[b.len() - 1]);
         let speed_out = speed < s0 || speed > s1;
         self.outputs = Outputs::of(&s);
-        let clamped = s.r_c != p_ref;
+        let clamped = s.clamp != 0.0;
         if clamped && !self.ref_warned {
             log.log(
                 Status::Warning,
                 &format!(
                     "p_ref = {p_ref:.1} kPa is outside what u_wg can reach at {speed:.0} rpm \
                      (steady boost {lo:.1}-{hi:.1} kPa, less the margins): the controller \
-                     tracks {:.1} kPa",
-                    s.r_c
+                     tracks {:.1} kPa, clamped by {:+.1} kPa (output p_ref_excess)",
+                    s.r_c, s.clamp
                 ),
             );
         }
@@ -394,10 +400,10 @@ impl BoostController {
 impl Model for BoostController {
     type Binding = Binding;
 
-    /// 2: tables (name, text), Ts, inputs, t_start, t_end, next sample, started, the
-    /// controller state (filter stages, I, D, y_prev, u_lag), held outputs, warning
-    /// flags. (1 had no u_lag.)
-    const STATE_VERSION: u32 = 2;
+    /// 3: tables (name, text), Ts, inputs, t_start, t_end, next sample, started, the
+    /// controller state (filter stages, I, D, y_prev, u_lag, y_f), held outputs (with
+    /// p_ref_excess), warning flags. (2 had no y_f and no p_ref_excess, 1 no u_lag.)
+    const STATE_VERSION: u32 = 3;
 
     fn info() -> &'static ModelInfo {
         &INFO
@@ -513,6 +519,8 @@ impl Model for BoostController {
             integrator: 0.0,
             r_f: r_c,
             r_c,
+            clamp: p_ref - r_c,
+            y_f: p_ac,
             moving: false,
             saturated: false,
             u_shut: ctl.shut_duty(p_ac, speed),
@@ -572,6 +580,8 @@ impl Model for BoostController {
             w.f64(st.y_prev.unwrap_or(0.0));
             w.bool(st.u_lag.is_some());
             w.f64(st.u_lag.unwrap_or(0.0));
+            w.bool(st.y_f.is_some());
+            w.f64(st.y_f.unwrap_or(0.0));
         }
         w.f64s(&self.outputs.to_array());
         w.bool(self.ref_warned);
@@ -619,7 +629,9 @@ impl Model for BoostController {
             let y = r.f64()?;
             let has_lag = r.bool()?;
             let lag = r.f64()?;
-            let finite = [t_start, t_end, i, d, y, lag]
+            let has_yf = r.bool()?;
+            let yf = r.f64()?;
+            let finite = [t_start, t_end, i, d, y, lag, yf]
                 .iter()
                 .chain(&x)
                 .all(|v| v.is_finite());
@@ -644,6 +656,7 @@ impl Model for BoostController {
                 d,
                 y_prev: has_y.then_some(y),
                 u_lag: has_lag.then_some(lag),
+                y_f: has_yf.then_some(yf),
             };
             m.running = Some(Running {
                 ctl,
@@ -865,6 +878,44 @@ mod tests {
         }
         assert_eq!(get(&m, "u_i"), i, "the integrator winds up");
         assert!(get(&m, "p_ref_clamped") < 4e5);
+    }
+
+    /// The clamp diagnostic: p_ref_excess = p_ref − p_ref_clamped, 0 up to the reachable
+    /// maximum less the tables' margin (0.5 kPa), and one warning per excursion.
+    #[test]
+    fn clamp_diagnostic_and_one_warning_per_excursion() {
+        let mut m = started(None);
+        let (lo, hi) = Controller::new(&m.tables, 0.01).boost_range(2500.0);
+        let margin = m.tables.ref_margin_high_kpa;
+        assert_eq!(margin, 0.5);
+        let mut log = Collect::default();
+        let mut k = 0;
+        let mut run = |m: &mut BoostController, p_ref_kpa: f64, n: usize, log: &mut Collect| {
+            set(m, "p_ref", p_ref_kpa * 1e3);
+            for _ in 0..n {
+                m.do_step(k as f64 * 0.01, 0.01, log).unwrap();
+                k += 1;
+            }
+        };
+        // Just inside: tracked as given, no warning.
+        run(&mut m, hi - margin, 10, &mut log);
+        assert_eq!(get(&m, "p_ref_excess"), 0.0);
+        assert!(log.0.is_empty(), "{:?}", log.0);
+        // 2 kPa beyond the reachable maximum: clamped by 2.5 kPa, warned once.
+        run(&mut m, hi + 2.0, 50, &mut log);
+        let excess = get(&m, "p_ref_excess");
+        assert!((excess - 2.5e3).abs() < 1e-6, "{excess}");
+        assert!((get(&m, "p_ref_clamped") - (hi - margin) * 1e3).abs() < 1e-6);
+        assert_eq!(log.0.len(), 1, "{:?}", log.0);
+        assert!(log.0[0].contains("clamped by +2.5 kPa"), "{}", log.0[0]);
+        // Back inside, then out again below the range: a second warning, negative excess.
+        run(&mut m, 200.0, 10, &mut log);
+        assert_eq!(get(&m, "p_ref_excess"), 0.0);
+        run(&mut m, lo - 4.0, 10, &mut log);
+        let below = get(&m, "p_ref_excess");
+        let low_margin = m.tables.ref_margin_low_kpa;
+        assert!((below + (4.0 + low_margin) * 1e3).abs() < 1e-6, "{below}");
+        assert_eq!(log.0.len(), 2, "{:?}", log.0);
     }
 
     #[test]

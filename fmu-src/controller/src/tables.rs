@@ -1,4 +1,4 @@
-//! The controller's tables: one JSON file (schema `boost-controller/2`), shared with
+//! The controller's tables: one JSON file (schema `boost-controller/3`), shared with
 //! the Python controller of `validation/` (`validation/controller.py` documents the
 //! layout and writes it with `python -m validation calibrate`).
 //!
@@ -9,7 +9,7 @@
 use serde_json::Value;
 
 /// The layout this reader understands (`"schema"` of the file).
-pub const SCHEMA: &str = "boost-controller/2";
+pub const SCHEMA: &str = "boost-controller/3";
 
 /// Most reference-filter stages accepted (the state carries one value per stage).
 pub const MAX_REF_FILTER_STAGES: usize = 16;
@@ -27,6 +27,8 @@ pub struct Schedule {
     pub t_s: Vec<f64>,
     /// IMC closed-loop time constant λ_j [s] (> 0).
     pub lambda_s: Vec<f64>,
+    /// Factor g_j on eq. 8's integral gain, K_i = g_j/(λ_j K_j) [-] (> 0; 1 = eq. 8).
+    pub integral_factor: Vec<f64>,
     /// Time constant of each reference-filter stage [s] (≥ 0).
     pub tau_ref_s: Vec<f64>,
 }
@@ -68,6 +70,8 @@ pub struct Tables {
     pub integrator_clip_kpa: f64,
     /// Time constant of the lagged command u_lag [s] (the actuator's eq. 6 T; ≥ 0).
     pub actuator_lag_s: f64,
+    /// Time constant τ_m of the measurement filter on p_ac [s] (≥ 0, 0 = none).
+    pub meas_filter_tau_s: f64,
     pub schedule: Schedule,
     pub feedforward: Feedforward,
 }
@@ -208,6 +212,7 @@ impl Tables {
             zeta: numbers(s, sp, "zeta")?,
             t_s: numbers(s, sp, "T_s")?,
             lambda_s: numbers(s, sp, "lambda_s")?,
+            integral_factor: numbers(s, sp, "integral_factor")?,
             tau_ref_s: numbers(s, sp, "tau_ref_s")?,
         };
         let f = get(v, "", "feedforward")?;
@@ -230,6 +235,7 @@ impl Tables {
             freeze_band_kpa: num_key(v, "", "freeze_band_kpa")?,
             integrator_clip_kpa: num_key(v, "", "integrator_clip_kpa")?,
             actuator_lag_s: num_key(v, "", "actuator_lag_s")?,
+            meas_filter_tau_s: num_key(v, "", "meas_filter_tau_s")?,
             schedule,
             feedforward,
         };
@@ -269,6 +275,12 @@ impl Tables {
             nonneg,
         )?;
         each(&[self.actuator_lag_s], "actuator_lag_s", ">= 0", nonneg)?;
+        each(
+            &[self.meas_filter_tau_s],
+            "meas_filter_tau_s",
+            ">= 0",
+            nonneg,
+        )?;
         let s = &self.schedule;
         increasing(&s.speeds_rpm, "schedule.speeds_rpm")?;
         let n = s.speeds_rpm.len();
@@ -282,6 +294,7 @@ impl Tables {
             (&s.zeta, "zeta", "> 0", &pos),
             (&s.t_s, "T_s", "> 0", &pos),
             (&s.lambda_s, "lambda_s", "> 0", &pos),
+            (&s.integral_factor, "integral_factor", "> 0", &pos),
             (&s.tau_ref_s, "tau_ref_s", ">= 0", &nonneg),
         ] {
             let name = format!("schedule.{key}");
