@@ -389,7 +389,7 @@ SIGNED_SIZES = (40.0, 30.0, 20.0, 10.0, -10.0, -20.0, -30.0, -40.0)
 
 def _noise_strip(ax, rows, kind, speeds):
     """The worst u_wg std per speed of the steady noise rows (one line per noise level),
-    colour scaled to the 0.5 kPa limit at 2500-5500 rpm (0.75 %: 1 = at the limit)."""
+    colours over 0-2 % (the largest limit at 0.5 kPa)."""
     cases = list(NOISE_CASES)
     m = np.full((len(cases), len(speeds)), np.nan)
     for r in rows:

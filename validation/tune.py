@@ -18,9 +18,11 @@
    noise target (:func:`noise_score`: the duty cycle's and the true p_ac's standard
    deviations with 0.5 kPa of white noise on the measured p_ac at three steady
    references of the band, within :data:`NOISE_MARGIN` of :func:`validation.grid.noise_limits`);
-   meeting the time-to-+-1-kPa target there (1.2 s, from 2500 rpm on);
-   the fewest misses of the robustness target (overshoot <= 5 kPa and within
-   +-1 kPa <= 1.5 s with the feedforward 10 % high and 10 % low at the target, on the
+   meeting the time-to-+-1-kPa target there (1.2 s from 2500 rpm on; below, the
+   spool-limited target: the full-effort time + 0.5 s);
+   the fewest misses of the grid's robustness targets (with the feedforward 10 % high
+   and 10 % low at the target: overshoot <= 5 kPa and within +-1 kPa <= 1.5 s; on the
+   ``big_turbo`` plant where the grid runs it: overshoot <= 3 kPa and no swing; on the
    grid's robustness steps, from 2500 rpm on); then, among the triples meeting all of
    that, the largest lambda (the least feedback gain: least noise through to u_wg),
    the smallest g (closest to eq. 8), then the least worst-case time to +-1 kPa and the
@@ -265,9 +267,24 @@ def score(mets, limits):
     return ok, worst_t, iae
 
 
-def robust_misses(runner, ctl_of, speed, steps, params=None, t_post=5.5):
+BIG_TURBO = {"parameter_set": "big_turbo"}
+
+
+def big_turbo_cases(runner, speed, steps):
+    """(r0, r1, u_init) of ``steps`` that the grid runs on the ``big_turbo`` plant at
+    ``speed`` (inside its reachable range less 1 / 3 kPa), with its steady duty at r0."""
+    from .grid import steady_duty
+
+    lo = runner.reset(0.0, 100.0, speed, BIG_TURBO)["p_ac"]
+    hi = runner.reset(100.0, 100.0, speed, BIG_TURBO)["p_ac"]
+    return [(a, b, steady_duty(runner, speed, a, BIG_TURBO)) for a, b in steps
+            if lo + 1.0 <= min(a, b) and max(a, b) <= hi - 3.0]
+
+
+def robust_misses(runner, ctl_of, speed, steps, params=None, t_post=5.5, big=()):
     """How many of the feedforward +-10 % cases (each of ``steps`` with the map 10 % high
-    and 10 % low at the target, as in the grid) miss the grid's target for them
+    and 10 % low at the target, as in the grid) and of the ``big_turbo`` cases ``big``
+    (:func:`big_turbo_cases`) miss the grid's target for them
     (:func:`validation.grid.targets`); ``ctl_of(ff_error, band)`` makes the controller."""
     from .grid import targets
 
@@ -276,13 +293,17 @@ def robust_misses(runner, ctl_of, speed, steps, params=None, t_post=5.5):
         for case, fe in (("ff+10%", 0.10), ("ff-10%", -0.10)):
             m = run_step(runner, ctl_of(fe, (a, b)), speed, a, b, t_post=t_post, params=params)[0]
             misses += not all(targets(dict(m, case=case, speed=speed)).values())
+    for a, b, u0 in big:
+        m = run_step(runner, ctl_of(0.0, None), speed, a, b, t_post=t_post, params=BIG_TURBO,
+                     u_init=u0)[0]
+        misses += not all(targets(dict(m, case="big_turbo", speed=speed)).values())
     return misses
 
 
 def tune_speed(runner, base: Tables, fit, params=None, lambdas=LAMBDAS, taus=TAUS,
                gains=INTEGRAL_FACTORS, limits=None, t_post=5.5):
     """(lambda, tau_ref, g, summary) at one speed: see the module docstring."""
-    from .grid import NOMINAL_T1_S, robust_steps
+    from .grid import NOMINAL_T1_S, SPOOL_LIMITED_BELOW, full_effort_time, robust_steps
 
     speed = float(fit.speed)
     if limits is None:  # spool-limited below 2500 rpm: no error-at-5-s target there
@@ -290,7 +311,14 @@ def tune_speed(runner, base: Tables, fit, params=None, lambdas=LAMBDAS, taus=TAU
                   {"overshoot_kpa": 1.2, "error_at_5s_kpa": 0.15, "time_to_1kpa_s": NOMINAL_T1_S})
     probe = BoostController(single_speed_tables(base, fit, 1.0, 0.0))
     steps = tuning_steps(probe, speed)
-    rsteps = robust_steps(probe, speed) if speed >= 2500.0 else []
+    rsteps = robust_steps(probe, speed) if speed >= SPOOL_LIMITED_BELOW else []
+    big = big_turbo_cases(runner, speed, rsteps) if not params else []
+    n_cases = 2 * len(rsteps) + len(big)
+    # the spool-limited speeds' time limit per step: the full-effort time + 0.5 s
+    t_lim = ([limits.get("time_to_1kpa_s", math.inf)] * len(steps) if speed >= SPOOL_LIMITED_BELOW
+             else [math.inf if fe is None else fe + 0.5 for fe in (
+                 full_effort_time(runner, speed, a, b, probe.feedforward(a, speed), params)
+                 for a, b in steps)])
     best = None
     for lam in sorted(lambdas, reverse=True):
         for g in gains:
@@ -312,9 +340,10 @@ def tune_speed(runner, base: Tables, fit, params=None, lambdas=LAMBDAS, taus=TAU
                     ok = ok and len(mets) == len(steps)
                     miss = robust_misses(runner, lambda fe, band: BoostController(
                         tables, ff_error=fe, ff_error_band=band), speed, rsteps, params,
-                        t_post=t_post) if ok else 2 * len(rsteps)
+                        t_post=t_post, big=big) if ok else n_cases
                 over = max(m["overshoot_kpa"] for m in mets)
-                t_ok = wt <= limits.get("time_to_1kpa_s", math.inf)
+                t_ok = ok and all(m["time_to_1kpa_s"] is not None and m["time_to_1kpa_s"] <= lim
+                                  for m, lim in zip(mets, t_lim))
                 good = ok and quiet and t_ok
                 key = (not ok, not quiet, not t_ok, miss, -lam if good else 0.0, g if good else 0.0,
                        wt if ok else over, iae)
@@ -322,7 +351,7 @@ def tune_speed(runner, base: Tables, fit, params=None, lambdas=LAMBDAS, taus=TAU
                     best = (key, lam, tau, g, {
                         "feasible": ok, "worst_time_to_1kpa_s": wt, "iae_kpa_s": iae,
                         "worst_overshoot_kpa": over, "steps": len(steps), "robust_misses": miss,
-                        "robust_cases": 2 * len(rsteps), "u_std_pct": u_std, "p_ac_std_kpa": p_std,
+                        "robust_cases": n_cases, "u_std_pct": u_std, "p_ac_std_kpa": p_std,
                         "quiet": quiet})
         if best is not None and best[0][:4] == (False, False, False, 0):
             break  # every target met: no smaller lambda is preferred

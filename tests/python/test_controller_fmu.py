@@ -29,7 +29,8 @@ def start(s, vr, p_ref=150e3, p_ac=150e3, speed=2500.0, stop=None, ts=None):
     s.exitInitializationMode()
 
 
-OUTPUTS = ["u_wg", "u_ff", "u_fb", "u_i", "Kp", "Ki", "Kd", "p_ref_filtered", "p_ref_clamped"]
+OUTPUTS = ["u_wg", "u_ff", "u_fb", "u_i", "Kp", "Ki", "Kd", "p_ref_filtered", "p_ref_clamped",
+           "p_ref_excess"]
 
 
 def run(s, vr, n, h, t0=0.0, p_ref=170e3, p_ac=lambda k: 150e3 + 50.0 * k):
@@ -153,10 +154,20 @@ def test_unreachable_reference_saturates_and_warns_once(controller):
     out = run(s, vr, 600, 0.01, t0=0.01, p_ref=400e3, p_ac=lambda k: 150e3)
     warn = [m for m in messages if m[0] == 1 and "p_ref = 400.0 kPa" in m[2]]
     assert len(warn) == 1, messages
-    assert out[-1][0] == 100.0
+    # the command holds the wastegate shut (beyond the feedforward of the clamped reference)
+    assert out[-1][0] > out[-1][OUTPUTS.index("u_ff")] + 10.0
     i = OUTPUTS.index("u_i")
     assert out[-1][i] == out[-300][i], "the integrator winds up"
-    assert out[-1][OUTPUTS.index("p_ref_clamped")] < 300e3
+    clamped = out[-1][OUTPUTS.index("p_ref_clamped")]
+    assert clamped < 300e3
+    # the diagnostic says by how much, and so does the warning
+    assert out[-1][OUTPUTS.index("p_ref_excess")] == pytest.approx(400e3 - clamped, abs=1e-6)
+    assert f"clamped by {(400e3 - clamped) / 1e3:+.1f} kPa" in warn[0][2], warn
+    # inside the range again: no excess; out again: a second warning (once per excursion)
+    out = run(s, vr, 10, 0.01, t0=6.01, p_ref=200e3, p_ac=lambda k: 150e3)
+    assert out[-1][OUTPUTS.index("p_ref_excess")] == 0.0
+    run(s, vr, 10, 0.01, t0=6.11, p_ref=400e3, p_ac=lambda k: 150e3)
+    assert len([m for m in messages if m[0] == 1 and "p_ref = 400.0 kPa" in m[2]]) == 2, messages
     s.freeInstance()
 
 

@@ -15,9 +15,9 @@ def small_tables(**kw) -> Tables:
     d = {"schema": SCHEMA, "Ts_s": 0.01, "omega_d_rad_s": 20.0, "u_min_pct": 0.0,
          "u_max_pct": 100.0, "ref_margin_low_kpa": 1.0, "ref_margin_high_kpa": 3.0,
          "ref_filter_stages": 2, "freeze_band_kpa": 1.0, "integrator_clip_kpa": 3.0,
-         "actuator_lag_s": 0.09,
+         "actuator_lag_s": 0.09, "meas_filter_tau_s": 0.0,
          "schedule": {"speeds_rpm": [2500.0], "K_kpa_per_pct": [2.0], "zeta": [0.5],
-                      "T_s": [0.2], "lambda_s": [0.5], "tau_ref_s": [0.1]},
+                      "T_s": [0.2], "lambda_s": [0.5], "integral_factor": [1.0], "tau_ref_s": [0.1]},
          "feedforward": {"speeds_rpm": [2000.0, 3000.0], "p_low_kpa": [140.0, 150.0],
                          "p_high_kpa": [160.0, 250.0],
                          "u_pct": [[10.0, 20.0, 40.0], [20.0, 40.0, 60.0]],
@@ -52,6 +52,47 @@ def test_reference_clamped_to_reachable_range():
     c = BoostController(small_tables())
     assert c.clamp_ref(300.0, 2500.0) == 202.0 and c.clamp_ref(100.0, 2500.0) == 146.0
     assert c.clamp_ref(170.0, 2500.0) == 170.0
+
+
+def test_measurement_filter_and_integral_factor_by_hand():
+    """tau_m = 0.04 s at Ts = 0.01 s: c = 0.2; the PID acts on y_f. g = 3: Ki = 3/(lambda K)."""
+    sched = {"speeds_rpm": [2500.0], "K_kpa_per_pct": [2.0], "zeta": [0.5], "T_s": [0.2],
+             "lambda_s": [0.5], "integral_factor": [3.0], "tau_ref_s": [0.1]}
+    c = BoostController(small_tables(meas_filter_tau_s=0.04, schedule=sched, freeze_band_kpa=1e9))
+    Kp, Ki, Kd, _ = c.gains_at(2500.0)
+    assert Ki == pytest.approx(3.0) and Kp == pytest.approx(0.2) and Kd == pytest.approx(0.04)
+    c.initialise(170.0, 165.0, 2500.0, 30.0)
+    I0 = c.I
+    c.update(170.0, 170.0, 2500.0)  # the measurement jumps by 5 kPa
+    assert c.last["y_f"] == pytest.approx(166.0)  # 165 + 0.2 * 5
+    # D on y_f: (0 - Kd (166 - 165)) / (Tf + Ts), Tf = 0.05; P on e = 170 - 166
+    assert c.D == pytest.approx(-0.04 / 0.06)
+    assert c.last["P"] == pytest.approx(0.2 * 4.0)
+    assert c.I - I0 == pytest.approx(3.0 * 0.01 * 3.0)  # Ki Ts clip(4, 3)
+    c.update(170.0, 170.0, 2500.0)
+    assert c.last["y_f"] == pytest.approx(166.8)
+    # tau_m = 0: y_f is the measurement
+    c0 = BoostController(small_tables())
+    c0.initialise(170.0, 165.0, 2500.0, 30.0)
+    c0.update(170.0, 168.0, 2500.0)
+    assert c0.last["y_f"] == 168.0
+
+
+def test_clamp_says_by_how_much():
+    c = BoostController(small_tables())  # 2500 rpm: reachable [145, 205], margins 1 and 3
+    c.update(210.0, 170.0, 2500.0)
+    assert c.last["r_c"] == 202.0 and c.last["clamp"] == 8.0
+    c.update(180.0, 170.0, 2500.0)
+    assert c.last["clamp"] == 0.0
+    c.update(140.0, 170.0, 2500.0)
+    assert c.last["clamp"] == -6.0
+
+
+def test_shipped_reference_margin_is_half_a_kpa():
+    """The shipped tables clamp 0.5 kPa below the steady boost of the shut wastegate."""
+    c = BoostController()
+    lo, hi = c.boost_range(3500.0)
+    assert c.clamp_ref(999.0, 3500.0) == pytest.approx(hi - 0.5)
 
 
 def test_gains_are_eq8():
@@ -224,7 +265,7 @@ def test_robust_ff_error_and_noise_at_3500(subset_rows):
         if r["case"] in ("ff+10%", "ff-10%"):
             assert r["overshoot_kpa"] <= 5.0 and r["time_to_1kpa_s"] <= 1.5, r
         if r["case"] == "noise":
-            assert 0.0 < r["u_std_pct"] < 3.0 and r["overshoot_kpa"] <= 1.5
+            assert 0.0 < r["u_std_pct"] < 0.75 and all(r["targets"].values()), r
 
 
 def test_grid_through_dask_one_speed(fmu_path, tmp_path):
@@ -308,17 +349,90 @@ def test_seat_rows_meet_the_feedforward_at_p_high(runner):
     assert lo == hi and shut == [0.0] * len(shut)
 
 
-def test_tune_speed_prefers_the_gentlest_pair_meeting_every_target(runner):
-    """tune_speed at 3500 rpm on a 2 x 2 candidate set: the choice meets the nominal and
-    robustness targets on its steps, and no candidate meeting them has a larger lambda."""
+def test_tune_speed_reproduces_the_shipped_choice(runner):
+    """tune_speed at 4000 rpm on candidates around the shipped choice: it picks the
+    shipped (lambda, tau_ref, g), which meets the nominal, noise and robustness targets on
+    its steps (the larger lambda, quieter, misses one); at 2500 rpm the shipped lambda is
+    larger (the noise target: the engine's gain is small there) and the integral factor > 1."""
     from validation.design import Design
     from validation.tune import tune_speed
 
-    fit = Design(runner).fit(3500.0)
+    shipped = BoostController().tables.schedule
+    j = shipped["speeds_rpm"].index(4000.0)
+    fit = Design(runner).fit(4000.0)
     base = BoostController().tables
-    lam, tau, summ = tune_speed(runner, base, fit, lambdas=(0.25, 0.4), taus=(0.08, 0.12))
-    assert summ["feasible"] and summ["worst_time_to_1kpa_s"] <= 1.2
-    # 170 -> 200 and 200 -> 170 (150 kPa is below the reachable range at 3500 rpm), +-10 %
-    assert summ["robust_misses"] == 0 and summ["robust_cases"] == 4
-    # the 0.4 s pairs meet the targets at 3500 rpm (the checked-in calibration's sweep)
-    assert lam == 0.4
+    lam, tau, g, summ = tune_speed(runner, base, fit, lambdas=(0.3, 0.4), taus=(0.12,),
+                                   gains=(1.0, 2.0))
+    assert (lam, tau, g) == (shipped["lambda_s"][j], shipped["tau_ref_s"][j],
+                             shipped["integral_factor"][j])
+    assert summ["feasible"] and summ["quiet"] and summ["worst_time_to_1kpa_s"] <= 1.2
+    assert summ["u_std_pct"] <= 0.75 * 0.9
+    # 170 -> 200 and 200 -> 170 (150 kPa is below the reachable range at 4000 rpm) with
+    # the feedforward +-10 %, and both on the big turbo
+    assert summ["robust_misses"] == 0 and summ["robust_cases"] == 6
+    k = shipped["speeds_rpm"].index(2500.0)
+    assert shipped["lambda_s"][k] > shipped["lambda_s"][j] and shipped["integral_factor"][k] > 1.0
+
+
+def test_noise_rows_meet_the_limits(fmu_path):
+    """The steady noise rows of the grid at 2000, 2500 and 4500 rpm (both noise levels)."""
+    from validation import grid
+    from validation.tune import noise_refs
+
+    c = BoostController()
+    for n in (2000.0, 2500.0, 4500.0):
+        for case in grid.NOISE_CASES:
+            p = noise_refs(c, n)[1]
+            r = grid.run_task(dict(fmu=str(fmu_path), tables=str(DEFAULT_TABLES), controller="new",
+                                   case=case, speed=n, r0=p, r1=p))
+            assert all(grid.targets(r).values()), r
+            assert r["u_std_pct"] > 0.0 and r["p_ac_std_kpa"] > 0.0
+
+
+def test_noise_limits():
+    from validation.grid import noise_limits
+
+    assert noise_limits(2500.0) == (0.75, 0.5) and noise_limits(2250.0) == (2.0, 0.5)
+    assert noise_limits(4000.0, 1.0) == (1.5, 1.0) and noise_limits(2000.0, 1.0) == (4.0, 1.0)
+
+
+@pytest.mark.parametrize("speed", (2100.0, 2500.0, 4000.0))
+def test_tracking_up_to_half_a_kpa_below_the_reachable_maximum(runner, speed):
+    """A step to the reachable maximum - 0.5 kPa is tracked to +-1 kPa (the spool-limited
+    speeds by the full-effort time + 0.5 s, as in the grid), without clamping."""
+    from validation import grid
+    from validation.loop import run_step
+
+    c = BoostController()
+    lo, hi = c.boost_range(speed)
+    r0, r1 = max(lo + 1.0, hi - 20.0), hi - 0.5
+    assert c.clamp_ref(r1, speed) == pytest.approx(r1)
+    met, tr = run_step(runner, BoostController(), speed, r0, r1)
+    assert met["final_error_kpa"] == pytest.approx(0.0, abs=1.0)
+    assert met["time_to_1kpa_s"] is not None
+    fe = grid.full_effort_time(runner, speed, r0, r1, float(tr["u_wg"][0]))
+    limit = fe + 0.5 if speed < 2500.0 else 1.2
+    assert met["time_to_1kpa_s"] <= limit, (met, fe)
+
+
+def test_step_reports_the_clamp(capsys, fmu_path):
+    """Beyond the reachable maximum the step command says by how much it clamped, in its
+    JSON and, without --json, as a warning line; inside it, nothing."""
+    from validation.__main__ import main
+
+    hi = BoostController().boost_range(2100.0)[1]
+    rc = main(["step", "--speed", "2100", "--from", "150", "--to", f"{hi + 2.0:.3f}", "--json",
+               "--fmu", str(fmu_path)])
+    d = json.loads(capsys.readouterr().out.strip())
+    assert rc == 0 and d["reference_clamped_by_kpa"][0] == 0.0
+    assert d["reference_clamped_by_kpa"][1] == pytest.approx(2.5, abs=1e-3)
+    assert any("clamped by +2.5 kPa" in w for w in d["warnings"]), d["warnings"]
+    rc = main(["step", "--speed", "2100", "--from", "150", "--to", f"{hi + 2.0:.3f}", "--fmu",
+               str(fmu_path)])
+    err = capsys.readouterr().err
+    assert rc == 0 and "warning:" in err and "clamped by +2.5 kPa" in err
+    rc = main(["step", "--speed", "2100", "--from", "150", "--to", "174.5", "--json", "--fmu",
+               str(fmu_path)])
+    d = json.loads(capsys.readouterr().out.strip())
+    assert d["reference_clamped_by_kpa"] == [0.0, 0.0] and d["warnings"] == []
+    assert abs(d["final_error_kpa"]) <= 1.0

@@ -406,6 +406,19 @@ mod tests {
         }
     }
 
+    /// A settled reference filter at `r`, the last measurement `y`, I = D = 0, the
+    /// lag and the measurement filter to start at the next sample.
+    fn at_rest(r: f64, y: f64) -> State {
+        State {
+            x: vec![r, r],
+            i: 0.0,
+            d: 0.0,
+            y_prev: Some(y),
+            u_lag: None,
+            y_f: None,
+        }
+    }
+
     fn close(a: f64, b: f64) -> bool {
         (a - b).abs() <= 1e-12 * b.abs().max(1.0)
     }
@@ -503,12 +516,8 @@ mod tests {
         // ahead of it: no planned lag, e = r_f − 162 < 0 integrates (Ki = 2 at 3000 rpm).
         let mut c = Controller::new(&tables(), 0.01);
         c.state = State {
-            x: vec![160.0, 160.0],
             i: 1.0,
-            d: 0.0,
-            y_prev: Some(162.0),
-            u_lag: None,
-            y_f: None,
+            ..at_rest(160.0, 162.0)
         };
         let s = c.update(165.0, 162.0, 3000.0);
         let e = s.r_f - 162.0;
@@ -531,14 +540,7 @@ mod tests {
         // Settled filter (not moving): e = +5 kPa is clipped to 2 → I += 2·0.01·2.
         // v = FF(170) + Kp·5 = 56.25 + 1.8 = 58.05 % is below the seat duty at the
         // measured 165 kPa, SHUT(165, 3000) = 75 %.
-        c.state = State {
-            x: vec![170.0, 170.0],
-            i: 0.0,
-            d: 0.0,
-            y_prev: Some(165.0),
-            u_lag: None,
-            y_f: None,
-        };
+        c.state = at_rest(170.0, 165.0);
         let s = c.update(170.0, 165.0, 3000.0);
         assert!(!s.moving && !s.saturated);
         assert!(close(s.v, 58.05) && close(s.u_shut, 75.0), "{s:?}");
@@ -611,12 +613,8 @@ mod tests {
         // Ki at 3000 rpm: the mean of 3·2 and 1·2 %/(kPa s).
         assert!(close(c.gains_at(3000.0).ki, 4.0));
         c.state = State {
-            x: vec![170.0, 170.0],
-            i: 0.0,
-            d: 0.0,
-            y_prev: Some(165.0),
-            u_lag: None,
             y_f: Some(165.0),
+            ..at_rest(170.0, 165.0)
         };
         // The measurement jumps to 170 kPa: y_f = 165 + 0.2·5 = 166 kPa, e = 4 kPa.
         let s = c.update(170.0, 170.0, 3000.0);

@@ -871,7 +871,11 @@ mod tests {
         assert!(log.0[0].contains("p_ref = 400.0 kPa"), "{}", log.0[0]);
         // The command is beyond the feedforward of the clamped reference (the duty that
         // holds the wastegate shut there): the valve is shut, the integrator frozen.
-        assert!(get(&m, "u_wg") > get(&m, "u_ff") + 10.0, "{}", get(&m, "u_wg"));
+        assert!(
+            get(&m, "u_wg") > get(&m, "u_ff") + 10.0,
+            "{}",
+            get(&m, "u_wg")
+        );
         let i = get(&m, "u_i");
         for k in 500..1000 {
             m.do_step(k as f64 * 0.01, 0.01, &mut log).unwrap();
