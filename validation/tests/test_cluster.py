@@ -212,15 +212,16 @@ def test_workers_import_the_installed_package_and_see_no_checkout(cluster, site,
 
 
 def test_cluster_rows_identical_to_local(cluster, fmu_path, paper_design):
-    """Both controllers, the nominal grid and the robustness rows (big_turbo included:
-    its FMU travels too) at 4000 rpm: the same rows from the cluster as in this process."""
+    """Both controllers, the nominal grid, the robustness rows (big_turbo included:
+    its FMU travels too) and the steady noise rows at 4000 rpm: the same rows from the cluster as in this process."""
     from dask.distributed import Client
 
     address, _, _ = cluster
     run = dict(speeds=SPEEDS, controllers=("new", "paper"), robust=True, design=paper_design)
     local, _ = grid.run_grid(fmu_path, DEFAULT_TABLES, local=True, **run)
     remote, _ = bounded(lambda: grid.run_grid(fmu_path, DEFAULT_TABLES, scheduler=address, **run), GRID_S)
-    assert {r["case"] for r in local} == {"nominal", "ff+10%", "ff-10%", "noise", "big_turbo"}
+    assert {r["case"] for r in local} == {"nominal", "ff+10%", "ff-10%", "noise", "big_turbo",
+                                          "noise_steady", "noise_1kpa"}
     assert {r["controller"] for r in local} == {"new", "paper"}
     assert len(remote) == len(local) >= 50
     assert strip(remote) == strip(local)
