@@ -381,15 +381,19 @@ unsafe fn instantiate<M: Model>(
         match Instance::<M>::new(logger, location, dir.as_deref(), prepare) {
             Ok(mut inst) if inst.guid() != given => {
                 // The interface matches (checked above), what the model loaded does not.
-                let origin = inst
-                    .loaded()
-                    .map_or_else(|| "its built-in data".to_string(), |l| l.origin);
-                let msg = format!(
-                    "fmi2Instantiate: GUID {given} names other data than this instance \
-                     loaded, {origin}{why}, whose GUID is {}; refusing to run with another \
-                     FMU's data",
-                    inst.guid()
-                );
+                let msg = match inst.loaded() {
+                    Some(l) => format!(
+                        "fmi2Instantiate: GUID {given} names other data than this instance \
+                         loaded, {}{why}, whose GUID is {}; refusing to run with another \
+                         FMU's data",
+                        l.origin,
+                        inst.guid()
+                    ),
+                    None => format!(
+                        "fmi2Instantiate: GUID {given} does not match this FMU's {}",
+                        inst.guid()
+                    ),
+                };
                 inst.logger.log(Status::Error, &msg);
                 std::ptr::null_mut()
             }
