@@ -285,8 +285,8 @@ def steady_p_ac(platform, fmu, resources: str, lib: pathlib.Path) -> tuple[float
 
 def test_windows_reads_the_parameter_set_from_every_rfc_8089_uri(big, engine, tmp_path):
     """Under Wine, the big-turbo FMU initializes on its own parameters.json, read
-    through each kind of file: URI, to the value linux64 computes from the same file;
-    the baseline (the fallback without resources) differs by kilopascals."""
+    through each kind of file: URI (it refuses to instantiate on any other data), to
+    the value linux64 computes from the same file; the baseline differs by kilopascals."""
     linux_big, _ = steady_p_ac(ph.LINUX64, big, uri(ph.LINUX64, big.unzipdir),
                                ph.fmu_library(big.unzipdir, ph.LINUX64, big.name))
     baseline, _ = steady_p_ac(ph.LINUX64, engine, uri(ph.LINUX64, engine.unzipdir),
@@ -297,10 +297,11 @@ def test_windows_reads_the_parameter_set_from_every_rfc_8089_uri(big, engine, tm
         p_ac, logs = steady_p_ac(ph.WIN64, big, u, dll)
         assert logs == [], f"{kind} {u}: {logs}"
         assert abs(p_ac - linux_big) <= REL * linux_big, f"{kind} {u}: {p_ac} vs {linux_big}"
-    # A share that does not exist: a warning, and the built-in baseline.
-    p_ac, logs = steady_p_ac(ph.WIN64, big, "file://nosuchserver/share/resources/", dll)
-    assert abs(p_ac - baseline) <= REL * baseline and any("not a readable folder" in ln
-                                                          for ln in logs), logs
+    # A share that does not exist: nothing is read, and the big-turbo FMU (whose GUID
+    # names its parameter set) refuses to run on the built-in baseline.
+    lines = ph.WIN64.run([dll], f"inst 0 0 r cs {big.md.guid} "
+                                "file://nosuchserver/share/resources/\n")
+    assert "inst 3 null" in lines and any("not a readable folder" in ln for ln in lines), lines
 
 
 # --- binaries checked, not run: exports and libraries ----------------------------------
