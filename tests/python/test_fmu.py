@@ -370,7 +370,9 @@ def test_instantiate_refuses_bad_arguments(any_fmu):
     assert s.fmi2Instantiate(None, 1, guid, res, cb, 0, 0) is None
     assert s.fmi2Instantiate(b"g", 1, b"{wrong}", res, cb, 0, 0) is None
     assert s.fmi2Instantiate(b"n", 1, guid, res, None, 0, 0) is None
-    # No resource location: the built-in parameter sets (tables) are used.
+    # No resource location: the built-in parameter sets (tables) are used; the
+    # big-turbo FMU, whose GUID names its own set, refuses to run on them.
     nores = s.fmi2Instantiate(b"nores", 1, guid, None, cb, 0, 0)
-    assert nores is not None
-    s.fmi2FreeInstance(nores)
+    assert (nores is None) == (any_fmu.name == "WastegateEngineBigTurbo")
+    if nores is not None:
+        s.fmi2FreeInstance(nores)
