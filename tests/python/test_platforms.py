@@ -286,7 +286,8 @@ def steady_p_ac(platform, fmu, resources: str, lib: pathlib.Path) -> tuple[float
 def test_windows_reads_the_parameter_set_from_every_rfc_8089_uri(big, engine, tmp_path):
     """Under Wine, the big-turbo FMU initializes on its own parameters.json, read
     through each kind of file: URI (it refuses to instantiate on any other data), to
-    the value linux64 computes from the same file; the baseline differs by kilopascals."""
+    the value linux64 computes from the same file; the baseline (the built-in set
+    without resources) differs by kilopascals."""
     linux_big, _ = steady_p_ac(ph.LINUX64, big, uri(ph.LINUX64, big.unzipdir),
                                ph.fmu_library(big.unzipdir, ph.LINUX64, big.name))
     baseline, _ = steady_p_ac(ph.LINUX64, engine, uri(ph.LINUX64, engine.unzipdir),
@@ -302,6 +303,11 @@ def test_windows_reads_the_parameter_set_from_every_rfc_8089_uri(big, engine, tm
     lines = ph.WIN64.run([dll], f"inst 0 0 r cs {big.md.guid} "
                                 "file://nosuchserver/share/resources/\n")
     assert "inst 3 null" in lines and any("not a readable folder" in ln for ln in lines), lines
+    # The same share with the baseline FMU: a warning, and its built-in set.
+    base_dll = ph.fmu_library(engine.unzipdir, ph.WIN64, engine.name)
+    p_ac, logs = steady_p_ac(ph.WIN64, engine, "file://nosuchserver/share/resources/", base_dll)
+    assert abs(p_ac - baseline) <= REL * baseline and any("not a readable folder" in ln
+                                                          for ln in logs), logs
 
 
 # --- binaries checked, not run: exports and libraries ----------------------------------

@@ -1,4 +1,4 @@
-//! The controller's tables: one JSON file (schema `boost-controller/2`), shared with
+//! The controller's tables: one JSON file (schema `boost-controller/3`), shared with
 //! the Python controller of `validation/` (`validation/controller.py` documents the
 //! layout and writes it with `python -m validation calibrate`).
 //!
@@ -32,7 +32,7 @@ use serde::Deserialize;
 use serde_json::Value;
 
 /// The layout this reader understands (`"schema"` of the file).
-pub const SCHEMA: &str = "boost-controller/2";
+pub const SCHEMA: &str = "boost-controller/3";
 
 /// Most reference-filter stages accepted (the state carries one value per stage).
 pub const MAX_REF_FILTER_STAGES: usize = 16;
@@ -328,6 +328,7 @@ impl Tables {
             (&s.zeta, "zeta"),
             (&s.t_s, "T_s"),
             (&s.lambda_s, "lambda_s"),
+            (&s.integral_factor, "integral_factor"),
             (&s.tau_ref_s, "tau_ref_s"),
         ] {
             same_length(xs, n, &format!("schedule.{key}"), "schedule.speeds_rpm")?;
@@ -335,19 +336,21 @@ impl Tables {
         for j in 0..n {
             let (k, zeta, t, lambda) = (s.k_kpa_per_pct[j], s.zeta[j], s.t_s[j], s.lambda_s[j]);
             let (kp, ki, kd) = imc_gains(k, zeta, t, lambda);
+            let ki = s.integral_factor[j] * ki;
             if let Some((name, g)) = [("Kp", kp), ("Ki", ki), ("Kd", kd)]
                 .into_iter()
                 .find(|&(_, g)| g.is_nan() || g.abs() > GAIN_MAX)
             {
                 return Err(format!(
                     "schedule at {} rpm (index {j}): K_kpa_per_pct = {}, zeta = {}, T_s = {}, \
-                     lambda_s = {} give the eq. 8 gain {name} = {}, outside [-{GAIN_MAX}, \
-                     {GAIN_MAX}] (a larger lambda_s or K_kpa_per_pct lowers it)",
+                     lambda_s = {}, integral_factor = {} give the eq. 8 gain {name} = {}, outside \
+                     [-{GAIN_MAX}, {GAIN_MAX}] (a larger lambda_s or K_kpa_per_pct lowers it)",
                     s.speeds_rpm[j],
                     readable(k),
                     readable(zeta),
                     readable(t),
                     readable(lambda),
+                    readable(s.integral_factor[j]),
                     readable(g)
                 ));
             }
@@ -400,6 +403,8 @@ table! {
         integrator_clip_kpa: f64, "kPa", [0, 1000];
         /// Time constant of the lagged command u_lag [s] (the actuator's eq. 6 T).
         actuator_lag_s: f64, "s", [0, 100];
+        /// Time constant τ_m of the measurement filter on p_ac [s] (0 = none).
+        meas_filter_tau_s: f64, "s", [0, 10];
     }
     nested {
         /// The gain schedule.
@@ -422,6 +427,8 @@ table! {
         t_s as "T_s": Vec<f64>, "s", [1e-3, 100];
         /// IMC closed-loop time constant λ_j [s].
         lambda_s: Vec<f64>, "s", [1e-3, 100];
+        /// Factor g_j on eq. 8's integral gain, K_i = g_j/(λ_j K_j) (1 = eq. 8).
+        integral_factor: Vec<f64>, "1", [0.1, 10];
         /// Time constant of each reference-filter stage [s].
         tau_ref_s: Vec<f64>, "s", [0, 100];
     }
