@@ -12,7 +12,7 @@
 //!
 //! ```toml
 //! [package.metadata.fmu]
-//! describe = "describe-my-model"   # its binary that runs fmi2::describe_main
+//! describe = "describe-my-model"   # its binary that runs fmi_layer::describe_main
 //! resources = "resources"          # optional: folder copied into resources/
 //! # optional: the resource file that holds an FMU's parameter set, and one FMU per
 //! # shipped set (name, file); its start values are that set's

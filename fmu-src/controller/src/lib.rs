@@ -13,4 +13,4 @@ pub mod controller;
 pub mod model;
 pub mod tables;
 
-fmi2::export_fmi2!(model::BoostController);
+fmi_layer::export_fmi2!(model::BoostController);

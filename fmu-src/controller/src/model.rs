@@ -11,8 +11,8 @@
 use crate::controller::{Controller, Sample, State};
 pub use crate::tables::TS_RANGE;
 use crate::tables::{Tables, MAX_REF_FILTER_STAGES, SPEED_RANGE_RPM};
-use fmi2::units;
-use fmi2::{
+use fmi_layer::units;
+use fmi_layer::{
     Capabilities, Causality, Initial, Kind, Log, Model, ModelInfo, Reader, RealRow, Status,
     StepError, UnitDefinition, Variability, Variable, Writer,
 };
@@ -680,7 +680,7 @@ impl Model for BoostController {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use fmi2::variables::validate_table;
+    use fmi_layer::variables::validate_table;
 
     struct Quiet;
     impl Log for Quiet {
@@ -737,7 +737,7 @@ mod tests {
     fn checked_in_model_description_is_current() {
         let checked_in = include_str!("../../../modelDescription/BoostController.xml");
         assert!(
-            checked_in == fmi2::model_description::<BoostController>(),
+            checked_in == fmi_layer::model_description::<BoostController>(),
             "modelDescription/BoostController.xml is stale: run \
              `cargo run --release -p build-fmu -- --update-model-description`"
         );

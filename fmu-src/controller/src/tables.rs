@@ -27,7 +27,7 @@
 //! ranges against these bounds).
 
 use crate::controller::imc_gains;
-use fmi2::readable;
+use fmi_layer::readable;
 use serde::Deserialize;
 use serde_json::Value;
 

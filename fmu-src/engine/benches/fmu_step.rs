@@ -1,6 +1,6 @@
 //! Cost of one fmi2DoStep through the FMU's own entry layer.
 //!
-//! Drives `fmi2::instance::Instance<WastegateEngine>` — the safe API every exported
+//! Drives `fmi_layer::instance::Instance<WastegateEngine>` — the safe API every exported
 //! C function forwards to (state machine, value checks, the model's step with its
 //! rollback copy, outputs, envelope check) — on the standard transient: throttle
 //! 100 %, 2500 rpm, u_wg square wave 30 % / 60 % with a 4 s period (30 % first),
@@ -20,8 +20,8 @@
 #[path = "common/standard.rs"]
 mod standard;
 
-use fmi2::instance::{Instance, Logger, Sink};
-use fmi2::{Model, Status};
+use fmi_layer::instance::{Instance, Logger, Sink};
+use fmi_layer::{Model, Status};
 use standard::{u_wg, T_END, U_LOW};
 use std::time::Instant;
 use wastegate_engine::model::WastegateEngine;

@@ -9,8 +9,8 @@
 #[path = "common/standard.rs"]
 mod standard;
 
-use fmi2::instance::{Instance, Logger, Sink};
-use fmi2::{Model, Status};
+use fmi_layer::instance::{Instance, Logger, Sink};
+use fmi_layer::{Model, Status};
 use standard::{u_wg, T_END, U_LOW};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicIsize, Ordering};

@@ -11,4 +11,4 @@ pub mod model;
 pub mod plant;
 pub mod solver;
 
-fmi2::export_fmi2!(model::WastegateEngine, model_exchange);
+fmi_layer::export_fmi2!(model::WastegateEngine, model_exchange);

@@ -1,5 +1,5 @@
 //! The WastegateEngine FMU: binds the [`plant`](crate::plant) to the generic
-//! [`fmi2`](fmi2) layer. Everything an importer sees is in the variable table
+//! [`fmi_layer`](fmi_layer) layer. Everything an importer sees is in the variable table
 //! built here: inputs, outputs, parameters, with units and bounds.
 
 use crate::plant::engine::{
@@ -9,8 +9,8 @@ use crate::plant::engine::{
 use crate::plant::parameters::{BASELINE_JSON, REALS, SWITCHES};
 use crate::plant::{Envelope, Inputs, Outputs, Parameters, Plant, State, N_STATES};
 use crate::solver::WarmState;
-use fmi2::units;
-use fmi2::{
+use fmi_layer::units;
+use fmi_layer::{
     Capabilities, Causality, ContinuousState, Initial, Kind, Log, Model, ModelExchange,
     ModelExchangeInfo, ModelInfo, Reader, RealRow, Status, StepError, UnitDefinition, Variability,
     Variable, Writer,
@@ -624,7 +624,7 @@ pub struct WastegateEngine {
     base: Parameters,
     /// Where `base` came from and the fingerprint of its file, which the FMU's GUID
     /// names ([`Model::loaded`]).
-    loaded: fmi2::Loaded,
+    loaded: fmi_layer::Loaded,
     /// Parameters the user set explicitly, applied over the base set.
     overrides: Vec<Override>,
     /// The effective parameters.
@@ -684,13 +684,13 @@ fn fingerprint(p: &Parameters) -> u64 {
     for s in SWITCHES {
         bytes.push(u8::from((s.get)(p)));
     }
-    fmi2::snapshot::fnv1a64(&bytes)
+    fmi_layer::snapshot::fnv1a64(&bytes)
 }
 
 /// The fingerprint of a parameter file that the FMU's GUID carries in its last 16 hex
 /// digits (FNV-1a 64 of the file's bytes, so `validation.synth` can compute it too).
 pub fn file_fingerprint(text: &str) -> u64 {
-    fmi2::snapshot::fnv1a64(text.as_bytes())
+    fmi_layer::snapshot::fnv1a64(text.as_bytes())
 }
 
 /// Read this FMU's parameter set from its resources folder, or, when the importer
@@ -698,7 +698,7 @@ pub fn file_fingerprint(text: &str) -> u64 {
 /// fingerprint. The FMI layer then refuses the instance unless the importer's GUID
 /// names that fingerprint: an FMU of another set (the bigger turbo, a user's
 /// `build-fmu --params`) never runs as the baseline when its resources are missing.
-fn read_parameters(dir: Option<&Path>) -> Result<(Parameters, fmi2::Loaded), String> {
+fn read_parameters(dir: Option<&Path>) -> Result<(Parameters, fmi_layer::Loaded), String> {
     let (origin, text) = match dir {
         Some(dir) => {
             let path = dir.join(PARAMETER_FILE);
@@ -717,7 +717,7 @@ fn read_parameters(dir: Option<&Path>) -> Result<(Parameters, fmi2::Loaded), Str
     let origin = format!("{origin}, file fingerprint {fingerprint:016x}");
     Ok((
         p,
-        fmi2::Loaded {
+        fmi_layer::Loaded {
             fingerprint,
             origin,
         },
@@ -890,7 +890,7 @@ impl Model for WastegateEngine {
     }
 
     /// The parameter file: the GUID names its fingerprint.
-    fn loaded(&self) -> Option<fmi2::Loaded> {
+    fn loaded(&self) -> Option<fmi_layer::Loaded> {
         Some(self.loaded.clone())
     }
 
@@ -1273,7 +1273,7 @@ impl ModelExchange for WastegateEngine {
 mod tests {
     use super::*;
     use crate::plant::parameters::BIG_TURBO_JSON;
-    use fmi2::variables::validate_table;
+    use fmi_layer::variables::validate_table;
 
     #[test]
     fn table_is_consistent() {
@@ -1514,7 +1514,7 @@ mod tests {
     #[test]
     fn model_exchange_states_match_the_table_and_the_solver() {
         let vars = WastegateEngine::variables();
-        fmi2::variables::validate_states(&vars, &MODEL_EXCHANGE).unwrap();
+        fmi_layer::variables::validate_states(&vars, &MODEL_EXCHANGE).unwrap();
         let nominal = rhs::nominal();
         let mut m = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
         m.use_model_exchange();
@@ -1565,10 +1565,10 @@ mod tests {
         // The baseline FMU's: the built-in set, whose fingerprint its GUID carries.
         let m = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
         let table = m.table();
-        let xml = fmi2::model_description_of::<WastegateEngine>(
+        let xml = fmi_layer::model_description_of::<WastegateEngine>(
             WastegateEngine::info(),
             &table,
-            &fmi2::guid_of(&m),
+            &fmi_layer::guid_of(&m),
         );
         assert!(
             checked_in == xml,
@@ -1624,17 +1624,17 @@ mod tests {
         // and an FMUstate of one set is refused by the other.
         let base = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
         let xml = |m: &WastegateEngine| {
-            fmi2::model_description_of::<WastegateEngine>(
+            fmi_layer::model_description_of::<WastegateEngine>(
                 WastegateEngine::info(),
                 &m.table(),
-                &fmi2::guid_of(m),
+                &fmi_layer::guid_of(m),
             )
         };
         assert_ne!(xml(&m), xml(&base));
-        let (g_big, g_base) = (fmi2::guid_of(&m), fmi2::guid_of(&base));
+        let (g_big, g_base) = (fmi_layer::guid_of(&m), fmi_layer::guid_of(&base));
         assert!(xml(&m).contains(&g_big) && xml(&base).contains(&g_base));
         assert_ne!(g_big, g_base);
-        let interface = fmi2::guid::<WastegateEngine>();
+        let interface = fmi_layer::guid::<WastegateEngine>();
         assert_eq!(g_big[..20], interface[..20]);
         assert!(g_big.ends_with(&format!(
             "{:04x}-{:012x}}}",

@@ -6,8 +6,8 @@
 //! warning formats a message), at 10 ms and 1 ms (set u_wg, doStep, get p_ac, as a
 //! master does), after a warm-up.
 
-use fmi2::instance::{Instance, Logger, Sink};
-use fmi2::{Model, Status};
+use fmi_layer::instance::{Instance, Logger, Sink};
+use fmi_layer::{Model, Status};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicU64, Ordering};
 use wastegate_engine::model::WastegateEngine;

@@ -10,4 +10,4 @@
 pub mod model;
 pub mod schedule;
 
-fmi2::export_fmi2!(model::BoostReference);
+fmi_layer::export_fmi2!(model::BoostReference);

@@ -5,8 +5,8 @@
 //! schedules' values at t (no delay, no interpolation between points).
 
 use crate::schedule::{Ramp, Signal};
-use fmi2::units;
-use fmi2::{
+use fmi_layer::units;
+use fmi_layer::{
     Capabilities, Causality, Initial, Kind, Log, Model, ModelInfo, Reader, StepError,
     UnitDefinition, Variability, Variable, Writer,
 };
@@ -392,9 +392,9 @@ impl Model for BoostReference {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use fmi2::instance::{Instance, Logger, Sink};
-    use fmi2::variables::validate_table;
-    use fmi2::Status;
+    use fmi_layer::instance::{Instance, Logger, Sink};
+    use fmi_layer::variables::validate_table;
+    use fmi_layer::Status;
 
     struct Quiet;
     impl Log for Quiet {
@@ -416,7 +416,7 @@ mod tests {
     fn checked_in_model_description_is_current() {
         let checked_in = include_str!("../../../modelDescription/BoostReference.xml");
         assert!(
-            checked_in == fmi2::model_description::<BoostReference>(),
+            checked_in == fmi_layer::model_description::<BoostReference>(),
             "modelDescription/BoostReference.xml is stale: run \
              `cargo run --release -p build-fmu -- --update-model-description`"
         );

@@ -1,4 +1,4 @@
 //! Writes BoostController's modelDescription.xml and documentation for `build-fmu`.
 fn main() -> std::process::ExitCode {
-    fmi2::describe_main::<boost_controller::model::BoostController>()
+    fmi_layer::describe_main::<boost_controller::model::BoostController>()
 }

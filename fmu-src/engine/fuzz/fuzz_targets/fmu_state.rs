@@ -8,9 +8,9 @@
 
 use libfuzzer_sys::fuzz_target;
 use std::sync::OnceLock;
-use fmi2::instance::{Instance, Logger, Sink};
-use fmi2::snapshot::{fnv1a64, frame};
-use fmi2::{Model, Status};
+use fmi_layer::instance::{Instance, Logger, Sink};
+use fmi_layer::snapshot::{fnv1a64, frame};
+use fmi_layer::{Model, Status};
 use wastegate_engine::model::WastegateEngine;
 
 type M = WastegateEngine;
@@ -40,7 +40,7 @@ fn real_refs() -> &'static [u32] {
     REFS.get_or_init(|| {
         M::variables()
             .iter()
-            .filter(|v| matches!(v.kind, fmi2::Kind::Real { .. }))
+            .filter(|v| matches!(v.kind, fmi_layer::Kind::Real { .. }))
             .map(|v| v.vr)
             .collect()
     })

@@ -1,4 +1,4 @@
 //! Writes WastegateEngine's modelDescription.xml and documentation for `build-fmu`.
 fn main() -> std::process::ExitCode {
-    fmi2::describe_main::<wastegate_engine::model::WastegateEngine>()
+    fmi_layer::describe_main::<wastegate_engine::model::WastegateEngine>()
 }

@@ -98,7 +98,7 @@ impl RealSpec {
     }
 }
 
-pub use fmi2::readable;
+pub use fmi_layer::readable;
 
 /// One Boolean parameter (a model switch).
 #[derive(Clone, Copy, Debug)]

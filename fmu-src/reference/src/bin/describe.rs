@@ -1,4 +1,4 @@
 //! Writes BoostReference's modelDescription.xml and documentation for `build-fmu`.
 fn main() -> std::process::ExitCode {
-    fmi2::describe_main::<boost_reference::model::BoostReference>()
+    fmi_layer::describe_main::<boost_reference::model::BoostReference>()
 }

@@ -398,3 +398,8 @@ pub fn describe_main<M: Model>() -> std::process::ExitCode {
         }
     }
 }
+
+/// The value reference of FMI 3.0's independent variable `time`. FMI 3 value references
+/// are global across types and a model's table uses its indices 0, 1, 2, …, so `time`
+/// takes one that no table reaches (FMI 2.0 has no such variable).
+pub const FMI3_TIME_VALUE_REFERENCE: u32 = 1_000_000;
