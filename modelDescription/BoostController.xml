@@ -1,11 +1,12 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BoostController" guid="{3dc0382b-9f27-cdca-d555-8bf906103520}" description="Discrete boost pressure controller for WastegateEngine: feedforward map + speed-scheduled IMC PID (Thomasson et al., IFAC 2009, Sec. 3.2 and eq. 8) with a reference filter and integrator management" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="boost-controller 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BoostController" guid="{3ecb5047-2092-4720-4f5b-b6389adf827a}" description="Discrete boost pressure controller for WastegateEngine: feedforward map + speed-scheduled IMC PID (Thomasson et al., IFAC 2009, Sec. 3.2 and eq. 8) with a reference filter and integrator management" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="boost-controller 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BoostController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="kPa" factor="0.001"/><DisplayUnit name="bar" factor="1e-5"/></Unit>
     <Unit name="rpm"><BaseUnit s="-1" rad="1" factor="0.10471975511965977"/></Unit>
     <Unit name="%"><BaseUnit factor="0.01"/></Unit>
     <Unit name="s"><BaseUnit s="1"/><DisplayUnit name="ms" factor="1000.0"/></Unit>
+    <Unit name="1"><BaseUnit/></Unit>
     <Unit name="%/Pa"><BaseUnit kg="-1" m="1" s="2" factor="0.01"/><DisplayUnit name="%/kPa" factor="1000.0"/></Unit>
     <Unit name="%/(Pa.s)"><BaseUnit kg="-1" m="1" s="1" factor="0.01"/><DisplayUnit name="%/(kPa.s)" factor="1000.0"/></Unit>
     <Unit name="%.s/Pa"><BaseUnit kg="-1" m="1" s="3" factor="0.01"/><DisplayUnit name="%.s/kPa" factor="1000.0"/></Unit>
@@ -78,6 +79,22 @@
     <!-- 15 -->
     <ScalarVariable name="Ts" valueReference="14" description="Sample time of the controller; not set explicitly = the tables&apos; Ts_s" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" displayUnit="ms" min="0.0001" max="1.0" nominal="0.01" start="0.01"/>
+    </ScalarVariable>
+    <!-- 16 -->
+    <ScalarVariable name="u_wg_start" valueReference="15" description="Command the first sample starts from bumplessly (the duty the engine sits at when the run starts); not set explicitly = the feedforward of the start reference, clamped to the tables&apos; u_min-u_max" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="%" min="0.0" max="100.0" nominal="50.0" start="16.719100276238695"/>
+    </ScalarVariable>
+    <!-- 17 -->
+    <ScalarVariable name="ff_error" valueReference="16" description="Robustness studies: the feedforward part made wrong by this fraction (0.1 = 10 % high) at references from ff_error_to on, right at ff_error_from, linear in between (everywhere if the two are equal); 0 = the exact map. The integrator&apos;s limits and the start output keep the exact map" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="-0.9" max="0.9" nominal="0.1" start="0.0"/>
+    </ScalarVariable>
+    <!-- 18 -->
+    <ScalarVariable name="ff_error_from" valueReference="17" description="Reference at which the feedforward error is zero (see ff_error)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa" displayUnit="kPa" min="0.0" max="2000000.0" nominal="100000.0" start="0.0"/>
+    </ScalarVariable>
+    <!-- 19 -->
+    <ScalarVariable name="ff_error_to" valueReference="18" description="Reference from which the feedforward error is the full ff_error (see ff_error)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa" displayUnit="kPa" min="0.0" max="2000000.0" nominal="100000.0" start="0.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -58,5 +58,5 @@ identification from bench data: :mod:`~validation.actuator`, :mod:`~validation.i
 """
 
 __all__ = ["fmu", "feedforward", "identification", "imc", "pid", "loop", "design",
-           "calibrate", "controller", "tune", "grid", "experiments", "plots", "report",
+           "calibrate", "controller_fmu", "tune", "grid", "experiments", "plots", "report",
            "actuator", "identify", "synth"]

@@ -42,7 +42,7 @@ import warnings
 from pathlib import Path
 
 from .design import MIN_AUTHORITY, OUT_DIR, Design, NoAuthority, OutsideEnvelope, check_speed
-from .fmu import FmuMissing, FmuRunner, default_fmu_path
+from .fmu import FmuMissing, FmuRunner, default_fmu_path, repo_root
 from .identify import DataError
 
 
@@ -106,30 +106,27 @@ def cmd_all(a):
     return 0 if n_pass == len(results) and (cal is None or cal["passed"]) else 1
 
 
-def _no_authority_new(speed, tables):
+def _no_authority_new(speed, ctl):
     """NoAuthority below the new controller's table (2000 rpm) or where u_wg moves < 10 kPa."""
-    from .controller import BoostController
-
-    c = BoostController(tables)
-    lo, hi = c.boost_range(speed)
-    if speed < c._fs[0] - 1e-9 or hi - lo < MIN_AUTHORITY:
+    first = ctl.schedule_speeds()[0]
+    lo, hi = ctl.boost_range(speed)
+    if speed < first - 1e-9 or hi - lo < MIN_AUTHORITY:
         raise NoAuthority(f"no boost control authority at {speed:g} rpm: below "
-                          f"{c._fs[0]:g} rpm the wastegate stays shut at any u_wg and the boost "
-                          f"cannot be controlled (the new controller's tables start at {c._fs[0]:g} rpm)")
+                          f"{first:g} rpm the wastegate stays shut at any u_wg and the boost "
+                          f"cannot be controlled (the new controller's tables start at {first:g} rpm)")
 
 
 def cmd_step_new(a):
     """``step --controller new``: the two-degree-of-freedom controller on its JSON tables."""
-    from .controller import BoostController, Tables
+    from .controller_fmu import DEFAULT_TABLES, TwoDofController
     from .loop import run_step
     from .plots import figure, trace_panels
 
     check_speed(a.speed)
-    tables = Tables.load(a.tables)
-    _no_authority_new(a.speed, tables)
+    ctl = TwoDofController(a.tables or DEFAULT_TABLES, ff_error=a.ff_error, ff_error_band=(a.r0, a.r1))
+    _no_authority_new(a.speed, ctl)
     runner = _runner(a.fmu)
     params = {} if a.params == "baseline" else {"parameter_set": a.params}
-    ctl = BoostController(tables, ff_error=a.ff_error, ff_error_band=(a.r0, a.r1))
     u_init = None
     if params:  # the tables are the baseline's: start at the plant's own steady state
         from .grid import steady_duty
@@ -150,7 +147,7 @@ def cmd_step_new(a):
     out.update({"controller": "new", "speed_rpm": a.speed, "from_kpa": a.r0, "to_kpa": a.r1,
                 "params": a.params, "ff_error": a.ff_error,
                 "gains": {"Kp": Kp, "Ki": Ki, "Kd": Kd, "lambda": ctl.lam_at(a.speed)},
-                "tau_ref_s": tau, "tables": str(a.tables or "validation/controller-baseline.json"),
+                "tau_ref_s": tau, "tables": str(a.tables or DEFAULT_TABLES.relative_to(repo_root())),
                 "reachable_kpa": [lo, hi], "reference_clamped_kpa": clamped,
                 "reference_clamped_by_kpa": by,
                 "warnings": notes + sorted({str(w.message) for w in caught})})
@@ -167,7 +164,7 @@ def cmd_step_new(a):
 
 def _grid_for_report(runner, out):
     """Both controllers over the step grid (dask, local cluster) for report.md."""
-    from .controller import DEFAULT_TABLES
+    from .controller_fmu import DEFAULT_TABLES
     from .grid import heatmap, run_grid, summary, summary_markdown
 
     t1 = time.time()
@@ -235,6 +232,7 @@ def cmd_step(a):
 
 def cmd_calibrate_new(a):
     """``calibrate`` (new controller): every table from the FMU -> one JSON file."""
+    from .controller_fmu import save_tables
     from .tune import calibrate_tables
 
     runner = _runner(a.fmu)
@@ -243,7 +241,7 @@ def cmd_calibrate_new(a):
     tables = calibrate_tables(runner, params, progress=print)
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    tables.save(out)
+    save_tables(tables, out)
     print(f"wrote {out} ({time.time() - t0:.1f} s)")
     runner.close()
     if a.controller_fmu:
@@ -263,14 +261,12 @@ def cmd_grid(a):
     speeds = tuple(float(s) for s in (a.speeds or GRID_SPEEDS))
     for s in speeds:
         check_speed(s)
-    tables = Path(a.tables) if a.tables else None
-    from .controller import DEFAULT_TABLES
+    from .controller_fmu import DEFAULT_TABLES, TwoDofController
 
-    tables = tables or DEFAULT_TABLES
+    tables = Path(a.tables) if a.tables else DEFAULT_TABLES
+    probe = TwoDofController(tables)
     for s in speeds:
-        from .controller import Tables
-
-        _no_authority_new(s, Tables.load(tables))
+        _no_authority_new(s, probe)
     fmu = str(a.fmu or default_fmu_path())
     if not Path(fmu).is_file():
         raise FmuMissing(f"FMU not found: {fmu} (build it, or set WASTEGATE_FMU / --fmu)")
@@ -423,7 +419,7 @@ def build_parser():
     ps.add_argument("--controller", choices=("new", "paper"), default=None,
                     help="new: 2-DOF controller on its JSON tables (default); paper: the paper's PID "
                          "(the default when --lambda is given)")
-    ps.add_argument("--tables", help="controller tables JSON (default validation/controller-baseline.json)")
+    ps.add_argument("--tables", help="controller tables JSON (default fmu-src/controller/resources/controller-baseline.json)")
     ps.add_argument("--t-post", type=float, default=6.0, help="time after the step [s]")
     ps.add_argument("--json", action="store_true", help="compact one-line JSON")
     ps.add_argument("--plot", help="write a PNG of the step")
@@ -477,7 +473,7 @@ def add_grid_parser(sub, common):
     pg.add_argument("--workers", type=int, help="local cluster workers (default: the machine's cores)")
     pg.add_argument("--local", action="store_true", help="run in this process, without dask")
     pg.add_argument("--controller", choices=("both", "new", "paper"), default="both")
-    pg.add_argument("--tables", help="controller tables JSON (default validation/controller-baseline.json)")
+    pg.add_argument("--tables", help="controller tables JSON (default fmu-src/controller/resources/controller-baseline.json)")
     pg.add_argument("--no-robust", action="store_true", help="skip the robustness rows")
     pg.add_argument("--out", default=str(OUT_DIR), help="directory for grid.png and grid.json")
 

@@ -12,7 +12,7 @@ in ``target/fmu/BoostLoop/`` (``SystemStructure.ssd``, ``OspSystemStructure.xml`
   :func:`run_ecos_isolated`),
 
 and the same experiment in Python (:func:`run_python`): validation's loop
-(:func:`validation.loop.run_step`) with :class:`validation.controller.BoostController`
+(:func:`validation.loop.run_step`) driving BoostController.fmu through fmpy
 on the tables the FMU ships, driving the system's own WastegateEngine.fmu.
 
 Timing. The engines exchange values only at communication points (Jacobi): the
@@ -126,26 +126,29 @@ def _samples(t_end: float, ts: float, h: float) -> tuple[int, int]:
     return int(round(t_end / ts)), m
 
 
-def controller_tables() -> "Tables":  # noqa: F821  (validation.controller.Tables)
+def controller_fmu_path() -> Path:
+    """The system's BoostController.fmu."""
+    return system_dir() / "resources" / "BoostController.fmu"
+
+
+def controller_tables() -> dict:
     """The tables the system's BoostController.fmu uses (the JSON file of its resources/
-    that its ``tables`` parameter names by default), as :class:`validation.controller.Tables`."""
+    that its ``tables`` parameter names by default)."""
     import json
     import zipfile
 
     from fmpy import read_model_description
 
-    from .controller import Tables
-
-    fmu = system_dir() / "resources" / "BoostController.fmu"
+    fmu = controller_fmu_path()
     md = read_model_description(str(fmu))
     name = next(v.start for v in md.modelVariables if v.name == "tables")
     with zipfile.ZipFile(fmu) as z:
-        return Tables.from_dict(json.loads(z.read(f"resources/{name}")))
+        return json.loads(z.read(f"resources/{name}"))
 
 
 def controller_ts() -> float:
     """The controller's sample time Ts [s] (its tables' ``Ts_s``)."""
-    return float(controller_tables().Ts_s)
+    return float(controller_tables()["Ts_s"])
 
 
 def _record(engine: str, n: int, m: int, h: float, step, read_y, read_u, wall0: float,
@@ -420,11 +423,11 @@ def _isolated_child(arg: str) -> None:
 
 def run_python(speed: float = 2500.0, r0: float = 150.0, r1: float = 180.0, t_pre: float = 1.0,
                t_post: float = 6.0, runner=None) -> LoopTrace:
-    """The Python loop: :func:`validation.loop.run_step` with the Python controller on the
-    FMU's tables, on the system's WastegateEngine.fmu (or ``runner``)."""
+    """The Python loop: :func:`validation.loop.run_step` driving the system's
+    BoostController.fmu (its own tables) and WastegateEngine.fmu (or ``runner``)."""
     import time
 
-    from .controller import BoostController
+    from .controller_fmu import TwoDofController
     from .fmu import FmuRunner
     from .loop import run_step
 
@@ -434,7 +437,7 @@ def run_python(speed: float = 2500.0, r0: float = 150.0, r1: float = 180.0, t_pr
         runner = FmuRunner(engine_fmu())
     wall0 = time.time()
     try:
-        c = BoostController(controller_tables())
+        c = TwoDofController(controller_tables(), controller_fmu_path())
         _, tr = run_step(runner, c, speed, r0, r1, t_pre=t_pre, t_post=t_post)
     finally:
         if own:

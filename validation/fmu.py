@@ -32,7 +32,7 @@ INPUTS = ("u_wg", "throttle", "speed")
 SPEED_ENVELOPE = (1500.0, 6000.0)
 
 
-_LOGS: dict = {}  # instance name -> list of (status, category, message)
+LOGS: dict = {}  # instance name -> list of (status, category, message)
 _CALLBACKS = None
 
 
@@ -40,7 +40,7 @@ def capture(instance_name: str, messages: list) -> None:
     """File every log message (status, category, text) of the instance named
     ``instance_name`` into ``messages``, all of them (the runner's own instances
     keep only their last 500)."""
-    _LOGS[instance_name] = messages
+    LOGS[instance_name] = messages
 
 
 def shared_callbacks():
@@ -59,7 +59,7 @@ def shared_callbacks():
 
         def logger(env, instance, status, category, message):
             name = (instance or b"").decode(errors="replace")
-            log = _LOGS.setdefault(name, [])
+            log = LOGS.setdefault(name, [])
             if len(log) >= 500 and name.startswith("validation-"):
                 del log[:100]
             log.append((int(status), (category or b"").decode(errors="replace"),
@@ -223,7 +223,7 @@ class FmuRunner(RunnerBase):
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._unzip,
                              modelIdentifier=self.md.coSimulation.modelIdentifier,
                              instanceName=self.instance_name)
-        self.log = _LOGS.setdefault(self.instance_name, [])  # (status, category, message)
+        self.log = LOGS.setdefault(self.instance_name, [])  # (status, category, message)
         self.fmu.instantiate(loggingOn=False, callbacks=shared_callbacks())
         self._out_vr = [self.vars[n].valueReference for n in OUTPUTS]
         self._in_vr = [self.vars[n].valueReference for n in INPUTS]

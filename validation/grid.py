@@ -6,8 +6,8 @@ the whole reachable range near 2000 rpm, with levels every 5 kPa), plus the
 band's ends; every step of 10-40 kPa between two levels, up and down. Each
 step runs 1 s before and 6 s after the reference step.
 
-Both controllers run the same grid: ``new`` (:class:`validation.controller.BoostController`
-on the tables JSON) and ``paper`` (today's baseline: :class:`validation.pid.BoostPID`
+Both controllers run the same grid: ``new`` (BoostController.fmu on the tables JSON,
+:class:`validation.controller_fmu.TwoDofController`) and ``paper`` (today's baseline: :class:`validation.pid.BoostPID`
 with the calibrated lambda(N), tau_f(N) of :mod:`validation.calibrate`).
 
 Robustness rows (both controllers, 2500-5500 rpm every 500 rpm, steps 150->180,
@@ -33,8 +33,8 @@ noise rows: the limits of :func:`noise_limits`. "No oscillation"
 is ``swings == 0`` (:func:`validation.loop.step_metrics`): after the overshoot, which
 its own target bounds, no excursion beyond +-1 kPa.
 
-The tasks carry what they read (:func:`shipment`): the FMUs' bytes, the controller
-tables and the paper controller's design and calibration, computed on the client. A
+The tasks carry what they read (:func:`shipment`): the FMUs' bytes (the engine's and
+BoostController.fmu), the controller tables and the paper controller's design and calibration, computed on the client. A
 worker needs the installed ``validation`` package and nothing of the client's files; it
 unpacks a shipment once (:func:`_unpack`, keyed by its content hash), loads the FMU once
 (:func:`_runner`) and re-uses both for all its tasks. ``--local`` runs the same tasks on
@@ -53,6 +53,8 @@ import warnings
 from pathlib import Path
 
 import numpy as np
+
+from .controller_fmu import TwoDofController, controller_fmu, default_controller_fmu, load_tables
 
 GRID_SPEEDS = tuple(float(s) for s in range(2000, 5501, 250))
 ROBUST_SPEEDS = (2500.0, 3000.0, 3500.0, 4000.0, 4500.0, 5000.0, 5500.0)
@@ -95,10 +97,15 @@ def _runner(fmu):
 def _tables(path):
     t = _W.get(("tables", path))
     if t is None:
-        from .controller import Tables
-
-        t = _W[("tables", path)] = Tables.load(path)
+        t = _W[("tables", path)] = load_tables(path)
     return t
+
+
+def controller_fmu_beside(fmu) -> Path:
+    """BoostController.fmu beside the engine FMU ``fmu`` (as build-fmu and a shipment
+    put it), else :func:`~validation.controller_fmu.default_controller_fmu`."""
+    p = Path(fmu).with_name("BoostController.fmu")
+    return p if p.is_file() else default_controller_fmu()
 
 
 def _design(fmu):
@@ -113,9 +120,8 @@ def _design(fmu):
 def make_controller(kind, fmu, tables_path, ff_error=0.0, band=None):
     """The controller ``kind`` ('new' or 'paper') tuned on the baseline engine."""
     if kind == "new":
-        from .controller import BoostController
-
-        return BoostController(_tables(tables_path), ff_error=ff_error, ff_error_band=band)
+        return TwoDofController(_tables(tables_path), controller_fmu(controller_fmu_beside(fmu)),
+                                ff_error=ff_error, ff_error_band=band)
     if kind == "paper":
         d = _design(fmu)
         if not d.calibration:
@@ -228,9 +234,7 @@ def robust_steps(ctl, speed):
 
 
 def tasks(fmu, tables_path, speeds=GRID_SPEEDS, controllers=("new", "paper"), robust=True):
-    from .controller import BoostController, Tables
-
-    probe = BoostController(Tables.load(tables_path))
+    probe = TwoDofController(load_tables(tables_path), controller_fmu(controller_fmu_beside(fmu)))
     big = None
     out = []
     for kind in controllers:
@@ -363,12 +367,13 @@ def shipment(fmu, tables_path, todo, design=None) -> dict:
     the controller tables, and the paper controller's design and calibration
     (``design``, default :func:`_design`; :meth:`~validation.design.Design.to_dict`, after
     :func:`_prepare_paper`). ``key``: SHA-256 of all of it (16 hex digits)."""
-    from .controller import Tables
-
     runner = _runner(fmu)
     sets = {"baseline"} | {"big_turbo" for t in todo if t["case"] == "big_turbo"}  # run_task's
     fmus = {runner.set_path(n).name: runner.set_path(n).read_bytes() for n in sorted(sets)}
-    tables = Tables.load(tables_path).to_dict()
+    if any(t["controller"] == "new" for t in todo):
+        c = controller_fmu_beside(fmu)
+        fmus["BoostController.fmu"] = c.read_bytes()
+    tables = load_tables(tables_path)
     paper = any(t["controller"] == "paper" for t in todo)
     design = (design or _design(fmu)).to_dict() if paper else None
     h = hashlib.sha256()
@@ -408,7 +413,6 @@ def _unpack(ship: dict) -> tuple[str, str]:
 
 
 def _unpack_new(ship: dict) -> tuple[str, str]:
-    from .controller import Tables
     from .design import Design
 
     folder = _scratch() / f"grid-{ship['key']}"
@@ -416,7 +420,7 @@ def _unpack_new(ship: dict) -> tuple[str, str]:
     for name, data in ship["fmus"].items():
         (folder / name).write_bytes(data)
     fmu, tables = str(folder / ship["fmu"]), f"shipment:{ship['key']}"
-    _W[("tables", tables)] = Tables.from_dict(ship["tables"])
+    _W[("tables", tables)] = ship["tables"]
     if ship["design"] is not None:
         _W[("design", fmu)] = Design.from_dict(_runner(fmu), ship["design"])
     got = _W[("shipment", ship["key"])] = (fmu, tables)

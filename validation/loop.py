@@ -53,9 +53,8 @@ def run_closed_loop(runner, controller, speed, ref_of_t, t_end, params=None, thr
         u = controller.update(r, measured(y[_IDX_PAC]), speed)
         us[k] = u
         last = controller.last
-        ext["u_ff"][k] = last["u_ff"]
-        ext["I"][k] = last["I"]
-        ext["D"][k] = last["D"]
+        for name, values in ext.items():
+            values[k] = last.get(name, math.nan)
         if k == n:
             break
         runner.set_inputs(u_wg=u)

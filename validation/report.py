@@ -83,8 +83,8 @@ def write_report(results: dict, out_dir: Path, header: dict, calibration: dict |
         lines += ["", f"Calibration passed at every speed and grid step: **{calibration['passed']}**", ""]
     if grid:
         lines += ["## Beyond the paper: the new controller beside the paper's, over the step grid", "",
-                  "new = two-degree-of-freedom feedforward + IMC-PID on `validation/controller-baseline.json` "
-                  "(`validation/controller.py`); paper = the paper's controller with the calibrated λ(N), τ_f(N) "
+                  "new = two-degree-of-freedom feedforward + IMC-PID, BoostController.fmu on its shipped tables "
+                  "(`fmu-src/controller/resources/controller-baseline.json`); paper = the paper's controller with the calibrated λ(N), τ_f(N) "
                   "above. Worst case per speed over every grid step ([heat map](grid.png)):", ""]
         lines += grid["lines"] + [""]
     md = out_dir / "report.md"

@@ -1,4 +1,5 @@
-"""Calibrate the new controller (:mod:`validation.controller`) on an FMU -> one JSON file.
+"""Calibrate the two-degree-of-freedom controller (BoostController.fmu,
+:mod:`validation.controller_fmu`) on an engine FMU -> its tables, one JSON file.
 
 1. **Feedforward** (:func:`build_feedforward`): per speed row the steady boost is
    measured on a fine duty grid (:data:`FF_DUTIES`, the FMU initialises at the
@@ -40,7 +41,7 @@ import warnings
 import numpy as np
 
 from .actuator import Actuator, shape
-from .controller import SCHEMA, BoostController, Tables
+from .controller_fmu import TwoDofController, tables_schema
 from .loop import run_closed_loop, run_step
 from .synth import actuator_of
 
@@ -57,7 +58,7 @@ NOISE_MARGIN = 0.9
 #: Length of a steady noise run [s] and the tail its statistics use [s].
 NOISE_RUN_S, NOISE_TAIL_S = 8.0, 5.0
 
-#: Global constants of the algorithm (see the module docstring of controller).
+#: Global constants of the algorithm (the tables' scalars, docs/controller.md).
 DEFAULTS = {"Ts_s": 0.01, "omega_d_rad_s": 20.0, "u_min_pct": 0.0, "u_max_pct": 100.0,
             "ref_margin_low_kpa": 1.0, "ref_margin_high_kpa": 0.5, "ref_filter_stages": 2,
             "freeze_band_kpa": 0.5, "integrator_clip_kpa": 3.0, "actuator_lag_s": 0.25,
@@ -140,7 +141,15 @@ def _ff_tables(rows):
 def _probe_controller(ff):
     sched = {"speeds_rpm": [2000.0], "K_kpa_per_pct": [1.0], "zeta": [1.0], "T_s": [0.1],
              "lambda_s": [1.0], "integral_factor": [1.0], "tau_ref_s": [0.0]}
-    return BoostController(Tables(**DEFAULTS, schedule=sched, feedforward=ff))
+    return TwoDofController(tables_of(DEFAULTS, sched, ff))
+
+
+def tables_of(consts: dict, schedule: dict, feedforward: dict, source=None) -> dict:
+    """The tables file (a dict of the FMU's layout) of these parts."""
+    d = {"schema": tables_schema(), **consts, "schedule": schedule, "feedforward": feedforward}
+    if source is not None:
+        d["source"] = source
+    return d
 
 
 def build_feedforward(runner, params=None, speeds=FF_SPEEDS, tol=0.3, min_spacing=31.25,
@@ -177,12 +186,11 @@ def reference_band(ctl, speed, lo_lim=150.0, hi_lim=200.0):
     """(a, b) [kPa]: the references the targets are stated for at ``speed``: inside
     [lo_lim, hi_lim] and the clamped reachable range; where that leaves less than 10 kPa
     (near 2000 rpm, where the turbo tops out at ~160 kPa) the whole reachable range."""
-    lo, hi = ctl.boost_range(speed)
-    t = ctl.tables
-    a = max(lo_lim, lo + t.ref_margin_low_kpa)
-    b = min(hi_lim, hi - t.ref_margin_high_kpa)
+    lo, hi = ctl.reference_range(speed)
+    a = max(lo_lim, lo)
+    b = min(hi_lim, hi)
     if b - a < 10.0:
-        a = lo + t.ref_margin_low_kpa
+        a = lo
     return a, b
 
 
@@ -209,10 +217,8 @@ def schedule_tables(fits, lambdas, taus, gains=None):
             "tau_ref_s": [float(x) for x in taus]}
 
 
-def single_speed_tables(base: Tables, fit, lam, tau, g=1.0) -> Tables:
-    d = base.to_dict()
-    d["schedule"] = schedule_tables([fit], [lam], [tau], [g])
-    return Tables.from_dict(d)
+def single_speed_tables(base: dict, fit, lam, tau, g=1.0) -> dict:
+    return {**base, "schedule": schedule_tables([fit], [lam], [tau], [g])}
 
 
 def steady_noise(runner, ctl, speed, p_ref, sigma, params=None, seed=0, t_end=NOISE_RUN_S,
@@ -300,7 +306,7 @@ def robust_misses(runner, ctl_of, speed, steps, params=None, t_post=5.5, big=())
     return misses
 
 
-def tune_speed(runner, base: Tables, fit, params=None, lambdas=LAMBDAS, taus=TAUS,
+def tune_speed(runner, base: dict, fit, params=None, lambdas=LAMBDAS, taus=TAUS,
                gains=INTEGRAL_FACTORS, limits=None, t_post=5.5):
     """(lambda, tau_ref, g, summary) at one speed: see the module docstring."""
     from .grid import NOMINAL_T1_S, SPOOL_LIMITED_BELOW, full_effort_time, robust_steps
@@ -309,7 +315,7 @@ def tune_speed(runner, base: Tables, fit, params=None, lambdas=LAMBDAS, taus=TAU
     if limits is None:  # spool-limited below 2500 rpm: no error-at-5-s target there
         limits = ({"overshoot_kpa": 0.9, "error_at_5s_kpa": 1.0} if speed < 2500.0 else
                   {"overshoot_kpa": 1.2, "error_at_5s_kpa": 0.15, "time_to_1kpa_s": NOMINAL_T1_S})
-    probe = BoostController(single_speed_tables(base, fit, 1.0, 0.0))
+    probe = TwoDofController(single_speed_tables(base, fit, 1.0, 0.0))
     steps = tuning_steps(probe, speed)
     rsteps = robust_steps(probe, speed) if speed >= SPOOL_LIMITED_BELOW else []
     big = big_turbo_cases(runner, speed, rsteps) if not params else []
@@ -322,8 +328,8 @@ def tune_speed(runner, base: Tables, fit, params=None, lambdas=LAMBDAS, taus=TAU
     best = None
     for lam in sorted(lambdas, reverse=True):
         for g in gains:
-            quiet, u_std, p_std = noise_score(runner, lambda: BoostController(
-                single_speed_tables(base, fit, lam, 0.1, g)), speed, params)
+            noisy = TwoDofController(single_speed_tables(base, fit, lam, 0.1, g))
+            quiet, u_std, p_std = noise_score(runner, lambda: noisy, speed, params)
             if not quiet and best is not None and not best[0][0] and not best[0][1]:
                 continue  # noisier than a candidate already meeting the nominal and noise targets
             for tau in taus:
@@ -332,13 +338,13 @@ def tune_speed(runner, base: Tables, fit, params=None, lambdas=LAMBDAS, taus=TAU
                     warnings.simplefilter("ignore")
                     mets = []
                     for a, b in steps:
-                        mets.append(run_step(runner, BoostController(tables), speed, a, b,
+                        mets.append(run_step(runner, TwoDofController(tables), speed, a, b,
                                              t_post=t_post, params=params)[0])
                         if not meets(mets[-1], limits):
                             break
                     ok, wt, iae = score(mets, limits)
                     ok = ok and len(mets) == len(steps)
-                    miss = robust_misses(runner, lambda fe, band: BoostController(
+                    miss = robust_misses(runner, lambda fe, band: TwoDofController(
                         tables, ff_error=fe, ff_error_band=band), speed, rsteps, params,
                         t_post=t_post, big=big) if ok else n_cases
                 over = max(m["overshoot_kpa"] for m in mets)
@@ -359,8 +365,9 @@ def tune_speed(runner, base: Tables, fit, params=None, lambdas=LAMBDAS, taus=TAU
 
 
 def calibrate_tables(runner, params=None, design=None, progress=None, tune=True,
-                     sched_speeds=SCHED_SPEEDS, **overrides) -> Tables:
-    """Every table of the new controller from the FMU (see the module docstring)."""
+                     sched_speeds=SCHED_SPEEDS, **overrides) -> dict:
+    """Every table of the two-degree-of-freedom controller from the FMU (see the module
+    docstring)."""
     from .design import Design
 
     params = dict(params or {})
@@ -372,8 +379,7 @@ def calibrate_tables(runner, params=None, design=None, progress=None, tune=True,
                  f"the rows, {acc['max_error_between_rows_kpa']:.2f} kPa between")
     fits = design.fits(list(sched_speeds))
     consts = {**DEFAULTS, "actuator_lag_s": act.t_wg, **overrides}
-    base = Tables(**consts, schedule=schedule_tables(fits, [0.3] * len(fits), [0.2] * len(fits)),
-                  feedforward=ff)
+    base = tables_of(consts, schedule_tables(fits, [0.3] * len(fits), [0.2] * len(fits)), ff)
     lams, taus, gis, rows = [], [], [], []
     for f in fits:
         if tune:
@@ -389,6 +395,5 @@ def calibrate_tables(runner, params=None, design=None, progress=None, tune=True,
     src = {"fmu_guid": runner.guid, "fmu_sha256_16": runner.digest,
            "parameters": params or {"parameter_set": "baseline"},
            "created": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
-           "feedforward_accuracy": acc, "tuning": rows, "schema": SCHEMA}
-    return Tables(**consts, schedule=schedule_tables(fits, lams, taus, gis), feedforward=ff,
-                  source=src)
+           "feedforward_accuracy": acc, "tuning": rows, "schema": tables_schema()}
+    return tables_of(consts, schedule_tables(fits, lams, taus, gis), ff, src)

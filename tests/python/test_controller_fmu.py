@@ -260,14 +260,14 @@ def test_simulate_fmu_with_a_reference_step(controller):
 
 def test_a_controller_fmu_with_other_tables(controller, tmp_path):
     """validation.controller_fmu: the built FMU with its tables replaced is a valid FMU
-    that runs the new tables (halving lambda doubles every gain of eq. 8)."""
+    that runs the new tables (halving lambda doubles every gain of eq. 8); tables the FMU
+    refuses are refused before writing."""
     from fmpy.validation import validate_fmu
-    from validation.controller import Tables
-    from validation.controller_fmu import write_controller_fmu
 
-    shipped = pathlib_resources(controller) / "controller-baseline.json"
-    t = Tables.load(shipped)
-    t.schedule["lambda_s"] = [x / 2 for x in t.schedule["lambda_s"]]
+    from validation.controller_fmu import load_tables, write_controller_fmu
+
+    t = load_tables(pathlib_resources(controller) / "controller-baseline.json")
+    t["schedule"]["lambda_s"] = [x / 2 for x in t["schedule"]["lambda_s"]]
     out = write_controller_fmu(t, tmp_path / "Retuned.fmu", src=controller.path)
     assert validate_fmu(str(out)) == []
     from conftest import Fmu
@@ -285,6 +285,37 @@ def test_a_controller_fmu_with_other_tables(controller, tmp_path):
         s.freeInstance()
     for old, new in zip(*gains):
         assert new == pytest.approx(2 * old, rel=1e-12)
-    t.Ts_s = 0.02
+    bad = dict(t, Ts_s=0.02)
     with pytest.raises(ValueError, match="Ts"):
+        write_controller_fmu(bad, tmp_path / "Bad.fmu", src=controller.path)
+    t["schedule"]["lambda_s"][2] = -0.3
+    with pytest.raises(ValueError, match="lambda_s"):
         write_controller_fmu(t, tmp_path / "Bad.fmu", src=controller.path)
+    assert not (tmp_path / "Bad.fmu").exists()
+
+
+def test_start_duty_and_feedforward_error_parameters(controller):
+    """u_wg_start: the first sample starts bumplessly from it (not the feedforward);
+    ff_error scales the feedforward part over its band (full beyond ff_error_to)."""
+    vr = controller.vr
+    s = slave(controller, "params")
+    start(s, vr)
+    u_ff0 = s.getReal([vr["u_wg"]])[0]
+    s.reset()
+    s.setupExperiment(startTime=0.0)
+    s.setReal([vr["u_wg_start"]], [u_ff0 + 7.0])
+    s.enterInitializationMode()
+    s.setReal([vr["p_ref"], vr["p_ac"], vr["speed"]], [150e3, 150e3, 2500.0])
+    s.exitInitializationMode()
+    assert s.getReal([vr["u_wg"]])[0] == pytest.approx(u_ff0 + 7.0)
+    s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
+    assert s.getReal([vr["u_wg"]])[0] == pytest.approx(u_ff0 + 7.0, abs=1e-9)
+    s.reset()
+    s.setupExperiment(startTime=0.0)
+    s.setReal([vr["ff_error"], vr["ff_error_from"], vr["ff_error_to"]], [0.1, 140e3, 145e3])
+    s.enterInitializationMode()
+    s.setReal([vr["p_ref"], vr["p_ac"], vr["speed"]], [150e3, 150e3, 2500.0])
+    s.exitInitializationMode()
+    s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
+    assert s.getReal([vr["u_ff"]])[0] == pytest.approx(1.1 * u_ff0, rel=1e-12)
+    s.freeInstance()

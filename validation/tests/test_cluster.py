@@ -27,7 +27,7 @@ from pathlib import Path
 import pytest
 
 from validation import grid
-from validation.controller import DEFAULT_TABLES
+from validation.controller_fmu import DEFAULT_TABLES
 from validation.fmu import repo_root
 
 ROOT = repo_root()
@@ -129,7 +129,7 @@ def site(tmp_path_factory):
     subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-build-isolation", "--no-deps",
                     "--target", str(site), str(src)], check=True, timeout=300,
                    stdout=subprocess.DEVNULL)
-    assert (site / "validation" / "grid.py").is_file() and (site / "validation" / "controller-baseline.json").is_file()
+    assert (site / "validation" / "grid.py").is_file() and (site / "validation" / "controller_fmu.py").is_file()
     return site
 
 

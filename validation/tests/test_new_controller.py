@@ -1,5 +1,9 @@
-"""The new controller (validation.controller): the per-sample algorithm against hand values,
-the checked-in tables, and the issue's targets on a subset of the grid (FMU)."""
+"""The two-degree-of-freedom controller (BoostController.fmu driven by
+validation.controller_fmu) in the closed loop on the engine FMU: feedforward accuracy,
+the grid's targets on a subset, the tuning, noise and the clamp. (The per-sample
+algorithm is tested against hand values in fmu-src/controller, the FMU's interface in
+tests/python/test_controller_fmu.py.)"""
+
 from __future__ import annotations
 
 import json
@@ -7,196 +11,7 @@ import math
 
 import pytest
 
-from validation.controller import DEFAULT_TABLES, SCHEMA, BoostController, Tables, lerp
-
-
-def small_tables(**kw) -> Tables:
-    """One schedule speed, two feedforward rows (2000, 3000 rpm), three points per row."""
-    d = {"schema": SCHEMA, "Ts_s": 0.01, "omega_d_rad_s": 20.0, "u_min_pct": 0.0,
-         "u_max_pct": 100.0, "ref_margin_low_kpa": 1.0, "ref_margin_high_kpa": 3.0,
-         "ref_filter_stages": 2, "freeze_band_kpa": 1.0, "integrator_clip_kpa": 3.0,
-         "actuator_lag_s": 0.09, "meas_filter_tau_s": 0.0,
-         "schedule": {"speeds_rpm": [2500.0], "K_kpa_per_pct": [2.0], "zeta": [0.5],
-                      "T_s": [0.2], "lambda_s": [0.5], "integral_factor": [1.0], "tau_ref_s": [0.1]},
-         "feedforward": {"speeds_rpm": [2000.0, 3000.0], "p_low_kpa": [140.0, 150.0],
-                         "p_high_kpa": [160.0, 250.0],
-                         "u_pct": [[10.0, 20.0, 40.0], [20.0, 40.0, 60.0]],
-                         "u_shut_pct": [[30.0, 35.0, 40.0], [40.0, 50.0, 60.0]]}}
-    d.update(kw)
-    return Tables.from_dict(d)
-
-
-def test_lerp_hand_values():
-    xs, vs = [0.0, 1.0, 3.0], [0.0, 10.0, 30.0]
-    assert lerp(xs, vs, 0.5) == 5.0 and lerp(xs, vs, 2.0) == 20.0
-    assert lerp(xs, vs, -1.0) == 0.0 and lerp(xs, vs, 9.0) == 30.0  # clamped
-    assert lerp(xs, vs, 1.0) == 10.0
-
-
-def test_feedforward_interpolates_in_normalised_pressure():
-    c = BoostController(small_tables())
-    # 2500 rpm: lo = 145, hi = 205; p = 175 -> s = 0.5 -> rows give 20 and 40 -> 30 %
-    assert c.boost_range(2500.0) == (145.0, 205.0)
-    assert c.ff(175.0, 2500.0) == pytest.approx(30.0)
-    # s = 0.25 -> row 0: 15, row 1: 30 -> 22.5 %
-    assert c.ff(160.0, 2500.0) == pytest.approx(22.5)
-    assert c.ff(100.0, 2000.0) == 10.0 and c.ff(999.0, 3000.0) == 60.0
-    assert c.bottom_duty(2500.0) == pytest.approx(15.0)
-    # the seat duty on the same grid: s = 0.5 -> 35 and 50 -> 42.5 %; at p_high it is
-    # FF(hi) (the steady valve is shut there)
-    assert c.shut_duty(175.0, 2500.0) == pytest.approx(42.5)
-    assert c.shut_duty(205.0, 2500.0) == pytest.approx(c.ff(205.0, 2500.0)) == pytest.approx(50.0)
-
-
-def test_reference_clamped_to_reachable_range():
-    c = BoostController(small_tables())
-    assert c.clamp_ref(300.0, 2500.0) == 202.0 and c.clamp_ref(100.0, 2500.0) == 146.0
-    assert c.clamp_ref(170.0, 2500.0) == 170.0
-
-
-def test_measurement_filter_and_integral_factor_by_hand():
-    """tau_m = 0.04 s at Ts = 0.01 s: c = 0.2; the PID acts on y_f. g = 3: Ki = 3/(lambda K)."""
-    sched = {"speeds_rpm": [2500.0], "K_kpa_per_pct": [2.0], "zeta": [0.5], "T_s": [0.2],
-             "lambda_s": [0.5], "integral_factor": [3.0], "tau_ref_s": [0.1]}
-    c = BoostController(small_tables(meas_filter_tau_s=0.04, schedule=sched, freeze_band_kpa=1e9))
-    Kp, Ki, Kd, _ = c.gains_at(2500.0)
-    assert Ki == pytest.approx(3.0) and Kp == pytest.approx(0.2) and Kd == pytest.approx(0.04)
-    c.initialise(170.0, 165.0, 2500.0, 30.0)
-    I0 = c.I
-    c.update(170.0, 170.0, 2500.0)  # the measurement jumps by 5 kPa
-    assert c.last["y_f"] == pytest.approx(166.0)  # 165 + 0.2 * 5
-    # D on y_f: (0 - Kd (166 - 165)) / (Tf + Ts), Tf = 0.05; P on e = 170 - 166
-    assert c.D == pytest.approx(-0.04 / 0.06)
-    assert c.last["P"] == pytest.approx(0.2 * 4.0)
-    assert c.I - I0 == pytest.approx(3.0 * 0.01 * 3.0)  # Ki Ts clip(4, 3)
-    c.update(170.0, 170.0, 2500.0)
-    assert c.last["y_f"] == pytest.approx(166.8)
-    # tau_m = 0: y_f is the measurement
-    c0 = BoostController(small_tables())
-    c0.initialise(170.0, 165.0, 2500.0, 30.0)
-    c0.update(170.0, 168.0, 2500.0)
-    assert c0.last["y_f"] == 168.0
-
-
-def test_clamp_says_by_how_much():
-    c = BoostController(small_tables())  # 2500 rpm: reachable [145, 205], margins 1 and 3
-    c.update(210.0, 170.0, 2500.0)
-    assert c.last["r_c"] == 202.0 and c.last["clamp"] == 8.0
-    c.update(180.0, 170.0, 2500.0)
-    assert c.last["clamp"] == 0.0
-    c.update(140.0, 170.0, 2500.0)
-    assert c.last["clamp"] == -6.0
-
-
-def test_shipped_reference_margin_is_half_a_kpa():
-    """The shipped tables clamp 0.5 kPa below the steady boost of the shut wastegate."""
-    c = BoostController()
-    lo, hi = c.boost_range(3500.0)
-    assert c.clamp_ref(999.0, 3500.0) == pytest.approx(hi - 0.5)
-
-
-def test_gains_are_eq8():
-    c = BoostController(small_tables())
-    Kp, Ki, Kd, tau = c.gains_at(2500.0)
-    d = 0.5 * 2.0
-    assert (Kp, Ki, Kd, tau) == pytest.approx((2 * 0.2 * 0.5 / d, 1 / d, 0.04 / d, 0.1))
-
-
-def test_bumpless_start_and_frozen_integrator_during_the_planned_transient():
-    c = BoostController(small_tables())
-    c.initialise(170.0, 168.0, 2500.0, 33.0)
-    I0 = c.I
-    assert c.update(170.0, 168.0, 2500.0) == pytest.approx(33.0)
-    assert c.I - I0 == pytest.approx(1.0 * 0.01 * 2.0)  # Ki Ts e: not moving, inside the authority
-    c.initialise(170.0, 170.0, 2500.0, c.feedforward(170.0, 2500.0))
-    I_start = c.I
-    frozen = []
-    for _ in range(200):  # step to 190 kPa, plant held at 170 kPa (behind the reference)
-        c.update(190.0, 170.0, 2500.0)
-        frozen.append(c.last["frozen"])
-    # two continuous lags of 0.1 s come within 1 kPa of a 20 kPa step after 0.474 s
-    # (exp(-x)(1 + x) = 0.05); the discrete filter is close to that
-    first_free = frozen.index(False)
-    assert 44 <= first_free <= 52 and not any(frozen[first_free:])
-    # afterwards the command, FF(190) + Kp 20 = 40 + 4 = 44 %, is beyond the seat duty at
-    # the boost held at 170 kPa (41.25 %): the valve is shut, the integrator still holds
-    assert c.last["v"] == pytest.approx(44.0, abs=0.01) and c.last["saturated"]
-    assert c.last["u_shut"] == pytest.approx(41.25) and c.I == I_start
-    # reference filter: two stages a = Ts/(tau+Ts) = 1/11, by hand for the first sample
-    c.initialise(170.0, 170.0, 2500.0, 30.0)
-    c.update(190.0, 170.0, 2500.0)
-    a = 0.01 / 0.11
-    x1 = 170.0 + a * 20.0
-    assert c.last["r_f"] == pytest.approx(170.0 + a * (x1 - 170.0))
-
-
-def test_a_boost_ahead_of_the_moving_reference_integrates():
-    """While the filtered reference still moves up, a boost above it is no planned lag
-    (the feedforward is too high): it integrates; a boost below it is frozen."""
-    c = BoostController(small_tables())
-    c.initialise(170.0, 170.0, 2500.0, c.feedforward(170.0, 2500.0))
-    I0 = c.I
-    c.update(190.0, 172.0, 2500.0)  # r_f = 170.17 < y: ahead
-    e = c.last["r_f"] - 172.0
-    assert not c.last["frozen"] and e < 0 and c.I - I0 == pytest.approx(1.0 * 0.01 * e)
-    c.initialise(170.0, 170.0, 2500.0, c.feedforward(170.0, 2500.0))
-    I0 = c.I
-    c.update(190.0, 169.0, 2500.0)  # behind: the planned lag
-    assert c.last["frozen"] and c.I == I0
-
-
-def test_integrator_clip_and_conditional_integration():
-    c = BoostController(small_tables(freeze_band_kpa=1e9))  # never frozen by the filter
-    c.initialise(170.0, 170.0, 2500.0, c.feedforward(170.0, 2500.0))
-    I0 = c.I
-    c.update(170.0, 160.0, 2500.0)  # e = +10 kPa, clipped to 3
-    assert c.I - I0 == pytest.approx(1.0 * 0.01 * 3.0)
-    c.initialise(200.0, 150.0, 2500.0, 100.0)  # v far beyond the seat duty and e > 0: frozen
-    I1 = c.I
-    c.update(200.0, 150.0, 2500.0)
-    assert c.last["v"] > 50.0 and c.I == I1 and c.last["saturated"]
-
-
-def test_integrator_frozen_while_the_valve_is_held_on_its_seat():
-    """At 2500 rpm, y = 160 kPa: SHUT(160) = 0.5 (32.5 + 45) = 38.75 % (s = 0.25) while
-    FF(hi) = 50 %. A command of 45 % holds the valve shut at this boost: frozen (the old
-    FF(hi) rule integrated here). The lag (b = 0.01/0.1) keeps it frozen after the
-    command drops below the seat duty, until the lagged command follows."""
-    c = BoostController(small_tables(freeze_band_kpa=1e9))
-    assert c.shut_duty(160.0, 2500.0) == pytest.approx(38.75)
-    c.initialise(170.0, 160.0, 2500.0, 45.0)
-    I0 = c.I
-    assert c.update(170.0, 160.0, 2500.0) == pytest.approx(45.0)
-    assert c.last["saturated"] and c.I == I0
-    c.initialise(170.0, 160.0, 2500.0, 35.0)  # below the seat duty, lag settled: integrates
-    I0 = c.I
-    c.update(170.0, 160.0, 2500.0)
-    assert not c.last["saturated"] and c.I - I0 == pytest.approx(1.0 * 0.01 * 3.0)
-    c.u_lag = 45.0  # the valve still on its seat: 45 + 0.1 (u - 45) ~ 44 % > 38.75 %
-    I1 = c.I
-    u = c.update(170.0, 160.0, 2500.0)
-    assert u == pytest.approx(35.03)  # 35 % + the last sample's Ki Ts e
-    assert c.last["u_lag"] == pytest.approx(45.0 + 0.1 * (u - 45.0)) and c.last["saturated"]
-    assert c.I == I1
-
-
-def test_tables_refuse_other_schema_and_bad_lengths():
-    with pytest.raises(ValueError, match="schema"):
-        small_tables(schema="boost-controller/0")
-    with pytest.raises(ValueError, match="lambda"):
-        small_tables(schedule={"speeds_rpm": [2500.0], "K_kpa_per_pct": [2.0], "zeta": [0.5],
-                               "T_s": [0.2], "lambda_s": [0.5, 1.0], "tau_ref_s": [0.1]})
-
-
-def test_checked_in_tables_load_and_are_documented():
-    d = json.loads(DEFAULT_TABLES.read_text())
-    assert d["schema"] == SCHEMA
-    t = Tables.load()
-    assert t.feedforward["speeds_rpm"][0] == 2000.0 and t.feedforward["speeds_rpm"][-1] == 5500.0
-    assert all(math.isfinite(x) for row in t.feedforward["u_pct"] for x in row)
-    import validation.controller as mod
-    for key in d:  # every field of the file is described in the module docstring
-        assert f'"{key}"' in mod.__doc__, key
+from validation.controller_fmu import DEFAULT_TABLES, TwoDofController
 
 
 # -- on the FMU ---------------------------------------------------------------
@@ -204,7 +19,7 @@ def test_checked_in_tables_load_and_are_documented():
 def test_feedforward_accurate_to_half_a_kpa_between_rows(runner):
     from validation.tune import ff_errors
 
-    c = BoostController()
+    c = TwoDofController()
     for n in (2031.25, 2140.0, 2210.0, 2400.0, 2625.0, 3125.0, 4375.0, 5375.0):
         lo, hi = c.boost_range(n)
         refs = [r for r in (lo + 2, 150.0, 165.0, 180.0, 195.0, 200.0) if lo + 1 <= r <= min(hi - 3, 200)]
@@ -220,7 +35,7 @@ def subset_rows(fmu_path):
     """Nominal grid at SUBSET, ff +-10 % and noise at 3500 rpm, in this process (~20 s)."""
     from validation import grid
 
-    c = BoostController()
+    c = TwoDofController()
     rows = []
     for n in SUBSET:
         steps = grid.grid_steps(c, n)
@@ -371,10 +186,10 @@ def test_tune_speed_reproduces_the_shipped_choice(runner):
     from validation.design import Design
     from validation.tune import tune_speed
 
-    shipped = BoostController().tables.schedule
+    shipped = TwoDofController().tables["schedule"]
     j = shipped["speeds_rpm"].index(4000.0)
     fit = Design(runner).fit(4000.0)
-    base = BoostController().tables
+    base = TwoDofController().tables
     lam, tau, g, summ = tune_speed(runner, base, fit, lambdas=(0.3, 0.4), taus=(0.12,),
                                    gains=(1.0, 2.0))
     assert (lam, tau, g) == (shipped["lambda_s"][j], shipped["tau_ref_s"][j],
@@ -393,7 +208,7 @@ def test_noise_rows_meet_the_limits(fmu_path):
     from validation import grid
     from validation.tune import noise_refs
 
-    c = BoostController()
+    c = TwoDofController()
     for n in (2000.0, 2500.0, 4500.0):
         for case in grid.NOISE_CASES:
             p = noise_refs(c, n)[1]
@@ -418,11 +233,11 @@ def test_tracking_up_to_half_a_kpa_below_the_reachable_maximum(runner, speed):
     from validation import grid
     from validation.loop import run_step
 
-    c = BoostController()
+    c = TwoDofController()
     lo, hi = c.boost_range(speed)
     r0, r1 = max(lo + 1.0, hi - 20.0), hi - 0.5
     assert c.clamp_ref(r1, speed) == pytest.approx(r1)
-    met, tr = run_step(runner, BoostController(), speed, r0, r1)
+    met, tr = run_step(runner, TwoDofController(), speed, r0, r1)
     assert met["final_error_kpa"] == pytest.approx(0.0, abs=1.0)
     assert met["time_to_1kpa_s"] is not None
     fe = grid.full_effort_time(runner, speed, r0, r1, float(tr["u_wg"][0]))
@@ -437,7 +252,7 @@ def test_step_reports_the_clamp(capsys, fmu_path):
     JSON and, without --json, as a warning line; inside it, nothing."""
     from validation.__main__ import main
 
-    hi = BoostController().boost_range(2100.0)[1]
+    hi = TwoDofController().boost_range(2100.0)[1]
     rc = main(["step", "--speed", "2100", "--from", "150", "--to", f"{hi + 2.0:.3f}", "--json",
                "--fmu", str(fmu_path)])
     d = json.loads(capsys.readouterr().out.strip())

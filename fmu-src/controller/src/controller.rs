@@ -1,8 +1,7 @@
 //! The boost controller, one sample at a time: a two-degree-of-freedom feedforward +
 //! IMC-tuned, speed-scheduled PID (the paper's Sec. 3.2 structure, eq. 8 gains).
 //!
-//! It is the algorithm of `validation/controller.py`, line by line in the same
-//! arithmetic order, so that both give the same numbers from the same tables. All
+//! It is the only implementation of the algorithm (`validation` drives the FMU). All
 //! pressures here are in kPa, duty cycles in %, speed in rpm, times in s; the FMU
 //! ([`crate::model`]) converts at its boundary (Pa → kPa by `· 1e-3`, as the Python
 //! runner does).
@@ -160,6 +159,34 @@ pub struct State {
     pub y_f: Option<f64>,
 }
 
+/// A feedforward that is wrong by `relative` (0.1 = the map reads 10 % high) at
+/// references from `to_kpa` on, right at `from_kpa`, linear in between (the
+/// robustness studies' "map wrong at the target, right at the start"); with
+/// `from_kpa == to_kpa` wrong by `relative` everywhere. It scales u_ff only: the
+/// integrator's limits (SHUT, FF(lo)) and the start output use the exact map.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FeedforwardError {
+    pub relative: f64,
+    pub from_kpa: f64,
+    pub to_kpa: f64,
+}
+
+impl FeedforwardError {
+    /// The duty `u` [%] of the exact map at reference `r` [kPa], made wrong.
+    fn apply(&self, u: f64, r: f64) -> f64 {
+        if self.relative == 0.0 {
+            return u;
+        }
+        let (a, b) = (self.from_kpa, self.to_kpa);
+        let e = if b != a {
+            self.relative * ((r - a) / (b - a)).clamp(0.0, 1.0)
+        } else {
+            self.relative
+        };
+        u * (1.0 + e)
+    }
+}
+
 /// The algorithm on one set of tables and a sample time.
 #[derive(Clone, Debug)]
 pub struct Controller {
@@ -171,6 +198,8 @@ pub struct Controller {
     kd: Vec<f64>,
     /// Normalised pressures s_k = k/(M − 1) of the feedforward rows.
     sk: Vec<f64>,
+    /// The feedforward error of a robustness study (none by default).
+    pub ff_error: FeedforwardError,
     pub state: State,
 }
 
@@ -197,6 +226,7 @@ impl Controller {
             ki,
             kd,
             sk: (0..m).map(|k| k as f64 / (m - 1) as f64).collect(),
+            ff_error: FeedforwardError::default(),
             state: State::default(),
         }
     }
@@ -277,6 +307,12 @@ impl Controller {
         self.ff(self.clamp_ref(p_ref, speed), speed)
     }
 
+    /// The feedforward part u_ff at the reference `r` [kPa]: FF(r, N) with the
+    /// [`FeedforwardError`] of a robustness study applied.
+    fn u_ff(&self, r: f64, speed: f64) -> f64 {
+        self.ff_error.apply(self.ff(r, speed), r)
+    }
+
     /// u_bot = FF(lo, N) [%]: below it the steady boost cannot fall further.
     pub fn bottom_duty(&self, speed: f64) -> f64 {
         self.ff(self.boost_range(speed).0, speed)
@@ -299,7 +335,7 @@ impl Controller {
         self.state.y_f = Some(p_ac);
         self.state.u_lag = Some(u_now);
         let kp = self.gains_at(speed).kp;
-        self.state.i = held(u_now - self.ff(rc, speed) - kp * (rc - p_ac));
+        self.state.i = held(u_now - self.u_ff(rc, speed) - kp * (rc - p_ac));
     }
 
     /// One sample (steps 1–8 of the module documentation).
@@ -318,7 +354,7 @@ impl Controller {
             }
         }
         let rf = self.state.x[self.state.x.len() - 1];
-        let uff = self.ff(rf, speed);
+        let uff = self.u_ff(rf, speed);
         let y = match self.state.y_f {
             None => p_ac,
             Some(yf) => yf + self.ts / (t.meas_filter_tau_s + self.ts) * (p_ac - yf),
@@ -657,5 +693,31 @@ mod tests {
         c.initialise(165.0, 160.0, 3000.0, 37.0);
         let s = c.update(165.0, 160.0, 3000.0);
         assert!(close(s.u, 37.0), "{}", s.u);
+    }
+
+    /// The feedforward error: none at `from_kpa`, the full `relative` from `to_kpa`
+    /// on, linear in between; everywhere when the two are equal.
+    #[test]
+    fn feedforward_error_ramps_over_its_band() {
+        let e = FeedforwardError {
+            relative: 0.1,
+            from_kpa: 150.0,
+            to_kpa: 170.0,
+        };
+        assert_eq!(e.apply(40.0, 150.0), 40.0);
+        assert_eq!(e.apply(40.0, 140.0), 40.0);
+        assert!((e.apply(40.0, 160.0) - 42.0).abs() < 1e-12);
+        assert!((e.apply(40.0, 190.0) - 44.0).abs() < 1e-12);
+        let flat = FeedforwardError {
+            from_kpa: 0.0,
+            to_kpa: 0.0,
+            ..e
+        };
+        assert!((flat.apply(40.0, 120.0) - 44.0).abs() < 1e-12);
+        let mut c = Controller::new(&tables(), 0.01);
+        c.ff_error = flat;
+        c.initialise(150.0, 150.0, 3000.0, 30.0);
+        let s = c.update(150.0, 150.0, 3000.0);
+        assert!((s.u_ff - 1.1 * c.ff(s.r_f, 3000.0)).abs() < 1e-12);
     }
 }

@@ -8,7 +8,7 @@
 //! that contains no sample changes nothing. The first sample starts bumplessly from
 //! the output of the initialization (the feedforward of the start reference).
 
-use crate::controller::{Controller, Sample, State};
+use crate::controller::{Controller, FeedforwardError, Sample, State};
 pub use crate::tables::TS_RANGE;
 use crate::tables::{Tables, MAX_REF_FILTER_STAGES, SPEED_RANGE_RPM};
 use fmi_layer::units;
@@ -54,7 +54,28 @@ pub enum Binding {
     Tables,
     /// The sample time.
     SampleTime,
+    /// A parameter of the start or of a robustness study.
+    Parameter(ParameterVar),
 }
+
+/// A Real parameter besides `Ts`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParameterVar {
+    /// The duty the first sample starts from bumplessly.
+    StartDuty,
+    /// The feedforward error of a robustness study ([`FeedforwardError`]).
+    FfError,
+    FfErrorFrom,
+    FfErrorTo,
+}
+
+/// The parameters besides `Ts` (the start of `u_wg_start` is computed, [`default_start_duty`]).
+const PARAMETERS: &[(RealRow, ParameterVar)] = &[
+    (("u_wg_start", "%", None, 0.0, 100.0, 50.0, "Command the first sample starts from bumplessly (the duty the engine sits at when the run starts); not set explicitly = the feedforward of the start reference, clamped to the tables' u_min-u_max"), ParameterVar::StartDuty),
+    (("ff_error", "1", None, -0.9, 0.9, 0.1, "Robustness studies: the feedforward part made wrong by this fraction (0.1 = 10 % high) at references from ff_error_to on, right at ff_error_from, linear in between (everywhere if the two are equal); 0 = the exact map. The integrator's limits and the start output keep the exact map"), ParameterVar::FfError),
+    (("ff_error_from", "Pa", Some("kPa"), 0.0, P_MAX, 1e5, "Reference at which the feedforward error is zero (see ff_error)"), ParameterVar::FfErrorFrom),
+    (("ff_error_to", "Pa", Some("kPa"), 0.0, P_MAX, 1e5, "Reference from which the feedforward error is the full ff_error (see ff_error)"), ParameterVar::FfErrorTo),
+];
 
 /// Reads one output.
 type OutputFn = fn(&Outputs) -> f64;
@@ -166,6 +187,7 @@ pub const UNITS: &[UnitDefinition] = &[
     units::RPM,
     units::PERCENT,
     UnitDefinition::new("s", [0, 0, 1, 0, 0, 0, 0, 0], 1.0, &[("ms", 1e3, 0.0)]),
+    UnitDefinition::new("1", [0; 8], 1.0, &[]),
     UnitDefinition::new(
         "%/Pa",
         [-1, 1, 2, 0, 0, 0, 0, 0],
@@ -208,6 +230,22 @@ fn input(u: &Inputs, var: InputVar) -> f64 {
         InputVar::PRef => u.p_ref,
         InputVar::PAc => u.p_ac,
         InputVar::Speed => u.speed,
+    }
+}
+
+/// The shipped tables' feedforward at the start inputs, clamped to the output
+/// limits: the start value of `u_wg_start`.
+fn default_start_duty() -> Option<f64> {
+    let t = Tables::from_json(EMBEDDED_TABLES).ok()?;
+    let ctl = Controller::new(&t, t.ts_s);
+    let u = ctl.feedforward(START_INPUTS.p_ref * KPA_PER_PA, START_INPUTS.speed);
+    Some(u.max(t.u_min_pct).min(t.u_max_pct))
+}
+
+fn parameter_start(var: ParameterVar) -> Option<f64> {
+    match var {
+        ParameterVar::StartDuty => default_start_duty(),
+        _ => Some(0.0),
     }
 }
 
@@ -260,6 +298,14 @@ fn build_table() -> Vec<Variable<Binding>> {
         default_ts(),
         Binding::SampleTime,
     ));
+    for &(row, var) in PARAMETERS {
+        rows.push(Variable::real(
+            row,
+            Causality::Parameter,
+            parameter_start(var),
+            Binding::Parameter(var),
+        ));
+    }
     for (i, r) in rows.iter_mut().enumerate() {
         r.vr = i as u32;
     }
@@ -293,6 +339,10 @@ pub struct BoostController {
     tables: Tables,
     /// `Ts` when set explicitly.
     ts_set: Option<f64>,
+    /// `u_wg_start` when set explicitly.
+    start_duty_set: Option<f64>,
+    /// The feedforward error of a robustness study, in kPa as the controller sees it.
+    ff_error: FeedforwardError,
     inputs: Inputs,
     running: Option<Running>,
     outputs: Outputs,
@@ -337,6 +387,19 @@ impl BoostController {
     /// The effective sample time [s].
     fn ts(&self) -> f64 {
         self.ts_set.unwrap_or(self.tables.ts_s)
+    }
+
+    /// The value of a parameter besides `Ts` (SI units).
+    fn parameter(&self, var: ParameterVar) -> f64 {
+        match var {
+            ParameterVar::StartDuty => self
+                .start_duty_set
+                .or_else(default_start_duty)
+                .unwrap_or(f64::NAN),
+            ParameterVar::FfError => self.ff_error.relative,
+            ParameterVar::FfErrorFrom => self.ff_error.from_kpa * PA_PER_KPA,
+            ParameterVar::FfErrorTo => self.ff_error.to_kpa * PA_PER_KPA,
+        }
     }
 
     /// The inputs in the controller's units (kPa, kPa, rpm).
@@ -440,6 +503,8 @@ impl Model for BoostController {
             tables_text,
             tables,
             ts_set: None,
+            start_duty_set: None,
+            ff_error: FeedforwardError::default(),
             inputs: START_INPUTS,
             running: None,
             outputs: Outputs::default(),
@@ -453,6 +518,7 @@ impl Model for BoostController {
             Binding::Input(var) => input(&self.inputs, var),
             Binding::Output(get) => get(&self.outputs),
             Binding::SampleTime => self.ts(),
+            Binding::Parameter(var) => self.parameter(var),
             Binding::Tables => f64::NAN,
         }
     }
@@ -470,6 +536,12 @@ impl Model for BoostController {
             Binding::Input(InputVar::PAc) => self.inputs.p_ac = v,
             Binding::Input(InputVar::Speed) => self.inputs.speed = v,
             Binding::SampleTime => self.ts_set = Some(v),
+            Binding::Parameter(ParameterVar::StartDuty) => self.start_duty_set = Some(v),
+            Binding::Parameter(ParameterVar::FfError) => self.ff_error.relative = v,
+            Binding::Parameter(ParameterVar::FfErrorFrom) => {
+                self.ff_error.from_kpa = v * KPA_PER_PA
+            }
+            Binding::Parameter(ParameterVar::FfErrorTo) => self.ff_error.to_kpa = v * KPA_PER_PA,
             other => return Err(format!("{other:?} is not a settable Real")),
         }
         Ok(())
@@ -503,14 +575,19 @@ impl Model for BoostController {
                 TS_RANGE.0, TS_RANGE.1
             ));
         }
-        let ctl = Controller::new(&self.tables, ts);
+        let mut ctl = Controller::new(&self.tables, ts);
+        ctl.ff_error = self.ff_error;
         let (p_ref, p_ac, speed) = self.inputs_kpa();
         let r_c = ctl.clamp_ref(p_ref, speed);
         let u_ff = ctl.ff(r_c, speed);
         let g = ctl.gains_at(speed);
         let t = &self.tables;
         self.outputs = Outputs::of(&Sample {
-            u: u_ff.max(t.u_min_pct).min(t.u_max_pct),
+            u: self
+                .start_duty_set
+                .unwrap_or(u_ff)
+                .max(t.u_min_pct)
+                .min(t.u_max_pct),
             v: u_ff,
             u_ff,
             u_fb: 0.0,
@@ -563,6 +640,10 @@ impl Model for BoostController {
         w.str(&self.tables_text);
         w.bool(self.ts_set.is_some());
         w.f64(self.ts_set.unwrap_or(0.0));
+        w.bool(self.start_duty_set.is_some());
+        w.f64(self.start_duty_set.unwrap_or(0.0));
+        let e = &self.ff_error;
+        w.f64s(&[e.relative, e.from_kpa, e.to_kpa]);
         w.f64s(&[self.inputs.p_ref, self.inputs.p_ac, self.inputs.speed]);
         w.bool(self.running.is_some());
         if let Some(run) = &self.running {
@@ -597,6 +678,19 @@ impl Model for BoostController {
         if has_ts && !(TS_RANGE.0..=TS_RANGE.1).contains(&ts) {
             return Err(format!("invalid sample time {ts}"));
         }
+        let has_start = r.bool()?;
+        let start = r.f64()?;
+        let mut e = [0.0; 3];
+        r.f64s_into(&mut e)?;
+        if !(start.is_finite() && e.iter().all(|x| x.is_finite())) {
+            return Err("non-finite parameters".into());
+        }
+        m.start_duty_set = has_start.then_some(start);
+        m.ff_error = FeedforwardError {
+            relative: e[0],
+            from_kpa: e[1],
+            to_kpa: e[2],
+        };
         let mut u = [0.0; 3];
         r.f64s_into(&mut u)?;
         if !u.iter().all(|x| x.is_finite()) {
@@ -648,6 +742,7 @@ impl Model for BoostController {
                 ));
             }
             let mut ctl = Controller::new(&m.tables, ts);
+            ctl.ff_error = m.ff_error;
             ctl.state = State {
                 x,
                 i,

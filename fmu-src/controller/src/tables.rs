@@ -1,6 +1,6 @@
-//! The controller's tables: one JSON file (schema `boost-controller/3`), shared with
-//! the Python controller of `validation/` (`validation/controller.py` documents the
-//! layout and writes it with `python -m validation calibrate`).
+//! The controller's tables: one JSON file (schema `boost-controller/3`, its layout in
+//! the rows at the end of this file and in docs/controller.md), written by
+//! `python -m validation calibrate`.
 //!
 //! Pressures in the file are in kPa, duty cycles in %, speeds in rpm, times in s
 //! (the unit is in every key's name). Every field is declared once, in the
