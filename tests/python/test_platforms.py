@@ -84,8 +84,8 @@ def engine_script(fmu, resources: str) -> str:
 def loop_script(engine, controller, engine_res: str, controller_res: str) -> str:
     """The controller (library 1) driving the engine (library 0): p_ref 150 -> 180 kPa
     at 1 s, 2500 rpm, 3 s; at each communication point the controller gets p_ac and
-    steps, then its u_wg goes to the engine, which steps (the master of
-    tests/python/test_controller_equivalence.py)."""
+    steps, then its u_wg goes to the engine, which steps (the order of validation's own
+    loop, validation/loop.py)."""
     e, c = engine.vr, controller.vr
     s = [f"inst 0 1 ctl cs {controller.md.guid} {controller_res}", "setup 0 0 -", "enter 0",
          f"setr 0 {c['p_ref']} 150000 {c['p_ac']} 150000 {c['speed']} 2500", "exit 0",
