@@ -41,9 +41,20 @@ import time
 import warnings
 from pathlib import Path
 
+from .calibrate import CAL_SPEEDS, calibrate, choose_pair
+from .controller_fmu import DEFAULT_TABLES, TwoDofController, save_tables, write_controller_fmu
+from .cosim import SystemMissing, build_container
 from .design import MIN_AUTHORITY, OUT_DIR, Design, NoAuthority, OutsideEnvelope, check_speed
+from .experiments import EXPERIMENTS, Context, run_all
 from .fmu import FmuMissing, FmuRunner, default_fmu_path, repo_root
-from .identify import DataError
+from .grid import GRID_SPEEDS, heatmap, run_grid, steady_duty, summary, summary_markdown
+from .identify import DataError, run
+from .linearize import bode_plot, check, linearize
+from .loop import run_step
+from .plots import figure, trace_panels
+from .report import _clean, write_report
+from .synth import generate
+from .tune import calibrate_tables
 
 
 def _runner(path):
@@ -65,9 +76,6 @@ def _cal_line(r):
 
 
 def cmd_all(a):
-    from .calibrate import calibrate
-    from .experiments import EXPERIMENTS, Context, run_all
-    from .report import write_report
 
     t0 = time.time()
     runner = _runner(a.fmu)
@@ -118,9 +126,6 @@ def _no_authority_new(speed, ctl):
 
 def cmd_step_new(a):
     """``step --controller new``: the two-degree-of-freedom controller on its JSON tables."""
-    from .controller_fmu import DEFAULT_TABLES, TwoDofController
-    from .loop import run_step
-    from .plots import figure, trace_panels
 
     check_speed(a.speed)
     ctl = TwoDofController(a.tables or DEFAULT_TABLES, ff_error=a.ff_error, ff_error_band=(a.r0, a.r1))
@@ -129,7 +134,6 @@ def cmd_step_new(a):
     params = {} if a.params == "baseline" else {"parameter_set": a.params}
     u_init = None
     if params:  # the tables are the baseline's: start at the plant's own steady state
-        from .grid import steady_duty
 
         u_init = steady_duty(runner, a.speed, a.r0, params)
     with warnings.catch_warnings(record=True) as caught:
@@ -164,8 +168,6 @@ def cmd_step_new(a):
 
 def _grid_for_report(runner, out):
     """Both controllers over the step grid (dask, local cluster) for report.md."""
-    from .controller_fmu import DEFAULT_TABLES
-    from .grid import heatmap, run_grid, summary, summary_markdown
 
     t1 = time.time()
     rows, wall = run_grid(runner.path, DEFAULT_TABLES)
@@ -178,8 +180,6 @@ def _grid_for_report(runner, out):
 
 
 def cmd_step(a):
-    from .loop import run_step
-    from .plots import figure, trace_panels
 
     if a.controller is None:
         a.controller = "paper" if a.lam is not None else "new"
@@ -200,7 +200,6 @@ def cmd_step(a):
         if lam is None and design.calibration:
             tuning = "calibrated λ(N), τ_f(N) schedule"
         elif lam is None:  # no calibration yet: tune at this speed (design step, no grid check)
-            from .calibrate import choose_pair
 
             key = f"pair@{a.speed:g}"
             if key not in design.extra:
@@ -232,8 +231,6 @@ def cmd_step(a):
 
 def cmd_calibrate_new(a):
     """``calibrate`` (new controller): every table from the FMU -> one JSON file."""
-    from .controller_fmu import save_tables
-    from .tune import calibrate_tables
 
     runner = _runner(a.fmu)
     params = {} if a.params == "baseline" else {"parameter_set": a.params}
@@ -245,7 +242,6 @@ def cmd_calibrate_new(a):
     print(f"wrote {out} ({time.time() - t0:.1f} s)")
     runner.close()
     if a.controller_fmu:
-        from .controller_fmu import write_controller_fmu
 
         print(f"wrote {write_controller_fmu(tables, a.controller_fmu)} (BoostController.fmu "
               "with these tables)")
@@ -254,14 +250,10 @@ def cmd_calibrate_new(a):
 
 def cmd_grid(a):
     """``grid``: both controllers over the step grid (+ robustness rows) through dask."""
-    from .design import Design  # noqa: F401  (the paper design is prepared in run_grid)
-    from .grid import GRID_SPEEDS, heatmap, run_grid, summary, summary_markdown
-    from .report import _clean
 
     speeds = tuple(float(s) for s in (a.speeds or GRID_SPEEDS))
     for s in speeds:
         check_speed(s)
-    from .controller_fmu import DEFAULT_TABLES, TwoDofController
 
     tables = Path(a.tables) if a.tables else DEFAULT_TABLES
     probe = TwoDofController(tables)
@@ -289,7 +281,6 @@ def cmd_grid(a):
 
 
 def cmd_calibrate(a):
-    from .calibrate import CAL_SPEEDS, calibrate
 
     if a.controller == "new":
         return cmd_calibrate_new(a)
@@ -310,7 +301,6 @@ def cmd_calibrate(a):
 
 
 def cmd_linearize(a):
-    from .linearize import bode_plot, check, linearize
 
     check_speed(a.speed)
     path = str(a.fmu or default_fmu_path())
@@ -328,7 +318,7 @@ def cmd_linearize(a):
     print(f"{a.speed:.0f} rpm, u_wg {a.u_wg:g} %, throttle {a.throttle:g} % "
           f"(Jacobian: {d['jacobian']})")
     print("poles [1/s]: " + ", ".join(f"{p['re']:.3g}{p['im']:+.3g}j" for p in d["poles"]))
-    num, den = d["tf_u_wg_p_ac"]["num"], d["tf_u_wg_p_ac"]["den"]
+    den = d["tf_u_wg_p_ac"]["den"]
     print(f"u_wg -> p_ac: DC gain {d['dc_gain_kpa_per_pct']:.4g} kPa/% (map slope "
           f"{c['map_slope_kpa_per_pct']:.4g}, {100 * c['dc_gain_error_rel']:.2f} %); "
           f"transfer function of order {len(den) - 1}")
@@ -345,7 +335,6 @@ def cmd_linearize(a):
 
 
 def cmd_synth(a):
-    from .synth import generate
 
     paths = generate(Path(a.fmu) if a.fmu else default_fmu_path(), Path(a.out), noise=a.noise,
                      seed=a.seed, ramp_time=a.ramp_time)
@@ -355,7 +344,6 @@ def cmd_synth(a):
 
 
 def cmd_identify(a):
-    from .identify import run
 
     r = run(a.ramps, a.steps or [], Path(a.out), Path(a.plot) if a.plot else None,
             Path(a.base) if a.base else None, Path(a.fmu) if a.fmu else default_fmu_path())
@@ -454,7 +442,6 @@ def build_parser():
 
 def cmd_container(a):
     """``container``: the system as one FMU that single-FMU importers run."""
-    from .cosim import SystemMissing, build_container
 
     try:
         out = build_container(a.out, a.ssp)

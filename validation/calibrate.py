@@ -26,6 +26,7 @@ import warnings
 
 import numpy as np
 
+from .design import MIN_AUTHORITY
 from .feedforward import FeedforwardWarning
 from .imc import GainSchedule
 from .loop import run_step
@@ -151,7 +152,6 @@ def calibrate(design, speeds=CAL_SPEEDS, max_overshoot=5.0, verify=True, progres
     design_ok, grid: {n, worst_overshoot_kpa, max_oscillations, passed, steps}}],
     "passed": bool}``. Speeds without control authority get ``no_authority``.
     """
-    from .design import MIN_AUTHORITY
 
     rows = []
     for n in speeds:

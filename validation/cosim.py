@@ -36,7 +36,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .fmu import repo_root
+from .controller_fmu import TwoDofController
+from .fmu import FmuRunner, Trace, repo_root
+from .loop import run_step, step_metrics
+from .plots import figure, trace_panels
+from .report import result
 
 SYSTEM = "BoostLoop"
 #: The experiments of the validation row: P10 (2500 rpm) and P11 (4500 rpm) steps [kPa].
@@ -427,9 +431,6 @@ def run_python(speed: float = 2500.0, r0: float = 150.0, r1: float = 180.0, t_pr
     BoostController.fmu (its own tables) and WastegateEngine.fmu (or ``runner``)."""
     import time
 
-    from .controller_fmu import TwoDofController
-    from .fmu import FmuRunner
-    from .loop import run_step
 
     own = runner is None
     if own:
@@ -577,10 +578,6 @@ def experiment(out_dir: Path, plots: bool = True) -> dict:
     libcosim (OspSystemStructure.xml, the reference set per step) beside the Python loop
     (validation's controller on the same tables and engine); passes when every step's
     p_ac traces agree within :data:`TOLERANCE_KPA`."""
-    from .experiments import result
-    from .fmu import Trace
-    from .loop import step_metrics
-    from .plots import figure, trace_panels
 
     fig = "P10, P11 as a system"
     paper = "Figs. 15-16 steps, the controller as an FMU in an existing co-simulation engine"

@@ -15,7 +15,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .feedforward import DEFAULT_DUTIES, DEFAULT_SPEEDS, FeedforwardMap, FeedforwardWarning, stationary_grid
+from .feedforward import (
+    DEFAULT_DUTIES,
+    DEFAULT_SPEEDS,
+    FeedforwardMap,
+    FeedforwardWarning,
+    stationary_grid,
+)
 from .fmu import SPEED_ENVELOPE
 from .identification import StepFit, identify
 from .imc import DEFAULT_LAMBDA, GainSchedule

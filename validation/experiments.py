@@ -22,15 +22,18 @@ from pathlib import Path
 
 import numpy as np
 
-from .calibrate import choose_lambda, design_step
-from .design import OUT_DIR, Design
+from .actuator import small_opening
+from .calibrate import choose_lambda
+from .cosim import experiment as cosim_experiment
+from .design import OUT_DIR, Design, ident_step_duties
 from .feedforward import FeedforwardWarning
 from .identification import fit_step, identify, step_characteristics, step_experiment
-from .imc import GainSchedule, Gains, imc_gains
+from .imc import Gains, GainSchedule, imc_gains
+from .linearize import check, linearize
 from .loop import run_closed_loop, run_step, step_metrics
 from .pid import BoostPID
-from .actuator import small_opening
 from .plots import LABELS, figure, trace_panels
+from .report import result
 from .synth import actuator_of
 
 NOMINAL_LAMBDA = "calibrated"
@@ -102,16 +105,6 @@ class Context:
         if not self.plots:
             return None
         return figure(self.out_dir / f"{pid}.png", f"{pid}: {title}", panels, **kw)
-
-
-def result(pid, fig, paper, ours, checks, metrics, plot, note=""):
-    """Assemble an experiment's result dict."""
-    checks = {k: bool(v) for k, v in checks.items()}
-    passed = all(checks.values())
-    failed = [k for k, v in checks.items() if not v]
-    return {"id": pid, "figure": fig, "paper": paper, "ours": ours, "checks": checks,
-            "passed": passed, "failed_checks": failed, "metrics": metrics, "plot": plot,
-            "note": note}
 
 
 def _fmt(x, nd=1):
@@ -326,7 +319,6 @@ def p6(ctx):
     fits = d.fits()
     shown = [n for n in (1500.0, 2000.0, 2500.0, 3500.0, 4500.0, 5500.0) if n in d.controllable_speeds()]
     lines = []
-    from .design import ident_step_duties
     paper_fits = []
     for n in d.controllable_speeds():  # the paper's recipe (zeta from the overshoot) on the same steps
         u0, u1 = ident_step_duties(d.feedforward, n)
@@ -651,9 +643,7 @@ def p14(ctx, lams=(0.5, 2.0, 8.0), lam_osc=0.07):
 def cosim(ctx):
     """P10 and P11 with BoostController.fmu in libcosim beside the Python loop
     (:func:`validation.cosim.experiment`)."""
-    from .cosim import experiment
-
-    return experiment(ctx.out_dir, ctx.plots)
+    return cosim_experiment(ctx.out_dir, ctx.plots)
 
 
 #: Operating points of the LIN row: WOT, u_wg 40 % (where the wastegate has authority).
@@ -666,7 +656,6 @@ def lin(ctx):
     (:mod:`validation.linearize`) at several speeds; DC gain against the stationary
     map, the eq. 7 reduction against the step fit (P6), a +1 % step against the FMU,
     and the IMC gains of eq. 8 from both, side by side."""
-    from .linearize import check, linearize
 
     rows, checks = {}, {}
     for n in LIN_SPEEDS:

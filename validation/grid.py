@@ -54,30 +54,27 @@ from pathlib import Path
 
 import numpy as np
 
+from .calibrate import calibrate
 from .controller_fmu import TwoDofController, controller_fmu, default_controller_fmu, load_tables
-
-GRID_SPEEDS = tuple(float(s) for s in range(2000, 5501, 250))
-ROBUST_SPEEDS = (2500.0, 3000.0, 3500.0, 4000.0, 4500.0, 5000.0, 5500.0)
-ROBUST_STEPS = ((150.0, 180.0), (170.0, 200.0), (200.0, 170.0), (180.0, 150.0))
-T_PRE, T_POST = 1.0, 6.0
-NOISE_KPA = 0.5
-#: The second, larger sensor noise of the steady noise rows [kPa].
-NOISE_HIGH_KPA = 1.0
-#: Speeds below this are spool-limited (their own targets) [rpm].
-SPOOL_LIMITED_BELOW = 2500.0
-
-
-def noise_limits(speed, sigma=NOISE_KPA):
-    """(u_wg std limit [%], true p_ac std limit [kPa]) with white noise of ``sigma`` kPa on
-    the measured p_ac at a steady reference: at 0.5 kPa 0.75 % from 2500 rpm on, 2 % below
-    (the engine's gain is small there), and 0.5 kPa of p_ac; at 1 kPa 1.5 % (and twice the
-    0.5 kPa limit, 4 %, below 2500 rpm: the limits scale with sigma, the loop is linear
-    there) and p_ac within sigma (no limit cycle: the loop does not amplify the noise)."""
-    if sigma <= NOISE_KPA:
-        return (0.75 if speed >= SPOOL_LIMITED_BELOW else 2.0), 0.5
-    return (0.75 if speed >= SPOOL_LIMITED_BELOW else 2.0) * sigma / NOISE_KPA, sigma
-#: Time to +-1 kPa of the nominal target at 2500-5500 rpm [s] (also the tuning's, tune.py).
-NOMINAL_T1_S = 1.2
+from .design import Design
+from .fmu import FmuRunner
+from .loop import run_step
+from .plots import plt
+from .step_targets import (
+    GRID_SPEEDS,
+    NOISE_CASES,
+    NOISE_KPA,
+    ROBUST_SPEEDS,
+    T_POST,
+    T_PRE,
+    full_effort_time,
+    grid_steps,
+    noise_refs,
+    robust_steps,
+    steady_duty,
+    steady_noise,
+    targets,
+)
 
 _W: dict = {}  # per process: FMU runners (one per thread), designs, tables, shipments
 _UNPACK = threading.Lock()
@@ -88,7 +85,6 @@ def _runner(fmu):
     key = ("runner", fmu, threading.get_ident())
     r = _W.get(key)
     if r is None:
-        from .fmu import FmuRunner
 
         r = _W[key] = FmuRunner(fmu)
     return r
@@ -111,7 +107,6 @@ def controller_fmu_beside(fmu) -> Path:
 def _design(fmu):
     d = _W.get(("design", fmu))
     if d is None:
-        from .design import Design
 
         d = _W[("design", fmu)] = Design(_runner(fmu))
     return d
@@ -130,38 +125,8 @@ def make_controller(kind, fmu, tables_path, ff_error=0.0, band=None):
     raise ValueError(f"unknown controller {kind!r}")
 
 
-def steady_duty(runner, speed, p, params=None):
-    """u_wg [%] whose steady boost is p [kPa] on ``params`` (bisection on the FMU's initialisation)."""
-    lo, hi = 0.0, 100.0
-    for _ in range(30):
-        mid = 0.5 * (lo + hi)
-        if runner.reset(mid, 100.0, speed, params)["p_ac"] < p:
-            lo = mid
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
-
-
-def full_effort_time(runner, speed, r0, r1, u0, params=None, band=1.0):
-    """Time [s] after the step for the plant with u_wg = 100 % (up) / 0 % (down) from the
-    step on to come within ``band`` of r1: the physical limit of any controller."""
-    u1 = 100.0 if r1 > r0 else 0.0
-    tr = runner.run_open_loop(lambda t: u0 if t < T_PRE - 1e-9 else u1, T_PRE + T_POST, 0.01,
-                              speed=speed, params=params, u0=u0)
-    k0 = int(round(T_PRE / 0.01))
-    y = tr["p_ac"][k0:]
-    idx = np.nonzero(np.abs(y - r1) <= band)[0]
-    return float(idx[0] * 0.01) if len(idx) else None
-
-
-#: The steady noise cases and their noise [kPa].
-NOISE_CASES = {"noise_steady": NOISE_KPA, "noise_1kpa": NOISE_HIGH_KPA}
-
-
 def _noise_row(task, runner, fmu, tables) -> dict:
     """A steady noise row: standard deviations of u_wg and the true p_ac."""
-    from .tune import steady_noise
-
     ctl = make_controller(task["controller"], fmu, tables)
     sigma = NOISE_CASES[task["case"]]
     t0 = time.perf_counter()
@@ -179,7 +144,6 @@ def run_task(task: dict, ship: dict | None = None) -> dict:
     """One closed-loop step (a grid or robustness case) or steady noise row -> a row of
     metrics. ``ship``: the :func:`shipment` it runs on (the task's own ``fmu`` and
     ``tables`` paths, the client's, are then not read); without it, those paths."""
-    from .loop import run_step
 
     fmu, tables = _unpack(ship) if ship is not None else (task["fmu"], task["tables"])
     kind, case = task["controller"], task["case"]
@@ -210,29 +174,6 @@ def run_task(task: dict, ship: dict | None = None) -> dict:
     return row
 
 
-def grid_steps(ctl, speed):
-    """(r0, r1) [kPa] of the grid at ``speed`` (see the module docstring)."""
-    from .tune import reference_band
-
-    a, b = reference_band(ctl, speed)
-    spacing = 10.0 if b - a >= 20.0 else 5.0
-    levels = [round(a, 1)] + [x for x in np.arange(math.ceil(a / spacing) * spacing, b + 1e-9, spacing)
-                              if x - a > 2.0 and b - x > 2.0] + [round(b, 1)]
-    steps = []
-    for x in levels:
-        for y in levels:
-            if 10.0 - 1e-6 <= abs(y - x) <= 40.0 + 1e-6:
-                steps.append((float(x), float(y)))
-    return steps
-
-
-def robust_steps(ctl, speed):
-    from .tune import reference_band
-
-    a, b = reference_band(ctl, speed)
-    return [(x, y) for x, y in ROBUST_STEPS if a - 1e-9 <= min(x, y) and max(x, y) <= b + 1e-9]
-
-
 def tasks(fmu, tables_path, speeds=GRID_SPEEDS, controllers=("new", "paper"), robust=True):
     probe = TwoDofController(load_tables(tables_path), controller_fmu(controller_fmu_beside(fmu)))
     big = None
@@ -244,8 +185,6 @@ def tasks(fmu, tables_path, speeds=GRID_SPEEDS, controllers=("new", "paper"), ro
                                 speed=n, r0=a, r1=b))
         if not robust:
             continue
-        from .tune import noise_refs
-
         for n in speeds:
             for p in noise_refs(probe, n):
                 for case in NOISE_CASES:
@@ -271,35 +210,6 @@ def _big_ranges(fmu):
     sp = np.array(ROBUST_SPEEDS)
     return (sp, np.array([r.reset(0.0, 100.0, s, p)["p_ac"] for s in sp]),
             np.array([r.reset(100.0, 100.0, s, p)["p_ac"] for s in sp]))
-
-
-def targets(row) -> dict:
-    """name -> bool for the targets that apply to this row (module docstring)."""
-    case, n = row["case"], row["speed"]
-    if case in NOISE_CASES:
-        u_lim, p_lim = noise_limits(n, NOISE_CASES[case])
-        out = {f"u_std<={u_lim:g}": row["u_std_pct"] <= u_lim}
-        if case == "noise_steady":
-            out[f"p_std<={p_lim:g}"] = row["p_ac_std_kpa"] <= p_lim
-        else:  # no limit cycle: the boost does not swing beyond the noise, u_wg off its limits
-            out["no_limit_cycle"] = (row["p_ac_std_kpa"] <= p_lim and row["u_min_pct"] > 0.0
-                                     and row["u_max_pct"] < 100.0)
-        return out
-    t1, e5, os_, osc = row["time_to_1kpa_s"], row["error_at_5s_kpa"], row["overshoot_kpa"], row["swings"]
-    if case == "nominal" and n >= 2500.0:
-        return {"overshoot<=1.5": os_ <= 1.5, "t1<=1.2": t1 is not None and t1 <= NOMINAL_T1_S,
-                "no_osc": osc == 0, "|e5|<=0.2": e5 is not None and abs(e5) <= 0.2}
-    if case == "nominal":
-        fe = row.get("full_effort_s")
-        return {"overshoot<=1": os_ <= 1.0, "no_osc": osc == 0,
-                "t1<=full+0.5": t1 is not None and fe is not None and t1 <= fe + 0.5}
-    if case in ("ff+10%", "ff-10%"):
-        return {"overshoot<=5": os_ <= 5.0, "t1<=1.5": t1 is not None and t1 <= 1.5}
-    if case == "big_turbo":
-        return {"overshoot<=3": os_ <= 3.0, "no_osc": osc == 0}
-    if case == "noise":
-        return {"overshoot<=1.5": os_ <= 1.5, "t1<=1.5": t1 is not None and t1 <= 1.5}
-    return {}
 
 
 def _start_client(scheduler=None, workers=None):
@@ -348,7 +258,6 @@ def _prepare_paper(fmu, design=None):
     """The paper controller's design (``design``, default :func:`_design`) with its fits and
     λ(N) calibration, computed here, on the client, where missing; the tasks carry it
     (:func:`shipment`)."""
-    from .calibrate import calibrate
 
     d = design or _design(fmu)
     d.fits()
@@ -413,7 +322,6 @@ def _unpack(ship: dict) -> tuple[str, str]:
 
 
 def _unpack_new(ship: dict) -> tuple[str, str]:
-    from .design import Design
 
     folder = _scratch() / f"grid-{ship['key']}"
     folder.mkdir(parents=True, exist_ok=True)
@@ -508,7 +416,6 @@ def _noise_strip(ax, rows, kind, speeds):
 def heatmap(rows, path: Path):
     """PNG: worst time to +-1 kPa and worst overshoot over (speed, signed step size),
     one column per controller."""
-    from .plots import plt
 
     kinds = sorted({r["controller"] for r in rows}, key=lambda k: k != "new")
     nom = [r for r in rows if r["case"] == "nominal"]

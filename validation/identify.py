@@ -51,9 +51,19 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import OptimizeResult, least_squares
 
-from .actuator import (ACTUATOR_KEYS, X_MAX, Actuator, actuator_pressure, opening_pressure,
-                       position_response, position_unclamped, shape, small_opening)
+from .actuator import (
+    ACTUATOR_KEYS,
+    X_MAX,
+    Actuator,
+    actuator_pressure,
+    opening_pressure,
+    position_response,
+    position_unclamped,
+    shape,
+    small_opening,
+)
 from .fmu import FmuRunner
+from .plots import figure
 from .synth import fmu_with_params
 
 #: Unit factors to the units used here (s, rpm, %, kPa).
@@ -447,7 +457,7 @@ def fit_static(runs: list[Measurement], n_lo: float, n_hi: float) -> StaticFit:
     by_speed: dict[float, list[Measurement]] = {}
     for m in runs:
         by_speed.setdefault(round(m.speed, -1), []).append(m)
-    per, pooled = [], []
+    per = []
     for n, ms in sorted(by_speed.items()):
         p = np.concatenate([window_mean(m.t, m["p_wg"], RAMP_SMOOTH) for m in ms])
         x = np.concatenate([m["x_wg"] for m in ms])
@@ -787,7 +797,6 @@ def report_text(r: Identification) -> str:
 def plot(r: Identification, ramp_runs: list[Measurement], out_dir: Path) -> list[str]:
     """Figures laid out like the paper's: Fig. 5 (x_wg vs p_wg per speed, eq. 1),
     Fig. 6 (p_wg vs u_wg, eq. 4), Fig. 7 (near closing, eqs. 2-3), Fig. 9 (steps, eq. 6)."""
-    from .plots import figure
 
     out_dir.mkdir(parents=True, exist_ok=True)
     st, e4 = r.static, r.eq4

@@ -60,7 +60,7 @@ class GainSchedule:
             if len(lams) != len(self.speeds):
                 raise ValueError("one lambda per model speed")
         self.lams = np.array(lams)
-        g = [imc_gains(K, z, T, l) for (K, z, T), l in zip(self.models, self.lams)]
+        g = [imc_gains(K, z, T, lam) for (K, z, T), lam in zip(self.models, self.lams)]
         self._Kp = np.array([x.Kp for x in g])
         self._Ki = np.array([x.Ki for x in g])
         self._Kd = np.array([x.Kd for x in g])
@@ -78,7 +78,7 @@ class GainSchedule:
 
     def table(self):
         """Rows (speed, K, zeta, T, lambda, Kp, Ki, Kd) for reports."""
-        return [dict(speed=float(s), K=m[0], zeta=m[1], T=m[2], lam=float(l), Kp=float(p),
+        return [dict(speed=float(s), K=m[0], zeta=m[1], T=m[2], lam=float(lam), Kp=float(p),
                      Ki=float(i), Kd=float(d))
-                for s, m, l, p, i, d in zip(self.speeds, self.models, self.lams,
+                for s, m, lam, p, i, d in zip(self.speeds, self.models, self.lams,
                                             self._Kp, self._Ki, self._Kd)]

@@ -33,6 +33,10 @@ import numpy as np
 import scipy.linalg
 import scipy.signal
 
+from .fmu import shared_callbacks
+from .identification import fit_step
+from .imc import DEFAULT_LAMBDA, imc_gains
+
 INPUTS = ("u_wg", "throttle", "speed")
 #: Input steps of the central differences [%, %, rpm].
 INPUT_STEPS = (1e-3, 1e-3, 1e-2)
@@ -132,7 +136,6 @@ def _model(path: str):
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Model
 
-    from .fmu import shared_callbacks
 
     md = read_model_description(path)
     if md.modelExchange is None:
@@ -218,8 +221,6 @@ def check(lin: Linearization, runner, t_end: float = 5.0, dt: float = 0.01,
 
     Also the IMC PID gains of eq. 8 at ``lam`` [s] (default the paper's 2 s) from the
     eq. 7 reduction of the linear model and from the step fit, side by side."""
-    from .identification import fit_step
-    from .imc import DEFAULT_LAMBDA, imc_gains
 
     lam = DEFAULT_LAMBDA if lam is None else lam
 

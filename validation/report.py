@@ -8,6 +8,16 @@ from pathlib import Path
 import numpy as np
 
 
+def result(pid, fig, paper, ours, checks, metrics, plot, note=""):
+    """Assemble an experiment's result dict."""
+    checks = {k: bool(v) for k, v in checks.items()}
+    passed = all(checks.values())
+    failed = [k for k, v in checks.items() if not v]
+    return {"id": pid, "figure": fig, "paper": paper, "ours": ours, "checks": checks,
+            "passed": passed, "failed_checks": failed, "metrics": metrics, "plot": plot,
+            "note": note}
+
+
 def _clean(x):
     """JSON-safe copy: numpy -> Python, NaN/inf -> None, tuple keys -> strings."""
     if isinstance(x, dict):

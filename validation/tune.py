@@ -42,21 +42,33 @@ import numpy as np
 
 from .actuator import Actuator, shape
 from .controller_fmu import TwoDofController, tables_schema
-from .loop import run_closed_loop, run_step
+from .design import Design
+from .loop import run_step
+from .step_targets import (
+    GRID_SPEEDS,
+    NOISE_KPA,
+    NOMINAL_T1_S,
+    SPOOL_LIMITED_BELOW,
+    full_effort_time,
+    noise_limits,
+    noise_refs,
+    reference_band,
+    robust_steps,
+    steady_duty,
+    steady_noise,
+    targets,
+)
 from .synth import actuator_of
 
 FF_DUTIES = tuple(float(u) for u in np.arange(0.0, 100.0001, 0.5))
 FF_POINTS = 41
-FF_SPEEDS = tuple(float(s) for s in range(2000, 5501, 250))
-SCHED_SPEEDS = FF_SPEEDS
 LAMBDAS = (0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.25, 1.5, 2.0)
 INTEGRAL_FACTORS = (1.0, 2.0, 3.0)
 TAUS = (0.03, 0.05, 0.08, 0.12, 0.16)
 #: The tuning's noise check must pass with this fraction of the grid's limits (the
 #: grid measures with other noise seeds and references).
 NOISE_MARGIN = 0.9
-#: Length of a steady noise run [s] and the tail its statistics use [s].
-NOISE_RUN_S, NOISE_TAIL_S = 8.0, 5.0
+
 
 #: Global constants of the algorithm (the tables' scalars, docs/controller.md).
 DEFAULTS = {"Ts_s": 0.01, "omega_d_rad_s": 20.0, "u_min_pct": 0.0, "u_max_pct": 100.0,
@@ -152,7 +164,7 @@ def tables_of(consts: dict, schedule: dict, feedforward: dict, source=None) -> d
     return d
 
 
-def build_feedforward(runner, params=None, speeds=FF_SPEEDS, tol=0.3, min_spacing=31.25,
+def build_feedforward(runner, params=None, speeds=GRID_SPEEDS, tol=0.3, min_spacing=31.25,
                       progress=None, act=None):
     """The feedforward table (dict of the JSON layout) and its accuracy.
 
@@ -182,18 +194,6 @@ def build_feedforward(runner, params=None, speeds=FF_SPEEDS, tol=0.3, min_spacin
     return ff, acc
 
 
-def reference_band(ctl, speed, lo_lim=150.0, hi_lim=200.0):
-    """(a, b) [kPa]: the references the targets are stated for at ``speed``: inside
-    [lo_lim, hi_lim] and the clamped reachable range; where that leaves less than 10 kPa
-    (near 2000 rpm, where the turbo tops out at ~160 kPa) the whole reachable range."""
-    lo, hi = ctl.reference_range(speed)
-    a = max(lo_lim, lo)
-    b = min(hi_lim, hi)
-    if b - a < 10.0:
-        a = lo
-    return a, b
-
-
 def tuning_steps(ctl, speed, sizes=(10.0, 20.0, 30.0, 40.0)):
     """Reference steps (r0, r1) [kPa] inside :func:`reference_band`: for each size, one
     step up and one down at the top of the band (the least authority left) and the same
@@ -221,30 +221,9 @@ def single_speed_tables(base: dict, fit, lam, tau, g=1.0) -> dict:
     return {**base, "schedule": schedule_tables([fit], [lam], [tau], [g])}
 
 
-def steady_noise(runner, ctl, speed, p_ref, sigma, params=None, seed=0, t_end=NOISE_RUN_S,
-                 tail=NOISE_TAIL_S):
-    """(std of u_wg [%], std of the true p_ac [kPa], mean p_ac - p_ref [kPa], min and max
-    u_wg [%]) over the last ``tail`` s of a run at the steady reference ``p_ref`` with white
-    noise of ``sigma`` kPa on the measured p_ac (seeded)."""
-    tr = run_closed_loop(runner, ctl, speed, lambda t: p_ref, t_end, params=params,
-                         noise_kpa=sigma, seed=seed)
-    m = tr.t >= tr.t[-1] - tail + 1e-9
-    u, y = tr["u_wg"][m], tr["p_ac"][m]
-    return (float(np.std(u)), float(np.std(y)), float(np.mean(y) - p_ref), float(np.min(u)),
-            float(np.max(u)))
-
-
-def noise_refs(ctl, speed):
-    """Three steady references across :func:`reference_band`: its ends and its middle."""
-    a, b = reference_band(ctl, speed)
-    return [round(float(x), 3) for x in (a, 0.5 * (a + b), b)]
-
-
 def noise_score(runner, ctl_of, speed, params=None):
     """(meets the noise target within :data:`NOISE_MARGIN`, worst u_wg std [%], worst true
     p_ac std [kPa]) at :func:`noise_refs` with 0.5 kPa of noise (grid.NOISE_KPA)."""
-    from .grid import NOISE_KPA, noise_limits
-
     u_lim, p_lim = noise_limits(speed, NOISE_KPA)
     us = ps = 0.0
     for k, p in enumerate(noise_refs(ctl_of(), speed)):
@@ -279,8 +258,6 @@ BIG_TURBO = {"parameter_set": "big_turbo"}
 def big_turbo_cases(runner, speed, steps):
     """(r0, r1, u_init) of ``steps`` that the grid runs on the ``big_turbo`` plant at
     ``speed`` (inside its reachable range less 1 / 3 kPa), with its steady duty at r0."""
-    from .grid import steady_duty
-
     lo = runner.reset(0.0, 100.0, speed, BIG_TURBO)["p_ac"]
     hi = runner.reset(100.0, 100.0, speed, BIG_TURBO)["p_ac"]
     return [(a, b, steady_duty(runner, speed, a, BIG_TURBO)) for a, b in steps
@@ -292,8 +269,6 @@ def robust_misses(runner, ctl_of, speed, steps, params=None, t_post=5.5, big=())
     and 10 % low at the target, as in the grid) and of the ``big_turbo`` cases ``big``
     (:func:`big_turbo_cases`) miss the grid's target for them
     (:func:`validation.grid.targets`); ``ctl_of(ff_error, band)`` makes the controller."""
-    from .grid import targets
-
     misses = 0
     for a, b in steps:
         for case, fe in (("ff+10%", 0.10), ("ff-10%", -0.10)):
@@ -309,8 +284,6 @@ def robust_misses(runner, ctl_of, speed, steps, params=None, t_post=5.5, big=())
 def tune_speed(runner, base: dict, fit, params=None, lambdas=LAMBDAS, taus=TAUS,
                gains=INTEGRAL_FACTORS, limits=None, t_post=5.5):
     """(lambda, tau_ref, g, summary) at one speed: see the module docstring."""
-    from .grid import NOMINAL_T1_S, SPOOL_LIMITED_BELOW, full_effort_time, robust_steps
-
     speed = float(fit.speed)
     if limits is None:  # spool-limited below 2500 rpm: no error-at-5-s target there
         limits = ({"overshoot_kpa": 0.9, "error_at_5s_kpa": 1.0} if speed < 2500.0 else
@@ -365,10 +338,9 @@ def tune_speed(runner, base: dict, fit, params=None, lambdas=LAMBDAS, taus=TAUS,
 
 
 def calibrate_tables(runner, params=None, design=None, progress=None, tune=True,
-                     sched_speeds=SCHED_SPEEDS, **overrides) -> dict:
+                     sched_speeds=GRID_SPEEDS, **overrides) -> dict:
     """Every table of the two-degree-of-freedom controller from the FMU (see the module
     docstring)."""
-    from .design import Design
 
     params = dict(params or {})
     design = design or Design(runner, params, speeds=tuple([1500.0] + list(sched_speeds)))

@@ -41,4 +41,4 @@ def test_choose_lambda_is_the_smallest_passing_lambda(design):
     assert ok and acceptable(met)
     assert design_step(design.feedforward, 2500.0) == (150.0, 180.0)
     # every lambda tried below the chosen one failed the target
-    assert all(not acceptable(m) for l, m in tried if l < lam - 1e-9)
+    assert all(not acceptable(m) for lam_tried, m in tried if lam_tried < lam - 1e-9)

@@ -11,7 +11,7 @@ from validation.design import Design
 from validation.experiments import _d_filter_gain, small_opening
 from validation.feedforward import FeedforwardMap, FeedforwardWarning
 from validation.identification import fit_step, identify, unit_step_response, zeta_from_overshoot
-from validation.imc import GainSchedule, Gains, imc_gains
+from validation.imc import Gains, GainSchedule, imc_gains
 from validation.loop import run_step, step_metrics
 from validation.pid import BoostPID
 from validation.tests.synthetic import SyntheticRunner

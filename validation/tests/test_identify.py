@@ -17,14 +17,37 @@ import numpy as np
 import pytest
 
 from validation.__main__ import main
-from validation.actuator import (Actuator, actuator_pressure, position_response, shape,
-                                 small_opening)
-from validation.identify import (P_RATE_QS, SMOOTH_LAG, STEP_COLUMNS, X_RATE_QS, DataError, DynFit,
-                                 Measurement, RampRate, check_ramp_rate, distinct, fit_dynamics,
-                                 fit_dynamics_boost, fit_eq4, lag_model_limit, lag_notes, load, run,
-                                 window_mean)
-from validation.synth import (TRUE_ACTUATOR, fmu_with_params, generate, oscillating_position,
-                              ramp_schedule, resources_json, run_segment, step_schedule)
+from validation.actuator import Actuator, actuator_pressure, position_response, shape, small_opening
+from validation.identify import (
+    P_RATE_QS,
+    SMOOTH_LAG,
+    STEP_COLUMNS,
+    X_RATE_QS,
+    DataError,
+    DynFit,
+    Measurement,
+    RampRate,
+    check_ramp_rate,
+    distinct,
+    fit_dynamics,
+    fit_dynamics_boost,
+    fit_eq4,
+    lag_model_limit,
+    lag_notes,
+    load,
+    run,
+    window_mean,
+)
+from validation.synth import (
+    TRUE_ACTUATOR,
+    fmu_with_params,
+    generate,
+    oscillating_position,
+    ramp_schedule,
+    resources_json,
+    run_segment,
+    step_schedule,
+)
 
 NOISE_LEVELS = (0.5, 1.0)
 TOL = {k: 0.03 for k in TRUE_ACTUATOR} | {"beta_wg": 0.05, "t_wg": 0.05}

@@ -12,7 +12,7 @@ import math
 import pytest
 
 from validation.controller_fmu import DEFAULT_TABLES, TwoDofController
-
+from validation.step_targets import NOMINAL_T1_S, ROBUST_STEPS, SPOOL_LIMITED_BELOW
 
 # -- on the FMU ---------------------------------------------------------------
 
@@ -45,7 +45,7 @@ def subset_rows(fmu_path):
             rows.append(grid.run_task(dict(fmu=str(fmu_path), tables=str(DEFAULT_TABLES),
                                            controller="new", case="nominal", speed=n, r0=a, r1=b)))
     for case in ("ff+10%", "ff-10%", "noise"):
-        for a, b in grid.ROBUST_STEPS[:2]:
+        for a, b in ROBUST_STEPS[:2]:
             rows.append(grid.run_task(dict(fmu=str(fmu_path), tables=str(DEFAULT_TABLES),
                                            controller="new", case=case, speed=3500.0, r0=a, r1=b)))
     for r in rows:
@@ -219,7 +219,7 @@ def test_noise_rows_meet_the_limits(fmu_path):
 
 
 def test_noise_limits():
-    from validation.grid import noise_limits
+    from validation.step_targets import noise_limits
 
     assert noise_limits(2500.0) == (0.75, 0.5) and noise_limits(2250.0) == (2.0, 0.5)
     assert noise_limits(4000.0, 1.0) == (1.5, 1.0) and noise_limits(2000.0, 1.0) == (4.0, 1.0)
@@ -243,7 +243,7 @@ def test_tracking_up_to_half_a_kpa_below_the_reachable_maximum(runner, speed):
     fe = grid.full_effort_time(runner, speed, r0, r1, float(tr["u_wg"][0]))
     # near the top the turbo limits every speed: 1.2 s, or the full-effort time + 0.5 s
     # where that is longer (2500 rpm: 1.82 s with the wastegate shut from the step on)
-    limit = fe + 0.5 if speed < grid.SPOOL_LIMITED_BELOW else max(grid.NOMINAL_T1_S, fe + 0.5)
+    limit = fe + 0.5 if speed < SPOOL_LIMITED_BELOW else max(NOMINAL_T1_S, fe + 0.5)
     assert met["time_to_1kpa_s"] <= limit, (met, fe)
 
 
