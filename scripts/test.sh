@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Every test: formatting and lints, the Rust unit tests, the FMU build (every platform),
+# Every test: formatting and lints (Rust and ruff), the Rust unit tests, the FMU build (every platform),
 # the Rust importer test (fmi crate), the Python FMU tests (fmpy, libcosim; the win64
 # and ARM64 Linux binaries under Wine and qemu-user) and the validation tests.
 # Installs what it needs (scripts/setup.sh: libclang-dev, wine, qemu-user, .venv/, ...).
@@ -12,6 +12,8 @@ bash scripts/setup.sh --with-libclang
 
 echo "== cargo fmt --check"
 cargo fmt --all --check
+echo "== ruff (validation/)"
+.venv/bin/ruff check validation && .venv/bin/ruff format --check validation
 echo "== cargo clippy"
 cargo clippy --workspace --all-targets -- -D warnings
 echo "== build the FMUs"

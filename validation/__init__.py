@@ -57,6 +57,22 @@ identification from bench data: :mod:`~validation.actuator`, :mod:`~validation.i
 :mod:`~validation.synth`.
 """
 
-__all__ = ["fmu", "feedforward", "identification", "imc", "pid", "loop", "design",
-           "calibrate", "controller_fmu", "tune", "grid", "experiments", "plots", "report",
-           "actuator", "identify", "synth"]
+__all__ = [
+    "fmu",
+    "feedforward",
+    "identification",
+    "imc",
+    "pid",
+    "loop",
+    "design",
+    "calibrate",
+    "controller_fmu",
+    "tune",
+    "grid",
+    "experiments",
+    "plots",
+    "report",
+    "actuator",
+    "identify",
+    "synth",
+]

@@ -19,6 +19,7 @@ rpm, time in s.
   oscillation of amplitude A saturated at the seat, averaged.
 - eq. 6  x_wg = clamp(H(s)·x_s, 0, 100), H(s) = (β·T·s + 1)/(T·s + 1)².
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -30,9 +31,17 @@ from scipy.linalg import expm
 #: JSON keys of the actuator parameters, with the factor from the JSON unit to
 #: the unit used here (k: %/Pa -> %/kPa, p0: Pa -> kPa, slope: Pa/rpm -> kPa/rpm).
 ACTUATOR_KEYS: dict[str, float] = {
-    "u_min": 1.0, "u_max": 1.0, "kappa": 1.0,
-    "k_wg": 1e3, "p0_ref": 1e-3, "p0_slope": 1e-3, "n_p0_lo": 1.0, "n_p0_hi": 1.0,
-    "amp_a": 1.0, "beta_wg": 1.0, "t_wg": 1.0,
+    "u_min": 1.0,
+    "u_max": 1.0,
+    "kappa": 1.0,
+    "k_wg": 1e3,
+    "p0_ref": 1e-3,
+    "p0_slope": 1e-3,
+    "n_p0_lo": 1.0,
+    "n_p0_hi": 1.0,
+    "amp_a": 1.0,
+    "beta_wg": 1.0,
+    "t_wg": 1.0,
 }
 
 #: Upper position limit [%] (fully open).
@@ -68,8 +77,9 @@ class Actuator:
         """Opening pressure p0(N) [kPa] (eq. 1, the model's speed form)."""
         return opening_pressure(speed, self.p0_ref, self.p0_slope, self.n_p0_lo, self.n_p0_hi)
 
-    def static(self, u: np.ndarray, p_ac: np.ndarray, p_bc: np.ndarray,
-               speed: np.ndarray | float) -> np.ndarray:
+    def static(
+        self, u: np.ndarray, p_ac: np.ndarray, p_bc: np.ndarray, speed: np.ndarray | float
+    ) -> np.ndarray:
         """x_s [%]: eq. 4 -> eq. 1 -> eqs. 2-3."""
         p_wg = actuator_pressure(u, p_ac, p_bc, self.u_min, self.u_max, self.kappa)
         return small_opening(self.k_wg * (p_wg - self.p0(speed)), self.amp_a)

@@ -19,6 +19,7 @@ fastest rise.
    speed. Steps of the grid that miss the target are added to the set the pair
    is chosen on, and the choice is repeated (at most ``max_rounds`` times).
 """
+
 from __future__ import annotations
 
 import math
@@ -54,7 +55,9 @@ def step_grid(ffmap, speed, spacing=10.0, sizes=(10.0, 20.0, 30.0), top=200.0):
     span = min(hi - 5.0, top) - (lo + 2.0)
     if span < 3 * spacing:  # a narrow range (low speed): a finer grid, smaller steps
         spacing, sizes = 5.0, (5.0, 10.0)
-    levels = np.arange(math.ceil((lo + 2.0) / spacing) * spacing, min(hi - 5.0, top) + 1e-9, spacing)
+    levels = np.arange(
+        math.ceil((lo + 2.0) / spacing) * spacing, min(hi - 5.0, top) + 1e-9, spacing
+    )
     steps = []
     for a in levels:
         for b in levels:
@@ -65,15 +68,24 @@ def step_grid(ffmap, speed, spacing=10.0, sizes=(10.0, 20.0, 30.0), top=200.0):
 
 def _controller(design, speed, lam, ff_tau=0.0):
     f = design.fit(speed)
-    return BoostPID(GainSchedule([(speed, f.K, f.zeta, f.T)], lam), design.feedforward, ff_tau=ff_tau)
+    return BoostPID(
+        GainSchedule([(speed, f.K, f.zeta, f.T)], lam), design.feedforward, ff_tau=ff_tau
+    )
 
 
 def evaluate(design, speed, lam, r0, r1, t_post=6.0, ff_tau=0.0):
     """Metrics of one closed-loop step at ``speed`` with a fixed lambda [s] and ff_tau [s]."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FeedforwardWarning)
-        met, _ = run_step(design.runner, _controller(design, speed, lam, ff_tau), speed, r0, r1,
-                          t_post=t_post, params=design.params)
+        met, _ = run_step(
+            design.runner,
+            _controller(design, speed, lam, ff_tau),
+            speed,
+            r0,
+            r1,
+            t_post=t_post,
+            params=design.params,
+        )
     return met
 
 
@@ -96,8 +108,9 @@ def acceptable(met, max_overshoot=5.0):
     return met["overshoot_kpa"] <= max_overshoot and met["oscillations"] <= 1
 
 
-def choose_lambda(design, speed, max_overshoot=5.0, grid=LAMBDA_GRID, refine=2, ff_tau=0.0,
-                  steps=None):
+def choose_lambda(
+    design, speed, max_overshoot=5.0, grid=LAMBDA_GRID, refine=2, ff_tau=0.0, steps=None
+):
     """The smallest lambda [s] meeting the target on the design step (paper's knob),
     or on every one of ``steps`` [(r0, r1)] if given.
 
@@ -144,7 +157,9 @@ def choose_pair(design, speed, max_overshoot=5.0, taus=TAU_GRID, steps=None):
     return last
 
 
-def calibrate(design, speeds=CAL_SPEEDS, max_overshoot=5.0, verify=True, progress=None, max_rounds=4):
+def calibrate(
+    design, speeds=CAL_SPEEDS, max_overshoot=5.0, verify=True, progress=None, max_rounds=4
+):
     """Choose (lambda, ff_tau) at each speed and (optionally) verify on :func:`step_grid`.
 
     Stores the result in ``design.calibration`` (and the cache) and returns it:
@@ -157,8 +172,14 @@ def calibrate(design, speeds=CAL_SPEEDS, max_overshoot=5.0, verify=True, progres
     for n in speeds:
         if design.feedforward.authority(n) < MIN_AUTHORITY:
             lo, hi = design.feedforward.boost_range(n)
-            rows.append({"speed": float(n), "lambda": None, "no_authority": True,
-                         "note": f"steady p_ac {lo:.1f}-{hi:.1f} kPa over u_wg 0-100 %: nothing to control"})
+            rows.append(
+                {
+                    "speed": float(n),
+                    "lambda": None,
+                    "no_authority": True,
+                    "note": f"steady p_ac {lo:.1f}-{hi:.1f} kPa over u_wg 0-100 %: nothing to control",
+                }
+            )
             if progress:
                 progress(rows[-1])
             continue
@@ -170,29 +191,51 @@ def calibrate(design, speeds=CAL_SPEEDS, max_overshoot=5.0, verify=True, progres
             if not verify:
                 break
             res = [(a, b, evaluate(design, n, lam, a, b, ff_tau=tau)) for a, b in grid]
-            bad = sorted((x for x in res if not acceptable(x[2], max_overshoot)),
-                         key=lambda x: -x[2]["overshoot_kpa"])
+            bad = sorted(
+                (x for x in res if not acceptable(x[2], max_overshoot)),
+                key=lambda x: -x[2]["overshoot_kpa"],
+            )
             if not ok or not bad:
                 break
             hard += [(a, b) for a, b, _ in bad[:2] if (a, b) not in hard]  # cutting plane
-        row = {"speed": float(n), "lambda": float(lam), "ff_tau": float(tau),
-               "design_step": design_step(design.feedforward, n), "metrics": met, "design_ok": ok,
-               "hard_steps": [list(h) for h in hard],
-               "lambda_only": {"lambda": float(lam0), "met": ok0, "overshoot_kpa": met0["overshoot_kpa"],
-                               "rise_time_s": met0["rise_time_s"]}}
+        row = {
+            "speed": float(n),
+            "lambda": float(lam),
+            "ff_tau": float(tau),
+            "design_step": design_step(design.feedforward, n),
+            "metrics": met,
+            "design_ok": ok,
+            "hard_steps": [list(h) for h in hard],
+            "lambda_only": {
+                "lambda": float(lam0),
+                "met": ok0,
+                "overshoot_kpa": met0["overshoot_kpa"],
+                "rise_time_s": met0["rise_time_s"],
+            },
+        }
         if verify:
-            row["grid"] = {"n": len(res),
-                           "worst_overshoot_kpa": max((m["overshoot_kpa"] for *_, m in res), default=0.0),
-                           "max_oscillations": max((m["oscillations"] for *_, m in res), default=0),
-                           "passed": all(acceptable(m, max_overshoot) for *_, m in res),
-                           "steps": [[a, b, m["overshoot_kpa"], m["rise_time_s"], m["oscillations"]]
-                                     for a, b, m in res]}
+            row["grid"] = {
+                "n": len(res),
+                "worst_overshoot_kpa": max((m["overshoot_kpa"] for *_, m in res), default=0.0),
+                "max_oscillations": max((m["oscillations"] for *_, m in res), default=0),
+                "passed": all(acceptable(m, max_overshoot) for *_, m in res),
+                "steps": [
+                    [a, b, m["overshoot_kpa"], m["rise_time_s"], m["oscillations"]]
+                    for a, b, m in res
+                ],
+            }
         rows.append(row)
         if progress:
             progress(row)
-    cal = {"per_speed": rows, "max_overshoot_kpa": max_overshoot,
-           "passed": all(r["design_ok"] and r.get("grid", {}).get("passed", True)
-                         for r in rows if not r.get("no_authority"))}
+    cal = {
+        "per_speed": rows,
+        "max_overshoot_kpa": max_overshoot,
+        "passed": all(
+            r["design_ok"] and r.get("grid", {}).get("passed", True)
+            for r in rows
+            if not r.get("no_authority")
+        ),
+    }
     design.calibration = cal
     design.save()
     return cal

@@ -236,7 +236,9 @@ class TwoDofController:
 
     def update(self, p_ref_kpa: float, p_ac_kpa: float, speed_rpm: float) -> float:
         """One sample -> u_wg [%]."""
-        u, u_ff, u_fb, u_i, r_f, r_c, excess = self.fmu.sample(p_ref_kpa, p_ac_kpa, speed_rpm, self.Ts)
+        u, u_ff, u_fb, u_i, r_f, r_c, excess = self.fmu.sample(
+            p_ref_kpa, p_ac_kpa, speed_rpm, self.Ts
+        )
         self.last = {
             "u_ff": u_ff,
             "u_fb": u_fb,

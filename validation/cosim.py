@@ -26,6 +26,7 @@ reference FMU's value at t_k is the one the controller samples at t_k).
 Traces are sampled every Ts: ``p_ac`` at t_k, ``u_wg`` the command of the sample at
 t_k (read after the step that computed it).
 """
+
 from __future__ import annotations
 
 import math
@@ -44,15 +45,19 @@ from .report import result
 
 SYSTEM = "BoostLoop"
 #: The experiments of the validation row: P10 (2500 rpm) and P11 (4500 rpm) steps [kPa].
-STEPS = {"P10": [(2500.0, 150.0, 180.0), (2500.0, 170.0, 180.0)],
-         "P11": [(4500.0, 160.0, 180.0), (4500.0, 170.0, 180.0)]}
+STEPS = {
+    "P10": [(2500.0, 150.0, 180.0), (2500.0, 170.0, 180.0)],
+    "P11": [(4500.0, 160.0, 180.0), (4500.0, 170.0, 180.0)],
+}
 #: Largest |p_ac difference| [kPa] between an engine's run and the Python loop.
 TOLERANCE_KPA = 0.2
 
-_SSD_NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
-           "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
-           "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
-           "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations"}
+_SSD_NS = {
+    "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+    "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+    "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+    "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
+}
 _OSP_NS = {"osp": "http://opensimulationplatform.com/MSMI/OSPSystemStructure"}
 
 
@@ -83,13 +88,17 @@ def engine_fmu() -> Path:
 def check_built() -> None:
     """Raise :class:`SystemMissing` (saying how to build it) unless the system is built."""
     need = [ssp_path(), osp_path(), system_dir() / "SystemStructure.ssd"]
-    need += [system_dir() / "resources" / f"{m}.fmu"
-             for m in ("WastegateEngine", "BoostController", "BoostReference")]
+    need += [
+        system_dir() / "resources" / f"{m}.fmu"
+        for m in ("WastegateEngine", "BoostController", "BoostReference")
+    ]
     missing = [str(p) for p in need if not p.is_file()]
     if missing:
-        raise SystemMissing(f"the {SYSTEM} system is not built ({', '.join(missing)} missing): "
-                            "run `cargo run --release -p build-fmu` (it needs the BoostController "
-                            "crate fmu-src/controller)")
+        raise SystemMissing(
+            f"the {SYSTEM} system is not built ({', '.join(missing)} missing): "
+            "run `cargo run --release -p build-fmu` (it needs the BoostController "
+            "crate fmu-src/controller)"
+        )
 
 
 def base_step() -> float:
@@ -106,8 +115,14 @@ def base_step() -> float:
 
 def reference_parameters(speed: float, r0: float, r1: float, t_step: float = 1.0) -> dict:
     """BoostReference parameters (SI) for a step r0 -> r1 [kPa] at t_step [s] at speed [rpm]."""
-    return {"p_ref_start": r0 * 1e3, "p_ref_end": r1 * 1e3, "p_ref_time": t_step,
-            "p_ref_ramp": 0.0, "speed_start": speed, "speed_end": speed}
+    return {
+        "p_ref_start": r0 * 1e3,
+        "p_ref_end": r1 * 1e3,
+        "p_ref_time": t_step,
+        "p_ref_ramp": 0.0,
+        "speed_start": speed,
+        "speed_end": speed,
+    }
 
 
 @dataclass
@@ -155,8 +170,9 @@ def controller_ts() -> float:
     return float(controller_tables()["Ts_s"])
 
 
-def _record(engine: str, n: int, m: int, h: float, step, read_y, read_u, wall0: float,
-            at_start: bool = True) -> LoopTrace:
+def _record(
+    engine: str, n: int, m: int, h: float, step, read_y, read_u, wall0: float, at_start: bool = True
+) -> LoopTrace:
     """Record n samples of a system stepped by ``step(k)`` (k communication steps):
     ``read_y()`` -> (p_ac, p_ref) [Pa] at t_k, ``read_u()`` -> u_wg [%] one step after t_k
     (the command of the sample at t_k). ``at_start``: read at t = 0 too (else NaN there)."""
@@ -172,13 +188,21 @@ def _record(engine: str, n: int, m: int, h: float, step, read_y, read_u, wall0: 
         if m > 1:
             step(m - 1)
         p_ac[k + 1], p_ref[k + 1] = read_y()
-    return LoopTrace(engine, np.arange(n + 1) * m * h, p_ac * 1e-3, u_wg, p_ref * 1e-3,
-                     time.time() - wall0)
+    return LoopTrace(
+        engine, np.arange(n + 1) * m * h, p_ac * 1e-3, u_wg, p_ref * 1e-3, time.time() - wall0
+    )
 
 
-def run_libcosim(speed: float = 2500.0, r0: float = 150.0, r1: float = 180.0, t_pre: float = 1.0,
-                 t_post: float = 6.0, source: str = "osp", set_step: bool = True,
-                 path: Path | None = None) -> LoopTrace:
+def run_libcosim(
+    speed: float = 2500.0,
+    r0: float = 150.0,
+    r1: float = 180.0,
+    t_pre: float = 1.0,
+    t_post: float = 6.0,
+    source: str = "osp",
+    set_step: bool = True,
+    path: Path | None = None,
+) -> LoopTrace:
     """The system in libcosim, from ``OspSystemStructure.xml`` (``source="osp"``) or from
     ``BoostLoop.ssp`` (``"ssp"``, step size from its OSP annotation). ``set_step``: set the
     reference's parameters for this step (False: run the files' own operating point).
@@ -200,8 +224,10 @@ def run_libcosim(speed: float = 2500.0, r0: float = 150.0, r1: float = 180.0, t_
     else:
         raise ValueError(f"source must be 'osp' or 'ssp', not {source!r}")
     idx = {s.name.decode(): s.index for s in ex.slave_infos()}
-    vr = {name: {v.name.decode(): v.reference for v in ex.slave_variables(i)}
-          for name, i in idx.items()}
+    vr = {
+        name: {v.name.decode(): v.reference for v in ex.slave_variables(i)}
+        for name, i in idx.items()
+    }
     if set_step:
         for k, v in reference_parameters(speed, r0, r1, t_pre).items():
             ex.real_initial_value(idx["reference"], vr["reference"][k], float(v))
@@ -211,8 +237,11 @@ def run_libcosim(speed: float = 2500.0, r0: float = 150.0, r1: float = 180.0, t_
     # every FMU at every step: 40x slower here).
     obs = CosimObserver.create_time_series(buffer_size=steps + 10)
     ex.add_observer(obs)
-    signals = {"p_ac": ("engine", "p_ac"), "u_wg": ("controller", "u_wg"),
-               "p_ref": ("reference", "p_ref")}
+    signals = {
+        "p_ac": ("engine", "p_ac"),
+        "u_wg": ("controller", "u_wg"),
+        "p_ref": ("reference", "p_ref"),
+    }
     for inst, var in signals.values():
         obs.start_time_series(idx[inst], vr[inst][var], CosimVariableType.REAL)
     h_ns = int(round(base_step() * 1e9))
@@ -226,13 +255,26 @@ def run_libcosim(speed: float = 2500.0, r0: float = 150.0, r1: float = 180.0, t_
     p_ac = np.array([got["p_ac"].get(i, math.nan) for i in at]) * 1e-3
     p_ref = np.array([got["p_ref"].get(i, math.nan) for i in at]) * 1e-3
     u_wg = np.array([got["u_wg"][i + 1] for i in at])
-    return LoopTrace(f"libcosim ({source})", np.arange(n + 1) * m * base_step(), p_ac, u_wg,
-                     p_ref, time.time() - wall0)
+    return LoopTrace(
+        f"libcosim ({source})",
+        np.arange(n + 1) * m * base_step(),
+        p_ac,
+        u_wg,
+        p_ref,
+        time.time() - wall0,
+    )
 
 
-def run_ecos(parameter_set: str | None = "operating_point", speed: float | None = None,
-             r0: float | None = None, r1: float | None = None, t_pre: float = 1.0,
-             t_post: float = 6.0, path: Path | None = None, check=None) -> LoopTrace:
+def run_ecos(
+    parameter_set: str | None = "operating_point",
+    speed: float | None = None,
+    r0: float | None = None,
+    r1: float | None = None,
+    t_pre: float = 1.0,
+    t_post: float = 6.0,
+    path: Path | None = None,
+    check=None,
+) -> LoopTrace:
     """The system in Ecos from ``BoostLoop.ssp`` (or ``path``) with the .ssp's parameter set; or, with
     ``parameter_set=None`` and a step (speed, r0, r1), the step's reference parameters
     (Ecos applies a named parameter set after values set by hand, and no set unless it
@@ -257,8 +299,16 @@ def run_ecos(parameter_set: str | None = "operating_point", speed: float | None 
         def read_y():
             return sim.get_real("engine::p_ac"), sim.get_real("reference::p_ref")
 
-        tr = _record("Ecos (ssp)", n, m, h, lambda k: sim.step(k), read_y,
-                     lambda: sim.get_real("controller::u_wg"), wall0)
+        tr = _record(
+            "Ecos (ssp)",
+            n,
+            m,
+            h,
+            lambda k: sim.step(k),
+            read_y,
+            lambda: sim.get_real("controller::u_wg"),
+            wall0,
+        )
         if check is not None:
             check()
         sim.terminate()
@@ -286,13 +336,16 @@ def proxyfmu_exe() -> Path:
 
     exe = Path(importlib.util.find_spec("ecospy").origin).parent / "binaries" / "proxyfmu"
     if not os.access(exe, os.X_OK):
-        raise RemoteInstanceError(f"{exe} is not executable (the ecospy wheel ships it without its "
-                                  f"execute bit): run scripts/setup.sh, or chmod +x {exe}")
+        raise RemoteInstanceError(
+            f"{exe} is not executable (the ecospy wheel ships it without its "
+            f"execute bit): run scripts/setup.sh, or chmod +x {exe}"
+        )
     return exe
 
 
-def proxyfmu_uri(host: str = "localhost", port: int | None = None,
-                 fmu: str = "resources/WastegateEngine.fmu") -> str:
+def proxyfmu_uri(
+    host: str = "localhost", port: int | None = None, fmu: str = "resources/WastegateEngine.fmu"
+) -> str:
     """The .ssd source of a component behind proxyfmu: ``proxyfmu://localhost?file=FMU`` (an
     instance in a process of its own, started by Ecos on this host), or
     ``proxyfmu://HOST:PORT?file=FMU`` (an instance on the ``proxyfmu boot --port PORT``
@@ -343,32 +396,61 @@ def run_ecos_isolated(path: Path, timeout: float = ISOLATED_TIMEOUT_S, **kw) -> 
     with tempfile.TemporaryDirectory(prefix="validation-ecos-") as tmp:
         out = Path(tmp) / "trace.json"
         arg = json.dumps({"path": str(Path(path).resolve()), "kw": kw, "out": str(out)})
-        env = dict(os.environ, TMPDIR=tmp, PYTHONPATH=os.pathsep.join(
-            [str(Path(__file__).resolve().parent.parent)] + os.environ.get("PYTHONPATH", "").split(os.pathsep)))
+        env = dict(
+            os.environ,
+            TMPDIR=tmp,
+            PYTHONPATH=os.pathsep.join(
+                [str(Path(__file__).resolve().parent.parent)]
+                + os.environ.get("PYTHONPATH", "").split(os.pathsep)
+            ),
+        )
         child = subprocess.Popen(
-            [sys.executable, "-c", "import sys; from validation.cosim import _isolated_child; "
-             "_isolated_child(sys.argv[1])", arg],
-            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env,
-            cwd=tmp, start_new_session=True)  # cwd: a local proxyfmu writes logs/<instance>.txt there
+            [
+                sys.executable,
+                "-c",
+                "import sys; from validation.cosim import _isolated_child; "
+                "_isolated_child(sys.argv[1])",
+                arg,
+            ],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            env=env,
+            cwd=tmp,
+            start_new_session=True,
+        )  # cwd: a local proxyfmu writes logs/<instance>.txt there
         try:
             log, _ = child.communicate(timeout=timeout)
         except subprocess.TimeoutExpired:
             os.killpg(child.pid, signal.SIGKILL)  # the child and the proxyfmu it started
             log, _ = child.communicate()
-            raise RemoteInstanceError(f"Ecos did not finish {path} within {timeout:g} s (a remote "
-                                      f"that does not answer?): {_tail(log)}") from None
+            raise RemoteInstanceError(
+                f"Ecos did not finish {path} within {timeout:g} s (a remote "
+                f"that does not answer?): {_tail(log)}"
+            ) from None
         lines = log.decode(errors="replace").splitlines()
         errors = [ln for ln in lines if "[error]" in ln]
         if child.returncode != 0:
-            how = (f"died of {signal.Signals(-child.returncode).name}" if child.returncode < 0
-                   else f"exited with status {child.returncode}")
+            how = (
+                f"died of {signal.Signals(-child.returncode).name}"
+                if child.returncode < 0
+                else f"exited with status {child.returncode}"
+            )
             raise RemoteInstanceError(f"Ecos running {path} {how}: {_tail(log, errors)}")
         if errors:
-            raise RemoteInstanceError(f"Ecos reported errors running {path} (its values are not "
-                                      f"the engine's): {_tail(log, errors)}")
+            raise RemoteInstanceError(
+                f"Ecos reported errors running {path} (its values are not "
+                f"the engine's): {_tail(log, errors)}"
+            )
         d = json.loads(out.read_text())
-    return LoopTrace(d["engine"], np.array(d["t"]), np.array(d["p_ac"]), np.array(d["u_wg"]),
-                     np.array(d["p_ref"]), d["wall_s"])
+    return LoopTrace(
+        d["engine"],
+        np.array(d["t"]),
+        np.array(d["p_ac"]),
+        np.array(d["u_wg"]),
+        np.array(d["p_ref"]),
+        d["wall_s"],
+    )
 
 
 def _tail(log: bytes, errors=()) -> str:
@@ -395,8 +477,17 @@ def _check_links() -> None:
         if link.startswith("socket:["):
             mine.add(link[8:-1])
     listed, broken = set(), []
-    for table, inode_col in (("tcp", 9), ("tcp6", 9), ("udp", 9), ("udp6", 9), ("raw", 9),
-                             ("raw6", 9), ("unix", 6), ("netlink", 8), ("packet", 8)):
+    for table, inode_col in (
+        ("tcp", 9),
+        ("tcp6", 9),
+        ("udp", 9),
+        ("udp6", 9),
+        ("raw", 9),
+        ("raw6", 9),
+        ("unix", 6),
+        ("netlink", 8),
+        ("packet", 8),
+    ):
         try:
             rows = Path(f"/proc/self/net/{table}").read_text().splitlines()[1:]
         except OSError:
@@ -410,8 +501,11 @@ def _check_links() -> None:
                 broken.append(f"to port {int(f[2].rsplit(':', 1)[1], 16)} in TCP state {f[3]}")
     broken += [f"socket {n} closed" for n in sorted(mine - listed)]
     if broken:
-        raise RemoteInstanceError("a remote instance's connection broke during the run ("
-                                  + ", ".join(broken) + "): its values are not the engine's")
+        raise RemoteInstanceError(
+            "a remote instance's connection broke during the run ("
+            + ", ".join(broken)
+            + "): its values are not the engine's"
+        )
 
 
 def _isolated_child(arg: str) -> None:
@@ -420,17 +514,31 @@ def _isolated_child(arg: str) -> None:
 
     a = json.loads(arg)
     tr = run_ecos(path=Path(a["path"]), check=_check_links, **a["kw"])
-    Path(a["out"]).write_text(json.dumps({"engine": tr.engine, "t": tr.t.tolist(), "p_ac": tr.p_ac.tolist(),
-                                          "u_wg": tr.u_wg.tolist(), "p_ref": tr.p_ref.tolist(),
-                                          "wall_s": tr.wall_s}))
+    Path(a["out"]).write_text(
+        json.dumps(
+            {
+                "engine": tr.engine,
+                "t": tr.t.tolist(),
+                "p_ac": tr.p_ac.tolist(),
+                "u_wg": tr.u_wg.tolist(),
+                "p_ref": tr.p_ref.tolist(),
+                "wall_s": tr.wall_s,
+            }
+        )
+    )
 
 
-def run_python(speed: float = 2500.0, r0: float = 150.0, r1: float = 180.0, t_pre: float = 1.0,
-               t_post: float = 6.0, runner=None) -> LoopTrace:
+def run_python(
+    speed: float = 2500.0,
+    r0: float = 150.0,
+    r1: float = 180.0,
+    t_pre: float = 1.0,
+    t_post: float = 6.0,
+    runner=None,
+) -> LoopTrace:
     """The Python loop: :func:`validation.loop.run_step` driving the system's
     BoostController.fmu (its own tables) and WastegateEngine.fmu (or ``runner``)."""
     import time
-
 
     own = runner is None
     if own:
@@ -457,6 +565,7 @@ def max_difference(a: LoopTrace, b: LoopTrace) -> float:
 
 
 # -- the system description (read from the .ssd) ---------------------------------------
+
 
 @dataclass
 class SystemDescription:
@@ -486,7 +595,12 @@ def read_ssd(text: bytes | str) -> SystemDescription:
         params[c.get("name")] = values
     conns, transformed = [], []
     for c in root.iterfind("ssd:System/ssd:Connections/ssd:Connection", ns):
-        t = (c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
+        t = (
+            c.get("startElement"),
+            c.get("startConnector"),
+            c.get("endElement"),
+            c.get("endConnector"),
+        )
         conns.append(t)
         if c.find("ssc:LinearTransformation", ns) is not None:
             transformed.append(t)
@@ -495,6 +609,7 @@ def read_ssd(text: bytes | str) -> SystemDescription:
 
 
 # -- BoostLoop.fmu: the system as one container FMU ------------------------------------
+
 
 def build_container(out: Path | None = None, ssp: Path | None = None) -> Path:
     """Combine the FMUs of the .ssp into one FMI 2.0 CS container FMU with
@@ -523,12 +638,20 @@ def build_container(out: Path | None = None, ssp: Path | None = None) -> Path:
     with tempfile.TemporaryDirectory() as tmp, zipfile.ZipFile(ssp) as z:
         desc = read_ssd(z.read("SystemStructure.ssd"))
         if desc.transformed:
-            raise ValueError(f"{ssp}: the container would link {desc.transformed} 1:1, without "
-                             "their ssc:LinearTransformation")
+            raise ValueError(
+                f"{ssp}: the container would link {desc.transformed} 1:1, without "
+                "their ssc:LinearTransformation"
+            )
         for fmu in set(desc.components.values()):
             Path(tmp, fmu).write_bytes(z.read(f"resources/{fmu}"))
-        node = AssemblyNode(out.name, step_size=desc.base_step, auto_link=False, auto_input=False,
-                            auto_output=False, auto_parameter=False)
+        node = AssemblyNode(
+            out.name,
+            step_size=desc.base_step,
+            auto_link=False,
+            auto_input=False,
+            auto_output=False,
+            auto_parameter=False,
+        )
         for fmu in desc.components.values():
             node.add_fmu(fmu)
         exposed = set()
@@ -552,7 +675,9 @@ def build_container(out: Path | None = None, ssp: Path | None = None) -> Path:
     return out
 
 
-def run_container(fmu: Path | None = None, t_end: float = 7.0, start_values: dict | None = None) -> LoopTrace:
+def run_container(
+    fmu: Path | None = None, t_end: float = 7.0, start_values: dict | None = None
+) -> LoopTrace:
     """The container FMU in fmpy (``simulate_fmu``), sampled every Ts. Its outputs at t_k
     are the values after the step to t_k, so its u_wg at t_k + Ts is the command of t_k."""
     import time
@@ -562,16 +687,26 @@ def run_container(fmu: Path | None = None, t_end: float = 7.0, start_values: dic
     fmu = Path(fmu) if fmu else ssp_path().with_suffix(".fmu")
     ts = controller_ts()
     wall0 = time.time()
-    res = simulate_fmu(str(fmu), stop_time=t_end + ts, output_interval=ts,
-                       start_values=start_values or {},
-                       output=["engine.p_ac", "controller.u_wg", "reference.p_ref"])
+    res = simulate_fmu(
+        str(fmu),
+        stop_time=t_end + ts,
+        output_interval=ts,
+        start_values=start_values or {},
+        output=["engine.p_ac", "controller.u_wg", "reference.p_ref"],
+    )
     n = int(round(t_end / ts))
-    return LoopTrace("container FMU (fmpy)", res["time"][:n + 1], res["engine.p_ac"][:n + 1] * 1e-3,
-                     res["controller.u_wg"][1:n + 2], res["reference.p_ref"][:n + 1] * 1e-3,
-                     time.time() - wall0)
+    return LoopTrace(
+        "container FMU (fmpy)",
+        res["time"][: n + 1],
+        res["engine.p_ac"][: n + 1] * 1e-3,
+        res["controller.u_wg"][1 : n + 2],
+        res["reference.p_ref"][: n + 1] * 1e-3,
+        time.time() - wall0,
+    )
 
 
 # -- the validation row ------------------------------------------------------------------
+
 
 def experiment(out_dir: Path, plots: bool = True) -> dict:
     """The row of ``python -m validation``: P10 and P11 with BoostController.fmu in
@@ -594,25 +729,53 @@ def experiment(out_dir: Path, plots: bool = True) -> dict:
             d = max_difference(lc, py)
             key = f"{pid} {speed:.0f} rpm {r0:.0f}->{r1:.0f}"
             m = step_metrics(lc.t[1:], lc.p_ac[1:], lc.u_wg[1:], 1.0, r0, r1)
-            mets[key] = {"max_dp_ac_kpa": d, "libcosim_wall_s": lc.wall_s,
-                         "overshoot_kpa": m["overshoot_kpa"], "time_to_band_s": m["time_to_band_s"]}
+            mets[key] = {
+                "max_dp_ac_kpa": d,
+                "libcosim_wall_s": lc.wall_s,
+                "overshoot_kpa": m["overshoot_kpa"],
+                "time_to_band_s": m["time_to_band_s"],
+            }
             checks[f"{key}: |p_ac libcosim - Python| ≤ {TOLERANCE_KPA:g} kPa"] = d <= TOLERANCE_KPA
             parts.append(f"{key}: max |Δp_ac| {d:.3f} kPa, overshoot {m['overshoot_kpa']:.1f} kPa")
-            traces = [(tr.engine, Trace(tr.t, {"p_ac": tr.p_ac, "u_wg": tr.u_wg}, ref=tr.p_ref))
-                      for tr in (lc, py)]
+            traces = [
+                (tr.engine, Trace(tr.t, {"p_ac": tr.p_ac, "u_wg": tr.u_wg}, ref=tr.p_ref))
+                for tr in (lc, py)
+            ]
             for p in trace_panels(traces, ("p_ac", "u_wg"), t_shift=1.0):
                 p["title"] = key
                 # The Python loop dashed on top of libcosim's wider line: both stay visible.
-                p["lines"] = [(x, y, lbl, {"linestyle": "--", "linewidth": 1.0} if lbl == py.engine
-                               else ({"linewidth": 2.6, "alpha": 0.6} if lbl == lc.engine else st))
-                              for x, y, lbl, st in p["lines"]]
+                p["lines"] = [
+                    (
+                        x,
+                        y,
+                        lbl,
+                        {"linestyle": "--", "linewidth": 1.0}
+                        if lbl == py.engine
+                        else ({"linewidth": 2.6, "alpha": 0.6} if lbl == lc.engine else st),
+                    )
+                    for x, y, lbl, st in p["lines"]
+                ]
                 panels.append(p)
     plot = None
     if plots:
-        plot = figure(Path(out_dir) / "COSIM.png", "P10/P11: BoostController.fmu in libcosim vs the Python loop",
-                      panels, ncols=2)
-    ours = (f"libcosim, OspSystemStructure.xml (h = {base_step() * 1e3:g} ms, Ts = {controller_ts() * 1e3:g} ms): "
-            + "; ".join(parts))
-    return result("COSIM", fig, paper, ours, checks, mets, plot,
-                  note="the engines exchange values at communication points only, so the command of a "
-                       "sample reaches the engine one base step after the Python loop applies it")
+        plot = figure(
+            Path(out_dir) / "COSIM.png",
+            "P10/P11: BoostController.fmu in libcosim vs the Python loop",
+            panels,
+            ncols=2,
+        )
+    ours = (
+        f"libcosim, OspSystemStructure.xml (h = {base_step() * 1e3:g} ms, Ts = {controller_ts() * 1e3:g} ms): "
+        + "; ".join(parts)
+    )
+    return result(
+        "COSIM",
+        fig,
+        paper,
+        ours,
+        checks,
+        mets,
+        plot,
+        note="the engines exchange values at communication points only, so the command of a "
+        "sample reaches the engine one base step after the Python loop applies it",
+    )

@@ -6,6 +6,7 @@ IMC gain schedule -> :class:`~validation.pid.BoostPID`, cached on disk.
 GUID, a digest of the .fmu file and the parameters) so later runs and the test
 suite re-use it.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -74,8 +75,15 @@ class Design:
     cache : use the JSON cache in ``validation/out/cache`` (True) or not.
     """
 
-    def __init__(self, runner, params=None, speeds=DEFAULT_SPEEDS, duties=DEFAULT_DUTIES,
-                 cache=True, cache_dir: Path | None = None):
+    def __init__(
+        self,
+        runner,
+        params=None,
+        speeds=DEFAULT_SPEEDS,
+        duties=DEFAULT_DUTIES,
+        cache=True,
+        cache_dir: Path | None = None,
+    ):
         self.runner = runner
         self.params = dict(params or {})
         self.speeds = tuple(float(s) for s in speeds)
@@ -86,9 +94,17 @@ class Design:
         self.calibration: dict | None = None
         self.extra: dict = {}  # other cached results (e.g. lambda chosen at one speed)
         self.cache = cache
-        key = json.dumps({"guid": runner.guid, "digest": runner.digest, "params": self.params,
-                          "speeds": self.speeds, "duties": self.duties, "v": CACHE_VERSION},
-                         sort_keys=True)
+        key = json.dumps(
+            {
+                "guid": runner.guid,
+                "digest": runner.digest,
+                "params": self.params,
+                "speeds": self.speeds,
+                "duties": self.duties,
+                "v": CACHE_VERSION,
+            },
+            sort_keys=True,
+        )
         h = hashlib.sha256(key.encode()).hexdigest()[:12]
         self.cache_file = (cache_dir or OUT_DIR / "cache") / f"design-{runner.digest}-{h}.json"
         if cache and self.cache_file.is_file():
@@ -104,22 +120,35 @@ class Design:
             self._ff = FeedforwardMap.from_dict(d["ff"])
         if d.get("grid"):
             g = d["grid"]
-            self._grid = {"speeds": np.array(g["speeds"]), "duties": np.array(g["duties"]),
-                          "out": {k: np.array(v) for k, v in g["out"].items()}}
+            self._grid = {
+                "speeds": np.array(g["speeds"]),
+                "duties": np.array(g["duties"]),
+                "out": {k: np.array(v) for k, v in g["out"].items()},
+            }
         self._fits = {float(k): StepFit(**v) for k, v in d.get("fits", {}).items()}
         self.calibration = d.get("calibration")
         self.extra = d.get("extra", {})
 
     def to_dict(self) -> dict:
         """Every piece computed so far, as JSON values (the cache file's content)."""
-        return {"guid": self.runner.guid, "digest": self.runner.digest, "params": self.params,
-                "speeds": list(self.speeds), "duties": list(self.duties),
-                "ff": self._ff.to_dict() if self._ff else None,
-                "grid": None if self._grid is None else {
-                    "speeds": self._grid["speeds"].tolist(), "duties": self._grid["duties"].tolist(),
-                    "out": {k: v.tolist() for k, v in self._grid["out"].items()}},
-                "fits": {str(k): v.to_dict() for k, v in self._fits.items()},
-                "calibration": self.calibration, "extra": self.extra}
+        return {
+            "guid": self.runner.guid,
+            "digest": self.runner.digest,
+            "params": self.params,
+            "speeds": list(self.speeds),
+            "duties": list(self.duties),
+            "ff": self._ff.to_dict() if self._ff else None,
+            "grid": None
+            if self._grid is None
+            else {
+                "speeds": self._grid["speeds"].tolist(),
+                "duties": self._grid["duties"].tolist(),
+                "out": {k: v.tolist() for k, v in self._grid["out"].items()},
+            },
+            "fits": {str(k): v.to_dict() for k, v in self._fits.items()},
+            "calibration": self.calibration,
+            "extra": self.extra,
+        }
 
     @classmethod
     def from_dict(cls, runner, d: dict) -> "Design":
@@ -128,8 +157,13 @@ class Design:
         client gets the paper controller (:mod:`validation.grid`)."""
         if d.get("digest") != runner.digest:
             raise ValueError(f"design of FMU {d.get('digest')} given for FMU {runner.digest}")
-        design = cls(runner, d.get("params"), speeds=d.get("speeds", DEFAULT_SPEEDS),
-                     duties=d.get("duties", DEFAULT_DUTIES), cache=False)
+        design = cls(
+            runner,
+            d.get("params"),
+            speeds=d.get("speeds", DEFAULT_SPEEDS),
+            duties=d.get("duties", DEFAULT_DUTIES),
+            cache=False,
+        )
         design._apply(d)
         return design
 
@@ -167,8 +201,10 @@ class Design:
         if speed not in self._fits:
             if self.feedforward.authority(speed) < MIN_AUTHORITY:
                 lo, hi = self.feedforward.boost_range(speed)
-                raise NoAuthority(f"no boost control authority at {speed:g} rpm: steady p_ac is "
-                                  f"{lo:.1f}-{hi:.1f} kPa over u_wg 0-100 %")
+                raise NoAuthority(
+                    f"no boost control authority at {speed:g} rpm: steady p_ac is "
+                    f"{lo:.1f}-{hi:.1f} kPa over u_wg 0-100 %"
+                )
             u0, u1 = ident_step_duties(self.feedforward, speed)
             fit, _ = identify(self.runner, speed, u0, u1, params=self.params)
             self._fits[speed] = fit
@@ -177,7 +213,9 @@ class Design:
 
     def controllable_speeds(self, speeds=None):
         """The speeds where u_wg moves the steady boost by at least :data:`MIN_AUTHORITY` kPa."""
-        return [s for s in (speeds or self.speeds) if self.feedforward.authority(s) >= MIN_AUTHORITY]
+        return [
+            s for s in (speeds or self.speeds) if self.feedforward.authority(s) >= MIN_AUTHORITY
+        ]
 
     def fits(self, speeds=None):
         """Eq. 7 fits at the controllable speeds (of ``speeds``, default the grid)."""
@@ -209,8 +247,16 @@ class Design:
         """Callable speed -> feedforward low-pass tau [s] from the calibration, or None."""
         return self._calibrated("ff_tau")
 
-    def controller(self, lam=None, ff_error=0.0, Ts=0.01, anti_windup=True,
-                   speed=None, ff_error_band=None, ff_tau=None) -> BoostPID:
+    def controller(
+        self,
+        lam=None,
+        ff_error=0.0,
+        Ts=0.01,
+        anti_windup=True,
+        speed=None,
+        ff_error_band=None,
+        ff_tau=None,
+    ) -> BoostPID:
         """A :class:`BoostPID` with this design's feedforward and IMC gains.
 
         ``lam``/``ff_tau``: None = calibrated values if a calibration exists, else
@@ -221,5 +267,12 @@ class Design:
         sched = self.schedule(lam, speeds=[speed] if speed is not None else None)
         if ff_tau is None:
             ff_tau = (self.calibrated_ff_tau() if lam is None else None) or 0.0
-        return BoostPID(sched, self.feedforward, Ts=Ts, ff_error=ff_error,
-                        ff_error_band=ff_error_band, anti_windup=anti_windup, ff_tau=ff_tau)
+        return BoostPID(
+            sched,
+            self.feedforward,
+            Ts=Ts,
+            ff_error=ff_error,
+            ff_error_band=ff_error_band,
+            anti_windup=anti_windup,
+            ff_tau=ff_tau,
+        )

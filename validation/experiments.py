@@ -13,6 +13,7 @@ that a 30 kPa step overshoots at most 5 kPa with the fastest rise
 gain schedule identified on the FMU. ``Context(nominal_lambda=2.0)`` uses the
 paper's starting point lambda = 2 s instead.
 """
+
 from __future__ import annotations
 
 import math
@@ -41,13 +42,18 @@ BIG = {"parameter_set": "big_turbo"}
 NO_DYN = {"position_dynamics": False}
 
 
-
 class Context:
     """Shared state of one validation run: the runner, the baseline and big-turbo
     designs, the output directory, and the nominal lambda."""
 
-    def __init__(self, runner, out_dir: Path = OUT_DIR, plots: bool = True, cache: bool = True,
-                 nominal_lambda=NOMINAL_LAMBDA):
+    def __init__(
+        self,
+        runner,
+        out_dir: Path = OUT_DIR,
+        plots: bool = True,
+        cache: bool = True,
+        nominal_lambda=NOMINAL_LAMBDA,
+    ):
         self.runner = runner
         self.out_dir = Path(out_dir)
         self.out_dir.mkdir(parents=True, exist_ok=True)
@@ -79,8 +85,9 @@ class Context:
     def controller(self, design=None, lam=None, ff_error=0.0, speed=2500.0, **kw) -> BoostPID:
         """The PID of ``design`` (default baseline) with ``lam`` (default: nominal at ``speed``)."""
         design = design or self.base
-        return design.controller(lam=self.lam(design, speed) if lam is None else lam,
-                                 ff_error=ff_error, **kw)
+        return design.controller(
+            lam=self.lam(design, speed) if lam is None else lam, ff_error=ff_error, **kw
+        )
 
     def best_lambda(self, design, speed):
         """lambda [s] chosen by :func:`~validation.calibrate.choose_lambda` (cached)."""
@@ -141,21 +148,43 @@ def p1(ctx):
         checks[f"{tag}: p_wg rises as u_wg falls"] = np.min(np.diff(pwg[::k1s])) > -0.3
         checks[f"{tag}: x_wg = 0 while p_wg < p0-A/k"] = shut.any() and np.max(x[shut]) <= 0.05
         checks[f"{tag}: x_wg > 0 once p_wg > p0"] = openm.any() and np.min(x[openm]) > 1.0
-        checks[f"{tag}: p_ac falls as the WG opens"] = (pac[-1] < pac[0] - 20.0
-                                                        and np.max(np.diff(pac[::k1s])) < 0.3)
-        metrics[tag] = {"p0_estimate_kpa": p0_est, "p0_spec_kpa": p0,
-                        "p_ac_at_u100_kpa": float(pac[0]), "p_ac_at_u0_kpa": float(pac[-1]),
-                        "x_wg_at_u0": float(x[-1])}
-    checks["p0 falls with speed"] = metrics["2500"]["p0_estimate_kpa"] > metrics["4500"]["p0_estimate_kpa"]
+        checks[f"{tag}: p_ac falls as the WG opens"] = (
+            pac[-1] < pac[0] - 20.0 and np.max(np.diff(pac[::k1s])) < 0.3
+        )
+        metrics[tag] = {
+            "p0_estimate_kpa": p0_est,
+            "p0_spec_kpa": p0,
+            "p_ac_at_u100_kpa": float(pac[0]),
+            "p_ac_at_u0_kpa": float(pac[-1]),
+            "x_wg_at_u0": float(x[-1]),
+        }
+    checks["p0 falls with speed"] = (
+        metrics["2500"]["p0_estimate_kpa"] > metrics["4500"]["p0_estimate_kpa"]
+    )
     panels = trace_panels(traces, ("u_wg", "p_wg", "x_wg", "p_ac"))
-    panels.append({"ylabel": "x_wg [%]", "xlabel": "p_wg [kPa]",
-                   "lines": [(tr["p_wg"], tr["x_wg"], lbl, {}) for lbl, tr in traces]})
+    panels.append(
+        {
+            "ylabel": "x_wg [%]",
+            "xlabel": "p_wg [kPa]",
+            "lines": [(tr["p_wg"], tr["x_wg"], lbl, {}) for lbl, tr in traces],
+        }
+    )
     plot = ctx.plot("P1", "WOT, slow u_wg ramp 100 -> 0 % (cf. Fig. 3)", panels)
-    ours = "; ".join(f"{k} rpm: WG opens at p_wg = {_fmt(v['p0_estimate_kpa'])} kPa "
-                     f"(FMU set p0 {v['p0_spec_kpa']:.0f}), p_ac {v['p_ac_at_u100_kpa']:.0f} -> "
-                     f"{v['p_ac_at_u0_kpa']:.0f} kPa" for k, v in metrics.items())
-    return result("P1", "Fig. 3", "as u_wg falls p_wg rises; WG shut until p_wg > p0(N), then "
-                  "x_wg rises and p_ac falls", ours, checks, metrics, plot)
+    ours = "; ".join(
+        f"{k} rpm: WG opens at p_wg = {_fmt(v['p0_estimate_kpa'])} kPa "
+        f"(FMU set p0 {v['p0_spec_kpa']:.0f}), p_ac {v['p_ac_at_u100_kpa']:.0f} -> "
+        f"{v['p_ac_at_u0_kpa']:.0f} kPa"
+        for k, v in metrics.items()
+    )
+    return result(
+        "P1",
+        "Fig. 3",
+        "as u_wg falls p_wg rises; WG shut until p_wg > p0(N), then x_wg rises and p_ac falls",
+        ours,
+        checks,
+        metrics,
+        plot,
+    )
 
 
 def _stationary_sweep(ctx, speed, duties, params=None):
@@ -186,28 +215,61 @@ def p2(ctx):
         "x_wg = A/pi at xbar = 0": abs(at0 - A / np.pi) < 0.15,
         "dx = 0 for xbar >= A": high.any() and np.max(np.abs(xo[high] - xs[high])) < 0.1,
         "monotone": np.min(np.diff(xo)) > -1e-3,
-        "continuous (no jump > 0.6 %/0.5 %-xbar)": np.max(np.abs(np.diff(xo)) / np.maximum(np.diff(xs), 0.5)) < 1.2,
+        "continuous (no jump > 0.6 %/0.5 %-xbar)": np.max(
+            np.abs(np.diff(xo)) / np.maximum(np.diff(xs), 0.5)
+        )
+        < 1.2,
         "matches eq. 2-3 within 0.2 %": err < 0.2,
     }
     xg = np.linspace(-2 * A, 2 * A, 201)
-    panels = [{"ylabel": "x_wg [%]", "xlabel": "static position x̄ = k(p_wg - p0) [%]",
-               "lines": [(xs, xo, "FMU, correction on", {"marker": ".", "linestyle": "none"}),
-                         (off_x := k * (off["p_wg"] - p0), off["x_wg"], "FMU, correction off",
-                          {"marker": "x", "linestyle": "none", "markersize": 3}),
-                         (xg, small_opening(xg, A), f"eq. 2-3, A = {A:g} %", {"color": "k"}),
-                         (xg, np.maximum(xg, 0), "max(0, x̄)", {"color": "grey", "linestyle": ":"})],
-               "title": "small-opening correction (cf. Fig. 4)"},
-              {"ylabel": "Δx [%]", "xlabel": "x̄ [%]",
-               "lines": [(xs, xo - np.maximum(xs, 0), "FMU", {"marker": ".", "linestyle": "none"}),
-                         (xg, small_opening(xg, A) - np.maximum(xg, 0), "eq. 2-3", {"color": "k"})]}]
+    panels = [
+        {
+            "ylabel": "x_wg [%]",
+            "xlabel": "static position x̄ = k(p_wg - p0) [%]",
+            "lines": [
+                (xs, xo, "FMU, correction on", {"marker": ".", "linestyle": "none"}),
+                (
+                    off_x := k * (off["p_wg"] - p0),
+                    off["x_wg"],
+                    "FMU, correction off",
+                    {"marker": "x", "linestyle": "none", "markersize": 3},
+                ),
+                (xg, small_opening(xg, A), f"eq. 2-3, A = {A:g} %", {"color": "k"}),
+                (xg, np.maximum(xg, 0), "max(0, x̄)", {"color": "grey", "linestyle": ":"}),
+            ],
+            "title": "small-opening correction (cf. Fig. 4)",
+        },
+        {
+            "ylabel": "Δx [%]",
+            "xlabel": "x̄ [%]",
+            "lines": [
+                (xs, xo - np.maximum(xs, 0), "FMU", {"marker": ".", "linestyle": "none"}),
+                (xg, small_opening(xg, A) - np.maximum(xg, 0), "eq. 2-3", {"color": "k"}),
+            ],
+        },
+    ]
     del off_x
     plot = ctx.plot("P2", f"small-opening correction at {speed:.0f} rpm (stationary)", panels)
-    metrics = {"k_fit_pct_per_kpa": float(k), "p0_fit_kpa": float(p0), "x_at_xbar0": at0,
-               "A_over_pi": A / np.pi, "max_dev_from_eq23": err}
-    ours = (f"from stationary FMU runs: k = {k:.2f} %/kPa, p0 = {p0:.1f} kPa; x_wg(x̄=0) = {at0:.2f} % "
-            f"(A/π = {A/np.pi:.2f}); max deviation from eq. 2-3 {err:.3f} %")
-    return result("P2", "Fig. 4, eq. 2-3", "x_wg = 0 at x̄ = -A, Δx = A/π at x̄ = 0, Δx = 0 for "
-                  "x̄ ≥ A; continuous and monotone", ours, checks, metrics, plot)
+    metrics = {
+        "k_fit_pct_per_kpa": float(k),
+        "p0_fit_kpa": float(p0),
+        "x_at_xbar0": at0,
+        "A_over_pi": A / np.pi,
+        "max_dev_from_eq23": err,
+    }
+    ours = (
+        f"from stationary FMU runs: k = {k:.2f} %/kPa, p0 = {p0:.1f} kPa; x_wg(x̄=0) = {at0:.2f} % "
+        f"(A/π = {A / np.pi:.2f}); max deviation from eq. 2-3 {err:.3f} %"
+    )
+    return result(
+        "P2",
+        "Fig. 4, eq. 2-3",
+        "x_wg = 0 at x̄ = -A, Δx = A/π at x̄ = 0, Δx = 0 for x̄ ≥ A; continuous and monotone",
+        ours,
+        checks,
+        metrics,
+        plot,
+    )
 
 
 def p3(ctx):
@@ -224,22 +286,51 @@ def p3(ctx):
         c2, c1, c0 = np.polyfit(s, f, 2)
         res = float(np.max(np.abs(np.polyval([c2, c1, c0], s) - f)))
         tag = f"{n:.0f}"
-        checks[f"{tag}: p_wg = p_ac below u_min"] = np.max(np.abs(d["p_wg"][lo] - d["p_ac"][lo])) < 0.05
-        checks[f"{tag}: p_wg = p_bc above u_max"] = np.max(np.abs(d["p_wg"][hi] - d["p_bc"][hi])) < 0.05
+        checks[f"{tag}: p_wg = p_ac below u_min"] = (
+            np.max(np.abs(d["p_wg"][lo] - d["p_ac"][lo])) < 0.05
+        )
+        checks[f"{tag}: p_wg = p_bc above u_max"] = (
+            np.max(np.abs(d["p_wg"][hi] - d["p_bc"][hi])) < 0.05
+        )
         checks[f"{tag}: quadratic in between"] = res < 0.005 and abs(c2) > 0.02
-        checks[f"{tag}: continuous at u_min and u_max"] = abs(c0) < 0.005 and abs(c0 + c1 + c2 - 1) < 0.005
-        metrics[tag] = {"kappa": float(-c2), "fit_residual": res, "f(0)": float(c0),
-                        "f(1)": float(c0 + c1 + c2)}
-        panels.append({"ylabel": "pressure [kPa]", "xlabel": "u_wg [%]", "title": f"{tag} rpm",
-                       "lines": [(duties, d["p_wg"], "p_wg", {"marker": ".", "color": "C0"}),
-                                 (duties, d["p_ac"], "p_ac", {"color": "C1"}),
-                                 (duties, d["p_bc"], "p_bc", {"color": "C2"})],
-                       "vspans": [(0, u_min), (u_max, 100)]})
+        checks[f"{tag}: continuous at u_min and u_max"] = (
+            abs(c0) < 0.005 and abs(c0 + c1 + c2 - 1) < 0.005
+        )
+        metrics[tag] = {
+            "kappa": float(-c2),
+            "fit_residual": res,
+            "f(0)": float(c0),
+            "f(1)": float(c0 + c1 + c2),
+        }
+        panels.append(
+            {
+                "ylabel": "pressure [kPa]",
+                "xlabel": "u_wg [%]",
+                "title": f"{tag} rpm",
+                "lines": [
+                    (duties, d["p_wg"], "p_wg", {"marker": ".", "color": "C0"}),
+                    (duties, d["p_ac"], "p_ac", {"color": "C1"}),
+                    (duties, d["p_bc"], "p_bc", {"color": "C2"}),
+                ],
+                "vspans": [(0, u_min), (u_max, 100)],
+            }
+        )
     plot = ctx.plot("P3", "actuator pressure vs duty cycle, stationary (cf. Fig. 6)", panels)
-    ours = "; ".join(f"{k} rpm: κ = {v['kappa']:.3f}, quadratic residual {v['fit_residual']:.1e}, "
-                     f"f(u_min) = {v['f(0)']:.3f}, f(u_max) = {v['f(1)']:.3f}" for k, v in metrics.items())
-    return result("P3", "Fig. 6, eq. 4", "p_wg = p_ac below u_min = 12.5 %, p_bc above u_max = 94.5 %, "
-                  "quadratic in between, continuous at both ends", ours, checks, metrics, plot)
+    ours = "; ".join(
+        f"{k} rpm: κ = {v['kappa']:.3f}, quadratic residual {v['fit_residual']:.1e}, "
+        f"f(u_min) = {v['f(0)']:.3f}, f(u_max) = {v['f(1)']:.3f}"
+        for k, v in metrics.items()
+    )
+    return result(
+        "P3",
+        "Fig. 6, eq. 4",
+        "p_wg = p_ac below u_min = 12.5 %, p_bc above u_max = 94.5 %, "
+        "quadratic in between, continuous at both ends",
+        ours,
+        checks,
+        metrics,
+        plot,
+    )
 
 
 def _open_step(ctx, speed, u0, u1, params=None, t_pre=0.5, t_post=4.0, dt=0.01):
@@ -262,31 +353,65 @@ def p4(ctx):
         runs[("xwg", dyn)] = _open_step(ctx, 4500.0, 44.0, 30.0, p)
     o_pwg = {d: _over(*runs[("pwg", d)], "p_wg")[0] for d in (True, False)}
     o_xwg = {d: _over(*runs[("xwg", d)], "x_wg")[0] for d in (True, False)}
-    checks = {"p_wg overshoots (dynamics on)": o_pwg[True] > 0.3,
-              "p_wg overshoots (static model)": o_pwg[False] > 0.3,
-              "x_wg overshoots with eq. 6": o_xwg[True] > 1.0,
-              "x_wg overshoot larger with eq. 6 than static": o_xwg[True] > o_xwg[False] + 0.5}
+    checks = {
+        "p_wg overshoots (dynamics on)": o_pwg[True] > 0.3,
+        "p_wg overshoots (static model)": o_pwg[False] > 0.3,
+        "x_wg overshoots with eq. 6": o_xwg[True] > 1.0,
+        "x_wg overshoot larger with eq. 6 than static": o_xwg[True] > o_xwg[False] + 0.5,
+    }
     lab = {True: "with position dynamics (6)", False: "static position"}
     t0 = 0.5
-    panels = [{"ylabel": LABELS["p_wg"], "title": "4000 rpm, u_wg 30 -> 44 %",
-               "lines": [(runs[("pwg", d)][0].t - t0, runs[("pwg", d)][0]["p_wg"], lab[d], {})
-                         for d in (True, False)]},
-              {"ylabel": LABELS["x_wg"], "title": "4500 rpm, u_wg 44 -> 30 %",
-               "lines": [(runs[("xwg", d)][0].t - t0, runs[("xwg", d)][0]["x_wg"], lab[d], {})
-                         for d in (True, False)]},
-              {"ylabel": LABELS["u_wg"], "lines": [(runs[("pwg", True)][0].t - t0, runs[("pwg", True)][0]["u_wg"], "4000 rpm", {}),
-                                                   (runs[("xwg", True)][0].t - t0, runs[("xwg", True)][0]["u_wg"], "4500 rpm", {})]}]
+    panels = [
+        {
+            "ylabel": LABELS["p_wg"],
+            "title": "4000 rpm, u_wg 30 -> 44 %",
+            "lines": [
+                (runs[("pwg", d)][0].t - t0, runs[("pwg", d)][0]["p_wg"], lab[d], {})
+                for d in (True, False)
+            ],
+        },
+        {
+            "ylabel": LABELS["x_wg"],
+            "title": "4500 rpm, u_wg 44 -> 30 %",
+            "lines": [
+                (runs[("xwg", d)][0].t - t0, runs[("xwg", d)][0]["x_wg"], lab[d], {})
+                for d in (True, False)
+            ],
+        },
+        {
+            "ylabel": LABELS["u_wg"],
+            "lines": [
+                (runs[("pwg", True)][0].t - t0, runs[("pwg", True)][0]["u_wg"], "4000 rpm", {}),
+                (runs[("xwg", True)][0].t - t0, runs[("xwg", True)][0]["u_wg"], "4500 rpm", {}),
+            ],
+        },
+    ]
     plot = ctx.plot("P4", "actuator step responses (cf. Figs. 8-9)", panels)
-    metrics = {"p_wg_overshoot_kpa": {"dynamics": o_pwg[True], "static": o_pwg[False]},
-               "x_wg_overshoot_pct": {"dynamics": o_xwg[True], "static": o_xwg[False]}}
-    ours = (f"p_wg overshoot {o_pwg[True]:.1f} kPa (static: {o_pwg[False]:.1f}); x_wg overshoot "
-            f"{o_xwg[True]:.1f} %-pt with (6) vs {o_xwg[False]:.1f} static")
-    note = (f"the x_wg peaks differ by only {o_xwg[True] - o_xwg[False]:.1f} %-pt: in the model the static "
-            f"position also spikes, because p_wg itself jumps with u_wg and then recovers with p_ac (p_wg "
-            f"overshoot {o_pwg[False]:.1f} kPa × k); the dynamics (6) delay the peak, raise it and add an "
-            f"undershoot (see the plot)")
-    return result("P4", "Figs. 8-9, eq. 6", "p_wg overshoots (coupling through p_ac); x_wg overshoots "
-                  "more with the dynamics (6), β > 1, than static", ours, checks, metrics, plot, note=note)
+    metrics = {
+        "p_wg_overshoot_kpa": {"dynamics": o_pwg[True], "static": o_pwg[False]},
+        "x_wg_overshoot_pct": {"dynamics": o_xwg[True], "static": o_xwg[False]},
+    }
+    ours = (
+        f"p_wg overshoot {o_pwg[True]:.1f} kPa (static: {o_pwg[False]:.1f}); x_wg overshoot "
+        f"{o_xwg[True]:.1f} %-pt with (6) vs {o_xwg[False]:.1f} static"
+    )
+    note = (
+        f"the x_wg peaks differ by only {o_xwg[True] - o_xwg[False]:.1f} %-pt: in the model the static "
+        f"position also spikes, because p_wg itself jumps with u_wg and then recovers with p_ac (p_wg "
+        f"overshoot {o_pwg[False]:.1f} kPa × k); the dynamics (6) delay the peak, raise it and add an "
+        f"undershoot (see the plot)"
+    )
+    return result(
+        "P4",
+        "Figs. 8-9, eq. 6",
+        "p_wg overshoots (coupling through p_ac); x_wg overshoots "
+        "more with the dynamics (6), β > 1, than static",
+        ours,
+        checks,
+        metrics,
+        plot,
+        note=note,
+    )
 
 
 def p5(ctx):
@@ -302,25 +427,44 @@ def p5(ctx):
             lbl = f"{n:.0f} rpm, {'with' if dyn else 'without'} position dynamics"
             lines_p.append((tr.t - 0.5, tr["p_ac"], lbl, {} if dyn else {"linestyle": "--"}))
             lines_x.append((tr.t - 0.5, tr["x_wg"], lbl, {} if dyn else {"linestyle": "--"}))
-        checks[f"{n:.0f}: p_ac overshoots with dynamics"] = metrics[f"{n:.0f} dyn"]["overshoot_kpa"] > 0.3
-        checks[f"{n:.0f}: no overshoot without"] = (metrics[f"{n:.0f} static"]["overshoot_kpa"]
-                                                   <= 0.01 * abs(metrics[f"{n:.0f} static"]["step_kpa"]))
-    panels = [{"ylabel": LABELS["p_ac"], "lines": lines_p}, {"ylabel": LABELS["x_wg"], "lines": lines_x}]
+        checks[f"{n:.0f}: p_ac overshoots with dynamics"] = (
+            metrics[f"{n:.0f} dyn"]["overshoot_kpa"] > 0.3
+        )
+        checks[f"{n:.0f}: no overshoot without"] = metrics[f"{n:.0f} static"][
+            "overshoot_kpa"
+        ] <= 0.01 * abs(metrics[f"{n:.0f} static"]["step_kpa"])
+    panels = [
+        {"ylabel": LABELS["p_ac"], "lines": lines_p},
+        {"ylabel": LABELS["x_wg"], "lines": lines_x},
+    ]
     plot = ctx.plot("P5", "complete MVEM, u_wg 30 -> 44 % (cf. Fig. 10)", panels)
-    ours = "; ".join(f"{k}: overshoot {v['overshoot_kpa']:.2f} kPa of {v['step_kpa']:.1f}"
-                     for k, v in metrics.items())
-    return result("P5", "Fig. 10", "p_ac overshoots then settles; no overshoot without the position "
-                  "dynamics", ours, checks, metrics, plot)
+    ours = "; ".join(
+        f"{k}: overshoot {v['overshoot_kpa']:.2f} kPa of {v['step_kpa']:.1f}"
+        for k, v in metrics.items()
+    )
+    return result(
+        "P5",
+        "Fig. 10",
+        "p_ac overshoots then settles; no overshoot without the position dynamics",
+        ours,
+        checks,
+        metrics,
+        plot,
+    )
 
 
 def p6(ctx):
     """Fig. 12, eq. 7: open-loop steps at several speeds and second-order fits."""
     d = ctx.base
     fits = d.fits()
-    shown = [n for n in (1500.0, 2000.0, 2500.0, 3500.0, 4500.0, 5500.0) if n in d.controllable_speeds()]
+    shown = [
+        n for n in (1500.0, 2000.0, 2500.0, 3500.0, 4500.0, 5500.0) if n in d.controllable_speeds()
+    ]
     lines = []
     paper_fits = []
-    for n in d.controllable_speeds():  # the paper's recipe (zeta from the overshoot) on the same steps
+    for (
+        n
+    ) in d.controllable_speeds():  # the paper's recipe (zeta from the overshoot) on the same steps
         u0, u1 = ident_step_duties(d.feedforward, n)
         tr = step_experiment(ctx.runner, n, u0, u1, 0.5, 5.0)
         pf = fit_step(tr.t[50:] - tr.t[50], tr["p_ac"][50:], u1 - u0, method="paper")
@@ -331,36 +475,87 @@ def p6(ctx):
         f, tr = identify(ctx.runner, n, u0, u1)
         k0 = 50
         tt = tr.t[k0:] - tr.t[k0]
-        lines.append((tt, tr["p_ac"][k0:] - f.y0, f"{n:.0f} rpm (u {u0:.0f}->{u1:.0f} %)", {"color": f"C{i}"}))
-        lines.append((tt, f.model(tt) - f.y0, None, {"color": f"C{i}", "linestyle": "--", "linewidth": 0.9}))
+        lines.append(
+            (
+                tt,
+                tr["p_ac"][k0:] - f.y0,
+                f"{n:.0f} rpm (u {u0:.0f}->{u1:.0f} %)",
+                {"color": f"C{i}"},
+            )
+        )
+        lines.append(
+            (tt, f.model(tt) - f.y0, None, {"color": f"C{i}", "linestyle": "--", "linewidth": 0.9})
+        )
     sp = [f.speed for f in fits]
-    rel = {p: (max(getattr(f, p) for f in fits) / max(1e-12, min(getattr(f, p) for f in fits)) - 1.0)
-           for p in ("K", "zeta", "T")}
+    rel = {
+        p: (max(getattr(f, p) for f in fits) / max(1e-12, min(getattr(f, p) for f in fits)) - 1.0)
+        for p in ("K", "zeta", "T")
+    }
     skipped = [n for n in d.speeds if n not in d.controllable_speeds()]
-    checks = {"R² >= 0.98 at every speed": min(f.r2 for f in fits) >= 0.98,
-              "K, ζ, T vary with speed (>= 2 of them by > 10 %)": sum(v > 0.10 for v in rel.values()) >= 2,
-              "ζ <= 1": max(f.zeta for f in fits) <= 1.0}
-    panels = [{"ylabel": "p_ac - p_ac(0) [kPa]", "title": "FMU (solid) and fitted G(s) (dashed)",
-               "lines": lines},
-              {"ylabel": "K [kPa/%]", "xlabel": "N [rpm]", "lines": [(sp, [f.K for f in fits], None, {"marker": "o"})]},
-              {"ylabel": "ζ [-]", "xlabel": "N [rpm]", "lines": [(sp, [f.zeta for f in fits], None, {"marker": "o"})]},
-              {"ylabel": "T [s]", "xlabel": "N [rpm]", "lines": [(sp, [f.T for f in fits], None, {"marker": "o"})]}]
+    checks = {
+        "R² >= 0.98 at every speed": min(f.r2 for f in fits) >= 0.98,
+        "K, ζ, T vary with speed (>= 2 of them by > 10 %)": sum(v > 0.10 for v in rel.values())
+        >= 2,
+        "ζ <= 1": max(f.zeta for f in fits) <= 1.0,
+    }
+    panels = [
+        {
+            "ylabel": "p_ac - p_ac(0) [kPa]",
+            "title": "FMU (solid) and fitted G(s) (dashed)",
+            "lines": lines,
+        },
+        {
+            "ylabel": "K [kPa/%]",
+            "xlabel": "N [rpm]",
+            "lines": [(sp, [f.K for f in fits], None, {"marker": "o"})],
+        },
+        {
+            "ylabel": "ζ [-]",
+            "xlabel": "N [rpm]",
+            "lines": [(sp, [f.zeta for f in fits], None, {"marker": "o"})],
+        },
+        {
+            "ylabel": "T [s]",
+            "xlabel": "N [rpm]",
+            "lines": [(sp, [f.T for f in fits], None, {"marker": "o"})],
+        },
+    ]
     plot = ctx.plot("P6", "open-loop u_wg steps and eq. 7 fits (cf. Fig. 12)", panels)
-    metrics = {"fits": [f.to_dict() for f in fits], "relative_range": rel,
-               "paper_method_fits": [f.to_dict() for f in paper_fits]}
-    ours = (f"{len(fits)} speeds {fits[0].speed:.0f}-{fits[-1].speed:.0f} rpm"
-            + (f" ({', '.join(f'{x:.0f}' for x in skipped)} rpm: no authority, WG shut at any u_wg)" if skipped else "")
-            + f": R² {min(f.r2 for f in fits):.4f}-{max(f.r2 for f in fits):.4f}; "
-            f"K {min(f.K for f in fits):.2f}-{max(f.K for f in fits):.2f} kPa/%, "
-            f"ζ {min(f.zeta for f in fits):.2f}-{max(f.zeta for f in fits):.2f}, "
-            f"T {min(f.T for f in fits):.3f}-{max(f.T for f in fits):.3f} s (ζ, T by least squares); "
-            f"the paper's recipe (ζ from the overshoot): R² {min(f.r2 for f in paper_fits):.3f}-"
-            f"{max(f.r2 for f in paper_fits):.3f}")
-    note = ("" if not skipped else
-            f"{', '.join(f'{x:.0f}' for x in skipped)} rpm: the wastegate never opens (p_wg = p_ac stays "
-            f"below the opening pressure p0), so u_wg has no effect on the boost; no model is identified there")
-    return result("P6", "Fig. 12, eq. 7", "second-order fit explains the step (R² ≥ 0.98); K, ζ, T vary "
-                  "with speed", ours, checks, metrics, plot, note=note)
+    metrics = {
+        "fits": [f.to_dict() for f in fits],
+        "relative_range": rel,
+        "paper_method_fits": [f.to_dict() for f in paper_fits],
+    }
+    ours = (
+        f"{len(fits)} speeds {fits[0].speed:.0f}-{fits[-1].speed:.0f} rpm"
+        + (
+            f" ({', '.join(f'{x:.0f}' for x in skipped)} rpm: no authority, WG shut at any u_wg)"
+            if skipped
+            else ""
+        )
+        + f": R² {min(f.r2 for f in fits):.4f}-{max(f.r2 for f in fits):.4f}; "
+        f"K {min(f.K for f in fits):.2f}-{max(f.K for f in fits):.2f} kPa/%, "
+        f"ζ {min(f.zeta for f in fits):.2f}-{max(f.zeta for f in fits):.2f}, "
+        f"T {min(f.T for f in fits):.3f}-{max(f.T for f in fits):.3f} s (ζ, T by least squares); "
+        f"the paper's recipe (ζ from the overshoot): R² {min(f.r2 for f in paper_fits):.3f}-"
+        f"{max(f.r2 for f in paper_fits):.3f}"
+    )
+    note = (
+        ""
+        if not skipped
+        else f"{', '.join(f'{x:.0f}' for x in skipped)} rpm: the wastegate never opens (p_wg = p_ac stays "
+        f"below the opening pressure p0), so u_wg has no effect on the boost; no model is identified there"
+    )
+    return result(
+        "P6",
+        "Fig. 12, eq. 7",
+        "second-order fit explains the step (R² ≥ 0.98); K, ζ, T vary with speed",
+        ours,
+        checks,
+        metrics,
+        plot,
+        note=note,
+    )
 
 
 def p7(ctx):
@@ -370,30 +565,62 @@ def p7(ctx):
     formula_ok = True
     for row in sched.table():
         g = imc_gains(row["K"], row["zeta"], row["T"], lam)
-        formula_ok &= (math.isclose(g.Kp, 2 * row["T"] * row["zeta"] / (lam * row["K"]))
-                       and math.isclose(g.Ki, 1 / (lam * row["K"]))
-                       and math.isclose(g.Kd, row["T"] ** 2 / (lam * row["K"]))
-                       and math.isclose(g.Kp, row["Kp"]) and math.isclose(g.Kd, row["Kd"]))
+        formula_ok &= (
+            math.isclose(g.Kp, 2 * row["T"] * row["zeta"] / (lam * row["K"]))
+            and math.isclose(g.Ki, 1 / (lam * row["K"]))
+            and math.isclose(g.Kd, row["T"] ** 2 / (lam * row["K"]))
+            and math.isclose(g.Kp, row["Kp"])
+            and math.isclose(g.Kd, row["Kd"])
+        )
     runs = [(2500.0, 150.0, 180.0), (4500.0, 160.0, 180.0)]
     mets, traces = {}, []
     for n, a, b in runs:
         m, tr = ctx.step(n, a, b, lam=lam, t_post=8.0)
         mets[f"{n:.0f}"] = m
         traces.append((f"{n:.0f} rpm, λ = {lam:g} s", tr))
-    checks = {"gains follow eq. 8": formula_ok,
-              "λ = 2 is a usable start: stable, ≤ 1 oscillation, error removed":
-                  all(m["oscillations"] <= 1 and abs(m["final_error_kpa"]) < 0.5 for m in mets.values())}
+    checks = {
+        "gains follow eq. 8": formula_ok,
+        "λ = 2 is a usable start: stable, ≤ 1 oscillation, error removed": all(
+            m["oscillations"] <= 1 and abs(m["final_error_kpa"]) < 0.5 for m in mets.values()
+        ),
+    }
     tab = sched.table()
     sp = [r["speed"] for r in tab]
-    panels = [{"ylabel": "Kp [%/kPa]", "xlabel": "N [rpm]", "lines": [(sp, [r["Kp"] for r in tab], "λ = 2 s", {"marker": "o"})]},
-              {"ylabel": "Ki [%/(kPa s)]", "xlabel": "N [rpm]", "lines": [(sp, [r["Ki"] for r in tab], "λ = 2 s", {"marker": "o"})]},
-              {"ylabel": "Kd [% s/kPa]", "xlabel": "N [rpm]", "lines": [(sp, [r["Kd"] for r in tab], "λ = 2 s", {"marker": "o"})]}]
+    panels = [
+        {
+            "ylabel": "Kp [%/kPa]",
+            "xlabel": "N [rpm]",
+            "lines": [(sp, [r["Kp"] for r in tab], "λ = 2 s", {"marker": "o"})],
+        },
+        {
+            "ylabel": "Ki [%/(kPa s)]",
+            "xlabel": "N [rpm]",
+            "lines": [(sp, [r["Ki"] for r in tab], "λ = 2 s", {"marker": "o"})],
+        },
+        {
+            "ylabel": "Kd [% s/kPa]",
+            "xlabel": "N [rpm]",
+            "lines": [(sp, [r["Kd"] for r in tab], "λ = 2 s", {"marker": "o"})],
+        },
+    ]
     panels += trace_panels(traces, ("p_ac", "u_wg"), t_shift=1.0)
     plot = ctx.plot("P7", "IMC gains over speed (eq. 8) and λ = 2 closed loop", panels)
-    ours = "; ".join(f"{k} rpm λ=2: overshoot {v['overshoot_kpa']:.1f} kPa, settling {_fmt(v['settling_time_s'])} s"
-                     for k, v in mets.items()) + "; gains = eq. 8 exactly"
-    return result("P7", "eq. 8", "Kp = 2Tζ/(λK), Ki = 1/(λK), Kd = T²/(λK); λ ≈ 2 as a starting point",
-                  ours, checks, {"gains": tab, "closed_loop": mets}, plot)
+    ours = (
+        "; ".join(
+            f"{k} rpm λ=2: overshoot {v['overshoot_kpa']:.1f} kPa, settling {_fmt(v['settling_time_s'])} s"
+            for k, v in mets.items()
+        )
+        + "; gains = eq. 8 exactly"
+    )
+    return result(
+        "P7",
+        "eq. 8",
+        "Kp = 2Tζ/(λK), Ki = 1/(λK), Kd = T²/(λK); λ ≈ 2 as a starting point",
+        ours,
+        checks,
+        {"gains": tab, "closed_loop": mets},
+        plot,
+    )
 
 
 def _d_filter_gain(omega, Ts=0.01, omega_d=20.0):
@@ -432,7 +659,9 @@ def p8(ctx):
         sat = (tr["u_wg"] >= 100.0 - 1e-9) & (tr.ref > tr["p_ac"])
         d_i = np.diff(tr.extra["I"], prepend=tr.extra["I"][0])
         frozen[aw] = float(np.sum(np.abs(d_i[sat]))) if sat.sum() > 1 else float("nan")
-        mets["aw" if aw else "plain"] = step_metrics(tr.t, tr["p_ac"], tr["u_wg"], 5.0, hi + 15.0, 165.0)
+        mets["aw" if aw else "plain"] = step_metrics(
+            tr.t, tr["p_ac"], tr["u_wg"], 5.0, hi + 15.0, 165.0
+        )
     u_map = {}
     ff = ctx.base.feedforward
     mono = True
@@ -442,29 +671,65 @@ def p8(ctx):
         u = np.array([ff(x, n, warn=False) for x in p])
         mono &= bool(np.all(np.diff(u) >= -1e-9))
         u_map[n] = (p, u)
-    checks = {"D low-pass corner at 20 rad/s (|D|/ideal = 1/√2 ± 0.05)": abs(g20 - 1 / np.sqrt(2)) < 0.05,
-              "D ideal well below the corner (2 rad/s: > 0.97)": g2 > 0.97,
-              "β = 0: no derivative kick on a reference step": no_kick,
-              "integrator frozen while saturated (AW)": frozen[True] < 1e-9,
-              "integrator winds up without AW": frozen[False] > 1.0,
-              "AW recovers faster after saturation (IAE)": mets["aw"]["iae_kpa_s"] < mets["plain"]["iae_kpa_s"],
-              "feedforward map monotone in p_ref": mono}
-    panels = [{"ylabel": "u_ff [%]", "xlabel": "p_ref [kPa]", "title": "feedforward map from stationary FMU runs",
-               "lines": [(p, u, f"{n:.0f} rpm", {}) for n, (p, u) in u_map.items()]}]
+    checks = {
+        "D low-pass corner at 20 rad/s (|D|/ideal = 1/√2 ± 0.05)": abs(g20 - 1 / np.sqrt(2)) < 0.05,
+        "D ideal well below the corner (2 rad/s: > 0.97)": g2 > 0.97,
+        "β = 0: no derivative kick on a reference step": no_kick,
+        "integrator frozen while saturated (AW)": frozen[True] < 1e-9,
+        "integrator winds up without AW": frozen[False] > 1.0,
+        "AW recovers faster after saturation (IAE)": mets["aw"]["iae_kpa_s"]
+        < mets["plain"]["iae_kpa_s"],
+        "feedforward map monotone in p_ref": mono,
+    }
+    panels = [
+        {
+            "ylabel": "u_ff [%]",
+            "xlabel": "p_ref [kPa]",
+            "title": "feedforward map from stationary FMU runs",
+            "lines": [(p, u, f"{n:.0f} rpm", {}) for n, (p, u) in u_map.items()],
+        }
+    ]
     panels += trace_panels(traces, ("p_ac", "u_wg"))
-    panels.append({"ylabel": "integrator I [%]", "lines": [(tr.t, tr.extra["I"], lbl, {}) for lbl, tr in traces]})
+    panels.append(
+        {
+            "ylabel": "integrator I [%]",
+            "lines": [(tr.t, tr.extra["I"], lbl, {}) for lbl, tr in traces],
+        }
+    )
     w = np.logspace(0, 2, 12)
-    panels.append({"ylabel": "|D| / (Kd ω) [-]", "xlabel": "ω [rad/s]", "title": "derivative low-pass",
-                   "lines": [(w, [_d_filter_gain(x) for x in w], "implemented", {"marker": "o"}),
-                             (w, 1 / np.sqrt(1 + (w / 20.0) ** 2), "1/(1+s/20)", {"color": "k"})]})
+    panels.append(
+        {
+            "ylabel": "|D| / (Kd ω) [-]",
+            "xlabel": "ω [rad/s]",
+            "title": "derivative low-pass",
+            "lines": [
+                (w, [_d_filter_gain(x) for x in w], "implemented", {"marker": "o"}),
+                (w, 1 / np.sqrt(1 + (w / 20.0) ** 2), "1/(1+s/20)", {"color": "k"}),
+            ],
+        }
+    )
     plot = ctx.plot("P8", "PID implementation (Sec. 3.2)", panels)
-    metrics = {"d_gain_at_20": g20, "d_gain_at_2": g2, "integrator_range_saturated": frozen,
-               "recovery": mets}
-    ours = (f"|D|/ideal at 20 rad/s = {g20:.3f}; no D kick; saturated for 4 s at {speed:.0f} rpm: integrator "
-            f"moves {frozen[True]:.2g} % with AW vs {frozen[False]:.1f} % without; IAE after release "
-            f"{mets['aw']['iae_kpa_s']:.0f} vs {mets['plain']['iae_kpa_s']:.0f} kPa·s")
-    return result("P8", "Sec. 3.2", "D low-pass 20 rad/s on -y (β = 0); conditional integration; "
-                  "feedforward u_ff(p_ref, N) from stationary runs", ours, checks, metrics, plot)
+    metrics = {
+        "d_gain_at_20": g20,
+        "d_gain_at_2": g2,
+        "integrator_range_saturated": frozen,
+        "recovery": mets,
+    }
+    ours = (
+        f"|D|/ideal at 20 rad/s = {g20:.3f}; no D kick; saturated for 4 s at {speed:.0f} rpm: integrator "
+        f"moves {frozen[True]:.2g} % with AW vs {frozen[False]:.1f} % without; IAE after release "
+        f"{mets['aw']['iae_kpa_s']:.0f} vs {mets['plain']['iae_kpa_s']:.0f} kPa·s"
+    )
+    return result(
+        "P8",
+        "Sec. 3.2",
+        "D low-pass 20 rad/s on -y (β = 0); conditional integration; "
+        "feedforward u_ff(p_ref, N) from stationary runs",
+        ours,
+        checks,
+        metrics,
+        plot,
+    )
 
 
 def _closed_loop_steps(ctx, pid, title, steps, bands, paper, fig, lam=None, max_osc=1):
@@ -478,13 +743,26 @@ def _closed_loop_steps(ctx, pid, title, steps, bands, paper, fig, lam=None, max_
         checks[f"{key}: overshoot {lo:g}-{hi:g} kPa"] = lo <= m["overshoot_kpa"] <= hi
         checks[f"{key}: ≤ {max_osc} oscillation"] = m["oscillations"] <= max_osc
     plot = ctx.plot(pid, title, trace_panels(traces, ("p_ac", "u_wg", "x_wg", "p_wg"), t_shift=1.0))
-    ours = "; ".join(f"{k}: overshoot {v['overshoot_kpa']:.1f} kPa, rise {_fmt(v['rise_time_s'], 2)} s, "
-                     f"settle {_fmt(v['settling_time_s'], 2)} s, {v['oscillations']} osc." for k, v in mets.items())
+    ours = "; ".join(
+        f"{k}: overshoot {v['overshoot_kpa']:.1f} kPa, rise {_fmt(v['rise_time_s'], 2)} s, "
+        f"settle {_fmt(v['settling_time_s'], 2)} s, {v['oscillations']} osc."
+        for k, v in mets.items()
+    )
     lams = sorted({n for n, _, _ in steps})
-    lam_note = ", ".join(f"{n:.0f} rpm {ctx.lam_label(ctx.base, n)}" if lam is None else f"λ = {lam:g} s"
-                         for n in lams)
-    return result(pid, fig, paper, f"{lam_note}: {ours}", checks, mets, plot,
-                  note=_lambda_note(ctx, ctx.base, lams) if lam is None else "")
+    lam_note = ", ".join(
+        f"{n:.0f} rpm {ctx.lam_label(ctx.base, n)}" if lam is None else f"λ = {lam:g} s"
+        for n in lams
+    )
+    return result(
+        pid,
+        fig,
+        paper,
+        f"{lam_note}: {ours}",
+        checks,
+        mets,
+        plot,
+        note=_lambda_note(ctx, ctx.base, lams) if lam is None else "",
+    )
 
 
 def _lambda_note(ctx, design, speeds):
@@ -498,34 +776,57 @@ def _lambda_note(ctx, design, speeds):
     for n in bad:
         e = design.extra[f"lambda@{float(n):g}"]
         f = design.fit(n)
-        parts.append(f"{n:.0f} rpm: {e['metrics']['overshoot_kpa']:.1f} kPa at λ = {e['lambda']:g} s (ζ = {f.zeta:.2f})")
-    return ("no λ in 0.25-8 s keeps a 30 kPa step within 5 kPa (" + "; ".join(parts) + "): the identified "
-            "plant is underdamped, so the feedforward jump alone overshoots; λ only trades the integrator's "
-            "extra overshoot against slower settling. The λ with the least overshoot is used; "
-            "`calibrate` adds a feedforward low-pass to meet the target")
+        parts.append(
+            f"{n:.0f} rpm: {e['metrics']['overshoot_kpa']:.1f} kPa at λ = {e['lambda']:g} s (ζ = {f.zeta:.2f})"
+        )
+    return (
+        "no λ in 0.25-8 s keeps a 30 kPa step within 5 kPa ("
+        + "; ".join(parts)
+        + "): the identified "
+        "plant is underdamped, so the feedforward jump alone overshoots; λ only trades the integrator's "
+        "extra overshoot against slower settling. The λ with the least overshoot is used; "
+        "`calibrate` adds a feedforward low-pass to meet the target"
+    )
 
 
 def p9(ctx):
     """Fig. 14: closed loop on the model at two speeds (3000 and 5000 rpm, 150 -> 180 kPa)."""
-    return _closed_loop_steps(ctx, "P9", "closed loop on the model (cf. Fig. 14)",
-                              [(3000.0, 150.0, 180.0), (5000.0, 150.0, 180.0)], [(1.0, 8.0)] * 2,
-                              "smooth, overshoot near 5 kPa (7 and 3 kPa at two speeds)", "Fig. 14")
+    return _closed_loop_steps(
+        ctx,
+        "P9",
+        "closed loop on the model (cf. Fig. 14)",
+        [(3000.0, 150.0, 180.0), (5000.0, 150.0, 180.0)],
+        [(1.0, 8.0)] * 2,
+        "smooth, overshoot near 5 kPa (7 and 3 kPa at two speeds)",
+        "Fig. 14",
+    )
 
 
 def p10(ctx):
     """Fig. 15: 2500 rpm, 150 -> 180 and 170 -> 180 kPa."""
-    return _closed_loop_steps(ctx, "P10", "2500 rpm reference steps (cf. Fig. 15)",
-                              [(2500.0, 150.0, 180.0), (2500.0, 170.0, 180.0)], [(3.0, 7.0), (1.0, 5.0)],
-                              "overshoot ≈ 5 kPa (150→180), ≈ 3 kPa (170→180), no significant oscillation",
-                              "Fig. 15")
+    return _closed_loop_steps(
+        ctx,
+        "P10",
+        "2500 rpm reference steps (cf. Fig. 15)",
+        [(2500.0, 150.0, 180.0), (2500.0, 170.0, 180.0)],
+        [(3.0, 7.0), (1.0, 5.0)],
+        "overshoot ≈ 5 kPa (150→180), ≈ 3 kPa (170→180), no significant oscillation",
+        "Fig. 15",
+    )
 
 
 def p11(ctx):
     """Fig. 16: 4500 rpm, 160 -> 180 and 170 -> 180 kPa."""
-    return _closed_loop_steps(ctx, "P11", "4500 rpm reference steps (cf. Fig. 16)",
-                              [(4500.0, 160.0, 180.0), (4500.0, 170.0, 180.0)], [(3.0, 7.0), (1.0, 5.0)],
-                              "overshoot ≈ 5 kPa (160→180), ≈ 3 kPa (170→180), never above 5 kPa, "
-                              "no significant oscillation", "Fig. 16")
+    return _closed_loop_steps(
+        ctx,
+        "P11",
+        "4500 rpm reference steps (cf. Fig. 16)",
+        [(4500.0, 160.0, 180.0), (4500.0, 170.0, 180.0)],
+        [(3.0, 7.0), (1.0, 5.0)],
+        "overshoot ≈ 5 kPa (160→180), ≈ 3 kPa (170→180), never above 5 kPa, "
+        "no significant oscillation",
+        "Fig. 16",
+    )
 
 
 def p12(ctx, ff_error=0.13):
@@ -540,30 +841,63 @@ def p12(ctx, ff_error=0.13):
         mets[key] = m
         traces.append((key, tr))
     m0, mlo, mhi = (mets[k] for k in mets)
-    checks = {"+13 %: visibly slower (settling ≥ 1.2× the exact map's)":
-                  _slow(mhi["settling_time_s"]) >= 1.2 * _slow(m0["settling_time_s"]),
-              "+13 %: overshoots more (≥ 1 kPa more)": mhi["overshoot_kpa"] >= m0["overshoot_kpa"] + 1.0,
-              "the integrator removes the error (|e| < 0.5 kPa at the end, both signs)":
-                  abs(mlo["final_error_kpa"]) < 0.5 and abs(mhi["final_error_kpa"]) < 0.5}
-    note = ("u_ff scaled by (1 ± 0.13) at 180 kPa, exact at 150 kPa, linear in between. The paper does "
-            "not give the sign of its error. -13 % (map low): first entry into the ±2 % band "
-            f"{_fmt(mlo['time_to_band_s'], 2)} s vs {_fmt(m0['time_to_band_s'], 2)} s with the exact map, "
-            f"settling {_fmt(mlo['settling_time_s'], 2)} vs {_fmt(m0['settling_time_s'], 2)} s"
-            + (" — not slower by settling time: with the exact map the feedforward and the integrator "
-               "together overshoot, and a low map offsets that" if _slow(mlo["settling_time_s"])
-               < 1.2 * _slow(m0["settling_time_s"]) else ""))
+    checks = {
+        "+13 %: visibly slower (settling ≥ 1.2× the exact map's)": _slow(mhi["settling_time_s"])
+        >= 1.2 * _slow(m0["settling_time_s"]),
+        "+13 %: overshoots more (≥ 1 kPa more)": mhi["overshoot_kpa"] >= m0["overshoot_kpa"] + 1.0,
+        "the integrator removes the error (|e| < 0.5 kPa at the end, both signs)": abs(
+            mlo["final_error_kpa"]
+        )
+        < 0.5
+        and abs(mhi["final_error_kpa"]) < 0.5,
+    }
+    note = (
+        "u_ff scaled by (1 ± 0.13) at 180 kPa, exact at 150 kPa, linear in between. The paper does "
+        "not give the sign of its error. -13 % (map low): first entry into the ±2 % band "
+        f"{_fmt(mlo['time_to_band_s'], 2)} s vs {_fmt(m0['time_to_band_s'], 2)} s with the exact map, "
+        f"settling {_fmt(mlo['settling_time_s'], 2)} vs {_fmt(m0['settling_time_s'], 2)} s"
+        + (
+            " — not slower by settling time: with the exact map the feedforward and the integrator "
+            "together overshoot, and a low map offsets that"
+            if _slow(mlo["settling_time_s"]) < 1.2 * _slow(m0["settling_time_s"])
+            else ""
+        )
+    )
     panels = trace_panels(traces, ("p_ac", "u_wg", "x_wg"), t_shift=1.0)
-    panels.insert(2, {"ylabel": "u_ff and I [%]", "xlabel": "t [s]",
-                      "lines": [(tr.t - 1.0, tr.extra["u_ff"], f"u_ff ({k})", {"color": f"C{i}"})
-                                for i, (k, tr) in enumerate(traces)]
-                      + [(tr.t - 1.0, tr.extra["I"], f"I ({k})", {"linestyle": "--", "color": f"C{i}"})
-                         for i, (k, tr) in enumerate(traces)]})
-    plot = ctx.plot("P12", "13 % feedforward error at 180 kPa, 2500 rpm 150 -> 180 kPa (cf. Fig. 17)", panels)
-    ours = "; ".join(f"{k}: settling {_fmt(v['settling_time_s'], 2)} s, overshoot {v['overshoot_kpa']:.1f} kPa, "
-                     f"IAE {v['iae_kpa_s']:.1f} kPa·s, final error {v['final_error_kpa']:.2f} kPa"
-                     for k, v in mets.items())
-    return result("P12", "Fig. 17", "13 % FF error at 180 kPa: the integrator removes it, but the "
-                  "response is visibly slower (or overshoots more)", ours, checks, mets, plot, note=note)
+    panels.insert(
+        2,
+        {
+            "ylabel": "u_ff and I [%]",
+            "xlabel": "t [s]",
+            "lines": [
+                (tr.t - 1.0, tr.extra["u_ff"], f"u_ff ({k})", {"color": f"C{i}"})
+                for i, (k, tr) in enumerate(traces)
+            ]
+            + [
+                (tr.t - 1.0, tr.extra["I"], f"I ({k})", {"linestyle": "--", "color": f"C{i}"})
+                for i, (k, tr) in enumerate(traces)
+            ],
+        },
+    )
+    plot = ctx.plot(
+        "P12", "13 % feedforward error at 180 kPa, 2500 rpm 150 -> 180 kPa (cf. Fig. 17)", panels
+    )
+    ours = "; ".join(
+        f"{k}: settling {_fmt(v['settling_time_s'], 2)} s, overshoot {v['overshoot_kpa']:.1f} kPa, "
+        f"IAE {v['iae_kpa_s']:.1f} kPa·s, final error {v['final_error_kpa']:.2f} kPa"
+        for k, v in mets.items()
+    )
+    return result(
+        "P12",
+        "Fig. 17",
+        "13 % FF error at 180 kPa: the integrator removes it, but the "
+        "response is visibly slower (or overshoots more)",
+        ours,
+        checks,
+        mets,
+        plot,
+        note=note,
+    )
 
 
 def p13(ctx, speed=3500.0):
@@ -585,29 +919,57 @@ def p13(ctx, speed=3500.0):
     m_big_nom, tr_big_nom = ctx.step(speed, r0, r1, design=big, lam=lam_base)
     m_big, tr_big = ctx.step(speed, r0, r1, design=big, lam=lam_big)
     ratio = t63["big_turbo"] / t63["baseline"]
-    checks = {"open loop slower (t63 ≥ 1.5× baseline)": ratio >= 1.5,
-              "a smaller λ is chosen for the big turbo": lam_big < lam_base,
-              "big turbo, smaller λ: overshoot ≤ 5 kPa, ≤ 1 oscillation":
-                  m_big["overshoot_kpa"] <= 5.0 and m_big["oscillations"] <= 1,
-              "big turbo, smaller λ: still fast (rise ≤ the baseline λ's)":
-                  _slow(m_big["rise_time_s"]) <= _slow(m_big_nom["rise_time_s"])}
-    cl = [(f"baseline, λ = {lam_base:.2g} s", tr_base), (f"big turbo, λ = {lam_base:.2g} s", tr_big_nom),
-          (f"big turbo, λ = {lam_big:.2g} s", tr_big)]
-    panels = [{"ylabel": LABELS["p_ac"], "title": f"open loop, {speed:.0f} rpm",
-               "lines": [(tr.t - 0.5, tr["p_ac"], lbl, {}) for lbl, tr in ol]}]
+    checks = {
+        "open loop slower (t63 ≥ 1.5× baseline)": ratio >= 1.5,
+        "a smaller λ is chosen for the big turbo": lam_big < lam_base,
+        "big turbo, smaller λ: overshoot ≤ 5 kPa, ≤ 1 oscillation": m_big["overshoot_kpa"] <= 5.0
+        and m_big["oscillations"] <= 1,
+        "big turbo, smaller λ: still fast (rise ≤ the baseline λ's)": _slow(m_big["rise_time_s"])
+        <= _slow(m_big_nom["rise_time_s"]),
+    }
+    cl = [
+        (f"baseline, λ = {lam_base:.2g} s", tr_base),
+        (f"big turbo, λ = {lam_base:.2g} s", tr_big_nom),
+        (f"big turbo, λ = {lam_big:.2g} s", tr_big),
+    ]
+    panels = [
+        {
+            "ylabel": LABELS["p_ac"],
+            "title": f"open loop, {speed:.0f} rpm",
+            "lines": [(tr.t - 0.5, tr["p_ac"], lbl, {}) for lbl, tr in ol],
+        }
+    ]
     panels += trace_panels(cl, ("p_ac", "u_wg"), t_shift=1.0)
     panels[1]["title"] = f"closed loop {r0:.0f} -> {r1:.0f} kPa"
     plot = ctx.plot("P13", f"bigger turbo at {speed:.0f} rpm (cf. Fig. 18)", panels)
-    metrics = {"t63_s": t63, "t63_ratio": ratio, "lambda_base": lam_base, "lambda_big": lam_big,
-               "step": [r0, r1], "baseline": m_base, "big_nominal_lambda": m_big_nom, "big_small_lambda": m_big}
-    ours = (f"open-loop t63 {t63['baseline']:.2f} -> {t63['big_turbo']:.2f} s ({ratio:.1f}×); calibrated λ "
-            f"{lam_base:.2g} (baseline) -> {lam_big:.2g} s (big): overshoot {m_big['overshoot_kpa']:.1f} kPa, rise "
-            f"{_fmt(m_big['rise_time_s'], 2)} s, IAE {m_big['iae_kpa_s']:.1f} kPa·s (big turbo with λ = {lam_base:.2g}: "
-            f"{m_big_nom['overshoot_kpa']:.1f} kPa, rise {_fmt(m_big_nom['rise_time_s'], 2)} s, IAE "
-            f"{m_big_nom['iae_kpa_s']:.1f} kPa·s)")
-    return result("P13", "Fig. 18", "bigger turbo: slower open-loop response; with a smaller λ the closed "
-                  "loop is still fast with small overshoot", ours, checks, metrics, plot,
-                  note=_lambda_note(ctx, ctx.base, [speed]))
+    metrics = {
+        "t63_s": t63,
+        "t63_ratio": ratio,
+        "lambda_base": lam_base,
+        "lambda_big": lam_big,
+        "step": [r0, r1],
+        "baseline": m_base,
+        "big_nominal_lambda": m_big_nom,
+        "big_small_lambda": m_big,
+    }
+    ours = (
+        f"open-loop t63 {t63['baseline']:.2f} -> {t63['big_turbo']:.2f} s ({ratio:.1f}×); calibrated λ "
+        f"{lam_base:.2g} (baseline) -> {lam_big:.2g} s (big): overshoot {m_big['overshoot_kpa']:.1f} kPa, rise "
+        f"{_fmt(m_big['rise_time_s'], 2)} s, IAE {m_big['iae_kpa_s']:.1f} kPa·s (big turbo with λ = {lam_base:.2g}: "
+        f"{m_big_nom['overshoot_kpa']:.1f} kPa, rise {_fmt(m_big_nom['rise_time_s'], 2)} s, IAE "
+        f"{m_big_nom['iae_kpa_s']:.1f} kPa·s)"
+    )
+    return result(
+        "P13",
+        "Fig. 18",
+        "bigger turbo: slower open-loop response; with a smaller λ the closed "
+        "loop is still fast with small overshoot",
+        ours,
+        checks,
+        metrics,
+        plot,
+        note=_lambda_note(ctx, ctx.base, [speed]),
+    )
 
 
 def p14(ctx, lams=(0.5, 2.0, 8.0), lam_osc=0.07):
@@ -623,21 +985,42 @@ def p14(ctx, lams=(0.5, 2.0, 8.0), lam_osc=0.07):
         traces.append((f"λ = {lam:g} s", tr))
     small, mid, large = (mets[f"{x:g}"] for x in lams)
     osc = mets[f"{lam_osc:g}"]
-    checks = {f"λ = {lams[0]:g}: oscillates or overshoots more than λ = {lams[1]:g}":
-                  small["oscillations"] > mid["oscillations"] or small["overshoot_kpa"] > mid["overshoot_kpa"] + 0.5,
-              f"λ = {lams[2]:g}: settles slower than λ = {lams[1]:g}":
-                  _slow(large["settling_time_s"]) > _slow(mid["settling_time_s"]),
-              f"λ = {lam_osc:g}: oscillates (≥ 3 excursions beyond ±1 kPa)": osc["oscillations"] >= 3}
-    plot = ctx.plot("P14", "λ too small / too large, 2500 rpm 150 -> 180 kPa",
-                    trace_panels(traces, ("p_ac", "u_wg", "x_wg"), t_shift=1.0))
-    ours = "; ".join(f"λ={k}: overshoot {v['overshoot_kpa']:.1f} kPa, {v['oscillations']} osc., settle "
-                     f"{_fmt(v['settling_time_s'], 2)} s" for k, v in mets.items())
-    note = (f"λ = {lams[0]:g} s overshoots ({small['overshoot_kpa']:.1f} kPa) but does not oscillate "
-            f"({small['oscillations']} excursion); oscillations appear below λ ≈ 0.1 s (about T/2, T = "
-            f"{ctx.base.fit(2500.0).T:.2f} s), shown with λ = {lam_osc:g} s ({osc['oscillations']} excursions, "
-            f"u_wg saturating: {osc['saturated']})")
-    return result("P14", "Sec. 4", "λ too small: oscillations; too large: slow", ours, checks, mets, plot,
-                  note=note)
+    checks = {
+        f"λ = {lams[0]:g}: oscillates or overshoots more than λ = {lams[1]:g}": small[
+            "oscillations"
+        ]
+        > mid["oscillations"]
+        or small["overshoot_kpa"] > mid["overshoot_kpa"] + 0.5,
+        f"λ = {lams[2]:g}: settles slower than λ = {lams[1]:g}": _slow(large["settling_time_s"])
+        > _slow(mid["settling_time_s"]),
+        f"λ = {lam_osc:g}: oscillates (≥ 3 excursions beyond ±1 kPa)": osc["oscillations"] >= 3,
+    }
+    plot = ctx.plot(
+        "P14",
+        "λ too small / too large, 2500 rpm 150 -> 180 kPa",
+        trace_panels(traces, ("p_ac", "u_wg", "x_wg"), t_shift=1.0),
+    )
+    ours = "; ".join(
+        f"λ={k}: overshoot {v['overshoot_kpa']:.1f} kPa, {v['oscillations']} osc., settle "
+        f"{_fmt(v['settling_time_s'], 2)} s"
+        for k, v in mets.items()
+    )
+    note = (
+        f"λ = {lams[0]:g} s overshoots ({small['overshoot_kpa']:.1f} kPa) but does not oscillate "
+        f"({small['oscillations']} excursion); oscillations appear below λ ≈ 0.1 s (about T/2, T = "
+        f"{ctx.base.fit(2500.0).T:.2f} s), shown with λ = {lam_osc:g} s ({osc['oscillations']} excursions, "
+        f"u_wg saturating: {osc['saturated']})"
+    )
+    return result(
+        "P14",
+        "Sec. 4",
+        "λ too small: oscillations; too large: slow",
+        ours,
+        checks,
+        mets,
+        plot,
+        note=note,
+    )
 
 
 def cosim(ctx):
@@ -664,21 +1047,47 @@ def lin(ctx):
         tag = f"{n:.0f}"
         rows[tag] = {"jacobian": lz.jacobian, **c}
         checks[f"{tag}: DC gain within 2 % of the map slope"] = c["dc_gain_error_rel"] <= 0.02
-        checks[f"{tag}: +1 % step within 5 % of its amplitude over 5 s"] = c["step_max_error_rel"] <= 0.05
+        checks[f"{tag}: +1 % step within 5 % of its amplitude over 5 s"] = (
+            c["step_max_error_rel"] <= 0.05
+        )
     ours = "; ".join(
         f"{k} rpm: K {v['eq7_linear']['K']:.2f} kPa/% (map {v['map_slope_kpa_per_pct']:.2f}), "
         f"T {v['eq7_linear']['T']:.3f} s / zeta {v['eq7_linear']['zeta']:.2f} "
         f"(step fit {v['eq7_step_fit']['T']:.3f} s / {v['eq7_step_fit']['zeta']:.2f}), "
         f"IMC Kp {v['imc_linear']['Kp']:.3g} vs {v['imc_step_fit']['Kp']:.3g} %/kPa, "
-        f"step error {100 * v['step_max_error_rel']:.1f} %" for k, v in rows.items())
-    return result("LIN", "beyond the paper", "eq. 7 / eq. 8 from the linearised FMU agree with "
-                  "the step identification", ours, checks, rows, None,
-                  note=f"u_wg {LIN_U_WG:g} %, WOT; Jacobian: {rows[f'{LIN_SPEEDS[0]:.0f}']['jacobian']}")
+        f"step error {100 * v['step_max_error_rel']:.1f} %"
+        for k, v in rows.items()
+    )
+    return result(
+        "LIN",
+        "beyond the paper",
+        "eq. 7 / eq. 8 from the linearised FMU agree with the step identification",
+        ours,
+        checks,
+        rows,
+        None,
+        note=f"u_wg {LIN_U_WG:g} %, WOT; Jacobian: {rows[f'{LIN_SPEEDS[0]:.0f}']['jacobian']}",
+    )
 
 
-EXPERIMENTS = {"P1": p1, "P2": p2, "P3": p3, "P4": p4, "P5": p5, "P6": p6, "P7": p7, "P8": p8,
-               "P9": p9, "P10": p10, "P11": p11, "P12": p12, "P13": p13, "P14": p14,
-               "COSIM": cosim, "LIN": lin}
+EXPERIMENTS = {
+    "P1": p1,
+    "P2": p2,
+    "P3": p3,
+    "P4": p4,
+    "P5": p5,
+    "P6": p6,
+    "P7": p7,
+    "P8": p8,
+    "P9": p9,
+    "P10": p10,
+    "P11": p11,
+    "P12": p12,
+    "P13": p13,
+    "P14": p14,
+    "COSIM": cosim,
+    "LIN": lin,
+}
 
 
 def run_all(ctx, ids=None, progress=print):
@@ -693,9 +1102,18 @@ def run_all(ctx, ids=None, progress=print):
         r["wall_s"] = time.time() - t0
         out[pid] = r
         if progress:
-            progress(f"{pid:>4} {'PASS' if r['passed'] else 'FAIL'} ({r['wall_s']:.1f} s) {r['ours']}")
+            progress(
+                f"{pid:>4} {'PASS' if r['passed'] else 'FAIL'} ({r['wall_s']:.1f} s) {r['ours']}"
+            )
     return out
 
 
-__all__ = ["Context", "EXPERIMENTS", "run_all", "small_opening", "actuator_of", "fit_step",
-           "GainSchedule"]
+__all__ = [
+    "Context",
+    "EXPERIMENTS",
+    "run_all",
+    "small_opening",
+    "actuator_of",
+    "fit_step",
+    "GainSchedule",
+]

@@ -6,6 +6,7 @@ p_ac(u) is inverted with a monotone (PCHIP) interpolant; between speeds the map
 is interpolated linearly. Outside the measured boost range or speed grid the map
 clamps and warns (:class:`FeedforwardWarning`).
 """
+
 from __future__ import annotations
 
 import warnings
@@ -15,16 +16,38 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 
 DEFAULT_SPEEDS = tuple(float(s) for s in range(1500, 5501, 500))
-DEFAULT_DUTIES = (0.0, 12.5, 16.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0, 50.0,
-                  55.0, 60.0, 70.0, 80.0, 94.5, 100.0)
+DEFAULT_DUTIES = (
+    0.0,
+    12.5,
+    16.0,
+    20.0,
+    25.0,
+    30.0,
+    35.0,
+    40.0,
+    45.0,
+    50.0,
+    55.0,
+    60.0,
+    70.0,
+    80.0,
+    94.5,
+    100.0,
+)
 
 
 class FeedforwardWarning(UserWarning):
     """A feedforward look-up outside the measured grid (the value is clamped)."""
 
 
-def stationary_grid(runner, speeds=DEFAULT_SPEEDS, duties=DEFAULT_DUTIES,
-                    throttle=100.0, params=None, settle_check: float = 0.0):
+def stationary_grid(
+    runner,
+    speeds=DEFAULT_SPEEDS,
+    duties=DEFAULT_DUTIES,
+    throttle=100.0,
+    params=None,
+    settle_check: float = 0.0,
+):
     """Steady-state outputs over speeds x duties.
 
     Uses the FMU's initialisation at the steady state of its inputs. If
@@ -46,8 +69,12 @@ def stationary_grid(runner, speeds=DEFAULT_SPEEDS, duties=DEFAULT_DUTIES,
                 drift[i, j] = y["p_ac"] - p0
             for k, v in y.items():
                 out.setdefault(k, np.zeros((len(speeds), len(duties))))[i, j] = v
-    return {"speeds": np.asarray(speeds, float), "duties": np.asarray(duties, float),
-            "out": out, "drift": drift}
+    return {
+        "speeds": np.asarray(speeds, float),
+        "duties": np.asarray(duties, float),
+        "out": out,
+        "drift": drift,
+    }
 
 
 @dataclass
@@ -87,8 +114,11 @@ class FeedforwardMap:
         return cls(grid["speeds"], grid["duties"], grid["out"]["p_ac"])
 
     def to_dict(self):
-        return {"speeds": self.speeds.tolist(), "duties": self.duties.tolist(),
-                "p_ac": self.p_ac.tolist()}
+        return {
+            "speeds": self.speeds.tolist(),
+            "duties": self.duties.tolist(),
+            "p_ac": self.p_ac.tolist(),
+        }
 
     @classmethod
     def from_dict(cls, d):
@@ -108,16 +138,24 @@ class FeedforwardMap:
     def _at_row(self, i, p, warn):
         lo, hi = self._range[i]
         if warn and (p < lo - 1e-6 or p > hi + 1e-6):
-            warnings.warn(f"feedforward: p_ref = {p:.1f} kPa outside [{lo:.1f}, {hi:.1f}] kPa "
-                          f"at {self.speeds[i]:.0f} rpm; clamped", FeedforwardWarning, stacklevel=3)
+            warnings.warn(
+                f"feedforward: p_ref = {p:.1f} kPa outside [{lo:.1f}, {hi:.1f}] kPa "
+                f"at {self.speeds[i]:.0f} rpm; clamped",
+                FeedforwardWarning,
+                stacklevel=3,
+            )
         return float(self._inv[i](min(max(p, lo), hi)))
 
     def __call__(self, p_ref: float, speed: float, warn: bool = True) -> float:
         """u_ff [%] for boost reference ``p_ref`` [kPa] at ``speed`` [rpm]."""
         s = self.speeds
         if warn and (speed < s[0] - 1e-9 or speed > s[-1] + 1e-9):
-            warnings.warn(f"feedforward: speed {speed:.0f} rpm outside the grid "
-                          f"[{s[0]:.0f}, {s[-1]:.0f}] rpm; clamped", FeedforwardWarning, stacklevel=2)
+            warnings.warn(
+                f"feedforward: speed {speed:.0f} rpm outside the grid "
+                f"[{s[0]:.0f}, {s[-1]:.0f}] rpm; clamped",
+                FeedforwardWarning,
+                stacklevel=2,
+            )
         speed = min(max(speed, s[0]), s[-1])
         j = int(np.searchsorted(s, speed))
         if j < len(s) and s[j] == speed:

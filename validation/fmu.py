@@ -11,6 +11,7 @@ of the same steady state), sets the parameters and the input start values, and
 runs the initialisation, which puts the plant at the steady state of those
 inputs at t = 0.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -22,8 +23,22 @@ from pathlib import Path
 import numpy as np
 
 #: Outputs the FMU must have (names fixed by the interface, docs/model.md §3).
-OUTPUTS = ("p_ac", "x_wg", "p_wg", "p_bc", "p_ic", "p_im", "T_im", "p_em",
-           "T_em", "omega_tc", "W_af", "W_c", "W_wg", "Tq_e")
+OUTPUTS = (
+    "p_ac",
+    "x_wg",
+    "p_wg",
+    "p_bc",
+    "p_ic",
+    "p_im",
+    "T_im",
+    "p_em",
+    "T_em",
+    "omega_tc",
+    "W_af",
+    "W_c",
+    "W_wg",
+    "Tq_e",
+)
 #: Outputs in Pa at the FMU boundary, in kPa everywhere in ``validation``.
 PRESSURES = ("p_ac", "p_wg", "p_bc", "p_ic", "p_im", "p_em")
 INPUTS = ("u_wg", "throttle", "speed")
@@ -62,8 +77,13 @@ def shared_callbacks():
             log = LOGS.setdefault(name, [])
             if len(log) >= 500 and name.startswith("validation-"):
                 del log[:100]
-            log.append((int(status), (category or b"").decode(errors="replace"),
-                        (message or b"").decode(errors="replace")))
+            log.append(
+                (
+                    int(status),
+                    (category or b"").decode(errors="replace"),
+                    (message or b"").decode(errors="replace"),
+                )
+            )
 
         cb = f.fmi2CallbackFunctions()
         cb.logger = f.fmi2CallbackLoggerTYPE(logger)
@@ -131,8 +151,16 @@ class RunnerBase:
         """All outputs as a dict, pressures in kPa."""
         return dict(zip(OUTPUTS, self.read_vector()))
 
-    def run_open_loop(self, u_of_t, t_end: float, dt: float = 0.01, throttle=100.0,
-                      speed=2500.0, params=None, u0=None) -> Trace:
+    def run_open_loop(
+        self,
+        u_of_t,
+        t_end: float,
+        dt: float = 0.01,
+        throttle=100.0,
+        speed=2500.0,
+        params=None,
+        u0=None,
+    ) -> Trace:
         """Open-loop run from the steady state of u0 (default u_of_t(0)).
 
         ``u_of_t(t)`` gives u_wg [%] (applied at the start of each step, zero-order
@@ -157,7 +185,6 @@ class RunnerBase:
         return make_trace(np.arange(n + 1) * dt, ys, us, throttle, speed)
 
 
-
 class FmuRunner(RunnerBase):
     """Load the FMU once, then reset / step / read it cheaply.
 
@@ -167,8 +194,18 @@ class FmuRunner(RunnerBase):
     """
 
     #: What belongs to one loaded FMU (see :meth:`_use_set`).
-    _SLAVE_ATTRS = ("md", "vars", "_unzip", "instance_name", "fmu", "log", "_out_vr", "_in_vr",
-                    "_initialised", "_state_cache")
+    _SLAVE_ATTRS = (
+        "md",
+        "vars",
+        "_unzip",
+        "instance_name",
+        "fmu",
+        "log",
+        "_out_vr",
+        "_in_vr",
+        "_initialised",
+        "_state_cache",
+    )
 
     def __init__(self, path: str | os.PathLike | None = None):
         self.path = Path(path) if path else default_fmu_path()
@@ -204,8 +241,10 @@ class FmuRunner(RunnerBase):
         else:
             p = self.set_path(name)
             if not p.is_file():
-                raise FmuMissing(f"parameter set {name!r}: {p} not found (build-fmu writes one "
-                                 "FMU per shipped set)")
+                raise FmuMissing(
+                    f"parameter set {name!r}: {p} not found (build-fmu writes one "
+                    "FMU per shipped set)"
+                )
             self._load(p)
         self._active = name
 
@@ -220,9 +259,12 @@ class FmuRunner(RunnerBase):
             raise RuntimeError(f"FMU {path} lacks variables {missing}")
         self._unzip = extract(str(path))
         self.instance_name = f"validation-{id(self):x}"
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._unzip,
-                             modelIdentifier=self.md.coSimulation.modelIdentifier,
-                             instanceName=self.instance_name)
+        self.fmu = FMU2Slave(
+            guid=self.md.guid,
+            unzipDirectory=self._unzip,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=self.instance_name,
+        )
         self.log = LOGS.setdefault(self.instance_name, [])  # (status, category, message)
         self.fmu.instantiate(loggingOn=False, callbacks=shared_callbacks())
         self._out_vr = [self.vars[n].valueReference for n in OUTPUTS]
@@ -257,8 +299,13 @@ class FmuRunner(RunnerBase):
         return None if v is None else v.start
 
     # -- runs ----------------------------------------------------------
-    def reset(self, u_wg: float, throttle: float = 100.0, speed: float = 2500.0,
-              params: dict | None = None) -> dict:
+    def reset(
+        self,
+        u_wg: float,
+        throttle: float = 100.0,
+        speed: float = 2500.0,
+        params: dict | None = None,
+    ) -> dict:
         """Put the plant at the steady state of (u_wg, throttle, speed) at t = 0.
 
         ``params`` maps FMU parameter names to values (e.g.
@@ -289,8 +336,9 @@ class FmuRunner(RunnerBase):
         self.time = 0.0
         return self.read()
 
-    def set_inputs(self, u_wg: float | None = None, throttle: float | None = None,
-                   speed: float | None = None):
+    def set_inputs(
+        self, u_wg: float | None = None, throttle: float | None = None, speed: float | None = None
+    ):
         """Set the inputs applied from the next step on (u_wg, throttle in %, speed in rpm)."""
         if u_wg is not None:
             self.inputs[0] = float(u_wg)

@@ -40,6 +40,7 @@ unpacks a shipment once (:func:`_unpack`, keyed by its content hash), loads the 
 (:func:`_runner`) and re-uses both for all its tasks. ``--local`` runs the same tasks on
 the same shipment in this process.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -85,7 +86,6 @@ def _runner(fmu):
     key = ("runner", fmu, threading.get_ident())
     r = _W.get(key)
     if r is None:
-
         r = _W[key] = FmuRunner(fmu)
     return r
 
@@ -107,7 +107,6 @@ def controller_fmu_beside(fmu) -> Path:
 def _design(fmu):
     d = _W.get(("design", fmu))
     if d is None:
-
         d = _W[("design", fmu)] = Design(_runner(fmu))
     return d
 
@@ -115,12 +114,18 @@ def _design(fmu):
 def make_controller(kind, fmu, tables_path, ff_error=0.0, band=None):
     """The controller ``kind`` ('new' or 'paper') tuned on the baseline engine."""
     if kind == "new":
-        return TwoDofController(_tables(tables_path), controller_fmu(controller_fmu_beside(fmu)),
-                                ff_error=ff_error, ff_error_band=band)
+        return TwoDofController(
+            _tables(tables_path),
+            controller_fmu(controller_fmu_beside(fmu)),
+            ff_error=ff_error,
+            ff_error_band=band,
+        )
     if kind == "paper":
         d = _design(fmu)
         if not d.calibration:
-            raise RuntimeError("the paper controller needs the λ(N) calibration (python -m validation calibrate --controller paper)")
+            raise RuntimeError(
+                "the paper controller needs the λ(N) calibration (python -m validation calibrate --controller paper)"
+            )
         return d.controller(ff_error=ff_error, ff_error_band=band)
     raise ValueError(f"unknown controller {kind!r}")
 
@@ -132,11 +137,21 @@ def _noise_row(task, runner, fmu, tables) -> dict:
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        su, sp, bias, u_lo, u_hi = steady_noise(runner, ctl, task["speed"], task["r0"], sigma,
-                                                seed=int(task["speed"] + 7 * task["r0"]))
+        su, sp, bias, u_lo, u_hi = steady_noise(
+            runner, ctl, task["speed"], task["r0"], sigma, seed=int(task["speed"] + 7 * task["r0"])
+        )
     row = {k: task[k] for k in ("controller", "case", "speed", "r0", "r1")}
-    row.update({"noise_kpa": sigma, "u_std_pct": su, "p_ac_std_kpa": sp, "p_ac_bias_kpa": bias,
-                "u_min_pct": u_lo, "u_max_pct": u_hi, "wall_s": time.perf_counter() - t0})
+    row.update(
+        {
+            "noise_kpa": sigma,
+            "u_std_pct": su,
+            "p_ac_std_kpa": sp,
+            "p_ac_bias_kpa": bias,
+            "u_min_pct": u_lo,
+            "u_max_pct": u_hi,
+            "wall_s": time.perf_counter() - t0,
+        }
+    )
     return row
 
 
@@ -159,11 +174,34 @@ def run_task(task: dict, ship: dict | None = None) -> dict:
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        met, tr = run_step(runner, ctl, speed, r0, r1, t_pre=T_PRE, t_post=T_POST, params=params,
-                           u_init=u_init, noise_kpa=noise, seed=int(speed + 7 * r0 + 13 * r1))
+        met, tr = run_step(
+            runner,
+            ctl,
+            speed,
+            r0,
+            r1,
+            t_pre=T_PRE,
+            t_post=T_POST,
+            params=params,
+            u_init=u_init,
+            noise_kpa=noise,
+            seed=int(speed + 7 * r0 + 13 * r1),
+        )
     row = {k: task[k] for k in ("controller", "case", "speed", "r0", "r1")}
-    row.update({k: met[k] for k in ("overshoot_kpa", "time_to_1kpa_s", "error_at_5s_kpa",
-                                    "oscillations", "swings", "iae_kpa_s", "saturated")})
+    row.update(
+        {
+            k: met[k]
+            for k in (
+                "overshoot_kpa",
+                "time_to_1kpa_s",
+                "error_at_5s_kpa",
+                "oscillations",
+                "swings",
+                "iae_kpa_s",
+                "saturated",
+            )
+        }
+    )
     if case == "noise":
         tail = tr.t >= tr.t[-1] - 3.0
         row["u_std_pct"] = float(np.std(tr["u_wg"][tail]))
@@ -181,26 +219,62 @@ def tasks(fmu, tables_path, speeds=GRID_SPEEDS, controllers=("new", "paper"), ro
     for kind in controllers:
         for n in speeds:
             for a, b in grid_steps(probe, n):
-                out.append(dict(fmu=fmu, tables=tables_path, controller=kind, case="nominal",
-                                speed=n, r0=a, r1=b))
+                out.append(
+                    dict(
+                        fmu=fmu,
+                        tables=tables_path,
+                        controller=kind,
+                        case="nominal",
+                        speed=n,
+                        r0=a,
+                        r1=b,
+                    )
+                )
         if not robust:
             continue
         for n in speeds:
             for p in noise_refs(probe, n):
                 for case in NOISE_CASES:
-                    out.append(dict(fmu=fmu, tables=tables_path, controller=kind, case=case,
-                                    speed=n, r0=p, r1=p))
+                    out.append(
+                        dict(
+                            fmu=fmu,
+                            tables=tables_path,
+                            controller=kind,
+                            case=case,
+                            speed=n,
+                            r0=p,
+                            r1=p,
+                        )
+                    )
         for n in [s for s in ROBUST_SPEEDS if s in speeds or len(speeds) > 3]:
             for a, b in robust_steps(probe, n):
                 for case in ("ff+10%", "ff-10%", "noise"):
-                    out.append(dict(fmu=fmu, tables=tables_path, controller=kind, case=case,
-                                    speed=n, r0=a, r1=b))
+                    out.append(
+                        dict(
+                            fmu=fmu,
+                            tables=tables_path,
+                            controller=kind,
+                            case=case,
+                            speed=n,
+                            r0=a,
+                            r1=b,
+                        )
+                    )
                 if big is None:
                     big = _big_ranges(fmu)
                 lo, hi = np.interp(n, big[0], big[1]), np.interp(n, big[0], big[2])
                 if lo + 1.0 <= min(a, b) and max(a, b) <= hi - 3.0:
-                    out.append(dict(fmu=fmu, tables=tables_path, controller=kind, case="big_turbo",
-                                    speed=n, r0=a, r1=b))
+                    out.append(
+                        dict(
+                            fmu=fmu,
+                            tables=tables_path,
+                            controller=kind,
+                            case="big_turbo",
+                            speed=n,
+                            r0=a,
+                            r1=b,
+                        )
+                    )
     return out
 
 
@@ -208,8 +282,11 @@ def _big_ranges(fmu):
     r = _runner(fmu)
     p = {"parameter_set": "big_turbo"}
     sp = np.array(ROBUST_SPEEDS)
-    return (sp, np.array([r.reset(0.0, 100.0, s, p)["p_ac"] for s in sp]),
-            np.array([r.reset(100.0, 100.0, s, p)["p_ac"] for s in sp]))
+    return (
+        sp,
+        np.array([r.reset(0.0, 100.0, s, p)["p_ac"] for s in sp]),
+        np.array([r.reset(100.0, 100.0, s, p)["p_ac"] for s in sp]),
+    )
 
 
 def _start_client(scheduler=None, workers=None):
@@ -218,13 +295,23 @@ def _start_client(scheduler=None, workers=None):
     if scheduler:
         return Client(scheduler), None
     n = workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=50)
+    cluster = LocalCluster(
+        n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=50
+    )
     return Client(cluster), cluster
 
 
-def run_grid(fmu, tables_path, speeds=GRID_SPEEDS, controllers=("new", "paper"), robust=True,
-             scheduler=None, workers=None, local=False, design=None):
+def run_grid(
+    fmu,
+    tables_path,
+    speeds=GRID_SPEEDS,
+    controllers=("new", "paper"),
+    robust=True,
+    scheduler=None,
+    workers=None,
+    local=False,
+    design=None,
+):
     """Run every task; returns (rows, wall time [s]). ``local``: in this process, no dask.
     ``design``: the paper controller's :class:`~validation.design.Design` on ``fmu``
     (default: the one of the disk cache, calibrated here if it is not)."""
@@ -270,6 +357,7 @@ def _prepare_paper(fmu, design=None):
 
 # -- what the tasks carry: the workers of a cluster share no files with the client ------
 
+
 def shipment(fmu, tables_path, todo, design=None) -> dict:
     """Everything the tasks ``todo`` read, as values: the bytes of the FMU and of the
     parameter sets' FMUs beside it that the tasks run (:meth:`~validation.fmu.FmuRunner.set_path`),
@@ -290,8 +378,13 @@ def shipment(fmu, tables_path, todo, design=None) -> dict:
         h.update(f"{name}:{len(data)}:".encode())
         h.update(data)
     h.update(json.dumps([tables, design], sort_keys=True).encode())
-    return {"key": h.hexdigest()[:16], "fmu": runner.path.name, "fmus": fmus, "tables": tables,
-            "design": design}
+    return {
+        "key": h.hexdigest()[:16],
+        "fmu": runner.path.name,
+        "fmus": fmus,
+        "tables": tables,
+        "design": design,
+    }
 
 
 def _carry(ship: dict) -> dict:
@@ -346,44 +439,76 @@ def summary(rows) -> dict:
     out = {"per_speed": {}, "robust": {}, "noise": {}}
     for kind in sorted({r["controller"] for r in rows}):
         ps = {}
-        for n in sorted({r["speed"] for r in rows if r["controller"] == kind and r["case"] == "nominal"}):
-            rs = [r for r in rows if r["controller"] == kind and r["case"] == "nominal" and r["speed"] == n]
-            ps[n] = {"steps": len(rs), "worst_overshoot_kpa": _worst([r["overshoot_kpa"] for r in rs]),
-                     "worst_time_to_1kpa_s": _worst([r["time_to_1kpa_s"] for r in rs]),
-                     "worst_abs_error_at_5s_kpa": _worst([None if r["error_at_5s_kpa"] is None
-                                                          else abs(r["error_at_5s_kpa"]) for r in rs]),
-                     "max_oscillations": _worst([r["oscillations"] for r in rs]),
-                     "max_swings": _worst([r["swings"] for r in rs]),
-                     "passed": sum(r["pass"] for r in rs)}
+        for n in sorted(
+            {r["speed"] for r in rows if r["controller"] == kind and r["case"] == "nominal"}
+        ):
+            rs = [
+                r
+                for r in rows
+                if r["controller"] == kind and r["case"] == "nominal" and r["speed"] == n
+            ]
+            ps[n] = {
+                "steps": len(rs),
+                "worst_overshoot_kpa": _worst([r["overshoot_kpa"] for r in rs]),
+                "worst_time_to_1kpa_s": _worst([r["time_to_1kpa_s"] for r in rs]),
+                "worst_abs_error_at_5s_kpa": _worst(
+                    [
+                        None if r["error_at_5s_kpa"] is None else abs(r["error_at_5s_kpa"])
+                        for r in rs
+                    ]
+                ),
+                "max_oscillations": _worst([r["oscillations"] for r in rs]),
+                "max_swings": _worst([r["swings"] for r in rs]),
+                "passed": sum(r["pass"] for r in rs),
+            }
             if n < 2500.0:
                 ps[n]["worst_margin_to_full_effort_s"] = _worst(
-                    [(r["time_to_1kpa_s"] if r["time_to_1kpa_s"] is not None else math.inf)
-                     - (r.get("full_effort_s") if r.get("full_effort_s") is not None else math.nan)
-                     for r in rs])
+                    [
+                        (r["time_to_1kpa_s"] if r["time_to_1kpa_s"] is not None else math.inf)
+                        - (
+                            r.get("full_effort_s")
+                            if r.get("full_effort_s") is not None
+                            else math.nan
+                        )
+                        for r in rs
+                    ]
+                )
         out["per_speed"][kind] = ps
         rb = {}
         for case in ("ff+10%", "ff-10%", "big_turbo", "noise"):
             rs = [r for r in rows if r["controller"] == kind and r["case"] == case]
             if not rs:
                 continue
-            rb[case] = {"steps": len(rs), "worst_overshoot_kpa": _worst([r["overshoot_kpa"] for r in rs]),
-                        "worst_time_to_1kpa_s": _worst([r["time_to_1kpa_s"] for r in rs]),
-                        "max_oscillations": _worst([r["oscillations"] for r in rs]),
-                        "max_swings": _worst([r["swings"] for r in rs]),
-                        "passed": sum(r["pass"] for r in rs)}
+            rb[case] = {
+                "steps": len(rs),
+                "worst_overshoot_kpa": _worst([r["overshoot_kpa"] for r in rs]),
+                "worst_time_to_1kpa_s": _worst([r["time_to_1kpa_s"] for r in rs]),
+                "max_oscillations": _worst([r["oscillations"] for r in rs]),
+                "max_swings": _worst([r["swings"] for r in rs]),
+                "passed": sum(r["pass"] for r in rs),
+            }
             if case == "noise":
                 rb[case]["u_std_pct_max"] = _worst([r["u_std_pct"] for r in rs])
                 rb[case]["u_std_pct_mean"] = float(np.mean([r["u_std_pct"] for r in rs]))
         out["robust"][kind] = rb
         nz = {}
-        for n in sorted({r["speed"] for r in rows if r["controller"] == kind and r["case"] in NOISE_CASES}):
+        for n in sorted(
+            {r["speed"] for r in rows if r["controller"] == kind and r["case"] in NOISE_CASES}
+        ):
             cell = {}
             for case in NOISE_CASES:
-                rs = [r for r in rows if r["controller"] == kind and r["case"] == case and r["speed"] == n]
+                rs = [
+                    r
+                    for r in rows
+                    if r["controller"] == kind and r["case"] == case and r["speed"] == n
+                ]
                 if rs:
-                    cell[case] = {"rows": len(rs), "u_std_pct_max": max(r["u_std_pct"] for r in rs),
-                                  "p_ac_std_kpa_max": max(r["p_ac_std_kpa"] for r in rs),
-                                  "passed": sum(r["pass"] for r in rs)}
+                    cell[case] = {
+                        "rows": len(rs),
+                        "u_std_pct_max": max(r["u_std_pct"] for r in rs),
+                        "p_ac_std_kpa_max": max(r["p_ac_std_kpa"] for r in rs),
+                        "passed": sum(r["pass"] for r in rs),
+                    }
             nz[n] = cell
         out["noise"][kind] = nz
     return out
@@ -409,8 +534,15 @@ def _noise_strip(ax, rows, kind, speeds):
     for a in range(m.shape[0]):
         for b in range(m.shape[1]):
             if not np.isnan(m[a, b]):
-                ax.text(b, a, f"{m[a, b]:.2f}", ha="center", va="center", fontsize=6,
-                        color="w" if m[a, b] > 0.6 * vmax else "k")
+                ax.text(
+                    b,
+                    a,
+                    f"{m[a, b]:.2f}",
+                    ha="center",
+                    va="center",
+                    fontsize=6,
+                    color="w" if m[a, b] > 0.6 * vmax else "k",
+                )
 
 
 def heatmap(rows, path: Path):
@@ -426,11 +558,20 @@ def heatmap(rows, path: Path):
         s = min(SIGNED_SIZES, key=lambda x: abs(x - d))
         return s
 
-    fig, axes = plt.subplots(3, len(kinds), figsize=(6.5 * len(kinds), 10.5), squeeze=False,
-                             gridspec_kw={"height_ratios": [4, 4, 1.6]})
+    fig, axes = plt.subplots(
+        3,
+        len(kinds),
+        figsize=(6.5 * len(kinds), 10.5),
+        squeeze=False,
+        gridspec_kw={"height_ratios": [4, 4, 1.6]},
+    )
     for j, kind in enumerate(kinds):
-        for i, (key, label, vmax) in enumerate((("time_to_1kpa_s", "time to ±1 kPa [s]", 3.0),
-                                                ("overshoot_kpa", "overshoot [kPa]", 6.0))):
+        for i, (key, label, vmax) in enumerate(
+            (
+                ("time_to_1kpa_s", "time to ±1 kPa [s]", 3.0),
+                ("overshoot_kpa", "overshoot [kPa]", 6.0),
+            )
+        ):
             m = np.full((len(SIGNED_SIZES), len(speeds)), np.nan)
             for r in nom:
                 if r["controller"] != kind:
@@ -450,8 +591,15 @@ def heatmap(rows, path: Path):
             for a in range(m.shape[0]):
                 for b in range(m.shape[1]):
                     if not np.isnan(m[a, b]):
-                        ax.text(b, a, f"{m[a, b]:.1f}", ha="center", va="center", fontsize=6,
-                                color="w" if m[a, b] < 0.6 * vmax else "k")
+                        ax.text(
+                            b,
+                            a,
+                            f"{m[a, b]:.1f}",
+                            ha="center",
+                            va="center",
+                            fontsize=6,
+                            color="w" if m[a, b] < 0.6 * vmax else "k",
+                        )
             fig.colorbar(im, ax=ax)
         _noise_strip(axes[2][j], rows, kind, speeds)
     fig.tight_layout()
@@ -465,12 +613,22 @@ def heatmap(rows, path: Path):
 def summary_markdown(summ, wall=None) -> list:
     """Markdown lines: the worst case per speed, new beside paper, then the robustness rows."""
     kinds = [k for k in ("new", "paper") if k in summ["per_speed"]]
-    head = "| speed [rpm] | " + " | ".join(
-        f"{k}: overshoot [kPa] | {k}: t ±1 kPa [s] | {k}: abs(e) at 5 s [kPa] | {k}: pass" for k in kinds) + " |"
+    head = (
+        "| speed [rpm] | "
+        + " | ".join(
+            f"{k}: overshoot [kPa] | {k}: t ±1 kPa [s] | {k}: abs(e) at 5 s [kPa] | {k}: pass"
+            for k in kinds
+        )
+        + " |"
+    )
     lines = [head, "|---|" + "---|" * (4 * len(kinds))]
 
     def f(x, nd=2):
-        return "never" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:.{nd}f}"
+        return (
+            "never"
+            if x is None or (isinstance(x, float) and not math.isfinite(x))
+            else f"{x:.{nd}f}"
+        )
 
     speeds = sorted({n for k in kinds for n in summ["per_speed"][k]})
     for n in speeds:
@@ -480,12 +638,22 @@ def summary_markdown(summ, wall=None) -> list:
             if p is None:
                 cells += ["-"] * 4
                 continue
-            cells += [f(p["worst_overshoot_kpa"]), f(p["worst_time_to_1kpa_s"]),
-                      f(p["worst_abs_error_at_5s_kpa"]), f"{p['passed']}/{p['steps']}"]
+            cells += [
+                f(p["worst_overshoot_kpa"]),
+                f(p["worst_time_to_1kpa_s"]),
+                f(p["worst_abs_error_at_5s_kpa"]),
+                f"{p['passed']}/{p['steps']}",
+            ]
         lines.append(f"| {n:.0f} | " + " | ".join(cells) + " |")
-    lines += ["", "| robustness | " + " | ".join(f"{k}: worst overshoot [kPa] | {k}: worst t ±1 kPa [s] | {k}: pass"
-                                              for k in kinds) + " |",
-              "|---|" + "---|" * (3 * len(kinds))]
+    lines += [
+        "",
+        "| robustness | "
+        + " | ".join(
+            f"{k}: worst overshoot [kPa] | {k}: worst t ±1 kPa [s] | {k}: pass" for k in kinds
+        )
+        + " |",
+        "|---|" + "---|" * (3 * len(kinds)),
+    ]
     for case in ("ff+10%", "ff-10%", "big_turbo", "noise"):
         cells = []
         for k in kinds:
@@ -493,22 +661,40 @@ def summary_markdown(summ, wall=None) -> list:
             if p is None:
                 cells += ["-"] * 3
                 continue
-            extra = (f" (u_wg std max {p['u_std_pct_max']:.2f} %, mean {p['u_std_pct_mean']:.2f} %)"
-                     if case == "noise" else "")
-            cells += [f(p["worst_overshoot_kpa"]), f(p["worst_time_to_1kpa_s"]) + extra,
-                      f"{p['passed']}/{p['steps']}"]
-        lines.append(f"| {'noise (step, σ 0.5 kPa)' if case == 'noise' else case} | " + " | ".join(cells) + " |")
+            extra = (
+                f" (u_wg std max {p['u_std_pct_max']:.2f} %, mean {p['u_std_pct_mean']:.2f} %)"
+                if case == "noise"
+                else ""
+            )
+            cells += [
+                f(p["worst_overshoot_kpa"]),
+                f(p["worst_time_to_1kpa_s"]) + extra,
+                f"{p['passed']}/{p['steps']}",
+            ]
+        lines.append(
+            f"| {'noise (step, σ 0.5 kPa)' if case == 'noise' else case} | "
+            + " | ".join(cells)
+            + " |"
+        )
     nz = summ.get("noise", {})
     nspeeds = sorted({n for k in kinds for n in nz.get(k, {})})
     if nspeeds:
-        lines += ["", "Noise on the measured p_ac at steady references (the ends and the middle of the "
-                  "band; worst of the three): standard deviations of u_wg and of the true p_ac. Limits: "
-                  "σ 0.5 kPa: u_wg ≤ 0.75 % (2 % below 2500 rpm), p_ac ≤ 0.5 kPa; σ 1 kPa: u_wg ≤ 1.5 % "
-                  "(4 %), no limit cycle.", "",
-                  "| speed [rpm] | " + " | ".join(
-                      f"{k}: u_wg std σ 0.5 [%] | {k}: p_ac std σ 0.5 [kPa] | {k}: u_wg std σ 1 [%] | "
-                      f"{k}: p_ac std σ 1 [kPa] | {k}: pass" for k in kinds) + " |",
-                  "|---|" + "---|" * (5 * len(kinds))]
+        lines += [
+            "",
+            "Noise on the measured p_ac at steady references (the ends and the middle of the "
+            "band; worst of the three): standard deviations of u_wg and of the true p_ac. Limits: "
+            "σ 0.5 kPa: u_wg ≤ 0.75 % (2 % below 2500 rpm), p_ac ≤ 0.5 kPa; σ 1 kPa: u_wg ≤ 1.5 % "
+            "(4 %), no limit cycle.",
+            "",
+            "| speed [rpm] | "
+            + " | ".join(
+                f"{k}: u_wg std σ 0.5 [%] | {k}: p_ac std σ 0.5 [kPa] | {k}: u_wg std σ 1 [%] | "
+                f"{k}: p_ac std σ 1 [kPa] | {k}: pass"
+                for k in kinds
+            )
+            + " |",
+            "|---|" + "---|" * (5 * len(kinds)),
+        ]
         for n in nspeeds:
             cells = []
             for k in kinds:
@@ -517,9 +703,13 @@ def summary_markdown(summ, wall=None) -> list:
                 if not a or not b:
                     cells += ["-"] * 5
                     continue
-                cells += [f(a["u_std_pct_max"]), f(a["p_ac_std_kpa_max"]), f(b["u_std_pct_max"]),
-                          f(b["p_ac_std_kpa_max"]),
-                          f"{a['passed'] + b['passed']}/{a['rows'] + b['rows']}"]
+                cells += [
+                    f(a["u_std_pct_max"]),
+                    f(a["p_ac_std_kpa_max"]),
+                    f(b["u_std_pct_max"]),
+                    f(b["p_ac_std_kpa_max"]),
+                    f"{a['passed'] + b['passed']}/{a['rows'] + b['rows']}",
+                ]
             lines.append(f"| {n:.0f} | " + " | ".join(cells) + " |")
     if wall is not None:
         lines += ["", f"Grid wall time: {wall:.1f} s."]

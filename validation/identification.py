@@ -12,6 +12,7 @@ least squares. ``method``:
 
 Every fit reports R^2 and the RMS residual [kPa].
 """
+
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
@@ -35,7 +36,7 @@ def zeta_from_overshoot(m: float) -> float:
     if m <= 1e-6:
         return 1.0
     lm = np.log(m)
-    return float(min(1.0, -lm / np.sqrt(np.pi ** 2 + lm ** 2)))
+    return float(min(1.0, -lm / np.sqrt(np.pi**2 + lm**2)))
 
 
 @dataclass
@@ -94,36 +95,59 @@ def fit_step(t, y, du, y0=None, method="lsq", tail=0.1):
     T_guess = t63 / 2.0 if np.isfinite(t63) and t63 > 0 else 0.2
     if method == "paper":
         z = max(ZETA_MIN, zeta_from_overshoot(over / abs(y_end - y0) if y_end != y0 else 0.0))
-        r = minimize_scalar(lambda T_: float(np.sum(resid(K, z, T_) ** 2)),
-                            bounds=(1e-3, 20.0), method="bounded")
+        r = minimize_scalar(
+            lambda T_: float(np.sum(resid(K, z, T_) ** 2)), bounds=(1e-3, 20.0), method="bounded"
+        )
         T = float(r.x)
     elif method == "lsq":
         z0 = min(0.95, max(0.3, zeta_from_overshoot(over / abs(y_end - y0) if y_end != y0 else 0)))
-        r = least_squares(lambda p: resid(K, p[0], p[1]), x0=[z0, T_guess],
-                          bounds=([ZETA_MIN, 1e-3], [1.0, 20.0]))
+        r = least_squares(
+            lambda p: resid(K, p[0], p[1]), x0=[z0, T_guess], bounds=([ZETA_MIN, 1e-3], [1.0, 20.0])
+        )
         z, T = map(float, r.x)
     elif method == "joint":
-        r = least_squares(lambda p: resid(p[0], p[1], p[2]), x0=[K, 0.7, T_guess],
-                          bounds=([-np.inf, ZETA_MIN, 1e-3], [np.inf, 1.0, 20.0]))
+        r = least_squares(
+            lambda p: resid(p[0], p[1], p[2]),
+            x0=[K, 0.7, T_guess],
+            bounds=([-np.inf, ZETA_MIN, 1e-3], [np.inf, 1.0, 20.0]),
+        )
         K, z, T = map(float, r.x)
     else:
         raise ValueError(f"unknown method {method!r}")
     e = resid(K, z, T)
     ss_tot = float(np.sum((dy - dy.mean()) ** 2))
-    r2 = 1.0 - float(np.sum(e ** 2)) / ss_tot if ss_tot > 0 else float("nan")
-    return StepFit(K=float(K), zeta=float(z), T=float(T), r2=r2, rms=float(np.sqrt(np.mean(e ** 2))),
-                   y0=y0, du=float(du), overshoot=over, t63=t63, method=method)
+    r2 = 1.0 - float(np.sum(e**2)) / ss_tot if ss_tot > 0 else float("nan")
+    return StepFit(
+        K=float(K),
+        zeta=float(z),
+        T=float(T),
+        r2=r2,
+        rms=float(np.sqrt(np.mean(e**2))),
+        y0=y0,
+        du=float(du),
+        overshoot=over,
+        t63=t63,
+        method=method,
+    )
 
 
-def step_experiment(runner, speed, u0, u1, t_pre=0.5, t_post=5.0, dt=0.01, params=None,
-                    throttle=100.0):
+def step_experiment(
+    runner, speed, u0, u1, t_pre=0.5, t_post=5.0, dt=0.01, params=None, throttle=100.0
+):
     """Open-loop u_wg step u0 -> u1 [%] at t_pre from the steady state of u0; returns the Trace."""
-    return runner.run_open_loop(lambda t: u0 if t < t_pre - 1e-9 else u1, t_pre + t_post, dt,
-                                throttle=throttle, speed=speed, params=params)
+    return runner.run_open_loop(
+        lambda t: u0 if t < t_pre - 1e-9 else u1,
+        t_pre + t_post,
+        dt,
+        throttle=throttle,
+        speed=speed,
+        params=params,
+    )
 
 
-def identify(runner, speed, u0, u1, t_pre=0.5, t_post=5.0, dt=0.01, params=None,
-             method="lsq", signal="p_ac"):
+def identify(
+    runner, speed, u0, u1, t_pre=0.5, t_post=5.0, dt=0.01, params=None, method="lsq", signal="p_ac"
+):
     """Step the FMU open loop and fit eq. 7 to ``signal``; returns (StepFit, Trace)."""
     tr = step_experiment(runner, speed, u0, u1, t_pre, t_post, dt, params)
     k0 = int(round(t_pre / dt))

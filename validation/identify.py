@@ -37,6 +37,7 @@ wastegate never opens, a ramp faster than the tool can fit (p_wg faster than
 quasi-static, or the position faster than quasi-static without steps), data that does not reach
 u_min or u_max, a step file without a step or not starting at rest.
 """
+
 from __future__ import annotations
 
 import json
@@ -145,8 +146,9 @@ class Measurement:
 _HEADER = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_]*)\s*(?:\[([^\]]*)\])?\s*$")
 
 
-def read_csv(path: str | Path, required: tuple[str, ...], optional: tuple[str, ...] = ()
-             ) -> dict[str, np.ndarray]:
+def read_csv(
+    path: str | Path, required: tuple[str, ...], optional: tuple[str, ...] = ()
+) -> dict[str, np.ndarray]:
     """Read a measurement CSV into arrays in s, rpm, %, kPa (see the module docstring)."""
     path = Path(path)
     if not path.is_file():
@@ -161,29 +163,36 @@ def read_csv(path: str | Path, required: tuple[str, ...], optional: tuple[str, .
         names[m.group(1)] = (i, None if m.group(2) is None else m.group(2).strip())
     missing = [c for c in required if c not in names]
     if missing:
-        raise DataError(f"{path}: missing column(s) {', '.join(missing)} "
-                        f"(have: {', '.join(names) or 'none'})")
+        raise DataError(
+            f"{path}: missing column(s) {', '.join(missing)} (have: {', '.join(names) or 'none'})"
+        )
     try:
         raw = np.loadtxt(path, delimiter=",", skiprows=1, dtype=float, ndmin=2)
     except ValueError as exc:
-        raise DataError(f"{path}: non-numeric or missing value: {str(exc).splitlines()[-1].strip()}"
-                        ) from None
+        raise DataError(
+            f"{path}: non-numeric or missing value: {str(exc).splitlines()[-1].strip()}"
+        ) from None
     if raw.size == 0:
         raise DataError(f"{path}: no data rows")
     out: dict[str, np.ndarray] = {}
     for name in required + tuple(o for o in optional if o in names):
         i, unit = names[name]
         if unit is None:
-            raise DataError(f"{path}: column {name!r} has no unit (write e.g. "
-                            f"'{name} [{next(iter(UNITS[name]))}]')")
+            raise DataError(
+                f"{path}: column {name!r} has no unit (write e.g. "
+                f"'{name} [{next(iter(UNITS[name]))}]')"
+            )
         if unit not in UNITS[name]:
-            raise DataError(f"{path}: unknown unit {unit!r} for {name!r} "
-                            f"(known: {', '.join(UNITS[name])})")
+            raise DataError(
+                f"{path}: unknown unit {unit!r} for {name!r} (known: {', '.join(UNITS[name])})"
+            )
         col = raw[:, i] * UNITS[name][unit]
         bad = np.flatnonzero(~np.isfinite(col))
         if bad.size:
-            raise DataError(f"{path}: non-finite value in column {name!r} at data row "
-                            f"{bad[0] + 1} ({bad.size} such rows)")
+            raise DataError(
+                f"{path}: non-finite value in column {name!r} at data row "
+                f"{bad[0] + 1} ({bad.size} such rows)"
+            )
         out[name] = col
     t = out["time"]
     if np.any(np.diff(t) <= 0):
@@ -204,13 +213,15 @@ def split_by_speed(path: str | Path, data: dict[str, np.ndarray]) -> list[Measur
     for a, b in zip(edges[:-1], edges[1:]):
         if b - a < 10:
             raise DataError(f"{path}: only {b - a} samples at {n[a]:.0f} rpm (rows {a + 1}-{b})")
-        runs.append(Measurement(str(path), float(np.mean(n[a:b])),
-                                {k: v[a:b] for k, v in data.items()}))
+        runs.append(
+            Measurement(str(path), float(np.mean(n[a:b])), {k: v[a:b] for k, v in data.items()})
+        )
     return runs
 
 
-def load(paths: list[str | Path], required: tuple[str, ...], optional: tuple[str, ...] = ()
-         ) -> list[Measurement]:
+def load(
+    paths: list[str | Path], required: tuple[str, ...], optional: tuple[str, ...] = ()
+) -> list[Measurement]:
     """All runs of all files."""
     return [m for p in paths for m in split_by_speed(p, read_csv(p, required, optional))]
 
@@ -243,10 +254,13 @@ def window_rate(t: np.ndarray, y: np.ndarray, width: float) -> np.ndarray:
 
 def fit_stats(residual: np.ndarray, data: np.ndarray) -> dict[str, float]:
     """RMS of the residual and R² = 1 - SSE/SST."""
-    sse = float(np.sum(residual ** 2))
+    sse = float(np.sum(residual**2))
     sst = float(np.sum((data - np.mean(data)) ** 2))
-    return {"rms": float(np.sqrt(sse / len(residual))), "r2": 1.0 - sse / sst if sst > 0 else float("nan"),
-            "n": int(len(residual))}
+    return {
+        "rms": float(np.sqrt(sse / len(residual))),
+        "r2": 1.0 - sse / sst if sst > 0 else float("nan"),
+        "n": int(len(residual)),
+    }
 
 
 def confidence(res: OptimizeResult, n_par: int) -> np.ndarray:
@@ -254,7 +268,7 @@ def confidence(res: OptimizeResult, n_par: int) -> np.ndarray:
     cov = s²·(JᵀJ)⁻¹, s² = SSE/(n - p)."""
     j = res.jac
     dof = max(len(res.fun) - n_par, 1)
-    s2 = float(np.sum(res.fun ** 2)) / dof
+    s2 = float(np.sum(res.fun**2)) / dof
     try:
         cov = np.linalg.inv(j.T @ j) * s2
     except np.linalg.LinAlgError:
@@ -317,16 +331,23 @@ def check_ramp_rate(r: RampRate, lag_modelled: bool) -> None:
     quasi-static when its lag is not modelled (no steps, or not sampled uniformly)."""
     if r.p > P_RATE_QS:
         v, lim = distinct(r.p, P_RATE_QS)
-        raise DataError(f"{r.where()} is too fast: p_wg changes by up to {v} kPa/s (limit "
-                        f"{lim} kPa/s: the actuator chamber's lag of up to {TAU_QS:g} s is in no "
-                        "model); ramp u_wg more slowly")
+        raise DataError(
+            f"{r.where()} is too fast: p_wg changes by up to {v} kPa/s (limit "
+            f"{lim} kPa/s: the actuator chamber's lag of up to {TAU_QS:g} s is in no "
+            "model); ramp u_wg more slowly"
+        )
     if r.x > X_RATE_QS and not lag_modelled:
         v, lim = distinct(r.x, X_RATE_QS)
-        why = ("give --steps: the valve's lag is then modelled on the ramps" if is_uniform(r.m)
-               else "it is not sampled at a constant rate, so the valve's lag cannot be modelled")
-        raise DataError(f"{r.where()} is not slow enough to be quasi-static: x_wg changes by up "
-                        f"to {v} %/s (quasi-static: <= {lim} %/s, a lag of up to {TAU_QS:g} s "
-                        f"costing <= {X_LAG_TOL:g} %-point); ramp u_wg more slowly, or {why}")
+        why = (
+            "give --steps: the valve's lag is then modelled on the ramps"
+            if is_uniform(r.m)
+            else "it is not sampled at a constant rate, so the valve's lag cannot be modelled"
+        )
+        raise DataError(
+            f"{r.where()} is not slow enough to be quasi-static: x_wg changes by up "
+            f"to {v} %/s (quasi-static: <= {lim} %/s, a lag of up to {TAU_QS:g} s "
+            f"costing <= {X_LAG_TOL:g} %-point); ramp u_wg more slowly, or {why}"
+        )
 
 
 def lag_notes(rates: list[RampRate], dyn: DynFit) -> tuple[list[str], list[str]]:
@@ -339,15 +360,19 @@ def lag_notes(rates: list[RampRate], dyn: DynFit) -> tuple[list[str], list[str]]
             continue
         if r.x <= limit:
             v, lim = distinct(r.x, X_RATE_QS)
-            notes.append(f"{r.where()}: x_wg changes by up to {v} %/s, faster than quasi-static "
-                         f"({lim} %/s); fitted with the valve's lag from the steps (eq. 6 covers "
-                         f"up to {limit:.3g} %/s)")
+            notes.append(
+                f"{r.where()}: x_wg changes by up to {v} %/s, faster than quasi-static "
+                f"({lim} %/s); fitted with the valve's lag from the steps (eq. 6 covers "
+                f"up to {limit:.3g} %/s)"
+            )
         else:
             v, lim = distinct(r.x, limit)
-            warns.append(f"{r.where()}: x_wg changes by up to {v} %/s, beyond the {lim} %/s "
-                         f"that the valve's lag model covers (to {X_LAG_TOL:g} %-point: p_wg "
-                         f"smoothing {SMOOTH_LAG:g} s + lag uncertainty); fitted, but k, p0 and "
-                         "A may be biased: ramp u_wg more slowly")
+            warns.append(
+                f"{r.where()}: x_wg changes by up to {v} %/s, beyond the {lim} %/s "
+                f"that the valve's lag model covers (to {X_LAG_TOL:g} %-point: p_wg "
+                f"smoothing {SMOOTH_LAG:g} s + lag uncertainty); fitted, but k, p0 and "
+                "A may be biased: ramp u_wg more slowly"
+            )
     return notes, warns
 
 
@@ -361,8 +386,9 @@ class Eq4Fit:
     stats: dict[str, float]
 
 
-def fit_eq4(u: np.ndarray, p_ac: np.ndarray, p_bc: np.ndarray, p_wg: np.ndarray,
-            source: str = "ramps") -> Eq4Fit:
+def fit_eq4(
+    u: np.ndarray, p_ac: np.ndarray, p_bc: np.ndarray, p_wg: np.ndarray, source: str = "ramps"
+) -> Eq4Fit:
     """Eq. 4 by least squares on p_wg: (u_min, u_max, κ), continuity built in.
 
     For fixed (u_min, u_max) the model is linear in κ, so a grid over the two
@@ -370,8 +396,10 @@ def fit_eq4(u: np.ndarray, p_ac: np.ndarray, p_bc: np.ndarray, p_wg: np.ndarray,
     """
     keep = np.abs(p_bc - p_ac) > MIN_SPAN_KPA
     if keep.sum() < 20:
-        raise DataError(f"{source}: p_ac and p_bc never differ by more than {MIN_SPAN_KPA:g} kPa: "
-                        "eq. 4 needs boost")
+        raise DataError(
+            f"{source}: p_ac and p_bc never differ by more than {MIN_SPAN_KPA:g} kPa: "
+            "eq. 4 needs boost"
+        )
     u, p_ac, p_bc, p_wg = u[keep], p_ac[keep], p_bc[keep], p_wg[keep]
     d, y = p_bc - p_ac, p_wg - p_ac
 
@@ -396,19 +424,32 @@ def fit_eq4(u: np.ndarray, p_ac: np.ndarray, p_bc: np.ndarray, p_wg: np.ndarray,
 
     # bounds: the FMU needs u_min > 0; |κ| > 1 would make p_wg non-monotone in u_wg
     lower, upper = np.array([0.01, 1.0, -1.0]), np.array([99.0, 100.0, 1.0])
-    res = least_squares(resid, x0=np.clip([best[1], best[2], best[3]], lower, upper),
-                        x_scale=[1.0, 1.0, 0.1], bounds=(lower, upper))
+    res = least_squares(
+        resid,
+        x0=np.clip([best[1], best[2], best[3]], lower, upper),
+        x_scale=[1.0, 1.0, 0.1],
+        bounds=(lower, upper),
+    )
     lo, hi, kap = (float(v) for v in res.x)
     n_lo, n_hi = int(np.sum(u < lo)), int(np.sum(u > hi))
     if n_lo < END_SHARE * len(u):
-        raise DataError(f"{source}: the ramps do not go below u_min ({lo:.1f} %, {n_lo} samples): "
-                        "ramp u_wg down to 0 %")
+        raise DataError(
+            f"{source}: the ramps do not go below u_min ({lo:.1f} %, {n_lo} samples): "
+            "ramp u_wg down to 0 %"
+        )
     if n_hi < END_SHARE * len(u):
-        raise DataError(f"{source}: the ramps do not reach u_max ({hi:.1f} %, {n_hi} samples) where "
-                        "p_wg = p_bc: start the ramps at 100 %")
+        raise DataError(
+            f"{source}: the ramps do not reach u_max ({hi:.1f} %, {n_hi} samples) where "
+            "p_wg = p_bc: start the ramps at 100 %"
+        )
     ci = confidence(res, 3)
-    return Eq4Fit(lo, hi, kap, dict(zip(("u_min", "u_max", "kappa"), map(float, ci))),
-                  fit_stats(res.fun, p_wg))
+    return Eq4Fit(
+        lo,
+        hi,
+        kap,
+        dict(zip(("u_min", "u_max", "kappa"), map(float, ci))),
+        fit_stats(res.fun, p_wg),
+    )
 
 
 # ------------------------------------------------------ eqs. 1-3 (static position)
@@ -463,26 +504,43 @@ def fit_static(runs: list[Measurement], n_lo: float, n_hi: float) -> StaticFit:
         x = np.concatenate([m["x_wg"] for m in ms])
         x_avg = max(float(np.max(window_mean(m.t, m["x_wg"], RATE_WINDOW))) for m in ms)
         if x_avg < X_OPEN:
-            raise DataError(f"{ms[0].source}: at {n:.0f} rpm the wastegate never opens (x_wg at most "
-                            f"{x_avg:.2f} %): k and p0 cannot be found there; leave this speed out "
-                            "or lower u_wg further")
+            raise DataError(
+                f"{ms[0].source}: at {n:.0f} rpm the wastegate never opens (x_wg at most "
+                f"{x_avg:.2f} %): k and p0 cannot be found there; leave this speed out "
+                "or lower u_wg further"
+            )
         k0, p00 = _static_start(p, x)
 
         def resid(th: np.ndarray, p: np.ndarray = p, x: np.ndarray = x) -> np.ndarray:
             return small_opening(th[0] * (p - th[1]), th[2]) - x
 
         lower, upper = np.array([1e-3, P0_RANGE[0], 0.0]), np.array([100.0, P0_RANGE[1], 50.0])
-        res = least_squares(resid, x0=np.clip([k0, p00, 2.0], lower, upper), x_scale=[0.1, 1.0, 1.0],
-                            bounds=(lower, upper))
+        res = least_squares(
+            resid,
+            x0=np.clip([k0, p00, 2.0], lower, upper),
+            x_scale=[0.1, 1.0, 1.0],
+            bounds=(lower, upper),
+        )
         ci = confidence(res, 3)
-        per.append(SpeedFit(float(n), *map(float, res.x),
-                            dict(zip(("k", "p0", "amp"), map(float, ci))), fit_stats(res.fun, x)))
+        per.append(
+            SpeedFit(
+                float(n),
+                *map(float, res.x),
+                dict(zip(("k", "p0", "amp"), map(float, ci))),
+                fit_stats(res.fun, x),
+            )
+        )
     return fit_static_global(runs, per, n_lo, n_hi)
 
 
-def fit_static_global(runs: list[Measurement], per: list[SpeedFit], n_lo: float, n_hi: float,
-                      dyn: tuple[float, float] | None = None,
-                      start: tuple[float, float, float, float] | None = None) -> StaticFit:
+def fit_static_global(
+    runs: list[Measurement],
+    per: list[SpeedFit],
+    n_lo: float,
+    n_hi: float,
+    dyn: tuple[float, float] | None = None,
+    start: tuple[float, float, float, float] | None = None,
+) -> StaticFit:
     """Eqs. 1-3 in the model's speed form, jointly on all ramps: (k, p0_ref, slope, A).
 
     With ``dyn`` = (β, T) the valve position x̄ first moves with eq. 6 and then
@@ -495,8 +553,9 @@ def fit_static_global(runs: list[Measurement], per: list[SpeedFit], n_lo: float,
     segs = []
     for m in runs:
         h = float(np.median(np.diff(m.t)))
-        segs.append((window_mean(m.t, m["p_wg"], RAMP_SMOOTH), m["x_wg"], m.speed, h,
-                     is_uniform(m)))
+        segs.append(
+            (window_mean(m.t, m["p_wg"], RAMP_SMOOTH), m["x_wg"], m.speed, h, is_uniform(m))
+        )
     p = np.concatenate([s[0] for s in segs])
     x = np.concatenate([s[1] for s in segs])
     speed = np.concatenate([np.full(len(s[0]), s[2]) for s in segs])
@@ -509,8 +568,10 @@ def fit_static_global(runs: list[Measurement], per: list[SpeedFit], n_lo: float,
         slope0, ref0 = np.polyfit(basis, p0s, 1)
     else:
         slope0, ref0 = 0.0, float(np.mean(p0s))
-        notes.append(f"all ramp speeds lie on one side of the p0(N) breakpoints {n_lo:.0f}-"
-                     f"{n_hi:.0f} rpm: the slope of p0(N) cannot be found and is kept at 0")
+        notes.append(
+            f"all ramp speeds lie on one side of the p0(N) breakpoints {n_lo:.0f}-"
+            f"{n_hi:.0f} rpm: the slope of p0(N) cannot be found and is kept at 0"
+        )
 
     def model(th: np.ndarray) -> np.ndarray:
         slope = th[2] if fit_slope else 0.0
@@ -522,12 +583,19 @@ def fit_static_global(runs: list[Measurement], per: list[SpeedFit], n_lo: float,
             out.append(np.minimum(small_opening(x_bar, th[3]), X_MAX))
         return np.concatenate(out)
 
-    x0 = list(start) if start else [np.mean([f.k for f in per]), ref0, slope0,
-                                   np.mean([f.amp for f in per])]
+    x0 = (
+        list(start)
+        if start
+        else [np.mean([f.k for f in per]), ref0, slope0, np.mean([f.amp for f in per])]
+    )
     lower = np.array([1e-3, P0_RANGE[0], -1.0, 0.0])
     upper = np.array([100.0, P0_RANGE[1], 1.0, 50.0])
-    res = least_squares(lambda th: model(th) - x, x0=np.clip(x0, lower, upper),
-                        x_scale=[0.1, 1.0, 1e-3, 1.0], bounds=(lower, upper))
+    res = least_squares(
+        lambda th: model(th) - x,
+        x0=np.clip(x0, lower, upper),
+        x_scale=[0.1, 1.0, 1e-3, 1.0],
+        bounds=(lower, upper),
+    )
     k, ref, slope, amp = (float(v) for v in res.x)
     ci = dict(zip(("k", "p0_ref", "p0_slope", "amp"), map(float, confidence(res, 4))))
     x_bar = k * (p - opening_pressure(speed, ref, slope, n_lo, n_hi))
@@ -535,11 +603,24 @@ def fit_static_global(runs: list[Measurement], per: list[SpeedFit], n_lo: float,
     ks = np.array([f.k for f in per])
     kci = np.array([f.ci["k"] for f in per])
     if np.any(np.abs(ks - k) > 3.0 * np.maximum(kci / Z95, 1e-12) + 0.02 * k):
-        notes.append("k differs between speeds by more than its uncertainty: the model's constant "
-                     "k is a compromise (see the per-speed table)")
-    return StaticFit(per, k, ref, slope, amp, n_lo, n_hi, ci, fit_stats(res.fun, x),
-                     fit_stats(res.fun[near], x[near]) if near.sum() > 2 else {}, notes,
-                     dynamic=dyn is not None)
+        notes.append(
+            "k differs between speeds by more than its uncertainty: the model's constant "
+            "k is a compromise (see the per-speed table)"
+        )
+    return StaticFit(
+        per,
+        k,
+        ref,
+        slope,
+        amp,
+        n_lo,
+        n_hi,
+        ci,
+        fit_stats(res.fun, x),
+        fit_stats(res.fun[near], x[near]) if near.sum() > 2 else {},
+        notes,
+        dynamic=dyn is not None,
+    )
 
 
 # ------------------------------------------------------- eq. 6 (position dynamics)
@@ -571,23 +652,28 @@ def _check_steps(m: Measurement) -> float:
     if jumps.size == 0:
         raise DataError(f"{m.source}: no u_wg step (> 1 %-point) at {m.speed:.0f} rpm")
     if m.t[jumps[0]] - m.t[0] < REST_TIME:
-        raise DataError(f"{m.source}: the step data at {m.speed:.0f} rpm must start with "
-                        f"{REST_TIME:g} s at constant u_wg (the model starts at rest)")
+        raise DataError(
+            f"{m.source}: the step data at {m.speed:.0f} rpm must start with "
+            f"{REST_TIME:g} s at constant u_wg (the model starts at rest)"
+        )
     dt = np.diff(m.t)
     h = float(np.median(dt))
     if np.max(np.abs(dt - h)) > 0.01 * h:
-        raise DataError(f"{m.source}: the step data at {m.speed:.0f} rpm is not sampled at a "
-                        "constant rate")
+        raise DataError(
+            f"{m.source}: the step data at {m.speed:.0f} rpm is not sampled at a constant rate"
+        )
     return h
 
 
-def _fit_beta_t(resid: Callable[[np.ndarray], np.ndarray], diff_step: float | None = None
-                ) -> OptimizeResult:
+def _fit_beta_t(
+    resid: Callable[[np.ndarray], np.ndarray], diff_step: float | None = None
+) -> OptimizeResult:
     """Least squares over (β, T) from the best of a small grid of starts."""
     starts = [(b, t) for b in (1.5, 2.5, 4.0) for t in (0.1, 0.25, 0.5)]
     x0 = min(starts, key=lambda th: float(np.sum(resid(th) ** 2)))
-    return least_squares(resid, x0=x0, bounds=([1.0 + 1e-6, 1e-3], [20.0, 10.0]),
-                         diff_step=diff_step)
+    return least_squares(
+        resid, x0=x0, bounds=([1.0 + 1e-6, 1e-3], [20.0, 10.0]), diff_step=diff_step
+    )
 
 
 def fit_dynamics(runs: list[Measurement], act: Actuator) -> DynFit:
@@ -609,8 +695,13 @@ def fit_dynamics(runs: list[Measurement], act: Actuator) -> DynFit:
     res = _fit_beta_t(resid)
     beta, tc = (float(v) for v in res.x)
     ci = dict(zip(("beta", "T"), map(float, confidence(res, 2))))
-    return DynFit(beta, tc, ci, fit_stats(res.fun, x_all),
-                  [(m, y) for (m, _, _), y in zip(prepared, model(res.x))])
+    return DynFit(
+        beta,
+        tc,
+        ci,
+        fit_stats(res.fun, x_all),
+        [(m, y) for (m, _, _), y in zip(prepared, model(res.x))],
+    )
 
 
 def fit_dynamics_boost(runs: list[Measurement], params: dict, fmu: Path) -> DynFit:
@@ -627,7 +718,9 @@ def fit_dynamics_boost(runs: list[Measurement], params: dict, fmu: Path) -> DynF
     try:
         for name in (FMI_BETA, FMI_T):
             if not runner.has(name):
-                raise DataError(f"{fmu}: the FMU has no parameter {name!r}: cannot fit eq. 6 on boost")
+                raise DataError(
+                    f"{fmu}: the FMU has no parameter {name!r}: cannot fit eq. 6 on boost"
+                )
         p_all = np.concatenate([m["p_ac"] for m in runs])
 
         def model(th: np.ndarray) -> list[np.ndarray]:
@@ -637,9 +730,14 @@ def fit_dynamics_boost(runs: list[Measurement], params: dict, fmu: Path) -> DynF
                 n = len(u)
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")
-                    tr = runner.run_open_loop(lambda t: u[min(int(round(t / h)), n - 1)],
-                                              (n - 1) * h, dt=h, throttle=100.0, speed=m.speed,
-                                              params={FMI_BETA: float(th[0]), FMI_T: float(th[1])})
+                    tr = runner.run_open_loop(
+                        lambda t: u[min(int(round(t / h)), n - 1)],
+                        (n - 1) * h,
+                        dt=h,
+                        throttle=100.0,
+                        speed=m.speed,
+                        params={FMI_BETA: float(th[0]), FMI_T: float(th[1])},
+                    )
                 y = tr["p_ac"][:n]
                 rest = m.t - m.t[0] < REST_TIME
                 out.append(y + float(np.mean(m["p_ac"][rest] - y[rest])))
@@ -669,8 +767,9 @@ class Identification:
     warnings: list[str] = field(default_factory=list)  # data beyond what the model covers
 
 
-def identify(ramp_files: list[str | Path], step_files: list[str | Path], base: dict,
-             fmu: Path | None = None) -> Identification:
+def identify(
+    ramp_files: list[str | Path], step_files: list[str | Path], base: dict, fmu: Path | None = None
+) -> Identification:
     """The whole chain; ``base`` is the starting parameter set (JSON units). Steps
     without ``x_wg`` are fitted on boost through ``fmu`` (:func:`fit_dynamics_boost`)."""
     ramps = load(ramp_files, RAMP_COLUMNS)
@@ -691,20 +790,30 @@ def identify(ramp_files: list[str | Path], step_files: list[str | Path], base: d
         steps = load(step_files, STEP_COLUMNS, ("x_wg",))
         by_position = all("x_wg" in m.data for m in steps)
         if not by_position and (fmu is None or not Path(fmu).is_file()):
-            raise DataError(f"steps without x_wg are fitted on boost through the engine FMU, "
-                            f"which was not found ({fmu}); give --fmu")
+            raise DataError(
+                f"steps without x_wg are fitted on boost through the engine FMU, "
+                f"which was not found ({fmu}); give --fmu"
+            )
 
         def fit_eq6() -> DynFit:
             if by_position:
                 return fit_dynamics(steps, act)
             static = act.to_json()
-            return fit_dynamics_boost(steps, dict(params, **{k: static[k] for k in keys}), Path(fmu))
+            return fit_dynamics_boost(
+                steps, dict(params, **{k: static[k] for k in keys}), Path(fmu)
+            )
 
         dyn = fit_eq6()
         # refine: eqs. 1-3 on the ramps with the identified eq. 6 applied (the ramp's
         # lead/lag is then modelled, not a bias), then eq. 6 again on the refined chain
-        st = fit_static_global(ramps, st.per_speed, st.n_lo, st.n_hi, (dyn.beta, dyn.t_const),
-                               (st.k, st.p0_ref, st.p0_slope, st.amp))
+        st = fit_static_global(
+            ramps,
+            st.per_speed,
+            st.n_lo,
+            st.n_hi,
+            (dyn.beta, dyn.t_const),
+            (st.k, st.p0_ref, st.p0_slope, st.amp),
+        )
         act.k_wg, act.p0_ref, act.p0_slope, act.amp_a = st.k, st.p0_ref, st.p0_slope, st.amp
         if by_position:  # (the boost fit runs the FMU: once is enough)
             dyn = fit_eq6()
@@ -721,12 +830,15 @@ def identify(ramp_files: list[str | Path], step_files: list[str | Path], base: d
 def estimates(r: Identification) -> dict[str, tuple[float, float]]:
     """Identified value and 95 % half-width per JSON key, in JSON units."""
     f = ACTUATOR_KEYS
-    out = {"u_min": (r.eq4.u_min, r.eq4.ci["u_min"]), "u_max": (r.eq4.u_max, r.eq4.ci["u_max"]),
-           "kappa": (r.eq4.kappa, r.eq4.ci["kappa"]),
-           "k_wg": (r.static.k / f["k_wg"], r.static.ci["k"] / f["k_wg"]),
-           "p0_ref": (r.static.p0_ref / f["p0_ref"], r.static.ci["p0_ref"] / f["p0_ref"]),
-           "p0_slope": (r.static.p0_slope / f["p0_slope"], r.static.ci["p0_slope"] / f["p0_slope"]),
-           "amp_a": (r.static.amp, r.static.ci["amp"])}
+    out = {
+        "u_min": (r.eq4.u_min, r.eq4.ci["u_min"]),
+        "u_max": (r.eq4.u_max, r.eq4.ci["u_max"]),
+        "kappa": (r.eq4.kappa, r.eq4.ci["kappa"]),
+        "k_wg": (r.static.k / f["k_wg"], r.static.ci["k"] / f["k_wg"]),
+        "p0_ref": (r.static.p0_ref / f["p0_ref"], r.static.ci["p0_ref"] / f["p0_ref"]),
+        "p0_slope": (r.static.p0_slope / f["p0_slope"], r.static.ci["p0_slope"] / f["p0_slope"]),
+        "amp_a": (r.static.amp, r.static.ci["amp"]),
+    }
     if r.dyn is not None:
         out["beta_wg"] = (r.dyn.beta, r.dyn.ci["beta"])
         out["t_wg"] = (r.dyn.t_const, r.dyn.ci["T"])
@@ -737,15 +849,33 @@ def fit_summary(r: Identification) -> dict:
     """The identification as data (PARAMS.fit.json): estimates with 95 % half-widths
     in JSON units, per-speed eq. 1 fits, fit quality per submodel."""
     st = r.static
-    out = {"estimates": {k: {"value": v, "ci95": c} for k, (v, c) in estimates(r).items()},
-           "per_speed": [{"speed_rpm": f.speed, "k_pct_per_kPa": f.k, "p0_kPa": f.p0, "A_pct": f.amp,
-                          "ci95": f.ci, **f.stats} for f in st.per_speed],
-           "fit": {"eq4_p_wg_kPa": r.eq4.stats, "eq1_3_x_wg_pct": st.stats,
-                   "eq2_3_near_closing_pct": st.closing_stats},
-           "notes": st.notes, "warnings": r.warnings, "eq1_3_with_eq6": st.dynamic}
+    out = {
+        "estimates": {k: {"value": v, "ci95": c} for k, (v, c) in estimates(r).items()},
+        "per_speed": [
+            {
+                "speed_rpm": f.speed,
+                "k_pct_per_kPa": f.k,
+                "p0_kPa": f.p0,
+                "A_pct": f.amp,
+                "ci95": f.ci,
+                **f.stats,
+            }
+            for f in st.per_speed
+        ],
+        "fit": {
+            "eq4_p_wg_kPa": r.eq4.stats,
+            "eq1_3_x_wg_pct": st.stats,
+            "eq2_3_near_closing_pct": st.closing_stats,
+        },
+        "notes": st.notes,
+        "warnings": r.warnings,
+        "eq1_3_with_eq6": st.dynamic,
+    }
     if r.dyn is not None:
-        out["ramp_rate_limit_pct_per_s"] = {"quasi_static": X_RATE_QS,
-                                            "lag_modelled": lag_model_limit(r.dyn)}
+        out["ramp_rate_limit_pct_per_s"] = {
+            "quasi_static": X_RATE_QS,
+            "lag_modelled": lag_model_limit(r.dyn),
+        }
     if r.dyn is not None:
         out["fit"]["eq6_" + ("x_wg_pct" if r.dyn.signal == "x_wg" else "p_ac_kPa")] = r.dyn.stats
     return out
@@ -753,32 +883,52 @@ def fit_summary(r: Identification) -> dict:
 
 def report_text(r: Identification) -> str:
     """The short text report: parameters with 95 % intervals, fit quality per submodel."""
-    display = {"u_min": ("u_min", "%", 1.0), "u_max": ("u_max", "%", 1.0), "kappa": ("kappa", "-", 1.0),
-               "k_wg": ("k", "%/kPa", 1e3), "p0_ref": ("p0_ref", "kPa", 1e-3),
-               "p0_slope": ("p0 slope", "kPa/1000 rpm", 1.0), "amp_a": ("A", "%", 1.0),
-               "beta_wg": ("beta", "-", 1.0), "t_wg": ("T", "s", 1.0)}
-    lines = ["Actuator identification (paper eqs. 1-6); 95 % confidence intervals", "",
-             f"{'parameter':<10} {'value':>10} {'± 95 %':>9}  unit          JSON key"]
+    display = {
+        "u_min": ("u_min", "%", 1.0),
+        "u_max": ("u_max", "%", 1.0),
+        "kappa": ("kappa", "-", 1.0),
+        "k_wg": ("k", "%/kPa", 1e3),
+        "p0_ref": ("p0_ref", "kPa", 1e-3),
+        "p0_slope": ("p0 slope", "kPa/1000 rpm", 1.0),
+        "amp_a": ("A", "%", 1.0),
+        "beta_wg": ("beta", "-", 1.0),
+        "t_wg": ("T", "s", 1.0),
+    }
+    lines = [
+        "Actuator identification (paper eqs. 1-6); 95 % confidence intervals",
+        "",
+        f"{'parameter':<10} {'value':>10} {'± 95 %':>9}  unit          JSON key",
+    ]
     for key, (v, ci) in estimates(r).items():
         name, unit, fac = display[key]
         lines.append(f"{name:<10} {v * fac:>10.4g} {ci * fac:>9.2g}  {unit:<13} {key}")
     st = r.static
-    lines += ["", f"eq. 1 per speed (p0(N) form: p0_ref up to {st.n_lo:.0f} rpm, linear to "
-              f"{st.n_hi:.0f} rpm, constant above)",
-              f"{'N [rpm]':>8} {'k [%/kPa]':>14} {'p0 [kPa]':>15} {'A [%]':>12} {'model p0':>9}"
-              f" {'RMS [%]':>8}"]
+    lines += [
+        "",
+        f"eq. 1 per speed (p0(N) form: p0_ref up to {st.n_lo:.0f} rpm, linear to "
+        f"{st.n_hi:.0f} rpm, constant above)",
+        f"{'N [rpm]':>8} {'k [%/kPa]':>14} {'p0 [kPa]':>15} {'A [%]':>12} {'model p0':>9}"
+        f" {'RMS [%]':>8}",
+    ]
     for f in st.per_speed:
         p0m = opening_pressure(f.speed, st.p0_ref, st.p0_slope, st.n_lo, st.n_hi)
-        lines.append(f"{f.speed:>8.0f} {f.k:>7.4f} ±{f.ci['k']:<6.2g} {f.p0:>7.2f} ±{f.ci['p0']:<6.2g}"
-                     f" {f.amp:>5.2f} ±{f.ci['amp']:<5.2g} {float(p0m):>9.2f} {f.stats['rms']:>8.3f}")
+        lines.append(
+            f"{f.speed:>8.0f} {f.k:>7.4f} ±{f.ci['k']:<6.2g} {f.p0:>7.2f} ±{f.ci['p0']:<6.2g}"
+            f" {f.amp:>5.2f} ±{f.ci['amp']:<5.2g} {float(p0m):>9.2f} {f.stats['rms']:>8.3f}"
+        )
     lines += ["", "fit quality", f"{'submodel':<42} {'RMS':>10} {'R²':>8} {'samples':>8}"]
 
     def row(name: str, s: dict, unit: str) -> str:
         return f"{name:<42} {s['rms']:>6.3f} {unit:<3} {s['r2']:>8.5f} {s['n']:>8d}"
 
     lines.append(row("eq. 4  p_wg(u_wg, p_ac, p_bc)", r.eq4.stats, "kPa"))
-    lines.append(row("eqs. 1-3  x_wg(p_wg, N), all ramp samples" + (" (+ eq. 6)" if st.dynamic else ""),
-                     st.stats, "%"))
+    lines.append(
+        row(
+            "eqs. 1-3  x_wg(p_wg, N), all ramp samples" + (" (+ eq. 6)" if st.dynamic else ""),
+            st.stats,
+            "%",
+        )
+    )
     if st.closing_stats:
         lines.append(row("eqs. 2-3  near closing (|x̄| < 2A)", st.closing_stats, "%"))
     if r.dyn is not None and r.dyn.signal == "x_wg":
@@ -807,44 +957,118 @@ def plot(r: Identification, ramp_runs: list[Measurement], out_dir: Path) -> list
         p = window_mean(m.t, m["p_wg"], RAMP_SMOOTH)
         pp = np.linspace(p.min(), p.max(), 300)
         x_bar = st.k * (pp - opening_pressure(m.speed, st.p0_ref, st.p0_slope, st.n_lo, st.n_hi))
-        panels.append({"title": f"{m.speed:.0f} rpm", "xlabel": "p_wg [kPa]", "ylabel": "x_wg [%]",
-                       "lines": [(m["p_wg"], m["x_wg"], "data", dot),
-                                 (pp, small_opening(x_bar, st.amp), "model (eqs. 1-3)", {"color": "k"})]})
-    paths.append(figure(out_dir / "fig5_static_position.png",
-                        "Fig. 5: static position vs actuator pressure (eq. 1)", panels, ncols=2))
+        panels.append(
+            {
+                "title": f"{m.speed:.0f} rpm",
+                "xlabel": "p_wg [kPa]",
+                "ylabel": "x_wg [%]",
+                "lines": [
+                    (m["p_wg"], m["x_wg"], "data", dot),
+                    (pp, small_opening(x_bar, st.amp), "model (eqs. 1-3)", {"color": "k"}),
+                ],
+            }
+        )
+    paths.append(
+        figure(
+            out_dir / "fig5_static_position.png",
+            "Fig. 5: static position vs actuator pressure (eq. 1)",
+            panels,
+            ncols=2,
+        )
+    )
     u = np.concatenate([m["u_wg"] for m in ramp_runs])
     g = np.concatenate([(m["p_wg"] - m["p_ac"]) / (m["p_bc"] - m["p_ac"]) for m in ramp_runs])
     uu = np.linspace(0, 100, 401)
-    paths.append(figure(out_dir / "fig6_actuator_pressure.png",
-                        f"Fig. 6: actuator pressure vs duty cycle (eq. 4): u_min {e4.u_min:.2f} %, "
-                        f"u_max {e4.u_max:.2f} %, κ {e4.kappa:.3f}",
-                        [{"xlabel": "u_wg [%]", "ylabel": "(p_wg - p_ac)/(p_bc - p_ac) [-]",
-                          "lines": [(u, g, "data", dot), (uu, shape(uu, e4.u_min, e4.u_max, e4.kappa),
-                                                         "model (eq. 4)", {"color": "k"})]},
-                         {"xlabel": "u_wg [%]", "ylabel": "p_wg [kPa]",
-                          "lines": [(m["u_wg"], m["p_wg"], f"{m.speed:.0f} rpm", dot)
-                                    for m in ramp_runs[:6]]}]))
-    xb = np.concatenate([st.k * (window_mean(m.t, m["p_wg"], RAMP_SMOOTH) - opening_pressure(
-        m.speed, st.p0_ref, st.p0_slope, st.n_lo, st.n_hi)) for m in ramp_runs])
+    paths.append(
+        figure(
+            out_dir / "fig6_actuator_pressure.png",
+            f"Fig. 6: actuator pressure vs duty cycle (eq. 4): u_min {e4.u_min:.2f} %, "
+            f"u_max {e4.u_max:.2f} %, κ {e4.kappa:.3f}",
+            [
+                {
+                    "xlabel": "u_wg [%]",
+                    "ylabel": "(p_wg - p_ac)/(p_bc - p_ac) [-]",
+                    "lines": [
+                        (u, g, "data", dot),
+                        (
+                            uu,
+                            shape(uu, e4.u_min, e4.u_max, e4.kappa),
+                            "model (eq. 4)",
+                            {"color": "k"},
+                        ),
+                    ],
+                },
+                {
+                    "xlabel": "u_wg [%]",
+                    "ylabel": "p_wg [kPa]",
+                    "lines": [
+                        (m["u_wg"], m["p_wg"], f"{m.speed:.0f} rpm", dot) for m in ramp_runs[:6]
+                    ],
+                },
+            ],
+        )
+    )
+    xb = np.concatenate(
+        [
+            st.k
+            * (
+                window_mean(m.t, m["p_wg"], RAMP_SMOOTH)
+                - opening_pressure(m.speed, st.p0_ref, st.p0_slope, st.n_lo, st.n_hi)
+            )
+            for m in ramp_runs
+        ]
+    )
     x = np.concatenate([m["x_wg"] for m in ramp_runs])
     near = np.abs(xb) < 3 * max(st.amp, 1.0)
     xx = np.linspace(-3 * max(st.amp, 1.0), 3 * max(st.amp, 1.0), 300)
-    paths.append(figure(out_dir / "fig7_small_opening.png",
-                        f"Fig. 7: near closing, A = {st.amp:.2f} % (eqs. 2-3)",
-                        [{"xlabel": "x̄ = k (p_wg - p0(N)) [%]", "ylabel": "x_wg [%]",
-                          "lines": [(xb[near], x[near], "data", dot),
-                                    (xx, small_opening(xx, st.amp), "with correction (eqs. 2-3)",
-                                     {"color": "k"}),
-                                    (xx, np.maximum(xx, 0), "without (A = 0)",
-                                     {"color": "grey", "linestyle": "--"})]}]))
+    paths.append(
+        figure(
+            out_dir / "fig7_small_opening.png",
+            f"Fig. 7: near closing, A = {st.amp:.2f} % (eqs. 2-3)",
+            [
+                {
+                    "xlabel": "x̄ = k (p_wg - p0(N)) [%]",
+                    "ylabel": "x_wg [%]",
+                    "lines": [
+                        (xb[near], x[near], "data", dot),
+                        (
+                            xx,
+                            small_opening(xx, st.amp),
+                            "with correction (eqs. 2-3)",
+                            {"color": "k"},
+                        ),
+                        (
+                            xx,
+                            np.maximum(xx, 0),
+                            "without (A = 0)",
+                            {"color": "grey", "linestyle": "--"},
+                        ),
+                    ],
+                }
+            ],
+        )
+    )
     if r.dyn is not None:
         sig = r.dyn.signal
-        panels = [{"title": f"{m.speed:.0f} rpm: β = {r.dyn.beta:.3f}, T = {r.dyn.t_const:.3f} s",
-                   "xlabel": "t [s]", "ylabel": "x_wg [%]" if sig == "x_wg" else "p_ac [kPa]",
-                   "lines": [(m.t, m[sig], "data", {"linewidth": 0.6, "alpha": 0.7}),
-                             (m.t, y, "model (eq. 6)", {"color": "k"})]} for m, y in r.dyn.runs]
-        paths.append(figure(out_dir / "fig9_position_steps.png",
-                            "Fig. 9: wastegate position, duty-cycle steps (eq. 6)", panels))
+        panels = [
+            {
+                "title": f"{m.speed:.0f} rpm: β = {r.dyn.beta:.3f}, T = {r.dyn.t_const:.3f} s",
+                "xlabel": "t [s]",
+                "ylabel": "x_wg [%]" if sig == "x_wg" else "p_ac [kPa]",
+                "lines": [
+                    (m.t, m[sig], "data", {"linewidth": 0.6, "alpha": 0.7}),
+                    (m.t, y, "model (eq. 6)", {"color": "k"}),
+                ],
+            }
+            for m, y in r.dyn.runs
+        ]
+        paths.append(
+            figure(
+                out_dir / "fig9_position_steps.png",
+                "Fig. 9: wastegate position, duty-cycle steps (eq. 6)",
+                panels,
+            )
+        )
     return paths
 
 
@@ -857,8 +1081,14 @@ def repo_baseline() -> Path | None:
     return None
 
 
-def run(ramps: list[str], steps: list[str], out: Path, plot_dir: Path | None = None,
-        base_path: Path | None = None, fmu: Path | None = None) -> Identification:
+def run(
+    ramps: list[str],
+    steps: list[str],
+    out: Path,
+    plot_dir: Path | None = None,
+    base_path: Path | None = None,
+    fmu: Path | None = None,
+) -> Identification:
     """The command: identify, write PARAMS.json and PARAMS.report.txt (and plots)."""
     base_path = base_path or repo_baseline()
     if base_path is None or not Path(base_path).is_file():

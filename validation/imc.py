@@ -9,6 +9,7 @@ so Kp = 2 T zeta/(lambda K) [%/kPa], Ki = 1/(lambda K) [%/(kPa s)],
 Kd = T^2/(lambda K) [% s/kPa]. lambda [s] is the desired closed-loop time
 constant; the paper starts from lambda = 2.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -67,10 +68,12 @@ class GainSchedule:
 
     def __call__(self, speed: float) -> Gains:
         """Interpolated gains at ``speed`` [rpm]."""
-        return Gains(Kp=float(np.interp(speed, self.speeds, self._Kp)),
-                     Ki=float(np.interp(speed, self.speeds, self._Ki)),
-                     Kd=float(np.interp(speed, self.speeds, self._Kd)),
-                     lam=float(np.interp(speed, self.speeds, self.lams)))
+        return Gains(
+            Kp=float(np.interp(speed, self.speeds, self._Kp)),
+            Ki=float(np.interp(speed, self.speeds, self._Ki)),
+            Kd=float(np.interp(speed, self.speeds, self._Kd)),
+            lam=float(np.interp(speed, self.speeds, self.lams)),
+        )
 
     def with_lambda(self, lam) -> "GainSchedule":
         """The same models with another lambda (number, callable or sequence)."""
@@ -78,7 +81,18 @@ class GainSchedule:
 
     def table(self):
         """Rows (speed, K, zeta, T, lambda, Kp, Ki, Kd) for reports."""
-        return [dict(speed=float(s), K=m[0], zeta=m[1], T=m[2], lam=float(lam), Kp=float(p),
-                     Ki=float(i), Kd=float(d))
-                for s, m, lam, p, i, d in zip(self.speeds, self.models, self.lams,
-                                            self._Kp, self._Ki, self._Kd)]
+        return [
+            dict(
+                speed=float(s),
+                K=m[0],
+                zeta=m[1],
+                T=m[2],
+                lam=float(lam),
+                Kp=float(p),
+                Ki=float(i),
+                Kd=float(d),
+            )
+            for s, m, lam, p, i, d in zip(
+                self.speeds, self.models, self.lams, self._Kp, self._Ki, self._Kd
+            )
+        ]

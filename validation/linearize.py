@@ -25,6 +25,7 @@ slope of the stationary map (steady states at u_wg +- 0.5 %), and the dominant
 poles against the eq. 7 fit of the same step (:mod:`validation.identification`);
 beside them the IMC PID gains (eq. 8, :mod:`validation.imc`) of both reductions.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -78,8 +79,9 @@ class Linearization:
     def transfer_function(self):
         """(num, den) of u_wg -> p_ac [kPa/%], highest power first."""
         p = self._p()
-        num, den = scipy.signal.ss2tf(self.A, self.B[:, [0]], self.C[[p]] / 1e3,
-                                      self.D[[p]][:, [0]] / 1e3)
+        num, den = scipy.signal.ss2tf(
+            self.A, self.B[:, [0]], self.C[[p]] / 1e3, self.D[[p]][:, [0]] / 1e3
+        )
         return num[0], den
 
     def dominant(self) -> dict:
@@ -92,9 +94,13 @@ class Linearization:
         l1, l2 = lam[i], lam[j]
         prod, total = (l1 * l2).real, (l1 + l2).real
         T = 1.0 / np.sqrt(prod)
-        return {"poles": [complex(l1), complex(l2)], "K": self.dc_gain(), "T": float(T),
-                "zeta": float(-total * T / 2.0),
-                "share": float((share[i] + share[j]) / share.sum())}
+        return {
+            "poles": [complex(l1), complex(l2)],
+            "K": self.dc_gain(),
+            "T": float(T),
+            "zeta": float(-total * T / 2.0),
+            "share": float((share[i] + share[j]) / share.sum()),
+        }
 
     def step(self, t: np.ndarray, du: float = 1.0) -> np.ndarray:
         """Linear p_ac response [kPa] to a u_wg step du [%] at t = 0 (samples at t)."""
@@ -118,16 +124,30 @@ class Linearization:
         cplx = lambda z: {"re": float(np.real(z)), "im": float(np.imag(z))}  # noqa: E731
         dom = self.dominant()
         return {
-            "speed_rpm": self.speed, "u_wg_pct": self.u_wg, "throttle_pct": self.throttle,
-            "jacobian": self.jacobian, "units": "SI (Pa, K, rad/s, %, rpm); tf and gains kPa/%",
-            "states": self.states, "inputs": self.inputs, "outputs": self.outputs,
-            "x0": self.x0.tolist(), "y0": self.y0.tolist(),
-            "A": self.A.tolist(), "B": self.B.tolist(), "C": self.C.tolist(), "D": self.D.tolist(),
+            "speed_rpm": self.speed,
+            "u_wg_pct": self.u_wg,
+            "throttle_pct": self.throttle,
+            "jacobian": self.jacobian,
+            "units": "SI (Pa, K, rad/s, %, rpm); tf and gains kPa/%",
+            "states": self.states,
+            "inputs": self.inputs,
+            "outputs": self.outputs,
+            "x0": self.x0.tolist(),
+            "y0": self.y0.tolist(),
+            "A": self.A.tolist(),
+            "B": self.B.tolist(),
+            "C": self.C.tolist(),
+            "D": self.D.tolist(),
             "poles": [cplx(z) for z in sorted(self.poles(), key=lambda z: -z.real)],
             "dc_gain_kpa_per_pct": self.dc_gain(),
             "tf_u_wg_p_ac": {"num": num.tolist(), "den": den.tolist()},
-            "eq7": {"K": dom["K"], "T": dom["T"], "zeta": dom["zeta"],
-                    "poles": [cplx(z) for z in dom["poles"]], "dc_share": dom["share"]},
+            "eq7": {
+                "K": dom["K"],
+                "T": dom["T"],
+                "zeta": dom["zeta"],
+                "poles": [cplx(z) for z in dom["poles"]],
+                "dc_share": dom["share"],
+            },
             "checks": self.checks,
         }
 
@@ -136,13 +156,16 @@ def _model(path: str):
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Model
 
-
     md = read_model_description(path)
     if md.modelExchange is None:
         raise ValueError(f"{path} has no Model Exchange interface")
     unzipdir = extract(path)
-    m = FMU2Model(guid=md.guid, unzipDirectory=unzipdir,
-                  modelIdentifier=md.modelExchange.modelIdentifier, instanceName="linearize")
+    m = FMU2Model(
+        guid=md.guid,
+        unzipDirectory=unzipdir,
+        modelIdentifier=md.modelExchange.modelIdentifier,
+        instanceName="linearize",
+    )
     m.instantiate(callbacks=shared_callbacks(), loggingOn=False)
     return md, m, unzipdir
 
@@ -211,12 +234,26 @@ def linearize(path: str, speed: float, u_wg: float, throttle: float = 100.0) -> 
     finally:
         m.freeInstance()
         shutil.rmtree(unzipdir, ignore_errors=True)
-    return Linearization(speed, u_wg, throttle, states, list(INPUTS), outputs, x0, y0,
-                         J[:n, :n], J[:n, n:], J[n:, :n], J[n:, n:], jacobian)
+    return Linearization(
+        speed,
+        u_wg,
+        throttle,
+        states,
+        list(INPUTS),
+        outputs,
+        x0,
+        y0,
+        J[:n, :n],
+        J[:n, n:],
+        J[n:, :n],
+        J[n:, n:],
+        jacobian,
+    )
 
 
-def check(lin: Linearization, runner, t_end: float = 5.0, dt: float = 0.01,
-          lam: float | None = None) -> dict:
+def check(
+    lin: Linearization, runner, t_end: float = 5.0, dt: float = 0.01, lam: float | None = None
+) -> dict:
     """Compare the linear model with the FMU (see the module doc); fills ``lin.checks``.
 
     Also the IMC PID gains of eq. 8 at ``lam`` [s] (default the paper's 2 s) from the
@@ -268,8 +305,9 @@ def bode_plot(lin: Linearization, path: str) -> None:
     a1.set_ylabel("|G| [dB re 1 kPa/%]")
     a2.set_ylabel("phase [deg]")
     a2.set_xlabel("ω [rad/s]")
-    a1.set_title(f"u_wg → p_ac at {lin.speed:.0f} rpm, u_wg {lin.u_wg:.0f} %, "
-                 f"throttle {lin.throttle:.0f} %")
+    a1.set_title(
+        f"u_wg → p_ac at {lin.speed:.0f} rpm, u_wg {lin.u_wg:.0f} %, throttle {lin.throttle:.0f} %"
+    )
     a1.legend()
     for a in (a1, a2):
         a.grid(True, which="both", alpha=0.3)

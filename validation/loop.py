@@ -5,6 +5,7 @@ metrics function (:func:`step_metrics`) serve every closed-loop experiment.
 The controlled variable is p_ac [kPa]; the loop samples every ``controller.Ts``
 and holds u_wg between samples (the FMU's communication step = Ts).
 """
+
 from __future__ import annotations
 
 import math
@@ -16,8 +17,18 @@ from .fmu import OUTPUTS, make_trace
 _IDX_PAC = OUTPUTS.index("p_ac")
 
 
-def run_closed_loop(runner, controller, speed, ref_of_t, t_end, params=None, throttle=100.0,
-                    u_init=None, noise_kpa=0.0, seed=0):
+def run_closed_loop(
+    runner,
+    controller,
+    speed,
+    ref_of_t,
+    t_end,
+    params=None,
+    throttle=100.0,
+    u_init=None,
+    noise_kpa=0.0,
+    seed=0,
+):
     """Run the loop for t_end [s] from a steady state; returns a Trace (ref in kPa).
 
     The plant starts at the steady state of ``u_init`` [%] (default: the exact
@@ -37,6 +48,7 @@ def run_closed_loop(runner, controller, speed, ref_of_t, t_end, params=None, thr
     u_init = float(min(max(u_init, controller.u_min), controller.u_max))
     runner.reset(u_init, throttle, speed, params)
     y = runner.read_vector()
+
     def measured(v):
         return v + noise_kpa * rng.standard_normal() if rng is not None else v
 
@@ -123,7 +135,7 @@ def step_metrics(t, y, u, t_step, r0, r1, band=1.0, settle_frac=0.02, u_lim=(0.0
     osc = swings = 0
     cross = np.nonzero(z >= 1.0)[0]
     if len(cross):
-        e = yy[cross[0]:] - r1
+        e = yy[cross[0] :] - r1
         s = np.sign(e)
         # split into runs of constant sign and count the big excursions
         start = 0
@@ -140,20 +152,48 @@ def step_metrics(t, y, u, t_step, r0, r1, band=1.0, settle_frac=0.02, u_lim=(0.0
     iae = float(np.sum(0.5 * (err[1:] + err[:-1]) * dt))
     sat = bool(np.any((uu <= u_lim[0] + 1e-9) | (uu >= u_lim[1] - 1e-9)))
     tail = tt >= tt[-1] - 0.5
-    return {"overshoot_kpa": overshoot, "rise_time_s": _nan_to_none(rise),
-            "settling_time_s": _nan_to_none(settle), "time_to_band_s": _nan_to_none(to_band),
-            "oscillations": int(osc), "swings": int(swings),
-            "iae_kpa_s": iae, "saturated": sat,
-            "final_error_kpa": float(np.mean(r1 - yy[tail])),
-            "time_to_1kpa_s": _nan_to_none(to_1kpa), "error_at_5s_kpa": _nan_to_none(err5)}
+    return {
+        "overshoot_kpa": overshoot,
+        "rise_time_s": _nan_to_none(rise),
+        "settling_time_s": _nan_to_none(settle),
+        "time_to_band_s": _nan_to_none(to_band),
+        "oscillations": int(osc),
+        "swings": int(swings),
+        "iae_kpa_s": iae,
+        "saturated": sat,
+        "final_error_kpa": float(np.mean(r1 - yy[tail])),
+        "time_to_1kpa_s": _nan_to_none(to_1kpa),
+        "error_at_5s_kpa": _nan_to_none(err5),
+    }
 
 
-def run_step(runner, controller, speed, r0, r1, t_pre=1.0, t_post=6.0, params=None,
-             throttle=100.0, u_init=None, noise_kpa=0.0, seed=0):
+def run_step(
+    runner,
+    controller,
+    speed,
+    r0,
+    r1,
+    t_pre=1.0,
+    t_post=6.0,
+    params=None,
+    throttle=100.0,
+    u_init=None,
+    noise_kpa=0.0,
+    seed=0,
+):
     """A reference step r0 -> r1 [kPa] at t_pre [s]; returns (metrics, Trace).
     ``u_init``, ``noise_kpa``, ``seed``: see :func:`run_closed_loop`."""
-    tr = run_closed_loop(runner, controller, speed, lambda t: r0 if t < t_pre - 1e-9 else r1,
-                         t_pre + t_post, params=params, throttle=throttle, u_init=u_init,
-                         noise_kpa=noise_kpa, seed=seed)
+    tr = run_closed_loop(
+        runner,
+        controller,
+        speed,
+        lambda t: r0 if t < t_pre - 1e-9 else r1,
+        t_pre + t_post,
+        params=params,
+        throttle=throttle,
+        u_init=u_init,
+        noise_kpa=noise_kpa,
+        seed=seed,
+    )
     met = step_metrics(tr.t, tr["p_ac"], tr["u_wg"], t_pre, r0, r1)
     return met, tr

@@ -12,6 +12,7 @@
   :class:`~validation.imc.Gains`); the integrator state is kept in % so gain
   changes do not bump.
 """
+
 from __future__ import annotations
 
 from .imc import Gains
@@ -38,9 +39,19 @@ class BoostPID:
         overshoot of an underdamped plant below the target.
     """
 
-    def __init__(self, gains, feedforward=None, Ts: float = 0.01, omega_d: float = 20.0,
-                 ff_error: float = 0.0, ff_error_band=None, anti_windup: bool = True,
-                 u_min: float = U_MIN, u_max: float = U_MAX, ff_tau=0.0):
+    def __init__(
+        self,
+        gains,
+        feedforward=None,
+        Ts: float = 0.01,
+        omega_d: float = 20.0,
+        ff_error: float = 0.0,
+        ff_error_band=None,
+        anti_windup: bool = True,
+        u_min: float = U_MIN,
+        u_max: float = U_MAX,
+        ff_tau=0.0,
+    ):
         self.gains = gains
         self.feedforward = feedforward
         self.Ts = float(Ts)

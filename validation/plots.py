@@ -5,6 +5,7 @@ A figure is a column of panels; a panel is a dict ``{"ylabel", "xlabel"?,
 :func:`trace_panels` builds the usual time-domain panels (reference, p_ac, u_wg,
 x_wg, p_wg, ...) from recorded :class:`~validation.fmu.Trace` objects.
 """
+
 from __future__ import annotations
 
 import matplotlib
@@ -13,9 +14,19 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 #: y labels (with units) of the signals, as the controller sees them.
-LABELS = {"p_ac": "p_ac [kPa]", "p_wg": "p_wg [kPa]", "p_bc": "p_bc [kPa]", "p_ic": "p_ic [kPa]",
-          "p_im": "p_im [kPa]", "p_em": "p_em [kPa]", "x_wg": "x_wg [%]", "u_wg": "u_wg [%]",
-          "omega_tc": "omega_tc [rad/s]", "Tq_e": "Tq_e [N.m]", "ref": "p_ref [kPa]"}
+LABELS = {
+    "p_ac": "p_ac [kPa]",
+    "p_wg": "p_wg [kPa]",
+    "p_bc": "p_bc [kPa]",
+    "p_ic": "p_ic [kPa]",
+    "p_im": "p_im [kPa]",
+    "p_em": "p_em [kPa]",
+    "x_wg": "x_wg [%]",
+    "u_wg": "u_wg [%]",
+    "omega_tc": "omega_tc [rad/s]",
+    "Tq_e": "Tq_e [N.m]",
+    "ref": "p_ref [kPa]",
+}
 
 
 def trace_panels(traces, signals=("p_ac", "u_wg", "x_wg", "p_wg"), ref=True, t_shift=0.0):
@@ -27,8 +38,14 @@ def trace_panels(traces, signals=("p_ac", "u_wg", "x_wg", "p_wg"), ref=True, t_s
         for i, (label, tr) in enumerate(traces):
             lines.append((tr.t - t_shift, tr[sig], label, {}))
             if sig == "p_ac" and ref and tr.ref is not None:
-                lines.append((tr.t - t_shift, tr.ref, "reference" if i == 0 else None,
-                              {"linestyle": "--", "color": "k", "linewidth": 0.8}))
+                lines.append(
+                    (
+                        tr.t - t_shift,
+                        tr.ref,
+                        "reference" if i == 0 else None,
+                        {"linestyle": "--", "color": "k", "linewidth": 0.8},
+                    )
+                )
         panels.append({"ylabel": LABELS.get(sig, sig), "xlabel": "t [s]", "lines": lines})
     return panels
 
@@ -37,8 +54,12 @@ def figure(path, title, panels, ncols=1, width=7.5, panel_height=2.1):
     """Draw ``panels`` into ``path`` (PNG); returns the path."""
     n = len(panels)
     nrows = (n + ncols - 1) // ncols
-    fig, axes = plt.subplots(nrows, ncols, figsize=(width * (1 if ncols == 1 else 0.62 * ncols),
-                                                    panel_height * nrows + 0.6), squeeze=False)
+    fig, axes = plt.subplots(
+        nrows,
+        ncols,
+        figsize=(width * (1 if ncols == 1 else 0.62 * ncols), panel_height * nrows + 0.6),
+        squeeze=False,
+    )
     for ax, p in zip(axes.flat, panels):
         for x, y, label, style in p["lines"]:
             ax.plot(x, y, label=label, **({"linewidth": 1.2} | dict(style)))

@@ -32,6 +32,8 @@ def noise_limits(speed, sigma=NOISE_KPA):
     if sigma <= NOISE_KPA:
         return (0.75 if speed >= SPOOL_LIMITED_BELOW else 2.0), 0.5
     return (0.75 if speed >= SPOOL_LIMITED_BELOW else 2.0) * sigma / NOISE_KPA, sigma
+
+
 #: Time to +-1 kPa of the nominal target at 2500-5500 rpm [s] (also the tuning's, tune.py).
 NOMINAL_T1_S = 1.2
 
@@ -51,17 +53,24 @@ def reference_band(ctl, speed, lo_lim=150.0, hi_lim=200.0):
     return a, b
 
 
-def steady_noise(runner, ctl, speed, p_ref, sigma, params=None, seed=0, t_end=NOISE_RUN_S,
-                 tail=NOISE_TAIL_S):
+def steady_noise(
+    runner, ctl, speed, p_ref, sigma, params=None, seed=0, t_end=NOISE_RUN_S, tail=NOISE_TAIL_S
+):
     """(std of u_wg [%], std of the true p_ac [kPa], mean p_ac - p_ref [kPa], min and max
     u_wg [%]) over the last ``tail`` s of a run at the steady reference ``p_ref`` with white
     noise of ``sigma`` kPa on the measured p_ac (seeded)."""
-    tr = run_closed_loop(runner, ctl, speed, lambda t: p_ref, t_end, params=params,
-                         noise_kpa=sigma, seed=seed)
+    tr = run_closed_loop(
+        runner, ctl, speed, lambda t: p_ref, t_end, params=params, noise_kpa=sigma, seed=seed
+    )
     m = tr.t >= tr.t[-1] - tail + 1e-9
     u, y = tr["u_wg"][m], tr["p_ac"][m]
-    return (float(np.std(u)), float(np.std(y)), float(np.mean(y) - p_ref), float(np.min(u)),
-            float(np.max(u)))
+    return (
+        float(np.std(u)),
+        float(np.std(y)),
+        float(np.mean(y) - p_ref),
+        float(np.min(u)),
+        float(np.max(u)),
+    )
 
 
 def noise_refs(ctl, speed):
@@ -86,8 +95,14 @@ def full_effort_time(runner, speed, r0, r1, u0, params=None, band=1.0):
     """Time [s] after the step for the plant with u_wg = 100 % (up) / 0 % (down) from the
     step on to come within ``band`` of r1: the physical limit of any controller."""
     u1 = 100.0 if r1 > r0 else 0.0
-    tr = runner.run_open_loop(lambda t: u0 if t < T_PRE - 1e-9 else u1, T_PRE + T_POST, 0.01,
-                              speed=speed, params=params, u0=u0)
+    tr = runner.run_open_loop(
+        lambda t: u0 if t < T_PRE - 1e-9 else u1,
+        T_PRE + T_POST,
+        0.01,
+        speed=speed,
+        params=params,
+        u0=u0,
+    )
     k0 = int(round(T_PRE / 0.01))
     y = tr["p_ac"][k0:]
     idx = np.nonzero(np.abs(y - r1) <= band)[0]
@@ -102,8 +117,15 @@ def grid_steps(ctl, speed):
     """(r0, r1) [kPa] of the grid at ``speed`` (see the module docstring)."""
     a, b = reference_band(ctl, speed)
     spacing = 10.0 if b - a >= 20.0 else 5.0
-    levels = [round(a, 1)] + [x for x in np.arange(math.ceil(a / spacing) * spacing, b + 1e-9, spacing)
-                              if x - a > 2.0 and b - x > 2.0] + [round(b, 1)]
+    levels = (
+        [round(a, 1)]
+        + [
+            x
+            for x in np.arange(math.ceil(a / spacing) * spacing, b + 1e-9, spacing)
+            if x - a > 2.0 and b - x > 2.0
+        ]
+        + [round(b, 1)]
+    )
     steps = []
     for x in levels:
         for y in levels:
@@ -126,17 +148,30 @@ def targets(row) -> dict:
         if case == "noise_steady":
             out[f"p_std<={p_lim:g}"] = row["p_ac_std_kpa"] <= p_lim
         else:  # no limit cycle: the boost does not swing beyond the noise, u_wg off its limits
-            out["no_limit_cycle"] = (row["p_ac_std_kpa"] <= p_lim and row["u_min_pct"] > 0.0
-                                     and row["u_max_pct"] < 100.0)
+            out["no_limit_cycle"] = (
+                row["p_ac_std_kpa"] <= p_lim and row["u_min_pct"] > 0.0 and row["u_max_pct"] < 100.0
+            )
         return out
-    t1, e5, os_, osc = row["time_to_1kpa_s"], row["error_at_5s_kpa"], row["overshoot_kpa"], row["swings"]
+    t1, e5, os_, osc = (
+        row["time_to_1kpa_s"],
+        row["error_at_5s_kpa"],
+        row["overshoot_kpa"],
+        row["swings"],
+    )
     if case == "nominal" and n >= 2500.0:
-        return {"overshoot<=1.5": os_ <= 1.5, "t1<=1.2": t1 is not None and t1 <= NOMINAL_T1_S,
-                "no_osc": osc == 0, "|e5|<=0.2": e5 is not None and abs(e5) <= 0.2}
+        return {
+            "overshoot<=1.5": os_ <= 1.5,
+            "t1<=1.2": t1 is not None and t1 <= NOMINAL_T1_S,
+            "no_osc": osc == 0,
+            "|e5|<=0.2": e5 is not None and abs(e5) <= 0.2,
+        }
     if case == "nominal":
         fe = row.get("full_effort_s")
-        return {"overshoot<=1": os_ <= 1.0, "no_osc": osc == 0,
-                "t1<=full+0.5": t1 is not None and fe is not None and t1 <= fe + 0.5}
+        return {
+            "overshoot<=1": os_ <= 1.0,
+            "no_osc": osc == 0,
+            "t1<=full+0.5": t1 is not None and fe is not None and t1 <= fe + 0.5,
+        }
     if case in ("ff+10%", "ff-10%"):
         return {"overshoot<=5": os_ <= 5.0, "t1<=1.5": t1 is not None and t1 <= 1.5}
     if case == "big_turbo":

@@ -19,6 +19,7 @@ sensor noise: Gaussian, 0.5 kPa on every pressure and 0.3 %-points on the
 position at ``noise`` = 1 (scaled by ``noise``). The CSV header names each
 column with its unit; pressures are written in kPa.
 """
+
 from __future__ import annotations
 
 import json
@@ -40,8 +41,15 @@ from .fmu import FmuRunner, Trace
 #: k 1.3 %/kPa; p0 128 kPa up to 2500 rpm falling 14 kPa to 4500 rpm; κ 0.4;
 #: u_min 10 %, u_max 92 %; A 4 %; β 2.5, T 0.3 s. All differ from the baseline.
 TRUE_ACTUATOR: dict[str, float] = {
-    "u_min": 10.0, "u_max": 92.0, "kappa": 0.4, "k_wg": 1.3e-3, "p0_ref": 128e3,
-    "p0_slope": -7.0, "amp_a": 4.0, "beta_wg": 2.5, "t_wg": 0.3,
+    "u_min": 10.0,
+    "u_max": 92.0,
+    "kappa": 0.4,
+    "k_wg": 1.3e-3,
+    "p0_ref": 128e3,
+    "p0_slope": -7.0,
+    "amp_a": 4.0,
+    "beta_wg": 2.5,
+    "t_wg": 0.3,
 }
 
 #: Sensor noise (1 σ) at noise level 1: pressures [kPa], position [%-points].
@@ -56,8 +64,15 @@ STEP_SEQUENCE = (30.0, 44.0, 30.0, 50.0, 36.0)
 STEP_HOLD = 3.0
 
 #: Columns of a measurement file, in order, with the units written.
-COLUMNS = (("time", "s"), ("speed", "rpm"), ("u_wg", "%"), ("p_ac", "kPa"),
-           ("p_bc", "kPa"), ("p_wg", "kPa"), ("x_wg", "%"))
+COLUMNS = (
+    ("time", "s"),
+    ("speed", "rpm"),
+    ("u_wg", "%"),
+    ("p_ac", "kPa"),
+    ("p_bc", "kPa"),
+    ("p_wg", "kPa"),
+    ("x_wg", "%"),
+)
 
 #: Points per firing period used to average the oscillating position.
 _OSC_POINTS = 64
@@ -128,8 +143,9 @@ def firing_frequency(speed_rpm: float, n_cyl: float) -> float:
     return speed_rpm / 60.0 * n_cyl / 2.0
 
 
-def oscillating_position(t: np.ndarray, x_valve: np.ndarray, amp: float, f_fire: float,
-                         phase: float) -> np.ndarray:
+def oscillating_position(
+    t: np.ndarray, x_valve: np.ndarray, amp: float, f_fire: float, phase: float
+) -> np.ndarray:
     """Mean of clamp(x_valve(τ) + A·sin(2π·f·τ + phase), 0, 100) over the firing
     period centred on each sample [%] (a cycle-averaged log without delay),
     x_valve linear between samples."""
@@ -149,8 +165,16 @@ class Segment:
     x_meas: np.ndarray
 
 
-def run_segment(runner: FmuRunner, act: Actuator, n_cyl: float, speed: float,
-                u_of_t: Callable[[float], float], t_end: float, dt: float, phase: float) -> Segment:
+def run_segment(
+    runner: FmuRunner,
+    act: Actuator,
+    n_cyl: float,
+    speed: float,
+    u_of_t: Callable[[float], float],
+    t_end: float,
+    dt: float,
+    phase: float,
+) -> Segment:
     """Run the FMU open loop from the steady state of u_of_t(0) at WOT and build
     the measured position (valve motion H·x̄ plus the saturated oscillation, averaged)."""
     with warnings.catch_warnings():
@@ -169,15 +193,17 @@ def ramp_schedule(t_hold: float, t_ramp: float, u_hi: float = 100.0) -> Callable
     return lambda t: float(np.clip(u_hi * (1.0 - (t - t_hold) / t_ramp), 0.0, u_hi))
 
 
-def step_schedule(sequence: Sequence[float] = STEP_SEQUENCE, hold: float = STEP_HOLD
-                  ) -> Callable[[float], float]:
+def step_schedule(
+    sequence: Sequence[float] = STEP_SEQUENCE, hold: float = STEP_HOLD
+) -> Callable[[float], float]:
     """u_wg(t): each value of ``sequence`` held ``hold`` s (t in s)."""
     seq = np.asarray(sequence, float)
     return lambda t: float(seq[min(int((t + 1e-9) // hold), len(seq) - 1)])
 
 
-def to_table(segments: list[Segment], speeds: list[float], rng: np.random.Generator,
-             noise: float) -> np.ndarray:
+def to_table(
+    segments: list[Segment], speeds: list[float], rng: np.random.Generator, noise: float
+) -> np.ndarray:
     """Concatenate segments (time running on) into rows of :data:`COLUMNS`, with
     sensor noise; pressures in kPa."""
     rows, t0 = [], 0.0
@@ -200,10 +226,18 @@ def write_csv(path: Path, table: np.ndarray, columns: Sequence[tuple[str, str]] 
     return Path(path)
 
 
-def generate(fmu: Path, out_dir: Path, noise: float = 1.0, seed: int = 0,
-             ramp_speeds: Sequence[float] = RAMP_SPEEDS, step_speeds: Sequence[float] = STEP_SPEEDS,
-             ramp_time: float = 100.0,
-             dt: float = 0.01, true: dict | None = None, keep_fmu: bool = False) -> dict:
+def generate(
+    fmu: Path,
+    out_dir: Path,
+    noise: float = 1.0,
+    seed: int = 0,
+    ramp_speeds: Sequence[float] = RAMP_SPEEDS,
+    step_speeds: Sequence[float] = STEP_SPEEDS,
+    ramp_time: float = 100.0,
+    dt: float = 0.01,
+    true: dict | None = None,
+    keep_fmu: bool = False,
+) -> dict:
     """Write ``ramps.csv``, ``steps.csv``, ``true_params.json`` and ``truth.json``
     to ``out_dir`` (see the module docstring); returns their paths by name
     (and ``fmu``, the true-parameter FMU, when ``keep_fmu``)."""
@@ -221,26 +255,58 @@ def generate(fmu: Path, out_dir: Path, noise: float = 1.0, seed: int = 0,
     try:
         t_hold = 2.0
         if ramp_speeds:
-            segs = [run_segment(runner, act, params["n_cyl"], n, ramp_schedule(t_hold, ramp_time),
-                                2.0 * t_hold + ramp_time, dt, rng.uniform(0, 2 * np.pi))
-                    for n in ramp_speeds]
-            paths["ramps"] = write_csv(out_dir / "ramps.csv",
-                                       to_table(segs, list(ramp_speeds), rng, noise))
+            segs = [
+                run_segment(
+                    runner,
+                    act,
+                    params["n_cyl"],
+                    n,
+                    ramp_schedule(t_hold, ramp_time),
+                    2.0 * t_hold + ramp_time,
+                    dt,
+                    rng.uniform(0, 2 * np.pi),
+                )
+                for n in ramp_speeds
+            ]
+            paths["ramps"] = write_csv(
+                out_dir / "ramps.csv", to_table(segs, list(ramp_speeds), rng, noise)
+            )
         if step_speeds:
             t_end = STEP_HOLD * len(STEP_SEQUENCE)
-            segs = [run_segment(runner, act, params["n_cyl"], n, step_schedule(), t_end, dt,
-                                rng.uniform(0, 2 * np.pi)) for n in step_speeds]
-            paths["steps"] = write_csv(out_dir / "steps.csv",
-                                       to_table(segs, list(step_speeds), rng, noise))
+            segs = [
+                run_segment(
+                    runner,
+                    act,
+                    params["n_cyl"],
+                    n,
+                    step_schedule(),
+                    t_end,
+                    dt,
+                    rng.uniform(0, 2 * np.pi),
+                )
+                for n in step_speeds
+            ]
+            paths["steps"] = write_csv(
+                out_dir / "steps.csv", to_table(segs, list(step_speeds), rng, noise)
+            )
     finally:
         runner.close()
     (out_dir / "true_params.json").write_text(json.dumps(params, indent=2) + "\n")
-    truth = {"actuator": actuator, "noise_level": noise, "seed": seed,
-             "noise_sigma": {"pressure_kPa": noise * NOISE_PRESSURE_KPA,
-                             "position_pct": noise * NOISE_POSITION},
-             "ramp_speeds_rpm": list(ramp_speeds), "step_speeds_rpm": list(step_speeds),
-             "step_sequence_pct": list(STEP_SEQUENCE), "step_hold_s": STEP_HOLD,
-             "ramp_time_s": ramp_time, "dt_s": dt}
+    truth = {
+        "actuator": actuator,
+        "noise_level": noise,
+        "seed": seed,
+        "noise_sigma": {
+            "pressure_kPa": noise * NOISE_PRESSURE_KPA,
+            "position_pct": noise * NOISE_POSITION,
+        },
+        "ramp_speeds_rpm": list(ramp_speeds),
+        "step_speeds_rpm": list(step_speeds),
+        "step_sequence_pct": list(STEP_SEQUENCE),
+        "step_hold_s": STEP_HOLD,
+        "ramp_time_s": ramp_time,
+        "dt_s": dt,
+    }
     (out_dir / "truth.json").write_text(json.dumps(truth, indent=2) + "\n")
     paths["true_params"] = out_dir / "true_params.json"
     paths["truth"] = out_dir / "truth.json"

@@ -32,6 +32,7 @@
    a candidate's steps stop at its first nominal miss (it cannot be preferred to one
    meeting the targets, and the score of the others does not depend on it).
 """
+
 from __future__ import annotations
 
 import datetime as _dt
@@ -71,10 +72,19 @@ NOISE_MARGIN = 0.9
 
 
 #: Global constants of the algorithm (the tables' scalars, docs/controller.md).
-DEFAULTS = {"Ts_s": 0.01, "omega_d_rad_s": 20.0, "u_min_pct": 0.0, "u_max_pct": 100.0,
-            "ref_margin_low_kpa": 1.0, "ref_margin_high_kpa": 0.5, "ref_filter_stages": 2,
-            "freeze_band_kpa": 0.5, "integrator_clip_kpa": 3.0, "actuator_lag_s": 0.25,
-            "meas_filter_tau_s": 0.02}
+DEFAULTS = {
+    "Ts_s": 0.01,
+    "omega_d_rad_s": 20.0,
+    "u_min_pct": 0.0,
+    "u_max_pct": 100.0,
+    "ref_margin_low_kpa": 1.0,
+    "ref_margin_high_kpa": 0.5,
+    "ref_filter_stages": 2,
+    "freeze_band_kpa": 0.5,
+    "integrator_clip_kpa": 3.0,
+    "actuator_lag_s": 0.25,
+    "meas_filter_tau_s": 0.02,
+}
 
 
 def seat_duty(act: Actuator, p_ac: float, p_bc: float, speed: float) -> float:
@@ -118,7 +128,7 @@ def ff_row(runner, speed, params=None, duties=FF_DUTIES, points=FF_POINTS, act=N
     eps = 1e-3
     a = int(np.nonzero(p > p[0] + eps)[0][0]) - 1 if p[-1] > p[0] + eps else 0
     b = int(np.nonzero(p >= p[-1] - eps)[0][0])
-    pp, uu = p[a:b + 1], d[a:b + 1]
+    pp, uu = p[a : b + 1], d[a : b + 1]
     if len(pp) < 2:
         u_row = [float(d[a])] * points
         lo_p = hi_p = float(p[0])
@@ -145,14 +155,25 @@ def ff_errors(runner, ctl, speed, params=None, refs=None, top=210.0):
 
 def _ff_tables(rows):
     sp = sorted(rows)
-    return {"speeds_rpm": sp, "p_low_kpa": [rows[s][0] for s in sp],
-            "p_high_kpa": [rows[s][1] for s in sp], "u_pct": [rows[s][2] for s in sp],
-            "u_shut_pct": [rows[s][3] for s in sp]}
+    return {
+        "speeds_rpm": sp,
+        "p_low_kpa": [rows[s][0] for s in sp],
+        "p_high_kpa": [rows[s][1] for s in sp],
+        "u_pct": [rows[s][2] for s in sp],
+        "u_shut_pct": [rows[s][3] for s in sp],
+    }
 
 
 def _probe_controller(ff):
-    sched = {"speeds_rpm": [2000.0], "K_kpa_per_pct": [1.0], "zeta": [1.0], "T_s": [0.1],
-             "lambda_s": [1.0], "integral_factor": [1.0], "tau_ref_s": [0.0]}
+    sched = {
+        "speeds_rpm": [2000.0],
+        "K_kpa_per_pct": [1.0],
+        "zeta": [1.0],
+        "T_s": [0.1],
+        "lambda_s": [1.0],
+        "integral_factor": [1.0],
+        "tau_ref_s": [0.0],
+    }
     return TwoDofController(tables_of(DEFAULTS, sched, ff))
 
 
@@ -164,8 +185,9 @@ def tables_of(consts: dict, schedule: dict, feedforward: dict, source=None) -> d
     return d
 
 
-def build_feedforward(runner, params=None, speeds=GRID_SPEEDS, tol=0.3, min_spacing=31.25,
-                      progress=None, act=None):
+def build_feedforward(
+    runner, params=None, speeds=GRID_SPEEDS, tol=0.3, min_spacing=31.25, progress=None, act=None
+):
     """The feedforward table (dict of the JSON layout) and its accuracy.
 
     Returns (feedforward dict, accuracy dict: max |error| [kPa] at the row speeds and
@@ -188,9 +210,15 @@ def build_feedforward(runner, params=None, speeds=GRID_SPEEDS, tol=0.3, min_spac
             mids[m] = err
     ff = _ff_tables(rows)
     ctl = _probe_controller(ff)
-    at_rows = max(float(np.max(np.abs(ff_errors(runner, ctl, s, params)), initial=0.0)) for s in rows)
-    acc = {"max_error_at_rows_kpa": at_rows, "max_error_between_rows_kpa": max(mids.values()),
-           "rows": len(rows), "tolerance_kpa": tol}
+    at_rows = max(
+        float(np.max(np.abs(ff_errors(runner, ctl, s, params)), initial=0.0)) for s in rows
+    )
+    acc = {
+        "max_error_at_rows_kpa": at_rows,
+        "max_error_between_rows_kpa": max(mids.values()),
+        "rows": len(rows),
+        "tolerance_kpa": tol,
+    }
     return ff, acc
 
 
@@ -210,11 +238,15 @@ def tuning_steps(ctl, speed, sizes=(10.0, 20.0, 30.0, 40.0)):
 
 
 def schedule_tables(fits, lambdas, taus, gains=None):
-    return {"speeds_rpm": [float(f.speed) for f in fits],
-            "K_kpa_per_pct": [float(f.K) for f in fits], "zeta": [float(f.zeta) for f in fits],
-            "T_s": [float(f.T) for f in fits], "lambda_s": [float(x) for x in lambdas],
-            "integral_factor": [float(x) for x in (gains or [1.0] * len(fits))],
-            "tau_ref_s": [float(x) for x in taus]}
+    return {
+        "speeds_rpm": [float(f.speed) for f in fits],
+        "K_kpa_per_pct": [float(f.K) for f in fits],
+        "zeta": [float(f.zeta) for f in fits],
+        "T_s": [float(f.T) for f in fits],
+        "lambda_s": [float(x) for x in lambdas],
+        "integral_factor": [float(x) for x in (gains or [1.0] * len(fits))],
+        "tau_ref_s": [float(x) for x in taus],
+    }
 
 
 def single_speed_tables(base: dict, fit, lam, tau, g=1.0) -> dict:
@@ -235,8 +267,12 @@ def noise_score(runner, ctl_of, speed, params=None):
 def meets(m, limits) -> bool:
     """The step metrics ``m`` meet the overshoot, error-at-5-s and no-swing limits."""
     e5 = m["error_at_5s_kpa"]
-    return not (m["overshoot_kpa"] > limits["overshoot_kpa"] or e5 is None
-                or abs(e5) > limits["error_at_5s_kpa"] or m["swings"] > 0)
+    return not (
+        m["overshoot_kpa"] > limits["overshoot_kpa"]
+        or e5 is None
+        or abs(e5) > limits["error_at_5s_kpa"]
+        or m["swings"] > 0
+    )
 
 
 def score(mets, limits):
@@ -260,8 +296,11 @@ def big_turbo_cases(runner, speed, steps):
     ``speed`` (inside its reachable range less 1 / 3 kPa), with its steady duty at r0."""
     lo = runner.reset(0.0, 100.0, speed, BIG_TURBO)["p_ac"]
     hi = runner.reset(100.0, 100.0, speed, BIG_TURBO)["p_ac"]
-    return [(a, b, steady_duty(runner, speed, a, BIG_TURBO)) for a, b in steps
-            if lo + 1.0 <= min(a, b) and max(a, b) <= hi - 3.0]
+    return [
+        (a, b, steady_duty(runner, speed, a, BIG_TURBO))
+        for a, b in steps
+        if lo + 1.0 <= min(a, b) and max(a, b) <= hi - 3.0
+    ]
 
 
 def robust_misses(runner, ctl_of, speed, steps, params=None, t_post=5.5, big=()):
@@ -275,29 +314,49 @@ def robust_misses(runner, ctl_of, speed, steps, params=None, t_post=5.5, big=())
             m = run_step(runner, ctl_of(fe, (a, b)), speed, a, b, t_post=t_post, params=params)[0]
             misses += not all(targets(dict(m, case=case, speed=speed)).values())
     for a, b, u0 in big:
-        m = run_step(runner, ctl_of(0.0, None), speed, a, b, t_post=t_post, params=BIG_TURBO,
-                     u_init=u0)[0]
+        m = run_step(
+            runner, ctl_of(0.0, None), speed, a, b, t_post=t_post, params=BIG_TURBO, u_init=u0
+        )[0]
         misses += not all(targets(dict(m, case="big_turbo", speed=speed)).values())
     return misses
 
 
-def tune_speed(runner, base: dict, fit, params=None, lambdas=LAMBDAS, taus=TAUS,
-               gains=INTEGRAL_FACTORS, limits=None, t_post=5.5):
+def tune_speed(
+    runner,
+    base: dict,
+    fit,
+    params=None,
+    lambdas=LAMBDAS,
+    taus=TAUS,
+    gains=INTEGRAL_FACTORS,
+    limits=None,
+    t_post=5.5,
+):
     """(lambda, tau_ref, g, summary) at one speed: see the module docstring."""
     speed = float(fit.speed)
     if limits is None:  # spool-limited below 2500 rpm: no error-at-5-s target there
-        limits = ({"overshoot_kpa": 0.9, "error_at_5s_kpa": 1.0} if speed < 2500.0 else
-                  {"overshoot_kpa": 1.2, "error_at_5s_kpa": 0.15, "time_to_1kpa_s": NOMINAL_T1_S})
+        limits = (
+            {"overshoot_kpa": 0.9, "error_at_5s_kpa": 1.0}
+            if speed < 2500.0
+            else {"overshoot_kpa": 1.2, "error_at_5s_kpa": 0.15, "time_to_1kpa_s": NOMINAL_T1_S}
+        )
     probe = TwoDofController(single_speed_tables(base, fit, 1.0, 0.0))
     steps = tuning_steps(probe, speed)
     rsteps = robust_steps(probe, speed) if speed >= SPOOL_LIMITED_BELOW else []
     big = big_turbo_cases(runner, speed, rsteps) if not params else []
     n_cases = 2 * len(rsteps) + len(big)
     # the spool-limited speeds' time limit per step: the full-effort time + 0.5 s
-    t_lim = ([limits.get("time_to_1kpa_s", math.inf)] * len(steps) if speed >= SPOOL_LIMITED_BELOW
-             else [math.inf if fe is None else fe + 0.5 for fe in (
-                 full_effort_time(runner, speed, a, b, probe.feedforward(a, speed), params)
-                 for a, b in steps)])
+    t_lim = (
+        [limits.get("time_to_1kpa_s", math.inf)] * len(steps)
+        if speed >= SPOOL_LIMITED_BELOW
+        else [
+            math.inf if fe is None else fe + 0.5
+            for fe in (
+                full_effort_time(runner, speed, a, b, probe.feedforward(a, speed), params)
+                for a, b in steps
+            )
+        ]
+    )
     best = None
     for lam in sorted(lambdas, reverse=True):
         for g in gains:
@@ -311,34 +370,85 @@ def tune_speed(runner, base: dict, fit, params=None, lambdas=LAMBDAS, taus=TAUS,
                     warnings.simplefilter("ignore")
                     mets = []
                     for a, b in steps:
-                        mets.append(run_step(runner, TwoDofController(tables), speed, a, b,
-                                             t_post=t_post, params=params)[0])
+                        mets.append(
+                            run_step(
+                                runner,
+                                TwoDofController(tables),
+                                speed,
+                                a,
+                                b,
+                                t_post=t_post,
+                                params=params,
+                            )[0]
+                        )
                         if not meets(mets[-1], limits):
                             break
                     ok, wt, iae = score(mets, limits)
                     ok = ok and len(mets) == len(steps)
-                    miss = robust_misses(runner, lambda fe, band: TwoDofController(
-                        tables, ff_error=fe, ff_error_band=band), speed, rsteps, params,
-                        t_post=t_post, big=big) if ok else n_cases
+                    miss = (
+                        robust_misses(
+                            runner,
+                            lambda fe, band: TwoDofController(
+                                tables, ff_error=fe, ff_error_band=band
+                            ),
+                            speed,
+                            rsteps,
+                            params,
+                            t_post=t_post,
+                            big=big,
+                        )
+                        if ok
+                        else n_cases
+                    )
                 over = max(m["overshoot_kpa"] for m in mets)
-                t_ok = ok and all(m["time_to_1kpa_s"] is not None and m["time_to_1kpa_s"] <= lim
-                                  for m, lim in zip(mets, t_lim))
+                t_ok = ok and all(
+                    m["time_to_1kpa_s"] is not None and m["time_to_1kpa_s"] <= lim
+                    for m, lim in zip(mets, t_lim)
+                )
                 good = ok and quiet and t_ok
-                key = (not ok, not quiet, not t_ok, miss, -lam if good else 0.0, g if good else 0.0,
-                       wt if ok else over, iae)
+                key = (
+                    not ok,
+                    not quiet,
+                    not t_ok,
+                    miss,
+                    -lam if good else 0.0,
+                    g if good else 0.0,
+                    wt if ok else over,
+                    iae,
+                )
                 if best is None or key < best[0]:
-                    best = (key, lam, tau, g, {
-                        "feasible": ok, "worst_time_to_1kpa_s": wt, "iae_kpa_s": iae,
-                        "worst_overshoot_kpa": over, "steps": len(steps), "robust_misses": miss,
-                        "robust_cases": n_cases, "u_std_pct": u_std, "p_ac_std_kpa": p_std,
-                        "quiet": quiet})
+                    best = (
+                        key,
+                        lam,
+                        tau,
+                        g,
+                        {
+                            "feasible": ok,
+                            "worst_time_to_1kpa_s": wt,
+                            "iae_kpa_s": iae,
+                            "worst_overshoot_kpa": over,
+                            "steps": len(steps),
+                            "robust_misses": miss,
+                            "robust_cases": n_cases,
+                            "u_std_pct": u_std,
+                            "p_ac_std_kpa": p_std,
+                            "quiet": quiet,
+                        },
+                    )
         if best is not None and best[0][:4] == (False, False, False, 0):
             break  # every target met: no smaller lambda is preferred
     return best[1], best[2], best[3], best[4]
 
 
-def calibrate_tables(runner, params=None, design=None, progress=None, tune=True,
-                     sched_speeds=GRID_SPEEDS, **overrides) -> dict:
+def calibrate_tables(
+    runner,
+    params=None,
+    design=None,
+    progress=None,
+    tune=True,
+    sched_speeds=GRID_SPEEDS,
+    **overrides,
+) -> dict:
     """Every table of the two-degree-of-freedom controller from the FMU (see the module
     docstring)."""
 
@@ -347,8 +457,10 @@ def calibrate_tables(runner, params=None, design=None, progress=None, tune=True,
     act = actuator_of(runner, params)
     ff, acc = build_feedforward(runner, params, progress=progress, act=act)
     if progress:
-        progress(f"feedforward: {acc['rows']} rows, max error {acc['max_error_at_rows_kpa']:.2f} kPa at "
-                 f"the rows, {acc['max_error_between_rows_kpa']:.2f} kPa between")
+        progress(
+            f"feedforward: {acc['rows']} rows, max error {acc['max_error_at_rows_kpa']:.2f} kPa at "
+            f"the rows, {acc['max_error_between_rows_kpa']:.2f} kPa between"
+        )
     fits = design.fits(list(sched_speeds))
     consts = {**DEFAULTS, "actuator_lag_s": act.t_wg, **overrides}
     base = tables_of(consts, schedule_tables(fits, [0.3] * len(fits), [0.2] * len(fits)), ff)
@@ -364,8 +476,13 @@ def calibrate_tables(runner, params=None, design=None, progress=None, tune=True,
         rows.append(dict(speed=f.speed, **summ))
         if progress:
             progress(f"{f.speed:.0f} rpm: λ = {lam:g} s, g = {g:g}, τ_ref = {tau:g} s {summ}")
-    src = {"fmu_guid": runner.guid, "fmu_sha256_16": runner.digest,
-           "parameters": params or {"parameter_set": "baseline"},
-           "created": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
-           "feedforward_accuracy": acc, "tuning": rows, "schema": tables_schema()}
+    src = {
+        "fmu_guid": runner.guid,
+        "fmu_sha256_16": runner.digest,
+        "parameters": params or {"parameter_set": "baseline"},
+        "created": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "feedforward_accuracy": acc,
+        "tuning": rows,
+        "schema": tables_schema(),
+    }
     return tables_of(consts, schedule_tables(fits, lams, taus, gis), ff, src)

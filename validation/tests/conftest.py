@@ -3,6 +3,7 @@
 Tests that need the FMU skip (with the reason) only when the FMU file is
 missing; everything else is a real failure.
 """
+
 from __future__ import annotations
 
 import warnings

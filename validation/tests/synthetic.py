@@ -6,6 +6,7 @@ speed between), integrated exactly per communication step. Only p_ac and
 x_wg/p_wg (crude) are meaningful; it implements the runner protocol of
 :class:`validation.fmu.RunnerBase`.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -42,8 +43,8 @@ class SyntheticRunner(RunnerBase):
     def _phi(self, h):
         if h not in self._cache:
             z, T = self.zeta, self.T
-            A = np.array([[0.0, 1.0], [-1.0 / T ** 2, -2.0 * z / T]])
-            B = np.array([0.0, 1.0 / T ** 2])
+            A = np.array([[0.0, 1.0], [-1.0 / T**2, -2.0 * z / T]])
+            B = np.array([0.0, 1.0 / T**2])
             M = np.zeros((3, 3))
             M[:2, :2], M[:2, 2] = A * h, B * h
             E = expm(M)

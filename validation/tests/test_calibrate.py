@@ -1,4 +1,5 @@
 """calibrate (beyond the paper): lambda(N) for <= 5 kPa on a 30 kPa step, verified on a step grid."""
+
 from __future__ import annotations
 
 import warnings

@@ -11,6 +11,7 @@ the FMUs, the controller tables and the paper design with the tasks
 stopped by its process group id at teardown, also when a test fails (SIGTERM, SIGKILL
 after 5 s); every wait has a bound, and a grid that does not finish fails its test.
 """
+
 from __future__ import annotations
 
 import json
@@ -38,15 +39,20 @@ START_S, GRID_S = 60.0, 180.0
 SPEEDS = (4000.0,)
 
 pytestmark = pytest.mark.skipif(
-    sys.platform != "linux" or os.geteuid() != 0 or shutil.which("unshare") is None
+    sys.platform != "linux"
+    or os.geteuid() != 0
+    or shutil.which("unshare") is None
     or not (VENV_BIN / "dask").is_file(),
     reason="needs Linux, root and unshare (util-linux) to hide the checkout from the workers, "
-           "and the dask command beside this python")
+    "and the dask command beside this python",
+)
 
 # In a mount namespace of its own: a tmpfs over target/ and validation/ of the checkout
 # ($0), then the command. The namespace (and its mounts) ends with the process.
-_HIDE = ('mount -t tmpfs -o size=1m tmpfs "$0/target" && '
-         'mount -t tmpfs -o size=1m tmpfs "$0/validation" && exec "$@"')
+_HIDE = (
+    'mount -t tmpfs -o size=1m tmpfs "$0/target" && '
+    'mount -t tmpfs -o size=1m tmpfs "$0/validation" && exec "$@"'
+)
 
 
 def strip(rows):
@@ -87,8 +93,15 @@ class Processes:
     def start(self, name: str, args, env=None, cwd=None) -> subprocess.Popen:
         log = open(self.folder / f"{name}.log", "wb")
         try:
-            p = subprocess.Popen(args, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
-                                 env=env, cwd=cwd, start_new_session=True)
+            p = subprocess.Popen(
+                args,
+                stdin=subprocess.DEVNULL,
+                stdout=log,
+                stderr=subprocess.STDOUT,
+                env=env,
+                cwd=cwd,
+                start_new_session=True,
+            )
         finally:
             log.close()
         self.procs[name] = p
@@ -123,13 +136,32 @@ def site(tmp_path_factory):
     src = tmp / "src"
     src.mkdir()
     shutil.copy(ROOT / "pyproject.toml", src)
-    shutil.copytree(ROOT / "validation", src / "validation",
-                    ignore=shutil.ignore_patterns("out", "tests", "__pycache__"))
+    shutil.copytree(
+        ROOT / "validation",
+        src / "validation",
+        ignore=shutil.ignore_patterns("out", "tests", "__pycache__"),
+    )
     site = tmp / "site"
-    subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-build-isolation", "--no-deps",
-                    "--target", str(site), str(src)], check=True, timeout=300,
-                   stdout=subprocess.DEVNULL)
-    assert (site / "validation" / "grid.py").is_file() and (site / "validation" / "controller_fmu.py").is_file()
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "install",
+            "-q",
+            "--no-build-isolation",
+            "--no-deps",
+            "--target",
+            str(site),
+            str(src),
+        ],
+        check=True,
+        timeout=300,
+        stdout=subprocess.DEVNULL,
+    )
+    assert (site / "validation" / "grid.py").is_file() and (
+        site / "validation" / "controller_fmu.py"
+    ).is_file()
     return site
 
 
@@ -146,19 +178,58 @@ def cluster(site, tmp_path_factory, fmu_path):
     sched_file = folder / "scheduler.json"
 
     def hidden(*cmd):
-        return ["unshare", "-m", "--propagation", "private", "sh", "-c", _HIDE, str(ROOT),
-                str(VENV_BIN / "dask"), *cmd]
+        return [
+            "unshare",
+            "-m",
+            "--propagation",
+            "private",
+            "sh",
+            "-c",
+            _HIDE,
+            str(ROOT),
+            str(VENV_BIN / "dask"),
+            *cmd,
+        ]
 
     def start_worker(name):
         (folder / name).mkdir(exist_ok=True)
-        return procs.start(name, hidden("worker", "--scheduler-file", str(sched_file), "--nthreads", "1",
-                                        "--no-nanny", "--no-dashboard", "--host", "127.0.0.1",
-                                        "--name", name, "--local-directory", str(folder / name)),
-                           env=env, cwd=folder)
+        return procs.start(
+            name,
+            hidden(
+                "worker",
+                "--scheduler-file",
+                str(sched_file),
+                "--nthreads",
+                "1",
+                "--no-nanny",
+                "--no-dashboard",
+                "--host",
+                "127.0.0.1",
+                "--name",
+                name,
+                "--local-directory",
+                str(folder / name),
+            ),
+            env=env,
+            cwd=folder,
+        )
 
     try:
-        procs.start("scheduler", hidden("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-                                        "--scheduler-file", str(sched_file)), env=env, cwd=folder)
+        procs.start(
+            "scheduler",
+            hidden(
+                "scheduler",
+                "--host",
+                "127.0.0.1",
+                "--port",
+                "0",
+                "--no-dashboard",
+                "--scheduler-file",
+                str(sched_file),
+            ),
+            env=env,
+            cwd=folder,
+        )
         deadline = time.monotonic() + START_S
         while not sched_file.is_file() and time.monotonic() < deadline:
             assert procs.procs["scheduler"].poll() is None, procs.log("scheduler")
@@ -201,8 +272,13 @@ def test_workers_import_the_installed_package_and_see_no_checkout(cluster, site,
     def look():
         import validation
 
-        return (validation.__file__, os.getcwd(), os.path.exists(fmu_path),
-                os.listdir(ROOT / "validation"), os.listdir(ROOT / "target"))
+        return (
+            validation.__file__,
+            os.getcwd(),
+            os.path.exists(fmu_path),
+            os.listdir(ROOT / "validation"),
+            os.listdir(ROOT / "target"),
+        )
 
     with Client(address, timeout=START_S) as c:
         seen = bounded(lambda: c.run(look), GRID_S)
@@ -221,15 +297,26 @@ def test_cluster_rows_identical_to_local(cluster, fmu_path, paper_design):
     address, _, _ = cluster
     run = dict(speeds=SPEEDS, controllers=("new", "paper"), robust=True, design=paper_design)
     local, _ = grid.run_grid(fmu_path, DEFAULT_TABLES, local=True, **run)
-    remote, _ = bounded(lambda: grid.run_grid(fmu_path, DEFAULT_TABLES, scheduler=address, **run), GRID_S)
-    assert {r["case"] for r in local} == {"nominal", "ff+10%", "ff-10%", "noise", "big_turbo",
-                                          "noise_steady", "noise_1kpa"}
+    remote, _ = bounded(
+        lambda: grid.run_grid(fmu_path, DEFAULT_TABLES, scheduler=address, **run), GRID_S
+    )
+    assert {r["case"] for r in local} == {
+        "nominal",
+        "ff+10%",
+        "ff-10%",
+        "noise",
+        "big_turbo",
+        "noise_steady",
+        "noise_1kpa",
+    }
     assert {r["controller"] for r in local} == {"new", "paper"}
     assert len(remote) == len(local) >= 50
     assert strip(remote) == strip(local)
     # both workers unpacked the shipment and ran tasks
     with Client(address, timeout=START_S) as c:
-        held = c.run(lambda: sorted(k[1] for k in grid._W if isinstance(k, tuple) and k[0] == "shipment"))
+        held = c.run(
+            lambda: sorted(k[1] for k in grid._W if isinstance(k, tuple) and k[0] == "shipment")
+        )
     assert len(held) == 2 and all(held.values()), held
 
 
@@ -238,7 +325,17 @@ def test_cli_grid_on_the_scheduler_matches_local(cluster, fmu_path, tmp_path, ca
     from validation.__main__ import main
 
     address, _, _ = cluster
-    args = ["grid", "--fmu", str(fmu_path), "--speeds", "4000", "--controller", "new", "--no-robust", "--json"]
+    args = [
+        "grid",
+        "--fmu",
+        str(fmu_path),
+        "--speeds",
+        "4000",
+        "--controller",
+        "new",
+        "--no-robust",
+        "--json",
+    ]
     rows = {}
     for mode, extra in (("local", ["--local"]), ("cluster", ["--scheduler", address])):
         out = tmp_path / mode
@@ -260,14 +357,18 @@ def test_worker_killed_mid_grid_rows_identical(cluster, fmu_path):
     with Client(address, timeout=START_S) as c:
         start_worker("victim")
         c.wait_for_workers(3, timeout=START_S)
-        victim = next(a for a, w in c.scheduler_info(n_workers=-1)["workers"].items() if w["name"] == "victim")
+        victim = next(
+            a for a, w in c.scheduler_info(n_workers=-1)["workers"].items() if w["name"] == "victim"
+        )
         killed = {}
 
         def kill_when_busy():
             """Kill the victim once it holds finished results and the grid is not done."""
             deadline = time.monotonic() + GRID_S
             while time.monotonic() < deadline and "done" not in killed:
-                held = [k for k in c.has_what([victim]).get(victim, ()) if str(k).startswith("run_task")]
+                held = [
+                    k for k in c.has_what([victim]).get(victim, ()) if str(k).startswith("run_task")
+                ]
                 if held:
                     procs.kill("victim")
                     killed.update(held=len(held), at=time.monotonic())
@@ -277,7 +378,9 @@ def test_worker_killed_mid_grid_rows_identical(cluster, fmu_path):
         monitor = threading.Thread(target=kill_when_busy, daemon=True)
         monitor.start()
         try:
-            rows, _ = bounded(lambda: grid.run_grid(fmu_path, DEFAULT_TABLES, scheduler=address, **run), GRID_S)
+            rows, _ = bounded(
+                lambda: grid.run_grid(fmu_path, DEFAULT_TABLES, scheduler=address, **run), GRID_S
+            )
             end = time.monotonic()
         finally:
             killed["done"] = True

@@ -1,4 +1,5 @@
 """Unit tests of the controller pieces on synthetic plants (no FMU needed)."""
+
 from __future__ import annotations
 
 import math
@@ -51,7 +52,7 @@ def test_imc_gains_eq8():
     g = imc_gains(K=1.5, zeta=0.7, T=0.2, lam=2.0)
     assert g.Kp == pytest.approx(2 * 0.2 * 0.7 / (2 * 1.5))
     assert g.Ki == pytest.approx(1 / (2 * 1.5))
-    assert g.Kd == pytest.approx(0.2 ** 2 / (2 * 1.5))
+    assert g.Kd == pytest.approx(0.2**2 / (2 * 1.5))
 
 
 def test_gain_schedule_interpolates_over_speed():
@@ -102,8 +103,14 @@ def test_derivative_low_pass_corner_20_rad_s():
 
 def test_feedforward_monotone_and_warns_outside_grid():
     duties = [0, 12.5, 20, 30, 40, 60, 100]
-    ff = FeedforwardMap([2500, 4500], duties, [[146.8, 146.8, 152.7, 162.7, 176.5, 227.9, 246.3],
-                                               [152.3, 152.3, 158.8, 169.7, 184.2, 230.5, 278.2]])
+    ff = FeedforwardMap(
+        [2500, 4500],
+        duties,
+        [
+            [146.8, 146.8, 152.7, 162.7, 176.5, 227.9, 246.3],
+            [152.3, 152.3, 158.8, 169.7, 184.2, 230.5, 278.2],
+        ],
+    )
     p = np.linspace(147, 245, 50)
     u = [ff(x, 2500) for x in p]
     assert np.all(np.diff(u) > 0)

@@ -3,6 +3,7 @@
 The numbers asserted here are the paper's (docs/validation.md §5), not ours: a test
 fails when the FMU does not reproduce the paper.
 """
+
 from __future__ import annotations
 
 import math
@@ -113,7 +114,9 @@ def test_p13_big_turbo(experiment):
     assert m["t63_ratio"] >= 1.5
     assert m["lambda_big"] < m["lambda_base"]
     assert m["big_small_lambda"]["overshoot_kpa"] <= 5.0
-    assert _slow(m["big_small_lambda"]["rise_time_s"]) <= _slow(m["big_nominal_lambda"]["rise_time_s"])
+    assert _slow(m["big_small_lambda"]["rise_time_s"]) <= _slow(
+        m["big_nominal_lambda"]["rise_time_s"]
+    )
 
 
 def test_lin_linearised_fmu_matches_map_and_step_fit(experiment):
@@ -130,7 +133,10 @@ def test_lin_linearised_fmu_matches_map_and_step_fit(experiment):
 def test_p14_lambda_too_small_too_large(experiment):
     m = experiment("P14")["metrics"]
     small, mid, large = m["0.5"], m["2"], m["8"]
-    assert small["oscillations"] > mid["oscillations"] or small["overshoot_kpa"] > mid["overshoot_kpa"] + 0.5
+    assert (
+        small["oscillations"] > mid["oscillations"]
+        or small["overshoot_kpa"] > mid["overshoot_kpa"] + 0.5
+    )
     assert _slow(large["settling_time_s"]) > _slow(mid["settling_time_s"])
     assert m["0.07"]["oscillations"] >= 3  # well below T/2 the loop oscillates
 
@@ -162,6 +168,7 @@ def test_feedforward_map_from_stationary_fmu_runs(ctx):
 
 def test_runner_state_cache_restores_parameters_and_inputs(runner):
     """reset() restores cached FMUstates: a baseline run after a big_turbo run is the baseline."""
+
     def settle(params):
         y0 = runner.reset(30.0, 100.0, 3500.0, params)["p_ac"]
         for _ in range(100):

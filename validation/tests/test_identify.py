@@ -7,6 +7,7 @@ identified JSON must reproduce the true step responses within 1 kPa of boost. Ra
 faster than quasi-static are refused without steps and fitted with them (the limits
 printed with the digits that tell value and limit apart).
 """
+
 from __future__ import annotations
 
 import json
@@ -57,7 +58,10 @@ TOL = {k: 0.03 for k in TRUE_ACTUATOR} | {"beta_wg": 0.05, "t_wg": 0.05}
 def test_eq4_shape_ends_and_hand_value():
     u_min, u_max, kap = 10.0, 92.0, 0.4
     assert shape(5.0, u_min, u_max, kap) == 0.0 and shape(95.0, u_min, u_max, kap) == 1.0
-    assert abs(shape(u_min, u_min, u_max, kap)) < 1e-15 and abs(shape(u_max, u_min, u_max, kap) - 1) < 1e-15
+    assert (
+        abs(shape(u_min, u_min, u_max, kap)) < 1e-15
+        and abs(shape(u_max, u_min, u_max, kap) - 1) < 1e-15
+    )
     # s = 0.5: (1 + 0.4)·0.5 - 0.4·0.25 = 0.6; p_wg = 200 + (100 - 200)·0.6 = 140 kPa
     assert abs(actuator_pressure(51.0, 200.0, 100.0, u_min, u_max, kap) - 140.0) < 1e-12
 
@@ -124,17 +128,39 @@ def identify_at(fmu_path, tmp_path_factory):
         paths = generate(fmu_path, d, noise=level, seed=12)
         out = d / "params.json"
         if level == 1.0:  # through the command line, with plots
-            rc = main(["identify", "--ramps", str(paths["ramps"]), "--steps", str(paths["steps"]),
-                       "--out", str(out), "--plot", str(d / "plots"), "--fmu", str(fmu_path)])
+            rc = main(
+                [
+                    "identify",
+                    "--ramps",
+                    str(paths["ramps"]),
+                    "--steps",
+                    str(paths["steps"]),
+                    "--out",
+                    str(out),
+                    "--plot",
+                    str(d / "plots"),
+                    "--fmu",
+                    str(fmu_path),
+                ]
+            )
             assert rc == 0
             assert sorted(p.name for p in (d / "plots").iterdir()) == [
-                "fig5_static_position.png", "fig6_actuator_pressure.png", "fig7_small_opening.png",
-                "fig9_position_steps.png"]
+                "fig5_static_position.png",
+                "fig6_actuator_pressure.png",
+                "fig7_small_opening.png",
+                "fig9_position_steps.png",
+            ]
             r = None
         else:
             r = run([str(paths["ramps"])], [str(paths["steps"])], out)
-        done[level] = {"dir": d, "paths": paths, "params": json.loads(out.read_text()), "result": r,
-                       "report": out.with_suffix(".report.txt").read_text(), "noise": level}
+        done[level] = {
+            "dir": d,
+            "paths": paths,
+            "params": json.loads(out.read_text()),
+            "result": r,
+            "report": out.with_suffix(".report.txt").read_text(),
+            "noise": level,
+        }
         return done[level]
 
     return get
@@ -166,7 +192,9 @@ def test_ramps_alone_give_the_static_parameters(identify_at, tmp_path):
     bad = {k: r.params[k] for k in static_keys if abs(r.params[k] / TRUE_ACTUATOR[k] - 1) > TOL[k]}
     assert not bad, bad
     base = json.loads((data["dir"] / "true_params.json").read_text())
-    assert r.params["beta_wg"] != base["beta_wg"]  # the starting set's value (baseline), not the truth
+    assert (
+        r.params["beta_wg"] != base["beta_wg"]
+    )  # the starting set's value (baseline), not the truth
     assert "eq. 6  not identified" in (tmp_path / "ramps_only.report.txt").read_text()
 
 
@@ -194,8 +222,11 @@ def test_identified_fmu_reproduces_the_steps(identified, fmu_path, tmp_path):
     from validation.fmu import FmuRunner
 
     d = identified["dir"]
-    true = FmuRunner(fmu_with_params(fmu_path, json.loads((d / "true_params.json").read_text()),
-                                     tmp_path / "true.fmu"))
+    true = FmuRunner(
+        fmu_with_params(
+            fmu_path, json.loads((d / "true_params.json").read_text()), tmp_path / "true.fmu"
+        )
+    )
     ident = FmuRunner(fmu_with_params(fmu_path, identified["params"], tmp_path / "ident.fmu"))
     try:
         with warnings.catch_warnings():
@@ -247,19 +278,41 @@ def _edit(src: Path, dst: Path, header=None, row=None) -> Path:
 
 def _bad_cases(fmu_path: Path, small: dict, tmp: Path) -> dict:
     ramps = small["ramps"]
-    never = generate(fmu_path, tmp / "never", noise=1.0, seed=1, ramp_speeds=(1500.0,),
-                     step_speeds=(), ramp_time=30.0)["ramps"]
-    fast = generate(fmu_path, tmp / "fast", noise=1.0, seed=1, ramp_speeds=(4500.0,),
-                    step_speeds=(), ramp_time=8.0)["ramps"]
+    never = generate(
+        fmu_path,
+        tmp / "never",
+        noise=1.0,
+        seed=1,
+        ramp_speeds=(1500.0,),
+        step_speeds=(),
+        ramp_time=30.0,
+    )["ramps"]
+    fast = generate(
+        fmu_path,
+        tmp / "fast",
+        noise=1.0,
+        seed=1,
+        ramp_speeds=(4500.0,),
+        step_speeds=(),
+        ramp_time=8.0,
+    )["ramps"]
     return {
-        "missing column": (_edit(ramps, tmp / "m.csv", header=lambda h: h.replace("x_wg [%]", "pos [%]")),
-                           "missing column(s) x_wg"),
-        "unknown unit": (_edit(ramps, tmp / "u.csv", header=lambda h: h.replace("p_ac [kPa]", "p_ac [psi]")),
-                         "unknown unit 'psi' for 'p_ac'"),
-        "no unit": (_edit(ramps, tmp / "n.csv", header=lambda h: h.replace("p_bc [kPa]", "p_bc")),
-                    "'p_bc' has no unit"),
-        "non-finite": (_edit(ramps, tmp / "f.csv", row=(100, lambda r: r.rsplit(",", 1)[0] + ",nan")),
-                       "non-finite value in column 'x_wg' at data row 100"),
+        "missing column": (
+            _edit(ramps, tmp / "m.csv", header=lambda h: h.replace("x_wg [%]", "pos [%]")),
+            "missing column(s) x_wg",
+        ),
+        "unknown unit": (
+            _edit(ramps, tmp / "u.csv", header=lambda h: h.replace("p_ac [kPa]", "p_ac [psi]")),
+            "unknown unit 'psi' for 'p_ac'",
+        ),
+        "no unit": (
+            _edit(ramps, tmp / "n.csv", header=lambda h: h.replace("p_bc [kPa]", "p_bc")),
+            "'p_bc' has no unit",
+        ),
+        "non-finite": (
+            _edit(ramps, tmp / "f.csv", row=(100, lambda r: r.rsplit(",", 1)[0] + ",nan")),
+            "non-finite value in column 'x_wg' at data row 100",
+        ),
         "never opens": (never, "at 1500 rpm the wastegate never opens"),
         "too fast": (fast, "is too fast: p_wg changes by up to"),
     }
@@ -267,8 +320,17 @@ def _bad_cases(fmu_path: Path, small: dict, tmp: Path) -> dict:
 
 def test_each_bad_data_case_gives_its_error(fmu_path, small_set, tmp_path, capsys):
     for name, (path, expected) in _bad_cases(fmu_path, small_set, tmp_path).items():
-        rc = main(["identify", "--ramps", str(path), "--out", str(tmp_path / "p.json"),
-                   "--fmu", str(fmu_path)])
+        rc = main(
+            [
+                "identify",
+                "--ramps",
+                str(path),
+                "--out",
+                str(tmp_path / "p.json"),
+                "--fmu",
+                str(fmu_path),
+            ]
+        )
         err = capsys.readouterr().err.strip().splitlines()
         assert rc == 2 and len(err) == 1, (name, err)
         assert expected in err[0], (name, err[0])
@@ -302,7 +364,12 @@ def resources_json_default() -> dict:
 def _ramp(x_rate: float, p_rate: float, t_end: float = 20.0, h: float = 0.01) -> Measurement:
     """A straight ramp: x_wg and p_wg at the given rates [%/s, kPa/s]."""
     t = np.arange(0.0, t_end, h)
-    data = {"time": t, "speed": np.full(len(t), 3500.0), "x_wg": x_rate * t, "p_wg": 100.0 + p_rate * t}
+    data = {
+        "time": t,
+        "speed": np.full(len(t), 3500.0),
+        "x_wg": x_rate * t,
+        "p_wg": 100.0 + p_rate * t,
+    }
     return Measurement("ramp.csv", 3500.0, data)
 
 
@@ -312,8 +379,9 @@ def test_limits_print_with_the_digits_that_tell_them_apart():
     # the issue's case: a ramp just above 2 %/s used to print "2 %/s (quasi-static: <= 2 %/s)"
     r = RampRate.of(_ramp(2.03, 1.0))
     assert abs(r.x - 2.03) < 1e-9 and abs(r.p - 1.0) < 1e-9  # window rate of a straight line
-    with pytest.raises(DataError, match=r"x_wg changes by up to 2\.03 %/s \(quasi-static: <= 2 %/s"
-                       ) as e:
+    with pytest.raises(
+        DataError, match=r"x_wg changes by up to 2\.03 %/s \(quasi-static: <= 2 %/s"
+    ) as e:
         check_ramp_rate(r, lag_modelled=False)
     assert "give --steps" in str(e.value)
     check_ramp_rate(r, lag_modelled=True)  # with steps the lag is modelled: no error
@@ -345,8 +413,15 @@ def ramp_80s(fmu_path, tmp_path_factory):
     (refused then by the rate estimator's +0.5 % bias, h/(2·RATE_WINDOW), since removed);
     80 s ramps at 3500 and 4500 rpm move x_wg by just over 2 %/s and p_wg by < 3 kPa/s."""
     d = tmp_path_factory.mktemp("ramp80")
-    return generate(fmu_path, d, noise=1.0, seed=3, ramp_speeds=(3500.0, 4500.0),
-                    step_speeds=(3500.0,), ramp_time=80.0)
+    return generate(
+        fmu_path,
+        d,
+        noise=1.0,
+        seed=3,
+        ramp_speeds=(3500.0, 4500.0),
+        step_speeds=(3500.0,),
+        ramp_time=80.0,
+    )
 
 
 def test_a_fast_ramp_is_refused_without_steps_with_digits(ramp_80s, tmp_path, capsys):
@@ -359,8 +434,19 @@ def test_a_fast_ramp_is_refused_without_steps_with_digits(ramp_80s, tmp_path, ca
 
 def test_a_fast_ramp_with_steps_is_fitted(ramp_80s, fmu_path, tmp_path, capsys):
     out = tmp_path / "p.json"
-    rc = main(["identify", "--ramps", str(ramp_80s["ramps"]), "--steps", str(ramp_80s["steps"]),
-               "--out", str(out), "--fmu", str(fmu_path)])
+    rc = main(
+        [
+            "identify",
+            "--ramps",
+            str(ramp_80s["ramps"]),
+            "--steps",
+            str(ramp_80s["steps"]),
+            "--out",
+            str(out),
+            "--fmu",
+            str(fmu_path),
+        ]
+    )
     text = capsys.readouterr().out
     assert rc == 0
     assert "faster than quasi-static (2 %/s); fitted with the valve's lag" in text, text

@@ -1,4 +1,5 @@
 """The linear model of the FMU (validation.linearize) against the FMU itself."""
+
 from __future__ import annotations
 
 import json
@@ -16,8 +17,10 @@ def lin(fmu_path):
     return linearize(str(fmu_path), 3500.0, 50.0)
 
 
-@pytest.mark.parametrize("speed,u_wg,throttle", [(2500.0, 40.0, 100.0), (3500.0, 50.0, 100.0),
-                                                 (4500.0, 30.0, 100.0), (3000.0, 50.0, 70.0)])
+@pytest.mark.parametrize(
+    "speed,u_wg,throttle",
+    [(2500.0, 40.0, 100.0), (3500.0, 50.0, 100.0), (4500.0, 30.0, 100.0), (3000.0, 50.0, 70.0)],
+)
 def test_the_linear_model_agrees_with_the_fmu(fmu_path, runner, speed, u_wg, throttle):
     """A +1 % step over 5 s within 5 % of its amplitude; the DC gain within 2 % of the
     stationary map's slope; the eq. 7 reduction near the step fit of the same step."""
@@ -65,17 +68,64 @@ def test_transfer_function_and_dc_gain_agree(lin):
 
 def test_cli_writes_json_and_a_bode_plot(fmu_path, tmp_path):
     png = tmp_path / "bode.png"
-    out = subprocess.run([sys.executable, "-m", "validation", "linearize", "--fmu", str(fmu_path),
-                          "--speed", "3000", "--u-wg", "45", "--json", "--plot", str(png)],
-                         capture_output=True, text=True, check=True).stdout
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "validation",
+            "linearize",
+            "--fmu",
+            str(fmu_path),
+            "--speed",
+            "3000",
+            "--u-wg",
+            "45",
+            "--json",
+            "--plot",
+            str(png),
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
     d = json.loads(out)
     assert len(d["A"]) == 15 and len(d["B"][0]) == 3 and len(d["poles"]) == 15
     assert d["checks"]["step_max_error_rel"] < 0.05
     assert png.stat().st_size > 10_000
-    text = subprocess.run([sys.executable, "-m", "validation", "linearize", "--fmu", str(fmu_path),
-                           "--speed", "3000", "--u-wg", "45", "--lambda", "1"],
-                          capture_output=True, text=True, check=True).stdout
+    text = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "validation",
+            "linearize",
+            "--fmu",
+            str(fmu_path),
+            "--speed",
+            "3000",
+            "--u-wg",
+            "45",
+            "--lambda",
+            "1",
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
     assert "DC gain" in text and "IMC PID (eq. 8, lambda 1 s) from the linear model" in text
-    bad = subprocess.run([sys.executable, "-m", "validation", "linearize", "--fmu", str(fmu_path),
-                          "--speed", "9000", "--u-wg", "45"], capture_output=True, text=True)
+    bad = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "validation",
+            "linearize",
+            "--fmu",
+            str(fmu_path),
+            "--speed",
+            "9000",
+            "--u-wg",
+            "45",
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert bad.returncode == 2 and "9000" in bad.stderr

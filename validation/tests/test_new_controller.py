@@ -16,13 +16,18 @@ from validation.step_targets import NOMINAL_T1_S, ROBUST_STEPS, SPOOL_LIMITED_BE
 
 # -- on the FMU ---------------------------------------------------------------
 
+
 def test_feedforward_accurate_to_half_a_kpa_between_rows(runner):
     from validation.tune import ff_errors
 
     c = TwoDofController()
     for n in (2031.25, 2140.0, 2210.0, 2400.0, 2625.0, 3125.0, 4375.0, 5375.0):
         lo, hi = c.boost_range(n)
-        refs = [r for r in (lo + 2, 150.0, 165.0, 180.0, 195.0, 200.0) if lo + 1 <= r <= min(hi - 3, 200)]
+        refs = [
+            r
+            for r in (lo + 2, 150.0, 165.0, 180.0, 195.0, 200.0)
+            if lo + 1 <= r <= min(hi - 3, 200)
+        ]
         err = ff_errors(runner, c, n, refs=refs)
         assert max(abs(err)) <= 0.5, (n, err)
 
@@ -42,12 +47,34 @@ def subset_rows(fmu_path):
         if n not in (2000.0, 2500.0):  # every other step at the fast speeds (time budget)
             steps = steps[::2]
         for a, b in steps:
-            rows.append(grid.run_task(dict(fmu=str(fmu_path), tables=str(DEFAULT_TABLES),
-                                           controller="new", case="nominal", speed=n, r0=a, r1=b)))
+            rows.append(
+                grid.run_task(
+                    dict(
+                        fmu=str(fmu_path),
+                        tables=str(DEFAULT_TABLES),
+                        controller="new",
+                        case="nominal",
+                        speed=n,
+                        r0=a,
+                        r1=b,
+                    )
+                )
+            )
     for case in ("ff+10%", "ff-10%", "noise"):
         for a, b in ROBUST_STEPS[:2]:
-            rows.append(grid.run_task(dict(fmu=str(fmu_path), tables=str(DEFAULT_TABLES),
-                                           controller="new", case=case, speed=3500.0, r0=a, r1=b)))
+            rows.append(
+                grid.run_task(
+                    dict(
+                        fmu=str(fmu_path),
+                        tables=str(DEFAULT_TABLES),
+                        controller="new",
+                        case=case,
+                        speed=3500.0,
+                        r0=a,
+                        r1=b,
+                    )
+                )
+            )
     for r in rows:
         r["targets"] = grid.targets(r)
     return rows
@@ -57,8 +84,11 @@ def subset_rows(fmu_path):
 def test_nominal_targets(subset_rows, speed):
     rows = [r for r in subset_rows if r["speed"] == speed and r["case"] == "nominal"]
     assert len(rows) >= 4
-    bad = [(r["r0"], r["r1"], {k: v for k, v in r["targets"].items() if not v}) for r in rows
-           if not all(r["targets"].values())]
+    bad = [
+        (r["r0"], r["r1"], {k: v for k, v in r["targets"].items() if not v})
+        for r in rows
+        if not all(r["targets"].values())
+    ]
     assert not bad, bad
 
 
@@ -69,8 +99,17 @@ def test_big_turbo_tuned_on_baseline(fmu_path):
     from validation import grid
 
     for n, a, b in ((3000.0, 170.0, 200.0), (3000.0, 200.0, 170.0), (4500.0, 170.0, 200.0)):
-        r = grid.run_task(dict(fmu=str(fmu_path), tables=str(DEFAULT_TABLES), controller="new",
-                               case="big_turbo", speed=n, r0=a, r1=b))
+        r = grid.run_task(
+            dict(
+                fmu=str(fmu_path),
+                tables=str(DEFAULT_TABLES),
+                controller="new",
+                case="big_turbo",
+                speed=n,
+                r0=a,
+                r1=b,
+            )
+        )
         assert all(grid.targets(r).values()), r
         assert abs(r["error_at_5s_kpa"]) <= 0.2, r
 
@@ -90,8 +129,11 @@ def test_robust_ff_error_and_noise_at_3500(subset_rows):
             assert 0.0 < r["u_std_pct"] < 0.75, r
 
 
-@pytest.mark.xfail(strict=True, reason="known miss: the feedforward 10 % low at 3500 rpm, "
-                   "170 -> 200 kPa, is within +-1 kPa after 1.75 s (target 1.5 s)")
+@pytest.mark.xfail(
+    strict=True,
+    reason="known miss: the feedforward 10 % low at 3500 rpm, "
+    "170 -> 200 kPa, is within +-1 kPa after 1.75 s (target 1.5 s)",
+)
 def test_known_robustness_miss_at_3500(subset_rows):
     r = next(r for r in subset_rows if (r["case"], r["r0"], r["r1"]) == KNOWN_MISS)
     assert all(r["targets"].values()), r
@@ -100,8 +142,9 @@ def test_known_robustness_miss_at_3500(subset_rows):
 def test_grid_through_dask_one_speed(fmu_path, tmp_path):
     from validation.grid import run_grid, summary
 
-    rows, wall = run_grid(fmu_path, DEFAULT_TABLES, speeds=(4000.0,), controllers=("new",),
-                          robust=False, workers=1)
+    rows, wall = run_grid(
+        fmu_path, DEFAULT_TABLES, speeds=(4000.0,), controllers=("new",), robust=False, workers=1
+    )
     s = summary(rows)["per_speed"]["new"][4000.0]
     assert s["steps"] == len(rows) >= 10 and s["passed"] == s["steps"]
     assert s["worst_time_to_1kpa_s"] <= 1.2 and s["worst_overshoot_kpa"] <= 1.5
@@ -118,19 +161,48 @@ def test_step_below_2000_rpm_says_no_authority(capsys, fmu_path):
 def test_step_new_prints_the_new_fields(capsys, fmu_path):
     from validation.__main__ import main
 
-    rc = main(["step", "--speed", "3500", "--from", "160", "--to", "190", "--json", "--fmu", str(fmu_path)])
+    rc = main(
+        [
+            "step",
+            "--speed",
+            "3500",
+            "--from",
+            "160",
+            "--to",
+            "190",
+            "--json",
+            "--fmu",
+            str(fmu_path),
+        ]
+    )
     d = json.loads(capsys.readouterr().out.strip())
     assert rc == 0 and d["controller"] == "new"
-    assert d["time_to_1kpa_s"] <= 1.2 and abs(d["error_at_5s_kpa"]) <= 0.2 and d["overshoot_kpa"] <= 1.5
+    assert (
+        d["time_to_1kpa_s"] <= 1.2
+        and abs(d["error_at_5s_kpa"]) <= 0.2
+        and d["overshoot_kpa"] <= 1.5
+    )
 
 
 # -- the seat duties (validation.tune) -------------------------------------------
 
+
 def _actuator(kappa: float):
     from validation.actuator import Actuator
 
-    return Actuator(u_min=10.0, u_max=90.0, kappa=kappa, k_wg=0.1, p0_ref=130.0, p0_slope=0.0,
-                    n_p0_lo=2500.0, n_p0_hi=4500.0, amp_a=1.0, beta_wg=3.0, t_wg=0.25)
+    return Actuator(
+        u_min=10.0,
+        u_max=90.0,
+        kappa=kappa,
+        k_wg=0.1,
+        p0_ref=130.0,
+        p0_slope=0.0,
+        n_p0_lo=2500.0,
+        n_p0_hi=4500.0,
+        amp_a=1.0,
+        beta_wg=3.0,
+        t_wg=0.25,
+    )
 
 
 def test_seat_duty_by_hand():
@@ -166,8 +238,13 @@ def test_seat_rows_meet_the_feedforward_at_p_high(runner):
 
     from validation.tune import ff_row
 
-    for params, n in ((None, 2000.0), (None, 3000.0), (None, 5500.0),
-                      ({"parameter_set": "big_turbo"}, 2500.0), ({"parameter_set": "big_turbo"}, 4000.0)):
+    for params, n in (
+        (None, 2000.0),
+        (None, 3000.0),
+        (None, 5500.0),
+        ({"parameter_set": "big_turbo"}, 2500.0),
+        ({"parameter_set": "big_turbo"}, 4000.0),
+    ):
         lo, hi, u, shut = ff_row(runner, n, params)
         assert np.all(np.diff(shut) > 0.0), (n, shut)
         assert abs(shut[-1] - u[-1]) <= 0.5, (n, shut[-1], u[-1])
@@ -190,10 +267,14 @@ def test_tune_speed_reproduces_the_shipped_choice(runner):
     j = shipped["speeds_rpm"].index(4000.0)
     fit = Design(runner).fit(4000.0)
     base = TwoDofController().tables
-    lam, tau, g, summ = tune_speed(runner, base, fit, lambdas=(0.3, 0.4), taus=(0.12,),
-                                   gains=(1.0, 2.0))
-    assert (lam, tau, g) == (shipped["lambda_s"][j], shipped["tau_ref_s"][j],
-                             shipped["integral_factor"][j])
+    lam, tau, g, summ = tune_speed(
+        runner, base, fit, lambdas=(0.3, 0.4), taus=(0.12,), gains=(1.0, 2.0)
+    )
+    assert (lam, tau, g) == (
+        shipped["lambda_s"][j],
+        shipped["tau_ref_s"][j],
+        shipped["integral_factor"][j],
+    )
     assert summ["feasible"] and summ["quiet"] and summ["worst_time_to_1kpa_s"] <= 1.2
     assert summ["u_std_pct"] <= 0.75 * 0.9
     # 170 -> 200 and 200 -> 170 (150 kPa is below the reachable range at 4000 rpm) with
@@ -212,8 +293,17 @@ def test_noise_rows_meet_the_limits(fmu_path):
     for n in (2000.0, 2500.0, 4500.0):
         for case in grid.NOISE_CASES:
             p = noise_refs(c, n)[1]
-            r = grid.run_task(dict(fmu=str(fmu_path), tables=str(DEFAULT_TABLES), controller="new",
-                                   case=case, speed=n, r0=p, r1=p))
+            r = grid.run_task(
+                dict(
+                    fmu=str(fmu_path),
+                    tables=str(DEFAULT_TABLES),
+                    controller="new",
+                    case=case,
+                    speed=n,
+                    r0=p,
+                    r1=p,
+                )
+            )
             assert all(grid.targets(r).values()), r
             assert r["u_std_pct"] > 0.0 and r["p_ac_std_kpa"] > 0.0
 
@@ -253,18 +343,53 @@ def test_step_reports_the_clamp(capsys, fmu_path):
     from validation.__main__ import main
 
     hi = TwoDofController().boost_range(2100.0)[1]
-    rc = main(["step", "--speed", "2100", "--from", "150", "--to", f"{hi + 2.0:.3f}", "--json",
-               "--fmu", str(fmu_path)])
+    rc = main(
+        [
+            "step",
+            "--speed",
+            "2100",
+            "--from",
+            "150",
+            "--to",
+            f"{hi + 2.0:.3f}",
+            "--json",
+            "--fmu",
+            str(fmu_path),
+        ]
+    )
     d = json.loads(capsys.readouterr().out.strip())
     assert rc == 0 and d["reference_clamped_by_kpa"][0] == 0.0
     assert d["reference_clamped_by_kpa"][1] == pytest.approx(2.5, abs=1e-3)
     assert any("clamped by +2.5 kPa" in w for w in d["warnings"]), d["warnings"]
-    rc = main(["step", "--speed", "2100", "--from", "150", "--to", f"{hi + 2.0:.3f}", "--fmu",
-               str(fmu_path)])
+    rc = main(
+        [
+            "step",
+            "--speed",
+            "2100",
+            "--from",
+            "150",
+            "--to",
+            f"{hi + 2.0:.3f}",
+            "--fmu",
+            str(fmu_path),
+        ]
+    )
     err = capsys.readouterr().err
     assert rc == 0 and "warning:" in err and "clamped by +2.5 kPa" in err
-    rc = main(["step", "--speed", "2100", "--from", "150", "--to", "174.5", "--json", "--fmu",
-               str(fmu_path)])
+    rc = main(
+        [
+            "step",
+            "--speed",
+            "2100",
+            "--from",
+            "150",
+            "--to",
+            "174.5",
+            "--json",
+            "--fmu",
+            str(fmu_path),
+        ]
+    )
     d = json.loads(capsys.readouterr().out.strip())
     assert d["reference_clamped_by_kpa"] == [0.0, 0.0] and d["warnings"] == []
     assert abs(d["final_error_kpa"]) <= 1.0

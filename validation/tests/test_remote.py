@@ -9,6 +9,7 @@ a private network namespace (``unshare -n``: only a loopback of its own), as thi
 run as a script (:func:`_scenario`), together with the Ecos run against it. Every process
 a test starts is in a session of its own and stopped by its id; each wait is bounded.
 """
+
 from __future__ import annotations
 
 import json
@@ -62,7 +63,10 @@ def _descendants(root: int) -> list[tuple[int, str]]:
             stat = (d / "stat").read_text()
         except OSError:
             continue
-        comm, rest = stat[stat.index("(") + 1:stat.rindex(")")], stat[stat.rindex(")") + 2:].split()
+        comm, rest = (
+            stat[stat.index("(") + 1 : stat.rindex(")")],
+            stat[stat.rindex(")") + 2 :].split(),
+        )
         kids.setdefault(int(rest[1]), []).append((int(d.name), comm))
     out, todo = [], [root]
     while todo:
@@ -140,10 +144,13 @@ def _lose_instance(system: Path, find, sig, timeout: float) -> dict:
 
 # -- the engine in a process of its own (proxyfmu://localhost) ----------------------------------
 
+
 def test_engine_in_its_own_process_gives_identical_traces(in_process, tmp_path):
     system = cosim.remote_engine_system(tmp_path / "system", cosim.proxyfmu_uri())
-    assert 'source="proxyfmu://localhost?file=resources/WastegateEngine.fmu"' in (
-        system / "SystemStructure.ssd").read_text()
+    assert (
+        'source="proxyfmu://localhost?file=resources/WastegateEngine.fmu"'
+        in (system / "SystemStructure.ssd").read_text()
+    )
     tr = cosim.run_ecos_isolated(system, timeout=RUN_S)
     assert _same(tr, in_process[0]) and len(tr.p_ac) == len(in_process[0].p_ac) > 600
 
@@ -163,23 +170,40 @@ def test_local_instance_killed_mid_run_is_a_clear_error(tmp_path):
     isolated child does, and the caller gets the error."""
     _built()
     system = cosim.remote_engine_system(tmp_path / "system", cosim.proxyfmu_uri())
-    got = _lose_instance(system, lambda: _instances(os.getpid()),
-                         signal.SIGKILL, RUN_S)
+    got = _lose_instance(system, lambda: _instances(os.getpid()), signal.SIGKILL, RUN_S)
     assert got["error"] and "Ecos running" in got["error"], got
     assert got["seconds"] < 20.0, got
 
 
 # -- the engine on a proxyfmu boot server on 127.0.0.1 (private network namespace) --------------
 
+
 def _in_private_network(mode: str, tmp_path: Path) -> dict:
     """This file's :func:`_scenario` ``mode`` in a network namespace of its own; its JSON."""
     if os.geteuid() != 0 or shutil.which("unshare") is None or shutil.which("ip") is None:
-        pytest.skip("needs root, unshare and ip to keep the boot server in a private network namespace")
+        pytest.skip(
+            "needs root, unshare and ip to keep the boot server in a private network namespace"
+        )
     _built()
-    cmd = ["unshare", "-n", "sh", "-c", 'ip link set lo up && exec "$@"', "sh",
-           sys.executable, str(Path(__file__).resolve()), mode, str(tmp_path)]
-    p = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                         start_new_session=True)
+    cmd = [
+        "unshare",
+        "-n",
+        "sh",
+        "-c",
+        'ip link set lo up && exec "$@"',
+        "sh",
+        sys.executable,
+        str(Path(__file__).resolve()),
+        mode,
+        str(tmp_path),
+    ]
+    p = subprocess.Popen(
+        cmd,
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
+    )
     try:
         out, err = p.communicate(timeout=SCENARIO_S)
     finally:
@@ -216,16 +240,23 @@ def _scenario(mode: str, tmp: Path) -> dict:
     system = cosim.remote_engine_system(tmp / "system", cosim.proxyfmu_uri("127.0.0.1", BOOT_PORT))
     log = tmp / "boot.log"
     with open(log, "wb") as f:
-        boot = subprocess.Popen([str(cosim.proxyfmu_exe()), "boot", "--port", str(BOOT_PORT)],
-                                stdin=subprocess.DEVNULL, stdout=f, stderr=subprocess.STDOUT,
-                                env=dict(os.environ, TMPDIR=str(tmp)),  # its unpacked FMUs
-                                cwd=tmp, start_new_session=True)  # its instances' logs/
+        boot = subprocess.Popen(
+            [str(cosim.proxyfmu_exe()), "boot", "--port", str(BOOT_PORT)],
+            stdin=subprocess.DEVNULL,
+            stdout=f,
+            stderr=subprocess.STDOUT,
+            env=dict(os.environ, TMPDIR=str(tmp)),  # its unpacked FMUs
+            cwd=tmp,
+            start_new_session=True,
+        )  # its instances' logs/
     try:
         _wait(lambda: b"serving on port" in log.read_bytes(), 20.0, "the boot server did not start")
         if mode == "boot-ok":
             tr = cosim.run_ecos_isolated(system, timeout=RUN_S, t_post=2.0)
             return {"p_ac": tr.p_ac.tolist(), "u_wg": tr.u_wg.tolist(), "wall_s": tr.wall_s}
-        sig, timeout = {"boot-die": (signal.SIGKILL, RUN_S), "boot-stop": (signal.SIGSTOP, 5.0)}[mode]
+        sig, timeout = {"boot-die": (signal.SIGKILL, RUN_S), "boot-stop": (signal.SIGSTOP, 5.0)}[
+            mode
+        ]
         return _lose_instance(system, lambda: _instances(boot.pid), sig, timeout)
     finally:
         try:
