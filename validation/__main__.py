@@ -46,16 +46,20 @@ from .calibrate import CAL_SPEEDS, calibrate, choose_pair
 from .controller_fmu import DEFAULT_TABLES, TwoDofController, save_tables, write_controller_fmu
 from .cosim import SystemMissing, build_container
 from .design import MIN_AUTHORITY, OUT_DIR, Design, NoAuthority, OutsideEnvelope, check_speed
-from .experiments import EXPERIMENTS, Context, run_all
-from .fmu import FmuMissing, FmuRunner, default_fmu_path, repo_root
+from .experiments import EXPERIMENTS, Context, closed_loop_picture, run_all
+from .fmu import FmuMissing, FmuRunner, default_fmu_path, repo_root, speed_envelope
 from .grid import GRID_SPEEDS, heatmap, run_grid, steady_duty, summary, summary_markdown
 from .identify import DataError, run
 from .linearize import bode_plot, check, linearize
 from .loop import run_step
 from .plots import figure, trace_panels
-from .report import _clean, write_report
+from .progress import Progress, wanted
+from .report import json_safe, write_report
 from .synth import generate
 from .tune import calibrate_tables
+
+#: The README's picture in the output folder (scripts/main.sh copies it to docs/images/).
+PICTURE = "closed-loop-step.png"
 
 
 def _runner(path):
@@ -82,7 +86,6 @@ def _cal_line(r):
 
 
 def cmd_all(a):
-
     t0 = time.time()
     runner = _runner(a.fmu)
     out = Path(a.out)
@@ -108,6 +111,8 @@ def cmd_all(a):
             print(
                 f"  C  calibration {'PASS' if cal['passed'] else 'FAIL'} ({time.time() - t1:.1f} s)"
             )
+    if not a.only:
+        print(f"  wrote {closed_loop_picture(ctx, out / PICTURE)} (the README's picture)")
     grid = None if a.no_grid else _grid_for_report(runner, out)
     wall = time.time() - t0
     header = {
@@ -148,7 +153,7 @@ def _no_authority_new(speed, ctl):
 def cmd_step_new(a):
     """``step --controller new``: the two-degree-of-freedom controller on its JSON tables."""
 
-    check_speed(a.speed)
+    check_speed(a.speed, speed_envelope(a.fmu))
     ctl = TwoDofController(
         a.tables or DEFAULT_TABLES, ff_error=a.ff_error, ff_error_band=(a.r0, a.r1)
     )
@@ -230,12 +235,11 @@ def _grid_for_report(runner, out):
 
 
 def cmd_step(a):
-
     if a.controller is None:
         a.controller = "paper" if a.lam is not None else "new"
     if a.controller == "new":
         return cmd_step_new(a)
-    check_speed(a.speed)
+    check_speed(a.speed, speed_envelope(a.fmu))
     runner = _runner(a.fmu)
     params = {} if a.params == "baseline" else {"parameter_set": a.params}
     design = Design(runner, params, cache=not a.no_cache)
@@ -245,7 +249,7 @@ def cmd_step(a):
             f"no boost control authority at {a.speed:g} rpm: steady p_ac is "
             f"{lo:.1f}-{hi:.1f} kPa over u_wg 0-100 %"
         )
-    have_table = all(s in design._fits for s in design.controllable_speeds())
+    have_table = all(design.has_fit(s) for s in design.controllable_speeds())
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         lam, ff_tau, tuning = a.lam, None, "λ given"
@@ -308,7 +312,15 @@ def cmd_calibrate_new(a):
     runner = _runner(a.fmu)
     params = {} if a.params == "baseline" else {"parameter_set": a.params}
     t0 = time.time()
-    tables = calibrate_tables(runner, params, progress=print)
+    bar = Progress("calibrate", len(GRID_SPEEDS), enabled=wanted())
+
+    def say(line):
+        bar.close()
+        print(line)
+        bar.show()
+
+    tables = calibrate_tables(runner, params, progress=say, tick=bar.advance)
+    bar.close()
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     save_tables(tables, out)
@@ -327,7 +339,7 @@ def cmd_grid(a):
 
     speeds = tuple(float(s) for s in (a.speeds or GRID_SPEEDS))
     for s in speeds:
-        check_speed(s)
+        check_speed(s, speed_envelope(a.fmu))
 
     tables = Path(a.tables) if a.tables else DEFAULT_TABLES
     probe = TwoDofController(tables)
@@ -346,12 +358,13 @@ def cmd_grid(a):
         scheduler=a.scheduler,
         workers=a.workers,
         local=a.local,
+        progress=wanted(a.json),
     )
     summ = summary(rows)
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     png = heatmap(rows, out / "grid.png")
-    payload = _clean({"summary": summ, "rows": rows, "wall_s": wall, "tables": str(tables)})
+    payload = json_safe({"summary": summ, "rows": rows, "wall_s": wall, "tables": str(tables)})
     (out / "grid.json").write_text(json.dumps(payload, indent=1))
     if a.json:
         print(json.dumps(payload["summary"] | {"wall_s": wall}))
@@ -363,7 +376,6 @@ def cmd_grid(a):
 
 
 def cmd_calibrate(a):
-
     if a.controller == "new":
         return cmd_calibrate_new(a)
 
@@ -372,7 +384,8 @@ def cmd_calibrate(a):
     design = Design(runner, params, cache=not a.no_cache)
     speeds = a.speeds or CAL_SPEEDS
     for s in speeds:
-        check_speed(s)
+        check_speed(s, speed_envelope(a.fmu))
+    bar = Progress("calibrate", len(speeds), enabled=wanted())
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         cal = calibrate(
@@ -380,16 +393,20 @@ def cmd_calibrate(a):
             speeds,
             max_overshoot=a.max_overshoot,
             verify=not a.no_verify,
-            progress=lambda r: print(_cal_line(r)),
+            progress=lambda r: (
+                bar.close(),
+                print(_cal_line(r)),
+                bar.advance(f"{r['speed']:.0f} rpm"),
+            ),
         )
+        bar.close()
     print(f"calibration {'PASS' if cal['passed'] else 'FAIL'}; stored in {design.cache_file}")
     runner.close()
     return 0 if cal["passed"] else 1
 
 
 def cmd_linearize(a):
-
-    check_speed(a.speed)
+    check_speed(a.speed, speed_envelope(a.fmu))
     path = str(a.fmu or default_fmu_path())
     lin = linearize(path, a.speed, a.u_wg, a.throttle)
     with warnings.catch_warnings():
@@ -432,7 +449,6 @@ def cmd_linearize(a):
 
 
 def cmd_synth(a):
-
     paths = generate(
         Path(a.fmu) if a.fmu else default_fmu_path(),
         Path(a.out),
@@ -446,7 +462,7 @@ def cmd_synth(a):
 
 
 def cmd_identify(a):
-
+    bar = Progress("identify", enabled=wanted())
     r = run(
         a.ramps,
         a.steps or [],
@@ -454,7 +470,9 @@ def cmd_identify(a):
         Path(a.plot) if a.plot else None,
         Path(a.base) if a.base else None,
         Path(a.fmu) if a.fmu else default_fmu_path(),
+        progress=bar.show,
     )
+    bar.close()
     out = Path(a.out)
     print(out.with_suffix(".report.txt").read_text(), end="")
     print(

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import warnings
 from pathlib import Path
 
@@ -23,7 +24,7 @@ from .feedforward import (
     FeedforwardWarning,
     stationary_grid,
 )
-from .fmu import SPEED_ENVELOPE
+from .fmu import speed_envelope
 from .identification import StepFit, identify
 from .imc import DEFAULT_LAMBDA, GainSchedule
 from .pid import BoostPID
@@ -47,8 +48,10 @@ class OutsideEnvelope(ValueError):
     """A speed outside the plant's validated envelope."""
 
 
-def check_speed(speed: float):
-    lo, hi = SPEED_ENVELOPE
+def check_speed(speed: float, envelope: tuple[float, float]):
+    """Raise :class:`OutsideEnvelope` unless ``speed`` [rpm] lies in ``envelope``
+    (:func:`~validation.fmu.speed_envelope` of the FMU)."""
+    lo, hi = envelope
     if not (lo <= speed <= hi):
         raise OutsideEnvelope(f"speed {speed:g} rpm outside the envelope {lo:g}-{hi:g} rpm")
 
@@ -85,6 +88,8 @@ class Design:
         cache_dir: Path | None = None,
     ):
         self.runner = runner
+        path = getattr(runner, "path", None)  # a stand-in plant without an FMU: no envelope
+        self.envelope = speed_envelope(path) if path else (-math.inf, math.inf)
         self.params = dict(params or {})
         self.speeds = tuple(float(s) for s in speeds)
         self.duties = tuple(float(u) for u in duties)
@@ -193,11 +198,15 @@ class Design:
             _ = self.grid
         return self._ff
 
+    def has_fit(self, speed) -> bool:
+        """The eq. 7 model at ``speed`` is identified (cached)."""
+        return float(speed) in self._fits
+
     def fit(self, speed: float) -> StepFit:
         """The eq. 7 model at ``speed`` from an open-loop step across :data:`IDENT_BAND`
         (identified on first use, then cached)."""
         speed = float(speed)
-        check_speed(speed)
+        check_speed(speed, self.envelope)
         if speed not in self._fits:
             if self.feedforward.authority(speed) < MIN_AUTHORITY:
                 lo, hi = self.feedforward.boost_range(speed)

@@ -25,6 +25,7 @@ import numpy as np
 
 from .actuator import small_opening
 from .calibrate import choose_lambda
+from .controller_fmu import TwoDofController
 from .cosim import experiment as cosim_experiment
 from .design import OUT_DIR, Design, ident_step_duties
 from .feedforward import FeedforwardWarning
@@ -1088,6 +1089,26 @@ EXPERIMENTS = {
     "COSIM": cosim,
     "LIN": lin,
 }
+
+
+#: The README's picture: P10's first step (2500 rpm, WOT, 150 -> 180 kPa).
+PICTURE_STEP = (2500.0, 150.0, 180.0)
+
+
+def closed_loop_picture(ctx, path) -> str:
+    """PNG ``path``: the closed-loop step :data:`PICTURE_STEP`, the paper's controller (as
+    P10 runs it) beside the two-degree-of-freedom one (BoostController.fmu on its shipped
+    tables): p_ac and the reference, then u_wg; small enough for the README."""
+    speed, r0, r1 = PICTURE_STEP
+    _, paper = ctx.step(speed, r0, r1)
+    _, two_dof = run_step(ctx.runner, TwoDofController(), speed, r0, r1)
+    traces = [
+        ("paper's controller (feedforward + IMC-PID)", paper),
+        ("two-degree-of-freedom (BoostController.fmu)", two_dof),
+    ]
+    panels = trace_panels(traces, ("p_ac", "u_wg"), t_shift=1.0)
+    title = f"Closed-loop reference step {r0:g} -> {r1:g} kPa at {speed:g} rpm, WOT"
+    return figure(path, title, panels, width=6.4, panel_height=1.8)
 
 
 def run_all(ctx, ids=None, progress=print):

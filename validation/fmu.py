@@ -15,6 +15,7 @@ inputs at t = 0.
 from __future__ import annotations
 
 import hashlib
+import math
 import os
 import shutil
 from dataclasses import dataclass, field
@@ -42,9 +43,6 @@ OUTPUTS = (
 #: Outputs in Pa at the FMU boundary, in kPa everywhere in ``validation``.
 PRESSURES = ("p_ac", "p_wg", "p_bc", "p_ic", "p_im", "p_em")
 INPUTS = ("u_wg", "throttle", "speed")
-
-#: Validated speed envelope of the plant [rpm] (docs/model.md §7).
-SPEED_ENVELOPE = (1500.0, 6000.0)
 
 
 LOGS: dict = {}  # instance name -> list of (status, category, message)
@@ -114,6 +112,24 @@ def default_fmu_path() -> Path:
     if env:
         return Path(env)
     return repo_root() / "target" / "fmu" / "WastegateEngine.fmu"
+
+
+def speed_envelope(path: str | os.PathLike | None = None) -> tuple[float, float]:
+    """The validated speed range [rpm] of the engine FMU ``path`` (default
+    :func:`default_fmu_path`): ``n_env_min``, ``n_env_max`` of the parameter set in its
+    ``resources/parameters.json`` (docs/model.md); an FMU without that file declares
+    none: any speed."""
+    import json
+    import zipfile
+
+    path = Path(path) if path else default_fmu_path()
+    if not path.is_file():
+        raise FmuMissing(f"FMU not found: {path} (build it, or set WASTEGATE_FMU / --fmu)")
+    with zipfile.ZipFile(path) as z:
+        if "resources/parameters.json" not in z.namelist():
+            return -math.inf, math.inf
+        p = json.loads(z.read("resources/parameters.json"))
+    return float(p["n_env_min"]), float(p["n_env_max"])
 
 
 def file_digest(path: Path) -> str:

@@ -61,6 +61,7 @@ from .design import Design
 from .fmu import FmuRunner
 from .loop import run_step
 from .plots import plt
+from .progress import Progress
 from .step_targets import (
     GRID_SPEEDS,
     NOISE_CASES,
@@ -311,10 +312,12 @@ def run_grid(
     workers=None,
     local=False,
     design=None,
+    progress=False,
 ):
     """Run every task; returns (rows, wall time [s]). ``local``: in this process, no dask.
     ``design``: the paper controller's :class:`~validation.design.Design` on ``fmu``
-    (default: the one of the disk cache, calibrated here if it is not)."""
+    (default: the one of the disk cache, calibrated here if it is not). ``progress``: show
+    the tasks done on the terminal (dask's progress bar; a line on stderr with ``local``)."""
     t0 = time.time()
     fmu, tables_path = str(fmu), str(tables_path)
     if "paper" in controllers:
@@ -322,7 +325,12 @@ def run_grid(
     todo = tasks(fmu, tables_path, speeds, controllers, robust)
     ship = shipment(fmu, tables_path, todo, design)
     if local:
-        rows = [run_task(t, ship) for t in todo]
+        bar = Progress("grid", len(todo), enabled=progress)
+        rows = []
+        for t in todo:
+            rows.append(run_task(t, ship))
+            bar.advance(f"{t['controller']} {t['case']} {t['speed']:.0f} rpm")
+        bar.close()
     else:
         client, cluster = _start_client(scheduler, workers)
         try:
@@ -330,7 +338,12 @@ def run_grid(
             # once (from the scheduler's graph or a peer), and if the workers holding it die
             # dask recomputes it from the graph like any lost result.
             carried = client.submit(_carry, ship, pure=False)
-            rows = client.gather(client.map(run_task, todo, ship=carried, pure=False))
+            futures = client.map(run_task, todo, ship=carried, pure=False)
+            if progress:
+                from distributed import progress as dask_progress  # dask: heavy, as above
+
+                dask_progress(futures)
+            rows = client.gather(futures)
         finally:
             client.close()
             if cluster is not None:
@@ -415,7 +428,6 @@ def _unpack(ship: dict) -> tuple[str, str]:
 
 
 def _unpack_new(ship: dict) -> tuple[str, str]:
-
     folder = _scratch() / f"grid-{ship['key']}"
     folder.mkdir(parents=True, exist_ok=True)
     for name, data in ship["fmus"].items():

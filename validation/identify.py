@@ -768,17 +768,26 @@ class Identification:
 
 
 def identify(
-    ramp_files: list[str | Path], step_files: list[str | Path], base: dict, fmu: Path | None = None
+    ramp_files: list[str | Path],
+    step_files: list[str | Path],
+    base: dict,
+    fmu: Path | None = None,
+    progress=None,
 ) -> Identification:
     """The whole chain; ``base`` is the starting parameter set (JSON units). Steps
-    without ``x_wg`` are fitted on boost through ``fmu`` (:func:`fit_dynamics_boost`)."""
+    without ``x_wg`` are fitted on boost through ``fmu`` (:func:`fit_dynamics_boost`).
+    ``progress(stage)`` is told each stage."""
+    progress = progress or (lambda stage: None)
+    progress("reading the ramps")
     ramps = load(ramp_files, RAMP_COLUMNS)
     rates = [RampRate.of(m) for m in ramps]
     for r in rates:
         check_ramp_rate(r, lag_modelled=bool(step_files) and is_uniform(r.m))
     cat = {c: np.concatenate([m[c] for m in ramps]) for c in ("u_wg", "p_ac", "p_bc", "p_wg")}
     src = ", ".join(sorted({str(Path(m.source).name) for m in ramps}))
+    progress("eq. 4 on the ramps")
     eq4 = fit_eq4(cat["u_wg"], cat["p_ac"], cat["p_bc"], cat["p_wg"], src)
+    progress("eqs. 1-3 per speed")
     st = fit_static(ramps, float(base["n_p0_lo"]), float(base["n_p0_hi"]))
     act = Actuator.from_json(base)
     act.u_min, act.u_max, act.kappa = eq4.u_min, eq4.u_max, eq4.kappa
@@ -803,7 +812,9 @@ def identify(
                 steps, dict(params, **{k: static[k] for k in keys}), Path(fmu)
             )
 
+        progress("eq. 6 on the steps" + ("" if by_position else " (through the FMU)"))
         dyn = fit_eq6()
+        progress("eqs. 1-3 with the lag of eq. 6")
         # refine: eqs. 1-3 on the ramps with the identified eq. 6 applied (the ramp's
         # lead/lag is then modelled, not a bias), then eq. 6 again on the refined chain
         st = fit_static_global(
@@ -816,6 +827,7 @@ def identify(
         )
         act.k_wg, act.p0_ref, act.p0_slope, act.amp_a = st.k, st.p0_ref, st.p0_slope, st.amp
         if by_position:  # (the boost fit runs the FMU: once is enough)
+            progress("eq. 6 on the refined chain")
             dyn = fit_eq6()
         act.beta_wg, act.t_wg = dyn.beta, dyn.t_const
         keys += ["beta_wg", "t_wg"]
@@ -1088,13 +1100,16 @@ def run(
     plot_dir: Path | None = None,
     base_path: Path | None = None,
     fmu: Path | None = None,
+    progress=None,
 ) -> Identification:
-    """The command: identify, write PARAMS.json and PARAMS.report.txt (and plots)."""
+    """The command: identify, write PARAMS.json and PARAMS.report.txt (and plots);
+    ``progress(stage)`` is told each stage."""
+    progress = progress or (lambda stage: None)
     base_path = base_path or repo_baseline()
     if base_path is None or not Path(base_path).is_file():
         raise DataError(f"starting parameter set not found ({base_path}); give --base FILE.json")
     base = json.loads(Path(base_path).read_text())
-    r = identify(ramps, steps, base, fmu)
+    r = identify(ramps, steps, base, fmu, progress)
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(r.params, indent=2) + "\n")
@@ -1102,5 +1117,6 @@ def run(
     out.with_suffix(".report.txt").write_text(text)
     out.with_suffix(".fit.json").write_text(json.dumps(fit_summary(r), indent=2) + "\n")
     if plot_dir is not None:
+        progress("plots")
         plot(r, load(ramps, RAMP_COLUMNS), Path(plot_dir))
     return r

@@ -28,14 +28,14 @@ def result(pid, fig, paper, ours, checks, metrics, plot, note=""):
     }
 
 
-def _clean(x):
+def json_safe(x):
     """JSON-safe copy: numpy -> Python, NaN/inf -> None, tuple keys -> strings."""
     if isinstance(x, dict):
-        return {str(k): _clean(v) for k, v in x.items()}
+        return {str(k): json_safe(v) for k, v in x.items()}
     if isinstance(x, (list, tuple)):
-        return [_clean(v) for v in x]
+        return [json_safe(v) for v in x]
     if isinstance(x, np.ndarray):
-        return _clean(x.tolist())
+        return json_safe(x.tolist())
     if isinstance(x, (np.bool_, bool)):
         return bool(x)
     if isinstance(x, (np.integer,)):
@@ -143,5 +143,5 @@ def write_report(
         payload["calibration"] = calibration
     if grid:
         payload["grid"] = grid["summary"]
-    js.write_text(json.dumps(_clean(payload), indent=1))
+    js.write_text(json.dumps(json_safe(payload), indent=1))
     return md, js

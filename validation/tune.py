@@ -445,6 +445,7 @@ def calibrate_tables(
     params=None,
     design=None,
     progress=None,
+    tick=None,
     tune=True,
     sched_speeds=GRID_SPEEDS,
     **overrides,
@@ -476,6 +477,8 @@ def calibrate_tables(
         rows.append(dict(speed=f.speed, **summ))
         if progress:
             progress(f"{f.speed:.0f} rpm: λ = {lam:g} s, g = {g:g}, τ_ref = {tau:g} s {summ}")
+        if tick:
+            tick(f"{f.speed:.0f} rpm tuned")
     src = {
         "fmu_guid": runner.guid,
         "fmu_sha256_16": runner.digest,
