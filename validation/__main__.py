@@ -58,6 +58,9 @@ from .report import json_safe, write_report
 from .synth import generate
 from .tune import calibrate_tables
 
+#: The command run when the first argument names none (its options may follow).
+DEFAULT_COMMAND = "all"
+
 #: The README's picture in the output folder (scripts/main.sh copies it to docs/images/).
 PICTURE = "closed-loop-step.png"
 
@@ -496,6 +499,7 @@ def _add_identification_parsers(sub, common):
         parents=[common],
         help="synthetic actuator bench data from the FMU with known parameters",
     )
+    pg.set_defaults(run=cmd_synth)
     pg.add_argument("--out", required=True, help="output directory")
     pg.add_argument(
         "--noise",
@@ -510,6 +514,7 @@ def _add_identification_parsers(sub, common):
         parents=[common],
         help="identify the actuator (eqs. 1-6) from bench data -> parameter JSON",
     )
+    pi.set_defaults(run=cmd_identify)
     pi.add_argument(
         "--ramps", nargs="+", required=True, help="CSV files with the WOT duty-cycle ramps"
     )
@@ -529,7 +534,9 @@ def build_parser():
     common.add_argument("--no-cache", action="store_true", help="ignore the design cache")
     p = argparse.ArgumentParser(prog="python -m validation", description=__doc__.split("\n\n")[0])
     sub = p.add_subparsers(dest="cmd")
+    p.commands = sub.choices  # name -> parser, filled below: the one list of the commands
     pa = sub.add_parser("all", parents=[common], help="run P1-P14 (default)")
+    pa.set_defaults(run=cmd_all)
     pa.add_argument("--only", nargs="*", help="experiment ids, e.g. P3 P10")
     pa.add_argument("--out", default=str(OUT_DIR))
     pa.add_argument(
@@ -543,6 +550,7 @@ def build_parser():
         help="λ [s] of the nominal controller, or 'calibrated' (default: per speed)",
     )
     ps = sub.add_parser("step", parents=[common], help="one closed-loop reference step")
+    ps.set_defaults(run=cmd_step)
     ps.add_argument("--speed", type=float, required=True, help="engine speed [rpm]")
     ps.add_argument("--from", dest="r0", type=float, required=True, help="initial reference [kPa]")
     ps.add_argument("--to", dest="r1", type=float, required=True, help="final reference [kPa]")
@@ -575,6 +583,7 @@ def build_parser():
     pc = sub.add_parser(
         "calibrate", parents=[common], help="choose λ(N) per speed, verify on the step grid"
     )
+    pc.set_defaults(run=cmd_calibrate)
     pc.add_argument("--speeds", type=float, nargs="*")
     pc.add_argument("--params", choices=("baseline", "big_turbo"), default="baseline")
     pc.add_argument("--max-overshoot", type=float, default=5.0)
@@ -601,6 +610,7 @@ def build_parser():
         parents=[common],
         help="linear model A, B, C, D at a steady state, checked against the FMU",
     )
+    pl.set_defaults(run=cmd_linearize)
     pl.add_argument("--speed", type=float, required=True, help="engine speed [rpm]")
     pl.add_argument("--u-wg", dest="u_wg", type=float, required=True, help="duty cycle [%%]")
     pl.add_argument("--throttle", type=float, default=100.0, help="throttle [%%] (default 100)")
@@ -618,6 +628,7 @@ def build_parser():
     pk = sub.add_parser(
         "container", help="BoostLoop.ssp -> one container FMU (fmu-manipulation-toolbox)"
     )
+    pk.set_defaults(run=cmd_container)
     pk.add_argument("--ssp", help="the system (default target/fmu/BoostLoop.ssp)")
     pk.add_argument("--out", help="the container FMU (default target/fmu/BoostLoop.fmu)")
     return p
@@ -637,6 +648,7 @@ def cmd_container(a):
 
 def add_grid_parser(sub, common):
     pg = sub.add_parser("grid", parents=[common], help="step grid of both controllers through dask")
+    pg.set_defaults(run=cmd_grid)
     pg.add_argument(
         "--speeds", type=float, nargs="*", help="speeds [rpm] (default 2000-5500 every 250)"
     )
@@ -660,43 +672,11 @@ def add_grid_parser(sub, common):
 def main(argv=None):
     argv = list(sys.argv[1:] if argv is None else argv)
     p = build_parser()
-    if any(x in ("-h", "--help") for x in argv[:1]):
-        p.parse_args(argv)
-    cmd = next(
-        (
-            x
-            for x in argv
-            if x
-            in (
-                "all",
-                "step",
-                "calibrate",
-                "grid",
-                "synth-data",
-                "identify",
-                "container",
-                "linearize",
-            )
-        ),
-        None,
-    )
-    if cmd is None:
-        argv = ["all"] + argv  # default sub-command
-    else:
-        argv.remove(cmd)
-        argv = [cmd] + argv
+    if not (argv and (argv[0] in p.commands or argv[0] in ("-h", "--help"))):
+        argv = [DEFAULT_COMMAND] + argv
     a = p.parse_args(argv)
     try:
-        return {
-            "all": cmd_all,
-            "step": cmd_step,
-            "calibrate": cmd_calibrate,
-            "grid": cmd_grid,
-            "synth-data": cmd_synth,
-            "identify": cmd_identify,
-            "container": cmd_container,
-            "linearize": cmd_linearize,
-        }[a.cmd](a)
+        return a.run(a)
     except (FmuMissing, OutsideEnvelope, NoAuthority, DataError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
