@@ -43,13 +43,13 @@ reference grid (10/20/30 kPa, up and down) is then run, and failing steps are fe
 back into the choice.
 
 Every piece also works without an FMU: :class:`~validation.feedforward.FeedforwardMap`
-from your own stationary measurements, :func:`~validation.identification.fit_step`
+from your own stationary measurements, :func:`~validation.step_model.fit_step`
 on a logged step, :func:`~validation.imc.imc_gains` / :class:`~validation.imc.GainSchedule`,
 and :class:`~validation.pid.BoostPID` (``update(r, y, speed) -> u``) in your own loop.
 Designs are cached in ``validation/out/cache`` keyed by the FMU's GUID, file digest and parameters.
 
 Modules: :mod:`~validation.fmu` (runner), :mod:`~validation.feedforward`,
-:mod:`~validation.identification`, :mod:`~validation.imc`, :mod:`~validation.pid`,
+:mod:`~validation.step_model`, :mod:`~validation.imc`, :mod:`~validation.pid`,
 :mod:`~validation.loop` (closed loop and step metrics), :mod:`~validation.design`
 (the chain + cache), :mod:`~validation.calibrate`, :mod:`~validation.experiments`
 (P1-P14), :mod:`~validation.plots`, :mod:`~validation.report`; actuator
@@ -60,7 +60,7 @@ identification from bench data: :mod:`~validation.actuator`, :mod:`~validation.i
 __all__ = [
     "fmu",
     "feedforward",
-    "identification",
+    "step_model",
     "imc",
     "pid",
     "loop",

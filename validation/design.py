@@ -25,9 +25,9 @@ from .feedforward import (
     stationary_grid,
 )
 from .fmu import speed_envelope
-from .identification import StepFit, identify
 from .imc import DEFAULT_LAMBDA, GainSchedule
 from .pid import BoostPID
+from .step_model import StepFit, identify_step_model
 
 OUT_DIR = Path(__file__).resolve().parent / "out"
 CACHE_VERSION = 3
@@ -215,7 +215,7 @@ class Design:
                     f"{lo:.1f}-{hi:.1f} kPa over u_wg 0-100 %"
                 )
             u0, u1 = ident_step_duties(self.feedforward, speed)
-            fit, _ = identify(self.runner, speed, u0, u1, params=self.params)
+            fit, _ = identify_step_model(self.runner, speed, u0, u1, params=self.params)
             self._fits[speed] = fit
             self.save()
         return self._fits[speed]

@@ -29,13 +29,13 @@ from .controller_fmu import TwoDofController
 from .cosim import experiment as cosim_experiment
 from .design import OUT_DIR, Design, ident_step_duties
 from .feedforward import FeedforwardWarning
-from .identification import fit_step, identify, step_characteristics, step_experiment
 from .imc import Gains, GainSchedule, imc_gains
 from .linearize import check, linearize
 from .loop import run_closed_loop, run_step, step_metrics
 from .pid import BoostPID
 from .plots import LABELS, figure, trace_panels
 from .report import result
+from .step_model import fit_step, identify_step_model, step_characteristics, step_experiment
 from .synth import actuator_of
 
 NOMINAL_LAMBDA = "calibrated"
@@ -473,7 +473,7 @@ def p6(ctx):
         paper_fits.append(pf)
     for i, n in enumerate(shown):
         u0, u1 = ident_step_duties(d.feedforward, n)
-        f, tr = identify(ctx.runner, n, u0, u1)
+        f, tr = identify_step_model(ctx.runner, n, u0, u1)
         k0 = 50
         tt = tr.t[k0:] - tr.t[k0]
         lines.append(

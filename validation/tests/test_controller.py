@@ -11,10 +11,15 @@ import pytest
 from validation.design import Design
 from validation.experiments import _d_filter_gain, small_opening
 from validation.feedforward import FeedforwardMap, FeedforwardWarning
-from validation.identification import fit_step, identify, unit_step_response, zeta_from_overshoot
 from validation.imc import Gains, GainSchedule, imc_gains
 from validation.loop import run_step, step_metrics
 from validation.pid import BoostPID
+from validation.step_model import (
+    fit_step,
+    identify_step_model,
+    unit_step_response,
+    zeta_from_overshoot,
+)
 from validation.tests.synthetic import SyntheticRunner
 
 
@@ -33,7 +38,7 @@ def test_identification_recovers_second_order(K, zeta, T, method):
 
 def test_identification_on_synthetic_plant_steps():
     r = SyntheticRunner(zeta=0.55, T=0.25)
-    f, tr = identify(r, 2500.0, 30.0, 40.0, t_post=8.0)
+    f, tr = identify_step_model(r, 2500.0, 30.0, 40.0, t_post=8.0)
     # the synthetic plant is 2nd order around a piecewise-linear static map
     assert f.K == pytest.approx((176.5 - 162.7) / 10.0, rel=0.02)
     assert f.zeta == pytest.approx(0.55, rel=0.02)

@@ -145,7 +145,7 @@ def step_experiment(
     )
 
 
-def identify(
+def identify_step_model(
     runner, speed, u0, u1, t_pre=0.5, t_post=5.0, dt=0.01, params=None, method="lsq", signal="p_ac"
 ):
     """Step the FMU open loop and fit eq. 7 to ``signal``; returns (StepFit, Trace)."""
