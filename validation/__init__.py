@@ -23,7 +23,7 @@ of its start inputs (otherwise run it to steady state in
 
     from validation.fmu import FmuRunner
     from validation.design import Design
-    from validation.calibrate import calibrate
+    from validation.lambda_schedule import calibrate
     from validation.loop import run_step
 
     runner = FmuRunner("MyEngine.fmu")
@@ -51,7 +51,7 @@ Designs are cached in ``validation/out/cache`` keyed by the FMU's GUID, file dig
 Modules: :mod:`~validation.fmu` (runner), :mod:`~validation.feedforward`,
 :mod:`~validation.step_model`, :mod:`~validation.imc`, :mod:`~validation.pid`,
 :mod:`~validation.loop` (closed loop and step metrics), :mod:`~validation.design`
-(the chain + cache), :mod:`~validation.calibrate`, :mod:`~validation.experiments`
+(the chain + cache), :mod:`~validation.lambda_schedule`, :mod:`~validation.experiments`
 (P1-P14), :mod:`~validation.plots`, :mod:`~validation.report`; actuator
 identification from bench data: :mod:`~validation.actuator`, :mod:`~validation.identify`,
 :mod:`~validation.synth`.
@@ -65,9 +65,9 @@ __all__ = [
     "pid",
     "loop",
     "design",
-    "calibrate",
+    "lambda_schedule",
     "controller_fmu",
-    "tune",
+    "tables_calibration",
     "grid",
     "experiments",
     "plots",

@@ -42,7 +42,6 @@ import time
 import warnings
 from pathlib import Path
 
-from .calibrate import CAL_SPEEDS, calibrate, choose_pair
 from .controller_fmu import DEFAULT_TABLES, TwoDofController, save_tables, write_controller_fmu
 from .cosim import SystemMissing, build_container
 from .design import MIN_AUTHORITY, OUT_DIR, Design, NoAuthority, OutsideEnvelope, check_speed
@@ -50,13 +49,14 @@ from .experiments import EXPERIMENTS, Context, closed_loop_picture, run_all
 from .fmu import FmuMissing, FmuRunner, default_fmu_path, repo_root, speed_envelope
 from .grid import GRID_SPEEDS, heatmap, run_grid, steady_duty, summary, summary_markdown
 from .identify import DataError, run
+from .lambda_schedule import CAL_SPEEDS, calibrate, choose_pair
 from .linearize import bode_plot, check, linearize
 from .loop import run_step
 from .plots import figure, trace_panels
 from .progress import Progress, wanted
 from .report import json_safe, write_report
 from .synth import generate
-from .tune import calibrate_tables
+from .tables_calibration import calibrate_tables
 
 #: The command run when the first argument names none (its options may follow).
 DEFAULT_COMMAND = "all"
@@ -124,7 +124,7 @@ def cmd_all(a):
         "FMU sha256[:16]": runner.digest,
         "nominal λ": (
             "per speed, chosen like the paper's design target: the smallest λ with "
-            "≤ 5 kPa overshoot and ≤ 1 oscillation on a 30 kPa step (calibrate.choose_lambda), "
+            "≤ 5 kPa overshoot and ≤ 1 oscillation on a 30 kPa step (lambda_schedule.choose_lambda), "
             "or, where no λ of 0.25-8 s meets it, the λ with the least overshoot"
             if ctx.nominal_lambda == "calibrated"
             else f"{ctx.nominal_lambda} s at every speed"

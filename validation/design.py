@@ -249,7 +249,7 @@ class Design:
         return lambda n: float(np.interp(n, s, v))
 
     def calibrated_lambda(self):
-        """Callable speed -> lambda [s] from :func:`~validation.calibrate.calibrate`, or None."""
+        """Callable speed -> lambda [s] from :func:`~validation.lambda_schedule.calibrate`, or None."""
         return self._calibrated("lambda")
 
     def calibrated_ff_tau(self):

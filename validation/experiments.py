@@ -9,7 +9,7 @@ experiments use :func:`validation.loop.run_step`; all plots use
 
 Nominal controller: the paper's way of tuning, i.e. lambda chosen per speed so
 that a 30 kPa step overshoots at most 5 kPa with the fastest rise
-(:func:`validation.calibrate.choose_lambda`; the paper's design target), with the
+(:func:`validation.lambda_schedule.choose_lambda`; the paper's design target), with the
 gain schedule identified on the FMU. ``Context(nominal_lambda=2.0)`` uses the
 paper's starting point lambda = 2 s instead.
 """
@@ -24,12 +24,12 @@ from pathlib import Path
 import numpy as np
 
 from .actuator import small_opening
-from .calibrate import choose_lambda
 from .controller_fmu import TwoDofController
 from .cosim import experiment as cosim_experiment
 from .design import OUT_DIR, Design, ident_step_duties
 from .feedforward import FeedforwardWarning
 from .imc import Gains, GainSchedule, imc_gains
+from .lambda_schedule import choose_lambda
 from .linearize import check, linearize
 from .loop import run_closed_loop, run_step, step_metrics
 from .pid import BoostPID
@@ -91,7 +91,7 @@ class Context:
         )
 
     def best_lambda(self, design, speed):
-        """lambda [s] chosen by :func:`~validation.calibrate.choose_lambda` (cached)."""
+        """lambda [s] chosen by :func:`~validation.lambda_schedule.choose_lambda` (cached)."""
         key = f"lambda@{float(speed):g}"
         if key not in design.extra:
             lam, met, _, ok = choose_lambda(design, speed)

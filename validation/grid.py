@@ -1,14 +1,14 @@
 """The step grid of the boost controllers, run in parallel through dask.distributed.
 
 Grid: WOT, 2000-5500 rpm every 250 rpm; reference levels every 10 kPa inside
-:func:`validation.tune.reference_band` (150-200 kPa and the reachable range;
+:func:`validation.tables_calibration.reference_band` (150-200 kPa and the reachable range;
 the whole reachable range near 2000 rpm, with levels every 5 kPa), plus the
 band's ends; every step of 10-40 kPa between two levels, up and down. Each
 step runs 1 s before and 6 s after the reference step.
 
 Both controllers run the same grid: ``new`` (BoostController.fmu on the tables JSON,
 :class:`validation.controller_fmu.TwoDofController`) and ``paper`` (today's baseline: :class:`validation.pid.BoostPID`
-with the calibrated lambda(N), tau_f(N) of :mod:`validation.calibrate`).
+with the calibrated lambda(N), tau_f(N) of :mod:`validation.lambda_schedule`).
 
 Robustness rows (both controllers, 2500-5500 rpm every 500 rpm, steps 150->180,
 170->200, 200->170, 180->150 where reachable): the feedforward 10 % high / low at
@@ -18,7 +18,7 @@ the target (right at the start, as in P12); tuned on ``baseline`` and run on the
 the true p_ac; the standard deviation of u_wg over the last 3 s is reported).
 
 Noise rows (both controllers, every grid speed): steady references at the ends and
-the middle of the reference band (:func:`validation.tune.noise_refs`), white noise of
+the middle of the reference band (:func:`validation.tables_calibration.noise_refs`), white noise of
 0.5 kPa (``noise_steady``) and 1 kPa (``noise_1kpa``) on the measured p_ac, 8 s; the
 standard deviations of u_wg and of the true p_ac over the last 5 s.
 
@@ -55,10 +55,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .calibrate import calibrate
 from .controller_fmu import TwoDofController, controller_fmu, default_controller_fmu, load_tables
 from .design import Design
 from .fmu import FmuRunner
+from .lambda_schedule import calibrate
 from .loop import run_step
 from .plots import plt
 from .progress import Progress

@@ -35,7 +35,7 @@ class BoostPID:
     anti_windup : conditional integration on (True) or plain integration (False).
     ff_tau : time constant [s] of a first-order low-pass on the feedforward (a number
         or a callable speed -> tau); 0 = the paper's unfiltered feedforward. Not in the
-        paper: :mod:`validation.calibrate` uses it where lambda alone cannot keep the
+        paper: :mod:`validation.lambda_schedule` uses it where lambda alone cannot keep the
         overshoot of an underdamped plant below the target.
     """
 

@@ -1,5 +1,5 @@
 """The step grid's operating points and targets, shared by the grid (:mod:`validation.grid`)
-and the tuning of the two-degree-of-freedom controller (:mod:`validation.tune`): the
+and the tuning of the two-degree-of-freedom controller (:mod:`validation.tables_calibration`): the
 speeds, the reference band and its steps, the noise rows, the physical limits of any
 controller (:func:`steady_duty`, :func:`full_effort_time`) and the targets per row
 (:func:`targets`; the grid's module docstring states them)."""
@@ -34,7 +34,7 @@ def noise_limits(speed, sigma=NOISE_KPA):
     return (0.75 if speed >= SPOOL_LIMITED_BELOW else 2.0) * sigma / NOISE_KPA, sigma
 
 
-#: Time to +-1 kPa of the nominal target at 2500-5500 rpm [s] (also the tuning's, tune.py).
+#: Time to +-1 kPa of the nominal target at 2500-5500 rpm [s] (also the tuning's, tables_calibration.py).
 NOMINAL_T1_S = 1.2
 
 #: Length of a steady noise run [s] and the tail its statistics use [s].

@@ -6,8 +6,8 @@ import warnings
 
 import pytest
 
-from validation.calibrate import acceptable, calibrate, choose_lambda, design_step, step_grid
 from validation.design import Design
+from validation.lambda_schedule import acceptable, calibrate, choose_lambda, design_step, step_grid
 
 
 @pytest.fixture(scope="module")

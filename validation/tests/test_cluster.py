@@ -250,9 +250,9 @@ def cluster(site, tmp_path_factory, fmu_path):
 def paper_design(fmu_path):
     """The paper controller's design calibrated at 4000 rpm only (a private one: no disk
     cache read or written; ~3 s)."""
-    from validation.calibrate import calibrate
     from validation.design import Design
     from validation.fmu import FmuRunner
+    from validation.lambda_schedule import calibrate
 
     runner = FmuRunner(fmu_path)
     d = Design(runner, speeds=SPEEDS, cache=False)

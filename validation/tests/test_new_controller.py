@@ -18,7 +18,7 @@ from validation.step_targets import NOMINAL_T1_S, ROBUST_STEPS, SPOOL_LIMITED_BE
 
 
 def test_feedforward_accurate_to_half_a_kpa_between_rows(runner):
-    from validation.tune import ff_errors
+    from validation.tables_calibration import ff_errors
 
     c = TwoDofController()
     for n in (2031.25, 2140.0, 2210.0, 2400.0, 2625.0, 3125.0, 4375.0, 5375.0):
@@ -184,7 +184,7 @@ def test_step_new_prints_the_new_fields(capsys, fmu_path):
     )
 
 
-# -- the seat duties (validation.tune) -------------------------------------------
+# -- the seat duties (validation.tables_calibration) -------------------------------------------
 
 
 def _actuator(kappa: float):
@@ -209,7 +209,7 @@ def test_seat_duty_by_hand():
     """p_seat = p0 - A/k = 130 - 1/0.1 = 120 kPa; at p_ac = 160, p_bc = 100 kPa eq. 4 needs
     the shape value (160 - 120)/(160 - 100) = 2/3: s = 2/3 for kappa = 0 (u = 63.33 %),
     1.5 s - 0.5 s^2 = 2/3, s = (3 - sqrt(9 - 16/3))/2 for kappa = 0.5."""
-    from validation.tune import seat_duty
+    from validation.tables_calibration import seat_duty
 
     assert seat_duty(_actuator(0.0), 160.0, 100.0, 3000.0) == pytest.approx(10.0 + 80.0 * 2 / 3)
     s = (3.0 - math.sqrt(9.0 - 16.0 / 3.0)) / 2.0
@@ -221,7 +221,7 @@ def test_seat_duty_by_hand():
 def test_seat_duty_is_where_the_static_position_reaches_zero():
     """Invariant with the actuator chain (eqs. 4, 1, 2-3): x_s = 0 at the seat duty and
     > 0 just below it."""
-    from validation.tune import seat_duty
+    from validation.tables_calibration import seat_duty
 
     act = _actuator(0.5)
     for p_ac, p_bc in ((150.0, 98.0), (180.0, 95.0), (240.0, 90.0)):
@@ -236,7 +236,7 @@ def test_seat_rows_meet_the_feedforward_at_p_high(runner):
     feedforward's 0.5 % duty grid."""
     import numpy as np
 
-    from validation.tune import ff_row
+    from validation.tables_calibration import ff_row
 
     for params, n in (
         (None, 2000.0),
@@ -261,7 +261,7 @@ def test_tune_speed_reproduces_the_shipped_choice(runner):
     its steps (the larger lambda, quieter, misses one); at 2500 rpm the shipped lambda is
     larger (the noise target: the engine's gain is small there) and the integral factor > 1."""
     from validation.design import Design
-    from validation.tune import tune_speed
+    from validation.tables_calibration import tune_speed
 
     shipped = TwoDofController().tables["schedule"]
     j = shipped["speeds_rpm"].index(4000.0)
@@ -287,7 +287,7 @@ def test_tune_speed_reproduces_the_shipped_choice(runner):
 def test_noise_rows_meet_the_limits(fmu_path):
     """The steady noise rows of the grid at 2000, 2500 and 4500 rpm (both noise levels)."""
     from validation import grid
-    from validation.tune import noise_refs
+    from validation.tables_calibration import noise_refs
 
     c = TwoDofController()
     for n in (2000.0, 2500.0, 4500.0):
