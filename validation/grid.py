@@ -217,65 +217,31 @@ def tasks(fmu, tables_path, speeds=GRID_SPEEDS, controllers=("new", "paper"), ro
     probe = TwoDofController(load_tables(tables_path), controller_fmu(controller_fmu_beside(fmu)))
     big = None
     out = []
+
+    def task(kind, case, speed, r0, r1):
+        return dict(
+            fmu=fmu, tables=tables_path, controller=kind, case=case, speed=speed, r0=r0, r1=r1
+        )
+
     for kind in controllers:
         for n in speeds:
             for a, b in grid_steps(probe, n):
-                out.append(
-                    dict(
-                        fmu=fmu,
-                        tables=tables_path,
-                        controller=kind,
-                        case="nominal",
-                        speed=n,
-                        r0=a,
-                        r1=b,
-                    )
-                )
+                out.append(task(kind, "nominal", n, a, b))
         if not robust:
             continue
         for n in speeds:
             for p in noise_refs(probe, n):
                 for case in NOISE_CASES:
-                    out.append(
-                        dict(
-                            fmu=fmu,
-                            tables=tables_path,
-                            controller=kind,
-                            case=case,
-                            speed=n,
-                            r0=p,
-                            r1=p,
-                        )
-                    )
+                    out.append(task(kind, case, n, p, p))
         for n in [s for s in ROBUST_SPEEDS if s in speeds or len(speeds) > 3]:
             for a, b in robust_steps(probe, n):
                 for case in ("ff+10%", "ff-10%", "noise"):
-                    out.append(
-                        dict(
-                            fmu=fmu,
-                            tables=tables_path,
-                            controller=kind,
-                            case=case,
-                            speed=n,
-                            r0=a,
-                            r1=b,
-                        )
-                    )
+                    out.append(task(kind, case, n, a, b))
                 if big is None:
                     big = _big_ranges(fmu)
                 lo, hi = np.interp(n, big[0], big[1]), np.interp(n, big[0], big[2])
                 if lo + 1.0 <= min(a, b) and max(a, b) <= hi - 3.0:
-                    out.append(
-                        dict(
-                            fmu=fmu,
-                            tables=tables_path,
-                            controller=kind,
-                            case="big_turbo",
-                            speed=n,
-                            r0=a,
-                            r1=b,
-                        )
-                    )
+                    out.append(task(kind, "big_turbo", n, a, b))
     return out
 
 
