@@ -46,7 +46,7 @@ from .controller_fmu import DEFAULT_TABLES, TwoDofController, save_tables, write
 from .cosim import SystemMissing, build_container
 from .design import MIN_AUTHORITY, OUT_DIR, Design, NoAuthority, OutsideEnvelope, check_speed
 from .experiments import EXPERIMENTS, Context, closed_loop_picture, run_all
-from .fmu import FmuMissing, FmuRunner, default_fmu_path, repo_root, speed_envelope
+from .fmu import BIG_TURBO, FmuMissing, FmuRunner, default_fmu_path, repo_root, speed_envelope
 from .grid import GRID_SPEEDS, heatmap, run_grid, steady_duty, summary, summary_markdown
 from .identify import DataError, run
 from .lambda_schedule import CAL_SPEEDS, calibrate, choose_pair
@@ -67,6 +67,13 @@ PICTURE = "closed-loop-step.png"
 
 def _runner(path):
     return FmuRunner(path or default_fmu_path())
+
+
+def _plant(a, base=None):
+    """The runner of the engine FMU ``--params`` names: ``--fmu``'s (``baseline``) or the
+    FMU of that set beside it (:meth:`~validation.fmu.FmuRunner.sibling`)."""
+    base = base or _runner(a.fmu)
+    return base if a.params == "baseline" else base.sibling(a.params)
 
 
 def _cal_line(r):
@@ -161,11 +168,12 @@ def cmd_step_new(a):
         a.tables or DEFAULT_TABLES, ff_error=a.ff_error, ff_error_band=(a.r0, a.r1)
     )
     _no_authority_new(a.speed, ctl)
-    runner = _runner(a.fmu)
-    params = {} if a.params == "baseline" else {"parameter_set": a.params}
+    runner = _plant(a)
     u_init = None
-    if params:  # the tables are the baseline's: start at the plant's own steady state
-        u_init = steady_duty(runner, a.speed, a.r0, params)
+    if (
+        a.params != "baseline"
+    ):  # the tables are the baseline's: start at the plant's own steady state
+        u_init = steady_duty(runner, a.speed, a.r0)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         met, tr = run_step(
@@ -176,7 +184,6 @@ def cmd_step_new(a):
             a.r1,
             t_pre=1.0,
             t_post=a.t_post,
-            params=params,
             u_init=u_init,
         )
     Kp, Ki, Kd, tau = ctl.gains_at(a.speed)
@@ -243,9 +250,8 @@ def cmd_step(a):
     if a.controller == "new":
         return cmd_step_new(a)
     check_speed(a.speed, speed_envelope(a.fmu))
-    runner = _runner(a.fmu)
-    params = {} if a.params == "baseline" else {"parameter_set": a.params}
-    design = Design(runner, params, cache=not a.no_cache)
+    runner = _plant(a)
+    design = Design(runner, cache=not a.no_cache)
     if design.feedforward.authority(a.speed) < MIN_AUTHORITY:
         lo, hi = design.feedforward.boost_range(a.speed)
         raise NoAuthority(
@@ -277,9 +283,7 @@ def cmd_step(a):
             ff_tau=ff_tau,
         )
         lo, hi = design.feedforward.boost_range(a.speed)
-        met, tr = run_step(
-            runner, ctl, a.speed, a.r0, a.r1, t_pre=1.0, t_post=a.t_post, params=params
-        )
+        met, tr = run_step(runner, ctl, a.speed, a.r0, a.r1, t_pre=1.0, t_post=a.t_post)
     g = ctl.gains_at(a.speed)
     out = dict(met)
     out.update(
@@ -312,8 +316,10 @@ def cmd_step(a):
 def cmd_calibrate_new(a):
     """``calibrate`` (new controller): every table from the FMU -> one JSON file."""
 
-    runner = _runner(a.fmu)
-    params = {} if a.params == "baseline" else {"parameter_set": a.params}
+    base = _runner(a.fmu)
+    runner = _plant(a, base)
+    # the big_turbo robustness cases of the baseline's tables (tuned on big_turbo: none)
+    big_turbo = base.sibling(BIG_TURBO) if runner is base else None
     t0 = time.time()
     bar = Progress("calibrate", len(GRID_SPEEDS), enabled=wanted())
 
@@ -322,7 +328,7 @@ def cmd_calibrate_new(a):
         print(line)
         bar.show()
 
-    tables = calibrate_tables(runner, params, progress=say, tick=bar.advance)
+    tables = calibrate_tables(runner, big_turbo=big_turbo, progress=say, tick=bar.advance)
     bar.close()
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -382,9 +388,8 @@ def cmd_calibrate(a):
     if a.controller == "new":
         return cmd_calibrate_new(a)
 
-    runner = _runner(a.fmu)
-    params = {} if a.params == "baseline" else {"parameter_set": a.params}
-    design = Design(runner, params, cache=not a.no_cache)
+    runner = _plant(a)
+    design = Design(runner, cache=not a.no_cache)
     speeds = a.speeds or CAL_SPEEDS
     for s in speeds:
         check_speed(s, speed_envelope(a.fmu))

@@ -68,12 +68,13 @@ def ident_step_duties(ffmap: FeedforwardMap, speed: float, band=IDENT_BAND):
 
 
 class Design:
-    """Feedforward, identification and gain schedule of one FMU + parameter set.
+    """Feedforward, identification and gain schedule of one FMU (+ parameters).
 
     Parameters
     ----------
-    runner : :class:`~validation.fmu.FmuRunner`.
-    params : FMU parameters for every run (e.g. ``{"parameter_set": "big_turbo"}``).
+    runner : :class:`~validation.fmu.FmuRunner` of the engine FMU (e.g.
+        ``runner.sibling("big_turbo")`` for the bigger turbo).
+    params : FMU parameters for every run (e.g. ``{"position_dynamics": False}``).
     speeds : speed grid [rpm] for the map and the identification.
     cache : use the JSON cache in ``validation/out/cache`` (True) or not.
     """

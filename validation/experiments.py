@@ -28,6 +28,7 @@ from .controller_fmu import TwoDofController
 from .cosim import experiment as cosim_experiment
 from .design import OUT_DIR, Design, ident_step_duties
 from .feedforward import FeedforwardWarning
+from .fmu import BIG_TURBO
 from .imc import Gains, GainSchedule, imc_gains
 from .lambda_schedule import choose_lambda
 from .linearize import check, linearize
@@ -39,7 +40,6 @@ from .step_model import fit_step, identify_step_model, step_characteristics, ste
 from .synth import actuator_of
 
 NOMINAL_LAMBDA = "calibrated"
-BIG = {"parameter_set": "big_turbo"}
 NO_DYN = {"position_dynamics": False}
 
 
@@ -67,7 +67,9 @@ class Context:
     @property
     def big(self) -> Design:
         if self._big is None:
-            self._big = Design(self.runner, BIG, speeds=(2500.0, 3500.0, 4500.0), cache=self.cache)
+            self._big = Design(
+                self.runner.sibling(BIG_TURBO), speeds=(2500.0, 3500.0, 4500.0), cache=self.cache
+            )
         return self._big
 
     def lam(self, design, speed) -> float:
@@ -107,7 +109,7 @@ class Context:
         c = self.controller(design, lam, ff_error, speed=speed, **kw)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", FeedforwardWarning)
-            return run_step(self.runner, c, speed, r0, r1, t_post=t_post, params=design.params)
+            return run_step(design.runner, c, speed, r0, r1, t_post=t_post, params=design.params)
 
     def plot(self, pid, title, panels, **kw):
         if not self.plots:
@@ -334,8 +336,8 @@ def p3(ctx):
     )
 
 
-def _open_step(ctx, speed, u0, u1, params=None, t_pre=0.5, t_post=4.0, dt=0.01):
-    tr = step_experiment(ctx.runner, speed, u0, u1, t_pre, t_post, dt, params)
+def _open_step(ctx, speed, u0, u1, params=None, t_pre=0.5, t_post=4.0, dt=0.01, runner=None):
+    tr = step_experiment(runner or ctx.runner, speed, u0, u1, t_pre, t_post, dt, params)
     k0 = int(round(t_pre / dt))
     return tr, k0
 
@@ -905,8 +907,8 @@ def p13(ctx, speed=3500.0):
     """Fig. 18: the bigger turbo: slower open loop; a smaller lambda keeps the loop fast."""
     t63 = {}
     ol = []
-    for name, params in (("baseline", {}), ("big_turbo", BIG)):
-        tr, k0 = _open_step(ctx, speed, 30.0, 44.0, params, t_post=6.0)
+    for name, runner in (("baseline", ctx.runner), (BIG_TURBO, ctx.runner.sibling(BIG_TURBO))):
+        tr, k0 = _open_step(ctx, speed, 30.0, 44.0, t_post=6.0, runner=runner)
         t63[name] = _over(tr, k0, "p_ac")[1]
         ol.append((f"{name}, open loop u 30->44 %", tr))
     big = ctx.big

@@ -43,6 +43,9 @@ OUTPUTS = (
 #: Outputs in Pa at the FMU boundary, in kPa everywhere in ``validation``.
 PRESSURES = ("p_ac", "p_wg", "p_bc", "p_ic", "p_im", "p_em")
 INPUTS = ("u_wg", "throttle", "speed")
+#: The shipped parameter set of the bigger turbo (P13, the grid's robustness row): its
+#: engine FMU is :meth:`FmuRunner.sibling` ``(BIG_TURBO)``.
+BIG_TURBO = "big_turbo"
 
 
 LOGS: dict = {}  # instance name -> list of (status, category, message)
@@ -209,20 +212,6 @@ class FmuRunner(RunnerBase):
     path : the .fmu file (default :func:`default_fmu_path`).
     """
 
-    #: What belongs to one loaded FMU (see :meth:`_use_set`).
-    _SLAVE_ATTRS = (
-        "md",
-        "vars",
-        "_unzip",
-        "instance_name",
-        "fmu",
-        "log",
-        "_out_vr",
-        "_in_vr",
-        "_initialised",
-        "_state_cache",
-    )
-
     def __init__(self, path: str | os.PathLike | None = None):
         self.path = Path(path) if path else default_fmu_path()
         if not self.path.is_file():
@@ -230,39 +219,27 @@ class FmuRunner(RunnerBase):
         self.digest = file_digest(self.path)
         self._load(self.path)
         self.guid = self.md.guid
-        self._active = "baseline"
-        self._slaves: dict = {}
+        self._siblings: dict[str, FmuRunner] = {}
         self.time = 0.0
         self.inputs = [0.0, 100.0, 2500.0]
         self.params: dict = {}
         self.n_steps = 0
 
-    def set_path(self, name: str) -> Path:
-        """The FMU of parameter set ``name``: one FMU per set (its start values are the
-        set's), ``<stem><Name>.fmu`` beside this one, e.g. ``WastegateEngineBigTurbo.fmu``
-        for ``big_turbo``; ``baseline`` is this FMU."""
-        if name == "baseline":
-            return self.path
+    def sibling_path(self, name: str) -> Path:
+        """The engine FMU of the shipped parameter set ``name`` beside this one: build-fmu
+        writes one FMU per set (its start values are the set's), ``<stem><Name>.fmu``, e.g.
+        ``WastegateEngineBigTurbo.fmu`` for ``big_turbo``."""
         camel = "".join(w[:1].upper() + w[1:] for w in name.split("_"))
         return self.path.with_name(f"{self.path.stem}{camel}.fmu")
 
-    def _use_set(self, name: str):
-        """Make the FMU of parameter set ``name`` the one that runs (loaded once)."""
-        if name == self._active:
-            return
-        self._slaves[self._active] = {a: getattr(self, a) for a in self._SLAVE_ATTRS}
-        if name in self._slaves:
-            for a, v in self._slaves.pop(name).items():
-                setattr(self, a, v)
-        else:
-            p = self.set_path(name)
+    def sibling(self, name: str) -> FmuRunner:
+        """A runner of :meth:`sibling_path` ``(name)``, loaded once and closed with this one."""
+        if name not in self._siblings:
+            p = self.sibling_path(name)
             if not p.is_file():
-                raise FmuMissing(
-                    f"parameter set {name!r}: {p} not found (build-fmu writes one "
-                    "FMU per shipped set)"
-                )
-            self._load(p)
-        self._active = name
+                raise FmuMissing(f"{p} not found (build-fmu writes one FMU per shipped set)")
+            self._siblings[name] = FmuRunner(p)
+        return self._siblings[name]
 
     def _load(self, path: Path):
         from fmpy import extract, read_model_description
@@ -325,13 +302,11 @@ class FmuRunner(RunnerBase):
         """Put the plant at the steady state of (u_wg, throttle, speed) at t = 0.
 
         ``params`` maps FMU parameter names to values (e.g.
-        ``{"parameter_set": "big_turbo", "position_dynamics": False}``); the
-        parameters not named take their start values. ``parameter_set`` is not an FMU
-        variable: it selects the FMU of that set (:meth:`set_path`). Returns :meth:`read`.
+        ``{"position_dynamics": False}``); the parameters not named take their start
+        values. Returns :meth:`read`.
         """
         params = dict(params or {})
         self.params = dict(params)
-        self._use_set(str(params.pop("parameter_set", "baseline")))
         key = (tuple(sorted(params.items())), float(u_wg), float(throttle), float(speed))
         self.inputs = [float(u_wg), float(throttle), float(speed)]
         if self._initialised and key in self._state_cache:
@@ -375,12 +350,9 @@ class FmuRunner(RunnerBase):
         return np.asarray(self.fmu.getReal(self._out_vr)) * self._scale
 
     def close(self):
-        for name in list(self._slaves):
-            self._close_active()
-            self._use_set(name)
-        self._close_active()
-
-    def _close_active(self):
+        for s in self._siblings.values():
+            s.close()
+        self._siblings.clear()
         try:
             for s in self._state_cache.values():
                 self.fmu.freeFMUstate(s)

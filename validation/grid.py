@@ -57,7 +57,7 @@ import numpy as np
 
 from .controller_fmu import TwoDofController, controller_fmu, default_controller_fmu, load_tables
 from .design import Design
-from .fmu import FmuRunner
+from .fmu import BIG_TURBO, FmuRunner
 from .lambda_schedule import calibrate
 from .loop import run_step
 from .plots import plt
@@ -167,10 +167,12 @@ def run_task(task: dict, ship: dict | None = None) -> dict:
     runner = _runner(fmu)
     if case in NOISE_CASES:
         return _noise_row(task, runner, fmu, tables)
-    params = {"parameter_set": "big_turbo"} if case == "big_turbo" else None
     fe = {"ff+10%": 0.10, "ff-10%": -0.10}.get(case, 0.0)
     ctl = make_controller(kind, fmu, tables, ff_error=fe, band=(r0, r1) if fe else None)
-    u_init = steady_duty(runner, speed, r0, params) if params else None
+    u_init = None
+    if case == BIG_TURBO:  # the plant is the bigger turbo, from its own steady state
+        runner = runner.sibling(BIG_TURBO)
+        u_init = steady_duty(runner, speed, r0)
     noise = NOISE_KPA if case == "noise" else 0.0
     t0 = time.perf_counter()
     with warnings.catch_warnings():
@@ -183,7 +185,6 @@ def run_task(task: dict, ship: dict | None = None) -> dict:
             r1,
             t_pre=T_PRE,
             t_post=T_POST,
-            params=params,
             u_init=u_init,
             noise_kpa=noise,
             seed=int(speed + 7 * r0 + 13 * r1),
@@ -241,18 +242,17 @@ def tasks(fmu, tables_path, speeds=GRID_SPEEDS, controllers=("new", "paper"), ro
                     big = _big_ranges(fmu)
                 lo, hi = np.interp(n, big[0], big[1]), np.interp(n, big[0], big[2])
                 if lo + 1.0 <= min(a, b) and max(a, b) <= hi - 3.0:
-                    out.append(task(kind, "big_turbo", n, a, b))
+                    out.append(task(kind, BIG_TURBO, n, a, b))
     return out
 
 
 def _big_ranges(fmu):
-    r = _runner(fmu)
-    p = {"parameter_set": "big_turbo"}
+    r = _runner(fmu).sibling(BIG_TURBO)
     sp = np.array(ROBUST_SPEEDS)
     return (
         sp,
-        np.array([r.reset(0.0, 100.0, s, p)["p_ac"] for s in sp]),
-        np.array([r.reset(100.0, 100.0, s, p)["p_ac"] for s in sp]),
+        np.array([r.reset(0.0, 100.0, s)["p_ac"] for s in sp]),
+        np.array([r.reset(100.0, 100.0, s)["p_ac"] for s in sp]),
     )
 
 
@@ -339,13 +339,15 @@ def _prepare_paper(fmu, design=None):
 
 def shipment(fmu, tables_path, todo, design=None) -> dict:
     """Everything the tasks ``todo`` read, as values: the bytes of the FMU and of the
-    parameter sets' FMUs beside it that the tasks run (:meth:`~validation.fmu.FmuRunner.set_path`),
+    ``big_turbo`` FMU beside it if a task runs it (:meth:`~validation.fmu.FmuRunner.sibling_path`),
     the controller tables, and the paper controller's design and calibration
     (``design``, default :func:`_design`; :meth:`~validation.design.Design.to_dict`, after
     :func:`_prepare_paper`). ``key``: SHA-256 of all of it (16 hex digits)."""
     runner = _runner(fmu)
-    sets = {"baseline"} | {"big_turbo" for t in todo if t["case"] == "big_turbo"}  # run_task's
-    fmus = {runner.set_path(n).name: runner.set_path(n).read_bytes() for n in sorted(sets)}
+    paths = [runner.path] + [runner.sibling_path(BIG_TURBO)] * any(
+        t["case"] == BIG_TURBO for t in todo
+    )  # run_task's
+    fmus = {p.name: p.read_bytes() for p in paths}
     if any(t["controller"] == "new" for t in todo):
         c = controller_fmu_beside(fmu)
         fmus["BoostController.fmu"] = c.read_bytes()

@@ -90,10 +90,10 @@ def resources_json(fmu: Path) -> dict:
 
 def actuator_of(runner, params: dict | None = None) -> Actuator:
     """The actuator constants of the engine FMU that ``runner`` simulates with ``params``:
-    the :data:`PARAMETER_FILE` of that parameter set's FMU (``runner.set_path``), with
-    any actuator parameter ``params`` names (JSON units)."""
+    the :data:`PARAMETER_FILE` of its FMU (``runner.path``), with any actuator parameter
+    ``params`` names (JSON units)."""
     params = params or {}
-    d = resources_json(runner.set_path(str(params.get("parameter_set", "baseline"))))
+    d = resources_json(runner.path)
     d.update({k: v for k, v in params.items() if k in ACTUATOR_KEYS})
     return Actuator.from_json(d)
 

@@ -44,6 +44,7 @@ import numpy as np
 from .actuator import Actuator, shape
 from .controller_fmu import TwoDofController, tables_schema
 from .design import Design
+from .fmu import BIG_TURBO
 from .loop import run_step
 from .step_targets import (
     GRID_SPEEDS,
@@ -288,25 +289,23 @@ def score(mets, limits):
     return ok, worst_t, iae
 
 
-BIG_TURBO = {"parameter_set": "big_turbo"}
-
-
-def big_turbo_cases(runner, speed, steps):
-    """(r0, r1, u_init) of ``steps`` that the grid runs on the ``big_turbo`` plant at
-    ``speed`` (inside its reachable range less 1 / 3 kPa), with its steady duty at r0."""
-    lo = runner.reset(0.0, 100.0, speed, BIG_TURBO)["p_ac"]
-    hi = runner.reset(100.0, 100.0, speed, BIG_TURBO)["p_ac"]
+def big_turbo_cases(big, speed, steps):
+    """(r0, r1, u_init) of ``steps`` that the grid runs on the ``big_turbo`` plant (its
+    runner ``big``) at ``speed`` (inside its reachable range less 1 / 3 kPa), with its
+    steady duty at r0."""
+    lo = big.reset(0.0, 100.0, speed)["p_ac"]
+    hi = big.reset(100.0, 100.0, speed)["p_ac"]
     return [
-        (a, b, steady_duty(runner, speed, a, BIG_TURBO))
+        (a, b, steady_duty(big, speed, a))
         for a, b in steps
         if lo + 1.0 <= min(a, b) and max(a, b) <= hi - 3.0
     ]
 
 
-def robust_misses(runner, ctl_of, speed, steps, params=None, t_post=5.5, big=()):
+def robust_misses(runner, ctl_of, speed, steps, params=None, t_post=5.5, big=(), big_turbo=None):
     """How many of the feedforward +-10 % cases (each of ``steps`` with the map 10 % high
     and 10 % low at the target, as in the grid) and of the ``big_turbo`` cases ``big``
-    (:func:`big_turbo_cases`) miss the grid's target for them
+    (:func:`big_turbo_cases`, run on ``big_turbo``) miss the grid's target for them
     (:func:`validation.grid.targets`); ``ctl_of(ff_error, band)`` makes the controller."""
     misses = 0
     for a, b in steps:
@@ -314,10 +313,8 @@ def robust_misses(runner, ctl_of, speed, steps, params=None, t_post=5.5, big=())
             m = run_step(runner, ctl_of(fe, (a, b)), speed, a, b, t_post=t_post, params=params)[0]
             misses += not all(targets(dict(m, case=case, speed=speed)).values())
     for a, b, u0 in big:
-        m = run_step(
-            runner, ctl_of(0.0, None), speed, a, b, t_post=t_post, params=BIG_TURBO, u_init=u0
-        )[0]
-        misses += not all(targets(dict(m, case="big_turbo", speed=speed)).values())
+        m = run_step(big_turbo, ctl_of(0.0, None), speed, a, b, t_post=t_post, u_init=u0)[0]
+        misses += not all(targets(dict(m, case=BIG_TURBO, speed=speed)).values())
     return misses
 
 
@@ -326,13 +323,16 @@ def tune_speed(
     base: dict,
     fit,
     params=None,
+    big_turbo=None,
     lambdas=LAMBDAS,
     taus=TAUS,
     gains=INTEGRAL_FACTORS,
     limits=None,
     t_post=5.5,
 ):
-    """(lambda, tau_ref, g, summary) at one speed: see the module docstring."""
+    """(lambda, tau_ref, g, summary) at one speed: see the module docstring. ``big_turbo``:
+    the runner of the ``big_turbo`` plant, whose grid cases the choice must also pass (the
+    baseline's ``runner.sibling(BIG_TURBO)``); None: no such cases."""
     speed = float(fit.speed)
     if limits is None:  # spool-limited below 2500 rpm: no error-at-5-s target there
         limits = (
@@ -343,7 +343,7 @@ def tune_speed(
     probe = TwoDofController(single_speed_tables(base, fit, 1.0, 0.0))
     steps = tuning_steps(probe, speed)
     rsteps = robust_steps(probe, speed) if speed >= SPOOL_LIMITED_BELOW else []
-    big = big_turbo_cases(runner, speed, rsteps) if not params else []
+    big = big_turbo_cases(big_turbo, speed, rsteps) if big_turbo is not None else []
     n_cases = 2 * len(rsteps) + len(big)
     # the spool-limited speeds' time limit per step: the full-effort time + 0.5 s
     t_lim = (
@@ -396,6 +396,7 @@ def tune_speed(
                             params,
                             t_post=t_post,
                             big=big,
+                            big_turbo=big_turbo,
                         )
                         if ok
                         else n_cases
@@ -443,6 +444,7 @@ def tune_speed(
 def calibrate_tables(
     runner,
     params=None,
+    big_turbo=None,
     design=None,
     progress=None,
     tick=None,
@@ -451,7 +453,7 @@ def calibrate_tables(
     **overrides,
 ) -> dict:
     """Every table of the two-degree-of-freedom controller from the FMU (see the module
-    docstring)."""
+    docstring); ``big_turbo``: as :func:`tune_speed`'s."""
 
     params = dict(params or {})
     design = design or Design(runner, params, speeds=tuple([1500.0] + list(sched_speeds)))
@@ -468,7 +470,7 @@ def calibrate_tables(
     lams, taus, gis, rows = [], [], [], []
     for f in fits:
         if tune:
-            lam, tau, g, summ = tune_speed(runner, base, f, params)
+            lam, tau, g, summ = tune_speed(runner, base, f, params, big_turbo)
         else:
             lam, tau, g, summ = 0.3, 0.2, 1.0, {}
         lams.append(lam)
@@ -482,7 +484,8 @@ def calibrate_tables(
     src = {
         "fmu_guid": runner.guid,
         "fmu_sha256_16": runner.digest,
-        "parameters": params or {"parameter_set": "baseline"},
+        "fmu": runner.path.name,
+        "parameters": params or {},
         "created": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "feedforward_accuracy": acc,
         "tuning": rows,

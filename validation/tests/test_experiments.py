@@ -11,6 +11,8 @@ import math
 import numpy as np
 import pytest
 
+from validation.fmu import BIG_TURBO
+
 
 def _slow(x):
     return math.inf if x is None else x
@@ -167,17 +169,19 @@ def test_feedforward_map_from_stationary_fmu_runs(ctx):
 
 
 def test_runner_state_cache_restores_parameters_and_inputs(runner):
-    """reset() restores cached FMUstates: a baseline run after a big_turbo run is the baseline."""
+    """reset() restores cached FMUstates: a run after one with other parameters and
+    inputs, and one of the big_turbo FMU (``runner.sibling``), is the first run again."""
 
-    def settle(params):
-        y0 = runner.reset(30.0, 100.0, 3500.0, params)["p_ac"]
+    def settle(r, params):
+        y0 = r.reset(30.0, 100.0, 3500.0, params)["p_ac"]
         for _ in range(100):
-            runner.step(0.01)
-        return y0, runner.read()["p_ac"]
+            r.step(0.01)
+        return y0, r.read()["p_ac"]
 
-    a = settle({})
-    b = settle({"parameter_set": "big_turbo"})
+    a = settle(runner, {})
+    b = settle(runner.sibling(BIG_TURBO), {})
     runner.set_inputs(u_wg=80.0)
-    c = settle({})
-    assert abs(a[0] - b[0]) > 3.0  # the two sets differ
+    settle(runner, {"position_dynamics": False})
+    c = settle(runner, {})
+    assert abs(a[0] - b[0]) > 3.0  # the two FMUs differ
     assert c == pytest.approx(a, abs=1e-6)

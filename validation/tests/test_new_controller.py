@@ -12,6 +12,7 @@ import math
 import pytest
 
 from validation.controller_fmu import DEFAULT_TABLES, TwoDofController
+from validation.fmu import BIG_TURBO
 from validation.step_targets import NOMINAL_T1_S, ROBUST_STEPS, SPOOL_LIMITED_BELOW
 
 # -- on the FMU ---------------------------------------------------------------
@@ -238,20 +239,21 @@ def test_seat_rows_meet_the_feedforward_at_p_high(runner):
 
     from validation.tables_calibration import ff_row
 
-    for params, n in (
-        (None, 2000.0),
-        (None, 3000.0),
-        (None, 5500.0),
-        ({"parameter_set": "big_turbo"}, 2500.0),
-        ({"parameter_set": "big_turbo"}, 4000.0),
+    big = runner.sibling(BIG_TURBO)
+    for plant, n in (
+        (runner, 2000.0),
+        (runner, 3000.0),
+        (runner, 5500.0),
+        (big, 2500.0),
+        (big, 4000.0),
     ):
-        lo, hi, u, shut = ff_row(runner, n, params)
+        lo, hi, u, shut = ff_row(plant, n)
         assert np.all(np.diff(shut) > 0.0), (n, shut)
         assert abs(shut[-1] - u[-1]) <= 0.5, (n, shut[-1], u[-1])
         assert all(s >= f - 0.5 for s, f in zip(shut, u))  # never below the steady duty
     # big_turbo at 2000 rpm tops out at 123 kPa, below p0 - A/k: no authority, the
     # valve is shut at any duty (row of zeros)
-    lo, hi, u, shut = ff_row(runner, 2000.0, {"parameter_set": "big_turbo"})
+    lo, hi, u, shut = ff_row(big, 2000.0)
     assert lo == hi and shut == [0.0] * len(shut)
 
 
@@ -268,7 +270,13 @@ def test_tune_speed_reproduces_the_shipped_choice(runner):
     fit = Design(runner).fit(4000.0)
     base = TwoDofController().tables
     lam, tau, g, summ = tune_speed(
-        runner, base, fit, lambdas=(0.3, 0.4), taus=(0.12,), gains=(1.0, 2.0)
+        runner,
+        base,
+        fit,
+        big_turbo=runner.sibling(BIG_TURBO),
+        lambdas=(0.3, 0.4),
+        taus=(0.12,),
+        gains=(1.0, 2.0),
     )
     assert (lam, tau, g) == (
         shipped["lambda_s"][j],
