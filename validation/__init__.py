@@ -11,7 +11,7 @@ Run it
 The FMU path: ``--fmu PATH``, or ``$WASTEGATE_FMU``, else ``<repo>/target/fmu/WastegateEngine.fmu``.
 
 Units: pressures in kPa everywhere in this package (the FMU's Pa are converted
-once, in :mod:`validation.fmu`), duty cycles and positions in %, speed in rpm,
+once, in :mod:`validation.core.fmu`), duty cycles and positions in %, speed in rpm,
 time in s. Controller gains: Kp [%/kPa], Ki [%/(kPa s)], Kd [% s/kPa].
 
 Reusing the tuning method on your own engine FMU
@@ -19,12 +19,12 @@ Reusing the tuning method on your own engine FMU
 Your FMU needs inputs ``u_wg`` [%] (higher = more boost), ``throttle`` [%],
 ``speed`` [rpm], an output ``p_ac`` [Pa], and should start at the steady state
 of its start inputs (otherwise run it to steady state in
-:meth:`~validation.fmu.FmuRunner.reset`). Then::
+:meth:`~validation.core.fmu.FmuRunner.reset`). Then::
 
-    from validation.fmu import FmuRunner
-    from validation.design import Design
-    from validation.lambda_schedule import calibrate
-    from validation.loop import run_step
+    from validation.core.fmu import FmuRunner
+    from validation.tuning.design import Design
+    from validation.tuning.lambda_schedule import calibrate
+    from validation.control.loop import run_step
 
     runner = FmuRunner("MyEngine.fmu")
     design = Design(runner, speeds=(2000, 3000, 4000, 5000))
@@ -42,37 +42,19 @@ low-pass on the feedforward (tau_f) and re-chooses lambda; every step of a 10 kP
 reference grid (10/20/30 kPa, up and down) is then run, and failing steps are fed
 back into the choice.
 
-Every piece also works without an FMU: :class:`~validation.feedforward.FeedforwardMap`
-from your own stationary measurements, :func:`~validation.step_model.fit_step`
-on a logged step, :func:`~validation.imc.imc_gains` / :class:`~validation.imc.GainSchedule`,
-and :class:`~validation.pid.BoostPID` (``update(r, y, speed) -> u``) in your own loop.
+Every piece also works without an FMU: :class:`~validation.models.feedforward.FeedforwardMap`
+from your own stationary measurements, :func:`~validation.models.step_model.fit_step`
+on a logged step, :func:`~validation.control.imc.imc_gains` / :class:`~validation.control.imc.GainSchedule`,
+and :class:`~validation.control.pid.BoostPID` (``update(r, y, speed) -> u``) in your own loop.
 Designs are cached in ``validation/out/cache`` keyed by the FMU's GUID, file digest and parameters.
 
-Modules: :mod:`~validation.fmu` (runner), :mod:`~validation.feedforward`,
-:mod:`~validation.step_model`, :mod:`~validation.imc`, :mod:`~validation.pid`,
-:mod:`~validation.loop` (closed loop and step metrics), :mod:`~validation.design`
-(the chain + cache), :mod:`~validation.lambda_schedule`, :mod:`~validation.experiments`
-(P1-P14), :mod:`~validation.plots`, :mod:`~validation.report`; actuator
-identification from bench data: :mod:`~validation.actuator`, :mod:`~validation.identify`,
-:mod:`~validation.synth`.
+Layers (each subpackage imports only those before it; ``__main__``, the CLI, sits on top;
+``tests/test_layout.py`` checks it): :mod:`validation.core` (the FMU runner, progress,
+plots, the report's records) -> :mod:`validation.models` (actuator, feedforward map, eq. 7
+step model, bench-data identification, synthetic data) -> :mod:`validation.control` (IMC,
+the paper's PID, BoostController.fmu, the closed loop) -> :mod:`validation.tuning` (the
+design chain + cache, lambda(N), the grid's targets, the two-degree-of-freedom tables) ->
+:mod:`validation.studies` (P1-P14, the grid, the system co-simulations, the linear model).
 """
 
-__all__ = [
-    "fmu",
-    "feedforward",
-    "step_model",
-    "imc",
-    "pid",
-    "loop",
-    "design",
-    "lambda_schedule",
-    "controller_fmu",
-    "tables_calibration",
-    "grid",
-    "experiments",
-    "plots",
-    "report",
-    "actuator",
-    "identify",
-    "synth",
-]
+__all__ = ["core", "models", "control", "tuning", "studies"]

@@ -21,13 +21,13 @@
 - ``python -m validation linearize --speed RPM --u-wg PCT [--throttle PCT] [--json]
   [--plot FILE]``: the linear model (A, B, C, D, poles, DC gain, u_wg -> p_ac transfer
   function, eq. 7 reduction) at a steady state, checked against the FMU
-  (:mod:`validation.linearize`).
+  (:mod:`validation.studies.linearize`).
 - ``python -m validation synth-data --out DIR [--noise LEVEL] [--seed N]``:
   test-bench-like actuator data from the FMU with known true parameters
-  (:mod:`validation.synth`).
+  (:mod:`validation.models.synth`).
 - ``python -m validation identify --ramps FILE.csv [...] [--steps FILE.csv ...]
   --out PARAMS.json [--plot DIR]``: the actuator parameters from measurements
-  (:mod:`validation.identify`).
+  (:mod:`validation.models.identify`).
 
 Exit status: 0 = done (all passed for ``all``), 1 = some experiment failed,
 2 = usage error / missing FMU / speed outside the envelope.
@@ -42,21 +42,26 @@ import time
 import warnings
 from pathlib import Path
 
-from .controller_fmu import DEFAULT_TABLES, TwoDofController, save_tables, write_controller_fmu
-from .cosim import SystemMissing, build_container
-from .design import MIN_AUTHORITY, OUT_DIR, Design, NoAuthority, OutsideEnvelope, check_speed
-from .experiments import EXPERIMENTS, Context, closed_loop_picture, run_all
-from .fmu import BIG_TURBO, FmuMissing, FmuRunner, default_fmu_path, repo_root, speed_envelope
-from .grid import GRID_SPEEDS, heatmap, run_grid, steady_duty, summary, summary_markdown
-from .identify import DataError, run
-from .lambda_schedule import CAL_SPEEDS, calibrate, choose_pair
-from .linearize import bode_plot, check, linearize
-from .loop import run_step
-from .plots import figure, trace_panels
-from .progress import Progress, wanted
-from .report import json_safe, write_report
-from .synth import generate
-from .tables_calibration import calibrate_tables
+from .control.controller_fmu import (
+    DEFAULT_TABLES,
+    TwoDofController,
+    save_tables,
+    write_controller_fmu,
+)
+from .control.loop import run_step
+from .core.fmu import BIG_TURBO, FmuMissing, FmuRunner, default_fmu_path, repo_root, speed_envelope
+from .core.plots import figure, trace_panels
+from .core.progress import Progress, wanted
+from .core.report import json_safe, write_report
+from .models.identify import DataError, run
+from .models.synth import generate
+from .studies.cosim import SystemMissing, build_container
+from .studies.experiments import EXPERIMENTS, Context, closed_loop_picture, run_all
+from .studies.grid import GRID_SPEEDS, heatmap, run_grid, steady_duty, summary, summary_markdown
+from .studies.linearize import bode_plot, check, linearize
+from .tuning.design import MIN_AUTHORITY, OUT_DIR, Design, NoAuthority, OutsideEnvelope, check_speed
+from .tuning.lambda_schedule import CAL_SPEEDS, calibrate, choose_pair
+from .tuning.tables_calibration import calibrate_tables
 
 #: The command run when the first argument names none (its options may follow).
 DEFAULT_COMMAND = "all"
@@ -71,7 +76,7 @@ def _runner(path):
 
 def _plant(a, base=None):
     """The runner of the engine FMU ``--params`` names: ``--fmu``'s (``baseline``) or the
-    FMU of that set beside it (:meth:`~validation.fmu.FmuRunner.sibling`)."""
+    FMU of that set beside it (:meth:`~validation.core.fmu.FmuRunner.sibling`)."""
     base = base or _runner(a.fmu)
     return base if a.params == "baseline" else base.sibling(a.params)
 

@@ -85,13 +85,13 @@ def capturing_slave(md, unzipdir, name, messages, resource_uri=None):
     """An instantiated FMU2Slave whose log messages (status, category, text) are
     appended to `messages` instead of printed; `resource_uri` replaces the
     fmuResourceLocation fmpy would pass. It logs through the process's one shared
-    callback struct (see validation.fmu.shared_callbacks: fmpy's logger proxy keeps
+    callback struct (see validation.core.fmu.shared_callbacks: fmpy's logger proxy keeps
     one logger in a C global)."""
     from ctypes import byref
 
     from fmpy.fmi2 import FMU2Slave, fmi2CoSimulation
 
-    from validation.fmu import capture, shared_callbacks
+    from validation.core.fmu import capture, shared_callbacks
 
     cb = shared_callbacks()
     capture(name, messages)

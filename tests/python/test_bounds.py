@@ -15,7 +15,7 @@ import pytest
 from fmpy.fmi1 import FMICallException
 
 from conftest import capturing_slave
-from validation.synth import fnv1a64
+from validation.models.synth import fnv1a64
 
 #: Design budget of one initialization (INIT_RHS_BUDGET): about 0.4-0.6 s on the
 #: reference machine; the limit allows for a loaded machine.

@@ -259,12 +259,12 @@ def test_simulate_fmu_with_a_reference_step(controller):
 
 
 def test_a_controller_fmu_with_other_tables(controller, tmp_path):
-    """validation.controller_fmu: the built FMU with its tables replaced is a valid FMU
+    """validation.control.controller_fmu: the built FMU with its tables replaced is a valid FMU
     that runs the new tables (halving lambda doubles every gain of eq. 8); tables the FMU
     refuses are refused before writing."""
     from fmpy.validation import validate_fmu
 
-    from validation.controller_fmu import load_tables, write_controller_fmu
+    from validation.control.controller_fmu import load_tables, write_controller_fmu
 
     t = load_tables(pathlib_resources(controller) / "controller-baseline.json")
     t["schedule"]["lambda_s"] = [x / 2 for x in t["schedule"]["lambda_s"]]

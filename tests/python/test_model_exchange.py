@@ -10,7 +10,7 @@ from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Model
 
-from validation.fmu import capture, shared_callbacks
+from validation.core.fmu import capture, shared_callbacks
 
 N = 15
 STATE_NAMES = ["p_bc", "T_af", "p_ac", "T_c", "p_ic", "T_ic", "p_im", "T_im", "p_em",

@@ -3,7 +3,7 @@ last 16 hex digits are the fingerprint of the FMU's resources/parameters.json; t
 binary checks the file it loads (or, with no readable resource location, its
 built-in baseline set) against the GUID the importer passes, and fmi2Instantiate
 returns NULL with a message naming what it loaded from where. Tried for both shipped
-FMUs and a user's FMU (a copy with another set, as validation.synth.fmu_with_params
+FMUs and a user's FMU (a copy with another set, as validation.models.synth.fmu_with_params
 and build-fmu --params make it), with every kind of resource location."""
 
 import json
@@ -15,8 +15,8 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave, fmi2CoSimulation
 
 from conftest import FMUS, Fmu, built_fmu
-from validation.fmu import capture, shared_callbacks
-from validation.synth import fmu_with_params, guid_for_file
+from validation.core.fmu import capture, shared_callbacks
+from validation.models.synth import fmu_with_params, guid_for_file
 
 DEFAULT = object()
 

@@ -85,7 +85,7 @@ def loop_script(engine, controller, engine_res: str, controller_res: str) -> str
     """The controller (library 1) driving the engine (library 0): p_ref 150 -> 180 kPa
     at 1 s, 2500 rpm, 3 s; at each communication point the controller gets p_ac and
     steps, then its u_wg goes to the engine, which steps (the order of validation's own
-    loop, validation/loop.py)."""
+    loop, validation/control/loop.py)."""
     e, c = engine.vr, controller.vr
     s = [f"inst 0 1 ctl cs {controller.md.guid} {controller_res}", "setup 0 0 -", "enter 0",
          f"setr 0 {c['p_ref']} 150000 {c['p_ac']} 150000 {c['speed']} 2500", "exit 0",
@@ -498,7 +498,7 @@ def test_the_container_fmu_runs_under_wine_as_on_linux64(tmp_path):
 
     from fmpy import read_model_description
 
-    from validation import cosim
+    from validation.studies import cosim
     fmu = cosim.build_container(tmp_path / "BoostLoop.fmu")
     unzipdir = tmp_path / "BoostLoop"
     zipfile.ZipFile(fmu).extractall(unzipdir)

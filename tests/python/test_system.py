@@ -18,7 +18,7 @@ import zipfile
 import numpy as np
 import pytest
 
-from validation import cosim
+from validation.studies import cosim
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 SOURCE = ROOT / "fmu-src" / "systems" / "BoostLoop"

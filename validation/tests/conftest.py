@@ -10,8 +10,8 @@ import warnings
 
 import pytest
 
-from validation.design import OUT_DIR
-from validation.fmu import FmuRunner, default_fmu_path
+from validation.core.fmu import FmuRunner, default_fmu_path
+from validation.tuning.design import OUT_DIR
 
 
 @pytest.fixture(scope="session")
@@ -31,7 +31,7 @@ def runner(fmu_path):
 
 @pytest.fixture(scope="session")
 def ctx(runner):
-    from validation.experiments import Context
+    from validation.studies.experiments import Context
 
     return Context(runner, out_dir=OUT_DIR / "test", plots=False)
 
@@ -39,7 +39,7 @@ def ctx(runner):
 @pytest.fixture(scope="session")
 def experiment(ctx):
     """experiment("P10") -> the result dict (each experiment runs once per session)."""
-    from validation.experiments import EXPERIMENTS
+    from validation.studies.experiments import EXPERIMENTS
 
     done = {}
 

@@ -4,7 +4,7 @@ Boost p_ac [kPa] follows T^2 y'' + 2 T zeta y' + y = p_ss(u_wg, N), with the
 static map p_ss taken from docs/validation.md §2.1 (WOT, 2500 and 4500 rpm, linear in
 speed between), integrated exactly per communication step. Only p_ac and
 x_wg/p_wg (crude) are meaningful; it implements the runner protocol of
-:class:`validation.fmu.RunnerBase`.
+:class:`validation.core.fmu.RunnerBase`.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import expm
 
-from validation.fmu import OUTPUTS, RunnerBase
+from validation.core.fmu import OUTPUTS, RunnerBase
 
 U_TAB = np.array([0, 12.5, 20, 30, 40, 44, 50, 60, 100.0])
 P_2500 = np.array([146.8, 146.8, 152.7, 162.7, 176.5, 183.6, 197.3, 227.9, 246.3])

@@ -6,8 +6,14 @@ import warnings
 
 import pytest
 
-from validation.design import Design
-from validation.lambda_schedule import acceptable, calibrate, choose_lambda, design_step, step_grid
+from validation.tuning.design import Design
+from validation.tuning.lambda_schedule import (
+    acceptable,
+    calibrate,
+    choose_lambda,
+    design_step,
+    step_grid,
+)
 
 
 @pytest.fixture(scope="module")

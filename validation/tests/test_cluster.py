@@ -7,7 +7,7 @@ a tmpfs covers the checkout's ``target/`` and ``validation/`` (so ``validation/o
 disk cache, and the package's sources too), from a working folder outside the checkout:
 they import ``validation`` from a copy installed by pip into a temporary folder, and get
 the FMUs, the controller tables and the paper design with the tasks
-(:func:`validation.grid.shipment`). Each process starts in a session of its own and is
+(:func:`validation.studies.grid.shipment`). Each process starts in a session of its own and is
 stopped by its process group id at teardown, also when a test fails (SIGTERM, SIGKILL
 after 5 s); every wait has a bound, and a grid that does not finish fails its test.
 """
@@ -27,9 +27,9 @@ from pathlib import Path
 
 import pytest
 
-from validation import grid
-from validation.controller_fmu import DEFAULT_TABLES
-from validation.fmu import repo_root
+from validation.control.controller_fmu import DEFAULT_TABLES
+from validation.core.fmu import repo_root
+from validation.studies import grid
 
 ROOT = repo_root()
 VENV_BIN = Path(sys.executable).parent
@@ -159,9 +159,11 @@ def site(tmp_path_factory):
         timeout=300,
         stdout=subprocess.DEVNULL,
     )
-    assert (site / "validation" / "grid.py").is_file() and (
-        site / "validation" / "controller_fmu.py"
-    ).is_file()
+    # every layer installed (pyproject.toml's package discovery), the tests not
+    installed = {p.parent.name for p in (site / "validation").glob("*/__init__.py")}
+    assert installed == {"core", "models", "control", "tuning", "studies"}, installed
+    assert (site / "validation" / "studies" / "grid.py").is_file()
+    assert (site / "validation" / "control" / "controller_fmu.py").is_file()
     return site
 
 
@@ -250,9 +252,9 @@ def cluster(site, tmp_path_factory, fmu_path):
 def paper_design(fmu_path):
     """The paper controller's design calibrated at 4000 rpm only (a private one: no disk
     cache read or written; ~3 s)."""
-    from validation.design import Design
-    from validation.fmu import FmuRunner
-    from validation.lambda_schedule import calibrate
+    from validation.core.fmu import FmuRunner
+    from validation.tuning.design import Design
+    from validation.tuning.lambda_schedule import calibrate
 
     runner = FmuRunner(fmu_path)
     d = Design(runner, speeds=SPEEDS, cache=False)

@@ -8,19 +8,19 @@ import warnings
 import numpy as np
 import pytest
 
-from validation.design import Design
-from validation.experiments import _d_filter_gain, small_opening
-from validation.feedforward import FeedforwardMap, FeedforwardWarning
-from validation.imc import Gains, GainSchedule, imc_gains
-from validation.loop import run_step, step_metrics
-from validation.pid import BoostPID
-from validation.step_model import (
+from validation.control.imc import Gains, GainSchedule, imc_gains
+from validation.control.loop import run_step, step_metrics
+from validation.control.pid import BoostPID
+from validation.models.feedforward import FeedforwardMap, FeedforwardWarning
+from validation.models.step_model import (
     fit_step,
     identify_step_model,
     unit_step_response,
     zeta_from_overshoot,
 )
+from validation.studies.experiments import _d_filter_gain, small_opening
 from validation.tests.synthetic import SyntheticRunner
+from validation.tuning.design import Design
 
 
 @pytest.mark.parametrize("K,zeta,T", [(1.5, 0.6, 0.3), (0.8, 1.0, 0.15), (2.2, 0.35, 0.5)])

@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from validation.fmu import BIG_TURBO
+from validation.core.fmu import BIG_TURBO
 
 
 def _slow(x):
@@ -144,7 +144,7 @@ def test_p14_lambda_too_small_too_large(experiment):
 
 
 def test_report_written(experiment, ctx, tmp_path):
-    from validation.report import write_report
+    from validation.core.report import write_report
 
     res = {pid: experiment(pid) for pid in ("P3", "P10")}
     md, js = write_report(res, tmp_path, {"FMU": str(ctx.runner.path)})

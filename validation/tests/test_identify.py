@@ -1,7 +1,7 @@
-"""Actuator identification (validation.identify) on synthetic data with a known answer.
+"""Actuator identification (validation.models.identify) on synthetic data with a known answer.
 
 The data sets come from the FMU with the true actuator of ``synth.TRUE_ACTUATOR``
-(validation.synth), at two sensor-noise levels; the tool must recover every
+(validation.models.synth), at two sensor-noise levels; the tool must recover every
 parameter within 3 % (β and T within 5 %), and the FMU loaded with the
 identified JSON must reproduce the true step responses within 1 kPa of boost. Ramps
 faster than quasi-static are refused without steps and fitted with them (the limits
@@ -18,8 +18,14 @@ import numpy as np
 import pytest
 
 from validation.__main__ import main
-from validation.actuator import Actuator, actuator_pressure, position_response, shape, small_opening
-from validation.identify import (
+from validation.models.actuator import (
+    Actuator,
+    actuator_pressure,
+    position_response,
+    shape,
+    small_opening,
+)
+from validation.models.identify import (
     P_RATE_QS,
     SMOOTH_LAG,
     STEP_COLUMNS,
@@ -39,7 +45,7 @@ from validation.identify import (
     run,
     window_mean,
 )
-from validation.synth import (
+from validation.models.synth import (
     TRUE_ACTUATOR,
     fmu_with_params,
     generate,
@@ -90,7 +96,7 @@ def test_python_chain_matches_the_fmu(fmu_path, tmp_path):
     0.15 %-points (the valve's lag before vs after the seat saturation), on steps
     within 0.35 (the cycle average across the kink of a step)."""
     params = dict(resources_json(fmu_path), **TRUE_ACTUATOR)
-    from validation.fmu import FmuRunner
+    from validation.core.fmu import FmuRunner
 
     r = FmuRunner(fmu_with_params(fmu_path, params, tmp_path / "t.fmu"))
     act = Actuator.from_json(params)
@@ -219,7 +225,7 @@ def test_report_has_fit_quality_per_submodel(identified):
 def test_identified_fmu_reproduces_the_steps(identified, fmu_path, tmp_path):
     """The FMU with the identified JSON vs the FMU with the true one, on the steps
     of the data set and at two more speeds: boost within 1 kPa."""
-    from validation.fmu import FmuRunner
+    from validation.core.fmu import FmuRunner
 
     d = identified["dir"]
     true = FmuRunner(
@@ -355,7 +361,7 @@ def test_pa_units_and_a_step_file_without_a_step(small_set, tmp_path):
 
 
 def resources_json_default() -> dict:
-    from validation.identify import repo_baseline
+    from validation.models.identify import repo_baseline
 
     return json.loads(repo_baseline().read_text())
 

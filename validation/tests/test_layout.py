@@ -1,6 +1,6 @@
-"""The package's imports run one way: the graph of validation's own imports (at module
-level and inside functions) has no cycle, and every module imports in a fresh
-interpreter on its own."""
+"""The package's imports run one way: its modules sit in layered subpackages, and a
+module imports (at module level or inside a function) only from its own layer or the
+layers below it, with no cycle; every module imports in a fresh interpreter on its own."""
 
 from __future__ import annotations
 
@@ -10,23 +10,46 @@ import sys
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parent.parent
+#: The layers, lowest first; ``__main__`` (the CLI) is the package's top.
+LAYERS = ("core", "models", "control", "tuning", "studies")
+TOP = "__main__"
 
 
-def own_imports(path: Path) -> set[str]:
-    """The validation modules ``path`` imports (relative imports, anywhere in it)."""
+def modules() -> dict[str, Path]:
+    """Every module of the package (its tests excepted), by dotted name below ``validation``
+    (``core.fmu``, ``__main__``)."""
+    out = {p.stem: p for p in PACKAGE.glob("*.py") if p.stem != "__init__"}
+    for layer in LAYERS:
+        out.update({f"{layer}.{p.stem}": p for p in (PACKAGE / layer).glob("*.py")})
+    return {m.removesuffix(".__init__"): p for m, p in out.items()}
+
+
+def own_imports(name: str, path: Path, known: set[str]) -> set[str]:
+    """The package's modules that module ``name`` (at ``path``) imports, by relative
+    import anywhere in it (``from .x import``, ``from ..core.fmu import``, ``from ..core
+    import fmu``); ``known``: the package's modules."""
+    here = name.split(".")[:-1] if "." in name or path.stem != "__init__" else name.split(".")
     out = set()
     for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.ImportFrom) and node.level == 1:
-            if node.module:
-                out.add(node.module.split(".")[0])
-            else:
-                out.update(a.name for a in node.names)
-    return out
+        if not (isinstance(node, ast.ImportFrom) and node.level):
+            continue
+        assert node.level <= len(here) + 1, f"{name}: import above the package"
+        base = here[: len(here) - node.level + 1]
+        target = ".".join(base + (node.module.split(".") if node.module else []))
+        found = {f"{target}.{a.name}".lstrip(".") for a in node.names} & known
+        out |= found or {target}
+    return out & known
 
 
 def graph() -> dict[str, set[str]]:
-    modules = {p.stem: p for p in PACKAGE.glob("*.py") if p.stem != "__init__"}
-    return {m: own_imports(p) & set(modules) for m, p in modules.items()}
+    mods = modules()
+    return {m: own_imports(m, p, set(mods)) for m, p in mods.items()}
+
+
+def layer(module: str) -> int:
+    """The rank of ``module``'s layer: 0 for ``core`` ... ``len(LAYERS)`` for the top."""
+    head = module.split(".")[0]
+    return LAYERS.index(head) if head in LAYERS else len(LAYERS)
 
 
 def cycle(g: dict[str, set[str]]) -> list[str] | None:
@@ -56,14 +79,47 @@ def cycle(g: dict[str, set[str]]) -> list[str] | None:
     return None
 
 
+def upward(g: dict[str, set[str]]) -> list[str]:
+    """Every import of ``g`` from a lower layer into a higher one."""
+    return sorted(f"{m} -> {n}" for m, ns in g.items() for n in ns if layer(n) > layer(m))
+
+
 def test_the_cycle_finder_finds_a_cycle():
     assert cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
     assert cycle({"a": {"b"}, "b": set(), "c": {"a", "b"}}) is None
 
 
+def test_the_layer_check_finds_an_upward_import():
+    g = {"core.fmu": {"tuning.design"}, "tuning.design": {"core.fmu"}, TOP: {"studies.grid"}}
+    assert upward(g) == ["core.fmu -> tuning.design"]
+
+
+def test_the_graph_sees_every_kind_of_relative_import(tmp_path):
+    p = tmp_path / "m.py"
+    p.write_text(
+        "from .pid import BoostPID\nfrom ..core.fmu import FmuRunner\nfrom ..models import synth\n"
+        "def f():\n    from ..tuning import design\n"
+    )
+    known = {"control.pid", "core.fmu", "models.synth", "tuning.design"}
+    assert own_imports("control.loop", p, known) == known
+    g = graph()
+    assert "core.fmu" in g["control.loop"] and "studies.experiments" in g[TOP]
+
+
+def test_every_module_sits_in_a_layer():
+    stray = [m for m in modules() if m != TOP and m.split(".")[0] not in LAYERS]
+    assert not stray, f"modules outside the layers {LAYERS}: {stray}"
+    assert set(LAYERS) == {p.name for p in PACKAGE.iterdir() if (p / "__init__.py").is_file()} - {
+        "tests"
+    }
+
+
 def test_imports_run_one_way():
-    found = cycle(graph())
+    g = graph()
+    found = cycle(g)
     assert found is None, "import cycle: " + " -> ".join(found)
+    bad = upward(g)
+    assert not bad, f"imports against the layer order {LAYERS}: {bad}"
 
 
 def test_every_module_imports_in_layer_order():

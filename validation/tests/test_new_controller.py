@@ -1,5 +1,5 @@
 """The two-degree-of-freedom controller (BoostController.fmu driven by
-validation.controller_fmu) in the closed loop on the engine FMU: feedforward accuracy,
+validation.control.controller_fmu) in the closed loop on the engine FMU: feedforward accuracy,
 the grid's targets on a subset, the tuning, noise and the clamp. (The per-sample
 algorithm is tested against hand values in fmu-src/controller, the FMU's interface in
 tests/python/test_controller_fmu.py.)"""
@@ -11,15 +11,15 @@ import math
 
 import pytest
 
-from validation.controller_fmu import DEFAULT_TABLES, TwoDofController
-from validation.fmu import BIG_TURBO
-from validation.step_targets import NOMINAL_T1_S, ROBUST_STEPS, SPOOL_LIMITED_BELOW
+from validation.control.controller_fmu import DEFAULT_TABLES, TwoDofController
+from validation.core.fmu import BIG_TURBO
+from validation.tuning.step_targets import NOMINAL_T1_S, ROBUST_STEPS, SPOOL_LIMITED_BELOW
 
 # -- on the FMU ---------------------------------------------------------------
 
 
 def test_feedforward_accurate_to_half_a_kpa_between_rows(runner):
-    from validation.tables_calibration import ff_errors
+    from validation.tuning.tables_calibration import ff_errors
 
     c = TwoDofController()
     for n in (2031.25, 2140.0, 2210.0, 2400.0, 2625.0, 3125.0, 4375.0, 5375.0):
@@ -39,7 +39,7 @@ SUBSET = (2000.0, 2250.0, 2500.0, 3500.0, 5500.0)
 @pytest.fixture(scope="module")
 def subset_rows(fmu_path):
     """Nominal grid at SUBSET, ff +-10 % and noise at 3500 rpm, in this process (~20 s)."""
-    from validation import grid
+    from validation.studies import grid
 
     c = TwoDofController()
     rows = []
@@ -97,7 +97,7 @@ def test_big_turbo_tuned_on_baseline(fmu_path):
     """Tuned on baseline, run on big_turbo (4x the turbo inertia): the valve sits on its
     seat through the slow spool-up; the integrator does not charge (it did, to 9.3 kPa
     of overshoot and two swings, before the seat-duty rule)."""
-    from validation import grid
+    from validation.studies import grid
 
     for n, a, b in ((3000.0, 170.0, 200.0), (3000.0, 200.0, 170.0), (4500.0, 170.0, 200.0)):
         r = grid.run_task(
@@ -141,7 +141,7 @@ def test_known_robustness_miss_at_3500(subset_rows):
 
 
 def test_grid_through_dask_one_speed(fmu_path, tmp_path):
-    from validation.grid import run_grid, summary
+    from validation.studies.grid import run_grid, summary
 
     rows, wall = run_grid(
         fmu_path, DEFAULT_TABLES, speeds=(4000.0,), controllers=("new",), robust=False, workers=1
@@ -185,11 +185,11 @@ def test_step_new_prints_the_new_fields(capsys, fmu_path):
     )
 
 
-# -- the seat duties (validation.tables_calibration) -------------------------------------------
+# -- the seat duties (validation.tuning.tables_calibration) -------------------------------------------
 
 
 def _actuator(kappa: float):
-    from validation.actuator import Actuator
+    from validation.models.actuator import Actuator
 
     return Actuator(
         u_min=10.0,
@@ -210,7 +210,7 @@ def test_seat_duty_by_hand():
     """p_seat = p0 - A/k = 130 - 1/0.1 = 120 kPa; at p_ac = 160, p_bc = 100 kPa eq. 4 needs
     the shape value (160 - 120)/(160 - 100) = 2/3: s = 2/3 for kappa = 0 (u = 63.33 %),
     1.5 s - 0.5 s^2 = 2/3, s = (3 - sqrt(9 - 16/3))/2 for kappa = 0.5."""
-    from validation.tables_calibration import seat_duty
+    from validation.tuning.tables_calibration import seat_duty
 
     assert seat_duty(_actuator(0.0), 160.0, 100.0, 3000.0) == pytest.approx(10.0 + 80.0 * 2 / 3)
     s = (3.0 - math.sqrt(9.0 - 16.0 / 3.0)) / 2.0
@@ -222,7 +222,7 @@ def test_seat_duty_by_hand():
 def test_seat_duty_is_where_the_static_position_reaches_zero():
     """Invariant with the actuator chain (eqs. 4, 1, 2-3): x_s = 0 at the seat duty and
     > 0 just below it."""
-    from validation.tables_calibration import seat_duty
+    from validation.tuning.tables_calibration import seat_duty
 
     act = _actuator(0.5)
     for p_ac, p_bc in ((150.0, 98.0), (180.0, 95.0), (240.0, 90.0)):
@@ -237,7 +237,7 @@ def test_seat_rows_meet_the_feedforward_at_p_high(runner):
     feedforward's 0.5 % duty grid."""
     import numpy as np
 
-    from validation.tables_calibration import ff_row
+    from validation.tuning.tables_calibration import ff_row
 
     big = runner.sibling(BIG_TURBO)
     for plant, n in (
@@ -262,8 +262,8 @@ def test_tune_speed_reproduces_the_shipped_choice(runner):
     shipped (lambda, tau_ref, g), which meets the nominal, noise and robustness targets on
     its steps (the larger lambda, quieter, misses one); at 2500 rpm the shipped lambda is
     larger (the noise target: the engine's gain is small there) and the integral factor > 1."""
-    from validation.design import Design
-    from validation.tables_calibration import tune_speed
+    from validation.tuning.design import Design
+    from validation.tuning.tables_calibration import tune_speed
 
     shipped = TwoDofController().tables["schedule"]
     j = shipped["speeds_rpm"].index(4000.0)
@@ -294,8 +294,8 @@ def test_tune_speed_reproduces_the_shipped_choice(runner):
 
 def test_noise_rows_meet_the_limits(fmu_path):
     """The steady noise rows of the grid at 2000, 2500 and 4500 rpm (both noise levels)."""
-    from validation import grid
-    from validation.tables_calibration import noise_refs
+    from validation.studies import grid
+    from validation.tuning.tables_calibration import noise_refs
 
     c = TwoDofController()
     for n in (2000.0, 2500.0, 4500.0):
@@ -317,7 +317,7 @@ def test_noise_rows_meet_the_limits(fmu_path):
 
 
 def test_noise_limits():
-    from validation.step_targets import noise_limits
+    from validation.tuning.step_targets import noise_limits
 
     assert noise_limits(2500.0) == (0.75, 0.5) and noise_limits(2250.0) == (2.0, 0.5)
     assert noise_limits(4000.0, 1.0) == (1.5, 1.0) and noise_limits(2000.0, 1.0) == (4.0, 1.0)
@@ -328,8 +328,8 @@ def test_tracking_up_to_half_a_kpa_below_the_reachable_maximum(runner, speed):
     """A step to the reachable maximum - 0.5 kPa is tracked to +-1 kPa, without clamping,
     by the full-effort time + 0.5 s where the turbo limits the rise (as the grid judges the
     spool-limited speeds), else in 1.2 s."""
-    from validation import grid
-    from validation.loop import run_step
+    from validation.control.loop import run_step
+    from validation.studies import grid
 
     c = TwoDofController()
     lo, hi = c.boost_range(speed)

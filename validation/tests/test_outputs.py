@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from validation.progress import Progress, wanted
+from validation.core.progress import Progress, wanted
 
 ROOT = Path(__file__).resolve().parents[2]
 PICTURE = ROOT / "docs" / "images" / "closed-loop-step.png"

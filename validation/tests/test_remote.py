@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from validation import cosim
+from validation.studies import cosim
 
 #: The boot server's port inside the private network namespace (no other user there).
 BOOT_PORT = 9123

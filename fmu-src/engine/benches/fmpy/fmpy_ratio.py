@@ -18,7 +18,7 @@ from fmpy.fmi2 import FMU2Slave
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[3]
-sys.path.insert(0, str(ROOT))  # for validation.fmu
+sys.path.insert(0, str(ROOT))  # for validation.core.fmu
 H = 0.01
 T_END = 100.0
 PERIOD = 4.0
@@ -33,8 +33,8 @@ def u_wg(k: int) -> float:
 
 def quiet_slave(guid: str, unzip: str, identifier: str) -> FMU2Slave:
     """An instantiated FMU2Slave on the process's one shared callback struct
-    (validation.fmu.shared_callbacks: fmpy's logger proxy allows only one)."""
-    from validation.fmu import shared_callbacks
+    (validation.core.fmu.shared_callbacks: fmpy's logger proxy allows only one)."""
+    from validation.core.fmu import shared_callbacks
 
     slave = FMU2Slave(guid=guid, unzipDirectory=unzip, modelIdentifier=identifier,
                       instanceName=identifier)

@@ -3,7 +3,7 @@
 A figure is a column of panels; a panel is a dict ``{"ylabel", "xlabel"?,
 "lines": [(x, y, label, style_dict)], "hlines"?: [(y, label)], "vspans"?: [(x0, x1)]}``.
 :func:`trace_panels` builds the usual time-domain panels (reference, p_ac, u_wg,
-x_wg, p_wg, ...) from recorded :class:`~validation.fmu.Trace` objects.
+x_wg, p_wg, ...) from recorded :class:`~validation.core.fmu.Trace` objects.
 """
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """Calibrate the two-degree-of-freedom controller (BoostController.fmu,
-:mod:`validation.controller_fmu`) on an engine FMU -> its tables, one JSON file.
+:mod:`validation.control.controller_fmu`) on an engine FMU -> its tables, one JSON file.
 
 1. **Feedforward** (:func:`build_feedforward`): per speed row the steady boost is
    measured on a fine duty grid (:data:`FF_DUTIES`, the FMU initialises at the
@@ -11,14 +11,14 @@
    its middle speed misses the FMU's steady boost by more than ``tol`` kPa (checked
    by running the FMU at the feedforward's duty), down to 31.25 rpm.
 2. **Models** (eq. 7) per schedule speed from open-loop steps
-   (:meth:`validation.design.Design.fit`).
+   (:meth:`validation.tuning.design.Design.fit`).
 3. **lambda(N), g(N), tau_ref(N)** (:func:`tune_speed`): per schedule speed, the
    triple of :data:`LAMBDAS` x :data:`INTEGRAL_FACTORS` x :data:`TAUS` chosen, in
    this order of preference: meeting the overshoot (with a margin), no-swing and
    error-at-5-s targets on :func:`tuning_steps` (10-40 kPa up and down); meeting the
    noise target (:func:`noise_score`: the duty cycle's and the true p_ac's standard
    deviations with 0.5 kPa of white noise on the measured p_ac at three steady
-   references of the band, within :data:`NOISE_MARGIN` of :func:`validation.grid.noise_limits`);
+   references of the band, within :data:`NOISE_MARGIN` of :func:`validation.studies.grid.noise_limits`);
    meeting the time-to-+-1-kPa target there (1.2 s from 2500 rpm on; below, the
    spool-limited target: the full-effort time + 0.5 s);
    the fewest misses of the grid's robustness targets (with the feedforward 10 % high
@@ -41,11 +41,12 @@ import warnings
 
 import numpy as np
 
-from .actuator import Actuator, shape
-from .controller_fmu import TwoDofController, tables_schema
+from ..control.controller_fmu import TwoDofController, tables_schema
+from ..control.loop import run_step
+from ..core.fmu import BIG_TURBO
+from ..models.actuator import Actuator, shape
+from ..models.synth import actuator_of
 from .design import Design
-from .fmu import BIG_TURBO
-from .loop import run_step
 from .step_targets import (
     GRID_SPEEDS,
     NOISE_KPA,
@@ -60,7 +61,6 @@ from .step_targets import (
     steady_noise,
     targets,
 )
-from .synth import actuator_of
 
 FF_DUTIES = tuple(float(u) for u in np.arange(0.0, 100.0001, 0.5))
 FF_POINTS = 41
@@ -306,7 +306,7 @@ def robust_misses(runner, ctl_of, speed, steps, params=None, t_post=5.5, big=(),
     """How many of the feedforward +-10 % cases (each of ``steps`` with the map 10 % high
     and 10 % low at the target, as in the grid) and of the ``big_turbo`` cases ``big``
     (:func:`big_turbo_cases`, run on ``big_turbo``) miss the grid's target for them
-    (:func:`validation.grid.targets`); ``ctl_of(ff_error, band)`` makes the controller."""
+    (:func:`validation.studies.grid.targets`); ``ctl_of(ff_error, band)`` makes the controller."""
     misses = 0
     for a, b in steps:
         for case, fe in (("ff+10%", 0.10), ("ff-10%", -0.10)):

@@ -1,5 +1,5 @@
 """The controller design chain on one FMU: feedforward map -> identification ->
-IMC gain schedule -> :class:`~validation.pid.BoostPID`, cached on disk.
+IMC gain schedule -> :class:`~validation.control.pid.BoostPID`, cached on disk.
 
 :class:`Design` computes each piece once, lazily, and keeps it in
 ``validation/out/cache/design-<fmu sha>-<params>.json`` (keyed by the FMU's
@@ -17,19 +17,19 @@ from pathlib import Path
 
 import numpy as np
 
-from .feedforward import (
+from ..control.imc import DEFAULT_LAMBDA, GainSchedule
+from ..control.pid import BoostPID
+from ..core.fmu import speed_envelope
+from ..models.feedforward import (
     DEFAULT_DUTIES,
     DEFAULT_SPEEDS,
     FeedforwardMap,
     FeedforwardWarning,
     stationary_grid,
 )
-from .fmu import speed_envelope
-from .imc import DEFAULT_LAMBDA, GainSchedule
-from .pid import BoostPID
-from .step_model import StepFit, identify_step_model
+from ..models.step_model import StepFit, identify_step_model
 
-OUT_DIR = Path(__file__).resolve().parent / "out"
+OUT_DIR = Path(__file__).resolve().parents[1] / "out"  # validation/out
 CACHE_VERSION = 3
 
 #: Boost band [kPa] of the identification step (the paper's operating range).
@@ -50,7 +50,7 @@ class OutsideEnvelope(ValueError):
 
 def check_speed(speed: float, envelope: tuple[float, float]):
     """Raise :class:`OutsideEnvelope` unless ``speed`` [rpm] lies in ``envelope``
-    (:func:`~validation.fmu.speed_envelope` of the FMU)."""
+    (:func:`~validation.core.fmu.speed_envelope` of the FMU)."""
     lo, hi = envelope
     if not (lo <= speed <= hi):
         raise OutsideEnvelope(f"speed {speed:g} rpm outside the envelope {lo:g}-{hi:g} rpm")
@@ -72,7 +72,7 @@ class Design:
 
     Parameters
     ----------
-    runner : :class:`~validation.fmu.FmuRunner` of the engine FMU (e.g.
+    runner : :class:`~validation.core.fmu.FmuRunner` of the engine FMU (e.g.
         ``runner.sibling("big_turbo")`` for the bigger turbo).
     params : FMU parameters for every run (e.g. ``{"position_dynamics": False}``).
     speeds : speed grid [rpm] for the map and the identification.
@@ -160,7 +160,7 @@ class Design:
     def from_dict(cls, runner, d: dict) -> "Design":
         """The design of :meth:`to_dict`'s ``d`` on ``runner`` (the same FMU, checked by its
         digest), without the disk cache: how a dask worker that shares no files with the
-        client gets the paper controller (:mod:`validation.grid`)."""
+        client gets the paper controller (:mod:`validation.studies.grid`)."""
         if d.get("digest") != runner.digest:
             raise ValueError(f"design of FMU {d.get('digest')} given for FMU {runner.digest}")
         design = cls(
@@ -185,7 +185,7 @@ class Design:
     # -- pieces ------------------------------------------------------------
     @property
     def grid(self):
-        """The stationary grid (see :func:`~validation.feedforward.stationary_grid`)."""
+        """The stationary grid (see :func:`~validation.models.feedforward.stationary_grid`)."""
         if self._grid is None:
             self._grid = stationary_grid(self.runner, self.speeds, self.duties, params=self.params)
             self._ff = FeedforwardMap.from_grid(self._grid)
@@ -250,7 +250,7 @@ class Design:
         return lambda n: float(np.interp(n, s, v))
 
     def calibrated_lambda(self):
-        """Callable speed -> lambda [s] from :func:`~validation.lambda_schedule.calibrate`, or None."""
+        """Callable speed -> lambda [s] from :func:`~validation.tuning.lambda_schedule.calibrate`, or None."""
         return self._calibrated("lambda")
 
     def calibrated_ff_tau(self):

@@ -2,8 +2,8 @@
 
 The FMU is the reference implementation (``fmu-src/engine/src/plant/actuator.rs``);
 this module evaluates the same chain on measured signals, vectorised, so that the
-identification (:mod:`validation.identify`) can fit it and the generator
-(:mod:`validation.synth`) can add what the FMU averages away. ``tests/test_identify.py``
+identification (:mod:`validation.models.identify`) can fit it and the generator
+(:mod:`validation.models.synth`) can add what the FMU averages away. ``tests/test_identify.py``
 checks that this chain and the FMU agree.
 
 Units as in the paper and the parameter JSON: duty cycle u_wg and positions in %,

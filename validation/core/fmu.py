@@ -105,8 +105,8 @@ class FmuMissing(RuntimeError):
 
 
 def repo_root() -> Path:
-    """The repository root: the parent of the ``validation`` package."""
-    return Path(__file__).resolve().parent.parent
+    """The repository root: the parent of the ``validation`` package (``core``'s grandparent)."""
+    return Path(__file__).resolve().parents[2]
 
 
 def default_fmu_path() -> Path:

@@ -10,7 +10,7 @@ path). Here:
   same instance (``fmi2Reset``) and sets its tables file and parameters again;
 - :class:`TwoDofController`: one controller (a tables file, and the feedforward error
   of a robustness study) on a :class:`ControllerFmu`, with the interface the closed
-  loop (:func:`validation.loop.run_closed_loop`) drives: ``Ts``, ``u_min``, ``u_max``,
+  loop (:func:`validation.control.loop.run_closed_loop`) drives: ``Ts``, ``u_min``, ``u_max``,
   ``feedforward``, ``initialise``, ``update``, ``last``; and the table look-ups
   (reachable range, clamped reference, gains) read from the FMU's outputs at its
   initialization, so that no part of the algorithm is written twice;
@@ -34,7 +34,7 @@ import threading
 import zipfile
 from pathlib import Path
 
-from .fmu import LOGS, repo_root, shared_callbacks
+from ..core.fmu import LOGS, repo_root, shared_callbacks
 
 #: The shipped calibration of the baseline engine (the file the FMU ships in resources/).
 DEFAULT_TABLES = repo_root() / "fmu-src" / "controller" / "resources" / "controller-baseline.json"

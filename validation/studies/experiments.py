@@ -4,12 +4,12 @@ Each ``pN(ctx)`` runs one experiment of ``docs/validation.md`` §5 and returns a
 result dict: ``id``, ``figure`` (the paper's figure/section), ``paper`` (what the
 paper reports), ``ours`` (what the FMU gives), ``checks`` (name -> bool),
 ``passed``, ``metrics`` (numbers) and ``plot`` (PNG path). All closed-loop
-experiments use :func:`validation.loop.run_step`; all plots use
-:func:`validation.plots.figure`.
+experiments use :func:`validation.control.loop.run_step`; all plots use
+:func:`validation.core.plots.figure`.
 
 Nominal controller: the paper's way of tuning, i.e. lambda chosen per speed so
 that a 30 kPa step overshoots at most 5 kPa with the fastest rise
-(:func:`validation.lambda_schedule.choose_lambda`; the paper's design target), with the
+(:func:`validation.tuning.lambda_schedule.choose_lambda`; the paper's design target), with the
 gain schedule identified on the FMU. ``Context(nominal_lambda=2.0)`` uses the
 paper's starting point lambda = 2 s instead.
 """
@@ -23,21 +23,21 @@ from pathlib import Path
 
 import numpy as np
 
-from .actuator import small_opening
-from .controller_fmu import TwoDofController
+from ..control.controller_fmu import TwoDofController
+from ..control.imc import Gains, GainSchedule, imc_gains
+from ..control.loop import run_closed_loop, run_step, step_metrics
+from ..control.pid import BoostPID
+from ..core.fmu import BIG_TURBO
+from ..core.plots import LABELS, figure, trace_panels
+from ..core.report import result
+from ..models.actuator import small_opening
+from ..models.feedforward import FeedforwardWarning
+from ..models.step_model import fit_step, identify_step_model, step_characteristics, step_experiment
+from ..models.synth import actuator_of
+from ..tuning.design import OUT_DIR, Design, ident_step_duties
+from ..tuning.lambda_schedule import choose_lambda
 from .cosim import experiment as cosim_experiment
-from .design import OUT_DIR, Design, ident_step_duties
-from .feedforward import FeedforwardWarning
-from .fmu import BIG_TURBO
-from .imc import Gains, GainSchedule, imc_gains
-from .lambda_schedule import choose_lambda
 from .linearize import check, linearize
-from .loop import run_closed_loop, run_step, step_metrics
-from .pid import BoostPID
-from .plots import LABELS, figure, trace_panels
-from .report import result
-from .step_model import fit_step, identify_step_model, step_characteristics, step_experiment
-from .synth import actuator_of
 
 NOMINAL_LAMBDA = "calibrated"
 NO_DYN = {"position_dynamics": False}
@@ -93,7 +93,7 @@ class Context:
         )
 
     def best_lambda(self, design, speed):
-        """lambda [s] chosen by :func:`~validation.lambda_schedule.choose_lambda` (cached)."""
+        """lambda [s] chosen by :func:`~validation.tuning.lambda_schedule.choose_lambda` (cached)."""
         key = f"lambda@{float(speed):g}"
         if key not in design.extra:
             lam, met, _, ok = choose_lambda(design, speed)
@@ -1028,7 +1028,7 @@ def p14(ctx, lams=(0.5, 2.0, 8.0), lam_osc=0.07):
 
 def cosim(ctx):
     """P10 and P11 with BoostController.fmu in libcosim beside the Python loop
-    (:func:`validation.cosim.experiment`)."""
+    (:func:`validation.studies.cosim.experiment`)."""
     return cosim_experiment(ctx.out_dir, ctx.plots)
 
 
@@ -1039,7 +1039,7 @@ LIN_U_WG = 40.0
 
 def lin(ctx):
     """Beyond the paper: the FMU linearised by its exact directional derivatives
-    (:mod:`validation.linearize`) at several speeds; DC gain against the stationary
+    (:mod:`validation.studies.linearize`) at several speeds; DC gain against the stationary
     map, the eq. 7 reduction against the step fit (P6), a +1 % step against the FMU,
     and the IMC gains of eq. 8 from both, side by side."""
 

@@ -27,11 +27,11 @@ import warnings
 
 import numpy as np
 
+from ..control.imc import GainSchedule
+from ..control.loop import run_step
+from ..control.pid import BoostPID
+from ..models.feedforward import FeedforwardWarning
 from .design import MIN_AUTHORITY
-from .feedforward import FeedforwardWarning
-from .imc import GainSchedule
-from .loop import run_step
-from .pid import BoostPID
 
 LAMBDA_GRID = (8.0, 5.6, 4.0, 2.8, 2.0, 1.4, 1.0, 0.7, 0.5, 0.35, 0.25)
 TAU_GRID = (0.0, 0.1, 0.2, 0.3, 0.45, 0.6, 0.8)

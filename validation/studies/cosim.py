@@ -12,7 +12,7 @@ in ``target/fmu/BoostLoop/`` (``SystemStructure.ssd``, ``OspSystemStructure.xml`
   :func:`run_ecos_isolated`),
 
 and the same experiment in Python (:func:`run_python`): validation's loop
-(:func:`validation.loop.run_step`) driving BoostController.fmu through fmpy
+(:func:`validation.control.loop.run_step`) driving BoostController.fmu through fmpy
 on the tables the FMU ships, driving the system's own WastegateEngine.fmu.
 
 Timing. The engines exchange values only at communication points (Jacobi): the
@@ -37,11 +37,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .controller_fmu import TwoDofController
-from .fmu import FmuRunner, Trace, repo_root
-from .loop import run_step, step_metrics
-from .plots import figure, trace_panels
-from .report import result
+from ..control.controller_fmu import TwoDofController
+from ..control.loop import run_step, step_metrics
+from ..core.fmu import FmuRunner, Trace, repo_root
+from ..core.plots import figure, trace_panels
+from ..core.report import result
 
 SYSTEM = "BoostLoop"
 #: The experiments of the validation row: P10 (2500 rpm) and P11 (4500 rpm) steps [kPa].
@@ -400,15 +400,14 @@ def run_ecos_isolated(path: Path, timeout: float = ISOLATED_TIMEOUT_S, **kw) -> 
             os.environ,
             TMPDIR=tmp,
             PYTHONPATH=os.pathsep.join(
-                [str(Path(__file__).resolve().parent.parent)]
-                + os.environ.get("PYTHONPATH", "").split(os.pathsep)
+                [str(repo_root())] + os.environ.get("PYTHONPATH", "").split(os.pathsep)
             ),
         )
         child = subprocess.Popen(
             [
                 sys.executable,
                 "-c",
-                "import sys; from validation.cosim import _isolated_child; "
+                "import sys; from validation.studies.cosim import _isolated_child; "
                 "_isolated_child(sys.argv[1])",
                 arg,
             ],
@@ -536,7 +535,7 @@ def run_python(
     t_post: float = 6.0,
     runner=None,
 ) -> LoopTrace:
-    """The Python loop: :func:`validation.loop.run_step` driving the system's
+    """The Python loop: :func:`validation.control.loop.run_step` driving the system's
     BoostController.fmu (its own tables) and WastegateEngine.fmu (or ``runner``)."""
     import time
 

@@ -2,7 +2,7 @@
 
 ``python -m validation identify --ramps FILE.csv [...] [--steps FILE.csv ...]
 --out PARAMS.json [--plot DIR]`` fits the actuator model of
-:mod:`validation.actuator` to measurements and writes a parameter set the FMU
+:mod:`validation.models.actuator` to measurements and writes a parameter set the FMU
 loads (the starting set, by default the shipped baseline, with the identified
 keys replaced), a text report (``PARAMS.report.txt``), the same as data
 (``PARAMS.fit.json``: estimates, 95 % intervals, fit quality) and, with
@@ -52,6 +52,8 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import OptimizeResult, least_squares
 
+from ..core.fmu import FmuRunner
+from ..core.plots import figure
 from .actuator import (
     ACTUATOR_KEYS,
     X_MAX,
@@ -63,8 +65,6 @@ from .actuator import (
     shape,
     small_opening,
 )
-from .fmu import FmuRunner
-from .plots import figure
 from .synth import fmu_with_params
 
 #: Unit factors to the units used here (s, rpm, %, kPa).
@@ -1086,7 +1086,7 @@ def plot(r: Identification, ramp_runs: list[Measurement], out_dir: Path) -> list
 
 def repo_baseline() -> Path | None:
     """The shipped baseline set in this repository, wherever the engine crate keeps it."""
-    root = Path(__file__).resolve().parent.parent
+    root = Path(__file__).resolve().parents[2]
     for rel in ("fmu-src/engine/resources/baseline.json",):
         if (root / rel).is_file():
             return root / rel

@@ -1,5 +1,5 @@
-"""The step grid's operating points and targets, shared by the grid (:mod:`validation.grid`)
-and the tuning of the two-degree-of-freedom controller (:mod:`validation.tables_calibration`): the
+"""The step grid's operating points and targets, shared by the grid (:mod:`validation.studies.grid`)
+and the tuning of the two-degree-of-freedom controller (:mod:`validation.tuning.tables_calibration`): the
 speeds, the reference band and its steps, the noise rows, the physical limits of any
 controller (:func:`steady_duty`, :func:`full_effort_time`) and the targets per row
 (:func:`targets`; the grid's module docstring states them)."""
@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from .loop import run_closed_loop
+from ..control.loop import run_closed_loop
 
 GRID_SPEEDS = tuple(float(s) for s in range(2000, 5501, 250))
 ROBUST_SPEEDS = (2500.0, 3000.0, 3500.0, 4000.0, 4500.0, 5000.0, 5500.0)

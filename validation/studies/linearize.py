@@ -22,8 +22,8 @@ T = 1/sqrt(l1 l2), zeta = -(l1 + l2)/(2 sqrt(l1 l2)).
 ``check(...)`` compares the linear model with the FMU: a +1 % duty-cycle step over
 5 s (Co-Simulation) against the linear step response, the DC gain against the
 slope of the stationary map (steady states at u_wg +- 0.5 %), and the dominant
-poles against the eq. 7 fit of the same step (:mod:`validation.step_model`);
-beside them the IMC PID gains (eq. 8, :mod:`validation.imc`) of both reductions.
+poles against the eq. 7 fit of the same step (:mod:`validation.models.step_model`);
+beside them the IMC PID gains (eq. 8, :mod:`validation.control.imc`) of both reductions.
 """
 
 from __future__ import annotations
@@ -34,9 +34,9 @@ import numpy as np
 import scipy.linalg
 import scipy.signal
 
-from .fmu import shared_callbacks
-from .imc import DEFAULT_LAMBDA, imc_gains
-from .step_model import fit_step
+from ..control.imc import DEFAULT_LAMBDA, imc_gains
+from ..core.fmu import shared_callbacks
+from ..models.step_model import fit_step
 
 INPUTS = ("u_wg", "throttle", "speed")
 #: Input steps of the central differences [%, %, rpm].

@@ -8,8 +8,8 @@
   D_k = (Tf D_{k-1} - Kd (y_k - y_{k-1})) / (Tf + Ts), Tf = 1/omega_d;
 - conditional integration: the integrator is frozen while the unsaturated output
   is beyond a limit and the error would push it further out;
-- gains scheduled over speed (a :class:`~validation.imc.GainSchedule` or fixed
-  :class:`~validation.imc.Gains`); the integrator state is kept in % so gain
+- gains scheduled over speed (a :class:`~validation.control.imc.GainSchedule` or fixed
+  :class:`~validation.control.imc.Gains`); the integrator state is kept in % so gain
   changes do not bump.
 """
 
@@ -35,7 +35,7 @@ class BoostPID:
     anti_windup : conditional integration on (True) or plain integration (False).
     ff_tau : time constant [s] of a first-order low-pass on the feedforward (a number
         or a callable speed -> tau); 0 = the paper's unfiltered feedforward. Not in the
-        paper: :mod:`validation.lambda_schedule` uses it where lambda alone cannot keep the
+        paper: :mod:`validation.tuning.lambda_schedule` uses it where lambda alone cannot keep the
         overshoot of an underdamped plant below the target.
     """
 

@@ -34,8 +34,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.fmu import FmuRunner, Trace
 from .actuator import ACTUATOR_KEYS, Actuator, actuator_pressure, position_unclamped
-from .fmu import FmuRunner, Trace
 
 #: The true actuator of the synthetic engine (JSON keys and units: Pa, %/Pa, Pa/rpm).
 #: k 1.3 %/kPa; p0 128 kPa up to 2500 rpm falling 14 kPa to 4500 rpm; κ 0.4;
@@ -102,7 +102,7 @@ def fmu_with_params(fmu: Path, params: dict, out: Path) -> Path:
     """A copy of ``fmu`` whose parameter set (:data:`PARAMETER_FILE`) is ``params``.
 
     The FMU reads its set from that file at instantiation, so a master that sets no
-    parameters (fmpy, :class:`~validation.fmu.FmuRunner`) simulates ``params``. The
+    parameters (fmpy, :class:`~validation.core.fmu.FmuRunner`) simulates ``params``. The
     FMU refuses to instantiate when its GUID does not name its parameter file
     (:func:`guid_for_file`), so the copy's GUID is rewritten; its modelDescription
     still shows the original set's start values — for an FMU to hand on, build one

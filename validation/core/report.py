@@ -58,7 +58,7 @@ def write_report(
     grid: dict | None = None,
 ):
     """Write ``report.md`` and ``report.json`` into ``out_dir``; returns their paths.
-    ``grid``: ``{"lines": markdown lines, "summary": ...}`` of :mod:`validation.grid`."""
+    ``grid``: ``{"lines": markdown lines, "summary": ...}`` of :mod:`validation.studies.grid`."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     n_pass = sum(r["passed"] for r in results.values())

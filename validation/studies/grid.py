@@ -1,14 +1,14 @@
 """The step grid of the boost controllers, run in parallel through dask.distributed.
 
 Grid: WOT, 2000-5500 rpm every 250 rpm; reference levels every 10 kPa inside
-:func:`validation.tables_calibration.reference_band` (150-200 kPa and the reachable range;
+:func:`validation.tuning.tables_calibration.reference_band` (150-200 kPa and the reachable range;
 the whole reachable range near 2000 rpm, with levels every 5 kPa), plus the
 band's ends; every step of 10-40 kPa between two levels, up and down. Each
 step runs 1 s before and 6 s after the reference step.
 
 Both controllers run the same grid: ``new`` (BoostController.fmu on the tables JSON,
-:class:`validation.controller_fmu.TwoDofController`) and ``paper`` (today's baseline: :class:`validation.pid.BoostPID`
-with the calibrated lambda(N), tau_f(N) of :mod:`validation.lambda_schedule`).
+:class:`validation.control.controller_fmu.TwoDofController`) and ``paper`` (today's baseline: :class:`validation.control.pid.BoostPID`
+with the calibrated lambda(N), tau_f(N) of :mod:`validation.tuning.lambda_schedule`).
 
 Robustness rows (both controllers, 2500-5500 rpm every 500 rpm, steps 150->180,
 170->200, 200->170, 180->150 where reachable): the feedforward 10 % high / low at
@@ -18,7 +18,7 @@ the target (right at the start, as in P12); tuned on ``baseline`` and run on the
 the true p_ac; the standard deviation of u_wg over the last 3 s is reported).
 
 Noise rows (both controllers, every grid speed): steady references at the ends and
-the middle of the reference band (:func:`validation.tables_calibration.noise_refs`), white noise of
+the middle of the reference band (:func:`validation.tuning.tables_calibration.noise_refs`), white noise of
 0.5 kPa (``noise_steady``) and 1 kPa (``noise_1kpa``) on the measured p_ac, 8 s; the
 standard deviations of u_wg and of the true p_ac over the last 5 s.
 
@@ -30,7 +30,7 @@ step on) + 0.5 s; robust: feedforward +-10 % overshoot <= 5 kPa and within
 +-1 kPa <= 1.5 s, big_turbo overshoot <= 3 kPa and no oscillation; a step under
 0.5 kPa of noise: overshoot <= 1.5 kPa and within +-1 kPa <= 1.5 s (true p_ac); the
 noise rows: the limits of :func:`noise_limits`. "No oscillation"
-is ``swings == 0`` (:func:`validation.loop.step_metrics`): after the overshoot, which
+is ``swings == 0`` (:func:`validation.control.loop.step_metrics`): after the overshoot, which
 its own target bounds, no excursion beyond +-1 kPa.
 
 The tasks carry what they read (:func:`shipment`): the FMUs' bytes (the engine's and
@@ -55,14 +55,19 @@ from pathlib import Path
 
 import numpy as np
 
-from .controller_fmu import TwoDofController, controller_fmu, default_controller_fmu, load_tables
-from .design import Design
-from .fmu import BIG_TURBO, FmuRunner
-from .lambda_schedule import calibrate
-from .loop import run_step
-from .plots import plt
-from .progress import Progress
-from .step_targets import (
+from ..control.controller_fmu import (
+    TwoDofController,
+    controller_fmu,
+    default_controller_fmu,
+    load_tables,
+)
+from ..control.loop import run_step
+from ..core.fmu import BIG_TURBO, FmuRunner
+from ..core.plots import plt
+from ..core.progress import Progress
+from ..tuning.design import Design
+from ..tuning.lambda_schedule import calibrate
+from ..tuning.step_targets import (
     GRID_SPEEDS,
     NOISE_CASES,
     NOISE_KPA,
@@ -100,7 +105,7 @@ def _tables(path):
 
 def controller_fmu_beside(fmu) -> Path:
     """BoostController.fmu beside the engine FMU ``fmu`` (as build-fmu and a shipment
-    put it), else :func:`~validation.controller_fmu.default_controller_fmu`."""
+    put it), else :func:`~validation.control.controller_fmu.default_controller_fmu`."""
     p = Path(fmu).with_name("BoostController.fmu")
     return p if p.is_file() else default_controller_fmu()
 
@@ -281,7 +286,7 @@ def run_grid(
     progress=False,
 ):
     """Run every task; returns (rows, wall time [s]). ``local``: in this process, no dask.
-    ``design``: the paper controller's :class:`~validation.design.Design` on ``fmu``
+    ``design``: the paper controller's :class:`~validation.tuning.design.Design` on ``fmu``
     (default: the one of the disk cache, calibrated here if it is not). ``progress``: show
     the tasks done on the terminal (dask's progress bar; a line on stderr with ``local``)."""
     t0 = time.time()
@@ -339,9 +344,9 @@ def _prepare_paper(fmu, design=None):
 
 def shipment(fmu, tables_path, todo, design=None) -> dict:
     """Everything the tasks ``todo`` read, as values: the bytes of the FMU and of the
-    ``big_turbo`` FMU beside it if a task runs it (:meth:`~validation.fmu.FmuRunner.sibling_path`),
+    ``big_turbo`` FMU beside it if a task runs it (:meth:`~validation.core.fmu.FmuRunner.sibling_path`),
     the controller tables, and the paper controller's design and calibration
-    (``design``, default :func:`_design`; :meth:`~validation.design.Design.to_dict`, after
+    (``design``, default :func:`_design`; :meth:`~validation.tuning.design.Design.to_dict`, after
     :func:`_prepare_paper`). ``key``: SHA-256 of all of it (16 hex digits)."""
     runner = _runner(fmu)
     paths = [runner.path] + [runner.sibling_path(BIG_TURBO)] * any(

@@ -1,4 +1,4 @@
-"""The closed loop (FMU + :class:`~validation.pid.BoostPID`) and step metrics.
+"""The closed loop (FMU + :class:`~validation.control.pid.BoostPID`) and step metrics.
 
 One runner (:func:`run_closed_loop`), one step wrapper (:func:`run_step`) and one
 metrics function (:func:`step_metrics`) serve every closed-loop experiment.
@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from .fmu import OUTPUTS, make_trace
+from ..core.fmu import OUTPUTS, make_trace
 
 _IDX_PAC = OUTPUTS.index("p_ac")
 
