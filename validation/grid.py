@@ -68,12 +68,13 @@ SPOOL_LIMITED_BELOW = 2500.0
 def noise_limits(speed, sigma=NOISE_KPA):
     """(u_wg std limit [%], true p_ac std limit [kPa]) with white noise of ``sigma`` kPa on
     the measured p_ac at a steady reference: at 0.5 kPa 0.75 % from 2500 rpm on, 2 % below
-    (the engine's gain is small there), and 0.5 kPa of p_ac; at 1 kPa 1.5 % (and twice the
-    0.5 kPa limit, 4 %, below 2500 rpm: the limits scale with sigma, the loop is linear
-    there) and p_ac within sigma (no limit cycle: the loop does not amplify the noise)."""
+    (the engine's gain is small there), and 0.5 kPa of p_ac; at 1 kPa 1.5 % at every speed
+    and p_ac within sigma (no limit cycle: the loop does not amplify the noise)."""
     if sigma <= NOISE_KPA:
         return (0.75 if speed >= SPOOL_LIMITED_BELOW else 2.0), 0.5
-    return (0.75 if speed >= SPOOL_LIMITED_BELOW else 2.0) * sigma / NOISE_KPA, sigma
+    return 1.5, sigma
+
+
 #: Time to +-1 kPa of the nominal target at 2500-5500 rpm [s] (also the tuning's, tune.py).
 NOMINAL_T1_S = 1.2
 
@@ -148,6 +149,8 @@ def full_effort_time(runner, speed, r0, r1, u0, params=None, band=1.0):
     return float(idx[0] * 0.01) if len(idx) else None
 
 
+#: The feedforward-error robustness cases.
+FF_CASES = ("ff+10%", "ff-10%")
 #: The steady noise cases and their noise [kPa].
 NOISE_CASES = {"noise_steady": NOISE_KPA, "noise_1kpa": NOISE_HIGH_KPA}
 
@@ -431,7 +434,7 @@ def _worst(vals, key=max):
 def summary(rows) -> dict:
     """Worst cases per (controller, speed) of the nominal grid, and per (controller, case) of
     the robustness rows."""
-    out = {"per_speed": {}, "robust": {}, "noise": {}}
+    out = {"per_speed": {}, "robust": {}, "robust_per_speed": {}, "noise": {}}
     for kind in sorted({r["controller"] for r in rows}):
         ps = {}
         for n in sorted({r["speed"] for r in rows if r["controller"] == kind and r["case"] == "nominal"}):
@@ -463,6 +466,16 @@ def summary(rows) -> dict:
                 rb[case]["u_std_pct_max"] = _worst([r["u_std_pct"] for r in rs])
                 rb[case]["u_std_pct_mean"] = float(np.mean([r["u_std_pct"] for r in rs]))
         out["robust"][kind] = rb
+        rs_speed = {}
+        for r in rows:
+            if r["controller"] == kind and r["case"] in FF_CASES:
+                c = rs_speed.setdefault(r["speed"], {}).setdefault(r["case"], {
+                    "steps": 0, "worst_overshoot_kpa": 0.0, "worst_time_to_1kpa_s": 0.0, "passed": 0})
+                c["steps"] += 1
+                c["worst_overshoot_kpa"] = max(c["worst_overshoot_kpa"], r["overshoot_kpa"])
+                c["worst_time_to_1kpa_s"] = _worst([c["worst_time_to_1kpa_s"], r["time_to_1kpa_s"]])
+                c["passed"] += bool(r["pass"])
+        out["robust_per_speed"][kind] = dict(sorted(rs_speed.items()))
         nz = {}
         for n in sorted({r["speed"] for r in rows if r["controller"] == kind and r["case"] in NOISE_CASES}):
             cell = {}
@@ -480,20 +493,23 @@ def summary(rows) -> dict:
 SIGNED_SIZES = (40.0, 30.0, 20.0, 10.0, -10.0, -20.0, -30.0, -40.0)
 
 
-def _noise_strip(ax, rows, kind, speeds):
-    """The worst u_wg std per speed of the steady noise rows (one line per noise level),
-    colours over 0-2 % (the largest limit at 0.5 kPa)."""
+#: The noise strips of the heat map: (row key, label, colour scale maximum).
+NOISE_STRIPS = (("u_std_pct", "u_wg std [%]", 2.0), ("p_ac_std_kpa", "true p_ac std [kPa]", 1.0))
+
+
+def _noise_strip(ax, rows, kind, speeds, key="u_std_pct", label="u_wg std [%]", vmax=2.0):
+    """The worst ``key`` per speed of the steady noise rows (one line per noise level),
+    colours over 0-``vmax`` (for u_wg: the largest limit at 0.5 kPa, 2 %)."""
     cases = list(NOISE_CASES)
     m = np.full((len(cases), len(speeds)), np.nan)
     for r in rows:
         if r["controller"] == kind and r["case"] in NOISE_CASES and r["speed"] in speeds:
             a, b = cases.index(r["case"]), speeds.index(r["speed"])
-            m[a, b] = r["u_std_pct"] if np.isnan(m[a, b]) else max(m[a, b], r["u_std_pct"])
-    vmax = 2.0
+            m[a, b] = r[key] if np.isnan(m[a, b]) else max(m[a, b], r[key])
     ax.imshow(m, aspect="auto", cmap="magma_r", vmin=0, vmax=vmax)
     ax.set_xticks(range(len(speeds)), [f"{s:.0f}" for s in speeds], rotation=90, fontsize=7)
     ax.set_yticks(range(len(cases)), [f"σ {NOISE_CASES[c]:g} kPa" for c in cases], fontsize=7)
-    ax.set_title(f"{kind}: worst u_wg std [%] with noise on p_ac, steady references", fontsize=9)
+    ax.set_title(f"{kind}: worst {label} with noise on p_ac, steady references", fontsize=9)
     for a in range(m.shape[0]):
         for b in range(m.shape[1]):
             if not np.isnan(m[a, b]):
@@ -502,8 +518,9 @@ def _noise_strip(ax, rows, kind, speeds):
 
 
 def heatmap(rows, path: Path):
-    """PNG: worst time to +-1 kPa and worst overshoot over (speed, signed step size),
-    one column per controller."""
+    """PNG: worst time to +-1 kPa and worst overshoot over (speed, signed step size), and
+    the worst u_wg and true p_ac deviations of the steady noise rows per speed
+    (:data:`NOISE_STRIPS`), one column per controller."""
     from .plots import plt
 
     kinds = sorted({r["controller"] for r in rows}, key=lambda k: k != "new")
@@ -515,8 +532,8 @@ def heatmap(rows, path: Path):
         s = min(SIGNED_SIZES, key=lambda x: abs(x - d))
         return s
 
-    fig, axes = plt.subplots(3, len(kinds), figsize=(6.5 * len(kinds), 10.5), squeeze=False,
-                             gridspec_kw={"height_ratios": [4, 4, 1.6]})
+    fig, axes = plt.subplots(2 + len(NOISE_STRIPS), len(kinds), figsize=(6.5 * len(kinds), 12.5),
+                             squeeze=False, gridspec_kw={"height_ratios": [4, 4] + [1.6] * len(NOISE_STRIPS)})
     for j, kind in enumerate(kinds):
         for i, (key, label, vmax) in enumerate((("time_to_1kpa_s", "time to ±1 kPa [s]", 3.0),
                                                 ("overshoot_kpa", "overshoot [kPa]", 6.0))):
@@ -542,7 +559,8 @@ def heatmap(rows, path: Path):
                         ax.text(b, a, f"{m[a, b]:.1f}", ha="center", va="center", fontsize=6,
                                 color="w" if m[a, b] < 0.6 * vmax else "k")
             fig.colorbar(im, ax=ax)
-        _noise_strip(axes[2][j], rows, kind, speeds)
+        for i, (key, label, vmax) in enumerate(NOISE_STRIPS):
+            _noise_strip(axes[2 + i][j], rows, kind, speeds, key, label, vmax)
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -587,13 +605,34 @@ def summary_markdown(summ, wall=None) -> list:
             cells += [f(p["worst_overshoot_kpa"]), f(p["worst_time_to_1kpa_s"]) + extra,
                       f"{p['passed']}/{p['steps']}"]
         lines.append(f"| {'noise (step, σ 0.5 kPa)' if case == 'noise' else case} | " + " | ".join(cells) + " |")
+    rps = summ.get("robust_per_speed", {})
+    rspeeds = sorted({n for k in kinds for n in rps.get(k, {})})
+    if rspeeds:
+        lines += ["", "The feedforward ±10 % rows per speed (worst of the steps; targets: overshoot ≤ 5 kPa, "
+                  "within ±1 kPa ≤ 1.5 s):", "",
+                  "| speed [rpm] | " + " | ".join(
+                      f"{k}: ff+10% overshoot [kPa] | {k}: ff+10% t ±1 kPa [s] | {k}: ff-10% overshoot [kPa] | "
+                      f"{k}: ff-10% t ±1 kPa [s] | {k}: pass" for k in kinds) + " |",
+                  "|---|" + "---|" * (5 * len(kinds))]
+        for n in rspeeds:
+            cells = []
+            for k in kinds:
+                c = rps.get(k, {}).get(n, {})
+                a, b = c.get("ff+10%"), c.get("ff-10%")
+                if not a or not b:
+                    cells += ["-"] * 5
+                    continue
+                cells += [f(a["worst_overshoot_kpa"]), f(a["worst_time_to_1kpa_s"]),
+                          f(b["worst_overshoot_kpa"]), f(b["worst_time_to_1kpa_s"]),
+                          f"{a['passed'] + b['passed']}/{a['steps'] + b['steps']}"]
+            lines.append(f"| {n:.0f} | " + " | ".join(cells) + " |")
     nz = summ.get("noise", {})
     nspeeds = sorted({n for k in kinds for n in nz.get(k, {})})
     if nspeeds:
         lines += ["", "Noise on the measured p_ac at steady references (the ends and the middle of the "
                   "band; worst of the three): standard deviations of u_wg and of the true p_ac. Limits: "
                   "σ 0.5 kPa: u_wg ≤ 0.75 % (2 % below 2500 rpm), p_ac ≤ 0.5 kPa; σ 1 kPa: u_wg ≤ 1.5 % "
-                  "(4 %), no limit cycle.", "",
+                  "at every speed, no limit cycle.", "",
                   "| speed [rpm] | " + " | ".join(
                       f"{k}: u_wg std σ 0.5 [%] | {k}: p_ac std σ 0.5 [kPa] | {k}: u_wg std σ 1 [%] | "
                       f"{k}: p_ac std σ 1 [kPa] | {k}: pass" for k in kinds) + " |",

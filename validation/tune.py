@@ -16,8 +16,8 @@
    this order of preference: meeting the overshoot (with a margin), no-swing and
    error-at-5-s targets on :func:`tuning_steps` (10-40 kPa up and down); meeting the
    noise target (:func:`noise_score`: the duty cycle's and the true p_ac's standard
-   deviations with 0.5 kPa of white noise on the measured p_ac at three steady
-   references of the band, within :data:`NOISE_MARGIN` of :func:`validation.grid.noise_limits`);
+   deviations with 0.5 kPa and with 1 kPa of white noise on the measured p_ac at three
+   steady references of the band, within :data:`NOISE_MARGIN` of :func:`validation.grid.noise_limits`);
    meeting the time-to-+-1-kPa target there (1.2 s from 2500 rpm on; below, the
    spool-limited target: the full-effort time + 0.5 s);
    the fewest misses of the grid's robustness targets (with the feedforward 10 % high
@@ -48,7 +48,7 @@ FF_DUTIES = tuple(float(u) for u in np.arange(0.0, 100.0001, 0.5))
 FF_POINTS = 41
 FF_SPEEDS = tuple(float(s) for s in range(2000, 5501, 250))
 SCHED_SPEEDS = FF_SPEEDS
-LAMBDAS = (0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.25, 1.5, 2.0)
+LAMBDAS = (0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0)
 INTEGRAL_FACTORS = (1.0, 2.0, 3.0)
 TAUS = (0.03, 0.05, 0.08, 0.12, 0.16)
 #: The tuning's noise check must pass with this fraction of the grid's limits (the
@@ -235,16 +235,24 @@ def noise_refs(ctl, speed):
 
 
 def noise_score(runner, ctl_of, speed, params=None):
-    """(meets the noise target within :data:`NOISE_MARGIN`, worst u_wg std [%], worst true
-    p_ac std [kPa]) at :func:`noise_refs` with 0.5 kPa of noise (grid.NOISE_KPA)."""
-    from .grid import NOISE_KPA, noise_limits
+    """(meets the noise target within :data:`NOISE_MARGIN`, worst u_wg std [%] and worst true
+    p_ac std [kPa] with 0.5 kPa of noise, worst u_wg std [%] with 1 kPa) at :func:`noise_refs`,
+    for both noise levels of the grid's steady noise rows (grid.NOISE_CASES) against
+    :func:`validation.grid.noise_limits`."""
+    from .grid import NOISE_CASES, NOISE_KPA, noise_limits
 
-    u_lim, p_lim = noise_limits(speed, NOISE_KPA)
-    us = ps = 0.0
-    for k, p in enumerate(noise_refs(ctl_of(), speed)):
-        su, sp = steady_noise(runner, ctl_of(), speed, p, NOISE_KPA, params, seed=k + 1)[:2]
-        us, ps = max(us, su), max(ps, sp)
-    return us <= NOISE_MARGIN * u_lim and ps <= NOISE_MARGIN * p_lim, us, ps
+    worst = {}
+    quiet = True
+    for sigma in NOISE_CASES.values():
+        u_lim, p_lim = noise_limits(speed, sigma)
+        us = ps = 0.0
+        for k, p in enumerate(noise_refs(ctl_of(), speed)):
+            su, sp = steady_noise(runner, ctl_of(), speed, p, sigma, params, seed=k + 1)[:2]
+            us, ps = max(us, su), max(ps, sp)
+        worst[sigma] = (us, ps)
+        quiet = quiet and us <= NOISE_MARGIN * u_lim and ps <= NOISE_MARGIN * p_lim
+    high = max(NOISE_CASES.values())
+    return quiet, worst[NOISE_KPA][0], worst[NOISE_KPA][1], worst[high][0]
 
 
 def meets(m, limits) -> bool:
@@ -322,7 +330,7 @@ def tune_speed(runner, base: Tables, fit, params=None, lambdas=LAMBDAS, taus=TAU
     best = None
     for lam in sorted(lambdas, reverse=True):
         for g in gains:
-            quiet, u_std, p_std = noise_score(runner, lambda: BoostController(
+            quiet, u_std, p_std, u_std_1 = noise_score(runner, lambda: BoostController(
                 single_speed_tables(base, fit, lam, 0.1, g)), speed, params)
             if not quiet and best is not None and not best[0][0] and not best[0][1]:
                 continue  # noisier than a candidate already meeting the nominal and noise targets
@@ -352,6 +360,7 @@ def tune_speed(runner, base: Tables, fit, params=None, lambdas=LAMBDAS, taus=TAU
                         "feasible": ok, "worst_time_to_1kpa_s": wt, "iae_kpa_s": iae,
                         "worst_overshoot_kpa": over, "steps": len(steps), "robust_misses": miss,
                         "robust_cases": n_cases, "u_std_pct": u_std, "p_ac_std_kpa": p_std,
+                        "u_std_1kpa_pct": u_std_1,
                         "quiet": quiet})
         if best is not None and best[0][:4] == (False, False, False, 0):
             break  # every target met: no smaller lambda is preferred

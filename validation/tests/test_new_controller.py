@@ -380,7 +380,7 @@ def test_tune_speed_reproduces_the_shipped_choice(runner):
     assert (lam, tau, g) == (shipped["lambda_s"][j], shipped["tau_ref_s"][j],
                              shipped["integral_factor"][j])
     assert summ["feasible"] and summ["quiet"] and summ["worst_time_to_1kpa_s"] <= 1.2
-    assert summ["u_std_pct"] <= 0.75 * 0.9
+    assert summ["u_std_pct"] <= 0.75 * 0.9 and summ["u_std_1kpa_pct"] <= 1.5 * 0.9
     # 170 -> 200 and 200 -> 170 (150 kPa is below the reachable range at 4000 rpm) with
     # the feedforward +-10 %, and both on the big turbo
     assert summ["robust_misses"] == 0 and summ["robust_cases"] == 6
@@ -407,7 +407,31 @@ def test_noise_limits():
     from validation.grid import noise_limits
 
     assert noise_limits(2500.0) == (0.75, 0.5) and noise_limits(2250.0) == (2.0, 0.5)
-    assert noise_limits(4000.0, 1.0) == (1.5, 1.0) and noise_limits(2000.0, 1.0) == (4.0, 1.0)
+    assert noise_limits(4000.0, 1.0) == (1.5, 1.0) and noise_limits(2000.0, 1.0) == (1.5, 1.0)
+
+
+def test_noise_score_sets_lambda_at_2000_rpm(runner):
+    """At 2000 rpm the sigma = 1 kPa limit (1.5 %) sets lambda: with 2.5 s the duty cycle's
+    deviation is above the tuning's 90 % of it (1.43 % measured), with the shipped 3 s
+    within (1.19 %); at sigma = 0.5 kPa both are within 0.75 %, half of it (the loop is
+    linear in the noise)."""
+    from validation.design import Design
+    from validation.tune import noise_score, single_speed_tables
+
+    base = BoostController().tables
+    s = base.schedule
+    j = s["speeds_rpm"].index(2000.0)
+    assert s["lambda_s"][j] == 3.0
+    fit = Design(runner).fit(2000.0)
+    got = {}
+    for lam in (2.5, 3.0):
+        got[lam] = noise_score(runner, lambda: BoostController(
+            single_speed_tables(base, fit, lam, s["tau_ref_s"][j], s["integral_factor"][j])), 2000.0)
+    quiet, u05, p05, u1 = got[2.5]
+    assert not quiet and 0.9 * 1.5 < u1 < 1.6 and u05 < 0.75, got
+    quiet, u05, p05, u1 = got[3.0]
+    assert quiet and u1 <= 0.9 * 1.5 and u05 <= 0.9 * 0.75 and p05 <= 0.5, got
+    assert u1 == pytest.approx(2.0 * u05, rel=0.05)
 
 
 @pytest.mark.parametrize("speed", (2100.0, 2500.0, 4000.0))
@@ -453,3 +477,27 @@ def test_step_reports_the_clamp(capsys, fmu_path):
     d = json.loads(capsys.readouterr().out.strip())
     assert d["reference_clamped_by_kpa"] == [0.0, 0.0] and d["warnings"] == []
     assert abs(d["final_error_kpa"]) <= 1.0
+
+
+def test_robustness_per_speed_summary():
+    """grid.summary's feedforward +-10 % rows per speed: the worst overshoot and time of
+    each case (None, never within +-1 kPa, counts as the worst) and the passes, and
+    summary_markdown's table of them."""
+    from validation.grid import summary, summary_markdown
+
+    def row(case, speed, os_, t1):
+        return {"controller": "new", "case": case, "speed": speed, "r0": 170.0, "r1": 200.0,
+                "overshoot_kpa": os_, "time_to_1kpa_s": t1, "oscillations": 0, "swings": 0,
+                "error_at_5s_kpa": 0.0, "pass": t1 is not None and t1 <= 1.5 and os_ <= 5.0}
+
+    rows = [row("ff+10%", 2500.0, 3.0, 1.2), row("ff+10%", 2500.0, 6.0, 1.4),
+            row("ff-10%", 2500.0, 1.0, None), row("ff-10%", 3000.0, 0.5, 1.1),
+            row("ff+10%", 3000.0, 2.0, 1.3), row("nominal", 3000.0, 0.1, 0.5)]
+    s = summary(rows)["robust_per_speed"]["new"]
+    assert s[2500.0]["ff+10%"] == {"steps": 2, "worst_overshoot_kpa": 6.0,
+                                   "worst_time_to_1kpa_s": 1.4, "passed": 1}
+    assert s[2500.0]["ff-10%"]["worst_time_to_1kpa_s"] == math.inf
+    assert s[3000.0]["ff-10%"]["passed"] == 1 and list(s) == [2500.0, 3000.0]
+    lines = summary_markdown(summary(rows))
+    assert "| 2500 | 6.00 | 1.40 | 1.00 | never | 1/3 |" in lines
+    assert "| 3000 | 2.00 | 1.30 | 0.50 | 1.10 | 2/2 |" in lines
