@@ -26,7 +26,9 @@ low-pass, conditional integration. Added:
   reference is still moving (``|r_c - r_f| > freeze_band``) and the boost lags
   behind it as planned (a boost running ahead of the filtered reference is no
   planned lag: the feedforward is too high, and that error integrates), and otherwise
-  integrates the error clipped to ``+-integrator_clip``; conditional integration
+  integrates the error clipped to ``+-integrator_clip``, plus, once the reference
+  filter has settled, the error a **stalled boost** would still show after a horizon
+  beyond the clip (a feedforward error, not the planned lag); conditional integration
   stays, at the wastegate's **effective** limits: the duty that holds the valve on
   its seat at the *measured* boost (a table from the actuator model, eqs. 1-4),
   compared with both the command and the command lagged by the actuator's time
@@ -84,7 +86,17 @@ value = vs[i] + w * (vs[i+1] - vs[i]).
    low speed where even a shut valve cannot reach the reference);
    pushes_out = (max(v, u_lag) > min(u_shut, u_max) and e > 0)
                 or (v < max(u_bot, u_min) and e < 0);
-   if not moving and not pushes_out: I += Ki Ts min(max(e, -clip), clip).
+   if not moving and not pushes_out: I += Ki Ts x, x = min(max(e, -clip), clip), plus,
+   where the boost stalls beyond the clip, a weight w of what it does not close within
+   the horizon h T (h = STALL_HORIZON = 2.5, w = STALL_WEIGHT = 1.5,
+   T = lerp(speeds, T_j, N)): with the rate y' = -D / Kd (the derivative term's
+   filtered rate; only if Kd > 0) the error left after the horizon is
+   e_pred = e + h T D / Kd; if the reference filter has settled (|r_c - r_f| <=
+   freeze_band), e e_pred > 0 and clip < |e_pred| <= |e| (the boost
+   approaches, too slowly to close the error beyond the clip, or not at all),
+   x += w (e_pred - copysign(clip, e_pred)). (The clip bounds the integration of the
+   planned lag, a boost still on its way; a boost that stalls short of the reference
+   shows a feedforward error. Within the clip, |e| <= clip, the integrator is linear.)
    I and D are held within +-FEEDBACK_STATE_LIMIT_PCT (a guard against hostile
    tables and inputs; the shipped tables stay far inside it).
 9. Return u [%].
@@ -163,6 +175,12 @@ SCHEMA = "boost-controller/3"
 # Bound of the integrator I and the derivative state D [%] (the Rust controller's
 # FEEDBACK_STATE_LIMIT_PCT; the FMU's tables reader gives every field its range).
 FEEDBACK_STATE_LIMIT_PCT = 1e5
+
+#: The horizon h of the stalled-boost rule, in units of the eq. 7 time constant T, and the
+#: weight w of the error the boost does not close within it (step 8; the Rust
+#: controller's STALL_HORIZON and STALL_WEIGHT).
+STALL_HORIZON = 2.5
+STALL_WEIGHT = 1.5
 
 
 def _held(x: float) -> float:
@@ -453,7 +471,13 @@ class BoostController:
                       or (v < max(self.bottom_duty(speed_rpm), self.u_min) and e < 0))
         if not moving and not pushes_out:
             clip = t.integrator_clip_kpa
-            self.I = _held(self.I + Ki * self.Ts * min(max(e, -clip), clip))
+            x = min(max(e, -clip), clip)
+            if Kd > 0.0 and abs(rc - rf) <= t.freeze_band_kpa:  # settled reference, T > 0
+                T = lerp(self._sp, t.schedule["T_s"], speed_rpm)
+                e_pred = e + STALL_HORIZON * T * self.D / Kd
+                if e * e_pred > 0.0 and clip < abs(e_pred) <= abs(e):
+                    x += STALL_WEIGHT * (e_pred - math.copysign(clip, e_pred))
+            self.I = _held(self.I + Ki * self.Ts * x)
         self.last = {"u_ff": uff, "P": Kp * e, "I": self.I, "D": self.D, "v": v, "r_f": rf,
                      "r_c": rc, "clamp": p_ref_kpa - rc, "y_f": y, "frozen": moving, "u_shut": u_shut, "u_lag": self.u_lag,
                      "saturated": pushes_out}

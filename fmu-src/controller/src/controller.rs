@@ -29,7 +29,17 @@
 //!    duty that holds the wastegate on its seat at the measured boost, or v below
 //!    max(FF(lo), u_min); u_lag is u through a first-order lag of the actuator's
 //!    time constant, u_lag += Ts/(T_lag + Ts)·(u − u_lag); otherwise
-//!    I += K_i Ts · clip(e, ±integrator_clip).
+//!    I += K_i Ts · x, x = clip(e, ±integrator_clip), plus, where the boost stalls
+//!    beyond the clip, the weight w = [`STALL_WEIGHT`] of what it does not close
+//!    within the horizon h·T (h = [`STALL_HORIZON`], T the eq. 7 time constant at N):
+//!    with the rate y' = −D/K_d (the derivative term's filtered rate; only if
+//!    K_d > 0) the error left after the horizon is e_pred = e + h·T·D/K_d, and if
+//!    the reference filter has settled (|r_c − r_f| ≤ freeze_band),
+//!    e·e_pred > 0 and clip < |e_pred| ≤ |e| (the boost approaches too slowly, or
+//!    not at all), x += w·(e_pred − clip·sign(e_pred)). The clip bounds the
+//!    integration of the planned lag (a boost still on its way); a boost that
+//!    stalls short of the reference shows a feedforward error. Within the clip the
+//!    integrator is linear.
 //!
 //! The integrator I and the derivative state D are held within
 //! ±[`FEEDBACK_STATE_LIMIT_PCT`] (a guard for hostile tables and inputs: the shipped
@@ -42,6 +52,13 @@ use crate::tables::Tables;
 /// duty cycle's range, far beyond what can move u_wg, small enough that
 /// K_p e + I + D stays finite and inside the declared range of `u_fb`.
 pub const FEEDBACK_STATE_LIMIT_PCT: f64 = 1e5;
+
+/// The horizon h of the stalled-boost rule, in units of the eq. 7 time constant T
+/// (step 8).
+pub const STALL_HORIZON: f64 = 2.5;
+
+/// The weight w of the error a stalled boost does not close within the horizon (step 8).
+pub const STALL_WEIGHT: f64 = 1.5;
 
 /// x within ±[`FEEDBACK_STATE_LIMIT_PCT`].
 fn held(x: f64) -> f64 {
@@ -98,6 +115,8 @@ pub struct Gains {
     pub kd: f64,
     /// τ_ref [s].
     pub tau_ref: f64,
+    /// The eq. 7 time constant T [s].
+    pub t: f64,
 }
 
 /// Eq. 8: the ideal PID of IMC for K/(T²s² + 2ζTs + 1) and G_d = 1/(λs + 1):
@@ -219,6 +238,7 @@ impl Controller {
             ki: lerp(s, &self.ki, speed),
             kd: lerp(s, &self.kd, speed),
             tau_ref: lerp(s, &self.tables.schedule.tau_ref_s, speed),
+            t: lerp(s, &self.tables.schedule.t_s, speed),
         }
     }
 
@@ -345,7 +365,15 @@ impl Controller {
         let st = &mut self.state;
         if !moving && !pushes_out {
             let clip = self.tables.integrator_clip_kpa;
-            st.i = held(st.i + g.ki * self.ts * e.max(-clip).min(clip));
+            let mut x = e.max(-clip).min(clip);
+            if g.kd > 0.0 && (rc - rf).abs() <= t.freeze_band_kpa {
+                // settled reference, T > 0: the error the boost shows after the horizon
+                let e_pred = e + STALL_HORIZON * g.t * st.d / g.kd;
+                if e * e_pred > 0.0 && clip < e_pred.abs() && e_pred.abs() <= e.abs() {
+                    x += STALL_WEIGHT * (e_pred - clip.copysign(e_pred));
+                }
+            }
+            st.i = held(st.i + g.ki * self.ts * x);
         }
         Sample {
             u,
@@ -537,14 +565,15 @@ mod tests {
     #[test]
     fn conditional_integration() {
         let mut c = Controller::new(&tables(), 0.01);
-        // Settled filter (not moving): e = +5 kPa is clipped to 2 → I += 2·0.01·2.
+        // Settled filter (not moving): e = +5 kPa is clipped to 2, and the boost at rest
+        // 5 kPa short is a stall (step 8): x = 2 + 1.5·(5 − 2) → I += 2·0.01·6.5.
         // v = FF(170) + Kp·5 = 56.25 + 1.8 = 58.05 % is below the seat duty at the
         // measured 165 kPa, SHUT(165, 3000) = 75 %.
         c.state = at_rest(170.0, 165.0);
         let s = c.update(170.0, 165.0, 3000.0);
         assert!(!s.moving && !s.saturated);
         assert!(close(s.v, 58.05) && close(s.u_shut, 75.0), "{s:?}");
-        assert!(close(s.integrator, 0.04), "{}", s.integrator);
+        assert!(close(s.integrator, 0.13), "{}", s.integrator);
         // v = 80 %: below FF(hi) = 90 % but above the seat duty at this boost — the
         // valve is held shut, a larger command cannot raise the boost faster: frozen.
         let held = |c: &mut Controller, i: f64, lag: f64| {
@@ -562,7 +591,7 @@ mod tests {
         // The same v with the lag caught up (50 → 52 %): integrates.
         let s = held(&mut c, 70.0 - 58.05, 50.0);
         assert!(close(c.state.u_lag.unwrap(), 52.0) && !s.saturated);
-        assert!(close(s.integrator, 70.0 - 58.05 + 0.04));
+        assert!(close(s.integrator, 70.0 - 58.05 + 0.13));
         // Far above (u saturates at 100 %) with e > 0: frozen, no windup.
         let s = held(&mut c, 60.0, 100.0);
         assert!(s.v > 100.0 && s.u == 100.0 && s.integrator == 60.0);
@@ -633,6 +662,55 @@ mod tests {
         let mut c = Controller::new(&tables(), 0.01);
         c.initialise(170.0, 165.0, 3000.0, 40.0);
         assert!(close(c.update(170.0, 168.0, 3000.0).y_f, 168.0));
+    }
+
+    #[test]
+    fn a_stalled_boost_integrates_beyond_the_clip() {
+        // 3000 rpm: Ki = 2, Kd = 0.05, T = (0.2 + 0.1)/2 = 0.15 s; clip 2 kPa, h = 2.5
+        // (h·T = 0.375 s), w = 1.5; Tf = 0.05, Ts = 0.01. Settled filter at 170 kPa, no
+        // measurement filter; y = y_prev, so D = Tf·D0/(Tf + Ts) and the rate is −D/Kd.
+        assert_eq!((STALL_HORIZON, STALL_WEIGHT), (2.5, 1.5));
+        let run = |y: f64, d0: f64| {
+            let mut c = Controller::new(&tables(), 0.01);
+            c.state = State {
+                d: d0,
+                ..at_rest(170.0, y)
+            };
+            assert!(close(c.gains_at(3000.0).t, 0.15));
+            let s = c.update(170.0, y, 3000.0);
+            assert!(!s.moving && !s.saturated, "{s:?}");
+            (c.state.d, s.integrator)
+        };
+        // e = 5 kPa, the boost at rest: e_pred = e, x = 2 + 1.5·(5 − 2) = 6.5 kPa.
+        let (d, i) = run(165.0, 0.0);
+        assert!(d == 0.0 && close(i, 0.13), "{d} {i}");
+        // Rising at 4 kPa/s (D = −0.2 %): e_pred = 5 − 0.375·4 = 3.5 kPa,
+        // x = 2 + 1.5·1.5 = 4.25 kPa.
+        let (d, i) = run(165.0, -0.24);
+        assert!(close(d, -0.2) && close(i, 0.085), "{d} {i}");
+        // Rising at 10 kPa/s: e_pred = 1.25 kPa, within the clip: the plain clip.
+        let (_, i) = run(165.0, -0.6);
+        assert!(close(i, 0.04), "{i}");
+        // Falling away at 4 kPa/s: e_pred = 6.5 kPa > e, not a stall: the plain clip.
+        let (_, i) = run(165.0, 0.24);
+        assert!(close(i, 0.04), "{i}");
+        // Within the clip (e = 1 kPa, at rest): linear, x = e.
+        let (_, i) = run(169.0, 0.0);
+        assert!(close(i, 0.02), "{i}");
+        // Ahead of the reference and stalled (e = −5 kPa): the mirror image.
+        let (_, i) = run(175.0, 0.0);
+        assert!(close(i, -0.13), "{i}");
+        // The reference filter still moving (from 172 kPa down to r_c = 170 kPa, more
+        // than the freeze band of 1 kPa away) towards a boost at rest 7 kPa below: it
+        // integrates (the boost is ahead of the filter), but the plain clip.
+        let mut c = Controller::new(&tables(), 0.01);
+        c.state = at_rest(172.0, 165.0);
+        let s = c.update(170.0, 165.0, 3000.0);
+        assert!(
+            !s.moving && !s.saturated && (s.r_c - s.r_f).abs() > 1.0,
+            "{s:?}"
+        );
+        assert!(close(s.integrator, 0.04), "{}", s.integrator);
     }
 
     #[test]
