@@ -150,6 +150,12 @@ def test_integrator_clip_and_conditional_integration():
     c.initialise(170.0, 170.0, 2500.0, c.feedforward(170.0, 2500.0))
     I0 = c.I
     c.update(170.0, 160.0, 2500.0)  # e = +10 kPa, clipped to 3
+    # (the measured boost fell by 10 kPa in one sample: running away, no stall)
+    assert c.I - I0 == pytest.approx(1.0 * 0.01 * 3.0)
+    c.initialise(170.0, 160.0, 2500.0, c.feedforward(170.0, 2500.0))
+    I0 = c.I
+    c.D = -100.0  # the boost rising fast: the error closes within the horizon, the plain clip
+    c.update(170.0, 160.0, 2500.0)
     assert c.I - I0 == pytest.approx(1.0 * 0.01 * 3.0)
     c.initialise(200.0, 150.0, 2500.0, 100.0)  # v far beyond the seat duty and e > 0: frozen
     I1 = c.I
@@ -170,12 +176,12 @@ def test_integrator_frozen_while_the_valve_is_held_on_its_seat():
     assert c.last["saturated"] and c.I == I0
     c.initialise(170.0, 160.0, 2500.0, 35.0)  # below the seat duty, lag settled: integrates
     I0 = c.I
-    c.update(170.0, 160.0, 2500.0)
-    assert not c.last["saturated"] and c.I - I0 == pytest.approx(1.0 * 0.01 * 3.0)
+    c.update(170.0, 160.0, 2500.0)  # e = 10 kPa, the boost at rest: clip 3 + 1.5 (10 - 3)
+    assert not c.last["saturated"] and c.I - I0 == pytest.approx(1.0 * 0.01 * 13.5)
     c.u_lag = 45.0  # the valve still on its seat: 45 + 0.1 (u - 45) ~ 44 % > 38.75 %
     I1 = c.I
     u = c.update(170.0, 160.0, 2500.0)
-    assert u == pytest.approx(35.03)  # 35 % + the last sample's Ki Ts e
+    assert u == pytest.approx(35.135)  # 35 % + the last sample's Ki Ts x
     assert c.last["u_lag"] == pytest.approx(45.0 + 0.1 * (u - 45.0)) and c.last["saturated"]
     assert c.I == I1
 
@@ -260,26 +266,27 @@ def test_big_turbo_tuned_on_baseline(fmu_path):
         assert abs(r["error_at_5s_kpa"]) <= 0.2, r
 
 
-#: The robustness row that misses its target at 3500 rpm (docs/controller.md §6).
-KNOWN_MISS = ("ff-10%", 170.0, 200.0)
-
-
 def test_robust_ff_error_and_noise_at_3500(subset_rows):
+    """The feedforward +-10 % and noisy steps at 3500 rpm meet their targets (the
+    feedforward 10 % low, 170 -> 200 kPa, took 1.75 s before the stalled-boost rule)."""
     rows = [r for r in subset_rows if r["case"] in ("ff+10%", "ff-10%", "noise")]
     assert len(rows) == 6
     for r in rows:
-        if (r["case"], r["r0"], r["r1"]) == KNOWN_MISS:
-            continue
         assert all(r["targets"].values()), r
         if r["case"] == "noise":
             assert 0.0 < r["u_std_pct"] < 0.75, r
 
 
-@pytest.mark.xfail(strict=True, reason="known miss: the feedforward 10 % low at 3500 rpm, "
-                   "170 -> 200 kPa, is within +-1 kPa after 1.75 s (target 1.5 s)")
-def test_known_robustness_miss_at_3500(subset_rows):
-    r = next(r for r in subset_rows if (r["case"], r["r0"], r["r1"]) == KNOWN_MISS)
-    assert all(r["targets"].values()), r
+def test_stalled_boost_integrates_the_feedforward_error_out(fmu_path):
+    """The feedforward 10 % low, 170 -> 200 kPa at 2500 and 3500 rpm: the boost stalls
+    7.5-8 kPa short when the freeze ends; the stalled-boost rule brings it within +-1 kPa
+    by 1.5 s (the clipped integrator alone: 1.56 s and 1.75 s)."""
+    from validation import grid
+
+    for n in (2500.0, 3500.0):
+        r = grid.run_task(dict(fmu=str(fmu_path), tables=str(DEFAULT_TABLES), controller="new",
+                               case="ff-10%", speed=n, r0=170.0, r1=200.0))
+        assert all(grid.targets(r).values()) and r["swings"] == 0, r
 
 
 def test_grid_through_dask_one_speed(fmu_path, tmp_path):
@@ -375,7 +382,7 @@ def test_tune_speed_reproduces_the_shipped_choice(runner):
     j = shipped["speeds_rpm"].index(4000.0)
     fit = Design(runner).fit(4000.0)
     base = BoostController().tables
-    lam, tau, g, summ = tune_speed(runner, base, fit, lambdas=(0.3, 0.4), taus=(0.12,),
+    lam, tau, g, summ = tune_speed(runner, base, fit, lambdas=(0.5, 0.6), taus=(0.12,),
                                    gains=(1.0, 2.0))
     assert (lam, tau, g) == (shipped["lambda_s"][j], shipped["tau_ref_s"][j],
                              shipped["integral_factor"][j])
