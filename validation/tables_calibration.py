@@ -1,4 +1,5 @@
-"""Calibrate the new controller (:mod:`validation.controller`) on an FMU -> one JSON file.
+"""Calibrate the two-degree-of-freedom controller (BoostController.fmu,
+:mod:`validation.controller_fmu`) on an engine FMU -> its tables, one JSON file.
 
 1. **Feedforward** (:func:`build_feedforward`): per speed row the steady boost is
    measured on a fine duty grid (:data:`FF_DUTIES`, the FMU initialises at the
@@ -17,7 +18,8 @@
    error-at-5-s targets on :func:`tuning_steps` (10-40 kPa up and down); meeting the
    noise target (:func:`noise_score`: the duty cycle's and the true p_ac's standard
    deviations with 0.5 kPa and with 1 kPa of white noise on the measured p_ac at three
-   steady references of the band, within :data:`NOISE_MARGIN` of :func:`validation.grid.noise_limits`);
+   steady references of the band, within :data:`NOISE_MARGIN` of
+   :func:`validation.step_targets.noise_limits`);
    meeting the time-to-+-1-kPa target there (1.2 s from 2500 rpm on; below, the
    spool-limited target: the full-effort time + 0.5 s);
    the fewest misses of the grid's robustness targets (with the feedforward 10 % high
@@ -31,6 +33,7 @@
    a candidate's steps stop at its first nominal miss (it cannot be preferred to one
    meeting the targets, and the score of the others does not depend on it).
 """
+
 from __future__ import annotations
 
 import datetime as _dt
@@ -40,28 +43,50 @@ import warnings
 import numpy as np
 
 from .actuator import Actuator, shape
-from .controller import SCHEMA, BoostController, Tables
-from .loop import run_closed_loop, run_step
+from .controller_fmu import TwoDofController, tables_schema
+from .design import Design
+from .loop import run_step
+from .step_targets import (
+    GRID_SPEEDS,
+    NOISE_CASES,
+    NOISE_KPA,
+    NOMINAL_T1_S,
+    SPOOL_LIMITED_BELOW,
+    full_effort_time,
+    noise_limits,
+    noise_refs,
+    reference_band,
+    robust_steps,
+    steady_duty,
+    steady_noise,
+    targets,
+)
 from .synth import actuator_of
 
 FF_DUTIES = tuple(float(u) for u in np.arange(0.0, 100.0001, 0.5))
 FF_POINTS = 41
-FF_SPEEDS = tuple(float(s) for s in range(2000, 5501, 250))
-SCHED_SPEEDS = FF_SPEEDS
 LAMBDAS = (0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0)
 INTEGRAL_FACTORS = (1.0, 2.0, 3.0)
 TAUS = (0.03, 0.05, 0.08, 0.12, 0.16)
 #: The tuning's noise check must pass with this fraction of the grid's limits (the
 #: grid measures with other noise seeds and references).
 NOISE_MARGIN = 0.9
-#: Length of a steady noise run [s] and the tail its statistics use [s].
-NOISE_RUN_S, NOISE_TAIL_S = 8.0, 5.0
 
-#: Global constants of the algorithm (see the module docstring of controller).
-DEFAULTS = {"Ts_s": 0.01, "omega_d_rad_s": 20.0, "u_min_pct": 0.0, "u_max_pct": 100.0,
-            "ref_margin_low_kpa": 1.0, "ref_margin_high_kpa": 0.5, "ref_filter_stages": 2,
-            "freeze_band_kpa": 0.5, "integrator_clip_kpa": 3.0, "actuator_lag_s": 0.25,
-            "meas_filter_tau_s": 0.02}
+
+#: Global constants of the algorithm (the tables' scalars, docs/controller.md).
+DEFAULTS = {
+    "Ts_s": 0.01,
+    "omega_d_rad_s": 20.0,
+    "u_min_pct": 0.0,
+    "u_max_pct": 100.0,
+    "ref_margin_low_kpa": 1.0,
+    "ref_margin_high_kpa": 0.5,
+    "ref_filter_stages": 2,
+    "freeze_band_kpa": 0.5,
+    "integrator_clip_kpa": 3.0,
+    "actuator_lag_s": 0.25,
+    "meas_filter_tau_s": 0.02,
+}
 
 
 def seat_duty(act: Actuator, p_ac: float, p_bc: float, speed: float) -> float:
@@ -105,7 +130,7 @@ def ff_row(runner, speed, params=None, duties=FF_DUTIES, points=FF_POINTS, act=N
     eps = 1e-3
     a = int(np.nonzero(p > p[0] + eps)[0][0]) - 1 if p[-1] > p[0] + eps else 0
     b = int(np.nonzero(p >= p[-1] - eps)[0][0])
-    pp, uu = p[a:b + 1], d[a:b + 1]
+    pp, uu = p[a : b + 1], d[a : b + 1]
     if len(pp) < 2:
         u_row = [float(d[a])] * points
         lo_p = hi_p = float(p[0])
@@ -132,19 +157,39 @@ def ff_errors(runner, ctl, speed, params=None, refs=None, top=210.0):
 
 def _ff_tables(rows):
     sp = sorted(rows)
-    return {"speeds_rpm": sp, "p_low_kpa": [rows[s][0] for s in sp],
-            "p_high_kpa": [rows[s][1] for s in sp], "u_pct": [rows[s][2] for s in sp],
-            "u_shut_pct": [rows[s][3] for s in sp]}
+    return {
+        "speeds_rpm": sp,
+        "p_low_kpa": [rows[s][0] for s in sp],
+        "p_high_kpa": [rows[s][1] for s in sp],
+        "u_pct": [rows[s][2] for s in sp],
+        "u_shut_pct": [rows[s][3] for s in sp],
+    }
 
 
 def _probe_controller(ff):
-    sched = {"speeds_rpm": [2000.0], "K_kpa_per_pct": [1.0], "zeta": [1.0], "T_s": [0.1],
-             "lambda_s": [1.0], "integral_factor": [1.0], "tau_ref_s": [0.0]}
-    return BoostController(Tables(**DEFAULTS, schedule=sched, feedforward=ff))
+    sched = {
+        "speeds_rpm": [2000.0],
+        "K_kpa_per_pct": [1.0],
+        "zeta": [1.0],
+        "T_s": [0.1],
+        "lambda_s": [1.0],
+        "integral_factor": [1.0],
+        "tau_ref_s": [0.0],
+    }
+    return TwoDofController(tables_of(DEFAULTS, sched, ff))
 
 
-def build_feedforward(runner, params=None, speeds=FF_SPEEDS, tol=0.3, min_spacing=31.25,
-                      progress=None, act=None):
+def tables_of(consts: dict, schedule: dict, feedforward: dict, source=None) -> dict:
+    """The tables file (a dict of the FMU's layout) of these parts."""
+    d = {"schema": tables_schema(), **consts, "schedule": schedule, "feedforward": feedforward}
+    if source is not None:
+        d["source"] = source
+    return d
+
+
+def build_feedforward(
+    runner, params=None, speeds=GRID_SPEEDS, tol=0.3, min_spacing=31.25, progress=None, act=None
+):
     """The feedforward table (dict of the JSON layout) and its accuracy.
 
     Returns (feedforward dict, accuracy dict: max |error| [kPa] at the row speeds and
@@ -167,23 +212,16 @@ def build_feedforward(runner, params=None, speeds=FF_SPEEDS, tol=0.3, min_spacin
             mids[m] = err
     ff = _ff_tables(rows)
     ctl = _probe_controller(ff)
-    at_rows = max(float(np.max(np.abs(ff_errors(runner, ctl, s, params)), initial=0.0)) for s in rows)
-    acc = {"max_error_at_rows_kpa": at_rows, "max_error_between_rows_kpa": max(mids.values()),
-           "rows": len(rows), "tolerance_kpa": tol}
+    at_rows = max(
+        float(np.max(np.abs(ff_errors(runner, ctl, s, params)), initial=0.0)) for s in rows
+    )
+    acc = {
+        "max_error_at_rows_kpa": at_rows,
+        "max_error_between_rows_kpa": max(mids.values()),
+        "rows": len(rows),
+        "tolerance_kpa": tol,
+    }
     return ff, acc
-
-
-def reference_band(ctl, speed, lo_lim=150.0, hi_lim=200.0):
-    """(a, b) [kPa]: the references the targets are stated for at ``speed``: inside
-    [lo_lim, hi_lim] and the clamped reachable range; where that leaves less than 10 kPa
-    (near 2000 rpm, where the turbo tops out at ~160 kPa) the whole reachable range."""
-    lo, hi = ctl.boost_range(speed)
-    t = ctl.tables
-    a = max(lo_lim, lo + t.ref_margin_low_kpa)
-    b = min(hi_lim, hi - t.ref_margin_high_kpa)
-    if b - a < 10.0:
-        a = lo + t.ref_margin_low_kpa
-    return a, b
 
 
 def tuning_steps(ctl, speed, sizes=(10.0, 20.0, 30.0, 40.0)):
@@ -202,45 +240,26 @@ def tuning_steps(ctl, speed, sizes=(10.0, 20.0, 30.0, 40.0)):
 
 
 def schedule_tables(fits, lambdas, taus, gains=None):
-    return {"speeds_rpm": [float(f.speed) for f in fits],
-            "K_kpa_per_pct": [float(f.K) for f in fits], "zeta": [float(f.zeta) for f in fits],
-            "T_s": [float(f.T) for f in fits], "lambda_s": [float(x) for x in lambdas],
-            "integral_factor": [float(x) for x in (gains or [1.0] * len(fits))],
-            "tau_ref_s": [float(x) for x in taus]}
+    return {
+        "speeds_rpm": [float(f.speed) for f in fits],
+        "K_kpa_per_pct": [float(f.K) for f in fits],
+        "zeta": [float(f.zeta) for f in fits],
+        "T_s": [float(f.T) for f in fits],
+        "lambda_s": [float(x) for x in lambdas],
+        "integral_factor": [float(x) for x in (gains or [1.0] * len(fits))],
+        "tau_ref_s": [float(x) for x in taus],
+    }
 
 
-def single_speed_tables(base: Tables, fit, lam, tau, g=1.0) -> Tables:
-    d = base.to_dict()
-    d["schedule"] = schedule_tables([fit], [lam], [tau], [g])
-    return Tables.from_dict(d)
-
-
-def steady_noise(runner, ctl, speed, p_ref, sigma, params=None, seed=0, t_end=NOISE_RUN_S,
-                 tail=NOISE_TAIL_S):
-    """(std of u_wg [%], std of the true p_ac [kPa], mean p_ac - p_ref [kPa], min and max
-    u_wg [%]) over the last ``tail`` s of a run at the steady reference ``p_ref`` with white
-    noise of ``sigma`` kPa on the measured p_ac (seeded)."""
-    tr = run_closed_loop(runner, ctl, speed, lambda t: p_ref, t_end, params=params,
-                         noise_kpa=sigma, seed=seed)
-    m = tr.t >= tr.t[-1] - tail + 1e-9
-    u, y = tr["u_wg"][m], tr["p_ac"][m]
-    return (float(np.std(u)), float(np.std(y)), float(np.mean(y) - p_ref), float(np.min(u)),
-            float(np.max(u)))
-
-
-def noise_refs(ctl, speed):
-    """Three steady references across :func:`reference_band`: its ends and its middle."""
-    a, b = reference_band(ctl, speed)
-    return [round(float(x), 3) for x in (a, 0.5 * (a + b), b)]
+def single_speed_tables(base: dict, fit, lam, tau, g=1.0) -> dict:
+    return {**base, "schedule": schedule_tables([fit], [lam], [tau], [g])}
 
 
 def noise_score(runner, ctl_of, speed, params=None):
     """(meets the noise target within :data:`NOISE_MARGIN`, worst u_wg std [%] and worst true
     p_ac std [kPa] with 0.5 kPa of noise, worst u_wg std [%] with 1 kPa) at :func:`noise_refs`,
-    for both noise levels of the grid's steady noise rows (grid.NOISE_CASES) against
-    :func:`validation.grid.noise_limits`."""
-    from .grid import NOISE_CASES, NOISE_KPA, noise_limits
-
+    for both noise levels of the grid's steady noise rows (NOISE_CASES) against
+    :func:`~validation.step_targets.noise_limits`."""
     worst = {}
     quiet = True
     for sigma in NOISE_CASES.values():
@@ -258,8 +277,12 @@ def noise_score(runner, ctl_of, speed, params=None):
 def meets(m, limits) -> bool:
     """The step metrics ``m`` meet the overshoot, error-at-5-s and no-swing limits."""
     e5 = m["error_at_5s_kpa"]
-    return not (m["overshoot_kpa"] > limits["overshoot_kpa"] or e5 is None
-                or abs(e5) > limits["error_at_5s_kpa"] or m["swings"] > 0)
+    return not (
+        m["overshoot_kpa"] > limits["overshoot_kpa"]
+        or e5 is None
+        or abs(e5) > limits["error_at_5s_kpa"]
+        or m["swings"] > 0
+    )
 
 
 def score(mets, limits):
@@ -281,12 +304,13 @@ BIG_TURBO = {"parameter_set": "big_turbo"}
 def big_turbo_cases(runner, speed, steps):
     """(r0, r1, u_init) of ``steps`` that the grid runs on the ``big_turbo`` plant at
     ``speed`` (inside its reachable range less 1 / 3 kPa), with its steady duty at r0."""
-    from .grid import steady_duty
-
     lo = runner.reset(0.0, 100.0, speed, BIG_TURBO)["p_ac"]
     hi = runner.reset(100.0, 100.0, speed, BIG_TURBO)["p_ac"]
-    return [(a, b, steady_duty(runner, speed, a, BIG_TURBO)) for a, b in steps
-            if lo + 1.0 <= min(a, b) and max(a, b) <= hi - 3.0]
+    return [
+        (a, b, steady_duty(runner, speed, a, BIG_TURBO))
+        for a, b in steps
+        if lo + 1.0 <= min(a, b) and max(a, b) <= hi - 3.0
+    ]
 
 
 def robust_misses(runner, ctl_of, speed, steps, params=None, t_post=5.5, big=()):
@@ -294,44 +318,60 @@ def robust_misses(runner, ctl_of, speed, steps, params=None, t_post=5.5, big=())
     and 10 % low at the target, as in the grid) and of the ``big_turbo`` cases ``big``
     (:func:`big_turbo_cases`) miss the grid's target for them
     (:func:`validation.grid.targets`); ``ctl_of(ff_error, band)`` makes the controller."""
-    from .grid import targets
-
     misses = 0
     for a, b in steps:
         for case, fe in (("ff+10%", 0.10), ("ff-10%", -0.10)):
             m = run_step(runner, ctl_of(fe, (a, b)), speed, a, b, t_post=t_post, params=params)[0]
             misses += not all(targets(dict(m, case=case, speed=speed)).values())
     for a, b, u0 in big:
-        m = run_step(runner, ctl_of(0.0, None), speed, a, b, t_post=t_post, params=BIG_TURBO,
-                     u_init=u0)[0]
+        m = run_step(
+            runner, ctl_of(0.0, None), speed, a, b, t_post=t_post, params=BIG_TURBO, u_init=u0
+        )[0]
         misses += not all(targets(dict(m, case="big_turbo", speed=speed)).values())
     return misses
 
 
-def tune_speed(runner, base: Tables, fit, params=None, lambdas=LAMBDAS, taus=TAUS,
-               gains=INTEGRAL_FACTORS, limits=None, t_post=5.5):
+def tune_speed(
+    runner,
+    base: dict,
+    fit,
+    params=None,
+    lambdas=LAMBDAS,
+    taus=TAUS,
+    gains=INTEGRAL_FACTORS,
+    limits=None,
+    t_post=5.5,
+):
     """(lambda, tau_ref, g, summary) at one speed: see the module docstring."""
-    from .grid import NOMINAL_T1_S, SPOOL_LIMITED_BELOW, full_effort_time, robust_steps
-
     speed = float(fit.speed)
     if limits is None:  # spool-limited below 2500 rpm: no error-at-5-s target there
-        limits = ({"overshoot_kpa": 0.9, "error_at_5s_kpa": 1.0} if speed < 2500.0 else
-                  {"overshoot_kpa": 1.2, "error_at_5s_kpa": 0.15, "time_to_1kpa_s": NOMINAL_T1_S})
-    probe = BoostController(single_speed_tables(base, fit, 1.0, 0.0))
+        limits = (
+            {"overshoot_kpa": 0.9, "error_at_5s_kpa": 1.0}
+            if speed < 2500.0
+            else {"overshoot_kpa": 1.2, "error_at_5s_kpa": 0.15, "time_to_1kpa_s": NOMINAL_T1_S}
+        )
+    probe = TwoDofController(single_speed_tables(base, fit, 1.0, 0.0))
     steps = tuning_steps(probe, speed)
     rsteps = robust_steps(probe, speed) if speed >= SPOOL_LIMITED_BELOW else []
     big = big_turbo_cases(runner, speed, rsteps) if not params else []
     n_cases = 2 * len(rsteps) + len(big)
     # the spool-limited speeds' time limit per step: the full-effort time + 0.5 s
-    t_lim = ([limits.get("time_to_1kpa_s", math.inf)] * len(steps) if speed >= SPOOL_LIMITED_BELOW
-             else [math.inf if fe is None else fe + 0.5 for fe in (
-                 full_effort_time(runner, speed, a, b, probe.feedforward(a, speed), params)
-                 for a, b in steps)])
+    t_lim = (
+        [limits.get("time_to_1kpa_s", math.inf)] * len(steps)
+        if speed >= SPOOL_LIMITED_BELOW
+        else [
+            math.inf if fe is None else fe + 0.5
+            for fe in (
+                full_effort_time(runner, speed, a, b, probe.feedforward(a, speed), params)
+                for a, b in steps
+            )
+        ]
+    )
     best = None
     for lam in sorted(lambdas, reverse=True):
         for g in gains:
-            quiet, u_std, p_std, u_std_1 = noise_score(runner, lambda: BoostController(
-                single_speed_tables(base, fit, lam, 0.1, g)), speed, params)
+            noisy = TwoDofController(single_speed_tables(base, fit, lam, 0.1, g))
+            quiet, u_std, p_std, u_std_1 = noise_score(runner, lambda: noisy, speed, params)
             if not quiet and best is not None and not best[0][0] and not best[0][1]:
                 continue  # noisier than a candidate already meeting the nominal and noise targets
             for tau in taus:
@@ -340,49 +380,102 @@ def tune_speed(runner, base: Tables, fit, params=None, lambdas=LAMBDAS, taus=TAU
                     warnings.simplefilter("ignore")
                     mets = []
                     for a, b in steps:
-                        mets.append(run_step(runner, BoostController(tables), speed, a, b,
-                                             t_post=t_post, params=params)[0])
+                        mets.append(
+                            run_step(
+                                runner,
+                                TwoDofController(tables),
+                                speed,
+                                a,
+                                b,
+                                t_post=t_post,
+                                params=params,
+                            )[0]
+                        )
                         if not meets(mets[-1], limits):
                             break
                     ok, wt, iae = score(mets, limits)
                     ok = ok and len(mets) == len(steps)
-                    miss = robust_misses(runner, lambda fe, band: BoostController(
-                        tables, ff_error=fe, ff_error_band=band), speed, rsteps, params,
-                        t_post=t_post, big=big) if ok else n_cases
+                    miss = (
+                        robust_misses(
+                            runner,
+                            lambda fe, band: TwoDofController(
+                                tables, ff_error=fe, ff_error_band=band
+                            ),
+                            speed,
+                            rsteps,
+                            params,
+                            t_post=t_post,
+                            big=big,
+                        )
+                        if ok
+                        else n_cases
+                    )
                 over = max(m["overshoot_kpa"] for m in mets)
-                t_ok = ok and all(m["time_to_1kpa_s"] is not None and m["time_to_1kpa_s"] <= lim
-                                  for m, lim in zip(mets, t_lim))
+                t_ok = ok and all(
+                    m["time_to_1kpa_s"] is not None and m["time_to_1kpa_s"] <= lim
+                    for m, lim in zip(mets, t_lim)
+                )
                 good = ok and quiet and t_ok
-                key = (not ok, not quiet, not t_ok, miss, -lam if good else 0.0, g if good else 0.0,
-                       wt if ok else over, iae)
+                key = (
+                    not ok,
+                    not quiet,
+                    not t_ok,
+                    miss,
+                    -lam if good else 0.0,
+                    g if good else 0.0,
+                    wt if ok else over,
+                    iae,
+                )
                 if best is None or key < best[0]:
-                    best = (key, lam, tau, g, {
-                        "feasible": ok, "worst_time_to_1kpa_s": wt, "iae_kpa_s": iae,
-                        "worst_overshoot_kpa": over, "steps": len(steps), "robust_misses": miss,
-                        "robust_cases": n_cases, "u_std_pct": u_std, "p_ac_std_kpa": p_std,
-                        "u_std_1kpa_pct": u_std_1,
-                        "quiet": quiet})
+                    best = (
+                        key,
+                        lam,
+                        tau,
+                        g,
+                        {
+                            "feasible": ok,
+                            "worst_time_to_1kpa_s": wt,
+                            "iae_kpa_s": iae,
+                            "worst_overshoot_kpa": over,
+                            "steps": len(steps),
+                            "robust_misses": miss,
+                            "robust_cases": n_cases,
+                            "u_std_pct": u_std,
+                            "p_ac_std_kpa": p_std,
+                            "u_std_1kpa_pct": u_std_1,
+                            "quiet": quiet,
+                        },
+                    )
         if best is not None and best[0][:4] == (False, False, False, 0):
             break  # every target met: no smaller lambda is preferred
     return best[1], best[2], best[3], best[4]
 
 
-def calibrate_tables(runner, params=None, design=None, progress=None, tune=True,
-                     sched_speeds=SCHED_SPEEDS, **overrides) -> Tables:
-    """Every table of the new controller from the FMU (see the module docstring)."""
-    from .design import Design
+def calibrate_tables(
+    runner,
+    params=None,
+    design=None,
+    progress=None,
+    tick=None,
+    tune=True,
+    sched_speeds=GRID_SPEEDS,
+    **overrides,
+) -> dict:
+    """Every table of the two-degree-of-freedom controller from the FMU (see the module
+    docstring)."""
 
     params = dict(params or {})
     design = design or Design(runner, params, speeds=tuple([1500.0] + list(sched_speeds)))
     act = actuator_of(runner, params)
     ff, acc = build_feedforward(runner, params, progress=progress, act=act)
     if progress:
-        progress(f"feedforward: {acc['rows']} rows, max error {acc['max_error_at_rows_kpa']:.2f} kPa at "
-                 f"the rows, {acc['max_error_between_rows_kpa']:.2f} kPa between")
+        progress(
+            f"feedforward: {acc['rows']} rows, max error {acc['max_error_at_rows_kpa']:.2f} kPa at "
+            f"the rows, {acc['max_error_between_rows_kpa']:.2f} kPa between"
+        )
     fits = design.fits(list(sched_speeds))
     consts = {**DEFAULTS, "actuator_lag_s": act.t_wg, **overrides}
-    base = Tables(**consts, schedule=schedule_tables(fits, [0.3] * len(fits), [0.2] * len(fits)),
-                  feedforward=ff)
+    base = tables_of(consts, schedule_tables(fits, [0.3] * len(fits), [0.2] * len(fits)), ff)
     lams, taus, gis, rows = [], [], [], []
     for f in fits:
         if tune:
@@ -395,9 +488,15 @@ def calibrate_tables(runner, params=None, design=None, progress=None, tune=True,
         rows.append(dict(speed=f.speed, **summ))
         if progress:
             progress(f"{f.speed:.0f} rpm: λ = {lam:g} s, g = {g:g}, τ_ref = {tau:g} s {summ}")
-    src = {"fmu_guid": runner.guid, "fmu_sha256_16": runner.digest,
-           "parameters": params or {"parameter_set": "baseline"},
-           "created": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
-           "feedforward_accuracy": acc, "tuning": rows, "schema": SCHEMA}
-    return Tables(**consts, schedule=schedule_tables(fits, lams, taus, gis), feedforward=ff,
-                  source=src)
+        if tick:
+            tick(f"{f.speed:.0f} rpm tuned")
+    src = {
+        "fmu_guid": runner.guid,
+        "fmu_sha256_16": runner.digest,
+        "parameters": params or {"parameter_set": "baseline"},
+        "created": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "feedforward_accuracy": acc,
+        "tuning": rows,
+        "schema": tables_schema(),
+    }
+    return tables_of(consts, schedule_tables(fits, lams, taus, gis), ff, src)
