@@ -35,6 +35,23 @@ def test_feedforward_accurate_to_half_a_kpa_between_rows(runner):
 SUBSET = (2000.0, 2250.0, 2500.0, 3500.0, 5500.0)
 
 
+def _row(fmu_path, case, speed, r0, r1):
+    """One grid task of the shipped tables' controller, run in this process."""
+    from validation import grid
+
+    return grid.run_task(
+        dict(
+            fmu=str(fmu_path),
+            tables=str(DEFAULT_TABLES),
+            controller="new",
+            case=case,
+            speed=speed,
+            r0=r0,
+            r1=r1,
+        )
+    )
+
+
 @pytest.fixture(scope="module")
 def subset_rows(fmu_path):
     """Nominal grid at SUBSET, ff +-10 % and noise at 3500 rpm, in this process (~20 s)."""
@@ -99,17 +116,7 @@ def test_big_turbo_tuned_on_baseline(fmu_path):
     from validation import grid
 
     for n, a, b in ((3000.0, 170.0, 200.0), (3000.0, 200.0, 170.0), (4500.0, 170.0, 200.0)):
-        r = grid.run_task(
-            dict(
-                fmu=str(fmu_path),
-                tables=str(DEFAULT_TABLES),
-                controller="new",
-                case="big_turbo",
-                speed=n,
-                r0=a,
-                r1=b,
-            )
-        )
+        r = _row(fmu_path, "big_turbo", n, a, b)
         assert all(grid.targets(r).values()), r
         assert abs(r["error_at_5s_kpa"]) <= 0.2, r
 
@@ -132,17 +139,7 @@ def test_stalled_boost_integrates_the_feedforward_error_out(fmu_path):
     from validation import grid
 
     for n in (2500.0, 3500.0):
-        r = grid.run_task(
-            dict(
-                fmu=str(fmu_path),
-                tables=str(DEFAULT_TABLES),
-                controller="new",
-                case="ff-10%",
-                speed=n,
-                r0=170.0,
-                r1=200.0,
-            )
-        )
+        r = _row(fmu_path, "ff-10%", n, 170.0, 200.0)
         assert all(grid.targets(r).values()) and r["swings"] == 0, r
 
 
@@ -300,17 +297,7 @@ def test_noise_rows_meet_the_limits(fmu_path):
     for n in (2000.0, 2500.0, 4500.0):
         for case in grid.NOISE_CASES:
             p = noise_refs(c, n)[1]
-            r = grid.run_task(
-                dict(
-                    fmu=str(fmu_path),
-                    tables=str(DEFAULT_TABLES),
-                    controller="new",
-                    case=case,
-                    speed=n,
-                    r0=p,
-                    r1=p,
-                )
-            )
+            r = _row(fmu_path, case, n, p, p)
             assert all(grid.targets(r).values()), r
             assert r["u_std_pct"] > 0.0 and r["p_ac_std_kpa"] > 0.0
 
