@@ -221,8 +221,38 @@ ME_FUNCTIONS = {
 }
 
 
+# Every function of fmi3Functions.h: the same binary serves FMI 3.0 (what an FMU does
+# not provide refuses with fmi3Error).
+FMI3_FUNCTIONS = {
+    "fmi3ActivateModelPartition", "fmi3CompletedIntegratorStep", "fmi3DeserializeFMUState",
+    "fmi3DoStep", "fmi3EnterConfigurationMode", "fmi3EnterContinuousTimeMode",
+    "fmi3EnterEventMode", "fmi3EnterInitializationMode", "fmi3EnterStepMode",
+    "fmi3EvaluateDiscreteStates", "fmi3ExitConfigurationMode",
+    "fmi3ExitInitializationMode", "fmi3FreeFMUState", "fmi3FreeInstance",
+    "fmi3GetAdjointDerivative", "fmi3GetBinary", "fmi3GetBoolean", "fmi3GetClock",
+    "fmi3GetContinuousStateDerivatives", "fmi3GetContinuousStates",
+    "fmi3GetDirectionalDerivative", "fmi3GetEventIndicators", "fmi3GetFMUState",
+    "fmi3GetFloat32", "fmi3GetFloat64", "fmi3GetInt16", "fmi3GetInt32", "fmi3GetInt64",
+    "fmi3GetInt8", "fmi3GetIntervalDecimal", "fmi3GetIntervalFraction",
+    "fmi3GetNominalsOfContinuousStates", "fmi3GetNumberOfContinuousStates",
+    "fmi3GetNumberOfEventIndicators", "fmi3GetNumberOfVariableDependencies",
+    "fmi3GetOutputDerivatives", "fmi3GetShiftDecimal", "fmi3GetShiftFraction",
+    "fmi3GetString", "fmi3GetUInt16", "fmi3GetUInt32", "fmi3GetUInt64", "fmi3GetUInt8",
+    "fmi3GetVariableDependencies", "fmi3GetVersion", "fmi3InstantiateCoSimulation",
+    "fmi3InstantiateModelExchange", "fmi3InstantiateScheduledExecution", "fmi3Reset",
+    "fmi3SerializeFMUState", "fmi3SerializedFMUStateSize", "fmi3SetBinary",
+    "fmi3SetBoolean", "fmi3SetClock", "fmi3SetContinuousStates", "fmi3SetDebugLogging",
+    "fmi3SetFMUState", "fmi3SetFloat32", "fmi3SetFloat64", "fmi3SetInt16", "fmi3SetInt32",
+    "fmi3SetInt64", "fmi3SetInt8", "fmi3SetIntervalDecimal", "fmi3SetIntervalFraction",
+    "fmi3SetShiftDecimal", "fmi3SetShiftFraction", "fmi3SetString", "fmi3SetTime",
+    "fmi3SetUInt16", "fmi3SetUInt32", "fmi3SetUInt64", "fmi3SetUInt8", "fmi3Terminate",
+    "fmi3UpdateDiscreteStates",
+}
+
+
 def test_only_the_fmi_functions_are_exported(any_fmu):
-    """34 of Co-Simulation, plus the 10 of Model Exchange where it is declared."""
+    """34 of Co-Simulation, plus the 10 of Model Exchange where it is declared, and
+    the 75 of FMI 3.0."""
     import os
     import subprocess
 
@@ -231,8 +261,9 @@ def test_only_the_fmi_functions_are_exported(any_fmu):
                          capture_output=True, text=True).stdout
     names = sorted(line.split()[-1] for line in out.splitlines() if line.strip())
     me = any_fmu.md.modelExchange is not None
-    assert len(names) == 34 + (10 if me else 0), names
-    assert all(n.startswith("fmi2") for n in names), names
+    assert len(names) == 34 + (10 if me else 0) + len(FMI3_FUNCTIONS), names
+    assert FMI3_FUNCTIONS <= set(names), sorted(FMI3_FUNCTIONS - set(names))
+    assert all(n.startswith(("fmi2", "fmi3")) for n in names), names
     assert (ME_FUNCTIONS <= set(names)) == me
     assert me == any_fmu.name.startswith("WastegateEngine")  # controller, reference: CS only
 

@@ -16,7 +16,7 @@ import pytest
 
 import platform_harness as ph
 from conftest import built_fmu
-from test_fmu import ME_FUNCTIONS
+from test_fmu import FMI3_FUNCTIONS, ME_FUNCTIONS
 
 REL = 1e-9
 H = 0.01
@@ -325,7 +325,8 @@ FMI2_CS = ["fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi
 
 
 def fmi_functions(fmu) -> set[str]:
-    return set(FMI2_CS) | (ME_FUNCTIONS if fmu.md.modelExchange is not None else set())
+    me = ME_FUNCTIONS if fmu.md.modelExchange is not None else set()
+    return set(FMI2_CS) | me | FMI3_FUNCTIONS
 
 
 # What zig's linkers add that cannot be hidden (zig 0.17 ignores the export list of

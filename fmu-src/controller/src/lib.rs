@@ -1,16 +1,17 @@
-//! BoostController: an FMI 2.0 Co-Simulation FMU of the discrete boost pressure
+//! BoostController: an FMI 2.0 and FMI 3.0 Co-Simulation FMU of the discrete boost pressure
 //! controller that pairs with WastegateEngine (feedforward map + speed-scheduled
 //! IMC PID of Thomasson et al., IFAC 2009, Sec. 3.2, with a reference filter and
 //! integrator management).
 //!
 //! - [`tables`]: the JSON tables file (schema `boost-controller/3`), read and checked.
 //! - [`controller`]: the per-sample algorithm, pure Rust, in kPa.
-//! - [`model`]: binds the controller to the generic [`fmi2`] layer (variable table,
-//!   sampling over communication steps); the FMU binary (`src/fmu.rs`) exports the 34 FMI
-//!   functions for it.
+//! - [`model`]: binds the controller to the generic [`fmi_layer`] layer (variable table,
+//!   sampling over communication steps); the FMU binary (`src/fmu.rs`) exports the 34 FMI 2.0
+//!   and the 75 FMI 3.0 functions for it.
 
 pub mod controller;
 pub mod model;
 pub mod tables;
 
 fmi_layer::export_fmi2!(model::BoostController);
+fmi_layer::export_fmi3!(model::BoostController);

@@ -13,8 +13,8 @@ pub use crate::tables::TS_RANGE;
 use crate::tables::{Tables, MAX_REF_FILTER_STAGES, SPEED_RANGE_RPM};
 use fmi_layer::units;
 use fmi_layer::{
-    Capabilities, Causality, Initial, Kind, Log, Model, ModelInfo, Reader, RealRow, Status,
-    StepError, UnitDefinition, Variability, Variable, Writer,
+    Capabilities, Causality, Initial, Kind, Log, Model, ModelError, ModelInfo, Reader, RealRow,
+    Status, StepError, UnitDefinition, Variability, Variable, Writer,
 };
 use std::path::{Path, PathBuf};
 
@@ -305,31 +305,33 @@ pub struct BoostController {
 /// Read a tables file: `name` in the resources folder (or the compiled-in copy of
 /// the default when there is none) or an absolute path. Returns the text and the
 /// parsed tables; errors name the file and the key.
-fn read_tables(resources: Option<&Path>, name: &str) -> Result<(String, Tables), String> {
+fn read_tables(resources: Option<&Path>, name: &str) -> Result<(String, Tables), ModelError> {
     let path = Path::new(name);
     let (origin, text) = if path.is_absolute() {
         let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+            .map_err(|e| ModelError::Resources(format!("cannot read {}: {e}", path.display())))?;
         (path.display().to_string(), text)
     } else {
         match resources {
             Some(dir) => {
                 let p = dir.join(path);
-                let text = std::fs::read_to_string(&p)
-                    .map_err(|e| format!("cannot read {}: {e}", p.display()))?;
+                let text = std::fs::read_to_string(&p).map_err(|e| {
+                    ModelError::Resources(format!("cannot read {}: {e}", p.display()))
+                })?;
                 (p.display().to_string(), text)
             }
             None if name == DEFAULT_TABLES => {
                 (format!("built-in {name}"), EMBEDDED_TABLES.to_string())
             }
             None => {
-                return Err(format!(
+                return Err(ModelError::Resources(format!(
                     "tables {name:?}: no resources folder; give an absolute path"
-                ))
+                )))
             }
         }
     };
-    let t = Tables::from_json(&text).map_err(|e| format!("{origin}: {e}"))?;
+    let t =
+        Tables::from_json(&text).map_err(|e| ModelError::Resources(format!("{origin}: {e}")))?;
     Ok((text, t))
 }
 
@@ -426,7 +428,7 @@ impl Model for BoostController {
         UNITS
     }
 
-    fn instantiate(resources: Option<&Path>, log: &mut dyn Log) -> Result<Self, String> {
+    fn instantiate(resources: Option<&Path>, log: &mut dyn Log) -> Result<Self, ModelError> {
         if resources.is_none() {
             log.log(
                 Status::Ok,
@@ -464,22 +466,22 @@ impl Model for BoostController {
         }
     }
 
-    fn set_real(&mut self, b: Binding, v: f64, _log: &mut dyn Log) -> Result<(), String> {
+    fn set_real(&mut self, b: Binding, v: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
         match b {
             Binding::Input(InputVar::PRef) => self.inputs.p_ref = v,
             Binding::Input(InputVar::PAc) => self.inputs.p_ac = v,
             Binding::Input(InputVar::Speed) => self.inputs.speed = v,
             Binding::SampleTime => self.ts_set = Some(v),
-            other => return Err(format!("{other:?} is not a settable Real")),
+            other => return Err(ModelError::not_a(other, "a settable Real")),
         }
         Ok(())
     }
 
-    fn set_boolean(&mut self, b: Binding, _v: bool, _log: &mut dyn Log) -> Result<(), String> {
-        Err(format!("{b:?} is not a Boolean"))
+    fn set_boolean(&mut self, b: Binding, _v: bool, _log: &mut dyn Log) -> Result<(), ModelError> {
+        Err(ModelError::not_a(b, "a Boolean"))
     }
 
-    fn set_string(&mut self, b: Binding, v: &str, log: &mut dyn Log) -> Result<(), String> {
+    fn set_string(&mut self, b: Binding, v: &str, log: &mut dyn Log) -> Result<(), ModelError> {
         match b {
             Binding::Tables => {
                 let (text, tables) = read_tables(self.resources.as_deref(), v)?;
@@ -489,19 +491,19 @@ impl Model for BoostController {
                 self.tables = tables;
                 Ok(())
             }
-            other => Err(format!("{other:?} is not a String")),
+            other => Err(ModelError::not_a(other, "a String")),
         }
     }
 
     /// The controller starts: its output is the feedforward of the start reference
     /// (clamped to [u_min, u_max]); the first sample is taken by the first DoStep.
-    fn initialize(&mut self, start_time: f64, _log: &mut dyn Log) -> Result<(), String> {
+    fn initialize(&mut self, start_time: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
         let ts = self.ts();
         if !(TS_RANGE.0..=TS_RANGE.1).contains(&ts) {
-            return Err(format!(
+            return Err(ModelError::InvalidValue(format!(
                 "sample time Ts = {ts} s (the tables' Ts_s) outside [{}, {}] s",
                 TS_RANGE.0, TS_RANGE.1
-            ));
+            )));
         }
         let ctl = Controller::new(&self.tables, ts);
         let (p_ref, p_ac, speed) = self.inputs_kpa();
@@ -540,7 +542,7 @@ impl Model for BoostController {
 
     fn do_step(&mut self, t: f64, h: f64, log: &mut dyn Log) -> Result<(), StepError> {
         let Some(run) = self.running.as_ref() else {
-            return Err(StepError::Error("the model is not initialized".into()));
+            return Err(StepError::Error(ModelError::NotInitialized));
         };
         let ts = run.ctl.ts();
         // A sample within 1e-6 Ts of the step's end belongs to the next step.
@@ -586,21 +588,24 @@ impl Model for BoostController {
         w.bool(self.speed_warned);
     }
 
-    fn load(&mut self, r: &mut Reader) -> Result<(), String> {
+    fn load(&mut self, r: &mut Reader) -> Result<(), ModelError> {
         let mut m = self.clone();
         m.tables_name = r.string()?;
         m.tables_text = r.string()?;
-        m.tables = Tables::from_json(&m.tables_text).map_err(|e| format!("tables: {e}"))?;
+        m.tables = Tables::from_json(&m.tables_text)
+            .map_err(|e| ModelError::CorruptState(format!("tables: {e}")))?;
         let has_ts = r.bool()?;
         let ts = r.f64()?;
         m.ts_set = has_ts.then_some(ts);
         if has_ts && !(TS_RANGE.0..=TS_RANGE.1).contains(&ts) {
-            return Err(format!("invalid sample time {ts}"));
+            return Err(ModelError::CorruptState(format!(
+                "invalid sample time {ts}"
+            )));
         }
         let mut u = [0.0; 3];
         r.f64s_into(&mut u)?;
         if !u.iter().all(|x| x.is_finite()) {
-            return Err("non-finite inputs".into());
+            return Err(ModelError::CorruptState("non-finite inputs".into()));
         }
         m.inputs = Inputs {
             p_ref: u[0],
@@ -615,7 +620,9 @@ impl Model for BoostController {
             let started = r.bool()?;
             let n = r.u64()? as usize;
             if n > MAX_REF_FILTER_STAGES || (n != 0 && n != m.tables.ref_filter_stages) {
-                return Err(format!("invalid number of filter stages {n}"));
+                return Err(ModelError::CorruptState(format!(
+                    "invalid number of filter stages {n}"
+                )));
             }
             let mut x = vec![0.0; n];
             for v in x.iter_mut() {
@@ -634,18 +641,22 @@ impl Model for BoostController {
                 .chain(&x)
                 .all(|v| v.is_finite());
             if !finite {
-                return Err("non-finite controller state".into());
+                return Err(ModelError::CorruptState(
+                    "non-finite controller state".into(),
+                ));
             }
             let ts = m.ts();
             if !(TS_RANGE.0..=TS_RANGE.1).contains(&ts) {
-                return Err(format!("invalid sample time {ts}"));
+                return Err(ModelError::CorruptState(format!(
+                    "invalid sample time {ts}"
+                )));
             }
             // The sample clock must be where a run would have left it.
             let t_next = t_start + next as f64 * ts;
             if !(t_next >= t_end - 2.0 * SAMPLE_EPS * ts && t_next < t_end + ts) {
-                return Err(format!(
+                return Err(ModelError::CorruptState(format!(
                     "inconsistent sample clock: next sample at {t_next} s after a step to {t_end} s"
-                ));
+                )));
             }
             let mut ctl = Controller::new(&m.tables, ts);
             ctl.state = State {
@@ -667,7 +678,7 @@ impl Model for BoostController {
         let mut o = [0.0; Outputs::N];
         r.f64s_into(&mut o)?;
         if !o.iter().all(|v| v.is_finite()) {
-            return Err("non-finite outputs".into());
+            return Err(ModelError::CorruptState("non-finite outputs".into()));
         }
         m.outputs = Outputs::from_array(o);
         m.ref_warned = r.bool()?;
@@ -955,7 +966,8 @@ mod tests {
             .set_string(binding("tables"), "bad.json", &mut Quiet)
             .unwrap_err();
         assert!(
-            e.contains("bad.json") && e.contains("schedule.K_kpa_per_pct[0]"),
+            e.to_string().contains("bad.json")
+                && e.to_string().contains("schedule.K_kpa_per_pct[0]"),
             "{e}"
         );
         assert_eq!(m.get_string(binding("tables")), "slow.json");
@@ -965,6 +977,7 @@ mod tests {
         assert!(n
             .set_string(binding("tables"), "slow.json", &mut Quiet)
             .unwrap_err()
+            .to_string()
             .contains("no resources"));
         assert!(n
             .set_string(binding("tables"), "missing.json", &mut Quiet)
@@ -1005,7 +1018,7 @@ mod tests {
         let mut w = Writer::new();
         m.save(&mut w);
         let e = n.load(&mut Reader::new(&w.into_bytes())).unwrap_err();
-        assert!(e.contains("sample clock"), "{e}");
+        assert!(e.to_string().contains("sample clock"), "{e}");
     }
 
     /// The declared range of output `name`.

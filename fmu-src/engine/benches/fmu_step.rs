@@ -15,7 +15,10 @@
 //! and prints p_ac; with valgrind,
 //! `valgrind --tool=callgrind <bench binary> --single 0.01 100` minus the same with
 //! T = 0 (instantiation and initialization only), divided by T/H, is the cost per
-//! DoStep (script: `fmu-src/engine/benches/callgrind.sh`).
+//! DoStep (script: `fmu-src/engine/benches/callgrind.sh`). With `--fmi3` the pass
+//! goes through the exported FMI 3.0 functions instead (fmi3InstantiateCoSimulation,
+//! fmi3SetFloat64, fmi3DoStep, fmi3GetFloat64): the same core under the other ABI
+//! (`callgrind.sh --fmi3`).
 
 #[path = "common/standard.rs"]
 mod standard;
@@ -46,7 +49,7 @@ fn run(h: f64, t_end: f64, rtol: Option<f64>) -> (f64, f64) {
     let (u, p) = (vr("u_wg"), vr("p_ac"));
     assert_eq!(inst.setup_experiment(rtol, 0.0, None), Status::Ok);
     assert_eq!(inst.enter_initialization_mode(), Status::Ok);
-    assert_eq!(inst.set_real(&[u], &[U_LOW]), Status::Ok);
+    assert_eq!(inst.set(&[u], &[U_LOW]), Status::Ok);
     assert_eq!(inst.exit_initialization_mode(), Status::Ok);
     let n = (t_end / h).round() as usize;
     let mut y = [0.0];
@@ -57,10 +60,10 @@ fn run(h: f64, t_end: f64, rtol: Option<f64>) -> (f64, f64) {
     let start = Instant::now();
     for k in 0..n {
         let t = k as f64 * h;
-        inst.set_real(&[u], &[u_wg(k, h)]);
+        inst.set(&[u], &[u_wg(k, h)]);
         let s = inst.do_step(t, h);
         assert!(s <= Status::Warning, "DoStep at t = {t}: {s:?}");
-        inst.get_real(&[p], &mut y);
+        inst.get(&[p], &mut y);
         if dump.is_some() {
             trace.push(y[0]);
         }
@@ -73,6 +76,65 @@ fn run(h: f64, t_end: f64, rtol: Option<f64>) -> (f64, f64) {
     (wall, y[0])
 }
 
+/// The FMI 3 logMessage callback of the pass (nothing is logged at the default
+/// settings).
+unsafe extern "C" fn quiet(
+    _env: *mut std::ffi::c_void,
+    _status: std::ffi::c_int,
+    _category: *const std::ffi::c_char,
+    _message: *const std::ffi::c_char,
+) {
+}
+
+/// [`run`] through the exported FMI 3.0 functions.
+fn run_fmi3(h: f64, t_end: f64, rtol: Option<f64>) -> (f64, f64) {
+    use std::ptr::null;
+    use wastegate_engine::fmi3_exports::*;
+    let logger = Logger::new(Sink::Capture(Vec::new()), "token", false);
+    let Ok(probe) = Instance::<WastegateEngine>::new(logger, None, None, None) else {
+        panic!("instantiate")
+    };
+    let token = std::ffi::CString::new(probe.guid()).expect("token");
+    let (u, p) = (vr("u_wg"), vr("p_ac"));
+    let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
+    let mut y = [0.0];
+    // SAFETY: the FMI 3 contract: valid strings, callback, arrays of the lengths
+    // passed, writable out-arguments, one live instance freed once.
+    unsafe {
+        let c = fmi3InstantiateCoSimulation(
+            c"bench".as_ptr(),
+            token.as_ptr(),
+            null(),
+            0,
+            0,
+            0,
+            0,
+            null(),
+            0,
+            std::ptr::null_mut(),
+            Some(quiet),
+            null(),
+        );
+        assert!(!c.is_null());
+        let (tol_def, tol) = (u8::from(rtol.is_some()), rtol.unwrap_or(0.0));
+        assert_eq!(fmi3EnterInitializationMode(c, tol_def, tol, 0.0, 0, 0.0), Status::Ok);
+        assert_eq!(fmi3SetFloat64(c, &u, 1, &U_LOW, 1), Status::Ok);
+        assert_eq!(fmi3ExitInitializationMode(c), Status::Ok);
+        let n = (t_end / h).round() as usize;
+        let start = Instant::now();
+        for k in 0..n {
+            let t = k as f64 * h;
+            fmi3SetFloat64(c, &u, 1, &u_wg(k, h), 1);
+            let s = fmi3DoStep(c, t, h, 0, &mut event, &mut terminate, &mut early, &mut last);
+            assert!(s <= Status::Warning, "DoStep at t = {t}: {s:?}");
+            fmi3GetFloat64(c, &p, 1, y.as_mut_ptr(), 1);
+        }
+        let wall = start.elapsed().as_secs_f64();
+        fmi3FreeInstance(c);
+        (wall, y[0])
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     if let Some(i) = args.iter().position(|a| a == "--single") {
@@ -83,8 +145,14 @@ fn main() {
         };
         let (h, t_end) = (num(1), num(2));
         let rtol = args.get(i + 3).and_then(|s| s.parse().ok());
-        let (wall, p) = run(h, t_end, rtol);
-        println!("single run h = {h} s, {t_end} s: {wall:.3} s wall, p_ac(end) = {p:.6} Pa");
+        let fmi3 = args.iter().any(|a| a == "--fmi3");
+        let (wall, p) = if fmi3 {
+            run_fmi3(h, t_end, rtol)
+        } else {
+            run(h, t_end, rtol)
+        };
+        let abi = if fmi3 { "FMI 3" } else { "FMI 2 core" };
+        println!("single run ({abi}) h = {h} s, {t_end} s: {wall:.3} s wall, p_ac(end) = {p:.6} Pa");
         return;
     }
     println!("fmi2DoStep through Instance<WastegateEngine>, standard transient, default tolerance");

@@ -57,7 +57,7 @@ fn initialized() -> Box<Instance<WastegateEngine>> {
     };
     assert_eq!(inst.setup_experiment(None, 0.0, None), Status::Ok);
     assert_eq!(inst.enter_initialization_mode(), Status::Ok);
-    assert_eq!(inst.set_real(&[vr("u_wg")], &[U_LOW]), Status::Ok);
+    assert_eq!(inst.set(&[vr("u_wg")], &[U_LOW]), Status::Ok);
     assert_eq!(inst.exit_initialization_mode(), Status::Ok);
     Box::new(inst)
 }
@@ -70,10 +70,10 @@ fn per_step(n: usize, steps: usize) -> f64 {
     let start = Instant::now();
     for k in 0..steps {
         for inst in insts.iter_mut() {
-            inst.set_real(&[u], &[u_wg(k, H)]);
+            inst.set(&[u], &[u_wg(k, H)]);
             let s = inst.do_step(k as f64 * H, H);
             assert!(s <= Status::Warning);
-            inst.get_real(&[p], &mut y);
+            inst.get(&[p], &mut y);
         }
     }
     start.elapsed().as_secs_f64() / (n * steps) as f64

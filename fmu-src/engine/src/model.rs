@@ -7,11 +7,11 @@ use crate::plant::engine::{
     Z1, Z2,
 };
 use crate::plant::parameters::{BASELINE_JSON, REALS, SWITCHES};
-use crate::plant::{Envelope, Inputs, Outputs, Parameters, Plant, State, N_STATES};
+use crate::plant::{Envelope, Inputs, Outputs, Parameters, Plant, PlantError, State, N_STATES};
 use crate::solver::WarmState;
 use fmi_layer::units;
 use fmi_layer::{
-    Capabilities, Causality, ContinuousState, Initial, Kind, Log, Model, ModelExchange,
+    Capabilities, Causality, ContinuousState, Initial, Kind, Log, Model, ModelError, ModelExchange,
     ModelExchangeInfo, ModelInfo, Reader, RealRow, Status, StepError, UnitDefinition, Variability,
     Variable, Writer,
 };
@@ -698,12 +698,13 @@ pub fn file_fingerprint(text: &str) -> u64 {
 /// fingerprint. The FMI layer then refuses the instance unless the importer's GUID
 /// names that fingerprint: an FMU of another set (the bigger turbo, a user's
 /// `build-fmu --params`) never runs as the baseline when its resources are missing.
-fn read_parameters(dir: Option<&Path>) -> Result<(Parameters, fmi_layer::Loaded), String> {
+fn read_parameters(dir: Option<&Path>) -> Result<(Parameters, fmi_layer::Loaded), ModelError> {
     let (origin, text) = match dir {
         Some(dir) => {
             let path = dir.join(PARAMETER_FILE);
-            let text = std::fs::read_to_string(&path)
-                .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+            let text = std::fs::read_to_string(&path).map_err(|e| {
+                ModelError::Resources(format!("cannot read {}: {e}", path.display()))
+            })?;
             (path.display().to_string(), text)
         }
         None => (
@@ -711,8 +712,9 @@ fn read_parameters(dir: Option<&Path>) -> Result<(Parameters, fmi_layer::Loaded)
             BASELINE_JSON.to_string(),
         ),
     };
-    let p = Parameters::from_json(&text).map_err(|e| format!("{origin}: {e}"))?;
-    p.validate().map_err(|e| format!("{origin}: {e}"))?;
+    let invalid = |e: String| ModelError::Resources(format!("{origin}: {e}"));
+    let p = Parameters::from_json(&text).map_err(|e| invalid(e.to_string()))?;
+    p.validate().map_err(invalid)?;
     let fingerprint = file_fingerprint(&text);
     let origin = format!("{origin}, file fingerprint {fingerprint:016x}");
     Ok((
@@ -722,6 +724,19 @@ fn read_parameters(dir: Option<&Path>) -> Result<(Parameters, fmi_layer::Loaded)
             origin,
         },
     ))
+}
+
+/// The plant's failures as the layer reports them.
+impl From<PlantError> for ModelError {
+    fn from(e: PlantError) -> ModelError {
+        match e {
+            PlantError::NoSteadyState(m) => ModelError::Initialization(m),
+            PlantError::InvalidState(m) => ModelError::InvalidValue(m),
+            e @ (PlantError::InvalidStepSize(_) | PlantError::Integration(_)) => {
+                ModelError::Computation(e.to_string())
+            }
+        }
+    }
 }
 
 impl WastegateEngine {
@@ -894,7 +909,7 @@ impl Model for WastegateEngine {
         Some(self.loaded.clone())
     }
 
-    fn instantiate(resources: Option<&Path>, log: &mut dyn Log) -> Result<Self, String> {
+    fn instantiate(resources: Option<&Path>, log: &mut dyn Log) -> Result<Self, ModelError> {
         if resources.is_none() {
             log.log(
                 Status::Ok,
@@ -939,7 +954,7 @@ impl Model for WastegateEngine {
         }
     }
 
-    fn set_real(&mut self, b: Binding, v: f64, _log: &mut dyn Log) -> Result<(), String> {
+    fn set_real(&mut self, b: Binding, v: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
         if let (true, Binding::Input(_), Some(plant)) = (self.model_exchange, b, &self.plant) {
             let mut u = self.inputs;
             Self::set_input(&mut u, b, v);
@@ -950,34 +965,34 @@ impl Model for WastegateEngine {
             Binding::Input(InputVar::Throttle) => self.inputs.throttle = v,
             Binding::Input(InputVar::Speed) => self.inputs.speed = v,
             Binding::Param(i) => {
-                REALS[i].check(v)?;
+                REALS[i].check(v).map_err(ModelError::InvalidValue)?;
                 self.set_override(Override::Real(i, v))
             }
             Binding::Tolerance => self.tolerance = v,
-            other => return Err(format!("{other:?} is not a settable Real")),
+            other => return Err(ModelError::not_a(other, "a settable Real")),
         }
         Ok(())
     }
 
-    fn set_boolean(&mut self, b: Binding, v: bool, _log: &mut dyn Log) -> Result<(), String> {
+    fn set_boolean(&mut self, b: Binding, v: bool, _log: &mut dyn Log) -> Result<(), ModelError> {
         match b {
             Binding::Switch(i) => {
                 self.set_override(Override::Switch(i, v));
                 Ok(())
             }
-            other => Err(format!("{other:?} is not a Boolean")),
+            other => Err(ModelError::not_a(other, "a Boolean")),
         }
     }
 
-    fn set_string(&mut self, b: Binding, _v: &str, _log: &mut dyn Log) -> Result<(), String> {
-        Err(format!("{b:?} is not a String"))
+    fn set_string(&mut self, b: Binding, _v: &str, _log: &mut dyn Log) -> Result<(), ModelError> {
+        Err(ModelError::not_a(b, "a String"))
     }
 
     fn set_experiment_tolerance(
         &mut self,
         tolerance: f64,
         log: &mut dyn Log,
-    ) -> Result<(), String> {
+    ) -> Result<(), ModelError> {
         let t = tolerance.clamp(TOLERANCE_RANGE.0, TOLERANCE_RANGE.1);
         self.experiment_tolerance = Some(t);
         log.log(
@@ -997,9 +1012,9 @@ impl Model for WastegateEngine {
         knowns: &[Binding],
         seed: &[f64],
         out: &mut [f64],
-    ) -> Result<(), String> {
+    ) -> Result<(), ModelError> {
         let Some(plant) = &self.plant else {
-            return Err("the model is not initialized".into());
+            return Err(ModelError::NotInitialized);
         };
         let mut v = State::zeros();
         let mut w = Inputs {
@@ -1014,7 +1029,7 @@ impl Model for WastegateEngine {
                     Self::set_input(&mut w, k, sum);
                 }
                 (_, Some(j)) => v[j] += s,
-                _ => return Err(format!("{k:?} is not an input or a state")),
+                _ => return Err(ModelError::not_a(k, "an input or a state")),
             }
         }
         let (df, dy) = rhs::directional_derivative(
@@ -1030,24 +1045,22 @@ impl Model for WastegateEngine {
                 Binding::Derivative(i) => df[i],
                 Binding::Output(i) => (OUTPUTS[i].1)(&dy),
                 Binding::State(i) => v[i],
-                _ => return Err(format!("{u:?} is not an output, a state or a derivative")),
+                _ => return Err(ModelError::not_a(u, "an output, a state or a derivative")),
             };
             if !o.is_finite() {
-                return Err(format!(
+                return Err(ModelError::Computation(format!(
                     "the derivative of {u:?} is not finite here (a square-root kink)"
-                ));
+                )));
             }
         }
         Ok(())
     }
 
-    fn initialize(&mut self, _start_time: f64, log: &mut dyn Log) -> Result<(), String> {
-        self.params.validate()?;
+    fn initialize(&mut self, _start_time: f64, log: &mut dyn Log) -> Result<(), ModelError> {
+        self.params.validate().map_err(ModelError::InvalidValue)?;
         let mut plant = Plant::new(self.params.clone());
         plant.set_rtol(self.rtol());
-        plant
-            .initialize_steady(&self.inputs)
-            .map_err(|e| e.to_string())?;
+        plant.initialize_steady(&self.inputs)?;
         self.outputs = plant.outputs(&self.inputs);
         let env = plant.envelope(&self.inputs);
         self.plant = Some(plant);
@@ -1060,7 +1073,7 @@ impl Model for WastegateEngine {
 
     fn do_step(&mut self, t: f64, h: f64, log: &mut dyn Log) -> Result<(), StepError> {
         let Some(plant) = self.plant.as_mut() else {
-            return Err(StepError::Error("the model is not initialized".into()));
+            return Err(StepError::Error(ModelError::NotInitialized));
         };
         let before = plant.checkpoint();
         if let Err(e) = plant.advance(&self.inputs, h) {
@@ -1124,16 +1137,18 @@ impl Model for WastegateEngine {
     /// `fmi2SetReal` and initialization would: each explicit
     /// parameter against its range, the resulting set ([`Parameters::validate`]),
     /// the tolerance and each input against its declared range, the plant state.
-    fn load(&mut self, r: &mut Reader) -> Result<(), String> {
+    fn load(&mut self, r: &mut Reader) -> Result<(), ModelError> {
         let mut m = self.clone();
         if r.u64()? != fingerprint(&self.base) {
-            return Err(
+            return Err(ModelError::CorruptState(
                 "FMUstate of an FMU with another parameter set (its resources differ)".into(),
-            );
+            ));
         }
         let n = r.u64()?;
         if n > (REALS.len() + SWITCHES.len()) as u64 {
-            return Err(format!("{n} explicit parameters: more than there are"));
+            return Err(ModelError::CorruptState(format!(
+                "{n} explicit parameters: more than there are"
+            )));
         }
         m.overrides.clear();
         for _ in 0..n {
@@ -1142,30 +1157,39 @@ impl Model for WastegateEngine {
             let o = match kind {
                 0 if i < REALS.len() => {
                     let v = r.f64()?;
-                    REALS[i].check(v)?;
+                    REALS[i].check(v).map_err(ModelError::CorruptState)?;
                     Override::Real(i, v)
                 }
                 1 if i < SWITCHES.len() => Override::Switch(i, r.bool()?),
-                _ => return Err(format!("invalid explicit parameter ({kind}, {i})")),
+                _ => {
+                    return Err(ModelError::CorruptState(format!(
+                        "invalid explicit parameter ({kind}, {i})"
+                    )))
+                }
             };
             m.set_override(o);
         }
         m.rebuild_params();
-        m.params.validate()?;
+        m.params.validate().map_err(ModelError::CorruptState)?;
         m.tolerance = r.f64()?;
         let defined = r.bool()?;
         let experiment = r.f64()?;
         m.experiment_tolerance = defined.then_some(experiment);
         let legal = |t: f64| (TOLERANCE_RANGE.0..=TOLERANCE_RANGE.1).contains(&t);
         if !legal(m.tolerance) || (defined && !legal(experiment)) {
-            return Err(format!("invalid tolerance {} / {experiment}", m.tolerance));
+            return Err(ModelError::CorruptState(format!(
+                "invalid tolerance {} / {experiment}",
+                m.tolerance
+            )));
         }
         let mut u = [0.0; 3];
         r.f64s_into(&mut u)?;
         for ((row, var), v) in INPUTS.iter().zip(u) {
             let (name, unit, _, min, max, ..) = *row;
             if !(min..=max).contains(&v) {
-                return Err(format!("input {name} = {v} {unit} outside [{min}, {max}]"));
+                return Err(ModelError::CorruptState(format!(
+                    "input {name} = {v} {unit} outside [{min}, {max}]"
+                )));
             }
             match var {
                 InputVar::UWg => m.inputs.u_wg = v,
@@ -1180,21 +1204,23 @@ impl Model for WastegateEngine {
             let mut wv = vec![0.0; WarmState::<N_STATES>::LEN];
             r.f64s_into(&mut wv)?;
             // Validates: finite, h_next ≥ 0, flags 0/1, integer age within bounds.
-            let warm = WarmState::<N_STATES>::from_f64s(&wv)?;
+            let warm = WarmState::<N_STATES>::from_f64s(&wv).map_err(ModelError::CorruptState)?;
             let t = r.f64()?;
             if !t.is_finite() {
-                return Err(format!("invalid time {t}"));
+                return Err(ModelError::CorruptState(format!("invalid time {t}")));
             }
             let mut plant = Plant::new(m.params.clone());
             plant.set_rtol(m.rtol());
             plant
                 .set_state(State::from_column_slice(&x))
-                .map_err(|e| e.to_string())?;
+                .map_err(|e| ModelError::CorruptState(e.to_string()))?;
             plant.set_warm_state(warm);
             plant.set_time(t);
             m.outputs = plant.outputs(&m.inputs);
             if let Some(name) = non_finite_output(&m.outputs) {
-                return Err(format!("the state gives a non-finite {name}"));
+                return Err(ModelError::CorruptState(format!(
+                    "the state gives a non-finite {name}"
+                )));
             }
             m.plant = Some(plant);
         } else {
@@ -1232,13 +1258,13 @@ impl ModelExchange for WastegateEngine {
     /// ω_tc is taken within [0, ω_max] (an integrator may step a little past the
     /// limit, where the acceleration is held at 0; Co-Simulation clamps it the same
     /// way after each step); other unphysical states are refused.
-    fn set_continuous_states(&mut self, x: &[f64], _log: &mut dyn Log) -> Result<(), String> {
+    fn set_continuous_states(&mut self, x: &[f64], _log: &mut dyn Log) -> Result<(), ModelError> {
         let Some(plant) = self.plant.as_mut() else {
-            return Err("the model is not initialized".into());
+            return Err(ModelError::NotInitialized);
         };
         let mut s = State::from_column_slice(x);
         s[OMEGA_TC] = s[OMEGA_TC].clamp(0.0, plant.params().omega_max);
-        plant.set_state(s).map_err(|e| e.to_string())?;
+        plant.set_state(s)?;
         self.outputs = plant.outputs(&self.inputs);
         Ok(())
     }
@@ -1588,7 +1614,10 @@ mod tests {
         v.as_object_mut().unwrap().remove("v_im");
         std::fs::write(dir.join(PARAMETER_FILE), v.to_string()).unwrap();
         let e = WastegateEngine::instantiate(Some(&dir), &mut Quiet).unwrap_err();
-        assert!(e.contains(PARAMETER_FILE) && e.contains("v_im"), "{e}");
+        assert!(
+            e.to_string().contains(PARAMETER_FILE) && e.to_string().contains("v_im"),
+            "{e}"
+        );
         std::fs::write(dir.join(PARAMETER_FILE), "{ not json").unwrap();
         assert!(WastegateEngine::instantiate(Some(&dir), &mut Quiet).is_err());
         std::fs::remove_dir_all(&dir).unwrap();
@@ -1653,7 +1682,7 @@ mod tests {
         let bytes = w.into_bytes();
         let mut other = base.clone();
         let e = other.load(&mut Reader::new(&bytes)).unwrap_err();
-        assert!(e.contains("another parameter set"), "{e}");
+        assert!(e.to_string().contains("another parameter set"), "{e}");
         let mut same = m.clone();
         same.load(&mut Reader::new(&bytes)).unwrap();
     }
@@ -1784,7 +1813,10 @@ mod tests {
         // a value outside the range is refused by the model too (not only by fmi2SetReal)
         let mut m = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
         let e = m.set_real(binding("k_wg"), 0.5, &mut Quiet).unwrap_err();
-        assert!(e.contains("`k_wg`") && e.contains("0.5"), "{e}");
+        assert!(
+            e.to_string().contains("`k_wg`") && e.to_string().contains("0.5"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -1803,7 +1835,7 @@ mod tests {
         let mut forged = m.clone();
         forged.inputs.u_wg = -1.7e308;
         let e = n.load(&mut Reader::new(&save(&forged))).unwrap_err();
-        assert!(e.contains("u_wg"), "{e}");
+        assert!(e.to_string().contains("u_wg"), "{e}");
         let mut forged = m.clone();
         forged.inputs.speed = 0.0;
         assert!(n.load(&mut Reader::new(&save(&forged))).is_err());
@@ -1812,7 +1844,10 @@ mod tests {
         let i = REALS.iter().position(|s| s.key == "v_im").unwrap();
         forged.overrides.push(Override::Real(i, 1e308));
         let e = n.load(&mut Reader::new(&save(&forged))).unwrap_err();
-        assert!(e.contains("`v_im`") && e.contains("1e308"), "{e}");
+        assert!(
+            e.to_string().contains("`v_im`") && e.to_string().contains("1e308"),
+            "{e}"
+        );
         // an index past the table
         let mut forged = m.clone();
         forged.overrides.push(Override::Real(REALS.len(), 1.0));

@@ -55,7 +55,7 @@ fn allocations(h: f64, warmup: usize, steps: usize, half: usize) -> u64 {
     let (u, p) = (vr("u_wg"), vr("p_ac"));
     assert_eq!(inst.setup_experiment(None, 0.0, None), Status::Ok);
     assert_eq!(inst.enter_initialization_mode(), Status::Ok);
-    assert_eq!(inst.set_real(&[u], &[30.0]), Status::Ok);
+    assert_eq!(inst.set(&[u], &[30.0]), Status::Ok);
     assert_eq!(inst.exit_initialization_mode(), Status::Ok);
     let mut y = [0.0];
     let mut count = 0;
@@ -68,9 +68,9 @@ fn allocations(h: f64, warmup: usize, steps: usize, half: usize) -> u64 {
         } else {
             45.0
         };
-        assert_eq!(inst.set_real(&[u], &[duty]), Status::Ok);
+        assert_eq!(inst.set(&[u], &[duty]), Status::Ok);
         assert_eq!(inst.do_step(k as f64 * h, h), Status::Ok);
-        assert_eq!(inst.get_real(&[p], &mut y), Status::Ok);
+        assert_eq!(inst.get(&[p], &mut y), Status::Ok);
         assert!(y[0] > 1e5);
     }
     ALLOCATIONS.load(Ordering::Relaxed) - count

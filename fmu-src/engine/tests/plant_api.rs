@@ -82,7 +82,7 @@ fn plant_integration_failure_reports_and_keeps_last_good_state() {
     let mut plant = Plant::new(par);
     let x0 = *plant.state();
     let e = plant.advance(&U44, 0.1).unwrap_err();
-    assert!(e.0.contains("integration failed"), "{e}");
+    assert!(e.to_string().contains("integration failed"), "{e}");
     assert!(plant.state().iter().all(|v| v.is_finite()));
     assert_eq!(*plant.state(), x0);
     assert_eq!(plant.time(), 0.0);
@@ -99,7 +99,7 @@ fn plant_set_state_rejects_unphysical() {
     assert!(plant.set_state(x).is_err());
     let mut x = good;
     x[8] = -1.0;
-    assert!(plant.set_state(x).unwrap_err().0.contains('8'));
+    assert!(plant.set_state(x).unwrap_err().to_string().contains('8'));
     let mut x = good;
     x[12] = 1e6;
     assert!(plant.set_state(x).is_err());

@@ -30,7 +30,10 @@ fn initialization_stops_at_its_budget_and_says_why() {
         speed: 557.5,
     };
     let mut plant = Plant::new(par.clone());
-    let e = plant.initialize_steady_within(&u, 20_000).unwrap_err().0;
+    let e = plant
+        .initialize_steady_within(&u, 20_000)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("no steady state found"), "{e}");
     assert!(e.contains("557.5 rpm") && e.contains("30 %"), "{e}");
     assert!(
@@ -82,7 +85,7 @@ fn a_step_stops_at_its_budget_and_says_why() {
             let spent = plant.stats().rhs_evals - before;
             assert!(spent <= 500 + 25, "h = {h}: {spent}");
             if let Err(e) = r {
-                failed = Some(e.0);
+                failed = Some(e.to_string());
                 break;
             }
         }
@@ -201,7 +204,7 @@ fn random_parameter_sets_stay_within_their_budgets() {
                     steps += 1;
                 }
                 Err(e) => {
-                    assert!(e.0.contains("check"), "{e}");
+                    assert!(e.to_string().contains("check"), "{e}");
                     break;
                 }
             }

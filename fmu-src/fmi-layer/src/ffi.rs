@@ -9,11 +9,15 @@
 use super::instance::{EventInfo, Instance, Logger, Sink, Snapshot};
 use super::state_machine::Call;
 use super::types::*;
+use super::value::Value;
 use super::variables::BaseType;
 use super::{Model, ModelExchange};
 use std::ffi::{CStr, CString};
 use std::os::raw::{c_char, c_int};
 use std::panic::{catch_unwind, AssertUnwindSafe};
+
+#[path = "ffi3.rs"]
+pub mod fmi3;
 
 /// Marks a live instance allocated by this library ("WGFMI2OK").
 const COOKIE: u64 = 0x5747_464d_4932_4f4b;
@@ -27,9 +31,15 @@ struct Handle<M: Model> {
 impl Logger {
     /// Deliver a message through the importer's C logger, always with the format "%s".
     pub(super) fn emit_c(&self, status: Status, category: &str, message: &str) {
+        let category = CString::new(category).unwrap_or_default();
+        let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
+        if let Sink::C3 { callback, env } = self.sink {
+            // SAFETY: `callback` is the non-NULL logMessage the importer passed to
+            // fmi3Instantiate* (checked there) and `env` its instanceEnvironment; both
+            // strings are NUL-terminated and live until the call returns.
+            unsafe { callback(env, status as c_int, category.as_ptr(), message.as_ptr()) };
+        }
         if let Sink::C { callback, env } = self.sink {
-            let category = CString::new(category).unwrap_or_default();
-            let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
             // SAFETY: `callback` is the non-NULL logger the importer passed to
             // fmi2Instantiate (checked there) and `env` its componentEnvironment; all
             // four strings are NUL-terminated and live until the call returns; the
@@ -340,18 +350,6 @@ unsafe fn instantiate<M: Model>(
                 format!("fmuType {fmu_type} not provided: this FMU provides {provided}"),
             );
         };
-        let expected = super::guid::<M>();
-        // SAFETY: string contract of this function.
-        let given = match unsafe { string(guid, "fmuGUID") } {
-            Ok(g) if crate::variables::same_interface(&g, &expected) => g,
-            Ok(g) => {
-                return fail(
-                    &mut logger,
-                    format!("GUID {g} does not match this FMU's {expected}"),
-                )
-            }
-            Err(e) => return fail(&mut logger, e),
-        };
         let location = if resource_location.is_null() {
             None
         } else {
@@ -361,53 +359,101 @@ unsafe fn instantiate<M: Model>(
                 Err(e) => return fail(&mut logger, e),
             }
         };
-        let dir = location
-            .as_deref()
-            .and_then(file_uri_to_path)
-            .filter(|p| p.is_dir());
-        if let (true, Some(loc), None) = (M::USES_RESOURCES, &location, &dir) {
-            logger.log(
-                Status::Warning,
-                &format!("fmi2Instantiate: resource location {loc:?} is not a readable folder; using built-in defaults"),
-            );
-        }
-        let why = match (&location, &dir) {
-            (None, _) => " (fmuResourceLocation is NULL: no resources were read)".to_string(),
-            (Some(loc), None) => {
-                format!(" (fmuResourceLocation {loc:?} is not a readable folder: no resources were read)")
-            }
-            (Some(_), Some(_)) => String::new(),
-        };
-        match Instance::<M>::new(logger, location, dir.as_deref(), prepare) {
-            Ok(mut inst) if inst.guid() != given => {
-                // The interface matches (checked above), what the model loaded does not.
-                let msg = match inst.loaded() {
-                    Some(l) => format!(
-                        "fmi2Instantiate: GUID {given} names other data than this instance \
-                         loaded, {}{why}, whose GUID is {}; refusing to run with another \
-                         FMU's data",
-                        l.origin,
-                        inst.guid()
-                    ),
-                    None => format!(
-                        "fmi2Instantiate: GUID {given} does not match this FMU's {}",
-                        inst.guid()
-                    ),
-                };
-                inst.logger.log(Status::Error, &msg);
-                std::ptr::null_mut()
-            }
-            Ok(inst) => {
-                let h = Box::new(Handle {
-                    cookie: COOKIE,
-                    inst,
-                });
-                Box::into_raw(h) as Fmi2Component
-            }
-            Err(_) => std::ptr::null_mut(),
+        let dir = location.as_deref().and_then(file_uri_to_path);
+        // SAFETY: string contract of this function.
+        unsafe {
+            create::<M>(
+                logger,
+                guid,
+                "fmuGUID",
+                location,
+                dir,
+                "fmuResourceLocation",
+                prepare,
+            )
         }
     }));
     result.unwrap_or(std::ptr::null_mut())
+}
+
+/// The common part of every Instantiate (FMI 2 and 3) once the logger exists: the GUID
+/// (FMI 3: instantiation token) `guid`, the resources folder `dir` (used if it is a
+/// folder), the model; `prepare` = the model's Model Exchange preparation for a Model
+/// Exchange instance. NULL after logging on any failure.
+///
+/// # Safety
+/// `guid` NULL or NUL-terminated.
+unsafe fn create<M: Model>(
+    mut logger: Logger,
+    guid: Fmi2String,
+    guid_name: &str,
+    location: Option<String>,
+    dir: Option<std::path::PathBuf>,
+    location_name: &str,
+    prepare: Option<fn(&mut M)>,
+) -> Fmi2Component {
+    let fail = |logger: &mut Logger, msg: String| {
+        logger.log(Status::Error, &format!("fmi2Instantiate: {msg}"));
+        std::ptr::null_mut()
+    };
+    let expected = super::guid::<M>();
+    // SAFETY: string contract of this function.
+    let given = match unsafe { string(guid, guid_name) } {
+        Ok(g) if crate::variables::same_interface(&g, &expected) => g,
+        Ok(g) => {
+            return fail(
+                &mut logger,
+                format!("{guid_name} {g} does not match this FMU's {expected}"),
+            )
+        }
+        Err(e) => return fail(&mut logger, e),
+    };
+    let dir = dir.filter(|p| p.is_dir());
+    if let (true, Some(loc), None) = (M::USES_RESOURCES, &location, &dir) {
+        logger.log(
+            Status::Warning,
+            &format!("fmi2Instantiate: resource location {loc:?} is not a readable folder; using built-in defaults"),
+        );
+    }
+    let why = match (&location, &dir) {
+        (None, _) => format!(" ({location_name} is NULL: no resources were read)"),
+        (Some(loc), None) => {
+            format!(" ({location_name} {loc:?} is not a readable folder: no resources were read)")
+        }
+        (Some(_), Some(_)) => String::new(),
+    };
+    let fmi3 = logger.fmi3;
+    match Instance::<M>::new(logger, location, dir.as_deref(), prepare) {
+        Ok(mut inst) if inst.guid() != given => {
+            // The interface matches (checked above), what the model loaded does not.
+            let msg = match inst.loaded() {
+                Some(l) => format!(
+                    "fmi2Instantiate: {guid_name} {given} names other data than this instance \
+                     loaded, {}{why}, whose {guid_name} is {}; refusing to run with another \
+                     FMU's data",
+                    l.origin,
+                    inst.guid()
+                ),
+                None => format!(
+                    "fmi2Instantiate: {guid_name} {given} does not match this FMU's {}",
+                    inst.guid()
+                ),
+            };
+            inst.logger.log(Status::Error, &msg);
+            std::ptr::null_mut()
+        }
+        Ok(mut inst) => {
+            if fmi3 {
+                inst.use_fmi3();
+            }
+            let h = Box::new(Handle {
+                cookie: COOKIE,
+                inst,
+            });
+            Box::into_raw(h) as Fmi2Component
+        }
+        Err(_) => std::ptr::null_mut(),
+    }
 }
 
 /// `fmi2FreeInstance`: frees the instance and every FMUstate it still owns.
@@ -513,197 +559,165 @@ simple_calls! {
     fmi2_reset => "fmi2Reset", reset;
 }
 
-/// `fmi2GetReal`.
+/// A Get whose C values are the Rust ones (Real/Float64, Integer/Int32): straight into
+/// the importer's array. `n_values` is FMI 3's `nValues` (FMI 2: `nvr`).
 ///
 /// # Safety
-/// `vr` and `value` NULL or arrays of `nvr` elements.
-pub unsafe fn fmi2_get_real<M: Model>(
+/// `vr` NULL or an array of `nvr` elements, `value` NULL or one of `n_values`.
+pub unsafe fn get_values<M: Model, T: Value + Copy>(
     c: Fmi2Component,
     vr: *const Fmi2ValueReference,
     nvr: usize,
-    value: *mut f64,
+    value: *mut T,
+    n_values: usize,
 ) -> Status {
-    const F: &str = "fmi2GetReal";
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, F, |inst| match (slice(vr, nvr), slice_mut(value, nvr)) {
-            (Some(v), Some(out)) => inst.get_real(v, out),
-            _ => inst.fail(F, "vr or value is NULL"),
-        })
-    }
-}
-
-/// `fmi2GetInteger`.
-///
-/// # Safety
-/// `vr` and `value` NULL or arrays of `nvr` elements.
-pub unsafe fn fmi2_get_integer<M: Model>(
-    c: Fmi2Component,
-    vr: *const Fmi2ValueReference,
-    nvr: usize,
-    value: *mut Fmi2Integer,
-) -> Status {
-    const F: &str = "fmi2GetInteger";
-    // SAFETY: contracts of this function.
-    unsafe {
-        with::<M>(c, F, |inst| match (slice(vr, nvr), slice_mut(value, nvr)) {
-            (Some(v), Some(out)) => inst.get_integer(v, out),
-            _ => inst.fail(F, "vr or value is NULL"),
-        })
-    }
-}
-
-/// `fmi2GetBoolean`.
-///
-/// # Safety
-/// `vr` and `value` NULL or arrays of `nvr` elements.
-pub unsafe fn fmi2_get_boolean<M: Model>(
-    c: Fmi2Component,
-    vr: *const Fmi2ValueReference,
-    nvr: usize,
-    value: *mut Fmi2Boolean,
-) -> Status {
-    const F: &str = "fmi2GetBoolean";
-    // SAFETY: contracts of this function.
-    unsafe {
-        with::<M>(c, F, |inst| match (slice(vr, nvr), slice_mut(value, nvr)) {
-            (Some(v), Some(out)) => {
-                let mut b = vec![false; nvr];
-                let s = inst.get_boolean(v, &mut b);
-                if s <= Status::Warning {
-                    for (o, x) in out.iter_mut().zip(b) {
-                        *o = Fmi2Boolean::from(x);
-                    }
-                }
-                s
+        with::<M>(c, T::GET, |inst| {
+            match (slice(vr, nvr), slice_mut(value, n_values)) {
+                (Some(v), Some(out)) => inst.get(v, out),
+                _ => inst.fail(T::GET, "valueReferences or values is NULL"),
             }
-            _ => inst.fail(F, "vr or value is NULL"),
         })
     }
 }
 
-/// `fmi2GetString`: the pointers stay valid until the next fmi2GetString call.
+/// A Get whose C values are converted from the Rust ones (Boolean: `c_int` in FMI 2,
+/// C `bool` in FMI 3); nothing is written unless the Get succeeds.
 ///
 /// # Safety
-/// `vr` and `value` NULL or arrays of `nvr` elements.
-pub unsafe fn fmi2_get_string<M: Model>(
+/// As for [`get_values`].
+pub unsafe fn get_converted<M: Model, T: Value, C>(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut C,
+    n_values: usize,
+    to_c: fn(&T) -> C,
+) -> Status {
+    // SAFETY: contracts of this function.
+    unsafe {
+        with::<M>(c, T::GET, |inst| {
+            match (slice(vr, nvr), slice_mut(value, n_values)) {
+                (Some(v), Some(out)) => {
+                    let mut values = vec![T::default(); n_values];
+                    let s = inst.get(v, &mut values);
+                    if s <= Status::Warning {
+                        for (o, x) in out.iter_mut().zip(&values) {
+                            *o = to_c(x);
+                        }
+                    }
+                    s
+                }
+                _ => inst.fail(T::GET, "valueReferences or values is NULL"),
+            }
+        })
+    }
+}
+
+/// Get String: the pointers stay valid until the next Get String of the instance.
+///
+/// # Safety
+/// As for [`get_values`].
+pub unsafe fn get_strings<M: Model>(
     c: Fmi2Component,
     vr: *const Fmi2ValueReference,
     nvr: usize,
     value: *mut Fmi2String,
+    n_values: usize,
 ) -> Status {
-    const F: &str = "fmi2GetString";
+    const F: &str = <String as Value>::GET;
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, F, |inst| match (slice(vr, nvr), slice_mut(value, nvr)) {
-            (Some(v), Some(out)) => match inst.get_string(v) {
-                Ok(strings) => {
-                    inst.string_buffers = strings
-                        .into_iter()
-                        .map(|s| CString::new(s.replace('\0', " ")).unwrap_or_default())
-                        .collect();
-                    for (o, s) in out.iter_mut().zip(&inst.string_buffers) {
-                        *o = s.as_ptr();
+        with::<M>(c, F, |inst| {
+            match (slice(vr, nvr), slice_mut(value, n_values)) {
+                (Some(v), Some(out)) => {
+                    let mut values = vec![String::new(); n_values];
+                    let s = inst.get(v, &mut values);
+                    if s <= Status::Warning {
+                        inst.string_buffers = values
+                            .into_iter()
+                            .map(|s| CString::new(s.replace('\0', " ")).unwrap_or_default())
+                            .collect();
+                        for (o, s) in out.iter_mut().zip(&inst.string_buffers) {
+                            *o = s.as_ptr();
+                        }
                     }
-                    inst.status()
+                    s
                 }
-                Err(s) => s,
-            },
-            _ => inst.fail(F, "vr or value is NULL"),
-        })
-    }
-}
-
-/// `fmi2SetReal`.
-///
-/// # Safety
-/// `vr` and `value` NULL or arrays of `nvr` elements.
-pub unsafe fn fmi2_set_real<M: Model>(
-    c: Fmi2Component,
-    vr: *const Fmi2ValueReference,
-    nvr: usize,
-    value: *const f64,
-) -> Status {
-    const F: &str = "fmi2SetReal";
-    // SAFETY: contracts of this function.
-    unsafe {
-        with::<M>(c, F, |inst| match (slice(vr, nvr), slice(value, nvr)) {
-            (Some(v), Some(x)) => inst.set_real(v, x),
-            _ => inst.fail(F, "vr or value is NULL"),
-        })
-    }
-}
-
-/// `fmi2SetInteger`.
-///
-/// # Safety
-/// `vr` and `value` NULL or arrays of `nvr` elements.
-pub unsafe fn fmi2_set_integer<M: Model>(
-    c: Fmi2Component,
-    vr: *const Fmi2ValueReference,
-    nvr: usize,
-    value: *const Fmi2Integer,
-) -> Status {
-    const F: &str = "fmi2SetInteger";
-    // SAFETY: contracts of this function.
-    unsafe {
-        with::<M>(c, F, |inst| match (slice(vr, nvr), slice(value, nvr)) {
-            (Some(v), Some(x)) => inst.set_integer(v, x),
-            _ => inst.fail(F, "vr or value is NULL"),
-        })
-    }
-}
-
-/// `fmi2SetBoolean`.
-///
-/// # Safety
-/// `vr` and `value` NULL or arrays of `nvr` elements.
-pub unsafe fn fmi2_set_boolean<M: Model>(
-    c: Fmi2Component,
-    vr: *const Fmi2ValueReference,
-    nvr: usize,
-    value: *const Fmi2Boolean,
-) -> Status {
-    const F: &str = "fmi2SetBoolean";
-    // SAFETY: contracts of this function.
-    unsafe {
-        with::<M>(c, F, |inst| match (slice(vr, nvr), slice(value, nvr)) {
-            (Some(v), Some(x)) => {
-                let b: Vec<bool> = x.iter().map(|x| *x != 0).collect();
-                inst.set_boolean(v, &b)
+                _ => inst.fail(F, "valueReferences or values is NULL"),
             }
-            _ => inst.fail(F, "vr or value is NULL"),
         })
     }
 }
 
-/// `fmi2SetString`.
+/// A Set whose C values are the Rust ones (Real/Float64, Integer/Int32).
 ///
 /// # Safety
-/// `vr` and `value` NULL or arrays of `nvr` elements; each string NUL-terminated.
-pub unsafe fn fmi2_set_string<M: Model>(
+/// `vr` NULL or an array of `nvr` elements, `value` NULL or one of `n_values`.
+pub unsafe fn set_values<M: Model, T: Value + Copy>(
     c: Fmi2Component,
     vr: *const Fmi2ValueReference,
     nvr: usize,
-    value: *const Fmi2String,
+    value: *const T,
+    n_values: usize,
 ) -> Status {
-    const F: &str = "fmi2SetString";
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, F, |inst| match (slice(vr, nvr), slice(value, nvr)) {
-            (Some(v), Some(ptrs)) => {
-                let mut vals = Vec::with_capacity(nvr);
-                for p in ptrs {
-                    match string(*p, "value") {
-                        Ok(s) => vals.push(s),
-                        Err(e) => return inst.fail(F, &e),
+        with::<M>(c, T::SET, |inst| {
+            match (slice(vr, nvr), slice(value, n_values)) {
+                (Some(v), Some(x)) => inst.set(v, x),
+                _ => inst.fail(T::SET, "valueReferences or values is NULL"),
+            }
+        })
+    }
+}
+
+/// A Set whose C values are converted to the Rust ones (Boolean, String); a value that
+/// does not convert (a NULL or non-UTF-8 string) fails the call before anything is set.
+///
+/// # Safety
+/// As for [`set_values`]; `from_c`'s contract holds for every element.
+pub unsafe fn set_converted<M: Model, T: Value, C>(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *const C,
+    n_values: usize,
+    from_c: unsafe fn(&C) -> Result<T, String>,
+) -> Status {
+    // SAFETY: contracts of this function.
+    unsafe {
+        with::<M>(c, T::SET, |inst| {
+            match (slice(vr, nvr), slice(value, n_values)) {
+                (Some(v), Some(x)) => {
+                    let mut values = Vec::with_capacity(x.len());
+                    for p in x {
+                        match from_c(p) {
+                            Ok(t) => values.push(t),
+                            Err(e) => return inst.fail(T::SET, &e),
+                        }
                     }
+                    inst.set(v, &values)
                 }
-                inst.set_string(v, &vals)
+                _ => inst.fail(T::SET, "valueReferences or values is NULL"),
             }
-            _ => inst.fail(F, "vr or value is NULL"),
         })
     }
+}
+
+/// An FMI 2 Boolean (`c_int`, 0 = false).
+pub fn bool_of_fmi2(b: &Fmi2Boolean) -> Result<bool, String> {
+    Ok(*b != 0)
+}
+
+/// A string value of Set String.
+///
+/// # Safety
+/// `p` NULL or a NUL-terminated string.
+pub unsafe fn string_of_c(p: &Fmi2String) -> Result<String, String> {
+    // SAFETY: contract of this function.
+    unsafe { string(*p, "value") }
 }
 
 /// The snapshot behind `s` if this instance issued it and has not freed it.
@@ -1192,8 +1206,9 @@ pub unsafe fn fmi2_completed_integrator_step<M: ModelExchange>(
 /// Generate the exported FMI 2.0 functions for a model type: the 34 of Co-Simulation
 /// (`export_fmi2!(MyModel);`), or those plus the 10 of Model Exchange for a model
 /// that implements [`ModelExchange`] (`export_fmi2!(MyModel, model_exchange);`).
+/// Each function is one row of a table ([`export_table!`](crate::export_table)).
 ///
-/// Use once per cdylib.
+/// Use once per cdylib, beside [`export_fmi3!`](crate::export_fmi3).
 #[macro_export]
 macro_rules! export_fmi2 {
     ($model:ty) => {
@@ -1201,100 +1216,36 @@ macro_rules! export_fmi2 {
     };
     ($model:ty, model_exchange) => {
         $crate::export_fmi2!(@cs $model, fmi2_instantiate_me);
-        mod fmi2_me_exports {
+        #[doc(hidden)]
+        pub mod fmi2_me_exports {
             use super::*;
             use $crate::ffi as f;
             use $crate::types::*;
             type M = $model;
-
-            // SAFETY: as for the Co-Simulation functions.
-
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetTime(c: Fmi2Component, t: Fmi2Real) -> Status {
-                unsafe { f::fmi2_set_time::<M>(c, t) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetContinuousStates(
-                c: Fmi2Component,
-                x: *const Fmi2Real,
-                nx: usize,
-            ) -> Status {
-                unsafe { f::fmi2_set_continuous_states::<M>(c, x, nx) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2EnterEventMode(c: Fmi2Component) -> Status {
-                unsafe { f::fmi2_enter_event_mode::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2NewDiscreteStates(
-                c: Fmi2Component,
-                info: *mut f::Fmi2EventInfo,
-            ) -> Status {
-                unsafe { f::fmi2_new_discrete_states::<M>(c, info) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: Fmi2Component) -> Status {
-                unsafe { f::fmi2_enter_continuous_time_mode::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
-                c: Fmi2Component,
-                no_prior: Fmi2Boolean,
-                enter_event_mode: *mut Fmi2Boolean,
-                terminate: *mut Fmi2Boolean,
-            ) -> Status {
-                unsafe {
-                    f::fmi2_completed_integrator_step::<M>(c, no_prior, enter_event_mode, terminate)
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetDerivatives(
-                c: Fmi2Component,
-                v: *mut Fmi2Real,
-                n: usize,
-            ) -> Status {
-                unsafe { f::fmi2_get_derivatives::<M>(c, v, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetEventIndicators(
-                c: Fmi2Component,
-                v: *mut Fmi2Real,
-                n: usize,
-            ) -> Status {
-                unsafe { f::fmi2_get_event_indicators::<M>(c, v, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetContinuousStates(
-                c: Fmi2Component,
-                v: *mut Fmi2Real,
-                n: usize,
-            ) -> Status {
-                unsafe { f::fmi2_get_continuous_states::<M>(c, v, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
-                c: Fmi2Component,
-                v: *mut Fmi2Real,
-                n: usize,
-            ) -> Status {
-                unsafe { f::fmi2_get_nominals_of_continuous_states::<M>(c, v, n) }
+            $crate::export_table! {
+                fmi2SetTime(c: Fmi2Component, t: Fmi2Real) -> Status = f::fmi2_set_time::<M>(c, t);
+                fmi2SetContinuousStates(c: Fmi2Component, x: *const Fmi2Real, nx: usize) -> Status = f::fmi2_set_continuous_states::<M>(c, x, nx);
+                fmi2EnterEventMode(c: Fmi2Component) -> Status = f::fmi2_enter_event_mode::<M>(c);
+                fmi2NewDiscreteStates(c: Fmi2Component, info: *mut f::Fmi2EventInfo) -> Status = f::fmi2_new_discrete_states::<M>(c, info);
+                fmi2EnterContinuousTimeMode(c: Fmi2Component) -> Status = f::fmi2_enter_continuous_time_mode::<M>(c);
+                fmi2CompletedIntegratorStep(c: Fmi2Component, no_prior: Fmi2Boolean, enter_event_mode: *mut Fmi2Boolean, terminate: *mut Fmi2Boolean) -> Status =
+                    f::fmi2_completed_integrator_step::<M>(c, no_prior, enter_event_mode, terminate);
+                fmi2GetDerivatives(c: Fmi2Component, v: *mut Fmi2Real, n: usize) -> Status = f::fmi2_get_derivatives::<M>(c, v, n);
+                fmi2GetEventIndicators(c: Fmi2Component, v: *mut Fmi2Real, n: usize) -> Status = f::fmi2_get_event_indicators::<M>(c, v, n);
+                fmi2GetContinuousStates(c: Fmi2Component, v: *mut Fmi2Real, n: usize) -> Status = f::fmi2_get_continuous_states::<M>(c, v, n);
+                fmi2GetNominalsOfContinuousStates(c: Fmi2Component, v: *mut Fmi2Real, n: usize) -> Status = f::fmi2_get_nominals_of_continuous_states::<M>(c, v, n);
             }
         }
     };
     (@cs $model:ty, $instantiate:ident) => {
-        mod fmi2_exports {
+        #[doc(hidden)]
+        pub mod fmi2_exports {
             use super::*;
             use std::os::raw::{c_char, c_int};
             use $crate::ffi as f;
             use $crate::types::*;
             use $crate::variables::BaseType;
             type M = $model;
-
-            // SAFETY (all functions below): the FMI standard's contract on the
-            // importer (valid pointers of the stated lengths, instances from
-            // fmi2Instantiate) is exactly the contract of the `ffi` functions they
-            // forward to, which check what can be checked (NULL, lengths, cookie,
-            // FMUstate ownership).
 
             #[no_mangle]
             pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
@@ -1304,303 +1255,52 @@ macro_rules! export_fmi2 {
             pub extern "C" fn fmi2GetVersion() -> *const c_char {
                 f::fmi2_get_version()
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetDebugLogging(
-                c: Fmi2Component,
-                on: Fmi2Boolean,
-                n: usize,
-                cats: *const Fmi2String,
-            ) -> Status {
-                unsafe { f::fmi2_set_debug_logging::<M>(c, on, n, cats) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2Instantiate(
-                name: Fmi2String,
-                ty: c_int,
-                guid: Fmi2String,
-                res: Fmi2String,
-                cb: *const CallbackFunctions,
-                visible: Fmi2Boolean,
-                log: Fmi2Boolean,
-            ) -> Fmi2Component {
-                unsafe { f::$instantiate::<M>(name, ty, guid, res, cb, visible, log) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
-                unsafe { f::fmi2_free_instance::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetupExperiment(
-                c: Fmi2Component,
-                tol_def: Fmi2Boolean,
-                tol: f64,
-                t0: f64,
-                stop_def: Fmi2Boolean,
-                stop: f64,
-            ) -> Status {
-                unsafe { f::fmi2_setup_experiment::<M>(c, tol_def, tol, t0, stop_def, stop) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Status {
-                unsafe { f::fmi2_enter_initialization_mode::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Status {
-                unsafe { f::fmi2_exit_initialization_mode::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Status {
-                unsafe { f::fmi2_terminate::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Status {
-                unsafe { f::fmi2_reset::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetReal(
-                c: Fmi2Component,
-                vr: *const Fmi2ValueReference,
-                n: usize,
-                v: *mut Fmi2Real,
-            ) -> Status {
-                unsafe { f::fmi2_get_real::<M>(c, vr, n, v) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetInteger(
-                c: Fmi2Component,
-                vr: *const Fmi2ValueReference,
-                n: usize,
-                v: *mut Fmi2Integer,
-            ) -> Status {
-                unsafe { f::fmi2_get_integer::<M>(c, vr, n, v) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetBoolean(
-                c: Fmi2Component,
-                vr: *const Fmi2ValueReference,
-                n: usize,
-                v: *mut Fmi2Boolean,
-            ) -> Status {
-                unsafe { f::fmi2_get_boolean::<M>(c, vr, n, v) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetString(
-                c: Fmi2Component,
-                vr: *const Fmi2ValueReference,
-                n: usize,
-                v: *mut Fmi2String,
-            ) -> Status {
-                unsafe { f::fmi2_get_string::<M>(c, vr, n, v) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetReal(
-                c: Fmi2Component,
-                vr: *const Fmi2ValueReference,
-                n: usize,
-                v: *const Fmi2Real,
-            ) -> Status {
-                unsafe { f::fmi2_set_real::<M>(c, vr, n, v) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetInteger(
-                c: Fmi2Component,
-                vr: *const Fmi2ValueReference,
-                n: usize,
-                v: *const Fmi2Integer,
-            ) -> Status {
-                unsafe { f::fmi2_set_integer::<M>(c, vr, n, v) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetBoolean(
-                c: Fmi2Component,
-                vr: *const Fmi2ValueReference,
-                n: usize,
-                v: *const Fmi2Boolean,
-            ) -> Status {
-                unsafe { f::fmi2_set_boolean::<M>(c, vr, n, v) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetString(
-                c: Fmi2Component,
-                vr: *const Fmi2ValueReference,
-                n: usize,
-                v: *const Fmi2String,
-            ) -> Status {
-                unsafe { f::fmi2_set_string::<M>(c, vr, n, v) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetFMUstate(
-                c: Fmi2Component,
-                s: *mut Fmi2FmuState,
-            ) -> Status {
-                unsafe { f::fmi2_get_fmu_state::<M>(c, s) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, s: Fmi2FmuState) -> Status {
-                unsafe { f::fmi2_set_fmu_state::<M>(c, s) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2FreeFMUstate(
-                c: Fmi2Component,
-                s: *mut Fmi2FmuState,
-            ) -> Status {
-                unsafe { f::fmi2_free_fmu_state::<M>(c, s) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
-                c: Fmi2Component,
-                s: Fmi2FmuState,
-                size: *mut usize,
-            ) -> Status {
-                unsafe { f::fmi2_serialized_fmu_state_size::<M>(c, s, size) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SerializeFMUstate(
-                c: Fmi2Component,
-                s: Fmi2FmuState,
-                b: *mut Fmi2Byte,
-                size: usize,
-            ) -> Status {
-                unsafe { f::fmi2_serialize_fmu_state::<M>(c, s, b, size) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
-                c: Fmi2Component,
-                b: *const Fmi2Byte,
-                size: usize,
-                s: *mut Fmi2FmuState,
-            ) -> Status {
-                unsafe { f::fmi2_de_serialize_fmu_state::<M>(c, b, size, s) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
-                c: Fmi2Component,
-                u: *const Fmi2ValueReference,
-                nu: usize,
-                z: *const Fmi2ValueReference,
-                nz: usize,
-                dz: *const Fmi2Real,
-                du: *mut Fmi2Real,
-            ) -> Status {
-                unsafe { f::fmi2_get_directional_derivative::<M>(c, u, nu, z, nz, dz, du) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
-                c: Fmi2Component,
-                _vr: *const Fmi2ValueReference,
-                _n: usize,
-                _o: *const Fmi2Integer,
-                _v: *const Fmi2Real,
-            ) -> Status {
-                unsafe { f::fmi2_set_real_input_derivatives::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
-                c: Fmi2Component,
-                _vr: *const Fmi2ValueReference,
-                _n: usize,
-                _o: *const Fmi2Integer,
-                _v: *mut Fmi2Real,
-            ) -> Status {
-                unsafe { f::fmi2_get_real_output_derivatives::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2DoStep(
-                c: Fmi2Component,
-                t: f64,
-                h: f64,
-                no_prior: Fmi2Boolean,
-            ) -> Status {
-                unsafe { f::fmi2_do_step::<M>(c, t, h, no_prior) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Status {
-                unsafe { f::fmi2_cancel_step::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetStatus(
-                c: Fmi2Component,
-                kind: c_int,
-                v: *mut Status,
-            ) -> Status {
-                unsafe {
-                    f::fmi2_get_status_value::<M, Status>(
-                        c,
-                        "fmi2GetStatus",
-                        kind,
-                        BaseType::Integer,
-                        v,
-                        |_| Status::Ok,
-                    )
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetRealStatus(
-                c: Fmi2Component,
-                kind: c_int,
-                v: *mut Fmi2Real,
-            ) -> Status {
-                unsafe {
-                    f::fmi2_get_status_value::<M, Fmi2Real>(
-                        c,
-                        "fmi2GetRealStatus",
-                        kind,
-                        BaseType::Real,
-                        v,
-                        |x| x,
-                    )
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetIntegerStatus(
-                c: Fmi2Component,
-                kind: c_int,
-                v: *mut Fmi2Integer,
-            ) -> Status {
-                unsafe {
-                    f::fmi2_get_status_value::<M, Fmi2Integer>(
-                        c,
-                        "fmi2GetIntegerStatus",
-                        kind,
-                        BaseType::Integer,
-                        v,
-                        |_| 0,
-                    )
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetBooleanStatus(
-                c: Fmi2Component,
-                kind: c_int,
-                v: *mut Fmi2Boolean,
-            ) -> Status {
-                unsafe {
-                    f::fmi2_get_status_value::<M, Fmi2Boolean>(
-                        c,
-                        "fmi2GetBooleanStatus",
-                        kind,
-                        BaseType::Boolean,
-                        v,
-                        |x| (x != 0.0) as Fmi2Boolean,
-                    )
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetStringStatus(
-                c: Fmi2Component,
-                kind: c_int,
-                v: *mut Fmi2String,
-            ) -> Status {
-                unsafe {
-                    f::fmi2_get_status_value::<M, Fmi2String>(
-                        c,
-                        "fmi2GetStringStatus",
-                        kind,
-                        BaseType::String,
-                        v,
-                        |_| std::ptr::null(),
-                    )
-                }
+            $crate::export_table! {
+                fmi2SetDebugLogging(c: Fmi2Component, on: Fmi2Boolean, n: usize, cats: *const Fmi2String) -> Status = f::fmi2_set_debug_logging::<M>(c, on, n, cats);
+                fmi2Instantiate(name: Fmi2String, ty: c_int, guid: Fmi2String, res: Fmi2String, cb: *const CallbackFunctions, visible: Fmi2Boolean, log: Fmi2Boolean) -> Fmi2Component =
+                    f::$instantiate::<M>(name, ty, guid, res, cb, visible, log);
+                fmi2FreeInstance(c: Fmi2Component) -> () = f::fmi2_free_instance::<M>(c);
+                fmi2SetupExperiment(c: Fmi2Component, tol_def: Fmi2Boolean, tol: f64, t0: f64, stop_def: Fmi2Boolean, stop: f64) -> Status =
+                    f::fmi2_setup_experiment::<M>(c, tol_def, tol, t0, stop_def, stop);
+                fmi2EnterInitializationMode(c: Fmi2Component) -> Status = f::fmi2_enter_initialization_mode::<M>(c);
+                fmi2ExitInitializationMode(c: Fmi2Component) -> Status = f::fmi2_exit_initialization_mode::<M>(c);
+                fmi2Terminate(c: Fmi2Component) -> Status = f::fmi2_terminate::<M>(c);
+                fmi2Reset(c: Fmi2Component) -> Status = f::fmi2_reset::<M>(c);
+                fmi2GetReal(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *mut Fmi2Real) -> Status = f::get_values::<M, Fmi2Real>(c, vr, n, v, n);
+                fmi2GetInteger(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *mut Fmi2Integer) -> Status = f::get_values::<M, Fmi2Integer>(c, vr, n, v, n);
+                fmi2GetBoolean(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *mut Fmi2Boolean) -> Status =
+                    f::get_converted::<M, bool, Fmi2Boolean>(c, vr, n, v, n, |b| (*b).into());
+                fmi2GetString(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *mut Fmi2String) -> Status = f::get_strings::<M>(c, vr, n, v, n);
+                fmi2SetReal(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *const Fmi2Real) -> Status = f::set_values::<M, Fmi2Real>(c, vr, n, v, n);
+                fmi2SetInteger(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *const Fmi2Integer) -> Status = f::set_values::<M, Fmi2Integer>(c, vr, n, v, n);
+                fmi2SetBoolean(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *const Fmi2Boolean) -> Status =
+                    f::set_converted::<M, bool, Fmi2Boolean>(c, vr, n, v, n, f::bool_of_fmi2);
+                fmi2SetString(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *const Fmi2String) -> Status =
+                    f::set_converted::<M, String, Fmi2String>(c, vr, n, v, n, f::string_of_c);
+                fmi2GetFMUstate(c: Fmi2Component, s: *mut Fmi2FmuState) -> Status = f::fmi2_get_fmu_state::<M>(c, s);
+                fmi2SetFMUstate(c: Fmi2Component, s: Fmi2FmuState) -> Status = f::fmi2_set_fmu_state::<M>(c, s);
+                fmi2FreeFMUstate(c: Fmi2Component, s: *mut Fmi2FmuState) -> Status = f::fmi2_free_fmu_state::<M>(c, s);
+                fmi2SerializedFMUstateSize(c: Fmi2Component, s: Fmi2FmuState, size: *mut usize) -> Status = f::fmi2_serialized_fmu_state_size::<M>(c, s, size);
+                fmi2SerializeFMUstate(c: Fmi2Component, s: Fmi2FmuState, b: *mut Fmi2Byte, size: usize) -> Status = f::fmi2_serialize_fmu_state::<M>(c, s, b, size);
+                fmi2DeSerializeFMUstate(c: Fmi2Component, b: *const Fmi2Byte, size: usize, s: *mut Fmi2FmuState) -> Status = f::fmi2_de_serialize_fmu_state::<M>(c, b, size, s);
+                fmi2GetDirectionalDerivative(c: Fmi2Component, u: *const Fmi2ValueReference, nu: usize, z: *const Fmi2ValueReference, nz: usize, dz: *const Fmi2Real, du: *mut Fmi2Real) -> Status =
+                    f::fmi2_get_directional_derivative::<M>(c, u, nu, z, nz, dz, du);
+                fmi2SetRealInputDerivatives(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, o: *const Fmi2Integer, v: *const Fmi2Real) -> Status =
+                    f::fmi2_set_real_input_derivatives::<M>(c);
+                fmi2GetRealOutputDerivatives(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, o: *const Fmi2Integer, v: *mut Fmi2Real) -> Status =
+                    f::fmi2_get_real_output_derivatives::<M>(c);
+                fmi2DoStep(c: Fmi2Component, t: f64, h: f64, no_prior: Fmi2Boolean) -> Status = f::fmi2_do_step::<M>(c, t, h, no_prior);
+                fmi2CancelStep(c: Fmi2Component) -> Status = f::fmi2_cancel_step::<M>(c);
+                fmi2GetStatus(c: Fmi2Component, kind: c_int, v: *mut Status) -> Status =
+                    f::fmi2_get_status_value::<M, Status>(c, "fmi2GetStatus", kind, BaseType::Integer, v, |_| Status::Ok);
+                fmi2GetRealStatus(c: Fmi2Component, kind: c_int, v: *mut Fmi2Real) -> Status =
+                    f::fmi2_get_status_value::<M, Fmi2Real>(c, "fmi2GetRealStatus", kind, BaseType::Real, v, |x| x);
+                fmi2GetIntegerStatus(c: Fmi2Component, kind: c_int, v: *mut Fmi2Integer) -> Status =
+                    f::fmi2_get_status_value::<M, Fmi2Integer>(c, "fmi2GetIntegerStatus", kind, BaseType::Integer, v, |_| 0);
+                fmi2GetBooleanStatus(c: Fmi2Component, kind: c_int, v: *mut Fmi2Boolean) -> Status =
+                    f::fmi2_get_status_value::<M, Fmi2Boolean>(c, "fmi2GetBooleanStatus", kind, BaseType::Boolean, v, |x| (x != 0.0) as Fmi2Boolean);
+                fmi2GetStringStatus(c: Fmi2Component, kind: c_int, v: *mut Fmi2String) -> Status =
+                    f::fmi2_get_status_value::<M, Fmi2String>(c, "fmi2GetStringStatus", kind, BaseType::String, v, |_| std::ptr::null());
             }
         }
     };

@@ -4,9 +4,10 @@
 
 use super::snapshot::{self, Reader, Writer};
 use super::state_machine::{Call, ModelState};
-use super::types::{status_kind, LoggerFn, Status};
-use super::variables::{BaseType, Causality, Kind, LOG_CATEGORIES};
-use super::{Log, Model, ModelExchange, StepError, Variable};
+use super::types::{status_kind, Fmi3LogMessageFn, LoggerFn, Status};
+use super::value::Value;
+use super::variables::{BaseType, Causality, LOG_CATEGORIES};
+use super::{Log, Model, ModelError, ModelExchange, StepError, Variable};
 use std::os::raw::c_void;
 
 /// Relative tolerance for matching `currentCommunicationPoint` with the instance time
@@ -15,9 +16,14 @@ pub const TIME_MATCH_RTOL: f64 = 1e-9;
 
 /// Where log messages go.
 pub enum Sink {
-    /// The importer's C logger and its component environment.
+    /// The importer's FMI 2 C logger and its component environment.
     C {
         callback: LoggerFn,
+        env: *mut c_void,
+    },
+    /// The importer's FMI 3 log message callback and its instance environment.
+    C3 {
+        callback: Fmi3LogMessageFn,
         env: *mut c_void,
     },
     /// Kept in memory (tests).
@@ -32,6 +38,8 @@ pub struct Logger {
     enabled: [bool; LOG_CATEGORIES.len()],
     /// The worst status logged during the current call.
     worst: Status,
+    /// An FMI 3.0 instance: messages name the FMI 3 functions ([`fmi3_message`]).
+    pub(super) fmi3: bool,
 }
 
 impl Logger {
@@ -43,6 +51,7 @@ impl Logger {
             instance_name: name,
             enabled: [logging_on, true, true, true, true],
             worst: Status::Ok,
+            fmi3: false,
         }
     }
 
@@ -62,7 +71,11 @@ impl Logger {
         let i = Self::category_index(status);
         if self.enabled[i] || status >= Status::Error {
             let category = LOG_CATEGORIES[i].0;
-            self.emit(status, category, message);
+            if self.fmi3 {
+                self.emit(status, category, &fmi3_message(message));
+            } else {
+                self.emit(status, category, message);
+            }
         }
     }
 
@@ -70,7 +83,7 @@ impl Logger {
     pub fn captured(&self) -> &[(Status, String)] {
         match &self.sink {
             Sink::Capture(v) => v,
-            Sink::C { .. } => &[],
+            Sink::C { .. } | Sink::C3 { .. } => &[],
         }
     }
 
@@ -108,15 +121,45 @@ impl Logger {
     }
 }
 
+/// The FMI 3.0 functions that do what an FMI 2.0 function does, where the name
+/// differs: the layer's messages start with the FMI 2 name of the function that
+/// logs them, and an FMI 3 instance's logger puts the FMI 3 name there.
+const FMI3_NAMES: [(&str, &str); 12] = [
+    ("fmi2Instantiate", "fmi3Instantiate"),
+    ("fmi2SetupExperiment", "fmi3EnterInitializationMode"),
+    ("fmi2GetReal", "fmi3GetFloat64"),
+    ("fmi2SetReal", "fmi3SetFloat64"),
+    ("fmi2GetInteger", "fmi3GetInt32"),
+    ("fmi2SetInteger", "fmi3SetInt32"),
+    ("fmi2GetDerivatives", "fmi3GetContinuousStateDerivatives"),
+    ("fmi2NewDiscreteStates", "fmi3UpdateDiscreteStates"),
+    ("fmi2GetFMUstate", "fmi3GetFMUState"),
+    ("fmi2SetFMUstate", "fmi3SetFMUState"),
+    ("fmi2FreeFMUstate", "fmi3FreeFMUState"),
+    ("fmi2DeSerializeFMUstate", "fmi3DeserializeFMUState"),
+];
+
+/// `message` with its leading FMI 2 function name replaced by the FMI 3 one.
+pub fn fmi3_message(message: &str) -> String {
+    let Some(rest) = message.strip_prefix("fmi2") else {
+        return message.to_string();
+    };
+    let end = rest
+        .find(|c: char| !c.is_ascii_alphanumeric())
+        .unwrap_or(rest.len());
+    let name = &message[..4 + end];
+    let fmi3 = FMI3_NAMES.iter().find(|(two, _)| *two == name).map_or_else(
+        || format!("fmi3{}", &rest[..end]).replace("FMUstate", "FMUState"),
+        |(_, three)| three.to_string(),
+    );
+    format!("{fmi3}{}", &rest[end..])
+}
+
 impl Log for Logger {
     fn log(&mut self, status: Status, message: &str) {
         Logger::log(self, status, message)
     }
 }
-
-/// How many ulps of the larger bound a Real may lie beyond its [min, max] and still
-/// be taken as the bound without a warning (rounding in importers' interpolation).
-pub const ROUNDING_ULPS: f64 = 4.0;
 
 /// Everything of the layer that an FMUstate must carry besides the model.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -152,14 +195,16 @@ impl Clock {
         w.bool(self.terminated);
         w.bool(self.init_dirty);
     }
-    fn load(r: &mut Reader) -> Result<Clock, String> {
+    fn load(r: &mut Reader) -> Result<Clock, ModelError> {
         let code = r.u8()?;
-        let state = ModelState::from_code(code).ok_or(format!("invalid state code {code}"))?;
+        let state = ModelState::from_code(code).ok_or(ModelError::CorruptState(format!(
+            "invalid state code {code}"
+        )))?;
         if matches!(state, ModelState::Error | ModelState::Fatal) {
-            return Err(format!(
+            return Err(ModelError::CorruptState(format!(
                 "a state saved in {} cannot be restored",
                 state.name()
-            ));
+            )));
         }
         let time = r.f64()?;
         let start_time = r.f64()?;
@@ -178,7 +223,9 @@ impl Clock {
             .iter()
             .all(|x| x.is_finite())
         {
-            return Err("non-finite time in FMUstate".into());
+            return Err(ModelError::CorruptState(
+                "non-finite time in FMUstate".into(),
+            ));
         }
         Ok(c)
     }
@@ -212,6 +259,8 @@ pub struct Instance<M: Model> {
     excursion: Vec<bool>,
     /// A Model Exchange instance (else Co-Simulation).
     model_exchange: bool,
+    /// Instantiated through the FMI 3.0 ABI (FMI 3's state machine and `time`).
+    fmi3: bool,
 }
 
 impl<M: Model> Instance<M> {
@@ -256,6 +305,7 @@ impl<M: Model> Instance<M> {
                     excursion: vec![false; vars.len()],
                     vars,
                     model_exchange: model_exchange.is_some(),
+                    fmi3: false,
                 })
             }
             Err(e) => {
@@ -263,6 +313,30 @@ impl<M: Model> Instance<M> {
                 Err(logger)
             }
         }
+    }
+
+    /// Make this an FMI 3.0 instance (right after [`Instance::new`]): Get is allowed in
+    /// Instantiated (the start values), `time` can be read, a discarded step leaves
+    /// the instance in step mode at the last successful time, messages name the FMI 3
+    /// functions.
+    pub fn use_fmi3(&mut self) {
+        self.fmi3 = true;
+        self.logger.fmi3 = true;
+    }
+
+    /// Whether this is an FMI 3.0 instance.
+    pub fn is_fmi3(&self) -> bool {
+        self.fmi3
+    }
+
+    /// Whether this is a Model Exchange instance.
+    pub fn is_model_exchange(&self) -> bool {
+        self.model_exchange
+    }
+
+    /// The last successful time of the last step [s].
+    pub fn last_successful_time(&self) -> f64 {
+        self.clock.last_successful_time
     }
 
     /// The current state of the state machine.
@@ -278,6 +352,11 @@ impl<M: Model> Instance<M> {
     /// The model (read-only).
     pub fn model(&self) -> &M {
         &self.model
+    }
+
+    /// The messages of a capturing logger ([`Sink::Capture`]; tests).
+    pub fn captured(&self) -> &[(Status, String)] {
+        self.logger.captured()
     }
 
     /// Log a message.
@@ -307,7 +386,9 @@ impl<M: Model> Instance<M> {
     /// `fmi2X: illegal call in state Y` and fail.
     pub fn begin(&mut self, call: Call, function: &str) -> Result<(), Status> {
         self.logger.worst = Status::Ok;
-        if call.is_allowed_in(self.clock.state) {
+        if call.is_allowed_in(self.clock.state)
+            || (self.fmi3 && call.is_allowed_in_fmi3(self.clock.state))
+        {
             Ok(())
         } else if self.clock.state == ModelState::Fatal {
             self.logger.log(
@@ -371,7 +452,7 @@ impl<M: Model> Instance<M> {
             }
         }
         if let Err(e) = self.model_setup(tolerance) {
-            return self.fail(F, &e);
+            return self.fail(F, &e.to_string());
         }
         self.clock.start_time = start;
         self.clock.time = start;
@@ -380,7 +461,7 @@ impl<M: Model> Instance<M> {
         self.done()
     }
 
-    fn model_setup(&mut self, tolerance: Option<f64>) -> Result<(), String> {
+    fn model_setup(&mut self, tolerance: Option<f64>) -> Result<(), ModelError> {
         match tolerance {
             Some(tol) => self.model.set_experiment_tolerance(tol, &mut self.logger),
             None => Ok(()),
@@ -473,102 +554,64 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// Common part of every Get: state check, lazy initialization in
-    /// InitializationMode, matching lengths.
-    fn begin_get(&mut self, function: &str, n_vr: usize, n_values: usize) -> Result<(), Status> {
-        self.begin(Call::GetVariable, function)?;
+    /// Common part of every Get/Set: the state, and as many values as value references.
+    fn begin_values(
+        &mut self,
+        call: Call,
+        function: &str,
+        n_vr: usize,
+        n_values: usize,
+    ) -> Result<(), Status> {
+        self.begin(call, function)?;
         if n_vr != n_values {
-            return Err(self.fail(function, "value references and values differ in length"));
+            let msg = format!(
+                "{n_vr} value references but {n_values} values (every variable is a scalar)"
+            );
+            return Err(self.fail(function, &msg));
         }
+        Ok(())
+    }
+
+    /// `fmi2Get{Real,Integer,Boolean,String}` / `fmi3Get{Float64,Int32,Boolean,String}`:
+    /// the values of `vrs` into `out`. In InitializationMode the model is initialized
+    /// first if a Set happened since; in Instantiated (FMI 3 only) the start values are
+    /// returned; an FMI 3 instance also reads `time` ([`super::FMI3_TIME_VALUE_REFERENCE`]).
+    pub fn get<T: Value>(&mut self, vrs: &[u32], out: &mut [T]) -> Status {
+        let f = T::GET;
+        if let Err(s) = self.begin_values(Call::GetVariable, f, vrs.len(), out.len()) {
+            return s;
+        }
+        let before_init = self.clock.state == ModelState::Instantiated;
         if self.clock.state == ModelState::InitializationMode {
-            self.ensure_initialized(function)?;
-        }
-        Ok(())
-    }
-
-    /// Common part of every Set: state check, and the type, causality and
-    /// variability of every value reference (nothing is set if one is wrong).
-    fn begin_set(&mut self, function: &str, vrs: &[u32], ty: BaseType) -> Result<(), Status> {
-        self.begin(Call::SetVariable, function)?;
-        let before_exit = matches!(
-            self.clock.state,
-            ModelState::Instantiated | ModelState::InitializationMode
-        );
-        for &vr in vrs {
-            let v = self.variable(function, vr, ty)?;
-            if !v.settable(before_exit) {
-                let why = match v.causality {
-                    Causality::Parameter => "a fixed parameter cannot be set after initialization",
-                    _ => "only inputs and parameters can be set",
-                };
-                return Err(self.fail(function, &format!("{} (vr {vr}): {why}", v.name)));
+            if let Err(s) = self.ensure_initialized(f) {
+                return s;
             }
         }
-        if before_exit {
-            self.clock.init_dirty = true;
-        }
-        Ok(())
-    }
-
-    /// `fmi2GetReal`.
-    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
-        const F: &str = "fmi2GetReal";
-        if let Err(s) = self.begin_get(F, vrs.len(), out.len()) {
-            return s;
-        }
-        for (vr, o) in vrs.iter().zip(out.iter_mut()) {
-            match self.variable(F, *vr, BaseType::Real) {
-                Ok(v) => *o = self.model.get_real(v.binding),
+        for (&vr, o) in vrs.iter().zip(out.iter_mut()) {
+            if self.fmi3 && vr == super::FMI3_TIME_VALUE_REFERENCE {
+                if let Some(t) = T::from_time(self.clock.time) {
+                    *o = t;
+                    continue;
+                }
+            }
+            let v = match self.variable(f, vr, T::BASE) {
+                Ok(v) => v,
                 Err(s) => return s,
+            };
+            if before_init && !v.has_start() {
+                let msg = format!(
+                    "{} (vr {vr}) has no start value: it is known after initialization",
+                    v.name
+                );
+                return self.fail(f, &msg);
             }
-            if !o.is_finite() {
+            *o = T::get(&self.model, v.binding);
+            if !o.is_valid() {
                 let msg = format!("vr {vr} evaluated to {o}; the model state is invalid");
-                return self.fail(F, &msg);
+                return self.fail(f, &msg);
             }
         }
         self.done()
-    }
-
-    /// `fmi2GetInteger`.
-    pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
-        const F: &str = "fmi2GetInteger";
-        if let Err(s) = self.begin_get(F, vrs.len(), out.len()) {
-            return s;
-        }
-        for (vr, o) in vrs.iter().zip(out.iter_mut()) {
-            match self.variable(F, *vr, BaseType::Integer) {
-                Ok(v) => *o = self.model.get_integer(v.binding),
-                Err(s) => return s,
-            }
-        }
-        self.done()
-    }
-
-    /// `fmi2GetBoolean`.
-    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Status {
-        const F: &str = "fmi2GetBoolean";
-        if let Err(s) = self.begin_get(F, vrs.len(), out.len()) {
-            return s;
-        }
-        for (vr, o) in vrs.iter().zip(out.iter_mut()) {
-            match self.variable(F, *vr, BaseType::Boolean) {
-                Ok(v) => *o = self.model.get_boolean(v.binding),
-                Err(s) => return s,
-            }
-        }
-        self.done()
-    }
-
-    /// `fmi2GetString`: the values are kept in `string_buffers` until the next call.
-    pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, Status> {
-        const F: &str = "fmi2GetString";
-        self.begin_get(F, vrs.len(), vrs.len())?;
-        let mut out = Vec::with_capacity(vrs.len());
-        for vr in vrs {
-            let v = self.variable(F, *vr, BaseType::String)?;
-            out.push(self.model.get_string(v.binding));
-        }
-        Ok(out)
     }
 
     /// The status to return after a successful Get/Set.
@@ -576,122 +619,70 @@ impl<M: Model> Instance<M> {
         self.done()
     }
 
-    /// `fmi2SetReal`: NaN/inf refused; out-of-range inputs clamped with a warning;
-    /// out-of-range parameters refused.
-    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
-        const F: &str = "fmi2SetReal";
-        if vrs.len() != values.len() {
-            return self.fail(F, "value references and values differ in length");
-        }
-        if let Err(s) = self.begin_set(F, vrs, BaseType::Real) {
+    /// `fmi2Set{Real,Integer,Boolean,String}` / `fmi3Set{Float64,Int32,Boolean,String}`:
+    /// the state, type, causality and variability of every value reference are checked
+    /// before anything is set; each value is checked by [`Value::admit`] (NaN/inf
+    /// refused, out-of-range inputs clamped with one warning per excursion, out-of-range
+    /// parameters refused, strings outside the allowed list refused).
+    pub fn set<T: Value>(&mut self, vrs: &[u32], values: &[T]) -> Status {
+        let f = T::SET;
+        if let Err(s) = self.begin_values(Call::SetVariable, f, vrs.len(), values.len()) {
             return s;
         }
-        for (&vr, &x) in vrs.iter().zip(values) {
-            let v = self.vars[vr as usize];
-            let Kind::Real { min, max, unit, .. } = v.kind else {
-                unreachable!("checked base type")
+        let before_exit = matches!(
+            self.clock.state,
+            ModelState::Instantiated | ModelState::InitializationMode
+        );
+        for &vr in vrs {
+            if self.fmi3 && vr == super::FMI3_TIME_VALUE_REFERENCE {
+                return self.fail(
+                    f,
+                    &format!("time (vr {vr}) is the independent variable: it cannot be set"),
+                );
+            }
+            let v = match self.variable(f, vr, T::BASE) {
+                Ok(v) => v,
+                Err(s) => return s,
             };
-            if !x.is_finite() {
-                return self.fail(F, &format!("{} = {x} is not a finite number", v.name));
-            }
-            // Beyond a bound by rounding (an importer's interpolation gives
-            // 100.00000000000001): taken as the bound, silently.
-            let slack = ROUNDING_ULPS * f64::EPSILON * min.abs().max(max.abs());
-            let value = x.clamp(min, max);
-            if x < min - slack || x > max + slack {
-                if v.causality == Causality::Input {
-                    if !self.excursion[vr as usize] {
-                        self.excursion[vr as usize] = true;
-                        self.log(
-                            Status::Warning,
-                            &format!(
-                                "{F}: {} = {x} {unit} outside [{min}, {max}]; clamped to {value} \
-                                 (further values outside the range are clamped without a \
-                                 warning until one is inside it again)",
-                                v.name
-                            ),
-                        );
-                    }
-                } else {
-                    return self.fail(
-                        F,
-                        &format!("{} = {x} {unit} outside [{min}, {max}]", v.name),
-                    );
-                }
-            } else {
-                self.excursion[vr as usize] = false;
-            }
-            if let Err(e) = self.model.set_real(v.binding, value, &mut self.logger) {
-                return self.fail(F, &format!("{}: {e}", v.name));
+            if !v.settable(before_exit) {
+                let why = match v.causality {
+                    Causality::Parameter => "a fixed parameter cannot be set after initialization",
+                    _ => "only inputs and parameters can be set",
+                };
+                return self.fail(f, &format!("{} (vr {vr}): {why}", v.name));
             }
         }
-        self.done()
-    }
-
-    /// `fmi2SetInteger`.
-    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
-        const F: &str = "fmi2SetInteger";
-        if vrs.len() != values.len() {
-            return self.fail(F, "value references and values differ in length");
-        }
-        if let Err(s) = self.begin_set(F, vrs, BaseType::Integer) {
-            return s;
-        }
-        for (&vr, &x) in vrs.iter().zip(values) {
-            let v = self.vars[vr as usize];
-            let Kind::Integer { min, max, .. } = v.kind else {
-                unreachable!("checked base type")
-            };
-            if x < min || x > max {
-                return self.fail(F, &format!("{} = {x} outside [{min}, {max}]", v.name));
-            }
-            if let Err(e) = self.model.set_integer(v.binding, x, &mut self.logger) {
-                return self.fail(F, &format!("{}: {e}", v.name));
-            }
-        }
-        self.done()
-    }
-
-    /// `fmi2SetBoolean`.
-    pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Status {
-        const F: &str = "fmi2SetBoolean";
-        if vrs.len() != values.len() {
-            return self.fail(F, "value references and values differ in length");
-        }
-        if let Err(s) = self.begin_set(F, vrs, BaseType::Boolean) {
-            return s;
-        }
-        for (&vr, &x) in vrs.iter().zip(values) {
-            let v = self.vars[vr as usize];
-            if let Err(e) = self.model.set_boolean(v.binding, x, &mut self.logger) {
-                return self.fail(F, &format!("{}: {e}", v.name));
-            }
-        }
-        self.done()
-    }
-
-    /// `fmi2SetString`: values outside the allowed list are refused.
-    pub fn set_string(&mut self, vrs: &[u32], values: &[String]) -> Status {
-        const F: &str = "fmi2SetString";
-        if vrs.len() != values.len() {
-            return self.fail(F, "value references and values differ in length");
-        }
-        if let Err(s) = self.begin_set(F, vrs, BaseType::String) {
-            return s;
+        if before_exit {
+            self.clock.init_dirty = true;
         }
         for (&vr, x) in vrs.iter().zip(values) {
             let v = self.vars[vr as usize];
-            let Kind::String { allowed, .. } = v.kind else {
-                unreachable!("checked base type")
+            let admitted = match T::admit(x, &v) {
+                Ok(a) => a,
+                Err(e) => return self.fail(f, &e),
             };
-            if !allowed.is_empty() && !allowed.contains(&x.as_str()) {
-                return self.fail(
-                    F,
-                    &format!("{} = {x:?}: must be one of {allowed:?}", v.name),
-                );
+            match admitted.outside {
+                Some(outside) if v.causality == Causality::Input => {
+                    if !self.excursion[vr as usize] {
+                        self.excursion[vr as usize] = true;
+                        let msg = format!(
+                            "{f}: {outside}; clamped to {} (further values outside the range \
+                             are clamped without a warning until one is inside it again)",
+                            admitted.value
+                        );
+                        self.log(Status::Warning, &msg);
+                    }
+                }
+                Some(outside) => return self.fail(f, &outside),
+                None => self.excursion[vr as usize] = false,
             }
-            if let Err(e) = self.model.set_string(v.binding, x, &mut self.logger) {
-                return self.fail(F, &format!("{}: {e}", v.name));
+            if let Err(e) = T::set(
+                &mut self.model,
+                v.binding,
+                &admitted.value,
+                &mut self.logger,
+            ) {
+                return self.fail(f, &format!("{}: {e}", v.name));
             }
         }
         self.done()
@@ -737,11 +728,15 @@ impl<M: Model> Instance<M> {
             }) => {
                 self.clock.time = last_successful_time;
                 self.clock.last_successful_time = last_successful_time;
-                self.clock.state = ModelState::StepFailed;
+                // FMI 3.0: a discarded step leaves the FMU where it was (at the last
+                // successful time) and the importer may retry; FMI 2.0: StepFailed.
+                if !self.fmi3 {
+                    self.clock.state = ModelState::StepFailed;
+                }
                 self.log(Status::Discard, &format!("{F}: {message}"));
                 Status::Discard
             }
-            Err(StepError::Error(e)) => self.fail(F, &e),
+            Err(StepError::Error(e)) => self.fail(F, &e.to_string()),
         }
     }
 
@@ -807,14 +802,14 @@ impl<M: Model> Instance<M> {
             let mut r = Reader::new(payload);
             let clock = Clock::load(&mut r)?;
             if !clock.state.belongs_to(self.model_exchange) {
-                return Err(self.wrong_interface(clock.state));
+                return Err(ModelError::CorruptState(self.wrong_interface(clock.state)));
             }
             let mut model = self.pristine.clone();
             model.load(&mut r)?;
             r.finish()?;
             Ok(Snapshot { clock, model })
         });
-        parsed.map_err(|e| self.fail(F, &e))
+        parsed.map_err(|e| self.fail(F, &e.to_string()))
     }
 
     fn wrong_interface(&self, state: ModelState) -> String {
@@ -892,7 +887,7 @@ impl<M: Model> Instance<M> {
             }
         }
         if let Err(e) = self.model.directional_derivative(&u, &k, seed, out) {
-            return self.fail(F, &e);
+            return self.fail(F, &e.to_string());
         }
         if let Some(i) = out.iter().position(|x| !x.is_finite()) {
             let msg = format!(
@@ -902,6 +897,63 @@ impl<M: Model> Instance<M> {
             return self.fail(F, &msg);
         }
         self.done()
+    }
+
+    /// `fmi3GetAdjointDerivative`: `out = (∂(unknowns)/∂(knowns))ᵀ · seed`, one
+    /// column of the Jacobian per known from [`Model::directional_derivative`] (the
+    /// same exact derivatives as `fmi3GetDirectionalDerivative`).
+    pub fn get_adjoint_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Status {
+        const F: &str = "fmi3GetAdjointDerivative";
+        if seed.len() != unknowns.len() || out.len() != knowns.len() {
+            if let Err(s) = self.begin(Call::GetDirectionalDerivative, F) {
+                return s;
+            }
+            return self.fail(F, "nSeed must be nUnknowns and nSensitivity nKnowns");
+        }
+        if let Some(i) = seed.iter().position(|x| !x.is_finite()) {
+            if let Err(s) = self.begin(Call::GetDirectionalDerivative, F) {
+                return s;
+            }
+            return self.fail(F, &format!("seed[{i}] is {}", seed[i]));
+        }
+        let mut column = vec![0.0; unknowns.len()];
+        let mut status = Status::Ok;
+        for (o, &k) in out.iter_mut().zip(knowns) {
+            let s = self.get_directional_derivative(unknowns, &[k], &[1.0], &mut column);
+            if s > Status::Warning {
+                return s;
+            }
+            status = status.worst(s);
+            *o = column.iter().zip(seed).map(|(j, v)| j * v).sum();
+        }
+        status
+    }
+
+    /// Get or Set of a value type the model has no variables of (FMI 3's Float32,
+    /// Int8 … UInt64, Binary): nothing to do for no value references, else fmi3Error.
+    pub fn no_variables_of_type(
+        &mut self,
+        call: Call,
+        function: &str,
+        n_vr: usize,
+        n_values: usize,
+    ) -> Status {
+        if let Err(s) = self.begin_values(call, function, n_vr, n_values) {
+            return s;
+        }
+        if n_vr == 0 {
+            return self.done();
+        }
+        let ty = function
+            .trim_start_matches("fmi3Get")
+            .trim_start_matches("fmi3Set");
+        self.fail(function, &format!("this FMU has no {ty} variables"))
     }
 
     /// Check that a call is legal (for the FMUstate and unsupported functions).
@@ -1006,7 +1058,7 @@ impl<M: ModelExchange> Instance<M> {
         }
         match self.model.set_continuous_states(x, &mut self.logger) {
             Ok(()) => self.done(),
-            Err(e) => self.fail(F, &e),
+            Err(e) => self.fail(F, &e.to_string()),
         }
     }
 

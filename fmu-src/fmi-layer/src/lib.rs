@@ -1,33 +1,44 @@
-//! A generic FMI 2.0 layer: Co-Simulation, and Model Exchange in the same FMU for
-//! models that opt in.
+//! A generic FMI layer: FMI 2.0 and FMI 3.0 from one binary, Co-Simulation, and Model
+//! Exchange in the same FMU for models that opt in.
 //!
 //! It knows nothing about engines. A model implements [`Model`] (its variable table,
 //! value access, initialization, a step, and its state bytes); `export_fmi2!(Type)`
-//! then generates the 34 C functions of Co-Simulation for it. A model that also
-//! implements [`ModelExchange`] (states, derivatives, nominals, event indicators) and
-//! declares its states in [`Model::model_exchange`] is exported with
-//! `export_fmi2!(Type, model_exchange)`: the 10 Model Exchange functions are added
-//! and `fmi2Instantiate` accepts fmi2ModelExchange. The layer does all the
-//! checking: pointers, the state machine, value references, types, causality,
-//! NaN/inf and min/max, the communication point, FMUstates, logging, and panics
-//! (caught at every entry point and turned into fmi2Fatal).
+//! then generates the 34 C functions of FMI 2.0 Co-Simulation for it and
+//! `export_fmi3!(Type)` the 75 of `fmi3Functions.h` (what is not provided refuses with
+//! fmi3Error, or NULL from instantiation). A model that also implements
+//! [`ModelExchange`] (states, derivatives, nominals, event indicators) and declares its
+//! states in [`Model::model_exchange`] is exported with `export_fmi2!(Type,
+//! model_exchange)` and `export_fmi3!(Type, model_exchange)`: the 10 FMI 2 Model
+//! Exchange functions are added and both versions instantiate Model Exchange. Both
+//! ABIs share one instance core ([`instance`]), one state machine and one FMUstate
+//! format; an FMI 3 instance differs only where the standard does (Get in
+//! Instantiated, `time`, a discarded step, the out-arguments). The layer does all the
+//! checking: pointers, the state machine, value references, types, causality, lengths
+//! (FMI 3's `nValues`), NaN/inf and min/max, the communication point, FMUstates,
+//! logging, and panics (caught at every entry point and turned into a fatal status).
 //!
 //! - [`types`]: the C types.
+//! - [`error`]: [`ModelError`], why a model refused a call.
 //! - [`state_machine`]: which call is legal in which state.
 //! - [`variables`]: the variable table and the modelDescription.xml generated from it.
+//! - [`value`]: the Get/Set value types, the checks written once.
 //! - [`snapshot`]: the serialized FMUstate format.
 //! - [`instance`]: one instance's logic, in safe Rust.
 //! - [`documentation`]: the FMU's `documentation/index.html` from the same table.
-//! - [`ffi`]: the C ABI (the only `unsafe` code of the crate) and `export_fmi2!`.
+//! - [`ffi`]: the C ABIs (the only `unsafe` code of the crate), `export_fmi2!`, and
+//!   [`ffi::fmi3`] with `export_fmi3!`.
 
 pub mod documentation;
+pub mod error;
 pub mod ffi;
 pub mod instance;
 pub mod snapshot;
 pub mod state_machine;
 pub mod types;
+pub mod value;
 pub mod variables;
 
+pub use error::ModelError;
 pub use snapshot::{Reader, Writer};
 pub use types::Status;
 pub use variables::units;
@@ -55,7 +66,7 @@ pub enum StepError {
         message: String,
     },
     /// The model cannot continue (fmi2Error).
-    Error(String),
+    Error(ModelError),
 }
 
 /// A model behind the FMI layer.
@@ -124,7 +135,7 @@ pub trait Model: Clone + Sized + 'static {
 
     /// A new model at its start values. `resources` is the FMU's resources folder,
     /// when the importer gave one that exists.
-    fn instantiate(resources: Option<&Path>, log: &mut dyn Log) -> Result<Self, String>;
+    fn instantiate(resources: Option<&Path>, log: &mut dyn Log) -> Result<Self, ModelError>;
 
     /// Value of a Real variable.
     fn get_real(&self, b: Self::Binding) -> f64;
@@ -141,28 +152,43 @@ pub trait Model: Clone + Sized + 'static {
         String::new()
     }
     /// Set a Real variable (already checked finite and in range).
-    fn set_real(&mut self, b: Self::Binding, v: f64, log: &mut dyn Log) -> Result<(), String>;
+    fn set_real(&mut self, b: Self::Binding, v: f64, log: &mut dyn Log) -> Result<(), ModelError>;
     /// Set an Integer variable.
-    fn set_integer(&mut self, b: Self::Binding, _v: i32, _log: &mut dyn Log) -> Result<(), String> {
-        Err(format!("{b:?} is not an Integer of this model"))
+    fn set_integer(
+        &mut self,
+        b: Self::Binding,
+        _v: i32,
+        _log: &mut dyn Log,
+    ) -> Result<(), ModelError> {
+        Err(ModelError::not_a(b, "an Integer of this model"))
     }
     /// Set a Boolean variable.
-    fn set_boolean(&mut self, b: Self::Binding, v: bool, log: &mut dyn Log) -> Result<(), String>;
+    fn set_boolean(
+        &mut self,
+        b: Self::Binding,
+        v: bool,
+        log: &mut dyn Log,
+    ) -> Result<(), ModelError>;
     /// Set a String variable (already checked against the allowed values).
-    fn set_string(&mut self, b: Self::Binding, v: &str, log: &mut dyn Log) -> Result<(), String>;
+    fn set_string(
+        &mut self,
+        b: Self::Binding,
+        v: &str,
+        log: &mut dyn Log,
+    ) -> Result<(), ModelError>;
 
     /// The importer's tolerance from fmi2SetupExperiment (toleranceDefined = true).
     fn set_experiment_tolerance(
         &mut self,
         _tolerance: f64,
         _log: &mut dyn Log,
-    ) -> Result<(), String> {
+    ) -> Result<(), ModelError> {
         Ok(())
     }
 
     /// Compute the initial state from the parameters and inputs set so far (called at
     /// ExitInitializationMode, and before a Get in InitializationMode after a Set).
-    fn initialize(&mut self, start_time: f64, log: &mut dyn Log) -> Result<(), String>;
+    fn initialize(&mut self, start_time: f64, log: &mut dyn Log) -> Result<(), ModelError>;
 
     /// Directional derivative at the current point (fmi2GetDirectionalDerivative):
     /// `out = ∂(unknowns)/∂(knowns) · seed`, exactly, for a model that declares
@@ -175,8 +201,8 @@ pub trait Model: Clone + Sized + 'static {
         _knowns: &[Self::Binding],
         _seed: &[f64],
         _out: &mut [f64],
-    ) -> Result<(), String> {
-        Err("providesDirectionalDerivative is false".into())
+    ) -> Result<(), ModelError> {
+        Err(ModelError::Unsupported("providesDirectionalDerivative"))
     }
 
     /// Advance from `t` by `h` > 0 [s] with the inputs held.
@@ -185,7 +211,7 @@ pub trait Model: Clone + Sized + 'static {
     /// Write everything that determines the model's future (for FMUstate bytes).
     fn save(&self, w: &mut Writer);
     /// Restore what [`Model::save`] wrote; on error the model must be unchanged.
-    fn load(&mut self, r: &mut Reader) -> Result<(), String>;
+    fn load(&mut self, r: &mut Reader) -> Result<(), ModelError>;
 }
 
 /// The Model Exchange side of a model: its continuous states and their derivatives,
@@ -200,7 +226,7 @@ pub trait ModelExchange: Model {
     /// The current continuous states.
     fn continuous_states(&self, x: &mut [f64]);
     /// Impose continuous states (already checked finite and of the right length).
-    fn set_continuous_states(&mut self, x: &[f64], log: &mut dyn Log) -> Result<(), String>;
+    fn set_continuous_states(&mut self, x: &[f64], log: &mut dyn Log) -> Result<(), ModelError>;
     /// The state derivatives at the current time, states and inputs.
     fn derivatives(&self, dx: &mut [f64]);
     /// Typical magnitudes of the states (positive).

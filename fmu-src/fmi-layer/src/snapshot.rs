@@ -9,6 +9,13 @@
 //! Any mismatch (foreign magic, other version, other model, truncated, extra bytes,
 //! wrong checksum, malformed payload) is an error, never a crash.
 
+use crate::ModelError;
+
+/// A [`ModelError::CorruptState`].
+fn corrupt(message: impl Into<String>) -> ModelError {
+    ModelError::CorruptState(message.into())
+}
+
 /// First eight bytes of every serialized state.
 pub const MAGIC: [u8; 8] = *b"RSFMI2ST";
 /// Current frame version (3: the model's state version follows the frame version).
@@ -81,49 +88,49 @@ impl<'a> Reader<'a> {
     pub fn new(buf: &'a [u8]) -> Reader<'a> {
         Reader { buf, pos: 0 }
     }
-    fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
+    fn take(&mut self, n: usize) -> Result<&'a [u8], ModelError> {
         let end = self
             .pos
             .checked_add(n)
             .filter(|e| *e <= self.buf.len())
-            .ok_or_else(|| format!("truncated at byte {} (wanted {n} more)", self.pos))?;
+            .ok_or_else(|| corrupt(format!("truncated at byte {} (wanted {n} more)", self.pos)))?;
         let s = &self.buf[self.pos..end];
         self.pos = end;
         Ok(s)
     }
     /// Read a u8.
-    pub fn u8(&mut self) -> Result<u8, String> {
+    pub fn u8(&mut self) -> Result<u8, ModelError> {
         Ok(self.take(1)?[0])
     }
     /// Read a bool (0 or 1 only).
-    pub fn bool(&mut self) -> Result<bool, String> {
+    pub fn bool(&mut self) -> Result<bool, ModelError> {
         match self.u8()? {
             0 => Ok(false),
             1 => Ok(true),
-            b => Err(format!("invalid boolean byte {b}")),
+            b => Err(corrupt(format!("invalid boolean byte {b}"))),
         }
     }
     /// Read a u32.
-    pub fn u32(&mut self) -> Result<u32, String> {
+    pub fn u32(&mut self) -> Result<u32, ModelError> {
         let b = self.take(4)?;
         Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
     }
     /// Read a u64.
-    pub fn u64(&mut self) -> Result<u64, String> {
+    pub fn u64(&mut self) -> Result<u64, ModelError> {
         let b = self.take(8)?;
         let mut a = [0u8; 8];
         a.copy_from_slice(b);
         Ok(u64::from_le_bytes(a))
     }
     /// Read an f64.
-    pub fn f64(&mut self) -> Result<f64, String> {
+    pub fn f64(&mut self) -> Result<f64, ModelError> {
         Ok(f64::from_bits(self.u64()?))
     }
     /// Read exactly `out.len()` f64 written by [`Writer::f64s`].
-    pub fn f64s_into(&mut self, out: &mut [f64]) -> Result<(), String> {
+    pub fn f64s_into(&mut self, out: &mut [f64]) -> Result<(), ModelError> {
         let n = self.u64()?;
         if n != out.len() as u64 {
-            return Err(format!("expected {} values, found {n}", out.len()));
+            return Err(corrupt(format!("expected {} values, found {n}", out.len())));
         }
         for x in out.iter_mut() {
             *x = self.f64()?;
@@ -131,20 +138,20 @@ impl<'a> Reader<'a> {
         Ok(())
     }
     /// Read a string written by [`Writer::str`].
-    pub fn string(&mut self) -> Result<String, String> {
+    pub fn string(&mut self) -> Result<String, ModelError> {
         let n = self.u32()? as usize;
         let b = self.take(n)?;
-        String::from_utf8(b.to_vec()).map_err(|_| "invalid UTF-8 in string".to_string())
+        String::from_utf8(b.to_vec()).map_err(|_| corrupt("invalid UTF-8 in string"))
     }
     /// Error unless every byte was consumed.
-    pub fn finish(&self) -> Result<(), String> {
+    pub fn finish(&self) -> Result<(), ModelError> {
         if self.pos == self.buf.len() {
             Ok(())
         } else {
-            Err(format!(
+            Err(corrupt(format!(
                 "{} unexpected trailing bytes",
                 self.buf.len() - self.pos
-            ))
+            )))
         }
     }
 }
@@ -165,12 +172,16 @@ pub fn frame(guid: &str, state_version: u32, payload: &[u8]) -> Vec<u8> {
 }
 
 /// Check the frame (magic, versions, model, length, checksum) and return the payload.
-pub fn unframe<'a>(guid: &str, state_version: u32, bytes: &'a [u8]) -> Result<&'a [u8], String> {
+pub fn unframe<'a>(
+    guid: &str,
+    state_version: u32,
+    bytes: &'a [u8],
+) -> Result<&'a [u8], ModelError> {
     if bytes.len() < MAGIC.len() || bytes[..MAGIC.len()] != MAGIC {
-        return Err("not a serialized FMUstate of this FMU (bad magic)".into());
+        return Err(corrupt("not a serialized FMUstate of this FMU (bad magic)"));
     }
     if bytes.len() < MAGIC.len() + 8 {
-        return Err("serialized FMUstate truncated".into());
+        return Err(corrupt("serialized FMUstate truncated"));
     }
     let (body, tail) = bytes.split_at(bytes.len() - 8);
     let mut sum = [0u8; 8];
@@ -178,29 +189,33 @@ pub fn unframe<'a>(guid: &str, state_version: u32, bytes: &'a [u8]) -> Result<&'
     let mut r = Reader::new(&body[MAGIC.len()..]);
     let version = r.u32()?;
     if version != FORMAT_VERSION {
-        return Err(format!(
+        return Err(corrupt(format!(
             "serialized FMUstate format version {version}, this FMU reads {FORMAT_VERSION}"
-        ));
+        )));
     }
     let theirs = r.u32()?;
     if theirs != state_version {
-        return Err(format!(
+        return Err(corrupt(format!(
             "serialized FMUstate of model state version {theirs}, this FMU reads {state_version}"
-        ));
+        )));
     }
     let their_guid = r.string()?;
     if their_guid != guid {
-        return Err(format!(
+        return Err(corrupt(format!(
             "serialized FMUstate belongs to model {their_guid}, this is {guid}"
-        ));
+        )));
     }
     let len = r.u64()?;
     let start = r.pos;
     if len != (body.len() - MAGIC.len() - start) as u64 {
-        return Err("serialized FMUstate length does not match (truncated or padded)".into());
+        return Err(corrupt(
+            "serialized FMUstate length does not match (truncated or padded)",
+        ));
     }
     if fnv1a64(body) != u64::from_le_bytes(sum) {
-        return Err("serialized FMUstate checksum mismatch (corrupt bytes)".into());
+        return Err(corrupt(
+            "serialized FMUstate checksum mismatch (corrupt bytes)",
+        ));
     }
     Ok(&body[MAGIC.len() + start..])
 }
@@ -275,15 +290,15 @@ mod tests {
     fn foreign_model_and_version_are_refused() {
         let bytes = sample();
         let e = unframe("{other}", 7, &bytes).unwrap_err();
-        assert!(e.contains("belongs to model"), "{e}");
+        assert!(e.to_string().contains("belongs to model"), "{e}");
         let e = unframe("{guid}", 8, &bytes).unwrap_err();
-        assert!(e.contains("model state version 7"), "{e}");
+        assert!(e.to_string().contains("model state version 7"), "{e}");
         let mut w = Writer::new();
         w.buf.extend_from_slice(&MAGIC);
         w.u32(FORMAT_VERSION - 1);
         w.u64(0);
         let e = unframe("{guid}", 7, &w.into_bytes()).unwrap_err();
-        assert!(e.contains("format version 2"), "{e}");
+        assert!(e.to_string().contains("format version 2"), "{e}");
     }
 
     #[test]

@@ -166,6 +166,20 @@ impl Call {
         }
     }
 
+    /// The states in which an FMI 3.0 instance may also make the call: Get in
+    /// Instantiated (the start values; FMI 3.0 §2.3.2).
+    pub const fn allowed_fmi3(self) -> u16 {
+        match self {
+            Call::GetVariable => INSTANTIATED,
+            _ => 0,
+        }
+    }
+
+    /// Whether an FMI 3.0 instance may also make the call in `state`.
+    pub fn is_allowed_in_fmi3(self, state: ModelState) -> bool {
+        self.allowed_fmi3() & state.bit() != 0
+    }
+
     /// Whether the call is allowed in `state`.
     pub fn is_allowed_in(self, state: ModelState) -> bool {
         self.allowed() & state.bit() != 0

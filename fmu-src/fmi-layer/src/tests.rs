@@ -142,7 +142,7 @@ impl Model for Lag {
     fn units() -> &'static [UnitDefinition] {
         UNITS
     }
-    fn instantiate(_: Option<&std::path::Path>, _: &mut dyn Log) -> Result<Self, String> {
+    fn instantiate(_: Option<&std::path::Path>, _: &mut dyn Log) -> Result<Self, ModelError> {
         Ok(Lag {
             u: 0.0,
             y: 0.0,
@@ -167,23 +167,23 @@ impl Model for Lag {
     fn get_string(&self, _: B) -> String {
         self.label.clone()
     }
-    fn set_real(&mut self, b: B, v: f64, _: &mut dyn Log) -> Result<(), String> {
+    fn set_real(&mut self, b: B, v: f64, _: &mut dyn Log) -> Result<(), ModelError> {
         match b {
             B::U => self.u = v,
             B::Tau => self.tau = v,
-            _ => return Err("not settable".into()),
+            _ => return Err(ModelError::not_a(b, "a settable Real")),
         }
         Ok(())
     }
-    fn set_boolean(&mut self, _: B, v: bool, _: &mut dyn Log) -> Result<(), String> {
+    fn set_boolean(&mut self, _: B, v: bool, _: &mut dyn Log) -> Result<(), ModelError> {
         self.hold = v;
         Ok(())
     }
-    fn set_string(&mut self, _: B, v: &str, _: &mut dyn Log) -> Result<(), String> {
+    fn set_string(&mut self, _: B, v: &str, _: &mut dyn Log) -> Result<(), ModelError> {
         self.label = v.to_string();
         Ok(())
     }
-    fn initialize(&mut self, _: f64, _: &mut dyn Log) -> Result<(), String> {
+    fn initialize(&mut self, _: f64, _: &mut dyn Log) -> Result<(), ModelError> {
         self.y = self.u;
         self.initialized += 1;
         Ok(())
@@ -195,7 +195,7 @@ impl Model for Lag {
         knowns: &[B],
         seed: &[f64],
         out: &mut [f64],
-    ) -> Result<(), String> {
+    ) -> Result<(), ModelError> {
         for (o, u) in out.iter_mut().zip(unknowns) {
             *o = 0.0;
             for (k, dv) in knowns.iter().zip(seed) {
@@ -229,7 +229,7 @@ impl Model for Lag {
         w.str(&self.label);
         w.u32(self.initialized);
     }
-    fn load(&mut self, r: &mut Reader) -> Result<(), String> {
+    fn load(&mut self, r: &mut Reader) -> Result<(), ModelError> {
         let mut v = [0.0; 3];
         r.f64s_into(&mut v)?;
         let hold = r.bool()?;
@@ -251,9 +251,9 @@ impl ModelExchange for Lag {
     fn continuous_states(&self, x: &mut [f64]) {
         x[0] = self.y;
     }
-    fn set_continuous_states(&mut self, x: &[f64], _: &mut dyn Log) -> Result<(), String> {
+    fn set_continuous_states(&mut self, x: &[f64], _: &mut dyn Log) -> Result<(), ModelError> {
         if x[0] > 1e3 {
-            return Err(format!("y = {} beyond 1e3", x[0]));
+            return Err(ModelError::InvalidValue(format!("y = {} beyond 1e3", x[0])));
         }
         self.y = x[0];
         Ok(())
@@ -277,7 +277,7 @@ fn new_me() -> Instance<Lag> {
 fn started_me(u: f64) -> Instance<Lag> {
     let mut i = new_me();
     assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
-    assert_eq!(i.set_real(&[0], &[u]), Status::Ok);
+    assert_eq!(i.set(&[0], &[u]), Status::Ok);
     assert_eq!(i.enter_initialization_mode(), Status::Ok);
     assert_eq!(i.exit_initialization_mode(), Status::Ok);
     i
@@ -303,7 +303,7 @@ fn model_exchange_runs_through_its_modes() {
     assert_eq!(i.get_derivatives(&mut dx), Status::Ok);
     assert_eq!(dx[0], (1.0 - 3.0) / 1.0);
     let mut out = [0.0];
-    assert_eq!(i.get_real(&[5], &mut out), Status::Ok);
+    assert_eq!(i.get(&[5], &mut out), Status::Ok);
     assert_eq!(out[0], dx[0], "der(y) reads the derivative");
     assert_eq!(y(&mut i), 3.0);
     assert_eq!(i.get_nominals(&mut out), Status::Ok);
@@ -311,7 +311,7 @@ fn model_exchange_runs_through_its_modes() {
     assert_eq!(i.get_event_indicators(&mut []), Status::Ok);
     assert_eq!(i.completed_integrator_step(), (Status::Ok, false, false));
     assert_eq!(
-        i.set_real(&[0], &[2.0]),
+        i.set(&[0], &[2.0]),
         Status::Ok,
         "inputs in ContinuousTimeMode"
     );
@@ -491,7 +491,7 @@ fn new() -> Instance<Lag> {
 fn started(u: f64) -> Instance<Lag> {
     let mut i = new();
     assert_eq!(i.setup_experiment(None, 0.0, Some(10.0)), Status::Ok);
-    assert_eq!(i.set_real(&[0], &[u]), Status::Ok);
+    assert_eq!(i.set(&[0], &[u]), Status::Ok);
     assert_eq!(i.enter_initialization_mode(), Status::Ok);
     assert_eq!(i.exit_initialization_mode(), Status::Ok);
     i
@@ -507,7 +507,7 @@ fn last_message(i: &Instance<Lag>) -> String {
 
 fn y(i: &mut Instance<Lag>) -> f64 {
     let mut out = [0.0];
-    assert_eq!(i.get_real(&[1], &mut out), Status::Ok);
+    assert_eq!(i.get(&[1], &mut out), Status::Ok);
     out[0]
 }
 
@@ -547,12 +547,12 @@ fn fatal_accepts_nothing_but_free() {
 fn rounding_beyond_a_bound_is_silent_and_an_excursion_warns_once() {
     let mut i = new();
     let above = 10.0f64.next_up();
-    assert_eq!(i.set_real(&[0], &[above]), Status::Ok, "one ulp above max");
+    assert_eq!(i.set(&[0], &[above]), Status::Ok, "one ulp above max");
     assert_eq!(i.model().u, 10.0, "taken as the bound");
     let before = i.logger.captured().len();
-    assert_eq!(i.set_real(&[0], &[11.0]), Status::Warning);
-    assert_eq!(i.set_real(&[0], &[12.0]), Status::Ok);
-    assert_eq!(i.set_real(&[0], &[50.0]), Status::Ok);
+    assert_eq!(i.set(&[0], &[11.0]), Status::Warning);
+    assert_eq!(i.set(&[0], &[12.0]), Status::Ok);
+    assert_eq!(i.set(&[0], &[50.0]), Status::Ok);
     // The first of the three warned; the two after it were clamped quietly.
     let warnings: Vec<_> = i.logger.captured()[before..]
         .iter()
@@ -562,68 +562,56 @@ fn rounding_beyond_a_bound_is_silent_and_an_excursion_warns_once() {
     assert!(warnings[0].1.contains("= 11 "), "{warnings:?}");
     assert_eq!(i.model().u, 10.0);
     // Back inside, then out again: a new excursion, a new warning.
-    assert_eq!(i.set_real(&[0], &[5.0]), Status::Ok);
-    assert_eq!(i.set_real(&[0], &[20.0]), Status::Warning);
+    assert_eq!(i.set(&[0], &[5.0]), Status::Ok);
+    assert_eq!(i.set(&[0], &[20.0]), Status::Warning);
     assert!(last_message(&i).contains("clamped to 10"));
 }
 
 #[test]
 fn non_finite_and_out_of_range_values() {
     let mut i = new();
-    assert_eq!(i.set_real(&[0], &[f64::NAN]), Status::Error);
+    assert_eq!(i.set(&[0], &[f64::NAN]), Status::Error);
     assert!(last_message(&i).contains("not a finite number"));
     i.reset();
-    assert_eq!(i.set_real(&[0], &[50.0]), Status::Warning);
+    assert_eq!(i.set(&[0], &[50.0]), Status::Warning);
     assert!(
         last_message(&i).contains("clamped to 10"),
         "{}",
         last_message(&i)
     );
     assert_eq!(i.model().u, 10.0);
-    assert_eq!(
-        i.set_real(&[2], &[0.0]),
-        Status::Error,
-        "parameter below min"
-    );
+    assert_eq!(i.set(&[2], &[0.0]), Status::Error, "parameter below min");
     i.reset();
-    assert_eq!(i.set_real(&[1], &[1.0]), Status::Error, "output set");
+    assert_eq!(i.set(&[1], &[1.0]), Status::Error, "output set");
     assert!(last_message(&i).contains("only inputs and parameters"));
     i.reset();
-    assert_eq!(i.set_real(&[77], &[1.0]), Status::Error);
+    assert_eq!(i.set(&[77], &[1.0]), Status::Error);
     assert!(last_message(&i).contains("unknown value reference 77"));
     i.reset();
-    assert_eq!(
-        i.set_real(&[3], &[1.0]),
-        Status::Error,
-        "Boolean via SetReal"
-    );
+    assert_eq!(i.set(&[3], &[1.0]), Status::Error, "Boolean via SetReal");
     assert!(last_message(&i).contains("not a Real"));
     i.reset();
-    assert_eq!(i.set_string(&[4], &["c".into()]), Status::Error);
+    assert_eq!(i.set(&[4], &["c".to_string()]), Status::Error);
     i.reset();
-    assert_eq!(
-        i.set_real(&[0, 2], &[1.0]),
-        Status::Error,
-        "length mismatch"
-    );
+    assert_eq!(i.set(&[0, 2], &[1.0]), Status::Error, "length mismatch");
 }
 
 #[test]
 fn fixed_parameters_only_before_initialization() {
     let mut i = started(1.0);
-    assert_eq!(i.set_real(&[0], &[2.0]), Status::Ok, "input after init");
-    assert_eq!(i.set_real(&[2], &[2.0]), Status::Error);
+    assert_eq!(i.set(&[0], &[2.0]), Status::Ok, "input after init");
+    assert_eq!(i.set(&[2], &[2.0]), Status::Error);
     assert!(last_message(&i).contains("fixed parameter"));
 }
 
 #[test]
 fn get_in_initialization_mode_initializes_lazily() {
     let mut i = new();
-    i.set_real(&[0], &[3.0]);
+    i.set(&[0], &[3.0]);
     i.enter_initialization_mode();
     assert_eq!(y(&mut i), 3.0);
     assert_eq!(i.model().initialized, 1);
-    i.set_real(&[0], &[4.0]);
+    i.set(&[0], &[4.0]);
     assert_eq!(y(&mut i), 4.0);
     assert_eq!(i.exit_initialization_mode(), Status::Ok);
     assert_eq!(
@@ -661,7 +649,7 @@ fn reset_restores_start_values_exactly() {
     i.reset();
     assert_eq!(i.model().u, 0.0);
     i.setup_experiment(None, 0.0, Some(10.0));
-    i.set_real(&[0], &[2.0]);
+    i.set(&[0], &[2.0]);
     i.enter_initialization_mode();
     i.exit_initialization_mode();
     i.do_step(0.0, 0.3);
@@ -671,7 +659,7 @@ fn reset_restores_start_values_exactly() {
 #[test]
 fn fmu_state_round_trips_and_refuses_corruption() {
     let mut a = started(1.0);
-    a.set_real(&[0], &[5.0]);
+    a.set(&[0], &[5.0]);
     a.do_step(0.0, 0.2);
     let snap = a.snapshot().unwrap_or_else(|_| panic!("snapshot"));
     a.do_step(0.2, 0.2);
@@ -713,7 +701,7 @@ fn debug_logging_categories() {
     );
     assert_eq!(i.state(), ModelState::Instantiated);
     let before = i.logger.captured().len();
-    i.set_real(&[0], &[50.0]);
+    i.set(&[0], &[50.0]);
     assert_eq!(
         i.logger.captured().len(),
         before,
@@ -732,9 +720,9 @@ fn debug_logging_categories() {
     let mut i = new();
     assert_eq!(i.set_debug_logging(false, &[]), Status::Ok);
     let before = i.logger.captured().len();
-    i.set_real(&[0], &[50.0]);
+    i.set(&[0], &[50.0]);
     assert_eq!(i.logger.captured().len(), before, "warnings off");
-    i.set_real(&[0], &[f64::INFINITY]);
+    i.set(&[0], &[f64::INFINITY]);
     assert_eq!(
         i.logger.captured().len(),
         before + 1,
@@ -746,7 +734,7 @@ fn debug_logging_categories() {
         Status::Ok
     );
     let before = i.logger.captured().len();
-    i.set_real(&[0], &[50.0]);
+    i.set(&[0], &[50.0]);
     assert_eq!(i.logger.captured().len(), before);
 }
 
@@ -875,4 +863,76 @@ fn resource_uris_on_windows_follow_rfc_8089_appendix_e() {
         Some("/C:/r/")
     );
     assert!(file_uri_to_host_path("file://server/share/", false).is_none());
+}
+
+#[test]
+fn fmi3_discard_leaves_the_instance_in_step_mode_at_the_last_successful_time() {
+    // FMI 2: fmi2Discard, then StepFailed (only Terminate, Reset or a restore).
+    let mut i = started(0.5);
+    assert_eq!(i.do_step(0.0, 8.0), Status::Discard);
+    assert_eq!(i.state(), ModelState::StepFailed);
+    // FMI 3: fmi3Discard, the instance stays in step mode where the model is, at
+    // lastSuccessfulTime, and the importer may go on from there with a shorter step.
+    let mut i = new();
+    i.use_fmi3();
+    assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    assert_eq!(i.do_step(0.0, 100.0), Status::Discard);
+    assert_eq!(last_message(&i), "fmi3DoStep: step longer than 5 tau");
+    assert_eq!(i.state(), ModelState::StepComplete);
+    assert_eq!((i.time(), i.last_successful_time()), (50.0, 50.0));
+    assert_eq!(
+        i.do_step(0.0, 0.1),
+        Status::Error,
+        "the instance is at 50 s"
+    );
+    let mut i = new();
+    i.use_fmi3();
+    i.setup_experiment(None, 0.0, None);
+    i.enter_initialization_mode();
+    i.exit_initialization_mode();
+    assert_eq!(i.do_step(0.0, 100.0), Status::Discard);
+    assert_eq!(i.do_step(50.0, 0.1), Status::Ok);
+    assert_eq!(i.time(), 50.1);
+}
+
+#[test]
+fn fmi3_instance_reads_start_values_and_time_before_initialization() {
+    let mut i = new();
+    i.use_fmi3();
+    let mut out = [0.0];
+    assert_eq!(i.get(&[FMI3_TIME_VALUE_REFERENCE], &mut out), Status::Ok);
+    assert_eq!(i.get(&[0], &mut out), Status::Ok, "the input's start value");
+    assert_eq!(
+        i.get(&[1], &mut out),
+        Status::Error,
+        "an output has no start value"
+    );
+    assert!(
+        last_message(&i).starts_with("fmi3GetFloat64: "),
+        "{}",
+        last_message(&i)
+    );
+    // FMI 2 refuses Get before initialization, and has no variable `time`.
+    let mut i = new();
+    assert_eq!(i.get(&[0], &mut out), Status::Error);
+    let mut i = started(0.5);
+    assert_eq!(i.get(&[FMI3_TIME_VALUE_REFERENCE], &mut out), Status::Error);
+}
+
+#[test]
+fn fmi3_messages_name_the_fmi3_functions() {
+    use crate::instance::fmi3_message;
+    assert_eq!(fmi3_message("fmi2GetReal: x"), "fmi3GetFloat64: x");
+    assert_eq!(fmi3_message("fmi2DoStep: x"), "fmi3DoStep: x");
+    assert_eq!(
+        fmi3_message("fmi2SerializeFMUstate: x"),
+        "fmi3SerializeFMUState: x"
+    );
+    assert_eq!(
+        fmi3_message("fmi2SetupExperiment: x"),
+        "fmi3EnterInitializationMode: x"
+    );
+    assert_eq!(fmi3_message("initialized"), "initialized");
 }

@@ -1,4 +1,5 @@
-//! The C types of the FMI 2.0 standard (`fmi2TypesPlatform.h`, `fmi2FunctionTypes.h`),
+//! The C types of the FMI 2.0 standard (`fmi2TypesPlatform.h`, `fmi2FunctionTypes.h`)
+//! and those FMI 3.0 adds (`fmi3PlatformTypes.h`, `fmi3FunctionTypes.h`),
 //! written by hand as `#[repr(C)]` so that the cdylib exports nothing but FMI symbols.
 
 use std::os::raw::{c_char, c_int, c_uint, c_void};
@@ -89,3 +90,12 @@ pub struct CallbackFunctions {
     pub step_finished: Option<StepFinishedFn>,
     pub component_environment: Fmi2ComponentEnvironment,
 }
+
+/// `fmi3LogMessageCallback`: no varargs, the message is plain text.
+pub type Fmi3LogMessageFn =
+    unsafe extern "C" fn(Fmi2ComponentEnvironment, c_int, Fmi2String, Fmi2String);
+/// `fmi3Boolean` as an argument: C `bool`, read as a byte (any non-zero is true), so
+/// that a value other than 0 or 1 from the importer is not undefined behaviour.
+pub type Fmi3Boolean = u8;
+/// `fmi3Boolean` written by the FMU (always 0 or 1).
+pub type Fmi3BooleanOut = bool;

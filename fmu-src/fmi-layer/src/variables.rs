@@ -166,7 +166,7 @@ impl<B> Variable<B> {
         }
     }
     /// Whether this variable has a start value.
-    fn has_start(&self) -> bool {
+    pub fn has_start(&self) -> bool {
         match &self.kind {
             Kind::Real { start, .. } => start.is_some(),
             Kind::Integer { start, .. } => start.is_some(),
@@ -258,10 +258,11 @@ pub struct ModelInfo {
     pub capabilities: Capabilities,
 }
 
-/// The model-dependent Co-Simulation capability flags. The others are fixed by what
-/// this layer implements (FMUstate get/set/serialize: yes; asynchronous steps,
-/// interpolated inputs, output derivatives, directional derivatives, memory callbacks:
-/// no).
+/// The model-dependent capability flags. The others are fixed by what this layer
+/// implements (FMUstate get/set/serialize: yes; asynchronous steps, interpolated
+/// inputs, output derivatives, memory callbacks, FMI 3 event mode in Co-Simulation,
+/// intermediate update, early return, clocks: no). Directional (and in FMI 3 adjoint)
+/// derivatives are the model's choice ([`Capabilities::directional_derivative`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Capabilities {
     /// `canHandleVariableCommunicationStepSize`.

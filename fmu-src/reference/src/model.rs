@@ -7,7 +7,7 @@
 use crate::schedule::{Ramp, Signal};
 use fmi_layer::units;
 use fmi_layer::{
-    Capabilities, Causality, Initial, Kind, Log, Model, ModelInfo, Reader, StepError,
+    Capabilities, Causality, Initial, Kind, Log, Model, ModelError, ModelInfo, Reader, StepError,
     UnitDefinition, Variability, Variable, Writer,
 };
 use std::path::Path;
@@ -281,7 +281,7 @@ impl Model for BoostReference {
         UNITS
     }
 
-    fn instantiate(_resources: Option<&Path>, _log: &mut dyn Log) -> Result<Self, String> {
+    fn instantiate(_resources: Option<&Path>, _log: &mut dyn Log) -> Result<Self, ModelError> {
         Ok(BoostReference {
             p_ref: Signal::new(SIGNALS[0].default),
             speed: Signal::new(SIGNALS[1].default),
@@ -308,7 +308,12 @@ impl Model for BoostReference {
         }
     }
 
-    fn set_real(&mut self, (sig, part): Binding, v: f64, _log: &mut dyn Log) -> Result<(), String> {
+    fn set_real(
+        &mut self,
+        (sig, part): Binding,
+        v: f64,
+        _log: &mut dyn Log,
+    ) -> Result<(), ModelError> {
         let r = &mut self.signal_mut(sig).ramp;
         match part {
             Part::Start => r.start = v,
@@ -316,14 +321,14 @@ impl Model for BoostReference {
             Part::Time => r.time = v,
             Part::Ramp => r.duration = v,
             Part::Output | Part::Table => {
-                return Err(format!("{} is not a settable Real", name(sig, part)))
+                return Err(ModelError::not_a(name(sig, part), "a settable Real"))
             }
         }
         Ok(())
     }
 
-    fn set_boolean(&mut self, b: Binding, _v: bool, _log: &mut dyn Log) -> Result<(), String> {
-        Err(format!("{} is not a Boolean", name(b.0, b.1)))
+    fn set_boolean(&mut self, b: Binding, _v: bool, _log: &mut dyn Log) -> Result<(), ModelError> {
+        Err(ModelError::not_a(name(b.0, b.1), "a Boolean"))
     }
 
     fn set_string(
@@ -331,17 +336,17 @@ impl Model for BoostReference {
         (sig, part): Binding,
         v: &str,
         _log: &mut dyn Log,
-    ) -> Result<(), String> {
+    ) -> Result<(), ModelError> {
         if part != Part::Table {
-            return Err(format!("{} is not a String", name(sig, part)));
+            return Err(ModelError::not_a(name(sig, part), "a String"));
         }
         let range = spec(sig).range;
         self.signal_mut(sig)
             .set_table(v, range)
-            .map_err(|e| format!("{}: {e}", name(sig, part)))
+            .map_err(|e| ModelError::InvalidValue(format!("{}: {e}", name(sig, part))))
     }
 
-    fn initialize(&mut self, start_time: f64, _log: &mut dyn Log) -> Result<(), String> {
+    fn initialize(&mut self, start_time: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
         self.time = start_time;
         Ok(())
     }
@@ -359,11 +364,11 @@ impl Model for BoostReference {
         }
     }
 
-    fn load(&mut self, r: &mut Reader) -> Result<(), String> {
+    fn load(&mut self, r: &mut Reader) -> Result<(), ModelError> {
         let mut m = self.clone();
         m.time = r.f64()?;
         if !m.time.is_finite() {
-            return Err(format!("invalid time {}", m.time));
+            return Err(ModelError::CorruptState(format!("invalid time {}", m.time)));
         }
         for spec in &SIGNALS {
             let mut v = [0.0; 4];
@@ -372,7 +377,10 @@ impl Model for BoostReference {
             let in_range = |x: f64| (lo..=hi).contains(&x);
             let times_ok = |x: f64| (0.0..=T_MAX).contains(&x);
             if !(in_range(v[0]) && in_range(v[1]) && times_ok(v[2]) && times_ok(v[3])) {
-                return Err(format!("invalid {} schedule {v:?}", spec.name));
+                return Err(ModelError::CorruptState(format!(
+                    "invalid {} schedule {v:?}",
+                    spec.name
+                )));
             }
             let s = m.signal_mut(spec.sig);
             s.ramp = Ramp {
@@ -382,7 +390,7 @@ impl Model for BoostReference {
                 duration: v[3],
             };
             s.set_table(&r.string()?, spec.range)
-                .map_err(|e| format!("{}_table: {e}", spec.name))?;
+                .map_err(|e| ModelError::CorruptState(format!("{}_table: {e}", spec.name)))?;
         }
         *self = m;
         Ok(())
@@ -432,7 +440,7 @@ mod tests {
 
     fn outputs(i: &mut Instance<BoostReference>) -> [f64; 2] {
         let mut out = [0.0; 2];
-        assert_eq!(i.get_real(&[0, 1], &mut out), Status::Ok);
+        assert_eq!(i.get(&[0, 1], &mut out), Status::Ok);
         out
     }
 
@@ -443,7 +451,7 @@ mod tests {
         assert_eq!(i.enter_initialization_mode(), Status::Ok);
         assert_eq!(outputs(&mut i), [150e3, 2500.0]);
         let set = [vr("p_ref_end"), vr("p_ref_time")];
-        assert_eq!(i.set_real(&set, &[180e3, 1.0]), Status::Ok);
+        assert_eq!(i.set(&set, &[180e3, 1.0]), Status::Ok);
         assert_eq!(outputs(&mut i), [150e3, 2500.0]);
         assert_eq!(i.exit_initialization_mode(), Status::Ok);
         let mut t = 0.0;
@@ -466,15 +474,15 @@ mod tests {
             vr("speed_time"),
             vr("speed_ramp"),
         ];
-        assert_eq!(i.set_real(&set, &[3000.0, 4000.0, 1.0, 2.0]), Status::Ok);
-        let bad = i.set_string(&[vr("p_ref_table")], &["0 1; 1".to_string()]);
+        assert_eq!(i.set(&set, &[3000.0, 4000.0, 1.0, 2.0]), Status::Ok);
+        let bad = i.set(&[vr("p_ref_table")], &["0 1; 1".to_string()]);
         assert_eq!(bad, Status::Error);
         let mut i = instance();
         assert_eq!(i.setup_experiment(None, 0.5, None), Status::Ok);
-        assert_eq!(i.set_real(&set, &[3000.0, 4000.0, 1.0, 2.0]), Status::Ok);
+        assert_eq!(i.set(&set, &[3000.0, 4000.0, 1.0, 2.0]), Status::Ok);
         let table = "0 160e3; 1.25 175e3".to_string();
         assert_eq!(
-            i.set_string(&[vr("p_ref_table")], std::slice::from_ref(&table)),
+            i.set(&[vr("p_ref_table")], std::slice::from_ref(&table)),
             Status::Ok
         );
         assert_eq!(i.enter_initialization_mode(), Status::Ok);
@@ -484,7 +492,9 @@ mod tests {
         assert_eq!(outputs(&mut i), [175e3, 3000.0 + 1000.0 * 0.125]);
         assert_eq!(i.do_step(1.25, 2.0), Status::Ok);
         assert_eq!(outputs(&mut i), [175e3, 4000.0]);
-        assert_eq!(i.get_string(&[vr("p_ref_table")]), Ok(vec![table]));
+        let mut got = vec![String::new()];
+        assert_eq!(i.get(&[vr("p_ref_table")], &mut got), Status::Ok);
+        assert_eq!(got, vec![table]);
     }
 
     #[test]
@@ -514,7 +524,7 @@ mod tests {
         let bytes = w.into_bytes();
         let before = fresh.clone();
         let e = fresh.load(&mut Reader::new(&bytes)).unwrap_err();
-        assert!(e.contains("p_ref schedule"), "{e}");
+        assert!(e.to_string().contains("p_ref schedule"), "{e}");
         assert_eq!(fresh, before);
     }
 }

@@ -74,11 +74,11 @@ fuzz_target!(|data: &[u8]| {
     }
     let reals = real_refs();
     let mut out = vec![0.0; reals.len()];
-    if i.get_real(reals, &mut out) <= Status::Warning {
+    if i.get(reals, &mut out) <= Status::Warning {
         assert!(out.iter().all(|v| v.is_finite()), "{out:?}");
     }
     let t = i.time();
-    if i.do_step(t, 0.01) <= Status::Warning && i.get_real(reals, &mut out) <= Status::Warning {
+    if i.do_step(t, 0.01) <= Status::Warning && i.get(reals, &mut out) <= Status::Warning {
         assert!(out.iter().all(|v| v.is_finite()), "{out:?}");
     }
 });

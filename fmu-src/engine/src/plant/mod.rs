@@ -264,15 +264,33 @@ pub struct Envelope {
     pub omega_tc: bool,
 }
 
-/// Plant failure (integration failed, or an invalid state was imposed).
+/// Why the plant could not do what was asked.
 #[derive(Clone, Debug, PartialEq)]
-pub struct PlantError(pub String);
+pub enum PlantError {
+    /// Neither the steady-state solve nor the pre-simulation found a steady state
+    /// (the message has the inputs, the work spent and a diagnosis).
+    NoSteadyState(String),
+    /// A step size that is negative or not finite.
+    InvalidStepSize(f64),
+    /// The integrator failed or fell behind its work allowance during a step (the
+    /// state is at the last accepted point).
+    Integration(String),
+    /// An imposed state that is not finite or not physical.
+    InvalidState(String),
+}
 
 impl std::fmt::Display for PlantError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
+        match self {
+            PlantError::InvalidStepSize(h) => write!(f, "invalid step size h = {h}"),
+            PlantError::NoSteadyState(m)
+            | PlantError::Integration(m)
+            | PlantError::InvalidState(m) => f.write_str(m),
+        }
     }
 }
+
+impl std::error::Error for PlantError {}
 
 /// The plant: parameters, state, time and the integrator.
 #[derive(Clone, Debug)]
@@ -421,7 +439,7 @@ impl Plant {
         let sys = Dynamics::new(&self.params, &self.derived, *u);
         let mut t = 0.0;
         let fail = |x: &State, t: f64, spent: u64, why: &str| {
-            PlantError(format!(
+            PlantError::NoSteadyState(format!(
                 "no steady state found for u_wg = {} %, throttle = {} %, speed = {} rpm: \
                  {why} after {t} s of pre-simulation ({spent} of {budget} RHS evaluations); \
                  {}",
@@ -471,7 +489,7 @@ impl Plant {
     /// After each call ω_tc is clamped to [0, ω_max] (E29).
     pub fn advance(&mut self, u: &Inputs, h: f64) -> Result<(), PlantError> {
         if !(h.is_finite() && h >= 0.0) {
-            return Err(PlantError(format!("invalid step size h = {h}")));
+            return Err(PlantError::InvalidStepSize(h));
         }
         if h == 0.0 {
             return Ok(());
@@ -515,7 +533,7 @@ impl Plant {
                     ),
                     e => format!("integration failed: {e}"),
                 };
-                Err(PlantError(format!(
+                Err(PlantError::Integration(format!(
                     "{what}; {}",
                     steady::diagnose(&self.params, u, &self.x)
                 )))
@@ -552,16 +570,18 @@ impl Plant {
     /// unphysical values (non-positive pressures or temperatures, negative ω_tc).
     pub fn set_state(&mut self, x: State) -> Result<(), PlantError> {
         if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-            return Err(PlantError(format!("state component {i} is not finite")));
+            return Err(PlantError::InvalidState(format!(
+                "state component {i} is not finite"
+            )));
         }
         if let Some(i) = (0..engine::OMEGA_TC).find(|&i| x[i] <= 0.0) {
-            return Err(PlantError(format!(
+            return Err(PlantError::InvalidState(format!(
                 "state component {i} (pressure or temperature) must be > 0, got {}",
                 x[i]
             )));
         }
         if x[engine::OMEGA_TC] < 0.0 || x[engine::OMEGA_TC] > self.params.omega_max {
-            return Err(PlantError(format!(
+            return Err(PlantError::InvalidState(format!(
                 "omega_tc = {} outside [0, omega_max]",
                 x[engine::OMEGA_TC]
             )));
