@@ -76,9 +76,9 @@ pub const START_INPUTS: Inputs = Inputs {
 
 /// The inputs.
 const INPUTS: &[(RealRow, InputVar)] = &[
-    (("p_ref", "Pa", Some("kPa"), 0.0, P_MAX, 1e5, "Boost pressure reference; clamped inside the controller to the range u_wg can reach at the current speed (less the tables' margins)"), InputVar::PRef),
-    (("p_ac", "Pa", Some("kPa"), 0.0, P_MAX, 1e5, "Measured boost pressure after the compressor (connect the engine's p_ac)"), InputVar::PAc),
-    (("speed", "rpm", None, SPEED_RANGE_RPM.0, SPEED_RANGE_RPM.1, 3000.0, "Engine speed (schedules gains, feedforward and reachable range; held at the tables' end speeds outside them)"), InputVar::Speed),
+    (RealRow::new("p_ref", "Pa").display_unit("kPa").range(0.0, P_MAX).nominal(1e5).description("Boost pressure reference; clamped inside the controller to the range u_wg can reach at the current speed (less the tables' margins)"), InputVar::PRef),
+    (RealRow::new("p_ac", "Pa").display_unit("kPa").range(0.0, P_MAX).nominal(1e5).description("Measured boost pressure after the compressor (connect the engine's p_ac)"), InputVar::PAc),
+    (RealRow::new("speed", "rpm").range(SPEED_RANGE_RPM.0, SPEED_RANGE_RPM.1).nominal(3000.0).description("Engine speed (schedules gains, feedforward and reachable range; held at the tables' end speeds outside them)"), InputVar::Speed),
 ];
 
 /// The held outputs in SI units.
@@ -148,16 +148,16 @@ impl Outputs {
 
 /// The outputs: the command and the diagnostics.
 const OUTPUTS: &[(RealRow, OutputFn)] = &[
-    (("u_wg", "%", None, 0.0, 100.0, 50.0, "Wastegate duty cycle command u_wg = min(max(u_ff + u_fb, u_min), u_max) (connect to the engine's u_wg); held between samples"), |o| o.u_wg),
-    (("u_ff", "%", None, -1e3, 1e3, 50.0, "Feedforward part: the steady-state duty of the filtered reference at the current speed"), |o| o.u_ff),
-    (("u_fb", "%", None, -1e6, 1e6, 10.0, "Feedback part Kp e + I + D (e = filtered reference - p_ac), with the integrator value that entered this sample"), |o| o.u_fb),
-    (("u_i", "%", None, -1e6, 1e6, 10.0, "Integrator state I after the last sample (frozen while the filtered reference moves or the output is beyond the authority)"), |o| o.integrator),
-    (("Kp", "%/Pa", Some("%/kPa"), -1.0, 1.0, 1e-3, "Active proportional gain (IMC, paper eq. 8, scheduled over speed)"), |o| o.kp),
-    (("Ki", "%/(Pa.s)", Some("%/(kPa.s)"), -1.0, 1.0, 1e-3, "Active integral gain (IMC, paper eq. 8, scheduled over speed)"), |o| o.ki),
-    (("Kd", "%.s/Pa", Some("%.s/kPa"), -1.0, 1.0, 1e-4, "Active derivative gain (IMC, paper eq. 8, scheduled over speed); acts on -p_ac through the omega_d low-pass"), |o| o.kd),
-    (("p_ref_filtered", "Pa", Some("kPa"), 0.0, P_MAX, 1e5, "Filtered reference r_f that feedforward and PID track"), |o| o.p_ref_f),
-    (("p_ref_clamped", "Pa", Some("kPa"), 0.0, P_MAX, 1e5, "Reference clamped to the reachable range r_c (the reference filter's input)"), |o| o.p_ref_c),
-    (("p_ref_excess", "Pa", Some("kPa"), -P_MAX, P_MAX, 1e3, "How much the reference is clamped by: p_ref - p_ref_clamped; 0 while u_wg can reach p_ref, > 0 above the steady boost of the shut wastegate less the tables' ref_margin_high_kpa, < 0 below the lowest steady boost plus ref_margin_low_kpa (a warning is logged once per excursion)"), |o| o.p_ref_excess),
+    (RealRow::new("u_wg", "%").range(0.0, 100.0).nominal(50.0).description("Wastegate duty cycle command u_wg = min(max(u_ff + u_fb, u_min), u_max) (connect to the engine's u_wg); held between samples"), |o| o.u_wg),
+    (RealRow::new("u_ff", "%").range(-1e3, 1e3).nominal(50.0).description("Feedforward part: the steady-state duty of the filtered reference at the current speed"), |o| o.u_ff),
+    (RealRow::new("u_fb", "%").range(-1e6, 1e6).nominal(10.0).description("Feedback part Kp e + I + D (e = filtered reference - p_ac), with the integrator value that entered this sample"), |o| o.u_fb),
+    (RealRow::new("u_i", "%").range(-1e6, 1e6).nominal(10.0).description("Integrator state I after the last sample (frozen while the filtered reference moves or the output is beyond the authority)"), |o| o.integrator),
+    (RealRow::new("Kp", "%/Pa").display_unit("%/kPa").range(-1.0, 1.0).nominal(1e-3).description("Active proportional gain (IMC, paper eq. 8, scheduled over speed)"), |o| o.kp),
+    (RealRow::new("Ki", "%/(Pa.s)").display_unit("%/(kPa.s)").range(-1.0, 1.0).nominal(1e-3).description("Active integral gain (IMC, paper eq. 8, scheduled over speed)"), |o| o.ki),
+    (RealRow::new("Kd", "%.s/Pa").display_unit("%.s/kPa").range(-1.0, 1.0).nominal(1e-4).description("Active derivative gain (IMC, paper eq. 8, scheduled over speed); acts on -p_ac through the omega_d low-pass"), |o| o.kd),
+    (RealRow::new("p_ref_filtered", "Pa").display_unit("kPa").range(0.0, P_MAX).nominal(1e5).description("Filtered reference r_f that feedforward and PID track"), |o| o.p_ref_f),
+    (RealRow::new("p_ref_clamped", "Pa").display_unit("kPa").range(0.0, P_MAX).nominal(1e5).description("Reference clamped to the reachable range r_c (the reference filter's input)"), |o| o.p_ref_c),
+    (RealRow::new("p_ref_excess", "Pa").display_unit("kPa").range(-P_MAX, P_MAX).nominal(1e3).description("How much the reference is clamped by: p_ref - p_ref_clamped; 0 while u_wg can reach p_ref, > 0 above the steady boost of the shut wastegate less the tables' ref_margin_high_kpa, < 0 below the lowest steady boost plus ref_margin_low_kpa (a warning is logged once per excursion)"), |o| o.p_ref_excess),
 ];
 
 /// The units of the table (Pa, rpm and % as the engine declares them).
@@ -247,15 +247,11 @@ fn build_table() -> Vec<Variable<Binding>> {
         binding: Binding::Tables,
     });
     rows.push(Variable::real(
-        (
-            "Ts",
-            "s",
-            Some("ms"),
-            TS_RANGE.0,
-            TS_RANGE.1,
-            0.01,
-            "Sample time of the controller; not set explicitly = the tables' Ts_s",
-        ),
+        RealRow::new("Ts", "s")
+            .display_unit("ms")
+            .range(TS_RANGE.0, TS_RANGE.1)
+            .nominal(0.01)
+            .description("Sample time of the controller; not set explicitly = the tables' Ts_s"),
         Causality::Parameter,
         default_ts(),
         Binding::SampleTime,
@@ -1006,7 +1002,7 @@ mod tests {
                 x.do_step(k as f64 * 0.01, 0.01, &mut Quiet).unwrap();
             }
             for o in OUTPUTS {
-                assert_eq!(get(&m, o.0 .0).to_bits(), get(&n, o.0 .0).to_bits());
+                assert_eq!(get(&m, o.0.name).to_bits(), get(&n, o.0.name).to_bits());
             }
         }
         let before = format!("{n:?}");
@@ -1156,7 +1152,7 @@ mod tests {
         let shipped: serde_json::Value = serde_json::from_str(EMBEDDED_TABLES).unwrap();
         let outputs: Vec<_> = OUTPUTS
             .iter()
-            .map(|&((name, ..), _)| (name, binding(name), declared(name)))
+            .map(|&(RealRow { name, .. }, _)| (name, binding(name), declared(name)))
             .collect();
         let inputs: Vec<_> = [
             ("p_ref", P_MAX),

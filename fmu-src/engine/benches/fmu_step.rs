@@ -117,7 +117,10 @@ fn run_fmi3(h: f64, t_end: f64, rtol: Option<f64>) -> (f64, f64) {
         );
         assert!(!c.is_null());
         let (tol_def, tol) = (u8::from(rtol.is_some()), rtol.unwrap_or(0.0));
-        assert_eq!(fmi3EnterInitializationMode(c, tol_def, tol, 0.0, 0, 0.0), Status::Ok);
+        assert_eq!(
+            fmi3EnterInitializationMode(c, tol_def, tol, 0.0, 0, 0.0),
+            Status::Ok
+        );
         assert_eq!(fmi3SetFloat64(c, &u, 1, &U_LOW, 1), Status::Ok);
         assert_eq!(fmi3ExitInitializationMode(c), Status::Ok);
         let n = (t_end / h).round() as usize;
@@ -125,7 +128,16 @@ fn run_fmi3(h: f64, t_end: f64, rtol: Option<f64>) -> (f64, f64) {
         for k in 0..n {
             let t = k as f64 * h;
             fmi3SetFloat64(c, &u, 1, &u_wg(k, h), 1);
-            let s = fmi3DoStep(c, t, h, 0, &mut event, &mut terminate, &mut early, &mut last);
+            let s = fmi3DoStep(
+                c,
+                t,
+                h,
+                0,
+                &mut event,
+                &mut terminate,
+                &mut early,
+                &mut last,
+            );
             assert!(s <= Status::Warning, "DoStep at t = {t}: {s:?}");
             fmi3GetFloat64(c, &p, 1, y.as_mut_ptr(), 1);
         }
@@ -152,7 +164,9 @@ fn main() {
             run(h, t_end, rtol)
         };
         let abi = if fmi3 { "FMI 3" } else { "FMI 2 core" };
-        println!("single run ({abi}) h = {h} s, {t_end} s: {wall:.3} s wall, p_ac(end) = {p:.6} Pa");
+        println!(
+            "single run ({abi}) h = {h} s, {t_end} s: {wall:.3} s wall, p_ac(end) = {p:.6} Pa"
+        );
         return;
     }
     println!("fmi2DoStep through Instance<WastegateEngine>, standard transient, default tolerance");

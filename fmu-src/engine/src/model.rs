@@ -75,171 +75,120 @@ const T_MAX: f64 = 3000.0;
 
 /// The inputs (docs/model.md §3), with their start values in [`START_INPUTS`].
 const INPUTS: &[(RealRow, InputVar)] = &[
-    (("u_wg", "%", None, 0.0, 100.0, 50.0, "Wastegate duty cycle u_wg; higher closes the wastegate (more boost); below u_min p_wg = p_ac. Clamped to [0, 100] %"), InputVar::UWg),
-    (("throttle", "%", None, 0.0, 100.0, 50.0, "Throttle position, % of full opening. Clamped to [0, 100] %"), InputVar::Throttle),
-    (("speed", "rpm", None, SPEED_RANGE.0, SPEED_RANGE.1, 3000.0, "Engine speed (prescribed). Validated 1500-6000 rpm (a warning outside); clamped to [500, 7000] rpm"), InputVar::Speed),
+    (RealRow::new("u_wg", "%").range(0.0, 100.0).nominal(50.0).description("Wastegate duty cycle u_wg; higher closes the wastegate (more boost); below u_min p_wg = p_ac. Clamped to [0, 100] %"), InputVar::UWg),
+    (RealRow::new("throttle", "%").range(0.0, 100.0).nominal(50.0).description("Throttle position, % of full opening. Clamped to [0, 100] %"), InputVar::Throttle),
+    (RealRow::new("speed", "rpm").range(SPEED_RANGE.0, SPEED_RANGE.1).nominal(3000.0).description("Engine speed (prescribed). Validated 1500-6000 rpm (a warning outside); clamped to [500, 7000] rpm"), InputVar::Speed),
 ];
 
 /// The outputs (docs/model.md §3).
 const OUTPUTS: &[(RealRow, OutputFn)] = &[
     (
-        (
-            "p_ac",
-            "Pa",
-            Some("kPa"),
-            0.0,
-            P_MAX,
-            1e5,
-            "Boost pressure after the compressor p_ac = p_c (the controlled variable)",
-        ),
+        RealRow::new("p_ac", "Pa")
+            .display_unit("kPa")
+            .range(0.0, P_MAX)
+            .nominal(1e5)
+            .description(
+                "Boost pressure after the compressor p_ac = p_c (the controlled variable)",
+            ),
         |o| o.p_ac,
     ),
     (
-        (
-            "x_wg",
-            "%",
-            None,
-            0.0,
-            100.0,
-            10.0,
-            "Wastegate position x_wg (0 = closed, 100 = fully open)",
-        ),
+        RealRow::new("x_wg", "%")
+            .range(0.0, 100.0)
+            .nominal(10.0)
+            .description("Wastegate position x_wg (0 = closed, 100 = fully open)"),
         |o| o.x_wg,
     ),
     (
-        (
-            "p_wg",
-            "Pa",
-            Some("kPa"),
-            0.0,
-            P_MAX,
-            1e5,
-            "Wastegate actuator pressure p_wg (paper eq. 4)",
-        ),
+        RealRow::new("p_wg", "Pa")
+            .display_unit("kPa")
+            .range(0.0, P_MAX)
+            .nominal(1e5)
+            .description("Wastegate actuator pressure p_wg (paper eq. 4)"),
         |o| o.p_wg,
     ),
     (
-        (
-            "p_bc",
-            "Pa",
-            Some("kPa"),
-            0.0,
-            P_MAX,
-            1e5,
-            "Pressure before the compressor p_bc = p_af",
-        ),
+        RealRow::new("p_bc", "Pa")
+            .display_unit("kPa")
+            .range(0.0, P_MAX)
+            .nominal(1e5)
+            .description("Pressure before the compressor p_bc = p_af"),
         |o| o.p_bc,
     ),
     (
-        (
-            "p_ic",
-            "Pa",
-            Some("kPa"),
-            0.0,
-            P_MAX,
-            1e5,
-            "Pressure after the intercooler, before the throttle p_ic",
-        ),
+        RealRow::new("p_ic", "Pa")
+            .display_unit("kPa")
+            .range(0.0, P_MAX)
+            .nominal(1e5)
+            .description("Pressure after the intercooler, before the throttle p_ic"),
         |o| o.p_ic,
     ),
     (
-        (
-            "p_im",
-            "Pa",
-            Some("kPa"),
-            0.0,
-            P_MAX,
-            1e5,
-            "Intake manifold pressure p_im",
-        ),
+        RealRow::new("p_im", "Pa")
+            .display_unit("kPa")
+            .range(0.0, P_MAX)
+            .nominal(1e5)
+            .description("Intake manifold pressure p_im"),
         |o| o.p_im,
     ),
     (
-        (
-            "T_im",
-            "K",
-            Some("degC"),
-            0.0,
-            T_MAX,
-            300.0,
-            "Intake manifold temperature T_im",
-        ),
+        RealRow::new("T_im", "K")
+            .display_unit("degC")
+            .range(0.0, T_MAX)
+            .nominal(300.0)
+            .description("Intake manifold temperature T_im"),
         |o| o.t_im,
     ),
     (
-        (
-            "p_em",
-            "Pa",
-            Some("kPa"),
-            0.0,
-            P_MAX,
-            1e5,
-            "Exhaust manifold pressure p_em",
-        ),
+        RealRow::new("p_em", "Pa")
+            .display_unit("kPa")
+            .range(0.0, P_MAX)
+            .nominal(1e5)
+            .description("Exhaust manifold pressure p_em"),
         |o| o.p_em,
     ),
     (
-        (
-            "T_em",
-            "K",
-            Some("degC"),
-            0.0,
-            T_MAX,
-            1000.0,
-            "Exhaust manifold temperature T_em",
-        ),
+        RealRow::new("T_em", "K")
+            .display_unit("degC")
+            .range(0.0, T_MAX)
+            .nominal(1000.0)
+            .description("Exhaust manifold temperature T_em"),
         |o| o.t_em,
     ),
     (
-        (
-            "omega_tc",
-            "rad/s",
-            Some("rpm"),
-            0.0,
-            1e5,
-            1e4,
-            "Turbocharger shaft speed omega_tc",
-        ),
+        RealRow::new("omega_tc", "rad/s")
+            .display_unit("rpm")
+            .range(0.0, 1e5)
+            .nominal(1e4)
+            .description("Turbocharger shaft speed omega_tc"),
         |o| o.omega_tc,
     ),
     (
-        (
-            "W_af",
-            "kg/s",
-            None,
-            -10.0,
-            10.0,
-            0.1,
-            "Air mass flow through the air filter W_af",
-        ),
+        RealRow::new("W_af", "kg/s")
+            .range(-10.0, 10.0)
+            .nominal(0.1)
+            .description("Air mass flow through the air filter W_af"),
         |o| o.w_af,
     ),
     (
-        (
-            "W_c",
-            "kg/s",
-            None,
-            -10.0,
-            10.0,
-            0.1,
-            "Compressor mass flow W_c",
-        ),
+        RealRow::new("W_c", "kg/s")
+            .range(-10.0, 10.0)
+            .nominal(0.1)
+            .description("Compressor mass flow W_c"),
         |o| o.w_c,
     ),
     (
-        (
-            "W_wg",
-            "kg/s",
-            None,
-            -10.0,
-            10.0,
-            0.01,
-            "Wastegate mass flow W_wg",
-        ),
+        RealRow::new("W_wg", "kg/s")
+            .range(-10.0, 10.0)
+            .nominal(0.01)
+            .description("Wastegate mass flow W_wg"),
         |o| o.w_wg,
     ),
     (
-        ("Tq_e", "N.m", None, -1e4, 1e4, 200.0, "Engine torque Tq_e"),
+        RealRow::new("Tq_e", "N.m")
+            .range(-1e4, 1e4)
+            .nominal(200.0)
+            .description("Engine torque Tq_e"),
         |o| o.tq_e,
     ),
 ];
@@ -340,7 +289,7 @@ fn build_table(defaults: &Parameters) -> Vec<Variable<Binding>> {
         ));
     }
     rows.push(Variable::real(
-        ("tolerance", "1", None, TOLERANCE_RANGE.0, TOLERANCE_RANGE.1, 1e-5, "Relative tolerance of the internal stiff integrator; when fmi2SetupExperiment defines a tolerance, that one is used instead, whichever is set last"),
+        RealRow::new("tolerance", "1").range(TOLERANCE_RANGE.0, TOLERANCE_RANGE.1).nominal(1e-5).description("Relative tolerance of the internal stiff integrator; when fmi2SetupExperiment defines a tolerance, that one is used instead, whichever is set last"),
         Causality::Parameter,
         Some(DEFAULT_RTOL),
         Binding::Tolerance,
@@ -361,15 +310,15 @@ fn build_table(defaults: &Parameters) -> Vec<Variable<Binding>> {
     }
     for (i, s) in REALS.iter().enumerate() {
         let Some(f) = s.fmi else { continue };
-        let row = (
-            f.name,
-            s.unit,
-            f.display_unit,
-            s.min,
-            s.max,
-            f.nominal,
-            f.description,
-        );
+        let row = RealRow {
+            name: f.name,
+            unit: s.unit,
+            display_unit: f.display_unit,
+            min: s.min,
+            max: s.max,
+            nominal: f.nominal,
+            description: f.description,
+        };
         rows.push(Variable::real(
             row,
             Causality::Parameter,
@@ -389,15 +338,15 @@ fn build_table(defaults: &Parameters) -> Vec<Variable<Binding>> {
         ));
     }
     for (i, &(name, unit, nominal, description)) in DERIVATIVES.iter().enumerate() {
-        let row = (
+        let row = RealRow {
             name,
             unit,
-            None,
-            -DERIVATIVE_MAX,
-            DERIVATIVE_MAX,
+            display_unit: None,
+            min: -DERIVATIVE_MAX,
+            max: DERIVATIVE_MAX,
             nominal,
             description,
-        );
+        };
         rows.push(Variable::real(
             row,
             Causality::Local,
@@ -416,87 +365,57 @@ fn build_table(defaults: &Parameters) -> Vec<Variable<Binding>> {
 /// T_im, p_em, T_em and omega_tc.
 const LOCAL_STATES: &[(RealRow, usize)] = &[
     (
-        (
-            "T_af",
-            "K",
-            Some("degC"),
-            0.0,
-            T_MAX,
-            300.0,
-            "Air filter volume temperature T_af (state)",
-        ),
+        RealRow::new("T_af", "K")
+            .display_unit("degC")
+            .range(0.0, T_MAX)
+            .nominal(300.0)
+            .description("Air filter volume temperature T_af (state)"),
         T_AF,
     ),
     (
-        (
-            "T_c",
-            "K",
-            Some("degC"),
-            0.0,
-            T_MAX,
-            300.0,
-            "Compressor outlet volume temperature T_c (state)",
-        ),
+        RealRow::new("T_c", "K")
+            .display_unit("degC")
+            .range(0.0, T_MAX)
+            .nominal(300.0)
+            .description("Compressor outlet volume temperature T_c (state)"),
         T_C,
     ),
     (
-        (
-            "T_ic",
-            "K",
-            Some("degC"),
-            0.0,
-            T_MAX,
-            300.0,
-            "Intercooler outlet volume temperature T_ic (state)",
-        ),
+        RealRow::new("T_ic", "K")
+            .display_unit("degC")
+            .range(0.0, T_MAX)
+            .nominal(300.0)
+            .description("Intercooler outlet volume temperature T_ic (state)"),
         T_IC,
     ),
     (
-        (
-            "p_es",
-            "Pa",
-            Some("kPa"),
-            0.0,
-            P_MAX,
-            1e5,
-            "Exhaust system pressure p_es (state)",
-        ),
+        RealRow::new("p_es", "Pa")
+            .display_unit("kPa")
+            .range(0.0, P_MAX)
+            .nominal(1e5)
+            .description("Exhaust system pressure p_es (state)"),
         P_ES,
     ),
     (
-        (
-            "T_es",
-            "K",
-            Some("degC"),
-            0.0,
-            T_MAX,
-            1000.0,
-            "Exhaust system temperature T_es (state)",
-        ),
+        RealRow::new("T_es", "K")
+            .display_unit("degC")
+            .range(0.0, T_MAX)
+            .nominal(1000.0)
+            .description("Exhaust system temperature T_es (state)"),
         T_ES,
     ),
     (
-        (
-            "z1_wg",
-            "%",
-            None,
-            -1e3,
-            1e3,
-            10.0,
-            "First lag of the actuator position dynamics z1 (state, eq. 6)",
-        ),
+        RealRow::new("z1_wg", "%")
+            .range(-1e3, 1e3)
+            .nominal(10.0)
+            .description("First lag of the actuator position dynamics z1 (state, eq. 6)"),
         Z1,
     ),
     (
-        (
-            "z2_wg",
-            "%",
-            None,
-            -1e3,
-            1e3,
-            10.0,
-            "Second lag of the actuator position dynamics z2 (state, eq. 6)",
-        ),
+        RealRow::new("z2_wg", "%")
+            .range(-1e3, 1e3)
+            .nominal(10.0)
+            .description("Second lag of the actuator position dynamics z2 (state, eq. 6)"),
         Z2,
     ),
 ];
@@ -505,7 +424,7 @@ const LOCAL_STATES: &[(RealRow, usize)] = &[
 fn state_index(b: Binding) -> Option<usize> {
     match b {
         Binding::State(i) => Some(i),
-        Binding::Output(i) => STATE_NAMES.iter().position(|&n| n == OUTPUTS[i].0 .0),
+        Binding::Output(i) => STATE_NAMES.iter().position(|&n| n == OUTPUTS[i].0.name),
         _ => None,
     }
 }
@@ -588,7 +507,7 @@ fn derivative_inputs(i: usize) -> &'static [&'static str] {
 /// of `position_dynamics`).
 fn output_knowns(i: usize) -> (&'static [usize], &'static [&'static str]) {
     const X_WG: &[usize] = &[P_AF, P_C, Z1, Z2];
-    match OUTPUTS[i].0 .0 {
+    match OUTPUTS[i].0.name {
         "p_ac" => (&[P_C], &[]),
         "x_wg" => (X_WG, &["u_wg", "speed"]),
         "p_wg" => (&[P_AF, P_C], &["u_wg"]),
@@ -653,7 +572,7 @@ fn non_finite_output(o: &Outputs) -> Option<&'static str> {
     OUTPUTS
         .iter()
         .find(|(_, get)| !get(o).is_finite())
-        .map(|(row, _)| row.0)
+        .map(|(row, _)| row.name)
 }
 
 /// A parameter the user set explicitly (index into [`REALS`] or [`SWITCHES`]).
@@ -785,7 +704,13 @@ impl WastegateEngine {
     fn report_outputs(&mut self, log: &mut dyn Log) {
         let mut now = 0u32;
         for (i, (row, get)) in OUTPUTS.iter().enumerate() {
-            let (name, unit, _, min, max, ..) = *row;
+            let RealRow {
+                name,
+                unit,
+                min,
+                max,
+                ..
+            } = *row;
             let v = get(&self.outputs);
             if v < min || v > max {
                 now |= 1 << i;
@@ -1185,7 +1110,13 @@ impl Model for WastegateEngine {
         let mut u = [0.0; 3];
         r.f64s_into(&mut u)?;
         for ((row, var), v) in INPUTS.iter().zip(u) {
-            let (name, unit, _, min, max, ..) = *row;
+            let RealRow {
+                name,
+                unit,
+                min,
+                max,
+                ..
+            } = *row;
             if !(min..=max).contains(&v) {
                 return Err(ModelError::CorruptState(format!(
                     "input {name} = {v} {unit} outside [{min}, {max}]"
@@ -1506,7 +1437,7 @@ mod tests {
                             assert!(
                                 declared(Binding::Output(i)).contains(&what),
                                 "{} depends on {what}",
-                                row.0
+                                row.name
                             );
                         }
                     }

@@ -119,23 +119,71 @@ pub struct Variable<B> {
     pub binding: B,
 }
 
-/// The attributes of a Real variable that a model's table row gives: name, unit,
-/// display unit, min, max, nominal, description.
-pub type RealRow = (
-    &'static str,
-    &'static str,
-    Option<&'static str>,
-    f64,
-    f64,
-    f64,
-    &'static str,
-);
+/// The attributes of a Real variable that a model's table row gives, by name:
+/// `RealRow::new("p_ac", "Pa").display_unit("kPa").range(0.0, 2e6).nominal(1e5)
+/// .description("Boost pressure")`. Without `range` a Real is unbounded; without
+/// `nominal` its nominal is 1.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RealRow {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub display_unit: Option<&'static str>,
+    pub min: f64,
+    pub max: f64,
+    pub nominal: f64,
+    pub description: &'static str,
+}
+
+impl RealRow {
+    /// A row for variable `name` in `unit`.
+    pub const fn new(name: &'static str, unit: &'static str) -> RealRow {
+        RealRow {
+            name,
+            unit,
+            display_unit: None,
+            min: f64::NEG_INFINITY,
+            max: f64::INFINITY,
+            nominal: 1.0,
+            description: "",
+        }
+    }
+    /// The unit users read it in (one of `unit`'s display units).
+    pub const fn display_unit(self, display_unit: &'static str) -> RealRow {
+        RealRow {
+            display_unit: Some(display_unit),
+            ..self
+        }
+    }
+    /// The valid range [min, max].
+    pub const fn range(self, min: f64, max: f64) -> RealRow {
+        RealRow { min, max, ..self }
+    }
+    /// The typical magnitude.
+    pub const fn nominal(self, nominal: f64) -> RealRow {
+        RealRow { nominal, ..self }
+    }
+    /// What it is.
+    pub const fn description(self, description: &'static str) -> RealRow {
+        RealRow {
+            description,
+            ..self
+        }
+    }
+}
 
 impl<B> Variable<B> {
     /// A Real variable with the causality's default variability and initial; the
     /// value reference is assigned when the table is numbered (vr = index).
     pub fn real(row: RealRow, causality: Causality, start: Option<f64>, binding: B) -> Self {
-        let (name, unit, display_unit, min, max, nominal, description) = row;
+        let RealRow {
+            name,
+            unit,
+            display_unit,
+            min,
+            max,
+            nominal,
+            description,
+        } = row;
         let (variability, initial) = causality.default_variability();
         Variable {
             vr: 0,

@@ -7,8 +7,8 @@
 use crate::schedule::{Ramp, Signal};
 use fmi_layer::units;
 use fmi_layer::{
-    Capabilities, Causality, Initial, Kind, Log, Model, ModelError, ModelInfo, Reader, StepError,
-    UnitDefinition, Variability, Variable, Writer,
+    Capabilities, Causality, Initial, Kind, Log, Model, ModelError, ModelInfo, Reader, RealRow,
+    StepError, UnitDefinition, Variability, Variable, Writer,
 };
 use std::path::Path;
 
@@ -154,15 +154,15 @@ fn description(sig: Sig, part: Part) -> &'static str {
 fn build_table() -> Vec<Variable<Binding>> {
     let mut rows = Vec::new();
     for s in &SIGNALS {
-        let row = (
-            s.name,
-            s.unit,
-            s.display_unit,
-            s.range.0,
-            s.range.1,
-            s.nominal,
-            description(s.sig, Part::Output),
-        );
+        let row = RealRow {
+            name: s.name,
+            unit: s.unit,
+            display_unit: s.display_unit,
+            min: s.range.0,
+            max: s.range.1,
+            nominal: s.nominal,
+            description: description(s.sig, Part::Output),
+        };
         rows.push(Variable::real(
             row,
             Causality::Output,
@@ -174,27 +174,27 @@ fn build_table() -> Vec<Variable<Binding>> {
         let p = Causality::Parameter;
         let (sig, r) = (s.sig, s.default);
         let value_row = |part, start| {
-            let row = (
-                name(sig, part),
-                s.unit,
-                s.display_unit,
-                s.range.0,
-                s.range.1,
-                s.nominal,
-                description(sig, part),
-            );
+            let row = RealRow {
+                name: name(sig, part),
+                unit: s.unit,
+                display_unit: s.display_unit,
+                min: s.range.0,
+                max: s.range.1,
+                nominal: s.nominal,
+                description: description(sig, part),
+            };
             Variable::real(row, p, Some(start), (sig, part))
         };
         let time_row = |part, start| {
-            let row = (
-                name(sig, part),
-                "s",
-                None,
-                0.0,
-                T_MAX,
-                1.0,
-                description(sig, part),
-            );
+            let row = RealRow {
+                name: name(sig, part),
+                unit: "s",
+                display_unit: None,
+                min: 0.0,
+                max: T_MAX,
+                nominal: 1.0,
+                description: description(sig, part),
+            };
             Variable::real(row, p, Some(start), (sig, part))
         };
         rows.push(value_row(Part::Start, r.start));
