@@ -80,117 +80,162 @@ const INPUTS: &[(RealRow, InputVar)] = &[
     (RealRow::new("speed", "rpm").range(SPEED_RANGE.0, SPEED_RANGE.1).nominal(3000.0).description("Engine speed (prescribed). Validated 1500-6000 rpm (a warning outside); clamped to [500, 7000] rpm"), InputVar::Speed),
 ];
 
+/// An output: its table row, how it is read from the plant's [`Outputs`], and the
+/// knowns it depends on directly (FMI `<Outputs>` dependencies; Model Exchange: the
+/// outputs follow the states and inputs at once; conservative for both settings of
+/// `position_dynamics`).
+struct Output {
+    row: RealRow,
+    get: OutputFn,
+    /// The states (by index) it depends on directly.
+    states: &'static [usize],
+    /// The inputs it depends on directly.
+    inputs: &'static [InputVar],
+}
+
+/// The states the wastegate position depends on (the actuator lags and the pressures
+/// across the actuator).
+const X_WG: &[usize] = &[P_AF, P_C, Z1, Z2];
+
 /// The outputs (docs/model.md §3).
-const OUTPUTS: &[(RealRow, OutputFn)] = &[
-    (
-        RealRow::new("p_ac", "Pa")
+const OUTPUTS: &[Output] = &[
+    Output {
+        row: RealRow::new("p_ac", "Pa")
             .display_unit("kPa")
             .range(0.0, P_MAX)
             .nominal(1e5)
             .description(
                 "Boost pressure after the compressor p_ac = p_c (the controlled variable)",
             ),
-        |o| o.p_ac,
-    ),
-    (
-        RealRow::new("x_wg", "%")
+        get: |o| o.p_ac,
+        states: &[P_C],
+        inputs: &[],
+    },
+    Output {
+        row: RealRow::new("x_wg", "%")
             .range(0.0, 100.0)
             .nominal(10.0)
             .description("Wastegate position x_wg (0 = closed, 100 = fully open)"),
-        |o| o.x_wg,
-    ),
-    (
-        RealRow::new("p_wg", "Pa")
+        get: |o| o.x_wg,
+        states: X_WG,
+        inputs: &[InputVar::UWg, InputVar::Speed],
+    },
+    Output {
+        row: RealRow::new("p_wg", "Pa")
             .display_unit("kPa")
             .range(0.0, P_MAX)
             .nominal(1e5)
             .description("Wastegate actuator pressure p_wg (paper eq. 4)"),
-        |o| o.p_wg,
-    ),
-    (
-        RealRow::new("p_bc", "Pa")
+        get: |o| o.p_wg,
+        states: &[P_AF, P_C],
+        inputs: &[InputVar::UWg],
+    },
+    Output {
+        row: RealRow::new("p_bc", "Pa")
             .display_unit("kPa")
             .range(0.0, P_MAX)
             .nominal(1e5)
             .description("Pressure before the compressor p_bc = p_af"),
-        |o| o.p_bc,
-    ),
-    (
-        RealRow::new("p_ic", "Pa")
+        get: |o| o.p_bc,
+        states: &[P_AF],
+        inputs: &[],
+    },
+    Output {
+        row: RealRow::new("p_ic", "Pa")
             .display_unit("kPa")
             .range(0.0, P_MAX)
             .nominal(1e5)
             .description("Pressure after the intercooler, before the throttle p_ic"),
-        |o| o.p_ic,
-    ),
-    (
-        RealRow::new("p_im", "Pa")
+        get: |o| o.p_ic,
+        states: &[P_IC],
+        inputs: &[],
+    },
+    Output {
+        row: RealRow::new("p_im", "Pa")
             .display_unit("kPa")
             .range(0.0, P_MAX)
             .nominal(1e5)
             .description("Intake manifold pressure p_im"),
-        |o| o.p_im,
-    ),
-    (
-        RealRow::new("T_im", "K")
+        get: |o| o.p_im,
+        states: &[P_IM],
+        inputs: &[],
+    },
+    Output {
+        row: RealRow::new("T_im", "K")
             .display_unit("degC")
             .range(0.0, T_MAX)
             .nominal(300.0)
             .description("Intake manifold temperature T_im"),
-        |o| o.t_im,
-    ),
-    (
-        RealRow::new("p_em", "Pa")
+        get: |o| o.t_im,
+        states: &[T_IM],
+        inputs: &[],
+    },
+    Output {
+        row: RealRow::new("p_em", "Pa")
             .display_unit("kPa")
             .range(0.0, P_MAX)
             .nominal(1e5)
             .description("Exhaust manifold pressure p_em"),
-        |o| o.p_em,
-    ),
-    (
-        RealRow::new("T_em", "K")
+        get: |o| o.p_em,
+        states: &[P_EM],
+        inputs: &[],
+    },
+    Output {
+        row: RealRow::new("T_em", "K")
             .display_unit("degC")
             .range(0.0, T_MAX)
             .nominal(1000.0)
             .description("Exhaust manifold temperature T_em"),
-        |o| o.t_em,
-    ),
-    (
-        RealRow::new("omega_tc", "rad/s")
+        get: |o| o.t_em,
+        states: &[T_EM],
+        inputs: &[],
+    },
+    Output {
+        row: RealRow::new("omega_tc", "rad/s")
             .display_unit("rpm")
             .range(0.0, 1e5)
             .nominal(1e4)
             .description("Turbocharger shaft speed omega_tc"),
-        |o| o.omega_tc,
-    ),
-    (
-        RealRow::new("W_af", "kg/s")
+        get: |o| o.omega_tc,
+        states: &[OMEGA_TC],
+        inputs: &[],
+    },
+    Output {
+        row: RealRow::new("W_af", "kg/s")
             .range(-10.0, 10.0)
             .nominal(0.1)
             .description("Air mass flow through the air filter W_af"),
-        |o| o.w_af,
-    ),
-    (
-        RealRow::new("W_c", "kg/s")
+        get: |o| o.w_af,
+        states: &[P_AF, T_AF],
+        inputs: &[],
+    },
+    Output {
+        row: RealRow::new("W_c", "kg/s")
             .range(-10.0, 10.0)
             .nominal(0.1)
             .description("Compressor mass flow W_c"),
-        |o| o.w_c,
-    ),
-    (
-        RealRow::new("W_wg", "kg/s")
+        get: |o| o.w_c,
+        states: &[P_AF, T_AF, P_C, OMEGA_TC],
+        inputs: &[],
+    },
+    Output {
+        row: RealRow::new("W_wg", "kg/s")
             .range(-10.0, 10.0)
             .nominal(0.01)
             .description("Wastegate mass flow W_wg"),
-        |o| o.w_wg,
-    ),
-    (
-        RealRow::new("Tq_e", "N.m")
+        get: |o| o.w_wg,
+        states: &[P_AF, P_C, Z1, Z2, P_EM, T_EM, P_ES, T_ES],
+        inputs: &[InputVar::UWg, InputVar::Speed],
+    },
+    Output {
+        row: RealRow::new("Tq_e", "N.m")
             .range(-1e4, 1e4)
             .nominal(200.0)
             .description("Engine torque Tq_e"),
-        |o| o.tq_e,
-    ),
+        get: |o| o.tq_e,
+        states: &[P_IM, T_IM, P_EM],
+        inputs: &[InputVar::Speed],
+    },
 ];
 
 /// The units of the table.
@@ -280,7 +325,7 @@ fn build_table(defaults: &Parameters) -> Vec<Variable<Binding>> {
             Binding::Input(var),
         ));
     }
-    for (i, &(row, _)) in OUTPUTS.iter().enumerate() {
+    for (i, &Output { row, .. }) in OUTPUTS.iter().enumerate() {
         rows.push(Variable::real(
             row,
             Causality::Output,
@@ -424,7 +469,7 @@ const LOCAL_STATES: &[(RealRow, usize)] = &[
 fn state_index(b: Binding) -> Option<usize> {
     match b {
         Binding::State(i) => Some(i),
-        Binding::Output(i) => STATE_NAMES.iter().position(|&n| n == OUTPUTS[i].0.name),
+        Binding::Output(i) => STATE_NAMES.iter().position(|&n| n == OUTPUTS[i].row.name),
         _ => None,
     }
 }
@@ -493,47 +538,22 @@ static MODEL_EXCHANGE: ModelExchangeInfo = ModelExchangeInfo {
 /// The inputs each state derivative depends on directly (by state index), beyond
 /// the states of the solver's sparsity pattern. Conservative for both settings of
 /// `position_dynamics` (off: x_wg = x_s follows u_wg and the speed at once).
-fn derivative_inputs(i: usize) -> &'static [&'static str] {
+fn derivative_inputs(i: usize) -> &'static [InputVar] {
+    use InputVar::{Speed, Throttle, UWg};
     match i {
-        P_IC | T_IC => &["throttle"],
-        P_IM | T_IM => &["throttle", "speed"],
-        P_EM | T_EM | P_ES | T_ES | Z1 => &["u_wg", "speed"],
+        P_IC | T_IC => &[Throttle],
+        P_IM | T_IM => &[Throttle, Speed],
+        P_EM | T_EM | P_ES | T_ES | Z1 => &[UWg, Speed],
         _ => &[],
     }
 }
 
-/// The states (by index) and inputs each output depends on directly (Model Exchange:
-/// the outputs follow the states and inputs at once; conservative for both settings
-/// of `position_dynamics`).
-fn output_knowns(i: usize) -> (&'static [usize], &'static [&'static str]) {
-    const X_WG: &[usize] = &[P_AF, P_C, Z1, Z2];
-    match OUTPUTS[i].0.name {
-        "p_ac" => (&[P_C], &[]),
-        "x_wg" => (X_WG, &["u_wg", "speed"]),
-        "p_wg" => (&[P_AF, P_C], &["u_wg"]),
-        "p_bc" => (&[P_AF], &[]),
-        "p_ic" => (&[P_IC], &[]),
-        "p_im" => (&[P_IM], &[]),
-        "T_im" => (&[T_IM], &[]),
-        "p_em" => (&[P_EM], &[]),
-        "T_em" => (&[T_EM], &[]),
-        "omega_tc" => (&[OMEGA_TC], &[]),
-        "W_af" => (&[P_AF, T_AF], &[]),
-        "W_c" => (&[P_AF, T_AF, P_C, OMEGA_TC], &[]),
-        "W_wg" => (
-            &[P_AF, P_C, Z1, Z2, P_EM, T_EM, P_ES, T_ES],
-            &["u_wg", "speed"],
-        ),
-        "Tq_e" => (&[P_IM, T_IM, P_EM], &["speed"]),
-        // every state and input: a new output is never under-declared
-        _ => (
-            &[
-                P_AF, T_AF, P_C, T_C, P_IC, T_IC, P_IM, T_IM, P_EM, T_EM, P_ES, T_ES, OMEGA_TC, Z1,
-                Z2,
-            ],
-            &["u_wg", "throttle", "speed"],
-        ),
-    }
+/// The table name of input `v`.
+fn input_name(v: &InputVar) -> &'static str {
+    INPUTS
+        .iter()
+        .find(|(_, var)| var == v)
+        .map_or("?", |(row, _)| row.name)
 }
 
 /// The engine model behind the FMI layer.
@@ -571,8 +591,8 @@ pub struct WastegateEngine {
 fn non_finite_output(o: &Outputs) -> Option<&'static str> {
     OUTPUTS
         .iter()
-        .find(|(_, get)| !get(o).is_finite())
-        .map(|(row, _)| row.name)
+        .find(|out| !(out.get)(o).is_finite())
+        .map(|out| out.row.name)
 }
 
 /// A parameter the user set explicitly (index into [`REALS`] or [`SWITCHES`]).
@@ -703,7 +723,7 @@ impl WastegateEngine {
     /// excursion; the value is still returned as computed).
     fn report_outputs(&mut self, log: &mut dyn Log) {
         let mut now = 0u32;
-        for (i, (row, get)) in OUTPUTS.iter().enumerate() {
+        for (i, Output { row, get, .. }) in OUTPUTS.iter().enumerate() {
             let RealRow {
                 name,
                 unit,
@@ -791,12 +811,12 @@ impl Model for WastegateEngine {
     fn dependencies(b: Binding) -> Option<Vec<&'static str>> {
         match b {
             Binding::Output(i) => {
-                let (states, inputs) = output_knowns(i);
+                let o = &OUTPUTS[i];
                 Some(
-                    states
+                    o.states
                         .iter()
                         .map(|&j| STATE_NAMES[j])
-                        .chain(inputs.iter().copied())
+                        .chain(o.inputs.iter().map(input_name))
                         .collect(),
                 )
             }
@@ -805,7 +825,11 @@ impl Model for WastegateEngine {
                 let states = (0..N_STATES)
                     .filter(|&j| pattern[i][j])
                     .map(|j| STATE_NAMES[j]);
-                Some(states.chain(derivative_inputs(i).iter().copied()).collect())
+                Some(
+                    states
+                        .chain(derivative_inputs(i).iter().map(input_name))
+                        .collect(),
+                )
             }
             _ => None,
         }
@@ -861,7 +885,7 @@ impl Model for WastegateEngine {
     fn get_real(&self, b: Binding) -> f64 {
         match b {
             Binding::Input(var) => Self::input(&self.inputs, var),
-            Binding::Output(i) => (OUTPUTS[i].1)(&self.outputs),
+            Binding::Output(i) => (OUTPUTS[i].get)(&self.outputs),
             Binding::State(i) => self.plant.as_ref().map_or(f64::NAN, |p| p.state()[i]),
             Binding::Derivative(i) => self.plant.as_ref().map_or(f64::NAN, |p| {
                 rhs::derivatives(p.params(), &self.inputs, p.state()).0[i]
@@ -968,7 +992,7 @@ impl Model for WastegateEngine {
         for (o, &u) in out.iter_mut().zip(unknowns) {
             *o = match u {
                 Binding::Derivative(i) => df[i],
-                Binding::Output(i) => (OUTPUTS[i].1)(&dy),
+                Binding::Output(i) => (OUTPUTS[i].get)(&dy),
                 Binding::State(i) => v[i],
                 _ => return Err(ModelError::not_a(u, "an output, a state or a derivative")),
             };
@@ -1293,7 +1317,7 @@ mod tests {
         let unknowns = |f: &State, o: &Outputs| -> Vec<f64> {
             f.iter()
                 .copied()
-                .chain(OUTPUTS.iter().map(|(_, g)| g(o)))
+                .chain(OUTPUTS.iter().map(|out| (out.get)(o)))
                 .collect()
         };
         let (mut points, mut smooth, mut kinks, mut worst) = (0, 0, 0, 0.0_f64);
@@ -1432,7 +1456,7 @@ mod tests {
                             );
                         }
                     }
-                    for (i, (row, get)) in OUTPUTS.iter().enumerate() {
+                    for (i, Output { row, get, .. }) in OUTPUTS.iter().enumerate() {
                         if get(&o) != get(&o0) {
                             assert!(
                                 declared(Binding::Output(i)).contains(&what),
