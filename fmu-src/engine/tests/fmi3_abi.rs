@@ -366,6 +366,26 @@ fn instantiate_refuses_what_is_not_provided() {
     );
     assert!(cs(0, 0, c"{wrong}", Some(log_cb())).is_null(), "token");
     assert!(cs(0, 0, &token, None).is_null(), "no logMessage");
+    // SAFETY: valid strings and callback.
+    let unnamed = unsafe {
+        fmi3InstantiateCoSimulation(
+            c"".as_ptr(),
+            token.as_ptr(),
+            null(),
+            0,
+            0,
+            0,
+            0,
+            null(),
+            0,
+            env,
+            Some(log_cb()),
+            null(),
+        )
+    };
+    assert!(unnamed.is_null());
+    let last = log.0.lock().unwrap().last().unwrap().1.clone();
+    assert_eq!(last, "fmi3Instantiate: instanceName is empty");
     let se = unsafe {
         fmi3InstantiateScheduledExecution(
             name.as_ptr(),

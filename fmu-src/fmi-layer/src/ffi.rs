@@ -323,18 +323,15 @@ unsafe fn instantiate<M: Model>(
             env: cb.component_environment,
         };
         // SAFETY: string contract of this function.
-        let name = unsafe { string(instance_name, "instanceName") };
-        let display_name = name.clone().unwrap_or_default();
-        let mut logger = Logger::new(sink, &display_name, logging_on != 0);
+        let Some(mut logger) =
+            (unsafe { instance_logger(sink, instance_name, logging_on != 0, false) })
+        else {
+            return std::ptr::null_mut();
+        };
         let fail = |logger: &mut Logger, msg: String| {
             logger.log(Status::Error, &format!("fmi2Instantiate: {msg}"));
             std::ptr::null_mut()
         };
-        match name {
-            Ok(n) if !n.is_empty() => {}
-            Ok(_) => return fail(&mut logger, "instanceName is empty".into()),
-            Err(e) => return fail(&mut logger, e),
-        }
         let prepare = if fmu_type == Fmi2Type::CoSimulation as c_int {
             None
         } else if fmu_type == Fmi2Type::ModelExchange as c_int && me.is_some() {
@@ -374,6 +371,30 @@ unsafe fn instantiate<M: Model>(
         }
     }));
     result.unwrap_or(std::ptr::null_mut())
+}
+
+/// The logger of a new instance (`fmi3`: an FMI 3.0 one), after checking its name:
+/// `None` (after logging) for a NULL, non-UTF-8 or empty instance name.
+///
+/// # Safety
+/// `instance_name` NULL or NUL-terminated.
+unsafe fn instance_logger(
+    sink: Sink,
+    instance_name: Fmi2String,
+    logging_on: bool,
+    fmi3: bool,
+) -> Option<Logger> {
+    // SAFETY: contract of this function.
+    let name = unsafe { string(instance_name, "instanceName") };
+    let mut logger = Logger::new(sink, name.as_deref().unwrap_or_default(), logging_on);
+    logger.fmi3 = fmi3;
+    let problem = match name {
+        Ok(n) if !n.is_empty() => return Some(logger),
+        Ok(_) => "instanceName is empty".to_string(),
+        Err(e) => e,
+    };
+    logger.log(Status::Error, &format!("fmi2Instantiate: {problem}"));
+    None
 }
 
 /// The common part of every Instantiate (FMI 2 and 3) once the logger exists: the GUID
@@ -1178,15 +1199,15 @@ pub unsafe fn fmi2_new_discrete_states<M: ModelExchange>(
     }
 }
 
-/// `fmi2CompletedIntegratorStep`.
+/// `fmi2CompletedIntegratorStep` / `fmi3CompletedIntegratorStep`: the out-arguments
+/// are `B` (FMI 2: `c_int`, FMI 3: C `bool`).
 ///
 /// # Safety
 /// `enter_event_mode` and `terminate` NULL or writable.
-pub unsafe fn fmi2_completed_integrator_step<M: ModelExchange>(
+pub unsafe fn completed_integrator_step<M: ModelExchange, B: From<bool>>(
     c: Fmi2Component,
-    _no_set_prior: Fmi2Boolean,
-    enter_event_mode: *mut Fmi2Boolean,
-    terminate: *mut Fmi2Boolean,
+    enter_event_mode: *mut B,
+    terminate: *mut B,
 ) -> Status {
     const F: &str = "fmi2CompletedIntegratorStep";
     // SAFETY: contracts of this function.
@@ -1229,7 +1250,7 @@ macro_rules! export_fmi2 {
                 fmi2NewDiscreteStates(c: Fmi2Component, info: *mut f::Fmi2EventInfo) -> Status = f::fmi2_new_discrete_states::<M>(c, info);
                 fmi2EnterContinuousTimeMode(c: Fmi2Component) -> Status = f::fmi2_enter_continuous_time_mode::<M>(c);
                 fmi2CompletedIntegratorStep(c: Fmi2Component, no_prior: Fmi2Boolean, enter_event_mode: *mut Fmi2Boolean, terminate: *mut Fmi2Boolean) -> Status =
-                    f::fmi2_completed_integrator_step::<M>(c, no_prior, enter_event_mode, terminate);
+                    f::completed_integrator_step::<M, Fmi2Boolean>(c, enter_event_mode, terminate);
                 fmi2GetDerivatives(c: Fmi2Component, v: *mut Fmi2Real, n: usize) -> Status = f::fmi2_get_derivatives::<M>(c, v, n);
                 fmi2GetEventIndicators(c: Fmi2Component, v: *mut Fmi2Real, n: usize) -> Status = f::fmi2_get_event_indicators::<M>(c, v, n);
                 fmi2GetContinuousStates(c: Fmi2Component, v: *mut Fmi2Real, n: usize) -> Status = f::fmi2_get_continuous_states::<M>(c, v, n);

@@ -38,20 +38,17 @@ unsafe fn instantiate3<M: Model>(
         let Some(callback) = log_message else {
             return std::ptr::null_mut();
         };
+        let sink = Sink::C3 { callback, env };
         // SAFETY: string contract of this function.
-        let name = unsafe { string(instance_name, "instanceName") };
-        let display_name = name.clone().unwrap_or_default();
-        let mut logger = Logger::new(Sink::C3 { callback, env }, &display_name, logging_on != 0);
-        logger.fmi3 = true;
+        let Some(mut logger) =
+            (unsafe { instance_logger(sink, instance_name, logging_on != 0, true) })
+        else {
+            return std::ptr::null_mut();
+        };
         let fail = |logger: &mut Logger, msg: String| {
             logger.log(Status::Error, &format!("{function}: {msg}"));
             std::ptr::null_mut()
         };
-        match name {
-            Ok(n) if !n.is_empty() => {}
-            Ok(_) => return fail(&mut logger, "instanceName is empty".into()),
-            Err(e) => return fail(&mut logger, e),
-        }
         if let Some(why) = refusal {
             return fail(&mut logger, why);
         }
@@ -333,14 +330,22 @@ pub unsafe fn fmi3_do_step<M: Model>(
     }
 }
 
-/// `fmi3GetDirectionalDerivative`: as FMI 2's, with `nSeed` = `nKnowns` and
-/// `nSensitivity` = `nUnknowns` checked.
+/// An [`Instance`] method that computes derivatives: directional
+/// (`fmi3GetDirectionalDerivative`) or adjoint (`fmi3GetAdjointDerivative`).
+pub type Derivatives<M> = fn(&mut Instance<M>, &[u32], &[u32], &[f64], &mut [f64]) -> Status;
+
+/// `fmi3GetDirectionalDerivative` (`compute` = [`Instance::get_directional_derivative`])
+/// and `fmi3GetAdjointDerivative` ([`Instance::get_adjoint_derivative`]): the arrays
+/// with their lengths, which `compute` checks (directional: `nSeed` = `nKnowns`,
+/// `nSensitivity` = `nUnknowns`; adjoint: the other way round).
 ///
 /// # Safety
 /// Arrays NULL or of their stated lengths.
 #[allow(clippy::too_many_arguments)]
-pub unsafe fn fmi3_get_directional_derivative<M: Model>(
+pub unsafe fn fmi3_derivatives<M: Model>(
     c: Fmi2Component,
+    function: &'static str,
+    compute: Derivatives<M>,
     unknowns: *const Fmi2ValueReference,
     n_unknowns: usize,
     knowns: *const Fmi2ValueReference,
@@ -350,81 +355,18 @@ pub unsafe fn fmi3_get_directional_derivative<M: Model>(
     sensitivity: *mut f64,
     n_sensitivity: usize,
 ) -> Status {
-    const F: &str = "fmi3GetDirectionalDerivative";
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, F, |inst| {
-            if n_seed != n_knowns || n_sensitivity != n_unknowns {
-                return inst.fail(F, "nSeed must be nKnowns and nSensitivity nUnknowns");
-            }
+        with::<M>(c, function, |inst| {
             match (
                 slice(unknowns, n_unknowns),
                 slice(knowns, n_knowns),
                 slice(seed, n_seed),
                 slice_mut(sensitivity, n_sensitivity),
             ) {
-                (Some(u), Some(k), Some(s), Some(o)) => inst.get_directional_derivative(u, k, s, o),
-                _ => inst.fail(F, "an array argument is NULL"),
+                (Some(u), Some(k), Some(s), Some(o)) => compute(inst, u, k, s, o),
+                _ => inst.fail(function, "an array argument is NULL"),
             }
-        })
-    }
-}
-
-/// `fmi3GetAdjointDerivative`: `sensitivity = Jᵀ · seed` with `nSeed` = `nUnknowns`
-/// and `nSensitivity` = `nKnowns`.
-///
-/// # Safety
-/// Arrays NULL or of their stated lengths.
-#[allow(clippy::too_many_arguments)]
-pub unsafe fn fmi3_get_adjoint_derivative<M: Model>(
-    c: Fmi2Component,
-    unknowns: *const Fmi2ValueReference,
-    n_unknowns: usize,
-    knowns: *const Fmi2ValueReference,
-    n_knowns: usize,
-    seed: *const f64,
-    n_seed: usize,
-    sensitivity: *mut f64,
-    n_sensitivity: usize,
-) -> Status {
-    const F: &str = "fmi3GetAdjointDerivative";
-    // SAFETY: contracts of this function.
-    unsafe {
-        with::<M>(c, F, |inst| {
-            match (
-                slice(unknowns, n_unknowns),
-                slice(knowns, n_knowns),
-                slice(seed, n_seed),
-                slice_mut(sensitivity, n_sensitivity),
-            ) {
-                (Some(u), Some(k), Some(s), Some(o)) => inst.get_adjoint_derivative(u, k, s, o),
-                _ => inst.fail(F, "an array argument is NULL"),
-            }
-        })
-    }
-}
-
-/// `fmi3CompletedIntegratorStep` (C `bool` out-arguments).
-///
-/// # Safety
-/// The out-pointers NULL or writable.
-pub unsafe fn fmi3_completed_integrator_step<M: ModelExchange>(
-    c: Fmi2Component,
-    _no_prior: Fmi3Boolean,
-    enter_event_mode: *mut Fmi3BooleanOut,
-    terminate: *mut Fmi3BooleanOut,
-) -> Status {
-    const F: &str = "fmi3CompletedIntegratorStep";
-    // SAFETY: contracts of this function.
-    unsafe {
-        with::<M>(c, F, |inst| {
-            if enter_event_mode.is_null() || terminate.is_null() {
-                return inst.fail(F, "enterEventMode or terminateSimulation is NULL");
-            }
-            let (s, e, t) = inst.completed_integrator_step();
-            *enter_event_mode = e;
-            *terminate = t;
-            s
         })
     }
 }
@@ -570,7 +512,7 @@ macro_rules! export_fmi3 {
                     f3::fmi3_update_discrete_states::<M>(c, a, b, d, e, g, t);
                 fmi3EnterContinuousTimeMode(c: Fmi2Component) -> Status = f::fmi2_enter_continuous_time_mode::<M>(c);
                 fmi3CompletedIntegratorStep(c: Fmi2Component, p: Fmi3Boolean, e: *mut bool, t: *mut bool) -> Status =
-                    f3::fmi3_completed_integrator_step::<M>(c, p, e, t);
+                    f::completed_integrator_step::<M, bool>(c, e, t);
                 fmi3SetTime(c: Fmi2Component, t: f64) -> Status = f::fmi2_set_time::<M>(c, t);
                 fmi3SetContinuousStates(c: Fmi2Component, x: *const f64, n: usize) -> Status = f::fmi2_set_continuous_states::<M>(c, x, n);
                 fmi3GetContinuousStateDerivatives(c: Fmi2Component, x: *mut f64, n: usize) -> Status = f::fmi2_get_derivatives::<M>(c, x, n);
@@ -655,9 +597,11 @@ macro_rules! export_fmi3 {
                 fmi3SerializeFMUState(c: Fmi2Component, s: Fmi2FmuState, b: *mut Fmi2Byte, size: usize) -> Status = f::fmi2_serialize_fmu_state::<M>(c, s, b, size);
                 fmi3DeserializeFMUState(c: Fmi2Component, b: *const Fmi2Byte, size: usize, s: *mut Fmi2FmuState) -> Status = f::fmi2_de_serialize_fmu_state::<M>(c, b, size, s);
                 fmi3GetDirectionalDerivative(c: Fmi2Component, u: *const Fmi2ValueReference, nu: usize, k: *const Fmi2ValueReference, nk: usize,
-                    seed: *const f64, ns: usize, out: *mut f64, no: usize) -> Status = f3::fmi3_get_directional_derivative::<M>(c, u, nu, k, nk, seed, ns, out, no);
+                    seed: *const f64, ns: usize, out: *mut f64, no: usize) -> Status = f3::fmi3_derivatives::<M>(c, "fmi3GetDirectionalDerivative",
+                    $crate::instance::Instance::get_directional_derivative, u, nu, k, nk, seed, ns, out, no);
                 fmi3GetAdjointDerivative(c: Fmi2Component, u: *const Fmi2ValueReference, nu: usize, k: *const Fmi2ValueReference, nk: usize,
-                    seed: *const f64, ns: usize, out: *mut f64, no: usize) -> Status = f3::fmi3_get_adjoint_derivative::<M>(c, u, nu, k, nk, seed, ns, out, no);
+                    seed: *const f64, ns: usize, out: *mut f64, no: usize) -> Status = f3::fmi3_derivatives::<M>(c, "fmi3GetAdjointDerivative",
+                    $crate::instance::Instance::get_adjoint_derivative, u, nu, k, nk, seed, ns, out, no);
                 fmi3EnterConfigurationMode(c: Fmi2Component) -> Status = f3::fmi3_refuse::<M>(c, "fmi3EnterConfigurationMode", "this FMU has no structural parameters");
                 fmi3ExitConfigurationMode(c: Fmi2Component) -> Status = f3::fmi3_refuse::<M>(c, "fmi3ExitConfigurationMode", "this FMU has no structural parameters");
                 fmi3GetIntervalDecimal(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, i: *mut f64, q: *mut c_int) -> Status = f3::fmi3_refuse::<M>(c, "fmi3GetIntervalDecimal", NO_CLOCKS);

@@ -910,17 +910,17 @@ impl<M: Model> Instance<M> {
         out: &mut [f64],
     ) -> Status {
         const F: &str = "fmi3GetAdjointDerivative";
-        if seed.len() != unknowns.len() || out.len() != knowns.len() {
+        let refused = if seed.len() != unknowns.len() || out.len() != knowns.len() {
+            Some("nSeed must be nUnknowns and nSensitivity nKnowns".to_string())
+        } else {
+            let bad = seed.iter().position(|x| !x.is_finite());
+            bad.map(|i| format!("seed[{i}] is {}", seed[i]))
+        };
+        if let Some(why) = refused {
             if let Err(s) = self.begin(Call::GetDirectionalDerivative, F) {
                 return s;
             }
-            return self.fail(F, "nSeed must be nUnknowns and nSensitivity nKnowns");
-        }
-        if let Some(i) = seed.iter().position(|x| !x.is_finite()) {
-            if let Err(s) = self.begin(Call::GetDirectionalDerivative, F) {
-                return s;
-            }
-            return self.fail(F, &format!("seed[{i}] is {}", seed[i]));
+            return self.fail(F, &why);
         }
         let mut column = vec![0.0; unknowns.len()];
         let mut status = Status::Ok;
