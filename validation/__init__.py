@@ -23,7 +23,7 @@ of its start inputs (otherwise run it to steady state in
 
     from validation.fmu import FmuRunner
     from validation.design import Design
-    from validation.calibrate import calibrate
+    from validation.lambda_schedule import calibrate
     from validation.loop import run_step
 
     runner = FmuRunner("MyEngine.fmu")
@@ -43,20 +43,36 @@ reference grid (10/20/30 kPa, up and down) is then run, and failing steps are fe
 back into the choice.
 
 Every piece also works without an FMU: :class:`~validation.feedforward.FeedforwardMap`
-from your own stationary measurements, :func:`~validation.identification.fit_step`
+from your own stationary measurements, :func:`~validation.step_model.fit_step`
 on a logged step, :func:`~validation.imc.imc_gains` / :class:`~validation.imc.GainSchedule`,
 and :class:`~validation.pid.BoostPID` (``update(r, y, speed) -> u``) in your own loop.
 Designs are cached in ``validation/out/cache`` keyed by the FMU's GUID, file digest and parameters.
 
 Modules: :mod:`~validation.fmu` (runner), :mod:`~validation.feedforward`,
-:mod:`~validation.identification`, :mod:`~validation.imc`, :mod:`~validation.pid`,
+:mod:`~validation.step_model`, :mod:`~validation.imc`, :mod:`~validation.pid`,
 :mod:`~validation.loop` (closed loop and step metrics), :mod:`~validation.design`
-(the chain + cache), :mod:`~validation.calibrate`, :mod:`~validation.experiments`
+(the chain + cache), :mod:`~validation.lambda_schedule`, :mod:`~validation.experiments`
 (P1-P14), :mod:`~validation.plots`, :mod:`~validation.report`; actuator
 identification from bench data: :mod:`~validation.actuator`, :mod:`~validation.identify`,
 :mod:`~validation.synth`.
 """
 
-__all__ = ["fmu", "feedforward", "identification", "imc", "pid", "loop", "design",
-           "calibrate", "controller_fmu", "tune", "grid", "experiments", "plots", "report",
-           "actuator", "identify", "synth"]
+__all__ = [
+    "fmu",
+    "feedforward",
+    "step_model",
+    "imc",
+    "pid",
+    "loop",
+    "design",
+    "lambda_schedule",
+    "controller_fmu",
+    "tables_calibration",
+    "grid",
+    "experiments",
+    "plots",
+    "report",
+    "actuator",
+    "identify",
+    "synth",
+]

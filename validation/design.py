@@ -6,20 +6,28 @@ IMC gain schedule -> :class:`~validation.pid.BoostPID`, cached on disk.
 GUID, a digest of the .fmu file and the parameters) so later runs and the test
 suite re-use it.
 """
+
 from __future__ import annotations
 
 import hashlib
 import json
+import math
 import warnings
 from pathlib import Path
 
 import numpy as np
 
-from .feedforward import DEFAULT_DUTIES, DEFAULT_SPEEDS, FeedforwardMap, FeedforwardWarning, stationary_grid
-from .fmu import SPEED_ENVELOPE
-from .identification import StepFit, identify
+from .feedforward import (
+    DEFAULT_DUTIES,
+    DEFAULT_SPEEDS,
+    FeedforwardMap,
+    FeedforwardWarning,
+    stationary_grid,
+)
+from .fmu import speed_envelope
 from .imc import DEFAULT_LAMBDA, GainSchedule
 from .pid import BoostPID
+from .step_model import StepFit, identify_step_model
 
 OUT_DIR = Path(__file__).resolve().parent / "out"
 CACHE_VERSION = 3
@@ -40,8 +48,10 @@ class OutsideEnvelope(ValueError):
     """A speed outside the plant's validated envelope."""
 
 
-def check_speed(speed: float):
-    lo, hi = SPEED_ENVELOPE
+def check_speed(speed: float, envelope: tuple[float, float]):
+    """Raise :class:`OutsideEnvelope` unless ``speed`` [rpm] lies in ``envelope``
+    (:func:`~validation.fmu.speed_envelope` of the FMU)."""
+    lo, hi = envelope
     if not (lo <= speed <= hi):
         raise OutsideEnvelope(f"speed {speed:g} rpm outside the envelope {lo:g}-{hi:g} rpm")
 
@@ -68,9 +78,18 @@ class Design:
     cache : use the JSON cache in ``validation/out/cache`` (True) or not.
     """
 
-    def __init__(self, runner, params=None, speeds=DEFAULT_SPEEDS, duties=DEFAULT_DUTIES,
-                 cache=True, cache_dir: Path | None = None):
+    def __init__(
+        self,
+        runner,
+        params=None,
+        speeds=DEFAULT_SPEEDS,
+        duties=DEFAULT_DUTIES,
+        cache=True,
+        cache_dir: Path | None = None,
+    ):
         self.runner = runner
+        path = getattr(runner, "path", None)  # a stand-in plant without an FMU: no envelope
+        self.envelope = speed_envelope(path) if path else (-math.inf, math.inf)
         self.params = dict(params or {})
         self.speeds = tuple(float(s) for s in speeds)
         self.duties = tuple(float(u) for u in duties)
@@ -80,9 +99,17 @@ class Design:
         self.calibration: dict | None = None
         self.extra: dict = {}  # other cached results (e.g. lambda chosen at one speed)
         self.cache = cache
-        key = json.dumps({"guid": runner.guid, "digest": runner.digest, "params": self.params,
-                          "speeds": self.speeds, "duties": self.duties, "v": CACHE_VERSION},
-                         sort_keys=True)
+        key = json.dumps(
+            {
+                "guid": runner.guid,
+                "digest": runner.digest,
+                "params": self.params,
+                "speeds": self.speeds,
+                "duties": self.duties,
+                "v": CACHE_VERSION,
+            },
+            sort_keys=True,
+        )
         h = hashlib.sha256(key.encode()).hexdigest()[:12]
         self.cache_file = (cache_dir or OUT_DIR / "cache") / f"design-{runner.digest}-{h}.json"
         if cache and self.cache_file.is_file():
@@ -98,22 +125,35 @@ class Design:
             self._ff = FeedforwardMap.from_dict(d["ff"])
         if d.get("grid"):
             g = d["grid"]
-            self._grid = {"speeds": np.array(g["speeds"]), "duties": np.array(g["duties"]),
-                          "out": {k: np.array(v) for k, v in g["out"].items()}}
+            self._grid = {
+                "speeds": np.array(g["speeds"]),
+                "duties": np.array(g["duties"]),
+                "out": {k: np.array(v) for k, v in g["out"].items()},
+            }
         self._fits = {float(k): StepFit(**v) for k, v in d.get("fits", {}).items()}
         self.calibration = d.get("calibration")
         self.extra = d.get("extra", {})
 
     def to_dict(self) -> dict:
         """Every piece computed so far, as JSON values (the cache file's content)."""
-        return {"guid": self.runner.guid, "digest": self.runner.digest, "params": self.params,
-                "speeds": list(self.speeds), "duties": list(self.duties),
-                "ff": self._ff.to_dict() if self._ff else None,
-                "grid": None if self._grid is None else {
-                    "speeds": self._grid["speeds"].tolist(), "duties": self._grid["duties"].tolist(),
-                    "out": {k: v.tolist() for k, v in self._grid["out"].items()}},
-                "fits": {str(k): v.to_dict() for k, v in self._fits.items()},
-                "calibration": self.calibration, "extra": self.extra}
+        return {
+            "guid": self.runner.guid,
+            "digest": self.runner.digest,
+            "params": self.params,
+            "speeds": list(self.speeds),
+            "duties": list(self.duties),
+            "ff": self._ff.to_dict() if self._ff else None,
+            "grid": None
+            if self._grid is None
+            else {
+                "speeds": self._grid["speeds"].tolist(),
+                "duties": self._grid["duties"].tolist(),
+                "out": {k: v.tolist() for k, v in self._grid["out"].items()},
+            },
+            "fits": {str(k): v.to_dict() for k, v in self._fits.items()},
+            "calibration": self.calibration,
+            "extra": self.extra,
+        }
 
     @classmethod
     def from_dict(cls, runner, d: dict) -> "Design":
@@ -122,8 +162,13 @@ class Design:
         client gets the paper controller (:mod:`validation.grid`)."""
         if d.get("digest") != runner.digest:
             raise ValueError(f"design of FMU {d.get('digest')} given for FMU {runner.digest}")
-        design = cls(runner, d.get("params"), speeds=d.get("speeds", DEFAULT_SPEEDS),
-                     duties=d.get("duties", DEFAULT_DUTIES), cache=False)
+        design = cls(
+            runner,
+            d.get("params"),
+            speeds=d.get("speeds", DEFAULT_SPEEDS),
+            duties=d.get("duties", DEFAULT_DUTIES),
+            cache=False,
+        )
         design._apply(d)
         return design
 
@@ -153,25 +198,33 @@ class Design:
             _ = self.grid
         return self._ff
 
+    def has_fit(self, speed) -> bool:
+        """The eq. 7 model at ``speed`` is identified (cached)."""
+        return float(speed) in self._fits
+
     def fit(self, speed: float) -> StepFit:
         """The eq. 7 model at ``speed`` from an open-loop step across :data:`IDENT_BAND`
         (identified on first use, then cached)."""
         speed = float(speed)
-        check_speed(speed)
+        check_speed(speed, self.envelope)
         if speed not in self._fits:
             if self.feedforward.authority(speed) < MIN_AUTHORITY:
                 lo, hi = self.feedforward.boost_range(speed)
-                raise NoAuthority(f"no boost control authority at {speed:g} rpm: steady p_ac is "
-                                  f"{lo:.1f}-{hi:.1f} kPa over u_wg 0-100 %")
+                raise NoAuthority(
+                    f"no boost control authority at {speed:g} rpm: steady p_ac is "
+                    f"{lo:.1f}-{hi:.1f} kPa over u_wg 0-100 %"
+                )
             u0, u1 = ident_step_duties(self.feedforward, speed)
-            fit, _ = identify(self.runner, speed, u0, u1, params=self.params)
+            fit, _ = identify_step_model(self.runner, speed, u0, u1, params=self.params)
             self._fits[speed] = fit
             self.save()
         return self._fits[speed]
 
     def controllable_speeds(self, speeds=None):
         """The speeds where u_wg moves the steady boost by at least :data:`MIN_AUTHORITY` kPa."""
-        return [s for s in (speeds or self.speeds) if self.feedforward.authority(s) >= MIN_AUTHORITY]
+        return [
+            s for s in (speeds or self.speeds) if self.feedforward.authority(s) >= MIN_AUTHORITY
+        ]
 
     def fits(self, speeds=None):
         """Eq. 7 fits at the controllable speeds (of ``speeds``, default the grid)."""
@@ -196,15 +249,23 @@ class Design:
         return lambda n: float(np.interp(n, s, v))
 
     def calibrated_lambda(self):
-        """Callable speed -> lambda [s] from :func:`~validation.calibrate.calibrate`, or None."""
+        """Callable speed -> lambda [s] from :func:`~validation.lambda_schedule.calibrate`, or None."""
         return self._calibrated("lambda")
 
     def calibrated_ff_tau(self):
         """Callable speed -> feedforward low-pass tau [s] from the calibration, or None."""
         return self._calibrated("ff_tau")
 
-    def controller(self, lam=None, ff_error=0.0, Ts=0.01, anti_windup=True,
-                   speed=None, ff_error_band=None, ff_tau=None) -> BoostPID:
+    def controller(
+        self,
+        lam=None,
+        ff_error=0.0,
+        Ts=0.01,
+        anti_windup=True,
+        speed=None,
+        ff_error_band=None,
+        ff_tau=None,
+    ) -> BoostPID:
         """A :class:`BoostPID` with this design's feedforward and IMC gains.
 
         ``lam``/``ff_tau``: None = calibrated values if a calibration exists, else
@@ -215,5 +276,12 @@ class Design:
         sched = self.schedule(lam, speeds=[speed] if speed is not None else None)
         if ff_tau is None:
             ff_tau = (self.calibrated_ff_tau() if lam is None else None) or 0.0
-        return BoostPID(sched, self.feedforward, Ts=Ts, ff_error=ff_error,
-                        ff_error_band=ff_error_band, anti_windup=anti_windup, ff_tau=ff_tau)
+        return BoostPID(
+            sched,
+            self.feedforward,
+            Ts=Ts,
+            ff_error=ff_error,
+            ff_error_band=ff_error_band,
+            anti_windup=anti_windup,
+            ff_tau=ff_tau,
+        )

@@ -11,9 +11,11 @@ of the same steady state), sets the parameters and the input start values, and
 runs the initialisation, which puts the plant at the steady state of those
 inputs at t = 0.
 """
+
 from __future__ import annotations
 
 import hashlib
+import math
 import os
 import shutil
 from dataclasses import dataclass, field
@@ -22,14 +24,25 @@ from pathlib import Path
 import numpy as np
 
 #: Outputs the FMU must have (names fixed by the interface, docs/model.md §3).
-OUTPUTS = ("p_ac", "x_wg", "p_wg", "p_bc", "p_ic", "p_im", "T_im", "p_em",
-           "T_em", "omega_tc", "W_af", "W_c", "W_wg", "Tq_e")
+OUTPUTS = (
+    "p_ac",
+    "x_wg",
+    "p_wg",
+    "p_bc",
+    "p_ic",
+    "p_im",
+    "T_im",
+    "p_em",
+    "T_em",
+    "omega_tc",
+    "W_af",
+    "W_c",
+    "W_wg",
+    "Tq_e",
+)
 #: Outputs in Pa at the FMU boundary, in kPa everywhere in ``validation``.
 PRESSURES = ("p_ac", "p_wg", "p_bc", "p_ic", "p_im", "p_em")
 INPUTS = ("u_wg", "throttle", "speed")
-
-#: Validated speed envelope of the plant [rpm] (docs/model.md §7).
-SPEED_ENVELOPE = (1500.0, 6000.0)
 
 
 LOGS: dict = {}  # instance name -> list of (status, category, message)
@@ -62,8 +75,13 @@ def shared_callbacks():
             log = LOGS.setdefault(name, [])
             if len(log) >= 500 and name.startswith("validation-"):
                 del log[:100]
-            log.append((int(status), (category or b"").decode(errors="replace"),
-                        (message or b"").decode(errors="replace")))
+            log.append(
+                (
+                    int(status),
+                    (category or b"").decode(errors="replace"),
+                    (message or b"").decode(errors="replace"),
+                )
+            )
 
         cb = f.fmi2CallbackFunctions()
         cb.logger = f.fmi2CallbackLoggerTYPE(logger)
@@ -94,6 +112,24 @@ def default_fmu_path() -> Path:
     if env:
         return Path(env)
     return repo_root() / "target" / "fmu" / "WastegateEngine.fmu"
+
+
+def speed_envelope(path: str | os.PathLike | None = None) -> tuple[float, float]:
+    """The validated speed range [rpm] of the engine FMU ``path`` (default
+    :func:`default_fmu_path`): ``n_env_min``, ``n_env_max`` of the parameter set in its
+    ``resources/parameters.json`` (docs/model.md); an FMU without that file declares
+    none: any speed."""
+    import json
+    import zipfile
+
+    path = Path(path) if path else default_fmu_path()
+    if not path.is_file():
+        raise FmuMissing(f"FMU not found: {path} (build it, or set WASTEGATE_FMU / --fmu)")
+    with zipfile.ZipFile(path) as z:
+        if "resources/parameters.json" not in z.namelist():
+            return -math.inf, math.inf
+        p = json.loads(z.read("resources/parameters.json"))
+    return float(p["n_env_min"]), float(p["n_env_max"])
 
 
 def file_digest(path: Path) -> str:
@@ -131,8 +167,16 @@ class RunnerBase:
         """All outputs as a dict, pressures in kPa."""
         return dict(zip(OUTPUTS, self.read_vector()))
 
-    def run_open_loop(self, u_of_t, t_end: float, dt: float = 0.01, throttle=100.0,
-                      speed=2500.0, params=None, u0=None) -> Trace:
+    def run_open_loop(
+        self,
+        u_of_t,
+        t_end: float,
+        dt: float = 0.01,
+        throttle=100.0,
+        speed=2500.0,
+        params=None,
+        u0=None,
+    ) -> Trace:
         """Open-loop run from the steady state of u0 (default u_of_t(0)).
 
         ``u_of_t(t)`` gives u_wg [%] (applied at the start of each step, zero-order
@@ -157,7 +201,6 @@ class RunnerBase:
         return make_trace(np.arange(n + 1) * dt, ys, us, throttle, speed)
 
 
-
 class FmuRunner(RunnerBase):
     """Load the FMU once, then reset / step / read it cheaply.
 
@@ -167,8 +210,18 @@ class FmuRunner(RunnerBase):
     """
 
     #: What belongs to one loaded FMU (see :meth:`_use_set`).
-    _SLAVE_ATTRS = ("md", "vars", "_unzip", "instance_name", "fmu", "log", "_out_vr", "_in_vr",
-                    "_initialised", "_state_cache")
+    _SLAVE_ATTRS = (
+        "md",
+        "vars",
+        "_unzip",
+        "instance_name",
+        "fmu",
+        "log",
+        "_out_vr",
+        "_in_vr",
+        "_initialised",
+        "_state_cache",
+    )
 
     def __init__(self, path: str | os.PathLike | None = None):
         self.path = Path(path) if path else default_fmu_path()
@@ -204,8 +257,10 @@ class FmuRunner(RunnerBase):
         else:
             p = self.set_path(name)
             if not p.is_file():
-                raise FmuMissing(f"parameter set {name!r}: {p} not found (build-fmu writes one "
-                                 "FMU per shipped set)")
+                raise FmuMissing(
+                    f"parameter set {name!r}: {p} not found (build-fmu writes one "
+                    "FMU per shipped set)"
+                )
             self._load(p)
         self._active = name
 
@@ -220,9 +275,12 @@ class FmuRunner(RunnerBase):
             raise RuntimeError(f"FMU {path} lacks variables {missing}")
         self._unzip = extract(str(path))
         self.instance_name = f"validation-{id(self):x}"
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._unzip,
-                             modelIdentifier=self.md.coSimulation.modelIdentifier,
-                             instanceName=self.instance_name)
+        self.fmu = FMU2Slave(
+            guid=self.md.guid,
+            unzipDirectory=self._unzip,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=self.instance_name,
+        )
         self.log = LOGS.setdefault(self.instance_name, [])  # (status, category, message)
         self.fmu.instantiate(loggingOn=False, callbacks=shared_callbacks())
         self._out_vr = [self.vars[n].valueReference for n in OUTPUTS]
@@ -257,8 +315,13 @@ class FmuRunner(RunnerBase):
         return None if v is None else v.start
 
     # -- runs ----------------------------------------------------------
-    def reset(self, u_wg: float, throttle: float = 100.0, speed: float = 2500.0,
-              params: dict | None = None) -> dict:
+    def reset(
+        self,
+        u_wg: float,
+        throttle: float = 100.0,
+        speed: float = 2500.0,
+        params: dict | None = None,
+    ) -> dict:
         """Put the plant at the steady state of (u_wg, throttle, speed) at t = 0.
 
         ``params`` maps FMU parameter names to values (e.g.
@@ -289,8 +352,9 @@ class FmuRunner(RunnerBase):
         self.time = 0.0
         return self.read()
 
-    def set_inputs(self, u_wg: float | None = None, throttle: float | None = None,
-                   speed: float | None = None):
+    def set_inputs(
+        self, u_wg: float | None = None, throttle: float | None = None, speed: float | None = None
+    ):
         """Set the inputs applied from the next step on (u_wg, throttle in %, speed in rpm)."""
         if u_wg is not None:
             self.inputs[0] = float(u_wg)

@@ -12,6 +12,7 @@
   :class:`~validation.imc.Gains`); the integrator state is kept in % so gain
   changes do not bump.
 """
+
 from __future__ import annotations
 
 from .imc import Gains
@@ -34,13 +35,23 @@ class BoostPID:
     anti_windup : conditional integration on (True) or plain integration (False).
     ff_tau : time constant [s] of a first-order low-pass on the feedforward (a number
         or a callable speed -> tau); 0 = the paper's unfiltered feedforward. Not in the
-        paper: :mod:`validation.calibrate` uses it where lambda alone cannot keep the
+        paper: :mod:`validation.lambda_schedule` uses it where lambda alone cannot keep the
         overshoot of an underdamped plant below the target.
     """
 
-    def __init__(self, gains, feedforward=None, Ts: float = 0.01, omega_d: float = 20.0,
-                 ff_error: float = 0.0, ff_error_band=None, anti_windup: bool = True,
-                 u_min: float = U_MIN, u_max: float = U_MAX, ff_tau=0.0):
+    def __init__(
+        self,
+        gains,
+        feedforward=None,
+        Ts: float = 0.01,
+        omega_d: float = 20.0,
+        ff_error: float = 0.0,
+        ff_error_band=None,
+        anti_windup: bool = True,
+        u_min: float = U_MIN,
+        u_max: float = U_MAX,
+        ff_tau=0.0,
+    ):
         self.gains = gains
         self.feedforward = feedforward
         self.Ts = float(Ts)
