@@ -22,9 +22,11 @@
 
 pub mod documentation;
 pub mod ffi;
+pub mod fmi3_description;
 pub mod instance;
 pub mod snapshot;
 pub mod state_machine;
+pub mod terminals;
 pub mod types;
 pub mod variables;
 
@@ -365,6 +367,7 @@ pub fn write_description<M: Model>(
         model_description_of::<M>(&info, &vars, &guid_of(&model)),
     )
     .map_err(|e| format!("{}: {e}", md.display()))?;
+    fmi3_description::write::<M>(&dir.join("fmi3"), &info, &vars, &guid_of(&model))?;
     let index = doc_dir.join("index.html");
     std::fs::write(&index, documentation::index_html::<M>(&info, &vars))
         .map_err(|e| format!("{}: {e}", index.display()))

@@ -431,7 +431,7 @@ pub fn validate_table<B>(vars: &[Variable<B>], units: &[UnitDefinition]) -> Resu
 }
 
 /// XML-escape text for attribute values.
-fn esc(s: &str) -> String {
+pub(crate) fn esc(s: &str) -> String {
     let mut o = String::with_capacity(s.len());
     for c in s.chars() {
         match c {
@@ -448,11 +448,11 @@ fn esc(s: &str) -> String {
 }
 
 /// A real number as the XML carries it (shortest round-trip form).
-fn num(x: f64) -> String {
+pub(crate) fn num(x: f64) -> String {
     format!("{x:?}")
 }
 
-fn bool_str(b: bool) -> &'static str {
+pub(crate) fn bool_str(b: bool) -> &'static str {
     if b {
         "true"
     } else {
@@ -511,6 +511,57 @@ fn unknown<B>(w: &mut String, vars: &[Variable<B>], i: usize, deps: Option<Vec<&
     let _ = writeln!(w, "/>");
 }
 
+/// `<UnitDefinitions>` (the same in FMI 2.0 and 3.0).
+pub(crate) fn write_unit_definitions(w: &mut String, units: &[UnitDefinition]) {
+    let _ = writeln!(w, "  <UnitDefinitions>");
+    for u in units {
+        let _ = write!(w, r#"    <Unit name="{}"><BaseUnit"#, esc(u.name));
+        for (e, n) in u.exponents.iter().zip(BASE_UNIT_NAMES) {
+            if *e != 0 {
+                let _ = write!(w, r#" {n}="{e}""#);
+            }
+        }
+        if u.factor != 1.0 {
+            let _ = write!(w, r#" factor="{}""#, num(u.factor));
+        }
+        if u.offset != 0.0 {
+            let _ = write!(w, r#" offset="{}""#, num(u.offset));
+        }
+        let _ = write!(w, "/>");
+        for (n, f, o) in u.display {
+            let _ = write!(w, r#"<DisplayUnit name="{}" factor="{}""#, esc(n), num(*f));
+            if *o != 0.0 {
+                let _ = write!(w, r#" offset="{}""#, num(*o));
+            }
+            let _ = write!(w, "/>");
+        }
+        let _ = writeln!(w, "</Unit>");
+    }
+    let _ = writeln!(w, "  </UnitDefinitions>");
+}
+
+/// `<LogCategories>` (the same in FMI 2.0 and 3.0).
+pub(crate) fn write_log_categories(w: &mut String) {
+    let _ = writeln!(w, "  <LogCategories>");
+    for (n, d) in LOG_CATEGORIES {
+        let _ = writeln!(w, r#"    <Category name="{n}" description="{}"/>"#, esc(d));
+    }
+    let _ = writeln!(w, "  </LogCategories>");
+}
+
+/// `<DefaultExperiment>` (the same in FMI 2.0 and 3.0).
+pub(crate) fn write_default_experiment(w: &mut String, info: &ModelInfo) {
+    let (t0, t1, tol, h) = info.default_experiment;
+    let _ = writeln!(
+        w,
+        r#"  <DefaultExperiment startTime="{}" stopTime="{}" tolerance="{}" stepSize="{}"/>"#,
+        num(t0),
+        num(t1),
+        num(tol),
+        num(h)
+    );
+}
+
 fn body<B>(
     info: &ModelInfo,
     vars: &[Variable<B>],
@@ -564,46 +615,9 @@ fn body<B>(
     }
     let _ = writeln!(w, r#" maxOutputDerivativeOrder="0"/>"#);
 
-    let _ = writeln!(w, "  <UnitDefinitions>");
-    for u in units {
-        let _ = write!(w, r#"    <Unit name="{}"><BaseUnit"#, esc(u.name));
-        for (e, n) in u.exponents.iter().zip(BASE_UNIT_NAMES) {
-            if *e != 0 {
-                let _ = write!(w, r#" {n}="{e}""#);
-            }
-        }
-        if u.factor != 1.0 {
-            let _ = write!(w, r#" factor="{}""#, num(u.factor));
-        }
-        if u.offset != 0.0 {
-            let _ = write!(w, r#" offset="{}""#, num(u.offset));
-        }
-        let _ = write!(w, "/>");
-        for (n, f, o) in u.display {
-            let _ = write!(w, r#"<DisplayUnit name="{}" factor="{}""#, esc(n), num(*f));
-            if *o != 0.0 {
-                let _ = write!(w, r#" offset="{}""#, num(*o));
-            }
-            let _ = write!(w, "/>");
-        }
-        let _ = writeln!(w, "</Unit>");
-    }
-    let _ = writeln!(w, "  </UnitDefinitions>");
-
-    let _ = writeln!(w, "  <LogCategories>");
-    for (n, d) in LOG_CATEGORIES {
-        let _ = writeln!(w, r#"    <Category name="{n}" description="{}"/>"#, esc(d));
-    }
-    let _ = writeln!(w, "  </LogCategories>");
-    let (t0, t1, tol, h) = info.default_experiment;
-    let _ = writeln!(
-        w,
-        r#"  <DefaultExperiment startTime="{}" stopTime="{}" tolerance="{}" stepSize="{}"/>"#,
-        num(t0),
-        num(t1),
-        num(tol),
-        num(h)
-    );
+    write_unit_definitions(w, units);
+    write_log_categories(w);
+    write_default_experiment(w, info);
 
     let _ = writeln!(w, "  <ModelVariables>");
     for (i, v) in vars.iter().enumerate() {
@@ -732,7 +746,7 @@ fn body<B>(
     x
 }
 
-fn causality_str(c: Causality) -> &'static str {
+pub(crate) fn causality_str(c: Causality) -> &'static str {
     match c {
         Causality::Parameter => "parameter",
         Causality::CalculatedParameter => "calculatedParameter",
@@ -742,7 +756,7 @@ fn causality_str(c: Causality) -> &'static str {
     }
 }
 
-fn variability_str(v: Variability) -> &'static str {
+pub(crate) fn variability_str(v: Variability) -> &'static str {
     match v {
         Variability::Constant => "constant",
         Variability::Fixed => "fixed",
@@ -752,7 +766,7 @@ fn variability_str(v: Variability) -> &'static str {
     }
 }
 
-fn initial_str(i: Initial) -> &'static str {
+pub(crate) fn initial_str(i: Initial) -> &'static str {
     match i {
         Initial::Exact => "exact",
         Initial::Approx => "approx",
