@@ -41,6 +41,13 @@
 //! - `resources/*` (when the crate has a resources folder),
 //! - `documentation/index.html`.
 //!
+//! Every FMU is packaged twice: the FMI 2.0 one as `target/fmu/<id>.fmu`, the FMI 3.0
+//! one as `target/fmu/fmi3/<id>.fmu` (its description from the describe binary's
+//! `fmi3/` folder, checked against `modelDescription/fmi3/<id>.xml`, plus
+//! `terminalsAndIcons/terminalsAndIcons.xml` when the model has terminals, and the
+//! same binaries under the FMI 3.0 platform tuples `x86_64-linux`, `aarch64-linux`,
+//! `x86_64-windows`, `x86_64-darwin`, `aarch64-darwin`).
+//!
 //! Then it packages every system of FMUs: a folder `fmu-src/systems/<Name>/` holding
 //! an SSP 1.0 `SystemStructure.ssd` and any other files (e.g. an OSP
 //! `OspSystemStructure.xml`) whose components name their FMU as
@@ -48,7 +55,8 @@
 //! files plus `resources/<id>.fmu`) and the same tree unpacked in
 //! `target/fmu/<Name>/`, where the OSP file finds its FMUs. A system that needs an
 //! FMU this workspace does not build is skipped with a warning; with `--params` no
-//! system is packaged.
+//! system is packaged. Each system is packaged once per FMI version, the FMI 3.0 one
+//! as `target/fmu/fmi3/<Name>.ssp` with the FMI 3.0 FMUs.
 
 use serde_json::Value;
 use std::fs;
@@ -268,17 +276,17 @@ enum Check {
     None,
 }
 
-/// Package one FMU of a built crate (a variant, or the crate's only FMU); returns
-/// the .fmu path.
+/// Package one FMU of a built crate (a variant, or the crate's only FMU) in both FMI
+/// versions; returns the .fmu paths (FMI 2.0's, FMI 3.0's).
 fn package(
     c: &FmuCrate,
     variant: Option<&Variant>,
     root: &Path,
     describe_dir: &Path,
-    binaries: &[Binary],
+    binaries: &Binaries,
     out_dir: &Path,
     check: Check,
-) -> Result<PathBuf, String> {
+) -> Result<[PathBuf; 2], String> {
     let tag = variant.map_or(c.package.as_str(), |v| v.name.as_str());
     let stage = out_dir.join(format!(".{tag}.stage"));
     let _ = fs::remove_dir_all(&stage);
@@ -311,43 +319,96 @@ fn package(
         return Err(format!("{} failed", describe.display()));
     }
     let read = |p: PathBuf| fs::read(&p).map_err(|e| format!("{}: {e}", p.display()));
-    let xml = String::from_utf8(read(stage.join("modelDescription.xml"))?)
-        .map_err(|_| "modelDescription.xml is not UTF-8".to_string())?;
     let doc = read(stage.join("documentation/index.html"))?;
+    let mut fmus = Vec::new();
+    for (fmi, bins) in [(Fmi::V2, &binaries.fmi2), (Fmi::V3, &binaries.fmi3)] {
+        let files = stage.join(fmi.subdir());
+        let xml = String::from_utf8(read(files.join("modelDescription.xml"))?)
+            .map_err(|_| "modelDescription.xml is not UTF-8".to_string())?;
+        let id = model_identifier(&xml)?;
+        let checked_in = root
+            .join("modelDescription")
+            .join(fmi.subdir())
+            .join(format!("{id}.xml"));
+        check_description(&checked_in, &xml, check, &c.package)?;
+        let xml = match build_epoch(root) {
+            Some(t) => with_generation_time(&xml, t)?,
+            None => xml,
+        };
+        let mut entries: Vec<(String, Vec<u8>)> =
+            vec![("modelDescription.xml".into(), xml.into_bytes())];
+        for b in bins.iter() {
+            entries.push((format!("binaries/{}/{id}.{}", b.dir, b.ext), b.data.clone()));
+        }
+        entries.push(("documentation/index.html".into(), doc.clone()));
+        for extra in fmi.extras() {
+            if let Ok(data) = fs::read(files.join(extra)) {
+                entries.push((extra.to_string(), data));
+            }
+        }
+        entries.extend(resources.iter().cloned());
+        let dir = out_dir.join(fmi.subdir());
+        fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let fmu = dir.join(format!("{id}.fmu"));
+        let tmp = dir.join(format!("{id}.fmu.partial"));
+        write_zip(&tmp, &entries)?;
+        fs::rename(&tmp, &fmu).map_err(|e| format!("{}: {e}", fmu.display()))?;
+        fmus.push(fmu);
+    }
     let _ = fs::remove_dir_all(&stage);
-    let id = model_identifier(&xml)?;
+    let [fmi2, fmi3] = <[PathBuf; 2]>::try_from(fmus).map_err(|_| "two FMI versions")?;
+    Ok([fmi2, fmi3])
+}
 
-    let checked_in = root.join(format!("modelDescription/{id}.xml"));
+/// Compare a generated description with its checked-in copy (or, with
+/// `Check::Update`, rewrite the copy).
+fn check_description(
+    checked_in: &Path,
+    xml: &str,
+    check: Check,
+    package: &str,
+) -> Result<(), String> {
     if check == Check::Update {
-        fs::write(&checked_in, &xml).map_err(|e| format!("{}: {e}", checked_in.display()))?;
+        if let Some(dir) = checked_in.parent() {
+            fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        }
+        fs::write(checked_in, xml).map_err(|e| format!("{}: {e}", checked_in.display()))?;
         eprintln!("build-fmu: wrote {}", checked_in.display());
-    } else if check == Check::CheckedIn
-        && fs::read_to_string(&checked_in).unwrap_or_default() != xml
+    } else if check == Check::CheckedIn && fs::read_to_string(checked_in).unwrap_or_default() != xml
     {
         return Err(format!(
-            "{} is not current with {}'s variable table; run \
+            "{} is not current with {package}'s variable table; run \
              `cargo run --release -p build-fmu -- --update-model-description` and commit it",
             checked_in.display(),
-            c.package
         ));
     }
+    Ok(())
+}
 
-    let xml = match build_epoch(root) {
-        Some(t) => with_generation_time(&xml, t)?,
-        None => xml,
-    };
-    let mut entries: Vec<(String, Vec<u8>)> =
-        vec![("modelDescription.xml".into(), xml.into_bytes())];
-    for b in binaries {
-        entries.push((format!("binaries/{}/{id}.{}", b.dir, b.ext), b.data.clone()));
+/// An FMI version the FMUs are packaged in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Fmi {
+    V2,
+    V3,
+}
+
+impl Fmi {
+    /// The folder of this version's files: in the describe binary's output, under
+    /// `target/fmu/` and under `modelDescription/` (FMI 2.0: the top; FMI 3.0: `fmi3`).
+    fn subdir(self) -> &'static str {
+        match self {
+            Fmi::V2 => "",
+            Fmi::V3 => "fmi3",
+        }
     }
-    entries.push(("documentation/index.html".into(), doc));
-    entries.extend(resources);
-    let fmu = out_dir.join(format!("{id}.fmu"));
-    let tmp = out_dir.join(format!("{id}.fmu.partial"));
-    write_zip(&tmp, &entries)?;
-    fs::rename(&tmp, &fmu).map_err(|e| format!("{}: {e}", fmu.display()))?;
-    Ok(fmu)
+    /// The optional files the describe binary may write for this version, by their
+    /// path in the FMU.
+    fn extras(self) -> &'static [&'static str] {
+        match self {
+            Fmi::V2 => &[],
+            Fmi::V3 => &["terminalsAndIcons/terminalsAndIcons.xml"],
+        }
+    }
 }
 
 /// One platform an FMU can carry a binary for.
@@ -357,8 +418,11 @@ struct Platform {
     /// shipped, because FMI 2.0 names no folder for it.
     fmi2_dir: Option<&'static str>,
     /// The Rust targets as `cargo zigbuild` takes them (a `.2.17` suffix links against
-    /// glibc 2.17); two make one universal Mach-O.
+    /// glibc 2.17); two make one universal Mach-O for FMI 2.0.
     targets: &'static [&'static str],
+    /// The FMI 3.0 platform tuple of each target (FMI 3.0 has one folder per
+    /// architecture, so the darwin slices ship apart there).
+    fmi3_dirs: &'static [&'static str],
 }
 
 /// Every platform of a full build, each built once per run (in one `cargo zigbuild`).
@@ -371,6 +435,11 @@ struct Platform {
 ///   on Apple silicon (fmpy, fmu-manipulation-toolbox's container) load `darwin64` into
 ///   a native arm64 process, where an x86_64-only dylib does not load; the universal
 ///   binary serves those and the x86_64 processes (Intel Macs, Rosetta) alike.
+///
+/// The FMI 3.0 FMUs carry the same binaries (one binary exports the fmi2 and the fmi3
+/// functions), under their platform tuples: `x86_64-linux`, `x86_64-windows`,
+/// `x86_64-darwin` and `aarch64-darwin` (the two thin slices of the universal binary)
+/// and `aarch64-linux`.
 /// - aarch64-linux: ARM64 Linux, glibc 2.17. Not in the FMI 2.0 FMUs: FMI 2.0 names no
 ///   folder for it (fmpy on ARM64 Linux looks in `linux64`, the container runtime
 ///   knows only win64, linux64 and darwin64), so it would be dead weight there; the FMI
@@ -379,18 +448,22 @@ const PLATFORMS: [Platform; 4] = [
     Platform {
         fmi2_dir: Some("linux64"),
         targets: &["x86_64-unknown-linux-gnu.2.17"],
+        fmi3_dirs: &["x86_64-linux"],
     },
     Platform {
         fmi2_dir: Some("win64"),
         targets: &["x86_64-pc-windows-gnu"],
+        fmi3_dirs: &["x86_64-windows"],
     },
     Platform {
         fmi2_dir: Some("darwin64"),
         targets: &["x86_64-apple-darwin", "aarch64-apple-darwin"],
+        fmi3_dirs: &["x86_64-darwin", "aarch64-darwin"],
     },
     Platform {
         fmi2_dir: None,
         targets: &["aarch64-unknown-linux-gnu.2.17"],
+        fmi3_dirs: &["aarch64-linux"],
     },
 ];
 
@@ -399,11 +472,20 @@ const PLATFORMS: [Platform; 4] = [
 /// `MACOSX_DEPLOYMENT_TARGET` is one variable.
 const MACOS_DEPLOYMENT_TARGET: &str = "11.0";
 
-/// One binary of a packaged FMU: `binaries/<dir>/<id>.<ext>`.
+/// One binary of a packaged FMU: `binaries/<dir>/<id>.<ext>` (`dir` an FMI 2.0
+/// folder or an FMI 3.0 platform tuple).
 struct Binary {
     dir: &'static str,
     ext: &'static str,
     data: Vec<u8>,
+}
+
+/// The binaries of one FMU crate: its FMI 2.0 and its FMI 3.0 folders (the same
+/// libraries, which export both versions' functions).
+#[derive(Default)]
+struct Binaries {
+    fmi2: Vec<Binary>,
+    fmi3: Vec<Binary>,
 }
 
 /// The FMI 2.0 folder of the build host's platform (`--native`).
@@ -416,24 +498,39 @@ fn host_fmi2_dir() -> Option<&'static str> {
     }
 }
 
-/// The shared-library file name of target `name` for a Rust target triple (or an
-/// `std::env::consts::OS`).
-fn library_file(triple: &str, name: &str) -> String {
-    if triple.contains("windows") {
-        format!("{name}.dll")
-    } else if triple.contains("apple") || triple.contains("macos") {
-        format!("lib{name}.dylib")
-    } else {
-        format!("lib{name}.so")
+/// The FMI 3.0 platform tuple of the build host (`--native`).
+fn host_fmi3_dir() -> Option<&'static str> {
+    match (std::env::consts::OS, std::env::consts::ARCH) {
+        ("linux", "x86_64") => Some("x86_64-linux"),
+        ("linux", "aarch64") => Some("aarch64-linux"),
+        ("windows", "x86_64") => Some("x86_64-windows"),
+        ("macos", "x86_64") => Some("x86_64-darwin"),
+        ("macos", "aarch64") => Some("aarch64-darwin"),
+        _ => None,
     }
 }
 
-/// The extension of the FMU binaries in FMI 2.0 folder `dir`.
-fn extension(dir: &str) -> &'static str {
-    match dir {
-        "win64" | "win32" => "dll",
-        "darwin64" => "dylib",
-        _ => "so",
+/// The shared-library file name of target `name` for a Rust target triple (or an
+/// `std::env::consts::OS`).
+fn library_file(triple: &str, name: &str) -> String {
+    match extension(triple) {
+        "dll" => format!("{name}.dll"),
+        ext => format!("lib{name}.{ext}"),
+    }
+}
+
+/// The shared-library extension of a platform: a Rust target triple, an
+/// `std::env::consts::OS`, an FMI 2.0 folder or an FMI 3.0 platform tuple.
+fn extension(platform: &str) -> &'static str {
+    if ["apple", "macos", "darwin"]
+        .iter()
+        .any(|k| platform.contains(k))
+    {
+        "dylib"
+    } else if platform.contains("win") {
+        "dll"
+    } else {
+        "so"
     }
 }
 
@@ -546,7 +643,7 @@ fn build(
     native: bool,
     root: &Path,
     target_root: &Path,
-) -> Result<(PathBuf, Vec<Vec<Binary>>), String> {
+) -> Result<(PathBuf, Vec<Binaries>), String> {
     let mut packages = Vec::new();
     for c in crates {
         packages.extend(["-p", c.package.as_str()]);
@@ -554,6 +651,8 @@ fn build(
     let read = |p: PathBuf| fs::read(&p).map_err(|e| format!("{}: {e}", p.display()));
     if native {
         let dir = host_fmi2_dir().ok_or("--native: FMI 2.0 names no folder for this host")?;
+        let dir3 =
+            host_fmi3_dir().ok_or("--native: FMI 3.0 names no platform tuple for this host")?;
         let mut args = vec!["build", "--release", "--bins", "--examples"];
         args.extend(&packages);
         cargo_build(&args, &[], root)?;
@@ -561,11 +660,19 @@ fn build(
         let mut binaries = Vec::new();
         for c in crates {
             let file = library_file(std::env::consts::OS, &c.lib_name);
-            binaries.push(vec![Binary {
-                dir,
-                ext: extension(dir),
-                data: read(release.join("examples").join(file))?,
-            }]);
+            let data = read(release.join("examples").join(file))?;
+            binaries.push(Binaries {
+                fmi2: vec![Binary {
+                    dir,
+                    ext: extension(dir),
+                    data: data.clone(),
+                }],
+                fmi3: vec![Binary {
+                    dir: dir3,
+                    ext: extension(dir3),
+                    data,
+                }],
+            });
         }
         return Ok((release, binaries));
     }
@@ -589,20 +696,26 @@ fn build(
     cargo_build(&args, &env, root)?;
     let mut binaries = Vec::new();
     for c in crates {
-        let mut of_crate = Vec::new();
+        let mut of_crate = Binaries::default();
         for p in &PLATFORMS {
-            let Some(dir) = p.fmi2_dir else { continue };
             let mut slices = Vec::new();
-            for t in p.targets {
+            for (t, dir3) in p.targets.iter().zip(p.fmi3_dirs) {
                 let file = library_file(t, &c.lib_name);
-                slices.push(read(examples_dir(target_root, t).join(file))?);
+                let data = read(examples_dir(target_root, t).join(file))?;
+                of_crate.fmi3.push(Binary {
+                    dir: dir3,
+                    ext: extension(dir3),
+                    data: data.clone(),
+                });
+                slices.push(data);
             }
+            let Some(dir) = p.fmi2_dir else { continue };
             let data = if slices.len() == 1 {
                 slices.remove(0)
             } else {
                 universal_macho(&slices)?
             };
-            of_crate.push(Binary {
+            of_crate.fmi2.push(Binary {
                 dir,
                 ext: extension(dir),
                 data,
@@ -768,11 +881,12 @@ fn run() -> Result<Vec<PathBuf>, String> {
     } else {
         Check::CheckedIn
     };
-    let mut fmus = Vec::new();
+    // Per FMI version, the FMUs packaged.
+    let (mut fmi2, mut fmi3) = (Vec::new(), Vec::new());
     for (c, bins) in crates.iter().zip(&binaries) {
         let dir = describe_dir.as_path();
-        if let Some(v) = &user {
-            fmus.push(package(
+        let packaged = match &user {
+            Some(v) => vec![package(
                 c,
                 Some(v),
                 &root,
@@ -780,23 +894,35 @@ fn run() -> Result<Vec<PathBuf>, String> {
                 bins,
                 &out_dir,
                 Check::None,
-            )?);
-        } else if c.variants.is_empty() {
-            fmus.push(package(c, None, &root, dir, bins, &out_dir, check)?);
-        } else {
-            for v in &c.variants {
-                fmus.push(package(c, Some(v), &root, dir, bins, &out_dir, check)?);
+            )?],
+            None if c.variants.is_empty() => {
+                vec![package(c, None, &root, dir, bins, &out_dir, check)?]
             }
+            None => c
+                .variants
+                .iter()
+                .map(|v| package(c, Some(v), &root, dir, bins, &out_dir, check))
+                .collect::<Result<_, _>>()?,
+        };
+        for [two, three] in packaged {
+            fmi2.push(two);
+            fmi3.push(three);
         }
     }
-    // The systems need the workspace's own FMUs: not packaged for a user's FMU.
-    if user.is_none() {
-        let built: Vec<String> = fmus
+    let mut fmus = Vec::new();
+    for (fmi, of_version) in [(Fmi::V2, fmi2), (Fmi::V3, fmi3)] {
+        // The systems need the workspace's own FMUs: not packaged for a user's FMU.
+        // Each version's system holds that version's FMUs.
+        let built: Vec<String> = of_version
             .iter()
             .filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
             .collect();
-        for dir in system_dirs(&root)? {
-            fmus.extend(package_system(&dir, &out_dir, &built)?);
+        fmus.extend(of_version);
+        if user.is_none() {
+            for dir in system_dirs(&root)? {
+                let systems = out_dir.join(fmi.subdir());
+                fmus.extend(package_system(&dir, &systems, &built)?);
+            }
         }
     }
     Ok(fmus)
@@ -943,7 +1069,30 @@ mod tests {
         for p in &PLATFORMS {
             let n = if p.fmi2_dir == Some("darwin64") { 2 } else { 1 };
             assert_eq!(p.targets.len(), n, "{p:?}");
+            // One FMI 3.0 tuple per target, of the target's OS and architecture.
+            assert_eq!(p.fmi3_dirs.len(), n, "{p:?}");
+            for (t, d) in p.targets.iter().zip(p.fmi3_dirs) {
+                let (arch, os) = d.split_once('-').unwrap();
+                let os = if os == "darwin" { "apple" } else { os };
+                assert!(t.starts_with(arch) && t.contains(os), "{t} {d}");
+                assert_eq!(extension(t), extension(d));
+            }
         }
+        assert_eq!(
+            PLATFORMS
+                .iter()
+                .flat_map(|p| p.fmi3_dirs.iter().copied())
+                .collect::<Vec<_>>(),
+            [
+                "x86_64-linux",
+                "x86_64-windows",
+                "x86_64-darwin",
+                "aarch64-darwin",
+                "aarch64-linux"
+            ]
+        );
+        assert_eq!(Fmi::V3.subdir(), "fmi3");
+        assert_eq!(Fmi::V2.subdir(), "");
         assert_eq!(
             PLATFORMS
                 .iter()
