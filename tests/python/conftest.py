@@ -2,9 +2,15 @@
 
 ``fmu_path``/``md``/``unzipdir``/``vr`` are WastegateEngine's; ``big_turbo`` is
 WastegateEngineBigTurbo's (the same binary with the big_turbo set); ``controller`` is
-BoostController's; ``any_fmu`` runs a test once per FMU (BoostReference too)."""
+BoostController's; ``any_fmu`` runs a test once per FMU (BoostReference too).
+``FMI3_FMUS`` are the FMI 3.0 twins (``target/fmu/fmi3/``); ``built_fmu(name, tmp,
+fmi=3)`` extracts one, ``any_fmu_both`` runs a test per FMU in both versions, and
+``needs_fmi3_abi`` skips a test until the binaries export the fmi3 functions."""
 
+import ctypes
 import pathlib
+import tempfile
+import zipfile
 from dataclasses import dataclass
 
 import pytest
@@ -17,6 +23,36 @@ BIG_TURBO_FMU = ROOT / "target" / "fmu" / "WastegateEngineBigTurbo.fmu"
 REFERENCE_FMU = ROOT / "target" / "fmu" / "BoostReference.fmu"
 FMUS = {"WastegateEngine": FMU, "WastegateEngineBigTurbo": BIG_TURBO_FMU,
         "BoostController": CONTROLLER_FMU, "BoostReference": REFERENCE_FMU}
+#: The FMI 3.0 twins: the same binaries under the FMI 3.0 description.
+FMI3_DIR = ROOT / "target" / "fmu" / "fmi3"
+FMI3_FMUS = {name: FMI3_DIR / path.name for name, path in FMUS.items()}
+
+
+def fmi3_abi_missing() -> str | None:
+    """Why the built binaries cannot run as FMI 3.0 (None when they can): this host's
+    binary of the FMI 3.0 engine must export the functions of fmi3Functions.h."""
+    from fmpy import platform_tuple, sharedLibraryExtension
+
+    path = FMI3_FMUS["WastegateEngine"]
+    if not path.exists():
+        return f"{path} missing: run `cargo run --release -p build-fmu` first"
+    member = f"binaries/{platform_tuple}/WastegateEngine{sharedLibraryExtension}"
+    with zipfile.ZipFile(path) as z, tempfile.TemporaryDirectory() as tmp:
+        if member not in z.namelist():
+            return f"{path.name} has no {member}"
+        lib = ctypes.CDLL(z.extract(member, tmp))
+        missing = [f for f in ("fmi3InstantiateCoSimulation", "fmi3DoStep", "fmi3GetFloat64",
+                               "fmi3InstantiateModelExchange", "fmi3SerializeFMUState")
+                   if not hasattr(lib, f)]
+    if missing:
+        return (f"the FMU binary exports no FMI 3.0 C ABI yet ({', '.join(missing)} missing; "
+                "the layer's fmi3 exports, branch issue18layer)")
+    return None
+
+
+#: Skip marker for tests that run the FMI 3.0 FMUs (they need the fmi3 exports).
+needs_fmi3_abi = pytest.mark.skipif(fmi3_abi_missing() is not None,
+                                    reason=str(fmi3_abi_missing()))
 
 
 @dataclass
@@ -33,16 +69,17 @@ class Fmu:
 _EXTRACTED: dict = {}
 
 
-def built_fmu(name, tmp_path_factory) -> Fmu:
-    """The FMU `name` of target/fmu, extracted once per session."""
-    if name not in _EXTRACTED:
-        path = FMUS[name]
+def built_fmu(name, tmp_path_factory, fmi: int = 2) -> Fmu:
+    """The FMU `name` of target/fmu (FMI 2.0) or target/fmu/fmi3 (`fmi=3`), extracted
+    once per session."""
+    if (name, fmi) not in _EXTRACTED:
+        path = (FMI3_FMUS if fmi == 3 else FMUS)[name]
         assert path.exists(), f"{path} missing: run `cargo run --release -p build-fmu` first"
         md = read_model_description(str(path))
-        unzipdir = extract(str(path), unzipdir=str(tmp_path_factory.mktemp(name)))
-        _EXTRACTED[name] = Fmu(name, str(path), md, unzipdir,
-                               {v.name: v.valueReference for v in md.modelVariables})
-    return _EXTRACTED[name]
+        unzipdir = extract(str(path), unzipdir=str(tmp_path_factory.mktemp(f"{name}-fmi{fmi}")))
+        _EXTRACTED[(name, fmi)] = Fmu(name, str(path), md, unzipdir,
+                                      {v.name: v.valueReference for v in md.modelVariables})
+    return _EXTRACTED[(name, fmi)]
 
 
 @pytest.fixture(scope="session")
