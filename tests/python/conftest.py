@@ -64,6 +64,8 @@ class Fmu:
     md: object
     unzipdir: str
     vr: dict
+    #: The FMI version it was built for (2 or 3).
+    fmi: int = 2
 
 
 _EXTRACTED: dict = {}
@@ -78,7 +80,7 @@ def built_fmu(name, tmp_path_factory, fmi: int = 2) -> Fmu:
         md = read_model_description(str(path))
         unzipdir = extract(str(path), unzipdir=str(tmp_path_factory.mktemp(f"{name}-fmi{fmi}")))
         _EXTRACTED[(name, fmi)] = Fmu(name, str(path), md, unzipdir,
-                                      {v.name: v.valueReference for v in md.modelVariables})
+                                      {v.name: v.valueReference for v in md.modelVariables}, fmi)
     return _EXTRACTED[(name, fmi)]
 
 
@@ -95,6 +97,27 @@ def controller(tmp_path_factory) -> Fmu:
 @pytest.fixture(scope="session", params=sorted(FMUS))
 def any_fmu(request, tmp_path_factory) -> Fmu:
     return built_fmu(request.param, tmp_path_factory)
+
+
+def both_versions(names) -> list:
+    """pytest params (name, fmi) of each FMU in FMI 2.0 and 3.0 (3.0 skipped while the
+    binaries export no fmi3 functions)."""
+    return [pytest.param((n, f), id=f"{n}-fmi{f}", marks=[needs_fmi3_abi] if f == 3 else [])
+            for n in names for f in (2, 3)]
+
+
+@pytest.fixture(scope="session", params=both_versions(sorted(FMUS)))
+def any_fmu_both(request, tmp_path_factory) -> Fmu:
+    """Each FMU in each FMI version."""
+    name, fmi = request.param
+    return built_fmu(name, tmp_path_factory, fmi)
+
+
+@pytest.fixture(scope="session", params=both_versions(["WastegateEngine"]))
+def engine_both(request, tmp_path_factory) -> Fmu:
+    """WastegateEngine in each FMI version."""
+    name, fmi = request.param
+    return built_fmu(name, tmp_path_factory, fmi)
 
 
 @pytest.fixture(scope="session")

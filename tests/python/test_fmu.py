@@ -7,7 +7,8 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
-from conftest import capturing_slave
+from conftest import built_fmu, capturing_slave, needs_fmi3_abi
+from fmi_calls import begin, instance
 
 
 def slave(md, unzipdir, name="t"):
@@ -85,105 +86,143 @@ def test_libcosim_runs_the_fmu_with_inputs_set(fmu_path, vr):
     assert u == 60.0
 
 
-def test_illegal_sequence_is_an_error_and_reset_recovers(md, unzipdir, vr):
-    s = slave(md, unzipdir, "illegal")
+START = {"u_wg": 30.0, "throttle": 100.0, "speed": 2500.0}
+
+
+def test_illegal_sequence_is_an_error_and_reset_recovers(engine_both):
+    vr = engine_both.vr
+    s = instance(engine_both, "illegal", [], engine_both.fmi)
     with pytest.raises(FMICallException):
-        s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
+        s.step(0.0, 0.01)
     with pytest.raises(FMICallException):
-        s.exitInitializationMode()
+        s.exit()
     s.reset()
-    start(s, vr)
-    s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
-    assert np.isfinite(s.getReal([vr["p_ac"]])[0])
+    begin(s, vr, START)
+    s.step(0.0, 0.01)
+    assert np.isfinite(s.get_real([vr["p_ac"]])[0])
     s.terminate()
-    s.freeInstance()
+    s.free()
 
 
 @pytest.mark.parametrize("bad", [float("nan"), float("inf"), -float("inf")])
-def test_non_finite_input_is_refused(md, unzipdir, vr, bad):
-    s = slave(md, unzipdir, "nan")
-    start(s, vr)
+def test_non_finite_input_is_refused(engine_both, bad):
+    vr = engine_both.vr
+    s = instance(engine_both, "nan", [], engine_both.fmi)
+    begin(s, vr, START)
     with pytest.raises(FMICallException):
-        s.setReal([vr["u_wg"]], [bad])
+        s.set_real([vr["u_wg"]], [bad])
     s.reset()
-    start(s, vr)
-    s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
-    assert np.isfinite(s.getReal([vr["p_ac"]])[0])
-    s.freeInstance()
+    begin(s, vr, START)
+    s.step(0.0, 0.01)
+    assert np.isfinite(s.get_real([vr["p_ac"]])[0])
+    s.free()
 
 
-def test_bad_values_and_references_are_refused(md, unzipdir, vr):
-    s = slave(md, unzipdir, "bad")
+def test_bad_values_and_references_are_refused(engine_both):
+    vr = engine_both.vr
+    s = instance(engine_both, "bad", [], engine_both.fmi)
     with pytest.raises(FMICallException):
-        s.setReal([99999], [1.0])
+        s.set_real([99999], [1.0])
     s.reset()
     with pytest.raises(FMICallException):
-        s.setReal([vr["p_ac"]], [1e5])
+        s.set_real([vr["p_ac"]], [1e5])
     s.reset()
     with pytest.raises(FMICallException):
-        s.setString([vr["J_tc"]], ["no_such_set"])  # a String on a Real
+        s.set_string([vr["J_tc"]], ["no_such_set"])  # a String on a Real
     s.reset()
     with pytest.raises(FMICallException):
-        s.setReal([vr["J_tc"]], [-1.0])
+        s.set_real([vr["J_tc"]], [-1.0])
     s.reset()
-    start(s, vr, stop=0.05)
+    begin(s, vr, START, stop=0.05)
     with pytest.raises(FMICallException):
-        s.doStep(currentCommunicationPoint=0.0, communicationStepSize=1.0)
+        s.step(0.0, 1.0)
     s.reset()
-    start(s, vr)
+    begin(s, vr, START)
     with pytest.raises(FMICallException):
-        s.doStep(currentCommunicationPoint=0.0, communicationStepSize=-0.01)
+        s.step(0.0, -0.01)
     s.reset()
-    start(s, vr)
+    begin(s, vr, START)
     with pytest.raises(FMICallException):
-        s.setReal([vr["J_tc"]], [1e-4])  # fixed parameter after initialization
-    s.freeInstance()
+        s.set_real([vr["J_tc"]], [1e-4])  # fixed parameter after initialization
+    s.free()
 
 
-def test_out_of_range_input_is_clamped_with_a_warning(md, unzipdir, vr):
-    s = slave(md, unzipdir, "clamp")
-    start(s, vr)
-    s.setReal([vr["speed"]], [1e6])
-    assert s.getReal([vr["speed"]])[0] == 7000.0
-    s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
-    assert np.all(np.isfinite(s.getReal([vr["p_ac"], vr["x_wg"]])))
-    s.freeInstance()
+def test_out_of_range_input_is_clamped_with_a_warning(engine_both):
+    vr = engine_both.vr
+    messages = []
+    s = instance(engine_both, "clamp", messages, engine_both.fmi)
+    begin(s, vr, START)
+    s.set_real([vr["speed"]], [1e6])
+    assert s.get_real([vr["speed"]])[0] == 7000.0
+    assert any(m[0] == 1 for m in messages), messages  # a warning
+    s.step(0.0, 0.01)
+    assert np.all(np.isfinite(s.get_real([vr["p_ac"], vr["x_wg"]])))
+    s.free()
 
 
-def test_fmu_state_serialization_round_trip_and_corruption(md, unzipdir, vr):
-    a = slave(md, unzipdir, "a")
-    start(a, vr)
+def test_fmu_state_serialization_round_trip_and_corruption(engine_both):
+    vr = engine_both.vr
+    a = instance(engine_both, "a", [], engine_both.fmi)
+    begin(a, vr, START)
     t, h = 0.0, 0.01
     for _ in range(20):
-        a.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        a.step(t, h)
         t += h
-    st = a.getFMUstate()
-    blob = a.serializeFMUstate(st)
-    a.setReal([vr["u_wg"]], [55.0])
+    st = a.get_state()
+    blob = a.serialize(st)
+    a.set_real([vr["u_wg"]], [55.0])
     ref = []
     for k in range(50):
-        a.doStep(currentCommunicationPoint=t + k * h, communicationStepSize=h)
-        ref.append(a.getReal([vr["p_ac"]])[0])
-    b = slave(md, unzipdir, "b")
-    start(b, vr, u_wg=70.0)
-    st_b = b.deSerializeFMUstate(blob)
-    b.setFMUstate(st_b)
-    b.setReal([vr["u_wg"]], [55.0])
+        a.step(t + k * h, h)
+        ref.append(a.get_real([vr["p_ac"]])[0])
+    b = instance(engine_both, "b", [], engine_both.fmi)
+    begin(b, vr, dict(START, u_wg=70.0))
+    st_b = b.deserialize(blob)
+    b.set_state(st_b)
+    b.set_real([vr["u_wg"]], [55.0])
     again = []
     for k in range(50):
-        b.doStep(currentCommunicationPoint=t + k * h, communicationStepSize=h)
-        again.append(b.getReal([vr["p_ac"]])[0])
+        b.step(t + k * h, h)
+        again.append(b.get_real([vr["p_ac"]])[0])
     assert ref == again
     corrupt = bytearray(blob)
     corrupt[len(corrupt) // 3] ^= 0xFF
     with pytest.raises(FMICallException):
-        b.deSerializeFMUstate(bytes(corrupt))
+        b.deserialize(bytes(corrupt))
     b.reset()
     with pytest.raises(FMICallException):
-        b.deSerializeFMUstate(b"definitely not a state")
-    a.freeFMUstate(st)
-    a.freeInstance()
-    b.freeInstance()
+        b.deserialize(b"definitely not a state")
+    a.free_state(st)
+    a.free()
+    b.free()
+
+
+@needs_fmi3_abi
+def test_one_fmu_state_format_serves_both_versions(tmp_path_factory):
+    """A state serialized through FMI 2.0 continues through FMI 3.0 (and back) exactly
+    as it would have in its own version: one instance core, one FMUstate format."""
+    two = built_fmu("WastegateEngine", tmp_path_factory, 2)
+    three = built_fmu("WastegateEngine", tmp_path_factory, 3)
+    vr = two.vr
+    runs = []
+    for first, second in ((two, three), (three, two), (two, two)):
+        a = instance(first, "from", [], first.fmi)
+        begin(a, vr, START)
+        for k in range(20):
+            a.step(k * 0.01, 0.01)
+        blob = a.serialize(a.get_state())
+        a.free()
+        b = instance(second, "to", [], second.fmi)
+        begin(b, vr, dict(START, u_wg=70.0))
+        b.set_state(b.deserialize(blob))
+        b.set_real([vr["u_wg"]], [55.0])
+        out = []
+        for k in range(20, 70):
+            b.step(k * 0.01, 0.01)
+            out.append(b.get_real([vr["p_ac"]])[0])
+        b.free()
+        runs.append(out)
+    assert runs[0] == runs[1] == runs[2]
 
 
 def test_wrong_guid_is_refused(any_fmu):
@@ -275,19 +314,21 @@ def test_log_messages_are_never_format_strings(md, unzipdir, vr):
     s.freeInstance()
 
 
-def test_instances_run_in_parallel_threads_independently(md, unzipdir, vr):
+def test_instances_run_in_parallel_threads_independently(engine_both):
     from concurrent.futures import ThreadPoolExecutor
+
+    vr = engine_both.vr
 
     def trajectory(args):
         name, u = args
-        s = slave(md, unzipdir, name)
-        start(s, vr, u_wg=30.0)
-        s.setReal([vr["u_wg"]], [u])
+        s = instance(engine_both, name, [], engine_both.fmi)
+        begin(s, vr, START)
+        s.set_real([vr["u_wg"]], [u])
         out = []
         for k in range(300):
-            s.doStep(currentCommunicationPoint=k * 0.01, communicationStepSize=0.01)
-            out.append(s.getReal([vr["p_ac"]])[0])
-        s.freeInstance()
+            s.step(k * 0.01, 0.01)
+            out.append(s.get_real([vr["p_ac"]])[0])
+        s.free()
         return out
 
     jobs = [("t0", 44.0), ("t1", 60.0), ("t2", 44.0), ("t3", 60.0)]

@@ -11,7 +11,7 @@ import time
 import pytest
 from fmpy.fmi1 import FMICallException
 
-from conftest import capturing_slave
+from fmi_calls import instance
 from test_bounds import INIT_LIMIT_S, STEP_LIMIT_S, fnv1a64
 
 #: Per FMU: random start inputs, a String parameter with good and bad values, and a
@@ -41,15 +41,17 @@ SPECS = {
 }
 
 
-def test_random_call_sequences_never_crash(any_fmu):
-    md, unzipdir, vr = any_fmu.md, any_fmu.unzipdir, any_fmu.vr
-    spec = SPECS[any_fmu.name]
+def test_random_call_sequences_never_crash(any_fmu_both):
+    """In FMI 2.0 and in FMI 3.0: the same sequence through either ABI."""
+    fmu = any_fmu_both
+    md, vr = fmu.md, fmu.vr
+    spec = SPECS[fmu.name]
     rng = random.Random(20261214)
-    reals = [v.valueReference for v in md.modelVariables if v.type == "Real"]
-    edges = [(v.valueReference, float(v.min), float(v.max)) for v in md.modelVariables
-             if v.type == "Real" and v.causality == "parameter"]
+    real = [v for v in md.modelVariables if v.type in ("Real", "Float64") and v.causality != "independent"]
+    reals = [v.valueReference for v in real]
+    edges = [(v.valueReference, float(v.min), float(v.max)) for v in real if v.causality == "parameter"]
     messages = []
-    s = capturing_slave(md, unzipdir, "fuzz", messages)
+    s = instance(fmu, "fuzz", messages, fmu.fmi)
     t = 0.0
     states = []
     blob = None
@@ -57,11 +59,11 @@ def test_random_call_sequences_never_crash(any_fmu):
     ok = errors = steps = 0
 
     def start_run():
-        s.setupExperiment(startTime=0.0)
-        s.enterInitializationMode()
+        s.setup(0.0)
+        s.enter()
         start = spec["start"](rng)
-        s.setReal([vr[n] for n in start], list(start.values()))
-        s.exitInitializationMode()
+        s.set_real([vr[n] for n in start], list(start.values()))
+        s.exit()
     slowest = {}
     for _ in range(3000):
         op = rng.choice(["start", "setup", "enter", "exit", "step", "step", "step", "set", "get",
@@ -73,21 +75,21 @@ def test_random_call_sequences_never_crash(any_fmu):
                 start_run()
                 t = 0.0
             elif op == "setup":
-                s.setupExperiment(startTime=0.0)
+                s.setup(0.0)
                 t = 0.0
             elif op == "enter":
-                s.enterInitializationMode()
+                s.enter()
             elif op == "exit":
-                s.exitInitializationMode()
+                s.exit()
             elif op == "step":
                 h = rng.choice([1e-6, 1e-3, 0.01, 0.1, 1.0, 0.0, -0.1])
                 start = t if rng.random() < 0.9 else t + 1.0
-                s.doStep(currentCommunicationPoint=start, communicationStepSize=h)
+                s.step(start, h)
                 t = start + h
             elif op == "set":
-                s.setReal([rng.choice(reals + [10_000])], [rng.choice(values)])
+                s.set_real([rng.choice(reals + [10_000])], [rng.choice(values)])
             elif op == "get":
-                out = s.getReal(reals)
+                out = s.get_real(reals)
                 assert all(math.isfinite(x) for x in out), out
             elif op == "reset":
                 s.reset()
@@ -95,31 +97,31 @@ def test_random_call_sequences_never_crash(any_fmu):
             elif op == "terminate":
                 s.terminate()
             elif op == "getstate":
-                states.append(s.getFMUstate())
+                states.append(s.get_state())
             elif op == "setstate" and states:
-                s.setFMUstate(rng.choice(states))
+                s.set_state(rng.choice(states))
             elif op == "serialize" and states:
-                blob = s.serializeFMUstate(rng.choice(states))
+                blob = s.serialize(rng.choice(states))
             elif op == "deserialize" and blob:
-                states.append(s.deSerializeFMUstate(blob))
+                states.append(s.deserialize(blob))
             elif op == "badbytes" and blob:
                 b = bytearray(blob)
                 b[rng.randrange(len(b))] ^= 1 << rng.randrange(8)
-                s.deSerializeFMUstate(bytes(b[: rng.randrange(1, len(b) + 1)]))
+                s.deserialize(bytes(b[: rng.randrange(1, len(b) + 1)]))
             elif op == "setstring":
                 name, choices = spec["string"]
-                s.setString([vr[name]], [rng.choice(choices)])
+                s.set_string([vr[name]], [rng.choice(choices)])
             elif op == "setbool":
-                s.setBoolean([vr[spec["boolean"]]], [rng.random() < 0.5])
+                s.set_boolean([vr[spec["boolean"]]], [rng.random() < 0.5])
             elif op == "edge":  # a parameter at the end of its declared range
                 ref, lo, hi = rng.choice(edges)
-                s.setReal([ref], [rng.choice([lo, hi])])
+                s.set_real([ref], [rng.choice([lo, hi])])
             elif op == "forge" and blob:  # an extreme double with a valid checksum
                 body = bytearray(blob[:-8])
                 at = rng.randrange(len(body) - 8)
                 x = rng.choice([-1.7e308, 1.7e308, 0.0, -1.0, 5e-324, float("nan"), 1e4])
                 body[at:at + 8] = struct.pack("<d", x)
-                states.append(s.deSerializeFMUstate(bytes(body) + struct.pack("<Q", fnv1a64(body))))
+                states.append(s.deserialize(bytes(body) + struct.pack("<Q", fnv1a64(body))))
             ok += 1
             if op == "step":
                 steps += 1
@@ -140,4 +142,4 @@ def test_random_call_sequences_never_crash(any_fmu):
     assert slowest["step"][0] < STEP_LIMIT_S * 40, slowest  # steps of up to 1 s
     assert all(m[0] >= 3 or m[0] <= 1 for m in messages if m[0] != 2), "unexpected status"
     assert any("illegal call in state" in m[2] for m in messages)
-    s.freeInstance()
+    s.free()
