@@ -87,15 +87,19 @@ def test_the_fmi3_description_is_the_fmi2_one_in_fmi3_terms(name):
     three = read_model_description(str(FMI3_FMUS[name]))
     assert three.instantiationToken == two.guid
     time, *rest = three.modelVariables
-    assert (time.name, time.valueReference, time.causality, time.unit) == \
+    assert (time.name, time.valueReference, time.causality, time.declaredType.unit) == \
         ("time", TIME_VR, "independent", "s")
     assert len(rest) == len(two.modelVariables)
     fmi3_type = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
+    def declared(v, attr):  # FMI 3.0: unit, display unit and nominal come from the type
+        return getattr(v.declaredType, attr) if v.declaredType is not None else getattr(v, attr)
+
     for a, b in zip(two.modelVariables, rest):
         assert (fmi3_type[a.type], a.name, a.valueReference, a.causality, a.variability) == \
             (b.type, b.name, b.valueReference, b.causality, b.variability)
-        assert (a.unit, a.displayUnit, a.min, a.max, a.nominal, a.description) == \
-            (b.unit, b.displayUnit, b.min, b.max, b.nominal, b.description), a.name
+        assert (a.unit, a.displayUnit, a.nominal) == \
+            tuple(declared(b, k) for k in ("unit", "displayUnit", "nominal")), a.name
+        assert (a.min, a.max, a.description) == (b.min, b.max, b.description), a.name
         assert a.start == b.start, a.name
         assert (a.derivative is None) == (b.derivative is None), a.name
         if a.derivative is not None:
@@ -191,7 +195,7 @@ def test_connecting_the_terminals_wires_the_loop():
     wired = []
     for member in e:
         ve, vc = var["WastegateEngine"][e[member]], var["BoostController"][c[member]]
-        assert ve.unit == vc.unit, member
+        assert ve.declaredType.unit == vc.declaredType.unit, member
         causalities = {ve.causality, vc.causality}
         assert causalities in ({"input", "output"}, {"input"}), member
         if causalities == {"input", "output"}:

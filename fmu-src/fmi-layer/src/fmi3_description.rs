@@ -19,8 +19,13 @@
 //!   [`me_flags`]). No event mode, no intermediate update, no early return, no
 //!   clocks: what the layer does not implement is declared false.
 //!
-//! There are no `<TypeDefinitions>`: every variable carries its unit and display unit
-//! itself, as in the FMI 2.0 description.
+//! Units, display units and nominals are declared as `<Float64Type>`s of
+//! `<TypeDefinitions>`, one per distinct (unit, display unit, nominal) of the table, named
+//! after the unit (`Pa`, `Pa_2`, … when a unit comes with several display units or
+//! nominals), and each `<Float64>` names its type (`declaredType`) and carries its own
+//! min, max and start. That is the form the Reference-FMUs use, and the one importers with
+//! partial FMI 3.0 readers parse (the `fmi` crate's fmi-schema 0.8 knows `unit`,
+//! `displayUnit` and `nominal` on a type only).
 
 use crate::variables::{
     bool_str, causality_str, esc, initial_str, num, validate_states, variability_str,
@@ -112,6 +117,54 @@ pub fn write<M: Model>(
     Ok(())
 }
 
+/// A `<Float64Type>`: what the table's Real rows share.
+struct Float64Type {
+    name: String,
+    unit: &'static str,
+    display_unit: Option<&'static str>,
+    nominal: Option<f64>,
+}
+
+impl Float64Type {
+    fn key(&self) -> (&'static str, Option<&'static str>, Option<f64>) {
+        (self.unit, self.display_unit, self.nominal)
+    }
+}
+
+/// The Float64 types of a table: time's (`s`, no nominal) first, then one per distinct
+/// (unit, display unit, nominal) of its Real rows in table order, named after the unit
+/// (the second and later of a unit get `_2`, `_3`, …).
+fn float64_types<B>(vars: &[Variable<B>]) -> Vec<Float64Type> {
+    let rows = vars.iter().filter_map(|v| match v.kind {
+        Kind::Real {
+            unit,
+            display_unit,
+            nominal,
+            ..
+        } => Some((unit, display_unit, Some(nominal))),
+        _ => None,
+    });
+    let mut types: Vec<Float64Type> = Vec::new();
+    for key in std::iter::once((SECOND.name, None, None)).chain(rows) {
+        if types.iter().any(|t| t.key() == key) {
+            continue;
+        }
+        let (unit, display_unit, nominal) = key;
+        let same_unit = types.iter().filter(|t| t.unit == unit).count();
+        let name = match same_unit {
+            0 => unit.to_string(),
+            n => format!("{unit}_{}", n + 1),
+        };
+        types.push(Float64Type {
+            name,
+            unit,
+            display_unit,
+            nominal,
+        });
+    }
+    types
+}
+
 /// The FMI 3.0 modelDescription.xml of a table. `Err` for what FMI 3.0 cannot say the
 /// way the table does: event indicators (FMI 3.0 lists them as variables, which the
 /// table has none of) and a table row on [`FMI3_TIME_VALUE_REFERENCE`].
@@ -148,6 +201,7 @@ pub fn description_xml<B>(
                 .collect()
         })
         .unwrap_or_default();
+    let types = float64_types(vars);
     let mut all_units: Vec<UnitDefinition> = units.to_vec();
     if !units.iter().any(|u| u.name == SECOND.name) {
         all_units.push(SECOND);
@@ -185,13 +239,31 @@ pub fn description_xml<B>(
     flags(w, &cs_flags(info.capabilities));
     let _ = writeln!(w, r#" maxOutputDerivativeOrder="0"/>"#);
     write_unit_definitions(w, &all_units);
+    let _ = writeln!(w, "  <TypeDefinitions>");
+    for t in &types {
+        let _ = write!(
+            w,
+            r#"    <Float64Type name="{}" unit="{}""#,
+            esc(&t.name),
+            esc(t.unit)
+        );
+        if let Some(d) = t.display_unit {
+            let _ = write!(w, r#" displayUnit="{}""#, esc(d));
+        }
+        if let Some(n) = t.nominal {
+            let _ = write!(w, r#" nominal="{}""#, num(n));
+        }
+        let _ = writeln!(w, "/>");
+    }
+    let _ = writeln!(w, "  </TypeDefinitions>");
     write_log_categories(w);
     write_default_experiment(w, info);
 
     let _ = writeln!(w, "  <ModelVariables>");
     let _ = writeln!(
         w,
-        r#"    <Float64 name="time" valueReference="{FMI3_TIME_VALUE_REFERENCE}" description="Simulation time" causality="independent" variability="continuous" unit="s"/>"#
+        r#"    <Float64 name="time" valueReference="{FMI3_TIME_VALUE_REFERENCE}" description="Simulation time" causality="independent" variability="continuous" declaredType="{}"/>"#,
+        esc(&types[0].name)
     );
     for v in vars {
         let element = match v.kind {
@@ -221,16 +293,17 @@ pub fn description_xml<B>(
                 max,
                 nominal,
             } => {
-                let _ = write!(w, r#" unit="{}""#, esc(unit));
-                if let Some(d) = display_unit {
-                    let _ = write!(w, r#" displayUnit="{}""#, esc(d));
-                }
+                let key = (unit, display_unit, Some(nominal));
+                let declared = types
+                    .iter()
+                    .find(|t| t.key() == key)
+                    .map_or("", |t| &t.name);
                 let _ = write!(
                     w,
-                    r#" min="{}" max="{}" nominal="{}""#,
+                    r#" declaredType="{}" min="{}" max="{}""#,
+                    esc(declared),
                     num(min),
-                    num(max),
-                    num(nominal)
+                    num(max)
                 );
                 if let Some(s) = start {
                     let _ = write!(w, r#" start="{}""#, num(s));
@@ -394,17 +467,23 @@ mod tests {
             .find(r#"<Float64 name="time" valueReference="1000000""#)
             .unwrap();
         assert!(time < x.find(r#"<Float64 name="u""#).unwrap(), "{x}");
-        assert!(x.contains(r#"causality="independent" variability="continuous" unit="s"/>"#));
+        assert!(
+            x.contains(r#"causality="independent" variability="continuous" declaredType="s"/>"#)
+        );
+        // Types: time's, then one per (unit, display unit, nominal) of the table.
+        assert!(x.contains(
+            "<TypeDefinitions>\n    <Float64Type name=\"s\" unit=\"s\"/>\n    <Float64Type name=\"Pa\" unit=\"Pa\" displayUnit=\"kPa\" nominal=\"100000.0\"/>\n  </TypeDefinitions>"
+        ), "{x}");
         // "s" is defined although the model's units lack it.
         assert!(
             x.contains(r#"<Unit name="s"><BaseUnit s="1"/></Unit>"#),
             "{x}"
         );
         assert!(x.contains(
-            r#"<Float64 name="u" valueReference="0" description="a pressure" causality="input" variability="continuous" unit="Pa" displayUnit="kPa" min="0.0" max="1000000.0" nominal="100000.0" start="100000.0"/>"#
+            r#"<Float64 name="u" valueReference="0" description="a pressure" causality="input" variability="continuous" declaredType="Pa" min="0.0" max="1000000.0" start="100000.0"/>"#
         ), "{x}");
         // der(p) names its state by value reference.
-        assert!(x.contains(r#"nominal="100000.0" derivative="1"/>"#), "{x}");
+        assert!(x.contains(r#"max="1000000.0" derivative="1"/>"#), "{x}");
         assert!(x.contains("<String name=\"mode\""));
         assert!(
             x.contains("<Start value=\"a&amp;b\"/>\n    </String>"),
@@ -459,6 +538,22 @@ mod tests {
         ] {
             assert!(cs.contains(flag), "{flag}");
         }
+    }
+
+    #[test]
+    fn one_type_per_unit_display_unit_and_nominal() {
+        let mut t = table();
+        if let Kind::Real { nominal, .. } = &mut t[1].kind {
+            *nominal = 2e5;
+        }
+        let types = float64_types(&t);
+        let names: Vec<&str> = types.iter().map(|t| t.name.as_str()).collect();
+        // u and der(p) share Pa at 1e5; p has 2e5.
+        assert_eq!(names, ["s", "Pa", "Pa_2"]);
+        assert_eq!(types[2].key(), ("Pa", Some("kPa"), Some(2e5)));
+        let x = description_xml(&info(), &t, &UNITS, None, &|_| None, "t").unwrap();
+        assert!(x.contains(r#"<Float64 name="p" valueReference="1" description="a pressure" causality="output" variability="continuous" initial="calculated" declaredType="Pa_2""#), "{x}");
+        assert!(x.contains(r#"<Float64 name="der(p)" valueReference="2" description="a pressure" causality="local" variability="continuous" initial="calculated" declaredType="Pa""#), "{x}");
     }
 
     #[test]
