@@ -1,144 +1,82 @@
 """One Co-Simulation instance behind the calls that FMI 2.0 and FMI 3.0 share, so that a
 test of call sequences runs against both ABIs of an FMU without being written twice.
 
-:func:`instance` returns a :class:`Fmi2Calls` (fmpy's FMU2Slave) or :class:`Fmi3Calls`
-(FMU3Slave) of an extracted FMU (``conftest.Fmu``), whose log messages go to a list as
-(status, category, text). An FMU call that fails raises fmpy's ``FMICallException``
-in both versions. FMI 3.0 has no SetupExperiment: :meth:`Fmi3Calls.setup` keeps the
-start time for the next EnterInitializationMode, which carries it."""
+:func:`instance` returns a :class:`Calls` over fmpy's FMU2Slave or FMU3Slave of an
+extracted FMU (``conftest.Fmu``), whose log messages go to a list as (status, category,
+text). An FMU call that fails raises fmpy's ``FMICallException`` in both versions. FMI
+3.0 has no SetupExperiment: :meth:`Calls.setup` keeps the experiment for the next
+EnterInitializationMode, which carries it."""
 from __future__ import annotations
 
 from conftest import Fmu, capturing_slave
 
-
-class Fmi2Calls:
-    """The FMI 2.0 calls of one instance."""
-
-    def __init__(self, fmu: Fmu, name: str, messages: list):
-        self.s = capturing_slave(fmu.md, fmu.unzipdir, name, messages)
-
-    def setup(self, start: float, stop: float | None = None) -> None:
-        self.s.setupExperiment(startTime=start, stopTime=stop)
-
-    def enter(self) -> None:
-        self.s.enterInitializationMode()
-
-    def exit(self) -> None:
-        self.s.exitInitializationMode()
-
-    def set_real(self, vrs: list[int], values: list[float]) -> None:
-        self.s.setReal(vrs, values)
-
-    def get_real(self, vrs: list[int]) -> list[float]:
-        return self.s.getReal(vrs)
-
-    def set_string(self, vrs: list[int], values: list[str]) -> None:
-        self.s.setString(vrs, values)
-
-    def set_boolean(self, vrs: list[int], values: list[bool]) -> None:
-        self.s.setBoolean(vrs, values)
-
-    def step(self, t: float, h: float) -> None:
-        self.s.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-
-    def reset(self) -> None:
-        self.s.reset()
-
-    def terminate(self) -> None:
-        self.s.terminate()
-
-    def get_state(self):
-        return self.s.getFMUstate()
-
-    def set_state(self, state) -> None:
-        self.s.setFMUstate(state)
-
-    def serialize(self, state) -> bytes:
-        return self.s.serializeFMUstate(state)
-
-    def deserialize(self, data: bytes):
-        return self.s.deSerializeFMUstate(data)
-
-    def free_state(self, state) -> None:
-        self.s.freeFMUstate(state)
-
-    def free(self) -> None:
-        self.s.freeInstance()
+#: The fmpy method of each shared call that takes the same arguments in both versions.
+METHODS = {
+    2: {"exit": "exitInitializationMode", "set_real": "setReal", "get_real": "getReal",
+        "set_string": "setString", "set_boolean": "setBoolean", "step": "doStep",
+        "reset": "reset", "terminate": "terminate", "get_state": "getFMUstate",
+        "set_state": "setFMUstate", "free_state": "freeFMUstate",
+        "serialize": "serializeFMUstate", "deserialize": "deSerializeFMUstate",
+        "free": "freeInstance"},
+    3: {"exit": "exitInitializationMode", "set_real": "setFloat64", "get_real": "getFloat64",
+        "set_string": "setString", "set_boolean": "setBoolean", "step": "doStep",
+        "reset": "reset", "terminate": "terminate", "get_state": "getFMUState",
+        "set_state": "setFMUState", "free_state": "freeFMUState",
+        "serialize": "serializeFMUState", "deserialize": "deserializeFMUState",
+        "free": "freeInstance"},
+}
 
 
-class Fmi3Calls:
-    """The FMI 3.0 calls of one instance (Co-Simulation without event mode)."""
+class Calls:
+    """The shared calls of one instance: ``setup(start, stop)``, ``enter()`` and the
+    calls of :data:`METHODS` (``step(t, h)``, ``set_real(vrs, values)``, ...)."""
 
-    def __init__(self, fmu: Fmu, name: str, messages: list):
-        from fmpy.fmi3 import FMU3Slave
-
-        def log(_env, status, category, message):
-            messages.append((status, (category or b"").decode(), (message or b"").decode()))
-
-        self.start, self.stop = 0.0, None
-        self.s = FMU3Slave(guid=fmu.md.guid, unzipDirectory=fmu.unzipdir,
-                           modelIdentifier=fmu.md.coSimulation.modelIdentifier,
-                           instanceName=name)
-        self.s.instantiate(loggingOn=False, logMessage=log)
+    def __init__(self, slave, fmi: int):
+        self.s, self.fmi = slave, fmi
+        self.experiment: tuple[float, float | None] = (0.0, None)
 
     def setup(self, start: float, stop: float | None = None) -> None:
-        self.start, self.stop = start, stop
+        if self.fmi == 3:
+            self.experiment = (start, stop)
+        else:
+            self.s.setupExperiment(startTime=start, stopTime=stop)
 
     def enter(self) -> None:
-        self.s.enterInitializationMode(startTime=self.start, stopTime=self.stop)
+        if self.fmi == 3:
+            start, stop = self.experiment
+            self.s.enterInitializationMode(startTime=start, stopTime=stop)
+        else:
+            self.s.enterInitializationMode()
 
-    def exit(self) -> None:
-        self.s.exitInitializationMode()
-
-    def set_real(self, vrs: list[int], values: list[float]) -> None:
-        self.s.setFloat64(vrs, values)
-
-    def get_real(self, vrs: list[int]) -> list[float]:
-        return self.s.getFloat64(vrs)
-
-    def set_string(self, vrs: list[int], values: list[str]) -> None:
-        self.s.setString(vrs, values)
-
-    def set_boolean(self, vrs: list[int], values: list[bool]) -> None:
-        self.s.setBoolean(vrs, values)
-
-    def step(self, t: float, h: float) -> None:
-        self.s.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-
-    def reset(self) -> None:
-        self.s.reset()
-
-    def terminate(self) -> None:
-        self.s.terminate()
-
-    def get_state(self):
-        return self.s.getFMUState()
-
-    def set_state(self, state) -> None:
-        self.s.setFMUState(state)
-
-    def serialize(self, state) -> bytes:
-        return self.s.serializeFMUState(state)
-
-    def deserialize(self, data: bytes):
-        return self.s.deserializeFMUState(data)
-
-    def free_state(self, state) -> None:
-        self.s.freeFMUState(state)
-
-    def free(self) -> None:
-        self.s.freeInstance()
+    def __getattr__(self, name: str):
+        return getattr(self.s, METHODS[self.fmi][name])
 
 
-def begin(c: Fmi2Calls | Fmi3Calls, vr: dict, inputs: dict, stop: float | None = None) -> None:
+def fmi3_slave(fmu: Fmu, name: str, messages: list):
+    """An instantiated FMU3Slave (Co-Simulation without event mode) whose log messages
+    are appended to `messages`."""
+    from fmpy.fmi3 import FMU3Slave
+
+    def log(_env, status, category, message):
+        messages.append((status, (category or b"").decode(), (message or b"").decode()))
+
+    s = FMU3Slave(guid=fmu.md.guid, unzipDirectory=fmu.unzipdir,
+                  modelIdentifier=fmu.md.coSimulation.modelIdentifier, instanceName=name)
+    s.instantiate(loggingOn=False, logMessage=log)
+    return s
+
+
+def instance(fmu: Fmu, name: str, messages: list, fmi: int) -> Calls:
+    """An instantiated instance of `fmu` (extracted in version `fmi`) behind the shared
+    calls."""
+    if fmi == 3:
+        return Calls(fmi3_slave(fmu, name, messages), 3)
+    return Calls(capturing_slave(fmu.md, fmu.unzipdir, name, messages), 2)
+
+
+def begin(c: Calls, vr: dict, inputs: dict, stop: float | None = None) -> None:
     """Initialize instance `c` from t = 0 (to `stop`) with the inputs {name: value}."""
     c.setup(0.0, stop)
     c.enter()
     c.set_real([vr[n] for n in inputs], list(inputs.values()))
     c.exit()
-
-
-def instance(fmu: Fmu, name: str, messages: list, fmi: int) -> Fmi2Calls | Fmi3Calls:
-    """An instantiated instance of `fmu` (extracted in version `fmi`) behind the shared
-    calls."""
-    return (Fmi3Calls if fmi == 3 else Fmi2Calls)(fmu, name, messages)

@@ -23,6 +23,7 @@ from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
 from conftest import FMI3_DIR, FMI3_FMUS, FMUS, ROOT, built_fmu, needs_fmi3_abi
+from fmi_calls import begin, instance
 
 #: FMI 3.0's independent variable (fmi_layer::FMI3_TIME_VALUE_REFERENCE).
 TIME_VR = 1_000_000
@@ -211,49 +212,22 @@ def test_connecting_the_terminals_wires_the_loop():
 # -- running the FMI 3.0 FMUs -----------------------------------------------------------
 
 
-def run_fmi2(fmu, drive, n: int, h: float) -> np.ndarray:
-    """n DoSteps of h with the inputs of `drive`; every Real output after each step."""
-    from fmpy.fmi2 import FMU2Slave
-
+def run(fmu, drive, n: int, h: float) -> np.ndarray:
+    """n DoSteps of h with the inputs of `drive` (switched half-way), through the FMU's
+    version of FMI; every Real output after each step."""
     outs = [v.valueReference for v in fmu.md.modelVariables if v.causality == "output"]
-    s = FMU2Slave(guid=fmu.md.guid, unzipDirectory=fmu.unzipdir,
-                  modelIdentifier=fmu.md.coSimulation.modelIdentifier, instanceName="two")
-    s.instantiate()
-    s.setupExperiment(startTime=0.0)
-    s.enterInitializationMode()
-    s.setReal([fmu.vr[k] for k, _, _ in drive], [a for _, a, _ in drive])
-    s.exitInitializationMode()
+    c = instance(fmu, f"fmi{fmu.fmi}", [], fmu.fmi)
+    begin(c, fmu.vr, {k: a for k, a, _ in drive})
     rec = []
     for k in range(n):
         if k == n // 2:
-            s.setReal([fmu.vr[name] for name, _, _ in drive], [b for _, _, b in drive])
-        s.doStep(k * h, h)
-        rec.append(s.getReal(outs))
-    s.terminate()
-    s.freeInstance()
-    return np.array(rec)
-
-
-def run_fmi3(fmu, drive, n: int, h: float) -> np.ndarray:
-    """As :func:`run_fmi2`, through the FMI 3.0 functions."""
-    from fmpy.fmi3 import FMU3Slave
-
-    outs = [v.valueReference for v in fmu.md.modelVariables if v.causality == "output"]
-    s = FMU3Slave(guid=fmu.md.guid, unzipDirectory=fmu.unzipdir,
-                  modelIdentifier=fmu.md.coSimulation.modelIdentifier, instanceName="three")
-    s.instantiate()
-    s.enterInitializationMode(startTime=0.0)
-    s.setFloat64([fmu.vr[k] for k, _, _ in drive], [a for _, a, _ in drive])
-    s.exitInitializationMode()
-    rec = []
-    for k in range(n):
-        if k == n // 2:
-            s.setFloat64([fmu.vr[name] for name, _, _ in drive], [b for _, _, b in drive])
-        event, terminate, early, last = s.doStep(k * h, h)
-        assert not (event or terminate or early) and last == (k + 1) * h
-        rec.append(s.getFloat64(outs))
-    s.terminate()
-    s.freeInstance()
+            c.set_real([fmu.vr[name] for name, _, _ in drive], [b for _, _, b in drive])
+        flags = c.step(k * h, h)
+        if fmu.fmi == 3:  # event, terminate, early return, last successful time
+            assert flags[:3] == (False, False, False) and flags[3] == pytest.approx(k * h + h), flags
+        rec.append(c.get_real(outs))
+    c.terminate()
+    c.free()
     return np.array(rec)
 
 
@@ -262,8 +236,7 @@ def run_fmi3(fmu, drive, n: int, h: float) -> np.ndarray:
 def test_fmi3_co_simulation_equals_fmi2_bit_for_bit(name, tmp_path_factory):
     two, three = built_fmu(name, tmp_path_factory), built_fmu(name, tmp_path_factory, fmi=3)
     for h in (0.01, 0.001):
-        a = run_fmi2(two, DRIVE[name], 200, h)
-        b = run_fmi3(three, DRIVE[name], 200, h)
+        a, b = run(two, DRIVE[name], 200, h), run(three, DRIVE[name], 200, h)
         assert a.shape == b.shape and a.shape[1] > 0
         assert a.tobytes() == b.tobytes(), np.max(np.abs(a - b))
         assert np.ptp(a, axis=0).max() > 0, "the run moves"

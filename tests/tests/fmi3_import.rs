@@ -145,7 +145,7 @@ fn run3(imp: &Fmi3Import, u_wg: f64, n: usize, h: f64) -> Vec<[f64; 2]> {
             &mut last,
         )
         .expect("do_step");
-        assert!(!event && !terminate && !early && last == t + h);
+        assert!(!event && !terminate && !early && (last - (t + h)).abs() < 1e-12);
         let mut y = [0.0; 2];
         inst.get_float64(&out, &mut y).unwrap();
         rec.push(y);

@@ -385,29 +385,13 @@ mod tests {
     use super::*;
     use crate::variables::{ContinuousState, Variability};
 
-    const UNITS: [UnitDefinition; 1] = [UnitDefinition::new(
-        "Pa",
-        [1, -1, -2, 0, 0, 0, 0, 0],
-        1.0,
-        &[("kPa", 1e-3, 0.0)],
-    )];
+    use crate::variables::tests::UNITS;
 
+    /// The layer's test model, with directional (and so adjoint) derivatives.
     fn info() -> ModelInfo {
-        ModelInfo {
-            model_name: "T",
-            model_identifier: "T",
-            description: "test <model>",
-            author: "",
-            version: "1",
-            copyright: "",
-            license: "",
-            generation_tool: "t",
-            default_experiment: (0.0, 1.0, 1e-6, 0.01),
-            capabilities: Capabilities {
-                variable_step: true,
-                directional_derivative: true,
-            },
-        }
+        let mut info = crate::variables::tests::info();
+        info.capabilities.directional_derivative = true;
+        info
     }
 
     fn real(vr: u32, name: &'static str, causality: Causality, start: Option<f64>) -> Variable<()> {

@@ -856,10 +856,11 @@ pub fn description_xml<B>(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    const UNITS: [UnitDefinition; 1] = [UnitDefinition {
+    /// A pressure unit with kPa (also the FMI 3.0 description's tests').
+    pub(crate) const UNITS: [UnitDefinition; 1] = [UnitDefinition {
         name: "Pa",
         exponents: [1, -1, -2, 0, 0, 0, 0, 0],
         factor: 1.0,
@@ -867,7 +868,8 @@ mod tests {
         display: &[("kPa", 0.001, 0.0)],
     }];
 
-    fn info() -> ModelInfo {
+    /// A model's info (also the FMI 3.0 description's tests').
+    pub(crate) fn info() -> ModelInfo {
         ModelInfo {
             model_name: "T",
             model_identifier: "T",
