@@ -1,4 +1,4 @@
-/* A small FMI 2.0 importer that runs a script of FMI calls, for running an FMU's
+/* A small FMI 2.0 and FMI 3.0 importer that runs a script of FMI calls, for running an FMU's
  * binary on other platforms (Windows under Wine, ARM64 Linux under qemu-user) and
  * comparing what it computes with the linux64 binary. Each library prints
  * `load 0 cs|cs+me <fmi2GetVersion> <fmi2GetTypesPlatform>` once loaded. Built with `zig cc` for each
@@ -12,6 +12,20 @@
  *
  *   inst I L NAME cs|me GUID URI|-   fmi2Instantiate of library L (0 = the first)
  *                                    into slot I (URI - = NULL)
+ *   inst3 I L NAME cs|me TOKEN PATH|-  fmi3InstantiateCoSimulation (no event mode, no
+ *                                    early return) or fmi3InstantiateModelExchange of
+ *                                    library L into slot I (PATH - = NULL). Every
+ *                                    command below then calls the FMI 3.0 function of
+ *                                    the slot's instance, with the same arguments and
+ *                                    the same output (setup keeps start and stop for
+ *                                    enter, which is fmi3EnterInitializationMode; setr
+ *                                    and getr are fmi3Set/GetFloat64; step is fmi3DoStep;
+ *                                    event is fmi3UpdateDiscreteStates alone: after
+ *                                    fmi3ExitInitializationMode a Model Exchange
+ *                                    instance is in Event Mode already),
+ *                                    so one script runs through either version.
+ *                                    A library exports the FMI 3.0 functions (all of
+ *                                    fmi3Functions.h) or none: load checks it.
  *   setup I START STOP|-             fmi2SetupExperiment (no tolerance)
  *   enter I | exit I | term I | reset I | free I
  *   setr I VR VALUE [VR VALUE ...]   fmi2SetReal
@@ -33,6 +47,7 @@
  *   clock                            a monotonic time and the thread's CPU time [s]
  */
 #include <stdarg.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -90,6 +105,40 @@ typedef struct {
     Status (*GetDerivatives)(Component, double *, size_t);
     Status (*GetContinuousStates)(Component, double *, size_t);
     Status (*GetNominalsOfContinuousStates)(Component, double *, size_t);
+    /* FMI 3.0 (NULL when the library does not export it) */
+    struct {
+        Component (*InstantiateCoSimulation)(const char *, const char *, const char *, bool, bool,
+                                             bool, bool, const Vr *, size_t, void *,
+                                             void (*)(void *, Status, const char *, const char *),
+                                             void *);
+        Component (*InstantiateModelExchange)(const char *, const char *, const char *, bool,
+                                              bool, void *,
+                                              void (*)(void *, Status, const char *, const char *));
+        void (*FreeInstance)(Component);
+        Status (*EnterInitializationMode)(Component, bool, double, double, bool, double);
+        Status (*ExitInitializationMode)(Component);
+        Status (*Terminate)(Component);
+        Status (*Reset)(Component);
+        Status (*GetFloat64)(Component, const Vr *, size_t, double *, size_t);
+        Status (*SetFloat64)(Component, const Vr *, size_t, const double *, size_t);
+        Status (*GetFMUState)(Component, State *);
+        Status (*SetFMUState)(Component, State);
+        Status (*FreeFMUState)(Component, State *);
+        Status (*SerializedFMUStateSize)(Component, State, size_t *);
+        Status (*SerializeFMUState)(Component, State, unsigned char *, size_t);
+        Status (*DeserializeFMUState)(Component, const unsigned char *, size_t, State *);
+        Status (*GetDirectionalDerivative)(Component, const Vr *, size_t, const Vr *, size_t,
+                                           const double *, size_t, double *, size_t);
+        Status (*DoStep)(Component, double, double, bool, bool *, bool *, bool *, double *);
+        Status (*UpdateDiscreteStates)(Component, bool *, bool *, bool *, bool *, bool *,
+                                       double *);
+        Status (*EnterContinuousTimeMode)(Component);
+        Status (*SetTime)(Component, double);
+        Status (*SetContinuousStates)(Component, const double *, size_t);
+        Status (*GetContinuousStateDerivatives)(Component, double *, size_t);
+        Status (*GetContinuousStates)(Component, double *, size_t);
+        Status (*GetNominalsOfContinuousStates)(Component, double *, size_t);
+    } v3;
 } Api;
 
 /* Every function of the FMI 2.0 Co-Simulation and Model Exchange interfaces. */
@@ -109,6 +158,29 @@ static const char *const MODEL_EXCHANGE[] = {
     "fmi2CompletedIntegratorStep", "fmi2SetTime", "fmi2SetContinuousStates",
     "fmi2GetDerivatives", "fmi2GetEventIndicators", "fmi2GetContinuousStates",
     "fmi2GetNominalsOfContinuousStates"};
+/* Every function of fmi3Functions.h. */
+static const char *const FMI3[] = {
+    "fmi3GetVersion", "fmi3SetDebugLogging", "fmi3InstantiateModelExchange",
+    "fmi3InstantiateCoSimulation", "fmi3InstantiateScheduledExecution", "fmi3FreeInstance",
+    "fmi3EnterInitializationMode", "fmi3ExitInitializationMode", "fmi3EnterEventMode",
+    "fmi3Terminate", "fmi3Reset", "fmi3GetFloat32", "fmi3GetFloat64", "fmi3GetInt8",
+    "fmi3GetUInt8", "fmi3GetInt16", "fmi3GetUInt16", "fmi3GetInt32", "fmi3GetUInt32",
+    "fmi3GetInt64", "fmi3GetUInt64", "fmi3GetBoolean", "fmi3GetString", "fmi3GetBinary",
+    "fmi3GetClock", "fmi3SetFloat32", "fmi3SetFloat64", "fmi3SetInt8", "fmi3SetUInt8",
+    "fmi3SetInt16", "fmi3SetUInt16", "fmi3SetInt32", "fmi3SetUInt32", "fmi3SetInt64",
+    "fmi3SetUInt64", "fmi3SetBoolean", "fmi3SetString", "fmi3SetBinary", "fmi3SetClock",
+    "fmi3GetNumberOfVariableDependencies", "fmi3GetVariableDependencies", "fmi3GetFMUState",
+    "fmi3SetFMUState", "fmi3FreeFMUState", "fmi3SerializedFMUStateSize",
+    "fmi3SerializeFMUState", "fmi3DeserializeFMUState", "fmi3GetDirectionalDerivative",
+    "fmi3GetAdjointDerivative", "fmi3EnterConfigurationMode", "fmi3ExitConfigurationMode",
+    "fmi3GetIntervalDecimal", "fmi3GetIntervalFraction", "fmi3GetShiftDecimal",
+    "fmi3GetShiftFraction", "fmi3SetIntervalDecimal", "fmi3SetIntervalFraction",
+    "fmi3SetShiftDecimal", "fmi3SetShiftFraction", "fmi3EvaluateDiscreteStates",
+    "fmi3UpdateDiscreteStates", "fmi3EnterContinuousTimeMode", "fmi3CompletedIntegratorStep",
+    "fmi3SetTime", "fmi3SetContinuousStates", "fmi3GetContinuousStateDerivatives",
+    "fmi3GetEventIndicators", "fmi3GetContinuousStates", "fmi3GetNominalsOfContinuousStates",
+    "fmi3GetNumberOfEventIndicators", "fmi3GetNumberOfContinuousStates", "fmi3EnterStepMode",
+    "fmi3GetOutputDerivatives", "fmi3DoStep", "fmi3ActivateModelPartition"};
 #define COUNT(a) (sizeof(a) / sizeof((a)[0]))
 
 #ifdef _WIN32
@@ -166,10 +238,24 @@ static Api apis[LIBRARIES];
 static Api api; /* the library being loaded */
 static const Callbacks callbacks = {logger, calloc, free, NULL, NULL};
 
+/* The FMI 3.0 log callback: no varargs; the instance environment is the slot's name. */
+static void log_message(void *env, Status status, const char *category, const char *message) {
+    char text[4096];
+    snprintf(text, sizeof text, "%s", message ? message : "");
+    for (char *c = text; *c; c++)
+        if (*c == '\n' || *c == '\r') *c = ' ';
+    printf("log %s %d %s %s\n", env ? (const char *)env : "?", status,
+           category ? category : "?", text);
+}
+
 #define SLOTS 16
 #define MAX_N 64
 static Component instances[SLOTS];
 static int library_of[SLOTS];
+static int fmi3_slot[SLOTS];         /* the slot's instance is an FMI 3.0 one */
+static double start_of[SLOTS], stop_of[SLOTS];
+static int stop_defined[SLOTS];
+static char names[SLOTS][64];        /* the FMI 3.0 instance environment */
 static State states[SLOTS];
 static char *buffers[SLOTS];
 static size_t buffer_sizes[SLOTS];
@@ -202,6 +288,24 @@ static int load(const char *path) {
     GET(SetTime); GET(SetContinuousStates); GET(GetDerivatives); GET(GetContinuousStates);
     GET(GetNominalsOfContinuousStates);
 #undef GET
+    {
+        size_t v3 = 0;
+        for (i = 0; i < COUNT(FMI3); i++) v3 += symbol(FMI3[i]) != NULL;
+        if (v3 != 0 && v3 != COUNT(FMI3)) {
+            for (i = 0; i < COUNT(FMI3); i++) need(FMI3[i]);
+            return 0;
+        }
+    }
+#define GET3(f) *(void **)&api.v3.f = symbol("fmi3" #f)
+    GET3(InstantiateCoSimulation); GET3(InstantiateModelExchange); GET3(FreeInstance);
+    GET3(EnterInitializationMode); GET3(ExitInitializationMode); GET3(Terminate); GET3(Reset);
+    GET3(GetFloat64); GET3(SetFloat64); GET3(GetFMUState); GET3(SetFMUState);
+    GET3(FreeFMUState); GET3(SerializedFMUStateSize); GET3(SerializeFMUState);
+    GET3(DeserializeFMUState); GET3(GetDirectionalDerivative); GET3(DoStep);
+    GET3(UpdateDiscreteStates); GET3(EnterContinuousTimeMode);
+    GET3(SetTime); GET3(SetContinuousStates); GET3(GetContinuousStateDerivatives);
+    GET3(GetContinuousStates); GET3(GetNominalsOfContinuousStates);
+#undef GET3
     printf("load 0 %s %s %s\n", me ? "cs+me" : "cs", api.GetVersion(), api.GetTypesPlatform());
     return 1;
 }
@@ -230,10 +334,30 @@ static void print_reals(const char *cmd, Status st, const double *v, size_t n) {
     printf("\n");
 }
 
+/* The calls whose FMI 2.0 and 3.0 forms differ only in their arguments, on slot k. */
+static Status set_reals(int k, const Vr *r, size_t n, const double *v) {
+    const Api *a = &apis[library_of[k]];
+    return fmi3_slot[k] ? a->v3.SetFloat64(instances[k], r, n, v, n)
+                        : a->SetReal(instances[k], r, n, v);
+}
+static Status get_reals(int k, const Vr *r, size_t n, double *v) {
+    const Api *a = &apis[library_of[k]];
+    return fmi3_slot[k] ? a->v3.GetFloat64(instances[k], r, n, v, n)
+                        : a->GetReal(instances[k], r, n, v);
+}
+static Status do_step(int k, double t, double h) {
+    const Api *a = &apis[library_of[k]];
+    bool event = false, terminate = false, early = false;
+    double last = 0.0;
+    if (!fmi3_slot[k]) return a->DoStep(instances[k], t, h, 1);
+    return a->v3.DoStep(instances[k], t, h, true, &event, &terminate, &early, &last);
+}
+
 static void run(void) {
     const char *c = tokens[0];
     Component inst = instances[slot(1)];
     Api api = apis[library_of[slot(1)]];
+    int v3 = fmi3_slot[slot(1)];
     double v[MAX_N], w[MAX_N];
     Vr r[MAX_N], q[MAX_N];
     size_t i, n;
@@ -247,20 +371,49 @@ static void run(void) {
         api = apis[library_of[slot(1)]];
         instances[slot(1)] = api.Instantiate(ntok > 3 ? tokens[3] : "", me ? 0 : 1,
                                              ntok > 5 ? tokens[5] : "", uri, &callbacks, 0, 0);
+        fmi3_slot[slot(1)] = 0;
         printf("inst %d %s\n", instances[slot(1)] ? 0 : 3, instances[slot(1)] ? "ok" : "null");
+    } else if (!strcmp(c, "inst3")) {
+        int k = slot(1), lib = ntok > 2 ? atoi(tokens[2]) : 0;
+        int me = ntok > 4 && !strcmp(tokens[4], "me");
+        const char *token = ntok > 5 ? tokens[5] : "";
+        const char *path = ntok > 6 && strcmp(tokens[6], "-") ? tokens[6] : NULL;
+        library_of[k] = lib >= 0 && lib < LIBRARIES ? lib : 0;
+        api = apis[library_of[k]];
+        snprintf(names[k], sizeof names[k], "%s", ntok > 3 ? tokens[3] : "");
+        instances[k] = NULL;
+        if (api.v3.InstantiateCoSimulation)
+            instances[k] = me ? api.v3.InstantiateModelExchange(names[k], token, path, false,
+                                                                false, names[k], log_message)
+                              : api.v3.InstantiateCoSimulation(names[k], token, path, false, false,
+                                                               false, false, NULL, 0, names[k],
+                                                               log_message, NULL);
+        fmi3_slot[k] = 1;
+        printf("inst3 %d %s\n", instances[k] ? 0 : 3,
+               instances[k] ? "ok" : api.v3.InstantiateCoSimulation ? "null" : "absent");
     } else if (!strcmp(c, "setup")) {
         int stop = ntok > 3 && strcmp(tokens[3], "-");
-        printf("setup %d\n", api.SetupExperiment(inst, 0, 0.0, real(2), stop, real(3)));
+        if (v3) {
+            start_of[slot(1)] = real(2);
+            stop_of[slot(1)] = real(3);
+            stop_defined[slot(1)] = stop;
+            printf("setup 0\n");
+        } else {
+            printf("setup %d\n", api.SetupExperiment(inst, 0, 0.0, real(2), stop, real(3)));
+        }
     } else if (!strcmp(c, "enter")) {
-        printf("enter %d\n", api.EnterInitializationMode(inst));
+        int k = slot(1);
+        printf("enter %d\n", v3 ? api.v3.EnterInitializationMode(inst, false, 0.0, start_of[k],
+                                                                   stop_defined[k], stop_of[k])
+                                : api.EnterInitializationMode(inst));
     } else if (!strcmp(c, "exit")) {
-        printf("exit %d\n", api.ExitInitializationMode(inst));
+        printf("exit %d\n", v3 ? api.v3.ExitInitializationMode(inst) : api.ExitInitializationMode(inst));
     } else if (!strcmp(c, "term")) {
-        printf("term %d\n", api.Terminate(inst));
+        printf("term %d\n", v3 ? api.v3.Terminate(inst) : api.Terminate(inst));
     } else if (!strcmp(c, "reset")) {
-        printf("reset %d\n", api.Reset(inst));
+        printf("reset %d\n", v3 ? api.v3.Reset(inst) : api.Reset(inst));
     } else if (!strcmp(c, "free")) {
-        api.FreeInstance(inst);
+        if (v3) api.v3.FreeInstance(inst); else api.FreeInstance(inst);
         instances[slot(1)] = NULL;
         printf("free 0\n");
     } else if (!strcmp(c, "setr")) {
@@ -268,35 +421,41 @@ static void run(void) {
             r[n] = vr(2 + 2 * (int)n);
             v[n] = real(3 + 2 * (int)n);
         }
-        printf("setr %d\n", api.SetReal(inst, r, n, v));
+        printf("setr %d\n", set_reals(slot(1), r, n, v));
     } else if (!strcmp(c, "getr")) {
         for (n = 0; 2 + (int)n < ntok && n < MAX_N; n++) r[n] = vr(2 + (int)n);
         memset(v, 0, sizeof v);
-        st = api.GetReal(inst, r, n, v);
+        st = get_reals(slot(1), r, n, v);
         print_reals("getr", st, v, n);
     } else if (!strcmp(c, "step")) {
-        printf("step %d\n", api.DoStep(inst, real(2), real(3), 1));
+        printf("step %d\n", do_step(slot(1), real(2), real(3)));
     } else if (!strcmp(c, "copy")) {
         r[0] = vr(2);
         q[0] = vr(4);
-        st = api.GetReal(inst, r, 1, v);
-        if (st <= 1) st = apis[library_of[slot(3)]].SetReal(instances[slot(3)], q, 1, v);
+        st = get_reals(slot(1), r, 1, v);
+        if (st <= 1) st = set_reals(slot(3), q, 1, v);
         printf("copy %d\n", st);
     } else if (!strcmp(c, "sget")) {
-        printf("sget %d\n", api.GetFMUstate(inst, &states[slot(2)]));
+        printf("sget %d\n", v3 ? api.v3.GetFMUState(inst, &states[slot(2)])
+                                : api.GetFMUstate(inst, &states[slot(2)]));
     } else if (!strcmp(c, "sset")) {
-        printf("sset %d\n", api.SetFMUstate(inst, states[slot(2)]));
+        printf("sset %d\n", v3 ? api.v3.SetFMUState(inst, states[slot(2)])
+                                : api.SetFMUstate(inst, states[slot(2)]));
     } else if (!strcmp(c, "sfree")) {
-        printf("sfree %d\n", api.FreeFMUstate(inst, &states[slot(2)]));
+        printf("sfree %d\n", v3 ? api.v3.FreeFMUState(inst, &states[slot(2)])
+                                 : api.FreeFMUstate(inst, &states[slot(2)]));
     } else if (!strcmp(c, "ser")) {
         int b = slot(3);
         size_t size = 0;
-        st = api.SerializedFMUstateSize(inst, states[slot(2)], &size);
+        st = v3 ? api.v3.SerializedFMUStateSize(inst, states[slot(2)], &size)
+                : api.SerializedFMUstateSize(inst, states[slot(2)], &size);
         if (st <= 1) {
             free(buffers[b]);
             buffers[b] = malloc(size ? size : 1);
             buffer_sizes[b] = size;
-            st = api.SerializeFMUstate(inst, states[slot(2)], buffers[b], size);
+            st = v3 ? api.v3.SerializeFMUState(inst, states[slot(2)],
+                                               (unsigned char *)buffers[b], size)
+                    : api.SerializeFMUstate(inst, states[slot(2)], buffers[b], size);
         }
         printf("ser %d %zu\n", st, size);
     } else if (!strcmp(c, "flip")) {
@@ -312,7 +471,9 @@ static void run(void) {
     } else if (!strcmp(c, "deser")) {
         int b = slot(2);
         printf("deser %d\n",
-               api.DeSerializeFMUstate(inst, buffers[b], buffer_sizes[b], &states[slot(3)]));
+               v3 ? api.v3.DeserializeFMUState(inst, (const unsigned char *)buffers[b],
+                                               buffer_sizes[b], &states[slot(3)])
+                  : api.DeSerializeFMUstate(inst, buffers[b], buffer_sizes[b], &states[slot(3)]));
     } else if (!strcmp(c, "dd")) {
         size_t nu = count(2), nz, k = 3;
         for (i = 0; i < nu; i++) r[i] = vr((int)k++);
@@ -320,19 +481,31 @@ static void run(void) {
         for (i = 0; i < nz; i++) q[i] = vr((int)k++);
         for (i = 0; i < nz; i++) w[i] = real((int)k++);
         memset(v, 0, sizeof v);
-        st = api.GetDirectionalDerivative(inst, r, nu, q, nz, w, v);
+        st = v3 ? api.v3.GetDirectionalDerivative(inst, r, nu, q, nz, w, nz, v, nu)
+                : api.GetDirectionalDerivative(inst, r, nu, q, nz, w, v);
         print_reals("dd", st, v, nu);
     } else if (!strcmp(c, "cont")) {
-        printf("cont %d\n", api.EnterContinuousTimeMode ? api.EnterContinuousTimeMode(inst) : 3);
+        Status (*f)(Component) = v3 ? api.v3.EnterContinuousTimeMode : api.EnterContinuousTimeMode;
+        printf("cont %d\n", f ? f(inst) : 3);
     } else if (!strcmp(c, "event")) {
-        int info[6] = {0};
-        st = api.EnterEventMode ? api.EnterEventMode(inst) : 3;
-        if (st <= 1) st = api.NewDiscreteStates(inst, info);
+        int info[6] = {0}; /* newDiscreteStatesNeeded, terminateSimulation, ... */
+        if (v3) {
+            bool update = false, terminate = false, nominals = false, values = false, next = false;
+            double t_next = 0.0;
+            st = api.v3.UpdateDiscreteStates(inst, &update, &terminate, &nominals, &values,
+                                             &next, &t_next);
+            info[0] = update;
+            info[1] = terminate;
+        } else {
+            st = api.EnterEventMode ? api.EnterEventMode(inst) : 3;
+            if (st <= 1) st = api.NewDiscreteStates(inst, info);
+        }
         printf("event %d %d %d\n", st, info[0], info[1]);
     } else if (!strcmp(c, "x") || !strcmp(c, "dx") || !strcmp(c, "nom")) {
         Status (*f)(Component, double *, size_t) =
-            !strcmp(c, "x") ? api.GetContinuousStates
-            : !strcmp(c, "dx") ? api.GetDerivatives : api.GetNominalsOfContinuousStates;
+            !strcmp(c, "x") ? (v3 ? api.v3.GetContinuousStates : api.GetContinuousStates)
+            : !strcmp(c, "dx") ? (v3 ? api.v3.GetContinuousStateDerivatives : api.GetDerivatives)
+            : (v3 ? api.v3.GetNominalsOfContinuousStates : api.GetNominalsOfContinuousStates);
         n = count(2);
         memset(v, 0, sizeof v);
         st = f ? f(inst, v, n) : 3;
@@ -340,9 +513,12 @@ static void run(void) {
     } else if (!strcmp(c, "setx")) {
         n = count(2);
         for (i = 0; i < n; i++) v[i] = real(3 + (int)i);
-        printf("setx %d\n", api.SetContinuousStates ? api.SetContinuousStates(inst, v, n) : 3);
+        Status (*f)(Component, const double *, size_t) =
+            v3 ? api.v3.SetContinuousStates : api.SetContinuousStates;
+        printf("setx %d\n", f ? f(inst, v, n) : 3);
     } else if (!strcmp(c, "time")) {
-        printf("time %d\n", api.SetTime ? api.SetTime(inst, real(2)) : 3);
+        Status (*f)(Component, double) = v3 ? api.v3.SetTime : api.SetTime;
+        printf("time %d\n", f ? f(inst, real(2)) : 3);
     } else if (!strcmp(c, "square")) {
         Vr u = vr(2), y = vr(8);
         double lo = real(3), hi = real(4), h = real(6);
@@ -351,11 +527,11 @@ static void run(void) {
         st = 0;
         for (k = 0; k < steps && st <= 1; k++) {
             double value = (k / half) % 2 ? hi : lo;
-            st = api.SetReal(inst, &u, 1, &value);
-            if (st <= 1) st = api.DoStep(inst, (double)k * h, h, 1);
+            st = set_reals(slot(1), &u, 1, &value);
+            if (st <= 1) st = do_step(slot(1), (double)k * h, h);
         }
         v[0] = 0.0;
-        if (st <= 1) st = api.GetReal(inst, &y, 1, v);
+        if (st <= 1) st = get_reals(slot(1), &y, 1, v);
         print_reals("square", st, v, 1);
     } else if (!strcmp(c, "clock")) {
         printf("clock 0 %.9f %.9f\n", now(), cpu());

@@ -84,6 +84,11 @@ class Platform:
         """`path` (absolute, of this machine) as the path part of a file: URI."""
         return path.resolve().as_posix()
 
+    def folder_path(self, path: pathlib.Path) -> str:
+        """Folder `path` as the platform's programs name it, with a trailing separator
+        (FMI 3.0's resourcePath)."""
+        return path.resolve().as_posix() + "/"
+
     def run(self, libraries: list[pathlib.Path], script: str, timeout: float = 600) -> list[str]:
         """Runs `script` with `libraries` loaded (library 0, 1, ... of `inst`); the
         harness's output lines."""
@@ -114,6 +119,9 @@ class Wine(Platform):
 
     def uri_path(self, path: pathlib.Path) -> str:
         return "/Z:" + path.resolve().as_posix()
+
+    def folder_path(self, path: pathlib.Path) -> str:
+        return windows_path(path) + "\\"
 
 
 class Qemu(Platform):
@@ -159,10 +167,18 @@ def cross_library(platform: Platform, fmu_name: str) -> pathlib.Path:
     return lib
 
 
-def fmu_library(unzipdir: str, platform: Platform, fmu_name: str) -> pathlib.Path:
-    """The binary of an extracted FMU for `platform` (from the FMU where it carries one)."""
-    ext = {"linux64": "so", "win64": "dll", "darwin64": "dylib"}
-    if platform.name not in ext:
+#: The FMI 3.0 platform tuple of each platform that runs here.
+FMI3_TUPLE = {"linux64": "x86_64-linux", "win64": "x86_64-windows", "aarch64-linux": "aarch64-linux"}
+
+
+def fmu_library(unzipdir: str, platform: Platform, fmu_name: str, fmi: int = 2) -> pathlib.Path:
+    """The binary of an extracted FMU of FMI version `fmi` for `platform` (from the FMU
+    where it carries one: FMI 3.0 FMUs carry every platform's)."""
+    ext = {"linux64": "so", "win64": "dll", "darwin64": "dylib", "aarch64-linux": "so"}
+    if fmi == 3:
+        return (pathlib.Path(unzipdir) / "binaries" / FMI3_TUPLE[platform.name]
+                / f"{fmu_name}.{ext[platform.name]}")
+    if platform.name not in ext or platform.name == "aarch64-linux":
         return cross_library(platform, fmu_name)
     return pathlib.Path(unzipdir) / "binaries" / platform.name / f"{fmu_name}.{ext[platform.name]}"
 

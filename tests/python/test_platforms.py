@@ -15,7 +15,7 @@ import subprocess
 import pytest
 
 import platform_harness as ph
-from conftest import built_fmu
+from conftest import built_fmu, needs_fmi3_abi
 from test_fmu import ME_FUNCTIONS
 
 REL = 1e-9
@@ -29,6 +29,14 @@ def uri(platform: ph.Platform, unzipdir: str) -> str:
     return "file://" + platform.uri_path(pathlib.Path(unzipdir) / "resources") + "/"
 
 
+def resources(platform: ph.Platform, fmu) -> str:
+    """What the FMU's Instantiate takes for its resources: FMI 2.0 a file: URI, FMI 3.0
+    a folder path."""
+    if fmu.fmi == 3:
+        return platform.folder_path(pathlib.Path(fmu.unzipdir) / "resources")
+    return uri(platform, fmu.unzipdir)
+
+
 def vrs(fmu, names) -> str:
     return " ".join(str(fmu.vr[n]) for n in names)
 
@@ -37,7 +45,8 @@ def started(fmu, slot: int, name: str, u_wg: float, resources: str, kind: str = 
             lib: int = 0) -> list[str]:
     """Instantiate `fmu` into `slot` and initialize it at (u_wg, WOT, 2500 rpm)."""
     v = fmu.vr
-    return [f"inst {slot} {lib} {name} {kind} {fmu.md.guid} {resources}", f"setup {slot} 0 -",
+    inst = "inst3" if fmu.fmi == 3 else "inst"
+    return [f"{inst} {slot} {lib} {name} {kind} {fmu.md.guid} {resources}", f"setup {slot} 0 -",
             f"enter {slot}",
             f"setr {slot} {v['u_wg']} {u_wg} {v['throttle']} 100 {v['speed']} 2500",
             f"exit {slot}"]
@@ -522,3 +531,37 @@ def test_the_container_fmu_runs_under_wine_as_on_linux64(tmp_path):
     assert boost[-1] > 175e3 and max(boost[:19]) < 151e3, boost
     worst = assert_same(runs["win64"], runs["linux64"], "win64 container")
     print(f"win64 container: largest difference from linux64 {worst:.2e}")
+
+
+# --- the FMI 3.0 functions of the same binaries --------------------------------------
+
+@pytest.fixture(scope="module")
+def engine3(tmp_path_factory):
+    return built_fmu("WastegateEngine", tmp_path_factory, fmi=3)
+
+
+def fmi3_engine_run(platform: ph.Platform, engine3) -> list[str]:
+    """The engine script through the FMI 3.0 functions of the FMI 3.0 FMU's binary for
+    `platform`, with the inst3 lines written as inst (what an FMI 2.0 run prints)."""
+    lib = ph.fmu_library(engine3.unzipdir, platform, engine3.name, fmi=3)
+    lines = platform.run([lib], engine_script(engine3, resources(platform, engine3)))
+    return [ln.replace("inst3 ", "inst ", 1) for ln in lines]
+
+
+@needs_fmi3_abi
+def test_fmi3_on_linux64_computes_what_fmi2_computes(engine3, linux_engine_run):
+    """The whole engine script (CS stepping, FMUstates and their corrupt bytes,
+    directional derivatives, the standard transient, Model Exchange) through the FMI 3.0
+    functions prints what the FMI 2.0 functions print, bit for bit."""
+    lines = fmi3_engine_run(ph.LINUX64, engine3)
+    assert ph.results(lines) == ph.results(linux_engine_run)
+
+
+@needs_fmi3_abi
+@pytest.mark.parametrize("platform", RUN_ON, ids=lambda p: p.name)
+def test_fmi3_on_other_platforms_computes_what_linux64_computes(platform, engine3):
+    """The FMI 3.0 binaries the FMI 3.0 FMU ships for Windows (under Wine) and ARM64 Linux
+    (under qemu), through the FMI 3.0 functions: linux64's values within REL."""
+    reference = fmi3_engine_run(ph.LINUX64, engine3)
+    worst = assert_same(fmi3_engine_run(platform, engine3), reference, f"{platform.name} fmi3")
+    print(f"{platform.name}: FMI 3.0 engine, largest difference from linux64 {worst:.2e}")
