@@ -7,11 +7,11 @@ use crate::plant::engine::{
     Z1, Z2,
 };
 use crate::plant::parameters::{BASELINE_JSON, REALS, SWITCHES};
-use crate::plant::{Envelope, Inputs, Outputs, Parameters, Plant, State, N_STATES};
+use crate::plant::{Envelope, Inputs, Outputs, Parameters, Plant, PlantError, State, N_STATES};
 use crate::solver::WarmState;
 use fmi_layer::units;
 use fmi_layer::{
-    Capabilities, Causality, ContinuousState, Initial, Kind, Log, Model, ModelExchange,
+    Capabilities, Causality, ContinuousState, Initial, Kind, Log, Model, ModelError, ModelExchange,
     ModelExchangeInfo, ModelInfo, Reader, RealRow, Status, StepError, UnitDefinition, Variability,
     Variable, Writer,
 };
@@ -75,173 +75,167 @@ const T_MAX: f64 = 3000.0;
 
 /// The inputs (docs/model.md §3), with their start values in [`START_INPUTS`].
 const INPUTS: &[(RealRow, InputVar)] = &[
-    (("u_wg", "%", None, 0.0, 100.0, 50.0, "Wastegate duty cycle u_wg; higher closes the wastegate (more boost); below u_min p_wg = p_ac. Clamped to [0, 100] %"), InputVar::UWg),
-    (("throttle", "%", None, 0.0, 100.0, 50.0, "Throttle position, % of full opening. Clamped to [0, 100] %"), InputVar::Throttle),
-    (("speed", "rpm", None, SPEED_RANGE.0, SPEED_RANGE.1, 3000.0, "Engine speed (prescribed). Validated 1500-6000 rpm (a warning outside); clamped to [500, 7000] rpm"), InputVar::Speed),
+    (RealRow::new("u_wg", "%").range(0.0, 100.0).nominal(50.0).description("Wastegate duty cycle u_wg; higher closes the wastegate (more boost); below u_min p_wg = p_ac. Clamped to [0, 100] %"), InputVar::UWg),
+    (RealRow::new("throttle", "%").range(0.0, 100.0).nominal(50.0).description("Throttle position, % of full opening. Clamped to [0, 100] %"), InputVar::Throttle),
+    (RealRow::new("speed", "rpm").range(SPEED_RANGE.0, SPEED_RANGE.1).nominal(3000.0).description("Engine speed (prescribed). Validated 1500-6000 rpm (a warning outside); clamped to [500, 7000] rpm"), InputVar::Speed),
 ];
 
+/// An output: its table row, how it is read from the plant's [`Outputs`], and the
+/// knowns it depends on directly (FMI `<Outputs>` dependencies; Model Exchange: the
+/// outputs follow the states and inputs at once; conservative for both settings of
+/// `position_dynamics`).
+struct Output {
+    row: RealRow,
+    get: OutputFn,
+    /// The states (by index) it depends on directly.
+    states: &'static [usize],
+    /// The inputs it depends on directly.
+    inputs: &'static [InputVar],
+}
+
+/// The states the wastegate position depends on (the actuator lags and the pressures
+/// across the actuator).
+const X_WG: &[usize] = &[P_AF, P_C, Z1, Z2];
+
 /// The outputs (docs/model.md §3).
-const OUTPUTS: &[(RealRow, OutputFn)] = &[
-    (
-        (
-            "p_ac",
-            "Pa",
-            Some("kPa"),
-            0.0,
-            P_MAX,
-            1e5,
-            "Boost pressure after the compressor p_ac = p_c (the controlled variable)",
-        ),
-        |o| o.p_ac,
-    ),
-    (
-        (
-            "x_wg",
-            "%",
-            None,
-            0.0,
-            100.0,
-            10.0,
-            "Wastegate position x_wg (0 = closed, 100 = fully open)",
-        ),
-        |o| o.x_wg,
-    ),
-    (
-        (
-            "p_wg",
-            "Pa",
-            Some("kPa"),
-            0.0,
-            P_MAX,
-            1e5,
-            "Wastegate actuator pressure p_wg (paper eq. 4)",
-        ),
-        |o| o.p_wg,
-    ),
-    (
-        (
-            "p_bc",
-            "Pa",
-            Some("kPa"),
-            0.0,
-            P_MAX,
-            1e5,
-            "Pressure before the compressor p_bc = p_af",
-        ),
-        |o| o.p_bc,
-    ),
-    (
-        (
-            "p_ic",
-            "Pa",
-            Some("kPa"),
-            0.0,
-            P_MAX,
-            1e5,
-            "Pressure after the intercooler, before the throttle p_ic",
-        ),
-        |o| o.p_ic,
-    ),
-    (
-        (
-            "p_im",
-            "Pa",
-            Some("kPa"),
-            0.0,
-            P_MAX,
-            1e5,
-            "Intake manifold pressure p_im",
-        ),
-        |o| o.p_im,
-    ),
-    (
-        (
-            "T_im",
-            "K",
-            Some("degC"),
-            0.0,
-            T_MAX,
-            300.0,
-            "Intake manifold temperature T_im",
-        ),
-        |o| o.t_im,
-    ),
-    (
-        (
-            "p_em",
-            "Pa",
-            Some("kPa"),
-            0.0,
-            P_MAX,
-            1e5,
-            "Exhaust manifold pressure p_em",
-        ),
-        |o| o.p_em,
-    ),
-    (
-        (
-            "T_em",
-            "K",
-            Some("degC"),
-            0.0,
-            T_MAX,
-            1000.0,
-            "Exhaust manifold temperature T_em",
-        ),
-        |o| o.t_em,
-    ),
-    (
-        (
-            "omega_tc",
-            "rad/s",
-            Some("rpm"),
-            0.0,
-            1e5,
-            1e4,
-            "Turbocharger shaft speed omega_tc",
-        ),
-        |o| o.omega_tc,
-    ),
-    (
-        (
-            "W_af",
-            "kg/s",
-            None,
-            -10.0,
-            10.0,
-            0.1,
-            "Air mass flow through the air filter W_af",
-        ),
-        |o| o.w_af,
-    ),
-    (
-        (
-            "W_c",
-            "kg/s",
-            None,
-            -10.0,
-            10.0,
-            0.1,
-            "Compressor mass flow W_c",
-        ),
-        |o| o.w_c,
-    ),
-    (
-        (
-            "W_wg",
-            "kg/s",
-            None,
-            -10.0,
-            10.0,
-            0.01,
-            "Wastegate mass flow W_wg",
-        ),
-        |o| o.w_wg,
-    ),
-    (
-        ("Tq_e", "N.m", None, -1e4, 1e4, 200.0, "Engine torque Tq_e"),
-        |o| o.tq_e,
-    ),
+const OUTPUTS: &[Output] = &[
+    Output {
+        row: RealRow::new("p_ac", "Pa")
+            .display_unit("kPa")
+            .range(0.0, P_MAX)
+            .nominal(1e5)
+            .description(
+                "Boost pressure after the compressor p_ac = p_c (the controlled variable)",
+            ),
+        get: |o| o.p_ac,
+        states: &[P_C],
+        inputs: &[],
+    },
+    Output {
+        row: RealRow::new("x_wg", "%")
+            .range(0.0, 100.0)
+            .nominal(10.0)
+            .description("Wastegate position x_wg (0 = closed, 100 = fully open)"),
+        get: |o| o.x_wg,
+        states: X_WG,
+        inputs: &[InputVar::UWg, InputVar::Speed],
+    },
+    Output {
+        row: RealRow::new("p_wg", "Pa")
+            .display_unit("kPa")
+            .range(0.0, P_MAX)
+            .nominal(1e5)
+            .description("Wastegate actuator pressure p_wg (paper eq. 4)"),
+        get: |o| o.p_wg,
+        states: &[P_AF, P_C],
+        inputs: &[InputVar::UWg],
+    },
+    Output {
+        row: RealRow::new("p_bc", "Pa")
+            .display_unit("kPa")
+            .range(0.0, P_MAX)
+            .nominal(1e5)
+            .description("Pressure before the compressor p_bc = p_af"),
+        get: |o| o.p_bc,
+        states: &[P_AF],
+        inputs: &[],
+    },
+    Output {
+        row: RealRow::new("p_ic", "Pa")
+            .display_unit("kPa")
+            .range(0.0, P_MAX)
+            .nominal(1e5)
+            .description("Pressure after the intercooler, before the throttle p_ic"),
+        get: |o| o.p_ic,
+        states: &[P_IC],
+        inputs: &[],
+    },
+    Output {
+        row: RealRow::new("p_im", "Pa")
+            .display_unit("kPa")
+            .range(0.0, P_MAX)
+            .nominal(1e5)
+            .description("Intake manifold pressure p_im"),
+        get: |o| o.p_im,
+        states: &[P_IM],
+        inputs: &[],
+    },
+    Output {
+        row: RealRow::new("T_im", "K")
+            .display_unit("degC")
+            .range(0.0, T_MAX)
+            .nominal(300.0)
+            .description("Intake manifold temperature T_im"),
+        get: |o| o.t_im,
+        states: &[T_IM],
+        inputs: &[],
+    },
+    Output {
+        row: RealRow::new("p_em", "Pa")
+            .display_unit("kPa")
+            .range(0.0, P_MAX)
+            .nominal(1e5)
+            .description("Exhaust manifold pressure p_em"),
+        get: |o| o.p_em,
+        states: &[P_EM],
+        inputs: &[],
+    },
+    Output {
+        row: RealRow::new("T_em", "K")
+            .display_unit("degC")
+            .range(0.0, T_MAX)
+            .nominal(1000.0)
+            .description("Exhaust manifold temperature T_em"),
+        get: |o| o.t_em,
+        states: &[T_EM],
+        inputs: &[],
+    },
+    Output {
+        row: RealRow::new("omega_tc", "rad/s")
+            .display_unit("rpm")
+            .range(0.0, 1e5)
+            .nominal(1e4)
+            .description("Turbocharger shaft speed omega_tc"),
+        get: |o| o.omega_tc,
+        states: &[OMEGA_TC],
+        inputs: &[],
+    },
+    Output {
+        row: RealRow::new("W_af", "kg/s")
+            .range(-10.0, 10.0)
+            .nominal(0.1)
+            .description("Air mass flow through the air filter W_af"),
+        get: |o| o.w_af,
+        states: &[P_AF, T_AF],
+        inputs: &[],
+    },
+    Output {
+        row: RealRow::new("W_c", "kg/s")
+            .range(-10.0, 10.0)
+            .nominal(0.1)
+            .description("Compressor mass flow W_c"),
+        get: |o| o.w_c,
+        states: &[P_AF, T_AF, P_C, OMEGA_TC],
+        inputs: &[],
+    },
+    Output {
+        row: RealRow::new("W_wg", "kg/s")
+            .range(-10.0, 10.0)
+            .nominal(0.01)
+            .description("Wastegate mass flow W_wg"),
+        get: |o| o.w_wg,
+        states: &[P_AF, P_C, Z1, Z2, P_EM, T_EM, P_ES, T_ES],
+        inputs: &[InputVar::UWg, InputVar::Speed],
+    },
+    Output {
+        row: RealRow::new("Tq_e", "N.m")
+            .range(-1e4, 1e4)
+            .nominal(200.0)
+            .description("Engine torque Tq_e"),
+        get: |o| o.tq_e,
+        states: &[P_IM, T_IM, P_EM],
+        inputs: &[InputVar::Speed],
+    },
 ];
 
 /// The units of the table.
@@ -331,7 +325,7 @@ fn build_table(defaults: &Parameters) -> Vec<Variable<Binding>> {
             Binding::Input(var),
         ));
     }
-    for (i, &(row, _)) in OUTPUTS.iter().enumerate() {
+    for (i, &Output { row, .. }) in OUTPUTS.iter().enumerate() {
         rows.push(Variable::real(
             row,
             Causality::Output,
@@ -340,7 +334,7 @@ fn build_table(defaults: &Parameters) -> Vec<Variable<Binding>> {
         ));
     }
     rows.push(Variable::real(
-        ("tolerance", "1", None, TOLERANCE_RANGE.0, TOLERANCE_RANGE.1, 1e-5, "Relative tolerance of the internal stiff integrator; when fmi2SetupExperiment defines a tolerance, that one is used instead, whichever is set last"),
+        RealRow::new("tolerance", "1").range(TOLERANCE_RANGE.0, TOLERANCE_RANGE.1).nominal(1e-5).description("Relative tolerance of the internal stiff integrator; when fmi2SetupExperiment defines a tolerance, that one is used instead, whichever is set last"),
         Causality::Parameter,
         Some(DEFAULT_RTOL),
         Binding::Tolerance,
@@ -361,15 +355,15 @@ fn build_table(defaults: &Parameters) -> Vec<Variable<Binding>> {
     }
     for (i, s) in REALS.iter().enumerate() {
         let Some(f) = s.fmi else { continue };
-        let row = (
-            f.name,
-            s.unit,
-            f.display_unit,
-            s.min,
-            s.max,
-            f.nominal,
-            f.description,
-        );
+        let row = RealRow {
+            name: f.name,
+            unit: s.unit,
+            display_unit: f.display_unit,
+            min: s.min,
+            max: s.max,
+            nominal: f.nominal,
+            description: f.description,
+        };
         rows.push(Variable::real(
             row,
             Causality::Parameter,
@@ -389,15 +383,15 @@ fn build_table(defaults: &Parameters) -> Vec<Variable<Binding>> {
         ));
     }
     for (i, &(name, unit, nominal, description)) in DERIVATIVES.iter().enumerate() {
-        let row = (
+        let row = RealRow {
             name,
             unit,
-            None,
-            -DERIVATIVE_MAX,
-            DERIVATIVE_MAX,
+            display_unit: None,
+            min: -DERIVATIVE_MAX,
+            max: DERIVATIVE_MAX,
             nominal,
             description,
-        );
+        };
         rows.push(Variable::real(
             row,
             Causality::Local,
@@ -416,87 +410,57 @@ fn build_table(defaults: &Parameters) -> Vec<Variable<Binding>> {
 /// T_im, p_em, T_em and omega_tc.
 const LOCAL_STATES: &[(RealRow, usize)] = &[
     (
-        (
-            "T_af",
-            "K",
-            Some("degC"),
-            0.0,
-            T_MAX,
-            300.0,
-            "Air filter volume temperature T_af (state)",
-        ),
+        RealRow::new("T_af", "K")
+            .display_unit("degC")
+            .range(0.0, T_MAX)
+            .nominal(300.0)
+            .description("Air filter volume temperature T_af (state)"),
         T_AF,
     ),
     (
-        (
-            "T_c",
-            "K",
-            Some("degC"),
-            0.0,
-            T_MAX,
-            300.0,
-            "Compressor outlet volume temperature T_c (state)",
-        ),
+        RealRow::new("T_c", "K")
+            .display_unit("degC")
+            .range(0.0, T_MAX)
+            .nominal(300.0)
+            .description("Compressor outlet volume temperature T_c (state)"),
         T_C,
     ),
     (
-        (
-            "T_ic",
-            "K",
-            Some("degC"),
-            0.0,
-            T_MAX,
-            300.0,
-            "Intercooler outlet volume temperature T_ic (state)",
-        ),
+        RealRow::new("T_ic", "K")
+            .display_unit("degC")
+            .range(0.0, T_MAX)
+            .nominal(300.0)
+            .description("Intercooler outlet volume temperature T_ic (state)"),
         T_IC,
     ),
     (
-        (
-            "p_es",
-            "Pa",
-            Some("kPa"),
-            0.0,
-            P_MAX,
-            1e5,
-            "Exhaust system pressure p_es (state)",
-        ),
+        RealRow::new("p_es", "Pa")
+            .display_unit("kPa")
+            .range(0.0, P_MAX)
+            .nominal(1e5)
+            .description("Exhaust system pressure p_es (state)"),
         P_ES,
     ),
     (
-        (
-            "T_es",
-            "K",
-            Some("degC"),
-            0.0,
-            T_MAX,
-            1000.0,
-            "Exhaust system temperature T_es (state)",
-        ),
+        RealRow::new("T_es", "K")
+            .display_unit("degC")
+            .range(0.0, T_MAX)
+            .nominal(1000.0)
+            .description("Exhaust system temperature T_es (state)"),
         T_ES,
     ),
     (
-        (
-            "z1_wg",
-            "%",
-            None,
-            -1e3,
-            1e3,
-            10.0,
-            "First lag of the actuator position dynamics z1 (state, eq. 6)",
-        ),
+        RealRow::new("z1_wg", "%")
+            .range(-1e3, 1e3)
+            .nominal(10.0)
+            .description("First lag of the actuator position dynamics z1 (state, eq. 6)"),
         Z1,
     ),
     (
-        (
-            "z2_wg",
-            "%",
-            None,
-            -1e3,
-            1e3,
-            10.0,
-            "Second lag of the actuator position dynamics z2 (state, eq. 6)",
-        ),
+        RealRow::new("z2_wg", "%")
+            .range(-1e3, 1e3)
+            .nominal(10.0)
+            .description("Second lag of the actuator position dynamics z2 (state, eq. 6)"),
         Z2,
     ),
 ];
@@ -505,7 +469,7 @@ const LOCAL_STATES: &[(RealRow, usize)] = &[
 fn state_index(b: Binding) -> Option<usize> {
     match b {
         Binding::State(i) => Some(i),
-        Binding::Output(i) => STATE_NAMES.iter().position(|&n| n == OUTPUTS[i].0 .0),
+        Binding::Output(i) => STATE_NAMES.iter().position(|&n| n == OUTPUTS[i].row.name),
         _ => None,
     }
 }
@@ -574,47 +538,22 @@ static MODEL_EXCHANGE: ModelExchangeInfo = ModelExchangeInfo {
 /// The inputs each state derivative depends on directly (by state index), beyond
 /// the states of the solver's sparsity pattern. Conservative for both settings of
 /// `position_dynamics` (off: x_wg = x_s follows u_wg and the speed at once).
-fn derivative_inputs(i: usize) -> &'static [&'static str] {
+fn derivative_inputs(i: usize) -> &'static [InputVar] {
+    use InputVar::{Speed, Throttle, UWg};
     match i {
-        P_IC | T_IC => &["throttle"],
-        P_IM | T_IM => &["throttle", "speed"],
-        P_EM | T_EM | P_ES | T_ES | Z1 => &["u_wg", "speed"],
+        P_IC | T_IC => &[Throttle],
+        P_IM | T_IM => &[Throttle, Speed],
+        P_EM | T_EM | P_ES | T_ES | Z1 => &[UWg, Speed],
         _ => &[],
     }
 }
 
-/// The states (by index) and inputs each output depends on directly (Model Exchange:
-/// the outputs follow the states and inputs at once; conservative for both settings
-/// of `position_dynamics`).
-fn output_knowns(i: usize) -> (&'static [usize], &'static [&'static str]) {
-    const X_WG: &[usize] = &[P_AF, P_C, Z1, Z2];
-    match OUTPUTS[i].0 .0 {
-        "p_ac" => (&[P_C], &[]),
-        "x_wg" => (X_WG, &["u_wg", "speed"]),
-        "p_wg" => (&[P_AF, P_C], &["u_wg"]),
-        "p_bc" => (&[P_AF], &[]),
-        "p_ic" => (&[P_IC], &[]),
-        "p_im" => (&[P_IM], &[]),
-        "T_im" => (&[T_IM], &[]),
-        "p_em" => (&[P_EM], &[]),
-        "T_em" => (&[T_EM], &[]),
-        "omega_tc" => (&[OMEGA_TC], &[]),
-        "W_af" => (&[P_AF, T_AF], &[]),
-        "W_c" => (&[P_AF, T_AF, P_C, OMEGA_TC], &[]),
-        "W_wg" => (
-            &[P_AF, P_C, Z1, Z2, P_EM, T_EM, P_ES, T_ES],
-            &["u_wg", "speed"],
-        ),
-        "Tq_e" => (&[P_IM, T_IM, P_EM], &["speed"]),
-        // every state and input: a new output is never under-declared
-        _ => (
-            &[
-                P_AF, T_AF, P_C, T_C, P_IC, T_IC, P_IM, T_IM, P_EM, T_EM, P_ES, T_ES, OMEGA_TC, Z1,
-                Z2,
-            ],
-            &["u_wg", "throttle", "speed"],
-        ),
-    }
+/// The table name of input `v`.
+fn input_name(v: &InputVar) -> &'static str {
+    INPUTS
+        .iter()
+        .find(|(_, var)| var == v)
+        .map_or("?", |(row, _)| row.name)
 }
 
 /// The engine model behind the FMI layer.
@@ -652,8 +591,8 @@ pub struct WastegateEngine {
 fn non_finite_output(o: &Outputs) -> Option<&'static str> {
     OUTPUTS
         .iter()
-        .find(|(_, get)| !get(o).is_finite())
-        .map(|(row, _)| row.0)
+        .find(|out| !(out.get)(o).is_finite())
+        .map(|out| out.row.name)
 }
 
 /// A parameter the user set explicitly (index into [`REALS`] or [`SWITCHES`]).
@@ -698,12 +637,13 @@ pub fn file_fingerprint(text: &str) -> u64 {
 /// fingerprint. The FMI layer then refuses the instance unless the importer's GUID
 /// names that fingerprint: an FMU of another set (the bigger turbo, a user's
 /// `build-fmu --params`) never runs as the baseline when its resources are missing.
-fn read_parameters(dir: Option<&Path>) -> Result<(Parameters, fmi_layer::Loaded), String> {
+fn read_parameters(dir: Option<&Path>) -> Result<(Parameters, fmi_layer::Loaded), ModelError> {
     let (origin, text) = match dir {
         Some(dir) => {
             let path = dir.join(PARAMETER_FILE);
-            let text = std::fs::read_to_string(&path)
-                .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+            let text = std::fs::read_to_string(&path).map_err(|e| {
+                ModelError::Resources(format!("cannot read {}: {e}", path.display()))
+            })?;
             (path.display().to_string(), text)
         }
         None => (
@@ -711,8 +651,9 @@ fn read_parameters(dir: Option<&Path>) -> Result<(Parameters, fmi_layer::Loaded)
             BASELINE_JSON.to_string(),
         ),
     };
-    let p = Parameters::from_json(&text).map_err(|e| format!("{origin}: {e}"))?;
-    p.validate().map_err(|e| format!("{origin}: {e}"))?;
+    let invalid = |e: String| ModelError::Resources(format!("{origin}: {e}"));
+    let p = Parameters::from_json(&text).map_err(|e| invalid(e.to_string()))?;
+    p.validate().map_err(invalid)?;
     let fingerprint = file_fingerprint(&text);
     let origin = format!("{origin}, file fingerprint {fingerprint:016x}");
     Ok((
@@ -722,6 +663,19 @@ fn read_parameters(dir: Option<&Path>) -> Result<(Parameters, fmi_layer::Loaded)
             origin,
         },
     ))
+}
+
+/// The plant's failures as the layer reports them.
+impl From<PlantError> for ModelError {
+    fn from(e: PlantError) -> ModelError {
+        match e {
+            PlantError::NoSteadyState(m) => ModelError::Initialization(m),
+            PlantError::InvalidState(m) => ModelError::InvalidValue(m),
+            e @ (PlantError::InvalidStepSize(_) | PlantError::Integration(_)) => {
+                ModelError::Computation(e.to_string())
+            }
+        }
+    }
 }
 
 impl WastegateEngine {
@@ -769,8 +723,14 @@ impl WastegateEngine {
     /// excursion; the value is still returned as computed).
     fn report_outputs(&mut self, log: &mut dyn Log) {
         let mut now = 0u32;
-        for (i, (row, get)) in OUTPUTS.iter().enumerate() {
-            let (name, unit, _, min, max, ..) = *row;
+        for (i, Output { row, get, .. }) in OUTPUTS.iter().enumerate() {
+            let RealRow {
+                name,
+                unit,
+                min,
+                max,
+                ..
+            } = *row;
             let v = get(&self.outputs);
             if v < min || v > max {
                 now |= 1 << i;
@@ -851,12 +811,12 @@ impl Model for WastegateEngine {
     fn dependencies(b: Binding) -> Option<Vec<&'static str>> {
         match b {
             Binding::Output(i) => {
-                let (states, inputs) = output_knowns(i);
+                let o = &OUTPUTS[i];
                 Some(
-                    states
+                    o.states
                         .iter()
                         .map(|&j| STATE_NAMES[j])
-                        .chain(inputs.iter().copied())
+                        .chain(o.inputs.iter().map(input_name))
                         .collect(),
                 )
             }
@@ -865,7 +825,11 @@ impl Model for WastegateEngine {
                 let states = (0..N_STATES)
                     .filter(|&j| pattern[i][j])
                     .map(|j| STATE_NAMES[j]);
-                Some(states.chain(derivative_inputs(i).iter().copied()).collect())
+                Some(
+                    states
+                        .chain(derivative_inputs(i).iter().map(input_name))
+                        .collect(),
+                )
             }
             _ => None,
         }
@@ -894,7 +858,7 @@ impl Model for WastegateEngine {
         Some(self.loaded.clone())
     }
 
-    fn instantiate(resources: Option<&Path>, log: &mut dyn Log) -> Result<Self, String> {
+    fn instantiate(resources: Option<&Path>, log: &mut dyn Log) -> Result<Self, ModelError> {
         if resources.is_none() {
             log.log(
                 Status::Ok,
@@ -921,7 +885,7 @@ impl Model for WastegateEngine {
     fn get_real(&self, b: Binding) -> f64 {
         match b {
             Binding::Input(var) => Self::input(&self.inputs, var),
-            Binding::Output(i) => (OUTPUTS[i].1)(&self.outputs),
+            Binding::Output(i) => (OUTPUTS[i].get)(&self.outputs),
             Binding::State(i) => self.plant.as_ref().map_or(f64::NAN, |p| p.state()[i]),
             Binding::Derivative(i) => self.plant.as_ref().map_or(f64::NAN, |p| {
                 rhs::derivatives(p.params(), &self.inputs, p.state()).0[i]
@@ -939,7 +903,7 @@ impl Model for WastegateEngine {
         }
     }
 
-    fn set_real(&mut self, b: Binding, v: f64, _log: &mut dyn Log) -> Result<(), String> {
+    fn set_real(&mut self, b: Binding, v: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
         if let (true, Binding::Input(_), Some(plant)) = (self.model_exchange, b, &self.plant) {
             let mut u = self.inputs;
             Self::set_input(&mut u, b, v);
@@ -950,34 +914,34 @@ impl Model for WastegateEngine {
             Binding::Input(InputVar::Throttle) => self.inputs.throttle = v,
             Binding::Input(InputVar::Speed) => self.inputs.speed = v,
             Binding::Param(i) => {
-                REALS[i].check(v)?;
+                REALS[i].check(v).map_err(ModelError::InvalidValue)?;
                 self.set_override(Override::Real(i, v))
             }
             Binding::Tolerance => self.tolerance = v,
-            other => return Err(format!("{other:?} is not a settable Real")),
+            other => return Err(ModelError::not_a(other, "a settable Real")),
         }
         Ok(())
     }
 
-    fn set_boolean(&mut self, b: Binding, v: bool, _log: &mut dyn Log) -> Result<(), String> {
+    fn set_boolean(&mut self, b: Binding, v: bool, _log: &mut dyn Log) -> Result<(), ModelError> {
         match b {
             Binding::Switch(i) => {
                 self.set_override(Override::Switch(i, v));
                 Ok(())
             }
-            other => Err(format!("{other:?} is not a Boolean")),
+            other => Err(ModelError::not_a(other, "a Boolean")),
         }
     }
 
-    fn set_string(&mut self, b: Binding, _v: &str, _log: &mut dyn Log) -> Result<(), String> {
-        Err(format!("{b:?} is not a String"))
+    fn set_string(&mut self, b: Binding, _v: &str, _log: &mut dyn Log) -> Result<(), ModelError> {
+        Err(ModelError::not_a(b, "a String"))
     }
 
     fn set_experiment_tolerance(
         &mut self,
         tolerance: f64,
         log: &mut dyn Log,
-    ) -> Result<(), String> {
+    ) -> Result<(), ModelError> {
         let t = tolerance.clamp(TOLERANCE_RANGE.0, TOLERANCE_RANGE.1);
         self.experiment_tolerance = Some(t);
         log.log(
@@ -997,9 +961,9 @@ impl Model for WastegateEngine {
         knowns: &[Binding],
         seed: &[f64],
         out: &mut [f64],
-    ) -> Result<(), String> {
+    ) -> Result<(), ModelError> {
         let Some(plant) = &self.plant else {
-            return Err("the model is not initialized".into());
+            return Err(ModelError::NotInitialized);
         };
         let mut v = State::zeros();
         let mut w = Inputs {
@@ -1014,7 +978,7 @@ impl Model for WastegateEngine {
                     Self::set_input(&mut w, k, sum);
                 }
                 (_, Some(j)) => v[j] += s,
-                _ => return Err(format!("{k:?} is not an input or a state")),
+                _ => return Err(ModelError::not_a(k, "an input or a state")),
             }
         }
         let (df, dy) = rhs::directional_derivative(
@@ -1028,26 +992,24 @@ impl Model for WastegateEngine {
         for (o, &u) in out.iter_mut().zip(unknowns) {
             *o = match u {
                 Binding::Derivative(i) => df[i],
-                Binding::Output(i) => (OUTPUTS[i].1)(&dy),
+                Binding::Output(i) => (OUTPUTS[i].get)(&dy),
                 Binding::State(i) => v[i],
-                _ => return Err(format!("{u:?} is not an output, a state or a derivative")),
+                _ => return Err(ModelError::not_a(u, "an output, a state or a derivative")),
             };
             if !o.is_finite() {
-                return Err(format!(
+                return Err(ModelError::Computation(format!(
                     "the derivative of {u:?} is not finite here (a square-root kink)"
-                ));
+                )));
             }
         }
         Ok(())
     }
 
-    fn initialize(&mut self, _start_time: f64, log: &mut dyn Log) -> Result<(), String> {
-        self.params.validate()?;
+    fn initialize(&mut self, _start_time: f64, log: &mut dyn Log) -> Result<(), ModelError> {
+        self.params.validate().map_err(ModelError::InvalidValue)?;
         let mut plant = Plant::new(self.params.clone());
         plant.set_rtol(self.rtol());
-        plant
-            .initialize_steady(&self.inputs)
-            .map_err(|e| e.to_string())?;
+        plant.initialize_steady(&self.inputs)?;
         self.outputs = plant.outputs(&self.inputs);
         let env = plant.envelope(&self.inputs);
         self.plant = Some(plant);
@@ -1060,7 +1022,7 @@ impl Model for WastegateEngine {
 
     fn do_step(&mut self, t: f64, h: f64, log: &mut dyn Log) -> Result<(), StepError> {
         let Some(plant) = self.plant.as_mut() else {
-            return Err(StepError::Error("the model is not initialized".into()));
+            return Err(StepError::Error(ModelError::NotInitialized));
         };
         let before = plant.checkpoint();
         if let Err(e) = plant.advance(&self.inputs, h) {
@@ -1124,16 +1086,18 @@ impl Model for WastegateEngine {
     /// `fmi2SetReal` and initialization would: each explicit
     /// parameter against its range, the resulting set ([`Parameters::validate`]),
     /// the tolerance and each input against its declared range, the plant state.
-    fn load(&mut self, r: &mut Reader) -> Result<(), String> {
+    fn load(&mut self, r: &mut Reader) -> Result<(), ModelError> {
         let mut m = self.clone();
         if r.u64()? != fingerprint(&self.base) {
-            return Err(
+            return Err(ModelError::CorruptState(
                 "FMUstate of an FMU with another parameter set (its resources differ)".into(),
-            );
+            ));
         }
         let n = r.u64()?;
         if n > (REALS.len() + SWITCHES.len()) as u64 {
-            return Err(format!("{n} explicit parameters: more than there are"));
+            return Err(ModelError::CorruptState(format!(
+                "{n} explicit parameters: more than there are"
+            )));
         }
         m.overrides.clear();
         for _ in 0..n {
@@ -1142,30 +1106,45 @@ impl Model for WastegateEngine {
             let o = match kind {
                 0 if i < REALS.len() => {
                     let v = r.f64()?;
-                    REALS[i].check(v)?;
+                    REALS[i].check(v).map_err(ModelError::CorruptState)?;
                     Override::Real(i, v)
                 }
                 1 if i < SWITCHES.len() => Override::Switch(i, r.bool()?),
-                _ => return Err(format!("invalid explicit parameter ({kind}, {i})")),
+                _ => {
+                    return Err(ModelError::CorruptState(format!(
+                        "invalid explicit parameter ({kind}, {i})"
+                    )))
+                }
             };
             m.set_override(o);
         }
         m.rebuild_params();
-        m.params.validate()?;
+        m.params.validate().map_err(ModelError::CorruptState)?;
         m.tolerance = r.f64()?;
         let defined = r.bool()?;
         let experiment = r.f64()?;
         m.experiment_tolerance = defined.then_some(experiment);
         let legal = |t: f64| (TOLERANCE_RANGE.0..=TOLERANCE_RANGE.1).contains(&t);
         if !legal(m.tolerance) || (defined && !legal(experiment)) {
-            return Err(format!("invalid tolerance {} / {experiment}", m.tolerance));
+            return Err(ModelError::CorruptState(format!(
+                "invalid tolerance {} / {experiment}",
+                m.tolerance
+            )));
         }
         let mut u = [0.0; 3];
         r.f64s_into(&mut u)?;
         for ((row, var), v) in INPUTS.iter().zip(u) {
-            let (name, unit, _, min, max, ..) = *row;
+            let RealRow {
+                name,
+                unit,
+                min,
+                max,
+                ..
+            } = *row;
             if !(min..=max).contains(&v) {
-                return Err(format!("input {name} = {v} {unit} outside [{min}, {max}]"));
+                return Err(ModelError::CorruptState(format!(
+                    "input {name} = {v} {unit} outside [{min}, {max}]"
+                )));
             }
             match var {
                 InputVar::UWg => m.inputs.u_wg = v,
@@ -1180,21 +1159,23 @@ impl Model for WastegateEngine {
             let mut wv = vec![0.0; WarmState::<N_STATES>::LEN];
             r.f64s_into(&mut wv)?;
             // Validates: finite, h_next ≥ 0, flags 0/1, integer age within bounds.
-            let warm = WarmState::<N_STATES>::from_f64s(&wv)?;
+            let warm = WarmState::<N_STATES>::from_f64s(&wv).map_err(ModelError::CorruptState)?;
             let t = r.f64()?;
             if !t.is_finite() {
-                return Err(format!("invalid time {t}"));
+                return Err(ModelError::CorruptState(format!("invalid time {t}")));
             }
             let mut plant = Plant::new(m.params.clone());
             plant.set_rtol(m.rtol());
             plant
                 .set_state(State::from_column_slice(&x))
-                .map_err(|e| e.to_string())?;
+                .map_err(|e| ModelError::CorruptState(e.to_string()))?;
             plant.set_warm_state(warm);
             plant.set_time(t);
             m.outputs = plant.outputs(&m.inputs);
             if let Some(name) = non_finite_output(&m.outputs) {
-                return Err(format!("the state gives a non-finite {name}"));
+                return Err(ModelError::CorruptState(format!(
+                    "the state gives a non-finite {name}"
+                )));
             }
             m.plant = Some(plant);
         } else {
@@ -1232,13 +1213,13 @@ impl ModelExchange for WastegateEngine {
     /// ω_tc is taken within [0, ω_max] (an integrator may step a little past the
     /// limit, where the acceleration is held at 0; Co-Simulation clamps it the same
     /// way after each step); other unphysical states are refused.
-    fn set_continuous_states(&mut self, x: &[f64], _log: &mut dyn Log) -> Result<(), String> {
+    fn set_continuous_states(&mut self, x: &[f64], _log: &mut dyn Log) -> Result<(), ModelError> {
         let Some(plant) = self.plant.as_mut() else {
-            return Err("the model is not initialized".into());
+            return Err(ModelError::NotInitialized);
         };
         let mut s = State::from_column_slice(x);
         s[OMEGA_TC] = s[OMEGA_TC].clamp(0.0, plant.params().omega_max);
-        plant.set_state(s).map_err(|e| e.to_string())?;
+        plant.set_state(s)?;
         self.outputs = plant.outputs(&self.inputs);
         Ok(())
     }
@@ -1336,7 +1317,7 @@ mod tests {
         let unknowns = |f: &State, o: &Outputs| -> Vec<f64> {
             f.iter()
                 .copied()
-                .chain(OUTPUTS.iter().map(|(_, g)| g(o)))
+                .chain(OUTPUTS.iter().map(|out| (out.get)(o)))
                 .collect()
         };
         let (mut points, mut smooth, mut kinks, mut worst) = (0, 0, 0, 0.0_f64);
@@ -1475,12 +1456,12 @@ mod tests {
                             );
                         }
                     }
-                    for (i, (row, get)) in OUTPUTS.iter().enumerate() {
+                    for (i, Output { row, get, .. }) in OUTPUTS.iter().enumerate() {
                         if get(&o) != get(&o0) {
                             assert!(
                                 declared(Binding::Output(i)).contains(&what),
                                 "{} depends on {what}",
-                                row.0
+                                row.name
                             );
                         }
                     }
@@ -1588,7 +1569,10 @@ mod tests {
         v.as_object_mut().unwrap().remove("v_im");
         std::fs::write(dir.join(PARAMETER_FILE), v.to_string()).unwrap();
         let e = WastegateEngine::instantiate(Some(&dir), &mut Quiet).unwrap_err();
-        assert!(e.contains(PARAMETER_FILE) && e.contains("v_im"), "{e}");
+        assert!(
+            e.to_string().contains(PARAMETER_FILE) && e.to_string().contains("v_im"),
+            "{e}"
+        );
         std::fs::write(dir.join(PARAMETER_FILE), "{ not json").unwrap();
         assert!(WastegateEngine::instantiate(Some(&dir), &mut Quiet).is_err());
         std::fs::remove_dir_all(&dir).unwrap();
@@ -1653,7 +1637,7 @@ mod tests {
         let bytes = w.into_bytes();
         let mut other = base.clone();
         let e = other.load(&mut Reader::new(&bytes)).unwrap_err();
-        assert!(e.contains("another parameter set"), "{e}");
+        assert!(e.to_string().contains("another parameter set"), "{e}");
         let mut same = m.clone();
         same.load(&mut Reader::new(&bytes)).unwrap();
     }
@@ -1784,7 +1768,10 @@ mod tests {
         // a value outside the range is refused by the model too (not only by fmi2SetReal)
         let mut m = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
         let e = m.set_real(binding("k_wg"), 0.5, &mut Quiet).unwrap_err();
-        assert!(e.contains("`k_wg`") && e.contains("0.5"), "{e}");
+        assert!(
+            e.to_string().contains("`k_wg`") && e.to_string().contains("0.5"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -1803,7 +1790,7 @@ mod tests {
         let mut forged = m.clone();
         forged.inputs.u_wg = -1.7e308;
         let e = n.load(&mut Reader::new(&save(&forged))).unwrap_err();
-        assert!(e.contains("u_wg"), "{e}");
+        assert!(e.to_string().contains("u_wg"), "{e}");
         let mut forged = m.clone();
         forged.inputs.speed = 0.0;
         assert!(n.load(&mut Reader::new(&save(&forged))).is_err());
@@ -1812,7 +1799,10 @@ mod tests {
         let i = REALS.iter().position(|s| s.key == "v_im").unwrap();
         forged.overrides.push(Override::Real(i, 1e308));
         let e = n.load(&mut Reader::new(&save(&forged))).unwrap_err();
-        assert!(e.contains("`v_im`") && e.contains("1e308"), "{e}");
+        assert!(
+            e.to_string().contains("`v_im`") && e.to_string().contains("1e308"),
+            "{e}"
+        );
         // an index past the table
         let mut forged = m.clone();
         forged.overrides.push(Override::Real(REALS.len(), 1.0));
