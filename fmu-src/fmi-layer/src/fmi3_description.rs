@@ -383,7 +383,7 @@ pub fn description_xml<B>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::variables::{ContinuousState, Variability};
+    use crate::variables::{ContinuousState, RealRow, Variability};
 
     use crate::variables::tests::UNITS;
 
@@ -396,7 +396,11 @@ mod tests {
 
     fn real(vr: u32, name: &'static str, causality: Causality, start: Option<f64>) -> Variable<()> {
         let mut v = Variable::real(
-            (name, "Pa", Some("kPa"), 0.0, 1e6, 1e5, "a pressure"),
+            RealRow::new(name, "Pa")
+                .display_unit("kPa")
+                .range(0.0, 1e6)
+                .nominal(1e5)
+                .description("a pressure"),
             causality,
             start,
             (),

@@ -83,7 +83,10 @@ mod tests {
     use super::*;
 
     fn port(name: &'static str, causality: Causality) -> Variable<()> {
-        Variable::real((name, "Pa", None, 0.0, 1.0, 1.0, "x"), causality, None, ())
+        let row = crate::RealRow::new(name, "Pa")
+            .range(0.0, 1.0)
+            .description("x");
+        Variable::real(row, causality, None, ())
     }
 
     #[test]
