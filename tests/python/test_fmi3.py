@@ -24,6 +24,7 @@ from fmpy.validation import validate_fmu
 
 from conftest import FMI3_DIR, FMI3_FMUS, FMUS, ROOT, built_fmu, needs_fmi3_abi
 from fmi_calls import begin, instance
+from test_model_exchange import square_wave
 
 #: FMI 3.0's independent variable (fmi_layer::FMI3_TIME_VALUE_REFERENCE).
 TIME_VR = 1_000_000
@@ -32,13 +33,15 @@ TIME_VR = 1_000_000
 FMI3_OF_FMI2 = {"linux64": ["x86_64-linux"], "win64": ["x86_64-windows"],
                 "darwin64": ["x86_64-darwin", "aarch64-darwin"]}
 NAMES = sorted(FMUS)
-#: Inputs per FMU for the equality runs: (name, value at t = 0, value from step 100).
+#: Inputs (and parameters) per FMU for the equality runs: (name, value at t = 0, value
+#: from step 100, or None: not set again).
 DRIVE = {
     "WastegateEngine": [("u_wg", 30.0, 60.0), ("throttle", 100.0, 100.0), ("speed", 2500.0, 3000.0)],
     "WastegateEngineBigTurbo": [("u_wg", 30.0, 60.0), ("throttle", 100.0, 80.0),
                                 ("speed", 2500.0, 2500.0)],
     "BoostController": [("p_ref", 150e3, 180e3), ("p_ac", 140e3, 150e3), ("speed", 2500.0, 2500.0)],
-    "BoostReference": [],
+    "BoostReference": [("p_ref_end", 180e3, None), ("p_ref_time", 0.05, None),
+                       ("speed_end", 3000.0, None), ("speed_time", 0.1, None)],
 }
 
 
@@ -220,8 +223,9 @@ def run(fmu, drive, n: int, h: float) -> np.ndarray:
     begin(c, fmu.vr, {k: a for k, a, _ in drive})
     rec = []
     for k in range(n):
-        if k == n // 2:
-            c.set_real([fmu.vr[name] for name, _, _ in drive], [b for _, _, b in drive])
+        later = [(fmu.vr[name], b) for name, _, b in drive if b is not None]
+        if k == n // 2 and later:
+            c.set_real([r for r, _ in later], [b for _, b in later])
         flags = c.step(k * h, h)
         if fmu.fmi == 3:  # event, terminate, early return, last successful time
             assert flags[:3] == (False, False, False) and flags[3] == pytest.approx(k * h + h), flags
@@ -245,19 +249,22 @@ def test_fmi3_co_simulation_equals_fmi2_bit_for_bit(name, tmp_path_factory):
 @needs_fmi3_abi
 @pytest.mark.parametrize("name", ["WastegateEngine", "WastegateEngineBigTurbo"])
 def test_fmi3_model_exchange_under_cvode_follows_co_simulation(name):
-    """A smooth u_wg ramp 30 -> 50 % over 1 s, then held: CVode (relative tolerance
-    1e-9) on the ME interface stays within 0.001 kPa of the CS interface."""
-    path = str(FMI3_FMUS[name])
-    t = np.array([0.0, 0.5, 1.5, 3.0])
-    u = np.array(list(zip(t, [30.0, 30.0, 50.0, 50.0])), dtype=[("time", float), ("u_wg", float)])
-    start = {"throttle": 100.0, "speed": 2500.0}
-    kw = dict(stop_time=3.0, output_interval=0.01, input=u, start_values=start, output=["p_ac"])
-    me = simulate_fmu(path, fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-9, **kw)
-    cs = simulate_fmu(path, fmi_type="CoSimulation", **kw)
+    """20 s of the standard transient (u_wg 30/60 % square wave, WOT, 2500 rpm): CVode
+    on the FMI 3.0 Model Exchange interface stays within 0.001 kPa of the FMI 3.0
+    Co-Simulation interface (measured: 0.48 Pa, 0.21 Pa with the big turbo), and gives
+    what it gives on the FMI 2.0 interface."""
+    stop = 20.0
+    kw = dict(stop_time=stop, output_interval=0.01, input=square_wave(stop), output=["p_ac"])
+    me = simulate_fmu(str(FMI3_FMUS[name]), fmi_type="ModelExchange", solver="CVode",
+                      relative_tolerance=1e-6, **kw)
+    cs = simulate_fmu(str(FMI3_FMUS[name]), fmi_type="CoSimulation", **kw)
     p_me = np.interp(cs["time"], me["time"], me["p_ac"])
     err = np.abs(p_me - cs["p_ac"])
     assert err.max() < 1.0, (err.max(), cs["time"][np.argmax(err)])  # 0.001 kPa
-    assert cs["p_ac"].max() - cs["p_ac"].min() > 5e3, "the ramp moves the boost"
+    assert cs["p_ac"].max() - cs["p_ac"].min() > 5e3, "the transient moves"
+    me2 = simulate_fmu(str(FMUS[name]), fmi_type="ModelExchange", solver="CVode",
+                       relative_tolerance=1e-6, **kw)
+    assert np.array_equal(me["p_ac"], me2["p_ac"])
 
 
 @pytest.fixture(scope="module")
