@@ -1,14 +1,14 @@
 """The step grid of the boost controllers, run in parallel through dask.distributed.
 
 Grid: WOT, 2000-5500 rpm every 250 rpm; reference levels every 10 kPa inside
-:func:`validation.tune.reference_band` (150-200 kPa and the reachable range;
+:func:`validation.tables_calibration.reference_band` (150-200 kPa and the reachable range;
 the whole reachable range near 2000 rpm, with levels every 5 kPa), plus the
 band's ends; every step of 10-40 kPa between two levels, up and down. Each
 step runs 1 s before and 6 s after the reference step.
 
-Both controllers run the same grid: ``new`` (:class:`validation.controller.BoostController`
-on the tables JSON) and ``paper`` (today's baseline: :class:`validation.pid.BoostPID`
-with the calibrated lambda(N), tau_f(N) of :mod:`validation.calibrate`).
+Both controllers run the same grid: ``new`` (BoostController.fmu on the tables JSON,
+:class:`validation.controller_fmu.TwoDofController`) and ``paper`` (today's baseline: :class:`validation.pid.BoostPID`
+with the calibrated lambda(N), tau_f(N) of :mod:`validation.lambda_schedule`).
 
 Robustness rows (both controllers, 2500-5500 rpm every 500 rpm, steps 150->180,
 170->200, 200->170, 180->150 where reachable): the feedforward 10 % high / low at
@@ -18,7 +18,7 @@ the target (right at the start, as in P12); tuned on ``baseline`` and run on the
 the true p_ac; the standard deviation of u_wg over the last 3 s is reported).
 
 Noise rows (both controllers, every grid speed): steady references at the ends and
-the middle of the reference band (:func:`validation.tune.noise_refs`), white noise of
+the middle of the reference band (:func:`validation.tables_calibration.noise_refs`), white noise of
 0.5 kPa (``noise_steady``) and 1 kPa (``noise_1kpa``) on the measured p_ac, 8 s; the
 standard deviations of u_wg and of the true p_ac over the last 5 s.
 
@@ -33,13 +33,14 @@ noise rows: the limits of :func:`noise_limits`. "No oscillation"
 is ``swings == 0`` (:func:`validation.loop.step_metrics`): after the overshoot, which
 its own target bounds, no excursion beyond +-1 kPa.
 
-The tasks carry what they read (:func:`shipment`): the FMUs' bytes, the controller
-tables and the paper controller's design and calibration, computed on the client. A
+The tasks carry what they read (:func:`shipment`): the FMUs' bytes (the engine's and
+BoostController.fmu), the controller tables and the paper controller's design and calibration, computed on the client. A
 worker needs the installed ``validation`` package and nothing of the client's files; it
 unpacks a shipment once (:func:`_unpack`, keyed by its content hash), loads the FMU once
 (:func:`_runner`) and re-uses both for all its tasks. ``--local`` runs the same tasks on
 the same shipment in this process.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -54,28 +55,28 @@ from pathlib import Path
 
 import numpy as np
 
-GRID_SPEEDS = tuple(float(s) for s in range(2000, 5501, 250))
-ROBUST_SPEEDS = (2500.0, 3000.0, 3500.0, 4000.0, 4500.0, 5000.0, 5500.0)
-ROBUST_STEPS = ((150.0, 180.0), (170.0, 200.0), (200.0, 170.0), (180.0, 150.0))
-T_PRE, T_POST = 1.0, 6.0
-NOISE_KPA = 0.5
-#: The second, larger sensor noise of the steady noise rows [kPa].
-NOISE_HIGH_KPA = 1.0
-#: Speeds below this are spool-limited (their own targets) [rpm].
-SPOOL_LIMITED_BELOW = 2500.0
-
-
-def noise_limits(speed, sigma=NOISE_KPA):
-    """(u_wg std limit [%], true p_ac std limit [kPa]) with white noise of ``sigma`` kPa on
-    the measured p_ac at a steady reference: at 0.5 kPa 0.75 % from 2500 rpm on, 2 % below
-    (the engine's gain is small there), and 0.5 kPa of p_ac; at 1 kPa 1.5 % (and twice the
-    0.5 kPa limit, 4 %, below 2500 rpm: the limits scale with sigma, the loop is linear
-    there) and p_ac within sigma (no limit cycle: the loop does not amplify the noise)."""
-    if sigma <= NOISE_KPA:
-        return (0.75 if speed >= SPOOL_LIMITED_BELOW else 2.0), 0.5
-    return (0.75 if speed >= SPOOL_LIMITED_BELOW else 2.0) * sigma / NOISE_KPA, sigma
-#: Time to +-1 kPa of the nominal target at 2500-5500 rpm [s] (also the tuning's, tune.py).
-NOMINAL_T1_S = 1.2
+from .controller_fmu import TwoDofController, controller_fmu, default_controller_fmu, load_tables
+from .design import Design
+from .fmu import FmuRunner
+from .lambda_schedule import calibrate
+from .loop import run_step
+from .plots import plt
+from .progress import Progress
+from .step_targets import (
+    GRID_SPEEDS,
+    NOISE_CASES,
+    NOISE_KPA,
+    ROBUST_SPEEDS,
+    T_POST,
+    T_PRE,
+    full_effort_time,
+    grid_steps,
+    noise_refs,
+    robust_steps,
+    steady_duty,
+    steady_noise,
+    targets,
+)
 
 _W: dict = {}  # per process: FMU runners (one per thread), designs, tables, shipments
 _UNPACK = threading.Lock()
@@ -86,8 +87,6 @@ def _runner(fmu):
     key = ("runner", fmu, threading.get_ident())
     r = _W.get(key)
     if r is None:
-        from .fmu import FmuRunner
-
         r = _W[key] = FmuRunner(fmu)
     return r
 
@@ -95,17 +94,20 @@ def _runner(fmu):
 def _tables(path):
     t = _W.get(("tables", path))
     if t is None:
-        from .controller import Tables
-
-        t = _W[("tables", path)] = Tables.load(path)
+        t = _W[("tables", path)] = load_tables(path)
     return t
+
+
+def controller_fmu_beside(fmu) -> Path:
+    """BoostController.fmu beside the engine FMU ``fmu`` (as build-fmu and a shipment
+    put it), else :func:`~validation.controller_fmu.default_controller_fmu`."""
+    p = Path(fmu).with_name("BoostController.fmu")
+    return p if p.is_file() else default_controller_fmu()
 
 
 def _design(fmu):
     d = _W.get(("design", fmu))
     if d is None:
-        from .design import Design
-
         d = _W[("design", fmu)] = Design(_runner(fmu))
     return d
 
@@ -113,59 +115,44 @@ def _design(fmu):
 def make_controller(kind, fmu, tables_path, ff_error=0.0, band=None):
     """The controller ``kind`` ('new' or 'paper') tuned on the baseline engine."""
     if kind == "new":
-        from .controller import BoostController
-
-        return BoostController(_tables(tables_path), ff_error=ff_error, ff_error_band=band)
+        return TwoDofController(
+            _tables(tables_path),
+            controller_fmu(controller_fmu_beside(fmu)),
+            ff_error=ff_error,
+            ff_error_band=band,
+        )
     if kind == "paper":
         d = _design(fmu)
         if not d.calibration:
-            raise RuntimeError("the paper controller needs the λ(N) calibration (python -m validation calibrate --controller paper)")
+            raise RuntimeError(
+                "the paper controller needs the λ(N) calibration (python -m validation calibrate --controller paper)"
+            )
         return d.controller(ff_error=ff_error, ff_error_band=band)
     raise ValueError(f"unknown controller {kind!r}")
 
 
-def steady_duty(runner, speed, p, params=None):
-    """u_wg [%] whose steady boost is p [kPa] on ``params`` (bisection on the FMU's initialisation)."""
-    lo, hi = 0.0, 100.0
-    for _ in range(30):
-        mid = 0.5 * (lo + hi)
-        if runner.reset(mid, 100.0, speed, params)["p_ac"] < p:
-            lo = mid
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
-
-
-def full_effort_time(runner, speed, r0, r1, u0, params=None, band=1.0):
-    """Time [s] after the step for the plant with u_wg = 100 % (up) / 0 % (down) from the
-    step on to come within ``band`` of r1: the physical limit of any controller."""
-    u1 = 100.0 if r1 > r0 else 0.0
-    tr = runner.run_open_loop(lambda t: u0 if t < T_PRE - 1e-9 else u1, T_PRE + T_POST, 0.01,
-                              speed=speed, params=params, u0=u0)
-    k0 = int(round(T_PRE / 0.01))
-    y = tr["p_ac"][k0:]
-    idx = np.nonzero(np.abs(y - r1) <= band)[0]
-    return float(idx[0] * 0.01) if len(idx) else None
-
-
-#: The steady noise cases and their noise [kPa].
-NOISE_CASES = {"noise_steady": NOISE_KPA, "noise_1kpa": NOISE_HIGH_KPA}
-
-
 def _noise_row(task, runner, fmu, tables) -> dict:
     """A steady noise row: standard deviations of u_wg and the true p_ac."""
-    from .tune import steady_noise
-
     ctl = make_controller(task["controller"], fmu, tables)
     sigma = NOISE_CASES[task["case"]]
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        su, sp, bias, u_lo, u_hi = steady_noise(runner, ctl, task["speed"], task["r0"], sigma,
-                                                seed=int(task["speed"] + 7 * task["r0"]))
+        su, sp, bias, u_lo, u_hi = steady_noise(
+            runner, ctl, task["speed"], task["r0"], sigma, seed=int(task["speed"] + 7 * task["r0"])
+        )
     row = {k: task[k] for k in ("controller", "case", "speed", "r0", "r1")}
-    row.update({"noise_kpa": sigma, "u_std_pct": su, "p_ac_std_kpa": sp, "p_ac_bias_kpa": bias,
-                "u_min_pct": u_lo, "u_max_pct": u_hi, "wall_s": time.perf_counter() - t0})
+    row.update(
+        {
+            "noise_kpa": sigma,
+            "u_std_pct": su,
+            "p_ac_std_kpa": sp,
+            "p_ac_bias_kpa": bias,
+            "u_min_pct": u_lo,
+            "u_max_pct": u_hi,
+            "wall_s": time.perf_counter() - t0,
+        }
+    )
     return row
 
 
@@ -173,7 +160,6 @@ def run_task(task: dict, ship: dict | None = None) -> dict:
     """One closed-loop step (a grid or robustness case) or steady noise row -> a row of
     metrics. ``ship``: the :func:`shipment` it runs on (the task's own ``fmu`` and
     ``tables`` paths, the client's, are then not read); without it, those paths."""
-    from .loop import run_step
 
     fmu, tables = _unpack(ship) if ship is not None else (task["fmu"], task["tables"])
     kind, case = task["controller"], task["case"]
@@ -189,11 +175,34 @@ def run_task(task: dict, ship: dict | None = None) -> dict:
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        met, tr = run_step(runner, ctl, speed, r0, r1, t_pre=T_PRE, t_post=T_POST, params=params,
-                           u_init=u_init, noise_kpa=noise, seed=int(speed + 7 * r0 + 13 * r1))
+        met, tr = run_step(
+            runner,
+            ctl,
+            speed,
+            r0,
+            r1,
+            t_pre=T_PRE,
+            t_post=T_POST,
+            params=params,
+            u_init=u_init,
+            noise_kpa=noise,
+            seed=int(speed + 7 * r0 + 13 * r1),
+        )
     row = {k: task[k] for k in ("controller", "case", "speed", "r0", "r1")}
-    row.update({k: met[k] for k in ("overshoot_kpa", "time_to_1kpa_s", "error_at_5s_kpa",
-                                    "oscillations", "swings", "iae_kpa_s", "saturated")})
+    row.update(
+        {
+            k: met[k]
+            for k in (
+                "overshoot_kpa",
+                "time_to_1kpa_s",
+                "error_at_5s_kpa",
+                "oscillations",
+                "swings",
+                "iae_kpa_s",
+                "saturated",
+            )
+        }
+    )
     if case == "noise":
         tail = tr.t >= tr.t[-1] - 3.0
         row["u_std_pct"] = float(np.std(tr["u_wg"][tail]))
@@ -204,60 +213,35 @@ def run_task(task: dict, ship: dict | None = None) -> dict:
     return row
 
 
-def grid_steps(ctl, speed):
-    """(r0, r1) [kPa] of the grid at ``speed`` (see the module docstring)."""
-    from .tune import reference_band
-
-    a, b = reference_band(ctl, speed)
-    spacing = 10.0 if b - a >= 20.0 else 5.0
-    levels = [round(a, 1)] + [x for x in np.arange(math.ceil(a / spacing) * spacing, b + 1e-9, spacing)
-                              if x - a > 2.0 and b - x > 2.0] + [round(b, 1)]
-    steps = []
-    for x in levels:
-        for y in levels:
-            if 10.0 - 1e-6 <= abs(y - x) <= 40.0 + 1e-6:
-                steps.append((float(x), float(y)))
-    return steps
-
-
-def robust_steps(ctl, speed):
-    from .tune import reference_band
-
-    a, b = reference_band(ctl, speed)
-    return [(x, y) for x, y in ROBUST_STEPS if a - 1e-9 <= min(x, y) and max(x, y) <= b + 1e-9]
-
-
 def tasks(fmu, tables_path, speeds=GRID_SPEEDS, controllers=("new", "paper"), robust=True):
-    from .controller import BoostController, Tables
-
-    probe = BoostController(Tables.load(tables_path))
+    probe = TwoDofController(load_tables(tables_path), controller_fmu(controller_fmu_beside(fmu)))
     big = None
     out = []
+
+    def task(kind, case, speed, r0, r1):
+        return dict(
+            fmu=fmu, tables=tables_path, controller=kind, case=case, speed=speed, r0=r0, r1=r1
+        )
+
     for kind in controllers:
         for n in speeds:
             for a, b in grid_steps(probe, n):
-                out.append(dict(fmu=fmu, tables=tables_path, controller=kind, case="nominal",
-                                speed=n, r0=a, r1=b))
+                out.append(task(kind, "nominal", n, a, b))
         if not robust:
             continue
-        from .tune import noise_refs
-
         for n in speeds:
             for p in noise_refs(probe, n):
                 for case in NOISE_CASES:
-                    out.append(dict(fmu=fmu, tables=tables_path, controller=kind, case=case,
-                                    speed=n, r0=p, r1=p))
+                    out.append(task(kind, case, n, p, p))
         for n in [s for s in ROBUST_SPEEDS if s in speeds or len(speeds) > 3]:
             for a, b in robust_steps(probe, n):
                 for case in ("ff+10%", "ff-10%", "noise"):
-                    out.append(dict(fmu=fmu, tables=tables_path, controller=kind, case=case,
-                                    speed=n, r0=a, r1=b))
+                    out.append(task(kind, case, n, a, b))
                 if big is None:
                     big = _big_ranges(fmu)
                 lo, hi = np.interp(n, big[0], big[1]), np.interp(n, big[0], big[2])
                 if lo + 1.0 <= min(a, b) and max(a, b) <= hi - 3.0:
-                    out.append(dict(fmu=fmu, tables=tables_path, controller=kind, case="big_turbo",
-                                    speed=n, r0=a, r1=b))
+                    out.append(task(kind, "big_turbo", n, a, b))
     return out
 
 
@@ -265,37 +249,11 @@ def _big_ranges(fmu):
     r = _runner(fmu)
     p = {"parameter_set": "big_turbo"}
     sp = np.array(ROBUST_SPEEDS)
-    return (sp, np.array([r.reset(0.0, 100.0, s, p)["p_ac"] for s in sp]),
-            np.array([r.reset(100.0, 100.0, s, p)["p_ac"] for s in sp]))
-
-
-def targets(row) -> dict:
-    """name -> bool for the targets that apply to this row (module docstring)."""
-    case, n = row["case"], row["speed"]
-    if case in NOISE_CASES:
-        u_lim, p_lim = noise_limits(n, NOISE_CASES[case])
-        out = {f"u_std<={u_lim:g}": row["u_std_pct"] <= u_lim}
-        if case == "noise_steady":
-            out[f"p_std<={p_lim:g}"] = row["p_ac_std_kpa"] <= p_lim
-        else:  # no limit cycle: the boost does not swing beyond the noise, u_wg off its limits
-            out["no_limit_cycle"] = (row["p_ac_std_kpa"] <= p_lim and row["u_min_pct"] > 0.0
-                                     and row["u_max_pct"] < 100.0)
-        return out
-    t1, e5, os_, osc = row["time_to_1kpa_s"], row["error_at_5s_kpa"], row["overshoot_kpa"], row["swings"]
-    if case == "nominal" and n >= 2500.0:
-        return {"overshoot<=1.5": os_ <= 1.5, "t1<=1.2": t1 is not None and t1 <= NOMINAL_T1_S,
-                "no_osc": osc == 0, "|e5|<=0.2": e5 is not None and abs(e5) <= 0.2}
-    if case == "nominal":
-        fe = row.get("full_effort_s")
-        return {"overshoot<=1": os_ <= 1.0, "no_osc": osc == 0,
-                "t1<=full+0.5": t1 is not None and fe is not None and t1 <= fe + 0.5}
-    if case in ("ff+10%", "ff-10%"):
-        return {"overshoot<=5": os_ <= 5.0, "t1<=1.5": t1 is not None and t1 <= 1.5}
-    if case == "big_turbo":
-        return {"overshoot<=3": os_ <= 3.0, "no_osc": osc == 0}
-    if case == "noise":
-        return {"overshoot<=1.5": os_ <= 1.5, "t1<=1.5": t1 is not None and t1 <= 1.5}
-    return {}
+    return (
+        sp,
+        np.array([r.reset(0.0, 100.0, s, p)["p_ac"] for s in sp]),
+        np.array([r.reset(100.0, 100.0, s, p)["p_ac"] for s in sp]),
+    )
 
 
 def _start_client(scheduler=None, workers=None):
@@ -304,16 +262,28 @@ def _start_client(scheduler=None, workers=None):
     if scheduler:
         return Client(scheduler), None
     n = workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=50)
+    cluster = LocalCluster(
+        n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=50
+    )
     return Client(cluster), cluster
 
 
-def run_grid(fmu, tables_path, speeds=GRID_SPEEDS, controllers=("new", "paper"), robust=True,
-             scheduler=None, workers=None, local=False, design=None):
+def run_grid(
+    fmu,
+    tables_path,
+    speeds=GRID_SPEEDS,
+    controllers=("new", "paper"),
+    robust=True,
+    scheduler=None,
+    workers=None,
+    local=False,
+    design=None,
+    progress=False,
+):
     """Run every task; returns (rows, wall time [s]). ``local``: in this process, no dask.
     ``design``: the paper controller's :class:`~validation.design.Design` on ``fmu``
-    (default: the one of the disk cache, calibrated here if it is not)."""
+    (default: the one of the disk cache, calibrated here if it is not). ``progress``: show
+    the tasks done on the terminal (dask's progress bar; a line on stderr with ``local``)."""
     t0 = time.time()
     fmu, tables_path = str(fmu), str(tables_path)
     if "paper" in controllers:
@@ -321,7 +291,12 @@ def run_grid(fmu, tables_path, speeds=GRID_SPEEDS, controllers=("new", "paper"),
     todo = tasks(fmu, tables_path, speeds, controllers, robust)
     ship = shipment(fmu, tables_path, todo, design)
     if local:
-        rows = [run_task(t, ship) for t in todo]
+        bar = Progress("grid", len(todo), enabled=progress)
+        rows = []
+        for t in todo:
+            rows.append(run_task(t, ship))
+            bar.advance(f"{t['controller']} {t['case']} {t['speed']:.0f} rpm")
+        bar.close()
     else:
         client, cluster = _start_client(scheduler, workers)
         try:
@@ -329,7 +304,12 @@ def run_grid(fmu, tables_path, speeds=GRID_SPEEDS, controllers=("new", "paper"),
             # once (from the scheduler's graph or a peer), and if the workers holding it die
             # dask recomputes it from the graph like any lost result.
             carried = client.submit(_carry, ship, pure=False)
-            rows = client.gather(client.map(run_task, todo, ship=carried, pure=False))
+            futures = client.map(run_task, todo, ship=carried, pure=False)
+            if progress:
+                from distributed import progress as dask_progress  # dask: heavy, as above
+
+                dask_progress(futures)
+            rows = client.gather(futures)
         finally:
             client.close()
             if cluster is not None:
@@ -344,7 +324,6 @@ def _prepare_paper(fmu, design=None):
     """The paper controller's design (``design``, default :func:`_design`) with its fits and
     λ(N) calibration, computed here, on the client, where missing; the tasks carry it
     (:func:`shipment`)."""
-    from .calibrate import calibrate
 
     d = design or _design(fmu)
     d.fits()
@@ -357,18 +336,20 @@ def _prepare_paper(fmu, design=None):
 
 # -- what the tasks carry: the workers of a cluster share no files with the client ------
 
+
 def shipment(fmu, tables_path, todo, design=None) -> dict:
     """Everything the tasks ``todo`` read, as values: the bytes of the FMU and of the
     parameter sets' FMUs beside it that the tasks run (:meth:`~validation.fmu.FmuRunner.set_path`),
     the controller tables, and the paper controller's design and calibration
     (``design``, default :func:`_design`; :meth:`~validation.design.Design.to_dict`, after
     :func:`_prepare_paper`). ``key``: SHA-256 of all of it (16 hex digits)."""
-    from .controller import Tables
-
     runner = _runner(fmu)
     sets = {"baseline"} | {"big_turbo" for t in todo if t["case"] == "big_turbo"}  # run_task's
     fmus = {runner.set_path(n).name: runner.set_path(n).read_bytes() for n in sorted(sets)}
-    tables = Tables.load(tables_path).to_dict()
+    if any(t["controller"] == "new" for t in todo):
+        c = controller_fmu_beside(fmu)
+        fmus["BoostController.fmu"] = c.read_bytes()
+    tables = load_tables(tables_path)
     paper = any(t["controller"] == "paper" for t in todo)
     design = (design or _design(fmu)).to_dict() if paper else None
     h = hashlib.sha256()
@@ -376,8 +357,13 @@ def shipment(fmu, tables_path, todo, design=None) -> dict:
         h.update(f"{name}:{len(data)}:".encode())
         h.update(data)
     h.update(json.dumps([tables, design], sort_keys=True).encode())
-    return {"key": h.hexdigest()[:16], "fmu": runner.path.name, "fmus": fmus, "tables": tables,
-            "design": design}
+    return {
+        "key": h.hexdigest()[:16],
+        "fmu": runner.path.name,
+        "fmus": fmus,
+        "tables": tables,
+        "design": design,
+    }
 
 
 def _carry(ship: dict) -> dict:
@@ -408,15 +394,12 @@ def _unpack(ship: dict) -> tuple[str, str]:
 
 
 def _unpack_new(ship: dict) -> tuple[str, str]:
-    from .controller import Tables
-    from .design import Design
-
     folder = _scratch() / f"grid-{ship['key']}"
     folder.mkdir(parents=True, exist_ok=True)
     for name, data in ship["fmus"].items():
         (folder / name).write_bytes(data)
     fmu, tables = str(folder / ship["fmu"]), f"shipment:{ship['key']}"
-    _W[("tables", tables)] = Tables.from_dict(ship["tables"])
+    _W[("tables", tables)] = ship["tables"]
     if ship["design"] is not None:
         _W[("design", fmu)] = Design.from_dict(_runner(fmu), ship["design"])
     got = _W[("shipment", ship["key"])] = (fmu, tables)
@@ -434,44 +417,76 @@ def summary(rows) -> dict:
     out = {"per_speed": {}, "robust": {}, "noise": {}}
     for kind in sorted({r["controller"] for r in rows}):
         ps = {}
-        for n in sorted({r["speed"] for r in rows if r["controller"] == kind and r["case"] == "nominal"}):
-            rs = [r for r in rows if r["controller"] == kind and r["case"] == "nominal" and r["speed"] == n]
-            ps[n] = {"steps": len(rs), "worst_overshoot_kpa": _worst([r["overshoot_kpa"] for r in rs]),
-                     "worst_time_to_1kpa_s": _worst([r["time_to_1kpa_s"] for r in rs]),
-                     "worst_abs_error_at_5s_kpa": _worst([None if r["error_at_5s_kpa"] is None
-                                                          else abs(r["error_at_5s_kpa"]) for r in rs]),
-                     "max_oscillations": _worst([r["oscillations"] for r in rs]),
-                     "max_swings": _worst([r["swings"] for r in rs]),
-                     "passed": sum(r["pass"] for r in rs)}
+        for n in sorted(
+            {r["speed"] for r in rows if r["controller"] == kind and r["case"] == "nominal"}
+        ):
+            rs = [
+                r
+                for r in rows
+                if r["controller"] == kind and r["case"] == "nominal" and r["speed"] == n
+            ]
+            ps[n] = {
+                "steps": len(rs),
+                "worst_overshoot_kpa": _worst([r["overshoot_kpa"] for r in rs]),
+                "worst_time_to_1kpa_s": _worst([r["time_to_1kpa_s"] for r in rs]),
+                "worst_abs_error_at_5s_kpa": _worst(
+                    [
+                        None if r["error_at_5s_kpa"] is None else abs(r["error_at_5s_kpa"])
+                        for r in rs
+                    ]
+                ),
+                "max_oscillations": _worst([r["oscillations"] for r in rs]),
+                "max_swings": _worst([r["swings"] for r in rs]),
+                "passed": sum(r["pass"] for r in rs),
+            }
             if n < 2500.0:
                 ps[n]["worst_margin_to_full_effort_s"] = _worst(
-                    [(r["time_to_1kpa_s"] if r["time_to_1kpa_s"] is not None else math.inf)
-                     - (r.get("full_effort_s") if r.get("full_effort_s") is not None else math.nan)
-                     for r in rs])
+                    [
+                        (r["time_to_1kpa_s"] if r["time_to_1kpa_s"] is not None else math.inf)
+                        - (
+                            r.get("full_effort_s")
+                            if r.get("full_effort_s") is not None
+                            else math.nan
+                        )
+                        for r in rs
+                    ]
+                )
         out["per_speed"][kind] = ps
         rb = {}
         for case in ("ff+10%", "ff-10%", "big_turbo", "noise"):
             rs = [r for r in rows if r["controller"] == kind and r["case"] == case]
             if not rs:
                 continue
-            rb[case] = {"steps": len(rs), "worst_overshoot_kpa": _worst([r["overshoot_kpa"] for r in rs]),
-                        "worst_time_to_1kpa_s": _worst([r["time_to_1kpa_s"] for r in rs]),
-                        "max_oscillations": _worst([r["oscillations"] for r in rs]),
-                        "max_swings": _worst([r["swings"] for r in rs]),
-                        "passed": sum(r["pass"] for r in rs)}
+            rb[case] = {
+                "steps": len(rs),
+                "worst_overshoot_kpa": _worst([r["overshoot_kpa"] for r in rs]),
+                "worst_time_to_1kpa_s": _worst([r["time_to_1kpa_s"] for r in rs]),
+                "max_oscillations": _worst([r["oscillations"] for r in rs]),
+                "max_swings": _worst([r["swings"] for r in rs]),
+                "passed": sum(r["pass"] for r in rs),
+            }
             if case == "noise":
                 rb[case]["u_std_pct_max"] = _worst([r["u_std_pct"] for r in rs])
                 rb[case]["u_std_pct_mean"] = float(np.mean([r["u_std_pct"] for r in rs]))
         out["robust"][kind] = rb
         nz = {}
-        for n in sorted({r["speed"] for r in rows if r["controller"] == kind and r["case"] in NOISE_CASES}):
+        for n in sorted(
+            {r["speed"] for r in rows if r["controller"] == kind and r["case"] in NOISE_CASES}
+        ):
             cell = {}
             for case in NOISE_CASES:
-                rs = [r for r in rows if r["controller"] == kind and r["case"] == case and r["speed"] == n]
+                rs = [
+                    r
+                    for r in rows
+                    if r["controller"] == kind and r["case"] == case and r["speed"] == n
+                ]
                 if rs:
-                    cell[case] = {"rows": len(rs), "u_std_pct_max": max(r["u_std_pct"] for r in rs),
-                                  "p_ac_std_kpa_max": max(r["p_ac_std_kpa"] for r in rs),
-                                  "passed": sum(r["pass"] for r in rs)}
+                    cell[case] = {
+                        "rows": len(rs),
+                        "u_std_pct_max": max(r["u_std_pct"] for r in rs),
+                        "p_ac_std_kpa_max": max(r["p_ac_std_kpa"] for r in rs),
+                        "passed": sum(r["pass"] for r in rs),
+                    }
             nz[n] = cell
         out["noise"][kind] = nz
     return out
@@ -497,14 +512,20 @@ def _noise_strip(ax, rows, kind, speeds):
     for a in range(m.shape[0]):
         for b in range(m.shape[1]):
             if not np.isnan(m[a, b]):
-                ax.text(b, a, f"{m[a, b]:.2f}", ha="center", va="center", fontsize=6,
-                        color="w" if m[a, b] > 0.6 * vmax else "k")
+                ax.text(
+                    b,
+                    a,
+                    f"{m[a, b]:.2f}",
+                    ha="center",
+                    va="center",
+                    fontsize=6,
+                    color="w" if m[a, b] > 0.6 * vmax else "k",
+                )
 
 
 def heatmap(rows, path: Path):
     """PNG: worst time to +-1 kPa and worst overshoot over (speed, signed step size),
     one column per controller."""
-    from .plots import plt
 
     kinds = sorted({r["controller"] for r in rows}, key=lambda k: k != "new")
     nom = [r for r in rows if r["case"] == "nominal"]
@@ -515,11 +536,20 @@ def heatmap(rows, path: Path):
         s = min(SIGNED_SIZES, key=lambda x: abs(x - d))
         return s
 
-    fig, axes = plt.subplots(3, len(kinds), figsize=(6.5 * len(kinds), 10.5), squeeze=False,
-                             gridspec_kw={"height_ratios": [4, 4, 1.6]})
+    fig, axes = plt.subplots(
+        3,
+        len(kinds),
+        figsize=(6.5 * len(kinds), 10.5),
+        squeeze=False,
+        gridspec_kw={"height_ratios": [4, 4, 1.6]},
+    )
     for j, kind in enumerate(kinds):
-        for i, (key, label, vmax) in enumerate((("time_to_1kpa_s", "time to ±1 kPa [s]", 3.0),
-                                                ("overshoot_kpa", "overshoot [kPa]", 6.0))):
+        for i, (key, label, vmax) in enumerate(
+            (
+                ("time_to_1kpa_s", "time to ±1 kPa [s]", 3.0),
+                ("overshoot_kpa", "overshoot [kPa]", 6.0),
+            )
+        ):
             m = np.full((len(SIGNED_SIZES), len(speeds)), np.nan)
             for r in nom:
                 if r["controller"] != kind:
@@ -539,8 +569,15 @@ def heatmap(rows, path: Path):
             for a in range(m.shape[0]):
                 for b in range(m.shape[1]):
                     if not np.isnan(m[a, b]):
-                        ax.text(b, a, f"{m[a, b]:.1f}", ha="center", va="center", fontsize=6,
-                                color="w" if m[a, b] < 0.6 * vmax else "k")
+                        ax.text(
+                            b,
+                            a,
+                            f"{m[a, b]:.1f}",
+                            ha="center",
+                            va="center",
+                            fontsize=6,
+                            color="w" if m[a, b] < 0.6 * vmax else "k",
+                        )
             fig.colorbar(im, ax=ax)
         _noise_strip(axes[2][j], rows, kind, speeds)
     fig.tight_layout()
@@ -554,12 +591,22 @@ def heatmap(rows, path: Path):
 def summary_markdown(summ, wall=None) -> list:
     """Markdown lines: the worst case per speed, new beside paper, then the robustness rows."""
     kinds = [k for k in ("new", "paper") if k in summ["per_speed"]]
-    head = "| speed [rpm] | " + " | ".join(
-        f"{k}: overshoot [kPa] | {k}: t ±1 kPa [s] | {k}: abs(e) at 5 s [kPa] | {k}: pass" for k in kinds) + " |"
+    head = (
+        "| speed [rpm] | "
+        + " | ".join(
+            f"{k}: overshoot [kPa] | {k}: t ±1 kPa [s] | {k}: abs(e) at 5 s [kPa] | {k}: pass"
+            for k in kinds
+        )
+        + " |"
+    )
     lines = [head, "|---|" + "---|" * (4 * len(kinds))]
 
     def f(x, nd=2):
-        return "never" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:.{nd}f}"
+        return (
+            "never"
+            if x is None or (isinstance(x, float) and not math.isfinite(x))
+            else f"{x:.{nd}f}"
+        )
 
     speeds = sorted({n for k in kinds for n in summ["per_speed"][k]})
     for n in speeds:
@@ -569,12 +616,22 @@ def summary_markdown(summ, wall=None) -> list:
             if p is None:
                 cells += ["-"] * 4
                 continue
-            cells += [f(p["worst_overshoot_kpa"]), f(p["worst_time_to_1kpa_s"]),
-                      f(p["worst_abs_error_at_5s_kpa"]), f"{p['passed']}/{p['steps']}"]
+            cells += [
+                f(p["worst_overshoot_kpa"]),
+                f(p["worst_time_to_1kpa_s"]),
+                f(p["worst_abs_error_at_5s_kpa"]),
+                f"{p['passed']}/{p['steps']}",
+            ]
         lines.append(f"| {n:.0f} | " + " | ".join(cells) + " |")
-    lines += ["", "| robustness | " + " | ".join(f"{k}: worst overshoot [kPa] | {k}: worst t ±1 kPa [s] | {k}: pass"
-                                              for k in kinds) + " |",
-              "|---|" + "---|" * (3 * len(kinds))]
+    lines += [
+        "",
+        "| robustness | "
+        + " | ".join(
+            f"{k}: worst overshoot [kPa] | {k}: worst t ±1 kPa [s] | {k}: pass" for k in kinds
+        )
+        + " |",
+        "|---|" + "---|" * (3 * len(kinds)),
+    ]
     for case in ("ff+10%", "ff-10%", "big_turbo", "noise"):
         cells = []
         for k in kinds:
@@ -582,22 +639,40 @@ def summary_markdown(summ, wall=None) -> list:
             if p is None:
                 cells += ["-"] * 3
                 continue
-            extra = (f" (u_wg std max {p['u_std_pct_max']:.2f} %, mean {p['u_std_pct_mean']:.2f} %)"
-                     if case == "noise" else "")
-            cells += [f(p["worst_overshoot_kpa"]), f(p["worst_time_to_1kpa_s"]) + extra,
-                      f"{p['passed']}/{p['steps']}"]
-        lines.append(f"| {'noise (step, σ 0.5 kPa)' if case == 'noise' else case} | " + " | ".join(cells) + " |")
+            extra = (
+                f" (u_wg std max {p['u_std_pct_max']:.2f} %, mean {p['u_std_pct_mean']:.2f} %)"
+                if case == "noise"
+                else ""
+            )
+            cells += [
+                f(p["worst_overshoot_kpa"]),
+                f(p["worst_time_to_1kpa_s"]) + extra,
+                f"{p['passed']}/{p['steps']}",
+            ]
+        lines.append(
+            f"| {'noise (step, σ 0.5 kPa)' if case == 'noise' else case} | "
+            + " | ".join(cells)
+            + " |"
+        )
     nz = summ.get("noise", {})
     nspeeds = sorted({n for k in kinds for n in nz.get(k, {})})
     if nspeeds:
-        lines += ["", "Noise on the measured p_ac at steady references (the ends and the middle of the "
-                  "band; worst of the three): standard deviations of u_wg and of the true p_ac. Limits: "
-                  "σ 0.5 kPa: u_wg ≤ 0.75 % (2 % below 2500 rpm), p_ac ≤ 0.5 kPa; σ 1 kPa: u_wg ≤ 1.5 % "
-                  "(4 %), no limit cycle.", "",
-                  "| speed [rpm] | " + " | ".join(
-                      f"{k}: u_wg std σ 0.5 [%] | {k}: p_ac std σ 0.5 [kPa] | {k}: u_wg std σ 1 [%] | "
-                      f"{k}: p_ac std σ 1 [kPa] | {k}: pass" for k in kinds) + " |",
-                  "|---|" + "---|" * (5 * len(kinds))]
+        lines += [
+            "",
+            "Noise on the measured p_ac at steady references (the ends and the middle of the "
+            "band; worst of the three): standard deviations of u_wg and of the true p_ac. Limits: "
+            "σ 0.5 kPa: u_wg ≤ 0.75 % (2 % below 2500 rpm), p_ac ≤ 0.5 kPa; σ 1 kPa: u_wg ≤ 1.5 % "
+            "(4 %), no limit cycle.",
+            "",
+            "| speed [rpm] | "
+            + " | ".join(
+                f"{k}: u_wg std σ 0.5 [%] | {k}: p_ac std σ 0.5 [kPa] | {k}: u_wg std σ 1 [%] | "
+                f"{k}: p_ac std σ 1 [kPa] | {k}: pass"
+                for k in kinds
+            )
+            + " |",
+            "|---|" + "---|" * (5 * len(kinds)),
+        ]
         for n in nspeeds:
             cells = []
             for k in kinds:
@@ -606,9 +681,13 @@ def summary_markdown(summ, wall=None) -> list:
                 if not a or not b:
                     cells += ["-"] * 5
                     continue
-                cells += [f(a["u_std_pct_max"]), f(a["p_ac_std_kpa_max"]), f(b["u_std_pct_max"]),
-                          f(b["p_ac_std_kpa_max"]),
-                          f"{a['passed'] + b['passed']}/{a['rows'] + b['rows']}"]
+                cells += [
+                    f(a["u_std_pct_max"]),
+                    f(a["p_ac_std_kpa_max"]),
+                    f(b["u_std_pct_max"]),
+                    f(b["p_ac_std_kpa_max"]),
+                    f"{a['passed'] + b['passed']}/{a['rows'] + b['rows']}",
+                ]
             lines.append(f"| {n:.0f} | " + " | ".join(cells) + " |")
     if wall is not None:
         lines += ["", f"Grid wall time: {wall:.1f} s."]

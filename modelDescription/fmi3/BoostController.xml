@@ -1,11 +1,12 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="BoostController" instantiationToken="{3dc0382b-9f27-cdca-d555-8bf906103520}" description="Discrete boost pressure controller for WastegateEngine: feedforward map + speed-scheduled IMC PID (Thomasson et al., IFAC 2009, Sec. 3.2 and eq. 8) with a reference filter and integrator management" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="boost-controller 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="BoostController" instantiationToken="{3ecb5047-2092-4720-4f5b-b6389adf827a}" description="Discrete boost pressure controller for WastegateEngine: feedforward map + speed-scheduled IMC PID (Thomasson et al., IFAC 2009, Sec. 3.2 and eq. 8) with a reference filter and integrator management" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="boost-controller 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="BoostController" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="kPa" factor="0.001"/><DisplayUnit name="bar" factor="1e-5"/></Unit>
     <Unit name="rpm"><BaseUnit s="-1" rad="1" factor="0.10471975511965977"/></Unit>
     <Unit name="%"><BaseUnit factor="0.01"/></Unit>
     <Unit name="s"><BaseUnit s="1"/><DisplayUnit name="ms" factor="1000.0"/></Unit>
+    <Unit name="1"><BaseUnit/></Unit>
     <Unit name="%/Pa"><BaseUnit kg="-1" m="1" s="2" factor="0.01"/><DisplayUnit name="%/kPa" factor="1000.0"/></Unit>
     <Unit name="%/(Pa.s)"><BaseUnit kg="-1" m="1" s="1" factor="0.01"/><DisplayUnit name="%/(kPa.s)" factor="1000.0"/></Unit>
     <Unit name="%.s/Pa"><BaseUnit kg="-1" m="1" s="3" factor="0.01"/><DisplayUnit name="%.s/kPa" factor="1000.0"/></Unit>
@@ -21,6 +22,7 @@
     <Float64Type name="%.s/Pa" unit="%.s/Pa" displayUnit="%.s/kPa" nominal="0.0001"/>
     <Float64Type name="Pa_2" unit="Pa" displayUnit="kPa" nominal="1000.0"/>
     <Float64Type name="s_2" unit="s" displayUnit="ms" nominal="0.01"/>
+    <Float64Type name="1" unit="1" nominal="0.1"/>
   </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Informational messages: mode changes, initialization"/>
@@ -49,6 +51,10 @@
       <Start value="controller-baseline.json"/>
     </String>
     <Float64 name="Ts" valueReference="14" description="Sample time of the controller; not set explicitly = the tables&apos; Ts_s" causality="parameter" variability="fixed" initial="exact" declaredType="s_2" min="0.0001" max="1.0" start="0.01"/>
+    <Float64 name="u_wg_start" valueReference="15" description="Command the first sample starts from bumplessly (the duty the engine sits at when the run starts); not set explicitly = the feedforward of the start reference, clamped to the tables&apos; u_min-u_max" causality="parameter" variability="fixed" initial="exact" declaredType="%" min="0.0" max="100.0" start="16.719100276238695"/>
+    <Float64 name="ff_error" valueReference="16" description="Robustness studies: the feedforward part made wrong by this fraction (0.1 = 10 % high) at references from ff_error_to on, right at ff_error_from, linear in between (everywhere if the two are equal); 0 = the exact map. The integrator&apos;s limits and the start output keep the exact map" causality="parameter" variability="fixed" initial="exact" declaredType="1" min="-0.9" max="0.9" start="0.0"/>
+    <Float64 name="ff_error_from" valueReference="17" description="Reference at which the feedforward error is zero (see ff_error)" causality="parameter" variability="fixed" initial="exact" declaredType="Pa" min="0.0" max="2000000.0" start="0.0"/>
+    <Float64 name="ff_error_to" valueReference="18" description="Reference from which the feedforward error is the full ff_error (see ff_error)" causality="parameter" variability="fixed" initial="exact" declaredType="Pa" min="0.0" max="2000000.0" start="0.0"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="3" dependencies=""/>

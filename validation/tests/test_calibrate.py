@@ -1,12 +1,13 @@
 """calibrate (beyond the paper): lambda(N) for <= 5 kPa on a 30 kPa step, verified on a step grid."""
+
 from __future__ import annotations
 
 import warnings
 
 import pytest
 
-from validation.calibrate import acceptable, calibrate, choose_lambda, design_step, step_grid
 from validation.design import Design
+from validation.lambda_schedule import acceptable, calibrate, choose_lambda, design_step, step_grid
 
 
 @pytest.fixture(scope="module")
@@ -41,4 +42,4 @@ def test_choose_lambda_is_the_smallest_passing_lambda(design):
     assert ok and acceptable(met)
     assert design_step(design.feedforward, 2500.0) == (150.0, 180.0)
     # every lambda tried below the chosen one failed the target
-    assert all(not acceptable(m) for l, m in tried if l < lam - 1e-9)
+    assert all(not acceptable(m) for lam_tried, m in tried if lam_tried < lam - 1e-9)
