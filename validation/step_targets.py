@@ -26,12 +26,11 @@ SPOOL_LIMITED_BELOW = 2500.0
 def noise_limits(speed, sigma=NOISE_KPA):
     """(u_wg std limit [%], true p_ac std limit [kPa]) with white noise of ``sigma`` kPa on
     the measured p_ac at a steady reference: at 0.5 kPa 0.75 % from 2500 rpm on, 2 % below
-    (the engine's gain is small there), and 0.5 kPa of p_ac; at 1 kPa 1.5 % (and twice the
-    0.5 kPa limit, 4 %, below 2500 rpm: the limits scale with sigma, the loop is linear
-    there) and p_ac within sigma (no limit cycle: the loop does not amplify the noise)."""
+    (the engine's gain is small there), and 0.5 kPa of p_ac; at 1 kPa 1.5 % at every speed
+    and p_ac within sigma (no limit cycle: the loop does not amplify the noise)."""
     if sigma <= NOISE_KPA:
         return (0.75 if speed >= SPOOL_LIMITED_BELOW else 2.0), 0.5
-    return (0.75 if speed >= SPOOL_LIMITED_BELOW else 2.0) * sigma / NOISE_KPA, sigma
+    return 1.5, sigma
 
 
 #: Time to +-1 kPa of the nominal target at 2500-5500 rpm [s] (also the tuning's, tables_calibration.py).
