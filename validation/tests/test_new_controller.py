@@ -36,6 +36,23 @@ def test_feedforward_accurate_to_half_a_kpa_between_rows(runner):
 SUBSET = (2000.0, 2250.0, 2500.0, 3500.0, 5500.0)
 
 
+def _row(fmu_path, case, speed, r0, r1):
+    """One grid task of the shipped tables' controller, run in this process."""
+    from validation.studies import grid
+
+    return grid.run_task(
+        dict(
+            fmu=str(fmu_path),
+            tables=str(DEFAULT_TABLES),
+            controller="new",
+            case=case,
+            speed=speed,
+            r0=r0,
+            r1=r1,
+        )
+    )
+
+
 @pytest.fixture(scope="module")
 def subset_rows(fmu_path):
     """Nominal grid at SUBSET, ff +-10 % and noise at 3500 rpm, in this process (~20 s)."""
@@ -100,44 +117,31 @@ def test_big_turbo_tuned_on_baseline(fmu_path):
     from validation.studies import grid
 
     for n, a, b in ((3000.0, 170.0, 200.0), (3000.0, 200.0, 170.0), (4500.0, 170.0, 200.0)):
-        r = grid.run_task(
-            dict(
-                fmu=str(fmu_path),
-                tables=str(DEFAULT_TABLES),
-                controller="new",
-                case="big_turbo",
-                speed=n,
-                r0=a,
-                r1=b,
-            )
-        )
+        r = _row(fmu_path, "big_turbo", n, a, b)
         assert all(grid.targets(r).values()), r
         assert abs(r["error_at_5s_kpa"]) <= 0.2, r
 
 
-#: The robustness row that misses its target at 3500 rpm (docs/controller.md §6).
-KNOWN_MISS = ("ff-10%", 170.0, 200.0)
-
-
 def test_robust_ff_error_and_noise_at_3500(subset_rows):
+    """The feedforward +-10 % and noisy steps at 3500 rpm meet their targets (the
+    feedforward 10 % low, 170 -> 200 kPa, took 1.75 s before the stalled-boost rule)."""
     rows = [r for r in subset_rows if r["case"] in ("ff+10%", "ff-10%", "noise")]
     assert len(rows) == 6
     for r in rows:
-        if (r["case"], r["r0"], r["r1"]) == KNOWN_MISS:
-            continue
         assert all(r["targets"].values()), r
         if r["case"] == "noise":
             assert 0.0 < r["u_std_pct"] < 0.75, r
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known miss: the feedforward 10 % low at 3500 rpm, "
-    "170 -> 200 kPa, is within +-1 kPa after 1.75 s (target 1.5 s)",
-)
-def test_known_robustness_miss_at_3500(subset_rows):
-    r = next(r for r in subset_rows if (r["case"], r["r0"], r["r1"]) == KNOWN_MISS)
-    assert all(r["targets"].values()), r
+def test_stalled_boost_integrates_the_feedforward_error_out(fmu_path):
+    """The feedforward 10 % low, 170 -> 200 kPa at 2500 and 3500 rpm: the boost stalls
+    7.5-8 kPa short when the freeze ends; the stalled-boost rule brings it within +-1 kPa
+    by 1.5 s (the clipped integrator alone: 1.56 s and 1.75 s)."""
+    from validation.studies import grid
+
+    for n in (2500.0, 3500.0):
+        r = _row(fmu_path, "ff-10%", n, 170.0, 200.0)
+        assert all(grid.targets(r).values()) and r["swings"] == 0, r
 
 
 def test_grid_through_dask_one_speed(fmu_path, tmp_path):
@@ -274,7 +278,7 @@ def test_tune_speed_reproduces_the_shipped_choice(runner):
         base,
         fit,
         big_turbo=runner.sibling(BIG_TURBO),
-        lambdas=(0.3, 0.4),
+        lambdas=(0.5, 0.6),
         taus=(0.12,),
         gains=(1.0, 2.0),
     )
@@ -284,7 +288,7 @@ def test_tune_speed_reproduces_the_shipped_choice(runner):
         shipped["integral_factor"][j],
     )
     assert summ["feasible"] and summ["quiet"] and summ["worst_time_to_1kpa_s"] <= 1.2
-    assert summ["u_std_pct"] <= 0.75 * 0.9
+    assert summ["u_std_pct"] <= 0.75 * 0.9 and summ["u_std_1kpa_pct"] <= 1.5 * 0.9
     # 170 -> 200 and 200 -> 170 (150 kPa is below the reachable range at 4000 rpm) with
     # the feedforward +-10 %, and both on the big turbo
     assert summ["robust_misses"] == 0 and summ["robust_cases"] == 6
@@ -301,17 +305,7 @@ def test_noise_rows_meet_the_limits(fmu_path):
     for n in (2000.0, 2500.0, 4500.0):
         for case in grid.NOISE_CASES:
             p = noise_refs(c, n)[1]
-            r = grid.run_task(
-                dict(
-                    fmu=str(fmu_path),
-                    tables=str(DEFAULT_TABLES),
-                    controller="new",
-                    case=case,
-                    speed=n,
-                    r0=p,
-                    r1=p,
-                )
-            )
+            r = _row(fmu_path, case, n, p, p)
             assert all(grid.targets(r).values()), r
             assert r["u_std_pct"] > 0.0 and r["p_ac_std_kpa"] > 0.0
 
@@ -320,7 +314,76 @@ def test_noise_limits():
     from validation.tuning.step_targets import noise_limits
 
     assert noise_limits(2500.0) == (0.75, 0.5) and noise_limits(2250.0) == (2.0, 0.5)
-    assert noise_limits(4000.0, 1.0) == (1.5, 1.0) and noise_limits(2000.0, 1.0) == (4.0, 1.0)
+    assert noise_limits(4000.0, 1.0) == (1.5, 1.0) and noise_limits(2000.0, 1.0) == (1.5, 1.0)
+
+
+def test_noise_score_sets_lambda_at_2000_rpm(runner):
+    """At 2000 rpm the sigma = 1 kPa limit (1.5 %) sets lambda: with 2.5 s the duty cycle's
+    deviation is above the tuning's 90 % of it (1.43 % measured), with the shipped 3 s
+    within (1.19 %); at sigma = 0.5 kPa both are within 0.75 %, half of it (the loop is
+    linear in the noise)."""
+    from validation.tuning.design import Design
+    from validation.tuning.tables_calibration import noise_score, single_speed_tables
+
+    base = TwoDofController().tables
+    s = base["schedule"]
+    j = s["speeds_rpm"].index(2000.0)
+    assert s["lambda_s"][j] == 3.0
+    fit = Design(runner).fit(2000.0)
+    got = {}
+    for lam in (2.5, 3.0):
+        ctl = TwoDofController(
+            single_speed_tables(base, fit, lam, s["tau_ref_s"][j], s["integral_factor"][j])
+        )
+        got[lam] = noise_score(runner, lambda: ctl, 2000.0)
+    quiet, u05, p05, u1 = got[2.5]
+    assert not quiet and 0.9 * 1.5 < u1 < 1.6 and u05 < 0.75, got
+    quiet, u05, p05, u1 = got[3.0]
+    assert quiet and u1 <= 0.9 * 1.5 and u05 <= 0.9 * 0.75 and p05 <= 0.5, got
+    assert u1 == pytest.approx(2.0 * u05, rel=0.05)
+
+
+def test_robustness_per_speed_summary():
+    """grid.summary's feedforward +-10 % rows per speed: the worst overshoot and time of
+    each case (None, never within +-1 kPa, counts as the worst) and the passes, and
+    summary_markdown's table of them."""
+    from validation.studies.grid import summary, summary_markdown
+
+    def row(case, speed, os_, t1):
+        return {
+            "controller": "new",
+            "case": case,
+            "speed": speed,
+            "r0": 170.0,
+            "r1": 200.0,
+            "overshoot_kpa": os_,
+            "time_to_1kpa_s": t1,
+            "oscillations": 0,
+            "swings": 0,
+            "error_at_5s_kpa": 0.0,
+            "pass": t1 is not None and t1 <= 1.5 and os_ <= 5.0,
+        }
+
+    rows = [
+        row("ff+10%", 2500.0, 3.0, 1.2),
+        row("ff+10%", 2500.0, 6.0, 1.4),
+        row("ff-10%", 2500.0, 1.0, None),
+        row("ff-10%", 3000.0, 0.5, 1.1),
+        row("ff+10%", 3000.0, 2.0, 1.3),
+        row("nominal", 3000.0, 0.1, 0.5),
+    ]
+    s = summary(rows)["robust_per_speed"]["new"]
+    assert s[2500.0]["ff+10%"] == {
+        "steps": 2,
+        "worst_overshoot_kpa": 6.0,
+        "worst_time_to_1kpa_s": 1.4,
+        "passed": 1,
+    }
+    assert s[2500.0]["ff-10%"]["worst_time_to_1kpa_s"] == math.inf
+    assert s[3000.0]["ff-10%"]["passed"] == 1 and list(s) == [2500.0, 3000.0]
+    lines = summary_markdown(summary(rows))
+    assert "| 2500 | 6.00 | 1.40 | 1.00 | never | 1/3 |" in lines
+    assert "| 3000 | 2.00 | 1.30 | 0.50 | 1.10 | 2/2 |" in lines
 
 
 @pytest.mark.parametrize("speed", (2100.0, 2500.0, 4000.0))

@@ -17,8 +17,9 @@
    this order of preference: meeting the overshoot (with a margin), no-swing and
    error-at-5-s targets on :func:`tuning_steps` (10-40 kPa up and down); meeting the
    noise target (:func:`noise_score`: the duty cycle's and the true p_ac's standard
-   deviations with 0.5 kPa of white noise on the measured p_ac at three steady
-   references of the band, within :data:`NOISE_MARGIN` of :func:`validation.studies.grid.noise_limits`);
+   deviations with 0.5 kPa and with 1 kPa of white noise on the measured p_ac at three
+   steady references of the band, within :data:`NOISE_MARGIN` of
+   :func:`validation.tuning.step_targets.noise_limits`);
    meeting the time-to-+-1-kPa target there (1.2 s from 2500 rpm on; below, the
    spool-limited target: the full-effort time + 0.5 s);
    the fewest misses of the grid's robustness targets (with the feedforward 10 % high
@@ -49,6 +50,7 @@ from ..models.synth import actuator_of
 from .design import Design
 from .step_targets import (
     GRID_SPEEDS,
+    NOISE_CASES,
     NOISE_KPA,
     NOMINAL_T1_S,
     SPOOL_LIMITED_BELOW,
@@ -64,7 +66,7 @@ from .step_targets import (
 
 FF_DUTIES = tuple(float(u) for u in np.arange(0.0, 100.0001, 0.5))
 FF_POINTS = 41
-LAMBDAS = (0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.25, 1.5, 2.0)
+LAMBDAS = (0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0)
 INTEGRAL_FACTORS = (1.0, 2.0, 3.0)
 TAUS = (0.03, 0.05, 0.08, 0.12, 0.16)
 #: The tuning's noise check must pass with this fraction of the grid's limits (the
@@ -255,14 +257,22 @@ def single_speed_tables(base: dict, fit, lam, tau, g=1.0) -> dict:
 
 
 def noise_score(runner, ctl_of, speed, params=None):
-    """(meets the noise target within :data:`NOISE_MARGIN`, worst u_wg std [%], worst true
-    p_ac std [kPa]) at :func:`noise_refs` with 0.5 kPa of noise (grid.NOISE_KPA)."""
-    u_lim, p_lim = noise_limits(speed, NOISE_KPA)
-    us = ps = 0.0
-    for k, p in enumerate(noise_refs(ctl_of(), speed)):
-        su, sp = steady_noise(runner, ctl_of(), speed, p, NOISE_KPA, params, seed=k + 1)[:2]
-        us, ps = max(us, su), max(ps, sp)
-    return us <= NOISE_MARGIN * u_lim and ps <= NOISE_MARGIN * p_lim, us, ps
+    """(meets the noise target within :data:`NOISE_MARGIN`, worst u_wg std [%] and worst true
+    p_ac std [kPa] with 0.5 kPa of noise, worst u_wg std [%] with 1 kPa) at :func:`noise_refs`,
+    for both noise levels of the grid's steady noise rows (NOISE_CASES) against
+    :func:`~validation.tuning.step_targets.noise_limits`."""
+    worst = {}
+    quiet = True
+    for sigma in NOISE_CASES.values():
+        u_lim, p_lim = noise_limits(speed, sigma)
+        us = ps = 0.0
+        for k, p in enumerate(noise_refs(ctl_of(), speed)):
+            su, sp = steady_noise(runner, ctl_of(), speed, p, sigma, params, seed=k + 1)[:2]
+            us, ps = max(us, su), max(ps, sp)
+        worst[sigma] = (us, ps)
+        quiet = quiet and us <= NOISE_MARGIN * u_lim and ps <= NOISE_MARGIN * p_lim
+    high = max(NOISE_CASES.values())
+    return quiet, worst[NOISE_KPA][0], worst[NOISE_KPA][1], worst[high][0]
 
 
 def meets(m, limits) -> bool:
@@ -361,7 +371,7 @@ def tune_speed(
     for lam in sorted(lambdas, reverse=True):
         for g in gains:
             noisy = TwoDofController(single_speed_tables(base, fit, lam, 0.1, g))
-            quiet, u_std, p_std = noise_score(runner, lambda: noisy, speed, params)
+            quiet, u_std, p_std, u_std_1 = noise_score(runner, lambda: noisy, speed, params)
             if not quiet and best is not None and not best[0][0] and not best[0][1]:
                 continue  # noisier than a candidate already meeting the nominal and noise targets
             for tau in taus:
@@ -433,6 +443,7 @@ def tune_speed(
                             "robust_cases": n_cases,
                             "u_std_pct": u_std,
                             "p_ac_std_kpa": p_std,
+                            "u_std_1kpa_pct": u_std_1,
                             "quiet": quiet,
                         },
                     )

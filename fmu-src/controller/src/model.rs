@@ -13,8 +13,8 @@ pub use crate::tables::TS_RANGE;
 use crate::tables::{Tables, MAX_REF_FILTER_STAGES, SPEED_RANGE_RPM};
 use fmi_layer::units;
 use fmi_layer::{
-    Capabilities, Causality, Initial, Kind, Log, Model, ModelInfo, Reader, RealRow, Status,
-    StepError, UnitDefinition, Variability, Variable, Writer,
+    Capabilities, Causality, Initial, Kind, Log, Model, ModelError, ModelInfo, Reader, RealRow,
+    Status, StepError, UnitDefinition, Variability, Variable, Writer,
 };
 use std::path::{Path, PathBuf};
 
@@ -71,10 +71,10 @@ pub enum ParameterVar {
 
 /// The parameters besides `Ts` (the start of `u_wg_start` is computed, [`default_start_duty`]).
 const PARAMETERS: &[(RealRow, ParameterVar)] = &[
-    (("u_wg_start", "%", None, 0.0, 100.0, 50.0, "Command the first sample starts from bumplessly (the duty the engine sits at when the run starts); not set explicitly = the feedforward of the start reference, clamped to the tables' u_min-u_max"), ParameterVar::StartDuty),
-    (("ff_error", "1", None, -0.9, 0.9, 0.1, "Robustness studies: the feedforward part made wrong by this fraction (0.1 = 10 % high) at references from ff_error_to on, right at ff_error_from, linear in between (everywhere if the two are equal); 0 = the exact map. The integrator's limits and the start output keep the exact map"), ParameterVar::FfError),
-    (("ff_error_from", "Pa", Some("kPa"), 0.0, P_MAX, 1e5, "Reference at which the feedforward error is zero (see ff_error)"), ParameterVar::FfErrorFrom),
-    (("ff_error_to", "Pa", Some("kPa"), 0.0, P_MAX, 1e5, "Reference from which the feedforward error is the full ff_error (see ff_error)"), ParameterVar::FfErrorTo),
+    (RealRow::new("u_wg_start", "%").range(0.0, 100.0).nominal(50.0).description("Command the first sample starts from bumplessly (the duty the engine sits at when the run starts); not set explicitly = the feedforward of the start reference, clamped to the tables' u_min-u_max"), ParameterVar::StartDuty),
+    (RealRow::new("ff_error", "1").range(-0.9, 0.9).nominal(0.1).description("Robustness studies: the feedforward part made wrong by this fraction (0.1 = 10 % high) at references from ff_error_to on, right at ff_error_from, linear in between (everywhere if the two are equal); 0 = the exact map. The integrator's limits and the start output keep the exact map"), ParameterVar::FfError),
+    (RealRow::new("ff_error_from", "Pa").display_unit("kPa").range(0.0, P_MAX).nominal(1e5).description("Reference at which the feedforward error is zero (see ff_error)"), ParameterVar::FfErrorFrom),
+    (RealRow::new("ff_error_to", "Pa").display_unit("kPa").range(0.0, P_MAX).nominal(1e5).description("Reference from which the feedforward error is the full ff_error (see ff_error)"), ParameterVar::FfErrorTo),
 ];
 
 /// Reads one output.
@@ -97,9 +97,9 @@ pub const START_INPUTS: Inputs = Inputs {
 
 /// The inputs.
 const INPUTS: &[(RealRow, InputVar)] = &[
-    (("p_ref", "Pa", Some("kPa"), 0.0, P_MAX, 1e5, "Boost pressure reference; clamped inside the controller to the range u_wg can reach at the current speed (less the tables' margins)"), InputVar::PRef),
-    (("p_ac", "Pa", Some("kPa"), 0.0, P_MAX, 1e5, "Measured boost pressure after the compressor (connect the engine's p_ac)"), InputVar::PAc),
-    (("speed", "rpm", None, SPEED_RANGE_RPM.0, SPEED_RANGE_RPM.1, 3000.0, "Engine speed (schedules gains, feedforward and reachable range; held at the tables' end speeds outside them)"), InputVar::Speed),
+    (RealRow::new("p_ref", "Pa").display_unit("kPa").range(0.0, P_MAX).nominal(1e5).description("Boost pressure reference; clamped inside the controller to the range u_wg can reach at the current speed (less the tables' margins)"), InputVar::PRef),
+    (RealRow::new("p_ac", "Pa").display_unit("kPa").range(0.0, P_MAX).nominal(1e5).description("Measured boost pressure after the compressor (connect the engine's p_ac)"), InputVar::PAc),
+    (RealRow::new("speed", "rpm").range(SPEED_RANGE_RPM.0, SPEED_RANGE_RPM.1).nominal(3000.0).description("Engine speed (schedules gains, feedforward and reachable range; held at the tables' end speeds outside them)"), InputVar::Speed),
 ];
 
 /// The held outputs in SI units.
@@ -169,16 +169,16 @@ impl Outputs {
 
 /// The outputs: the command and the diagnostics.
 const OUTPUTS: &[(RealRow, OutputFn)] = &[
-    (("u_wg", "%", None, 0.0, 100.0, 50.0, "Wastegate duty cycle command u_wg = min(max(u_ff + u_fb, u_min), u_max) (connect to the engine's u_wg); held between samples"), |o| o.u_wg),
-    (("u_ff", "%", None, -1e3, 1e3, 50.0, "Feedforward part: the steady-state duty of the filtered reference at the current speed"), |o| o.u_ff),
-    (("u_fb", "%", None, -1e6, 1e6, 10.0, "Feedback part Kp e + I + D (e = filtered reference - p_ac), with the integrator value that entered this sample"), |o| o.u_fb),
-    (("u_i", "%", None, -1e6, 1e6, 10.0, "Integrator state I after the last sample (frozen while the filtered reference moves or the output is beyond the authority)"), |o| o.integrator),
-    (("Kp", "%/Pa", Some("%/kPa"), -1.0, 1.0, 1e-3, "Active proportional gain (IMC, paper eq. 8, scheduled over speed)"), |o| o.kp),
-    (("Ki", "%/(Pa.s)", Some("%/(kPa.s)"), -1.0, 1.0, 1e-3, "Active integral gain (IMC, paper eq. 8, scheduled over speed)"), |o| o.ki),
-    (("Kd", "%.s/Pa", Some("%.s/kPa"), -1.0, 1.0, 1e-4, "Active derivative gain (IMC, paper eq. 8, scheduled over speed); acts on -p_ac through the omega_d low-pass"), |o| o.kd),
-    (("p_ref_filtered", "Pa", Some("kPa"), 0.0, P_MAX, 1e5, "Filtered reference r_f that feedforward and PID track"), |o| o.p_ref_f),
-    (("p_ref_clamped", "Pa", Some("kPa"), 0.0, P_MAX, 1e5, "Reference clamped to the reachable range r_c (the reference filter's input)"), |o| o.p_ref_c),
-    (("p_ref_excess", "Pa", Some("kPa"), -P_MAX, P_MAX, 1e3, "How much the reference is clamped by: p_ref - p_ref_clamped; 0 while u_wg can reach p_ref, > 0 above the steady boost of the shut wastegate less the tables' ref_margin_high_kpa, < 0 below the lowest steady boost plus ref_margin_low_kpa (a warning is logged once per excursion)"), |o| o.p_ref_excess),
+    (RealRow::new("u_wg", "%").range(0.0, 100.0).nominal(50.0).description("Wastegate duty cycle command u_wg = min(max(u_ff + u_fb, u_min), u_max) (connect to the engine's u_wg); held between samples"), |o| o.u_wg),
+    (RealRow::new("u_ff", "%").range(-1e3, 1e3).nominal(50.0).description("Feedforward part: the steady-state duty of the filtered reference at the current speed"), |o| o.u_ff),
+    (RealRow::new("u_fb", "%").range(-1e6, 1e6).nominal(10.0).description("Feedback part Kp e + I + D (e = filtered reference - p_ac), with the integrator value that entered this sample"), |o| o.u_fb),
+    (RealRow::new("u_i", "%").range(-1e6, 1e6).nominal(10.0).description("Integrator state I after the last sample (frozen while the filtered reference moves or the output is beyond the authority)"), |o| o.integrator),
+    (RealRow::new("Kp", "%/Pa").display_unit("%/kPa").range(-1.0, 1.0).nominal(1e-3).description("Active proportional gain (IMC, paper eq. 8, scheduled over speed)"), |o| o.kp),
+    (RealRow::new("Ki", "%/(Pa.s)").display_unit("%/(kPa.s)").range(-1.0, 1.0).nominal(1e-3).description("Active integral gain (IMC, paper eq. 8, scheduled over speed)"), |o| o.ki),
+    (RealRow::new("Kd", "%.s/Pa").display_unit("%.s/kPa").range(-1.0, 1.0).nominal(1e-4).description("Active derivative gain (IMC, paper eq. 8, scheduled over speed); acts on -p_ac through the omega_d low-pass"), |o| o.kd),
+    (RealRow::new("p_ref_filtered", "Pa").display_unit("kPa").range(0.0, P_MAX).nominal(1e5).description("Filtered reference r_f that feedforward and PID track"), |o| o.p_ref_f),
+    (RealRow::new("p_ref_clamped", "Pa").display_unit("kPa").range(0.0, P_MAX).nominal(1e5).description("Reference clamped to the reachable range r_c (the reference filter's input)"), |o| o.p_ref_c),
+    (RealRow::new("p_ref_excess", "Pa").display_unit("kPa").range(-P_MAX, P_MAX).nominal(1e3).description("How much the reference is clamped by: p_ref - p_ref_clamped; 0 while u_wg can reach p_ref, > 0 above the steady boost of the shut wastegate less the tables' ref_margin_high_kpa, < 0 below the lowest steady boost plus ref_margin_low_kpa (a warning is logged once per excursion)"), |o| o.p_ref_excess),
 ];
 
 /// The units of the table (Pa, rpm and % as the engine declares them).
@@ -285,15 +285,11 @@ fn build_table() -> Vec<Variable<Binding>> {
         binding: Binding::Tables,
     });
     rows.push(Variable::real(
-        (
-            "Ts",
-            "s",
-            Some("ms"),
-            TS_RANGE.0,
-            TS_RANGE.1,
-            0.01,
-            "Sample time of the controller; not set explicitly = the tables' Ts_s",
-        ),
+        RealRow::new("Ts", "s")
+            .display_unit("ms")
+            .range(TS_RANGE.0, TS_RANGE.1)
+            .nominal(0.01)
+            .description("Sample time of the controller; not set explicitly = the tables' Ts_s"),
         Causality::Parameter,
         default_ts(),
         Binding::SampleTime,
@@ -355,31 +351,33 @@ pub struct BoostController {
 /// Read a tables file: `name` in the resources folder (or the compiled-in copy of
 /// the default when there is none) or an absolute path. Returns the text and the
 /// parsed tables; errors name the file and the key.
-fn read_tables(resources: Option<&Path>, name: &str) -> Result<(String, Tables), String> {
+fn read_tables(resources: Option<&Path>, name: &str) -> Result<(String, Tables), ModelError> {
     let path = Path::new(name);
     let (origin, text) = if path.is_absolute() {
         let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+            .map_err(|e| ModelError::Resources(format!("cannot read {}: {e}", path.display())))?;
         (path.display().to_string(), text)
     } else {
         match resources {
             Some(dir) => {
                 let p = dir.join(path);
-                let text = std::fs::read_to_string(&p)
-                    .map_err(|e| format!("cannot read {}: {e}", p.display()))?;
+                let text = std::fs::read_to_string(&p).map_err(|e| {
+                    ModelError::Resources(format!("cannot read {}: {e}", p.display()))
+                })?;
                 (p.display().to_string(), text)
             }
             None if name == DEFAULT_TABLES => {
                 (format!("built-in {name}"), EMBEDDED_TABLES.to_string())
             }
             None => {
-                return Err(format!(
+                return Err(ModelError::Resources(format!(
                     "tables {name:?}: no resources folder; give an absolute path"
-                ))
+                )))
             }
         }
     };
-    let t = Tables::from_json(&text).map_err(|e| format!("{origin}: {e}"))?;
+    let t =
+        Tables::from_json(&text).map_err(|e| ModelError::Resources(format!("{origin}: {e}")))?;
     Ok((text, t))
 }
 
@@ -489,7 +487,7 @@ impl Model for BoostController {
         UNITS
     }
 
-    fn instantiate(resources: Option<&Path>, log: &mut dyn Log) -> Result<Self, String> {
+    fn instantiate(resources: Option<&Path>, log: &mut dyn Log) -> Result<Self, ModelError> {
         if resources.is_none() {
             log.log(
                 Status::Ok,
@@ -530,7 +528,7 @@ impl Model for BoostController {
         }
     }
 
-    fn set_real(&mut self, b: Binding, v: f64, _log: &mut dyn Log) -> Result<(), String> {
+    fn set_real(&mut self, b: Binding, v: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
         match b {
             Binding::Input(InputVar::PRef) => self.inputs.p_ref = v,
             Binding::Input(InputVar::PAc) => self.inputs.p_ac = v,
@@ -542,16 +540,16 @@ impl Model for BoostController {
                 self.ff_error.from_kpa = v * KPA_PER_PA
             }
             Binding::Parameter(ParameterVar::FfErrorTo) => self.ff_error.to_kpa = v * KPA_PER_PA,
-            other => return Err(format!("{other:?} is not a settable Real")),
+            other => return Err(ModelError::not_a(other, "a settable Real")),
         }
         Ok(())
     }
 
-    fn set_boolean(&mut self, b: Binding, _v: bool, _log: &mut dyn Log) -> Result<(), String> {
-        Err(format!("{b:?} is not a Boolean"))
+    fn set_boolean(&mut self, b: Binding, _v: bool, _log: &mut dyn Log) -> Result<(), ModelError> {
+        Err(ModelError::not_a(b, "a Boolean"))
     }
 
-    fn set_string(&mut self, b: Binding, v: &str, log: &mut dyn Log) -> Result<(), String> {
+    fn set_string(&mut self, b: Binding, v: &str, log: &mut dyn Log) -> Result<(), ModelError> {
         match b {
             Binding::Tables => {
                 let (text, tables) = read_tables(self.resources.as_deref(), v)?;
@@ -561,19 +559,19 @@ impl Model for BoostController {
                 self.tables = tables;
                 Ok(())
             }
-            other => Err(format!("{other:?} is not a String")),
+            other => Err(ModelError::not_a(other, "a String")),
         }
     }
 
     /// The controller starts: its output is the feedforward of the start reference
     /// (clamped to [u_min, u_max]); the first sample is taken by the first DoStep.
-    fn initialize(&mut self, start_time: f64, _log: &mut dyn Log) -> Result<(), String> {
+    fn initialize(&mut self, start_time: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
         let ts = self.ts();
         if !(TS_RANGE.0..=TS_RANGE.1).contains(&ts) {
-            return Err(format!(
+            return Err(ModelError::InvalidValue(format!(
                 "sample time Ts = {ts} s (the tables' Ts_s) outside [{}, {}] s",
                 TS_RANGE.0, TS_RANGE.1
-            ));
+            )));
         }
         let mut ctl = Controller::new(&self.tables, ts);
         ctl.ff_error = self.ff_error;
@@ -617,7 +615,7 @@ impl Model for BoostController {
 
     fn do_step(&mut self, t: f64, h: f64, log: &mut dyn Log) -> Result<(), StepError> {
         let Some(run) = self.running.as_ref() else {
-            return Err(StepError::Error("the model is not initialized".into()));
+            return Err(StepError::Error(ModelError::NotInitialized));
         };
         let ts = run.ctl.ts();
         // A sample within 1e-6 Ts of the step's end belongs to the next step.
@@ -667,23 +665,26 @@ impl Model for BoostController {
         w.bool(self.speed_warned);
     }
 
-    fn load(&mut self, r: &mut Reader) -> Result<(), String> {
+    fn load(&mut self, r: &mut Reader) -> Result<(), ModelError> {
         let mut m = self.clone();
         m.tables_name = r.string()?;
         m.tables_text = r.string()?;
-        m.tables = Tables::from_json(&m.tables_text).map_err(|e| format!("tables: {e}"))?;
+        m.tables = Tables::from_json(&m.tables_text)
+            .map_err(|e| ModelError::CorruptState(format!("tables: {e}")))?;
         let has_ts = r.bool()?;
         let ts = r.f64()?;
         m.ts_set = has_ts.then_some(ts);
         if has_ts && !(TS_RANGE.0..=TS_RANGE.1).contains(&ts) {
-            return Err(format!("invalid sample time {ts}"));
+            return Err(ModelError::CorruptState(format!(
+                "invalid sample time {ts}"
+            )));
         }
         let has_start = r.bool()?;
         let start = r.f64()?;
         let mut e = [0.0; 3];
         r.f64s_into(&mut e)?;
         if !(start.is_finite() && e.iter().all(|x| x.is_finite())) {
-            return Err("non-finite parameters".into());
+            return Err(ModelError::CorruptState("non-finite parameters".into()));
         }
         m.start_duty_set = has_start.then_some(start);
         m.ff_error = FeedforwardError {
@@ -694,7 +695,7 @@ impl Model for BoostController {
         let mut u = [0.0; 3];
         r.f64s_into(&mut u)?;
         if !u.iter().all(|x| x.is_finite()) {
-            return Err("non-finite inputs".into());
+            return Err(ModelError::CorruptState("non-finite inputs".into()));
         }
         m.inputs = Inputs {
             p_ref: u[0],
@@ -709,7 +710,9 @@ impl Model for BoostController {
             let started = r.bool()?;
             let n = r.u64()? as usize;
             if n > MAX_REF_FILTER_STAGES || (n != 0 && n != m.tables.ref_filter_stages) {
-                return Err(format!("invalid number of filter stages {n}"));
+                return Err(ModelError::CorruptState(format!(
+                    "invalid number of filter stages {n}"
+                )));
             }
             let mut x = vec![0.0; n];
             for v in x.iter_mut() {
@@ -728,18 +731,22 @@ impl Model for BoostController {
                 .chain(&x)
                 .all(|v| v.is_finite());
             if !finite {
-                return Err("non-finite controller state".into());
+                return Err(ModelError::CorruptState(
+                    "non-finite controller state".into(),
+                ));
             }
             let ts = m.ts();
             if !(TS_RANGE.0..=TS_RANGE.1).contains(&ts) {
-                return Err(format!("invalid sample time {ts}"));
+                return Err(ModelError::CorruptState(format!(
+                    "invalid sample time {ts}"
+                )));
             }
             // The sample clock must be where a run would have left it.
             let t_next = t_start + next as f64 * ts;
             if !(t_next >= t_end - 2.0 * SAMPLE_EPS * ts && t_next < t_end + ts) {
-                return Err(format!(
+                return Err(ModelError::CorruptState(format!(
                     "inconsistent sample clock: next sample at {t_next} s after a step to {t_end} s"
-                ));
+                )));
             }
             let mut ctl = Controller::new(&m.tables, ts);
             ctl.ff_error = m.ff_error;
@@ -762,7 +769,7 @@ impl Model for BoostController {
         let mut o = [0.0; Outputs::N];
         r.f64s_into(&mut o)?;
         if !o.iter().all(|v| v.is_finite()) {
-            return Err("non-finite outputs".into());
+            return Err(ModelError::CorruptState("non-finite outputs".into()));
         }
         m.outputs = Outputs::from_array(o);
         m.ref_warned = r.bool()?;
@@ -1050,7 +1057,8 @@ mod tests {
             .set_string(binding("tables"), "bad.json", &mut Quiet)
             .unwrap_err();
         assert!(
-            e.contains("bad.json") && e.contains("schedule.K_kpa_per_pct[0]"),
+            e.to_string().contains("bad.json")
+                && e.to_string().contains("schedule.K_kpa_per_pct[0]"),
             "{e}"
         );
         assert_eq!(m.get_string(binding("tables")), "slow.json");
@@ -1060,6 +1068,7 @@ mod tests {
         assert!(n
             .set_string(binding("tables"), "slow.json", &mut Quiet)
             .unwrap_err()
+            .to_string()
             .contains("no resources"));
         assert!(n
             .set_string(binding("tables"), "missing.json", &mut Quiet)
@@ -1088,7 +1097,7 @@ mod tests {
                 x.do_step(k as f64 * 0.01, 0.01, &mut Quiet).unwrap();
             }
             for o in OUTPUTS {
-                assert_eq!(get(&m, o.0 .0).to_bits(), get(&n, o.0 .0).to_bits());
+                assert_eq!(get(&m, o.0.name).to_bits(), get(&n, o.0.name).to_bits());
             }
         }
         let before = format!("{n:?}");
@@ -1100,7 +1109,7 @@ mod tests {
         let mut w = Writer::new();
         m.save(&mut w);
         let e = n.load(&mut Reader::new(&w.into_bytes())).unwrap_err();
-        assert!(e.contains("sample clock"), "{e}");
+        assert!(e.to_string().contains("sample clock"), "{e}");
     }
 
     /// The declared range of output `name`.
@@ -1238,7 +1247,7 @@ mod tests {
         let shipped: serde_json::Value = serde_json::from_str(EMBEDDED_TABLES).unwrap();
         let outputs: Vec<_> = OUTPUTS
             .iter()
-            .map(|&((name, ..), _)| (name, binding(name), declared(name)))
+            .map(|&(RealRow { name, .. }, _)| (name, binding(name), declared(name)))
             .collect();
         let inputs: Vec<_> = [
             ("p_ref", P_MAX),
