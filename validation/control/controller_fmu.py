@@ -34,7 +34,7 @@ import threading
 import zipfile
 from pathlib import Path
 
-from ..core.fmu import LOGS, repo_root, shared_callbacks
+from ..core.fmu import instantiate, repo_root
 
 #: The shipped calibration of the baseline engine (the file the FMU ships in resources/).
 DEFAULT_TABLES = repo_root() / "fmu-src" / "controller" / "resources" / "controller-baseline.json"
@@ -77,8 +77,7 @@ class ControllerFmu:
     thread); ``path`` default :func:`default_controller_fmu`."""
 
     def __init__(self, path: str | os.PathLike | None = None):
-        from fmpy import extract, read_model_description
-        from fmpy.fmi2 import FMU2Slave
+        from fmpy import read_model_description
 
         self.path = Path(path) if path else default_controller_fmu()
         if not self.path.is_file():
@@ -88,16 +87,8 @@ class ControllerFmu:
             )
         self.md = read_model_description(str(self.path))
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self._unzip = extract(str(self.path))
         self.instance_name = f"validation-controller-{id(self):x}"
-        self.fmu = FMU2Slave(
-            guid=self.md.guid,
-            unzipDirectory=self._unzip,
-            modelIdentifier=self.md.coSimulation.modelIdentifier,
-            instanceName=self.instance_name,
-        )
-        self.log = LOGS.setdefault(self.instance_name, [])  # (status, category, message)
-        self.fmu.instantiate(loggingOn=False, callbacks=shared_callbacks())
+        self._unzip, self.fmu, self.log = instantiate(self.path, self.md, self.instance_name)
         self._in_vr = [self.vr[n] for n in ("p_ref", "p_ac", "speed")]
         self._out_vr = [self.vr[n] for n in OUTPUTS]
         # The per-sample calls straight into the FMU's C functions (fmpy's low-level

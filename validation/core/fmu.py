@@ -100,6 +100,25 @@ def shared_callbacks():
     return _CALLBACKS[0]
 
 
+def instantiate(path: Path, md, name: str):
+    """Extract the FMU ``path`` (its model description ``md``) and instantiate its
+    co-simulation slave as ``name`` on the process' :func:`shared_callbacks`: (extracted
+    folder, ``FMU2Slave``, the list its log messages are filed in)."""
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave
+
+    unzip = extract(str(path))
+    fmu = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=unzip,
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName=name,
+    )
+    log = LOGS.setdefault(name, [])  # (status, category, message)
+    fmu.instantiate(loggingOn=False, callbacks=shared_callbacks())
+    return unzip, fmu, log
+
+
 class FmuMissing(RuntimeError):
     """The FMU file does not exist."""
 
@@ -242,24 +261,15 @@ class FmuRunner(RunnerBase):
         return self._siblings[name]
 
     def _load(self, path: Path):
-        from fmpy import extract, read_model_description
-        from fmpy.fmi2 import FMU2Slave
+        from fmpy import read_model_description
 
         self.md = read_model_description(str(path))
         self.vars = {v.name: v for v in self.md.modelVariables}
         missing = [n for n in OUTPUTS + INPUTS if n not in self.vars]
         if missing:
             raise RuntimeError(f"FMU {path} lacks variables {missing}")
-        self._unzip = extract(str(path))
         self.instance_name = f"validation-{id(self):x}"
-        self.fmu = FMU2Slave(
-            guid=self.md.guid,
-            unzipDirectory=self._unzip,
-            modelIdentifier=self.md.coSimulation.modelIdentifier,
-            instanceName=self.instance_name,
-        )
-        self.log = LOGS.setdefault(self.instance_name, [])  # (status, category, message)
-        self.fmu.instantiate(loggingOn=False, callbacks=shared_callbacks())
+        self._unzip, self.fmu, self.log = instantiate(path, self.md, self.instance_name)
         self._out_vr = [self.vars[n].valueReference for n in OUTPUTS]
         self._in_vr = [self.vars[n].valueReference for n in INPUTS]
         self._scale = np.array([1e-3 if n in PRESSURES else 1.0 for n in OUTPUTS])
