@@ -83,13 +83,32 @@ unsafe fn handle<'a, M: Model>(c: Fmi2Component) -> Option<&'a mut Handle<M>> {
     (h.cookie == COOKIE).then_some(h)
 }
 
+/// What a caught panic's message names: a [`Call`] (by the instance's standard) or a
+/// function that names itself.
+pub(crate) trait Function {
+    /// The function's name for an FMI 3.0 (`fmi3`) or FMI 2.0 instance.
+    fn name(&self, fmi3: bool) -> &str;
+}
+
+impl Function for Call {
+    fn name(&self, fmi3: bool) -> &str {
+        Call::name(*self, fmi3)
+    }
+}
+
+impl Function for &str {
+    fn name(&self, _fmi3: bool) -> &str {
+        self
+    }
+}
+
 /// Run `body` on the instance behind `c`, catching panics (→ fmi2Fatal).
 ///
 /// # Safety
 /// As for [`handle`].
 unsafe fn with<M: Model>(
     c: Fmi2Component,
-    function: &str,
+    function: impl Function,
     body: impl FnOnce(&mut Instance<M>) -> Status,
 ) -> Status {
     // SAFETY: forwarded contract.
@@ -101,7 +120,10 @@ unsafe fn with<M: Model>(
         Err(p) => {
             let msg = format!("internal error (panic): {}", panic_text(p.as_ref()));
             // A panic while logging the panic must not escape either.
-            let _ = catch_unwind(AssertUnwindSafe(|| h.inst.fatal(function, &msg)));
+            let _ = catch_unwind(AssertUnwindSafe(|| {
+                let name = function.name(h.inst.is_fmi3());
+                h.inst.fatal(name, &msg)
+            }));
             Status::Fatal
         }
     }
@@ -329,7 +351,8 @@ unsafe fn instantiate<M: Model>(
             return std::ptr::null_mut();
         };
         let fail = |logger: &mut Logger, msg: String| {
-            logger.log(Status::Error, &format!("fmi2Instantiate: {msg}"));
+            let f = Call::Instantiate.name(logger.fmi3);
+            logger.log(Status::Error, &format!("{f}: {msg}"));
             std::ptr::null_mut()
         };
         let prepare = if fmu_type == Fmi2Type::CoSimulation as c_int {
@@ -393,7 +416,8 @@ unsafe fn instance_logger(
         Ok(_) => "instanceName is empty".to_string(),
         Err(e) => e,
     };
-    logger.log(Status::Error, &format!("fmi2Instantiate: {problem}"));
+    let f = Call::Instantiate.name(logger.fmi3);
+    logger.log(Status::Error, &format!("{f}: {problem}"));
     None
 }
 
@@ -414,7 +438,8 @@ unsafe fn create<M: Model>(
     prepare: Option<fn(&mut M)>,
 ) -> Fmi2Component {
     let fail = |logger: &mut Logger, msg: String| {
-        logger.log(Status::Error, &format!("fmi2Instantiate: {msg}"));
+        let f = Call::Instantiate.name(logger.fmi3);
+        logger.log(Status::Error, &format!("{f}: {msg}"));
         std::ptr::null_mut()
     };
     let expected = super::guid::<M>();
@@ -433,7 +458,10 @@ unsafe fn create<M: Model>(
     if let (true, Some(loc), None) = (M::USES_RESOURCES, &location, &dir) {
         logger.log(
             Status::Warning,
-            &format!("fmi2Instantiate: resource location {loc:?} is not a readable folder; using built-in defaults"),
+            &format!(
+                "{}: resource location {loc:?} is not a readable folder; using built-in defaults",
+                Call::Instantiate.name(logger.fmi3)
+            ),
         );
     }
     let why = match (&location, &dir) {
@@ -449,14 +477,16 @@ unsafe fn create<M: Model>(
             // The interface matches (checked above), what the model loaded does not.
             let msg = match inst.loaded() {
                 Some(l) => format!(
-                    "fmi2Instantiate: {guid_name} {given} names other data than this instance \
+                    "{}: {guid_name} {given} names other data than this instance \
                      loaded, {}{why}, whose {guid_name} is {}; refusing to run with another \
                      FMU's data",
+                    inst.name(Call::Instantiate),
                     l.origin,
                     inst.guid()
                 ),
                 None => format!(
-                    "fmi2Instantiate: {guid_name} {given} does not match this FMU's {}",
+                    "{}: {guid_name} {given} does not match this FMU's {}",
+                    inst.name(Call::Instantiate),
                     inst.guid()
                 ),
             };
@@ -486,10 +516,7 @@ pub unsafe fn fmi2_free_instance<M: Model>(c: Fmi2Component) {
     let Some(h) = (unsafe { handle::<M>(c) }) else {
         return;
     };
-    if h.inst
-        .allow(Call::FreeInstance, "fmi2FreeInstance")
-        .is_err()
-    {
+    if h.inst.begin(Call::FreeInstance).is_err() {
         return;
     }
     h.cookie = 0;
@@ -516,18 +543,18 @@ pub unsafe fn fmi2_set_debug_logging<M: Model>(
     n: usize,
     categories: *const Fmi2String,
 ) -> Status {
-    const F: &str = "fmi2SetDebugLogging";
+    const CALL: Call = Call::SetDebugLogging;
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, F, |inst| {
+        with::<M>(c, CALL, |inst| {
             let Some(ptrs) = slice(categories, n) else {
-                return inst.fail(F, "categories is NULL");
+                return inst.fail_in(CALL, "categories is NULL");
             };
             let mut names = Vec::with_capacity(n);
             for p in ptrs {
                 match string(*p, "category") {
                     Ok(s) => names.push(s),
-                    Err(e) => return inst.fail(F, &e),
+                    Err(e) => return inst.fail_in(CALL, &e),
                 }
             }
             inst.set_debug_logging(on != 0, &names)
@@ -549,7 +576,7 @@ pub unsafe fn fmi2_setup_experiment<M: Model>(
 ) -> Status {
     // SAFETY: contract of this function.
     unsafe {
-        with::<M>(c, "fmi2SetupExperiment", |inst| {
+        with::<M>(c, Call::SetupExperiment, |inst| {
             inst.setup_experiment(
                 (tolerance_defined != 0).then_some(tolerance),
                 start,
@@ -561,23 +588,23 @@ pub unsafe fn fmi2_setup_experiment<M: Model>(
 
 /// Generates the FFI wrappers of calls that take only the instance.
 macro_rules! simple_calls {
-    ($($fname:ident => $cname:literal, $method:ident;)*) => {$(
-        #[doc = concat!("`", $cname, "`.")]
+    ($($fname:ident => $call:ident, $method:ident;)*) => {$(
+        #[doc = concat!("The C wrapper of [`Instance::", stringify!($method), "`].")]
         ///
         /// # Safety
         /// `c` NULL or a live instance.
         pub unsafe fn $fname<M: Model>(c: Fmi2Component) -> Status {
             // SAFETY: contract of this function.
-            unsafe { with::<M>(c, $cname, |inst| inst.$method()) }
+            unsafe { with::<M>(c, Call::$call, |inst| inst.$method()) }
         }
     )*};
 }
 
 simple_calls! {
-    fmi2_enter_initialization_mode => "fmi2EnterInitializationMode", enter_initialization_mode;
-    fmi2_exit_initialization_mode => "fmi2ExitInitializationMode", exit_initialization_mode;
-    fmi2_terminate => "fmi2Terminate", terminate;
-    fmi2_reset => "fmi2Reset", reset;
+    fmi2_enter_initialization_mode => EnterInitializationMode, enter_initialization_mode;
+    fmi2_exit_initialization_mode => ExitInitializationMode, exit_initialization_mode;
+    fmi2_terminate => Terminate, terminate;
+    fmi2_reset => Reset, reset;
 }
 
 /// A Get whose C values are the Rust ones (Real/Float64, Integer/Int32): straight into
@@ -594,10 +621,13 @@ pub unsafe fn get_values<M: Model, T: Value + Copy>(
 ) -> Status {
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, T::GET, |inst| {
+        with::<M>(c, Call::GetVariable(T::BASE), |inst| {
             match (slice(vr, nvr), slice_mut(value, n_values)) {
                 (Some(v), Some(out)) => inst.get(v, out),
-                _ => inst.fail(T::GET, "valueReferences or values is NULL"),
+                _ => inst.fail_in(
+                    Call::GetVariable(T::BASE),
+                    "valueReferences or values is NULL",
+                ),
             }
         })
     }
@@ -618,7 +648,7 @@ pub unsafe fn get_converted<M: Model, T: Value, C>(
 ) -> Status {
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, T::GET, |inst| {
+        with::<M>(c, Call::GetVariable(T::BASE), |inst| {
             match (slice(vr, nvr), slice_mut(value, n_values)) {
                 (Some(v), Some(out)) => {
                     let mut values = vec![T::default(); n_values];
@@ -630,7 +660,10 @@ pub unsafe fn get_converted<M: Model, T: Value, C>(
                     }
                     s
                 }
-                _ => inst.fail(T::GET, "valueReferences or values is NULL"),
+                _ => inst.fail_in(
+                    Call::GetVariable(T::BASE),
+                    "valueReferences or values is NULL",
+                ),
             }
         })
     }
@@ -647,10 +680,10 @@ pub unsafe fn get_strings<M: Model>(
     value: *mut Fmi2String,
     n_values: usize,
 ) -> Status {
-    const F: &str = <String as Value>::GET;
+    const CALL: Call = Call::GetVariable(BaseType::String);
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, F, |inst| {
+        with::<M>(c, CALL, |inst| {
             match (slice(vr, nvr), slice_mut(value, n_values)) {
                 (Some(v), Some(out)) => {
                     let mut values = vec![String::new(); n_values];
@@ -666,7 +699,7 @@ pub unsafe fn get_strings<M: Model>(
                     }
                     s
                 }
-                _ => inst.fail(F, "valueReferences or values is NULL"),
+                _ => inst.fail_in(CALL, "valueReferences or values is NULL"),
             }
         })
     }
@@ -685,10 +718,13 @@ pub unsafe fn set_values<M: Model, T: Value + Copy>(
 ) -> Status {
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, T::SET, |inst| {
+        with::<M>(c, Call::SetVariable(T::BASE), |inst| {
             match (slice(vr, nvr), slice(value, n_values)) {
                 (Some(v), Some(x)) => inst.set(v, x),
-                _ => inst.fail(T::SET, "valueReferences or values is NULL"),
+                _ => inst.fail_in(
+                    Call::SetVariable(T::BASE),
+                    "valueReferences or values is NULL",
+                ),
             }
         })
     }
@@ -709,19 +745,22 @@ pub unsafe fn set_converted<M: Model, T: Value, C>(
 ) -> Status {
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, T::SET, |inst| {
+        with::<M>(c, Call::SetVariable(T::BASE), |inst| {
             match (slice(vr, nvr), slice(value, n_values)) {
                 (Some(v), Some(x)) => {
                     let mut values = Vec::with_capacity(x.len());
                     for p in x {
                         match from_c(p) {
                             Ok(t) => values.push(t),
-                            Err(e) => return inst.fail(T::SET, &e),
+                            Err(e) => return inst.fail_in(Call::SetVariable(T::BASE), &e),
                         }
                     }
                     inst.set(v, &values)
                 }
-                _ => inst.fail(T::SET, "valueReferences or values is NULL"),
+                _ => inst.fail_in(
+                    Call::SetVariable(T::BASE),
+                    "valueReferences or values is NULL",
+                ),
             }
         })
     }
@@ -785,12 +824,12 @@ unsafe fn store_snapshot<M: Model>(
 /// # Safety
 /// `state` NULL or writable.
 pub unsafe fn fmi2_get_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Status {
-    const F: &str = "fmi2GetFMUstate";
+    const CALL: Call = Call::GetFmuState;
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, F, |inst| {
+        with::<M>(c, CALL, |inst| {
             if state.is_null() {
-                return inst.fail(F, "FMUstate pointer is NULL");
+                return inst.fail_in(CALL, "FMUstate pointer is NULL");
             }
             match inst.snapshot() {
                 Ok(snap) => {
@@ -808,15 +847,15 @@ pub unsafe fn fmi2_get_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2Fmu
 /// # Safety
 /// `c` NULL or a live instance.
 pub unsafe fn fmi2_set_fmu_state<M: Model>(c: Fmi2Component, state: Fmi2FmuState) -> Status {
-    const F: &str = "fmi2SetFMUstate";
+    const CALL: Call = Call::SetFmuState;
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, F, |inst| match snapshot_ref(inst, state) {
+        with::<M>(c, CALL, |inst| match snapshot_ref(inst, state) {
             Some(snap) => {
                 let snap = snap.clone();
                 inst.restore(&snap)
             }
-            None => inst.fail(F, "not an FMUstate of this instance (unknown or freed)"),
+            None => inst.fail_in(CALL, "not an FMUstate of this instance (unknown or freed)"),
         })
     }
 }
@@ -826,23 +865,23 @@ pub unsafe fn fmi2_set_fmu_state<M: Model>(c: Fmi2Component, state: Fmi2FmuState
 /// # Safety
 /// `state` NULL or readable and writable.
 pub unsafe fn fmi2_free_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Status {
-    const F: &str = "fmi2FreeFMUstate";
+    const CALL: Call = Call::FreeFmuState;
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, F, |inst| {
-            if let Err(s) = inst.allow(Call::FreeFmuState, F) {
+        with::<M>(c, CALL, |inst| {
+            if let Err(s) = inst.begin(CALL) {
                 return s;
             }
             if state.is_null() {
-                return inst.fail(F, "FMUstate pointer is NULL");
+                return inst.fail_in(CALL, "FMUstate pointer is NULL");
             }
             let s = *state;
             if s.is_null() {
                 return inst.status();
             }
             if !inst.live_states.remove(&(s as usize)) {
-                return inst.fail(
-                    F,
+                return inst.fail_in(
+                    CALL,
                     "not an FMUstate of this instance (unknown or already freed)",
                 );
             }
@@ -862,18 +901,18 @@ pub unsafe fn fmi2_serialized_fmu_state_size<M: Model>(
     state: Fmi2FmuState,
     size: *mut usize,
 ) -> Status {
-    const F: &str = "fmi2SerializedFMUstateSize";
+    const CALL: Call = Call::SerializedFmuStateSize;
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, F, |inst| {
-            if let Err(s) = inst.allow(Call::SerializedFmuStateSize, F) {
+        with::<M>(c, CALL, |inst| {
+            if let Err(s) = inst.begin(CALL) {
                 return s;
             }
             let Some(snap) = snapshot_ref(inst, state) else {
-                return inst.fail(F, "not an FMUstate of this instance");
+                return inst.fail_in(CALL, "not an FMUstate of this instance");
             };
             if size.is_null() {
-                return inst.fail(F, "size is NULL");
+                return inst.fail_in(CALL, "size is NULL");
             }
             *size = inst.serialize(snap).len();
             inst.status()
@@ -891,25 +930,25 @@ pub unsafe fn fmi2_serialize_fmu_state<M: Model>(
     bytes: *mut Fmi2Byte,
     size: usize,
 ) -> Status {
-    const F: &str = "fmi2SerializeFMUstate";
+    const CALL: Call = Call::SerializeFmuState;
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, F, |inst| {
-            if let Err(s) = inst.allow(Call::SerializeFmuState, F) {
+        with::<M>(c, CALL, |inst| {
+            if let Err(s) = inst.begin(CALL) {
                 return s;
             }
             let Some(snap) = snapshot_ref(inst, state) else {
-                return inst.fail(F, "not an FMUstate of this instance");
+                return inst.fail_in(CALL, "not an FMUstate of this instance");
             };
             let data = inst.serialize(snap);
             if data.len() != size {
-                return inst.fail(
-                    F,
+                return inst.fail_in(
+                    CALL,
                     &format!("buffer size {size}, state needs {}", data.len()),
                 );
             }
             let Some(out) = slice_mut(bytes as *mut u8, size) else {
-                return inst.fail(F, "serializedState is NULL");
+                return inst.fail_in(CALL, "serializedState is NULL");
             };
             out.copy_from_slice(&data);
             inst.status()
@@ -927,15 +966,15 @@ pub unsafe fn fmi2_de_serialize_fmu_state<M: Model>(
     size: usize,
     state: *mut Fmi2FmuState,
 ) -> Status {
-    const F: &str = "fmi2DeSerializeFMUstate";
+    const CALL: Call = Call::DeSerializeFmuState;
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, F, |inst| {
+        with::<M>(c, CALL, |inst| {
             let Some(data) = slice(bytes as *const u8, size) else {
-                return inst.fail(F, "serializedState is NULL");
+                return inst.fail_in(CALL, "serializedState is NULL");
             };
             if state.is_null() {
-                return inst.fail(F, "FMUstate pointer is NULL");
+                return inst.fail_in(CALL, "FMUstate pointer is NULL");
             }
             match inst.deserialize(data) {
                 Ok(snap) => {
@@ -962,10 +1001,10 @@ pub unsafe fn fmi2_get_directional_derivative<M: Model>(
     seed: *const f64,
     out: *mut f64,
 ) -> Status {
-    const F: &str = "fmi2GetDirectionalDerivative";
+    const CALL: Call = Call::GetDirectionalDerivative;
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, F, |inst| {
+        with::<M>(c, CALL, |inst| {
             match (
                 slice(unknowns, n_unknown),
                 slice(knowns, n_known),
@@ -975,7 +1014,7 @@ pub unsafe fn fmi2_get_directional_derivative<M: Model>(
                 (Some(u), Some(k), Some(dv), Some(o)) => {
                     inst.get_directional_derivative(u, k, dv, o)
                 }
-                _ => inst.fail(F, "an array argument is NULL"),
+                _ => inst.fail_in(CALL, "an array argument is NULL"),
             }
         })
     }
@@ -986,15 +1025,11 @@ pub unsafe fn fmi2_get_directional_derivative<M: Model>(
 /// # Safety
 /// `c` NULL or a live instance.
 pub unsafe fn fmi2_set_real_input_derivatives<M: Model>(c: Fmi2Component) -> Status {
-    const F: &str = "fmi2SetRealInputDerivatives";
+    const CALL: Call = Call::SetRealInputDerivatives;
     // SAFETY: contract of this function.
     unsafe {
-        with::<M>(c, F, |inst| {
-            inst.unsupported(
-                Call::SetRealInputDerivatives,
-                F,
-                "canInterpolateInputs is false",
-            )
+        with::<M>(c, CALL, |inst| {
+            inst.unsupported(CALL, inst.name(CALL), "canInterpolateInputs is false")
         })
     }
 }
@@ -1004,15 +1039,11 @@ pub unsafe fn fmi2_set_real_input_derivatives<M: Model>(c: Fmi2Component) -> Sta
 /// # Safety
 /// `c` NULL or a live instance.
 pub unsafe fn fmi2_get_real_output_derivatives<M: Model>(c: Fmi2Component) -> Status {
-    const F: &str = "fmi2GetRealOutputDerivatives";
+    const CALL: Call = Call::GetRealOutputDerivatives;
     // SAFETY: contract of this function.
     unsafe {
-        with::<M>(c, F, |inst| {
-            inst.unsupported(
-                Call::GetRealOutputDerivatives,
-                F,
-                "maxOutputDerivativeOrder is 0",
-            )
+        with::<M>(c, CALL, |inst| {
+            inst.unsupported(CALL, inst.name(CALL), "maxOutputDerivativeOrder is 0")
         })
     }
 }
@@ -1028,7 +1059,7 @@ pub unsafe fn fmi2_do_step<M: Model>(
     _no_prior: Fmi2Boolean,
 ) -> Status {
     // SAFETY: contract of this function.
-    unsafe { with::<M>(c, "fmi2DoStep", |inst| inst.do_step(t, h)) }
+    unsafe { with::<M>(c, Call::DoStep, |inst| inst.do_step(t, h)) }
 }
 
 /// `fmi2CancelStep`: steps are never asynchronous, so there is nothing to cancel.
@@ -1036,11 +1067,11 @@ pub unsafe fn fmi2_do_step<M: Model>(
 /// # Safety
 /// `c` NULL or a live instance.
 pub unsafe fn fmi2_cancel_step<M: Model>(c: Fmi2Component) -> Status {
-    const F: &str = "fmi2CancelStep";
+    const CALL: Call = Call::CancelStep;
     // SAFETY: contract of this function.
     unsafe {
-        with::<M>(c, F, |inst| {
-            inst.unsupported(Call::CancelStep, F, "no asynchronous steps")
+        with::<M>(c, CALL, |inst| {
+            inst.unsupported(CALL, inst.name(CALL), "no asynchronous steps")
         })
     }
 }
@@ -1078,7 +1109,7 @@ pub unsafe fn fmi2_get_status_value<M: Model, T>(
 /// `c` NULL or a live instance.
 pub unsafe fn fmi2_set_time<M: ModelExchange>(c: Fmi2Component, t: f64) -> Status {
     // SAFETY: contract of this function.
-    unsafe { with::<M>(c, "fmi2SetTime", |inst| inst.set_time(t)) }
+    unsafe { with::<M>(c, Call::SetTime, |inst| inst.set_time(t)) }
 }
 
 /// `fmi2SetContinuousStates`.
@@ -1090,29 +1121,29 @@ pub unsafe fn fmi2_set_continuous_states<M: ModelExchange>(
     x: *const f64,
     nx: usize,
 ) -> Status {
-    const F: &str = "fmi2SetContinuousStates";
+    const CALL: Call = Call::SetContinuousStates;
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, F, |inst| match slice(x, nx) {
+        with::<M>(c, CALL, |inst| match slice(x, nx) {
             Some(x) => inst.set_continuous_states(x),
-            None => inst.fail(F, "x is NULL"),
+            None => inst.fail_in(CALL, "x is NULL"),
         })
     }
 }
 
 /// The ME functions that fill an array of `n` reals.
 macro_rules! array_calls {
-    ($($fname:ident => $cname:literal, $method:ident, $what:literal;)*) => {$(
-        #[doc = concat!("`", $cname, "`.")]
+    ($($fname:ident => $call:ident, $method:ident, $what:literal;)*) => {$(
+        #[doc = concat!("The C wrapper of [`Instance::", stringify!($method), "`].")]
         ///
         /// # Safety
         #[doc = concat!("`", $what, "` NULL or an array of `n` writable elements.")]
         pub unsafe fn $fname<M: ModelExchange>(c: Fmi2Component, v: *mut f64, n: usize) -> Status {
             // SAFETY: contracts of this function.
             unsafe {
-                with::<M>(c, $cname, |inst| match slice_mut(v, n) {
+                with::<M>(c, Call::$call, |inst| match slice_mut(v, n) {
                     Some(out) => inst.$method(out),
-                    None => inst.fail($cname, concat!($what, " is NULL")),
+                    None => inst.fail_in(Call::$call, concat!($what, " is NULL")),
                 })
             }
         }
@@ -1120,10 +1151,10 @@ macro_rules! array_calls {
 }
 
 array_calls! {
-    fmi2_get_continuous_states => "fmi2GetContinuousStates", get_continuous_states, "x";
-    fmi2_get_derivatives => "fmi2GetDerivatives", get_derivatives, "derivatives";
-    fmi2_get_event_indicators => "fmi2GetEventIndicators", get_event_indicators, "eventIndicators";
-    fmi2_get_nominals_of_continuous_states => "fmi2GetNominalsOfContinuousStates", get_nominals, "x_nominal";
+    fmi2_get_continuous_states => GetContinuousStates, get_continuous_states, "x";
+    fmi2_get_derivatives => GetDerivatives, get_derivatives, "derivatives";
+    fmi2_get_event_indicators => GetEventIndicators, get_event_indicators, "eventIndicators";
+    fmi2_get_nominals_of_continuous_states => GetNominalsOfContinuousStates, get_nominals, "x_nominal";
 }
 
 /// `fmi2EnterEventMode`.
@@ -1132,7 +1163,7 @@ array_calls! {
 /// `c` NULL or a live instance.
 pub unsafe fn fmi2_enter_event_mode<M: ModelExchange>(c: Fmi2Component) -> Status {
     // SAFETY: contract of this function.
-    unsafe { with::<M>(c, "fmi2EnterEventMode", |inst| inst.enter_event_mode()) }
+    unsafe { with::<M>(c, Call::EnterEventMode, |inst| inst.enter_event_mode()) }
 }
 
 /// `fmi2EnterContinuousTimeMode`.
@@ -1142,7 +1173,7 @@ pub unsafe fn fmi2_enter_event_mode<M: ModelExchange>(c: Fmi2Component) -> Statu
 pub unsafe fn fmi2_enter_continuous_time_mode<M: ModelExchange>(c: Fmi2Component) -> Status {
     // SAFETY: contract of this function.
     unsafe {
-        with::<M>(c, "fmi2EnterContinuousTimeMode", |inst| {
+        with::<M>(c, Call::EnterContinuousTimeMode, |inst| {
             inst.enter_continuous_time_mode()
         })
     }
@@ -1181,12 +1212,12 @@ pub unsafe fn fmi2_new_discrete_states<M: ModelExchange>(
     c: Fmi2Component,
     info: *mut Fmi2EventInfo,
 ) -> Status {
-    const F: &str = "fmi2NewDiscreteStates";
+    const CALL: Call = Call::NewDiscreteStates;
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, F, |inst| {
+        with::<M>(c, CALL, |inst| {
             if info.is_null() {
-                return inst.fail(F, "fmi2EventInfo is NULL");
+                return inst.fail_in(CALL, "fmi2EventInfo is NULL");
             }
             match inst.new_discrete_states() {
                 Ok(e) => {
@@ -1209,12 +1240,12 @@ pub unsafe fn completed_integrator_step<M: ModelExchange, B: From<bool>>(
     enter_event_mode: *mut B,
     terminate: *mut B,
 ) -> Status {
-    const F: &str = "fmi2CompletedIntegratorStep";
+    const CALL: Call = Call::CompletedIntegratorStep;
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, F, |inst| {
+        with::<M>(c, CALL, |inst| {
             if enter_event_mode.is_null() || terminate.is_null() {
-                return inst.fail(F, "enterEventMode or terminateSimulation is NULL");
+                return inst.fail_in(CALL, "enterEventMode or terminateSimulation is NULL");
             }
             let (s, e, t) = inst.completed_integrator_step();
             *enter_event_mode = e.into();

@@ -218,7 +218,7 @@ pub unsafe fn fmi3_enter_initialization_mode<M: Model>(
 ) -> Status {
     // SAFETY: contract of this function.
     unsafe {
-        with::<M>(c, "fmi3EnterInitializationMode", |inst| {
+        with::<M>(c, Call::EnterInitializationMode, |inst| {
             let s = inst.setup_experiment(
                 (tolerance_defined != 0).then_some(tolerance),
                 start,
@@ -263,10 +263,11 @@ pub unsafe fn fmi3_no_such_type<M: Model>(
     nvr: usize,
     n_values: usize,
 ) -> Status {
+    // The state rules of a Get or Set (of any base type).
     let call = if function.starts_with("fmi3Get") {
-        Call::GetVariable
+        Call::GetVariable(BaseType::Real)
     } else {
-        Call::SetVariable
+        Call::SetVariable(BaseType::Real)
     };
     // SAFETY: contract of this function.
     unsafe {
@@ -309,16 +310,16 @@ pub unsafe fn fmi3_do_step<M: Model>(
     early_return: *mut Fmi3BooleanOut,
     last_successful_time: *mut f64,
 ) -> Status {
-    const F: &str = "fmi3DoStep";
+    const CALL: Call = Call::DoStep;
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, F, |inst| {
+        with::<M>(c, CALL, |inst| {
             if event_handling_needed.is_null()
                 || terminate_simulation.is_null()
                 || early_return.is_null()
                 || last_successful_time.is_null()
             {
-                return inst.fail(F, "an out-argument pointer is NULL");
+                return inst.fail_in(CALL, "an out-argument pointer is NULL");
             }
             let s = inst.do_step(t, h);
             *event_handling_needed = false;
@@ -385,10 +386,10 @@ pub unsafe fn fmi3_update_discrete_states<M: ModelExchange>(
     next_event_time_defined: *mut Fmi3BooleanOut,
     next_event_time: *mut f64,
 ) -> Status {
-    const F: &str = "fmi3UpdateDiscreteStates";
+    const CALL: Call = Call::NewDiscreteStates;
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, F, |inst| {
+        with::<M>(c, CALL, |inst| {
             let outs = [
                 discrete_states_need_update,
                 terminate_simulation,
@@ -397,7 +398,7 @@ pub unsafe fn fmi3_update_discrete_states<M: ModelExchange>(
                 next_event_time_defined,
             ];
             if outs.iter().any(|p| p.is_null()) || next_event_time.is_null() {
-                return inst.fail(F, "an out-argument pointer is NULL");
+                return inst.fail_in(CALL, "an out-argument pointer is NULL");
             }
             match inst.new_discrete_states() {
                 Ok(e) => {

@@ -38,7 +38,8 @@ pub struct Logger {
     enabled: [bool; LOG_CATEGORIES.len()],
     /// The worst status logged during the current call.
     worst: Status,
-    /// An FMI 3.0 instance: messages name the FMI 3 functions ([`fmi3_message`]).
+    /// An FMI 3.0 instance's logger: the instance's messages name the FMI 3 functions
+    /// ([`Call::name`]).
     pub(super) fmi3: bool,
 }
 
@@ -71,11 +72,7 @@ impl Logger {
         let i = Self::category_index(status);
         if self.enabled[i] || status >= Status::Error {
             let category = LOG_CATEGORIES[i].0;
-            if self.fmi3 {
-                self.emit(status, category, &fmi3_message(message));
-            } else {
-                self.emit(status, category, message);
-            }
+            self.emit(status, category, message);
         }
     }
 
@@ -119,40 +116,6 @@ impl Logger {
         }
         unknown
     }
-}
-
-/// The FMI 3.0 functions that do what an FMI 2.0 function does, where the name
-/// differs: the layer's messages start with the FMI 2 name of the function that
-/// logs them, and an FMI 3 instance's logger puts the FMI 3 name there.
-const FMI3_NAMES: [(&str, &str); 12] = [
-    ("fmi2Instantiate", "fmi3Instantiate"),
-    ("fmi2SetupExperiment", "fmi3EnterInitializationMode"),
-    ("fmi2GetReal", "fmi3GetFloat64"),
-    ("fmi2SetReal", "fmi3SetFloat64"),
-    ("fmi2GetInteger", "fmi3GetInt32"),
-    ("fmi2SetInteger", "fmi3SetInt32"),
-    ("fmi2GetDerivatives", "fmi3GetContinuousStateDerivatives"),
-    ("fmi2NewDiscreteStates", "fmi3UpdateDiscreteStates"),
-    ("fmi2GetFMUstate", "fmi3GetFMUState"),
-    ("fmi2SetFMUstate", "fmi3SetFMUState"),
-    ("fmi2FreeFMUstate", "fmi3FreeFMUState"),
-    ("fmi2DeSerializeFMUstate", "fmi3DeserializeFMUState"),
-];
-
-/// `message` with its leading FMI 2 function name replaced by the FMI 3 one.
-pub fn fmi3_message(message: &str) -> String {
-    let Some(rest) = message.strip_prefix("fmi2") else {
-        return message.to_string();
-    };
-    let end = rest
-        .find(|c: char| !c.is_ascii_alphanumeric())
-        .unwrap_or(rest.len());
-    let name = &message[..4 + end];
-    let fmi3 = FMI3_NAMES.iter().find(|(two, _)| *two == name).map_or_else(
-        || format!("fmi3{}", &rest[..end]).replace("FMUstate", "FMUState"),
-        |(_, three)| three.to_string(),
-    );
-    format!("{fmi3}{}", &rest[end..])
 }
 
 impl Log for Logger {
@@ -259,8 +222,6 @@ pub struct Instance<M: Model> {
     excursion: Vec<bool>,
     /// A Model Exchange instance (else Co-Simulation).
     model_exchange: bool,
-    /// Instantiated through the FMI 3.0 ABI (FMI 3's state machine and `time`).
-    fmi3: bool,
 }
 
 impl<M: Model> Instance<M> {
@@ -305,11 +266,11 @@ impl<M: Model> Instance<M> {
                     excursion: vec![false; vars.len()],
                     vars,
                     model_exchange: model_exchange.is_some(),
-                    fmi3: false,
                 })
             }
             Err(e) => {
-                logger.log(Status::Error, &format!("fmi2Instantiate: {e}"));
+                let f = Call::Instantiate.name(logger.fmi3);
+                logger.log(Status::Error, &format!("{f}: {e}"));
                 Err(logger)
             }
         }
@@ -320,13 +281,17 @@ impl<M: Model> Instance<M> {
     /// the instance in step mode at the last successful time, messages name the FMI 3
     /// functions.
     pub fn use_fmi3(&mut self) {
-        self.fmi3 = true;
         self.logger.fmi3 = true;
     }
 
     /// Whether this is an FMI 3.0 instance.
     pub fn is_fmi3(&self) -> bool {
-        self.fmi3
+        self.logger.fmi3
+    }
+
+    /// The name of `call` in this instance's standard (FMI 2.0 or 3.0).
+    pub fn name(&self, call: Call) -> &'static str {
+        call.name(self.logger.fmi3)
     }
 
     /// Whether this is a Model Exchange instance.
@@ -374,6 +339,11 @@ impl<M: Model> Instance<M> {
         Status::Error
     }
 
+    /// [`Instance::fail`] with the message of `call`'s function.
+    pub fn fail_in(&mut self, call: Call, message: &str) -> Status {
+        self.fail(self.name(call), message)
+    }
+
     /// Log a fatal error (e.g. a caught panic) and enter the Fatal state.
     pub fn fatal(&mut self, function: &str, message: &str) -> Status {
         self.logger
@@ -383,11 +353,19 @@ impl<M: Model> Instance<M> {
     }
 
     /// Start of every call: check the state; on an illegal call log
-    /// `fmi2X: illegal call in state Y` and fail.
-    pub fn begin(&mut self, call: Call, function: &str) -> Result<(), Status> {
+    /// `fmi2X: illegal call in state Y` and fail. Ok: the function's name, for its
+    /// messages.
+    pub fn begin(&mut self, call: Call) -> Result<&'static str, Status> {
+        let function = self.name(call);
+        self.begin_named(call, function).map(|()| function)
+    }
+
+    /// [`Instance::begin`] for a function that names itself (those the layer only
+    /// refuses, and the `fmi2Get*Status` family).
+    pub fn begin_named(&mut self, call: Call, function: &str) -> Result<(), Status> {
         self.logger.worst = Status::Ok;
         if call.is_allowed_in(self.clock.state)
-            || (self.fmi3 && call.is_allowed_in_fmi3(self.clock.state))
+            || (self.logger.fmi3 && call.is_allowed_in_fmi3(self.clock.state))
         {
             Ok(())
         } else if self.clock.state == ModelState::Fatal {
@@ -409,16 +387,16 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2SetDebugLogging`.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Status {
-        const F: &str = "fmi2SetDebugLogging";
-        if let Err(s) = self.begin(Call::SetDebugLogging, F) {
-            return s;
-        }
+        let f = match self.begin(Call::SetDebugLogging) {
+            Ok(f) => f,
+            Err(s) => return s,
+        };
         let unknown = self.logger.set_categories(on, categories);
         if !unknown.is_empty() {
             let known: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
             self.log(
                 Status::Warning,
-                &format!("{F}: unknown log categories {unknown:?} ignored (known: {known:?})"),
+                &format!("{f}: unknown log categories {unknown:?} ignored (known: {known:?})"),
             );
         }
         self.done()
@@ -431,28 +409,28 @@ impl<M: Model> Instance<M> {
         start: f64,
         stop: Option<f64>,
     ) -> Status {
-        const F: &str = "fmi2SetupExperiment";
-        if let Err(s) = self.begin(Call::SetupExperiment, F) {
-            return s;
-        }
+        let f = match self.begin(Call::SetupExperiment) {
+            Ok(f) => f,
+            Err(s) => return s,
+        };
         if !start.is_finite() {
-            return self.fail(F, &format!("startTime {start} is not finite"));
+            return self.fail(f, &format!("startTime {start} is not finite"));
         }
         if let Some(t) = stop {
             if !(t.is_finite() && t >= start) {
                 return self.fail(
-                    F,
+                    f,
                     &format!("stopTime {t} must be finite and >= startTime {start}"),
                 );
             }
         }
         if let Some(tol) = tolerance {
             if !(tol.is_finite() && tol > 0.0) {
-                return self.fail(F, &format!("tolerance {tol} must be finite and > 0"));
+                return self.fail(f, &format!("tolerance {tol} must be finite and > 0"));
             }
         }
         if let Err(e) = self.model_setup(tolerance) {
-            return self.fail(F, &e.to_string());
+            return self.fail(f, &e.to_string());
         }
         self.clock.start_time = start;
         self.clock.time = start;
@@ -470,7 +448,7 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization_mode(&mut self) -> Status {
-        if let Err(s) = self.begin(Call::EnterInitializationMode, "fmi2EnterInitializationMode") {
+        if let Err(s) = self.begin(Call::EnterInitializationMode) {
             return s;
         }
         self.clock.state = ModelState::InitializationMode;
@@ -493,11 +471,11 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2ExitInitializationMode`.
     pub fn exit_initialization_mode(&mut self) -> Status {
-        const F: &str = "fmi2ExitInitializationMode";
-        if let Err(s) = self.begin(Call::ExitInitializationMode, F) {
-            return s;
-        }
-        if let Err(s) = self.ensure_initialized(F) {
+        let f = match self.begin(Call::ExitInitializationMode) {
+            Ok(f) => f,
+            Err(s) => return s,
+        };
+        if let Err(s) = self.ensure_initialized(f) {
             return s;
         }
         self.clock.state = if self.model_exchange {
@@ -507,14 +485,14 @@ impl<M: Model> Instance<M> {
         };
         self.log(
             Status::Ok,
-            &format!("{F}: initialized at t = {} s", self.clock.time),
+            &format!("{f}: initialized at t = {} s", self.clock.time),
         );
         self.done()
     }
 
     /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> Status {
-        if let Err(s) = self.begin(Call::Terminate, "fmi2Terminate") {
+        if let Err(s) = self.begin(Call::Terminate) {
             return s;
         }
         self.clock.state = ModelState::Terminated;
@@ -523,7 +501,7 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2Reset`: back to Instantiated with the start values, exactly.
     pub fn reset(&mut self) -> Status {
-        if let Err(s) = self.begin(Call::Reset, "fmi2Reset") {
+        if let Err(s) = self.begin(Call::Reset) {
             return s;
         }
         self.model = self.pristine.clone();
@@ -562,7 +540,7 @@ impl<M: Model> Instance<M> {
         n_vr: usize,
         n_values: usize,
     ) -> Result<(), Status> {
-        self.begin(call, function)?;
+        self.begin_named(call, function)?;
         if n_vr != n_values {
             let msg = format!(
                 "{n_vr} value references but {n_values} values (every variable is a scalar)"
@@ -577,8 +555,8 @@ impl<M: Model> Instance<M> {
     /// first if a Set happened since; in Instantiated (FMI 3 only) the start values are
     /// returned; an FMI 3 instance also reads `time` ([`super::FMI3_TIME_VALUE_REFERENCE`]).
     pub fn get<T: Value>(&mut self, vrs: &[u32], out: &mut [T]) -> Status {
-        let f = T::GET;
-        if let Err(s) = self.begin_values(Call::GetVariable, f, vrs.len(), out.len()) {
+        let f = self.name(Call::GetVariable(T::BASE));
+        if let Err(s) = self.begin_values(Call::GetVariable(T::BASE), f, vrs.len(), out.len()) {
             return s;
         }
         let before_init = self.clock.state == ModelState::Instantiated;
@@ -588,7 +566,7 @@ impl<M: Model> Instance<M> {
             }
         }
         for (&vr, o) in vrs.iter().zip(out.iter_mut()) {
-            if self.fmi3 && vr == super::FMI3_TIME_VALUE_REFERENCE {
+            if self.logger.fmi3 && vr == super::FMI3_TIME_VALUE_REFERENCE {
                 if let Some(t) = T::from_time(self.clock.time) {
                     *o = t;
                     continue;
@@ -625,8 +603,8 @@ impl<M: Model> Instance<M> {
     /// refused, out-of-range inputs clamped with one warning per excursion, out-of-range
     /// parameters refused, strings outside the allowed list refused).
     pub fn set<T: Value>(&mut self, vrs: &[u32], values: &[T]) -> Status {
-        let f = T::SET;
-        if let Err(s) = self.begin_values(Call::SetVariable, f, vrs.len(), values.len()) {
+        let f = self.name(Call::SetVariable(T::BASE));
+        if let Err(s) = self.begin_values(Call::SetVariable(T::BASE), f, vrs.len(), values.len()) {
             return s;
         }
         let before_exit = matches!(
@@ -634,7 +612,7 @@ impl<M: Model> Instance<M> {
             ModelState::Instantiated | ModelState::InitializationMode
         );
         for &vr in vrs {
-            if self.fmi3 && vr == super::FMI3_TIME_VALUE_REFERENCE {
+            if self.logger.fmi3 && vr == super::FMI3_TIME_VALUE_REFERENCE {
                 return self.fail(
                     f,
                     &format!("time (vr {vr}) is the independent variable: it cannot be set"),
@@ -690,28 +668,28 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2DoStep`.
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
-        const F: &str = "fmi2DoStep";
-        if let Err(s) = self.begin(Call::DoStep, F) {
-            return s;
-        }
+        let f = match self.begin(Call::DoStep) {
+            Ok(f) => f,
+            Err(s) => return s,
+        };
         let now = self.clock.time;
         let eps = TIME_MATCH_RTOL * now.abs().max(1.0);
         if !t.is_finite() || (t - now).abs() > eps {
             return self.fail(
-                F,
+                f,
                 &format!("currentCommunicationPoint = {t} s, but the instance is at t = {now} s"),
             );
         }
         if !(h.is_finite() && h > 0.0) {
             return self.fail(
-                F,
+                f,
                 &format!("communicationStepSize = {h} s must be finite and > 0"),
             );
         }
         if let Some(stop) = self.clock.stop_time {
             if t + h > stop + eps {
                 return self.fail(
-                    F,
+                    f,
                     &format!("step to {} s passes the stop time {stop} s", t + h),
                 );
             }
@@ -730,20 +708,20 @@ impl<M: Model> Instance<M> {
                 self.clock.last_successful_time = last_successful_time;
                 // FMI 3.0: a discarded step leaves the FMU where it was (at the last
                 // successful time) and the importer may retry; FMI 2.0: StepFailed.
-                if !self.fmi3 {
+                if !self.logger.fmi3 {
                     self.clock.state = ModelState::StepFailed;
                 }
-                self.log(Status::Discard, &format!("{F}: {message}"));
+                self.log(Status::Discard, &format!("{f}: {message}"));
                 Status::Discard
             }
-            Err(StepError::Error(e)) => self.fail(F, &e.to_string()),
+            Err(StepError::Error(e)) => self.fail(f, &e.to_string()),
         }
     }
 
     /// The `fmi2Get*Status` family: (status, value). Unavailable kinds give fmi2Discard
     /// with a log line, as the standard prescribes.
     pub fn status_query(&mut self, function: &str, kind: i32, want: BaseType) -> (Status, f64) {
-        if let Err(s) = self.begin(Call::GetStatus, function) {
+        if let Err(s) = self.begin_named(Call::GetStatus, function) {
             return (s, 0.0);
         }
         match (kind, want) {
@@ -765,7 +743,7 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2GetFMUstate`: a deep copy.
     pub fn snapshot(&mut self) -> Result<Snapshot<M>, Status> {
-        self.begin(Call::GetFmuState, "fmi2GetFMUstate")?;
+        self.begin(Call::GetFmuState)?;
         Ok(Snapshot {
             clock: self.clock,
             model: self.model.clone(),
@@ -774,12 +752,12 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2SetFMUstate`.
     pub fn restore(&mut self, s: &Snapshot<M>) -> Status {
-        const F: &str = "fmi2SetFMUstate";
-        if let Err(st) = self.begin(Call::SetFmuState, F) {
-            return st;
-        }
+        let f = match self.begin(Call::SetFmuState) {
+            Ok(f) => f,
+            Err(st) => return st,
+        };
         if !s.clock.state.belongs_to(self.model_exchange) {
-            return self.fail(F, &self.wrong_interface(s.clock.state));
+            return self.fail(f, &self.wrong_interface(s.clock.state));
         }
         self.clock = s.clock;
         self.model = s.model.clone();
@@ -796,8 +774,7 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2DeSerializeFMUstate`: check the bytes and build a snapshot.
     pub fn deserialize(&mut self, bytes: &[u8]) -> Result<Snapshot<M>, Status> {
-        const F: &str = "fmi2DeSerializeFMUstate";
-        self.begin(Call::DeSerializeFmuState, F)?;
+        let f = self.begin(Call::DeSerializeFmuState)?;
         let parsed = snapshot::unframe(&self.guid, M::STATE_VERSION, bytes).and_then(|payload| {
             let mut r = Reader::new(payload);
             let clock = Clock::load(&mut r)?;
@@ -809,7 +786,7 @@ impl<M: Model> Instance<M> {
             r.finish()?;
             Ok(Snapshot { clock, model })
         });
-        parsed.map_err(|e| self.fail(F, &e.to_string()))
+        parsed.map_err(|e| self.fail(f, &e.to_string()))
     }
 
     fn wrong_interface(&self, state: ModelState) -> String {
@@ -832,15 +809,15 @@ impl<M: Model> Instance<M> {
         seed: &[f64],
         out: &mut [f64],
     ) -> Status {
-        const F: &str = "fmi2GetDirectionalDerivative";
-        if let Err(s) = self.begin(Call::GetDirectionalDerivative, F) {
-            return s;
-        }
+        let f = match self.begin(Call::GetDirectionalDerivative) {
+            Ok(f) => f,
+            Err(s) => return s,
+        };
         if !M::info().capabilities.directional_derivative {
-            return self.fail(F, "not supported: providesDirectionalDerivative is false");
+            return self.fail(f, "not supported: providesDirectionalDerivative is false");
         }
         if seed.len() != knowns.len() || out.len() != unknowns.len() {
-            return self.fail(F, "value references and values differ in length");
+            return self.fail(f, "value references and values differ in length");
         }
         let me = M::model_exchange();
         let is = |name: &str, derivative: bool| {
@@ -856,45 +833,45 @@ impl<M: Model> Instance<M> {
         };
         let mut u = Vec::with_capacity(unknowns.len());
         for &vr in unknowns {
-            let v = match self.variable(F, vr, BaseType::Real) {
+            let v = match self.variable(f, vr, BaseType::Real) {
                 Ok(v) => v,
                 Err(s) => return s,
             };
             if !(v.causality == Causality::Output || is(v.name, false) || is(v.name, true)) {
                 let msg = format!("{} (vr {vr}) is not an output, state or derivative", v.name);
-                return self.fail(F, &msg);
+                return self.fail(f, &msg);
             }
             u.push(v.binding);
         }
         let mut k = Vec::with_capacity(knowns.len());
         for (&vr, &dv) in knowns.iter().zip(seed) {
-            let v = match self.variable(F, vr, BaseType::Real) {
+            let v = match self.variable(f, vr, BaseType::Real) {
                 Ok(v) => v,
                 Err(s) => return s,
             };
             if !(v.causality == Causality::Input || is(v.name, false)) {
                 let msg = format!("{} (vr {vr}) is not an input or state", v.name);
-                return self.fail(F, &msg);
+                return self.fail(f, &msg);
             }
             if !dv.is_finite() {
-                return self.fail(F, &format!("seed of {} is {dv}", v.name));
+                return self.fail(f, &format!("seed of {} is {dv}", v.name));
             }
             k.push(v.binding);
         }
         if self.clock.state == ModelState::InitializationMode {
-            if let Err(s) = self.ensure_initialized(F) {
+            if let Err(s) = self.ensure_initialized(f) {
                 return s;
             }
         }
         if let Err(e) = self.model.directional_derivative(&u, &k, seed, out) {
-            return self.fail(F, &e.to_string());
+            return self.fail(f, &e.to_string());
         }
         if let Some(i) = out.iter().position(|x| !x.is_finite()) {
             let msg = format!(
                 "the derivative of vr {} evaluated to {}",
                 unknowns[i], out[i]
             );
-            return self.fail(F, &msg);
+            return self.fail(f, &msg);
         }
         self.done()
     }
@@ -909,7 +886,6 @@ impl<M: Model> Instance<M> {
         seed: &[f64],
         out: &mut [f64],
     ) -> Status {
-        const F: &str = "fmi3GetAdjointDerivative";
         let refused = if seed.len() != unknowns.len() || out.len() != knowns.len() {
             Some("nSeed must be nUnknowns and nSensitivity nKnowns".to_string())
         } else {
@@ -917,10 +893,10 @@ impl<M: Model> Instance<M> {
             bad.map(|i| format!("seed[{i}] is {}", seed[i]))
         };
         if let Some(why) = refused {
-            if let Err(s) = self.begin(Call::GetDirectionalDerivative, F) {
-                return s;
-            }
-            return self.fail(F, &why);
+            return match self.begin(Call::GetAdjointDerivative) {
+                Ok(f) => self.fail(f, &why),
+                Err(s) => s,
+            };
         }
         let mut column = vec![0.0; unknowns.len()];
         let mut status = Status::Ok;
@@ -956,14 +932,9 @@ impl<M: Model> Instance<M> {
         self.fail(function, &format!("this FMU has no {ty} variables"))
     }
 
-    /// Check that a call is legal (for the FMUstate and unsupported functions).
-    pub fn allow(&mut self, call: Call, function: &str) -> Result<(), Status> {
-        self.begin(call, function).map(|_| ())
-    }
-
     /// Refuse a function the FMU does not provide.
     pub fn unsupported(&mut self, call: Call, function: &str, why: &str) -> Status {
-        if let Err(s) = self.begin(call, function) {
+        if let Err(s) = self.begin_named(call, function) {
             return s;
         }
         self.fail(function, &format!("not supported: {why}"))
@@ -996,17 +967,16 @@ impl<M: ModelExchange> Instance<M> {
     fn begin_array(
         &mut self,
         call: Call,
-        function: &str,
         what: &str,
         n: usize,
         expected: usize,
-    ) -> Result<(), Status> {
-        self.begin(call, function)?;
+    ) -> Result<&'static str, Status> {
+        let function = self.begin(call)?;
         if n != expected {
             let msg = format!("{what} has {n} elements; this model has {expected}");
             return Err(self.fail(function, &msg));
         }
-        Ok(())
+        Ok(function)
     }
 
     /// A computed array must be finite.
@@ -1032,12 +1002,12 @@ impl<M: ModelExchange> Instance<M> {
 
     /// `fmi2SetTime`.
     pub fn set_time(&mut self, t: f64) -> Status {
-        const F: &str = "fmi2SetTime";
-        if let Err(s) = self.begin(Call::SetTime, F) {
-            return s;
-        }
+        let f = match self.begin(Call::SetTime) {
+            Ok(f) => f,
+            Err(s) => return s,
+        };
         if !t.is_finite() {
-            return self.fail(F, &format!("time {t} is not finite"));
+            return self.fail(f, &format!("time {t} is not finite"));
         }
         self.clock.time = t;
         self.clock.last_successful_time = t;
@@ -1047,77 +1017,77 @@ impl<M: ModelExchange> Instance<M> {
 
     /// `fmi2SetContinuousStates`: NaN/inf refused (nothing is set).
     pub fn set_continuous_states(&mut self, x: &[f64]) -> Status {
-        const F: &str = "fmi2SetContinuousStates";
         let n = self.n_states();
-        if let Err(s) = self.begin_array(Call::SetContinuousStates, F, "x", x.len(), n) {
-            return s;
-        }
+        let f = match self.begin_array(Call::SetContinuousStates, "x", x.len(), n) {
+            Ok(f) => f,
+            Err(s) => return s,
+        };
         if let Some(i) = x.iter().position(|v| !v.is_finite()) {
             let msg = format!("x[{i}] ({}) = {} is not finite", self.state_name(i), x[i]);
-            return self.fail(F, &msg);
+            return self.fail(f, &msg);
         }
         match self.model.set_continuous_states(x, &mut self.logger) {
             Ok(()) => self.done(),
-            Err(e) => self.fail(F, &e.to_string()),
+            Err(e) => self.fail(f, &e.to_string()),
         }
     }
 
     /// `fmi2GetContinuousStates`.
     pub fn get_continuous_states(&mut self, out: &mut [f64]) -> Status {
-        const F: &str = "fmi2GetContinuousStates";
         let n = self.n_states();
-        if let Err(s) = self.begin_array(Call::GetContinuousStates, F, "x", out.len(), n) {
-            return s;
-        }
+        let f = match self.begin_array(Call::GetContinuousStates, "x", out.len(), n) {
+            Ok(f) => f,
+            Err(s) => return s,
+        };
         self.model.continuous_states(out);
-        self.check_finite(F, "x", out)
+        self.check_finite(f, "x", out)
     }
 
     /// `fmi2GetDerivatives`.
     pub fn get_derivatives(&mut self, out: &mut [f64]) -> Status {
-        const F: &str = "fmi2GetDerivatives";
         let n = self.n_states();
-        if let Err(s) = self.begin_array(Call::GetDerivatives, F, "derivatives", out.len(), n) {
-            return s;
-        }
+        let f = match self.begin_array(Call::GetDerivatives, "derivatives", out.len(), n) {
+            Ok(f) => f,
+            Err(s) => return s,
+        };
         self.model.derivatives(out);
-        self.check_finite(F, "derivatives", out)
+        self.check_finite(f, "derivatives", out)
     }
 
     /// `fmi2GetNominalsOfContinuousStates`.
     pub fn get_nominals(&mut self, out: &mut [f64]) -> Status {
-        const F: &str = "fmi2GetNominalsOfContinuousStates";
         let n = self.n_states();
         let call = Call::GetNominalsOfContinuousStates;
-        if let Err(s) = self.begin_array(call, F, "x_nominal", out.len(), n) {
-            return s;
-        }
+        let f = match self.begin_array(call, "x_nominal", out.len(), n) {
+            Ok(f) => f,
+            Err(s) => return s,
+        };
         self.model.nominals(out);
         if let Some(i) = out.iter().position(|v| !(v.is_finite() && *v > 0.0)) {
             let msg = format!("nominal of {} is {}", self.state_name(i), out[i]);
-            return self.fail(F, &msg);
+            return self.fail(f, &msg);
         }
         self.done()
     }
 
     /// `fmi2GetEventIndicators`.
     pub fn get_event_indicators(&mut self, out: &mut [f64]) -> Status {
-        const F: &str = "fmi2GetEventIndicators";
         let n = self.n_event_indicators();
         let call = Call::GetEventIndicators;
-        if let Err(s) = self.begin_array(call, F, "eventIndicators", out.len(), n) {
-            return s;
-        }
+        let f = match self.begin_array(call, "eventIndicators", out.len(), n) {
+            Ok(f) => f,
+            Err(s) => return s,
+        };
         self.model.event_indicators(out);
         if let Some(i) = out.iter().position(|v| !v.is_finite()) {
-            return self.fail(F, &format!("event indicator {i} evaluated to {}", out[i]));
+            return self.fail(f, &format!("event indicator {i} evaluated to {}", out[i]));
         }
         self.done()
     }
 
     /// `fmi2EnterEventMode`.
     pub fn enter_event_mode(&mut self) -> Status {
-        if let Err(s) = self.begin(Call::EnterEventMode, "fmi2EnterEventMode") {
+        if let Err(s) = self.begin(Call::EnterEventMode) {
             return s;
         }
         self.clock.state = ModelState::EventMode;
@@ -1127,14 +1097,13 @@ impl<M: ModelExchange> Instance<M> {
     /// `fmi2NewDiscreteStates`: the model has no discrete states and no time events,
     /// so one call ends the event iteration.
     pub fn new_discrete_states(&mut self) -> Result<EventInfo, Status> {
-        self.begin(Call::NewDiscreteStates, "fmi2NewDiscreteStates")?;
+        self.begin(Call::NewDiscreteStates)?;
         Ok(EventInfo::default())
     }
 
     /// `fmi2EnterContinuousTimeMode`.
     pub fn enter_continuous_time_mode(&mut self) -> Status {
-        const F: &str = "fmi2EnterContinuousTimeMode";
-        if let Err(s) = self.begin(Call::EnterContinuousTimeMode, F) {
+        if let Err(s) = self.begin(Call::EnterContinuousTimeMode) {
             return s;
         }
         self.clock.state = ModelState::ContinuousTimeMode;
@@ -1143,8 +1112,7 @@ impl<M: ModelExchange> Instance<M> {
 
     /// `fmi2CompletedIntegratorStep`: (status, enterEventMode, terminateSimulation).
     pub fn completed_integrator_step(&mut self) -> (Status, bool, bool) {
-        const F: &str = "fmi2CompletedIntegratorStep";
-        if let Err(s) = self.begin(Call::CompletedIntegratorStep, F) {
+        if let Err(s) = self.begin(Call::CompletedIntegratorStep) {
             return (s, false, false);
         }
         self.model.completed_integrator_step(&mut self.logger);

@@ -81,6 +81,7 @@ impl ModelState {
     }
 }
 
+use crate::variables::BaseType;
 use ModelState as S;
 
 const INSTANTIATED: u16 = S::Instantiated.bit();
@@ -97,9 +98,12 @@ const ALIVE: u16 =
 /// After initialization, before termination (either interface).
 const RUNNING: u16 = STEP_COMPLETE | STEP_FAILED | EVENT | CONTINUOUS;
 
-/// Every FMI 2.0 function that takes an instance (CS and ME).
+/// Every FMI function the layer implements (CS and ME): its state check and its
+/// names ([`Call::name`]), which the layer's messages start with.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Call {
+    /// Instantiate: no instance exists yet, so it has no state check.
+    Instantiate,
     SetDebugLogging,
     FreeInstance,
     SetupExperiment,
@@ -107,8 +111,10 @@ pub enum Call {
     ExitInitializationMode,
     Terminate,
     Reset,
-    GetVariable,
-    SetVariable,
+    /// Get of the variables of one base type.
+    GetVariable(BaseType),
+    /// Set of the variables of one base type.
+    SetVariable(BaseType),
     GetFmuState,
     SetFmuState,
     FreeFmuState,
@@ -116,6 +122,8 @@ pub enum Call {
     SerializeFmuState,
     DeSerializeFmuState,
     GetDirectionalDerivative,
+    /// FMI 3.0 only.
+    GetAdjointDerivative,
     SetRealInputDerivatives,
     GetRealOutputDerivatives,
     DoStep,
@@ -134,20 +142,101 @@ pub enum Call {
 }
 
 impl Call {
+    /// The function's names (FMI 2.0, FMI 3.0); a function of one standard only has
+    /// that standard's name in both. Instantiate names the family; the FMI 2
+    /// `fmi2Get*Status` functions are named by their export rows.
+    pub const fn names(self) -> (&'static str, &'static str) {
+        match self {
+            Call::Instantiate => ("fmi2Instantiate", "fmi3Instantiate"),
+            Call::SetDebugLogging => ("fmi2SetDebugLogging", "fmi3SetDebugLogging"),
+            Call::FreeInstance => ("fmi2FreeInstance", "fmi3FreeInstance"),
+            Call::SetupExperiment => ("fmi2SetupExperiment", "fmi3EnterInitializationMode"),
+            Call::EnterInitializationMode => {
+                ("fmi2EnterInitializationMode", "fmi3EnterInitializationMode")
+            }
+            Call::ExitInitializationMode => {
+                ("fmi2ExitInitializationMode", "fmi3ExitInitializationMode")
+            }
+            Call::Terminate => ("fmi2Terminate", "fmi3Terminate"),
+            Call::Reset => ("fmi2Reset", "fmi3Reset"),
+            Call::GetVariable(BaseType::Real) => ("fmi2GetReal", "fmi3GetFloat64"),
+            Call::GetVariable(BaseType::Integer) => ("fmi2GetInteger", "fmi3GetInt32"),
+            Call::GetVariable(BaseType::Boolean) => ("fmi2GetBoolean", "fmi3GetBoolean"),
+            Call::GetVariable(BaseType::String) => ("fmi2GetString", "fmi3GetString"),
+            Call::SetVariable(BaseType::Real) => ("fmi2SetReal", "fmi3SetFloat64"),
+            Call::SetVariable(BaseType::Integer) => ("fmi2SetInteger", "fmi3SetInt32"),
+            Call::SetVariable(BaseType::Boolean) => ("fmi2SetBoolean", "fmi3SetBoolean"),
+            Call::SetVariable(BaseType::String) => ("fmi2SetString", "fmi3SetString"),
+            Call::GetFmuState => ("fmi2GetFMUstate", "fmi3GetFMUState"),
+            Call::SetFmuState => ("fmi2SetFMUstate", "fmi3SetFMUState"),
+            Call::FreeFmuState => ("fmi2FreeFMUstate", "fmi3FreeFMUState"),
+            Call::SerializedFmuStateSize => {
+                ("fmi2SerializedFMUstateSize", "fmi3SerializedFMUStateSize")
+            }
+            Call::SerializeFmuState => ("fmi2SerializeFMUstate", "fmi3SerializeFMUState"),
+            Call::DeSerializeFmuState => ("fmi2DeSerializeFMUstate", "fmi3DeserializeFMUState"),
+            Call::GetDirectionalDerivative => (
+                "fmi2GetDirectionalDerivative",
+                "fmi3GetDirectionalDerivative",
+            ),
+            Call::GetAdjointDerivative => ("fmi3GetAdjointDerivative", "fmi3GetAdjointDerivative"),
+            Call::SetRealInputDerivatives => {
+                ("fmi2SetRealInputDerivatives", "fmi2SetRealInputDerivatives")
+            }
+            Call::GetRealOutputDerivatives => (
+                "fmi2GetRealOutputDerivatives",
+                "fmi2GetRealOutputDerivatives",
+            ),
+            Call::DoStep => ("fmi2DoStep", "fmi3DoStep"),
+            Call::CancelStep => ("fmi2CancelStep", "fmi2CancelStep"),
+            Call::GetStatus => ("fmi2GetStatus", "fmi2GetStatus"),
+            Call::SetTime => ("fmi2SetTime", "fmi3SetTime"),
+            Call::SetContinuousStates => ("fmi2SetContinuousStates", "fmi3SetContinuousStates"),
+            Call::EnterEventMode => ("fmi2EnterEventMode", "fmi3EnterEventMode"),
+            Call::NewDiscreteStates => ("fmi2NewDiscreteStates", "fmi3UpdateDiscreteStates"),
+            Call::EnterContinuousTimeMode => {
+                ("fmi2EnterContinuousTimeMode", "fmi3EnterContinuousTimeMode")
+            }
+            Call::CompletedIntegratorStep => {
+                ("fmi2CompletedIntegratorStep", "fmi3CompletedIntegratorStep")
+            }
+            Call::GetDerivatives => ("fmi2GetDerivatives", "fmi3GetContinuousStateDerivatives"),
+            Call::GetEventIndicators => ("fmi2GetEventIndicators", "fmi3GetEventIndicators"),
+            Call::GetContinuousStates => ("fmi2GetContinuousStates", "fmi3GetContinuousStates"),
+            Call::GetNominalsOfContinuousStates => (
+                "fmi2GetNominalsOfContinuousStates",
+                "fmi3GetNominalsOfContinuousStates",
+            ),
+        }
+    }
+
+    /// The function's name in FMI 3.0 (`fmi3`) or FMI 2.0.
+    pub const fn name(self, fmi3: bool) -> &'static str {
+        let (fmi2_name, fmi3_name) = self.names();
+        if fmi3 {
+            fmi3_name
+        } else {
+            fmi2_name
+        }
+    }
+
     /// The states in which the call is allowed.
     pub const fn allowed(self) -> u16 {
         match self {
+            Call::Instantiate => 0,
             Call::SetDebugLogging => ALIVE | ERROR,
             Call::FreeInstance => ALIVE | ERROR | FATAL,
             Call::SetupExperiment | Call::EnterInitializationMode => INSTANTIATED,
             Call::ExitInitializationMode => INIT,
             Call::Terminate => RUNNING,
             Call::Reset => ALIVE | ERROR,
-            Call::GetVariable => INIT | RUNNING | TERMINATED,
-            Call::SetVariable => INSTANTIATED | INIT | STEP_COMPLETE | EVENT | CONTINUOUS,
+            Call::GetVariable(_) => INIT | RUNNING | TERMINATED,
+            Call::SetVariable(_) => INSTANTIATED | INIT | STEP_COMPLETE | EVENT | CONTINUOUS,
             Call::GetFmuState | Call::SerializedFmuStateSize | Call::SerializeFmuState => ALIVE,
             Call::SetFmuState | Call::FreeFmuState | Call::DeSerializeFmuState => ALIVE | ERROR,
-            Call::GetDirectionalDerivative => INIT | RUNNING | TERMINATED,
+            Call::GetDirectionalDerivative | Call::GetAdjointDerivative => {
+                INIT | RUNNING | TERMINATED
+            }
             Call::SetRealInputDerivatives => INSTANTIATED | INIT | STEP_COMPLETE,
             Call::GetRealOutputDerivatives => STEP_COMPLETE | STEP_FAILED | TERMINATED,
             Call::DoStep => STEP_COMPLETE,
@@ -170,7 +259,7 @@ impl Call {
     /// Instantiated (the start values; FMI 3.0 §2.3.2).
     pub const fn allowed_fmi3(self) -> u16 {
         match self {
-            Call::GetVariable => INSTANTIATED,
+            Call::GetVariable(_) => INSTANTIATED,
             _ => 0,
         }
     }
@@ -198,8 +287,8 @@ mod tests {
             Call::SetDebugLogging,
             Call::SetupExperiment,
             Call::Reset,
-            Call::GetVariable,
-            Call::SetVariable,
+            Call::GetVariable(BaseType::Real),
+            Call::SetVariable(BaseType::Real),
             Call::SetFmuState,
             Call::DoStep,
             Call::Terminate,
@@ -219,8 +308,8 @@ mod tests {
             Call::ExitInitializationMode,
             Call::Terminate,
             Call::Reset,
-            Call::GetVariable,
-            Call::SetVariable,
+            Call::GetVariable(BaseType::Real),
+            Call::SetVariable(BaseType::Real),
             Call::GetFmuState,
             Call::SetFmuState,
             Call::FreeFmuState,
@@ -263,9 +352,9 @@ mod tests {
         assert!(!Call::EnterInitializationMode.is_allowed_in(S::StepComplete));
         assert!(Call::ExitInitializationMode.is_allowed_in(S::InitializationMode));
         assert!(!Call::ExitInitializationMode.is_allowed_in(S::Instantiated));
-        assert!(!Call::GetVariable.is_allowed_in(S::Instantiated));
-        assert!(Call::SetVariable.is_allowed_in(S::Instantiated));
-        assert!(!Call::SetVariable.is_allowed_in(S::Terminated));
+        assert!(!Call::GetVariable(BaseType::Real).is_allowed_in(S::Instantiated));
+        assert!(Call::SetVariable(BaseType::Real).is_allowed_in(S::Instantiated));
+        assert!(!Call::SetVariable(BaseType::Real).is_allowed_in(S::Terminated));
         assert!(Call::Terminate.is_allowed_in(S::StepFailed));
         assert!(!Call::Terminate.is_allowed_in(S::Instantiated));
     }
@@ -295,7 +384,7 @@ mod tests {
         assert!(!Call::GetDerivatives.is_allowed_in(S::InitializationMode));
         assert!(Call::Terminate.is_allowed_in(S::EventMode));
         assert!(Call::Terminate.is_allowed_in(S::ContinuousTimeMode));
-        assert!(Call::SetVariable.is_allowed_in(S::ContinuousTimeMode));
+        assert!(Call::SetVariable(BaseType::Real).is_allowed_in(S::ContinuousTimeMode));
         // no Co-Simulation call in a Model Exchange state, and vice versa
         for s in [S::EventMode, S::ContinuousTimeMode] {
             assert!(!Call::DoStep.is_allowed_in(s) && !Call::GetStatus.is_allowed_in(s));

@@ -922,17 +922,44 @@ fn fmi3_instance_reads_start_values_and_time_before_initialization() {
 }
 
 #[test]
-fn fmi3_messages_name_the_fmi3_functions() {
-    use crate::instance::fmi3_message;
-    assert_eq!(fmi3_message("fmi2GetReal: x"), "fmi3GetFloat64: x");
-    assert_eq!(fmi3_message("fmi2DoStep: x"), "fmi3DoStep: x");
-    assert_eq!(
-        fmi3_message("fmi2SerializeFMUstate: x"),
-        "fmi3SerializeFMUState: x"
-    );
-    assert_eq!(
-        fmi3_message("fmi2SetupExperiment: x"),
-        "fmi3EnterInitializationMode: x"
-    );
-    assert_eq!(fmi3_message("initialized"), "initialized");
+fn messages_name_the_function_of_the_instance_standard() {
+    // The same refusals of an FMI 2 and an FMI 3 instance: each message starts with
+    // the name of the function the importer called, in its standard.
+    for (fmi3, setup, get, deserialize) in [
+        (
+            false,
+            "fmi2SetupExperiment: ",
+            "fmi2GetReal: ",
+            "fmi2DeSerializeFMUstate: ",
+        ),
+        (
+            true,
+            "fmi3EnterInitializationMode: ",
+            "fmi3GetFloat64: ",
+            "fmi3DeserializeFMUState: ",
+        ),
+    ] {
+        let mut i = new();
+        if fmi3 {
+            i.use_fmi3();
+        }
+        assert_eq!(i.setup_experiment(None, f64::NAN, None), Status::Error);
+        assert!(last_message(&i).starts_with(setup), "{}", last_message(&i));
+        let mut i = started(0.5);
+        if fmi3 {
+            i.use_fmi3();
+        }
+        assert_eq!(i.get(&[999], &mut [0.0]), Status::Error);
+        assert!(last_message(&i).starts_with(get), "{}", last_message(&i));
+        let mut i = started(0.5);
+        if fmi3 {
+            i.use_fmi3();
+        }
+        assert!(i.deserialize(b"not an FMUstate").is_err());
+        assert!(
+            last_message(&i).starts_with(deserialize),
+            "{}",
+            last_message(&i)
+        );
+    }
 }

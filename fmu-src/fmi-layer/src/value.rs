@@ -24,10 +24,6 @@ pub struct Admitted<T> {
 pub trait Value: Clone + Default + std::fmt::Display + 'static {
     /// The table's base type of variables of this value type.
     const BASE: BaseType;
-    /// The FMI 2 Get function (messages; an FMI 3 instance's logger renames it).
-    const GET: &'static str;
-    /// The FMI 2 Set function.
-    const SET: &'static str;
     /// The value of `b`.
     fn get<M: Model>(model: &M, b: M::Binding) -> Self;
     /// Hand `x` (already admitted) to the model.
@@ -57,8 +53,6 @@ pub trait Value: Clone + Default + std::fmt::Display + 'static {
 
 impl Value for f64 {
     const BASE: BaseType = BaseType::Real;
-    const GET: &'static str = "fmi2GetReal";
-    const SET: &'static str = "fmi2SetReal";
     fn get<M: Model>(model: &M, b: M::Binding) -> f64 {
         model.get_real(b)
     }
@@ -98,8 +92,6 @@ impl Value for f64 {
 
 impl Value for i32 {
     const BASE: BaseType = BaseType::Integer;
-    const GET: &'static str = "fmi2GetInteger";
-    const SET: &'static str = "fmi2SetInteger";
     fn get<M: Model>(model: &M, b: M::Binding) -> i32 {
         model.get_integer(b)
     }
@@ -127,8 +119,6 @@ impl Value for i32 {
 
 impl Value for bool {
     const BASE: BaseType = BaseType::Boolean;
-    const GET: &'static str = "fmi2GetBoolean";
-    const SET: &'static str = "fmi2SetBoolean";
     fn get<M: Model>(model: &M, b: M::Binding) -> bool {
         model.get_boolean(b)
     }
@@ -144,8 +134,6 @@ impl Value for bool {
 
 impl Value for String {
     const BASE: BaseType = BaseType::String;
-    const GET: &'static str = "fmi2GetString";
-    const SET: &'static str = "fmi2SetString";
     fn get<M: Model>(model: &M, b: M::Binding) -> String {
         model.get_string(b)
     }
