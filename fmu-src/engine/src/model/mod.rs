@@ -18,8 +18,8 @@ mod tests;
 use table::*;
 
 use crate::plant::engine::{
-    self as rhs, OMEGA_TC, P_AF, P_C, P_EM, P_ES, P_IC, P_IM, T_AF, T_C, T_EM, T_ES, T_IC, T_IM,
-    Z1, Z2,
+    self as rhs, NOMINALS, OMEGA_TC, P_AF, P_C, P_EM, P_ES, P_IC, P_IM, T_AF, T_C, T_EM, T_ES,
+    T_IC, T_IM, Z1, Z2,
 };
 use crate::plant::parameters::{BASELINE_JSON, REALS, SWITCHES};
 use crate::plant::{Envelope, Inputs, Outputs, Parameters, Plant, PlantError, State, N_STATES};

@@ -34,7 +34,7 @@ pub(super) const OUTPUTS: &[Output] = &[
         row: RealRow::new("p_ac", "Pa")
             .display_unit("kPa")
             .range(0.0, P_MAX)
-            .nominal(1e5)
+            .nominal(NOMINALS[P_C])
             .description(
                 "Boost pressure after the compressor p_ac = p_c (the controlled variable)",
             ),
@@ -65,7 +65,7 @@ pub(super) const OUTPUTS: &[Output] = &[
         row: RealRow::new("p_bc", "Pa")
             .display_unit("kPa")
             .range(0.0, P_MAX)
-            .nominal(1e5)
+            .nominal(NOMINALS[P_AF])
             .description("Pressure before the compressor p_bc = p_af"),
         get: |o| o.p_bc,
         states: &[P_AF],
@@ -75,7 +75,7 @@ pub(super) const OUTPUTS: &[Output] = &[
         row: RealRow::new("p_ic", "Pa")
             .display_unit("kPa")
             .range(0.0, P_MAX)
-            .nominal(1e5)
+            .nominal(NOMINALS[P_IC])
             .description("Pressure after the intercooler, before the throttle p_ic"),
         get: |o| o.p_ic,
         states: &[P_IC],
@@ -85,7 +85,7 @@ pub(super) const OUTPUTS: &[Output] = &[
         row: RealRow::new("p_im", "Pa")
             .display_unit("kPa")
             .range(0.0, P_MAX)
-            .nominal(1e5)
+            .nominal(NOMINALS[P_IM])
             .description("Intake manifold pressure p_im"),
         get: |o| o.p_im,
         states: &[P_IM],
@@ -95,7 +95,7 @@ pub(super) const OUTPUTS: &[Output] = &[
         row: RealRow::new("T_im", "K")
             .display_unit("degC")
             .range(0.0, T_MAX)
-            .nominal(300.0)
+            .nominal(NOMINALS[T_IM])
             .description("Intake manifold temperature T_im"),
         get: |o| o.t_im,
         states: &[T_IM],
@@ -105,7 +105,7 @@ pub(super) const OUTPUTS: &[Output] = &[
         row: RealRow::new("p_em", "Pa")
             .display_unit("kPa")
             .range(0.0, P_MAX)
-            .nominal(1e5)
+            .nominal(NOMINALS[P_EM])
             .description("Exhaust manifold pressure p_em"),
         get: |o| o.p_em,
         states: &[P_EM],
@@ -115,7 +115,7 @@ pub(super) const OUTPUTS: &[Output] = &[
         row: RealRow::new("T_em", "K")
             .display_unit("degC")
             .range(0.0, T_MAX)
-            .nominal(1000.0)
+            .nominal(NOMINALS[T_EM])
             .description("Exhaust manifold temperature T_em"),
         get: |o| o.t_em,
         states: &[T_EM],
@@ -125,7 +125,7 @@ pub(super) const OUTPUTS: &[Output] = &[
         row: RealRow::new("omega_tc", "rad/s")
             .display_unit("rpm")
             .range(0.0, 1e5)
-            .nominal(1e4)
+            .nominal(NOMINALS[OMEGA_TC])
             .description("Turbocharger shaft speed omega_tc"),
         get: |o| o.omega_tc,
         states: &[OMEGA_TC],
@@ -344,7 +344,7 @@ pub(super) const LOCAL_STATES: &[(RealRow, usize)] = &[
         RealRow::new("T_af", "K")
             .display_unit("degC")
             .range(0.0, T_MAX)
-            .nominal(300.0)
+            .nominal(NOMINALS[T_AF])
             .description("Air filter volume temperature T_af (state)"),
         T_AF,
     ),
@@ -352,7 +352,7 @@ pub(super) const LOCAL_STATES: &[(RealRow, usize)] = &[
         RealRow::new("T_c", "K")
             .display_unit("degC")
             .range(0.0, T_MAX)
-            .nominal(300.0)
+            .nominal(NOMINALS[T_C])
             .description("Compressor outlet volume temperature T_c (state)"),
         T_C,
     ),
@@ -360,7 +360,7 @@ pub(super) const LOCAL_STATES: &[(RealRow, usize)] = &[
         RealRow::new("T_ic", "K")
             .display_unit("degC")
             .range(0.0, T_MAX)
-            .nominal(300.0)
+            .nominal(NOMINALS[T_IC])
             .description("Intercooler outlet volume temperature T_ic (state)"),
         T_IC,
     ),
@@ -368,7 +368,7 @@ pub(super) const LOCAL_STATES: &[(RealRow, usize)] = &[
         RealRow::new("p_es", "Pa")
             .display_unit("kPa")
             .range(0.0, P_MAX)
-            .nominal(1e5)
+            .nominal(NOMINALS[P_ES])
             .description("Exhaust system pressure p_es (state)"),
         P_ES,
     ),
@@ -376,21 +376,21 @@ pub(super) const LOCAL_STATES: &[(RealRow, usize)] = &[
         RealRow::new("T_es", "K")
             .display_unit("degC")
             .range(0.0, T_MAX)
-            .nominal(1000.0)
+            .nominal(NOMINALS[T_ES])
             .description("Exhaust system temperature T_es (state)"),
         T_ES,
     ),
     (
         RealRow::new("z1_wg", "%")
             .range(-1e3, 1e3)
-            .nominal(10.0)
+            .nominal(NOMINALS[Z1])
             .description("First lag of the actuator position dynamics z1 (state, eq. 6)"),
         Z1,
     ),
     (
         RealRow::new("z2_wg", "%")
             .range(-1e3, 1e3)
-            .nominal(10.0)
+            .nominal(NOMINALS[Z2])
             .description("Second lag of the actuator position dynamics z2 (state, eq. 6)"),
         Z2,
     ),

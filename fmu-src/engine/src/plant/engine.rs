@@ -67,12 +67,16 @@ pub fn omega_e<S: Scalar>(speed_rpm: S) -> S {
     speed_rpm * std::f64::consts::PI / 30.0
 }
 
-/// Typical magnitudes of the states (for tolerances, finite differences and the
-/// scaling of the steady-state Newton iteration).
+/// Typical magnitudes of the states, in state order (for tolerances, finite
+/// differences and the scaling of the steady-state Newton iteration); the FMU's state
+/// variables declare them as their nominal values.
+pub const NOMINALS: [f64; N_STATES] = [
+    1e5, 300.0, 1e5, 300.0, 1e5, 300.0, 1e5, 300.0, 1e5, 1000.0, 1e5, 1000.0, 1e4, 10.0, 10.0,
+];
+
+/// [`NOMINALS`] as a state vector.
 pub fn nominal() -> State {
-    State::from_column_slice(&[
-        1e5, 300.0, 1e5, 300.0, 1e5, 300.0, 1e5, 300.0, 1e5, 1000.0, 1e5, 1000.0, 1e4, 10.0, 10.0,
-    ])
+    State::from_column_slice(&NOMINALS)
 }
 
 /// The cold initial state of docs/model.md §8.1: all pressures p_amb, intake temperatures T_amb,
