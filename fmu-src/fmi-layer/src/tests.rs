@@ -892,9 +892,16 @@ fn fmi3_discard_leaves_the_instance_in_step_mode_at_the_last_successful_time() {
     i.setup_experiment(None, 0.0, None);
     i.enter_initialization_mode();
     i.exit_initialization_mode();
+    let at_start = i.snapshot().unwrap();
     assert_eq!(i.do_step(0.0, 100.0), Status::Discard);
     assert_eq!(i.do_step(50.0, 0.1), Status::Ok);
     assert_eq!(i.time(), 50.1);
+    // After a discard the importer may also go back to an FMUstate and go on.
+    assert_eq!(i.do_step(50.1, 100.0), Status::Discard);
+    assert_eq!(i.restore(&at_start), Status::Ok);
+    assert_eq!((i.state(), i.time()), (ModelState::StepComplete, 0.0));
+    assert_eq!(i.do_step(0.0, 0.1), Status::Ok);
+    assert_eq!(i.time(), 0.1);
 }
 
 #[test]
