@@ -480,7 +480,7 @@ pub fn validate_table<B>(vars: &[Variable<B>], units: &[UnitDefinition]) -> Resu
 }
 
 /// XML-escape text for attribute values.
-fn esc(s: &str) -> String {
+pub(crate) fn esc(s: &str) -> String {
     let mut o = String::with_capacity(s.len());
     for c in s.chars() {
         match c {
@@ -497,11 +497,11 @@ fn esc(s: &str) -> String {
 }
 
 /// A real number as the XML carries it (shortest round-trip form).
-fn num(x: f64) -> String {
+pub(crate) fn num(x: f64) -> String {
     format!("{x:?}")
 }
 
-fn bool_str(b: bool) -> &'static str {
+pub(crate) fn bool_str(b: bool) -> &'static str {
     if b {
         "true"
     } else {
@@ -560,6 +560,57 @@ fn unknown<B>(w: &mut String, vars: &[Variable<B>], i: usize, deps: Option<Vec<&
     let _ = writeln!(w, "/>");
 }
 
+/// `<UnitDefinitions>` (the same in FMI 2.0 and 3.0).
+pub(crate) fn write_unit_definitions(w: &mut String, units: &[UnitDefinition]) {
+    let _ = writeln!(w, "  <UnitDefinitions>");
+    for u in units {
+        let _ = write!(w, r#"    <Unit name="{}"><BaseUnit"#, esc(u.name));
+        for (e, n) in u.exponents.iter().zip(BASE_UNIT_NAMES) {
+            if *e != 0 {
+                let _ = write!(w, r#" {n}="{e}""#);
+            }
+        }
+        if u.factor != 1.0 {
+            let _ = write!(w, r#" factor="{}""#, num(u.factor));
+        }
+        if u.offset != 0.0 {
+            let _ = write!(w, r#" offset="{}""#, num(u.offset));
+        }
+        let _ = write!(w, "/>");
+        for (n, f, o) in u.display {
+            let _ = write!(w, r#"<DisplayUnit name="{}" factor="{}""#, esc(n), num(*f));
+            if *o != 0.0 {
+                let _ = write!(w, r#" offset="{}""#, num(*o));
+            }
+            let _ = write!(w, "/>");
+        }
+        let _ = writeln!(w, "</Unit>");
+    }
+    let _ = writeln!(w, "  </UnitDefinitions>");
+}
+
+/// `<LogCategories>` (the same in FMI 2.0 and 3.0).
+pub(crate) fn write_log_categories(w: &mut String) {
+    let _ = writeln!(w, "  <LogCategories>");
+    for (n, d) in LOG_CATEGORIES {
+        let _ = writeln!(w, r#"    <Category name="{n}" description="{}"/>"#, esc(d));
+    }
+    let _ = writeln!(w, "  </LogCategories>");
+}
+
+/// `<DefaultExperiment>` (the same in FMI 2.0 and 3.0).
+pub(crate) fn write_default_experiment(w: &mut String, info: &ModelInfo) {
+    let (t0, t1, tol, h) = info.default_experiment;
+    let _ = writeln!(
+        w,
+        r#"  <DefaultExperiment startTime="{}" stopTime="{}" tolerance="{}" stepSize="{}"/>"#,
+        num(t0),
+        num(t1),
+        num(tol),
+        num(h)
+    );
+}
+
 fn body<B>(
     info: &ModelInfo,
     vars: &[Variable<B>],
@@ -613,46 +664,9 @@ fn body<B>(
     }
     let _ = writeln!(w, r#" maxOutputDerivativeOrder="0"/>"#);
 
-    let _ = writeln!(w, "  <UnitDefinitions>");
-    for u in units {
-        let _ = write!(w, r#"    <Unit name="{}"><BaseUnit"#, esc(u.name));
-        for (e, n) in u.exponents.iter().zip(BASE_UNIT_NAMES) {
-            if *e != 0 {
-                let _ = write!(w, r#" {n}="{e}""#);
-            }
-        }
-        if u.factor != 1.0 {
-            let _ = write!(w, r#" factor="{}""#, num(u.factor));
-        }
-        if u.offset != 0.0 {
-            let _ = write!(w, r#" offset="{}""#, num(u.offset));
-        }
-        let _ = write!(w, "/>");
-        for (n, f, o) in u.display {
-            let _ = write!(w, r#"<DisplayUnit name="{}" factor="{}""#, esc(n), num(*f));
-            if *o != 0.0 {
-                let _ = write!(w, r#" offset="{}""#, num(*o));
-            }
-            let _ = write!(w, "/>");
-        }
-        let _ = writeln!(w, "</Unit>");
-    }
-    let _ = writeln!(w, "  </UnitDefinitions>");
-
-    let _ = writeln!(w, "  <LogCategories>");
-    for (n, d) in LOG_CATEGORIES {
-        let _ = writeln!(w, r#"    <Category name="{n}" description="{}"/>"#, esc(d));
-    }
-    let _ = writeln!(w, "  </LogCategories>");
-    let (t0, t1, tol, h) = info.default_experiment;
-    let _ = writeln!(
-        w,
-        r#"  <DefaultExperiment startTime="{}" stopTime="{}" tolerance="{}" stepSize="{}"/>"#,
-        num(t0),
-        num(t1),
-        num(tol),
-        num(h)
-    );
+    write_unit_definitions(w, units);
+    write_log_categories(w);
+    write_default_experiment(w, info);
 
     let _ = writeln!(w, "  <ModelVariables>");
     for (i, v) in vars.iter().enumerate() {
@@ -781,7 +795,7 @@ fn body<B>(
     x
 }
 
-fn causality_str(c: Causality) -> &'static str {
+pub(crate) fn causality_str(c: Causality) -> &'static str {
     match c {
         Causality::Parameter => "parameter",
         Causality::CalculatedParameter => "calculatedParameter",
@@ -791,7 +805,7 @@ fn causality_str(c: Causality) -> &'static str {
     }
 }
 
-fn variability_str(v: Variability) -> &'static str {
+pub(crate) fn variability_str(v: Variability) -> &'static str {
     match v {
         Variability::Constant => "constant",
         Variability::Fixed => "fixed",
@@ -801,7 +815,7 @@ fn variability_str(v: Variability) -> &'static str {
     }
 }
 
-fn initial_str(i: Initial) -> &'static str {
+pub(crate) fn initial_str(i: Initial) -> &'static str {
     match i {
         Initial::Exact => "exact",
         Initial::Approx => "approx",
@@ -891,10 +905,11 @@ pub fn description_xml<B>(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    const UNITS: [UnitDefinition; 1] = [UnitDefinition {
+    /// A pressure unit with kPa (also the FMI 3.0 description's tests').
+    pub(crate) const UNITS: [UnitDefinition; 1] = [UnitDefinition {
         name: "Pa",
         exponents: [1, -1, -2, 0, 0, 0, 0, 0],
         factor: 1.0,
@@ -902,7 +917,8 @@ mod tests {
         display: &[("kPa", 0.001, 0.0)],
     }];
 
-    fn info() -> ModelInfo {
+    /// A model's info (also the FMI 3.0 description's tests').
+    pub(crate) fn info() -> ModelInfo {
         ModelInfo {
             model_name: "T",
             model_identifier: "T",
