@@ -205,7 +205,7 @@ def test_connecting_the_terminals_wires_the_loop():
         if causalities == {"input", "output"}:
             src, dst = ("engine", "controller") if ve.causality == "output" else ("controller", "engine")
             wired.append((src, member, dst, member))
-    from validation import cosim
+    from validation.studies import cosim
 
     ssd = cosim.read_ssd((ROOT / "fmu-src/systems/BoostLoop/SystemStructure.ssd").read_bytes())
     between = [c for c in ssd.connections if {c[0], c[2]} == {"engine", "controller"}]
@@ -291,7 +291,7 @@ def test_the_fmi3_system_holds_the_fmi3_fmus(fmi3_ssp):
 def test_ecos_runs_the_fmi3_loop_as_the_fmi2_one(fmi3_ssp):
     """Ecos runs the FMI 3.0 reference, controller and engine in closed loop (the P10
     step): the same trace as with the FMI 2.0 FMUs, bit for bit."""
-    from validation import cosim
+    from validation.studies import cosim
 
     two = cosim.run_ecos("operating_point")
     three = cosim.run_ecos("operating_point", path=fmi3_ssp)
@@ -306,7 +306,7 @@ def test_the_fmi3_container_runs_the_loop(fmi3_ssp, tmp_path, monkeypatch):
     3.0 system, in fmpy: the loop of the FMI 2.0 container."""
     from fmu_manipulation_toolbox.assembly import AssemblyNode
 
-    from validation import cosim
+    from validation.studies import cosim
 
     two = cosim.run_container(cosim.build_container(tmp_path / "two" / "BoostLoop.fmu"))
     monkeypatch.setattr(AssemblyNode, "make_fmu", partialmethod(AssemblyNode.make_fmu, fmi_version=3))

@@ -1,5 +1,5 @@
 """The two-degree-of-freedom controller (BoostController.fmu driven by
-validation.controller_fmu) in the closed loop on the engine FMU: feedforward accuracy,
+validation.control.controller_fmu) in the closed loop on the engine FMU: feedforward accuracy,
 the grid's targets on a subset, the tuning, noise and the clamp. (The per-sample
 algorithm is tested against hand values in fmu-src/controller, the FMU's interface in
 tests/python/test_controller_fmu.py.)"""
@@ -11,14 +11,15 @@ import math
 
 import pytest
 
-from validation.controller_fmu import DEFAULT_TABLES, TwoDofController
-from validation.step_targets import NOMINAL_T1_S, ROBUST_STEPS, SPOOL_LIMITED_BELOW
+from validation.control.controller_fmu import DEFAULT_TABLES, TwoDofController
+from validation.core.fmu import BIG_TURBO
+from validation.tuning.step_targets import NOMINAL_T1_S, ROBUST_STEPS, SPOOL_LIMITED_BELOW
 
 # -- on the FMU ---------------------------------------------------------------
 
 
 def test_feedforward_accurate_to_half_a_kpa_between_rows(runner):
-    from validation.tables_calibration import ff_errors
+    from validation.tuning.tables_calibration import ff_errors
 
     c = TwoDofController()
     for n in (2031.25, 2140.0, 2210.0, 2400.0, 2625.0, 3125.0, 4375.0, 5375.0):
@@ -37,7 +38,7 @@ SUBSET = (2000.0, 2250.0, 2500.0, 3500.0, 5500.0)
 
 def _row(fmu_path, case, speed, r0, r1):
     """One grid task of the shipped tables' controller, run in this process."""
-    from validation import grid
+    from validation.studies import grid
 
     return grid.run_task(
         dict(
@@ -55,7 +56,7 @@ def _row(fmu_path, case, speed, r0, r1):
 @pytest.fixture(scope="module")
 def subset_rows(fmu_path):
     """Nominal grid at SUBSET, ff +-10 % and noise at 3500 rpm, in this process (~20 s)."""
-    from validation import grid
+    from validation.studies import grid
 
     c = TwoDofController()
     rows = []
@@ -113,7 +114,7 @@ def test_big_turbo_tuned_on_baseline(fmu_path):
     """Tuned on baseline, run on big_turbo (4x the turbo inertia): the valve sits on its
     seat through the slow spool-up; the integrator does not charge (it did, to 9.3 kPa
     of overshoot and two swings, before the seat-duty rule)."""
-    from validation import grid
+    from validation.studies import grid
 
     for n, a, b in ((3000.0, 170.0, 200.0), (3000.0, 200.0, 170.0), (4500.0, 170.0, 200.0)):
         r = _row(fmu_path, "big_turbo", n, a, b)
@@ -136,7 +137,7 @@ def test_stalled_boost_integrates_the_feedforward_error_out(fmu_path):
     """The feedforward 10 % low, 170 -> 200 kPa at 2500 and 3500 rpm: the boost stalls
     7.5-8 kPa short when the freeze ends; the stalled-boost rule brings it within +-1 kPa
     by 1.5 s (the clipped integrator alone: 1.56 s and 1.75 s)."""
-    from validation import grid
+    from validation.studies import grid
 
     for n in (2500.0, 3500.0):
         r = _row(fmu_path, "ff-10%", n, 170.0, 200.0)
@@ -144,7 +145,7 @@ def test_stalled_boost_integrates_the_feedforward_error_out(fmu_path):
 
 
 def test_grid_through_dask_one_speed(fmu_path, tmp_path):
-    from validation.grid import run_grid, summary
+    from validation.studies.grid import run_grid, summary
 
     rows, wall = run_grid(
         fmu_path, DEFAULT_TABLES, speeds=(4000.0,), controllers=("new",), robust=False, workers=1
@@ -188,11 +189,11 @@ def test_step_new_prints_the_new_fields(capsys, fmu_path):
     )
 
 
-# -- the seat duties (validation.tables_calibration) -------------------------------------------
+# -- the seat duties (validation.tuning.tables_calibration) -------------------------------------------
 
 
 def _actuator(kappa: float):
-    from validation.actuator import Actuator
+    from validation.models.actuator import Actuator
 
     return Actuator(
         u_min=10.0,
@@ -213,7 +214,7 @@ def test_seat_duty_by_hand():
     """p_seat = p0 - A/k = 130 - 1/0.1 = 120 kPa; at p_ac = 160, p_bc = 100 kPa eq. 4 needs
     the shape value (160 - 120)/(160 - 100) = 2/3: s = 2/3 for kappa = 0 (u = 63.33 %),
     1.5 s - 0.5 s^2 = 2/3, s = (3 - sqrt(9 - 16/3))/2 for kappa = 0.5."""
-    from validation.tables_calibration import seat_duty
+    from validation.tuning.tables_calibration import seat_duty
 
     assert seat_duty(_actuator(0.0), 160.0, 100.0, 3000.0) == pytest.approx(10.0 + 80.0 * 2 / 3)
     s = (3.0 - math.sqrt(9.0 - 16.0 / 3.0)) / 2.0
@@ -225,7 +226,7 @@ def test_seat_duty_by_hand():
 def test_seat_duty_is_where_the_static_position_reaches_zero():
     """Invariant with the actuator chain (eqs. 4, 1, 2-3): x_s = 0 at the seat duty and
     > 0 just below it."""
-    from validation.tables_calibration import seat_duty
+    from validation.tuning.tables_calibration import seat_duty
 
     act = _actuator(0.5)
     for p_ac, p_bc in ((150.0, 98.0), (180.0, 95.0), (240.0, 90.0)):
@@ -240,22 +241,23 @@ def test_seat_rows_meet_the_feedforward_at_p_high(runner):
     feedforward's 0.5 % duty grid."""
     import numpy as np
 
-    from validation.tables_calibration import ff_row
+    from validation.tuning.tables_calibration import ff_row
 
-    for params, n in (
-        (None, 2000.0),
-        (None, 3000.0),
-        (None, 5500.0),
-        ({"parameter_set": "big_turbo"}, 2500.0),
-        ({"parameter_set": "big_turbo"}, 4000.0),
+    big = runner.sibling(BIG_TURBO)
+    for plant, n in (
+        (runner, 2000.0),
+        (runner, 3000.0),
+        (runner, 5500.0),
+        (big, 2500.0),
+        (big, 4000.0),
     ):
-        lo, hi, u, shut = ff_row(runner, n, params)
+        lo, hi, u, shut = ff_row(plant, n)
         assert np.all(np.diff(shut) > 0.0), (n, shut)
         assert abs(shut[-1] - u[-1]) <= 0.5, (n, shut[-1], u[-1])
         assert all(s >= f - 0.5 for s, f in zip(shut, u))  # never below the steady duty
     # big_turbo at 2000 rpm tops out at 123 kPa, below p0 - A/k: no authority, the
     # valve is shut at any duty (row of zeros)
-    lo, hi, u, shut = ff_row(runner, 2000.0, {"parameter_set": "big_turbo"})
+    lo, hi, u, shut = ff_row(big, 2000.0)
     assert lo == hi and shut == [0.0] * len(shut)
 
 
@@ -264,15 +266,21 @@ def test_tune_speed_reproduces_the_shipped_choice(runner):
     shipped (lambda, tau_ref, g), which meets the nominal, noise and robustness targets on
     its steps (the larger lambda, quieter, misses one); at 2500 rpm the shipped lambda is
     larger (the noise target: the engine's gain is small there) and the integral factor > 1."""
-    from validation.design import Design
-    from validation.tables_calibration import tune_speed
+    from validation.tuning.design import Design
+    from validation.tuning.tables_calibration import tune_speed
 
     shipped = TwoDofController().tables["schedule"]
     j = shipped["speeds_rpm"].index(4000.0)
     fit = Design(runner).fit(4000.0)
     base = TwoDofController().tables
     lam, tau, g, summ = tune_speed(
-        runner, base, fit, lambdas=(0.5, 0.6), taus=(0.12,), gains=(1.0, 2.0)
+        runner,
+        base,
+        fit,
+        big_turbo=runner.sibling(BIG_TURBO),
+        lambdas=(0.5, 0.6),
+        taus=(0.12,),
+        gains=(1.0, 2.0),
     )
     assert (lam, tau, g) == (
         shipped["lambda_s"][j],
@@ -290,8 +298,8 @@ def test_tune_speed_reproduces_the_shipped_choice(runner):
 
 def test_noise_rows_meet_the_limits(fmu_path):
     """The steady noise rows of the grid at 2000, 2500 and 4500 rpm (both noise levels)."""
-    from validation import grid
-    from validation.tables_calibration import noise_refs
+    from validation.studies import grid
+    from validation.tuning.tables_calibration import noise_refs
 
     c = TwoDofController()
     for n in (2000.0, 2500.0, 4500.0):
@@ -303,7 +311,7 @@ def test_noise_rows_meet_the_limits(fmu_path):
 
 
 def test_noise_limits():
-    from validation.step_targets import noise_limits
+    from validation.tuning.step_targets import noise_limits
 
     assert noise_limits(2500.0) == (0.75, 0.5) and noise_limits(2250.0) == (2.0, 0.5)
     assert noise_limits(4000.0, 1.0) == (1.5, 1.0) and noise_limits(2000.0, 1.0) == (1.5, 1.0)
@@ -314,8 +322,8 @@ def test_noise_score_sets_lambda_at_2000_rpm(runner):
     deviation is above the tuning's 90 % of it (1.43 % measured), with the shipped 3 s
     within (1.19 %); at sigma = 0.5 kPa both are within 0.75 %, half of it (the loop is
     linear in the noise)."""
-    from validation.design import Design
-    from validation.tables_calibration import noise_score, single_speed_tables
+    from validation.tuning.design import Design
+    from validation.tuning.tables_calibration import noise_score, single_speed_tables
 
     base = TwoDofController().tables
     s = base["schedule"]
@@ -339,7 +347,7 @@ def test_robustness_per_speed_summary():
     """grid.summary's feedforward +-10 % rows per speed: the worst overshoot and time of
     each case (None, never within +-1 kPa, counts as the worst) and the passes, and
     summary_markdown's table of them."""
-    from validation.grid import summary, summary_markdown
+    from validation.studies.grid import summary, summary_markdown
 
     def row(case, speed, os_, t1):
         return {
@@ -383,8 +391,8 @@ def test_tracking_up_to_half_a_kpa_below_the_reachable_maximum(runner, speed):
     """A step to the reachable maximum - 0.5 kPa is tracked to +-1 kPa, without clamping,
     by the full-effort time + 0.5 s where the turbo limits the rise (as the grid judges the
     spool-limited speeds), else in 1.2 s."""
-    from validation import grid
-    from validation.loop import run_step
+    from validation.control.loop import run_step
+    from validation.studies import grid
 
     c = TwoDofController()
     lo, hi = c.boost_range(speed)

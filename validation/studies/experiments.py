@@ -4,12 +4,12 @@ Each ``pN(ctx)`` runs one experiment of ``docs/validation.md`` §5 and returns a
 result dict: ``id``, ``figure`` (the paper's figure/section), ``paper`` (what the
 paper reports), ``ours`` (what the FMU gives), ``checks`` (name -> bool),
 ``passed``, ``metrics`` (numbers) and ``plot`` (PNG path). All closed-loop
-experiments use :func:`validation.loop.run_step`; all plots use
-:func:`validation.plots.figure`.
+experiments use :func:`validation.control.loop.run_step`; all plots use
+:func:`validation.core.plots.figure`.
 
 Nominal controller: the paper's way of tuning, i.e. lambda chosen per speed so
 that a 30 kPa step overshoots at most 5 kPa with the fastest rise
-(:func:`validation.lambda_schedule.choose_lambda`; the paper's design target), with the
+(:func:`validation.tuning.lambda_schedule.choose_lambda`; the paper's design target), with the
 gain schedule identified on the FMU. ``Context(nominal_lambda=2.0)`` uses the
 paper's starting point lambda = 2 s instead.
 """
@@ -23,23 +23,23 @@ from pathlib import Path
 
 import numpy as np
 
-from .actuator import small_opening
-from .controller_fmu import TwoDofController
+from ..control.controller_fmu import TwoDofController
+from ..control.imc import Gains, GainSchedule, imc_gains
+from ..control.loop import run_closed_loop, run_step, step_metrics
+from ..control.pid import BoostPID
+from ..core.fmu import BIG_TURBO
+from ..core.plots import LABELS, figure, trace_panels
+from ..core.report import result
+from ..models.actuator import small_opening
+from ..models.feedforward import FeedforwardWarning
+from ..models.step_model import fit_step, identify_step_model, step_characteristics, step_experiment
+from ..models.synth import actuator_of
+from ..tuning.design import OUT_DIR, Design, ident_step_duties
+from ..tuning.lambda_schedule import choose_lambda
 from .cosim import experiment as cosim_experiment
-from .design import OUT_DIR, Design, ident_step_duties
-from .feedforward import FeedforwardWarning
-from .imc import Gains, GainSchedule, imc_gains
-from .lambda_schedule import choose_lambda
 from .linearize import check, linearize
-from .loop import run_closed_loop, run_step, step_metrics
-from .pid import BoostPID
-from .plots import LABELS, figure, trace_panels
-from .report import result
-from .step_model import fit_step, identify_step_model, step_characteristics, step_experiment
-from .synth import actuator_of
 
 NOMINAL_LAMBDA = "calibrated"
-BIG = {"parameter_set": "big_turbo"}
 NO_DYN = {"position_dynamics": False}
 
 
@@ -67,7 +67,9 @@ class Context:
     @property
     def big(self) -> Design:
         if self._big is None:
-            self._big = Design(self.runner, BIG, speeds=(2500.0, 3500.0, 4500.0), cache=self.cache)
+            self._big = Design(
+                self.runner.sibling(BIG_TURBO), speeds=(2500.0, 3500.0, 4500.0), cache=self.cache
+            )
         return self._big
 
     def lam(self, design, speed) -> float:
@@ -91,7 +93,7 @@ class Context:
         )
 
     def best_lambda(self, design, speed):
-        """lambda [s] chosen by :func:`~validation.lambda_schedule.choose_lambda` (cached)."""
+        """lambda [s] chosen by :func:`~validation.tuning.lambda_schedule.choose_lambda` (cached)."""
         key = f"lambda@{float(speed):g}"
         if key not in design.extra:
             lam, met, _, ok = choose_lambda(design, speed)
@@ -107,7 +109,7 @@ class Context:
         c = self.controller(design, lam, ff_error, speed=speed, **kw)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", FeedforwardWarning)
-            return run_step(self.runner, c, speed, r0, r1, t_post=t_post, params=design.params)
+            return run_step(design.runner, c, speed, r0, r1, t_post=t_post, params=design.params)
 
     def plot(self, pid, title, panels, **kw):
         if not self.plots:
@@ -334,8 +336,8 @@ def p3(ctx):
     )
 
 
-def _open_step(ctx, speed, u0, u1, params=None, t_pre=0.5, t_post=4.0, dt=0.01):
-    tr = step_experiment(ctx.runner, speed, u0, u1, t_pre, t_post, dt, params)
+def _open_step(ctx, speed, u0, u1, params=None, t_pre=0.5, t_post=4.0, dt=0.01, runner=None):
+    tr = step_experiment(runner or ctx.runner, speed, u0, u1, t_pre, t_post, dt, params)
     k0 = int(round(t_pre / dt))
     return tr, k0
 
@@ -905,8 +907,8 @@ def p13(ctx, speed=3500.0):
     """Fig. 18: the bigger turbo: slower open loop; a smaller lambda keeps the loop fast."""
     t63 = {}
     ol = []
-    for name, params in (("baseline", {}), ("big_turbo", BIG)):
-        tr, k0 = _open_step(ctx, speed, 30.0, 44.0, params, t_post=6.0)
+    for name, runner in (("baseline", ctx.runner), (BIG_TURBO, ctx.runner.sibling(BIG_TURBO))):
+        tr, k0 = _open_step(ctx, speed, 30.0, 44.0, t_post=6.0, runner=runner)
         t63[name] = _over(tr, k0, "p_ac")[1]
         ol.append((f"{name}, open loop u 30->44 %", tr))
     big = ctx.big
@@ -1026,7 +1028,7 @@ def p14(ctx, lams=(0.5, 2.0, 8.0), lam_osc=0.07):
 
 def cosim(ctx):
     """P10 and P11 with BoostController.fmu in libcosim beside the Python loop
-    (:func:`validation.cosim.experiment`)."""
+    (:func:`validation.studies.cosim.experiment`)."""
     return cosim_experiment(ctx.out_dir, ctx.plots)
 
 
@@ -1037,7 +1039,7 @@ LIN_U_WG = 40.0
 
 def lin(ctx):
     """Beyond the paper: the FMU linearised by its exact directional derivatives
-    (:mod:`validation.linearize`) at several speeds; DC gain against the stationary
+    (:mod:`validation.studies.linearize`) at several speeds; DC gain against the stationary
     map, the eq. 7 reduction against the step fit (P6), a +1 % step against the FMU,
     and the IMC gains of eq. 8 from both, side by side."""
 

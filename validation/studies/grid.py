@@ -1,14 +1,14 @@
 """The step grid of the boost controllers, run in parallel through dask.distributed.
 
 Grid: WOT, 2000-5500 rpm every 250 rpm; reference levels every 10 kPa inside
-:func:`validation.tables_calibration.reference_band` (150-200 kPa and the reachable range;
+:func:`validation.tuning.tables_calibration.reference_band` (150-200 kPa and the reachable range;
 the whole reachable range near 2000 rpm, with levels every 5 kPa), plus the
 band's ends; every step of 10-40 kPa between two levels, up and down. Each
 step runs 1 s before and 6 s after the reference step.
 
 Both controllers run the same grid: ``new`` (BoostController.fmu on the tables JSON,
-:class:`validation.controller_fmu.TwoDofController`) and ``paper`` (today's baseline: :class:`validation.pid.BoostPID`
-with the calibrated lambda(N), tau_f(N) of :mod:`validation.lambda_schedule`).
+:class:`validation.control.controller_fmu.TwoDofController`) and ``paper`` (today's baseline: :class:`validation.control.pid.BoostPID`
+with the calibrated lambda(N), tau_f(N) of :mod:`validation.tuning.lambda_schedule`).
 
 Robustness rows (both controllers, 2500-5500 rpm every 500 rpm, steps 150->180,
 170->200, 200->170, 180->150 where reachable): the feedforward 10 % high / low at
@@ -18,7 +18,7 @@ the target (right at the start, as in P12); tuned on ``baseline`` and run on the
 the true p_ac; the standard deviation of u_wg over the last 3 s is reported).
 
 Noise rows (both controllers, every grid speed): steady references at the ends and
-the middle of the reference band (:func:`validation.tables_calibration.noise_refs`), white noise of
+the middle of the reference band (:func:`validation.tuning.tables_calibration.noise_refs`), white noise of
 0.5 kPa (``noise_steady``) and 1 kPa (``noise_1kpa``) on the measured p_ac, 8 s; the
 standard deviations of u_wg and of the true p_ac over the last 5 s.
 
@@ -30,7 +30,7 @@ step on) + 0.5 s; robust: feedforward +-10 % overshoot <= 5 kPa and within
 +-1 kPa <= 1.5 s, big_turbo overshoot <= 3 kPa and no oscillation; a step under
 0.5 kPa of noise: overshoot <= 1.5 kPa and within +-1 kPa <= 1.5 s (true p_ac); the
 noise rows: the limits of :func:`noise_limits`. "No oscillation"
-is ``swings == 0`` (:func:`validation.loop.step_metrics`): after the overshoot, which
+is ``swings == 0`` (:func:`validation.control.loop.step_metrics`): after the overshoot, which
 its own target bounds, no excursion beyond +-1 kPa.
 
 The tasks carry what they read (:func:`shipment`): the FMUs' bytes (the engine's and
@@ -55,14 +55,19 @@ from pathlib import Path
 
 import numpy as np
 
-from .controller_fmu import TwoDofController, controller_fmu, default_controller_fmu, load_tables
-from .design import Design
-from .fmu import FmuRunner
-from .lambda_schedule import calibrate
-from .loop import run_step
-from .plots import plt
-from .progress import Progress
-from .step_targets import (
+from ..control.controller_fmu import (
+    TwoDofController,
+    controller_fmu,
+    default_controller_fmu,
+    load_tables,
+)
+from ..control.loop import run_step
+from ..core.fmu import BIG_TURBO, FmuRunner
+from ..core.plots import plt
+from ..core.progress import Progress
+from ..tuning.design import Design
+from ..tuning.lambda_schedule import calibrate
+from ..tuning.step_targets import (
     GRID_SPEEDS,
     NOISE_CASES,
     NOISE_KPA,
@@ -100,7 +105,7 @@ def _tables(path):
 
 def controller_fmu_beside(fmu) -> Path:
     """BoostController.fmu beside the engine FMU ``fmu`` (as build-fmu and a shipment
-    put it), else :func:`~validation.controller_fmu.default_controller_fmu`."""
+    put it), else :func:`~validation.control.controller_fmu.default_controller_fmu`."""
     p = Path(fmu).with_name("BoostController.fmu")
     return p if p.is_file() else default_controller_fmu()
 
@@ -167,10 +172,12 @@ def run_task(task: dict, ship: dict | None = None) -> dict:
     runner = _runner(fmu)
     if case in NOISE_CASES:
         return _noise_row(task, runner, fmu, tables)
-    params = {"parameter_set": "big_turbo"} if case == "big_turbo" else None
     fe = {"ff+10%": 0.10, "ff-10%": -0.10}.get(case, 0.0)
     ctl = make_controller(kind, fmu, tables, ff_error=fe, band=(r0, r1) if fe else None)
-    u_init = steady_duty(runner, speed, r0, params) if params else None
+    u_init = None
+    if case == BIG_TURBO:  # the plant is the bigger turbo, from its own steady state
+        runner = runner.sibling(BIG_TURBO)
+        u_init = steady_duty(runner, speed, r0)
     noise = NOISE_KPA if case == "noise" else 0.0
     t0 = time.perf_counter()
     with warnings.catch_warnings():
@@ -183,7 +190,6 @@ def run_task(task: dict, ship: dict | None = None) -> dict:
             r1,
             t_pre=T_PRE,
             t_post=T_POST,
-            params=params,
             u_init=u_init,
             noise_kpa=noise,
             seed=int(speed + 7 * r0 + 13 * r1),
@@ -241,18 +247,17 @@ def tasks(fmu, tables_path, speeds=GRID_SPEEDS, controllers=("new", "paper"), ro
                     big = _big_ranges(fmu)
                 lo, hi = np.interp(n, big[0], big[1]), np.interp(n, big[0], big[2])
                 if lo + 1.0 <= min(a, b) and max(a, b) <= hi - 3.0:
-                    out.append(task(kind, "big_turbo", n, a, b))
+                    out.append(task(kind, BIG_TURBO, n, a, b))
     return out
 
 
 def _big_ranges(fmu):
-    r = _runner(fmu)
-    p = {"parameter_set": "big_turbo"}
+    r = _runner(fmu).sibling(BIG_TURBO)
     sp = np.array(ROBUST_SPEEDS)
     return (
         sp,
-        np.array([r.reset(0.0, 100.0, s, p)["p_ac"] for s in sp]),
-        np.array([r.reset(100.0, 100.0, s, p)["p_ac"] for s in sp]),
+        np.array([r.reset(0.0, 100.0, s)["p_ac"] for s in sp]),
+        np.array([r.reset(100.0, 100.0, s)["p_ac"] for s in sp]),
     )
 
 
@@ -281,7 +286,7 @@ def run_grid(
     progress=False,
 ):
     """Run every task; returns (rows, wall time [s]). ``local``: in this process, no dask.
-    ``design``: the paper controller's :class:`~validation.design.Design` on ``fmu``
+    ``design``: the paper controller's :class:`~validation.tuning.design.Design` on ``fmu``
     (default: the one of the disk cache, calibrated here if it is not). ``progress``: show
     the tasks done on the terminal (dask's progress bar; a line on stderr with ``local``)."""
     t0 = time.time()
@@ -339,13 +344,15 @@ def _prepare_paper(fmu, design=None):
 
 def shipment(fmu, tables_path, todo, design=None) -> dict:
     """Everything the tasks ``todo`` read, as values: the bytes of the FMU and of the
-    parameter sets' FMUs beside it that the tasks run (:meth:`~validation.fmu.FmuRunner.set_path`),
+    ``big_turbo`` FMU beside it if a task runs it (:meth:`~validation.core.fmu.FmuRunner.sibling_path`),
     the controller tables, and the paper controller's design and calibration
-    (``design``, default :func:`_design`; :meth:`~validation.design.Design.to_dict`, after
+    (``design``, default :func:`_design`; :meth:`~validation.tuning.design.Design.to_dict`, after
     :func:`_prepare_paper`). ``key``: SHA-256 of all of it (16 hex digits)."""
     runner = _runner(fmu)
-    sets = {"baseline"} | {"big_turbo" for t in todo if t["case"] == "big_turbo"}  # run_task's
-    fmus = {runner.set_path(n).name: runner.set_path(n).read_bytes() for n in sorted(sets)}
+    paths = [runner.path] + [runner.sibling_path(BIG_TURBO)] * any(
+        t["case"] == BIG_TURBO for t in todo
+    )  # run_task's
+    fmus = {p.name: p.read_bytes() for p in paths}
     if any(t["controller"] == "new" for t in todo):
         c = controller_fmu_beside(fmu)
         fmus["BoostController.fmu"] = c.read_bytes()

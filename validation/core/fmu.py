@@ -43,6 +43,9 @@ OUTPUTS = (
 #: Outputs in Pa at the FMU boundary, in kPa everywhere in ``validation``.
 PRESSURES = ("p_ac", "p_wg", "p_bc", "p_ic", "p_im", "p_em")
 INPUTS = ("u_wg", "throttle", "speed")
+#: The shipped parameter set of the bigger turbo (P13, the grid's robustness row): its
+#: engine FMU is :meth:`FmuRunner.sibling` ``(BIG_TURBO)``.
+BIG_TURBO = "big_turbo"
 
 
 LOGS: dict = {}  # instance name -> list of (status, category, message)
@@ -97,13 +100,32 @@ def shared_callbacks():
     return _CALLBACKS[0]
 
 
+def instantiate(path: Path, md, name: str):
+    """Extract the FMU ``path`` (its model description ``md``) and instantiate its
+    co-simulation slave as ``name`` on the process' :func:`shared_callbacks`: (extracted
+    folder, ``FMU2Slave``, the list its log messages are filed in)."""
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave
+
+    unzip = extract(str(path))
+    fmu = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=unzip,
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName=name,
+    )
+    log = LOGS.setdefault(name, [])  # (status, category, message)
+    fmu.instantiate(loggingOn=False, callbacks=shared_callbacks())
+    return unzip, fmu, log
+
+
 class FmuMissing(RuntimeError):
     """The FMU file does not exist."""
 
 
 def repo_root() -> Path:
-    """The repository root: the parent of the ``validation`` package."""
-    return Path(__file__).resolve().parent.parent
+    """The repository root: the parent of the ``validation`` package (``core``'s grandparent)."""
+    return Path(__file__).resolve().parents[2]
 
 
 def default_fmu_path() -> Path:
@@ -209,20 +231,6 @@ class FmuRunner(RunnerBase):
     path : the .fmu file (default :func:`default_fmu_path`).
     """
 
-    #: What belongs to one loaded FMU (see :meth:`_use_set`).
-    _SLAVE_ATTRS = (
-        "md",
-        "vars",
-        "_unzip",
-        "instance_name",
-        "fmu",
-        "log",
-        "_out_vr",
-        "_in_vr",
-        "_initialised",
-        "_state_cache",
-    )
-
     def __init__(self, path: str | os.PathLike | None = None):
         self.path = Path(path) if path else default_fmu_path()
         if not self.path.is_file():
@@ -230,59 +238,38 @@ class FmuRunner(RunnerBase):
         self.digest = file_digest(self.path)
         self._load(self.path)
         self.guid = self.md.guid
-        self._active = "baseline"
-        self._slaves: dict = {}
+        self._siblings: dict[str, FmuRunner] = {}
         self.time = 0.0
         self.inputs = [0.0, 100.0, 2500.0]
         self.params: dict = {}
         self.n_steps = 0
 
-    def set_path(self, name: str) -> Path:
-        """The FMU of parameter set ``name``: one FMU per set (its start values are the
-        set's), ``<stem><Name>.fmu`` beside this one, e.g. ``WastegateEngineBigTurbo.fmu``
-        for ``big_turbo``; ``baseline`` is this FMU."""
-        if name == "baseline":
-            return self.path
+    def sibling_path(self, name: str) -> Path:
+        """The engine FMU of the shipped parameter set ``name`` beside this one: build-fmu
+        writes one FMU per set (its start values are the set's), ``<stem><Name>.fmu``, e.g.
+        ``WastegateEngineBigTurbo.fmu`` for ``big_turbo``."""
         camel = "".join(w[:1].upper() + w[1:] for w in name.split("_"))
         return self.path.with_name(f"{self.path.stem}{camel}.fmu")
 
-    def _use_set(self, name: str):
-        """Make the FMU of parameter set ``name`` the one that runs (loaded once)."""
-        if name == self._active:
-            return
-        self._slaves[self._active] = {a: getattr(self, a) for a in self._SLAVE_ATTRS}
-        if name in self._slaves:
-            for a, v in self._slaves.pop(name).items():
-                setattr(self, a, v)
-        else:
-            p = self.set_path(name)
+    def sibling(self, name: str) -> FmuRunner:
+        """A runner of :meth:`sibling_path` ``(name)``, loaded once and closed with this one."""
+        if name not in self._siblings:
+            p = self.sibling_path(name)
             if not p.is_file():
-                raise FmuMissing(
-                    f"parameter set {name!r}: {p} not found (build-fmu writes one "
-                    "FMU per shipped set)"
-                )
-            self._load(p)
-        self._active = name
+                raise FmuMissing(f"{p} not found (build-fmu writes one FMU per shipped set)")
+            self._siblings[name] = FmuRunner(p)
+        return self._siblings[name]
 
     def _load(self, path: Path):
-        from fmpy import extract, read_model_description
-        from fmpy.fmi2 import FMU2Slave
+        from fmpy import read_model_description
 
         self.md = read_model_description(str(path))
         self.vars = {v.name: v for v in self.md.modelVariables}
         missing = [n for n in OUTPUTS + INPUTS if n not in self.vars]
         if missing:
             raise RuntimeError(f"FMU {path} lacks variables {missing}")
-        self._unzip = extract(str(path))
         self.instance_name = f"validation-{id(self):x}"
-        self.fmu = FMU2Slave(
-            guid=self.md.guid,
-            unzipDirectory=self._unzip,
-            modelIdentifier=self.md.coSimulation.modelIdentifier,
-            instanceName=self.instance_name,
-        )
-        self.log = LOGS.setdefault(self.instance_name, [])  # (status, category, message)
-        self.fmu.instantiate(loggingOn=False, callbacks=shared_callbacks())
+        self._unzip, self.fmu, self.log = instantiate(path, self.md, self.instance_name)
         self._out_vr = [self.vars[n].valueReference for n in OUTPUTS]
         self._in_vr = [self.vars[n].valueReference for n in INPUTS]
         self._scale = np.array([1e-3 if n in PRESSURES else 1.0 for n in OUTPUTS])
@@ -325,13 +312,11 @@ class FmuRunner(RunnerBase):
         """Put the plant at the steady state of (u_wg, throttle, speed) at t = 0.
 
         ``params`` maps FMU parameter names to values (e.g.
-        ``{"parameter_set": "big_turbo", "position_dynamics": False}``); the
-        parameters not named take their start values. ``parameter_set`` is not an FMU
-        variable: it selects the FMU of that set (:meth:`set_path`). Returns :meth:`read`.
+        ``{"position_dynamics": False}``); the parameters not named take their start
+        values. Returns :meth:`read`.
         """
         params = dict(params or {})
         self.params = dict(params)
-        self._use_set(str(params.pop("parameter_set", "baseline")))
         key = (tuple(sorted(params.items())), float(u_wg), float(throttle), float(speed))
         self.inputs = [float(u_wg), float(throttle), float(speed)]
         if self._initialised and key in self._state_cache:
@@ -375,12 +360,9 @@ class FmuRunner(RunnerBase):
         return np.asarray(self.fmu.getReal(self._out_vr)) * self._scale
 
     def close(self):
-        for name in list(self._slaves):
-            self._close_active()
-            self._use_set(name)
-        self._close_active()
-
-    def _close_active(self):
+        for s in self._siblings.values():
+            s.close()
+        self._siblings.clear()
         try:
             for s in self._state_cache.values():
                 self.fmu.freeFMUstate(s)

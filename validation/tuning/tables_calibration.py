@@ -1,5 +1,5 @@
 """Calibrate the two-degree-of-freedom controller (BoostController.fmu,
-:mod:`validation.controller_fmu`) on an engine FMU -> its tables, one JSON file.
+:mod:`validation.control.controller_fmu`) on an engine FMU -> its tables, one JSON file.
 
 1. **Feedforward** (:func:`build_feedforward`): per speed row the steady boost is
    measured on a fine duty grid (:data:`FF_DUTIES`, the FMU initialises at the
@@ -11,7 +11,7 @@
    its middle speed misses the FMU's steady boost by more than ``tol`` kPa (checked
    by running the FMU at the feedforward's duty), down to 31.25 rpm.
 2. **Models** (eq. 7) per schedule speed from open-loop steps
-   (:meth:`validation.design.Design.fit`).
+   (:meth:`validation.tuning.design.Design.fit`).
 3. **lambda(N), g(N), tau_ref(N)** (:func:`tune_speed`): per schedule speed, the
    triple of :data:`LAMBDAS` x :data:`INTEGRAL_FACTORS` x :data:`TAUS` chosen, in
    this order of preference: meeting the overshoot (with a margin), no-swing and
@@ -19,7 +19,7 @@
    noise target (:func:`noise_score`: the duty cycle's and the true p_ac's standard
    deviations with 0.5 kPa and with 1 kPa of white noise on the measured p_ac at three
    steady references of the band, within :data:`NOISE_MARGIN` of
-   :func:`validation.step_targets.noise_limits`);
+   :func:`validation.tuning.step_targets.noise_limits`);
    meeting the time-to-+-1-kPa target there (1.2 s from 2500 rpm on; below, the
    spool-limited target: the full-effort time + 0.5 s);
    the fewest misses of the grid's robustness targets (with the feedforward 10 % high
@@ -42,10 +42,12 @@ import warnings
 
 import numpy as np
 
-from .actuator import Actuator, shape
-from .controller_fmu import TwoDofController, tables_schema
+from ..control.controller_fmu import TwoDofController, tables_schema
+from ..control.loop import run_step
+from ..core.fmu import BIG_TURBO
+from ..models.actuator import Actuator, shape
+from ..models.synth import actuator_of
 from .design import Design
-from .loop import run_step
 from .step_targets import (
     GRID_SPEEDS,
     NOISE_CASES,
@@ -61,7 +63,6 @@ from .step_targets import (
     steady_noise,
     targets,
 )
-from .synth import actuator_of
 
 FF_DUTIES = tuple(float(u) for u in np.arange(0.0, 100.0001, 0.5))
 FF_POINTS = 41
@@ -259,7 +260,7 @@ def noise_score(runner, ctl_of, speed, params=None):
     """(meets the noise target within :data:`NOISE_MARGIN`, worst u_wg std [%] and worst true
     p_ac std [kPa] with 0.5 kPa of noise, worst u_wg std [%] with 1 kPa) at :func:`noise_refs`,
     for both noise levels of the grid's steady noise rows (NOISE_CASES) against
-    :func:`~validation.step_targets.noise_limits`."""
+    :func:`~validation.tuning.step_targets.noise_limits`."""
     worst = {}
     quiet = True
     for sigma in NOISE_CASES.values():
@@ -298,36 +299,32 @@ def score(mets, limits):
     return ok, worst_t, iae
 
 
-BIG_TURBO = {"parameter_set": "big_turbo"}
-
-
-def big_turbo_cases(runner, speed, steps):
-    """(r0, r1, u_init) of ``steps`` that the grid runs on the ``big_turbo`` plant at
-    ``speed`` (inside its reachable range less 1 / 3 kPa), with its steady duty at r0."""
-    lo = runner.reset(0.0, 100.0, speed, BIG_TURBO)["p_ac"]
-    hi = runner.reset(100.0, 100.0, speed, BIG_TURBO)["p_ac"]
+def big_turbo_cases(big, speed, steps):
+    """(r0, r1, u_init) of ``steps`` that the grid runs on the ``big_turbo`` plant (its
+    runner ``big``) at ``speed`` (inside its reachable range less 1 / 3 kPa), with its
+    steady duty at r0."""
+    lo = big.reset(0.0, 100.0, speed)["p_ac"]
+    hi = big.reset(100.0, 100.0, speed)["p_ac"]
     return [
-        (a, b, steady_duty(runner, speed, a, BIG_TURBO))
+        (a, b, steady_duty(big, speed, a))
         for a, b in steps
         if lo + 1.0 <= min(a, b) and max(a, b) <= hi - 3.0
     ]
 
 
-def robust_misses(runner, ctl_of, speed, steps, params=None, t_post=5.5, big=()):
+def robust_misses(runner, ctl_of, speed, steps, params=None, t_post=5.5, big=(), big_turbo=None):
     """How many of the feedforward +-10 % cases (each of ``steps`` with the map 10 % high
     and 10 % low at the target, as in the grid) and of the ``big_turbo`` cases ``big``
-    (:func:`big_turbo_cases`) miss the grid's target for them
-    (:func:`validation.grid.targets`); ``ctl_of(ff_error, band)`` makes the controller."""
+    (:func:`big_turbo_cases`, run on ``big_turbo``) miss the grid's target for them
+    (:func:`validation.studies.grid.targets`); ``ctl_of(ff_error, band)`` makes the controller."""
     misses = 0
     for a, b in steps:
         for case, fe in (("ff+10%", 0.10), ("ff-10%", -0.10)):
             m = run_step(runner, ctl_of(fe, (a, b)), speed, a, b, t_post=t_post, params=params)[0]
             misses += not all(targets(dict(m, case=case, speed=speed)).values())
     for a, b, u0 in big:
-        m = run_step(
-            runner, ctl_of(0.0, None), speed, a, b, t_post=t_post, params=BIG_TURBO, u_init=u0
-        )[0]
-        misses += not all(targets(dict(m, case="big_turbo", speed=speed)).values())
+        m = run_step(big_turbo, ctl_of(0.0, None), speed, a, b, t_post=t_post, u_init=u0)[0]
+        misses += not all(targets(dict(m, case=BIG_TURBO, speed=speed)).values())
     return misses
 
 
@@ -336,13 +333,16 @@ def tune_speed(
     base: dict,
     fit,
     params=None,
+    big_turbo=None,
     lambdas=LAMBDAS,
     taus=TAUS,
     gains=INTEGRAL_FACTORS,
     limits=None,
     t_post=5.5,
 ):
-    """(lambda, tau_ref, g, summary) at one speed: see the module docstring."""
+    """(lambda, tau_ref, g, summary) at one speed: see the module docstring. ``big_turbo``:
+    the runner of the ``big_turbo`` plant, whose grid cases the choice must also pass (the
+    baseline's ``runner.sibling(BIG_TURBO)``); None: no such cases."""
     speed = float(fit.speed)
     if limits is None:  # spool-limited below 2500 rpm: no error-at-5-s target there
         limits = (
@@ -353,7 +353,7 @@ def tune_speed(
     probe = TwoDofController(single_speed_tables(base, fit, 1.0, 0.0))
     steps = tuning_steps(probe, speed)
     rsteps = robust_steps(probe, speed) if speed >= SPOOL_LIMITED_BELOW else []
-    big = big_turbo_cases(runner, speed, rsteps) if not params else []
+    big = big_turbo_cases(big_turbo, speed, rsteps) if big_turbo is not None else []
     n_cases = 2 * len(rsteps) + len(big)
     # the spool-limited speeds' time limit per step: the full-effort time + 0.5 s
     t_lim = (
@@ -406,6 +406,7 @@ def tune_speed(
                             params,
                             t_post=t_post,
                             big=big,
+                            big_turbo=big_turbo,
                         )
                         if ok
                         else n_cases
@@ -454,6 +455,7 @@ def tune_speed(
 def calibrate_tables(
     runner,
     params=None,
+    big_turbo=None,
     design=None,
     progress=None,
     tick=None,
@@ -462,7 +464,7 @@ def calibrate_tables(
     **overrides,
 ) -> dict:
     """Every table of the two-degree-of-freedom controller from the FMU (see the module
-    docstring)."""
+    docstring); ``big_turbo``: as :func:`tune_speed`'s."""
 
     params = dict(params or {})
     design = design or Design(runner, params, speeds=tuple([1500.0] + list(sched_speeds)))
@@ -479,7 +481,7 @@ def calibrate_tables(
     lams, taus, gis, rows = [], [], [], []
     for f in fits:
         if tune:
-            lam, tau, g, summ = tune_speed(runner, base, f, params)
+            lam, tau, g, summ = tune_speed(runner, base, f, params, big_turbo)
         else:
             lam, tau, g, summ = 0.3, 0.2, 1.0, {}
         lams.append(lam)
@@ -493,7 +495,8 @@ def calibrate_tables(
     src = {
         "fmu_guid": runner.guid,
         "fmu_sha256_16": runner.digest,
-        "parameters": params or {"parameter_set": "baseline"},
+        "fmu": runner.path.name,
+        "parameters": params or {},
         "created": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "feedforward_accuracy": acc,
         "tuning": rows,
