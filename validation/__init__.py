@@ -6,7 +6,7 @@ Run it
 ------
 ``python -m validation``            all experiments -> validation/out/ (PNGs, report.md, report.json)
 ``python -m validation step --speed 2500 --from 150 --to 180 [--lambda 2] [--json]``
-``python -m validation calibrate``  the new controller's tables -> one JSON (``--controller paper``: lambda(N))
+``python -m validation calibrate``  the 2-DOF controller's tables -> one JSON (``--controller paper_pid``: lambda(N))
 ``python -m validation grid``       both controllers over the step grid (dask)
 The FMU path: ``--fmu PATH``, or ``$WASTEGATE_FMU``, else ``<repo>/target/fmu/WastegateEngine.fmu``.
 

@@ -7,12 +7,13 @@
 - ``python -m validation step --speed RPM --from KPA --to KPA [--lambda L]
   [--ff-error F] [--params baseline|big_turbo] [--json] [--plot FILE]``: one
   closed-loop reference step, printed as one JSON object.
-- ``python -m validation step ... --controller new|paper``: the new controller
-  (default; tables ``--tables FILE``) or the paper's PID (default with ``--lambda``).
-- ``python -m validation calibrate [--out FILE] [--controller-fmu FILE]``: the new
-  controller's tables from the FMU, one JSON file (and a BoostController.fmu that
-  ships them); ``--controller paper``: choose the paper PID's λ(N) at 1500-5500 rpm
-  and verify it on the step grid.
+- ``python -m validation step ... --controller two_dof|paper_pid``: the
+  two-degree-of-freedom controller (default; tables ``--tables FILE``) or the paper's
+  PID (default with ``--lambda``).
+- ``python -m validation calibrate [--out FILE] [--controller-fmu FILE]``: the
+  two-degree-of-freedom controller's tables from the FMU, one JSON file (and a
+  BoostController.fmu that ships them); ``--controller paper_pid``: choose the paper
+  PID's λ(N) at 1500-5500 rpm and verify it on the step grid.
 - ``python -m validation grid [--speeds ...] [--json] [--scheduler ADDRESS]``: both
   controllers over the step grid and the robustness rows, through dask.distributed.
 - ``python -m validation container [--ssp FILE] [--out FILE]``: the system
@@ -42,6 +43,7 @@ import time
 import warnings
 from pathlib import Path
 
+from .control import CONTROLLERS, PAPER_PID, TWO_DOF
 from .control.controller_fmu import (
     DEFAULT_TABLES,
     TwoDofController,
@@ -57,7 +59,15 @@ from .models.identify import DataError, run
 from .models.synth import generate
 from .studies.cosim import SystemMissing, build_container
 from .studies.experiments import EXPERIMENTS, Context, closed_loop_picture, run_all
-from .studies.grid import GRID_SPEEDS, heatmap, run_grid, steady_duty, summary, summary_markdown
+from .studies.grid import (
+    GRID_SPEEDS,
+    LEGEND,
+    heatmap,
+    run_grid,
+    steady_duty,
+    summary,
+    summary_markdown,
+)
 from .studies.linearize import bode_plot, check, linearize
 from .tuning.design import MIN_AUTHORITY, OUT_DIR, Design, NoAuthority, OutsideEnvelope, check_speed
 from .tuning.lambda_schedule import CAL_SPEEDS, calibrate, choose_pair
@@ -153,26 +163,27 @@ def cmd_all(a):
     return 0 if n_pass == len(results) and (cal is None or cal["passed"]) else 1
 
 
-def _no_authority_new(speed, ctl):
-    """NoAuthority below the new controller's table (2000 rpm) or where u_wg moves < 10 kPa."""
+def _no_authority_two_dof(speed, ctl):
+    """NoAuthority below the two-degree-of-freedom controller's tables (2000 rpm) or where
+    u_wg moves < 10 kPa."""
     first = ctl.schedule_speeds()[0]
     lo, hi = ctl.boost_range(speed)
     if speed < first - 1e-9 or hi - lo < MIN_AUTHORITY:
         raise NoAuthority(
             f"no boost control authority at {speed:g} rpm: below "
             f"{first:g} rpm the wastegate stays shut at any u_wg and the boost "
-            f"cannot be controlled (the new controller's tables start at {first:g} rpm)"
+            f"cannot be controlled (the two-degree-of-freedom controller's tables start at {first:g} rpm)"
         )
 
 
-def cmd_step_new(a):
-    """``step --controller new``: the two-degree-of-freedom controller on its JSON tables."""
+def cmd_step_two_dof(a):
+    """``step --controller two_dof``: the two-degree-of-freedom controller on its JSON tables."""
 
     check_speed(a.speed, speed_envelope(a.fmu))
     ctl = TwoDofController(
         a.tables or DEFAULT_TABLES, ff_error=a.ff_error, ff_error_band=(a.r0, a.r1)
     )
-    _no_authority_new(a.speed, ctl)
+    _no_authority_two_dof(a.speed, ctl)
     runner = _plant(a)
     u_init = None
     if (
@@ -205,7 +216,7 @@ def cmd_step_new(a):
     out = dict(met)
     out.update(
         {
-            "controller": "new",
+            "controller": TWO_DOF,
             "speed_rpm": a.speed,
             "from_kpa": a.r0,
             "to_kpa": a.r1,
@@ -223,7 +234,7 @@ def cmd_step_new(a):
     if a.plot:
         figure(
             a.plot,
-            f"new controller: step {a.r0:g} -> {a.r1:g} kPa at {a.speed:g} rpm",
+            f"two-degree-of-freedom controller: step {a.r0:g} -> {a.r1:g} kPa at {a.speed:g} rpm",
             trace_panels([("", tr)], ("p_ac", "u_wg", "x_wg", "p_wg"), t_shift=1.0),
         )
     print(json.dumps(out, indent=None if a.json else 1, ensure_ascii=False))
@@ -241,19 +252,19 @@ def _grid_for_report(runner, out):
     rows, wall = run_grid(runner.path, DEFAULT_TABLES)
     summ = summary(rows)
     heatmap(rows, Path(out) / "grid.png")
-    n_new = sum(r["pass"] for r in rows if r["controller"] == "new")
+    two_dof = [r["pass"] for r in rows if r["controller"] == TWO_DOF]
     print(
-        f"  G  grid: new controller {n_new}/{sum(r['controller'] == 'new' for r in rows)} steps meet "
+        f"  G  grid: two-degree-of-freedom controller {sum(two_dof)}/{len(two_dof)} steps meet "
         f"the targets ({time.time() - t1:.1f} s)"
     )
-    return {"lines": summary_markdown(summ, wall), "summary": summ}
+    return {"lines": summary_markdown(summ, wall), "summary": summ, "legend": LEGEND}
 
 
 def cmd_step(a):
     if a.controller is None:
-        a.controller = "paper" if a.lam is not None else "new"
-    if a.controller == "new":
-        return cmd_step_new(a)
+        a.controller = PAPER_PID if a.lam is not None else TWO_DOF
+    if a.controller == TWO_DOF:
+        return cmd_step_two_dof(a)
     check_speed(a.speed, speed_envelope(a.fmu))
     runner = _plant(a)
     design = Design(runner, cache=not a.no_cache)
@@ -293,7 +304,7 @@ def cmd_step(a):
     out = dict(met)
     out.update(
         {
-            "controller": "paper",
+            "controller": PAPER_PID,
             "speed_rpm": a.speed,
             "from_kpa": a.r0,
             "to_kpa": a.r1,
@@ -318,8 +329,8 @@ def cmd_step(a):
     return 0
 
 
-def cmd_calibrate_new(a):
-    """``calibrate`` (new controller): every table from the FMU -> one JSON file."""
+def cmd_calibrate_two_dof(a):
+    """``calibrate --controller two_dof``: every table from the FMU -> one JSON file."""
 
     base = _runner(a.fmu)
     runner = _plant(a, base)
@@ -358,11 +369,11 @@ def cmd_grid(a):
     tables = Path(a.tables) if a.tables else DEFAULT_TABLES
     probe = TwoDofController(tables)
     for s in speeds:
-        _no_authority_new(s, probe)
+        _no_authority_two_dof(s, probe)
     fmu = str(a.fmu or default_fmu_path())
     if not Path(fmu).is_file():
         raise FmuMissing(f"FMU not found: {fmu} (build it, or set WASTEGATE_FMU / --fmu)")
-    kinds = ("new", "paper") if a.controller == "both" else (a.controller,)
+    kinds = CONTROLLERS if a.controller == "both" else (a.controller,)
     rows, wall = run_grid(
         fmu,
         tables,
@@ -385,13 +396,12 @@ def cmd_grid(a):
     else:
         print("\n".join(summary_markdown(summ, wall)))
         print(f"wrote {png} and {out / 'grid.json'}")
-    new_ok = all(r["pass"] for r in rows if r["controller"] == "new")
-    return 0 if new_ok else 1
+    return 0 if all(r["pass"] for r in rows if r["controller"] == TWO_DOF) else 1
 
 
 def cmd_calibrate(a):
-    if a.controller == "new":
-        return cmd_calibrate_new(a)
+    if a.controller == TWO_DOF:
+        return cmd_calibrate_two_dof(a)
 
     runner = _plant(a)
     design = Design(runner, cache=not a.no_cache)
@@ -578,10 +588,10 @@ def build_parser():
     ps.add_argument("--params", choices=("baseline", "big_turbo"), default="baseline")
     ps.add_argument(
         "--controller",
-        choices=("new", "paper"),
+        choices=CONTROLLERS,
         default=None,
-        help="new: 2-DOF controller on its JSON tables (default); paper: the paper's PID "
-        "(the default when --lambda is given)",
+        help=f"{TWO_DOF}: the 2-DOF controller on its JSON tables (default); {PAPER_PID}: the "
+        "paper's PID (the default when --lambda is given)",
     )
     ps.add_argument(
         "--tables",
@@ -600,19 +610,20 @@ def build_parser():
     pc.add_argument("--no-verify", action="store_true")
     pc.add_argument(
         "--controller",
-        choices=("new", "paper"),
-        default="new",
-        help="new: write the new controller's tables JSON (default); paper: choose λ(N)",
+        choices=CONTROLLERS,
+        default=TWO_DOF,
+        help=f"{TWO_DOF}: write the 2-DOF controller's tables JSON (default); {PAPER_PID}: "
+        "choose the paper PID's λ(N)",
     )
     pc.add_argument(
         "--out",
         default=str(OUT_DIR / "controller.json"),
-        help="tables JSON written by --controller new",
+        help=f"tables JSON written by --controller {TWO_DOF}",
     )
     pc.add_argument(
         "--controller-fmu",
         metavar="FILE",
-        help="also write FILE: BoostController.fmu with the new tables "
+        help="also write FILE: BoostController.fmu with these tables "
         "(the built one, $BOOST_CONTROLLER_FMU, with its tables replaced)",
     )
     pl = sub.add_parser(
@@ -670,7 +681,7 @@ def add_grid_parser(sub, common):
         "--workers", type=int, help="local cluster workers (default: the machine's cores)"
     )
     pg.add_argument("--local", action="store_true", help="run in this process, without dask")
-    pg.add_argument("--controller", choices=("both", "new", "paper"), default="both")
+    pg.add_argument("--controller", choices=("both", *CONTROLLERS), default="both")
     pg.add_argument(
         "--tables",
         help="controller tables JSON (default fmu-src/controller/resources/controller-baseline.json)",

@@ -58,7 +58,8 @@ def write_report(
     grid: dict | None = None,
 ):
     """Write ``report.md`` and ``report.json`` into ``out_dir``; returns their paths.
-    ``grid``: ``{"lines": markdown lines, "summary": ...}`` of :mod:`validation.studies.grid`."""
+    ``grid``: ``{"lines": markdown lines, "summary": ..., "legend": what its controller
+    labels stand for}`` of :mod:`validation.studies.grid`."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     n_pass = sum(r["passed"] for r in results.values())
@@ -126,11 +127,9 @@ def write_report(
         ]
     if grid:
         lines += [
-            "## Beyond the paper: the new controller beside the paper's, over the step grid",
+            "## Beyond the paper: the two-degree-of-freedom controller beside the paper's PID, over the step grid",
             "",
-            "new = two-degree-of-freedom feedforward + IMC-PID, BoostController.fmu on its shipped tables "
-            "(`fmu-src/controller/resources/controller-baseline.json`); paper = the paper's controller with the calibrated λ(N), τ_f(N) "
-            "above. Worst case per speed over every grid step ([heat map](grid.png)):",
+            grid["legend"] + " Worst case per speed over every grid step ([heat map](grid.png)):",
             "",
         ]
         lines += grid["lines"] + [""]

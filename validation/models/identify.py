@@ -833,9 +833,9 @@ def identify(
         keys += ["beta_wg", "t_wg"]
         notes, warns = lag_notes(rates, dyn)
         st.notes += notes
-    new = act.to_json()
+    fitted = act.to_json()
     for k in keys:
-        params[k] = new[k]
+        params[k] = fitted[k]
     return Identification(eq4, st, dyn, params, keys, warns)
 
 

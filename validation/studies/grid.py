@@ -6,8 +6,8 @@ the whole reachable range near 2000 rpm, with levels every 5 kPa), plus the
 band's ends; every step of 10-40 kPa between two levels, up and down. Each
 step runs 1 s before and 6 s after the reference step.
 
-Both controllers run the same grid: ``new`` (BoostController.fmu on the tables JSON,
-:class:`validation.control.controller_fmu.TwoDofController`) and ``paper`` (today's baseline: :class:`validation.control.pid.BoostPID`
+Both controllers run the same grid: ``two_dof`` (BoostController.fmu on the tables JSON,
+:class:`validation.control.controller_fmu.TwoDofController`) and ``paper_pid`` (the paper's: :class:`validation.control.pid.BoostPID`
 with the calibrated lambda(N), tau_f(N) of :mod:`validation.tuning.lambda_schedule`).
 
 Robustness rows (both controllers, 2500-5500 rpm every 500 rpm, steps 150->180,
@@ -55,6 +55,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..control import CONTROLLERS, PAPER_PID, TWO_DOF
 from ..control.controller_fmu import (
     TwoDofController,
     controller_fmu,
@@ -118,19 +119,21 @@ def _design(fmu):
 
 
 def make_controller(kind, fmu, tables_path, ff_error=0.0, band=None):
-    """The controller ``kind`` ('new' or 'paper') tuned on the baseline engine."""
-    if kind == "new":
+    """The controller ``kind`` (:data:`~validation.control.TWO_DOF` or
+    :data:`~validation.control.PAPER_PID`) tuned on the baseline engine."""
+    if kind == TWO_DOF:
         return TwoDofController(
             _tables(tables_path),
             controller_fmu(controller_fmu_beside(fmu)),
             ff_error=ff_error,
             ff_error_band=band,
         )
-    if kind == "paper":
+    if kind == PAPER_PID:
         d = _design(fmu)
         if not d.calibration:
             raise RuntimeError(
-                "the paper controller needs the λ(N) calibration (python -m validation calibrate --controller paper)"
+                "the paper controller needs the λ(N) calibration "
+                f"(python -m validation calibrate --controller {PAPER_PID})"
             )
         return d.controller(ff_error=ff_error, ff_error_band=band)
     raise ValueError(f"unknown controller {kind!r}")
@@ -219,7 +222,7 @@ def run_task(task: dict, ship: dict | None = None) -> dict:
     return row
 
 
-def tasks(fmu, tables_path, speeds=GRID_SPEEDS, controllers=("new", "paper"), robust=True):
+def tasks(fmu, tables_path, speeds=GRID_SPEEDS, controllers=CONTROLLERS, robust=True):
     probe = TwoDofController(load_tables(tables_path), controller_fmu(controller_fmu_beside(fmu)))
     big = None
     out = []
@@ -277,7 +280,7 @@ def run_grid(
     fmu,
     tables_path,
     speeds=GRID_SPEEDS,
-    controllers=("new", "paper"),
+    controllers=CONTROLLERS,
     robust=True,
     scheduler=None,
     workers=None,
@@ -291,7 +294,7 @@ def run_grid(
     the tasks done on the terminal (dask's progress bar; a line on stderr with ``local``)."""
     t0 = time.time()
     fmu, tables_path = str(fmu), str(tables_path)
-    if "paper" in controllers:
+    if PAPER_PID in controllers:
         design = _prepare_paper(fmu, design)
     todo = tasks(fmu, tables_path, speeds, controllers, robust)
     ship = shipment(fmu, tables_path, todo, design)
@@ -353,12 +356,12 @@ def shipment(fmu, tables_path, todo, design=None) -> dict:
         t["case"] == BIG_TURBO for t in todo
     )  # run_task's
     fmus = {p.name: p.read_bytes() for p in paths}
-    if any(t["controller"] == "new" for t in todo):
+    if any(t["controller"] == TWO_DOF for t in todo):
         c = controller_fmu_beside(fmu)
         fmus["BoostController.fmu"] = c.read_bytes()
     tables = load_tables(tables_path)
-    paper = any(t["controller"] == "paper" for t in todo)
-    design = (design or _design(fmu)).to_dict() if paper else None
+    runs_paper_pid = any(t["controller"] == PAPER_PID for t in todo)
+    design = (design or _design(fmu)).to_dict() if runs_paper_pid else None
     h = hashlib.sha256()
     for name, data in sorted(fmus.items()):
         h.update(f"{name}:{len(data)}:".encode())
@@ -397,10 +400,10 @@ def _unpack(ship: dict) -> tuple[str, str]:
     ``key`` (the threads of a worker wait for the first): the FMUs written to
     :func:`_scratch`, the tables and the paper design put in the process cache."""
     with _UNPACK:
-        return _W.get(("shipment", ship["key"])) or _unpack_new(ship)
+        return _W.get(("shipment", ship["key"])) or _unpack_to_scratch(ship)
 
 
-def _unpack_new(ship: dict) -> tuple[str, str]:
+def _unpack_to_scratch(ship: dict) -> tuple[str, str]:
     folder = _scratch() / f"grid-{ship['key']}"
     folder.mkdir(parents=True, exist_ok=True)
     for name, data in ship["fmus"].items():
@@ -422,7 +425,7 @@ def summary(rows) -> dict:
     """Worst cases per (controller, speed) of the nominal grid, and per (controller, case) of
     the robustness rows."""
     out = {"per_speed": {}, "robust": {}, "robust_per_speed": {}, "noise": {}}
-    for kind in sorted({r["controller"] for r in rows}):
+    for kind in sorted({r["controller"] for r in rows}, key=CONTROLLERS.index):
         ps = {}
         for n in sorted(
             {r["speed"] for r in rows if r["controller"] == kind and r["case"] == "nominal"}
@@ -557,7 +560,7 @@ def heatmap(rows, path: Path):
     the worst u_wg and true p_ac deviations of the steady noise rows per speed
     (:data:`NOISE_STRIPS`), one column per controller."""
 
-    kinds = sorted({r["controller"] for r in rows}, key=lambda k: k != "new")
+    kinds = sorted({r["controller"] for r in rows}, key=CONTROLLERS.index)
     nom = [r for r in rows if r["case"] == "nominal"]
     speeds = sorted({r["speed"] for r in nom})
     speeds = speeds or sorted({r["speed"] for r in rows})
@@ -657,9 +660,19 @@ def _robust_per_speed_lines(summ, kinds, f) -> list:
     return lines
 
 
+#: What the controller labels of the grid's tables and rows stand for.
+LEGEND = (
+    f"{TWO_DOF} = the two-degree-of-freedom controller (feedforward + IMC-PID), "
+    "BoostController.fmu on its shipped tables "
+    "(`fmu-src/controller/resources/controller-baseline.json`); "
+    f"{PAPER_PID} = the paper's PID with the calibrated λ(N), τ_f(N) above."
+)
+
+
 def summary_markdown(summ, wall=None) -> list:
-    """Markdown lines: the worst case per speed, new beside paper, then the robustness rows."""
-    kinds = [k for k in ("new", "paper") if k in summ["per_speed"]]
+    """Markdown lines: the worst case per speed, the two-degree-of-freedom
+    controller beside the paper's PID, then the robustness rows."""
+    kinds = [k for k in CONTROLLERS if k in summ["per_speed"]]
     head = (
         "| speed [rpm] | "
         + " | ".join(

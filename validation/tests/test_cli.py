@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 from validation.__main__ import main
+from validation.control import PAPER_PID
 
 
 def test_missing_fmu_is_one_line_and_exit_2(capsys, tmp_path):
@@ -50,7 +51,7 @@ def test_step_prints_metrics_json(fmu_path, capsys, ctx):
         [
             "step",
             "--controller",
-            "paper",
+            PAPER_PID,
             "--speed",
             "2500",
             "--from",

@@ -27,6 +27,7 @@ from pathlib import Path
 
 import pytest
 
+from validation.control import CONTROLLERS, TWO_DOF
 from validation.control.controller_fmu import DEFAULT_TABLES
 from validation.core.fmu import repo_root
 from validation.studies import grid
@@ -297,7 +298,7 @@ def test_cluster_rows_identical_to_local(cluster, fmu_path, paper_design):
     from dask.distributed import Client
 
     address, _, _ = cluster
-    run = dict(speeds=SPEEDS, controllers=("new", "paper"), robust=True, design=paper_design)
+    run = dict(speeds=SPEEDS, controllers=CONTROLLERS, robust=True, design=paper_design)
     local, _ = grid.run_grid(fmu_path, DEFAULT_TABLES, local=True, **run)
     remote, _ = bounded(
         lambda: grid.run_grid(fmu_path, DEFAULT_TABLES, scheduler=address, **run), GRID_S
@@ -311,7 +312,7 @@ def test_cluster_rows_identical_to_local(cluster, fmu_path, paper_design):
         "noise_steady",
         "noise_1kpa",
     }
-    assert {r["controller"] for r in local} == {"new", "paper"}
+    assert {r["controller"] for r in local} == set(CONTROLLERS)
     assert len(remote) == len(local) >= 50
     assert strip(remote) == strip(local)
     # both workers unpacked the shipment and ran tasks
@@ -334,7 +335,7 @@ def test_cli_grid_on_the_scheduler_matches_local(cluster, fmu_path, tmp_path, ca
         "--speeds",
         "4000",
         "--controller",
-        "new",
+        TWO_DOF,
         "--no-robust",
         "--json",
     ]
@@ -354,7 +355,7 @@ def test_worker_killed_mid_grid_rows_identical(cluster, fmu_path):
     from dask.distributed import Client
 
     address, procs, start_worker = cluster
-    run = dict(speeds=(3500.0, 4000.0, 4500.0), controllers=("new",), robust=False)
+    run = dict(speeds=(3500.0, 4000.0, 4500.0), controllers=(TWO_DOF,), robust=False)
     local, _ = grid.run_grid(fmu_path, DEFAULT_TABLES, local=True, **run)
     with Client(address, timeout=START_S) as c:
         start_worker("victim")

@@ -11,6 +11,7 @@ import math
 
 import pytest
 
+from validation.control import TWO_DOF
 from validation.control.controller_fmu import DEFAULT_TABLES, TwoDofController
 from validation.core.fmu import BIG_TURBO
 from validation.tuning.step_targets import NOMINAL_T1_S, ROBUST_STEPS, SPOOL_LIMITED_BELOW
@@ -44,7 +45,7 @@ def _row(fmu_path, case, speed, r0, r1):
         dict(
             fmu=str(fmu_path),
             tables=str(DEFAULT_TABLES),
-            controller="new",
+            controller=TWO_DOF,
             case=case,
             speed=speed,
             r0=r0,
@@ -70,7 +71,7 @@ def subset_rows(fmu_path):
                     dict(
                         fmu=str(fmu_path),
                         tables=str(DEFAULT_TABLES),
-                        controller="new",
+                        controller=TWO_DOF,
                         case="nominal",
                         speed=n,
                         r0=a,
@@ -85,7 +86,7 @@ def subset_rows(fmu_path):
                     dict(
                         fmu=str(fmu_path),
                         tables=str(DEFAULT_TABLES),
-                        controller="new",
+                        controller=TWO_DOF,
                         case=case,
                         speed=3500.0,
                         r0=a,
@@ -148,9 +149,9 @@ def test_grid_through_dask_one_speed(fmu_path, tmp_path):
     from validation.studies.grid import run_grid, summary
 
     rows, wall = run_grid(
-        fmu_path, DEFAULT_TABLES, speeds=(4000.0,), controllers=("new",), robust=False, workers=1
+        fmu_path, DEFAULT_TABLES, speeds=(4000.0,), controllers=(TWO_DOF,), robust=False, workers=1
     )
-    s = summary(rows)["per_speed"]["new"][4000.0]
+    s = summary(rows)["per_speed"][TWO_DOF][4000.0]
     assert s["steps"] == len(rows) >= 10 and s["passed"] == s["steps"]
     assert s["worst_time_to_1kpa_s"] <= 1.2 and s["worst_overshoot_kpa"] <= 1.5
 
@@ -181,7 +182,7 @@ def test_step_new_prints_the_new_fields(capsys, fmu_path):
         ]
     )
     d = json.loads(capsys.readouterr().out.strip())
-    assert rc == 0 and d["controller"] == "new"
+    assert rc == 0 and d["controller"] == TWO_DOF
     assert (
         d["time_to_1kpa_s"] <= 1.2
         and abs(d["error_at_5s_kpa"]) <= 0.2
@@ -351,7 +352,7 @@ def test_robustness_per_speed_summary():
 
     def row(case, speed, os_, t1):
         return {
-            "controller": "new",
+            "controller": TWO_DOF,
             "case": case,
             "speed": speed,
             "r0": 170.0,
@@ -372,7 +373,7 @@ def test_robustness_per_speed_summary():
         row("ff+10%", 3000.0, 2.0, 1.3),
         row("nominal", 3000.0, 0.1, 0.5),
     ]
-    s = summary(rows)["robust_per_speed"]["new"]
+    s = summary(rows)["robust_per_speed"][TWO_DOF]
     assert s[2500.0]["ff+10%"] == {
         "steps": 2,
         "worst_overshoot_kpa": 6.0,
