@@ -129,7 +129,24 @@ class Qemu(Platform):
         return [qemu(), "-L", str(ARM64_SYSROOT), str(self.harness), *map(str, libraries)]
 
 
+class Memcheck(Platform):
+    """linux64 under valgrind's memcheck: any invalid read or write, use of an
+    uninitialised value, bad free or definite leak in the FMU's binary (or the harness)
+    makes the harness exit with MEMCHECK_EXIT, which `run` reports with valgrind's
+    stderr."""
+
+    def command(self, libraries: list[pathlib.Path]) -> list[str]:
+        valgrind = shutil.which("valgrind")
+        if valgrind is None:
+            raise RuntimeError("valgrind is not installed (Debian package valgrind)")
+        return [valgrind, "-q", f"--error-exitcode={MEMCHECK_EXIT}", "--leak-check=full",
+                "--errors-for-leak-kinds=definite", str(self.harness),
+                *map(str, libraries)]
+
+
+MEMCHECK_EXIT = 97
 LINUX64 = Platform("linux64", "x86_64-linux-gnu.2.17")
+LINUX64_MEMCHECK = Memcheck("linux64", "x86_64-linux-gnu.2.17")
 WIN64 = Wine("win64", "x86_64-windows-gnu", ".exe")
 AARCH64_LINUX = Qemu("aarch64-linux", "aarch64-linux-gnu.2.17")
 

@@ -566,3 +566,25 @@ def test_fmi3_on_other_platforms_computes_what_linux64_computes(platform, engine
     reference = fmi3_engine_run(ph.LINUX64, engine3)
     worst = assert_same(fmi3_engine_run(platform, engine3), reference, f"{platform.name} fmi3")
     print(f"{platform.name}: FMI 3.0 engine, largest difference from linux64 {worst:.2e}")
+
+
+@needs_fmi3_abi
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_the_engine_script_is_clean_under_memcheck(fmi, engine, engine3, linux_engine_run):
+    """The whole engine script (CS, FMUstates with their corrupt and truncated bytes,
+    directional derivatives, the 100 s transient, Model Exchange) through the FMI `fmi`
+    functions of the linux64 binary under valgrind's memcheck: no memory error and no
+    definite leak (else the harness exits with MEMCHECK_EXIT and `run` raises), and the
+    values are the native run's, bit for bit."""
+    fmu = engine3 if fmi == 3 else engine
+    lib = ph.fmu_library(fmu.unzipdir, ph.LINUX64, fmu.name, fmi=fmi)
+    lines = ph.LINUX64_MEMCHECK.run([lib], engine_script(fmu, resources(ph.LINUX64, fmu)),
+                                    timeout=1200)
+    lines = [ln.replace("inst3 ", "inst ", 1) for ln in lines]
+    assert ph.results(lines) == ph.results(linux_engine_run)
+
+
+def test_the_closed_loop_is_clean_under_memcheck(engine, ctl, linux_loop_run):
+    """The controller driving the engine (two FMU binaries in one process) under
+    memcheck: no memory error, no definite leak, the native run's values."""
+    assert ph.results(run_loop(ph.LINUX64_MEMCHECK, engine, ctl)) == ph.results(linux_loop_run)
