@@ -116,20 +116,19 @@ def step_metrics(t, y, u, t_step, r0, r1, band=1.0, settle_frac=0.02, u_lim=(0.0
     tol = settle_frac * abs(d)
     inside = np.nonzero(np.abs(yy - r1) <= tol)[0]
     to_band = float(tt[inside[0]]) if len(inside) else float("nan")
-    outside = np.nonzero(np.abs(yy - r1) > tol)[0]
-    if len(outside) == 0:
-        settle = 0.0
-    elif outside[-1] == len(yy) - 1:
-        settle = float("nan")
-    else:
-        settle = float(tt[outside[-1] + 1])
-    out1 = np.nonzero(np.abs(yy - r1) > band)[0]
-    if len(out1) == 0:
-        to_1kpa = 0.0
-    elif out1[-1] == len(yy) - 1:
-        to_1kpa = float("nan")
-    else:
-        to_1kpa = float(tt[out1[-1] + 1])
+
+    def stays_within(width: float) -> float:
+        """Time from which |y - r1| <= width to the end: 0 if always, nan if it ends
+        outside."""
+        outside = np.nonzero(np.abs(yy - r1) > width)[0]
+        if len(outside) == 0:
+            return 0.0
+        if outside[-1] == len(yy) - 1:
+            return float("nan")
+        return float(tt[outside[-1] + 1])
+
+    settle = stays_within(tol)
+    to_1kpa = stays_within(band)
     k5 = np.nonzero(tt >= 5.0 - 1e-9)[0]
     err5 = float(r1 - yy[k5[0]]) if len(k5) else float("nan")
     osc = swings = 0
