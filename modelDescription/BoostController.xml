@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BoostController" guid="{3ecb5047-2092-4720-4f5b-b6389adf827a}" description="Discrete boost pressure controller for WastegateEngine: feedforward map + speed-scheduled IMC PID (Thomasson et al., IFAC 2009, Sec. 3.2 and eq. 8) with a reference filter and integrator management" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="boost-controller 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BoostController" guid="{adc927ef-600b-3d47-91ea-ee6d2f0afde1}" description="Discrete boost pressure controller for WastegateEngine: feedforward map + speed-scheduled IMC PID (Thomasson et al., IFAC 2009, Sec. 3.2 and eq. 8) with a reference filter and integrator management" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="boost-controller 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BoostController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="kPa" factor="0.001"/><DisplayUnit name="bar" factor="1e-5"/></Unit>
@@ -73,7 +73,7 @@
       <Real unit="Pa" displayUnit="kPa" min="-2000000.0" max="2000000.0" nominal="1000.0"/>
     </ScalarVariable>
     <!-- 14 -->
-    <ScalarVariable name="tables" valueReference="13" description="Controller tables (JSON, schema boost-controller/3: feedforward map, K/zeta/T, lambda, integral factor and tau_ref per speed, filter constants): a file name in the FMU&apos;s resources/ or an absolute path. Written by `python -m validation calibrate`" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tables" valueReference="13" description="Controller tables (JSON, schema boost-controller/4: feedforward map, K/zeta/T, lambda, integral factor and tau_ref per speed, filter constants): a file name in the FMU&apos;s resources/ or an absolute path. Written by `python -m validation calibrate`" causality="parameter" variability="fixed" initial="exact">
       <String start="controller-baseline.json"/>
     </ScalarVariable>
     <!-- 15 -->

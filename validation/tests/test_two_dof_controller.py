@@ -37,14 +37,15 @@ def test_feedforward_accurate_to_half_a_kpa_between_rows(runner):
 SUBSET = (2000.0, 2250.0, 2500.0, 3500.0, 5500.0)
 
 
-def _row(fmu_path, case, speed, r0, r1):
-    """One grid task of the shipped tables' controller, run in this process."""
+def _row(fmu_path, case, speed, r0, r1, tables=DEFAULT_TABLES):
+    """One grid task of the shipped tables' controller (or of ``tables``), run in this
+    process."""
     from validation.studies import grid
 
     return grid.run_task(
         dict(
             fmu=str(fmu_path),
-            tables=str(DEFAULT_TABLES),
+            tables=str(tables),
             controller=TWO_DOF,
             case=case,
             speed=speed,
@@ -143,6 +144,26 @@ def test_stalled_boost_integrates_the_feedforward_error_out(fmu_path):
     for n in (2500.0, 3500.0):
         r = _row(fmu_path, "ff-10%", n, 170.0, 200.0)
         assert all(grid.targets(r).values()) and r["swings"] == 0, r
+
+
+def test_approach_cap_stops_a_wrong_map_running_on(fmu_path, tmp_path):
+    """The feedforward 10 % high, 170 -> 200 kPa at 2500 rpm: the boost reaches the
+    reference still rising at about 40 kPa/s; the approach cap (the command at the seat
+    duty while the boost would pass the target within approach_horizon_s) opens the valve
+    in time: within the targets. The same tables without the cap (horizon 0) run on to
+    7.3 kPa of overshoot, within +-1 kPa after 1.8 s."""
+    from validation.studies import grid
+
+    r = _row(fmu_path, "ff+10%", 2500.0, 170.0, 200.0)
+    assert all(grid.targets(r).values()) and r["swings"] == 0, r
+    assert r["overshoot_kpa"] <= 4.0 and r["time_to_1kpa_s"] <= 1.4, r
+    tables = json.loads(DEFAULT_TABLES.read_text())
+    assert tables["approach_horizon_s"] > 0.0
+    tables["approach_horizon_s"] = 0.0
+    uncapped = tmp_path / "uncapped.json"
+    uncapped.write_text(json.dumps(tables))
+    r0 = _row(fmu_path, "ff+10%", 2500.0, 170.0, 200.0, tables=uncapped)
+    assert r0["overshoot_kpa"] > 6.0 and r0["time_to_1kpa_s"] > 1.5, r0
 
 
 def test_grid_through_dask_one_speed(fmu_path, tmp_path):

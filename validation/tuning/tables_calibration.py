@@ -87,6 +87,7 @@ DEFAULTS = {
     "integrator_clip_kpa": 3.0,
     "actuator_lag_s": 0.25,
     "meas_filter_tau_s": 0.02,
+    "approach_horizon_s": 0.35,
 }
 
 

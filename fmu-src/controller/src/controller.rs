@@ -21,6 +21,15 @@
 //! 6. derivative on −y through the ω_d low-pass (backward Euler):
 //!    D = (T_f D − K_d (y − y_prev)) / (T_f + Ts), T_f = 1/ω_d;
 //! 7. v = u_ff + K_p e + I + D, u = min(max(v, u_min), u_max);
+//!    **approach cap**: with the boost's rate y' = −D/K_d (the derivative term's
+//!    filtered rate; only if K_d > 0), while the boost below the target rises so
+//!    fast that it would pass it within the approach horizon h_a
+//!    (y < r_c, y' > 0, y + h_a y' ≥ r_c) and u is above SHUT(y, N), the duty that
+//!    holds the wastegate on its seat at the measured boost, u = max(SHUT(y, N),
+//!    u_min), and the integrator tracks the cap (back-calculation: I += u − v,
+//!    v = u): the valve is made ready to open in time, whatever the feedforward
+//!    says, and the integrator keeps what the cap revealed of a feedforward error,
+//!    so leaving the cap is bumpless;
 //! 8. integrator, after u: frozen while |r_c − r_f| > freeze_band and
 //!    e·(r_c − r_f) ≥ 0 (the planned transient: the boost lags behind the filtered
 //!    reference; a boost ahead of it is a feedforward error and integrates), and while the loop is effectively saturated with e pushing further
@@ -152,6 +161,8 @@ pub struct Sample {
     pub moving: bool,
     /// The integrator was frozen at an effective limit (conditional integration).
     pub saturated: bool,
+    /// The approach cap set u to the seat duty (step 7).
+    pub approaching: bool,
     /// The seat duty SHUT(y, N) at this sample's boost [%].
     pub u_shut: f64,
     pub kp: f64,
@@ -382,20 +393,28 @@ impl Controller {
         self.state.y_f = Some(y);
         let e = rf - y;
         let y_prev = *self.state.y_prev.get_or_insert(y);
+        let u_shut = self.shut_duty(y, speed);
         let st = &mut self.state;
         st.d = held((self.tf * st.d - g.kd * (y - y_prev)) / (self.tf + self.ts));
         st.y_prev = Some(y);
         let i_used = st.i;
-        let v = uff + g.kp * e + st.i + st.d;
+        let mut v = uff + g.kp * e + st.i + st.d;
         let (u_min, u_max) = (t.u_min_pct, t.u_max_pct);
-        let u = v.max(u_min).min(u_max);
+        let mut u = v.max(u_min).min(u_max);
+        let rate = if g.kd > 0.0 { -st.d / g.kd } else { 0.0 };
+        let cap = u_shut.max(u_min);
+        let approaching = y < rc && rate > 0.0 && y + t.approach_horizon_s * rate >= rc && u > cap;
+        if approaching {
+            st.i = held(st.i + cap - v);
+            v = cap;
+            u = cap;
+        }
         let moving = (rc - rf).abs() > t.freeze_band_kpa && e * (rc - rf) >= 0.0;
         let u_lag = match st.u_lag {
             None => u,
             Some(l) => l + self.ts / (t.actuator_lag_s + self.ts) * (u - l),
         };
         st.u_lag = Some(u_lag);
-        let u_shut = self.shut_duty(y, speed);
         let pushes_out = (v.max(u_lag) > u_shut.min(u_max) && e > 0.0)
             || (v < self.bottom_duty(speed).max(u_min) && e < 0.0);
         let st = &mut self.state;
@@ -423,6 +442,7 @@ impl Controller {
             y_f: y,
             moving,
             saturated: pushes_out,
+            approaching,
             u_shut,
             kp: g.kp,
             ki: g.ki,
@@ -451,6 +471,7 @@ mod tests {
             integrator_clip_kpa: 2.0,
             actuator_lag_s: 0.09,
             meas_filter_tau_s: 0.0,
+            approach_horizon_s: 0.0,
             schedule: Schedule {
                 speeds_rpm: vec![2000.0, 4000.0],
                 k_kpa_per_pct: vec![1.0, 2.0],
@@ -747,6 +768,46 @@ mod tests {
             "{s:?}"
         );
         assert!(close(s.integrator, 0.04), "{}", s.integrator);
+    }
+
+    #[test]
+    fn the_approach_cap_readies_the_valve_and_the_integrator_tracks_it() {
+        // 3000 rpm: Kp = 0.36, Ki = 2, Kd = 0.05; Tf = 0.05, Ts = 0.01; h_a = 0.5 s.
+        // Settled filter at r_c = 170 kPa, y = y_prev, so D = Tf·D0/(Tf + Ts) and the
+        // boost's rate is −D/Kd: D0 = −1.8 % gives D = −1.5 %, y' = 30 kPa/s.
+        let mut t = tables();
+        t.approach_horizon_s = 0.5;
+        let run = |t: &Tables, y: f64, d0: f64, i: f64| {
+            let mut c = Controller::new(t, 0.01);
+            c.state = State {
+                d: d0,
+                i,
+                ..at_rest(170.0, y)
+            };
+            c.update(170.0, y, 3000.0)
+        };
+        // y = 160 kPa: 160 + 0.5·30 = 175 ≥ 170, the boost would pass the target.
+        // v = FF(170) + Kp·10 + I + D = 56.25 + 3.6 + 20 − 1.5 = 78.35 % is above
+        // SHUT(160, 3000) = (75 + 65)/2 = 70 %: u = 70 %, I = 20 + 70 − 78.35.
+        let s = run(&t, 160.0, -1.8, 20.0);
+        assert!(close(s.u_shut, 70.0) && s.approaching, "{s:?}");
+        assert!(close(s.u, 70.0) && close(s.v, 70.0), "{s:?}");
+        assert!(!s.moving && !s.saturated, "{s:?}");
+        // Then the plain clipped integration (e = 10 → 2 kPa; e_pred = 10 − 0.375·30
+        // < 0, no stall): I = 11.65 + 2·0.01·2.
+        assert!(close(s.integrator, 11.65 + 0.04), "{}", s.integrator);
+        // The same sample without the cap (h_a = 0): u = v = 78.35 %.
+        let mut t0 = t.clone();
+        t0.approach_horizon_s = 0.0;
+        let s = run(&t0, 160.0, -1.8, 20.0);
+        assert!(!s.approaching && close(s.u, 78.35), "{s:?}");
+        // Too far below (150 + 15 = 165 < 170), falling, or above the target: no cap.
+        assert!(!run(&t, 150.0, -1.8, 20.0).approaching);
+        assert!(!run(&t, 160.0, 1.8, 20.0).approaching);
+        assert!(!run(&t, 171.0, -1.8, 20.0).approaching);
+        // The command already below the seat duty (I = 0: v = 58.35 %): untouched.
+        let s = run(&t, 160.0, -1.8, 0.0);
+        assert!(!s.approaching && close(s.u, 58.35), "{s:?}");
     }
 
     #[test]

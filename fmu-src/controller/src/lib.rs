@@ -3,7 +3,7 @@
 //! IMC PID of Thomasson et al., IFAC 2009, Sec. 3.2, with a reference filter and
 //! integrator management).
 //!
-//! - [`tables`]: the JSON tables file (schema `boost-controller/3`), read and checked.
+//! - [`tables`]: the JSON tables file (schema `boost-controller/4`), read and checked.
 //! - [`controller`]: the per-sample algorithm, pure Rust, in kPa.
 //! - [`model`]: binds the controller to the generic [`fmi_layer`] layer (variable table,
 //!   sampling over communication steps); the FMU binary (`src/fmu.rs`) exports the 34 FMI 2.0

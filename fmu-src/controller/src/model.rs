@@ -281,7 +281,7 @@ fn build_table() -> Vec<Variable<Binding>> {
             start: Some(DEFAULT_TABLES),
             allowed: &[],
         },
-        description: "Controller tables (JSON, schema boost-controller/3: feedforward map, K/zeta/T, lambda, integral factor and tau_ref per speed, filter constants): a file name in the FMU's resources/ or an absolute path. Written by `python -m validation calibrate`",
+        description: "Controller tables (JSON, schema boost-controller/4: feedforward map, K/zeta/T, lambda, integral factor and tau_ref per speed, filter constants): a file name in the FMU's resources/ or an absolute path. Written by `python -m validation calibrate`",
         binding: Binding::Tables,
     });
     rows.push(Variable::real(
@@ -588,18 +588,15 @@ impl Model for BoostController {
                 .min(t.u_max_pct),
             v: u_ff,
             u_ff,
-            u_fb: 0.0,
-            integrator: 0.0,
             r_f: r_c,
             r_c,
             clamp: p_ref - r_c,
             y_f: p_ac,
-            moving: false,
-            saturated: false,
             u_shut: ctl.shut_duty(p_ac, speed),
             kp: g.kp,
             ki: g.ki,
             kd: g.kd,
+            ..Sample::default() // no feedback yet, no freeze, no cap
         });
         self.running = Some(Running {
             ctl,

@@ -1,4 +1,4 @@
-//! The controller's tables: one JSON file (schema `boost-controller/3`, its layout in
+//! The controller's tables: one JSON file (schema `boost-controller/4`, its layout in
 //! the rows at the end of this file and in docs/controller.md), written by
 //! `python -m validation calibrate`.
 //!
@@ -32,7 +32,7 @@ use serde::Deserialize;
 use serde_json::Value;
 
 /// The layout this reader understands (`"schema"` of the file).
-pub const SCHEMA: &str = "boost-controller/3";
+pub const SCHEMA: &str = "boost-controller/4";
 
 /// Most reference-filter stages accepted (the state carries one value per stage).
 pub const MAX_REF_FILTER_STAGES: usize = 16;
@@ -405,6 +405,9 @@ table! {
         actuator_lag_s: f64, "s", [0, 100];
         /// Time constant τ_m of the measurement filter on p_ac [s] (0 = none).
         meas_filter_tau_s: f64, "s", [0, 10];
+        /// Approach horizon h_a [s]: the command is capped at the seat duty while the
+        /// boost would pass the target within h_a at its current rate (0 = never).
+        approach_horizon_s: f64, "s", [0, 10];
     }
     nested {
         /// The gain schedule.
