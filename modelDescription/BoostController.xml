@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BoostController" guid="{adc927ef-600b-3d47-91ea-ee6d2f0afde1}" description="Discrete boost pressure controller for WastegateEngine: feedforward map + speed-scheduled IMC PID (Thomasson et al., IFAC 2009, Sec. 3.2 and eq. 8) with a reference filter and integrator management" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="boost-controller 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BoostController" guid="{d5c99be5-1380-a812-8671-d273edb0f1b1}" description="Discrete boost pressure controller for WastegateEngine: feedforward map + speed-scheduled IMC PID (Thomasson et al., IFAC 2009, Sec. 3.2 and eq. 8) with a reference filter and integrator management" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="boost-controller 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BoostController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="kPa" factor="0.001"/><DisplayUnit name="bar" factor="1e-5"/></Unit>
@@ -33,7 +33,7 @@
       <Real unit="rpm" min="0.0" max="10000.0" nominal="3000.0" start="2500.0"/>
     </ScalarVariable>
     <!-- 4 -->
-    <ScalarVariable name="u_wg" valueReference="3" description="Wastegate duty cycle command u_wg = min(max(u_ff + u_fb, u_min), u_max) (connect to the engine&apos;s u_wg); held between samples" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="u_wg" valueReference="3" description="Wastegate duty cycle command u_wg = min(max(u_ff + u_fb, u_min), u_max), or the seat duty while the approach cap holds it there (the boost would pass the clamped reference within the tables&apos; approach_horizon_s at its rate); connect to the engine&apos;s u_wg; held between samples" causality="output" variability="discrete" initial="calculated">
       <Real unit="%" min="0.0" max="100.0" nominal="50.0"/>
     </ScalarVariable>
     <!-- 5 -->
@@ -45,7 +45,7 @@
       <Real unit="%" min="-1000000.0" max="1000000.0" nominal="10.0"/>
     </ScalarVariable>
     <!-- 7 -->
-    <ScalarVariable name="u_i" valueReference="6" description="Integrator state I after the last sample (frozen while the filtered reference moves or the output is beyond the authority)" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="u_i" valueReference="6" description="Integrator state I after the last sample (frozen while the filtered reference moves or the output is beyond the authority; set back by what the approach cap takes off u_ff + u_fb)" causality="output" variability="discrete" initial="calculated">
       <Real unit="%" min="-1000000.0" max="1000000.0" nominal="10.0"/>
     </ScalarVariable>
     <!-- 8 -->

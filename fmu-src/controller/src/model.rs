@@ -169,10 +169,10 @@ impl Outputs {
 
 /// The outputs: the command and the diagnostics.
 const OUTPUTS: &[(RealRow, OutputFn)] = &[
-    (RealRow::new("u_wg", "%").range(0.0, 100.0).nominal(50.0).description("Wastegate duty cycle command u_wg = min(max(u_ff + u_fb, u_min), u_max) (connect to the engine's u_wg); held between samples"), |o| o.u_wg),
+    (RealRow::new("u_wg", "%").range(0.0, 100.0).nominal(50.0).description("Wastegate duty cycle command u_wg = min(max(u_ff + u_fb, u_min), u_max), or the seat duty while the approach cap holds it there (the boost would pass the clamped reference within the tables' approach_horizon_s at its rate); connect to the engine's u_wg; held between samples"), |o| o.u_wg),
     (RealRow::new("u_ff", "%").range(-1e3, 1e3).nominal(50.0).description("Feedforward part: the steady-state duty of the filtered reference at the current speed"), |o| o.u_ff),
     (RealRow::new("u_fb", "%").range(-1e6, 1e6).nominal(10.0).description("Feedback part Kp e + I + D (e = filtered reference - p_ac), with the integrator value that entered this sample"), |o| o.u_fb),
-    (RealRow::new("u_i", "%").range(-1e6, 1e6).nominal(10.0).description("Integrator state I after the last sample (frozen while the filtered reference moves or the output is beyond the authority)"), |o| o.integrator),
+    (RealRow::new("u_i", "%").range(-1e6, 1e6).nominal(10.0).description("Integrator state I after the last sample (frozen while the filtered reference moves or the output is beyond the authority; set back by what the approach cap takes off u_ff + u_fb)"), |o| o.integrator),
     (RealRow::new("Kp", "%/Pa").display_unit("%/kPa").range(-1.0, 1.0).nominal(1e-3).description("Active proportional gain (IMC, paper eq. 8, scheduled over speed)"), |o| o.kp),
     (RealRow::new("Ki", "%/(Pa.s)").display_unit("%/(kPa.s)").range(-1.0, 1.0).nominal(1e-3).description("Active integral gain (IMC, paper eq. 8, scheduled over speed)"), |o| o.ki),
     (RealRow::new("Kd", "%.s/Pa").display_unit("%.s/kPa").range(-1.0, 1.0).nominal(1e-4).description("Active derivative gain (IMC, paper eq. 8, scheduled over speed); acts on -p_ac through the omega_d low-pass"), |o| o.kd),
