@@ -40,8 +40,8 @@
 //!    I += K_i Ts · x, x = clip(e, ±integrator_clip), plus, where the boost stalls
 //!    beyond the clip, the weight w = [`STALL_WEIGHT`] of what it does not close
 //!    within the horizon h·T (h = [`STALL_HORIZON`], T the eq. 7 time constant at N):
-//!    with the rate y' = −D/K_d (the derivative term's filtered rate; only if
-//!    K_d > 0) the error left after the horizon is e_pred = e + h·T·D/K_d, and if
+//!    with the rate y' of step 7 (only if K_d > 0) the error left after the
+//!    horizon is e_pred = e − h·T·y' = e + h·T·D/K_d, and if
 //!    the reference filter has settled (|r_c − r_f| ≤ freeze_band),
 //!    e·e_pred > 0 and clip < |e_pred| ≤ |e| (the boost approaches too slowly, or
 //!    not at all), x += w·(e_pred − clip·sign(e_pred)). The clip bounds the
@@ -401,6 +401,7 @@ impl Controller {
         let mut v = uff + g.kp * e + st.i + st.d;
         let (u_min, u_max) = (t.u_min_pct, t.u_max_pct);
         let mut u = v.max(u_min).min(u_max);
+        // the boost's rate y' [kPa/s], from the derivative term (steps 7 and 8)
         let rate = if g.kd > 0.0 { -st.d / g.kd } else { 0.0 };
         let cap = u_shut.max(u_min);
         let approaching = y < rc && rate > 0.0 && y + t.approach_horizon_s * rate >= rc && u > cap;
@@ -423,7 +424,7 @@ impl Controller {
             let mut x = e.max(-clip).min(clip);
             if g.kd > 0.0 && (rc - rf).abs() <= t.freeze_band_kpa {
                 // settled reference, T > 0: the error the boost shows after the horizon
-                let e_pred = e + STALL_HORIZON * g.t * st.d / g.kd;
+                let e_pred = e - STALL_HORIZON * g.t * rate;
                 if e * e_pred > 0.0 && clip < e_pred.abs() && e_pred.abs() <= e.abs() {
                     x += STALL_WEIGHT * (e_pred - clip.copysign(e_pred));
                 }
