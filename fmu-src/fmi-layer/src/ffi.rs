@@ -607,6 +607,28 @@ simple_calls! {
     fmi2_reset => Reset, reset;
 }
 
+/// `body` on the value references and the values of a Get or Set (`values`: the
+/// importer's array, sliced by the caller), or `call`'s error when either is NULL.
+///
+/// # Safety
+/// As for [`with`]; `vr` NULL or an array of `nvr` elements.
+unsafe fn with_values<M: Model, A>(
+    c: Fmi2Component,
+    call: Call,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    values: Option<A>,
+    body: impl FnOnce(&mut Instance<M>, &[Fmi2ValueReference], A) -> Status,
+) -> Status {
+    // SAFETY: contracts of this function.
+    unsafe {
+        with::<M>(c, call, |inst| match (slice(vr, nvr), values) {
+            (Some(v), Some(x)) => body(inst, v, x),
+            _ => inst.fail_in(call, "valueReferences or values is NULL"),
+        })
+    }
+}
+
 /// A Get whose C values are the Rust ones (Real/Float64, Integer/Int32): straight into
 /// the importer's array. `n_values` is FMI 3's `nValues` (FMI 2: `nvr`).
 ///
@@ -621,15 +643,9 @@ pub unsafe fn get_values<M: Model, T: Value + Copy>(
 ) -> Status {
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, Call::GetVariable(T::BASE), |inst| {
-            match (slice(vr, nvr), slice_mut(value, n_values)) {
-                (Some(v), Some(out)) => inst.get(v, out),
-                _ => inst.fail_in(
-                    Call::GetVariable(T::BASE),
-                    "valueReferences or values is NULL",
-                ),
-            }
-        })
+        let call = Call::GetVariable(T::BASE);
+        let out = slice_mut(value, n_values);
+        with_values::<M, _>(c, call, vr, nvr, out, |inst, v, out| inst.get(v, out))
     }
 }
 
@@ -648,23 +664,17 @@ pub unsafe fn get_converted<M: Model, T: Value, C>(
 ) -> Status {
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, Call::GetVariable(T::BASE), |inst| {
-            match (slice(vr, nvr), slice_mut(value, n_values)) {
-                (Some(v), Some(out)) => {
-                    let mut values = vec![T::default(); n_values];
-                    let s = inst.get(v, &mut values);
-                    if s <= Status::Warning {
-                        for (o, x) in out.iter_mut().zip(&values) {
-                            *o = to_c(x);
-                        }
-                    }
-                    s
+        let call = Call::GetVariable(T::BASE);
+        let out = slice_mut(value, n_values);
+        with_values::<M, _>(c, call, vr, nvr, out, |inst, v, out| {
+            let mut values = vec![T::default(); n_values];
+            let s = inst.get(v, &mut values);
+            if s <= Status::Warning {
+                for (o, x) in out.iter_mut().zip(&values) {
+                    *o = to_c(x);
                 }
-                _ => inst.fail_in(
-                    Call::GetVariable(T::BASE),
-                    "valueReferences or values is NULL",
-                ),
             }
+            s
         })
     }
 }
@@ -683,24 +693,20 @@ pub unsafe fn get_strings<M: Model>(
     const CALL: Call = Call::GetVariable(BaseType::String);
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, CALL, |inst| {
-            match (slice(vr, nvr), slice_mut(value, n_values)) {
-                (Some(v), Some(out)) => {
-                    let mut values = vec![String::new(); n_values];
-                    let s = inst.get(v, &mut values);
-                    if s <= Status::Warning {
-                        inst.string_buffers = values
-                            .into_iter()
-                            .map(|s| CString::new(s.replace('\0', " ")).unwrap_or_default())
-                            .collect();
-                        for (o, s) in out.iter_mut().zip(&inst.string_buffers) {
-                            *o = s.as_ptr();
-                        }
-                    }
-                    s
+        let out = slice_mut(value, n_values);
+        with_values::<M, _>(c, CALL, vr, nvr, out, |inst, v, out| {
+            let mut values = vec![String::new(); n_values];
+            let s = inst.get(v, &mut values);
+            if s <= Status::Warning {
+                inst.string_buffers = values
+                    .into_iter()
+                    .map(|s| CString::new(s.replace('\0', " ")).unwrap_or_default())
+                    .collect();
+                for (o, s) in out.iter_mut().zip(&inst.string_buffers) {
+                    *o = s.as_ptr();
                 }
-                _ => inst.fail_in(CALL, "valueReferences or values is NULL"),
             }
+            s
         })
     }
 }
@@ -718,15 +724,9 @@ pub unsafe fn set_values<M: Model, T: Value + Copy>(
 ) -> Status {
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, Call::SetVariable(T::BASE), |inst| {
-            match (slice(vr, nvr), slice(value, n_values)) {
-                (Some(v), Some(x)) => inst.set(v, x),
-                _ => inst.fail_in(
-                    Call::SetVariable(T::BASE),
-                    "valueReferences or values is NULL",
-                ),
-            }
-        })
+        let call = Call::SetVariable(T::BASE);
+        let x = slice(value, n_values);
+        with_values::<M, _>(c, call, vr, nvr, x, |inst, v, x| inst.set(v, x))
     }
 }
 
@@ -745,23 +745,17 @@ pub unsafe fn set_converted<M: Model, T: Value, C>(
 ) -> Status {
     // SAFETY: contracts of this function.
     unsafe {
-        with::<M>(c, Call::SetVariable(T::BASE), |inst| {
-            match (slice(vr, nvr), slice(value, n_values)) {
-                (Some(v), Some(x)) => {
-                    let mut values = Vec::with_capacity(x.len());
-                    for p in x {
-                        match from_c(p) {
-                            Ok(t) => values.push(t),
-                            Err(e) => return inst.fail_in(Call::SetVariable(T::BASE), &e),
-                        }
-                    }
-                    inst.set(v, &values)
+        let call = Call::SetVariable(T::BASE);
+        let x = slice(value, n_values);
+        with_values::<M, _>(c, call, vr, nvr, x, |inst, v, x| {
+            let mut values = Vec::with_capacity(x.len());
+            for p in x {
+                match from_c(p) {
+                    Ok(t) => values.push(t),
+                    Err(e) => return inst.fail_in(call, &e),
                 }
-                _ => inst.fail_in(
-                    Call::SetVariable(T::BASE),
-                    "valueReferences or values is NULL",
-                ),
             }
+            inst.set(v, &values)
         })
     }
 }
