@@ -187,13 +187,8 @@ pub const UNITS: &[UnitDefinition] = &[
     units::RPM,
     units::PERCENT,
     UnitDefinition::new("s", [0, 0, 1, 0, 0, 0, 0, 0], 1.0, &[("ms", 1e3, 0.0)]),
-    UnitDefinition::new("1", [0; 8], 1.0, &[]),
-    UnitDefinition::new(
-        "%/Pa",
-        [-1, 1, 2, 0, 0, 0, 0, 0],
-        0.01,
-        &[("%/kPa", 1e3, 0.0)],
-    ),
+    units::ONE,
+    units::PERCENT_PER_PASCAL,
     UnitDefinition::new(
         "%/(Pa.s)",
         [-1, 1, 1, 0, 0, 0, 0, 0],

@@ -266,8 +266,8 @@ impl UnitDefinition {
     }
 }
 
-/// Units that FMUs connected to each other declare alike (a connection needs the
-/// same unit on both sides), declared once here.
+/// Units that several FMUs declare (a connection needs the same unit on both sides,
+/// and a unit shared by two tables is one definition), declared once here.
 pub mod units {
     use super::UnitDefinition;
 
@@ -287,6 +287,15 @@ pub mod units {
     );
     /// Percent [%] = 0.01.
     pub const PERCENT: UnitDefinition = UnitDefinition::new("%", [0; 8], 0.01, &[]);
+    /// Dimensionless ["1"].
+    pub const ONE: UnitDefinition = UnitDefinition::new("1", [0; 8], 1.0, &[]);
+    /// A duty-cycle gain per pressure [%/Pa], displayed in %/kPa.
+    pub const PERCENT_PER_PASCAL: UnitDefinition = UnitDefinition::new(
+        "%/Pa",
+        [-1, 1, 2, 0, 0, 0, 0, 0],
+        0.01,
+        &[("%/kPa", 1e3, 0.0)],
+    );
 }
 
 /// The model-level facts of the description.

@@ -195,7 +195,7 @@ pub const UNITS: &[UnitDefinition] = &[
     UnitDefinition::new("K/s", [0, 0, -1, 0, 1, 0, 0, 0], 1.0, &[]),
     UnitDefinition::new("rad/s2", [0, 0, -2, 0, 0, 0, 0, 1], 1.0, &[]),
     UnitDefinition::new("%/s", [0, 0, -1, 0, 0, 0, 0, 0], 0.01, &[]),
-    UnitDefinition::new("1", [0; 8], 1.0, &[]),
+    units::ONE,
     UnitDefinition::new("kg/s", [1, 0, -1, 0, 0, 0, 0, 0], 1.0, &[]),
     UnitDefinition::new("N.m", [1, 2, -2, 0, 0, 0, 0, 0], 1.0, &[]),
     UnitDefinition::new("kg.m2", [1, 2, 0, 0, 0, 0, 0, 0], 1.0, &[]),
@@ -210,12 +210,7 @@ pub const UNITS: &[UnitDefinition] = &[
         std::f64::consts::PI / 180.0,
         &[],
     ),
-    UnitDefinition::new(
-        "%/Pa",
-        [-1, 1, 2, 0, 0, 0, 0, 0],
-        0.01,
-        &[("%/kPa", 1e3, 0.0)],
-    ),
+    units::PERCENT_PER_PASCAL,
     UnitDefinition::new(
         "Pa/rpm",
         [1, -1, -1, 0, 0, 0, 0, -1],
