@@ -435,54 +435,21 @@ def test_step_reports_the_clamp(capsys, fmu_path):
     JSON and, without --json, as a warning line; inside it, nothing."""
     from validation.__main__ import main
 
+    def step(to: str, *flags: str) -> int:
+        """``validation step`` at 2100 rpm from 150 kPa to ``to``."""
+        args = ["step", "--speed", "2100", "--from", "150", "--to", to, *flags]
+        return main([*args, "--fmu", str(fmu_path)])
+
     hi = TwoDofController().boost_range(2100.0)[1]
-    rc = main(
-        [
-            "step",
-            "--speed",
-            "2100",
-            "--from",
-            "150",
-            "--to",
-            f"{hi + 2.0:.3f}",
-            "--json",
-            "--fmu",
-            str(fmu_path),
-        ]
-    )
+    rc = step(f"{hi + 2.0:.3f}", "--json")
     d = json.loads(capsys.readouterr().out.strip())
     assert rc == 0 and d["reference_clamped_by_kpa"][0] == 0.0
     assert d["reference_clamped_by_kpa"][1] == pytest.approx(2.5, abs=1e-3)
     assert any("clamped by +2.5 kPa" in w for w in d["warnings"]), d["warnings"]
-    rc = main(
-        [
-            "step",
-            "--speed",
-            "2100",
-            "--from",
-            "150",
-            "--to",
-            f"{hi + 2.0:.3f}",
-            "--fmu",
-            str(fmu_path),
-        ]
-    )
+    rc = step(f"{hi + 2.0:.3f}")
     err = capsys.readouterr().err
     assert rc == 0 and "warning:" in err and "clamped by +2.5 kPa" in err
-    rc = main(
-        [
-            "step",
-            "--speed",
-            "2100",
-            "--from",
-            "150",
-            "--to",
-            "174.5",
-            "--json",
-            "--fmu",
-            str(fmu_path),
-        ]
-    )
+    rc = step("174.5", "--json")
     d = json.loads(capsys.readouterr().out.strip())
     assert d["reference_clamped_by_kpa"] == [0.0, 0.0] and d["warnings"] == []
     assert abs(d["final_error_kpa"]) <= 1.0
