@@ -67,65 +67,22 @@ def test_transfer_function_and_dc_gain_agree(lin):
 
 
 def test_cli_writes_json_and_a_bode_plot(fmu_path, tmp_path):
+    def linearize(speed: str, *flags: str, check: bool = True) -> subprocess.CompletedProcess:
+        """``python -m validation linearize`` at ``speed`` and u_wg 45 %."""
+        args = ["linearize", "--fmu", str(fmu_path), "--speed", speed, "--u-wg", "45", *flags]
+        return subprocess.run(
+            [sys.executable, "-m", "validation", *args],
+            capture_output=True,
+            text=True,
+            check=check,
+        )
+
     png = tmp_path / "bode.png"
-    out = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "validation",
-            "linearize",
-            "--fmu",
-            str(fmu_path),
-            "--speed",
-            "3000",
-            "--u-wg",
-            "45",
-            "--json",
-            "--plot",
-            str(png),
-        ],
-        capture_output=True,
-        text=True,
-        check=True,
-    ).stdout
-    d = json.loads(out)
+    d = json.loads(linearize("3000", "--json", "--plot", str(png)).stdout)
     assert len(d["A"]) == 15 and len(d["B"][0]) == 3 and len(d["poles"]) == 15
     assert d["checks"]["step_max_error_rel"] < 0.05
     assert png.stat().st_size > 10_000
-    text = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "validation",
-            "linearize",
-            "--fmu",
-            str(fmu_path),
-            "--speed",
-            "3000",
-            "--u-wg",
-            "45",
-            "--lambda",
-            "1",
-        ],
-        capture_output=True,
-        text=True,
-        check=True,
-    ).stdout
+    text = linearize("3000", "--lambda", "1").stdout
     assert "DC gain" in text and "IMC PID (eq. 8, lambda 1 s) from the linear model" in text
-    bad = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "validation",
-            "linearize",
-            "--fmu",
-            str(fmu_path),
-            "--speed",
-            "9000",
-            "--u-wg",
-            "45",
-        ],
-        capture_output=True,
-        text=True,
-    )
+    bad = linearize("9000", check=False)
     assert bad.returncode == 2 and "9000" in bad.stderr
