@@ -28,9 +28,10 @@
 //! `displayUnit` and `nominal` on a type only).
 
 use crate::variables::{
-    bool_str, causality_str, esc, initial_str, num, validate_states, variability_str,
-    write_default_experiment, write_log_categories, write_unit_definitions, Capabilities,
-    Causality, Dependencies, Initial, Kind, ModelExchangeInfo, ModelInfo, UnitDefinition, Variable,
+    bool_str, causality_str, esc, initial_str, num, start_attribute, validate_states,
+    variability_str, write_default_experiment, write_log_categories, write_unit_definitions,
+    Capabilities, Causality, Dependencies, Initial, Kind, ModelExchangeInfo, ModelInfo,
+    UnitDefinition, Variable,
 };
 use crate::{Model, FMI3_TIME_VALUE_REFERENCE};
 use std::fmt::Write as _;
@@ -286,12 +287,12 @@ pub fn description_xml<B>(
         }
         match v.kind {
             Kind::Real {
-                start,
                 unit,
                 display_unit,
                 min,
                 max,
                 nominal,
+                ..
             } => {
                 let key = (unit, display_unit, Some(nominal));
                 let declared = types
@@ -305,25 +306,19 @@ pub fn description_xml<B>(
                     num(min),
                     num(max)
                 );
-                if let Some(s) = start {
-                    let _ = write!(w, r#" start="{}""#, num(s));
-                }
+                w.push_str(&start_attribute(&v.kind));
                 if let Some((state, _)) = states.iter().find(|(_, d)| *d == v.vr) {
                     let _ = write!(w, r#" derivative="{state}""#);
                 }
                 let _ = writeln!(w, "/>");
             }
-            Kind::Integer { start, min, max } => {
+            Kind::Integer { min, max, .. } => {
                 let _ = write!(w, r#" min="{min}" max="{max}""#);
-                if let Some(s) = start {
-                    let _ = write!(w, r#" start="{s}""#);
-                }
+                w.push_str(&start_attribute(&v.kind));
                 let _ = writeln!(w, "/>");
             }
-            Kind::Boolean { start } => {
-                if let Some(s) = start {
-                    let _ = write!(w, r#" start="{}""#, bool_str(s));
-                }
+            Kind::Boolean { .. } => {
+                w.push_str(&start_attribute(&v.kind));
                 let _ = writeln!(w, "/>");
             }
             Kind::String { start, .. } => match start {

@@ -510,6 +510,17 @@ pub(crate) fn num(x: f64) -> String {
     format!("{x:?}")
 }
 
+/// ` start="…"` of a Real, Integer or Boolean variable that has a start value, else
+/// "" (FMI 2 and FMI 3 write it alike; a String's start differs between them).
+pub(crate) fn start_attribute(kind: &Kind) -> String {
+    match kind {
+        Kind::Real { start: Some(s), .. } => format!(r#" start="{}""#, num(*s)),
+        Kind::Integer { start: Some(s), .. } => format!(r#" start="{s}""#),
+        Kind::Boolean { start: Some(s) } => format!(r#" start="{}""#, bool_str(*s)),
+        _ => String::new(),
+    }
+}
+
 pub(crate) fn bool_str(b: bool) -> &'static str {
     if b {
         "true"
@@ -696,12 +707,12 @@ fn body<B>(
         let _ = write!(w, ">\n      ");
         match &v.kind {
             Kind::Real {
-                start,
                 unit,
                 display_unit,
                 min,
                 max,
                 nominal,
+                ..
             } => {
                 let _ = write!(w, r#"<Real unit="{}""#, esc(unit));
                 if let Some(d) = display_unit {
@@ -714,26 +725,20 @@ fn body<B>(
                     num(*max),
                     num(*nominal)
                 );
-                if let Some(s) = start {
-                    let _ = write!(w, r#" start="{}""#, num(*s));
-                }
+                w.push_str(&start_attribute(&v.kind));
                 if let Some(k) = derivative_of(v.name) {
                     let _ = write!(w, r#" derivative="{k}""#);
                 }
                 let _ = write!(w, "/>");
             }
-            Kind::Integer { start, min, max } => {
+            Kind::Integer { min, max, .. } => {
                 let _ = write!(w, r#"<Integer min="{min}" max="{max}""#);
-                if let Some(s) = start {
-                    let _ = write!(w, r#" start="{s}""#);
-                }
+                w.push_str(&start_attribute(&v.kind));
                 let _ = write!(w, "/>");
             }
-            Kind::Boolean { start } => {
+            Kind::Boolean { .. } => {
                 let _ = write!(w, "<Boolean");
-                if let Some(s) = start {
-                    let _ = write!(w, r#" start="{}""#, bool_str(*s));
-                }
+                w.push_str(&start_attribute(&v.kind));
                 let _ = write!(w, "/>");
             }
             Kind::String { start, .. } => {
