@@ -3,22 +3,30 @@
 # the Rust importer test (fmi crate), the Python FMU tests (fmpy, libcosim; the win64
 # and ARM64 Linux binaries under Wine and qemu-user) and the validation tests.
 # Installs what it needs (scripts/setup.sh: libclang-dev, wine, qemu-user, .venv/, ...).
+# Each phase prints its wall time, and the table of all of them closes the run.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 # .venv/bin first: cargo-zigbuild finds zig there (the ziglang package).
 export PATH="$ROOT/.venv/bin:$HOME/.cargo/bin:$PATH"
-bash scripts/setup.sh --with-libclang
 
-echo "== cargo fmt --check"
-cargo fmt --all --check
-echo "== ruff (validation/)"
-.venv/bin/ruff check validation && .venv/bin/ruff format --check validation
-echo "== cargo clippy"
-cargo clippy --workspace --all-targets -- -D warnings
-echo "== build the FMUs"
-cargo run --release -p build-fmu
-echo "== cargo test"
-cargo test --workspace
-echo "== pytest"
-.venv/bin/python -m pytest -q tests/python validation/tests
+phases=()
+phase() { # phase NAME COMMAND...: runs COMMAND, records its wall time under NAME
+  local name="$1" start=$SECONDS
+  shift
+  echo "== $name"
+  "$@"
+  phases+=("$(printf '%-10s %4d s' "$name" $((SECONDS - start)))")
+  echo "== $name: $((SECONDS - start)) s"
+}
+
+phase setup bash scripts/setup.sh --with-libclang
+phase fmt cargo fmt --all --check
+phase ruff bash -c '.venv/bin/ruff check validation && .venv/bin/ruff format --check validation'
+phase clippy cargo clippy --workspace --all-targets -- -D warnings
+phase build-fmu cargo run --release -p build-fmu
+phase cargo-test cargo test --workspace
+phase pytest .venv/bin/python -m pytest -q tests/python validation/tests
+echo "== wall time per phase"
+printf '%s\n' "${phases[@]}"
+echo "total      $SECONDS s"
