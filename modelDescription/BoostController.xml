@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BoostController" guid="{d5c99be5-1380-a812-8671-d273edb0f1b1}" description="Discrete boost pressure controller for WastegateEngine: feedforward map + speed-scheduled IMC PID (Thomasson et al., IFAC 2009, Sec. 3.2 and eq. 8) with a reference filter and integrator management" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="boost-controller 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BoostController" guid="{2f043f83-538f-e631-6784-6714e58d589b}" description="Discrete boost pressure controller for WastegateEngine: feedforward map + speed-scheduled IMC PID (Thomasson et al., IFAC 2009, Sec. 3.2 and eq. 8) with a reference filter and integrator management" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="boost-controller 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BoostController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="kPa" factor="0.001"/><DisplayUnit name="bar" factor="1e-5"/></Unit>
@@ -13,7 +13,8 @@
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Informational messages: mode changes, initialization"/>
-    <Category name="logStatusWarning" description="Warnings: clamped inputs, the model&apos;s own warnings"/>
+    <Category name="logNotices" description="Notices that need no action, logged with status OK while the call returns OK: an input clamped to its declared range, the operating point outside the validated envelope, an output outside its declared range"/>
+    <Category name="logStatusWarning" description="Warnings: the model&apos;s own warnings"/>
     <Category name="logStatusDiscard" description="Discarded steps"/>
     <Category name="logStatusError" description="Errors: illegal calls, invalid arguments (always logged)"/>
     <Category name="logStatusFatal" description="Fatal errors (always logged)"/>
@@ -69,7 +70,7 @@
       <Real unit="Pa" displayUnit="kPa" min="0.0" max="2000000.0" nominal="100000.0"/>
     </ScalarVariable>
     <!-- 13 -->
-    <ScalarVariable name="p_ref_excess" valueReference="12" description="How much the reference is clamped by: p_ref - p_ref_clamped; 0 while u_wg can reach p_ref, &gt; 0 above the steady boost of the shut wastegate less the tables&apos; ref_margin_high_kpa, &lt; 0 below the lowest steady boost plus ref_margin_low_kpa (a warning is logged once per excursion)" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="p_ref_excess" valueReference="12" description="How much the reference is clamped by: p_ref - p_ref_clamped; 0 while u_wg can reach p_ref, &gt; 0 above the steady boost of the shut wastegate less the tables&apos; ref_margin_high_kpa, &lt; 0 below the lowest steady boost plus ref_margin_low_kpa (a notice is logged once per excursion)" causality="output" variability="discrete" initial="calculated">
       <Real unit="Pa" displayUnit="kPa" min="-2000000.0" max="2000000.0" nominal="1000.0"/>
     </ScalarVariable>
     <!-- 14 -->

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WastegateEngine" guid="{3208daba-cb72-b9a8-7858-a06be341f532}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="wastegate-engine 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WastegateEngine" guid="{4cd57cd4-b250-06e3-bd5c-11aa33948d25}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="wastegate-engine 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="WastegateEngine" needsExecutionTool="false" completedIntegratorStepNotNeeded="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="WastegateEngine" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
@@ -27,7 +27,8 @@
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Informational messages: mode changes, initialization"/>
-    <Category name="logStatusWarning" description="Warnings: clamped inputs, the model&apos;s own warnings"/>
+    <Category name="logNotices" description="Notices that need no action, logged with status OK while the call returns OK: an input clamped to its declared range, the operating point outside the validated envelope, an output outside its declared range"/>
+    <Category name="logStatusWarning" description="Warnings: the model&apos;s own warnings"/>
     <Category name="logStatusDiscard" description="Discarded steps"/>
     <Category name="logStatusError" description="Errors: illegal calls, invalid arguments (always logged)"/>
     <Category name="logStatusFatal" description="Fatal errors (always logged)"/>
@@ -43,7 +44,7 @@
       <Real unit="%" min="0.0" max="100.0" nominal="50.0" start="100.0"/>
     </ScalarVariable>
     <!-- 3 -->
-    <ScalarVariable name="speed" valueReference="2" description="Engine speed (prescribed). Validated 1500-6000 rpm (a warning outside); clamped to [500, 7000] rpm" causality="input" variability="continuous">
+    <ScalarVariable name="speed" valueReference="2" description="Engine speed (prescribed). Valid 1500-6000 rpm (a notice outside); clamped to [500, 7000] rpm" causality="input" variability="continuous">
       <Real unit="rpm" min="500.0" max="7000.0" nominal="3000.0" start="2500.0"/>
     </ScalarVariable>
     <!-- 4 -->
@@ -103,7 +104,7 @@
       <Real unit="N.m" min="-10000.0" max="10000.0" nominal="200.0"/>
     </ScalarVariable>
     <!-- 18 -->
-    <ScalarVariable name="tolerance" valueReference="17" description="Relative tolerance of the internal stiff integrator; when fmi2SetupExperiment defines a tolerance, that one is used instead, whichever is set last" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="tolerance" valueReference="17" description="Relative tolerance of the internal stiff integrator; when the importer defines a tolerance (fmi2SetupExperiment, fmi3EnterInitializationMode), that one is used instead, whichever is set last" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="1e-12" max="0.01" nominal="1e-5" start="1e-5"/>
     </ScalarVariable>
     <!-- 19 -->

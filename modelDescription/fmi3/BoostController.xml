@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="BoostController" instantiationToken="{d5c99be5-1380-a812-8671-d273edb0f1b1}" description="Discrete boost pressure controller for WastegateEngine: feedforward map + speed-scheduled IMC PID (Thomasson et al., IFAC 2009, Sec. 3.2 and eq. 8) with a reference filter and integrator management" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="boost-controller 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="BoostController" instantiationToken="{2f043f83-538f-e631-6784-6714e58d589b}" description="Discrete boost pressure controller for WastegateEngine: feedforward map + speed-scheduled IMC PID (Thomasson et al., IFAC 2009, Sec. 3.2 and eq. 8) with a reference filter and integrator management" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="boost-controller 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="BoostController" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
     <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="kPa" factor="0.001"/><DisplayUnit name="bar" factor="1e-5"/></Unit>
@@ -26,7 +26,8 @@
   </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Informational messages: mode changes, initialization"/>
-    <Category name="logStatusWarning" description="Warnings: clamped inputs, the model&apos;s own warnings"/>
+    <Category name="logNotices" description="Notices that need no action, logged with status OK while the call returns OK: an input clamped to its declared range, the operating point outside the validated envelope, an output outside its declared range"/>
+    <Category name="logStatusWarning" description="Warnings: the model&apos;s own warnings"/>
     <Category name="logStatusDiscard" description="Discarded steps"/>
     <Category name="logStatusError" description="Errors: illegal calls, invalid arguments (always logged)"/>
     <Category name="logStatusFatal" description="Fatal errors (always logged)"/>
@@ -46,7 +47,7 @@
     <Float64 name="Kd" valueReference="9" description="Active derivative gain (IMC, paper eq. 8, scheduled over speed); acts on -p_ac through the omega_d low-pass" causality="output" variability="discrete" initial="calculated" declaredType="%.s/Pa" min="-1.0" max="1.0"/>
     <Float64 name="p_ref_filtered" valueReference="10" description="Filtered reference r_f that feedforward and PID track" causality="output" variability="discrete" initial="calculated" declaredType="Pa" min="0.0" max="2000000.0"/>
     <Float64 name="p_ref_clamped" valueReference="11" description="Reference clamped to the reachable range r_c (the reference filter&apos;s input)" causality="output" variability="discrete" initial="calculated" declaredType="Pa" min="0.0" max="2000000.0"/>
-    <Float64 name="p_ref_excess" valueReference="12" description="How much the reference is clamped by: p_ref - p_ref_clamped; 0 while u_wg can reach p_ref, &gt; 0 above the steady boost of the shut wastegate less the tables&apos; ref_margin_high_kpa, &lt; 0 below the lowest steady boost plus ref_margin_low_kpa (a warning is logged once per excursion)" causality="output" variability="discrete" initial="calculated" declaredType="Pa_2" min="-2000000.0" max="2000000.0"/>
+    <Float64 name="p_ref_excess" valueReference="12" description="How much the reference is clamped by: p_ref - p_ref_clamped; 0 while u_wg can reach p_ref, &gt; 0 above the steady boost of the shut wastegate less the tables&apos; ref_margin_high_kpa, &lt; 0 below the lowest steady boost plus ref_margin_low_kpa (a notice is logged once per excursion)" causality="output" variability="discrete" initial="calculated" declaredType="Pa_2" min="-2000000.0" max="2000000.0"/>
     <String name="tables" valueReference="13" description="Controller tables (JSON, schema boost-controller/4: feedforward map, K/zeta/T, lambda, integral factor and tau_ref per speed, filter constants): a file name in the FMU&apos;s resources/ or an absolute path. Written by `python -m validation calibrate`" causality="parameter" variability="fixed" initial="exact">
       <Start value="controller-baseline.json"/>
     </String>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="WastegateEngine" instantiationToken="{3208daba-cb72-b9a8-7858-a06be341f532}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="wastegate-engine 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="WastegateEngine" instantiationToken="{4cd57cd4-b250-06e3-bd5c-11aa33948d25}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="wastegate-engine 0.1.0" variableNamingConvention="flat">
   <ModelExchange modelIdentifier="WastegateEngine" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" providesPerElementDependencies="false" needsCompletedIntegratorStep="true" providesEvaluateDiscreteStates="false"/>
   <CoSimulation modelIdentifier="WastegateEngine" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
@@ -60,7 +60,8 @@
   </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Informational messages: mode changes, initialization"/>
-    <Category name="logStatusWarning" description="Warnings: clamped inputs, the model&apos;s own warnings"/>
+    <Category name="logNotices" description="Notices that need no action, logged with status OK while the call returns OK: an input clamped to its declared range, the operating point outside the validated envelope, an output outside its declared range"/>
+    <Category name="logStatusWarning" description="Warnings: the model&apos;s own warnings"/>
     <Category name="logStatusDiscard" description="Discarded steps"/>
     <Category name="logStatusError" description="Errors: illegal calls, invalid arguments (always logged)"/>
     <Category name="logStatusFatal" description="Fatal errors (always logged)"/>
@@ -70,7 +71,7 @@
     <Float64 name="time" valueReference="1000000" description="Simulation time" causality="independent" variability="continuous" declaredType="s"/>
     <Float64 name="u_wg" valueReference="0" description="Wastegate duty cycle u_wg; higher closes the wastegate (more boost); below u_min p_wg = p_ac. Clamped to [0, 100] %" causality="input" variability="continuous" declaredType="%" min="0.0" max="100.0" start="30.0"/>
     <Float64 name="throttle" valueReference="1" description="Throttle position, % of full opening. Clamped to [0, 100] %" causality="input" variability="continuous" declaredType="%" min="0.0" max="100.0" start="100.0"/>
-    <Float64 name="speed" valueReference="2" description="Engine speed (prescribed). Validated 1500-6000 rpm (a warning outside); clamped to [500, 7000] rpm" causality="input" variability="continuous" declaredType="rpm" min="500.0" max="7000.0" start="2500.0"/>
+    <Float64 name="speed" valueReference="2" description="Engine speed (prescribed). Valid 1500-6000 rpm (a notice outside); clamped to [500, 7000] rpm" causality="input" variability="continuous" declaredType="rpm" min="500.0" max="7000.0" start="2500.0"/>
     <Float64 name="p_ac" valueReference="3" description="Boost pressure after the compressor p_ac = p_c (the controlled variable)" causality="output" variability="continuous" initial="calculated" declaredType="Pa" min="0.0" max="2000000.0"/>
     <Float64 name="x_wg" valueReference="4" description="Wastegate position x_wg (0 = closed, 100 = fully open)" causality="output" variability="continuous" initial="calculated" declaredType="%_2" min="0.0" max="100.0"/>
     <Float64 name="p_wg" valueReference="5" description="Wastegate actuator pressure p_wg (paper eq. 4)" causality="output" variability="continuous" initial="calculated" declaredType="Pa" min="0.0" max="2000000.0"/>
@@ -85,7 +86,7 @@
     <Float64 name="W_c" valueReference="14" description="Compressor mass flow W_c" causality="output" variability="continuous" initial="calculated" declaredType="kg/s" min="-10.0" max="10.0"/>
     <Float64 name="W_wg" valueReference="15" description="Wastegate mass flow W_wg" causality="output" variability="continuous" initial="calculated" declaredType="kg/s_2" min="-10.0" max="10.0"/>
     <Float64 name="Tq_e" valueReference="16" description="Engine torque Tq_e" causality="output" variability="continuous" initial="calculated" declaredType="N.m" min="-10000.0" max="10000.0"/>
-    <Float64 name="tolerance" valueReference="17" description="Relative tolerance of the internal stiff integrator; when fmi2SetupExperiment defines a tolerance, that one is used instead, whichever is set last" causality="parameter" variability="fixed" initial="exact" declaredType="1" min="1e-12" max="0.01" start="1e-5"/>
+    <Float64 name="tolerance" valueReference="17" description="Relative tolerance of the internal stiff integrator; when the importer defines a tolerance (fmi2SetupExperiment, fmi3EnterInitializationMode), that one is used instead, whichever is set last" causality="parameter" variability="fixed" initial="exact" declaredType="1" min="1e-12" max="0.01" start="1e-5"/>
     <Boolean name="small_opening_correction" valueReference="18" description="Small-opening correction of the wastegate position (paper eqs. 2-3) on" causality="parameter" variability="fixed" initial="exact" start="true"/>
     <Boolean name="position_dynamics" valueReference="19" description="Wastegate position dynamics H(s) = (beta T s + 1)/(T s + 1)^2 (paper eq. 6) on; off = static position" causality="parameter" variability="fixed" initial="exact" start="true"/>
     <Float64 name="p_amb" valueReference="20" description="Ambient pressure p_amb" causality="parameter" variability="fixed" initial="exact" declaredType="Pa" min="50000.0" max="120000.0" start="101300.0"/>

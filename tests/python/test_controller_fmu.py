@@ -132,10 +132,10 @@ def test_bad_calls_are_refused(controller, tmp_path):
         s.doStep(currentCommunicationPoint=1.0, communicationStepSize=0.01)
     s.reset()
     start(s, vr)
-    s.setReal([vr["speed"]], [1e6])  # clamped with a warning
+    s.setReal([vr["speed"]], [1e6])  # clamped with a notice
     assert s.getReal([vr["speed"]])[0] == 1e4
     s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
-    assert any(m[0] == 1 and "speed" in m[2] for m in messages)
+    assert any(m[:2] == (0, "logNotices") and "speed" in m[2] for m in messages)
     s.freeInstance()
 
 
@@ -145,14 +145,14 @@ def pathlib_resources(c):
     return pathlib.Path(c.unzipdir, "resources")
 
 
-def test_unreachable_reference_saturates_and_warns_once(controller):
+def test_unreachable_reference_saturates_and_is_noticed_once(controller):
     vr = controller.vr
     messages = []
     s = capturing_slave(controller.md, controller.unzipdir, "sat", messages)
     start(s, vr)
     run(s, vr, 1, 0.01, p_ref=150e3, p_ac=lambda k: 150e3)  # the bumpless first sample
     out = run(s, vr, 600, 0.01, t0=0.01, p_ref=400e3, p_ac=lambda k: 150e3)
-    warn = [m for m in messages if m[0] == 1 and "p_ref = 400.0 kPa" in m[2]]
+    warn = [m for m in messages if m[:2] == (0, "logNotices") and "p_ref = 400.0 kPa" in m[2]]
     assert len(warn) == 1, messages
     # the command holds the wastegate shut (beyond the feedforward of the clamped reference)
     assert out[-1][0] > out[-1][OUTPUTS.index("u_ff")] + 10.0
@@ -160,14 +160,14 @@ def test_unreachable_reference_saturates_and_warns_once(controller):
     assert out[-1][i] == out[-300][i], "the integrator winds up"
     clamped = out[-1][OUTPUTS.index("p_ref_clamped")]
     assert clamped < 300e3
-    # the diagnostic says by how much, and so does the warning
+    # the diagnostic says by how much, and so does the notice
     assert out[-1][OUTPUTS.index("p_ref_excess")] == pytest.approx(400e3 - clamped, abs=1e-6)
     assert f"clamped by {(400e3 - clamped) / 1e3:+.1f} kPa" in warn[0][2], warn
-    # inside the range again: no excess; out again: a second warning (once per excursion)
+    # inside the range again: no excess; out again: a second notice (once per excursion)
     out = run(s, vr, 10, 0.01, t0=6.01, p_ref=200e3, p_ac=lambda k: 150e3)
     assert out[-1][OUTPUTS.index("p_ref_excess")] == 0.0
     run(s, vr, 10, 0.01, t0=6.11, p_ref=400e3, p_ac=lambda k: 150e3)
-    assert len([m for m in messages if m[0] == 1 and "p_ref = 400.0 kPa" in m[2]]) == 2, messages
+    assert len([m for m in messages if "p_ref = 400.0 kPa" in m[2]]) == 2, messages
     s.freeInstance()
 
 

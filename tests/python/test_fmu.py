@@ -147,14 +147,16 @@ def test_bad_values_and_references_are_refused(engine_both):
     s.free()
 
 
-def test_out_of_range_input_is_clamped_with_a_warning(engine_both):
+def test_out_of_range_input_is_clamped_with_a_notice(engine_both):
     vr = engine_both.vr
     messages = []
     s = instance(engine_both, "clamp", messages, engine_both.fmi)
     begin(s, vr, START)
-    s.set_real([vr["speed"]], [1e6])
+    s.set_real([vr["speed"]], [1e6])  # fmpy raises on a status above fmi2Warning
     assert s.get_real([vr["speed"]])[0] == 7000.0
-    assert any(m[0] == 1 for m in messages), messages  # a warning
+    # a notice: logged with status OK in its category, the call returns OK
+    assert any(m[:2] == (0, "logNotices") and "clamped to 7000" in m[2] for m in messages), messages
+    assert not [m for m in messages if m[0] != 0], messages
     s.step(0.0, 0.01)
     assert np.all(np.isfinite(s.get_real([vr["p_ac"], vr["x_wg"]])))
     s.free()
@@ -393,16 +395,18 @@ def test_any_step_size_gives_the_same_answer(md, unzipdir, vr):
     assert worst < 50.0, f"1 ms vs 100 ms: {worst:.1f} Pa apart"
 
 
-def test_envelope_excursion_logs_one_warning(md, unzipdir, vr):
+def test_envelope_excursion_logs_one_notice(md, unzipdir, vr):
     messages = []
     s = capturing_slave(md, unzipdir, "env", messages)
     start(s, vr, speed=3000.0)
     s.setReal([vr["speed"]], [1000.0])
     for k in range(20):
-        s.doStep(currentCommunicationPoint=k * 0.01, communicationStepSize=0.01)
-    warnings = [m for m in messages if m[0] == 1 and "engine speed" in m[2]]
-    assert len(warnings) == 1, messages
-    assert warnings[0][1] == "logStatusWarning"
+        status = s.fmi2DoStep(s.component, k * 0.01, 0.01, 1)
+        assert status == 0, messages  # fmi2OK: a strict importer runs on
+    notices = [m for m in messages if "engine speed" in m[2]]
+    assert len(notices) == 1, messages
+    assert notices[0][:2] == (0, "logNotices")
+    assert "outside the valid envelope 1500-6000 rpm" in notices[0][2]
     s.freeInstance()
 
 

@@ -1,7 +1,7 @@
-"""What importers trip over: rounding at a bound, repeated warnings, foreign log
+"""What importers trip over: rounding at a bound, repeated notices, foreign log
 categories, the dependencies the model description declares."""
 
-from fmpy.fmi2 import fmi2Warning
+from fmpy.fmi2 import fmi2OK
 
 from conftest import capturing_slave
 
@@ -16,47 +16,49 @@ def _started(md, unzipdir, vr, name, messages):
     return s
 
 
-def _warnings(messages):
-    return [m for m in messages if m[0] == fmi2Warning]
+def _notices(messages):
+    """The notices: status OK in the category logNotices (no warning among the messages)."""
+    assert not [m for m in messages if m[0] != fmi2OK], messages
+    return [m for m in messages if m[:2] == (fmi2OK, "logNotices")]
 
 
 def test_an_input_beyond_its_bound_by_rounding_is_taken_silently(md, unzipdir, vr):
     messages = []
     s = _started(md, unzipdir, vr, "rounding", messages)
-    before = len(_warnings(messages))
+    before = len(_notices(messages))
     # fmpy and the compliance checker interpolate inputs; 100 % comes out one ulp high.
     s.setReal([vr["throttle"]], [100.00000000000001])
     assert s.getReal([vr["throttle"]])[0] == 100.0
-    assert len(_warnings(messages)) == before
+    assert len(_notices(messages)) == before
     s.freeInstance()
 
 
-def test_a_real_excursion_warns_once_not_on_every_set(md, unzipdir, vr):
+def test_a_real_excursion_is_noticed_once_not_on_every_set(md, unzipdir, vr):
     messages = []
     s = _started(md, unzipdir, vr, "flood", messages)
-    before = len(_warnings(messages))
+    before = len(_notices(messages))
     t, h = 0.0, 0.01
     for _ in range(1000):  # 10 s at 10 ms, u_wg = 120 % set before every step
         s.setReal([vr["u_wg"]], [120.0])
         s.doStep(currentCommunicationPoint=t, communicationStepSize=h)
         t += h
-    clamp = [m for m in _warnings(messages)[before:] if "u_wg" in m[2]]
+    clamp = [m for m in _notices(messages)[before:] if "u_wg" in m[2]]
     assert len(clamp) == 1, clamp
     assert "clamped to 100" in clamp[0][2]
     assert s.getReal([vr["u_wg"]])[0] == 100.0
-    # Inside again, then out again: a second excursion, a second warning.
+    # Inside again, then out again: a second excursion, a second notice.
     s.setReal([vr["u_wg"]], [50.0])
     s.setReal([vr["u_wg"]], [-5.0])
-    clamp = [m for m in _warnings(messages)[before:] if "u_wg" in m[2]]
+    clamp = [m for m in _notices(messages)[before:] if "u_wg" in m[2]]
     assert len(clamp) == 2, clamp
     s.freeInstance()
 
 
-def test_an_unknown_log_category_warns_and_goes_on(md, unzipdir, vr):
+def test_an_unknown_log_category_is_noticed_and_goes_on(md, unzipdir, vr):
     messages = []
     s = capturing_slave(md, unzipdir, "logall", messages)
-    s.setDebugLogging(True, ["logAll"])  # fmpy raises on fmi2Error, not on a warning
-    assert [m for m in _warnings(messages) if "logAll" in m[2]], messages
+    s.setDebugLogging(True, ["logAll"])  # ignored with a notice: the call returns OK
+    assert [m for m in _notices(messages) if "logAll" in m[2]], messages
     s.setupExperiment(startTime=0.0)
     s.enterInitializationMode()
     s.exitInitializationMode()

@@ -178,7 +178,7 @@ const OUTPUTS: &[(RealRow, OutputFn)] = &[
     (RealRow::new("Kd", "%.s/Pa").display_unit("%.s/kPa").range(-1.0, 1.0).nominal(1e-4).description("Active derivative gain (IMC, paper eq. 8, scheduled over speed); acts on -p_ac through the omega_d low-pass"), |o| o.kd),
     (RealRow::new("p_ref_filtered", "Pa").display_unit("kPa").range(0.0, P_MAX).nominal(1e5).description("Filtered reference r_f that feedforward and PID track"), |o| o.p_ref_f),
     (RealRow::new("p_ref_clamped", "Pa").display_unit("kPa").range(0.0, P_MAX).nominal(1e5).description("Reference clamped to the reachable range r_c (the reference filter's input)"), |o| o.p_ref_c),
-    (RealRow::new("p_ref_excess", "Pa").display_unit("kPa").range(-P_MAX, P_MAX).nominal(1e3).description("How much the reference is clamped by: p_ref - p_ref_clamped; 0 while u_wg can reach p_ref, > 0 above the steady boost of the shut wastegate less the tables' ref_margin_high_kpa, < 0 below the lowest steady boost plus ref_margin_low_kpa (a warning is logged once per excursion)"), |o| o.p_ref_excess),
+    (RealRow::new("p_ref_excess", "Pa").display_unit("kPa").range(-P_MAX, P_MAX).nominal(1e3).description("How much the reference is clamped by: p_ref - p_ref_clamped; 0 while u_wg can reach p_ref, > 0 above the steady boost of the shut wastegate less the tables' ref_margin_high_kpa, < 0 below the lowest steady boost plus ref_margin_low_kpa (a notice is logged once per excursion)"), |o| o.p_ref_excess),
 ];
 
 /// The units of the table (Pa, rpm and % as the engine declares them).
@@ -337,10 +337,10 @@ pub struct BoostController {
     inputs: Inputs,
     running: Option<Running>,
     outputs: Outputs,
-    /// Warned that p_ref is clamped (once per excursion).
-    ref_warned: bool,
-    /// Warned that the speed is beyond the tables (once per excursion).
-    speed_warned: bool,
+    /// Noticed that p_ref is clamped (once per excursion).
+    ref_noticed: bool,
+    /// Noticed that the speed is beyond the tables (once per excursion).
+    speed_noticed: bool,
 }
 
 /// Read a tables file: `name` in the resources folder (or the compiled-in copy of
@@ -426,28 +426,22 @@ impl BoostController {
         let speed_out = speed < s0 || speed > s1;
         self.outputs = Outputs::of(&s);
         let clamped = s.clamp != 0.0;
-        if clamped && !self.ref_warned {
-            log.log(
-                Status::Warning,
-                &format!(
-                    "p_ref = {p_ref:.1} kPa is outside what u_wg can reach at {speed:.0} rpm \
+        if clamped && !self.ref_noticed {
+            log.notice(&format!(
+                "p_ref = {p_ref:.1} kPa is outside what u_wg can reach at {speed:.0} rpm \
                      (steady boost {lo:.1}-{hi:.1} kPa, less the margins): the controller \
                      tracks {:.1} kPa, clamped by {:+.1} kPa (output p_ref_excess)",
-                    s.r_c, s.clamp
-                ),
-            );
+                s.r_c, s.clamp
+            ));
         }
-        self.ref_warned = clamped;
-        if speed_out && !self.speed_warned {
-            log.log(
-                Status::Warning,
-                &format!(
-                    "speed {speed:.0} rpm outside the tables' {s0:.0}-{s1:.0} rpm: gains and \
-                     feedforward held at the end values"
-                ),
-            );
+        self.ref_noticed = clamped;
+        if speed_out && !self.speed_noticed {
+            log.notice(&format!(
+                "speed {speed:.0} rpm outside the tables' {s0:.0}-{s1:.0} rpm: gains and \
+                 feedforward held at the end values"
+            ));
         }
-        self.speed_warned = speed_out;
+        self.speed_noticed = speed_out;
     }
 }
 
@@ -456,7 +450,7 @@ impl Model for BoostController {
 
     /// 3: tables (name, text), Ts, inputs, t_start, t_end, next sample, started, the
     /// controller state (filter stages, I, D, y_prev, u_lag, y_f), held outputs (with
-    /// p_ref_excess), warning flags. (2 had no y_f and no p_ref_excess, 1 no u_lag.)
+    /// p_ref_excess), notice flags. (2 had no y_f and no p_ref_excess, 1 no u_lag.)
     const STATE_VERSION: u32 = 3;
 
     fn info() -> &'static ModelInfo {
@@ -501,8 +495,8 @@ impl Model for BoostController {
             inputs: START_INPUTS,
             running: None,
             outputs: Outputs::default(),
-            ref_warned: false,
-            speed_warned: false,
+            ref_noticed: false,
+            speed_noticed: false,
         })
     }
 
@@ -600,8 +594,8 @@ impl Model for BoostController {
             next: 0,
             started: false,
         });
-        self.ref_warned = false;
-        self.speed_warned = false;
+        self.ref_noticed = false;
+        self.speed_noticed = false;
         Ok(())
     }
 
@@ -653,8 +647,8 @@ impl Model for BoostController {
             w.f64(st.y_f.unwrap_or(0.0));
         }
         w.f64s(&self.outputs.to_array());
-        w.bool(self.ref_warned);
-        w.bool(self.speed_warned);
+        w.bool(self.ref_noticed);
+        w.bool(self.speed_noticed);
     }
 
     fn load(&mut self, r: &mut Reader) -> Result<(), ModelError> {
@@ -764,8 +758,8 @@ impl Model for BoostController {
             return Err(ModelError::CorruptState("non-finite outputs".into()));
         }
         m.outputs = Outputs::from_array(o);
-        m.ref_warned = r.bool()?;
-        m.speed_warned = r.bool()?;
+        m.ref_noticed = r.bool()?;
+        m.speed_noticed = r.bool()?;
         *self = m;
         Ok(())
     }
@@ -781,14 +775,15 @@ mod tests {
         fn log(&mut self, _: Status, _: &str) {}
     }
 
-    /// Collects warnings.
+    /// Collects notices; refuses warnings (an excursion is a notice).
     #[derive(Default)]
     struct Collect(Vec<String>);
     impl Log for Collect {
         fn log(&mut self, s: Status, m: &str) {
-            if s == Status::Warning {
-                self.0.push(m.to_string());
-            }
+            assert!(s < Status::Warning, "{s:?} {m}");
+        }
+        fn notice(&mut self, m: &str) {
+            self.0.push(m.to_string());
         }
     }
 
@@ -953,7 +948,7 @@ mod tests {
     }
 
     #[test]
-    fn unreachable_reference_warns_once_and_saturates_without_windup() {
+    fn unreachable_reference_is_noticed_once_and_saturates_without_windup() {
         let mut m = started(None);
         let mut log = Collect::default();
         m.do_step(0.0, 0.01, &mut log).unwrap();
@@ -979,9 +974,9 @@ mod tests {
     }
 
     /// The clamp diagnostic: p_ref_excess = p_ref − p_ref_clamped, 0 up to the reachable
-    /// maximum less the tables' margin (0.5 kPa), and one warning per excursion.
+    /// maximum less the tables' margin (0.5 kPa), and one notice per excursion.
     #[test]
-    fn clamp_diagnostic_and_one_warning_per_excursion() {
+    fn clamp_diagnostic_and_one_notice_per_excursion() {
         let mut m = started(None);
         let (lo, hi) = Controller::new(&m.tables, 0.01).boost_range(2500.0);
         let margin = m.tables.ref_margin_high_kpa;
@@ -995,18 +990,18 @@ mod tests {
                 k += 1;
             }
         };
-        // Just inside: tracked as given, no warning.
+        // Just inside: tracked as given, no notice.
         run(&mut m, hi - margin, 10, &mut log);
         assert_eq!(get(&m, "p_ref_excess"), 0.0);
         assert!(log.0.is_empty(), "{:?}", log.0);
-        // 2 kPa beyond the reachable maximum: clamped by 2.5 kPa, warned once.
+        // 2 kPa beyond the reachable maximum: clamped by 2.5 kPa, noticed once.
         run(&mut m, hi + 2.0, 50, &mut log);
         let excess = get(&m, "p_ref_excess");
         assert!((excess - 2.5e3).abs() < 1e-6, "{excess}");
         assert!((get(&m, "p_ref_clamped") - (hi - margin) * 1e3).abs() < 1e-6);
         assert_eq!(log.0.len(), 1, "{:?}", log.0);
         assert!(log.0[0].contains("clamped by +2.5 kPa"), "{}", log.0[0]);
-        // Back inside, then out again below the range: a second warning, negative excess.
+        // Back inside, then out again below the range: a second notice, negative excess.
         run(&mut m, 200.0, 10, &mut log);
         assert_eq!(get(&m, "p_ref_excess"), 0.0);
         run(&mut m, lo - 4.0, 10, &mut log);
@@ -1017,7 +1012,7 @@ mod tests {
     }
 
     #[test]
-    fn speed_beyond_the_tables_warns_once_per_excursion() {
+    fn speed_beyond_the_tables_is_noticed_once_per_excursion() {
         let mut m = started(None);
         let mut log = Collect::default();
         for (k, n) in [1000.0, 1000.0, 3000.0, 6000.0, 6000.0].iter().enumerate() {

@@ -157,7 +157,7 @@ impl Drop for Fmu {
 }
 
 /// (status, p_ac bits) after each of `n` FMI 3 DoSteps of `h` on the standard
-/// transient (fmi3Warning when it leaves the validated envelope).
+/// transient (always fmi3OK: envelope excursions are notices).
 fn fmi3_run(n: usize, h: f64) -> Vec<(Status, u64)> {
     let f = Fmu::co_simulation();
     let (u, p) = (vr("u_wg"), vr("p_ac"));
@@ -166,9 +166,9 @@ fn fmi3_run(n: usize, h: f64) -> Vec<(Status, u64)> {
     assert_eq!(f.exit_init(), Status::Ok);
     (0..n)
         .map(|k| {
-            assert!(f.set(&[u], &[u_wg(k, h)]) <= Status::Warning);
+            assert_eq!(f.set(&[u], &[u_wg(k, h)]), Status::Ok);
             let (s, last) = f.step(k as f64 * h, h);
-            assert!(s <= Status::Warning, "{}", f.last());
+            assert_eq!(s, Status::Ok, "{}", f.last());
             assert_eq!(last, (k as f64 * h) + h);
             (s, f.get(&[p]).1[0].to_bits())
         })

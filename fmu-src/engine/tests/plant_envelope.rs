@@ -85,7 +85,7 @@ fn check_envelope_flags(plant: &Plant, u: &Inputs) {
     let o = plant.outputs(u);
     let e = plant.envelope(u);
     assert_eq!(e.speed, u.speed < 1500.0 || u.speed > 6000.0);
-    assert_eq!(e.p_im, o.p_im < 25e3 || o.p_im > 200e3);
+    assert_eq!(e.p_im, o.p_im < 25e3 || o.p_im > 230e3);
     assert_eq!(e.omega_tc, o.omega_tc >= p.omega_max);
 }
 

@@ -27,7 +27,16 @@ pub enum Sink {
         env: *mut c_void,
     },
     /// Kept in memory (tests).
-    Capture(Vec<(Status, String)>),
+    Capture(Vec<Captured>),
+}
+
+/// A message kept by [`Sink::Capture`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Captured {
+    pub status: Status,
+    /// Its category, one of [`LOG_CATEGORIES`].
+    pub category: &'static str,
+    pub message: String,
 }
 
 /// The instance's logger: category switches plus the sink. Errors and fatal errors
@@ -50,21 +59,25 @@ impl Logger {
         Logger {
             sink,
             instance_name: name,
-            enabled: [logging_on, true, true, true, true],
+            enabled: [logging_on, true, true, true, true, true],
             worst: Status::Ok,
             fmi3: false,
         }
     }
 
+    /// The index in [`LOG_CATEGORIES`] of a message with `status`.
     fn category_index(status: Status) -> usize {
         match status {
             Status::Ok | Status::Pending => 0,
-            Status::Warning => 1,
-            Status::Discard => 2,
-            Status::Error => 3,
-            Status::Fatal => 4,
+            Status::Warning => 2,
+            Status::Discard => 3,
+            Status::Error => 4,
+            Status::Fatal => 5,
         }
     }
+
+    /// The index in [`LOG_CATEGORIES`] of notices.
+    const NOTICES: usize = 1;
 
     /// Log a message (the category follows from the status).
     pub fn log(&mut self, status: Status, message: &str) {
@@ -77,16 +90,20 @@ impl Logger {
     }
 
     /// Messages kept by a capturing logger (tests).
-    pub fn captured(&self) -> &[(Status, String)] {
+    pub fn captured(&self) -> &[Captured] {
         match &self.sink {
             Sink::Capture(v) => v,
             Sink::C { .. } | Sink::C3 { .. } => &[],
         }
     }
 
-    fn emit_captured(&mut self, status: Status, message: &str) -> bool {
+    fn emit_captured(&mut self, status: Status, category: &'static str, message: &str) -> bool {
         if let Sink::Capture(v) = &mut self.sink {
-            v.push((status, message.to_string()));
+            v.push(Captured {
+                status,
+                category,
+                message: message.to_string(),
+            });
             true
         } else {
             false
@@ -94,8 +111,8 @@ impl Logger {
     }
 
     /// Deliver one message to the sink.
-    fn emit(&mut self, status: Status, category: &str, message: &str) {
-        if !self.emit_captured(status, message) {
+    fn emit(&mut self, status: Status, category: &'static str, message: &str) {
+        if !self.emit_captured(status, category, message) {
             self.emit_c(status, category, message);
         }
     }
@@ -121,6 +138,15 @@ impl Logger {
 impl Log for Logger {
     fn log(&mut self, status: Status, message: &str) {
         Logger::log(self, status, message)
+    }
+
+    /// Status OK in the category `logNotices` (on unless the importer switches it
+    /// off): the call's status stays OK.
+    fn notice(&mut self, message: &str) {
+        if self.enabled[Self::NOTICES] {
+            let category = LOG_CATEGORIES[Self::NOTICES].0;
+            self.emit(Status::Ok, category, message);
+        }
     }
 }
 
@@ -320,7 +346,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// The messages of a capturing logger ([`Sink::Capture`]; tests).
-    pub fn captured(&self) -> &[(Status, String)] {
+    pub fn captured(&self) -> &[Captured] {
         self.logger.captured()
     }
 
@@ -394,10 +420,9 @@ impl<M: Model> Instance<M> {
         let unknown = self.logger.set_categories(on, categories);
         if !unknown.is_empty() {
             let known: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
-            self.log(
-                Status::Warning,
-                &format!("{f}: unknown log categories {unknown:?} ignored (known: {known:?})"),
-            );
+            self.logger.notice(&format!(
+                "{f}: unknown log categories {unknown:?} ignored (known: {known:?})"
+            ));
         }
         self.done()
     }
@@ -645,10 +670,10 @@ impl<M: Model> Instance<M> {
                         self.excursion[vr as usize] = true;
                         let msg = format!(
                             "{f}: {outside}; clamped to {} (further values outside the range \
-                             are clamped without a warning until one is inside it again)",
+                             are clamped without a notice until one is inside it again)",
                             admitted.value
                         );
-                        self.log(Status::Warning, &msg);
+                        self.logger.notice(&msg);
                     }
                 }
                 Some(outside) => return self.fail(f, &outside),
@@ -1112,10 +1137,13 @@ impl<M: ModelExchange> Instance<M> {
 
     /// `fmi2CompletedIntegratorStep`: (status, enterEventMode, terminateSimulation).
     pub fn completed_integrator_step(&mut self) -> (Status, bool, bool) {
-        if let Err(s) = self.begin(Call::CompletedIntegratorStep) {
-            return (s, false, false);
+        let f = match self.begin(Call::CompletedIntegratorStep) {
+            Ok(f) => f,
+            Err(s) => return (s, false, false),
+        };
+        if let Err(e) = self.model.completed_integrator_step(&mut self.logger) {
+            return (self.fail(f, &e.to_string()), false, false);
         }
-        self.model.completed_integrator_step(&mut self.logger);
         (self.done(), false, false)
     }
 }

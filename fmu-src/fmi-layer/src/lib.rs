@@ -56,6 +56,18 @@ use std::path::Path;
 pub trait Log {
     /// Log `message` with `status` (OK = an informational event).
     fn log(&mut self, status: Status, message: &str);
+
+    /// A notice: something the user should see but that needs no action, such as an
+    /// input clamped to its declared range or the operating point outside the
+    /// validated envelope. FMI 2.0.4 §2.1.3 and FMI 3.0 §2.2.3 reserve fmi2Warning /
+    /// fmi3Warning for "things are not quite right" ("for production environments
+    /// warnings should be treated like errors"), and a logger message "with status =
+    /// fmi2OK is a pure information message": so a notice is logged with status OK
+    /// (the FMU's logger: in the category `logNotices`) and leaves the call's status
+    /// OK, and importers that stop at any status but OK run on.
+    fn notice(&mut self, message: &str) {
+        self.log(Status::Ok, message)
+    }
 }
 
 /// Why a step did not complete.
@@ -75,7 +87,7 @@ pub enum StepError {
 ///
 /// The layer guarantees that every `get_*`/`set_*` call has a binding of the matching
 /// base type, that `set_*` is legal for the variable in the current state, and that
-/// Real values are finite and inside [min, max] (inputs clamped with a warning,
+/// Real values are finite and inside [min, max] (inputs clamped with a notice,
 /// parameters refused).
 pub trait Model: Clone + Sized + 'static {
     /// The model's handle for one variable (an enum, usually).
@@ -235,8 +247,11 @@ pub trait ModelExchange: Model {
     fn nominals(&self, nominal: &mut [f64]);
     /// The event indicators (as many as [`ModelExchangeInfo::event_indicators`]).
     fn event_indicators(&self, _z: &mut [f64]) {}
-    /// After an accepted integrator step (e.g. to warn about the envelope).
-    fn completed_integrator_step(&mut self, _log: &mut dyn Log) {}
+    /// After an accepted integrator step (e.g. to notice the envelope); an error if
+    /// the accepted state is not one the model can go on from.
+    fn completed_integrator_step(&mut self, _log: &mut dyn Log) -> Result<(), ModelError> {
+        Ok(())
+    }
 }
 
 fn dependencies_of<M: Model>(v: &Variable<M::Binding>) -> Option<Vec<&'static str>> {

@@ -501,7 +501,7 @@ fn last_message(i: &Instance<Lag>) -> String {
     i.logger
         .captured()
         .last()
-        .map(|m| m.1.clone())
+        .map(|m| m.message.clone())
         .unwrap_or_default()
 }
 
@@ -543,28 +543,40 @@ fn fatal_accepts_nothing_but_free() {
     assert_eq!(i.state(), ModelState::Fatal);
 }
 
+/// The notices logged since message `from`.
+fn notices_since(i: &Instance<Lag>, from: usize) -> Vec<String> {
+    i.logger.captured()[from..]
+        .iter()
+        .filter(|m| m.category == "logNotices")
+        .inspect(|m| assert_eq!(m.status, Status::Ok, "a notice is logged with status OK"))
+        .map(|m| m.message.clone())
+        .collect()
+}
+
 #[test]
-fn rounding_beyond_a_bound_is_silent_and_an_excursion_warns_once() {
+fn rounding_beyond_a_bound_is_silent_and_an_excursion_is_noticed_once() {
     let mut i = new();
     let above = 10.0f64.next_up();
     assert_eq!(i.set(&[0], &[above]), Status::Ok, "one ulp above max");
     assert_eq!(i.model().u, 10.0, "taken as the bound");
+    assert!(notices_since(&i, 0).is_empty());
     let before = i.logger.captured().len();
-    assert_eq!(i.set(&[0], &[11.0]), Status::Warning);
+    // A clamped input is a notice: the call returns OK (strict importers run on).
+    assert_eq!(i.set(&[0], &[11.0]), Status::Ok);
     assert_eq!(i.set(&[0], &[12.0]), Status::Ok);
     assert_eq!(i.set(&[0], &[50.0]), Status::Ok);
-    // The first of the three warned; the two after it were clamped quietly.
-    let warnings: Vec<_> = i.logger.captured()[before..]
-        .iter()
-        .filter(|(s, _)| *s == Status::Warning)
-        .collect();
-    assert_eq!(warnings.len(), 1, "{warnings:?}");
-    assert!(warnings[0].1.contains("= 11 "), "{warnings:?}");
+    // The first of the three was noticed; the two after it were clamped quietly.
+    let notices = notices_since(&i, before);
+    assert_eq!(notices.len(), 1, "{notices:?}");
+    assert!(notices[0].contains("= 11 "), "{notices:?}");
     assert_eq!(i.model().u, 10.0);
-    // Back inside, then out again: a new excursion, a new warning.
+    // Back inside, then out again: a new excursion, a new notice.
+    let before = i.logger.captured().len();
     assert_eq!(i.set(&[0], &[5.0]), Status::Ok);
-    assert_eq!(i.set(&[0], &[20.0]), Status::Warning);
-    assert!(last_message(&i).contains("clamped to 10"));
+    assert_eq!(i.set(&[0], &[20.0]), Status::Ok);
+    let notices = notices_since(&i, before);
+    assert_eq!(notices.len(), 1, "{notices:?}");
+    assert!(notices[0].contains("clamped to 10"), "{notices:?}");
 }
 
 #[test]
@@ -573,7 +585,7 @@ fn non_finite_and_out_of_range_values() {
     assert_eq!(i.set(&[0], &[f64::NAN]), Status::Error);
     assert!(last_message(&i).contains("not a finite number"));
     i.reset();
-    assert_eq!(i.set(&[0], &[50.0]), Status::Warning);
+    assert_eq!(i.set(&[0], &[50.0]), Status::Ok);
     assert!(
         last_message(&i).contains("clamped to 10"),
         "{}",
@@ -692,26 +704,20 @@ fn fmu_state_round_trips_and_refuses_corruption() {
 
 #[test]
 fn debug_logging_categories() {
-    // Other tools' categories (logAll) are skipped with a warning, the known ones
+    // Other tools' categories (logAll) are skipped with a notice, the known ones
     // in the same call still switch, and the instance goes on.
     let mut i = new();
     assert_eq!(
-        i.set_debug_logging(false, &["logAll".into(), "logStatusWarning".into()]),
-        Status::Warning
+        i.set_debug_logging(false, &["logAll".into(), "logNotices".into()]),
+        Status::Ok
     );
     assert_eq!(i.state(), ModelState::Instantiated);
     let before = i.logger.captured().len();
     i.set(&[0], &[50.0]);
-    assert_eq!(
-        i.logger.captured().len(),
-        before,
-        "logStatusWarning switched off"
-    );
+    assert_eq!(i.logger.captured().len(), before, "logNotices switched off");
     let mut i = new();
-    assert_eq!(
-        i.set_debug_logging(true, &["logBogus".into()]),
-        Status::Warning
-    );
+    assert_eq!(i.set_debug_logging(true, &["logBogus".into()]), Status::Ok);
+    assert_eq!(notices_since(&i, 0).len(), 1);
     assert!(
         last_message(&i).contains("unknown log categories [\"logBogus\"] ignored"),
         "{}",
@@ -721,13 +727,14 @@ fn debug_logging_categories() {
     assert_eq!(i.set_debug_logging(false, &[]), Status::Ok);
     let before = i.logger.captured().len();
     i.set(&[0], &[50.0]);
-    assert_eq!(i.logger.captured().len(), before, "warnings off");
+    assert_eq!(i.logger.captured().len(), before, "notices off");
     i.set(&[0], &[f64::INFINITY]);
     assert_eq!(
         i.logger.captured().len(),
         before + 1,
         "errors always logged"
     );
+    // Switching the warnings off leaves the notices on.
     let mut i = new();
     assert_eq!(
         i.set_debug_logging(false, &["logStatusWarning".into()]),
@@ -735,7 +742,7 @@ fn debug_logging_categories() {
     );
     let before = i.logger.captured().len();
     i.set(&[0], &[50.0]);
-    assert_eq!(i.logger.captured().len(), before);
+    assert_eq!(notices_since(&i, before).len(), 1);
 }
 
 /// fmi2GetRealStatus(fmi2LastSuccessfulTime).

@@ -385,16 +385,20 @@ pub fn validate_states<B>(vars: &[Variable<B>], me: &ModelExchangeInfo) -> Resul
 }
 
 /// Log categories of the FMI layer: (name, description). The category of a message
-/// follows from its status (see `Logger`).
-pub const LOG_CATEGORIES: [(&str, &str); 5] = [
+/// follows from its status, and notices ([`crate::Log::notice`]) have their own
+/// (see `Logger`).
+pub const LOG_CATEGORIES: [(&str, &str); 6] = [
     (
         "logEvents",
         "Informational messages: mode changes, initialization",
     ),
     (
-        "logStatusWarning",
-        "Warnings: clamped inputs, the model's own warnings",
+        "logNotices",
+        "Notices that need no action, logged with status OK while the call returns OK: \
+         an input clamped to its declared range, the operating point outside the \
+         validated envelope, an output outside its declared range",
     ),
+    ("logStatusWarning", "Warnings: the model's own warnings"),
     ("logStatusDiscard", "Discarded steps"),
     (
         "logStatusError",

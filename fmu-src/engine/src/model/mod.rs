@@ -117,6 +117,10 @@ pub struct WastegateEngine {
     /// A Model Exchange instance: the outputs follow every change of the states and
     /// inputs at once (Co-Simulation: they change in `do_step` only).
     model_exchange: bool,
+    /// Model Exchange: the first state component the importer last set below its
+    /// trial floor, and its value (the state holds the floor; see
+    /// `set_continuous_states`).
+    below_floor: Option<(usize, f64)>,
 }
 
 /// The name of the first non-finite output, if any.
@@ -267,12 +271,9 @@ impl WastegateEngine {
             if v < min || v > max {
                 now |= 1 << i;
                 if self.outside & (1 << i) == 0 {
-                    log.log(
-                        Status::Warning,
-                        &format!(
-                            "output {name} = {v} {unit} left its declared range [{min}, {max}]"
-                        ),
-                    );
+                    log.notice(&format!(
+                        "output {name} = {v} {unit} left its declared range [{min}, {max}]"
+                    ));
                 }
             }
         }
@@ -286,33 +287,24 @@ impl WastegateEngine {
         let was = self.envelope;
         let p = &self.params;
         if now.speed && !was.speed {
-            log.log(
-                Status::Warning,
-                &format!(
-                    "engine speed {} rpm outside the validated {}-{} rpm",
-                    self.inputs.speed, p.n_env_min, p.n_env_max
-                ),
-            );
+            log.notice(&format!(
+                "engine speed {} rpm outside the valid envelope {}-{} rpm",
+                self.inputs.speed, p.n_env_min, p.n_env_max
+            ));
         }
         if now.p_im && !was.p_im {
-            log.log(
-                Status::Warning,
-                &format!(
-                    "intake manifold pressure {:.1} kPa outside the validated {}-{} kPa",
-                    self.outputs.p_im / 1e3,
-                    p.p_im_env_min / 1e3,
-                    p.p_im_env_max / 1e3
-                ),
-            );
+            log.notice(&format!(
+                "intake manifold pressure {:.1} kPa outside the valid envelope {}-{} kPa",
+                self.outputs.p_im / 1e3,
+                p.p_im_env_min / 1e3,
+                p.p_im_env_max / 1e3
+            ));
         }
         if now.omega_tc && !was.omega_tc {
-            log.log(
-                Status::Warning,
-                &format!(
-                    "turbo speed at its limit ({:.0} rad/s)",
-                    self.outputs.omega_tc
-                ),
-            );
+            log.notice(&format!(
+                "turbo speed at its limit ({:.0} rad/s)",
+                self.outputs.omega_tc
+            ));
         }
         self.envelope = now;
     }
@@ -389,6 +381,7 @@ impl Model for WastegateEngine {
             envelope: Envelope::default(),
             outside: 0,
             model_exchange: false,
+            below_floor: None,
         })
     }
 
@@ -456,7 +449,10 @@ impl Model for WastegateEngine {
         self.experiment_tolerance = Some(t);
         log.log(
             Status::Ok,
-            &format!("integrator tolerance {t} from fmi2SetupExperiment (overrides the tolerance parameter)"),
+            &format!(
+                "integrator tolerance {t}: the importer's experiment tolerance \
+                 (overrides the tolerance parameter)"
+            ),
         );
         Ok(())
     }

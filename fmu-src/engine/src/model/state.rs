@@ -143,6 +143,8 @@ impl WastegateEngine {
             omega_tc: r.bool()?,
         };
         m.outside = r.u32()?;
+        // A saved state is one the plant accepted (> 0): no trial point below the floor.
+        m.below_floor = None;
         *self = m;
         Ok(())
     }

@@ -8,7 +8,7 @@ use super::*;
 pub(super) const INPUTS: &[(RealRow, InputVar)] = &[
     (RealRow::new("u_wg", "%").range(0.0, 100.0).nominal(50.0).description("Wastegate duty cycle u_wg; higher closes the wastegate (more boost); below u_min p_wg = p_ac. Clamped to [0, 100] %"), InputVar::UWg),
     (RealRow::new("throttle", "%").range(0.0, 100.0).nominal(50.0).description("Throttle position, % of full opening. Clamped to [0, 100] %"), InputVar::Throttle),
-    (RealRow::new("speed", "rpm").range(SPEED_RANGE.0, SPEED_RANGE.1).nominal(3000.0).description("Engine speed (prescribed). Validated 1500-6000 rpm (a warning outside); clamped to [500, 7000] rpm"), InputVar::Speed),
+    (RealRow::new("speed", "rpm").range(SPEED_RANGE.0, SPEED_RANGE.1).nominal(3000.0).description("Engine speed (prescribed). Valid 1500-6000 rpm (a notice outside); clamped to [500, 7000] rpm"), InputVar::Speed),
 ];
 
 /// An output: its table row, how it is read from the plant's [`Outputs`], and the
@@ -260,7 +260,7 @@ pub(super) fn build_table(defaults: &Parameters) -> Vec<Variable<Binding>> {
         ));
     }
     rows.push(Variable::real(
-        RealRow::new("tolerance", "1").range(TOLERANCE_RANGE.0, TOLERANCE_RANGE.1).nominal(1e-5).description("Relative tolerance of the internal stiff integrator; when fmi2SetupExperiment defines a tolerance, that one is used instead, whichever is set last"),
+        RealRow::new("tolerance", "1").range(TOLERANCE_RANGE.0, TOLERANCE_RANGE.1).nominal(1e-5).description("Relative tolerance of the internal stiff integrator; when the importer defines a tolerance (fmi2SetupExperiment, fmi3EnterInitializationMode), that one is used instead, whichever is set last"),
         Causality::Parameter,
         Some(DEFAULT_RTOL),
         Binding::Tolerance,

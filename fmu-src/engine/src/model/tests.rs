@@ -275,14 +275,29 @@ fn model_exchange_states_match_the_table_and_the_solver() {
         x[P_C],
         "outputs follow the states"
     );
-    // ω_tc past the limit is taken at the limit; a negative pressure is refused
+    // ω_tc past the limit is taken at the limit
     x[OMEGA_TC] = 1e9;
     m.set_continuous_states(&x, &mut Quiet).unwrap();
     let mut y = [0.0; N_STATES];
     m.continuous_states(&mut y);
     assert_eq!(y[OMEGA_TC], m.params.omega_max);
+    assert!(m.completed_integrator_step(&mut Quiet).is_ok());
+    // a negative pressure (an integrator's trial point) is held at the floor, 1e-3 of
+    // its nominal 1e5 Pa, with finite derivatives; accepted as a step, it is an error
     x[OMEGA_TC] = 1e4;
     x[P_IM] = -5.0;
+    m.set_continuous_states(&x, &mut Quiet).unwrap();
+    m.continuous_states(&mut y);
+    assert_eq!(y[P_IM], 100.0);
+    m.derivatives(&mut dx);
+    assert!(dx.iter().all(|d| d.is_finite()), "{dx:?}");
+    assert!(dx[P_IM] > 0.0, "an intake manifold at 100 Pa fills");
+    let e = m.completed_integrator_step(&mut Quiet).unwrap_err();
+    assert!(e.to_string().contains("the state p_im = -5"), "{e}");
+    x[P_IM] = 1.5e5;
+    m.set_continuous_states(&x, &mut Quiet).unwrap();
+    assert!(m.completed_integrator_step(&mut Quiet).is_ok());
+    x[P_IM] = f64::NAN;
     assert!(m.set_continuous_states(&x, &mut Quiet).is_err());
 }
 
@@ -465,16 +480,17 @@ fn initialization_is_at_steady_state_and_save_load_round_trips() {
     assert_eq!(before, format!("{n:?}"));
 }
 
-/// Envelope warnings: one per excursion (none while it lasts), with the limits
-/// of the parameters in use in the text.
+/// Envelope notices: one per excursion (none while it lasts), with the limits of
+/// the parameters in use in the text; a notice, never a warning.
 #[test]
-fn envelope_warning_once_with_the_limits_in_use() {
+fn envelope_notice_once_with_the_limits_in_use() {
     struct Capture(Vec<String>);
     impl Log for Capture {
         fn log(&mut self, s: Status, m: &str) {
-            if s == Status::Warning {
-                self.0.push(m.to_string());
-            }
+            assert!(s < Status::Warning, "{s:?} {m}");
+        }
+        fn notice(&mut self, m: &str) {
+            self.0.push(m.to_string());
         }
     }
     let mut m = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
@@ -487,7 +503,7 @@ fn envelope_warning_once_with_the_limits_in_use() {
     }
     assert_eq!(log.0.len(), 1, "{:?}", log.0);
     assert!(
-        log.0[0].contains("3500 rpm outside the validated 1500-3000 rpm"),
+        log.0[0].contains("3500 rpm outside the valid envelope 1500-3000 rpm"),
         "{:?}",
         log.0
     );
@@ -560,7 +576,10 @@ fn an_output_outside_its_range_is_reported_once_per_excursion() {
     struct Count(usize);
     impl Log for Count {
         fn log(&mut self, s: Status, m: &str) {
-            if s == Status::Warning && m.contains("declared range") {
+            assert!(s < Status::Warning, "{s:?} {m}");
+        }
+        fn notice(&mut self, m: &str) {
+            if m.contains("declared range") {
                 self.0 += 1;
             }
         }

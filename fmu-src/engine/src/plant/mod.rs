@@ -258,7 +258,7 @@ impl<S: Copy> Outputs<S> {
 pub struct Envelope {
     /// Engine speed outside 1500–6000 rpm.
     pub speed: bool,
-    /// Intake manifold pressure outside 25–200 kPa.
+    /// Intake manifold pressure outside [p_im_env_min, p_im_env_max] (25–230 kPa).
     pub p_im: bool,
     /// Turbo speed at ω_max.
     pub omega_tc: bool,

@@ -627,17 +627,17 @@ parameters! {
 
         "Valid envelope (§7)" {
             n_env_min: "rpm", [0.0, 3000.0],
-                "lower engine speed",
-                "§7";
+                "lower engine speed: the paper's experiments run at 2000–5500 rpm, and below 1500 rpm the wastegate has no authority at WOT",
+                "[I] (§7)";
             n_env_max: "rpm", [3000.0, 1e4],
-                "upper engine speed",
-                "§7";
+                "upper engine speed: the paper's range (2000–5500 rpm) with a margin; the rated speed of a 2.0 L turbo engine",
+                "[I] (§7)";
             p_im_env_min: "Pa", [0.0, 1e5],
-                "lower intake manifold pressure",
-                "§7";
+                "lower intake manifold pressure: the lower end of the C_ηvol fit (p_eta_vol_min)",
+                "[V] (§7)";
             p_im_env_max: "Pa", [1e5, 1e6],
-                "upper intake manifold pressure",
-                "§7";
+                "upper intake manifold pressure: the highest steady p_im of the shipped engines at WOT and u_wg ≤ 60 % (228.5 kPa, 3000 rpm), above the C_ηvol fit's 200 kPa (held there)",
+                "[E] (§7)";
         }
     }
     switch {
