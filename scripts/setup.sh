@@ -2,10 +2,14 @@
 # Installs what the project needs beyond the Rust toolchain and python3, idempotently:
 # - libclang-dev (the `fmi` crate's bindgen build, used by the Rust importer test),
 #   when --with-libclang is given and it is missing; libtbb12 (ecospy's engine);
-# - cargo-zigbuild (build-fmu's glibc 2.17 baseline and cross builds);
 # - the Rust targets of the other platforms (Windows, macOS, ARM64 Linux) and what runs
 #   their binaries here: wine, qemu-user and the ARM64 glibc (libc6-arm64-cross);
-# - .venv/ at the repository root with requirements.txt.
+# - .venv/ at the repository root with requirements.txt (with it cargo-zigbuild, for
+#   build-fmu's glibc 2.17 baseline and cross builds, and zig);
+# - with --with-fmi-sim, rust-fmi's fmi-sim (the strict simulator of the tests), built
+#   from crates.io into ~/.cargo/bin.
+# The Debian packages, the Rust targets and .venv/ are fetched in parallel (each waits
+# on the network more than on the CPU).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
@@ -13,46 +17,69 @@ cd "$ROOT"
 # Debian packages: libtbb12 (Ecos' engine, used by ecospy) always; libclang-dev with
 # --with-libclang.
 want_deb=(libtbb12)
-[[ "${1:-}" == "--with-libclang" ]] && want_deb+=(libclang-dev)
+with_fmi_sim=false
+for arg in "$@"; do
+  case "$arg" in
+    --with-libclang) want_deb+=(libclang-dev) ;;
+    --with-fmi-sim) with_fmi_sim=true ;;
+    *) echo "setup: unknown option $arg (known: --with-libclang, --with-fmi-sim)" >&2; exit 2 ;;
+  esac
+done
 # The tests run the win64 binaries under Wine and the ARM64 Linux ones under qemu-user.
 want_deb+=(wine qemu-user libc6-arm64-cross)
-missing=()
-for p in "${want_deb[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
-if (( ${#missing[@]} )); then
-  echo "setup: installing ${missing[*]}" >&2
-  SUDO=""
-  [[ "$(id -u)" != 0 ]] && SUDO="sudo"
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
-fi
+debian_packages() {
+  local missing=() p
+  for p in "${want_deb[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
+  if (( ${#missing[@]} )); then
+    echo "setup: installing ${missing[*]}" >&2
+    local sudo=""
+    [[ "$(id -u)" != 0 ]] && sudo="sudo"
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
+  fi
+}
 
 # The Rust standard libraries of build-fmu's other targets (see build-fmu/src/main.rs).
-want_targets=(x86_64-pc-windows-gnu x86_64-apple-darwin aarch64-apple-darwin
-              aarch64-unknown-linux-gnu)
-have_targets="$(rustup target list --installed)"
-for t in "${want_targets[@]}"; do
-  if ! grep -qx "$t" <<<"$have_targets"; then
-    echo "setup: rustup target add $t" >&2
-    rustup target add "$t" >/dev/null 2>&1
+rust_targets() {
+  local want_targets=(x86_64-pc-windows-gnu x86_64-apple-darwin aarch64-apple-darwin
+                      aarch64-unknown-linux-gnu)
+  local have_targets t
+  have_targets="$(rustup target list --installed)"
+  for t in "${want_targets[@]}"; do
+    if ! grep -qx "$t" <<<"$have_targets"; then
+      echo "setup: rustup target add $t" >&2
+      rustup target add "$t" >/dev/null 2>&1
+    fi
+  done
+}
+
+# .venv/ with requirements.txt: the Python packages, zig (ziglang) and cargo-zigbuild
+# (a wheel with its binary: build-fmu links the FMU binaries against glibc 2.17 with it).
+python_packages() {
+  local stamp=".venv/.requirements.sha256" want
+  want="$(sha256sum requirements.txt | cut -d' ' -f1)"
+  if [[ ! -x .venv/bin/python || "$(cat "$stamp" 2>/dev/null)" != "$want" ]]; then
+    echo "setup: creating .venv" >&2
+    python3 -m venv .venv
+    .venv/bin/pip install -q --upgrade pip >/dev/null
+    .venv/bin/pip install -q -r requirements.txt
+    echo "$want" > "$stamp"
   fi
-done
+}
 
-# cargo-zigbuild: build-fmu links the FMU binaries against glibc 2.17 with it (zig
-# itself comes from the ziglang package in requirements.txt).
-ZIGBUILD_VERSION=0.24.1
-if ! cargo-zigbuild --version 2>/dev/null | grep -q "$ZIGBUILD_VERSION"; then
-  echo "setup: installing cargo-zigbuild $ZIGBUILD_VERSION" >&2
-  cargo install --locked --quiet cargo-zigbuild --version "$ZIGBUILD_VERSION"
-fi
+pids=()
+debian_packages & pids+=($!)
+rust_targets & pids+=($!)
+python_packages & pids+=($!)
+for pid in "${pids[@]}"; do wait "$pid"; done
 
-stamp=".venv/.requirements.sha256"
-want="$(sha256sum requirements.txt | cut -d' ' -f1)"
-if [[ ! -x .venv/bin/python || "$(cat "$stamp" 2>/dev/null)" != "$want" ]]; then
-  echo "setup: creating .venv" >&2
-  python3 -m venv .venv
-  .venv/bin/pip install -q --upgrade pip >/dev/null
-  .venv/bin/pip install -q -r requirements.txt
-  echo "$want" > "$stamp"
+# fmi-sim: rust-fmi's command-line simulator, which the tests run every FMU through
+# (tests/python/test_fmi_sim.py). Its dev profile: it drives the FMUs' release binaries,
+# and it compiles in about a third of the release profile's time.
+FMI_SIM_VERSION=0.7.0
+if $with_fmi_sim && ! fmi-sim --version 2>/dev/null | grep -q "$FMI_SIM_VERSION"; then
+  echo "setup: installing fmi-sim $FMI_SIM_VERSION" >&2
+  cargo install --locked --quiet --debug fmi-sim --version "$FMI_SIM_VERSION"
 fi
 
 # The validation package (pyproject.toml) in .venv, editable: the dask workers of

@@ -1,4 +1,4 @@
-//! `cargo run --release -p build-fmu [-- --update-model-description] [--native]`
+//! `cargo run --release -p build-fmu [-- --update-model-description] [--native] [--out DIR]`
 //!
 //! Every FMU carries the binaries of every platform of [`PLATFORMS`]: `linux64`
 //! (glibc 2.17), `win64` and `darwin64` (one universal x86_64 + arm64 dylib), built
@@ -26,6 +26,9 @@
 //! `--params FILE.json --name NAME` builds just one FMU, `target/fmu/NAME.fmu`, of the
 //! crate that declares `params`, with FILE as its parameter set (a user's own engine;
 //! no checked-in description to compare with).
+//!
+//! `--out DIR` writes the FMUs and systems into DIR (and DIR/fmi3) instead of
+//! `target/fmu/`, the folder of what ships: the tests build there, a user may too.
 //!
 //! The packager knows no model. For each FMU crate it builds that cdylib and the
 //! describe binary in release mode, runs the describe binary (which writes
@@ -834,6 +837,7 @@ fn package_system(dir: &Path, out_dir: &Path, built: &[String]) -> Result<Option
 fn run() -> Result<Vec<PathBuf>, String> {
     let (mut update, mut native) = (false, false);
     let (mut user_params, mut user_name) = (None, None);
+    let mut user_out: Option<PathBuf> = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -841,10 +845,14 @@ fn run() -> Result<Vec<PathBuf>, String> {
             "--native" => native = true,
             "--params" => user_params = args.next().map(PathBuf::from),
             "--name" => user_name = args.next(),
+            "--out" => match args.next() {
+                Some(dir) => user_out = Some(PathBuf::from(dir)),
+                None => return Err("--out needs a folder".into()),
+            },
             _ => {
                 return Err(format!(
                     "unknown argument {a:?} (known: --update-model-description, --native, \
-                     --params FILE.json --name NAME)"
+                     --params FILE.json --name NAME, --out DIR)"
                 ))
             }
         }
@@ -874,7 +882,7 @@ fn run() -> Result<Vec<PathBuf>, String> {
         _ => return Err("--params FILE.json and --name NAME go together".into()),
     };
     let (describe_dir, binaries) = build(&crates, native, &root, &target_root)?;
-    let out_dir = target_root.join("fmu");
+    let out_dir = user_out.unwrap_or_else(|| target_root.join("fmu"));
     fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
     let check = if update {
         Check::Update
