@@ -54,6 +54,7 @@
 //! tables stay below 100 %), so every output is finite for any tables that pass
 //! [`Tables::validate`].
 
+use crate::imc::imc_gains;
 use crate::tables::Tables;
 
 /// Bound of the integrator I and the derivative state D [%]: a thousand times the
@@ -125,13 +126,6 @@ pub struct Gains {
     pub tau_ref: f64,
     /// The eq. 7 time constant T [s].
     pub t: f64,
-}
-
-/// Eq. 8: the ideal PID of IMC for K/(T²s² + 2ζTs + 1) and G_d = 1/(λs + 1):
-/// K_p = 2Tζ/(λK), K_i = 1/(λK), K_d = T²/(λK). (K [kPa/%], T, λ [s].)
-pub fn imc_gains(k: f64, zeta: f64, t: f64, lambda: f64) -> (f64, f64, f64) {
-    let d = lambda * k;
-    (2.0 * t * zeta / d, 1.0 / d, t * t / d)
 }
 
 /// What one sample computed (kPa, %, and the gains used).
@@ -524,15 +518,10 @@ mod tests {
     }
 
     #[test]
-    fn imc_gains_of_eq_8() {
-        // K = 2 kPa/%, ζ = 0.8, T = 0.1 s, λ = 0.25 s: λK = 0.5.
-        let (kp, ki, kd) = imc_gains(2.0, 0.8, 0.1, 0.25);
-        assert!(close(kp, 2.0 * 0.1 * 0.8 / 0.5), "{kp}"); // 0.32 %/kPa
-        assert!(close(kp, 0.32));
-        assert!(close(ki, 2.0)); // 1/0.5 %/(kPa s)
-        assert!(close(kd, 0.02)); // 0.01/0.5 % s/kPa
-                                  // Scheduled: at 3000 rpm the average of the two speeds' gains
-                                  // (2000 rpm: λK = 0.5 too, Kp = 0.4, Ki = 2, Kd = 0.08).
+    fn scheduled_imc_gains() {
+        // At 3000 rpm the average of the two speeds' eq. 8 gains (4000 rpm: K = 2 kPa/%,
+        // ζ = 0.8, T = 0.1 s, λ = 0.25 s: Kp = 0.32, Ki = 2, Kd = 0.02, the hand values of
+        // crate::imc's test; 2000 rpm: λK = 0.5 too, Kp = 0.4, Ki = 2, Kd = 0.08).
         let c = Controller::new(&tables(), 0.01);
         let g = c.gains_at(3000.0);
         assert!(

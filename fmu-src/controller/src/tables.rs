@@ -26,7 +26,7 @@
 //! times 2000 kPa plus twice that limit (the model's tests check the declared output
 //! ranges against these bounds).
 
-use crate::controller::imc_gains;
+use crate::imc::imc_gains;
 use fmi_layer::readable;
 use serde::Deserialize;
 use serde_json::Value;

@@ -7,10 +7,17 @@
 //!   values, the continuous states for Model Exchange); the FMU binary (`src/fmu.rs`) exports
 //!   the 34 Co-Simulation and the 10 Model Exchange functions of FMI 2.0 and the 75 of
 //!   FMI 3.0 for it (one binary serves both versions).
+//!
+//! The modules import one way: [`solver`] knows no plant, [`plant`] no FMI, [`model`]
+//! both (the groups of `mod` declarations below, lowest first; inside each, its own
+//! `mod` groups are its layers; the workspace's `tests/tests/module_layers.rs` fails on
+//! a reference upwards).
+
+pub mod solver;
+
+pub mod plant;
 
 pub mod model;
-pub mod plant;
-pub mod solver;
 
 fmi_layer::export_fmi2!(model::WastegateEngine, model_exchange);
 fmi_layer::export_fmi3!(model::WastegateEngine, model_exchange);

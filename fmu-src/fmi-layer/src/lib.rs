@@ -27,18 +27,28 @@
 //! - [`documentation`]: the FMU's `documentation/index.html` from the same table.
 //! - [`ffi`]: the C ABIs (the only `unsafe` code of the crate), `export_fmi2!`, and
 //!   [`ffi::fmi3`] with `export_fmi3!`.
+//!
+//! The modules import one way, in the groups of `mod` declarations below, lowest
+//! first: from the C types and [`error`] up to [`ffi`]. Each names only modules of lower
+//! groups (and the items of this file: [`Model`], [`Log`], ...); the workspace's
+//! `tests/tests/module_layers.rs` fails on a reference upwards.
 
-pub mod documentation;
 pub mod error;
-pub mod ffi;
-pub mod fmi3_description;
-pub mod instance;
+pub mod types;
+
 pub mod snapshot;
+
+pub mod variables;
+
 pub mod state_machine;
 pub mod terminals;
-pub mod types;
 pub mod value;
-pub mod variables;
+
+pub mod documentation;
+pub mod fmi3_description;
+pub mod instance;
+
+pub mod ffi;
 
 pub use error::ModelError;
 pub use snapshot::{Reader, Writer};

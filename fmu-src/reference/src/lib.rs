@@ -6,9 +6,13 @@
 //! - [`schedule`]: a signal of time: a step, a ramp, or a piecewise-constant table.
 //! - [`model`]: the variable table binding two schedules to the generic [`fmi_layer`]
 //!   layer; the FMU binary (`src/fmu.rs`) exports the 34 FMI 2.0 and the 75 FMI 3.0 functions for it.
+//!
+//! The modules import one way: [`model`] uses [`schedule`], never the reverse (the
+//! workspace's `tests/tests/module_layers.rs` checks the layers of the `mod` groups).
+
+pub mod schedule;
 
 pub mod model;
-pub mod schedule;
 
 fmi_layer::export_fmi2!(model::BoostReference);
 fmi_layer::export_fmi3!(model::BoostReference);

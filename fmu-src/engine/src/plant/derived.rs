@@ -10,13 +10,11 @@
 
 use super::actuator;
 use super::control_volume::Gas;
-use super::engine::omega_e;
-use super::parameters::{Parameters, FULL_PERCENT};
+use super::parameters::{throttle_area, Parameters, FULL_PERCENT};
 use super::restriction::{CompressibleGas, Orifice};
 use super::scalar::Scalar;
-use super::throttle;
+use super::signals::Inputs;
 use super::torque;
-use super::Inputs;
 
 /// Per-parameter-set constants of the right-hand side.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -68,6 +66,11 @@ impl Derived {
     }
 }
 
+/// rpm → rad/s: ω_e = N·π/30.
+pub fn omega_e<S: Scalar>(speed_rpm: S) -> S {
+    speed_rpm * std::f64::consts::PI / 30.0
+}
+
 /// Terms that depend only on the inputs (held over a communication step) and the
 /// parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -101,7 +104,7 @@ impl<S: Scalar> InputTerms<S> {
         let w = omega_e(speed.max(0.0));
         InputTerms {
             alpha,
-            a_th: throttle::area(par, alpha),
+            a_th: throttle_area(par, alpha),
             omega_e: w,
             fmep_speed: torque::fmep_speed_term(par, w),
             wg_blend: actuator::pressure_blend(par, u_wg),
@@ -150,8 +153,9 @@ mod tests {
         );
         assert_eq!(t.alpha, 100.0);
         assert_eq!(t.omega_e, 0.0);
+        assert!((omega_e(3000.0) - 100.0 * std::f64::consts::PI).abs() < 1e-12);
         assert_eq!(t.wg_blend, 0.0);
-        assert_eq!(t.a_th, throttle::area(&p, 100.0));
+        assert_eq!(t.a_th, throttle_area(&p, 100.0));
         // at 3000 rpm the FMEP bracket's speed part: (C0 + C1·S_p^1.8)·Π_bl·1e5
         let w = 3000.0 * std::f64::consts::PI / 30.0;
         let sp: f64 = p.stroke * w / std::f64::consts::PI;

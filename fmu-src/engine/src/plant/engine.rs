@@ -14,12 +14,12 @@ use super::exhaust_temperature::manifold_inlet_temperature;
 use super::intercooler::{intercooler_flow, outlet_temperature};
 use super::parameters::Parameters;
 use super::scalar::{Dual, DualN, Scalar};
+use super::signals::{Inputs, Outputs, State, N_STATES};
 use super::throttle::throttle_flow;
 use super::torque::{engine_torque, fmep_at};
 use super::turbine::turbine;
 use super::turbo_shaft::{acceleration, clamp_speed, omega_div};
 use super::wastegate::wastegate_flow;
-use super::{Inputs, Outputs, State, N_STATES};
 use crate::solver::jacobian::{grouped_fd_with, ColumnGroups};
 use crate::solver::OdeSystem;
 use nalgebra::SVector;
@@ -61,11 +61,6 @@ pub const Z2: usize = 14;
 pub const P_FLOOR: f64 = 100.0;
 /// Guard: temperatures are read as max(T, T_FLOOR) [K] in the RHS.
 pub const T_FLOOR: f64 = 10.0;
-
-/// rpm → rad/s: ω_e = N·π/30.
-pub fn omega_e<S: Scalar>(speed_rpm: S) -> S {
-    speed_rpm * std::f64::consts::PI / 30.0
-}
 
 /// Typical magnitudes of the states, in state order (for tolerances, finite
 /// differences and the scaling of the steady-state Newton iteration); the FMU's state

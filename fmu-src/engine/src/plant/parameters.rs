@@ -17,6 +17,7 @@
 //! ordered; the one check across parameters is that the throttle area (E13) is not
 //! negative anywhere in 0–100 % ([`Parameters::validate`]).
 
+use super::scalar::Scalar;
 use serde::{Deserialize, Serialize};
 use std::sync::OnceLock;
 
@@ -239,7 +240,7 @@ impl Parameters {
         }
         // A(θ) is a parabola in θ and θ is affine in α: its minimum over [0, 100] %
         // is at an end or at the vertex.
-        let area = |alpha: f64| super::throttle::area(self, alpha);
+        let area = |alpha: f64| throttle_area(self, alpha);
         let mut alphas = vec![0.0, FULL_PERCENT];
         if self.a2 > 0.0 {
             let theta_vertex = (-self.a1 / (2.0 * self.a2)).to_degrees();
@@ -260,6 +261,20 @@ impl Parameters {
         }
         Ok(())
     }
+}
+
+/// The throttle's plate angle θ = (gain·α + offset)·π/180 [rad], α [%] (E13: 0.86 and
+/// 4 deg). The throttle's area map lives here, below [`super::throttle`], because
+/// [`Parameters::validate`] checks it.
+pub fn throttle_angle<S: Scalar>(par: &Parameters, alpha: S) -> S {
+    // as f64::to_radians
+    (alpha * par.theta_gain + par.theta_offset) * (std::f64::consts::PI / 180.0)
+}
+
+/// The throttle's effective area A_th = a0 + a1·θ + a2·θ² [m²] (E13).
+pub fn throttle_area<S: Scalar>(par: &Parameters, alpha: S) -> S {
+    let th = throttle_angle(par, alpha);
+    th * par.a1 + par.a0 + th * par.a2 * th
 }
 
 parameters! {
@@ -792,6 +807,13 @@ mod tests {
                 Some(!before)
             );
         }
+    }
+
+    #[test]
+    fn throttle_area_end_points() {
+        let p = Parameters::default();
+        assert!((throttle_area(&p, 100.0) - 2.94e-3).abs() < 0.005e-3);
+        assert!((throttle_area(&p, 0.0) - 6.7e-6).abs() < 0.05e-6);
     }
 
     #[test]

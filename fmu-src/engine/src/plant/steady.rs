@@ -18,8 +18,7 @@
 use super::actuator::static_chain;
 use super::engine::{cold_state, derivatives, nominal, OMEGA_TC, P_AF, P_C, Z1, Z2};
 use super::parameters::Parameters;
-use super::N_STATES;
-use super::{Inputs, State};
+use super::signals::{Inputs, State, N_STATES};
 use nalgebra::{SMatrix, SVector};
 
 /// Number of states solved by Newton (all but z1, z2).

@@ -42,17 +42,24 @@
 //! stability-limited. Hence ROS34PW2 with Jacobian reuse, ROS2 for short spans,
 //! and [`DEFAULT_RTOL`] = 1e-5.
 //!
+//! The modules import one way, in the groups of `mod` declarations below, lowest
+//! first: [`jacobian`] and `linalg`, then [`control`] (the error control and the
+//! stepping loop all methods share), the test problems, the methods.
+//!
 
 use nalgebra::{SMatrix, SVector};
 
-pub mod control;
-pub mod dopri;
-pub mod esdirk;
 pub mod jacobian;
 mod linalg;
-pub mod rosenbrock;
+
+pub mod control;
+
 #[cfg(test)]
 mod test_problems;
+
+pub mod dopri;
+pub mod esdirk;
+pub mod rosenbrock;
 
 pub use control::{Adaptive, StepMethod, Tolerance, WarmState, WorkAllowance, DEFAULT_RTOL};
 pub use dopri::{Dopri5, Dopri5Method};
