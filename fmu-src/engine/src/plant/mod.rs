@@ -46,7 +46,7 @@ pub mod scalar;
 pub mod signals;
 // 2. The parameter set (with the throttle's area map, which its check needs):
 pub mod parameters;
-// 3. Shared helpers: flow through restrictions, the volumes, the shaft speed guard:
+// 3. Shared helpers: the volumes, flow through restrictions, the turbo shaft (E29):
 pub mod control_volume;
 pub mod restriction;
 pub mod turbo_shaft;
