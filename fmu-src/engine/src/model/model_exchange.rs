@@ -27,7 +27,7 @@ impl ModelExchange for WastegateEngine {
     /// limit, where the acceleration is held at 0; Co-Simulation clamps it the same
     /// way after each step). A pressure or temperature below [`TRIAL_FLOOR`] of its
     /// nominal is taken at that floor: an integrator's trial point may overshoot
-    /// (CVode's predictor during a throttle slam, p_em −253 Pa), and the derivatives
+    /// (CVode's predictor during a throttle slam, T_ic −253 K), and the derivatives
     /// there, finite and pointing back, let its error control reject the step, where
     /// a refusal would end the run in importers that stop at any status but OK
     /// (fmusim). A completed integrator step below the floor is an error
