@@ -22,7 +22,7 @@ phase() { # phase NAME COMMAND...: runs COMMAND, records its wall time under NAM
 
 phase setup bash scripts/setup.sh --with-libclang
 phase fmt cargo fmt --all --check
-phase ruff bash -c '.venv/bin/ruff check validation && .venv/bin/ruff format --check validation'
+phase ruff bash -c '.venv/bin/ruff check . && .venv/bin/ruff format --check .'
 phase clippy cargo clippy --workspace --all-targets -- -D warnings
 phase build-fmu cargo run --release -p build-fmu
 phase cargo-test cargo test --workspace

@@ -11,10 +11,14 @@ import ctypes
 import pathlib
 import tempfile
 import zipfile
+from ctypes import byref
 from dataclasses import dataclass
 
 import pytest
-from fmpy import extract, read_model_description
+from fmpy import extract, platform_tuple, read_model_description, sharedLibraryExtension
+from fmpy.fmi2 import FMU2Slave, fmi2CoSimulation
+
+from validation.core.fmu import capture, shared_callbacks
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 FMU = ROOT / "target" / "fmu" / "WastegateEngine.fmu"
@@ -31,8 +35,6 @@ FMI3_FMUS = {name: FMI3_DIR / path.name for name, path in FMUS.items()}
 def fmi3_abi_missing() -> str | None:
     """Why the built binaries cannot run as FMI 3.0 (None when they can): this host's
     binary of the FMI 3.0 engine must export the functions of fmi3Functions.h."""
-    from fmpy import platform_tuple, sharedLibraryExtension
-
     path = FMI3_FMUS["WastegateEngine"]
     if not path.exists():
         return f"{path} missing: run `cargo run --release -p build-fmu` first"
@@ -147,12 +149,6 @@ def capturing_slave(md, unzipdir, name, messages, resource_uri=None):
     fmuResourceLocation fmpy would pass. It logs through the process's one shared
     callback struct (see validation.core.fmu.shared_callbacks: fmpy's logger proxy keeps
     one logger in a C global)."""
-    from ctypes import byref
-
-    from fmpy.fmi2 import FMU2Slave, fmi2CoSimulation
-
-    from validation.core.fmu import capture, shared_callbacks
-
     cb = shared_callbacks()
     capture(name, messages)
     s = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,

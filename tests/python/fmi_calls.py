@@ -9,6 +9,7 @@ EnterInitializationMode, which carries it."""
 from __future__ import annotations
 
 from conftest import Fmu, capturing_slave
+from fmpy.fmi3 import FMU3Slave
 
 #: The fmpy method of each shared call that takes the same arguments in both versions.
 METHODS = {
@@ -55,8 +56,6 @@ class Calls:
 def fmi3_slave(fmu: Fmu, name: str, messages: list):
     """An instantiated FMU3Slave (Co-Simulation without event mode) whose log messages
     are appended to `messages`."""
-    from fmpy.fmi3 import FMU3Slave
-
     def log(_env, status, category, message):
         messages.append((status, (category or b"").decode(), (message or b"").decode()))
 

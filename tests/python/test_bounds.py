@@ -12,9 +12,9 @@ import struct
 import time
 
 import pytest
+from conftest import built_fmu, capturing_slave
 from fmpy.fmi1 import FMICallException
 
-from conftest import capturing_slave
 from validation.models.synth import fnv1a64
 
 #: Design budget of one initialization (INIT_RHS_BUDGET): about 0.4-0.6 s on the
@@ -122,8 +122,6 @@ def test_seeded_search_finds_no_slow_call(name, tmp_path_factory):
     random start inputs, then 10 ms steps with random input jumps: no call may take
     long, with either shipped parameter set. Prints the slowest initialization and
     step found."""
-    from conftest import built_fmu
-
     f = built_fmu(name, tmp_path_factory)
     md, unzipdir, vr = f.md, f.unzipdir, f.vr
     rng = random.Random(13 if name == "WastegateEngine" else 14)
@@ -173,8 +171,6 @@ def test_seeded_search_finds_no_slow_call(name, tmp_path_factory):
 def test_every_declared_parameter_limit_works(name, tmp_path_factory):
     """The FMU initializes and steps at each Real parameter's declared min and max
     (the others at their start values), with either shipped parameter set."""
-    from conftest import built_fmu
-
     f = built_fmu(name, tmp_path_factory)
     md, vr = f.md, f.vr
     messages = []

@@ -5,12 +5,18 @@ sequences run on both FMUs, in test_fmu.py and test_robustness.py.)"""
 
 import json
 import math
+import pathlib
+import resource
 
+import numpy as np
 import pytest
+from conftest import Fmu, built_fmu, capturing_slave
+from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
+from fmpy.validation import validate_fmu
 
-from conftest import built_fmu, capturing_slave
+from validation.control.controller_fmu import load_tables, write_controller_fmu
 
 
 def slave(c, name="c"):
@@ -140,8 +146,6 @@ def test_bad_calls_are_refused(controller, tmp_path):
 
 
 def pathlib_resources(c):
-    import pathlib
-
     return pathlib.Path(c.unzipdir, "resources")
 
 
@@ -219,8 +223,6 @@ def test_outputs_do_not_feed_through(controller):
 def test_many_instances_do_not_grow_memory(controller):
     """Load, instantiate, initialize, step, take an FMUstate, free and unload, as a
     master that creates a fresh slave per run does: memory stays flat."""
-    import resource
-
     vr = controller.vr
 
     def cycle(n):
@@ -243,9 +245,6 @@ def test_many_instances_do_not_grow_memory(controller):
 
 def test_simulate_fmu_with_a_reference_step(controller):
     """fmpy's own master (inputs from a table, 10 ms output interval)."""
-    import numpy as np
-    from fmpy import simulate_fmu
-
     u = np.array([(0.0, 150e3, 150e3, 2500.0), (0.5, 150e3, 150e3, 2500.0),
                   (0.5, 170e3, 150e3, 2500.0), (2.0, 170e3, 150e3, 2500.0)],
                  dtype=[("time", float), ("p_ref", float), ("p_ac", float), ("speed", float)])
@@ -262,17 +261,10 @@ def test_a_controller_fmu_with_other_tables(controller, tmp_path):
     """validation.control.controller_fmu: the built FMU with its tables replaced is a valid FMU
     that runs the new tables (halving lambda doubles every gain of eq. 8); tables the FMU
     refuses are refused before writing."""
-    from fmpy.validation import validate_fmu
-
-    from validation.control.controller_fmu import load_tables, write_controller_fmu
-
     t = load_tables(pathlib_resources(controller) / "controller-baseline.json")
     t["schedule"]["lambda_s"] = [x / 2 for x in t["schedule"]["lambda_s"]]
     out = write_controller_fmu(t, tmp_path / "Retuned.fmu", src=controller.path)
     assert validate_fmu(str(out)) == []
-    from conftest import Fmu
-    from fmpy import extract, read_model_description
-
     md = read_model_description(str(out))
     assert md.guid == controller.md.guid
     retuned = Fmu("BoostController", str(out), md, extract(str(out), str(tmp_path / "x")),

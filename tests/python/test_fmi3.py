@@ -17,14 +17,17 @@ import re
 import zipfile
 from functools import partialmethod
 
+import fmpy
 import numpy as np
 import pytest
-from fmpy import read_model_description, simulate_fmu
-from fmpy.validation import validate_fmu
-
 from conftest import FMI3_DIR, FMI3_FMUS, FMUS, ROOT, built_fmu, needs_fmi3_abi
 from fmi_calls import begin, instance
+from fmpy import platform_tuple, read_model_description, simulate_fmu
+from fmpy.validation import validate_fmu
+from lxml import etree
 from test_model_exchange import square_wave
+
+from validation.studies import cosim
 
 #: FMI 3.0's independent variable (fmi_layer::FMI3_TIME_VALUE_REFERENCE).
 TIME_VR = 1_000_000
@@ -46,8 +49,6 @@ DRIVE = {
 
 
 def schema_dir() -> pathlib.Path:
-    import fmpy
-
     return pathlib.Path(fmpy.__file__).parent / "schema" / "fmi3"
 
 
@@ -69,8 +70,6 @@ def test_every_fmi3_fmu_passes_fmpy_validation(name):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_the_files_pass_the_fmi3_schemas(name):
-    from lxml import etree
-
     files = members(FMI3_FMUS[name])
     for member, xsd in [("modelDescription.xml", "fmi3ModelDescription.xsd"),
                         ("terminalsAndIcons/terminalsAndIcons.xml", "fmi3TerminalsAndIcons.xsd")]:
@@ -112,8 +111,6 @@ def test_the_fmi3_description_is_the_fmi2_one_in_fmi3_terms(name):
                 [sorted(d.name for d in u.dependencies) for u in getattr(md, key)])
                for md in (two, three) for key in ("outputs", "derivatives")]
     assert by_name[0] == by_name[2] and by_name[1] == by_name[3]
-    from lxml import etree
-
     def flags(fmu, element):
         root = etree.fromstring(members(fmu)["modelDescription.xml"])
         return {k: v == "true" for k, v in root.find(element).attrib.items() if v in ("true", "false")}
@@ -168,8 +165,6 @@ def test_the_fmi3_binaries_are_the_fmi2_ones_per_platform(name):
 
 def terminals(name) -> dict[str, dict[str, str]]:
     """The FMU's terminals: name -> {memberName: variableName}."""
-    from lxml import etree
-
     files = members(FMI3_FMUS[name])
     data = files.get("terminalsAndIcons/terminalsAndIcons.xml")
     if data is None:
@@ -205,8 +200,6 @@ def test_connecting_the_terminals_wires_the_loop():
         if causalities == {"input", "output"}:
             src, dst = ("engine", "controller") if ve.causality == "output" else ("controller", "engine")
             wired.append((src, member, dst, member))
-    from validation.studies import cosim
-
     ssd = cosim.read_ssd((ROOT / "fmu-src/systems/BoostLoop/SystemStructure.ssd").read_bytes())
     between = [c for c in ssd.connections if {c[0], c[2]} == {"engine", "controller"}]
     assert sorted(wired) == sorted(between)
@@ -291,8 +284,6 @@ def test_the_fmi3_system_holds_the_fmi3_fmus(fmi3_ssp):
 def test_ecos_runs_the_fmi3_loop_as_the_fmi2_one(fmi3_ssp):
     """Ecos runs the FMI 3.0 reference, controller and engine in closed loop (the P10
     step): the same trace as with the FMI 2.0 FMUs, bit for bit."""
-    from validation.studies import cosim
-
     two = cosim.run_ecos("operating_point")
     three = cosim.run_ecos("operating_point", path=fmi3_ssp)
     assert two.p_ac.tobytes() == three.p_ac.tobytes()
@@ -306,7 +297,6 @@ def test_the_fmi3_container_runs_the_loop(fmi3_ssp, tmp_path, monkeypatch):
     3.0 system, in fmpy: the loop of the FMI 2.0 container."""
     from fmu_manipulation_toolbox.assembly import AssemblyNode
 
-    from validation.studies import cosim
 
     two = cosim.run_container(cosim.build_container(tmp_path / "two" / "BoostLoop.fmu"))
     monkeypatch.setattr(AssemblyNode, "make_fmu", partialmethod(AssemblyNode.make_fmu, fmi_version=3))
@@ -319,8 +309,6 @@ def test_the_fmi3_container_runs_the_loop(fmi3_ssp, tmp_path, monkeypatch):
 
 def test_no_fmi3_fmu_lacks_this_hosts_binary():
     """Ecos crashes on an FMI 3.0 FMU without a binary for the host: every one has it."""
-    from fmpy import platform_tuple
-
     fmus = glob.glob(str(FMI3_DIR / "*.fmu")) + glob.glob(str(FMI3_DIR / "BoostLoop/resources/*.fmu"))
     assert len(fmus) >= len(NAMES)
     for f in fmus:

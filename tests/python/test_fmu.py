@@ -1,14 +1,21 @@
 """The FMU as fmpy and libcosim see it: validation, simulation, bad calls."""
 
+import os
+import pathlib
+import re
+import resource
+import subprocess
+from concurrent.futures import ThreadPoolExecutor
+from ctypes import byref
+
 import numpy as np
 import pytest
-from fmpy import simulate_fmu
-from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
-from fmpy.validation import validate_fmu
-
 from conftest import built_fmu, capturing_slave, needs_fmi3_abi
 from fmi_calls import begin, instance
+from fmpy import simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave, defaultCallbacks
+from fmpy.validation import validate_fmu
 
 
 def slave(md, unzipdir, name="t"):
@@ -236,8 +243,6 @@ def test_wrong_guid_is_refused(any_fmu):
 def test_many_instances_do_not_grow_memory(md, unzipdir, vr):
     """Load, instantiate, initialize, step, take an FMUstate, free and unload: as a
     master that creates a fresh slave per run does. Memory must stay flat."""
-    import resource
-
     def cycle(n):
         for i in range(n):
             s = slave(md, unzipdir, f"m{i}")
@@ -292,9 +297,6 @@ FMI3_FUNCTIONS = {
 def test_only_the_fmi_functions_are_exported(any_fmu):
     """34 of Co-Simulation, plus the 10 of Model Exchange where it is declared, and
     the 75 of FMI 3.0."""
-    import os
-    import subprocess
-
     so = os.path.join(any_fmu.unzipdir, "binaries", "linux64", f"{any_fmu.name}.so")
     out = subprocess.run(["nm", "-D", "--defined-only", so], check=True,
                          capture_output=True, text=True).stdout
@@ -313,10 +315,6 @@ GLIBC_BASELINE = (2, 17)
 def test_the_binary_needs_no_glibc_newer_than_the_baseline(unzipdir):
     # build-fmu links against glibc 2.17 (cargo zigbuild), so the FMU loads on older
     # Linux hosts (RHEL/CentOS 7, Ubuntu 14.04 and later).
-    import os
-    import re
-    import subprocess
-
     so = os.path.join(unzipdir, "binaries", "linux64", "WastegateEngine.so")
     out = subprocess.run(["objdump", "-T", so], check=True, capture_output=True,
                          text=True).stdout
@@ -346,8 +344,6 @@ def test_log_messages_are_never_format_strings(md, unzipdir, vr):
 
 
 def test_instances_run_in_parallel_threads_independently(engine_both):
-    from concurrent.futures import ThreadPoolExecutor
-
     vr = engine_both.vr
 
     def trajectory(args):
@@ -419,11 +415,6 @@ def test_errors_are_logged_with_the_illegal_call_message(any_fmu):
 def test_instantiate_refuses_bad_arguments(any_fmu):
     """NULL callbacks, an empty name, a wrong GUID, Model Exchange on a CS-only FMU or
     an unknown fmuType give NULL."""
-    import pathlib
-    from ctypes import byref
-
-    from fmpy.fmi2 import defaultCallbacks
-
     md, unzipdir = any_fmu.md, any_fmu.unzipdir
     s = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
                   modelIdentifier=md.coSimulation.modelIdentifier, instanceName="raw")

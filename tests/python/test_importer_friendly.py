@@ -1,9 +1,18 @@
 """What importers trip over: rounding at a bound, repeated warnings, foreign log
 categories, the dependencies the model description declares."""
 
-from fmpy.fmi2 import fmi2Warning
+import json
+import os
+import subprocess
+import sys
+from datetime import datetime, timezone
+from pathlib import Path
 
-from conftest import capturing_slave
+import pytest
+from conftest import built_fmu, capturing_slave
+from fmpy import read_model_description, simulate_fmu
+from fmpy.fmi2 import FMU2Slave, fmi2Warning
+from fmpy.validation import validate_fmu
 
 
 def _started(md, unzipdir, vr, name, messages):
@@ -96,25 +105,17 @@ def test_the_outputs_really_do_not_feed_through(md, unzipdir, vr):
 
 def test_generation_date_is_the_build_epoch_not_the_wall_clock(md):
     # build-fmu takes SOURCE_DATE_EPOCH or the last commit's time: reproducible builds.
-    import subprocess
-    from datetime import datetime, timezone
-    from pathlib import Path
-
     root = Path(__file__).resolve().parents[2]
     out = subprocess.run(["git", "log", "-1", "--format=%ct"], cwd=root,
                          capture_output=True, text=True)
     if out.returncode != 0 or not out.stdout.strip():
-        import pytest
         pytest.skip("not a git checkout")
-    import os
     epoch = int(os.environ.get("SOURCE_DATE_EPOCH", out.stdout.strip()))
     want = datetime.fromtimestamp(epoch, tz=timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
     assert md.generationDateAndTime == want
 
 
 def _initial_outputs(f, write_every_start: bool):
-    from fmpy.fmi2 import FMU2Slave
-
     s = FMU2Slave(guid=f.md.guid, unzipDirectory=f.unzipdir,
                   modelIdentifier=f.md.coSimulation.modelIdentifier, instanceName="starts")
     s.instantiate(loggingOn=False)
@@ -137,8 +138,6 @@ def _initial_outputs(f, write_every_start: bool):
 def test_an_importer_writing_every_start_value_gets_exactly_the_fmus_set(tmp_path_factory):
     # Was: parameter_set="big_turbo" plus the description's (baseline) D_c and J_tc
     # gave a hybrid (p_ac 150.09 vs 152.23 kPa). Now one FMU is one set.
-    from conftest import built_fmu
-
     results = {}
     for name in ("WastegateEngine", "WastegateEngineBigTurbo"):
         f = built_fmu(name, tmp_path_factory)
@@ -153,14 +152,6 @@ def test_an_importer_writing_every_start_value_gets_exactly_the_fmus_set(tmp_pat
 def test_build_fmu_params_makes_an_fmu_of_a_users_set(tmp_path):
     # `build-fmu --params FILE.json --name NAME`: one more FMU whose start values,
     # and behaviour, are the file's.
-    import json
-    import os
-    import subprocess
-    from pathlib import Path
-
-    from fmpy import read_model_description, simulate_fmu
-    from fmpy.validation import validate_fmu
-
     root = Path(__file__).resolve().parents[2]
     params = json.loads((root / "fmu-src/engine/resources/baseline.json").read_text())
     params["j_tc"] = 4.5e-5
@@ -168,7 +159,6 @@ def test_build_fmu_params_makes_an_fmu_of_a_users_set(tmp_path):
     f = tmp_path / "mine.json"
     f.write_text(json.dumps(params))
     out = root / "target" / "fmu" / "MyTestEngine.fmu"
-    import sys
     env = dict(os.environ)  # zig comes from the venv's ziglang package
     env["PATH"] = os.path.dirname(sys.executable) + os.pathsep + env.get("PATH", "")
     try:

@@ -7,16 +7,20 @@ imports."""
 
 from __future__ import annotations
 
+import io
 import pathlib
 import shutil
 import struct
 import subprocess
-
-import pytest
+import zipfile
 
 import platform_harness as ph
+import pytest
 from conftest import built_fmu, needs_fmi3_abi
+from fmpy import read_model_description
 from test_fmu import FMI3_FUNCTIONS, ME_FUNCTIONS
+
+from validation.studies import cosim
 
 REL = 1e-9
 H = 0.01
@@ -479,8 +483,6 @@ def test_the_aarch64_linux_binaries_export_the_fmi_functions_only(any_fmu):
 # --- the system: the .ssp's copies and the container FMU -------------------------------
 
 def binaries_of(fmu_bytes_or_path) -> dict[str, bytes]:
-    import io
-    import zipfile
     src = io.BytesIO(fmu_bytes_or_path) if isinstance(fmu_bytes_or_path, bytes) \
         else fmu_bytes_or_path
     with zipfile.ZipFile(src) as z:
@@ -488,7 +490,6 @@ def binaries_of(fmu_bytes_or_path) -> dict[str, bytes]:
 
 
 def test_the_ssp_carries_the_fmus_with_every_platform(tmp_path_factory):
-    import zipfile
     ssp = ph.ROOT / "target" / "fmu" / "BoostLoop.ssp"
     with zipfile.ZipFile(ssp) as z:
         inner = {n: z.read(n) for n in z.namelist() if n.endswith(".fmu")}
@@ -504,11 +505,6 @@ def test_the_container_fmu_runs_under_wine_as_on_linux64(tmp_path):
     """BoostLoop.fmu (fmu-manipulation-toolbox's container): its win64 runtime runs the
     embedded win64 FMUs under Wine; the P10 step (150 -> 180 kPa at 1 s) for 2 s in
     1 ms steps gives engine.p_ac and controller.u_wg as linux64's container does."""
-    import zipfile
-
-    from fmpy import read_model_description
-
-    from validation.studies import cosim
     fmu = cosim.build_container(tmp_path / "BoostLoop.fmu")
     unzipdir = tmp_path / "BoostLoop"
     zipfile.ZipFile(fmu).extractall(unzipdir)

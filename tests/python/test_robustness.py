@@ -8,10 +8,8 @@ import random
 import struct
 import time
 
-import pytest
-from fmpy.fmi1 import FMICallException
-
 from fmi_calls import instance
+from fmpy.fmi1 import FMICallException
 from test_bounds import INIT_LIMIT_S, STEP_LIMIT_S, fnv1a64
 
 #: Per FMU: random start inputs, a String parameter with good and bad values, and a

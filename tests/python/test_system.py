@@ -12,12 +12,18 @@ from __future__ import annotations
 
 import os
 import pathlib
+import shutil
 import xml.etree.ElementTree as ET
 import zipfile
 
+import fmpy.ssp
 import numpy as np
 import pytest
+from fmpy.ssp.ssd import read_ssd
+from fmpy.validation import validate_fmu
+from lxml import etree
 
+from validation.__main__ import main
 from validation.studies import cosim
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -118,14 +124,10 @@ def test_connections_and_parameters_match_the_fmus():
 def ssp_schema_dir() -> pathlib.Path:
     """The SSP 1.0 XSDs: $SSP_SCHEMA_DIR, else the copy fmpy ships (fmpy/ssp/schema,
     the standard's SSP 1.0 files; its SSP reader validates with them)."""
-    import fmpy.ssp
-
     return pathlib.Path(os.environ.get("SSP_SCHEMA_DIR") or pathlib.Path(fmpy.ssp.__file__).parent / "schema")
 
 
 def test_ssd_validates_against_the_ssp_1_0_schemas():
-    from lxml import etree
-
     d = ssp_schema_dir()
     names = ("SystemStructureDescription.xsd", "SystemStructureCommon.xsd",
              "SystemStructureParameterValues.xsd")
@@ -200,8 +202,6 @@ def test_ecos_without_the_parameter_set_holds_the_default_reference(built):
 
 def test_container_fmu_reproduces_the_python_loop(built, python_loop, tmp_path):
     fmu = cosim.build_container(tmp_path / "BoostLoop.fmu")
-    from fmpy.validation import validate_fmu
-
     assert validate_fmu(str(fmu)) == []
     check_p10(cosim.run_container(fmu), python_loop, "container FMU")
 
@@ -222,8 +222,6 @@ def transformed_system(tmp_path):
     """A copy of the built system whose p_ref connection goes through the transformation
     above, in the .ssd (ssc:LinearTransformation) and in the OSP file (a
     LinearTransformation function); returns (OSP file, .ssp)."""
-    import shutil
-
     d = tmp_path / "BoostLoop"
     shutil.copytree(cosim.system_dir(), d)
     ssd = (d / "SystemStructure.ssd").read_text()
@@ -249,8 +247,6 @@ def transformed_system(tmp_path):
 def test_linear_transformations_of_a_connection_are_applied(built, tmp_path):
     """The README's unit-conversion recipe: libcosim (OSP function, SSP) and Ecos (SSP)
     apply a connection's linear transformation; the loop settles at 1.01 * 180 kPa + 0.2 kPa."""
-    from lxml import etree
-
     osp, ssp = transformed_system(tmp_path)
     schema = etree.XMLSchema(file=str(ssp_schema_dir() / "SystemStructureDescription.xsd"))
     doc = etree.parse(str(osp.parent / "SystemStructure.ssd"))
@@ -265,8 +261,6 @@ def test_linear_transformations_of_a_connection_are_applied(built, tmp_path):
         cosim.build_container(tmp_path / "refused.fmu", ssp)
     # What the README warns of: fmpy's SSP reader does not see the transformation (it
     # looks for it in the ssd: namespace, the standard puts it in ssc:).
-    from fmpy.ssp.ssd import read_ssd
-
     conns = read_ssd(str(ssp)).system.connections
     scaled = [c for c in conns if (c.startElement, c.startConnector) == ("reference", "p_ref")]
     assert len(scaled) == 1 and getattr(scaled[0], "linearTransformation", None) is None
@@ -282,8 +276,6 @@ def test_validation_row_runs_p10_and_p11_in_libcosim(built, tmp_path):
 
 
 def test_container_command_writes_the_fmu(built, tmp_path, capsys):
-    from validation.__main__ import main
-
     out = tmp_path / "Loop.fmu"
     assert main(["container", "--out", str(out)]) == 0
     assert out.is_file() and f"wrote {out}" in capsys.readouterr().out

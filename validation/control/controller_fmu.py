@@ -29,10 +29,15 @@ import hashlib
 import json
 import math
 import os
+import shutil
 import tempfile
 import threading
 import zipfile
 from pathlib import Path
+
+import numpy as np
+from fmpy import read_model_description
+from fmpy.fmi1 import FMICallException
 
 from ..core.fmu import instantiate, repo_root
 
@@ -77,8 +82,6 @@ class ControllerFmu:
     thread); ``path`` default :func:`default_controller_fmu`."""
 
     def __init__(self, path: str | os.PathLike | None = None):
-        from fmpy import read_model_description
-
         self.path = Path(path) if path else default_controller_fmu()
         if not self.path.is_file():
             raise FileNotFoundError(
@@ -168,8 +171,6 @@ class ControllerFmu:
         return dict(zip(LOOKUP_OUTPUTS, self.fmu.getReal(self._lookup_vr)))
 
     def close(self):
-        import shutil
-
         try:
             if self._started:
                 self.fmu.terminate()
@@ -293,8 +294,6 @@ class TwoDofController:
 
 
 def _interp(xs, vs, x) -> float:
-    import numpy as np
-
     return float(np.interp(x, xs, vs))
 
 
@@ -307,9 +306,6 @@ def write_controller_fmu(
     tables whose sample time differs from the FMU's declared ``Ts`` start value (that
     value is part of the model description; change it by rebuilding with the new file
     in ``fmu-src/controller/resources/``)."""
-    from fmpy import read_model_description
-    from fmpy.fmi1 import FMICallException
-
     src = Path(src) if src else default_controller_fmu()
     if not src.is_file():
         raise FileNotFoundError(

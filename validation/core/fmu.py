@@ -15,13 +15,18 @@ inputs at t = 0.
 from __future__ import annotations
 
 import hashlib
+import json
 import math
 import os
 import shutil
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from fmpy import extract, fmi2, read_model_description
+from fmpy.fmi2 import FMU2Slave
+from fmpy.logging import addLoggerProxy
 
 #: Outputs the FMU must have (names fixed by the interface, docs/model.md §3).
 OUTPUTS = (
@@ -71,7 +76,6 @@ def shared_callbacks():
     """
     global _CALLBACKS
     if _CALLBACKS is None:
-        from fmpy import fmi2 as f
 
         def logger(env, instance, status, category, message):
             name = (instance or b"").decode(errors="replace")
@@ -86,14 +90,12 @@ def shared_callbacks():
                 )
             )
 
-        cb = f.fmi2CallbackFunctions()
-        cb.logger = f.fmi2CallbackLoggerTYPE(logger)
-        cb.allocateMemory = f.fmi2CallbackAllocateMemoryTYPE(f.calloc)
-        cb.freeMemory = f.fmi2CallbackFreeMemoryTYPE(f.free)
+        cb = fmi2.fmi2CallbackFunctions()
+        cb.logger = fmi2.fmi2CallbackLoggerTYPE(logger)
+        cb.allocateMemory = fmi2.fmi2CallbackAllocateMemoryTYPE(fmi2.calloc)
+        cb.freeMemory = fmi2.fmi2CallbackFreeMemoryTYPE(fmi2.free)
         try:
-            from fmpy.logging import addLoggerProxy
-
-            addLoggerProxy(f.byref(cb))
+            addLoggerProxy(fmi2.byref(cb))
         except Exception:  # pragma: no cover - the proxy only formats printf arguments
             pass
         _CALLBACKS = (cb, logger)
@@ -104,9 +106,6 @@ def instantiate(path: Path, md, name: str):
     """Extract the FMU ``path`` (its model description ``md``) and instantiate its
     co-simulation slave as ``name`` on the process' :func:`shared_callbacks`: (extracted
     folder, ``FMU2Slave``, the list its log messages are filed in)."""
-    from fmpy import extract
-    from fmpy.fmi2 import FMU2Slave
-
     unzip = extract(str(path))
     fmu = FMU2Slave(
         guid=md.guid,
@@ -141,9 +140,6 @@ def speed_envelope(path: str | os.PathLike | None = None) -> tuple[float, float]
     :func:`default_fmu_path`): ``n_env_min``, ``n_env_max`` of the parameter set in its
     ``resources/parameters.json`` (docs/model.md); an FMU without that file declares
     none: any speed."""
-    import json
-    import zipfile
-
     path = Path(path) if path else default_fmu_path()
     if not path.is_file():
         raise FmuMissing(f"FMU not found: {path} (build it, or set WASTEGATE_FMU / --fmu)")
@@ -261,8 +257,6 @@ class FmuRunner(RunnerBase):
         return self._siblings[name]
 
     def _load(self, path: Path):
-        from fmpy import read_model_description
-
         self.md = read_model_description(str(path))
         self.vars = {v.name: v for v in self.md.modelVariables}
         missing = [n for n in OUTPUTS + INPUTS if n not in self.vars]

@@ -29,13 +29,26 @@ t_k (read after the step that computed it).
 
 from __future__ import annotations
 
+import html
+import importlib.util
+import json
+import logging
 import math
 import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
 import xml.etree.ElementTree as ET
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from fmpy import read_model_description, simulate_fmu
 
 from ..control.controller_fmu import TwoDofController
 from ..control.loop import run_step, step_metrics
@@ -153,11 +166,6 @@ def controller_fmu_path() -> Path:
 def controller_tables() -> dict:
     """The tables the system's BoostController.fmu uses (the JSON file of its resources/
     that its ``tables`` parameter names by default)."""
-    import json
-    import zipfile
-
-    from fmpy import read_model_description
-
     fmu = controller_fmu_path()
     md = read_model_description(str(fmu))
     name = next(v.start for v in md.modelVariables if v.name == "tables")
@@ -176,8 +184,6 @@ def _record(
     """Record n samples of a system stepped by ``step(k)`` (k communication steps):
     ``read_y()`` -> (p_ac, p_ref) [Pa] at t_k, ``read_u()`` -> u_wg [%] one step after t_k
     (the command of the sample at t_k). ``at_start``: read at t = 0 too (else NaN there)."""
-    import time
-
     p_ac, u_wg, p_ref = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
     p_ac[0], p_ref[0] = read_y() if at_start else (math.nan, math.nan)
     for k in range(n + 1):
@@ -207,8 +213,6 @@ def run_libcosim(
     ``BoostLoop.ssp`` (``"ssp"``, step size from its OSP annotation). ``set_step``: set the
     reference's parameters for this step (False: run the files' own operating point).
     ``path``: another OSP file or .ssp of the same system (default: the built ones)."""
-    import time
-
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
@@ -280,8 +284,6 @@ def run_ecos(
     (Ecos applies a named parameter set after values set by hand, and no set unless it
     is named: ``parameter_set=None`` without a step runs the FMUs' defaults). ``check``: called
     after the last sample, before Ecos terminates the instances."""
-    import time
-
     from ecospy import EcosLib, EcosSimulation
 
     check_built()
@@ -332,8 +334,6 @@ def proxyfmu_exe() -> Path:
     """ecospy's ``proxyfmu`` executable: Ecos starts it for a ``proxyfmu://localhost``
     component, and ``proxyfmu boot --port N`` serves instances to other hosts. The ecospy
     wheel ships it without its execute bit (scripts/setup.sh sets it)."""
-    import importlib.util
-
     exe = Path(importlib.util.find_spec("ecospy").origin).parent / "binaries" / "proxyfmu"
     if not os.access(exe, os.X_OK):
         raise RemoteInstanceError(
@@ -359,10 +359,6 @@ def remote_engine_system(out: Path, uri: str, component: str = "engine") -> Path
     """A copy of the built system (:func:`system_dir`) in ``out`` in which Ecos loads
     ``component`` from ``uri`` (:func:`proxyfmu_uri`); ``run_ecos(path=out)`` or
     :func:`run_ecos_isolated` runs it. Returns ``out``."""
-    import html
-    import re
-    import shutil
-
     check_built()
     out = Path(out)
     shutil.copytree(system_dir(), out, dirs_exist_ok=True)
@@ -387,12 +383,6 @@ def run_ecos_isolated(path: Path, timeout: float = ISOLATED_TIMEOUT_S, **kw) -> 
     is never taken down. The FMUs Ecos and a local proxyfmu unpack, and proxyfmu's
     ``logs/``, go to a temporary folder of the run (TMPDIR, working folder), removed after it.
     """
-    import json
-    import signal
-    import subprocess
-    import sys
-    import tempfile
-
     with tempfile.TemporaryDirectory(prefix="validation-ecos-") as tmp:
         out = Path(tmp) / "trace.json"
         arg = json.dumps({"path": str(Path(path).resolve()), "kw": kw, "out": str(out)})
@@ -509,8 +499,6 @@ def _check_links() -> None:
 
 def _isolated_child(arg: str) -> None:
     """The child of :func:`run_ecos_isolated`: one run_ecos, its trace as JSON."""
-    import json
-
     a = json.loads(arg)
     tr = run_ecos(path=Path(a["path"]), check=_check_links, **a["kw"])
     Path(a["out"]).write_text(
@@ -537,8 +525,6 @@ def run_python(
 ) -> LoopTrace:
     """The Python loop: :func:`validation.control.loop.run_step` driving the system's
     BoostController.fmu (its own tables) and WastegateEngine.fmu (or ``runner``)."""
-    import time
-
     own = runner is None
     if own:
         check_built()
@@ -623,11 +609,6 @@ def build_container(out: Path | None = None, ssp: Path | None = None) -> Path:
     refused: the toolbox links ports 1:1). Unconnected ports (the engine's throttle, the
     diagnostics) keep their start values; the toolbox lists them while it builds.
     Returns the written file (default ``target/fmu/BoostLoop.fmu``)."""
-    import logging
-    import shutil
-    import tempfile
-    import zipfile
-
     from fmu_manipulation_toolbox.assembly import AssemblyNode
 
     ssp = Path(ssp) if ssp else ssp_path()
@@ -679,10 +660,6 @@ def run_container(
 ) -> LoopTrace:
     """The container FMU in fmpy (``simulate_fmu``), sampled every Ts. Its outputs at t_k
     are the values after the step to t_k, so its u_wg at t_k + Ts is the command of t_k."""
-    import time
-
-    from fmpy import simulate_fmu
-
     fmu = Path(fmu) if fmu else ssp_path().with_suffix(".fmu")
     ts = controller_ts()
     wall0 = time.time()

@@ -28,14 +28,19 @@ beside them the IMC PID gains (eq. 8, :mod:`validation.control.imc`) of both red
 
 from __future__ import annotations
 
+import shutil
+from ctypes import c_double
 from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
 import scipy.signal
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Model
 
 from ..control.imc import DEFAULT_LAMBDA, imc_gains
 from ..core.fmu import shared_callbacks
+from ..core.plots import plt
 from ..models.step_model import fit_step
 
 INPUTS = ("u_wg", "throttle", "speed")
@@ -153,9 +158,6 @@ class Linearization:
 
 
 def _model(path: str):
-    from fmpy import extract, read_model_description
-    from fmpy.fmi2 import FMU2Model
-
     md = read_model_description(path)
     if md.modelExchange is None:
         raise ValueError(f"{path} has no Model Exchange interface")
@@ -172,9 +174,6 @@ def _model(path: str):
 
 def linearize(path: str, speed: float, u_wg: float, throttle: float = 100.0) -> Linearization:
     """A, B, C, D at the steady state of (u_wg, throttle, speed); see the module doc."""
-    import shutil
-    from ctypes import c_double
-
     md, m, unzipdir = _model(path)
     try:
         vr = {v.name: v.valueReference for v in md.modelVariables}
@@ -288,11 +287,6 @@ def check(
 
 def bode_plot(lin: Linearization, path: str) -> None:
     """Bode plot of u_wg -> p_ac [kPa/%] with the eq. 7 reduction beside it."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     num, den = lin.transfer_function()
     w = np.logspace(-2, 3, 400)
     _, h = scipy.signal.freqs(num, den, worN=w)

@@ -11,6 +11,7 @@ import warnings
 import pytest
 
 from validation.core.fmu import FmuRunner, default_fmu_path
+from validation.studies.experiments import EXPERIMENTS, Context
 from validation.tuning.design import OUT_DIR
 
 
@@ -31,16 +32,12 @@ def runner(fmu_path):
 
 @pytest.fixture(scope="session")
 def ctx(runner):
-    from validation.studies.experiments import Context
-
     return Context(runner, out_dir=OUT_DIR / "test", plots=False)
 
 
 @pytest.fixture(scope="session")
 def experiment(ctx):
     """experiment("P10") -> the result dict (each experiment runs once per session)."""
-    from validation.studies.experiments import EXPERIMENTS
-
     done = {}
 
     def run(pid):

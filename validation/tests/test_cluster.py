@@ -27,10 +27,14 @@ from pathlib import Path
 
 import pytest
 
+import validation
+from validation.__main__ import main
 from validation.control import CONTROLLERS, TWO_DOF
 from validation.control.controller_fmu import DEFAULT_TABLES
-from validation.core.fmu import repo_root
+from validation.core.fmu import FmuRunner, repo_root
 from validation.studies import grid
+from validation.tuning.design import Design
+from validation.tuning.lambda_schedule import calibrate
 
 ROOT = repo_root()
 VENV_BIN = Path(sys.executable).parent
@@ -253,10 +257,6 @@ def cluster(site, tmp_path_factory, fmu_path):
 def paper_design(fmu_path):
     """The paper controller's design calibrated at 4000 rpm only (a private one: no disk
     cache read or written; ~3 s)."""
-    from validation.core.fmu import FmuRunner
-    from validation.tuning.design import Design
-    from validation.tuning.lambda_schedule import calibrate
-
     runner = FmuRunner(fmu_path)
     d = Design(runner, speeds=SPEEDS, cache=False)
     with warnings.catch_warnings():
@@ -273,8 +273,6 @@ def test_workers_import_the_installed_package_and_see_no_checkout(cluster, site,
     address, _, _ = cluster
 
     def look():
-        import validation
-
         return (
             validation.__file__,
             os.getcwd(),
@@ -325,8 +323,6 @@ def test_cluster_rows_identical_to_local(cluster, fmu_path, paper_design):
 
 def test_cli_grid_on_the_scheduler_matches_local(cluster, fmu_path, tmp_path, capsys):
     """``python -m validation grid --scheduler ADDRESS`` against ``--local`` (grid.json rows)."""
-    from validation.__main__ import main
-
     address, _, _ = cluster
     args = [
         "grid",

@@ -6,12 +6,14 @@ fails when the FMU does not reproduce the paper.
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
 import pytest
 
 from validation.core.fmu import BIG_TURBO
+from validation.core.report import write_report
 
 
 def _slow(x):
@@ -144,12 +146,8 @@ def test_p14_lambda_too_small_too_large(experiment):
 
 
 def test_report_written(experiment, ctx, tmp_path):
-    from validation.core.report import write_report
-
     res = {pid: experiment(pid) for pid in ("P3", "P10")}
     md, js = write_report(res, tmp_path, {"FMU": str(ctx.runner.path)})
-    import json
-
     d = json.loads(js.read_text())
     assert set(d) >= {"P3", "P10"} and isinstance(d["P10"]["passed"], bool)
     assert "| P10 |" in md.read_text()

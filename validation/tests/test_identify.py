@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from validation.__main__ import main
+from validation.core.fmu import FmuRunner
 from validation.models.actuator import (
     Actuator,
     actuator_pressure,
@@ -42,6 +43,7 @@ from validation.models.identify import (
     lag_model_limit,
     lag_notes,
     load,
+    repo_baseline,
     run,
     window_mean,
 )
@@ -96,8 +98,6 @@ def test_python_chain_matches_the_fmu(fmu_path, tmp_path):
     0.15 %-points (the valve's lag before vs after the seat saturation), on steps
     within 0.35 (the cycle average across the kink of a step)."""
     params = dict(resources_json(fmu_path), **TRUE_ACTUATOR)
-    from validation.core.fmu import FmuRunner
-
     r = FmuRunner(fmu_with_params(fmu_path, params, tmp_path / "t.fmu"))
     act = Actuator.from_json(params)
     try:
@@ -225,8 +225,6 @@ def test_report_has_fit_quality_per_submodel(identified):
 def test_identified_fmu_reproduces_the_steps(identified, fmu_path, tmp_path):
     """The FMU with the identified JSON vs the FMU with the true one, on the steps
     of the data set and at two more speeds: boost within 1 kPa."""
-    from validation.core.fmu import FmuRunner
-
     d = identified["dir"]
     true = FmuRunner(
         fmu_with_params(
@@ -361,8 +359,6 @@ def test_pa_units_and_a_step_file_without_a_step(small_set, tmp_path):
 
 
 def resources_json_default() -> dict:
-    from validation.models.identify import repo_baseline
-
     return json.loads(repo_baseline().read_text())
 
 

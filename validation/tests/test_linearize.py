@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from validation.studies.linearize import linearize
+from validation.studies.linearize import check, linearize
 
 
 @pytest.fixture(scope="module")
@@ -24,8 +24,6 @@ def lin(fmu_path):
 def test_the_linear_model_agrees_with_the_fmu(fmu_path, runner, speed, u_wg, throttle):
     """A +1 % step over 5 s within 5 % of its amplitude; the DC gain within 2 % of the
     stationary map's slope; the eq. 7 reduction near the step fit of the same step."""
-    from validation.studies.linearize import check
-
     lin = linearize(str(fmu_path), speed, u_wg, throttle)
     c = check(lin, runner)
     assert c["step_amplitude_kpa"] > 0.3, c

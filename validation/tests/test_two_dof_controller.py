@@ -9,19 +9,38 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
 import pytest
 
+from validation.__main__ import main
 from validation.control import TWO_DOF
 from validation.control.controller_fmu import DEFAULT_TABLES, TwoDofController
+from validation.control.loop import run_step
 from validation.core.fmu import BIG_TURBO
-from validation.tuning.step_targets import NOMINAL_T1_S, ROBUST_STEPS, SPOOL_LIMITED_BELOW
+from validation.models.actuator import Actuator
+from validation.studies import grid
+from validation.studies.grid import run_grid, summary, summary_markdown
+from validation.tuning.design import Design
+from validation.tuning.step_targets import (
+    NOMINAL_T1_S,
+    ROBUST_STEPS,
+    SPOOL_LIMITED_BELOW,
+    noise_limits,
+)
+from validation.tuning.tables_calibration import (
+    ff_errors,
+    ff_row,
+    noise_refs,
+    noise_score,
+    seat_duty,
+    single_speed_tables,
+    tune_speed,
+)
 
 # -- on the FMU ---------------------------------------------------------------
 
 
 def test_feedforward_accurate_to_half_a_kpa_between_rows(runner):
-    from validation.tuning.tables_calibration import ff_errors
-
     c = TwoDofController()
     for n in (2031.25, 2140.0, 2210.0, 2400.0, 2625.0, 3125.0, 4375.0, 5375.0):
         lo, hi = c.boost_range(n)
@@ -40,8 +59,6 @@ SUBSET = (2000.0, 2250.0, 2500.0, 3500.0, 5500.0)
 def _row(fmu_path, case, speed, r0, r1, tables=DEFAULT_TABLES):
     """One grid task of the shipped tables' controller (or of ``tables``), run in this
     process."""
-    from validation.studies import grid
-
     return grid.run_task(
         dict(
             fmu=str(fmu_path),
@@ -58,8 +75,6 @@ def _row(fmu_path, case, speed, r0, r1, tables=DEFAULT_TABLES):
 @pytest.fixture(scope="module")
 def subset_rows(fmu_path):
     """Nominal grid at SUBSET, ff +-10 % and noise at 3500 rpm, in this process (~20 s)."""
-    from validation.studies import grid
-
     c = TwoDofController()
     rows = []
     for n in SUBSET:
@@ -116,8 +131,6 @@ def test_big_turbo_tuned_on_baseline(fmu_path):
     """Tuned on baseline, run on big_turbo (4x the turbo inertia): the valve sits on its
     seat through the slow spool-up; the integrator does not charge (it did, to 9.3 kPa
     of overshoot and two swings, before the seat-duty rule)."""
-    from validation.studies import grid
-
     for n, a, b in ((3000.0, 170.0, 200.0), (3000.0, 200.0, 170.0), (4500.0, 170.0, 200.0)):
         r = _row(fmu_path, "big_turbo", n, a, b)
         assert all(grid.targets(r).values()), r
@@ -139,8 +152,6 @@ def test_stalled_boost_integrates_the_feedforward_error_out(fmu_path):
     """The feedforward 10 % low, 170 -> 200 kPa at 2500 and 3500 rpm: the boost stalls
     7.5-8 kPa short when the freeze ends; the stalled-boost rule brings it within +-1 kPa
     by 1.5 s (the clipped integrator alone: 1.56 s and 1.75 s)."""
-    from validation.studies import grid
-
     for n in (2500.0, 3500.0):
         r = _row(fmu_path, "ff-10%", n, 170.0, 200.0)
         assert all(grid.targets(r).values()) and r["swings"] == 0, r
@@ -152,8 +163,6 @@ def test_approach_cap_stops_a_wrong_map_running_on(fmu_path, tmp_path):
     duty while the boost would pass the target within approach_horizon_s) opens the valve
     in time: within the targets. The same tables without the cap (horizon 0) run on to
     7.3 kPa of overshoot, within +-1 kPa after 1.8 s."""
-    from validation.studies import grid
-
     r = _row(fmu_path, "ff+10%", 2500.0, 170.0, 200.0)
     assert all(grid.targets(r).values()) and r["swings"] == 0, r
     assert r["overshoot_kpa"] <= 4.0 and r["time_to_1kpa_s"] <= 1.4, r
@@ -167,8 +176,6 @@ def test_approach_cap_stops_a_wrong_map_running_on(fmu_path, tmp_path):
 
 
 def test_grid_through_dask_one_speed(fmu_path, tmp_path):
-    from validation.studies.grid import run_grid, summary
-
     rows, wall = run_grid(
         fmu_path, DEFAULT_TABLES, speeds=(4000.0,), controllers=(TWO_DOF,), robust=False, workers=1
     )
@@ -178,16 +185,12 @@ def test_grid_through_dask_one_speed(fmu_path, tmp_path):
 
 
 def test_step_below_2000_rpm_says_no_authority(capsys, fmu_path):
-    from validation.__main__ import main
-
     rc = main(["step", "--speed", "1800", "--from", "150", "--to", "160", "--fmu", str(fmu_path)])
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and len(err) == 1 and "no boost control authority" in err[0]
 
 
 def test_step_new_prints_the_new_fields(capsys, fmu_path):
-    from validation.__main__ import main
-
     rc = main(
         [
             "step",
@@ -215,8 +218,6 @@ def test_step_new_prints_the_new_fields(capsys, fmu_path):
 
 
 def _actuator(kappa: float):
-    from validation.models.actuator import Actuator
-
     return Actuator(
         u_min=10.0,
         u_max=90.0,
@@ -236,8 +237,6 @@ def test_seat_duty_by_hand():
     """p_seat = p0 - A/k = 130 - 1/0.1 = 120 kPa; at p_ac = 160, p_bc = 100 kPa eq. 4 needs
     the shape value (160 - 120)/(160 - 100) = 2/3: s = 2/3 for kappa = 0 (u = 63.33 %),
     1.5 s - 0.5 s^2 = 2/3, s = (3 - sqrt(9 - 16/3))/2 for kappa = 0.5."""
-    from validation.tuning.tables_calibration import seat_duty
-
     assert seat_duty(_actuator(0.0), 160.0, 100.0, 3000.0) == pytest.approx(10.0 + 80.0 * 2 / 3)
     s = (3.0 - math.sqrt(9.0 - 16.0 / 3.0)) / 2.0
     assert seat_duty(_actuator(0.5), 160.0, 100.0, 3000.0) == pytest.approx(10.0 + 80.0 * s)
@@ -248,8 +247,6 @@ def test_seat_duty_by_hand():
 def test_seat_duty_is_where_the_static_position_reaches_zero():
     """Invariant with the actuator chain (eqs. 4, 1, 2-3): x_s = 0 at the seat duty and
     > 0 just below it."""
-    from validation.tuning.tables_calibration import seat_duty
-
     act = _actuator(0.5)
     for p_ac, p_bc in ((150.0, 98.0), (180.0, 95.0), (240.0, 90.0)):
         u = seat_duty(act, p_ac, p_bc, 3000.0)
@@ -261,10 +258,6 @@ def test_seat_rows_meet_the_feedforward_at_p_high(runner):
     """On the FMU (both turbos, one actuator): the seat duty rises with the boost and at
     p_high equals FF(p_high), the duty at which the steady valve is shut, within the
     feedforward's 0.5 % duty grid."""
-    import numpy as np
-
-    from validation.tuning.tables_calibration import ff_row
-
     big = runner.sibling(BIG_TURBO)
     for plant, n in (
         (runner, 2000.0),
@@ -288,9 +281,6 @@ def test_tune_speed_reproduces_the_shipped_choice(runner):
     shipped (lambda, tau_ref, g), which meets the nominal, noise and robustness targets on
     its steps (the larger lambda, quieter, misses one); at 2500 rpm the shipped lambda is
     larger (the noise target: the engine's gain is small there) and the integral factor > 1."""
-    from validation.tuning.design import Design
-    from validation.tuning.tables_calibration import tune_speed
-
     shipped = TwoDofController().tables["schedule"]
     j = shipped["speeds_rpm"].index(4000.0)
     fit = Design(runner).fit(4000.0)
@@ -320,9 +310,6 @@ def test_tune_speed_reproduces_the_shipped_choice(runner):
 
 def test_noise_rows_meet_the_limits(fmu_path):
     """The steady noise rows of the grid at 2000, 2500 and 4500 rpm (both noise levels)."""
-    from validation.studies import grid
-    from validation.tuning.tables_calibration import noise_refs
-
     c = TwoDofController()
     for n in (2000.0, 2500.0, 4500.0):
         for case in grid.NOISE_CASES:
@@ -333,8 +320,6 @@ def test_noise_rows_meet_the_limits(fmu_path):
 
 
 def test_noise_limits():
-    from validation.tuning.step_targets import noise_limits
-
     assert noise_limits(2500.0) == (0.75, 0.5) and noise_limits(2250.0) == (2.0, 0.5)
     assert noise_limits(4000.0, 1.0) == (1.5, 1.0) and noise_limits(2000.0, 1.0) == (1.5, 1.0)
 
@@ -344,9 +329,6 @@ def test_noise_score_sets_lambda_at_2000_rpm(runner):
     deviation is above the tuning's 90 % of it (1.43 % measured), with the shipped 3 s
     within (1.19 %); at sigma = 0.5 kPa both are within 0.75 %, half of it (the loop is
     linear in the noise)."""
-    from validation.tuning.design import Design
-    from validation.tuning.tables_calibration import noise_score, single_speed_tables
-
     base = TwoDofController().tables
     s = base["schedule"]
     j = s["speeds_rpm"].index(2000.0)
@@ -369,8 +351,6 @@ def test_robustness_per_speed_summary():
     """grid.summary's feedforward +-10 % rows per speed: the worst overshoot and time of
     each case (None, never within +-1 kPa, counts as the worst) and the passes, and
     summary_markdown's table of them."""
-    from validation.studies.grid import summary, summary_markdown
-
     def row(case, speed, os_, t1):
         return {
             "controller": TWO_DOF,
@@ -413,9 +393,6 @@ def test_tracking_up_to_half_a_kpa_below_the_reachable_maximum(runner, speed):
     """A step to the reachable maximum - 0.5 kPa is tracked to +-1 kPa, without clamping,
     by the full-effort time + 0.5 s where the turbo limits the rise (as the grid judges the
     spool-limited speeds), else in 1.2 s."""
-    from validation.control.loop import run_step
-    from validation.studies import grid
-
     c = TwoDofController()
     lo, hi = c.boost_range(speed)
     r0, r1 = max(lo + 1.0, hi - 20.0), hi - 0.5
@@ -433,8 +410,6 @@ def test_tracking_up_to_half_a_kpa_below_the_reachable_maximum(runner, speed):
 def test_step_reports_the_clamp(capsys, fmu_path):
     """Beyond the reachable maximum the step command says by how much it clamped, in its
     JSON and, without --json, as a warning line; inside it, nothing."""
-    from validation.__main__ import main
-
     def step(to: str, *flags: str) -> int:
         """``validation step`` at 2100 rpm from 150 kPa to ``to``."""
         args = ["step", "--speed", "2100", "--from", "150", "--to", to, *flags]

@@ -16,9 +16,10 @@ from pathlib import Path
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
+from validation.core.fmu import shared_callbacks
+
 HERE = Path(__file__).resolve().parent
-ROOT = HERE.parents[3]
-sys.path.insert(0, str(ROOT))  # for validation.core.fmu
+ROOT = HERE.parents[3]  # validation itself: installed in .venv by scripts/setup.sh
 H = 0.01
 T_END = 100.0
 PERIOD = 4.0
@@ -34,8 +35,6 @@ def u_wg(k: int) -> float:
 def quiet_slave(guid: str, unzip: str, identifier: str) -> FMU2Slave:
     """An instantiated FMU2Slave on the process's one shared callback struct
     (validation.core.fmu.shared_callbacks: fmpy's logger proxy allows only one)."""
-    from validation.core.fmu import shared_callbacks
-
     slave = FMU2Slave(guid=guid, unzipDirectory=unzip, modelIdentifier=identifier,
                       instanceName=identifier)
     slave.instantiate(callbacks=shared_callbacks(), loggingOn=False)
