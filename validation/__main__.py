@@ -59,18 +59,13 @@ from .models.identify import DataError, run
 from .models.synth import generate
 from .studies.cosim import SystemMissing, build_container
 from .studies.experiments import EXPERIMENTS, Context, closed_loop_picture, run_all
-from .studies.grid import (
-    GRID_SPEEDS,
-    LEGEND,
-    heatmap,
-    run_grid,
-    steady_duty,
-    summary,
-    summary_markdown,
-)
+from .studies.grid.figures import heatmap
+from .studies.grid.run import run_grid
+from .studies.grid.summary import LEGEND, summary, summary_markdown
 from .studies.linearize import bode_plot, check, linearize
 from .tuning.design import MIN_AUTHORITY, OUT_DIR, Design, NoAuthority, OutsideEnvelope, check_speed
 from .tuning.lambda_schedule import CAL_SPEEDS, calibrate, choose_pair
+from .tuning.step_targets import GRID_SPEEDS, steady_duty
 from .tuning.tables_calibration import calibrate_tables
 
 #: The command run when the first argument names none (its options may follow).

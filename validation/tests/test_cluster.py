@@ -7,7 +7,7 @@ a tmpfs covers the checkout's ``target/`` and ``validation/`` (so ``validation/o
 disk cache, and the package's sources too), from a working folder outside the checkout:
 they import ``validation`` from a copy installed by pip into a temporary folder, and get
 the FMUs, the controller tables and the paper design with the tasks
-(:func:`validation.studies.grid.shipment`). Each process starts in a session of its own and is
+(:func:`validation.studies.grid.cluster.shipment`). Each process starts in a session of its own and is
 stopped by its process group id at teardown, also when a test fails (SIGTERM, SIGKILL
 after 5 s); every wait has a bound, and a grid that does not finish fails its test.
 """
@@ -33,6 +33,7 @@ from validation.control import CONTROLLERS, TWO_DOF
 from validation.control.controller_fmu import DEFAULT_TABLES
 from validation.core.fmu import FmuRunner, repo_root
 from validation.studies import grid
+from validation.studies.grid import worker as grid_worker
 from validation.tuning.design import Design
 from validation.tuning.lambda_schedule import calibrate
 
@@ -167,7 +168,7 @@ def site(tmp_path_factory):
     # every layer installed (pyproject.toml's package discovery), the tests not
     installed = {p.parent.name for p in (site / "validation").glob("*/__init__.py")}
     assert installed == {"core", "models", "control", "tuning", "studies"}, installed
-    assert (site / "validation" / "studies" / "grid.py").is_file()
+    assert (site / "validation" / "studies" / "grid" / "worker.py").is_file()  # subpackages too
     assert (site / "validation" / "control" / "controller_fmu.py").is_file()
     return site
 
@@ -316,7 +317,9 @@ def test_cluster_rows_identical_to_local(cluster, fmu_path, paper_design):
     # both workers unpacked the shipment and ran tasks
     with Client(address, timeout=START_S) as c:
         held = c.run(
-            lambda: sorted(k[1] for k in grid._W if isinstance(k, tuple) and k[0] == "shipment")
+            lambda: sorted(
+                k[1] for k in grid_worker.CACHE if isinstance(k, tuple) and k[0] == "shipment"
+            )
         )
     assert len(held) == 2 and all(held.values()), held
 

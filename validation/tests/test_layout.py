@@ -1,6 +1,8 @@
-"""The package's imports run one way: its modules sit in layered subpackages, and a
-module imports (at module level or inside a function) only from its own layer or the
-layers below it, with no cycle; every module imports in a fresh interpreter on its own."""
+"""The package's imports run one way: its modules sit in layered subpackages (a layer's
+module may itself be a subpackage of modules, e.g. ``studies.grid``), and a module imports
+(at module level or inside a function) only from its own layer or the layers below it,
+with no cycle, inside a subpackage either; every module imports in a fresh interpreter on
+its own."""
 
 from __future__ import annotations
 
@@ -15,20 +17,28 @@ LAYERS = ("core", "models", "control", "tuning", "studies")
 TOP = "__main__"
 
 
+def dotted(path: Path) -> str:
+    """The dotted name below ``validation`` of the module at ``path`` (``core.fmu``,
+    ``studies.grid`` for ``studies/grid/__init__.py``, ``__main__``)."""
+    parts = path.relative_to(PACKAGE).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
 def modules() -> dict[str, Path]:
     """Every module of the package (its tests excepted), by dotted name below ``validation``
-    (``core.fmu``, ``__main__``)."""
+    (``core.fmu``, ``studies.grid.run``, ``__main__``), the layers' subpackages included."""
     out = {p.stem: p for p in PACKAGE.glob("*.py") if p.stem != "__init__"}
     for layer in LAYERS:
-        out.update({f"{layer}.{p.stem}": p for p in (PACKAGE / layer).glob("*.py")})
-    return {m.removesuffix(".__init__"): p for m, p in out.items()}
+        out.update({dotted(p): p for p in (PACKAGE / layer).rglob("*.py")})
+    return out
 
 
 def own_imports(name: str, path: Path, known: set[str]) -> set[str]:
     """The package's modules that module ``name`` (at ``path``) imports, by relative
     import anywhere in it (``from .x import``, ``from ..core.fmu import``, ``from ..core
-    import fmu``); ``known``: the package's modules."""
-    here = name.split(".")[:-1] if "." in name or path.stem != "__init__" else name.split(".")
+    import fmu``); ``known``: the package's modules. A package's ``__init__`` is its
+    package: ``from .x`` in ``studies/grid/__init__.py`` is ``studies.grid.x``."""
+    here = name.split(".") if path.stem == "__init__" else name.split(".")[:-1]
     out = set()
     for node in ast.walk(ast.parse(path.read_text())):
         if not (isinstance(node, ast.ImportFrom) and node.level):
@@ -104,6 +114,34 @@ def test_the_graph_sees_every_kind_of_relative_import(tmp_path):
     assert own_imports("control.loop", p, known) == known
     g = graph()
     assert "core.fmu" in g["control.loop"] and "studies.experiments" in g[TOP]
+
+
+def test_the_graph_resolves_the_imports_of_a_subpackage(tmp_path):
+    init, run = tmp_path / "__init__.py", tmp_path / "run.py"
+    init.write_text("from .run import run_grid\n")
+    run.write_text("from .tasks import tasks\nfrom ...core.fmu import FmuRunner\n")
+    known = {"studies.grid", "studies.grid.run", "studies.grid.tasks", "core.fmu"}
+    assert own_imports("studies.grid", init, known) == {"studies.grid.run"}
+    assert own_imports("studies.grid.run", run, known) == {"studies.grid.tasks", "core.fmu"}
+    assert dotted(PACKAGE / "studies" / "grid" / "__init__.py") == "studies.grid"
+    assert dotted(PACKAGE / "studies" / "grid" / "run.py") == "studies.grid.run"
+
+
+def test_the_graph_holds_the_subpackages():
+    """The modules of a subpackage are in the graph, with the imports between them (so
+    the cycle and layer checks see inside it)."""
+    g = graph()
+    assert "studies.grid.tasks" in g["studies.grid.run"]
+    assert "studies.grid.worker" in g["studies.grid.tasks"]
+    assert "studies.grid.run" in g[TOP]
+
+
+def test_every_folder_of_the_package_is_a_package():
+    """Each folder with Python files has its ``__init__.py``: pyproject.toml installs only
+    those (``namespaces = false``), so a folder without one would be missing on a worker."""
+    folders = {p.parent for p in PACKAGE.rglob("*.py") if "__pycache__" not in p.parts}
+    bare = sorted(str(f.relative_to(PACKAGE)) for f in folders if not (f / "__init__.py").is_file())
+    assert not bare, f"folders without __init__.py: {bare}"
 
 
 def test_every_module_sits_in_a_layer():

@@ -22,10 +22,14 @@ from validation.studies import grid
 from validation.studies.grid import run_grid, summary, summary_markdown
 from validation.tuning.design import Design
 from validation.tuning.step_targets import (
+    NOISE_CASES,
     NOMINAL_T1_S,
     ROBUST_STEPS,
     SPOOL_LIMITED_BELOW,
+    full_effort_time,
+    grid_steps,
     noise_limits,
+    targets,
 )
 from validation.tuning.tables_calibration import (
     ff_errors,
@@ -78,7 +82,7 @@ def subset_rows(fmu_path):
     c = TwoDofController()
     rows = []
     for n in SUBSET:
-        steps = grid.grid_steps(c, n)
+        steps = grid_steps(c, n)
         if n not in (2000.0, 2500.0):  # every other step at the fast speeds (time budget)
             steps = steps[::2]
         for a, b in steps:
@@ -111,7 +115,7 @@ def subset_rows(fmu_path):
                 )
             )
     for r in rows:
-        r["targets"] = grid.targets(r)
+        r["targets"] = targets(r)
     return rows
 
 
@@ -133,7 +137,7 @@ def test_big_turbo_tuned_on_baseline(fmu_path):
     of overshoot and two swings, before the seat-duty rule)."""
     for n, a, b in ((3000.0, 170.0, 200.0), (3000.0, 200.0, 170.0), (4500.0, 170.0, 200.0)):
         r = _row(fmu_path, "big_turbo", n, a, b)
-        assert all(grid.targets(r).values()), r
+        assert all(targets(r).values()), r
         assert abs(r["error_at_5s_kpa"]) <= 0.2, r
 
 
@@ -154,7 +158,7 @@ def test_stalled_boost_integrates_the_feedforward_error_out(fmu_path):
     by 1.5 s (the clipped integrator alone: 1.56 s and 1.75 s)."""
     for n in (2500.0, 3500.0):
         r = _row(fmu_path, "ff-10%", n, 170.0, 200.0)
-        assert all(grid.targets(r).values()) and r["swings"] == 0, r
+        assert all(targets(r).values()) and r["swings"] == 0, r
 
 
 def test_approach_cap_stops_a_wrong_map_running_on(fmu_path, tmp_path):
@@ -164,7 +168,7 @@ def test_approach_cap_stops_a_wrong_map_running_on(fmu_path, tmp_path):
     in time: within the targets. The same tables without the cap (horizon 0) run on to
     7.3 kPa of overshoot, within +-1 kPa after 1.8 s."""
     r = _row(fmu_path, "ff+10%", 2500.0, 170.0, 200.0)
-    assert all(grid.targets(r).values()) and r["swings"] == 0, r
+    assert all(targets(r).values()) and r["swings"] == 0, r
     assert r["overshoot_kpa"] <= 4.0 and r["time_to_1kpa_s"] <= 1.4, r
     tables = json.loads(DEFAULT_TABLES.read_text())
     assert tables["approach_horizon_s"] > 0.0
@@ -312,10 +316,10 @@ def test_noise_rows_meet_the_limits(fmu_path):
     """The steady noise rows of the grid at 2000, 2500 and 4500 rpm (both noise levels)."""
     c = TwoDofController()
     for n in (2000.0, 2500.0, 4500.0):
-        for case in grid.NOISE_CASES:
+        for case in NOISE_CASES:
             p = noise_refs(c, n)[1]
             r = _row(fmu_path, case, n, p, p)
-            assert all(grid.targets(r).values()), r
+            assert all(targets(r).values()), r
             assert r["u_std_pct"] > 0.0 and r["p_ac_std_kpa"] > 0.0
 
 
@@ -351,6 +355,7 @@ def test_robustness_per_speed_summary():
     """grid.summary's feedforward +-10 % rows per speed: the worst overshoot and time of
     each case (None, never within +-1 kPa, counts as the worst) and the passes, and
     summary_markdown's table of them."""
+
     def row(case, speed, os_, t1):
         return {
             "controller": TWO_DOF,
@@ -400,7 +405,7 @@ def test_tracking_up_to_half_a_kpa_below_the_reachable_maximum(runner, speed):
     met, tr = run_step(runner, TwoDofController(), speed, r0, r1)
     assert met["final_error_kpa"] == pytest.approx(0.0, abs=1.0)
     assert met["time_to_1kpa_s"] is not None
-    fe = grid.full_effort_time(runner, speed, r0, r1, float(tr["u_wg"][0]))
+    fe = full_effort_time(runner, speed, r0, r1, float(tr["u_wg"][0]))
     # near the top the turbo limits every speed: 1.2 s, or the full-effort time + 0.5 s
     # where that is longer (2500 rpm: 1.82 s with the wastegate shut from the step on)
     limit = fe + 0.5 if speed < SPOOL_LIMITED_BELOW else max(NOMINAL_T1_S, fe + 0.5)
@@ -410,6 +415,7 @@ def test_tracking_up_to_half_a_kpa_below_the_reachable_maximum(runner, speed):
 def test_step_reports_the_clamp(capsys, fmu_path):
     """Beyond the reachable maximum the step command says by how much it clamped, in its
     JSON and, without --json, as a warning line; inside it, nothing."""
+
     def step(to: str, *flags: str) -> int:
         """``validation step`` at 2100 rpm from 150 kPa to ``to``."""
         args = ["step", "--speed", "2100", "--from", "150", "--to", to, *flags]
