@@ -58,7 +58,8 @@ from .core.report import json_safe, write_report
 from .models.identify import DataError, run
 from .models.synth import generate
 from .studies.cosim import SystemMissing, build_container
-from .studies.experiments import EXPERIMENTS, Context, closed_loop_picture, run_all
+from .studies.experiments.context import Context
+from .studies.experiments.run import EXPERIMENTS, closed_loop_picture, run_all
 from .studies.grid.figures import heatmap
 from .studies.grid.run import run_grid
 from .studies.grid.summary import LEGEND, summary, summary_markdown

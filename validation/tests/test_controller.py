@@ -11,6 +11,7 @@ import pytest
 from validation.control.imc import Gains, GainSchedule, imc_gains
 from validation.control.loop import run_step, step_metrics
 from validation.control.pid import BoostPID
+from validation.models.actuator import small_opening
 from validation.models.feedforward import FeedforwardMap, FeedforwardWarning
 from validation.models.step_model import (
     fit_step,
@@ -18,7 +19,7 @@ from validation.models.step_model import (
     unit_step_response,
     zeta_from_overshoot,
 )
-from validation.studies.experiments import _d_filter_gain, small_opening
+from validation.studies.experiments.controller import d_filter_gain
 from validation.tests.synthetic import SyntheticRunner
 from validation.tuning.design import Design
 
@@ -101,9 +102,9 @@ def test_pid_output_saturated_and_derivative_on_measurement_only():
 
 
 def test_derivative_low_pass_corner_20_rad_s():
-    assert _d_filter_gain(20.0) == pytest.approx(1 / math.sqrt(2), abs=0.05)
-    assert _d_filter_gain(1.0) == pytest.approx(1.0, abs=0.01)
-    assert _d_filter_gain(200.0) < 0.15
+    assert d_filter_gain(20.0) == pytest.approx(1 / math.sqrt(2), abs=0.05)
+    assert d_filter_gain(1.0) == pytest.approx(1.0, abs=0.01)
+    assert d_filter_gain(200.0) < 0.15
 
 
 def test_feedforward_monotone_and_warns_outside_grid():

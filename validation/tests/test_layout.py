@@ -113,7 +113,7 @@ def test_the_graph_sees_every_kind_of_relative_import(tmp_path):
     known = {"control.pid", "core.fmu", "models.synth", "tuning.design"}
     assert own_imports("control.loop", p, known) == known
     g = graph()
-    assert "core.fmu" in g["control.loop"] and "studies.experiments" in g[TOP]
+    assert "core.fmu" in g["control.loop"] and "studies.experiments.run" in g[TOP]
 
 
 def test_the_graph_resolves_the_imports_of_a_subpackage(tmp_path):
