@@ -57,7 +57,8 @@ from .core.progress import Progress, wanted
 from .core.report import json_safe, write_report
 from .models.identify import DataError, run
 from .models.synth import generate
-from .studies.cosim import SystemMissing, build_container
+from .studies.cosim.container import build_container
+from .studies.cosim.system import SystemMissing
 from .studies.experiments.context import Context
 from .studies.experiments.run import EXPERIMENTS, closed_loop_picture, run_all
 from .studies.grid.figures import heatmap

@@ -5,13 +5,13 @@ libcosim beside the Python loop) and LIN (the FMU linearised at several speeds).
 from __future__ import annotations
 
 from ...core.report import result
-from ..cosim import experiment as cosim_experiment
+from ..cosim.row import experiment as cosim_experiment
 from ..linearize import check, linearize
 
 
 def cosim(ctx):
     """P10 and P11 with BoostController.fmu in libcosim beside the Python loop
-    (:func:`validation.studies.cosim.experiment`)."""
+    (:func:`validation.studies.cosim.row.experiment`)."""
     return cosim_experiment(ctx.out_dir, ctx.plots)
 
 
