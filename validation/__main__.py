@@ -55,7 +55,8 @@ from .core.fmu import BIG_TURBO, FmuMissing, FmuRunner, default_fmu_path, repo_r
 from .core.plots import figure, trace_panels
 from .core.progress import Progress, wanted
 from .core.report import json_safe, write_report
-from .models.identify import DataError, run
+from .models.identify.data import DataError
+from .models.identify.run import run
 from .models.synth import generate
 from .studies.cosim.container import build_container
 from .studies.cosim.system import SystemMissing

@@ -26,27 +26,20 @@ from validation.models.actuator import (
     shape,
     small_opening,
 )
-from validation.models.identify import (
+from validation.models.identify.data import STEP_COLUMNS, DataError, Measurement, load
+from validation.models.identify.dynamics import DynFit, fit_dynamics, fit_dynamics_boost
+from validation.models.identify.eq4 import fit_eq4
+from validation.models.identify.limits import SMOOTH_LAG
+from validation.models.identify.rates import (
     P_RATE_QS,
-    SMOOTH_LAG,
-    STEP_COLUMNS,
     X_RATE_QS,
-    DataError,
-    DynFit,
-    Measurement,
     RampRate,
     check_ramp_rate,
-    distinct,
-    fit_dynamics,
-    fit_dynamics_boost,
-    fit_eq4,
     lag_model_limit,
     lag_notes,
-    load,
-    repo_baseline,
-    run,
-    window_mean,
 )
+from validation.models.identify.run import repo_baseline, run
+from validation.models.identify.stats import distinct, window_mean
 from validation.models.synth import (
     TRUE_ACTUATOR,
     fmu_with_params,
