@@ -2,7 +2,7 @@
 and the tuning of the two-degree-of-freedom controller (:mod:`validation.tuning.tables_calibration`): the
 speeds, the reference band and its steps, the noise rows, the physical limits of any
 controller (:func:`steady_duty`, :func:`full_effort_time`) and the targets per row
-(:func:`targets`; the grid's module docstring states them)."""
+(:func:`targets`; the grid package's docstring states them)."""
 
 from __future__ import annotations
 

@@ -317,7 +317,7 @@ def robust_misses(runner, ctl_of, speed, steps, params=None, t_post=5.5, big=(),
     """How many of the feedforward +-10 % cases (each of ``steps`` with the map 10 % high
     and 10 % low at the target, as in the grid) and of the ``big_turbo`` cases ``big``
     (:func:`big_turbo_cases`, run on ``big_turbo``) miss the grid's target for them
-    (:func:`validation.studies.grid.targets`); ``ctl_of(ff_error, band)`` makes the controller."""
+    (:func:`validation.tuning.step_targets.targets`); ``ctl_of(ff_error, band)`` makes the controller."""
     misses = 0
     for a, b in steps:
         for case, fe in (("ff+10%", 0.10), ("ff-10%", -0.10)):
