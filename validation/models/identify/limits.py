@@ -24,14 +24,14 @@ MIN_SPAN_KPA = 5.0
 RAMP_SMOOTH = 0.5
 STEP_SMOOTH = 5
 #: With steps the valve's lag is modelled on the ramps (eqs. 1-3 refitted with eq. 6
-#: applied, :func:`fit_static_global`), so the position's rate no longer costs
+#: applied, :func:`.static.fit_static_global`), so the position's rate no longer costs
 #: |2 - β|·T·rate. What it still costs (the "lag" the model does not cover, per unit rate):
 #: - the centred mean of p_wg over RAMP_SMOOTH = W: exact on a straight ramp, off by at
 #:   most rate·W/8 where the slope changes from 0 to the rate (at u_max, where p_wg starts
 #:   to move; the mean over [-W/2, W/2] of max(0, r·t) is r·W/8), i.e. SMOOTH_LAG = W/8 s;
 #: - the uncertainty of the identified lag τ = (2 - β)·T: δτ = T·δβ + |2 - β|·δT (95 %).
 #: The lag model covers a ramp while these cost at most X_LAG_TOL:
-#: |dx_wg/dt| <= X_LAG_TOL / (SMOOTH_LAG + δτ), about 15 %/s (:func:`lag_model_limit`);
+#: |dx_wg/dt| <= X_LAG_TOL / (SMOOTH_LAG + δτ), about 15 %/s (:func:`.rates.lag_model_limit`);
 #: beyond it the ramps are still fitted, with a warning. The chamber-pressure lag is in no
 #: model (steps carry no p_wg), so the p_wg limit holds with steps too.
 SMOOTH_LAG = RAMP_SMOOTH / 8

@@ -33,7 +33,7 @@ def shipment(fmu, tables_path, todo, design=None) -> dict:
     ``big_turbo`` FMU beside it if a task runs it (:meth:`~validation.core.fmu.FmuRunner.sibling_path`),
     the controller tables, and the paper controller's design and calibration
     (``design``, default :func:`cached_design`; :meth:`~validation.tuning.design.Design.to_dict`, after
-    :func:`prepare_paper`). ``key``: SHA-256 of all of it (16 hex digits)."""
+    :func:`.run.prepare_paper`). ``key``: SHA-256 of all of it (16 hex digits)."""
     runner = thread_runner(fmu)
     paths = [runner.path] + [runner.sibling_path(BIG_TURBO)] * any(
         t["case"] == BIG_TURBO for t in todo

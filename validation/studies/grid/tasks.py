@@ -79,7 +79,7 @@ def _noise_row(task, runner, fmu, tables) -> dict:
 
 def run_task(task: dict, ship: dict | None = None) -> dict:
     """One closed-loop step (a grid or robustness case) or steady noise row -> a row of
-    metrics. ``ship``: the :func:`shipment` it runs on (the task's own ``fmu`` and
+    metrics. ``ship``: the :func:`.cluster.shipment` it runs on (the task's own ``fmu`` and
     ``tables`` paths, the client's, are then not read); without it, those paths."""
 
     fmu, tables = unpack(ship) if ship is not None else (task["fmu"], task["tables"])
