@@ -21,7 +21,6 @@ from ...tuning.design import OUT_DIR, Design
 from ...tuning.lambda_schedule import choose_lambda
 
 NOMINAL_LAMBDA = "calibrated"
-NO_DYN = {"position_dynamics": False}
 
 
 class Context:
@@ -99,6 +98,7 @@ class Context:
 
 
 def fmt(x, nd=1):
+    """``x`` with ``nd`` decimals, "n/a" for None or a non-finite number."""
     return "n/a" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:.{nd}f}"
 
 
@@ -108,11 +108,15 @@ def or_inf(x):
 
 
 def open_step(ctx, speed, u0, u1, params=None, t_pre=0.5, t_post=4.0, dt=0.01, runner=None):
+    """An open-loop u_wg step u0 -> u1 [%] at ``speed`` (on ``ctx``'s runner unless
+    ``runner``): (Trace, index of the step's sample)."""
     tr = step_experiment(runner or ctx.runner, speed, u0, u1, t_pre, t_post, dt, params)
     k0 = int(round(t_pre / dt))
     return tr, k0
 
 
 def characteristics(tr, k0, sig):
+    """The step characteristics of signal ``sig`` of ``tr`` after sample ``k0`` (its final
+    value: the mean of the last 20 samples)."""
     y = tr[sig]
     return step_characteristics(tr.t[k0:] - tr.t[k0], y[k0:], y[k0], float(np.mean(y[-20:])))
