@@ -33,12 +33,13 @@ noise rows: the limits of :func:`validation.tuning.step_targets.noise_limits`. "
 is ``swings == 0`` (:func:`validation.control.loop.step_metrics`): after the overshoot, which
 its own target bounds, no excursion beyond +-1 kPa.
 
-The tasks carry what they read (:func:`.cluster.shipment`): the FMUs' bytes (the engine's and
-BoostController.fmu), the controller tables and the paper controller's design and calibration, computed on the client. A
-worker needs the installed ``validation`` package and nothing of the client's files; it
-unpacks a shipment once (:func:`.worker.unpack`, keyed by its content hash), loads the FMU
-once (:func:`.worker.thread_runner`) and re-uses both for all its tasks. ``--local`` runs the same tasks on
-the same shipment in this process.
+The tasks carry what they read (:func:`.cluster.shipment`): the FMUs' bytes (the engine's
+and BoostController.fmu), the controller tables and the paper controller's design and
+calibration, computed on the client. A worker needs the installed ``validation`` package
+and nothing of the client's files; it unpacks a shipment once (:func:`.worker.unpack`,
+keyed by its content hash), loads the FMU once (:func:`.worker.thread_runner`) and re-uses
+both for all its tasks. ``--local`` runs the same tasks on the same shipment in this
+process.
 
 The modules, in the order a run goes through them: :mod:`.run` (:func:`.run.run_grid`: the
 command's top), :mod:`.tasks` (the tasks and one task's run), :mod:`.cluster` (the
