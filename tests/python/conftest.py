@@ -25,8 +25,12 @@ FMU = ROOT / "target" / "fmu" / "WastegateEngine.fmu"
 CONTROLLER_FMU = ROOT / "target" / "fmu" / "BoostController.fmu"
 BIG_TURBO_FMU = ROOT / "target" / "fmu" / "WastegateEngineBigTurbo.fmu"
 REFERENCE_FMU = ROOT / "target" / "fmu" / "BoostReference.fmu"
-FMUS = {"WastegateEngine": FMU, "WastegateEngineBigTurbo": BIG_TURBO_FMU,
-        "BoostController": CONTROLLER_FMU, "BoostReference": REFERENCE_FMU}
+FMUS = {
+    "WastegateEngine": FMU,
+    "WastegateEngineBigTurbo": BIG_TURBO_FMU,
+    "BoostController": CONTROLLER_FMU,
+    "BoostReference": REFERENCE_FMU,
+}
 #: The FMI 3.0 twins: the same binaries under the FMI 3.0 description.
 FMI3_DIR = ROOT / "target" / "fmu" / "fmi3"
 FMI3_FMUS = {name: FMI3_DIR / path.name for name, path in FMUS.items()}
@@ -43,18 +47,27 @@ def fmi3_abi_missing() -> str | None:
         if member not in z.namelist():
             return f"{path.name} has no {member}"
         lib = ctypes.CDLL(z.extract(member, tmp))
-        missing = [f for f in ("fmi3InstantiateCoSimulation", "fmi3DoStep", "fmi3GetFloat64",
-                               "fmi3InstantiateModelExchange", "fmi3SerializeFMUState")
-                   if not hasattr(lib, f)]
+        missing = [
+            f
+            for f in (
+                "fmi3InstantiateCoSimulation",
+                "fmi3DoStep",
+                "fmi3GetFloat64",
+                "fmi3InstantiateModelExchange",
+                "fmi3SerializeFMUState",
+            )
+            if not hasattr(lib, f)
+        ]
     if missing:
-        return (f"the FMU binary exports no FMI 3.0 C ABI yet ({', '.join(missing)} missing; "
-                "the layer's fmi3 exports, branch issue18layer)")
+        return (
+            f"the FMU binary exports no FMI 3.0 C ABI yet ({', '.join(missing)} missing; "
+            "the layer's fmi3 exports, branch issue18layer)"
+        )
     return None
 
 
 #: Skip marker for tests that run the FMI 3.0 FMUs (they need the fmi3 exports).
-needs_fmi3_abi = pytest.mark.skipif(fmi3_abi_missing() is not None,
-                                    reason=str(fmi3_abi_missing()))
+needs_fmi3_abi = pytest.mark.skipif(fmi3_abi_missing() is not None, reason=str(fmi3_abi_missing()))
 
 
 @dataclass
@@ -81,8 +94,14 @@ def built_fmu(name, tmp_path_factory, fmi: int = 2) -> Fmu:
         assert path.exists(), f"{path} missing: run `cargo run --release -p build-fmu` first"
         md = read_model_description(str(path))
         unzipdir = extract(str(path), unzipdir=str(tmp_path_factory.mktemp(f"{name}-fmi{fmi}")))
-        _EXTRACTED[(name, fmi)] = Fmu(name, str(path), md, unzipdir,
-                                      {v.name: v.valueReference for v in md.modelVariables}, fmi)
+        _EXTRACTED[(name, fmi)] = Fmu(
+            name,
+            str(path),
+            md,
+            unzipdir,
+            {v.name: v.valueReference for v in md.modelVariables},
+            fmi,
+        )
     return _EXTRACTED[(name, fmi)]
 
 
@@ -104,8 +123,11 @@ def any_fmu(request, tmp_path_factory) -> Fmu:
 def both_versions(names) -> list:
     """pytest params (name, fmi) of each FMU in FMI 2.0 and 3.0 (3.0 skipped while the
     binaries export no fmi3 functions)."""
-    return [pytest.param((n, f), id=f"{n}-fmi{f}", marks=[needs_fmi3_abi] if f == 3 else [])
-            for n in names for f in (2, 3)]
+    return [
+        pytest.param((n, f), id=f"{n}-fmi{f}", marks=[needs_fmi3_abi] if f == 3 else [])
+        for n in names
+        for f in (2, 3)
+    ]
 
 
 @pytest.fixture(scope="session", params=both_versions(sorted(FMUS)))
@@ -151,14 +173,25 @@ def capturing_slave(md, unzipdir, name, messages, resource_uri=None):
     one logger in a C global)."""
     cb = shared_callbacks()
     capture(name, messages)
-    s = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
-                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+    s = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=unzipdir,
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName=name,
+    )
     if resource_uri is None:
         s.instantiate(callbacks=cb, loggingOn=False)
         return s
     s.callbacks = cb
-    s.component = s.fmi2Instantiate(name.encode(), fmi2CoSimulation, md.guid.encode(),
-                                    resource_uri.encode(), byref(cb), False, False)
+    s.component = s.fmi2Instantiate(
+        name.encode(),
+        fmi2CoSimulation,
+        md.guid.encode(),
+        resource_uri.encode(),
+        byref(cb),
+        False,
+        False,
+    )
     if s.component is None:
         raise RuntimeError("fmi2Instantiate returned NULL")
     return s

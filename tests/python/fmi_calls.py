@@ -6,6 +6,7 @@ extracted FMU (``conftest.Fmu``), whose log messages go to a list as (status, ca
 text). An FMU call that fails raises fmpy's ``FMICallException`` in both versions. FMI
 3.0 has no SetupExperiment: :meth:`Calls.setup` keeps the experiment for the next
 EnterInitializationMode, which carries it."""
+
 from __future__ import annotations
 
 from conftest import Fmu, capturing_slave
@@ -13,18 +14,38 @@ from fmpy.fmi3 import FMU3Slave
 
 #: The fmpy method of each shared call that takes the same arguments in both versions.
 METHODS = {
-    2: {"exit": "exitInitializationMode", "set_real": "setReal", "get_real": "getReal",
-        "set_string": "setString", "set_boolean": "setBoolean", "step": "doStep",
-        "reset": "reset", "terminate": "terminate", "get_state": "getFMUstate",
-        "set_state": "setFMUstate", "free_state": "freeFMUstate",
-        "serialize": "serializeFMUstate", "deserialize": "deSerializeFMUstate",
-        "free": "freeInstance"},
-    3: {"exit": "exitInitializationMode", "set_real": "setFloat64", "get_real": "getFloat64",
-        "set_string": "setString", "set_boolean": "setBoolean", "step": "doStep",
-        "reset": "reset", "terminate": "terminate", "get_state": "getFMUState",
-        "set_state": "setFMUState", "free_state": "freeFMUState",
-        "serialize": "serializeFMUState", "deserialize": "deserializeFMUState",
-        "free": "freeInstance"},
+    2: {
+        "exit": "exitInitializationMode",
+        "set_real": "setReal",
+        "get_real": "getReal",
+        "set_string": "setString",
+        "set_boolean": "setBoolean",
+        "step": "doStep",
+        "reset": "reset",
+        "terminate": "terminate",
+        "get_state": "getFMUstate",
+        "set_state": "setFMUstate",
+        "free_state": "freeFMUstate",
+        "serialize": "serializeFMUstate",
+        "deserialize": "deSerializeFMUstate",
+        "free": "freeInstance",
+    },
+    3: {
+        "exit": "exitInitializationMode",
+        "set_real": "setFloat64",
+        "get_real": "getFloat64",
+        "set_string": "setString",
+        "set_boolean": "setBoolean",
+        "step": "doStep",
+        "reset": "reset",
+        "terminate": "terminate",
+        "get_state": "getFMUState",
+        "set_state": "setFMUState",
+        "free_state": "freeFMUState",
+        "serialize": "serializeFMUState",
+        "deserialize": "deserializeFMUState",
+        "free": "freeInstance",
+    },
 }
 
 
@@ -56,11 +77,16 @@ class Calls:
 def fmi3_slave(fmu: Fmu, name: str, messages: list):
     """An instantiated FMU3Slave (Co-Simulation without event mode) whose log messages
     are appended to `messages`."""
+
     def log(_env, status, category, message):
         messages.append((status, (category or b"").decode(), (message or b"").decode()))
 
-    s = FMU3Slave(guid=fmu.md.guid, unzipDirectory=fmu.unzipdir,
-                  modelIdentifier=fmu.md.coSimulation.modelIdentifier, instanceName=name)
+    s = FMU3Slave(
+        guid=fmu.md.guid,
+        unzipDirectory=fmu.unzipdir,
+        modelIdentifier=fmu.md.coSimulation.modelIdentifier,
+        instanceName=name,
+    )
     s.instantiate(loggingOn=False, logMessage=log)
     return s
 

@@ -25,17 +25,30 @@ WINE_PREFIX = ROOT / "target" / "wine-prefix"
 ARM64_SYSROOT = pathlib.Path("/usr/aarch64-linux-gnu")
 
 # The FMU binaries of each FMU crate, as cargo leaves them (build-fmu's [[example]]).
-CRATE_LIBRARY = {"WastegateEngine": "wastegate_engine_fmu",
-                 "WastegateEngineBigTurbo": "wastegate_engine_fmu",
-                 "BoostController": "boost_controller_fmu",
-                 "BoostReference": "boost_reference_fmu"}
+CRATE_LIBRARY = {
+    "WastegateEngine": "wastegate_engine_fmu",
+    "WastegateEngineBigTurbo": "wastegate_engine_fmu",
+    "BoostController": "boost_controller_fmu",
+    "BoostReference": "boost_reference_fmu",
+}
 
 
-def zig_cc(target: str, out: pathlib.Path, sources: list[pathlib.Path],
-           flags: list[str]) -> None:
+def zig_cc(target: str, out: pathlib.Path, sources: list[pathlib.Path], flags: list[str]) -> None:
     """Compiles `sources` with the project's zig (the ziglang package) for `target`."""
-    cmd = [sys.executable, "-m", "ziglang", "cc", "-target", target, "-O2", "-g0",
-           "-o", str(out), *map(str, sources), *flags]
+    cmd = [
+        sys.executable,
+        "-m",
+        "ziglang",
+        "cc",
+        "-target",
+        target,
+        "-O2",
+        "-g0",
+        "-o",
+        str(out),
+        *map(str, sources),
+        *flags,
+    ]
     subprocess.run(cmd, check=True, capture_output=True, cwd=out.parent)
 
 
@@ -43,7 +56,7 @@ def zig_cc(target: str, out: pathlib.Path, sources: list[pathlib.Path],
 class Platform:
     """How one platform's binaries run here."""
 
-    name: str            # the FMI 2.0 folder, or the FMI 3.0 tuple where FMI 2.0 has none
+    name: str  # the FMI 2.0 folder, or the FMI 3.0 tuple where FMI 2.0 has none
     zig_target: str
     exe_suffix: str = ""
 
@@ -69,8 +82,12 @@ class Platform:
         flags = [] if self.exe_suffix else ["-ldl"]
         zig_cc(self.zig_target, self.harness, sources, flags)
         if extra:
-            zig_cc(self.zig_target, self.folder / "bcryptprimitives.dll", extra,
-                   ["-shared", "-ladvapi32"])
+            zig_cc(
+                self.zig_target,
+                self.folder / "bcryptprimitives.dll",
+                extra,
+                ["-shared", "-ladvapi32"],
+            )
         stamp.write_text(digest)
         return self.harness
 
@@ -93,14 +110,26 @@ class Platform:
         """Runs `script` with `libraries` loaded (library 0, 1, ... of `inst`); the
         harness's output lines."""
         self.build()
-        out = subprocess.run(self.command(libraries), input=script, capture_output=True,
-                             text=True, env=self.env(), timeout=timeout, cwd=self.folder)
+        out = subprocess.run(
+            self.command(libraries),
+            input=script,
+            capture_output=True,
+            text=True,
+            env=self.env(),
+            timeout=timeout,
+            cwd=self.folder,
+        )
         lines = out.stdout.splitlines()
-        loaded = lines[:len(libraries)]
-        if out.returncode != 0 or len(loaded) < len(libraries) or \
-                not all(ln.startswith("load 0") for ln in loaded):
-            raise RuntimeError(f"{self.name} harness failed (exit {out.returncode}):\n"
-                               f"{out.stdout[-2000:]}\n{out.stderr[-2000:]}")
+        loaded = lines[: len(libraries)]
+        if (
+            out.returncode != 0
+            or len(loaded) < len(libraries)
+            or not all(ln.startswith("load 0") for ln in loaded)
+        ):
+            raise RuntimeError(
+                f"{self.name} harness failed (exit {out.returncode}):\n"
+                f"{out.stdout[-2000:]}\n{out.stderr[-2000:]}"
+            )
         return lines
 
 
@@ -113,8 +142,9 @@ class Wine(Platform):
     def env(self) -> dict:
         env = dict(os.environ)
         # No Mono/Gecko installers when Wine creates its prefix, no debug chatter.
-        env.update(WINEPREFIX=str(WINE_PREFIX), WINEDEBUG="-all",
-                   WINEDLLOVERRIDES="mscoree,mshtml=")
+        env.update(
+            WINEPREFIX=str(WINE_PREFIX), WINEDEBUG="-all", WINEDLLOVERRIDES="mscoree,mshtml="
+        )
         return env
 
     def uri_path(self, path: pathlib.Path) -> str:
@@ -139,9 +169,15 @@ class Memcheck(Platform):
         valgrind = shutil.which("valgrind")
         if valgrind is None:
             raise RuntimeError("valgrind is not installed (Debian package valgrind)")
-        return [valgrind, "-q", f"--error-exitcode={MEMCHECK_EXIT}", "--leak-check=full",
-                "--errors-for-leak-kinds=definite", str(self.harness),
-                *map(str, libraries)]
+        return [
+            valgrind,
+            "-q",
+            f"--error-exitcode={MEMCHECK_EXIT}",
+            "--leak-check=full",
+            "--errors-for-leak-kinds=definite",
+            str(self.harness),
+            *map(str, libraries),
+        ]
 
 
 MEMCHECK_EXIT = 97
@@ -169,8 +205,9 @@ def wine() -> str:
 
 def qemu() -> str:
     if not ARM64_SYSROOT.is_dir():
-        raise RuntimeError(f"{ARM64_SYSROOT} missing: run `bash scripts/setup.sh` "
-                           "(installs libc6-arm64-cross)")
+        raise RuntimeError(
+            f"{ARM64_SYSROOT} missing: run `bash scripts/setup.sh` (installs libc6-arm64-cross)"
+        )
     return _tool("qemu-aarch64", "qemu-user")
 
 
@@ -185,7 +222,11 @@ def cross_library(platform: Platform, fmu_name: str) -> pathlib.Path:
 
 
 #: The FMI 3.0 platform tuple of each platform that runs here.
-FMI3_TUPLE = {"linux64": "x86_64-linux", "win64": "x86_64-windows", "aarch64-linux": "aarch64-linux"}
+FMI3_TUPLE = {
+    "linux64": "x86_64-linux",
+    "win64": "x86_64-windows",
+    "aarch64-linux": "aarch64-linux",
+}
 
 
 def fmu_library(unzipdir: str, platform: Platform, fmu_name: str, fmi: int = 2) -> pathlib.Path:
@@ -193,8 +234,12 @@ def fmu_library(unzipdir: str, platform: Platform, fmu_name: str, fmi: int = 2) 
     where it carries one: FMI 3.0 FMUs carry every platform's)."""
     ext = {"linux64": "so", "win64": "dll", "darwin64": "dylib", "aarch64-linux": "so"}
     if fmi == 3:
-        return (pathlib.Path(unzipdir) / "binaries" / FMI3_TUPLE[platform.name]
-                / f"{fmu_name}.{ext[platform.name]}")
+        return (
+            pathlib.Path(unzipdir)
+            / "binaries"
+            / FMI3_TUPLE[platform.name]
+            / f"{fmu_name}.{ext[platform.name]}"
+        )
     if platform.name not in ext or platform.name == "aarch64-linux":
         return cross_library(platform, fmu_name)
     return pathlib.Path(unzipdir) / "binaries" / platform.name / f"{fmu_name}.{ext[platform.name]}"
@@ -222,5 +267,4 @@ def paired(script: str, lines: list[str]) -> list[tuple[str, str]]:
 
 def values_of(script: str, lines: list[str], prefix: str, column: int = 0) -> list[float]:
     """Value `column` of the results of the commands that start with `prefix`."""
-    return [float(r.split()[2 + column]) for c, r in paired(script, lines)
-            if c.startswith(prefix)]
+    return [float(r.split()[2 + column]) for c, r in paired(script, lines) if c.startswith(prefix)]

@@ -78,8 +78,10 @@ def test_slow_initialization_ends_within_its_budget(big_turbo, inputs):
     s.freeInstance()
 
 
-@pytest.mark.parametrize("key,value", [("a1", -1.0), ("v_im", 1e308), ("p_amb", 5e-324),
-                                       ("k_wg", 1.0), ("lambda", float("nan"))])
+@pytest.mark.parametrize(
+    "key,value",
+    [("a1", -1.0), ("v_im", 1e308), ("p_amb", 5e-324), ("k_wg", 1.0), ("lambda", float("nan"))],
+)
 def test_a_parameter_file_outside_the_ranges_is_refused(md, unzipdir, tmp_path, key, value):
     d = tmp_path / "fmu"
     shutil.copytree(unzipdir, d)
@@ -106,8 +108,11 @@ def test_forged_states_outside_the_ranges_are_refused(md, unzipdir, vr):
     s.doStep(0.0, 0.01)
     blob = s.serializeFMUstate(s.getFMUstate())
     s.setFMUstate(s.deSerializeFMUstate(blob))  # the honest one loads
-    for old, new, name in [(37.125, -1.7e308, "u_wg"), (2345.625, 0.0, "speed"),
-                           (0.00123, 1e308, "v_im")]:
+    for old, new, name in [
+        (37.125, -1.7e308, "u_wg"),
+        (2345.625, 0.0, "speed"),
+        (0.00123, 1e308, "v_im"),
+    ]:
         messages.clear()
         with pytest.raises(FMICallException):
             s.deSerializeFMUstate(forge(blob, old, new))
@@ -125,8 +130,11 @@ def test_seeded_search_finds_no_slow_call(name, tmp_path_factory):
     f = built_fmu(name, tmp_path_factory)
     md, unzipdir, vr = f.md, f.unzipdir, f.vr
     rng = random.Random(13 if name == "WastegateEngine" else 14)
-    params = [v for v in md.modelVariables
-              if v.causality == "parameter" and v.type == "Real" and v.name != "tolerance"]
+    params = [
+        v
+        for v in md.modelVariables
+        if v.causality == "parameter" and v.type == "Real" and v.name != "tolerance"
+    ]
     messages = []
     s = capturing_slave(md, unzipdir, "search", messages)
     slowest_init = (0.0, None)
@@ -136,8 +144,11 @@ def test_seeded_search_finds_no_slow_call(name, tmp_path_factory):
         for v in rng.sample(params, 3):
             lo, hi = float(v.min), float(v.max)
             chosen.append((v.name, rng.choice([lo, hi, rng.uniform(lo, hi)])))
-        u = [("u_wg", rng.uniform(0, 100)), ("throttle", rng.choice([0.0, 5.0, rng.uniform(0, 100), 100.0])),
-             ("speed", rng.uniform(500, 7000))]
+        u = [
+            ("u_wg", rng.uniform(0, 100)),
+            ("throttle", rng.choice([0.0, 5.0, rng.uniform(0, 100), 100.0])),
+            ("speed", rng.uniform(500, 7000)),
+        ]
         pset = [("fmu", name)]
         s.reset()
         ok, dt = initialize(s, vr, chosen + u)
@@ -147,8 +158,10 @@ def test_seeded_search_finds_no_slow_call(name, tmp_path_factory):
             continue
         t = 0.0
         for _ in range(20):
-            s.setReal([vr["u_wg"], vr["throttle"]], [rng.choice([0.0, 100.0, rng.uniform(0, 100)]),
-                                                     rng.choice([0.0, 5.0, 100.0])])
+            s.setReal(
+                [vr["u_wg"], vr["throttle"]],
+                [rng.choice([0.0, 100.0, rng.uniform(0, 100)]), rng.choice([0.0, 5.0, 100.0])],
+            )
             t0 = time.perf_counter()
             try:
                 s.doStep(t, 0.01)
@@ -195,8 +208,17 @@ def test_every_declared_parameter_limit_works(name, tmp_path_factory):
     s.freeInstance()
 
 
-@pytest.mark.parametrize("form", ["FILE://{}", "File://{}", "file://LOCALHOST{}", "file://{}?x=1",
-                                  "file://{}#frag", "file:{}?a#b"])
+@pytest.mark.parametrize(
+    "form",
+    [
+        "FILE://{}",
+        "File://{}",
+        "file://LOCALHOST{}",
+        "file://{}?x=1",
+        "file://{}#frag",
+        "file:{}?a#b",
+    ],
+)
 def test_resource_uris_follow_rfc_8089(big_turbo, tmp_path, form):
     """Scheme and localhost in any case, query and fragment ignored: the FMU reads
     the given folder (the bigger turbo's J_tc shows it; falling back to the built-in

@@ -20,8 +20,12 @@ from validation.control.controller_fmu import load_tables, write_controller_fmu
 
 
 def slave(c, name="c"):
-    s = FMU2Slave(guid=c.md.guid, unzipDirectory=c.unzipdir,
-                  modelIdentifier=c.md.coSimulation.modelIdentifier, instanceName=name)
+    s = FMU2Slave(
+        guid=c.md.guid,
+        unzipDirectory=c.unzipdir,
+        modelIdentifier=c.md.coSimulation.modelIdentifier,
+        instanceName=name,
+    )
     s.instantiate(loggingOn=False)
     return s
 
@@ -35,8 +39,18 @@ def start(s, vr, p_ref=150e3, p_ac=150e3, speed=2500.0, stop=None, ts=None):
     s.exitInitializationMode()
 
 
-OUTPUTS = ["u_wg", "u_ff", "u_fb", "u_i", "Kp", "Ki", "Kd", "p_ref_filtered", "p_ref_clamped",
-           "p_ref_excess"]
+OUTPUTS = [
+    "u_wg",
+    "u_ff",
+    "u_fb",
+    "u_i",
+    "Kp",
+    "Ki",
+    "Kd",
+    "p_ref_filtered",
+    "p_ref_clamped",
+    "p_ref_excess",
+]
 
 
 def run(s, vr, n, h, t0=0.0, p_ref=170e3, p_ac=lambda k: 150e3 + 50.0 * k):
@@ -64,9 +78,14 @@ def test_interface_units_match_the_engine(controller, tmp_path_factory):
 
     def unit_defs(md):
         keys = ("kg", "m", "s", "A", "K", "mol", "cd", "rad", "factor", "offset")
-        return {u.name: (tuple(getattr(u.baseUnit, k) for k in keys),
-                         [(d.name, d.factor, d.offset) for d in u.displayUnits])
-                for u in md.unitDefinitions}
+        return {
+            u.name: (
+                tuple(getattr(u.baseUnit, k) for k in keys),
+                [(d.name, d.factor, d.offset) for d in u.displayUnits],
+            )
+            for u in md.unitDefinitions
+        }
+
     cu, eu = unit_defs(controller.md), unit_defs(engine.md)
     for name in ["Pa", "rpm", "%"]:
         assert cu[name] == eu[name], name
@@ -245,11 +264,22 @@ def test_many_instances_do_not_grow_memory(controller):
 
 def test_simulate_fmu_with_a_reference_step(controller):
     """fmpy's own master (inputs from a table, 10 ms output interval)."""
-    u = np.array([(0.0, 150e3, 150e3, 2500.0), (0.5, 150e3, 150e3, 2500.0),
-                  (0.5, 170e3, 150e3, 2500.0), (2.0, 170e3, 150e3, 2500.0)],
-                 dtype=[("time", float), ("p_ref", float), ("p_ac", float), ("speed", float)])
-    res = simulate_fmu(controller.path, stop_time=2.0, output_interval=0.01, input=u,
-                       output=["u_wg", "u_i", "p_ref_filtered"])
+    u = np.array(
+        [
+            (0.0, 150e3, 150e3, 2500.0),
+            (0.5, 150e3, 150e3, 2500.0),
+            (0.5, 170e3, 150e3, 2500.0),
+            (2.0, 170e3, 150e3, 2500.0),
+        ],
+        dtype=[("time", float), ("p_ref", float), ("p_ac", float), ("speed", float)],
+    )
+    res = simulate_fmu(
+        controller.path,
+        stop_time=2.0,
+        output_interval=0.01,
+        input=u,
+        output=["u_wg", "u_i", "p_ref_filtered"],
+    )
     assert len(res) >= 200 and np.all(np.isfinite(res["u_wg"]))
     assert np.all((res["u_wg"] >= 0.0) & (res["u_wg"] <= 100.0))
     before, after = res["u_wg"][res["time"] < 0.45], res["u_wg"][res["time"] > 1.5]
@@ -267,8 +297,9 @@ def test_a_controller_fmu_with_other_tables(controller, tmp_path):
     assert validate_fmu(str(out)) == []
     md = read_model_description(str(out))
     assert md.guid == controller.md.guid
-    retuned = Fmu("BoostController", str(out), md, extract(str(out), str(tmp_path / "x")),
-                  controller.vr)
+    retuned = Fmu(
+        "BoostController", str(out), md, extract(str(out), str(tmp_path / "x")), controller.vr
+    )
     gains = []
     for c in (controller, retuned):
         s = slave(c, "retuned")

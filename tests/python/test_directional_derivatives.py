@@ -22,8 +22,12 @@ def names(md):
 
 
 def me_at(md, unzipdir, vr, u, name):
-    m = FMU2Model(guid=md.guid, unzipDirectory=unzipdir,
-                  modelIdentifier=md.modelExchange.modelIdentifier, instanceName=name)
+    m = FMU2Model(
+        guid=md.guid,
+        unzipDirectory=unzipdir,
+        modelIdentifier=md.modelExchange.modelIdentifier,
+        instanceName=name,
+    )
     m.instantiate(loggingOn=False)
     m.setupExperiment(startTime=0.0)
     m.enterInitializationMode()
@@ -91,9 +95,12 @@ def test_directional_derivatives_match_central_differences(md, unzipdir, vr):
         row = np.max(abs(J) * np.array(nominal), axis=1)
         scale = np.maximum(abs(J), 1e-4 * row[:, None] / np.array(nominal)[None, :])
         err = np.where(scale > 0, abs(J - FD) / np.where(scale > 0, scale, 1.0), abs(FD))
-        smooth_mask = np.column_stack([
-            np.maximum(abs(lo - J[:, j]), abs(hi - J[:, j])) <= 1e-3 * scale[:, j]
-            for j, (lo, hi) in enumerate(ends)])
+        smooth_mask = np.column_stack(
+            [
+                np.maximum(abs(lo - J[:, j]), abs(hi - J[:, j])) <= 1e-3 * scale[:, j]
+                for j, (lo, hi) in enumerate(ends)
+            ]
+        )
         assert np.all(np.isfinite(J))
         smooth += int(smooth_mask.sum())
         kinks += int((~smooth_mask).sum())
@@ -111,8 +118,12 @@ def test_co_simulation_gives_the_model_exchange_derivatives(md, unzipdir, vr):
     n, nk = len(states), len(states) + len(INPUTS)
     knowns = [vr[k] for k in states + INPUTS]
     unknowns = [vr[k] for k in ders + outputs + states]
-    s = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
-                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="cs-dd")
+    s = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=unzipdir,
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName="cs-dd",
+    )
     s.instantiate(loggingOn=False)
     s.setupExperiment(startTime=0.0)
     s.enterInitializationMode()

@@ -9,6 +9,7 @@
   Exchange under CVode within 0.001 kPa of Co-Simulation, the closed loop in Ecos equal
   to the FMI 2.0 one, the FMI 3.0 container.
 """
+
 from __future__ import annotations
 
 import glob
@@ -33,18 +34,32 @@ from validation.studies import cosim
 TIME_VR = 1_000_000
 #: The FMI 3.0 tuples of each FMI 2.0 folder (darwin64 is one universal binary of both
 #: darwin slices); aarch64-linux has no FMI 2.0 folder.
-FMI3_OF_FMI2 = {"linux64": ["x86_64-linux"], "win64": ["x86_64-windows"],
-                "darwin64": ["x86_64-darwin", "aarch64-darwin"]}
+FMI3_OF_FMI2 = {
+    "linux64": ["x86_64-linux"],
+    "win64": ["x86_64-windows"],
+    "darwin64": ["x86_64-darwin", "aarch64-darwin"],
+}
 NAMES = sorted(FMUS)
 #: Inputs (and parameters) per FMU for the equality runs: (name, value at t = 0, value
 #: from step 100, or None: not set again).
 DRIVE = {
-    "WastegateEngine": [("u_wg", 30.0, 60.0), ("throttle", 100.0, 100.0), ("speed", 2500.0, 3000.0)],
-    "WastegateEngineBigTurbo": [("u_wg", 30.0, 60.0), ("throttle", 100.0, 80.0),
-                                ("speed", 2500.0, 2500.0)],
+    "WastegateEngine": [
+        ("u_wg", 30.0, 60.0),
+        ("throttle", 100.0, 100.0),
+        ("speed", 2500.0, 3000.0),
+    ],
+    "WastegateEngineBigTurbo": [
+        ("u_wg", 30.0, 60.0),
+        ("throttle", 100.0, 80.0),
+        ("speed", 2500.0, 2500.0),
+    ],
     "BoostController": [("p_ref", 150e3, 180e3), ("p_ac", 140e3, 150e3), ("speed", 2500.0, 2500.0)],
-    "BoostReference": [("p_ref_end", 180e3, None), ("p_ref_time", 0.05, None),
-                       ("speed_end", 3000.0, None), ("speed_time", 0.1, None)],
+    "BoostReference": [
+        ("p_ref_end", 180e3, None),
+        ("p_ref_time", 0.05, None),
+        ("speed_end", 3000.0, None),
+        ("speed_time", 0.1, None),
+    ],
 }
 
 
@@ -71,8 +86,10 @@ def test_every_fmi3_fmu_passes_fmpy_validation(name):
 @pytest.mark.parametrize("name", NAMES)
 def test_the_files_pass_the_fmi3_schemas(name):
     files = members(FMI3_FMUS[name])
-    for member, xsd in [("modelDescription.xml", "fmi3ModelDescription.xsd"),
-                        ("terminalsAndIcons/terminalsAndIcons.xml", "fmi3TerminalsAndIcons.xsd")]:
+    for member, xsd in [
+        ("modelDescription.xml", "fmi3ModelDescription.xsd"),
+        ("terminalsAndIcons/terminalsAndIcons.xml", "fmi3TerminalsAndIcons.xsd"),
+    ]:
         if member not in files:
             assert member != "modelDescription.xml"
             continue
@@ -90,40 +107,69 @@ def test_the_fmi3_description_is_the_fmi2_one_in_fmi3_terms(name):
     three = read_model_description(str(FMI3_FMUS[name]))
     assert three.instantiationToken == two.guid
     time, *rest = three.modelVariables
-    assert (time.name, time.valueReference, time.causality, time.declaredType.unit) == \
-        ("time", TIME_VR, "independent", "s")
+    assert (time.name, time.valueReference, time.causality, time.declaredType.unit) == (
+        "time",
+        TIME_VR,
+        "independent",
+        "s",
+    )
     assert len(rest) == len(two.modelVariables)
     fmi3_type = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
+
     def declared(v, attr):  # FMI 3.0: unit, display unit and nominal come from the type
         return getattr(v.declaredType, attr) if v.declaredType is not None else getattr(v, attr)
 
     for a, b in zip(two.modelVariables, rest):
-        assert (fmi3_type[a.type], a.name, a.valueReference, a.causality, a.variability) == \
-            (b.type, b.name, b.valueReference, b.causality, b.variability)
-        assert (a.unit, a.displayUnit, a.nominal) == \
-            tuple(declared(b, k) for k in ("unit", "displayUnit", "nominal")), a.name
+        assert (fmi3_type[a.type], a.name, a.valueReference, a.causality, a.variability) == (
+            b.type,
+            b.name,
+            b.valueReference,
+            b.causality,
+            b.variability,
+        )
+        assert (a.unit, a.displayUnit, a.nominal) == tuple(
+            declared(b, k) for k in ("unit", "displayUnit", "nominal")
+        ), a.name
         assert (a.min, a.max, a.description) == (b.min, b.max, b.description), a.name
         assert a.start == b.start, a.name
         assert (a.derivative is None) == (b.derivative is None), a.name
         if a.derivative is not None:
             assert a.derivative.name == b.derivative.name
-    by_name = [([u.variable.name for u in getattr(md, key)],
-                [sorted(d.name for d in u.dependencies) for u in getattr(md, key)])
-               for md in (two, three) for key in ("outputs", "derivatives")]
+    by_name = [
+        (
+            [u.variable.name for u in getattr(md, key)],
+            [sorted(d.name for d in u.dependencies) for u in getattr(md, key)],
+        )
+        for md in (two, three)
+        for key in ("outputs", "derivatives")
+    ]
     assert by_name[0] == by_name[2] and by_name[1] == by_name[3]
+
     def flags(fmu, element):
         root = etree.fromstring(members(fmu)["modelDescription.xml"])
-        return {k: v == "true" for k, v in root.find(element).attrib.items() if v in ("true", "false")}
+        return {
+            k: v == "true" for k, v in root.find(element).attrib.items() if v in ("true", "false")
+        }
 
     for element in ("CoSimulation", "ModelExchange") if three.modelExchange else ("CoSimulation",):
         f2, f3 = flags(FMUS[name], element), flags(FMI3_FMUS[name], element)
-        for cap in ("canGetAndSetFMUState", "canSerializeFMUState", "providesDirectionalDerivatives"):
+        for cap in (
+            "canGetAndSetFMUState",
+            "canSerializeFMUState",
+            "providesDirectionalDerivatives",
+        ):
             assert f3[cap] == f2[cap.replace("FMUState", "FMUstate").removesuffix("s")], cap
         assert f3["providesAdjointDerivatives"] == f3["providesDirectionalDerivatives"]
     cs = flags(FMI3_FMUS[name], "CoSimulation")
-    assert not any(cs[k] for k in ("hasEventMode", "mightReturnEarlyFromDoStep",
-                                   "providesIntermediateUpdate",
-                                   "canReturnEarlyAfterIntermediateUpdate"))
+    assert not any(
+        cs[k]
+        for k in (
+            "hasEventMode",
+            "mightReturnEarlyFromDoStep",
+            "providesIntermediateUpdate",
+            "canReturnEarlyAfterIntermediateUpdate",
+        )
+    )
     assert cs["canHandleVariableCommunicationStepSize"]
     xml = members(FMI3_FMUS[name])["modelDescription.xml"].decode()
     dated = re.sub(r' generationDateAndTime="[^"]*"', "", xml)
@@ -151,9 +197,10 @@ def test_the_fmi3_binaries_are_the_fmi2_ones_per_platform(name):
             count = int.from_bytes(data[4:8], "big")
             assert count == len(slices)
             for i, thin in enumerate(slices):
-                off, size = (int.from_bytes(data[8 + 20 * i + k:12 + 20 * i + k], "big")
-                             for k in (8, 12))
-                assert data[off:off + size] == thin, (folder, i)
+                off, size = (
+                    int.from_bytes(data[8 + 20 * i + k : 12 + 20 * i + k], "big") for k in (8, 12)
+                )
+                assert data[off : off + size] == thin, (folder, i)
     # Everything else is the FMI 2.0 FMU's, plus the terminals.
     rest2 = {n: d for n, d in two.items() if not n.startswith("binaries/")}
     rest3 = {n: d for n, d in three.items() if not n.startswith("binaries/")}
@@ -173,8 +220,9 @@ def terminals(name) -> dict[str, dict[str, str]]:
     out = {}
     for t in root.iterfind("Terminals/Terminal"):
         assert t.get("matchingRule") == "plug"
-        out[t.get("name")] = {m.get("memberName"): m.get("variableName")
-                              for m in t.iterfind("TerminalMemberVariable")}
+        out[t.get("name")] = {
+            m.get("memberName"): m.get("variableName") for m in t.iterfind("TerminalMemberVariable")
+        }
     return out
 
 
@@ -198,7 +246,9 @@ def test_connecting_the_terminals_wires_the_loop():
         causalities = {ve.causality, vc.causality}
         assert causalities in ({"input", "output"}, {"input"}), member
         if causalities == {"input", "output"}:
-            src, dst = ("engine", "controller") if ve.causality == "output" else ("controller", "engine")
+            src, dst = (
+                ("engine", "controller") if ve.causality == "output" else ("controller", "engine")
+            )
             wired.append((src, member, dst, member))
     ssd = cosim.read_ssd((ROOT / "fmu-src/systems/BoostLoop/SystemStructure.ssd").read_bytes())
     between = [c for c in ssd.connections if {c[0], c[2]} == {"engine", "controller"}]
@@ -221,7 +271,9 @@ def run(fmu, drive, n: int, h: float) -> np.ndarray:
             c.set_real([r for r, _ in later], [b for _, b in later])
         flags = c.step(k * h, h)
         if fmu.fmi == 3:  # event, terminate, early return, last successful time
-            assert flags[:3] == (False, False, False) and flags[3] == pytest.approx(k * h + h), flags
+            assert flags[:3] == (False, False, False) and flags[3] == pytest.approx(k * h + h), (
+                flags
+            )
         rec.append(c.get_real(outs))
     c.terminate()
     c.free()
@@ -248,15 +300,21 @@ def test_fmi3_model_exchange_under_cvode_follows_co_simulation(name):
     what it gives on the FMI 2.0 interface."""
     stop = 20.0
     kw = dict(stop_time=stop, output_interval=0.01, input=square_wave(stop), output=["p_ac"])
-    me = simulate_fmu(str(FMI3_FMUS[name]), fmi_type="ModelExchange", solver="CVode",
-                      relative_tolerance=1e-6, **kw)
+    me = simulate_fmu(
+        str(FMI3_FMUS[name]),
+        fmi_type="ModelExchange",
+        solver="CVode",
+        relative_tolerance=1e-6,
+        **kw,
+    )
     cs = simulate_fmu(str(FMI3_FMUS[name]), fmi_type="CoSimulation", **kw)
     p_me = np.interp(cs["time"], me["time"], me["p_ac"])
     err = np.abs(p_me - cs["p_ac"])
     assert err.max() < 1.0, (err.max(), cs["time"][np.argmax(err)])  # 0.001 kPa
     assert cs["p_ac"].max() - cs["p_ac"].min() > 5e3, "the transient moves"
-    me2 = simulate_fmu(str(FMUS[name]), fmi_type="ModelExchange", solver="CVode",
-                       relative_tolerance=1e-6, **kw)
+    me2 = simulate_fmu(
+        str(FMUS[name]), fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-6, **kw
+    )
     assert np.array_equal(me["p_ac"], me2["p_ac"])
 
 
@@ -297,9 +355,10 @@ def test_the_fmi3_container_runs_the_loop(fmi3_ssp, tmp_path, monkeypatch):
     3.0 system, in fmpy: the loop of the FMI 2.0 container."""
     from fmu_manipulation_toolbox.assembly import AssemblyNode
 
-
     two = cosim.run_container(cosim.build_container(tmp_path / "two" / "BoostLoop.fmu"))
-    monkeypatch.setattr(AssemblyNode, "make_fmu", partialmethod(AssemblyNode.make_fmu, fmi_version=3))
+    monkeypatch.setattr(
+        AssemblyNode, "make_fmu", partialmethod(AssemblyNode.make_fmu, fmi_version=3)
+    )
     fmu = cosim.build_container(tmp_path / "three" / "BoostLoop.fmu", ssp=fmi3_ssp)
     assert read_model_description(str(fmu)).fmiVersion.startswith("3.")
     assert validate_fmu(str(fmu)) == []
@@ -309,10 +368,16 @@ def test_the_fmi3_container_runs_the_loop(fmi3_ssp, tmp_path, monkeypatch):
 
 def test_no_fmi3_fmu_lacks_this_hosts_binary():
     """Ecos crashes on an FMI 3.0 FMU without a binary for the host: every one has it."""
-    fmus = glob.glob(str(FMI3_DIR / "*.fmu")) + glob.glob(str(FMI3_DIR / "BoostLoop/resources/*.fmu"))
+    fmus = glob.glob(str(FMI3_DIR / "*.fmu")) + glob.glob(
+        str(FMI3_DIR / "BoostLoop/resources/*.fmu")
+    )
     assert len(fmus) >= len(NAMES)
     for f in fmus:
         md = read_model_description(f)
         with zipfile.ZipFile(f) as z:
-            ext = {"x86_64-linux": "so", "aarch64-linux": "so", "x86_64-windows": "dll"}.get(platform_tuple, "dylib")
-            assert f"binaries/{platform_tuple}/{md.coSimulation.modelIdentifier}.{ext}" in z.namelist(), f
+            ext = {"x86_64-linux": "so", "aarch64-linux": "so", "x86_64-windows": "dll"}.get(
+                platform_tuple, "dylib"
+            )
+            assert (
+                f"binaries/{platform_tuple}/{md.coSimulation.modelIdentifier}.{ext}" in z.namelist()
+            ), f

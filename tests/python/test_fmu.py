@@ -19,8 +19,12 @@ from fmpy.validation import validate_fmu
 
 
 def slave(md, unzipdir, name="t"):
-    s = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
-                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+    s = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=unzipdir,
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName=name,
+    )
     s.instantiate(loggingOn=True)
     return s
 
@@ -44,8 +48,22 @@ def test_model_description_declares_units_and_capabilities(md):
     names = {v.name: v for v in md.modelVariables}
     for n in ["u_wg", "throttle", "speed"]:
         assert names[n].causality == "input"
-    for n in ["p_ac", "x_wg", "p_wg", "p_bc", "p_ic", "p_im", "T_im", "p_em", "T_em",
-              "omega_tc", "W_af", "W_c", "W_wg", "Tq_e"]:
+    for n in [
+        "p_ac",
+        "x_wg",
+        "p_wg",
+        "p_bc",
+        "p_ic",
+        "p_im",
+        "T_im",
+        "p_em",
+        "T_em",
+        "omega_tc",
+        "W_af",
+        "W_c",
+        "W_wg",
+        "Tq_e",
+    ]:
         assert names[n].causality == "output", n
         assert names[n].unit, n
     assert names["p_ac"].unit == "Pa" and names["p_ac"].displayUnit == "kPa"
@@ -56,10 +74,13 @@ def test_model_description_declares_units_and_capabilities(md):
 
 def test_simulate_fmu_with_input_array(fmu_path):
     t = [0.0, 1.0, 1.0, 3.0]
-    u = np.array([(ti, uw, 100.0, 2500.0) for ti, uw in zip(t, [30.0, 30.0, 44.0, 44.0])],
-                 dtype=[("time", float), ("u_wg", float), ("throttle", float), ("speed", float)])
-    res = simulate_fmu(fmu_path, stop_time=3.0, output_interval=0.01, input=u,
-                       output=["p_ac", "x_wg", "p_wg"])
+    u = np.array(
+        [(ti, uw, 100.0, 2500.0) for ti, uw in zip(t, [30.0, 30.0, 44.0, 44.0])],
+        dtype=[("time", float), ("u_wg", float), ("throttle", float), ("speed", float)],
+    )
+    res = simulate_fmu(
+        fmu_path, stop_time=3.0, output_interval=0.01, input=u, output=["p_ac", "x_wg", "p_wg"]
+    )
     assert len(res) >= 300
     for n in ["p_ac", "x_wg", "p_wg"]:
         assert np.all(np.isfinite(res[n]))
@@ -234,8 +255,12 @@ def test_one_fmu_state_format_serves_both_versions(tmp_path_factory):
 
 def test_wrong_guid_is_refused(any_fmu):
     md, unzipdir = any_fmu.md, any_fmu.unzipdir
-    s = FMU2Slave(guid="{00000000-0000-0000-0000-000000000000}", unzipDirectory=unzipdir,
-                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="guid")
+    s = FMU2Slave(
+        guid="{00000000-0000-0000-0000-000000000000}",
+        unzipDirectory=unzipdir,
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName="guid",
+    )
     with pytest.raises(Exception):
         s.instantiate()
 
@@ -243,6 +268,7 @@ def test_wrong_guid_is_refused(any_fmu):
 def test_many_instances_do_not_grow_memory(md, unzipdir, vr):
     """Load, instantiate, initialize, step, take an FMUstate, free and unload: as a
     master that creates a fresh slave per run does. Memory must stay flat."""
+
     def cycle(n):
         for i in range(n):
             s = slave(md, unzipdir, f"m{i}")
@@ -259,37 +285,96 @@ def test_many_instances_do_not_grow_memory(md, unzipdir, vr):
 
 
 ME_FUNCTIONS = {
-    "fmi2SetTime", "fmi2SetContinuousStates", "fmi2EnterEventMode", "fmi2NewDiscreteStates",
-    "fmi2EnterContinuousTimeMode", "fmi2CompletedIntegratorStep", "fmi2GetDerivatives",
-    "fmi2GetEventIndicators", "fmi2GetContinuousStates", "fmi2GetNominalsOfContinuousStates",
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi2GetDerivatives",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetNominalsOfContinuousStates",
 }
 
 
 # Every function of fmi3Functions.h: the same binary serves FMI 3.0 (what an FMU does
 # not provide refuses with fmi3Error).
 FMI3_FUNCTIONS = {
-    "fmi3ActivateModelPartition", "fmi3CompletedIntegratorStep", "fmi3DeserializeFMUState",
-    "fmi3DoStep", "fmi3EnterConfigurationMode", "fmi3EnterContinuousTimeMode",
-    "fmi3EnterEventMode", "fmi3EnterInitializationMode", "fmi3EnterStepMode",
-    "fmi3EvaluateDiscreteStates", "fmi3ExitConfigurationMode",
-    "fmi3ExitInitializationMode", "fmi3FreeFMUState", "fmi3FreeInstance",
-    "fmi3GetAdjointDerivative", "fmi3GetBinary", "fmi3GetBoolean", "fmi3GetClock",
-    "fmi3GetContinuousStateDerivatives", "fmi3GetContinuousStates",
-    "fmi3GetDirectionalDerivative", "fmi3GetEventIndicators", "fmi3GetFMUState",
-    "fmi3GetFloat32", "fmi3GetFloat64", "fmi3GetInt16", "fmi3GetInt32", "fmi3GetInt64",
-    "fmi3GetInt8", "fmi3GetIntervalDecimal", "fmi3GetIntervalFraction",
-    "fmi3GetNominalsOfContinuousStates", "fmi3GetNumberOfContinuousStates",
-    "fmi3GetNumberOfEventIndicators", "fmi3GetNumberOfVariableDependencies",
-    "fmi3GetOutputDerivatives", "fmi3GetShiftDecimal", "fmi3GetShiftFraction",
-    "fmi3GetString", "fmi3GetUInt16", "fmi3GetUInt32", "fmi3GetUInt64", "fmi3GetUInt8",
-    "fmi3GetVariableDependencies", "fmi3GetVersion", "fmi3InstantiateCoSimulation",
-    "fmi3InstantiateModelExchange", "fmi3InstantiateScheduledExecution", "fmi3Reset",
-    "fmi3SerializeFMUState", "fmi3SerializedFMUStateSize", "fmi3SetBinary",
-    "fmi3SetBoolean", "fmi3SetClock", "fmi3SetContinuousStates", "fmi3SetDebugLogging",
-    "fmi3SetFMUState", "fmi3SetFloat32", "fmi3SetFloat64", "fmi3SetInt16", "fmi3SetInt32",
-    "fmi3SetInt64", "fmi3SetInt8", "fmi3SetIntervalDecimal", "fmi3SetIntervalFraction",
-    "fmi3SetShiftDecimal", "fmi3SetShiftFraction", "fmi3SetString", "fmi3SetTime",
-    "fmi3SetUInt16", "fmi3SetUInt32", "fmi3SetUInt64", "fmi3SetUInt8", "fmi3Terminate",
+    "fmi3ActivateModelPartition",
+    "fmi3CompletedIntegratorStep",
+    "fmi3DeserializeFMUState",
+    "fmi3DoStep",
+    "fmi3EnterConfigurationMode",
+    "fmi3EnterContinuousTimeMode",
+    "fmi3EnterEventMode",
+    "fmi3EnterInitializationMode",
+    "fmi3EnterStepMode",
+    "fmi3EvaluateDiscreteStates",
+    "fmi3ExitConfigurationMode",
+    "fmi3ExitInitializationMode",
+    "fmi3FreeFMUState",
+    "fmi3FreeInstance",
+    "fmi3GetAdjointDerivative",
+    "fmi3GetBinary",
+    "fmi3GetBoolean",
+    "fmi3GetClock",
+    "fmi3GetContinuousStateDerivatives",
+    "fmi3GetContinuousStates",
+    "fmi3GetDirectionalDerivative",
+    "fmi3GetEventIndicators",
+    "fmi3GetFMUState",
+    "fmi3GetFloat32",
+    "fmi3GetFloat64",
+    "fmi3GetInt16",
+    "fmi3GetInt32",
+    "fmi3GetInt64",
+    "fmi3GetInt8",
+    "fmi3GetIntervalDecimal",
+    "fmi3GetIntervalFraction",
+    "fmi3GetNominalsOfContinuousStates",
+    "fmi3GetNumberOfContinuousStates",
+    "fmi3GetNumberOfEventIndicators",
+    "fmi3GetNumberOfVariableDependencies",
+    "fmi3GetOutputDerivatives",
+    "fmi3GetShiftDecimal",
+    "fmi3GetShiftFraction",
+    "fmi3GetString",
+    "fmi3GetUInt16",
+    "fmi3GetUInt32",
+    "fmi3GetUInt64",
+    "fmi3GetUInt8",
+    "fmi3GetVariableDependencies",
+    "fmi3GetVersion",
+    "fmi3InstantiateCoSimulation",
+    "fmi3InstantiateModelExchange",
+    "fmi3InstantiateScheduledExecution",
+    "fmi3Reset",
+    "fmi3SerializeFMUState",
+    "fmi3SerializedFMUStateSize",
+    "fmi3SetBinary",
+    "fmi3SetBoolean",
+    "fmi3SetClock",
+    "fmi3SetContinuousStates",
+    "fmi3SetDebugLogging",
+    "fmi3SetFMUState",
+    "fmi3SetFloat32",
+    "fmi3SetFloat64",
+    "fmi3SetInt16",
+    "fmi3SetInt32",
+    "fmi3SetInt64",
+    "fmi3SetInt8",
+    "fmi3SetIntervalDecimal",
+    "fmi3SetIntervalFraction",
+    "fmi3SetShiftDecimal",
+    "fmi3SetShiftFraction",
+    "fmi3SetString",
+    "fmi3SetTime",
+    "fmi3SetUInt16",
+    "fmi3SetUInt32",
+    "fmi3SetUInt64",
+    "fmi3SetUInt8",
+    "fmi3Terminate",
     "fmi3UpdateDiscreteStates",
 }
 
@@ -298,8 +383,9 @@ def test_only_the_fmi_functions_are_exported(any_fmu):
     """34 of Co-Simulation, plus the 10 of Model Exchange where it is declared, and
     the 75 of FMI 3.0."""
     so = os.path.join(any_fmu.unzipdir, "binaries", "linux64", f"{any_fmu.name}.so")
-    out = subprocess.run(["nm", "-D", "--defined-only", so], check=True,
-                         capture_output=True, text=True).stdout
+    out = subprocess.run(
+        ["nm", "-D", "--defined-only", so], check=True, capture_output=True, text=True
+    ).stdout
     names = sorted(line.split()[-1] for line in out.splitlines() if line.strip())
     me = any_fmu.md.modelExchange is not None
     assert len(names) == 34 + (10 if me else 0) + len(FMI3_FUNCTIONS), names
@@ -316,10 +402,8 @@ def test_the_binary_needs_no_glibc_newer_than_the_baseline(unzipdir):
     # build-fmu links against glibc 2.17 (cargo zigbuild), so the FMU loads on older
     # Linux hosts (RHEL/CentOS 7, Ubuntu 14.04 and later).
     so = os.path.join(unzipdir, "binaries", "linux64", "WastegateEngine.so")
-    out = subprocess.run(["objdump", "-T", so], check=True, capture_output=True,
-                         text=True).stdout
-    versions = {tuple(int(x) for x in v.split("."))
-                for v in re.findall(r"GLIBC_([0-9.]+)", out)}
+    out = subprocess.run(["objdump", "-T", so], check=True, capture_output=True, text=True).stdout
+    versions = {tuple(int(x) for x in v.split(".")) for v in re.findall(r"GLIBC_([0-9.]+)", out)}
     assert versions, "no versioned glibc symbols found"
     newest = max(versions)
     assert newest <= GLIBC_BASELINE, f"needs GLIBC_{'.'.join(map(str, newest))}"
@@ -329,7 +413,7 @@ def test_status_queries(md, unzipdir, vr):
     s = slave(md, unzipdir, "status")
     start(s, vr)
     s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.25)
-    assert s.getRealStatus(2) == 0.25          # fmi2LastSuccessfulTime
+    assert s.getRealStatus(2) == 0.25  # fmi2LastSuccessfulTime
     assert s.getBooleanStatus(3) is False or s.getBooleanStatus(3) == 0  # fmi2Terminated
     s.freeInstance()
 
@@ -369,6 +453,7 @@ def test_instances_run_in_parallel_threads_independently(engine_both):
 
 def test_any_step_size_gives_the_same_answer(md, unzipdir, vr):
     """1 ms and 100 ms communication steps agree at shared times (inputs held)."""
+
     def run(h, n):
         s = slave(md, unzipdir, f"h{h}")
         start(s, vr, u_wg=30.0)
@@ -407,8 +492,11 @@ def test_errors_are_logged_with_the_illegal_call_message(any_fmu):
     s = capturing_slave(any_fmu.md, any_fmu.unzipdir, "err", messages)
     with pytest.raises(FMICallException):
         s.exitInitializationMode()
-    assert (3, "logStatusError",
-            "fmi2ExitInitializationMode: illegal call in state Instantiated") in messages
+    assert (
+        3,
+        "logStatusError",
+        "fmi2ExitInitializationMode: illegal call in state Instantiated",
+    ) in messages
     s.freeInstance()
 
 
@@ -416,8 +504,12 @@ def test_instantiate_refuses_bad_arguments(any_fmu):
     """NULL callbacks, an empty name, a wrong GUID, Model Exchange on a CS-only FMU or
     an unknown fmuType give NULL."""
     md, unzipdir = any_fmu.md, any_fmu.unzipdir
-    s = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
-                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="raw")
+    s = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=unzipdir,
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName="raw",
+    )
     res = pathlib.Path(unzipdir, "resources").as_uri().encode()
     guid = md.guid.encode()
     cb = byref(defaultCallbacks)

@@ -106,8 +106,9 @@ def test_the_outputs_really_do_not_feed_through(md, unzipdir, vr):
 def test_generation_date_is_the_build_epoch_not_the_wall_clock(md):
     # build-fmu takes SOURCE_DATE_EPOCH or the last commit's time: reproducible builds.
     root = Path(__file__).resolve().parents[2]
-    out = subprocess.run(["git", "log", "-1", "--format=%ct"], cwd=root,
-                         capture_output=True, text=True)
+    out = subprocess.run(
+        ["git", "log", "-1", "--format=%ct"], cwd=root, capture_output=True, text=True
+    )
     if out.returncode != 0 or not out.stdout.strip():
         pytest.skip("not a git checkout")
     epoch = int(os.environ.get("SOURCE_DATE_EPOCH", out.stdout.strip()))
@@ -116,8 +117,12 @@ def test_generation_date_is_the_build_epoch_not_the_wall_clock(md):
 
 
 def _initial_outputs(f, write_every_start: bool):
-    s = FMU2Slave(guid=f.md.guid, unzipDirectory=f.unzipdir,
-                  modelIdentifier=f.md.coSimulation.modelIdentifier, instanceName="starts")
+    s = FMU2Slave(
+        guid=f.md.guid,
+        unzipDirectory=f.unzipdir,
+        modelIdentifier=f.md.coSimulation.modelIdentifier,
+        instanceName="starts",
+    )
     s.instantiate(loggingOn=False)
     s.setupExperiment(startTime=0.0)
     s.enterInitializationMode()
@@ -162,9 +167,25 @@ def test_build_fmu_params_makes_an_fmu_of_a_users_set(tmp_path):
     env = dict(os.environ)  # zig comes from the venv's ziglang package
     env["PATH"] = os.path.dirname(sys.executable) + os.pathsep + env.get("PATH", "")
     try:
-        r = subprocess.run(["cargo", "run", "--release", "-q", "-p", "build-fmu", "--",
-                            "--params", str(f), "--name", "MyTestEngine"],
-                           cwd=root, capture_output=True, text=True, env=env)
+        r = subprocess.run(
+            [
+                "cargo",
+                "run",
+                "--release",
+                "-q",
+                "-p",
+                "build-fmu",
+                "--",
+                "--params",
+                str(f),
+                "--name",
+                "MyTestEngine",
+            ],
+            cwd=root,
+            capture_output=True,
+            text=True,
+            env=env,
+        )
         assert r.returncode == 0, r.stderr
         assert validate_fmu(str(out)) == []
         md = read_model_description(str(out))
@@ -173,9 +194,13 @@ def test_build_fmu_params_makes_an_fmu_of_a_users_set(tmp_path):
         assert float(starts["J_tc"]) == 4.5e-5 and float(starts["D_c"]) == 0.042
         res = simulate_fmu(str(out), stop_time=0.1, output_interval=0.05, output=["p_ac"])
         assert 1e5 < res["p_ac"][-1] < 3e5
-        bad = subprocess.run(["cargo", "run", "--release", "-q", "-p", "build-fmu", "--",
-                              "--params", str(f)], cwd=root, capture_output=True, text=True,
-                             env=env)
+        bad = subprocess.run(
+            ["cargo", "run", "--release", "-q", "-p", "build-fmu", "--", "--params", str(f)],
+            cwd=root,
+            capture_output=True,
+            text=True,
+            env=env,
+        )
         assert bad.returncode != 0 and "go together" in bad.stderr
     finally:
         out.unlink(missing_ok=True)

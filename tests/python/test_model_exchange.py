@@ -13,8 +13,23 @@ from fmpy.fmi2 import FMU2Model
 from validation.core.fmu import capture, shared_callbacks
 
 N = 15
-STATE_NAMES = ["p_bc", "T_af", "p_ac", "T_c", "p_ic", "T_ic", "p_im", "T_im", "p_em",
-               "T_em", "p_es", "T_es", "omega_tc", "z1_wg", "z2_wg"]
+STATE_NAMES = [
+    "p_bc",
+    "T_af",
+    "p_ac",
+    "T_c",
+    "p_ic",
+    "T_ic",
+    "p_im",
+    "T_im",
+    "p_em",
+    "T_em",
+    "p_es",
+    "T_es",
+    "omega_tc",
+    "z1_wg",
+    "z2_wg",
+]
 
 
 def square_wave(stop: float, period: float = 4.0) -> np.ndarray:
@@ -30,13 +45,18 @@ def square_wave(stop: float, period: float = 4.0) -> np.ndarray:
             rows.append((t, 60.0 if k % 2 == 0 else 30.0, 100.0, 2500.0))
         rows.append((t, u, 100.0, 2500.0))
         k += 1
-    return np.array(rows, dtype=[("time", float), ("u_wg", float), ("throttle", float),
-                                 ("speed", float)])
+    return np.array(
+        rows, dtype=[("time", float), ("u_wg", float), ("throttle", float), ("speed", float)]
+    )
 
 
 def model(md, unzipdir, name="me") -> FMU2Model:
-    m = FMU2Model(guid=md.guid, unzipDirectory=unzipdir,
-                  modelIdentifier=md.modelExchange.modelIdentifier, instanceName=name)
+    m = FMU2Model(
+        guid=md.guid,
+        unzipDirectory=unzipdir,
+        modelIdentifier=md.modelExchange.modelIdentifier,
+        instanceName=name,
+    )
     m.instantiate(loggingOn=False)
     return m
 
@@ -105,11 +125,24 @@ def test_cvode_matches_co_simulation_on_the_standard_transient(fmu_path):
     handles them. The whole standard transient (100 s) takes about 1 s."""
     stop = 100.0
     u = square_wave(stop)
-    me = simulate_fmu(fmu_path, fmi_type="ModelExchange", solver="CVode", stop_time=stop,
-                      output_interval=0.01, input=u, relative_tolerance=1e-6,
-                      output=["p_ac", "x_wg"])
-    cs = simulate_fmu(fmu_path, fmi_type="CoSimulation", stop_time=stop,
-                      output_interval=0.01, input=u, output=["p_ac", "x_wg"])
+    me = simulate_fmu(
+        fmu_path,
+        fmi_type="ModelExchange",
+        solver="CVode",
+        stop_time=stop,
+        output_interval=0.01,
+        input=u,
+        relative_tolerance=1e-6,
+        output=["p_ac", "x_wg"],
+    )
+    cs = simulate_fmu(
+        fmu_path,
+        fmi_type="CoSimulation",
+        stop_time=stop,
+        output_interval=0.01,
+        input=u,
+        output=["p_ac", "x_wg"],
+    )
     # fmpy's ME result carries the event instants twice (before and after); compare
     # at the CS communication points
     p_me = np.interp(cs["time"], me["time"], me["p_ac"])
@@ -127,11 +160,26 @@ def test_cvode_needs_no_event_indicator_at_the_turbo_speed_limit(fmu_path):
     stop = 20.0
     u = square_wave(stop)
     sv = {"omega_max": 14000.0}
-    me = simulate_fmu(fmu_path, fmi_type="ModelExchange", solver="CVode", stop_time=stop,
-                      output_interval=0.01, input=u, relative_tolerance=1e-6,
-                      output=["p_ac", "omega_tc"], start_values=sv)
-    cs = simulate_fmu(fmu_path, fmi_type="CoSimulation", stop_time=stop, output_interval=0.01,
-                      input=u, output=["p_ac", "omega_tc"], start_values=sv)
+    me = simulate_fmu(
+        fmu_path,
+        fmi_type="ModelExchange",
+        solver="CVode",
+        stop_time=stop,
+        output_interval=0.01,
+        input=u,
+        relative_tolerance=1e-6,
+        output=["p_ac", "omega_tc"],
+        start_values=sv,
+    )
+    cs = simulate_fmu(
+        fmu_path,
+        fmi_type="CoSimulation",
+        stop_time=stop,
+        output_interval=0.01,
+        input=u,
+        output=["p_ac", "omega_tc"],
+        start_values=sv,
+    )
     at_limit = cs["omega_tc"] >= 14000.0 - 1e-6
     assert at_limit.mean() > 0.2  # the limit is really reached, often
     assert me["omega_tc"].max() <= 14000.0
@@ -154,8 +202,12 @@ def test_outputs_follow_the_inputs_at_once_in_model_exchange(md, unzipdir, vr):
 def test_illegal_sequences_are_errors_with_the_state_named(md, unzipdir, vr):
     log = []
     capture("seq", log)
-    m = FMU2Model(guid=md.guid, unzipDirectory=unzipdir,
-                  modelIdentifier=md.modelExchange.modelIdentifier, instanceName="seq")
+    m = FMU2Model(
+        guid=md.guid,
+        unzipDirectory=unzipdir,
+        modelIdentifier=md.modelExchange.modelIdentifier,
+        instanceName="seq",
+    )
     m.instantiate(callbacks=shared_callbacks(), loggingOn=False)
 
     class Messages:
@@ -229,8 +281,15 @@ def test_unphysical_states_are_refused(md, unzipdir, vr):
     m.freeInstance()
 
 
-@pytest.mark.parametrize("call", ["setContinuousStates", "getContinuousStates",
-                                  "getDerivatives", "getNominalsOfContinuousStates"])
+@pytest.mark.parametrize(
+    "call",
+    [
+        "setContinuousStates",
+        "getContinuousStates",
+        "getDerivatives",
+        "getNominalsOfContinuousStates",
+    ],
+)
 @pytest.mark.parametrize("n", [0, 14, 16])
 def test_wrong_lengths_are_refused(md, unzipdir, vr, call, n):
     m = initialized(md, unzipdir, vr, "len")

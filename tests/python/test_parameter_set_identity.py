@@ -30,8 +30,13 @@ def fmus(tmp_path_factory) -> dict[str, Fmu]:
     d = tmp_path_factory.mktemp("user")
     path = fmu_with_params(FMUS["WastegateEngine"], params, d / "user.fmu")
     md = read_model_description(str(path))
-    user = Fmu("user", str(path), md, extract(str(path), unzipdir=str(d / "x")),
-               {v.name: v.valueReference for v in md.modelVariables})
+    user = Fmu(
+        "user",
+        str(path),
+        md,
+        extract(str(path), unzipdir=str(d / "x")),
+        {v.name: v.valueReference for v in md.modelVariables},
+    )
     return {"baseline": base, "big_turbo": big, "user": user}
 
 
@@ -41,14 +46,25 @@ def instantiate(fmu: Fmu, name: str, messages: list, location=DEFAULT, guid=None
     is None when refused."""
     cb = shared_callbacks()
     capture(name, messages)
-    s = FMU2Slave(guid=fmu.md.guid, unzipDirectory=fmu.unzipdir,
-                  modelIdentifier=fmu.md.coSimulation.modelIdentifier, instanceName=name)
+    s = FMU2Slave(
+        guid=fmu.md.guid,
+        unzipDirectory=fmu.unzipdir,
+        modelIdentifier=fmu.md.coSimulation.modelIdentifier,
+        instanceName=name,
+    )
     s.callbacks = cb
     if location is DEFAULT:
         location = (Path(fmu.unzipdir) / "resources").as_uri()
     loc = None if location is None else location.encode()
-    s.component = s.fmi2Instantiate(name.encode(), fmi2CoSimulation,
-                                    (guid or fmu.md.guid).encode(), loc, byref(cb), False, False)
+    s.component = s.fmi2Instantiate(
+        name.encode(),
+        fmi2CoSimulation,
+        (guid or fmu.md.guid).encode(),
+        loc,
+        byref(cb),
+        False,
+        False,
+    )
     return s
 
 
@@ -89,8 +105,12 @@ def test_without_readable_resources_only_the_baseline_runs(fmus, tmp_path, which
     """No location, a folder that does not exist, a URI of another scheme, a relative
     path: no resources are read, and only the baseline FMU may use the built-in set."""
     f = fmus[which]
-    location = {"null": None, "wrong folder": (tmp_path / "nowhere").as_uri(),
-                "other form": "http://localhost/resources", "relative": "resources"}[case]
+    location = {
+        "null": None,
+        "wrong folder": (tmp_path / "nowhere").as_uri(),
+        "other form": "http://localhost/resources",
+        "relative": "resources",
+    }[case]
     messages = []
     s = instantiate(f, f"{case}-{which}", messages, location=location)
     text = " ".join(m[2] for m in messages)
@@ -117,8 +137,15 @@ def test_a_folder_without_the_file_is_refused(fmus, tmp_path, which):
     assert "cannot read" in text and str(tmp_path / "parameters.json") in text, text
 
 
-@pytest.mark.parametrize("which,other", [("baseline", "big_turbo"), ("big_turbo", "baseline"),
-                                         ("user", "baseline"), ("baseline", "user")])
+@pytest.mark.parametrize(
+    "which,other",
+    [
+        ("baseline", "big_turbo"),
+        ("big_turbo", "baseline"),
+        ("user", "baseline"),
+        ("baseline", "user"),
+    ],
+)
 def test_a_file_of_another_set_is_refused(fmus, which, other):
     """The FMU `which` given the resources of `other`."""
     f, o = fmus[which], fmus[other]

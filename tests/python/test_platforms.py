@@ -45,15 +45,19 @@ def vrs(fmu, names) -> str:
     return " ".join(str(fmu.vr[n]) for n in names)
 
 
-def started(fmu, slot: int, name: str, u_wg: float, resources: str, kind: str = "cs",
-            lib: int = 0) -> list[str]:
+def started(
+    fmu, slot: int, name: str, u_wg: float, resources: str, kind: str = "cs", lib: int = 0
+) -> list[str]:
     """Instantiate `fmu` into `slot` and initialize it at (u_wg, WOT, 2500 rpm)."""
     v = fmu.vr
     inst = "inst3" if fmu.fmi == 3 else "inst"
-    return [f"{inst} {slot} {lib} {name} {kind} {fmu.md.guid} {resources}", f"setup {slot} 0 -",
-            f"enter {slot}",
-            f"setr {slot} {v['u_wg']} {u_wg} {v['throttle']} 100 {v['speed']} 2500",
-            f"exit {slot}"]
+    return [
+        f"{inst} {slot} {lib} {name} {kind} {fmu.md.guid} {resources}",
+        f"setup {slot} 0 -",
+        f"enter {slot}",
+        f"setr {slot} {v['u_wg']} {u_wg} {v['throttle']} 100 {v['speed']} 2500",
+        f"exit {slot}",
+    ]
 
 
 def stepping(fmu, slot: int, t0: float, n: int, u_wg: float) -> list[str]:
@@ -88,8 +92,17 @@ def engine_script(fmu, resources: str) -> str:
     n = len(ders)
     dd = f"{vrs(fmu, ders[:2] + ['p_ac'])} 2 {vrs(fmu, ['u_wg', 'p_ac'])}"
     s += started(fmu, 3, "me", 45.0, resources, "me")
-    s += ["event 3", "cont 3", f"x 3 {n}", f"nom 3 {n}", f"dx 3 {n}", "time 3 0.5",
-          f"dx 3 {n}", f"dd 3 3 {dd} 1 0", f"dd 3 3 {dd} 0 1"]
+    s += [
+        "event 3",
+        "cont 3",
+        f"x 3 {n}",
+        f"nom 3 {n}",
+        f"dx 3 {n}",
+        "time 3 0.5",
+        f"dx 3 {n}",
+        f"dd 3 3 {dd} 1 0",
+        f"dd 3 3 {dd} 0 1",
+    ]
     s += ["term 0", "free 0", "free 1", "free 2", "free 3"]
     return "\n".join(s) + "\n"
 
@@ -100,17 +113,30 @@ def loop_script(engine, controller, engine_res: str, controller_res: str) -> str
     steps, then its u_wg goes to the engine, which steps (the order of validation's own
     loop, validation/control/loop.py)."""
     e, c = engine.vr, controller.vr
-    s = [f"inst 0 1 ctl cs {controller.md.guid} {controller_res}", "setup 0 0 -", "enter 0",
-         f"setr 0 {c['p_ref']} 150000 {c['p_ac']} 150000 {c['speed']} 2500", "exit 0",
-         f"inst 1 0 engine cs {engine.md.guid} {engine_res}", "setup 1 0 -", "enter 1",
-         f"copy 0 {c['u_wg']} 1 {e['u_wg']}", f"setr 1 {e['throttle']} 100 {e['speed']} 2500",
-         "exit 1"]
+    s = [
+        f"inst 0 1 ctl cs {controller.md.guid} {controller_res}",
+        "setup 0 0 -",
+        "enter 0",
+        f"setr 0 {c['p_ref']} 150000 {c['p_ac']} 150000 {c['speed']} 2500",
+        "exit 0",
+        f"inst 1 0 engine cs {engine.md.guid} {engine_res}",
+        "setup 1 0 -",
+        "enter 1",
+        f"copy 0 {c['u_wg']} 1 {e['u_wg']}",
+        f"setr 1 {e['throttle']} 100 {e['speed']} 2500",
+        "exit 1",
+    ]
     for k in range(300):
         t = k * H
-        s += [f"copy 1 {e['p_ac']} 0 {c['p_ac']}",
-              f"setr 0 {c['p_ref']} {150000 if k < 100 else 180000}",
-              f"step 0 {t!r} {H}", f"copy 0 {c['u_wg']} 1 {e['u_wg']}", f"step 1 {t!r} {H}",
-              f"getr 1 {e['p_ac']}", f"getr 0 {vrs(controller, CONTROLLER_OUT)}"]
+        s += [
+            f"copy 1 {e['p_ac']} 0 {c['p_ac']}",
+            f"setr 0 {c['p_ref']} {150000 if k < 100 else 180000}",
+            f"step 0 {t!r} {H}",
+            f"copy 0 {c['u_wg']} 1 {e['u_wg']}",
+            f"step 1 {t!r} {H}",
+            f"getr 1 {e['p_ac']}",
+            f"getr 0 {vrs(controller, CONTROLLER_OUT)}",
+        ]
     return "\n".join(s + ["free 0", "free 1"]) + "\n"
 
 
@@ -123,7 +149,7 @@ def assert_same(lines: list[str], reference: list[str], what: str) -> float:
     a residual; the `nom` line comes before)."""
     a, b = ph.results(lines), ph.results(reference)
     assert len(a) == len(b), f"{what}: {len(a)} result lines, linux64 {len(b)}"
-    signal = lambda ys, k: (ys[0], len(ys), k)      # noqa: E731  (command, width, column)
+    signal = lambda ys, k: (ys[0], len(ys), k)  # noqa: E731  (command, width, column)
     largest: dict = {}
     for y in b:
         ys = y.split()
@@ -150,8 +176,9 @@ def assert_same(lines: list[str], reference: list[str], what: str) -> float:
     return worst
 
 
-def largest_relative(script: str, lines: list[str], reference: list[str], prefix: str,
-                     column: int = 0) -> float:
+def largest_relative(
+    script: str, lines: list[str], reference: list[str], prefix: str, column: int = 0
+) -> float:
     """The largest relative difference of one signal (pure, no floor)."""
     a = ph.values_of(script, lines, prefix, column)
     b = ph.values_of(script, reference, prefix, column)
@@ -189,14 +216,15 @@ def linux_loop_run(engine, ctl):
 
 
 def run_loop(platform: ph.Platform, engine, ctl) -> list[str]:
-    libs = [ph.fmu_library(engine.unzipdir, platform, engine.name),
-            ph.fmu_library(ctl.unzipdir, platform, ctl.name)]
+    libs = [
+        ph.fmu_library(engine.unzipdir, platform, engine.name),
+        ph.fmu_library(ctl.unzipdir, platform, ctl.name),
+    ]
     script = loop_script(engine, ctl, uri(platform, engine.unzipdir), uri(platform, ctl.unzipdir))
     return platform.run(libs, script)
 
 
-def test_the_scripts_on_linux64_do_what_they_say(engine, ctl, linux_engine_run,
-                                                 linux_loop_run):
+def test_the_scripts_on_linux64_do_what_they_say(engine, ctl, linux_engine_run, linux_loop_run):
     """The reference run itself: no call fails but the corrupt FMUstates, restoring an
     FMUstate repeats the run bit for bit (also in a second instance), p_ac moves, and
     the loop follows the reference step."""
@@ -208,16 +236,17 @@ def test_the_scripts_on_linux64_do_what_they_say(engine, ctl, linux_engine_run,
     assert failed == []
     assert [r.split()[1] for c, r in pairs if c.startswith("deser")] == ["0", "3", "3"]
     first = [r for c, r in pairs if c.startswith("getr 0 ")]
-    after_state = first[-200:]                      # 100 steps, then the same 100 again
+    after_state = first[-200:]  # 100 steps, then the same 100 again
     assert after_state[:100] == after_state[100:]
     assert [r for c, r in pairs if c.startswith("getr 1 ")] == after_state[:100]
     p_ac = ph.values_of(script, lines, "getr 0 ")
     assert 1.3e5 < min(p_ac) < 1.7e5 < max(p_ac) < 2.6e5
-    loop_script_ = loop_script(engine, ctl, uri(ph.LINUX64, engine.unzipdir),
-                               uri(ph.LINUX64, ctl.unzipdir))
+    loop_script_ = loop_script(
+        engine, ctl, uri(ph.LINUX64, engine.unzipdir), uri(ph.LINUX64, ctl.unzipdir)
+    )
     boost = ph.values_of(loop_script_, linux_loop_run, "getr 1 ")
     assert abs(boost[-1] - 180e3) < 1e3, f"boost {boost[-1]:.0f} Pa after 3 s"
-    assert max(boost[:100]) < 151e3 and min(boost[:100]) > 149e3      # at rest before 1 s
+    assert max(boost[:100]) < 151e3 and min(boost[:100]) > 149e3  # at rest before 1 s
 
 
 @pytest.mark.parametrize("platform", RUN_ON, ids=lambda p: p.name)
@@ -230,8 +259,10 @@ def test_the_engine_computes_what_linux64_computes(platform, engine, linux_engin
     worst = assert_same(lines, linux_engine_run, platform.name)
     script = engine_script(engine, uri(ph.LINUX64, engine.unzipdir))
     p_ac = largest_relative(script, lines, linux_engine_run, "getr 0 ")
-    print(f"{platform.name}: engine, largest difference from linux64 {worst:.2e}, "
-          f"p_ac {p_ac:.2e} relative")
+    print(
+        f"{platform.name}: engine, largest difference from linux64 {worst:.2e}, "
+        f"p_ac {p_ac:.2e} relative"
+    )
 
 
 @pytest.mark.parametrize("platform", RUN_ON, ids=lambda p: p.name)
@@ -239,20 +270,25 @@ def test_the_controller_drives_the_engine_as_on_linux64(platform, engine, ctl, l
     lines = run_loop(platform, engine, ctl)
     assert lines[1] == "load 0 cs 2.0 default"
     worst = assert_same(lines, linux_loop_run, platform.name)
-    script = loop_script(engine, ctl, uri(ph.LINUX64, engine.unzipdir),
-                         uri(ph.LINUX64, ctl.unzipdir))
+    script = loop_script(
+        engine, ctl, uri(ph.LINUX64, engine.unzipdir), uri(ph.LINUX64, ctl.unzipdir)
+    )
     p_ac = largest_relative(script, lines, linux_loop_run, "getr 1 ")
     u_wg = largest_relative(script, lines, linux_loop_run, "getr 0 ")
-    print(f"{platform.name}: closed loop, largest difference from linux64 {worst:.2e}, "
-          f"p_ac {p_ac:.2e}, u_wg {u_wg:.2e} relative")
+    print(
+        f"{platform.name}: closed loop, largest difference from linux64 {worst:.2e}, "
+        f"p_ac {p_ac:.2e}, u_wg {u_wg:.2e} relative"
+    )
 
 
 @pytest.mark.parametrize("platform", RUN_ON, ids=lambda p: p.name)
 def test_the_reference_fmu_loads_and_steps(platform, tmp_path_factory):
     ref = built_fmu("BoostReference", tmp_path_factory)
-    script = (f"inst 0 0 ref cs {ref.md.guid} {uri(platform, ref.unzipdir)}\nsetup 0 0 -\n"
-              f"enter 0\nsetr 0 {ref.vr['p_ref_end']} 180000 {ref.vr['p_ref_time']} 1\nexit 0\n"
-              + "".join(f"step 0 {k * H!r} {H}\ngetr 0 {ref.vr['p_ref']}\n" for k in range(120)))
+    script = (
+        f"inst 0 0 ref cs {ref.md.guid} {uri(platform, ref.unzipdir)}\nsetup 0 0 -\n"
+        f"enter 0\nsetr 0 {ref.vr['p_ref_end']} 180000 {ref.vr['p_ref_time']} 1\nexit 0\n"
+        + "".join(f"step 0 {k * H!r} {H}\ngetr 0 {ref.vr['p_ref']}\n" for k in range(120))
+    )
     lines = platform.run([ph.fmu_library(ref.unzipdir, platform, ref.name)], script)
     p_ref = ph.values_of(script, lines, "getr 0 ")
     assert p_ref[98] == 150e3 and p_ref[99] == 180e3
@@ -260,12 +296,13 @@ def test_the_reference_fmu_loads_and_steps(platform, tmp_path_factory):
 
 # --- resource URIs on Windows (RFC 8089, Appendix E), with the big-turbo set ---------
 
+
 def wine_resource_uris(big, tmp_path) -> dict[str, str]:
     """The big-turbo FMU's resources at C:\\fmu dir\\resources\\ of the Wine prefix and
     on the UNC share \\\\fileserver\\share (Wine maps a UNC share to the folder that
     dosdevices/unc/<server>/<share> links to); the URIs that name them."""
     drive_c = ph.WINE_PREFIX / "drive_c"
-    if not drive_c.is_dir():                      # a first Wine run creates the prefix
+    if not drive_c.is_dir():  # a first Wine run creates the prefix
         ph.WIN64.run([ph.fmu_library(big.unzipdir, ph.WIN64, big.name)], "")
     local = drive_c / "fmu dir" / "resources"
     shutil.rmtree(local.parent, ignore_errors=True)
@@ -289,11 +326,15 @@ def wine_resource_uris(big, tmp_path) -> dict[str, str]:
 
 
 def steady_p_ac(platform, fmu, resources: str, lib: pathlib.Path) -> tuple[float, list[str]]:
-    lines = platform.run([lib], "\n".join(started(fmu, 0, "r", 30.0, resources)
-                                          + [f"getr 0 {fmu.vr['p_ac']}", "free 0"]) + "\n")
+    lines = platform.run(
+        [lib],
+        "\n".join(started(fmu, 0, "r", 30.0, resources) + [f"getr 0 {fmu.vr['p_ac']}", "free 0"])
+        + "\n",
+    )
     assert [r.split()[1] for r in ph.results(lines)[1:]] == ["0"] * 7, lines
-    return float(command_lines(lines, "getr")[0].split()[2]), \
-        [ln for ln in lines if ln.startswith("log ")]
+    return float(command_lines(lines, "getr")[0].split()[2]), [
+        ln for ln in lines if ln.startswith("log ")
+    ]
 
 
 def test_windows_reads_the_parameter_set_from_every_rfc_8089_uri(big, engine, tmp_path):
@@ -301,10 +342,18 @@ def test_windows_reads_the_parameter_set_from_every_rfc_8089_uri(big, engine, tm
     through each kind of file: URI (it refuses to instantiate on any other data), to
     the value linux64 computes from the same file; the baseline (the built-in set
     without resources) differs by kilopascals."""
-    linux_big, _ = steady_p_ac(ph.LINUX64, big, uri(ph.LINUX64, big.unzipdir),
-                               ph.fmu_library(big.unzipdir, ph.LINUX64, big.name))
-    baseline, _ = steady_p_ac(ph.LINUX64, engine, uri(ph.LINUX64, engine.unzipdir),
-                              ph.fmu_library(engine.unzipdir, ph.LINUX64, engine.name))
+    linux_big, _ = steady_p_ac(
+        ph.LINUX64,
+        big,
+        uri(ph.LINUX64, big.unzipdir),
+        ph.fmu_library(big.unzipdir, ph.LINUX64, big.name),
+    )
+    baseline, _ = steady_p_ac(
+        ph.LINUX64,
+        engine,
+        uri(ph.LINUX64, engine.unzipdir),
+        ph.fmu_library(engine.unzipdir, ph.LINUX64, engine.name),
+    )
     assert abs(linux_big - baseline) > 1e3, (linux_big, baseline)
     dll = ph.fmu_library(big.unzipdir, ph.WIN64, big.name)
     for kind, u in wine_resource_uris(big, tmp_path).items():
@@ -313,28 +362,56 @@ def test_windows_reads_the_parameter_set_from_every_rfc_8089_uri(big, engine, tm
         assert abs(p_ac - linux_big) <= REL * linux_big, f"{kind} {u}: {p_ac} vs {linux_big}"
     # A share that does not exist: nothing is read, and the big-turbo FMU (whose GUID
     # names its parameter set) refuses to run on the built-in baseline.
-    lines = ph.WIN64.run([dll], f"inst 0 0 r cs {big.md.guid} "
-                                "file://nosuchserver/share/resources/\n")
+    lines = ph.WIN64.run(
+        [dll], f"inst 0 0 r cs {big.md.guid} file://nosuchserver/share/resources/\n"
+    )
     assert "inst 3 null" in lines and any("not a readable folder" in ln for ln in lines), lines
     # The same share with the baseline FMU: a warning, and its built-in set.
     base_dll = ph.fmu_library(engine.unzipdir, ph.WIN64, engine.name)
     p_ac, logs = steady_p_ac(ph.WIN64, engine, "file://nosuchserver/share/resources/", base_dll)
-    assert abs(p_ac - baseline) <= REL * baseline and any("not a readable folder" in ln
-                                                          for ln in logs), logs
+    assert abs(p_ac - baseline) <= REL * baseline and any(
+        "not a readable folder" in ln for ln in logs
+    ), logs
 
 
 # --- binaries checked, not run: exports and libraries ----------------------------------
 
-FMI2_CS = ["fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate",
-           "fmi2FreeInstance", "fmi2SetupExperiment", "fmi2EnterInitializationMode",
-           "fmi2ExitInitializationMode", "fmi2Terminate", "fmi2Reset", "fmi2GetReal",
-           "fmi2GetInteger", "fmi2GetBoolean", "fmi2GetString", "fmi2SetReal", "fmi2SetInteger",
-           "fmi2SetBoolean", "fmi2SetString", "fmi2GetFMUstate", "fmi2SetFMUstate",
-           "fmi2FreeFMUstate", "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate",
-           "fmi2DeSerializeFMUstate", "fmi2GetDirectionalDerivative",
-           "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives", "fmi2DoStep",
-           "fmi2CancelStep", "fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus",
-           "fmi2GetBooleanStatus", "fmi2GetStringStatus"]
+FMI2_CS = [
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
+]
 
 
 def fmi_functions(fmu) -> set[str]:
@@ -348,8 +425,14 @@ def fmi_functions(fmu) -> set[str]:
 # would keep private, and the MinGW runtime's exports. Everything else of Rust's is
 # internal (LTO), so this list is closed: a new symbol fails the test.
 MACHO_RUNTIME = {"___dso_handle", "__mh_dylib_header", "_rust_eh_personality"}
-PE_RUNTIME = {"_CRT_INIT", "__mingw_module_is_dll", "__unw_getcontext", "unw_getcontext",
-              "atexit", "rust_eh_personality"}
+PE_RUNTIME = {
+    "_CRT_INIT",
+    "__mingw_module_is_dll",
+    "__unw_getcontext",
+    "unw_getcontext",
+    "atexit",
+    "rust_eh_personality",
+}
 EMPTY_PANIC = "3std9panicking11EMPTY_PANIC"
 
 
@@ -396,14 +479,19 @@ def macho_slice(b: bytes) -> dict:
     64-bit Mach-O."""
     magic, cpu, _sub, filetype, ncmds, _size, _flags, _ = struct.unpack_from("<8I", b, 0)
     assert magic == 0xFEEDFACF, hex(magic)
-    info = {"cpu": CPU.get(cpu, hex(cpu)), "filetype": filetype, "libraries": [],
-            "exports": set(), "minos": None}
+    info = {
+        "cpu": CPU.get(cpu, hex(cpu)),
+        "filetype": filetype,
+        "libraries": [],
+        "exports": set(),
+        "minos": None,
+    }
     at = 32
     for _ in range(ncmds):
         cmd, size = struct.unpack_from("<2I", b, at)
         if cmd in LC_LOAD_DYLIBS:
             (name_at,) = struct.unpack_from("<I", b, at + 8)
-            name = b[at + name_at:at + size].split(b"\0")[0].decode()
+            name = b[at + name_at : at + size].split(b"\0")[0].decode()
             info["libraries"].append(name)
         elif cmd == LC_DYLD_INFO_ONLY:
             off, length = struct.unpack_from("<2I", b, at + 40)
@@ -427,14 +515,13 @@ def macho_slices(path: str) -> list[dict]:
     for k in range(n):
         cpu, _sub, off, size, align = struct.unpack_from(">5I", b, 8 + 20 * k)
         assert off % (1 << align) == 0 and off + size <= len(b)
-        s = macho_slice(b[off:off + size])
+        s = macho_slice(b[off : off + size])
         assert s["cpu"] == CPU[cpu]
         slices.append(s)
     return slices
 
 
-def test_darwin64_is_a_universal_dylib_exporting_the_fmi_functions_and_linking_libsystem(
-        any_fmu):
+def test_darwin64_is_a_universal_dylib_exporting_the_fmi_functions_and_linking_libsystem(any_fmu):
     """darwin64 (built and checked, not run here): x86_64 and arm64 slices, each a
     dylib (MH_DYLIB) for macOS 11 or later that exports exactly the FMI functions
     (plus the closed list above) and links only libSystem."""
@@ -442,18 +529,20 @@ def test_darwin64_is_a_universal_dylib_exporting_the_fmi_functions_and_linking_l
     slices = macho_slices(str(path))
     assert sorted(s["cpu"] for s in slices) == ["arm64", "x86_64"]
     for s in slices:
-        assert s["filetype"] == 6, s["filetype"]            # MH_DYLIB
+        assert s["filetype"] == 6, s["filetype"]  # MH_DYLIB
         assert s["minos"] == (11, 0), s["minos"]
         assert s["libraries"] == ["/usr/lib/libSystem.B.dylib"], s["libraries"]
         fmi = {"_" + f for f in fmi_functions(any_fmu)}
-        assert without_empty_panic(s["exports"]) == fmi | MACHO_RUNTIME, \
-            sorted(without_empty_panic(s["exports"]) ^ (fmi | MACHO_RUNTIME))
+        assert without_empty_panic(s["exports"]) == fmi | MACHO_RUNTIME, sorted(
+            without_empty_panic(s["exports"]) ^ (fmi | MACHO_RUNTIME)
+        )
 
 
 def pe_tables(path: pathlib.Path) -> tuple[set[str], set[str]]:
     """(exported names, imported DLLs) of a PE DLL, from binutils' objdump."""
-    out = subprocess.run(["objdump", "-p", str(path)], check=True, capture_output=True,
-                         text=True).stdout
+    out = subprocess.run(
+        ["objdump", "-p", str(path)], check=True, capture_output=True, text=True
+    ).stdout
     exports = set()
     if "[Ordinal/Name Pointer] Table" in out:
         table = out.split("[Ordinal/Name Pointer] Table", 1)[1].split("\n\n", 1)[0]
@@ -465,26 +554,37 @@ def pe_tables(path: pathlib.Path) -> tuple[set[str], set[str]]:
 def test_win64_exports_the_fmi_functions_and_imports_only_windows_dlls(any_fmu):
     dll = pathlib.Path(any_fmu.unzipdir) / "binaries" / "win64" / f"{any_fmu.name}.dll"
     exports, dlls = pe_tables(dll)
-    assert without_empty_panic(exports) == fmi_functions(any_fmu) | PE_RUNTIME, \
-        sorted(without_empty_panic(exports) ^ (fmi_functions(any_fmu) | PE_RUNTIME))
-    system = {"kernel32.dll", "ntdll.dll", "bcryptprimitives.dll", "ws2_32.dll",
-              "userenv.dll", "advapi32.dll", "msvcrt.dll"}
+    assert without_empty_panic(exports) == fmi_functions(any_fmu) | PE_RUNTIME, sorted(
+        without_empty_panic(exports) ^ (fmi_functions(any_fmu) | PE_RUNTIME)
+    )
+    system = {
+        "kernel32.dll",
+        "ntdll.dll",
+        "bcryptprimitives.dll",
+        "ws2_32.dll",
+        "userenv.dll",
+        "advapi32.dll",
+        "msvcrt.dll",
+    }
     odd = {d for d in dlls if d.lower() not in system and not d.lower().startswith("api-ms-win-")}
     assert odd == set(), odd
 
 
 def test_the_aarch64_linux_binaries_export_the_fmi_functions_only(any_fmu):
     lib = ph.cross_library(ph.AARCH64_LINUX, any_fmu.name)
-    out = subprocess.run(["nm", "-D", "--defined-only", str(lib)], check=True,
-                         capture_output=True, text=True).stdout
+    out = subprocess.run(
+        ["nm", "-D", "--defined-only", str(lib)], check=True, capture_output=True, text=True
+    ).stdout
     assert {ln.split()[-1] for ln in out.splitlines() if ln.strip()} == fmi_functions(any_fmu)
 
 
 # --- the system: the .ssp's copies and the container FMU -------------------------------
 
+
 def binaries_of(fmu_bytes_or_path) -> dict[str, bytes]:
-    src = io.BytesIO(fmu_bytes_or_path) if isinstance(fmu_bytes_or_path, bytes) \
-        else fmu_bytes_or_path
+    src = (
+        io.BytesIO(fmu_bytes_or_path) if isinstance(fmu_bytes_or_path, bytes) else fmu_bytes_or_path
+    )
     with zipfile.ZipFile(src) as z:
         return {n: z.read(n) for n in z.namelist() if n.startswith("binaries/")}
 
@@ -497,8 +597,11 @@ def test_the_ssp_carries_the_fmus_with_every_platform(tmp_path_factory):
     for name, data in inner.items():
         own = binaries_of(ph.ROOT / "target" / "fmu" / pathlib.Path(name).name)
         assert binaries_of(data) == own, name
-        assert {pathlib.PurePosixPath(n).parent.name for n in own} == \
-            {"linux64", "win64", "darwin64"}, name
+        assert {pathlib.PurePosixPath(n).parent.name for n in own} == {
+            "linux64",
+            "win64",
+            "darwin64",
+        }, name
 
 
 def test_the_container_fmu_runs_under_wine_as_on_linux64(tmp_path):
@@ -513,8 +616,12 @@ def test_the_container_fmu_runs_under_wine_as_on_linux64(tmp_path):
     outs = f"{vr['engine.p_ac']} {vr['controller.u_wg']}"
 
     def script(platform: ph.Platform) -> str:
-        s = [f"inst 0 0 loop cs {md.guid} {uri(platform, str(unzipdir))}", "setup 0 0 -",
-             "enter 0", "exit 0"]
+        s = [
+            f"inst 0 0 loop cs {md.guid} {uri(platform, str(unzipdir))}",
+            "setup 0 0 -",
+            "enter 0",
+            "exit 0",
+        ]
         for k in range(2000):
             s.append(f"step 0 {k * 0.001!r} 0.001")
             if k % 50 == 49:
@@ -522,8 +629,10 @@ def test_the_container_fmu_runs_under_wine_as_on_linux64(tmp_path):
         return "\n".join(s + ["free 0"]) + "\n"
 
     ext = {"linux64": "so", "win64": "dll"}
-    runs = {p.name: p.run([unzipdir / "binaries" / p.name / f"BoostLoop.{ext[p.name]}"],
-                          script(p)) for p in (ph.LINUX64, ph.WIN64)}
+    runs = {
+        p.name: p.run([unzipdir / "binaries" / p.name / f"BoostLoop.{ext[p.name]}"], script(p))
+        for p in (ph.LINUX64, ph.WIN64)
+    }
     boost = ph.values_of(script(ph.LINUX64), runs["linux64"], "getr 0 ")
     assert boost[-1] > 175e3 and max(boost[:19]) < 151e3, boost
     worst = assert_same(runs["win64"], runs["linux64"], "win64 container")
@@ -531,6 +640,7 @@ def test_the_container_fmu_runs_under_wine_as_on_linux64(tmp_path):
 
 
 # --- the FMI 3.0 functions of the same binaries --------------------------------------
+
 
 @pytest.fixture(scope="module")
 def engine3(tmp_path_factory):
@@ -574,8 +684,9 @@ def test_the_engine_script_is_clean_under_memcheck(fmi, engine, engine3, linux_e
     values are the native run's, bit for bit."""
     fmu = engine3 if fmi == 3 else engine
     lib = ph.fmu_library(fmu.unzipdir, ph.LINUX64, fmu.name, fmi=fmi)
-    lines = ph.LINUX64_MEMCHECK.run([lib], engine_script(fmu, resources(ph.LINUX64, fmu)),
-                                    timeout=1200)
+    lines = ph.LINUX64_MEMCHECK.run(
+        [lib], engine_script(fmu, resources(ph.LINUX64, fmu)), timeout=1200
+    )
     lines = [ln.replace("inst3 ", "inst ", 1) for ln in lines]
     assert ph.results(lines) == ph.results(linux_engine_run)
 

@@ -26,8 +26,11 @@ SPECS = {
         "boolean": "position_dynamics",
     },
     "BoostController": {
-        "start": lambda rng: {"p_ref": rng.uniform(0, 3e5), "p_ac": rng.uniform(5e4, 3e5),
-                              "speed": rng.uniform(800, 6500)},
+        "start": lambda rng: {
+            "p_ref": rng.uniform(0, 3e5),
+            "p_ac": rng.uniform(5e4, 3e5),
+            "speed": rng.uniform(800, 6500),
+        },
         "string": ("tables", ["controller-baseline.json", "missing.json", "/nonexistent/t.json"]),
         "boolean": "Ts",
     },
@@ -45,9 +48,15 @@ def test_random_call_sequences_never_crash(any_fmu_both):
     md, vr = fmu.md, fmu.vr
     spec = SPECS[fmu.name]
     rng = random.Random(20261214)
-    real = [v for v in md.modelVariables if v.type in ("Real", "Float64") and v.causality != "independent"]
+    real = [
+        v
+        for v in md.modelVariables
+        if v.type in ("Real", "Float64") and v.causality != "independent"
+    ]
     reals = [v.valueReference for v in real]
-    edges = [(v.valueReference, float(v.min), float(v.max)) for v in real if v.causality == "parameter"]
+    edges = [
+        (v.valueReference, float(v.min), float(v.max)) for v in real if v.causality == "parameter"
+    ]
     messages = []
     s = instance(fmu, "fuzz", messages, fmu.fmi)
     t = 0.0
@@ -62,11 +71,33 @@ def test_random_call_sequences_never_crash(any_fmu_both):
         start = spec["start"](rng)
         s.set_real([vr[n] for n in start], list(start.values()))
         s.exit()
+
     slowest = {}
     for _ in range(3000):
-        op = rng.choice(["start", "setup", "enter", "exit", "step", "step", "step", "set", "get",
-                         "reset", "terminate", "getstate", "setstate", "serialize",
-                         "deserialize", "badbytes", "setstring", "setbool", "edge", "forge"])
+        op = rng.choice(
+            [
+                "start",
+                "setup",
+                "enter",
+                "exit",
+                "step",
+                "step",
+                "step",
+                "set",
+                "get",
+                "reset",
+                "terminate",
+                "getstate",
+                "setstate",
+                "serialize",
+                "deserialize",
+                "badbytes",
+                "setstring",
+                "setbool",
+                "edge",
+                "forge",
+            ]
+        )
         t0 = time.perf_counter()
         try:
             if op == "start":
@@ -118,7 +149,7 @@ def test_random_call_sequences_never_crash(any_fmu_both):
                 body = bytearray(blob[:-8])
                 at = rng.randrange(len(body) - 8)
                 x = rng.choice([-1.7e308, 1.7e308, 0.0, -1.0, 5e-324, float("nan"), 1e4])
-                body[at:at + 8] = struct.pack("<d", x)
+                body[at : at + 8] = struct.pack("<d", x)
                 states.append(s.deserialize(bytes(body) + struct.pack("<Q", fnv1a64(body))))
             ok += 1
             if op == "step":

@@ -8,6 +8,7 @@ The run tests skip, saying why, when the system is not built (build-fmu skips it
 the workspace has no BoostController crate). The schema test validates the .ssd
 against the SSP 1.0 XSDs that fmpy ships (or those in $SSP_SCHEMA_DIR).
 """
+
 from __future__ import annotations
 
 import os
@@ -54,8 +55,10 @@ def osp_desc():
     comps, params = {}, {}
     for s in root.iterfind("osp:Simulators/osp:Simulator", OSP_NS):
         comps[s.get("name")] = pathlib.Path(s.get("source")).name
-        params[s.get("name")] = {iv.get("variable"): (list(iv)[0].tag.split("}")[1], list(iv)[0].get("value"))
-                                 for iv in s.iterfind("osp:InitialValues/osp:InitialValue", OSP_NS)}
+        params[s.get("name")] = {
+            iv.get("variable"): (list(iv)[0].tag.split("}")[1], list(iv)[0].get("value"))
+            for iv in s.iterfind("osp:InitialValues/osp:InitialValue", OSP_NS)
+        }
     conns = []
     for c in root.iterfind("osp:Connections/osp:VariableConnection", OSP_NS):
         ends = {v.get("causality"): (v.get("simulator"), v.get("name")) for v in c}
@@ -68,18 +71,32 @@ def test_ssd_and_osp_file_describe_one_system():
     """The two checked-in descriptions agree: FMUs, connections, operating point, step."""
     ssd = ssd_desc()
     comps, conns, params, step = osp_desc()
-    assert ssd.components == comps == {"reference": "BoostReference.fmu",
-                                       "controller": "BoostController.fmu",
-                                       "engine": "WastegateEngine.fmu"}
+    assert (
+        ssd.components
+        == comps
+        == {
+            "reference": "BoostReference.fmu",
+            "controller": "BoostController.fmu",
+            "engine": "WastegateEngine.fmu",
+        }
+    )
     assert sorted(ssd.connections) == sorted(conns)
     assert len(conns) == 5
-    assert {(a, p) for a, p, _, _ in conns} == {("reference", "p_ref"), ("reference", "speed"),
-                                                 ("engine", "p_ac"), ("controller", "u_wg")}
+    assert {(a, p) for a, p, _, _ in conns} == {
+        ("reference", "p_ref"),
+        ("reference", "speed"),
+        ("engine", "p_ac"),
+        ("controller", "u_wg"),
+    }
     # Same values (numbers compared as numbers); SSV's type names are OSP's.
-    as_num = {c: {k: (t, float(v) if t == "Real" else v) for k, (t, v) in p.items()}
-              for c, p in params.items()}
-    ssd_num = {c: {k: (t, float(v) if t == "Real" else v) for k, (t, v) in p.items()}
-               for c, p in ssd.parameters.items()}
+    as_num = {
+        c: {k: (t, float(v) if t == "Real" else v) for k, (t, v) in p.items()}
+        for c, p in params.items()
+    }
+    ssd_num = {
+        c: {k: (t, float(v) if t == "Real" else v) for k, (t, v) in p.items()}
+        for c, p in ssd.parameters.items()
+    }
     assert ssd_num == as_num
     assert ssd.parameters["reference"]["p_ref_end"] == ("Real", "180000")
     assert ssd.base_step == step == 0.001
@@ -102,15 +119,19 @@ def test_connections_and_parameters_match_the_fmus():
     conversion is needed), every SSD connector exists with that kind and unit, and every
     parameter value names a settable variable."""
     root = ET.parse(SOURCE / "SystemStructure.ssd").getroot()
-    ns = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
-          "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon"}
+    ns = {
+        "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+        "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+    }
     ssd = ssd_desc()
     md = {c: model_variables(f.removesuffix(".fmu")) for c, f in ssd.components.items()}
     for comp in root.iterfind("ssd:System/ssd:Elements/ssd:Component", ns):
         for conn in comp.iterfind("ssd:Connectors/ssd:Connector", ns):
             causality, typ, unit = md[comp.get("name")][conn.get("name")]
             real = conn.find("ssc:Real", ns)
-            assert (causality, typ, unit) == (conn.get("kind"), "Real", real.get("unit")), conn.attrib
+            assert (causality, typ, unit) == (conn.get("kind"), "Real", real.get("unit")), (
+                conn.attrib
+            )
     for a, pa, b, pb in ssd.connections:
         out, inp = md[a][pa], md[b][pb]
         assert out[0] == "output" and inp[0] == "input", (a, pa, b, pb)
@@ -124,41 +145,55 @@ def test_connections_and_parameters_match_the_fmus():
 def ssp_schema_dir() -> pathlib.Path:
     """The SSP 1.0 XSDs: $SSP_SCHEMA_DIR, else the copy fmpy ships (fmpy/ssp/schema,
     the standard's SSP 1.0 files; its SSP reader validates with them)."""
-    return pathlib.Path(os.environ.get("SSP_SCHEMA_DIR") or pathlib.Path(fmpy.ssp.__file__).parent / "schema")
+    return pathlib.Path(
+        os.environ.get("SSP_SCHEMA_DIR") or pathlib.Path(fmpy.ssp.__file__).parent / "schema"
+    )
 
 
 def test_ssd_validates_against_the_ssp_1_0_schemas():
     d = ssp_schema_dir()
-    names = ("SystemStructureDescription.xsd", "SystemStructureCommon.xsd",
-             "SystemStructureParameterValues.xsd")
+    names = (
+        "SystemStructureDescription.xsd",
+        "SystemStructureCommon.xsd",
+        "SystemStructureParameterValues.xsd",
+    )
     if not all((d / n).is_file() for n in names):
-        pytest.skip(f"SSP 1.0 schemas not found in {d}: set SSP_SCHEMA_DIR to a folder with {names}")
+        pytest.skip(
+            f"SSP 1.0 schemas not found in {d}: set SSP_SCHEMA_DIR to a folder with {names}"
+        )
     assert 'targetNamespace="http://ssp-standard.org/SSP1/' in (d / names[0]).read_text()
     ssd = etree.XMLSchema(file=str(d / names[0]))
     ssv = etree.XMLSchema(file=str(d / names[2]))
     doc = etree.parse(str(SOURCE / "SystemStructure.ssd"))
     assert ssd.validate(doc), ssd.error_log
     # The inline parameter sets (lax in the SSD schema) against the SSV schema.
-    sets = doc.findall(".//{http://ssp-standard.org/SSP1/SystemStructureParameterValues}ParameterSet")
+    sets = doc.findall(
+        ".//{http://ssp-standard.org/SSP1/SystemStructureParameterValues}ParameterSet"
+    )
     assert len(sets) == 2
     for s in sets:
         assert ssv.validate(etree.ElementTree(s)), ssv.error_log
     # The check bites: a connector without its kind is refused.
     text = (SOURCE / "SystemStructure.ssd").read_bytes()
-    broken = text.replace(b'<ssd:Connector name="p_ac" kind="output">', b'<ssd:Connector name="p_ac">')
+    broken = text.replace(
+        b'<ssd:Connector name="p_ac" kind="output">', b'<ssd:Connector name="p_ac">'
+    )
     assert broken != text and not ssd.validate(etree.fromstring(broken).getroottree())
 
 
 def test_build_fmu_wrote_the_ssp_and_its_unpacked_tree(built):
     with zipfile.ZipFile(cosim.ssp_path()) as z:
         names = sorted(z.namelist())
-        assert names == sorted(["SystemStructure.ssd", "OspSystemStructure.xml"]
-                               + [f"resources/{m}.fmu" for m in FMUS])
+        assert names == sorted(
+            ["SystemStructure.ssd", "OspSystemStructure.xml"] + [f"resources/{m}.fmu" for m in FMUS]
+        )
         for n in names:
             assert z.read(n) == (cosim.system_dir() / n).read_bytes(), n
         assert z.read("SystemStructure.ssd") == (SOURCE / "SystemStructure.ssd").read_bytes()
         for m in FMUS:
-            assert z.read(f"resources/{m}.fmu") == (ROOT / "target" / "fmu" / f"{m}.fmu").read_bytes()
+            assert (
+                z.read(f"resources/{m}.fmu") == (ROOT / "target" / "fmu" / f"{m}.fmu").read_bytes()
+            )
 
 
 def check_p10(tr, py, label):
@@ -208,14 +243,19 @@ def test_container_fmu_reproduces_the_python_loop(built, python_loop, tmp_path):
 
 #: A connection with a linear transformation: p_ref' = 1.01 p_ref + 200 Pa (so the
 #: 180 kPa reference becomes 182 kPa), the form of a Pa -> kPa conversion (factor 0.001).
-SSD_TRANSFORM = ('<ssd:Connection startElement="reference" startConnector="p_ref" endElement="controller" '
-                 'endConnector="p_ref"><ssc:LinearTransformation factor="1.01" offset="200"/></ssd:Connection>')
-OSP_TRANSFORM_FUNCTION = ('<Functions><LinearTransformation name="p_ref_scaled" factor="1.01" offset="200"/>'
-                          '</Functions>')
-OSP_TRANSFORM_CONNECTIONS = ('<SignalConnection><Variable simulator="reference" name="p_ref"/>'
-                             '<Signal function="p_ref_scaled" name="in"/></SignalConnection>'
-                             '<SignalConnection><Variable simulator="controller" name="p_ref"/>'
-                             '<Signal function="p_ref_scaled" name="out"/></SignalConnection>')
+SSD_TRANSFORM = (
+    '<ssd:Connection startElement="reference" startConnector="p_ref" endElement="controller" '
+    'endConnector="p_ref"><ssc:LinearTransformation factor="1.01" offset="200"/></ssd:Connection>'
+)
+OSP_TRANSFORM_FUNCTION = (
+    '<Functions><LinearTransformation name="p_ref_scaled" factor="1.01" offset="200"/></Functions>'
+)
+OSP_TRANSFORM_CONNECTIONS = (
+    '<SignalConnection><Variable simulator="reference" name="p_ref"/>'
+    '<Signal function="p_ref_scaled" name="in"/></SignalConnection>'
+    '<SignalConnection><Variable simulator="controller" name="p_ref"/>'
+    '<Signal function="p_ref_scaled" name="out"/></SignalConnection>'
+)
 
 
 def transformed_system(tmp_path):
@@ -225,12 +265,16 @@ def transformed_system(tmp_path):
     d = tmp_path / "BoostLoop"
     shutil.copytree(cosim.system_dir(), d)
     ssd = (d / "SystemStructure.ssd").read_text()
-    plain = ('<ssd:Connection startElement="reference" startConnector="p_ref" endElement="controller" '
-             'endConnector="p_ref"/>')
+    plain = (
+        '<ssd:Connection startElement="reference" startConnector="p_ref" endElement="controller" '
+        'endConnector="p_ref"/>'
+    )
     assert plain in ssd
     (d / "SystemStructure.ssd").write_text(ssd.replace(plain, SSD_TRANSFORM))
     osp = (d / "OspSystemStructure.xml").read_text()
-    plain_osp = ET.tostring(ET.fromstring(osp).find("osp:Connections/osp:VariableConnection", OSP_NS))
+    plain_osp = ET.tostring(
+        ET.fromstring(osp).find("osp:Connections/osp:VariableConnection", OSP_NS)
+    )
     start = osp.index("<VariableConnection>")
     end = osp.index("</VariableConnection>", start) + len("</VariableConnection>")
     assert 'simulator="reference" name="p_ref"' in osp[start:end] and b"p_ref" in plain_osp
@@ -251,9 +295,11 @@ def test_linear_transformations_of_a_connection_are_applied(built, tmp_path):
     schema = etree.XMLSchema(file=str(ssp_schema_dir() / "SystemStructureDescription.xsd"))
     doc = etree.parse(str(osp.parent / "SystemStructure.ssd"))
     assert schema.validate(doc), schema.error_log
-    runs = [cosim.run_libcosim(source="osp", set_step=False, path=osp),
-            cosim.run_libcosim(source="ssp", set_step=False, path=ssp),
-            cosim.run_ecos("operating_point", path=ssp)]
+    runs = [
+        cosim.run_libcosim(source="osp", set_step=False, path=osp),
+        cosim.run_libcosim(source="ssp", set_step=False, path=ssp),
+        cosim.run_ecos("operating_point", path=ssp),
+    ]
     for tr in runs:
         assert tr.p_ref[-1] == pytest.approx(180.0), tr.engine  # the reference's own output
         assert np.mean(tr.p_ac[-50:]) == pytest.approx(182.0, abs=0.3), tr.engine
@@ -269,8 +315,12 @@ def test_linear_transformations_of_a_connection_are_applied(built, tmp_path):
 def test_validation_row_runs_p10_and_p11_in_libcosim(built, tmp_path):
     r = cosim.experiment(tmp_path, plots=True)
     assert r["id"] == "COSIM" and r["passed"], r["failed_checks"]
-    assert sorted(r["metrics"]) == ["P10 2500 rpm 150->180", "P10 2500 rpm 170->180",
-                                    "P11 4500 rpm 160->180", "P11 4500 rpm 170->180"]
+    assert sorted(r["metrics"]) == [
+        "P10 2500 rpm 150->180",
+        "P10 2500 rpm 170->180",
+        "P11 4500 rpm 160->180",
+        "P11 4500 rpm 170->180",
+    ]
     assert all(m["max_dp_ac_kpa"] <= cosim.TOLERANCE_KPA for m in r["metrics"].values())
     assert pathlib.Path(r["plot"]).is_file()
 

@@ -2,6 +2,7 @@
 FMU_STEP_DUMP (little-endian f64 per DoStep). Usage: python3 trace_diff.py A B.
 If A has m times as many steps as B (a finer communication step over the same
 time), A is compared at B's times."""
+
 import struct
 import sys
 

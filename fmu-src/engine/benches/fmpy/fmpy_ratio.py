@@ -35,8 +35,9 @@ def u_wg(k: int) -> float:
 def quiet_slave(guid: str, unzip: str, identifier: str) -> FMU2Slave:
     """An instantiated FMU2Slave on the process's one shared callback struct
     (validation.core.fmu.shared_callbacks: fmpy's logger proxy allows only one)."""
-    slave = FMU2Slave(guid=guid, unzipDirectory=unzip, modelIdentifier=identifier,
-                      instanceName=identifier)
+    slave = FMU2Slave(
+        guid=guid, unzipDirectory=unzip, modelIdentifier=identifier, instanceName=identifier
+    )
     slave.instantiate(callbacks=shared_callbacks(), loggingOn=False)
     return slave
 
@@ -66,8 +67,17 @@ def main() -> None:
     null_dir = tmp / "null"
     (null_dir / "binaries/linux64").mkdir(parents=True)
     subprocess.run(
-        ["rustc", "--edition", "2021", "--crate-type", "cdylib", "-O", "-o",
-         str(null_dir / "binaries/linux64/Null.so"), str(HERE / "null_fmu.rs")],
+        [
+            "rustc",
+            "--edition",
+            "2021",
+            "--crate-type",
+            "cdylib",
+            "-O",
+            "-o",
+            str(null_dir / "binaries/linux64/Null.so"),
+            str(HERE / "null_fmu.rs"),
+        ],
         check=True,
     )
     md = read_model_description(str(fmu))
@@ -79,7 +89,9 @@ def main() -> None:
     for _ in range(REPEATS):
         best_n = min(best_n, run(null, 0, 3))
         best_e = min(best_e, run(engine, vr["u_wg"], vr["p_ac"]))
-    print(f"fmpy FMU2Slave, set u_wg + doStep(10 ms) + get p_ac, {round(T_END / H)} steps, best of {REPEATS}")
+    print(
+        f"fmpy FMU2Slave, set u_wg + doStep(10 ms) + get p_ac, {round(T_END / H)} steps, best of {REPEATS}"
+    )
     print(f"  do-nothing FMU : {best_n * 1e6:7.2f} us/step")
     print(f"  WastegateEngine: {best_e * 1e6:7.2f} us/step ({H / best_e:.0f}x real time)")
     print(f"  ratio          : {best_e / best_n:.2f}")

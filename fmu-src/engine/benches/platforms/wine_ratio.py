@@ -30,11 +30,17 @@ H, STEPS, HALF = 0.01, 10_000, 200
 def script(md, vr: dict, resources: str, repeats: int) -> str:
     lines = []
     for r in range(repeats):
-        lines += [f"inst 0 0 bench{r} cs {md.guid} {resources}", "setup 0 0 -", "enter 0",
-                  f"setr 0 {vr['u_wg']} 30 {vr['throttle']} 100 {vr['speed']} 2500",
-                  "exit 0", "clock",
-                  f"square 0 {vr['u_wg']} 30 60 {HALF} {H} {STEPS} {vr['p_ac']}",
-                  "clock", "free 0"]
+        lines += [
+            f"inst 0 0 bench{r} cs {md.guid} {resources}",
+            "setup 0 0 -",
+            "enter 0",
+            f"setr 0 {vr['u_wg']} 30 {vr['throttle']} 100 {vr['speed']} 2500",
+            "exit 0",
+            "clock",
+            f"square 0 {vr['u_wg']} 30 60 {HALF} {H} {STEPS} {vr['p_ac']}",
+            "clock",
+            "free 0",
+        ]
     return "\n".join(lines) + "\n"
 
 
@@ -52,25 +58,32 @@ def main() -> None:
     for r in range(rounds):
         for platform in platforms:
             if platform is ph.AARCH64_LINUX and r > 0:
-                continue                              # emulated: one round says enough
+                continue  # emulated: one round says enough
             lib = ph.fmu_library(unzipdir, platform, "WastegateEngine")
-            lines = ph.results(platform.run(
-                [lib], script(md, vr, f"file://{platform.uri_path(res)}/", repeats)))
+            lines = ph.results(
+                platform.run([lib], script(md, vr, f"file://{platform.uri_path(res)}/", repeats))
+            )
             clocks = [ln.split()[2:4] for ln in lines if ln.startswith("clock")]
             for col, table in ((0, best), (1, best_cpu)):
                 ticks = [float(c[col]) for c in clocks]
-                table[platform.name] = min([table[platform.name]]
-                                           + [b - a for a, b in zip(ticks[::2], ticks[1::2])])
-            p_ac[platform.name] = [float(ln.split()[2]) for ln in lines
-                                   if ln.startswith("square")][0]
+                table[platform.name] = min(
+                    [table[platform.name]] + [b - a for a, b in zip(ticks[::2], ticks[1::2])]
+                )
+            p_ac[platform.name] = [float(ln.split()[2]) for ln in lines if ln.startswith("square")][
+                0
+            ]
     base, base_cpu = best["linux64"], best_cpu["linux64"]
-    print(f"standard transient, {STEPS} DoSteps of {H * 1e3:.0f} ms, fastest of "
-          f"{rounds} x {repeats} (aarch64: 1 x {repeats}); wall, and the thread's CPU time:")
+    print(
+        f"standard transient, {STEPS} DoSteps of {H * 1e3:.0f} ms, fastest of "
+        f"{rounds} x {repeats} (aarch64: 1 x {repeats}); wall, and the thread's CPU time:"
+    )
     for name, t in best.items():
         c = best_cpu[name]
-        print(f"  {name:14s} wall {t * 1e3:7.1f} ms {t / STEPS * 1e6:6.2f} us/DoStep "
-              f"x{t / base:5.2f}  cpu {c * 1e3:7.1f} ms x{c / base_cpu:5.2f}  "
-              f"p_ac(100 s) {p_ac[name]:.6f} Pa")
+        print(
+            f"  {name:14s} wall {t * 1e3:7.1f} ms {t / STEPS * 1e6:6.2f} us/DoStep "
+            f"x{t / base:5.2f}  cpu {c * 1e3:7.1f} ms x{c / base_cpu:5.2f}  "
+            f"p_ac(100 s) {p_ac[name]:.6f} Pa"
+        )
 
 
 if __name__ == "__main__":
