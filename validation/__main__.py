@@ -55,22 +55,20 @@ from .core.fmu import BIG_TURBO, FmuMissing, FmuRunner, default_fmu_path, repo_r
 from .core.plots import figure, trace_panels
 from .core.progress import Progress, wanted
 from .core.report import json_safe, write_report
-from .models.identify import DataError, run
+from .models.identify.data import DataError
+from .models.identify.run import run
 from .models.synth import generate
-from .studies.cosim import SystemMissing, build_container
-from .studies.experiments import EXPERIMENTS, Context, closed_loop_picture, run_all
-from .studies.grid import (
-    GRID_SPEEDS,
-    LEGEND,
-    heatmap,
-    run_grid,
-    steady_duty,
-    summary,
-    summary_markdown,
-)
+from .studies.cosim.container import build_container
+from .studies.cosim.system import SystemMissing
+from .studies.experiments.context import Context
+from .studies.experiments.run import EXPERIMENTS, closed_loop_picture, run_all
+from .studies.grid.figures import heatmap
+from .studies.grid.run import run_grid
+from .studies.grid.summary import LEGEND, summary, summary_markdown
 from .studies.linearize import bode_plot, check, linearize
 from .tuning.design import MIN_AUTHORITY, OUT_DIR, Design, NoAuthority, OutsideEnvelope, check_speed
 from .tuning.lambda_schedule import CAL_SPEEDS, calibrate, choose_pair
+from .tuning.step_targets import GRID_SPEEDS, steady_duty
 from .tuning.tables_calibration import calibrate_tables
 
 #: The command run when the first argument names none (its options may follow).

@@ -74,7 +74,9 @@ def fmpy_inputs(names, rows):
     return np.array(rows, dtype=[("time", float)] + [(n, float) for n in names])
 
 
-def fmi_sim(fmu, interface, out, inputs=None, stop=10.0, interval=0.01) -> subprocess.CompletedProcess:
+def fmi_sim(
+    fmu, interface, out, inputs=None, stop=10.0, interval=0.01
+) -> subprocess.CompletedProcess:
     assert FMI_SIM.exists(), f"{FMI_SIM} missing: run scripts/setup.sh"
     cmd = [str(FMI_SIM), "--model", str(fmu), "--output-file", str(out)]
     if inputs is not None:
@@ -98,7 +100,9 @@ def respelled_copy(fmu, tmp_path):
             if item.filename == "modelDescription.xml":
                 lines = data.decode().split("\n")
                 lines = [
-                    line.replace(' A="', ' a="').replace(' K="', ' k="') if "<BaseUnit" in line else line
+                    line.replace(' A="', ' a="').replace(' K="', ' k="')
+                    if "<BaseUnit" in line
+                    else line
                     for line in lines
                 ]
                 data = "\n".join(lines).encode()
