@@ -77,7 +77,7 @@ for pid in "${pids[@]}"; do wait "$pid"; done
 # (tests/python/test_fmi_sim.py). Its dev profile: it drives the FMUs' release binaries,
 # and it compiles in about a third of the release profile's time.
 FMI_SIM_VERSION=0.7.0
-if $with_fmi_sim && ! fmi-sim --version 2>/dev/null | grep -q "$FMI_SIM_VERSION"; then
+if $with_fmi_sim && ! cargo install --list | grep -qx "fmi-sim v$FMI_SIM_VERSION:"; then
   echo "setup: installing fmi-sim $FMI_SIM_VERSION" >&2
   cargo install --locked --quiet --debug fmi-sim --version "$FMI_SIM_VERSION"
 fi

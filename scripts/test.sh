@@ -20,13 +20,31 @@ phase() { # phase NAME COMMAND...: runs COMMAND, records its wall time under NAM
   echo "== $name: $((SECONDS - start)) s"
 }
 
-phase setup bash scripts/setup.sh --with-libclang
+# What the tests may not touch: the tracked tree (git status) and what ships
+# (target/fmu/, as build-fmu wrote it) or the main job writes (validation/out/).
+outputs() { find target/fmu validation/out -type f 2>/dev/null | sort; }
+tree_unchanged() {
+  local changed
+  changed="$(git status --porcelain)"
+  if [[ -n "$changed" ]]; then echo "the tests changed the tree:" >&2; echo "$changed" >&2; return 1; fi
+  if ! diff <(echo "$shipped") <(outputs) >&2; then
+    echo "the tests changed target/fmu or validation/out (above: < before, > after)" >&2
+    return 1
+  fi
+  echo "git status clean; target/fmu holds the $(grep -c '' <<<"$shipped") files build-fmu wrote"
+}
+
+phase setup bash scripts/setup.sh --with-libclang --with-fmi-sim
 phase fmt cargo fmt --all --check
 phase ruff bash -c '.venv/bin/ruff check . && .venv/bin/ruff format --check .'
 phase clippy cargo clippy --workspace --all-targets -- -D warnings
 phase build-fmu cargo run --release -p build-fmu
-phase cargo-test cargo test --workspace
-phase pytest .venv/bin/python -m pytest -q tests/python validation/tests
+shipped="$(outputs)"
+# No doctests exist, and the examples are the FMUs' cdylibs (built by build-fmu).
+phase cargo-test cargo test --workspace --lib --bins --tests
+# Two workers, one test file each at a time (module fixtures stay in one process).
+phase pytest .venv/bin/python -m pytest -q -n 2 --dist loadfile tests/python validation/tests
+phase tree tree_unchanged
 echo "== wall time per phase"
 printf '%s\n' "${phases[@]}"
 echo "total      $SECONDS s"

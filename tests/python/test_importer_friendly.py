@@ -165,44 +165,36 @@ def test_build_fmu_params_makes_an_fmu_of_a_users_set(tmp_path):
     params["d_c"] = 0.042
     f = tmp_path / "mine.json"
     f.write_text(json.dumps(params))
-    out = root / "target" / "fmu" / "MyTestEngine.fmu"
+    # into a folder of the test's own (--out): target/fmu holds what ships, untouched
+    out_dir = tmp_path / "fmu"
+    out = out_dir / "MyTestEngine.fmu"
+    shipped = root / "target" / "fmu"
+    before = sorted(p.relative_to(shipped) for p in shipped.rglob("*.fmu"))
     env = dict(os.environ)  # zig comes from the venv's ziglang package
     env["PATH"] = os.path.dirname(sys.executable) + os.pathsep + env.get("PATH", "")
-    try:
-        r = subprocess.run(
-            [
-                "cargo",
-                "run",
-                "--release",
-                "-q",
-                "-p",
-                "build-fmu",
-                "--",
-                "--params",
-                str(f),
-                "--name",
-                "MyTestEngine",
-            ],
-            cwd=root,
-            capture_output=True,
-            text=True,
-            env=env,
-        )
-        assert r.returncode == 0, r.stderr
-        assert validate_fmu(str(out)) == []
-        md = read_model_description(str(out))
-        assert md.coSimulation.modelIdentifier == "MyTestEngine"
-        starts = {v.name: v.start for v in md.modelVariables}
-        assert float(starts["J_tc"]) == 4.5e-5 and float(starts["D_c"]) == 0.042
-        res = simulate_fmu(str(out), stop_time=0.1, output_interval=0.05, output=["p_ac"])
-        assert 1e5 < res["p_ac"][-1] < 3e5
-        bad = subprocess.run(
-            ["cargo", "run", "--release", "-q", "-p", "build-fmu", "--", "--params", str(f)],
-            cwd=root,
-            capture_output=True,
-            text=True,
-            env=env,
-        )
-        assert bad.returncode != 0 and "go together" in bad.stderr
-    finally:
-        out.unlink(missing_ok=True)
+    build = ["cargo", "run", "--release", "-q", "-p", "build-fmu", "--", "--out", str(out_dir)]
+    r = subprocess.run(
+        [*build, "--params", str(f), "--name", "MyTestEngine"],
+        cwd=root,
+        capture_output=True,
+        text=True,
+        env=env,
+    )
+    assert r.returncode == 0, r.stderr
+    assert sorted(p.relative_to(out_dir) for p in out_dir.rglob("*.fmu")) == [
+        Path("MyTestEngine.fmu"),
+        Path("fmi3/MyTestEngine.fmu"),
+    ]
+    assert sorted(p.relative_to(shipped) for p in shipped.rglob("*.fmu")) == before
+    for fmu in (out, out_dir / "fmi3" / "MyTestEngine.fmu"):
+        assert validate_fmu(str(fmu)) == []
+    md = read_model_description(str(out))
+    assert md.coSimulation.modelIdentifier == "MyTestEngine"
+    starts = {v.name: v.start for v in md.modelVariables}
+    assert float(starts["J_tc"]) == 4.5e-5 and float(starts["D_c"]) == 0.042
+    res = simulate_fmu(str(out), stop_time=0.1, output_interval=0.05, output=["p_ac"])
+    assert 1e5 < res["p_ac"][-1] < 3e5
+    bad = subprocess.run(
+        [*build, "--params", str(f)], cwd=root, capture_output=True, text=True, env=env
+    )
+    assert bad.returncode != 0 and "go together" in bad.stderr
