@@ -54,6 +54,10 @@ BIG_TURBO = "big_turbo"
 
 
 LOGS: dict = {}  # instance name -> list of (status, category, message)
+#: Every message of a status other than fmi2OK, of every instance of the process: (instance
+#: name, status, category, message). The layer returns the worst status a call logged,
+#: so an empty list means every call returned OK, as a strict importer needs.
+NOT_OK: list = []
 _CALLBACKS = None
 
 
@@ -82,13 +86,14 @@ def shared_callbacks():
             log = LOGS.setdefault(name, [])
             if len(log) >= 500 and name.startswith("validation-"):
                 del log[:100]
-            log.append(
-                (
-                    int(status),
-                    (category or b"").decode(errors="replace"),
-                    (message or b"").decode(errors="replace"),
-                )
+            entry = (
+                int(status),
+                (category or b"").decode(errors="replace"),
+                (message or b"").decode(errors="replace"),
             )
+            log.append(entry)
+            if entry[0] != fmi2.fmi2OK:
+                NOT_OK.append((name, *entry))
 
         cb = fmi2.fmi2CallbackFunctions()
         cb.logger = fmi2.fmi2CallbackLoggerTYPE(logger)

@@ -12,8 +12,9 @@ import math
 import numpy as np
 import pytest
 
-from validation.core.fmu import BIG_TURBO
-from validation.core.report import write_report
+from validation.core.fmu import BIG_TURBO, NOT_OK
+from validation.core.report import result, write_report
+from validation.studies.experiments.run import EXPERIMENTS, run_all
 
 
 def _slow(x):
@@ -183,3 +184,35 @@ def test_runner_state_cache_restores_parameters_and_inputs(runner):
     c = settle(runner, {})
     assert abs(a[0] - b[0]) > 3.0  # the two FMUs differ
     assert c == pytest.approx(a, abs=1e-6)
+
+
+def test_an_fmu_call_not_ok_fails_the_experiment(monkeypatch):
+    """run_all fails an experiment during which an FMU logged a status other than OK (the
+    layer returns the worst status a call logged: a strict importer stops there), and
+    passes the same experiment when every call returned OK."""
+
+    def quiet(ctx):
+        return result("X", "", "", "ran", {"ran": True}, {}, None)
+
+    def warned(ctx):
+        NOT_OK.append(("validation-test", 1, "logStatusWarning", "not quite right"))
+        return quiet(ctx)
+
+    monkeypatch.setitem(EXPERIMENTS, "X", quiet)
+    assert run_all(None, ["X"], progress=None)["X"]["passed"]
+    monkeypatch.setitem(EXPERIMENTS, "X", warned)
+    r = run_all(None, ["X"], progress=None)["X"]
+    assert not r["passed"] and "returned status 1" in r["ours"], r["ours"]
+    assert r["fmu_calls_not_ok"] == [["validation-test", 1, "logStatusWarning", "not quite right"]]
+    NOT_OK.pop()
+
+
+def test_the_runner_calls_return_ok_on_the_standard_transient(runner):
+    """The engine through the validation's runner: 20 s of the standard transient (u_wg
+    30/60 %, WOT, 2500 rpm), every call OK (the envelope's limits hold it)."""
+    before = len(NOT_OK)
+    runner.reset(30.0, 100.0, 2500.0)
+    for k in range(2000):
+        runner.set_inputs(u_wg=30.0 if (k // 200) % 2 == 0 else 60.0)
+        runner.step(0.01)
+    assert NOT_OK[before:] == []

@@ -8,6 +8,7 @@ import time
 
 from ...control.controller_fmu import TwoDofController
 from ...control.loop import run_step
+from ...core.fmu import NOT_OK
 from ...core.plots import figure, trace_panels
 from ...core.report import result
 from .actuator import p1, p2, p3, p4
@@ -57,14 +58,22 @@ def closed_loop_picture(ctx, path) -> str:
 
 
 def run_all(ctx, ids=None, progress=print):
-    """Run the experiments (all by default); returns {id: result}."""
+    """Run the experiments (all by default); returns {id: result}. An experiment during
+    which an FMU call returned a status other than OK fails: a strict importer (the
+    Reference-FMUs' fmusim) would have stopped there."""
     out = {}
     for pid in ids or EXPERIMENTS:
         t0 = time.time()
+        not_ok = len(NOT_OK)
         try:
             r = EXPERIMENTS[pid](ctx)
         except Exception as exc:  # an experiment that crashes is a fail, with the reason
             r = result(pid, "", "", f"error: {type(exc).__name__}: {exc}", {"ran": False}, {}, None)
+        r["fmu_calls_not_ok"] = [list(m) for m in NOT_OK[not_ok:]]
+        if r["fmu_calls_not_ok"]:
+            r["passed"] = False
+            first = r["fmu_calls_not_ok"][0]
+            r["ours"] += f"; an FMU call returned status {first[1]} ({first[0]}: {first[3]})"
         r["wall_s"] = time.time() - t0
         out[pid] = r
         if progress:
