@@ -57,12 +57,12 @@ struct Fmu {
 
 impl Fmu {
     fn co_simulation() -> Fmu {
-        Fmu::instantiate(false)
+        Fmu::instantiate(false, false)
     }
     fn model_exchange() -> Fmu {
-        Fmu::instantiate(true)
+        Fmu::instantiate(true, false)
     }
-    fn instantiate(me: bool) -> Fmu {
+    fn instantiate(me: bool, logging_on: bool) -> Fmu {
         let log = Box::new(Messages(Mutex::new(Vec::new())));
         let env = &*log as *const Messages as *mut c_void;
         let (name, token) = (c"engine", token());
@@ -74,7 +74,7 @@ impl Fmu {
                     token.as_ptr(),
                     null(),
                     0,
-                    0,
+                    logging_on.into(),
                     env,
                     Some(log_cb()),
                 )
@@ -84,7 +84,7 @@ impl Fmu {
                     token.as_ptr(),
                     null(),
                     0,
-                    0,
+                    logging_on.into(),
                     0,
                     0,
                     null(),
@@ -634,4 +634,38 @@ fn directional_and_adjoint_derivatives_agree_and_match_finite_differences() {
         worst < 1e-4,
         "directional derivative vs central difference: {worst:e}"
     );
+}
+
+/// Every message of an FMI 3.0 instance names FMI 3.0 functions, whatever logs it (the
+/// layer, the model, a notice, an error), with every category on.
+#[test]
+fn fmi3_messages_name_no_fmi2_function() {
+    let f = Fmu::instantiate(false, true);
+    let (u, speed) = (vr("u_wg"), vr("speed"));
+    // SAFETY: a live instance; the experiment's tolerance is defined.
+    let s = unsafe { fmi3EnterInitializationMode(f.c, 1, 1e-6, 0.0, 0, 0.0) };
+    assert_eq!(s, Status::Ok);
+    assert_eq!(f.set(&[u], &[150.0]), Status::Ok, "clamped, a notice");
+    assert_eq!(f.exit_init(), Status::Ok);
+    assert_eq!(f.set(&[speed], &[1000.0]), Status::Ok);
+    assert_eq!(
+        f.step(0.0, 0.01).0,
+        Status::Ok,
+        "outside the envelope, a notice"
+    );
+    assert_eq!(f.exit_init(), Status::Error, "illegal in step mode");
+    let messages = f.log.0.lock().unwrap().clone();
+    for needle in [
+        "integrator tolerance",
+        "clamped to 100",
+        "outside the valid envelope",
+        "fmi3ExitInitializationMode",
+    ] {
+        assert!(
+            messages.iter().any(|m| m.1.contains(needle)),
+            "{needle}: {messages:?}"
+        );
+    }
+    let fmi2: Vec<_> = messages.iter().filter(|m| m.1.contains("fmi2")).collect();
+    assert!(fmi2.is_empty(), "{fmi2:?}");
 }
