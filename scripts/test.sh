@@ -22,7 +22,12 @@ phase() { # phase NAME COMMAND...: runs COMMAND, records its wall time under NAM
 
 # What the tests may not touch: the tracked tree (git status) and what ships
 # (target/fmu/, as build-fmu wrote it) or the main job writes (validation/out/).
-outputs() { find target/fmu validation/out -type f 2>/dev/null | sort; }
+outputs() {
+  local d
+  for d in target/fmu validation/out; do
+    if [[ -d "$d" ]]; then find "$d" -type f; fi
+  done | sort
+}
 tree_unchanged() {
   local changed
   changed="$(git status --porcelain)"
