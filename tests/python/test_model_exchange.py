@@ -4,6 +4,8 @@ the calls an importer must not get away with."""
 
 from ctypes import POINTER, c_double, cast
 
+import math
+
 import numpy as np
 import pytest
 from fmpy import simulate_fmu
@@ -269,13 +271,35 @@ def test_non_finite_states_are_refused_and_reset_recovers(md, unzipdir, vr, bad)
     m.freeInstance()
 
 
-def test_unphysical_states_are_refused(md, unzipdir, vr):
+def test_an_unphysical_trial_state_is_held_and_refused_when_accepted(md, unzipdir, vr):
+    """A negative pressure set by an integrator (a trial point) is held at 1e-3 of its
+    nominal with finite derivatives (the integrator's error control rejects the step);
+    completed as an integrator step, it is an error; a NaN state is refused at once."""
     m = initialized(md, unzipdir, vr, "negative")
     m.newDiscreteStates()
     m.enterContinuousTimeMode()
     x = array(N)
     m.getContinuousStates(x, N)
+    good = list(x)
     x[6] = -1.0  # p_im
+    m.setContinuousStates(x, N)
+    dx = array(N)
+    m.getDerivatives(dx, N)
+    assert all(math.isfinite(d) for d in dx) and dx[6] > 0.0, list(dx)
+    y = array(N)
+    m.getContinuousStates(y, N)
+    assert y[6] == 100.0
+    with pytest.raises(FMICallException):
+        m.completedIntegratorStep()
+    m.freeInstance()
+    m = initialized(md, unzipdir, vr, "nan")
+    m.newDiscreteStates()
+    m.enterContinuousTimeMode()
+    for i, v in enumerate(good):
+        x[i] = v
+    m.setContinuousStates(x, N)
+    assert m.completedIntegratorStep() == (False, False)
+    x[6] = math.nan
     with pytest.raises(FMICallException):
         m.setContinuousStates(x, N)
     m.freeInstance()
