@@ -2,9 +2,8 @@
 declared states and structure, fmpy with CVode against the Co-Simulation result, and
 the calls an importer must not get away with."""
 
-from ctypes import POINTER, c_double, cast
-
 import math
+from ctypes import POINTER, c_double, cast
 
 import numpy as np
 import pytest
