@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WastegateEngine" guid="{3208daba-cb72-b9a8-7858-a06be341f532}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="wastegate-engine 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WastegateEngine" guid="{a6523935-a506-056d-7858-a06be341f532}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="wastegate-engine 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="WastegateEngine" needsExecutionTool="false" completedIntegratorStepNotNeeded="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="WastegateEngine" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
@@ -301,6 +301,18 @@
     <!-- 67 -->
     <ScalarVariable name="der(z2_wg)" valueReference="66" description="Time derivative of z2_wg" causality="local" variability="continuous" initial="calculated">
       <Real unit="%/s" min="-1000000000000000.0" max="1000000000000000.0" nominal="100.0" derivative="52"/>
+    </ScalarVariable>
+    <!-- 68 -->
+    <ScalarVariable name="fixed_cost_solver" valueReference="67" description="Fixed-cost integrator for real-time targets instead of the adaptive one: a DoStep of h runs ceil(h/fixed_step_size) linearly implicit Euler steps of equal work (2 RHS evaluations, 1 LU, 1 linear solve each, the Jacobian refreshed one column group per step), plus 1 evaluation for the outputs; no error control, no discard; a non-finite state is an error" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- 69 -->
+    <ScalarVariable name="fixed_step_size" valueReference="68" description="Largest internal step of the fixed-cost integrator (fixed_cost_solver = true); a DoStep of h takes ceil(h/fixed_step_size) equal steps" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="1e-5" max="0.1" nominal="0.001" start="0.001"/>
+    </ScalarVariable>
+    <!-- 70 -->
+    <ScalarVariable name="solver_evaluations" valueReference="69" description="Right-hand-side evaluations of the last DoStep (an exact Jacobian counts as one, the outputs&apos; evaluation included): the work an integrator watches against its deadline" causality="local" variability="discrete" initial="calculated">
+      <Integer min="0" max="2147483647"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

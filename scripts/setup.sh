@@ -5,6 +5,7 @@
 # - cargo-zigbuild (build-fmu's glibc 2.17 baseline and cross builds);
 # - the Rust targets of the other platforms (Windows, macOS, ARM64 Linux) and what runs
 #   their binaries here: wine, qemu-user and the ARM64 glibc (libc6-arm64-cross);
+# - strace (the system-call count of the real-time test);
 # - .venv/ at the repository root with requirements.txt.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -14,8 +15,9 @@ cd "$ROOT"
 # --with-libclang.
 want_deb=(libtbb12)
 [[ "${1:-}" == "--with-libclang" ]] && want_deb+=(libclang-dev)
-# The tests run the win64 binaries under Wine and the ARM64 Linux ones under qemu-user.
-want_deb+=(wine qemu-user libc6-arm64-cross)
+# The tests run the win64 binaries under Wine and the ARM64 Linux ones under qemu-user;
+# strace counts the system calls of the FMUs' steps (tests/python/test_realtime.py).
+want_deb+=(wine qemu-user libc6-arm64-cross strace)
 missing=()
 for p in "${want_deb[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
 if (( ${#missing[@]} )); then

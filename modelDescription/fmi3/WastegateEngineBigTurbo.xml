@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="WastegateEngineBigTurbo" instantiationToken="{3208daba-cb72-b9a8-c01d-4e7be534a3ab}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="wastegate-engine 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="WastegateEngineBigTurbo" instantiationToken="{a6523935-a506-056d-c01d-4e7be534a3ab}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="wastegate-engine 0.1.0" variableNamingConvention="flat">
   <ModelExchange modelIdentifier="WastegateEngineBigTurbo" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" providesPerElementDependencies="false" needsCompletedIntegratorStep="true" providesEvaluateDiscreteStates="false"/>
   <CoSimulation modelIdentifier="WastegateEngineBigTurbo" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
@@ -57,6 +57,7 @@
     <Float64Type name="K/s" unit="K/s" nominal="100.0"/>
     <Float64Type name="rad/s2" unit="rad/s2" nominal="10000.0"/>
     <Float64Type name="%/s" unit="%/s" nominal="100.0"/>
+    <Float64Type name="s_3" unit="s" nominal="0.001"/>
   </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Informational messages: mode changes, initialization"/>
@@ -135,6 +136,9 @@
     <Float64 name="der(omega_tc)" valueReference="64" description="Time derivative of omega_tc" causality="local" variability="continuous" initial="calculated" declaredType="rad/s2" min="-1000000000000000.0" max="1000000000000000.0" derivative="12"/>
     <Float64 name="der(z1_wg)" valueReference="65" description="Time derivative of z1_wg" causality="local" variability="continuous" initial="calculated" declaredType="%/s" min="-1000000000000000.0" max="1000000000000000.0" derivative="50"/>
     <Float64 name="der(z2_wg)" valueReference="66" description="Time derivative of z2_wg" causality="local" variability="continuous" initial="calculated" declaredType="%/s" min="-1000000000000000.0" max="1000000000000000.0" derivative="51"/>
+    <Boolean name="fixed_cost_solver" valueReference="67" description="Fixed-cost integrator for real-time targets instead of the adaptive one: a DoStep of h runs ceil(h/fixed_step_size) linearly implicit Euler steps of equal work (2 RHS evaluations, 1 LU, 1 linear solve each, the Jacobian refreshed one column group per step), plus 1 evaluation for the outputs; no error control, no discard; a non-finite state is an error" causality="parameter" variability="fixed" initial="exact" start="false"/>
+    <Float64 name="fixed_step_size" valueReference="68" description="Largest internal step of the fixed-cost integrator (fixed_cost_solver = true); a DoStep of h takes ceil(h/fixed_step_size) equal steps" causality="parameter" variability="fixed" initial="exact" declaredType="s_3" min="1e-5" max="0.1" start="0.001"/>
+    <Int32 name="solver_evaluations" valueReference="69" description="Right-hand-side evaluations of the last DoStep (an exact Jacobian counts as one, the outputs&apos; evaluation included): the work an integrator watches against its deadline" causality="local" variability="discrete" initial="calculated" min="0" max="2147483647"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="3" dependencies="3"/>

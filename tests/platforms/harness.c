@@ -44,6 +44,14 @@
  *   time I T                         fmi2SetTime
  *   square I VR_U LO HI HALF H N VR_Y  N steps of H from 0 with VR_U = LO for HALF
  *                                    steps, then HI for HALF, ...; prints VR_Y at the end
+ *   rt I VR_U LO HI HALF H N VR_Y VR_N  the square wave as a real-time master runs it: set
+ *                                    VR_U, step, get VR_Y (Real) and VR_N (Integer, or
+ *                                    - for none) every step; prints VR_Y at the end. On
+ *                                    Linux the loop is bracketed by the marker system
+ *                                    calls write(-1, "rt-begin", 8) and write(-1,
+ *                                    "rt-end", 6) (they fail with EBADF), so that a
+ *                                    tracer (strace) can count the calls of the steps
+ *   setb I VR 0|1                    fmi2SetBoolean / fmi3SetBoolean of one variable
  *   clock                            a monotonic time and the thread's CPU time [s]
  */
 #include <stdarg.h>
@@ -57,6 +65,7 @@
 #else
 #include <dlfcn.h>
 #include <time.h>
+#include <unistd.h>
 #endif
 
 typedef void *Component;
@@ -96,6 +105,8 @@ typedef struct {
     Status (*GetDirectionalDerivative)(Component, const Vr *, size_t, const Vr *, size_t,
                                        const double *, double *);
     Status (*DoStep)(Component, double, double, int);
+    Status (*SetBoolean)(Component, const Vr *, size_t, const int *);
+    Status (*GetInteger)(Component, const Vr *, size_t, int *);
     /* Model Exchange (NULL in a Co-Simulation-only FMU) */
     Status (*EnterEventMode)(Component);
     Status (*NewDiscreteStates)(Component, int *);
@@ -130,6 +141,8 @@ typedef struct {
         Status (*GetDirectionalDerivative)(Component, const Vr *, size_t, const Vr *, size_t,
                                            const double *, size_t, double *, size_t);
         Status (*DoStep)(Component, double, double, bool, bool *, bool *, bool *, double *);
+        Status (*SetBoolean)(Component, const Vr *, size_t, const bool *, size_t);
+        Status (*GetInt32)(Component, const Vr *, size_t, int *, size_t);
         Status (*UpdateDiscreteStates)(Component, bool *, bool *, bool *, bool *, bool *,
                                        double *);
         Status (*EnterContinuousTimeMode)(Component);
@@ -284,7 +297,7 @@ static int load(const char *path) {
     GET(ExitInitializationMode); GET(Terminate); GET(Reset); GET(GetReal); GET(SetReal);
     GET(GetFMUstate); GET(SetFMUstate); GET(FreeFMUstate); GET(SerializedFMUstateSize);
     GET(SerializeFMUstate); GET(DeSerializeFMUstate); GET(GetDirectionalDerivative);
-    GET(DoStep); GET(EnterEventMode); GET(NewDiscreteStates); GET(EnterContinuousTimeMode);
+    GET(DoStep); GET(SetBoolean); GET(GetInteger); GET(EnterEventMode); GET(NewDiscreteStates); GET(EnterContinuousTimeMode);
     GET(SetTime); GET(SetContinuousStates); GET(GetDerivatives); GET(GetContinuousStates);
     GET(GetNominalsOfContinuousStates);
 #undef GET
@@ -302,6 +315,7 @@ static int load(const char *path) {
     GET3(GetFloat64); GET3(SetFloat64); GET3(GetFMUState); GET3(SetFMUState);
     GET3(FreeFMUState); GET3(SerializedFMUStateSize); GET3(SerializeFMUState);
     GET3(DeserializeFMUState); GET3(GetDirectionalDerivative); GET3(DoStep);
+    GET3(SetBoolean); GET3(GetInt32);
     GET3(UpdateDiscreteStates); GET3(EnterContinuousTimeMode);
     GET3(SetTime); GET3(SetContinuousStates); GET3(GetContinuousStateDerivatives);
     GET3(GetContinuousStates); GET3(GetNominalsOfContinuousStates);
@@ -351,6 +365,45 @@ static Status do_step(int k, double t, double h) {
     double last = 0.0;
     if (!fmi3_slot[k]) return a->DoStep(instances[k], t, h, 1);
     return a->v3.DoStep(instances[k], t, h, true, &event, &terminate, &early, &last);
+}
+
+/* fmi2GetInteger / fmi3GetInt32 of one variable on slot k. */
+static Status get_integer(int k, Vr r, int *v) {
+    const Api *a = &apis[library_of[k]];
+    return fmi3_slot[k] ? a->v3.GetInt32(instances[k], &r, 1, v, 1)
+                        : a->GetInteger(instances[k], &r, 1, v);
+}
+
+/* A marker system call for a tracer: write to no file (fails with EBADF). */
+static void marker(const char *text) {
+#ifndef _WIN32
+    ssize_t ignored = write(-1, text, strlen(text));
+    (void)ignored;
+#else
+    (void)text;
+#endif
+}
+
+/* The square wave of `square` and `rt` on slot k: N steps of H with VR_U = LO, HI, ...
+ * alternating every HALF steps; `every` also gets VR_Y (and VR_N unless none) after each
+ * step, between the markers. The status of the first failing call, or of the last. */
+static Status square_wave(int k, Vr u, double lo, double hi, long half, double h, long steps,
+                          Vr y, bool every, bool with_n, Vr n_vr, double *y_out) {
+    Status st = 0;
+    int n = 0;
+    long i;
+    if (half < 1) half = 1;
+    if (every) marker("rt-begin");
+    for (i = 0; i < steps && st <= 1; i++) {
+        double value = (i / half) % 2 ? hi : lo;
+        st = set_reals(k, &u, 1, &value);
+        if (st <= 1) st = do_step(k, (double)i * h, h);
+        if (every && st <= 1) st = get_reals(k, &y, 1, y_out);
+        if (every && with_n && st <= 1) st = get_integer(k, n_vr, &n);
+    }
+    if (every) marker("rt-end");
+    if (st <= 1) st = get_reals(k, &y, 1, y_out);
+    return st;
 }
 
 static void run(void) {
@@ -519,20 +572,23 @@ static void run(void) {
     } else if (!strcmp(c, "time")) {
         Status (*f)(Component, double) = v3 ? api.v3.SetTime : api.SetTime;
         printf("time %d\n", f ? f(inst, real(2)) : 3);
-    } else if (!strcmp(c, "square")) {
-        Vr u = vr(2), y = vr(8);
-        double lo = real(3), hi = real(4), h = real(6);
-        long half = (long)count_or_zero(5), steps = (long)count_or_zero(7), k;
-        if (half < 1) half = 1;
-        st = 0;
-        for (k = 0; k < steps && st <= 1; k++) {
-            double value = (k / half) % 2 ? hi : lo;
-            st = set_reals(slot(1), &u, 1, &value);
-            if (st <= 1) st = do_step(slot(1), (double)k * h, h);
-        }
+    } else if (!strcmp(c, "square") || !strcmp(c, "rt")) {
+        bool every = !strcmp(c, "rt");
+        bool with_n = every && ntok > 9 && strcmp(tokens[9], "-");
         v[0] = 0.0;
-        if (st <= 1) st = get_reals(slot(1), &y, 1, v);
-        print_reals("square", st, v, 1);
+        st = square_wave(slot(1), vr(2), real(3), real(4), (long)count_or_zero(5), real(6),
+                         (long)count_or_zero(7), vr(8), every, with_n, vr(9), v);
+        print_reals(c, st, v, 1);
+    } else if (!strcmp(c, "setb")) {
+        r[0] = vr(2);
+        if (v3) {
+            bool b = atoi(tokens[3 < ntok ? 3 : 0]) != 0;
+            st = api.v3.SetBoolean(inst, r, 1, &b, 1);
+        } else {
+            int b = ntok > 3 ? atoi(tokens[3]) != 0 : 0;
+            st = api.SetBoolean(inst, r, 1, &b);
+        }
+        printf("setb %d\n", st);
     } else if (!strcmp(c, "clock")) {
         printf("clock 0 %.9f %.9f\n", now(), cpu());
     } else {

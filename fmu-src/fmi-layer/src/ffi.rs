@@ -667,15 +667,31 @@ pub unsafe fn get_converted<M: Model, T: Value, C>(
         let call = Call::GetVariable(T::BASE);
         let out = slice_mut(value, n_values);
         with_values::<M, _>(c, call, vr, nvr, out, |inst, v, out| {
-            let mut values = vec![T::default(); n_values];
-            let s = inst.get(v, &mut values);
-            if s <= Status::Warning {
-                for (o, x) in out.iter_mut().zip(&values) {
-                    *o = to_c(x);
+            with_scratch(n_values, |values: &mut [T]| {
+                let s = inst.get(v, values);
+                if s <= Status::Warning {
+                    for (o, x) in out.iter_mut().zip(values.iter()) {
+                        *o = to_c(x);
+                    }
                 }
-            }
-            s
+                s
+            })
         })
+    }
+}
+
+/// Values a converted Get or Set holds on the stack: a call with at most this many
+/// (every call of a real-time master) allocates nothing; a larger one uses the heap.
+const SCRATCH_VALUES: usize = 64;
+
+/// `f` on `n` default values: on the stack up to [`SCRATCH_VALUES`], else on the heap.
+fn with_scratch<T: Default, R>(n: usize, f: impl FnOnce(&mut [T]) -> R) -> R {
+    if n <= SCRATCH_VALUES {
+        let mut a: [T; SCRATCH_VALUES] = std::array::from_fn(|_| T::default());
+        f(&mut a[..n])
+    } else {
+        let mut v: Vec<T> = (0..n).map(|_| T::default()).collect();
+        f(&mut v)
     }
 }
 
@@ -748,14 +764,15 @@ pub unsafe fn set_converted<M: Model, T: Value, C>(
         let call = Call::SetVariable(T::BASE);
         let x = slice(value, n_values);
         with_values::<M, _>(c, call, vr, nvr, x, |inst, v, x| {
-            let mut values = Vec::with_capacity(x.len());
-            for p in x {
-                match from_c(p) {
-                    Ok(t) => values.push(t),
-                    Err(e) => return inst.fail_in(call, &e),
+            with_scratch(x.len(), |values: &mut [T]| {
+                for (t, p) in values.iter_mut().zip(x) {
+                    match from_c(p) {
+                        Ok(converted) => *t = converted,
+                        Err(e) => return inst.fail_in(call, &e),
+                    }
                 }
-            }
-            inst.set(v, &values)
+                inst.set(v, values)
+            })
         })
     }
 }

@@ -44,6 +44,12 @@ pub const DEFAULT_RTOL: f64 = crate::plant::DEFAULT_RTOL;
 /// Range of the integrator's relative tolerance [–].
 pub const TOLERANCE_RANGE: (f64, f64) = (1e-12, 1e-2);
 
+/// Range of `fixed_step_size` [s]: the fixed-cost integrator's internal step limit.
+pub const FIXED_STEP_RANGE: (f64, f64) = (1e-5, 0.1);
+
+/// Default of `fixed_step_size` [s].
+pub const FIXED_STEP_DEFAULT: f64 = crate::solver::fixed::FIXED_STEP_DEFAULT;
+
 /// Valid range of the engine speed input [rpm]; beyond it the input is clamped.
 pub const SPEED_RANGE: (f64, f64) = (500.0, 7000.0);
 
@@ -80,6 +86,12 @@ pub enum Binding {
     /// The parameter set's name.
     /// The integrator's relative tolerance.
     Tolerance,
+    /// `fixed_cost_solver`: the fixed-cost integrator instead of the adaptive one.
+    FixedCost,
+    /// `fixed_step_size`: the fixed-cost integrator's internal step limit.
+    FixedStep,
+    /// `solver_evaluations`: the RHS evaluations of the last DoStep.
+    SolverEvaluations,
 }
 
 /// Reads one output.
@@ -105,6 +117,13 @@ pub struct WastegateEngine {
     /// fmi2SetupExperiment's tolerance, when the importer defined one: it wins over
     /// the parameter, whichever was set last (see [`WastegateEngine::rtol`]).
     experiment_tolerance: Option<f64>,
+    /// The `fixed_cost_solver` parameter.
+    fixed_cost: bool,
+    /// The `fixed_step_size` parameter [s].
+    fixed_step: f64,
+    /// RHS evaluations of the last DoStep (`solver_evaluations`): the integrator's
+    /// (an exact Jacobian counts as one) plus the one for the outputs.
+    evaluations: i32,
     inputs: Inputs,
     /// Present after initialization.
     plant: Option<Plant>,
@@ -211,6 +230,22 @@ impl From<PlantError> for ModelError {
 }
 
 impl WastegateEngine {
+    /// A plant at the effective parameters with the solver settings of the parameters
+    /// (`tolerance` or the experiment's, `fixed_cost_solver`, `fixed_step_size`).
+    fn new_plant(&self) -> Plant {
+        let mut plant = Plant::new(self.params.clone());
+        plant.set_rtol(self.rtol());
+        plant.set_fixed_cost(self.fixed_cost.then_some(self.fixed_step));
+        plant
+    }
+
+    /// `solver_evaluations` of a DoStep that started at `before` RHS evaluations of the
+    /// plant's integrator: its evaluations since, plus the one for the outputs.
+    fn evaluations_since(plant: &Plant, before: u64) -> i32 {
+        let n = plant.stats().rhs_evals.saturating_sub(before) + 1;
+        i32::try_from(n).unwrap_or(i32::MAX)
+    }
+
     /// The integrator's relative tolerance: fmi2SetupExperiment's when the importer
     /// defined one, else the `tolerance` parameter.
     fn rtol(&self) -> f64 {
@@ -321,11 +356,13 @@ impl WastegateEngine {
 impl Model for WastegateEngine {
     type Binding = Binding;
 
-    /// 4: a fingerprint of the FMU's own parameter set, the explicit parameters
-    /// (index and value, no JSON), the tolerance parameter and the experiment's tolerance, inputs, plant state, the
-    /// integrator's warm state (h_next and the reused Jacobian), envelope flags and
-    /// the outputs outside their range.
-    const STATE_VERSION: u32 = 4;
+    /// 5: a fingerprint of the FMU's own parameter set, the explicit parameters
+    /// (index and value, no JSON), the tolerance parameter and the experiment's tolerance,
+    /// the solver mode (`fixed_cost_solver`, `fixed_step_size`) and `solver_evaluations`,
+    /// inputs, plant state, the integrator's warm state (h_next and the reused Jacobian,
+    /// or the fixed-cost integrator's Jacobian and column-group cursor), envelope flags
+    /// and the outputs outside their range.
+    const STATE_VERSION: u32 = 5;
 
     fn info() -> &'static ModelInfo {
         &INFO
@@ -383,6 +420,9 @@ impl Model for WastegateEngine {
             overrides: Vec::new(),
             tolerance: DEFAULT_RTOL,
             experiment_tolerance: None,
+            fixed_cost: false,
+            fixed_step: FIXED_STEP_DEFAULT,
+            evaluations: 0,
             inputs: START_INPUTS,
             plant: None,
             outputs: Outputs::default(),
@@ -402,13 +442,22 @@ impl Model for WastegateEngine {
             }),
             Binding::Param(i) => (REALS[i].get)(&self.params),
             Binding::Tolerance => self.tolerance,
-            Binding::Switch(_) => f64::NAN,
+            Binding::FixedStep => self.fixed_step,
+            Binding::Switch(_) | Binding::FixedCost | Binding::SolverEvaluations => f64::NAN,
+        }
+    }
+
+    fn get_integer(&self, b: Binding) -> i32 {
+        match b {
+            Binding::SolverEvaluations => self.evaluations,
+            _ => 0,
         }
     }
 
     fn get_boolean(&self, b: Binding) -> bool {
         match b {
             Binding::Switch(i) => (SWITCHES[i].get)(&self.params),
+            Binding::FixedCost => self.fixed_cost,
             _ => false,
         }
     }
@@ -428,6 +477,7 @@ impl Model for WastegateEngine {
                 self.set_override(Override::Real(i, v))
             }
             Binding::Tolerance => self.tolerance = v,
+            Binding::FixedStep => self.fixed_step = v,
             other => return Err(ModelError::not_a(other, "a settable Real")),
         }
         Ok(())
@@ -437,6 +487,10 @@ impl Model for WastegateEngine {
         match b {
             Binding::Switch(i) => {
                 self.set_override(Override::Switch(i, v));
+                Ok(())
+            }
+            Binding::FixedCost => {
+                self.fixed_cost = v;
                 Ok(())
             }
             other => Err(ModelError::not_a(other, "a Boolean")),
@@ -517,9 +571,9 @@ impl Model for WastegateEngine {
 
     fn initialize(&mut self, _start_time: f64, log: &mut dyn Log) -> Result<(), ModelError> {
         self.params.validate().map_err(ModelError::InvalidValue)?;
-        let mut plant = Plant::new(self.params.clone());
-        plant.set_rtol(self.rtol());
+        let mut plant = self.new_plant();
         plant.initialize_steady(&self.inputs)?;
+        self.evaluations = 0;
         self.outputs = plant.outputs(&self.inputs);
         let env = plant.envelope(&self.inputs);
         self.plant = Some(plant);
@@ -534,8 +588,32 @@ impl Model for WastegateEngine {
         let Some(plant) = self.plant.as_mut() else {
             return Err(StepError::Error(ModelError::NotInitialized));
         };
+        let evaluations = plant.stats().rhs_evals;
+        if plant.is_fixed_cost() {
+            // No discard, no rollback copy: a failure (a non-finite state) is an error.
+            let r = plant.advance(&self.inputs, h);
+            self.evaluations = Self::evaluations_since(plant, evaluations);
+            if let Err(e) = r {
+                return Err(StepError::Error(ModelError::Computation(format!(
+                    "{e} (at t = {t} s)"
+                ))));
+            }
+            let env = plant.envelope(&self.inputs);
+            self.outputs = plant.outputs(&self.inputs);
+            if let Some(name) = non_finite_output(&self.outputs) {
+                return Err(StepError::Error(ModelError::Computation(format!(
+                    "fixed-cost solver: non-finite output {name} at t = {} s",
+                    t + h
+                ))));
+            }
+            self.report_envelope(env, log);
+            self.report_outputs(log);
+            return Ok(());
+        }
         let before = plant.checkpoint();
-        if let Err(e) = plant.advance(&self.inputs, h) {
+        let r = plant.advance(&self.inputs, h);
+        self.evaluations = Self::evaluations_since(plant, evaluations);
+        if let Err(e) = r {
             plant.restore(&before);
             return Err(StepError::Discard {
                 last_successful_time: t,

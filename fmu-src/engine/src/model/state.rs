@@ -25,6 +25,9 @@ impl WastegateEngine {
         w.f64(self.tolerance);
         w.bool(self.experiment_tolerance.is_some());
         w.f64(self.experiment_tolerance.unwrap_or(0.0));
+        w.bool(self.fixed_cost);
+        w.f64(self.fixed_step);
+        w.u32(self.evaluations.max(0) as u32);
         w.f64s(&[self.inputs.u_wg, self.inputs.throttle, self.inputs.speed]);
         w.bool(self.plant.is_some());
         if let Some(p) = &self.plant {
@@ -87,6 +90,16 @@ impl WastegateEngine {
                 m.tolerance
             )));
         }
+        m.fixed_cost = r.bool()?;
+        m.fixed_step = r.f64()?;
+        if !(FIXED_STEP_RANGE.0..=FIXED_STEP_RANGE.1).contains(&m.fixed_step) {
+            return Err(ModelError::CorruptState(format!(
+                "invalid fixed_step_size {}",
+                m.fixed_step
+            )));
+        }
+        m.evaluations = i32::try_from(r.u32()?)
+            .map_err(|_| ModelError::CorruptState("invalid solver_evaluations".into()))?;
         let mut u = [0.0; 3];
         r.f64s_into(&mut u)?;
         for ((row, var), v) in INPUTS.iter().zip(u) {
@@ -120,8 +133,7 @@ impl WastegateEngine {
             if !t.is_finite() {
                 return Err(ModelError::CorruptState(format!("invalid time {t}")));
             }
-            let mut plant = Plant::new(m.params.clone());
-            plant.set_rtol(m.rtol());
+            let mut plant = m.new_plant();
             plant
                 .set_state(State::from_column_slice(&x))
                 .map_err(|e| ModelError::CorruptState(e.to_string()))?;

@@ -325,6 +325,41 @@ pub(super) fn build_table(defaults: &Parameters) -> Vec<Variable<Binding>> {
             Binding::Derivative(i),
         ));
     }
+    // The solver mode and its budget watch, after everything else (value references
+    // above unchanged).
+    rows.push(Variable {
+        vr: 0,
+        name: "fixed_cost_solver",
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        initial: Some(Initial::Exact),
+        kind: Kind::Boolean { start: Some(false) },
+        description: "Fixed-cost integrator for real-time targets instead of the adaptive one: a DoStep of h runs ceil(h/fixed_step_size) linearly implicit Euler steps of equal work (2 RHS evaluations, 1 LU, 1 linear solve each, the Jacobian refreshed one column group per step), plus 1 evaluation for the outputs; no error control, no discard; a non-finite state is an error",
+        binding: Binding::FixedCost,
+    });
+    rows.push(Variable::real(
+        RealRow::new("fixed_step_size", "s")
+            .range(FIXED_STEP_RANGE.0, FIXED_STEP_RANGE.1)
+            .nominal(FIXED_STEP_DEFAULT)
+            .description("Largest internal step of the fixed-cost integrator (fixed_cost_solver = true); a DoStep of h takes ceil(h/fixed_step_size) equal steps"),
+        Causality::Parameter,
+        Some(FIXED_STEP_DEFAULT),
+        Binding::FixedStep,
+    ));
+    rows.push(Variable {
+        vr: 0,
+        name: "solver_evaluations",
+        causality: Causality::Local,
+        variability: Variability::Discrete,
+        initial: Some(Initial::Calculated),
+        kind: Kind::Integer {
+            start: None,
+            min: 0,
+            max: i32::MAX,
+        },
+        description: "Right-hand-side evaluations of the last DoStep (an exact Jacobian counts as one, the outputs' evaluation included): the work an integrator watches against its deadline",
+        binding: Binding::SolverEvaluations,
+    });
     for (i, r) in rows.iter_mut().enumerate() {
         r.vr = i as u32;
     }

@@ -391,7 +391,7 @@ pub fn sparsity() -> crate::solver::jacobian::Sparsity<N_STATES> {
 }
 
 /// The column groups of [`sparsity`], computed on first use.
-fn column_groups() -> &'static ColumnGroups<N_STATES> {
+pub fn column_groups() -> &'static ColumnGroups<N_STATES> {
     static GROUPS: OnceLock<ColumnGroups<N_STATES>> = OnceLock::new();
     GROUPS.get_or_init(|| ColumnGroups::new(&sparsity()))
 }

@@ -61,6 +61,8 @@ use nalgebra::SVector;
 
 /// The integrator used by [`Plant::advance`] (the crate's stiff default).
 type PlantIntegrator = crate::solver::DefaultIntegrator<N_STATES>;
+/// The integrator of the fixed-cost mode ([`Plant::set_fixed_cost`]).
+type FixedIntegrator = crate::solver::FixedStep<N_STATES>;
 
 /// Number of states (the paper's "15 states").
 pub const N_STATES: usize = 15;
@@ -301,6 +303,9 @@ pub struct Plant {
     x: State,
     t: f64,
     integrator: PlantIntegrator,
+    /// The fixed-cost mode's integrator, when it is on ([`Plant::set_fixed_cost`]):
+    /// [`Plant::advance`] then uses it instead of `integrator`.
+    fixed: Option<FixedIntegrator>,
     /// The RHS at the current state for the inputs of the last [`Plant::advance`]
     /// (evaluated at its end for the outputs): the next `advance` with the same inputs
     /// starts from it instead of evaluating f(x) again.
@@ -338,7 +343,34 @@ impl Plant {
             x,
             t: 0.0,
             integrator,
+            fixed: None,
             at_x: None,
+        }
+    }
+    /// Fixed-cost mode with internal steps of at most `h_max` [s] (`Some`), or the
+    /// default error-controlled integrator (`None`). In fixed-cost mode an
+    /// [`Plant::advance`] over h runs [`crate::solver::fixed::internal_steps`](h, h_max)
+    /// steps of the linearly implicit Euler method, each with two RHS evaluations, one
+    /// LU and one linear solve ([`crate::solver::fixed`]), plus the evaluation for the
+    /// outputs: no error control, no work allowance, no retries; a non-finite state is
+    /// an error. Drops the warm state.
+    pub fn set_fixed_cost(&mut self, h_max: Option<f64>) {
+        self.fixed = h_max.map(|h| FixedIntegrator::new(h, *engine::column_groups()));
+        self.at_x = None;
+    }
+    /// Whether [`Plant::advance`] runs the fixed-cost mode.
+    pub fn is_fixed_cost(&self) -> bool {
+        self.fixed.is_some()
+    }
+    /// Fixed-cost mode: evaluate the whole Jacobian at the current state for inputs
+    /// `u`, so that the first step costs what every other does (nothing otherwise).
+    fn prime_fixed(&mut self, u: &Inputs) {
+        if let Some(f) = &mut self.fixed {
+            f.prime(
+                &Dynamics::new(&self.params, &self.derived, *u),
+                0.0,
+                &self.x,
+            );
         }
     }
     /// Save what an [`Plant::advance`] changes (for [`Plant::restore`]).
@@ -396,12 +428,19 @@ impl Plant {
     /// returned and the state is left at the end of the pre-simulation.
     ///
     /// Leaves the integrator's warm state cold (no step proposal, no Jacobian).
+    ///
+    /// In fixed-cost mode it then evaluates the Jacobian at the steady state.
     pub fn initialize_steady(&mut self, u: &Inputs) -> Result<(), PlantError> {
-        self.initialize_steady_within(u, INIT_RHS_BUDGET)
+        self.initialize_steady_within(u, INIT_RHS_BUDGET)?;
+        self.prime_fixed(u);
+        Ok(())
     }
     /// [`Plant::initialize_steady`] with a budget of `budget` RHS evaluations.
     pub fn initialize_steady_within(&mut self, u: &Inputs, budget: u64) -> Result<(), PlantError> {
         self.integrator.set_warm_state(WarmState::default());
+        if let Some(f) = &mut self.fixed {
+            f.set_warm_state(WarmState::default());
+        }
         self.at_x = None;
         let (start, spent) = match steady::solve_multi(&self.params, u) {
             steady::Ptc::Converged(r) => {
@@ -494,6 +533,9 @@ impl Plant {
         if h == 0.0 {
             return Ok(());
         }
+        if self.fixed.is_some() {
+            return self.advance_fixed_cost(u, h);
+        }
         let sys = Dynamics::new(&self.params, &self.derived, *u);
         let allowance = step_allowance(self.integrator.rtol());
         self.integrator.set_work_allowance(allowance);
@@ -507,15 +549,17 @@ impl Plant {
             Some(e) if e.u == *u => self.integrator.integrate_from(&sys, 0.0, h, &mut x, &e.f),
             _ => self.integrator.integrate(&sys, 0.0, h, &mut x),
         };
-        x[engine::OMEGA_TC] = x[engine::OMEGA_TC].clamp(0.0, self.params.omega_max);
-        self.x = x;
+        Self::land(
+            &sys,
+            h,
+            x,
+            r.is_ok(),
+            &mut self.x,
+            &mut self.t,
+            &mut self.at_x,
+        );
         match r {
-            Ok(()) => {
-                self.t += h;
-                let (f, out) = sys.evaluate(&self.x);
-                self.at_x = Some(Evaluation { u: *u, f, out });
-                Ok(())
-            }
+            Ok(()) => Ok(()),
             Err(e) => {
                 // the state is at the last accepted point: move the clock there
                 let (SolverError::StepTooSmall { t }
@@ -538,6 +582,56 @@ impl Plant {
                     steady::diagnose(&self.params, u, &self.x)
                 )))
             }
+        }
+    }
+    /// [`Plant::advance`] in fixed-cost mode: f(x) is evaluated afresh whatever the
+    /// inputs of the last call, so that every call over the same h costs the same.
+    fn advance_fixed_cost(&mut self, u: &Inputs, h: f64) -> Result<(), PlantError> {
+        let Some(fixed) = self.fixed.as_mut() else {
+            return Ok(());
+        };
+        let sys = Dynamics::new(&self.params, &self.derived, *u);
+        self.at_x = None;
+        let mut x = self.x;
+        let r = fixed.integrate(&sys, 0.0, h, &mut x);
+        let h_max = fixed.h_max();
+        Self::land(
+            &sys,
+            h,
+            x,
+            r.is_ok(),
+            &mut self.x,
+            &mut self.t,
+            &mut self.at_x,
+        );
+        r.map_err(|e| {
+            PlantError::Integration(format!(
+                "fixed-cost solver ({} internal steps of at most {h_max} s): {e}; {}",
+                crate::solver::fixed::internal_steps(h, h_max),
+                steady::diagnose(&self.params, u, &self.x)
+            ))
+        })
+    }
+    /// The end of an [`Plant::advance`] over `h` that integrated the state to `x`:
+    /// ω_tc clamped to [0, ω_max] (E29) and kept in `state`; when it `succeeded`, the
+    /// `clock` advanced by h and the RHS and outputs evaluated at the new state into
+    /// `at_x` (the outputs, and the next call's f(x) if its inputs are the same). The
+    /// plant's fields are passed one by one: `sys` borrows its parameters.
+    fn land(
+        sys: &Dynamics,
+        h: f64,
+        mut x: State,
+        succeeded: bool,
+        state: &mut State,
+        clock: &mut f64,
+        at_x: &mut Option<Evaluation>,
+    ) {
+        x[engine::OMEGA_TC] = x[engine::OMEGA_TC].clamp(0.0, sys.par.omega_max);
+        *state = x;
+        if succeeded {
+            *clock += h;
+            let (f, out) = sys.evaluate(state);
+            *at_x = Some(Evaluation { u: sys.u, f, out });
         }
     }
     /// Outputs at the current state for inputs `u` (those evaluated at the end of the
@@ -594,14 +688,23 @@ impl Plant {
     /// with [`Plant::state`] all that [`Plant::advance`] depends on besides the
     /// inputs, the parameters and rtol.
     pub fn warm_state(&self) -> WarmState<N_STATES> {
-        self.integrator.warm_state()
+        match &self.fixed {
+            Some(f) => f.warm_state(),
+            None => self.integrator.warm_state(),
+        }
     }
     /// Restore the integrator's warm state (e.g. from an FMUstate).
     pub fn set_warm_state(&mut self, w: WarmState<N_STATES>) {
-        self.integrator.set_warm_state(w);
+        match &mut self.fixed {
+            Some(f) => f.set_warm_state(w),
+            None => self.integrator.set_warm_state(w),
+        }
     }
-    /// Integrator work counters.
+    /// Integrator work counters (of the fixed-cost integrator in that mode).
     pub fn stats(&self) -> SolverStats {
-        self.integrator.stats()
+        match &self.fixed {
+            Some(f) => f.stats(),
+            None => self.integrator.stats(),
+        }
     }
 }

@@ -170,6 +170,71 @@ impl<const N: usize> JacobianCache<N> {
         }
         &self.dfdt
     }
+    /// The fixed-cost refresh ([`super::fixed::FixedStep`]): re-evaluate the columns of
+    /// group `g` of the held Jacobian at (t, x) by forward differences from f0 (one rhs
+    /// evaluation) and drop the LU factors, so that the next [`JacobianCache::iteration_lu`]
+    /// factorises the updated matrix. Without a held Jacobian, the whole matrix is
+    /// evaluated ([`OdeSystem::jacobian`]). Counts the work in `stats`.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn refresh_column_group<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        groups: &super::jacobian::ColumnGroups<N>,
+        g: usize,
+        t: f64,
+        x: &SVector<f64, N>,
+        f0: &SVector<f64, N>,
+        stats: &mut SolverStats,
+    ) {
+        if self.have_jac {
+            stats.rhs_evals +=
+                super::jacobian::grouped_fd_column_group(sys, groups, g, t, x, f0, &mut self.jac)
+                    as u64;
+            self.x_jac = *x;
+        } else {
+            self.jacobian(sys, t, x, f0, stats);
+        }
+        self.lu = None;
+    }
+    /// The held derivatives as a [`WarmState`] with step proposal `h_next`.
+    pub(crate) fn warm_state(&self, h_next: f64) -> WarmState<N> {
+        WarmState {
+            h_next,
+            jac: self.jac,
+            dfdt: self.dfdt,
+            jac_valid: self.have_jac,
+            dfdt_valid: self.have_dfdt,
+            x_jac: if self.have_jac {
+                self.x_jac
+            } else {
+                SVector::zeros()
+            },
+            jac_age: if self.have_jac || self.have_dfdt {
+                self.age
+            } else {
+                0
+            },
+        }
+    }
+    /// The cache of a [`WarmState`] (non-finite derivatives are dropped; no LU).
+    pub(crate) fn from_warm_state(w: &WarmState<N>) -> Self {
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        let jac_ok = w.jac_valid && finite(w.jac.as_slice()) && finite(w.x_jac.as_slice());
+        let dfdt_ok = w.dfdt_valid && finite(w.dfdt.as_slice());
+        JacobianCache {
+            jac: if jac_ok { w.jac } else { SMatrix::zeros() },
+            dfdt: if dfdt_ok { w.dfdt } else { SVector::zeros() },
+            have_jac: jac_ok,
+            have_dfdt: dfdt_ok,
+            age: if jac_ok || dfdt_ok { w.jac_age } else { 0 },
+            x_jac: if jac_ok { w.x_jac } else { SVector::zeros() },
+            lu: None,
+        }
+    }
+    /// Set the age counter (the fixed-cost integrator keeps its column-group cursor there).
+    pub(crate) fn set_age(&mut self, age: u32) {
+        self.age = age;
+    }
     /// LU factors of the iteration matrix a·I − b·J with J from
     /// [`JacobianCache::jacobian`] (evaluated here if not held). Reuses the last
     /// factorisation if (a, b) are bit-identical (e.g. the equal last steps of
@@ -789,35 +854,11 @@ impl<const N: usize, M: StepMethod> Integrator<N> for Adaptive<N, M> {
         self.h_next = if h.is_finite() && h > 0.0 { h } else { 0.0 };
     }
     fn warm_state(&self) -> WarmState<N> {
-        let c = &self.cache;
-        WarmState {
-            h_next: self.h_next,
-            jac: c.jac,
-            dfdt: c.dfdt,
-            jac_valid: c.have_jac,
-            dfdt_valid: c.have_dfdt,
-            x_jac: if c.have_jac {
-                c.x_jac
-            } else {
-                SVector::zeros()
-            },
-            jac_age: if c.have_jac || c.have_dfdt { c.age } else { 0 },
-        }
+        self.cache.warm_state(self.h_next)
     }
     fn set_warm_state(&mut self, w: WarmState<N>) {
         self.set_h_next(w.h_next);
-        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-        let jac_ok = w.jac_valid && finite(w.jac.as_slice()) && finite(w.x_jac.as_slice());
-        let dfdt_ok = w.dfdt_valid && finite(w.dfdt.as_slice());
-        self.cache = JacobianCache {
-            jac: if jac_ok { w.jac } else { SMatrix::zeros() },
-            dfdt: if dfdt_ok { w.dfdt } else { SVector::zeros() },
-            have_jac: jac_ok,
-            have_dfdt: dfdt_ok,
-            age: if jac_ok || dfdt_ok { w.jac_age } else { 0 },
-            x_jac: if jac_ok { w.x_jac } else { SVector::zeros() },
-            lu: None,
-        };
+        self.cache = JacobianCache::from_warm_state(&w);
     }
 }
 

@@ -157,37 +157,48 @@ pub fn grouped_fd_with<const N: usize, S: OdeSystem<N> + ?Sized>(
     f0: &SVector<f64, N>,
     jac: &mut SMatrix<f64, N, N>,
 ) -> usize {
+    jac.fill(0.0);
+    for g in 0..groups.n_groups {
+        grouped_fd_column_group(sys, groups, g, t, x, f0, jac);
+    }
+    groups.n_groups
+}
+
+/// The columns of group `g` of [`grouped_fd_with`] alone (one rhs evaluation, returned):
+/// overwrites the entries of the pattern in those columns and leaves every other entry
+/// of `jac` as it is. The fixed-cost integrator refreshes its Jacobian this way, one
+/// group per step.
+pub fn grouped_fd_column_group<const N: usize, S: OdeSystem<N> + ?Sized>(
+    sys: &S,
+    groups: &ColumnGroups<N>,
+    g: usize,
+    t: f64,
+    x: &SVector<f64, N>,
+    f0: &SVector<f64, N>,
+    jac: &mut SMatrix<f64, N, N>,
+) -> usize {
     let nominal = sys.nominal();
-    let ColumnGroups {
-        pattern,
-        group,
-        n_groups,
-    } = groups;
-    let n_groups = *n_groups;
+    let ColumnGroups { pattern, group, .. } = groups;
     let mut dx = [0.0f64; N];
     let mut xp = *x;
     let mut fp = SVector::<f64, N>::zeros();
-    jac.fill(0.0);
-    for g in 0..n_groups {
-        for j in 0..N {
-            if group[j] == g {
-                xp[j] = x[j] + increment(x[j], nominal[j]);
-                dx[j] = xp[j] - x[j];
-            }
+    for j in 0..N {
+        if group[j] == g {
+            xp[j] = x[j] + increment(x[j], nominal[j]);
+            dx[j] = xp[j] - x[j];
         }
-        sys.rhs(t, &xp, &mut fp);
-        for j in 0..N {
-            if group[j] == g {
-                for i in 0..N {
-                    if pattern[i][j] {
-                        jac[(i, j)] = (fp[i] - f0[i]) / dx[j];
-                    }
+    }
+    sys.rhs(t, &xp, &mut fp);
+    for j in 0..N {
+        if group[j] == g {
+            for i in 0..N {
+                if pattern[i][j] {
+                    jac[(i, j)] = (fp[i] - f0[i]) / dx[j];
                 }
-                xp[j] = x[j];
             }
         }
     }
-    n_groups
+    1
 }
 
 #[cfg(test)]

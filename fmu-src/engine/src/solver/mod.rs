@@ -29,6 +29,10 @@
 //!   standard transient (figures in `benches/transient-results.txt`).
 //! - [`TrBdf2`] (`esdirk.rs`): L-stable ESDIRK of order 2(3) with simplified Newton.
 //! - [`Dopri5`] (`dopri.rs`): explicit Dormand–Prince 5(4), the non-stiff reference.
+//! - [`FixedStep`] (`fixed.rs`): not error-controlled: fixed internal steps of the
+//!   linearly implicit Euler method ([`LinearlyImplicitEuler`], L-stable, a W-method)
+//!   with the same work in every step (the FMU's `fixed_cost_solver` mode for
+//!   real-time targets).
 //!
 //! Choice: on the plant's standard transient (`benches/transient.rs`, figures in
 //! `benches/transient-results.txt`) the implicit methods take about one step per
@@ -48,6 +52,7 @@ use nalgebra::{SMatrix, SVector};
 pub mod control;
 pub mod dopri;
 pub mod esdirk;
+pub mod fixed;
 pub mod jacobian;
 mod linalg;
 pub mod rosenbrock;
@@ -57,9 +62,10 @@ mod test_problems;
 pub use control::{Adaptive, StepMethod, Tolerance, WarmState, WorkAllowance, DEFAULT_RTOL};
 pub use dopri::{Dopri5, Dopri5Method};
 pub use esdirk::{TrBdf2, TrBdf2Method};
+pub use fixed::FixedStep;
 pub use rosenbrock::{
-    Ros2, Ros2Method, Ros2Ros34, Ros2Ros34pw2, Ros2Tableau, Ros34pw2, Ros34pw2Method,
-    Ros34pw2Tableau, Rosenbrock, RosenbrockTableau,
+    LinearlyImplicitEuler, Ros2, Ros2Method, Ros2Ros34, Ros2Ros34pw2, Ros2Tableau, Ros34pw2,
+    Ros34pw2Method, Ros34pw2Tableau, Rosenbrock, RosenbrockTableau,
 };
 
 /// The integrator the plant uses: ROS2 for communication steps up to

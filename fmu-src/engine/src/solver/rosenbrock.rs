@@ -287,6 +287,28 @@ impl RosenbrockTableau<2> for Ros2Tableau {
     const B_HAT: [f64; 2] = [1.0, 0.0];
 }
 
+/// The linearly implicit Euler method as a one-stage Rosenbrock method:
+/// (I − hJ)k = h f(x), x_new = x + k (Hairer & Wanner II, §IV.7, (7.2) with s = 1,
+/// γ = 1). Order 1 with any matrix in place of ∂f/∂x (the one order condition
+/// b₁ = 1 does not involve J, so it is a W-method), L-stable with the exact Jacobian:
+/// R(z) = 1/(1 − z) → 0 as z → −∞. No embedded solution (b̂ = b: the error estimate is
+/// zero), so it is for fixed steps only ([`super::fixed::FixedStep`]): one rhs
+/// evaluation (the f(x) the driver evaluates anyway) and one linear solve per step.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct LinearlyImplicitEulerTableau;
+
+impl RosenbrockTableau<1> for LinearlyImplicitEulerTableau {
+    const NAME: &'static str = "linearly implicit Euler";
+    const ERROR_ORDER: f64 = 1.0;
+    const GAMMA_DIAG: f64 = 1.0;
+    const ALPHA: [[f64; 1]; 1] = [[0.0]];
+    const GAMMA: [[f64; 1]; 1] = [[0.0]];
+    const B: [f64; 1] = [1.0];
+    const B_HAT: [f64; 1] = [1.0];
+}
+
+/// Linearly implicit Euler step method.
+pub type LinearlyImplicitEuler = Rosenbrock<1, LinearlyImplicitEulerTableau>;
 /// ROS34PW2 step method.
 pub type Ros34pw2Method = Rosenbrock<4, Ros34pw2Tableau>;
 /// ROS2 step method.
