@@ -45,8 +45,9 @@
  *   square I VR_U LO HI HALF H N VR_Y  N steps of H from 0 with VR_U = LO for HALF
  *                                    steps, then HI for HALF, ...; prints VR_Y at the end
  *   rt I VR_U LO HI HALF H N VR_Y VR_N  the square wave as a real-time master runs it: set
- *                                    VR_U, step, get VR_Y (Real) and VR_N (Integer, or
- *                                    - for none) every step; prints VR_Y at the end. On
+ *                                    VR_U (- for no input), step, get VR_Y (Real) and
+ *                                    VR_N (Integer, or - for none) every step; prints
+ *                                    VR_Y at the end. On
  *                                    Linux the loop is bracketed by the marker system
  *                                    calls write(-1, "rt-begin", 8) and write(-1,
  *                                    "rt-end", 6) (they fail with EBADF), so that a
@@ -387,8 +388,8 @@ static void marker(const char *text) {
 /* The square wave of `square` and `rt` on slot k: N steps of H with VR_U = LO, HI, ...
  * alternating every HALF steps; `every` also gets VR_Y (and VR_N unless none) after each
  * step, between the markers. The status of the first failing call, or of the last. */
-static Status square_wave(int k, Vr u, double lo, double hi, long half, double h, long steps,
-                          Vr y, bool every, bool with_n, Vr n_vr, double *y_out) {
+static Status square_wave(int k, bool with_u, Vr u, double lo, double hi, long half, double h,
+                          long steps, Vr y, bool every, bool with_n, Vr n_vr, double *y_out) {
     Status st = 0;
     int n = 0;
     long i;
@@ -396,7 +397,7 @@ static Status square_wave(int k, Vr u, double lo, double hi, long half, double h
     if (every) marker("rt-begin");
     for (i = 0; i < steps && st <= 1; i++) {
         double value = (i / half) % 2 ? hi : lo;
-        st = set_reals(k, &u, 1, &value);
+        if (with_u) st = set_reals(k, &u, 1, &value);
         if (st <= 1) st = do_step(k, (double)i * h, h);
         if (every && st <= 1) st = get_reals(k, &y, 1, y_out);
         if (every && with_n && st <= 1) st = get_integer(k, n_vr, &n);
@@ -575,8 +576,9 @@ static void run(void) {
     } else if (!strcmp(c, "square") || !strcmp(c, "rt")) {
         bool every = !strcmp(c, "rt");
         bool with_n = every && ntok > 9 && strcmp(tokens[9], "-");
+        bool with_u = ntok > 2 && strcmp(tokens[2], "-");
         v[0] = 0.0;
-        st = square_wave(slot(1), vr(2), real(3), real(4), (long)count_or_zero(5), real(6),
+        st = square_wave(slot(1), with_u, vr(2), real(3), real(4), (long)count_or_zero(5), real(6),
                          (long)count_or_zero(7), vr(8), every, with_n, vr(9), v);
         print_reals(c, st, v, 1);
     } else if (!strcmp(c, "setb")) {

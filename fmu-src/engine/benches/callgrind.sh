@@ -1,15 +1,15 @@
 #!/usr/bin/env bash
 # Instructions per fmi2DoStep on the standard transient (callgrind, stable on a
 # shared machine): one pass of T seconds at step H minus initialization alone,
-# divided by the number of steps. Usage: bash fmu-src/engine/benches/callgrind.sh [--fmi3] [H T]...
+# divided by the number of steps. Usage: bash fmu-src/engine/benches/callgrind.sh [--fmi3] [--fixed] [H T]...
 # (default: 0.01 100 and 0.001 100; --fmi3: through the exported FMI 3.0 functions,
-# else the FMI 2 core as fmi2DoStep drives it). Needs valgrind and a built bench binary
+# else the FMI 2 core as fmi2DoStep drives it; --fixed: the fixed-cost solver mode). Needs valgrind and a built bench binary
 # (`cargo bench -p wastegate-engine --bench fmu_step --no-run`).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../../.." && pwd)"
 BIN=$(ls -t "$ROOT"/target/release/deps/fmu_step-* | grep -v '\.d$' | head -1)
 abi=()
-if [[ ${1:-} == --fmi3 ]]; then abi=(--fmi3); shift; fi
+while [[ ${1:-} == --fmi3 || ${1:-} == --fixed ]]; do abi+=("$1"); shift; done
 count() {
     valgrind --tool=callgrind --callgrind-out-file=/dev/null "$BIN" --single "$1" "$2" "${abi[@]}" 2>&1 \
         | sed -n 's/.*Collected : \([0-9]*\).*/\1/p'

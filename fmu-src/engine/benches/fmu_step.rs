@@ -18,7 +18,8 @@
 //! DoStep (script: `fmu-src/engine/benches/callgrind.sh`). With `--fmi3` the pass
 //! goes through the exported FMI 3.0 functions instead (fmi3InstantiateCoSimulation,
 //! fmi3SetFloat64, fmi3DoStep, fmi3GetFloat64): the same core under the other ABI
-//! (`callgrind.sh --fmi3`).
+//! (`callgrind.sh --fmi3`). With `--fixed` the FMU runs its fixed-cost solver
+//! (`fixed_cost_solver = true`, set before initialization; `callgrind.sh --fixed`).
 
 #[path = "common/standard.rs"]
 mod standard;
@@ -41,12 +42,13 @@ fn vr(name: &str) -> u32 {
 
 /// One run of `t_end` seconds at tolerance `rtol` (None: the FMU's default);
 /// returns (wall seconds, final p_ac).
-fn run(h: f64, t_end: f64, rtol: Option<f64>) -> (f64, f64) {
+fn run(h: f64, t_end: f64, rtol: Option<f64>, fixed: bool) -> (f64, f64) {
     let logger = Logger::new(Sink::Capture(Vec::new()), "bench", false);
     let Ok(mut inst) = Instance::<WastegateEngine>::new(logger, None, None, None) else {
         panic!("instantiate")
     };
     let (u, p) = (vr("u_wg"), vr("p_ac"));
+    assert_eq!(inst.set(&[vr("fixed_cost_solver")], &[fixed]), Status::Ok);
     assert_eq!(inst.setup_experiment(rtol, 0.0, None), Status::Ok);
     assert_eq!(inst.enter_initialization_mode(), Status::Ok);
     assert_eq!(inst.set(&[u], &[U_LOW]), Status::Ok);
@@ -87,7 +89,7 @@ unsafe extern "C" fn quiet(
 }
 
 /// [`run`] through the exported FMI 3.0 functions.
-fn run_fmi3(h: f64, t_end: f64, rtol: Option<f64>) -> (f64, f64) {
+fn run_fmi3(h: f64, t_end: f64, rtol: Option<f64>, fixed: bool) -> (f64, f64) {
     use std::ptr::null;
     use wastegate_engine::fmi3_exports::*;
     let logger = Logger::new(Sink::Capture(Vec::new()), "token", false);
@@ -116,6 +118,11 @@ fn run_fmi3(h: f64, t_end: f64, rtol: Option<f64>) -> (f64, f64) {
             null(),
         );
         assert!(!c.is_null());
+        let on = u8::from(fixed);
+        assert_eq!(
+            fmi3SetBoolean(c, &vr("fixed_cost_solver"), 1, &on, 1),
+            Status::Ok
+        );
         let (tol_def, tol) = (u8::from(rtol.is_some()), rtol.unwrap_or(0.0));
         assert_eq!(
             fmi3EnterInitializationMode(c, tol_def, tol, 0.0, 0, 0.0),
@@ -158,10 +165,11 @@ fn main() {
         let (h, t_end) = (num(1), num(2));
         let rtol = args.get(i + 3).and_then(|s| s.parse().ok());
         let fmi3 = args.iter().any(|a| a == "--fmi3");
+        let fixed = args.iter().any(|a| a == "--fixed");
         let (wall, p) = if fmi3 {
-            run_fmi3(h, t_end, rtol)
+            run_fmi3(h, t_end, rtol, fixed)
         } else {
-            run(h, t_end, rtol)
+            run(h, t_end, rtol, fixed)
         };
         let abi = if fmi3 { "FMI 3" } else { "FMI 2 core" };
         println!(
@@ -178,7 +186,7 @@ fn main() {
         let mut best = f64::INFINITY;
         let mut p_end = 0.0;
         for _ in 0..REPEATS {
-            let (wall, p) = run(h, T_END, None);
+            let (wall, p) = run(h, T_END, None, false);
             best = best.min(wall);
             p_end = p;
         }
