@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WastegateEngineBigTurbo" guid="{a6523935-a506-056d-c01d-4e7be534a3ab}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="wastegate-engine 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WastegateEngineBigTurbo" guid="{8e8d5463-7e46-d85d-c01d-4e7be534a3ab}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="wastegate-engine 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="WastegateEngineBigTurbo" needsExecutionTool="false" completedIntegratorStepNotNeeded="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="WastegateEngineBigTurbo" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
@@ -303,7 +303,7 @@
       <Real unit="%/s" min="-1000000000000000.0" max="1000000000000000.0" nominal="100.0" derivative="52"/>
     </ScalarVariable>
     <!-- 68 -->
-    <ScalarVariable name="fixed_cost_solver" valueReference="67" description="Fixed-cost integrator for real-time targets instead of the adaptive one: a DoStep of h runs ceil(h/fixed_step_size) linearly implicit Euler steps of equal work (2 RHS evaluations, 1 LU, 1 linear solve each, the Jacobian refreshed one column group per step), plus 1 evaluation for the outputs; no error control, no discard; a non-finite state is an error" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="fixed_cost_solver" valueReference="67" description="Fixed-cost integrator for real-time targets instead of the adaptive one: a DoStep of h runs ceil(h/fixed_step_size) ROS2 steps of equal work (5 RHS evaluations, 1 LU, 2 linear solves each; the Jacobian&apos;s p_ic and p_im columns refreshed every step, the others one group per step in turn), plus 1 evaluation for the outputs; no error control, no discard; a non-finite state is an error" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
     <!-- 69 -->

@@ -47,7 +47,8 @@
  *   rt I VR_U LO HI HALF H N VR_Y VR_N  the square wave as a real-time master runs it: set
  *                                    VR_U (- for no input), step, get VR_Y (Real) and
  *                                    VR_N (Integer, or - for none) every step; prints
- *                                    VR_Y at the end. On
+ *                                    VR_Y at the end; HALF = 0: a ramp from LO (first
+ *                                    step) to HI (last step) instead. On
  *                                    Linux the loop is bracketed by the marker system
  *                                    calls write(-1, "rt-begin", 8) and write(-1,
  *                                    "rt-end", 6) (they fail with EBADF), so that a
@@ -393,10 +394,12 @@ static Status square_wave(int k, bool with_u, Vr u, double lo, double hi, long h
     Status st = 0;
     int n = 0;
     long i;
+    bool ramp = every && half < 1;
     if (half < 1) half = 1;
     if (every) marker("rt-begin");
     for (i = 0; i < steps && st <= 1; i++) {
-        double value = (i / half) % 2 ? hi : lo;
+        double value = ramp ? lo + (hi - lo) * (double)i / (double)(steps > 1 ? steps - 1 : 1)
+                            : (i / half) % 2 ? hi : lo;
         if (with_u) st = set_reals(k, &u, 1, &value);
         if (st <= 1) st = do_step(k, (double)i * h, h);
         if (every && st <= 1) st = get_reals(k, &y, 1, y_out);

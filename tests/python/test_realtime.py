@@ -7,7 +7,7 @@ every FMU.
   closed-loop step with BoostController.fmu, the throttle slam at 7000 rpm (throttle
   100 -> 0 % with the wastegate open) and the speed ramp 1500 -> 6000 rpm in 10 s.
 - Constant cost: `solver_evaluations` is the same for every DoStep of a run
-  (2 per internal step + 1 for the outputs).
+  (5 per internal step + 1 for the outputs).
 - Sweep: random jumps of every input across its declared range, no failure, finite
   bounded states.
 - System calls: the C harness's `rt` loop (set, DoStep, get every step) under strace,
@@ -81,35 +81,24 @@ def speed_ramp(t: float) -> dict:
 SCENARIOS = {"standard": (standard, 100.0), "throttle_slam": (throttle_slam, 5.0),
              "speed_ramp": (speed_ramp, 12.0)}
 
-#: Open (issue 28, part 2): right after the slam p_ac moves by ~10 kPa within a few ms,
-#: which first-order steps of 1 ms do not follow: measured 9.9 kPa / 4.9 %-points at a
-#: 1 ms and 9.1 kPa / 4.9 %-points at a 10 ms communication step (fixed_step_size
-#: 0.25 ms: 2.8 kPa, 0.1 ms: 0.42 kPa). Strict: the test says when it passes.
-SLAM_OPEN = pytest.mark.xfail(strict=True, reason="throttle slam: fixed mode 9.9 kPa off (open)")
-
-
 @pytest.fixture(scope="module")
 def engine(tmp_path_factory) -> Fmu:
     return built_fmu(ENGINE, tmp_path_factory)
 
 
 @pytest.mark.parametrize("h", [0.001, 0.01])
-@pytest.mark.parametrize("scenario", [pytest.param(k, marks=[SLAM_OPEN] if k == "throttle_slam"
-                                                   else []) for k in sorted(SCENARIOS)])
+@pytest.mark.parametrize("scenario", sorted(SCENARIOS))
 def test_fixed_mode_is_accurate_and_of_constant_cost(engine, scenario, h):
-    inputs, t_end = SCENARIOS[scenario]
-    pa, xa, _ = run_open_loop(engine, False, h, t_end, inputs)
-    pf, xf, ev = run_open_loop(engine, True, h, t_end, inputs)
-    dp, dx = np.max(np.abs(pf - pa)), np.max(np.abs(xf - xa))
+    dp, dx, ev = open_loop_deltas(engine, scenario, h)
     assert dp < P_TOL and dx < X_TOL, f"{scenario} h={h}: {dp:.1f} Pa, {dx:.3f} %-points"
     n_internal = max(1, round(h / 1e-3))
-    assert set(ev.tolist()) == {2 * n_internal + 1}, sorted(set(ev.tolist()))
+    assert ev == {5 * n_internal + 1}, sorted(ev)
 
 
-@pytest.mark.parametrize("h", [0.001, 0.01])
-def test_fixed_mode_in_the_closed_loop_p10(engine, controller, h):
-    """P10: the reference steps 150 -> 180 kPa at 2500 rpm, WOT, BoostController.fmu in
-    the loop (controller first, then the engine, as validation/ does)."""
+def closed_loop_p10(engine: Fmu, controller: Fmu, h: float) -> tuple[float, float]:
+    """P10: the reference steps 150 -> 180 kPa at 2 s, 2500 rpm, WOT, BoostController.fmu
+    in the loop (controller first, then the engine, as validation/ does), 12 s; the
+    largest differences fixed - adaptive of (p_ac [Pa], x_wg [%-points])."""
     def loop(fixed: bool) -> np.ndarray:
         c = FMU2Slave(guid=controller.md.guid, unzipDirectory=controller.unzipdir,
                       modelIdentifier=controller.md.coSimulation.modelIdentifier,
@@ -141,7 +130,21 @@ def test_fixed_mode_in_the_closed_loop_p10(engine, controller, h):
             s.freeInstance()
         return out
     a, f = loop(False), loop(True)
-    dp, dx = np.max(np.abs(f[:, 0] - a[:, 0])), np.max(np.abs(f[:, 1] - a[:, 1]))
+    return float(np.max(np.abs(f[:, 0] - a[:, 0]))), float(np.max(np.abs(f[:, 1] - a[:, 1])))
+
+
+def open_loop_deltas(engine: Fmu, scenario: str, h: float) -> tuple[float, float, set]:
+    """The largest differences fixed - adaptive of (p_ac [Pa], x_wg [%-points]) on an
+    open-loop scenario, and the set of `solver_evaluations` of the fixed run."""
+    inputs, t_end = SCENARIOS[scenario]
+    pa, xa, _ = run_open_loop(engine, False, h, t_end, inputs)
+    pf, xf, ev = run_open_loop(engine, True, h, t_end, inputs)
+    return float(np.max(np.abs(pf - pa))), float(np.max(np.abs(xf - xa))), set(ev.tolist())
+
+
+@pytest.mark.parametrize("h", [0.001, 0.01])
+def test_fixed_mode_in_the_closed_loop_p10(engine, controller, h):
+    dp, dx = closed_loop_p10(engine, controller, h)
     assert dp < P_TOL and dx < X_TOL, f"P10 h={h}: {dp:.1f} Pa, {dx:.3f} %-points"
 
 

@@ -334,7 +334,7 @@ pub(super) fn build_table(defaults: &Parameters) -> Vec<Variable<Binding>> {
         variability: Variability::Fixed,
         initial: Some(Initial::Exact),
         kind: Kind::Boolean { start: Some(false) },
-        description: "Fixed-cost integrator for real-time targets instead of the adaptive one: a DoStep of h runs ceil(h/fixed_step_size) linearly implicit Euler steps of equal work (2 RHS evaluations, 1 LU, 1 linear solve each, the Jacobian refreshed one column group per step), plus 1 evaluation for the outputs; no error control, no discard; a non-finite state is an error",
+        description: "Fixed-cost integrator for real-time targets instead of the adaptive one: a DoStep of h runs ceil(h/fixed_step_size) ROS2 steps of equal work (5 RHS evaluations, 1 LU, 2 linear solves each; the Jacobian's p_ic and p_im columns refreshed every step, the others one group per step in turn), plus 1 evaluation for the outputs; no error control, no discard; a non-finite state is an error",
         binding: Binding::FixedCost,
     });
     rows.push(Variable::real(

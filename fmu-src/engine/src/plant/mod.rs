@@ -61,8 +61,21 @@ use nalgebra::SVector;
 
 /// The integrator used by [`Plant::advance`] (the crate's stiff default).
 type PlantIntegrator = crate::solver::DefaultIntegrator<N_STATES>;
-/// The integrator of the fixed-cost mode ([`Plant::set_fixed_cost`]).
-type FixedIntegrator = crate::solver::FixedStep<N_STATES>;
+/// The integrator of the fixed-cost mode ([`Plant::set_fixed_cost`]): ROS2 steps.
+type FixedIntegrator = crate::solver::FixedStep<N_STATES, crate::solver::Ros2Method>;
+
+/// Fixed-cost mode: RHS evaluations per internal step (see [`Plant::set_fixed_cost`]).
+pub const FIXED_COST_RHS_PER_STEP: u64 = 5;
+
+/// Fixed-cost mode: the columns of ∂f/∂x whose column groups are re-evaluated at every
+/// internal step (besides one group in turn): p_ic and p_im, the pressures across the
+/// throttle, whose entries change most with an input (the throttle flow). Chosen by the
+/// throttle slam at 7000 rpm (throttle 100 → 0 % with the wastegate open, 1 ms
+/// steps): one group per step in turn leaves p_ac up to 5.8 kPa off the adaptive
+/// solver right after the slam (the stale matrix still couples p_ic and p_im as at
+/// WOT); these two groups every step bring it to 0.06 kPa, the whole matrix every step
+/// (9 more evaluations) to 0.006 kPa.
+pub const FIXED_COST_EVERY_STEP_COLUMNS: [usize; 2] = [engine::P_IC, engine::P_IM];
 
 /// Number of states (the paper's "15 states").
 pub const N_STATES: usize = 15;
@@ -350,12 +363,18 @@ impl Plant {
     /// Fixed-cost mode with internal steps of at most `h_max` [s] (`Some`), or the
     /// default error-controlled integrator (`None`). In fixed-cost mode an
     /// [`Plant::advance`] over h runs [`crate::solver::fixed::internal_steps`](h, h_max)
-    /// steps of the linearly implicit Euler method, each with two RHS evaluations, one
-    /// LU and one linear solve ([`crate::solver::fixed`]), plus the evaluation for the
-    /// outputs: no error control, no work allowance, no retries; a non-finite state is
-    /// an error. Drops the warm state.
+    /// ROS2 steps ([`crate::solver::fixed`]), each with [`FIXED_COST_RHS_PER_STEP`] RHS
+    /// evaluations (f(x), the Jacobian's column groups of
+    /// [`FIXED_COST_EVERY_STEP_COLUMNS`] and one more in turn, the second stage), one
+    /// LU and two linear solves, plus one evaluation for the outputs: no error
+    /// control, no work allowance, no retries; a non-finite state is an error. Drops
+    /// the warm state.
     pub fn set_fixed_cost(&mut self, h_max: Option<f64>) {
-        self.fixed = h_max.map(|h| FixedIntegrator::new(h, *engine::column_groups()));
+        self.fixed = h_max.map(|h| {
+            let mut f = FixedIntegrator::new(h, *engine::column_groups());
+            f.set_every_step_columns(&FIXED_COST_EVERY_STEP_COLUMNS);
+            f
+        });
         self.at_x = None;
     }
     /// Whether [`Plant::advance`] runs the fixed-cost mode.

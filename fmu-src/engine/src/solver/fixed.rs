@@ -50,6 +50,10 @@ pub struct FixedStep<const N: usize, M: StepMethod = LinearlyImplicitEuler> {
     method: M,
     h_max: f64,
     groups: ColumnGroups<N>,
+    /// Column groups re-evaluated per internal step in turn (≥ 1).
+    groups_per_step: usize,
+    /// Bit g set: group g is re-evaluated at every internal step as well.
+    every_step: u64,
     cache: JacobianCache<N>,
     stats: SolverStats,
 }
@@ -62,8 +66,27 @@ impl<const N: usize, M: StepMethod> FixedStep<N, M> {
             method: M::default(),
             h_max,
             groups,
+            groups_per_step: 1,
+            every_step: 0,
             cache: JacobianCache::default(),
             stats: SolverStats::default(),
+        }
+    }
+    /// Re-evaluate `k` column groups per internal step (default 1; clamped to
+    /// [1, groups]): the Jacobian is whole again every ⌈groups/k⌉ steps, for k more rhs
+    /// evaluations per step.
+    pub fn set_groups_per_step(&mut self, k: usize) {
+        self.groups_per_step = k.clamp(1, self.groups.n_groups.max(1));
+    }
+    /// Re-evaluate the groups of `columns` at every internal step (besides the groups
+    /// taken in turn), one more rhs evaluation per such group: for the columns whose
+    /// entries change fastest (those an input acts through).
+    pub fn set_every_step_columns(&mut self, columns: &[usize]) {
+        self.every_step = 0;
+        for &j in columns {
+            if j < N && self.groups.group[j] < 64 {
+                self.every_step |= 1 << self.groups.group[j];
+            }
         }
     }
     /// The internal step limit \[s\].
@@ -103,10 +126,27 @@ impl<const N: usize, M: StepMethod> FixedStep<N, M> {
             return Err(SolverError::NonFinite { t });
         }
         let n_groups = self.groups.n_groups.max(1);
-        let g = self.cache.age() as usize % n_groups;
-        self.cache
-            .refresh_column_group(sys, &self.groups, g, t, x, &f0, &mut self.stats);
-        self.cache.set_age(((g + 1) % n_groups) as u32);
+        let mut g = self.cache.age() as usize % n_groups;
+        let mut done = 0u64;
+        for _ in 0..self.groups_per_step {
+            for _ in 0..n_groups {
+                if self.every_step & (1 << g) == 0 {
+                    break;
+                }
+                g = (g + 1) % n_groups;
+            }
+            self.cache
+                .refresh_column_group(sys, &self.groups, g, t, x, &f0, &mut self.stats);
+            done |= 1 << g;
+            g = (g + 1) % n_groups;
+        }
+        self.cache.set_age(g as u32);
+        for e in 0..n_groups.min(64) {
+            if self.every_step & (1 << e) != 0 && done & (1 << e) == 0 {
+                self.cache
+                    .refresh_column_group(sys, &self.groups, e, t, x, &f0, &mut self.stats);
+            }
+        }
         let out = self
             .method
             .step(sys, t, h, x, &f0, tol, &mut self.cache, &mut self.stats)
