@@ -585,13 +585,13 @@ static void run(void) {
                          (long)count_or_zero(7), vr(8), every, with_n, vr(9), v);
         print_reals(c, st, v, 1);
     } else if (!strcmp(c, "setb")) {
+        int on = ntok > 3 ? atoi(tokens[3]) != 0 : 0;
         r[0] = vr(2);
         if (v3) {
-            bool b = atoi(tokens[3 < ntok ? 3 : 0]) != 0;
+            bool b = on;
             st = api.v3.SetBoolean(inst, r, 1, &b, 1);
         } else {
-            int b = ntok > 3 ? atoi(tokens[3]) != 0 : 0;
-            st = api.SetBoolean(inst, r, 1, &b);
+            st = api.SetBoolean(inst, r, 1, &on);
         }
         printf("setb %d\n", st);
     } else if (!strcmp(c, "clock")) {

@@ -578,3 +578,60 @@ fn an_output_outside_its_range_is_reported_once_per_excursion() {
     m.report_outputs(&mut log);
     assert_eq!(log.0, 2);
 }
+
+/// The fixed-cost mode: `solver_evaluations` is 5 per internal step + 1 in every step
+/// (whatever the inputs do), an FMUstate round trip continues bit for bit (it carries
+/// the mode, the Jacobian and the column-group cursor), the default mode reports its
+/// own varying count, and a non-finite state is an error (no discard).
+#[test]
+fn fixed_cost_mode_has_constant_work_restores_exactly_and_errs_on_non_finite() {
+    let (evals, fixed) = (binding("solver_evaluations"), binding("fixed_cost_solver"));
+    let mut m = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
+    assert!(!m.get_boolean(fixed));
+    m.set_boolean(fixed, true, &mut Quiet).unwrap();
+    m.set_real(binding("fixed_step_size"), 2e-3, &mut Quiet)
+        .unwrap();
+    m.initialize(0.0, &mut Quiet).unwrap();
+    assert_eq!(m.get_integer(evals), 0);
+    let per_step = crate::plant::FIXED_COST_RHS_PER_STEP as i32;
+    for (k, (h, u)) in [(0.01, 30.0), (0.01, 60.0), (0.001, 60.0), (0.003, 10.0)]
+        .into_iter()
+        .enumerate()
+    {
+        m.set_real(binding("u_wg"), u, &mut Quiet).unwrap();
+        m.do_step(k as f64 * 0.01, h, &mut Quiet).unwrap();
+        let n = crate::solver::fixed::internal_steps(h, 2e-3) as i32;
+        assert_eq!(m.get_integer(evals), per_step * n + 1, "h = {h}");
+    }
+    let mut w = Writer::new();
+    m.save(&mut w);
+    let bytes = w.into_bytes();
+    let mut n = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
+    n.load(&mut Reader::new(&bytes)).unwrap();
+    assert!(n.get_boolean(fixed) && n.get_real(binding("fixed_step_size")) == 2e-3);
+    for x in [&mut m, &mut n] {
+        x.set_real(binding("throttle"), 20.0, &mut Quiet).unwrap();
+        x.do_step(0.1, 0.05, &mut Quiet).unwrap();
+    }
+    assert_eq!(
+        m.get_real(binding("p_ac")).to_bits(),
+        n.get_real(binding("p_ac")).to_bits()
+    );
+
+    // The default mode: its own count, not the fixed one.
+    let mut a = WastegateEngine::instantiate(None, &mut Quiet).unwrap();
+    a.initialize(0.0, &mut Quiet).unwrap();
+    a.do_step(0.0, 0.01, &mut Quiet).unwrap();
+    assert!((1..100).contains(&a.get_integer(evals)));
+
+    // A state that makes the RHS non-finite: an error with a message, not a discard.
+    let mut p = m.plant.take().unwrap();
+    let mut x = *p.state();
+    x[crate::plant::engine::T_EM] = 1e300;
+    p.set_state(x).unwrap();
+    m.plant = Some(p);
+    match m.do_step(0.15, 0.01, &mut Quiet) {
+        Err(StepError::Error(e)) => assert!(e.to_string().contains("fixed-cost"), "{e}"),
+        other => panic!("expected an error, got {other:?}"),
+    }
+}
