@@ -1,8 +1,9 @@
 """Instructions of every single fmi2DoStep of the shipped linux64 binary (callgrind,
 collecting only inside fmi2DoStep and dumping after each call), on the runs of issue 28:
-the standard transient (WOT, 2500 rpm, u_wg 30/60 % square wave, 4 s period), the
-throttle slam at 7000 rpm (u_wg 0 %, throttle 100 -> 0 % at 1 s) and the speed ramp
-1500 -> 6000 rpm (WOT, u_wg 30 %), in either solver mode. Prints per run the number of
+the standard transient (WOT, 2500 rpm, u_wg 30/60 % square wave, 4 s period), throttle
+slams at 7000 rpm (u_wg 0 %, throttle 100 -> 0 % at 1 s, back to 100 % at 2 s, and so on
+every second) and the speed ramp 1500 -> 6000 rpm over the run (WOT, u_wg 30 %), in
+either solver mode. Prints per run the number of
 calls, the mean, the maximum and max/mean.
 
 Usage: .venv/bin/python fmu-src/engine/benches/per_call.py [--fixed] [--h H] [--t T]

@@ -44,10 +44,10 @@ pub const DEFAULT_RTOL: f64 = crate::plant::DEFAULT_RTOL;
 /// Range of the integrator's relative tolerance [–].
 pub const TOLERANCE_RANGE: (f64, f64) = (1e-12, 1e-2);
 
-/// Range of `fixed_step_size` [s]: the fixed-cost integrator's internal step limit.
+/// Range of `fixed_step_size` \[s\]: the fixed-cost integrator's internal step limit.
 pub const FIXED_STEP_RANGE: (f64, f64) = (1e-5, 0.1);
 
-/// Default of `fixed_step_size` [s].
+/// Default of `fixed_step_size` \[s\].
 pub const FIXED_STEP_DEFAULT: f64 = crate::solver::fixed::FIXED_STEP_DEFAULT;
 
 /// Valid range of the engine speed input [rpm]; beyond it the input is clamped.
@@ -589,47 +589,31 @@ impl Model for WastegateEngine {
             return Err(StepError::Error(ModelError::NotInitialized));
         };
         let evaluations = plant.stats().rhs_evals;
-        if plant.is_fixed_cost() {
-            // No discard, no rollback copy: a failure (a non-finite state) is an error.
-            let r = plant.advance(&self.inputs, h);
-            self.evaluations = Self::evaluations_since(plant, evaluations);
-            if let Err(e) = r {
-                return Err(StepError::Error(ModelError::Computation(format!(
-                    "{e} (at t = {t} s)"
-                ))));
+        // The adaptive mode rolls a failed step back and discards it; the fixed-cost mode
+        // has no discard (a failure there is a non-finite state: an error), so it keeps
+        // no rollback copy.
+        let before = (!plant.is_fixed_cost()).then(|| plant.checkpoint());
+        let fail = |plant: &mut Plant, message: String| match &before {
+            Some(c) => {
+                plant.restore(c);
+                StepError::Discard {
+                    last_successful_time: t,
+                    message: format!("{message}; the state is kept at t = {t} s"),
+                }
             }
-            let env = plant.envelope(&self.inputs);
-            self.outputs = plant.outputs(&self.inputs);
-            if let Some(name) = non_finite_output(&self.outputs) {
-                return Err(StepError::Error(ModelError::Computation(format!(
-                    "fixed-cost solver: non-finite output {name} at t = {} s",
-                    t + h
-                ))));
-            }
-            self.report_envelope(env, log);
-            self.report_outputs(log);
-            return Ok(());
-        }
-        let before = plant.checkpoint();
+            None => StepError::Error(ModelError::Computation(format!(
+                "{message} (the fixed-cost solver, in the step from t = {t} s)"
+            ))),
+        };
         let r = plant.advance(&self.inputs, h);
         self.evaluations = Self::evaluations_since(plant, evaluations);
         if let Err(e) = r {
-            plant.restore(&before);
-            return Err(StepError::Discard {
-                last_successful_time: t,
-                message: format!("{e}; the state is kept at t = {t} s"),
-            });
+            return Err(fail(plant, e.to_string()));
         }
         let outputs = plant.outputs(&self.inputs);
         let env = plant.envelope(&self.inputs);
         if let Some(name) = non_finite_output(&outputs) {
-            plant.restore(&before);
-            return Err(StepError::Discard {
-                last_successful_time: t,
-                message: format!(
-                    "non-finite output {name}; the state is kept at the start of the step"
-                ),
-            });
+            return Err(fail(plant, format!("non-finite output {name}")));
         }
         self.outputs = outputs;
         self.report_envelope(env, log);

@@ -5,11 +5,12 @@
 //! Each internal step of size h from (t, x):
 //! 1. f0 = f(t, x) (one rhs evaluation; never reused from an earlier call, so that a
 //!    call with new inputs costs what a call with the old ones does);
-//! 2. the columns of one group of the sparsity pattern's column groups (Curtis, Powell
-//!    and Reid, see [`super::jacobian`]) of the held Jacobian are re-evaluated at (t, x)
-//!    by forward differences from f0 (one rhs evaluation), the groups taken in turn:
-//!    the whole matrix is refreshed every `n_groups` internal steps, with the work
-//!    spread evenly over them instead of one expensive step in `n_groups`;
+//! 2. the columns of column groups of the sparsity pattern (Curtis, Powell and Reid,
+//!    see [`super::jacobian`]) of the held Jacobian are re-evaluated at (t, x) by
+//!    forward differences from f0, one rhs evaluation per group: `groups_per_step`
+//!    groups taken in turn (the whole matrix renewed every ⌈groups/k⌉ steps, the work
+//!    spread evenly instead of one expensive step), plus the groups set by
+//!    [`FixedStep::set_every_step_columns`] at every step;
 //! 3. the iteration matrix is factorised (one LU per step, for the same reason);
 //! 4. one step of the one-step method `M` (a Rosenbrock method: its stages' rhs
 //!    evaluations and linear solves), the error estimate ignored.
@@ -18,7 +19,10 @@
 //! [`SolverError::NonFinite`], a singular matrix [`SolverError::Singular`]. The method
 //! must be L-stable with the exact Jacobian (the plant's fastest eigenvalue is about
 //! −13 000 1/s) and keep its order with an approximate one (a W-method), since the
-//! matrix is up to `n_groups` steps old: the default [`LinearlyImplicitEuler`].
+//! matrix is partly several steps old: the linearly implicit Euler method (the type's
+//! default, order 1) or ROS2 (order 2; what the plant uses, with the p_ic and p_im
+//! columns every step: `plant::FIXED_COST_EVERY_STEP_COLUMNS`, chosen by the throttle
+//! slam, figures in `benches/transient-results.txt`).
 //!
 //! Needs a held Jacobian: [`FixedStep::prime`] evaluates the whole matrix once (at
 //! initialization), else the first step does.
