@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="WastegateEngine" guid="{4cd57cd4-b250-06e3-bd5c-11aa33948d25}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="wastegate-engine 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="WastegateEngine" guid="{34614c14-7e77-5660-bd5c-11aa33948d25}" description="Turbocharged 2.0 L SI engine boost system: pneumatic wastegate actuator (Thomasson et al., IFAC 2009) in a 15-state mean value engine model" author="WastegateEngine developers" version="0.1.0" copyright="WastegateEngine developers" license="MIT" generationTool="wastegate-engine 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="WastegateEngine" needsExecutionTool="false" completedIntegratorStepNotNeeded="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="WastegateEngine" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true" maxOutputDerivativeOrder="0"/>
   <UnitDefinitions>
@@ -302,6 +302,18 @@
     <!-- 67 -->
     <ScalarVariable name="der(z2_wg)" valueReference="66" description="Time derivative of z2_wg" causality="local" variability="continuous" initial="calculated">
       <Real unit="%/s" min="-1000000000000000.0" max="1000000000000000.0" nominal="100.0" derivative="52"/>
+    </ScalarVariable>
+    <!-- 68 -->
+    <ScalarVariable name="fixed_cost_solver" valueReference="67" description="Fixed-cost integrator for real-time targets instead of the adaptive one: a DoStep of h runs ceil(h/fixed_step_size) ROS2 steps of equal work (5 RHS evaluations, 1 LU, 2 linear solves each; the Jacobian&apos;s p_ic and p_im columns refreshed every step, the others one group per step in turn), plus 1 evaluation for the outputs; no error control, no discard; a non-finite state is an error" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- 69 -->
+    <ScalarVariable name="fixed_step_size" valueReference="68" description="Largest internal step of the fixed-cost integrator (fixed_cost_solver = true); a DoStep of h takes ceil(h/fixed_step_size) equal steps" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="1e-5" max="0.1" nominal="0.001" start="0.001"/>
+    </ScalarVariable>
+    <!-- 70 -->
+    <ScalarVariable name="solver_evaluations" valueReference="69" description="Right-hand-side evaluations of the last DoStep (an exact Jacobian counts as one, the outputs&apos; evaluation included): the work an integrator watches against its deadline" causality="local" variability="discrete" initial="calculated">
+      <Integer min="0" max="2147483647"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

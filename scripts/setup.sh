@@ -4,6 +4,7 @@
 #   when --with-libclang is given and it is missing; libtbb12 (ecospy's engine);
 # - the Rust targets of the other platforms (Windows, macOS, ARM64 Linux) and what runs
 #   their binaries here: wine, qemu-user and the ARM64 glibc (libc6-arm64-cross);
+# - strace (the system-call count of the real-time test);
 # - .venv/ at the repository root with requirements.txt (with it cargo-zigbuild, for
 #   build-fmu's glibc 2.17 baseline and cross builds, and zig);
 # - with --with-fmi-sim, rust-fmi's fmi-sim (the strict simulator of the tests), built
@@ -25,8 +26,9 @@ for arg in "$@"; do
     *) echo "setup: unknown option $arg (known: --with-libclang, --with-fmi-sim)" >&2; exit 2 ;;
   esac
 done
-# The tests run the win64 binaries under Wine and the ARM64 Linux ones under qemu-user.
-want_deb+=(wine qemu-user libc6-arm64-cross)
+# The tests run the win64 binaries under Wine and the ARM64 Linux ones under qemu-user;
+# strace counts the system calls of the FMUs' steps (tests/python/test_realtime.py).
+want_deb+=(wine qemu-user libc6-arm64-cross strace)
 debian_packages() {
   local missing=() p
   for p in "${want_deb[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
