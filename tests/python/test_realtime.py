@@ -29,13 +29,17 @@ from fmpy.fmi2 import FMU2Slave
 from platform_harness import LINUX64, fmu_library
 
 ENGINE = "WastegateEngine"
-P_TOL = 500.0    # Pa
-X_TOL = 0.5      # %-points
+P_TOL = 500.0  # Pa
+X_TOL = 0.5  # %-points
 
 
 def engine_slave(e: Fmu, name: str, fixed: bool, u0: dict) -> FMU2Slave:
-    s = FMU2Slave(guid=e.md.guid, unzipDirectory=e.unzipdir,
-                  modelIdentifier=e.md.coSimulation.modelIdentifier, instanceName=name)
+    s = FMU2Slave(
+        guid=e.md.guid,
+        unzipDirectory=e.unzipdir,
+        modelIdentifier=e.md.coSimulation.modelIdentifier,
+        instanceName=name,
+    )
     s.instantiate()
     s.setBoolean([e.vr["fixed_cost_solver"]], [fixed])
     s.setupExperiment(startTime=0.0)
@@ -66,8 +70,11 @@ def run_open_loop(e: Fmu, fixed: bool, h: float, t_end: float, inputs) -> tuple:
 
 
 def standard(t: float) -> dict:
-    return {"u_wg": 30.0 if int(round(t * 1000)) // 2000 % 2 == 0 else 60.0,
-            "throttle": 100.0, "speed": 2500.0}
+    return {
+        "u_wg": 30.0 if int(round(t * 1000)) // 2000 % 2 == 0 else 60.0,
+        "throttle": 100.0,
+        "speed": 2500.0,
+    }
 
 
 def throttle_slam(t: float) -> dict:
@@ -78,8 +85,12 @@ def speed_ramp(t: float) -> dict:
     return {"u_wg": 30.0, "throttle": 100.0, "speed": 1500.0 + 450.0 * min(max(t - 1.0, 0.0), 10.0)}
 
 
-SCENARIOS = {"standard": (standard, 100.0), "throttle_slam": (throttle_slam, 5.0),
-             "speed_ramp": (speed_ramp, 12.0)}
+SCENARIOS = {
+    "standard": (standard, 100.0),
+    "throttle_slam": (throttle_slam, 5.0),
+    "speed_ramp": (speed_ramp, 12.0),
+}
+
 
 @pytest.fixture(scope="module")
 def engine(tmp_path_factory) -> Fmu:
@@ -99,26 +110,32 @@ def closed_loop_p10(engine: Fmu, controller: Fmu, h: float) -> tuple[float, floa
     """P10: the reference steps 150 -> 180 kPa at 2 s, 2500 rpm, WOT, BoostController.fmu
     in the loop (controller first, then the engine, as validation/ does), 12 s; the
     largest differences fixed - adaptive of (p_ac [Pa], x_wg [%-points])."""
+
     def loop(fixed: bool) -> np.ndarray:
-        c = FMU2Slave(guid=controller.md.guid, unzipDirectory=controller.unzipdir,
-                      modelIdentifier=controller.md.coSimulation.modelIdentifier,
-                      instanceName=f"c{fixed}")
+        c = FMU2Slave(
+            guid=controller.md.guid,
+            unzipDirectory=controller.unzipdir,
+            modelIdentifier=controller.md.coSimulation.modelIdentifier,
+            instanceName=f"c{fixed}",
+        )
         c.instantiate()
         c.setupExperiment(startTime=0.0)
         c.enterInitializationMode()
         cv = controller.vr
         c.setReal([cv["p_ref"], cv["p_ac"], cv["speed"]], [150e3, 150e3, 2500.0])
         c.exitInitializationMode()
-        e = engine_slave(engine, f"e{fixed}", fixed, {"u_wg": 30.0, "throttle": 100.0,
-                                                      "speed": 2500.0})
+        e = engine_slave(
+            engine, f"e{fixed}", fixed, {"u_wg": 30.0, "throttle": 100.0, "speed": 2500.0}
+        )
         p_ac = engine.vr["p_ac"]
         p = e.getReal([p_ac])[0]
         n = round(12.0 / h)
         out = np.zeros((n, 2))
         for k in range(n):
             t = k * h
-            c.setReal([cv["p_ref"], cv["p_ac"], cv["speed"]],
-                      [150e3 if t < 2.0 else 180e3, p, 2500.0])
+            c.setReal(
+                [cv["p_ref"], cv["p_ac"], cv["speed"]], [150e3 if t < 2.0 else 180e3, p, 2500.0]
+            )
             c.doStep(currentCommunicationPoint=t, communicationStepSize=h)
             u = c.getReal([cv["u_wg"]])[0]
             e.setReal([engine.vr["u_wg"]], [u])
@@ -129,6 +146,7 @@ def closed_loop_p10(engine: Fmu, controller: Fmu, h: float) -> tuple[float, floa
             s.terminate()
             s.freeInstance()
         return out
+
     a, f = loop(False), loop(True)
     return float(np.max(np.abs(f[:, 0] - a[:, 0]))), float(np.max(np.abs(f[:, 1] - a[:, 1])))
 
@@ -154,16 +172,24 @@ def test_fixed_mode_is_stable_across_the_input_ranges(engine, h):
     ranges), held 0.05-0.5 s each, corners included: every DoStep succeeds and the
     states stay finite and physical."""
     rng = random.Random(28)
-    corners = [(0.0, 0.0, 500.0), (100.0, 100.0, 7000.0), (0.0, 100.0, 7000.0),
-               (100.0, 0.0, 500.0), (100.0, 100.0, 500.0), (0.0, 0.0, 7000.0)]
-    s = engine_slave(engine, f"sweep{h}", True, {"u_wg": 30.0, "throttle": 100.0,
-                                                 "speed": 2500.0})
+    corners = [
+        (0.0, 0.0, 500.0),
+        (100.0, 100.0, 7000.0),
+        (0.0, 100.0, 7000.0),
+        (100.0, 0.0, 500.0),
+        (100.0, 100.0, 500.0),
+        (0.0, 0.0, 7000.0),
+    ]
+    s = engine_slave(engine, f"sweep{h}", True, {"u_wg": 30.0, "throttle": 100.0, "speed": 2500.0})
     vrs = [engine.vr[k] for k in ("u_wg", "throttle", "speed")]
     watch = [engine.vr[k] for k in ("p_ac", "p_im", "p_em", "T_em", "omega_tc", "x_wg")]
     t, k = 0.0, 0
     for seg in range(60 if h == 0.01 else 16):
-        u = corners[seg] if seg < len(corners) else (rng.uniform(0, 100), rng.uniform(0, 100),
-                                                     rng.uniform(500, 7000))
+        u = (
+            corners[seg]
+            if seg < len(corners)
+            else (rng.uniform(0, 100), rng.uniform(0, 100), rng.uniform(500, 7000))
+        )
         s.setReal(vrs, list(u))
         for _ in range(round(rng.uniform(0.05, 0.5) / h)):
             s.doStep(currentCommunicationPoint=t, communicationStepSize=h)  # raises on an error
@@ -178,13 +204,16 @@ def test_fixed_mode_is_stable_across_the_input_ranges(engine, h):
 # --- system calls ---------------------------------------------------------------------
 
 STRACE = shutil.which("strace")
-needs_strace = pytest.mark.skipif(STRACE is None,
-                                  reason="strace missing: run `bash scripts/setup.sh`")
+needs_strace = pytest.mark.skipif(
+    STRACE is None, reason="strace missing: run `bash scripts/setup.sh`"
+)
 
 #: What the `rt` loop drives per FMU: (input, low, high, output, Integer to read or -).
-RT_LOOP = {"WastegateEngine": ("u_wg", 30.0, 45.0, "p_ac", "solver_evaluations"),
-           "BoostController": ("p_ac", 150e3, 170e3, "u_wg", "-"),
-           "BoostReference": (None, 0.0, 0.0, "p_ref", "-")}
+RT_LOOP = {
+    "WastegateEngine": ("u_wg", 30.0, 45.0, "p_ac", "solver_evaluations"),
+    "BoostController": ("p_ac", 150e3, 170e3, "u_wg", "-"),
+    "BoostReference": (None, 0.0, 0.0, "p_ref", "-"),
+}
 
 
 def syscalls_of_steps(f: Fmu, fixed: bool, h: float, steps: int) -> list[str]:
@@ -193,8 +222,11 @@ def syscalls_of_steps(f: Fmu, fixed: bool, h: float, steps: int) -> list[str]:
     inp, lo, hi, out, integer = RT_LOOP[f.name]
     uri = "file://" + LINUX64.uri_path(pathlib.Path(f.unzipdir) / "resources")
     res = str(pathlib.Path(f.unzipdir) / "resources") + "/"
-    script = ([f"inst 0 0 rt cs {f.md.guid} {uri}"] if f.fmi == 2 else
-              [f"inst3 0 0 rt cs {f.md.instantiationToken} {res}"])
+    script = (
+        [f"inst 0 0 rt cs {f.md.guid} {uri}"]
+        if f.fmi == 2
+        else [f"inst3 0 0 rt cs {f.md.instantiationToken} {res}"]
+    )
     if fixed:
         script.append(f"setb 0 {f.vr['fixed_cost_solver']} 1")
     script += ["setup 0 0 -", "enter 0", "exit 0"]
@@ -205,8 +237,14 @@ def syscalls_of_steps(f: Fmu, fixed: bool, h: float, steps: int) -> list[str]:
     LINUX64.build()
     trace = pathlib.Path(LINUX64.folder) / f"strace-{f.name}-{f.fmi}-{fixed}.txt"
     cmd = [STRACE, "-f", "-qq", "-o", str(trace), *LINUX64.command([lib])]
-    done = subprocess.run(cmd, input="\n".join(script) + "\n", capture_output=True, text=True,
-                          timeout=300, cwd=LINUX64.folder)
+    done = subprocess.run(
+        cmd,
+        input="\n".join(script) + "\n",
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=LINUX64.folder,
+    )
     lines = done.stdout.splitlines()
     assert any(ln.startswith("rt 0") or ln.startswith("rt 1") for ln in lines), done.stdout
     calls = trace.read_text().splitlines()
@@ -215,13 +253,15 @@ def syscalls_of_steps(f: Fmu, fixed: bool, h: float, steps: int) -> list[str]:
     end = next(i for i, c in enumerate(calls) if '"rt-end"' in c)
     # The tracer sees the process: loading the FMU's library opened files.
     assert any("openat(" in c for c in calls[:begin]), calls[:begin]
-    return calls[begin + 1:end]
+    return calls[begin + 1 : end]
 
 
 @needs_strace
 @pytest.mark.parametrize("fmi", [2, pytest.param(3, marks=needs_fmi3_abi)])
-@pytest.mark.parametrize("name,fixed", [(ENGINE, False), (ENGINE, True),
-                                        ("BoostController", False), ("BoostReference", False)])
+@pytest.mark.parametrize(
+    "name,fixed",
+    [(ENGINE, False), (ENGINE, True), ("BoostController", False), ("BoostReference", False)],
+)
 def test_steps_make_no_system_calls(tmp_path_factory, name, fixed, fmi):
     f = built_fmu(name, tmp_path_factory, fmi)
     calls = syscalls_of_steps(f, fixed, 0.001, 2000)

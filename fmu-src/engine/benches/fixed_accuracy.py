@@ -38,11 +38,15 @@ def main() -> None:
         for h in (0.001, 0.01):
             for scenario in sorted(SCENARIOS):
                 dp, dx, ev = open_loop_deltas(engine, scenario, h)
-                print(f"h = {h * 1e3:g} ms {scenario:14s}: max|dp_ac| {dp:.1f} Pa, "
-                      f"max|dx_wg| {dx:.4f} %-points, solver_evaluations {sorted(ev)}")
+                print(
+                    f"h = {h * 1e3:g} ms {scenario:14s}: max|dp_ac| {dp:.1f} Pa, "
+                    f"max|dx_wg| {dx:.4f} %-points, solver_evaluations {sorted(ev)}"
+                )
             dp, dx = closed_loop_p10(engine, controller, h)
-            print(f"h = {h * 1e3:g} ms {'P10 closed loop':14s}: max|dp_ac| {dp:.1f} Pa, "
-                  f"max|dx_wg| {dx:.4f} %-points")
+            print(
+                f"h = {h * 1e3:g} ms {'P10 closed loop':14s}: max|dp_ac| {dp:.1f} Pa, "
+                f"max|dx_wg| {dx:.4f} %-points"
+            )
 
 
 if __name__ == "__main__":

@@ -30,10 +30,22 @@ from platform_harness import LINUX64, fmu_library  # noqa: E402
 #: name: (initial inputs, swept input, low, high, HALF in steps per second or 0 = ramp, T)
 RUNS = {
     "standard": ({"u_wg": 30.0, "throttle": 100.0, "speed": 2500.0}, "u_wg", 30.0, 60.0, 2.0, 8.0),
-    "throttle_slam": ({"u_wg": 0.0, "throttle": 100.0, "speed": 7000.0}, "throttle", 100.0, 0.0,
-                      1.0, 5.0),
-    "speed_ramp": ({"u_wg": 30.0, "throttle": 100.0, "speed": 1500.0}, "speed", 1500.0, 6000.0,
-                   0.0, 10.0),
+    "throttle_slam": (
+        {"u_wg": 0.0, "throttle": 100.0, "speed": 7000.0},
+        "throttle",
+        100.0,
+        0.0,
+        1.0,
+        5.0,
+    ),
+    "speed_ramp": (
+        {"u_wg": 30.0, "throttle": 100.0, "speed": 1500.0},
+        "speed",
+        1500.0,
+        6000.0,
+        0.0,
+        10.0,
+    ),
 }
 
 
@@ -46,18 +58,34 @@ def per_call(unzipdir: str, md, fixed: bool, h: float, run: str, t: float | None
     script = [f"inst 0 0 cg cs {md.guid} {uri}"]
     if fixed:
         script.append(f"setb 0 {vr['fixed_cost_solver']} 1")
-    script += ["setup 0 0 -", "enter 0",
-               "setr 0 " + " ".join(f"{vr[k]} {v}" for k, v in start.items()), "exit 0",
-               f"rt 0 {vr[swept]} {lo} {hi} {half} {h} {n} {vr['p_ac']} -", "free 0"]
+    script += [
+        "setup 0 0 -",
+        "enter 0",
+        "setr 0 " + " ".join(f"{vr[k]} {v}" for k, v in start.items()),
+        "exit 0",
+        f"rt 0 {vr[swept]} {lo} {hi} {half} {h} {n} {vr['p_ac']} -",
+        "free 0",
+    ]
     lib = fmu_library(unzipdir, LINUX64, md.coSimulation.modelIdentifier)
     LINUX64.build()
     with tempfile.TemporaryDirectory() as tmp:
         out = pathlib.Path(tmp) / "cg.out"
-        subprocess.run(["valgrind", "--tool=callgrind", "--collect-atstart=no",
-                        "--toggle-collect=fmi2DoStep", "--dump-after=fmi2DoStep",
-                        f"--callgrind-out-file={out}", *LINUX64.command([lib])],
-                       input="\n".join(script) + "\n", capture_output=True, text=True,
-                       check=True, cwd=LINUX64.folder)
+        subprocess.run(
+            [
+                "valgrind",
+                "--tool=callgrind",
+                "--collect-atstart=no",
+                "--toggle-collect=fmi2DoStep",
+                "--dump-after=fmi2DoStep",
+                f"--callgrind-out-file={out}",
+                *LINUX64.command([lib]),
+            ],
+            input="\n".join(script) + "\n",
+            capture_output=True,
+            text=True,
+            check=True,
+            cwd=LINUX64.folder,
+        )
         counts = []
         for f in sorted(pathlib.Path(tmp).glob("cg.out.*"), key=lambda p: int(p.suffix[1:])):
             m = re.search(r"^totals:\s*(\d+)", f.read_text(), re.M)
@@ -83,9 +111,11 @@ def main() -> None:
             total += c
             top = max(top, max(c))
             at = c.index(max(c))
-            print(f"{run:14s} {'fixed' if a.fixed else 'adaptive'} h = {a.h} s: {len(c)} DoSteps, "
-                  f"mean {mean:.0f}, max {max(c)} instructions (DoStep {at}, t = {at * a.h:g} s), "
-                  f"max/mean {max(c) / mean:.3f}, min {min(c)}")
+            print(
+                f"{run:14s} {'fixed' if a.fixed else 'adaptive'} h = {a.h} s: {len(c)} DoSteps, "
+                f"mean {mean:.0f}, max {max(c)} instructions (DoStep {at}, t = {at * a.h:g} s), "
+                f"max/mean {max(c) / mean:.3f}, min {min(c)}"
+            )
         mean = sum(total) / len(total)
         print(f"{'all three':14s}: mean {mean:.0f}, max {top}, max/mean {top / mean:.3f}")
 
