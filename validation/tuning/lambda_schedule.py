@@ -50,7 +50,8 @@ def design_step(ffmap, speed, size=30.0):
 def step_grid(ffmap, speed, spacing=10.0, sizes=(10.0, 20.0, 30.0), top=200.0):
     """Every (r0, r1) on a ``spacing`` kPa level grid inside the reachable range
     (2 kPa above the lowest, 5 kPa below the highest boost, at most ``top`` = 200 kPa,
-    the plant's validated p_im envelope) with |r1 - r0| in ``sizes``, up and down."""
+    where the C_ηvol fit of the model's source ends; the valid envelope goes on to
+    230 kPa of p_im, docs/model.md §7) with |r1 - r0| in ``sizes``, up and down."""
     lo, hi = ffmap.boost_range(speed)
     span = min(hi - 5.0, top) - (lo + 2.0)
     if span < 3 * spacing:  # a narrow range (low speed): a finer grid, smaller steps
