@@ -12,6 +12,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import os
 import warnings
 from pathlib import Path
 
@@ -29,7 +30,9 @@ from ..models.feedforward import (
 )
 from ..models.step_model import StepFit, identify_step_model
 
-OUT_DIR = Path(__file__).resolve().parents[1] / "out"  # validation/out
+#: Where the validation writes (plots, report, the designs' cache): ``$VALIDATION_OUT`` if
+#: set (the test suite's temporary folder, conftest.py), else ``validation/out``.
+OUT_DIR = Path(os.environ.get("VALIDATION_OUT") or Path(__file__).resolve().parents[1] / "out")
 CACHE_VERSION = 3
 
 #: Boost band [kPa] of the identification step (the paper's operating range).
