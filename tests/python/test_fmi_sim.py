@@ -12,7 +12,7 @@ fails, saying so, once a later fmi-sim runs it, and the FMU is then compared as 
   tests/tests/fmi3_import.rs hands them to the `fmi` crate.
 - Model Exchange: its one solver is forward Euler at the output interval; the engine's
   fastest mode (about -13 000 1/s) needs a step below 2/13 000 s, so the ME runs take
-  50 µs and 2 s, and their p_ac is compared with fmpy's CVode within 0.5 kPa."""
+  50 µs and 2 s, and their p_ac is compared with fmpy's CVode within 20 Pa (measured 0.9 Pa)."""
 
 import csv
 import shutil
@@ -198,7 +198,7 @@ def test_fmi3_co_simulation_equals_fmpy(name, tmp_path, tmp_path_factory):
 @pytest.mark.parametrize("name", ["WastegateEngine", "WastegateEngineBigTurbo"])
 def test_model_exchange_with_fmi_sims_euler(name, fmi, tmp_path):
     """ME, fmi-sim's forward Euler at 50 µs for 2 s (u_wg 30 -> 60 % at 0.5 s), against
-    fmpy's CVode (relative tolerance 1e-6): p_ac within 0.5 kPa."""
+    fmpy's CVode (relative tolerance 1e-6): p_ac within 20 Pa (measured 0.9 Pa)."""
     fmu = (FMUS if fmi == 2 else FMI3_FMUS)[name]
     if fmi == 3:
         fmu = respelled_copy(fmu, tmp_path)
@@ -220,7 +220,7 @@ def test_model_exchange_with_fmi_sims_euler(name, fmi, tmp_path):
         relative_tolerance=1e-6,
     )
     worst = float(np.max(np.abs(np.interp(ref["time"], t, y) - ref["p_ac"])))
-    assert worst <= 500.0, f"{name} FMI {fmi} ME: p_ac {worst:.3g} Pa from fmpy's CVode"
+    assert worst <= 20.0, f"{name} FMI {fmi} ME: p_ac {worst:.3g} Pa from fmpy's CVode"
     assert y[-1] - y[0] > 2e3, "p_ac follows the u_wg step"
 
 
