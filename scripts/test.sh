@@ -41,7 +41,7 @@ tree_unchanged() {
 
 phase setup bash scripts/setup.sh --with-libclang --with-fmi-sim
 phase fmt cargo fmt --all --check
-phase ruff bash -c '.venv/bin/ruff check . && .venv/bin/ruff format --check .'
+phase ruff bash -c '.venv/bin/ruff check --no-cache . && .venv/bin/ruff format --no-cache --check .'
 phase clippy cargo clippy --workspace --all-targets -- -D warnings
 phase build-fmu cargo run --release -p build-fmu
 shipped="$(outputs)"

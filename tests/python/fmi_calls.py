@@ -9,8 +9,9 @@ EnterInitializationMode, which carries it."""
 
 from __future__ import annotations
 
-from conftest import Fmu, capturing_slave
 from fmpy.fmi3 import FMU3Slave
+
+from conftest import Fmu, capturing_slave
 
 #: The fmpy method of each shared call that takes the same arguments in both versions.
 METHODS = {

@@ -12,9 +12,9 @@ import struct
 import time
 
 import pytest
-from conftest import built_fmu, capturing_slave
 from fmpy.fmi1 import FMICallException
 
+from conftest import built_fmu, capturing_slave
 from validation.models.synth import fnv1a64
 
 #: Design budget of one initialization (INIT_RHS_BUDGET): about 0.4-0.6 s on the

@@ -10,12 +10,12 @@ import resource
 
 import numpy as np
 import pytest
-from conftest import Fmu, built_fmu, capturing_slave
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
+from conftest import Fmu, built_fmu, capturing_slave
 from validation.control.controller_fmu import load_tables, write_controller_fmu
 
 

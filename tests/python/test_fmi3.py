@@ -21,13 +21,13 @@ from functools import partialmethod
 import fmpy
 import numpy as np
 import pytest
-from conftest import FMI3_DIR, FMI3_FMUS, FMUS, ROOT, built_fmu, needs_fmi3_abi
 from fmi_calls import begin, instance
 from fmpy import platform_tuple, read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 from lxml import etree
 from test_model_exchange import square_wave
 
+from conftest import FMI3_DIR, FMI3_FMUS, FMUS, ROOT, built_fmu, needs_fmi3_abi
 from validation.studies import cosim
 
 #: FMI 3.0's independent variable (fmi_layer::FMI3_TIME_VALUE_REFERENCE).

@@ -21,9 +21,10 @@ import zipfile
 
 import numpy as np
 import pytest
-from conftest import FMI3_FMUS, FMUS, built_fmu
 from fmi_calls import begin, instance
 from fmpy import simulate_fmu
+
+from conftest import FMI3_FMUS, FMUS, built_fmu
 
 #: The simulator on PATH (scripts/test.sh puts ~/.cargo/bin there).
 FMI_SIM = shutil.which("fmi-sim") or "fmi-sim"

@@ -10,12 +10,13 @@ from ctypes import byref
 
 import numpy as np
 import pytest
-from conftest import built_fmu, capturing_slave, needs_fmi3_abi
 from fmi_calls import begin, instance
 from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, defaultCallbacks
 from fmpy.validation import validate_fmu
+
+from conftest import built_fmu, capturing_slave, needs_fmi3_abi
 
 
 def slave(md, unzipdir, name="t"):

@@ -9,10 +9,11 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 import pytest
-from conftest import built_fmu, capturing_slave
 from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave, fmi2OK
 from fmpy.validation import validate_fmu
+
+from conftest import built_fmu, capturing_slave
 
 
 def _started(md, unzipdir, vr, name, messages):

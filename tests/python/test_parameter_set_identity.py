@@ -11,10 +11,10 @@ from ctypes import byref
 from pathlib import Path
 
 import pytest
-from conftest import FMUS, Fmu, built_fmu
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave, fmi2CoSimulation
 
+from conftest import FMUS, Fmu, built_fmu
 from validation.core.fmu import capture, shared_callbacks
 from validation.models.synth import fmu_with_params, guid_for_file
 

@@ -16,10 +16,10 @@ import zipfile
 
 import platform_harness as ph
 import pytest
-from conftest import built_fmu, needs_fmi3_abi
 from fmpy import read_model_description
 from test_fmu import FMI3_FUNCTIONS, ME_FUNCTIONS
 
+from conftest import built_fmu, needs_fmi3_abi
 from validation.studies import cosim
 
 REL = 1e-9

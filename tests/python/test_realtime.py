@@ -24,9 +24,10 @@ import subprocess
 
 import numpy as np
 import pytest
-from conftest import Fmu, built_fmu, needs_fmi3_abi
 from fmpy.fmi2 import FMU2Slave
 from platform_harness import LINUX64, fmu_library
+
+from conftest import Fmu, built_fmu, needs_fmi3_abi
 
 ENGINE = "WastegateEngine"
 P_TOL = 500.0  # Pa

@@ -15,8 +15,9 @@ import tempfile
 ROOT = pathlib.Path(__file__).resolve().parents[3]
 sys.path.insert(0, str(ROOT / "tests" / "python"))
 
-from conftest import built_fmu  # noqa: E402
 from test_realtime import SCENARIOS, closed_loop_p10, open_loop_deltas  # noqa: E402
+
+from conftest import built_fmu  # noqa: E402
 
 
 class _Tmp:
