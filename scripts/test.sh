@@ -3,7 +3,8 @@
 # the Rust importer test (fmi crate), the Python FMU tests (fmpy, libcosim; the win64
 # and ARM64 Linux binaries under Wine and qemu-user) and the validation tests.
 # Installs what it needs (scripts/setup.sh: libclang-dev, wine, qemu-user, .venv/, ...).
-# Each phase prints its wall time, and the table of all of them closes the run.
+# Each phase prints its wall time, and the table of all of them closes the run (builds:
+# build-fmu, with clippy and the Rust tests' build beside it).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
@@ -42,11 +43,29 @@ tree_unchanged() {
 phase setup bash scripts/setup.sh --with-libclang --with-fmi-sim
 phase fmt cargo fmt --all --check
 phase ruff bash -c '.venv/bin/ruff check --no-cache . && .venv/bin/ruff format --no-cache --check .'
-phase clippy cargo clippy --workspace --all-targets -- -D warnings
-phase build-fmu cargo run --release -p build-fmu
+# clippy and the Rust tests' debug build run beside build-fmu's release builds, in a target
+# folder of their own (target/check: cargo locks a target folder per build), so that
+# they use the core that build-fmu's LTO links leave idle. No doctests exist, and the
+# examples are the FMUs' cdylibs, which build-fmu builds.
+tests_dir=(env CARGO_TARGET_DIR=target/check)
+rust_tests=(cargo test --workspace --lib --bins --tests)
+lints_and_test_build() {
+  "${tests_dir[@]}" cargo clippy --workspace --all-targets -- -D warnings &&
+    "${tests_dir[@]}" "${rust_tests[@]}" --no-run
+}
+builds() {
+  mkdir -p target
+  local log=target/lints-and-test-build.log pid
+  lints_and_test_build > "$log" 2>&1 &
+  pid=$!
+  cargo run --release -p build-fmu
+  if ! wait "$pid"; then cat "$log" >&2; echo "clippy or the tests' build failed (above)" >&2; return 1; fi
+  grep -E "^(warning|error)" "$log" || true
+  echo "clippy clean; the Rust tests built ($log)"
+}
+phase builds builds
 shipped="$(outputs)"
-# No doctests exist, and the examples are the FMUs' cdylibs (built by build-fmu).
-phase cargo-test cargo test --workspace --lib --bins --tests
+phase cargo-test "${tests_dir[@]}" "${rust_tests[@]}"
 # Two workers, one test file each at a time (module fixtures stay in one process).
 phase pytest .venv/bin/python -m pytest -q -n 2 --dist loadfile tests/python validation/tests
 phase tree tree_unchanged
