@@ -15,6 +15,7 @@ fails, saying so, once a later fmi-sim runs it, and the FMU is then compared as 
   50 µs and 2 s, and their p_ac is compared with fmpy's CVode within 20 Pa (measured 0.9 Pa)."""
 
 import csv
+import re
 import shutil
 import subprocess
 import zipfile
@@ -24,7 +25,7 @@ import pytest
 from fmi_calls import begin, instance
 from fmpy import simulate_fmu
 
-from conftest import FMI3_FMUS, FMUS, built_fmu
+from conftest import FMI3_FMUS, FMUS, ROOT, built_fmu
 
 #: The simulator on PATH (scripts/test.sh puts ~/.cargo/bin there).
 FMI_SIM = shutil.which("fmi-sim") or "fmi-sim"
@@ -118,7 +119,7 @@ def respelled_copy(fmu, tmp_path):
     return copy
 
 
-def fmi_sim_run(fmu, interface, tmp_path, inputs, stop, interval=H):
+def fmi_sim_run(fmu, interface, tmp_path, inputs, stop, variable, interval=H):
     """`variable`'s trace (time, value) from fmi-sim, which must run to `stop`."""
     names, rows = inputs
     csv_in = None
@@ -128,7 +129,9 @@ def fmi_sim_run(fmu, interface, tmp_path, inputs, stop, interval=H):
     out = tmp_path / "fmi-sim.csv"
     r = fmi_sim(fmu, interface, out, csv_in, stop, interval)
     assert r.returncode == 0, r.stderr[-2000:]
-    return out
+    t, y = read_output(out, variable)
+    assert t[-1] == pytest.approx(stop), f"fmi-sim stopped at t = {t[-1]} s"
+    return t, y
 
 
 def fmpy_cs(name, fmi, tmp_path_factory, stop):
@@ -157,9 +160,7 @@ def fmpy_cs(name, fmi, tmp_path_factory, stop):
 
 
 def compare_cs(fmu, name, fmi, tmp_path, tmp_path_factory, stop=10.0):
-    out = fmi_sim_run(fmu, "cs", tmp_path, INPUTS[name], stop)
-    t, y = read_output(out, COMPARED[name])
-    assert t[-1] == pytest.approx(stop), f"fmi-sim stopped at t = {t[-1]} s"
+    t, y = fmi_sim_run(fmu, "cs", tmp_path, INPUTS[name], stop, COMPARED[name])
     t_ref, y_ref = fmpy_cs(name, fmi, tmp_path_factory, stop)
     # fmi-sim's FMI 3.0 loop records an input's step time twice: the last one counts
     at = {round(ti, 9): yi for ti, yi in zip(t, y)}
@@ -204,9 +205,7 @@ def test_model_exchange_with_fmi_sims_euler(name, fmi, tmp_path):
     if fmi == 3:
         fmu = respelled_copy(fmu, tmp_path)
     stop = 2.0
-    out = fmi_sim_run(fmu, "me", tmp_path, ENGINE_ME, stop, interval=5e-5)
-    t, y = read_output(out, "p_ac")
-    assert t[-1] == pytest.approx(stop), f"fmi-sim stopped at t = {t[-1]} s"
+    t, y = fmi_sim_run(fmu, "me", tmp_path, ENGINE_ME, stop, "p_ac", interval=5e-5)
     names, rows = ENGINE_ME
     inputs = np.array(
         breakpoints(rows, stop), dtype=[("time", float)] + [(n, float) for n in names]
@@ -235,6 +234,9 @@ def test_the_fmi3_base_unit_refusal_is_what_the_skip_says(tmp_path):
 
 
 def test_fmi_sim_is_the_pinned_version():
+    """The fmi-sim on PATH is the one scripts/setup.sh pins (FMI_SIM_VERSION)."""
+    setup = (ROOT / "scripts" / "setup.sh").read_text()
+    pinned = re.search(r"^FMI_SIM_VERSION=(\S+)$", setup, re.M).group(1)
     # fmi-sim 0.7.0 prints its version as an error (clap's --version through anyhow)
     r = subprocess.run([FMI_SIM, "--version"], capture_output=True, text=True)
-    assert "fmi-sim 0.7.0" in r.stdout + r.stderr, (r.stdout, r.stderr)
+    assert f"fmi-sim {pinned}" in r.stdout + r.stderr, (pinned, r.stdout, r.stderr)
