@@ -76,8 +76,9 @@ python_packages & pids+=($!)
 for pid in "${pids[@]}"; do wait "$pid"; done
 
 # fmi-sim: rust-fmi's command-line simulator, which the tests run every FMU through
-# (tests/python/test_fmi_sim.py). Its dev profile: it drives the FMUs' release binaries,
-# and it compiles in about a third of the release profile's time.
+# (tests/python/test_fmi_sim.py). Its dev profile: it only drives the FMUs' release
+# binaries, and compiles in about 3 CPU-minutes here (the release profile, mostly arrow,
+# took over 5 minutes).
 FMI_SIM_VERSION=0.7.0
 if $with_fmi_sim && ! cargo install --list | grep -qx "fmi-sim v$FMI_SIM_VERSION:"; then
   echo "setup: installing fmi-sim $FMI_SIM_VERSION" >&2
